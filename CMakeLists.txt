@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+
+# The version lives in include/imucal/version.hpp only.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal/version.hpp" _imucal_ver
+     REGEX "^#define IMUCAL_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX MATCH "IMUCAL_VERSION_${_part} ([0-9]+)" _m "${_imucal_ver}")
+  set(IMUCAL_VERSION_${_part} "${CMAKE_MATCH_1}")
+endforeach()
+
+project(imucal
+  VERSION ${IMUCAL_VERSION_MAJOR}.${IMUCAL_VERSION_MINOR}.${IMUCAL_VERSION_PATCH}
+  DESCRIPTION "Calibration and placement checking of wearable inertial sensor systems"
+  LANGUAGES C CXX)
+
+# Tests, benchmarks, examples and docs default on only when libimucal is the
+# top-level project (not when it is added with add_subdirectory).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(IMUCAL_MASTER_PROJECT ON)
+else()
+  set(IMUCAL_MASTER_PROJECT OFF)
+endif()
+
+option(BUILD_SHARED_LIBS "Build libimucal as a shared library" OFF)
+option(IMUCAL_BUILD_TESTS "Build the unit tests" ${IMUCAL_MASTER_PROJECT})
+option(IMUCAL_BUILD_BENCH "Build the Google Benchmark programs" ${IMUCAL_MASTER_PROJECT})
+option(IMUCAL_BUILD_EXAMPLES "Build the imucal command-line tool and examples" ${IMUCAL_MASTER_PROJECT})
+option(IMUCAL_BUILD_DOCS "Add the 'docs' target (Doxygen)" ${IMUCAL_MASTER_PROJECT})
+option(IMUCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(IMUCAL_DATA_DIR "$ENV{IMUCAL_DATA_DIR}" CACHE PATH
+    "Folder of the real reference recordings (shared/data); tests needing it skip when empty")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(ImucalWarnings)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(src)
+add_subdirectory(capi)
+
+if(IMUCAL_BUILD_EXAMPLES)
+  find_package(CLI11 2.0 REQUIRED)
+  add_subdirectory(examples)
+endif()
+
+if(IMUCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(IMUCAL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(IMUCAL_BUILD_DOCS)
+  include(ImucalDocs)
+endif()

@@ -1,0 +1,1 @@
+# The C API (issue 6 grows it): libimucal_c, target imucal::capi.

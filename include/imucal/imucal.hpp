@@ -1,0 +1,13 @@
+/// @file imucal.hpp
+/// @brief Umbrella header: includes the whole public C++ API of libimucal.
+#pragma once
+
+#include "imucal/version.hpp"
+#include "imucal/result.hpp"
+#include "imucal/types.hpp"
+#include "imucal/recording.hpp"
+#include "imucal/calibration.hpp"
+#include "imucal/statistics.hpp"
+#include "imucal/bias.hpp"
+#include "imucal/gram_schmidt.hpp"
+#include "imucal/tilt.hpp"

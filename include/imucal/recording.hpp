@@ -1,0 +1,72 @@
+/// @file recording.hpp
+/// @brief A recording: the samples of one sensor stored as columns, with the
+///        sample rate estimated from the timestamps and gaps detected.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "imucal/result.hpp"
+#include "imucal/types.hpp"
+
+namespace imucal {
+
+/// A place in a recording where the time step is much longer than usual.
+struct TimeGap {
+  std::size_t index = 0;       ///< the first sample after the gap
+  double t_before_s = 0.0;     ///< timestamp of sample index-1
+  double t_after_s = 0.0;      ///< timestamp of sample index
+  double duration_s = 0.0;     ///< t_after_s - t_before_s
+  std::size_t missing = 0;     ///< estimated samples lost: round(duration * rate) - 1
+};
+
+/// Timing of a recording as estimated from its timestamps.
+struct TimingReport {
+  double sample_rate_hz = 0.0;   ///< 1 / median time step
+  double median_dt_s = 0.0;      ///< median time step
+  double min_dt_s = 0.0;         ///< shortest time step
+  double max_dt_s = 0.0;         ///< longest time step
+  double duration_s = 0.0;       ///< last minus first timestamp
+  std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * median_dt_s
+};
+
+/// Samples of one sensor as columns. `accel` and `t_s` are always present and
+/// of equal length; `gyro`, `mag` and `temp_C` are either empty (the channel is
+/// absent) or of the same length.
+class Recording {
+ public:
+  Recording() = default;
+
+  std::size_t size() const noexcept { return t_s.size(); }
+  bool empty() const noexcept { return t_s.empty(); }
+  bool has_gyro() const noexcept { return !gyro.empty(); }
+  bool has_mag() const noexcept { return !mag.empty(); }
+  bool has_temp() const noexcept { return !temp_C.empty(); }
+
+  /// Sample i as a struct (optional channels filled when present).
+  Sample sample(std::size_t i) const;
+
+  /// Appends a sample. The first sample decides which optional channels the
+  /// recording has; later samples must carry the same channels.
+  Status push_back(const Sample& s);
+
+  /// Checks column lengths, finiteness and that timestamps strictly increase.
+  /// The error names the sample index and channel.
+  Status validate() const;
+
+  /// A new recording with samples [begin, end).
+  Recording slice(std::size_t begin, std::size_t end) const;
+
+  /// Sample rate and gaps from the timestamps (needs >= 2 samples).
+  /// @param gap_factor a step longer than gap_factor * median step is a gap.
+  Result<TimingReport> timing(double gap_factor = 1.5) const;
+
+  std::vector<double> t_s;       ///< timestamps, seconds, strictly increasing
+  std::vector<Vec3> accel;       ///< accelerometer
+  std::vector<Vec3> gyro;        ///< gyroscope (empty when absent)
+  std::vector<Vec3> mag;         ///< magnetometer (empty when absent)
+  std::vector<double> temp_C;    ///< temperature (empty when absent)
+};
+
+}  // namespace imucal

@@ -1,0 +1,103 @@
+/// @file result.hpp
+/// @brief Error reporting of the C++ API: every fallible function returns a
+///        `Result<T>` (a value or an `Error`) or a `Status`; none throws.
+///
+/// The only exceptions that can escape the library are `std::bad_alloc` and
+/// `BadResultAccess`, which `Result::value()` throws when called on an error
+/// (a programming error of the caller; test with `ok()` first).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace imucal {
+
+/// What went wrong, coarsely. Numbered explicitly, only ever appended to
+/// (the C API mirrors these numbers).
+enum class ErrorCode : int {
+  ok = 0,
+  invalid_argument = 1,  ///< an argument is out of its domain (NaN, empty, wrong size)
+  io = 2,                ///< a file could not be opened, read, written or renamed
+  parse = 3,             ///< a file's content is malformed (line/column in the message)
+  degenerate = 4,        ///< data do not determine the result (poses not distinct, too few)
+  not_converged = 5,     ///< an iterative solver stopped before converging
+  out_of_range = 6,      ///< an index or identifier is unknown
+  unsupported = 7,       ///< a valid request this build or version cannot serve
+};
+
+/// Short static name of an error code ("invalid argument", ...).
+const char* to_string(ErrorCode code) noexcept;
+
+/// An error: a code and a message that names what is wrong and where.
+struct Error {
+  ErrorCode code = ErrorCode::invalid_argument;
+  std::string message;
+};
+
+/// Thrown by `Result::value()` when the result holds an error.
+class BadResultAccess : public std::logic_error {
+ public:
+  explicit BadResultAccess(const Error& e)
+      : std::logic_error("imucal: value() on an error result: " + e.message) {}
+};
+
+/// A value of type T or an Error.
+template <typename T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}         // NOLINT: implicit by design
+  Result(Error error) : v_(std::move(error)) {}     // NOLINT: implicit by design
+
+  bool ok() const noexcept { return v_.index() == 0; }
+  explicit operator bool() const noexcept { return ok(); }
+
+  const T& value() const& {
+    if (!ok()) throw BadResultAccess(std::get<1>(v_));
+    return std::get<0>(v_);
+  }
+  T& value() & {
+    if (!ok()) throw BadResultAccess(std::get<1>(v_));
+    return std::get<0>(v_);
+  }
+  T&& value() && {
+    if (!ok()) throw BadResultAccess(std::get<1>(v_));
+    return std::get<0>(std::move(v_));
+  }
+  const T& operator*() const& { return value(); }
+  T& operator*() & { return value(); }
+  const T* operator->() const { return &value(); }
+  T* operator->() { return &value(); }
+
+  /// The error; only meaningful when `!ok()`.
+  const Error& error() const {
+    static const Error none{ErrorCode::ok, ""};
+    return ok() ? none : std::get<1>(v_);
+  }
+
+ private:
+  std::variant<T, Error> v_;
+};
+
+/// Success or an Error, for functions that return nothing.
+class [[nodiscard]] Status {
+ public:
+  Status() = default;
+  Status(Error error) : error_(std::move(error)) {}  // NOLINT: implicit by design
+  static Status success() { return Status(); }
+
+  bool ok() const noexcept { return error_.code == ErrorCode::ok; }
+  explicit operator bool() const noexcept { return ok(); }
+  const Error& error() const noexcept { return error_; }
+
+ private:
+  Error error_{ErrorCode::ok, ""};
+};
+
+/// Builds an Error; shorthand used throughout the library.
+inline Error make_error(ErrorCode code, std::string message) {
+  return Error{code, std::move(message)};
+}
+
+}  // namespace imucal

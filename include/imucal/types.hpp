@@ -1,0 +1,33 @@
+/// @file types.hpp
+/// @brief Basic value types: 3-vectors and one timestamped sample.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+namespace imucal {
+
+/// A 3-vector in the sensor frame (right-handed). Units are those of the
+/// quantity it holds and are named by the field or function that carries it.
+using Vec3 = Eigen::Vector3d;
+/// A 3x3 matrix (calibration matrices, rotations).
+using Mat3 = Eigen::Matrix3d;
+
+/// Standard gravity, m/s^2 (CGPM 1901), for converting g to m/s^2.
+inline constexpr double kStandardGravity_mps2 = 9.80665;
+/// Pi, to double precision.
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDegPerRad = 180.0 / kPi;
+inline constexpr double kRadPerDeg = kPi / 180.0;
+
+/// One sample of an inertial sensor. The accelerometer reads specific force:
+/// a still sensor reads +1 g on the axis pointing up.
+struct Sample {
+  double t_s = 0.0;                 ///< timestamp, seconds
+  Vec3 accel = Vec3::Zero();        ///< accelerometer, in the recording's units (g, m/s^2 or counts)
+  std::optional<Vec3> gyro;         ///< gyroscope, in the recording's units (deg/s, rad/s or counts)
+  std::optional<Vec3> mag;          ///< magnetometer, in the recording's units
+  std::optional<double> temp_C;     ///< die temperature, degrees Celsius
+};
+
+}  // namespace imucal

@@ -1,0 +1,15 @@
+# The C++ library. Every src/*.cpp is part of it.
+file(GLOB IMUCAL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+file(GLOB IMUCAL_HEADERS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/imucal/*.hpp")
+
+add_library(imucal ${IMUCAL_SOURCES} ${IMUCAL_HEADERS})
+add_library(imucal::imucal ALIAS imucal)
+target_include_directories(imucal PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(imucal PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+imucal_target_defaults(imucal)
+set_target_properties(imucal PROPERTIES
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME imucal)

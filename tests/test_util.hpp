@@ -1,0 +1,69 @@
+// Shared helpers of the unit tests.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace imucal::test {
+
+/// Max |a - b| over all elements; fails the assertion with both matrices.
+template <typename A, typename B>
+::testing::AssertionResult eigen_near(const char* ea, const char* eb, const char*, const A& a,
+                                      const B& b, double tol) {
+  if (a.rows() != b.rows() || a.cols() != b.cols())
+    return ::testing::AssertionFailure() << ea << " and " << eb << " differ in shape";
+  const double d = (a - b).cwiseAbs().maxCoeff();
+  if (d <= tol) return ::testing::AssertionSuccess();
+  Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", "\n", "[", "]");
+  return ::testing::AssertionFailure() << "max |" << ea << " - " << eb << "| = " << d << " > "
+                                       << tol << "\n"
+                                       << ea << " =\n"
+                                       << a.format(fmt) << "\n"
+                                       << eb << " =\n"
+                                       << b.format(fmt);
+}
+
+#define EXPECT_EIGEN_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::imucal::test::eigen_near, a, b, tol)
+#define ASSERT_EIGEN_NEAR(a, b, tol) ASSERT_PRED_FORMAT3(::imucal::test::eigen_near, a, b, tol)
+
+/// The real-data folder (shared/data): $IMUCAL_DATA_DIR, else the CMake
+/// option IMUCAL_DATA_DIR; empty when neither is set.
+inline std::string data_dir() {
+  if (const char* env = std::getenv("IMUCAL_DATA_DIR"); env && *env) return env;
+  return IMUCAL_DATA_DIR_DEFAULT;
+}
+
+/// Skips the current test with a clear message when the real data are absent.
+#define IMUCAL_REQUIRE_DATA()                                                           \
+  do {                                                                                  \
+    if (::imucal::test::data_dir().empty())                                             \
+      GTEST_SKIP() << "real-data test skipped: set IMUCAL_DATA_DIR (or the CMake "      \
+                      "option IMUCAL_DATA_DIR) to the shared/data folder";              \
+  } while (0)
+
+/// A scratch folder for files the tests write.
+inline std::string tmp_dir() {
+  if (const char* env = std::getenv("IMUCAL_TEST_TMP_DIR"); env && *env) return env;
+  return IMUCAL_TEST_TMP_DIR;
+}
+
+/// Writes text to a file in tmp_dir() and returns its path.
+inline std::string write_tmp(const std::string& name, const std::string& text) {
+  const std::string path = tmp_dir() + "/" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace imucal::test
