@@ -1,7 +1,9 @@
 // Internal numeric helpers shared by the implementation files (not installed API).
 #pragma once
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <cmath>
 #include <sstream>
 #include <string>
 

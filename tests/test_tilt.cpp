@@ -1,0 +1,77 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "imucal/tilt.hpp"
+#include "test_util.hpp"
+
+using namespace imucal;
+
+TEST(Tilt, FlatZUp) {
+  auto t = tilt_from_accel(Vec3(0, 0, 1));
+  ASSERT_TRUE(t.ok());
+  EXPECT_EIGEN_NEAR(t->axis_to_vertical_rad, Vec3(kPi / 2, kPi / 2, 0), 1e-15);
+  EXPECT_NEAR(t->roll_rad, 0, 1e-15);
+  EXPECT_NEAR(t->pitch_rad, 0, 1e-15);
+  EXPECT_NEAR(t->magnitude, 1, 1e-15);
+}
+
+TEST(Tilt, KnownAngles) {
+  // Rolled 30 deg about x: gravity-up reads (0, sin30, cos30) in any units.
+  const double r = 30 * kRadPerDeg;
+  auto t = tilt_from_accel(Vec3(0, std::sin(r), std::cos(r)) * 9.81);
+  ASSERT_TRUE(t.ok());
+  EXPECT_NEAR(t->roll_rad, r, 1e-14);
+  EXPECT_NEAR(t->axis_to_vertical_rad.z(), r, 1e-14);
+  EXPECT_NEAR(t->axis_to_vertical_rad.y(), kPi / 2 - r, 1e-14);
+  EXPECT_NEAR(t->magnitude, 9.81, 1e-14);
+  // Pitched nose-up by 20 deg: x axis points 20 deg above horizontal, reads +sin20.
+  const double p = 20 * kRadPerDeg;
+  auto t2 = tilt_from_accel(Vec3(std::sin(p), 0, std::cos(p)));
+  EXPECT_NEAR(t2->pitch_rad, -p, 1e-14);
+  EXPECT_NEAR(*axis_angle_to_vertical(Vec3(std::sin(p), 0, std::cos(p)), 0), kPi / 2 - p, 1e-14);
+  // Upside down.
+  EXPECT_NEAR(*axis_angle_to_vertical(Vec3(0, 0, -1), 2), kPi, 1e-15);
+}
+
+TEST(Tilt, SmallAnglesAreAccurate) {
+  // acos(dot) loses half the digits near 0; the library must not.
+  const double e = 1e-9;
+  auto a = inclination_between(Vec3(0, 0, 1), Vec3(std::sin(e), 0, std::cos(e)));
+  ASSERT_TRUE(a.ok());
+  EXPECT_NEAR(*a, e, 1e-20);
+}
+
+TEST(Tilt, InclinationBetweenSensorsInDifferentUnits) {
+  auto a = inclination_between(Vec3(0, 0, 16384), Vec3(0, 9.80665, 0));
+  ASSERT_TRUE(a.ok());
+  EXPECT_NEAR(*a, kPi / 2, 1e-15);
+  EXPECT_NEAR(*angle_between(Vec3(1, 0, 0), Vec3(-1, 0, 0)), kPi, 1e-15);
+}
+
+TEST(Tilt, LegacyAxisAngle) {
+  // Lying +z up but tilted 1 deg about x: the old tool reports acos(a_y/|a|) = 89 deg.
+  const double r = 1 * kRadPerDeg;
+  const Vec3 a(0, std::sin(r), std::cos(r));
+  auto l = legacy_axis_angle(a, 2, 1);
+  ASSERT_TRUE(l.ok());
+  EXPECT_NEAR(*l * kDegPerRad, 89.0, 1e-12);
+  EXPECT_NEAR(*legacy_axis_angle(a, 2, 0) * kDegPerRad, 90.0, 1e-12);
+}
+
+TEST(Tilt, RejectsBadInput) {
+  auto z = tilt_from_accel(Vec3::Zero());
+  ASSERT_FALSE(z.ok());
+  EXPECT_NE(z.error().message.find("reading is zero"), std::string::npos);
+  auto n = tilt_from_accel(Vec3(0, std::nan(""), 1));
+  ASSERT_FALSE(n.ok());
+  EXPECT_NE(n.error().message.find("not finite"), std::string::npos);
+  auto ax = axis_angle_to_vertical(Vec3(0, 0, 1), 3);
+  ASSERT_FALSE(ax.ok());
+  EXPECT_EQ(ax.error().code, ErrorCode::out_of_range);
+  EXPECT_NE(ax.error().message.find("axis 3 is not 0 (x), 1 (y) or 2 (z)"), std::string::npos);
+  EXPECT_FALSE(legacy_axis_angle(Vec3(0, 0, 1), 2, 2).ok());
+  auto ib = inclination_between(Vec3(0, 0, 1), Vec3::Zero());
+  ASSERT_FALSE(ib.ok());
+  EXPECT_NE(ib.error().message.find("sensor b"), std::string::npos);
+}
