@@ -142,19 +142,23 @@ Result<TimingReport> Recording::timing(double gap_factor) const {
     median = 0.5 * (median + lower);
   }
   rep.median_dt_s = median;
-  rep.sample_rate_hz = 1.0 / median;
+  rep.duration_s = t_s.back() - t_s.front();
+  rep.mean_dt_s = rep.duration_s / static_cast<double>(dt.size());
+  rep.bursty = median < 0.5 * rep.mean_dt_s;
+  const double nominal = rep.bursty ? rep.mean_dt_s : median;
+  rep.nominal_dt_s = nominal;
+  rep.sample_rate_hz = 1.0 / nominal;
   const auto [mn, mx] = std::minmax_element(dt.begin(), dt.end());
   rep.min_dt_s = *mn;
   rep.max_dt_s = *mx;
-  rep.duration_s = t_s.back() - t_s.front();
   for (std::size_t i = 0; i < dt.size(); ++i) {
-    if (dt[i] > gap_factor * median) {
+    if (dt[i] > gap_factor * nominal) {
       TimeGap g;
       g.index = i + 1;
       g.t_before_s = t_s[i];
       g.t_after_s = t_s[i + 1];
       g.duration_s = dt[i];
-      const double steps = std::round(dt[i] / median);
+      const double steps = std::round(dt[i] / nominal);
       g.missing = steps >= 1.0 ? static_cast<std::size_t>(steps) - 1 : 0;
       rep.gaps.push_back(g);
     }

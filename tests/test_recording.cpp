@@ -65,6 +65,26 @@ TEST(Recording, TimingAndGaps) {
   EXPECT_NEAR(t->duration_s, 1004.0 / 200.0, 1e-9);
 }
 
+TEST(Recording, BurstyTimestampsUseTheMeanStep) {
+  // Host-side timestamps of buffered reads: 5 samples 2 ms apart, then a 42 ms
+  // pause, i.e. 100 Hz on average.
+  Recording r;
+  double t = 0.0;
+  for (int i = 0; i < 500; ++i) {
+    Sample s;
+    s.t_s = t;
+    t += (i % 5 == 4) ? 0.042 : 0.002;
+    ASSERT_TRUE(r.push_back(s).ok());
+  }
+  auto tm = r.timing();
+  ASSERT_TRUE(tm.ok());
+  EXPECT_TRUE(tm->bursty);
+  EXPECT_NEAR(tm->median_dt_s, 0.002, 1e-12);
+  EXPECT_NEAR(tm->sample_rate_hz, 100.0, 1.0);
+  Recording regular_rec = regular(100, 100);
+  EXPECT_FALSE(regular_rec.timing()->bursty);
+}
+
 TEST(Recording, TimingNeedsTwoIncreasingSamples) {
   Recording r = regular(1, 100);
   EXPECT_NE(r.timing().error().message.find("at least 2 samples"), std::string::npos);

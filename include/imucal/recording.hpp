@@ -22,13 +22,21 @@ struct TimeGap {
 };
 
 /// Timing of a recording as estimated from its timestamps.
+///
+/// The nominal step is the median time step, unless the timestamps come in
+/// bursts (host-side timestamps of buffered USB/BLE reads: the median step is
+/// less than half the mean step); then the nominal step is the mean step,
+/// (last - first) / (n - 1), and `bursty` is set.
 struct TimingReport {
-  double sample_rate_hz = 0.0;   ///< 1 / median time step
+  double sample_rate_hz = 0.0;   ///< 1 / nominal_dt_s
+  double nominal_dt_s = 0.0;     ///< the nominal time step (see above)
   double median_dt_s = 0.0;      ///< median time step
+  double mean_dt_s = 0.0;        ///< (last - first) / (n - 1)
+  bool bursty = false;           ///< timestamps come in bursts (median < mean / 2)
   double min_dt_s = 0.0;         ///< shortest time step
   double max_dt_s = 0.0;         ///< longest time step
   double duration_s = 0.0;       ///< last minus first timestamp
-  std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * median_dt_s
+  std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * nominal_dt_s
 };
 
 /// Samples of one sensor as columns. `accel` and `t_s` are always present and
@@ -59,7 +67,7 @@ class Recording {
   Recording slice(std::size_t begin, std::size_t end) const;
 
   /// Sample rate and gaps from the timestamps (needs >= 2 samples).
-  /// @param gap_factor a step longer than gap_factor * median step is a gap.
+  /// @param gap_factor a step longer than gap_factor * nominal step is a gap.
   Result<TimingReport> timing(double gap_factor = 1.5) const;
 
   std::vector<double> t_s;       ///< timestamps, seconds, strictly increasing
