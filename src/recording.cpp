@@ -151,7 +151,11 @@ Result<TimingReport> Recording::timing(double gap_factor) const {
   const auto [mn, mx] = std::minmax_element(dt.begin(), dt.end());
   rep.min_dt_s = *mn;
   rep.max_dt_s = *mx;
-  for (std::size_t i = 0; i < dt.size(); ++i) {
+  for (std::size_t i = 0; i < size(); ++i)
+    rep.max_clock_deviation_s =
+        std::max(rep.max_clock_deviation_s,
+                 std::abs(t_s[i] - (t_s[0] + static_cast<double>(i) * rep.mean_dt_s)));
+  for (std::size_t i = 0; i < dt.size() && !rep.bursty; ++i) {
     if (dt[i] > gap_factor * nominal) {
       TimeGap g;
       g.index = i + 1;

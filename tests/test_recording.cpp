@@ -81,6 +81,8 @@ TEST(Recording, BurstyTimestampsUseTheMeanStep) {
   EXPECT_TRUE(tm->bursty);
   EXPECT_NEAR(tm->median_dt_s, 0.002, 1e-12);
   EXPECT_NEAR(tm->sample_rate_hz, 100.0, 1.0);
+  EXPECT_TRUE(tm->gaps.empty());
+  EXPECT_NEAR(tm->max_clock_deviation_s, 0.032, 0.002);  // 4th of a burst: 8 ms vs 40 ms
   Recording regular_rec = regular(100, 100);
   EXPECT_FALSE(regular_rec.timing()->bursty);
 }

@@ -26,7 +26,11 @@ struct TimeGap {
 /// The nominal step is the median time step, unless the timestamps come in
 /// bursts (host-side timestamps of buffered USB/BLE reads: the median step is
 /// less than half the mean step); then the nominal step is the mean step,
-/// (last - first) / (n - 1), and `bursty` is set.
+/// (last - first) / (n - 1), and `bursty` is set. Single steps of bursty
+/// timestamps say nothing about lost samples (a long pause is followed by a
+/// burst that catches up), so `gaps` is left empty for them and
+/// `max_clock_deviation_s` tells how far the timestamps stray from a uniform
+/// clock at the mean rate.
 struct TimingReport {
   double sample_rate_hz = 0.0;   ///< 1 / nominal_dt_s
   double nominal_dt_s = 0.0;     ///< the nominal time step (see above)
@@ -36,7 +40,10 @@ struct TimingReport {
   double min_dt_s = 0.0;         ///< shortest time step
   double max_dt_s = 0.0;         ///< longest time step
   double duration_s = 0.0;       ///< last minus first timestamp
-  std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * nominal_dt_s
+  /// Largest |t_i - (t_0 + i * mean_dt_s)|, seconds: the timestamp jitter
+  /// against a uniform clock (small for regular data without gaps).
+  double max_clock_deviation_s = 0.0;
+  std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * nominal_dt_s (none when bursty)
 };
 
 /// Samples of one sensor as columns. `accel` and `t_s` are always present and
