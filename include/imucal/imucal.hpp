@@ -11,3 +11,8 @@
 #include "imucal/bias.hpp"
 #include "imucal/gram_schmidt.hpp"
 #include "imucal/tilt.hpp"
+#include "imucal/still.hpp"
+#include "imucal/procedure.hpp"
+#include "imucal/sim.hpp"
+#include "imucal/recording_io.hpp"
+#include "imucal/calibration_io.hpp"

@@ -1,0 +1,8 @@
+# Google Benchmark programs: bench/bench_<concept>.cpp, each with its baseline in the same binary.
+function(imucal_add_benchmark name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE imucal::imucal benchmark::benchmark)
+  imucal_target_defaults(${name})
+endfunction()
+
+imucal_add_benchmark(bench_core)

@@ -1,0 +1,577 @@
+// imucal: command-line tool of libimucal.
+//
+//   imucal stats       statistics of a recording (whole, per segment, per still interval)
+//   imucal calibrate   calibrate an accelerometer from a recording (--method gram-schmidt)
+//   imucal apply       apply a calibration file to a recording
+//   imucal check-pose  check that a still sensor lies in a required pose
+//   imucal demo        simulate a sensor, calibrate it, and compare with the truth
+//
+// Exit status: 0 success, 1 error (message on stderr), 3 check-pose out of tolerance,
+// CLI11's codes for bad command lines.
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "imucal/imucal.hpp"
+#include "report.hpp"
+
+using namespace imucal;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kExitError = 1;
+constexpr int kExitOutOfTolerance = 3;
+
+/// Options shared by the commands that read a recording.
+struct InputOptions {
+  std::string input;
+  std::string columns;
+  std::size_t skip_lines = 0;
+  double rate_hz = 0.0;
+};
+
+void add_input_options(CLI::App* cmd, InputOptions& o) {
+  cmd->add_option("--input,-i", o.input, "Recording (CSV with a header, or headerless with --columns)")
+      ->required();
+  cmd->add_option("--columns", o.columns,
+                  "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
+  cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
+  cmd->add_option("--rate", o.rate_hz, "Sample rate (Hz) of a file without a time column")
+      ->check(CLI::PositiveNumber);
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream is(s);
+  while (std::getline(is, cur, sep)) out.push_back(cur);
+  return out;
+}
+
+Result<double> parse_number(const std::string& s, const std::string& what) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
+    return v;
+  } catch (const std::exception&) {
+    return make_error(ErrorCode::invalid_argument, what + ": '" + s + "' is not a finite number");
+  }
+}
+
+Result<Vec3> parse_vec3(const std::string& s, const std::string& what) {
+  const auto parts = split(s, ',');
+  if (parts.size() != 3)
+    return make_error(ErrorCode::invalid_argument,
+                      what + ": expected three comma-separated numbers x,y,z, got '" + s + "'");
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    auto n = parse_number(parts[static_cast<std::size_t>(i)], what);
+    if (!n) return n.error();
+    v(i) = *n;
+  }
+  return v;
+}
+
+Result<std::vector<SampleRange>> parse_segments(const std::string& s) {
+  std::vector<SampleRange> out;
+  for (const auto& part : split(s, ',')) {
+    const auto ab = split(part, ':');
+    if (ab.size() != 2)
+      return make_error(ErrorCode::invalid_argument,
+                        "--segments: expected begin:end sample ranges separated by commas, got '" +
+                            part + "'");
+    try {
+      std::size_t u1 = 0, u2 = 0;
+      const unsigned long long b = std::stoull(ab[0], &u1), e = std::stoull(ab[1], &u2);
+      if (u1 != ab[0].size() || u2 != ab[1].size() || b >= e) throw std::invalid_argument(part);
+      out.emplace_back(static_cast<std::size_t>(b), static_cast<std::size_t>(e));
+    } catch (const std::exception&) {
+      return make_error(ErrorCode::invalid_argument,
+                        "--segments: '" + part + "' is not a range begin:end with begin < end");
+    }
+  }
+  return out;
+}
+
+/// "+x" / "-Z" / "z" -> unit vector.
+Result<Vec3> parse_axis_target(const std::string& s) {
+  std::string t = s;
+  double sign = 1.0;
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
+    sign = t[0] == '-' ? -1.0 : 1.0;
+    t = t.substr(1);
+  }
+  if (t.size() == 1) {
+    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(t[0])));
+    if (c >= 'x' && c <= 'z') return Vec3(sign * Vec3::Unit(c - 'x'));
+  }
+  return make_error(ErrorCode::invalid_argument,
+                    "--target: '" + s + "' is not one of +x, -x, +y, -y, +z, -z");
+}
+
+Result<Recording> load_input(const InputOptions& o) {
+  CsvReadOptions ro;
+  if (!o.columns.empty()) ro.columns = split(o.columns, ',');
+  ro.skip_lines = o.skip_lines;
+  if (o.rate_hz > 0) ro.sample_rate_hz = o.rate_hz;
+  return read_recording_csv(o.input, ro);
+}
+
+int fail(const Error& e) {
+  std::cerr << "imucal: error: " << e.message << "\n";
+  return kExitError;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+Status save_accel_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
+                              const std::string& method) {
+  if (ends_with(path, ".csv")) return save_calibration_csv(path, cal);
+  CalibrationFile f;
+  f.accelerometer = CalibrationBlock{cal, gravity, method};
+  return save_calibration_json(path, f);
+}
+
+// ---------------------------------------------------------------- stats
+struct StatsArgs {
+  InputOptions in;
+  std::string segments;
+  bool still = false;
+  double window_s = 0.5, min_still_s = 1.0;
+  bool json_out = false;
+};
+
+int cmd_stats(const StatsArgs& a) {
+  auto rec = load_input(a.in);
+  if (!rec) return fail(rec.error());
+  auto timing = rec->timing();
+  if (!timing) return fail(timing.error());
+
+  std::vector<SampleRange> blocks;
+  std::optional<StillDetection> det;
+  if (!a.segments.empty()) {
+    auto s = parse_segments(a.segments);
+    if (!s) return fail(s.error());
+    blocks = *s;
+  } else if (a.still) {
+    StillOptions so;
+    so.window_s = a.window_s;
+    so.min_duration_s = a.min_still_s;
+    auto d = detect_still(*rec, so);
+    if (!d) return fail(d.error());
+    for (const auto& iv : d->intervals) blocks.emplace_back(iv.begin, iv.end);
+    det = *d;
+  } else {
+    blocks.emplace_back(0, rec->size());
+  }
+
+  json jblocks = json::array();
+  std::ostringstream text;
+  cli::print_timing(text, *rec, *timing);
+  if (det) cli::print_detection(text, *det);
+  for (const auto& [b, e] : blocks) {
+    if (e > rec->size())
+      return fail(make_error(ErrorCode::out_of_range,
+                             "--segments: range " + std::to_string(b) + ":" + std::to_string(e) +
+                                 " is past the " + std::to_string(rec->size()) + " samples"));
+    json jb{{"begin", b}, {"end", e}, {"t_begin_s", rec->t_s[b]}, {"t_end_s", rec->t_s[e - 1]}};
+    text << "\nsamples " << b << "-" << e << " (" << rec->t_s[b] << " - " << rec->t_s[e - 1]
+         << " s)\n";
+    auto sa = block_stats(rec->accel, b, e);
+    if (!sa) return fail(sa.error());
+    jb["accel"] = cli::to_json(*sa);
+    cli::print_stats(text, "accelerometer", *sa, 6);
+    if (rec->has_gyro()) {
+      auto sg = block_stats(rec->gyro, b, e);
+      if (!sg) return fail(sg.error());
+      jb["gyro"] = cli::to_json(*sg);
+      cli::print_stats(text, "gyroscope", *sg, 6);
+    }
+    if (rec->has_mag()) {
+      auto sm = block_stats(rec->mag, b, e);
+      if (!sm) return fail(sm.error());
+      jb["mag"] = cli::to_json(*sm);
+      cli::print_stats(text, "magnetometer", *sm, 6);
+    }
+    if (rec->has_temp()) {
+      RunningStats t;
+      for (std::size_t i = b; i < e; ++i) t.push(Vec3::Constant(rec->temp_C[i]));
+      const BlockStats st = t.stats();
+      jb["temp_C"] = {{"mean", st.mean.x()}, {"std", st.std.x()}, {"min", st.min.x()},
+                      {"max", st.max.x()}};
+      text << "  temperature: mean " << st.mean.x() << " C, std " << st.std.x() << ", min "
+           << st.min.x() << ", max " << st.max.x() << "\n";
+    }
+    jblocks.push_back(jb);
+  }
+  if (a.json_out) {
+    json out{{"input", a.in.input}, {"samples", rec->size()}, {"timing", cli::to_json(*timing)},
+             {"blocks", jblocks}};
+    if (det) out["still_detection"] = cli::to_json(*det);
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::cout << text.str();
+  }
+  return 0;
+}
+
+// ------------------------------------------------------------ calibrate
+struct CalibrateArgs {
+  InputOptions in;
+  std::string method = "gram-schmidt";
+  std::string output;
+  std::string bias = "auto";
+  std::string segments;
+  double gravity = 1.0;
+  double input_gravity = 0.0;
+  double window_s = 0.5, min_still_s = 1.0, threshold = 0.0;
+  bool json_out = false;
+};
+
+int cmd_calibrate(const CalibrateArgs& a) {
+  auto rec = load_input(a.in);
+  if (!rec) return fail(rec.error());
+  TableProcedureOptions o;
+  o.method.gravity = a.gravity;
+  o.method.input_gravity = a.input_gravity;
+  o.still.window_s = a.window_s;
+  o.still.min_duration_s = a.min_still_s;
+  o.still.accel_threshold = a.threshold;
+  if (a.bias != "auto") {
+    auto b = parse_vec3(a.bias, "--bias");
+    if (!b) return fail(b.error());
+    o.bias = *b;
+  }
+  if (!a.segments.empty()) {
+    auto s = parse_segments(a.segments);
+    if (!s) return fail(s.error());
+    o.segments = *s;
+  }
+  auto r = run_table_procedure(*rec, o);
+  if (!r) return fail(r.error());
+  if (!a.output.empty()) {
+    if (auto st = save_accel_calibration(a.output, r->result.calibration, a.gravity, a.method); !st)
+      return fail(st.error());
+  }
+  if (a.json_out) {
+    json out = cli::to_json(*r, a.gravity);
+    out["input"] = a.in.input;
+    if (!a.output.empty()) out["output"] = a.output;
+    std::cout << out.dump(2) << "\n";
+  } else {
+    if (r->detection) cli::print_detection(std::cout, *r->detection);
+    std::cout << "\n";
+    cli::print_table_procedure(std::cout, *r, a.gravity);
+    if (!a.output.empty()) std::cout << "saved: " << a.output << "\n";
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------- apply
+struct ApplyArgs {
+  InputOptions in;
+  std::string calibration, output;
+  bool json_out = false;
+};
+
+int cmd_apply(const ApplyArgs& a) {
+  auto cal = load_calibration(a.calibration);
+  if (!cal) return fail(cal.error());
+  auto rec = load_input(a.in);
+  if (!rec) return fail(rec.error());
+  std::vector<std::string> applied;
+  const auto apply_block = [&](const std::optional<CalibrationBlock>& blk, std::vector<Vec3>& col,
+                               const char* name) {
+    if (!blk || col.empty()) return;
+    for (auto& v : col) v = blk->cal.apply(v);
+    applied.emplace_back(name);
+  };
+  apply_block(cal->accelerometer, rec->accel, "accelerometer");
+  apply_block(cal->gyroscope, rec->gyro, "gyroscope");
+  apply_block(cal->magnetometer, rec->mag, "magnetometer");
+  if (applied.empty())
+    return fail(make_error(ErrorCode::invalid_argument,
+                           "'" + a.calibration + "' calibrates no channel that '" + a.in.input +
+                               "' has"));
+  if (auto st = write_recording_csv(a.output, *rec); !st) return fail(st.error());
+  if (a.json_out) {
+    std::cout << json{{"input", a.in.input}, {"output", a.output}, {"samples", rec->size()},
+                      {"applied", applied}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "applied";
+    for (const auto& s : applied) std::cout << " " << s;
+    std::cout << " calibration to " << rec->size() << " samples -> " << a.output << "\n";
+  }
+  return 0;
+}
+
+// ----------------------------------------------------------- check-pose
+struct CheckPoseArgs {
+  InputOptions in;
+  std::string target = "+z";
+  std::string calibration;
+  double tolerance_deg = 2.0;
+  double window_s = 0.5, min_still_s = 1.0;
+  bool json_out = false;
+};
+
+int cmd_check_pose(const CheckPoseArgs& a) {
+  auto target = parse_axis_target(a.target);
+  if (!target) return fail(target.error());
+  auto rec = load_input(a.in);
+  if (!rec) return fail(rec.error());
+  std::optional<CalibrationBlock> cal;
+  if (!a.calibration.empty()) {
+    auto c = load_calibration(a.calibration);
+    if (!c) return fail(c.error());
+    if (!c->accelerometer)
+      return fail(make_error(ErrorCode::invalid_argument,
+                             "'" + a.calibration + "' has no accelerometer calibration"));
+    cal = c->accelerometer;
+    for (auto& v : rec->accel) v = cal->cal.apply(v);
+  }
+  // Use the longest still interval; the whole recording when none is found.
+  StillOptions so;
+  so.window_s = a.window_s;
+  so.min_duration_s = a.min_still_s;
+  auto det = detect_still(*rec, so);
+  if (!det) return fail(det.error());
+  SampleRange block{0, rec->size()};
+  bool still = false;
+  for (const auto& iv : det->intervals) {
+    if (!still || iv.end - iv.begin > block.second - block.first) block = {iv.begin, iv.end};
+    still = true;
+  }
+  auto stats = block_stats(rec->accel, block.first, block.second);
+  if (!stats) return fail(stats.error());
+  auto tilt = tilt_from_accel(stats->mean);
+  if (!tilt) return fail(tilt.error());
+  const double err_deg = *angle_between(stats->mean, *target) * kDegPerRad;
+  const bool ok = still && err_deg <= a.tolerance_deg;
+  // The rotation that brings the measured up direction onto the target.
+  const Vec3 axis = tilt->up.cross(*target);
+  const Vec3 axis_unit = axis.norm() > 1e-12 ? Vec3(axis.normalized()) : Vec3::Zero();
+
+  if (a.json_out) {
+    json out{{"input", a.in.input},
+             {"target", cli::to_json(*target)},
+             {"still", still},
+             {"samples", {block.first, block.second}},
+             {"mean", cli::to_json(stats->mean)},
+             {"u_a", cli::to_json(stats->u_a)},
+             {"up", cli::to_json(tilt->up)},
+             {"nearest_pose", nearest_canonical_pose(stats->mean)},
+             {"error_deg", err_deg},
+             {"tolerance_deg", a.tolerance_deg},
+             {"within_tolerance", ok},
+             {"axis_to_vertical_deg", cli::to_json(Vec3(tilt->axis_to_vertical_rad * kDegPerRad))},
+             {"roll_deg", tilt->roll_rad * kDegPerRad},
+             {"pitch_deg", tilt->pitch_rad * kDegPerRad},
+             {"magnitude", tilt->magnitude},
+             {"correction_axis", cli::to_json(axis_unit)},
+             {"correction_deg", err_deg},
+             {"calibrated", cal.has_value()}};
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("samples %zu-%zu (%s)\n", block.first, block.second,
+                still ? "longest still interval" : "no still interval found: whole recording");
+    std::printf("mean reading   (%.5f, %.5f, %.5f)%s, |a| = %.5f\n", stats->mean.x(),
+                stats->mean.y(), stats->mean.z(), cal ? " calibrated" : " raw", tilt->magnitude);
+    std::printf("nearest pose   %s\n", nearest_canonical_pose(stats->mean).c_str());
+    std::printf("axis to vertical (deg)   x %.3f   y %.3f   z %.3f\n",
+                tilt->axis_to_vertical_rad.x() * kDegPerRad,
+                tilt->axis_to_vertical_rad.y() * kDegPerRad,
+                tilt->axis_to_vertical_rad.z() * kDegPerRad);
+    std::printf("roll %.3f deg, pitch %.3f deg\n", tilt->roll_rad * kDegPerRad,
+                tilt->pitch_rad * kDegPerRad);
+    std::printf("target %s: off by %.3f deg (tolerance %.3f deg) -> %s\n", a.target.c_str(),
+                err_deg, a.tolerance_deg, ok ? "OK" : (still ? "OUT OF TOLERANCE" : "NOT STILL"));
+    if (!ok && axis_unit.norm() > 0)
+      std::printf("correction: rotate %.3f deg about sensor axis (%.3f, %.3f, %.3f)\n", err_deg,
+                  axis_unit.x(), axis_unit.y(), axis_unit.z());
+  }
+  return ok ? 0 : kExitOutOfTolerance;
+}
+
+// ----------------------------------------------------------------- demo
+struct DemoArgs {
+  std::string output = "demo-calibration.json";
+  std::string recording;
+  std::uint64_t seed = 2026;
+  bool json_out = false;
+};
+
+int cmd_demo(const DemoArgs& a) {
+  // An MPU-6050 at +-2 g (16384 LSB/g) with realistic errors: scale +-3 %, axes
+  // 0.3-0.6 deg off orthogonal, bias tens of mg, chip rotated 0.4 deg in its box.
+  SimSensor sensor;
+  Mat3 A;  // raw counts = A * f_g + b: lower triangular = the method's frame
+  const double lsb = 16384.0;
+  A << 1.021 * lsb, 0, 0,                                             //
+      std::sin(0.5 * kRadPerDeg) * 0.987 * lsb, 0.987 * lsb, 0,        //
+      std::sin(-0.3 * kRadPerDeg) * 1.013 * lsb, std::sin(0.6 * kRadPerDeg) * 1.013 * lsb,
+      1.013 * lsb;
+  sensor.accel.S = A.inverse();
+  sensor.accel.b = Vec3(0.035, -0.021, 0.047) * lsb;
+  sensor.accel_noise_density = 400e-6 * lsb;  // 400 ug/sqrt(Hz), the MPU-6050 datasheet figure
+  sensor.accel_lsb = 1.0;
+  sensor.accel_full_scale = 32767.0;
+  sensor.gyro.S = Mat3::Identity() / 131.0;
+  sensor.gyro.b = Vec3(40, -25, 12);
+  sensor.gyro_noise_density = 0.005 * 131.0;
+  sensor.gyro_lsb = 1.0;
+  sensor.with_temp = true;
+  sensor.mounting = Eigen::AngleAxisd(0.4 * kRadPerDeg, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  SimOptions so;
+  so.rate_hz = 100.0;
+  so.seed = a.seed;
+  auto sim = simulate(sensor, gram_schmidt_poses(8.0, 3.0), so);
+  if (!sim) return fail(sim.error());
+  if (!a.recording.empty())
+    if (auto st = write_recording_csv(a.recording, sim->recording); !st) return fail(st.error());
+
+  TableProcedureOptions o;
+  o.method.gravity = 1.0;
+  o.method.input_gravity = lsb;
+  auto r = run_table_procedure(sim->recording, o);
+  if (!r) return fail(r.error());
+  if (auto st = save_accel_calibration(a.output, r->result.calibration, 1.0, "gram-schmidt"); !st)
+    return fail(st.error());
+
+  // The truth in the method's frame: the method returns S in the frame of the
+  // sensor's own x axis and x-y plane, which is the frame A is written in.
+  const Mat3& S_true = sensor.accel.S;
+  const Mat3& S_rec = r->result.calibration.S;
+  const Vec3 b_err = r->result.calibration.b - sensor.accel.b;
+  const auto rel_err = [&](const Mat3& S) {
+    return (S - S_true).cwiseAbs().maxCoeff() / S_true.cwiseAbs().maxCoeff();
+  };
+  const double s_err = rel_err(S_rec);
+  // The method itself, fed the true bias: what remains is noise.
+  std::array<Vec3, 3> means;
+  for (int j = 0; j < 3; ++j) means[j] = r->raw_stats[j].mean;
+  auto exact = gram_schmidt_calibrate(means, sensor.accel.b, o.method);
+  if (!exact) return fail(exact.error());
+  const double s_err_true_bias = rel_err(exact->calibration.S);
+  if (a.json_out) {
+    json out = cli::to_json(*r, 1.0);
+    out["true_matrix"] = cli::to_json(S_true);
+    out["true_bias"] = cli::to_json(sensor.accel.b);
+    out["bias_error"] = cli::to_json(b_err);
+    out["matrix_max_relative_error"] = s_err;
+    out["matrix_max_relative_error_true_bias"] = s_err_true_bias;
+    out["output"] = a.output;
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "imucal demo: a simulated MPU-6050 (+-2 g, 16384 LSB/g, 400 ug/sqrt(Hz), 100 Hz)\n"
+               "lies on a levelled table +X up, +Y up, +Z up for 8 s each, turned by hand in "
+               "between.\n\n";
+  cli::print_detection(std::cout, *r->detection);
+  std::cout << "\n";
+  cli::print_table_procedure(std::cout, *r, 1.0);
+  std::cout << "\nrecovered vs true\n";
+  cli::print_matrix(std::cout, "  true S:", S_true, 9);
+  cli::print_matrix(std::cout, "  recovered S:", S_rec, 9);
+  std::printf("  max |S error| / max|S| = %.2e with the 3-pose bias, %.2e with the true bias\n",
+              s_err, s_err_true_bias);
+  std::printf("  true bias      (%.2f, %.2f, %.2f) counts\n", sensor.accel.b.x(), sensor.accel.b.y(),
+              sensor.accel.b.z());
+  std::printf("  recovered bias (%.2f, %.2f, %.2f) counts  [%s]\n", r->result.calibration.b.x(),
+              r->result.calibration.b.y(), r->result.calibration.b.z(), r->bias_source.c_str());
+  std::printf("  bias error     (%.2f, %.2f, %.2f) counts = (%.2f, %.2f, %.2f) mg\n", b_err.x(),
+              b_err.y(), b_err.z(), b_err.x() / lsb * 1e3, b_err.y() / lsb * 1e3,
+              b_err.z() / lsb * 1e3);
+  std::printf("  (the 3-pose bias rule carries g*sin(e)/2 for every axis tilted by e toward the\n"
+              "   up direction, by skew or mounting; six opposite poses remove it)\n");
+  std::cout << "\nsaved: " << a.output << "\n";
+  if (!a.recording.empty()) std::cout << "recording: " << a.recording << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"imucal: calibrate and check inertial sensors (libimucal " +
+               std::string(version_string()) + ")"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(version_string()));
+
+  StatsArgs stats;
+  auto* c_stats = app.add_subcommand("stats", "Statistics of a recording: mean, min, max, std, u_A");
+  add_input_options(c_stats, stats.in);
+  c_stats->add_option("--segments", stats.segments, "Sample ranges begin:end[,begin:end...]");
+  c_stats->add_flag("--still", stats.still, "Statistics of each detected still interval");
+  c_stats->add_option("--window-s", stats.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
+  c_stats->add_option("--min-still-s", stats.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+  c_stats->add_flag("--json", stats.json_out, "Machine-readable output");
+
+  CalibrateArgs cal;
+  auto* c_cal = app.add_subcommand("calibrate", "Calibrate the accelerometer from a recording");
+  add_input_options(c_cal, cal.in);
+  c_cal->add_option("--method", cal.method, "Calibration method")
+      ->check(CLI::IsMember({"gram-schmidt"}));
+  c_cal->add_option("--output,-o", cal.output, "Calibration file to write (.json or .csv)");
+  c_cal->add_option("--bias", cal.bias, "auto (3-pose rule) or x,y,z in raw units");
+  c_cal->add_option("--segments", cal.segments, "The three pose ranges begin:end,begin:end,begin:end");
+  c_cal->add_option("--gravity", cal.gravity, "Magnitude calibrated output has at rest (1 = g)")
+      ->check(CLI::PositiveNumber);
+  c_cal->add_option("--input-gravity", cal.input_gravity,
+                    "Gravity in raw units (16384 for counts at +-2 g); default = --gravity")
+      ->check(CLI::NonNegativeNumber);
+  c_cal->add_option("--window-s", cal.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
+  c_cal->add_option("--min-still-s", cal.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+  c_cal->add_option("--threshold", cal.threshold, "Accel variance threshold (raw units^2), 0 = automatic")
+      ->check(CLI::NonNegativeNumber);
+  c_cal->add_flag("--json", cal.json_out, "Machine-readable output");
+
+  ApplyArgs ap;
+  auto* c_apply = app.add_subcommand("apply", "Apply a calibration file to a recording");
+  add_input_options(c_apply, ap.in);
+  c_apply->add_option("--calibration,-c", ap.calibration, "Calibration file (.json or .csv)")->required();
+  c_apply->add_option("--output,-o", ap.output, "Calibrated recording (CSV)")->required();
+  c_apply->add_flag("--json", ap.json_out, "Machine-readable output");
+
+  CheckPoseArgs cp;
+  auto* c_cp = app.add_subcommand("check-pose", "Check that a still sensor is in a required pose");
+  add_input_options(c_cp, cp.in);
+  c_cp->add_option("--target", cp.target, "Required up axis: +x, -x, +y, -y, +z, -z");
+  c_cp->add_option("--tolerance-deg", cp.tolerance_deg, "Allowed angle, degrees")->check(CLI::PositiveNumber);
+  c_cp->add_option("--calibration,-c", cp.calibration, "Calibrate the accelerometer first");
+  c_cp->add_option("--window-s", cp.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
+  c_cp->add_option("--min-still-s", cp.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+  c_cp->add_flag("--json", cp.json_out, "Machine-readable output");
+
+  DemoArgs demo;
+  auto* c_demo = app.add_subcommand("demo", "Simulate a sensor, calibrate it, compare with the truth");
+  c_demo->add_option("--output,-o", demo.output, "Calibration file to write");
+  c_demo->add_option("--recording", demo.recording, "Also write the simulated recording (CSV)");
+  c_demo->add_option("--seed", demo.seed, "Random seed of the simulation");
+  c_demo->add_flag("--json", demo.json_out, "Machine-readable output");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*c_stats) return cmd_stats(stats);
+    if (*c_cal) return cmd_calibrate(cal);
+    if (*c_apply) return cmd_apply(ap);
+    if (*c_cp) return cmd_check_pose(cp);
+    if (*c_demo) return cmd_demo(demo);
+  } catch (const std::exception& e) {
+    std::cerr << "imucal: internal error: " << e.what() << "\n";
+    return kExitError;
+  }
+  return kExitError;
+}

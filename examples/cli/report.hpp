@@ -1,0 +1,30 @@
+// Text and JSON reports of the imucal tool.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "imucal/imucal.hpp"
+
+namespace imucal::cli {
+
+nlohmann::json to_json(const Vec3& v);
+nlohmann::json to_json(const Mat3& m);
+nlohmann::json to_json(const BlockStats& s);
+nlohmann::json to_json(const TimingReport& t);
+nlohmann::json to_json(const StillDetection& d);
+nlohmann::json to_json(const TableProcedureResult& r, double gravity);
+
+/// Recording summary: samples, channels, rate, duration, gaps.
+void print_timing(std::ostream& os, const Recording& rec, const TimingReport& t);
+/// One block's statistics as a small table (rows mean, std, min, max, u_A, 2u_A, 3u_A).
+void print_stats(std::ostream& os, const std::string& title, const BlockStats& s, int precision);
+/// The still intervals found.
+void print_detection(std::ostream& os, const StillDetection& d);
+/// The before/after parameter table of the table procedure.
+void print_table_procedure(std::ostream& os, const TableProcedureResult& r, double gravity);
+/// A 3x3 matrix, indented.
+void print_matrix(std::ostream& os, const std::string& title, const Mat3& m, int precision);
+
+}  // namespace imucal::cli

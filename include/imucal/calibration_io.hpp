@@ -1,0 +1,142 @@
+/// @file calibration_io.hpp
+/// @brief Reading and writing calibrations: the imucal JSON file (all triads
+///        of a sensor) and the reference tool's CSV (one triad).
+///
+/// JSON schema, version 1 (keys may be added in later versions, never renamed;
+/// unknown keys are ignored when reading):
+/// @code{.json}
+/// {
+///   "format": "imucal-calibration",
+///   "version": 1,
+///   "accelerometer": {
+///     "matrix": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+///     "bias": [0.0, 0.0, 0.0],
+///     "gravity": 1.0,
+///     "method": "gram-schmidt"
+///   },
+///   "gyroscope": { ... },
+///   "magnetometer": { ... }
+/// }
+/// @endcode
+/// Each block means `calibrated = matrix * (raw - bias)`; "matrix" and "bias"
+/// are required, "gravity" (default 1) and "method" (default "") optional. At
+/// least one block must be present.
+///
+/// CSV (the reference tool's format): four rows of three comma-separated
+/// numbers, the rows of S and then the bias b. Blank lines and lines starting
+/// with `#` are ignored.
+///
+/// Every rejection of a file's content is an ErrorCode::parse error (or
+/// ErrorCode::unsupported for a newer version) whose message starts with
+/// `file:line:column:`.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "imucal/calibration.hpp"
+#include "imucal/result.hpp"
+
+namespace imucal {
+
+/// One triad's calibration as stored in a calibration file.
+struct CalibrationBlock {
+  TriadCalibration cal;  ///< `calibrated = cal.S * (raw - cal.b)`
+  /// Reference magnitude of the calibrated output: for the accelerometer the
+  /// gravity the calibration was fitted to (1 when the output is in g,
+  /// 9.80665 for m/s^2); for the magnetometer the field strength; usually 1
+  /// for the gyroscope. Finite and positive.
+  double gravity = 1.0;
+  std::string method;    ///< how the calibration was obtained ("gram-schmidt", "ferraris", ...)
+};
+
+/// The contents of an imucal calibration file: up to one block per triad.
+struct CalibrationFile {
+  std::optional<CalibrationBlock> accelerometer;  ///< accelerometer block, if any
+  std::optional<CalibrationBlock> gyroscope;      ///< gyroscope block, if any
+  std::optional<CalibrationBlock> magnetometer;   ///< magnetometer block, if any
+};
+
+/// The value of the "format" key of an imucal calibration file.
+inline constexpr const char* kCalibrationFormatName = "imucal-calibration";
+/// The newest calibration file version this library reads and the one it writes.
+inline constexpr int kCalibrationFormatVersion = 1;
+
+/// Formats a calibration file as JSON: 2-space indentation, keys in schema
+/// order, numbers as the shortest text that reads back to the same double.
+/// Non-finite numbers, which JSON cannot hold, come out as `null` (and are
+/// rejected by parse_calibration_json()); save_calibration_json() refuses them.
+/// @param file the calibration.
+/// @return the JSON text, ending with a newline.
+std::string to_json(const CalibrationFile& file);
+
+/// Parses an imucal calibration file.
+/// @param text the JSON text.
+/// @param source_name the name used in error messages (usually the path).
+/// @return the calibration, or an ErrorCode::parse error
+///         "source:line:column: reason" (with the JSON path of a bad value,
+///         e.g. `accelerometer.matrix[1][2]`) for a syntax error, a wrong or
+///         missing "format" or "version", no block, a matrix that is not 3x3
+///         numbers, a bias that is not 3 numbers, a non-finite value, a bad
+///         "gravity" or "method" or a singular matrix; or an
+///         ErrorCode::unsupported error for a version newer than
+///         kCalibrationFormatVersion.
+Result<CalibrationFile> parse_calibration_json(std::string_view text,
+                                               const std::string& source_name);
+
+/// Writes a calibration file as JSON (see to_json()), atomically: an existing
+/// file is either replaced whole or left untouched.
+/// @param path the file to create or replace.
+/// @param file the calibration; needs at least one block, all values finite,
+///        every gravity positive.
+/// @return success, ErrorCode::invalid_argument for an invalid calibration, or
+///         ErrorCode::io when the file cannot be written.
+Status save_calibration_json(const std::string& path, const CalibrationFile& file);
+
+/// Reads an imucal calibration file (see parse_calibration_json()).
+/// @param path the file.
+/// @return the calibration, an ErrorCode::io error when the file cannot be
+///         read, or the errors of parse_calibration_json().
+Result<CalibrationFile> load_calibration_json(const std::string& path);
+
+/// Formats one triad in the reference tool's CSV: the three rows of S, then
+/// the bias, comma separated, numbers as the shortest round-trip text.
+/// @param cal the calibration.
+/// @return four lines of text.
+std::string to_csv(const TriadCalibration& cal);
+
+/// Parses the reference tool's CSV (four rows of three numbers: S, then b).
+/// Blank lines and lines starting with `#` are skipped, a UTF-8 byte order
+/// mark and CRLF line ends are accepted; fields are separated by commas (or
+/// by blanks on a line without a comma).
+/// @param text the file's contents.
+/// @param source_name the name used in error messages (usually the path).
+/// @return the calibration, or an ErrorCode::parse error
+///         "source:line:column: reason" for a wrong number of rows or fields,
+///         a non-numeric or non-finite value, or a singular matrix.
+Result<TriadCalibration> parse_calibration_csv(std::string_view text,
+                                               const std::string& source_name);
+
+/// Writes one triad in the reference tool's CSV (see to_csv()), atomically.
+/// @param path the file to create or replace.
+/// @param cal the calibration; all values must be finite.
+/// @return success, ErrorCode::invalid_argument for non-finite values, or
+///         ErrorCode::io when the file cannot be written.
+Status save_calibration_csv(const std::string& path, const TriadCalibration& cal);
+
+/// Reads the reference tool's CSV (see parse_calibration_csv()).
+/// @param path the file.
+/// @return the calibration, an ErrorCode::io error, or the errors of
+///         parse_calibration_csv().
+Result<TriadCalibration> load_calibration_csv(const std::string& path);
+
+/// Reads a calibration in either format: by extension (`.json`, or `.csv` /
+/// `.txt`, any case), otherwise by content (JSON when the first non-blank
+/// character is `{`). A CSV file holds one triad without saying which; it is
+/// returned as the accelerometer block (gravity 1, method "").
+/// @param path the file.
+/// @return the calibration or the errors of the format's reader.
+Result<CalibrationFile> load_calibration(const std::string& path);
+
+}  // namespace imucal

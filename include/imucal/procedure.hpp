@@ -1,0 +1,62 @@
+/// @file procedure.hpp
+/// @brief Calibration procedures run end to end on a recording: find the still
+///        poses, take their statistics, pick the bias, run the method.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "imucal/bias.hpp"
+#include "imucal/gram_schmidt.hpp"
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+#include "imucal/statistics.hpp"
+#include "imucal/still.hpp"
+
+namespace imucal {
+
+/// A half-open range [begin, end) of sample indices.
+using SampleRange = std::pair<std::size_t, std::size_t>;
+
+/// Options of the table procedure (Gram–Schmidt 3-pose) on a recording.
+struct TableProcedureOptions {
+  GramSchmidtOptions method;       ///< gravity, units and acceptance limits
+  StillOptions still;              ///< still detection (ignored with explicit segments)
+  /// Bias in raw units; empty = the 3-pose rule (bias_three_pose()).
+  std::optional<Vec3> bias;
+  /// The three pose segments (+X, +Y, +Z up) as sample ranges; empty = detect.
+  std::vector<SampleRange> segments;
+  /// A pose held still for less than this is reported in `warnings`, seconds.
+  double min_pose_s = 5.0;
+};
+
+/// Result of the table procedure.
+struct TableProcedureResult {
+  GramSchmidtResult result;                 ///< the calibration and its figures
+  BiasEstimate bias;                        ///< the bias used and its uncertainty
+  std::string bias_source;                  ///< "given" or "3-pose rule"
+  double input_gravity = 1.0;               ///< gravity in raw units used by the checks
+  std::array<SampleRange, 3> segments{};    ///< the samples of each pose
+  std::array<BlockStats, 3> raw_stats{};    ///< raw accelerometer statistics per pose
+  std::array<BlockStats, 3> calibrated_stats{};  ///< calibrated statistics per pose
+  std::optional<StillDetection> detection;  ///< the still detection, when it ran
+  std::vector<std::string> warnings;        ///< short poses and the like
+};
+
+/// Runs the Gram–Schmidt table procedure on a recording holding the poses
+/// +X up, +Y up, +Z up in that order with motion between them. Still intervals
+/// are found with detect_still() (or taken from options.segments); consecutive
+/// intervals in the same pose are one pose (the longest is used). Fails, naming
+/// what was found, when the recording does not hold exactly these three poses
+/// in order.
+Result<TableProcedureResult> run_table_procedure(const Recording& recording,
+                                                 const TableProcedureOptions& options = {});
+
+/// The canonical pose nearest to an accelerometer reading, "+X up" ... "-Z up".
+std::string nearest_canonical_pose(const Vec3& accel);
+
+}  // namespace imucal

@@ -1,0 +1,127 @@
+/// @file recording_io.hpp
+/// @brief Reading and writing recordings as CSV (delimited text) files.
+///
+/// The reader accepts the layouts real loggers produce: a header row or none,
+/// comma, semicolon, tab or whitespace delimiters, CRLF line endings, a UTF-8
+/// byte order mark, `#` comment lines and blank lines. Columns are recognised
+/// by name (see read_recording_csv()); unknown columns are ignored. Every
+/// rejection is an ErrorCode::parse error whose message starts with
+/// `file:line:column:` and says what is wrong.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+
+namespace imucal {
+
+/// How to read a CSV recording. The defaults read a file with a header row.
+struct CsvReadOptions {
+  /// Column names, one per field, for headerless files or to override a bad
+  /// header. A first line with a non-numeric field in a used (not "-")
+  /// column is then taken as a header and skipped. Names are normalised like
+  /// header names and must be known; "-" skips a column (its fields are not
+  /// parsed). Empty: use the file's header.
+  std::vector<std::string> columns;
+  /// Lines dropped unread before the header or data (junk title lines).
+  std::size_t skip_lines = 0;
+  /// Sample rate used when the file has no time column: t = i / rate.
+  /// Ignored when there is a time column.
+  std::optional<double> sample_rate_hz;
+  /// Factor applied to the time column (1e-6 for microseconds). When left at
+  /// 1.0 a unit suffix of the time column's name is applied instead
+  /// (`_us`/`(us)`: 1e-6, `_ms`/`(ms)`: 1e-3).
+  double time_scale = 1.0;
+  /// Field delimiter; 0 picks it from the first line read: comma if it holds
+  /// one, else semicolon, else tab, else runs of blanks (spaces and tabs).
+  char delimiter = 0;
+};
+
+/// One column of a CSV file as the reader understood it.
+struct CsvColumn {
+  std::string name;       ///< the name in the header (or in CsvReadOptions::columns)
+  std::string canonical;  ///< t, ax, ay, az, gx, gy, gz, mx, my, mz, temp; empty when ignored
+};
+
+/// What the reader found in a CSV file: the column mapping and the layout.
+struct CsvReadInfo {
+  std::vector<CsvColumn> columns;   ///< one entry per field of a data row
+  bool has_header = false;          ///< a header row was found (and used or overridden)
+  std::size_t header_line = 0;      ///< 1-based line of the header row; 0 when none
+  std::size_t first_data_line = 0;  ///< 1-based line of the first data row
+  std::size_t data_rows = 0;        ///< number of data rows read
+  char delimiter = ',';             ///< the delimiter used; ' ' means runs of blanks
+  double time_scale = 1.0;          ///< factor applied to the time column
+  bool time_from_sample_rate = false;  ///< timestamps were made from sample_rate_hz
+};
+
+/// Reads a recording from a CSV file.
+///
+/// A header row is recognised when the first line that is not blank and not a
+/// `#` comment (after `skip_lines`) has a field that is not a number. Header
+/// names are lowercased, trimmed, stripped of quotes, of a parenthesised or
+/// bracketed unit (`x (g)`, `acc [m/s^2]`) and of a unit suffix (`_g`,
+/// `_mps2`, `_m/s^2`, `_dps`, `_rads`, `_ut`, `_c`, `_s`, `_ms`, `_us`, ...), and
+/// then mapped to the canonical names t, ax, ay, az, gx, gy, gz, mx, my, mz,
+/// temp through aliases (time, timestamp, acc_x, accel_x, a_x, gyr_x, gyro_x,
+/// g_x, mag_x, m_x, temperature, t_c, ...). Other columns are ignored and
+/// their fields not parsed. Names and values may be enclosed in double
+/// quotes, but a quoted field cannot contain the delimiter.
+///
+/// Requirements: ax, ay and az are present; the gyroscope (gx, gy, gz) and
+/// magnetometer (mx, my, mz) groups are complete or absent; a time column or
+/// CsvReadOptions::sample_rate_hz gives the timestamps, which must strictly
+/// increase; every row has as many fields as the header; every used field is
+/// a finite number; there is at least one data row.
+///
+/// @param path the file to read.
+/// @param opt how to read it.
+/// @param[out] info when not null, receives the column mapping and layout.
+/// @return the recording (timestamps in seconds, other channels in the file's
+///         units), an ErrorCode::io error when the file cannot be read, an
+///         ErrorCode::invalid_argument error for bad options, or an
+///         ErrorCode::parse error "path:line:column: reason".
+Result<Recording> read_recording_csv(const std::string& path, const CsvReadOptions& opt = {},
+                                     CsvReadInfo* info = nullptr);
+
+/// Parses a recording from CSV text; see read_recording_csv().
+/// @param text the file's contents.
+/// @param source_name the name used in error messages (usually the path).
+/// @param opt how to read it.
+/// @param[out] info when not null, receives the column mapping and layout.
+/// @return the recording or an error as for read_recording_csv().
+Result<Recording> parse_recording_csv(std::string_view text, const std::string& source_name,
+                                      const CsvReadOptions& opt = {}, CsvReadInfo* info = nullptr);
+
+/// Formats a recording as CSV text: header `t,ax,ay,az[,gx,gy,gz][,mx,my,mz][,temp]`,
+/// comma delimited, '\n' line ends, numbers as the shortest text that reads
+/// back to the same double, so that parse_recording_csv() restores it exactly.
+/// @param rec the recording; must be non-empty, its columns of consistent
+///        length, and pass Recording::validate().
+/// @return the text, or an ErrorCode::invalid_argument error saying what is
+///         wrong with the recording.
+Result<std::string> format_recording_csv(const Recording& rec);
+
+/// Writes a recording as CSV (see format_recording_csv()), atomically: the
+/// file is written under a temporary name and renamed over `path`, so an
+/// existing file is either replaced whole or left untouched.
+/// @param path the file to create or replace.
+/// @param rec the recording; must be non-empty and pass Recording::validate().
+/// @return success, ErrorCode::invalid_argument for an empty or invalid
+///         recording, or ErrorCode::io when the file cannot be written.
+Status write_recording_csv(const std::string& path, const Recording& rec);
+
+/// The canonical column name a CSV header name maps to, after the
+/// normalisation described at read_recording_csv().
+/// @param header_name a column name as found in a header.
+/// @param[out] time_unit_scale when not null and the name is a time column,
+///         receives the factor its unit suffix implies (1, 1e-3 or 1e-6).
+/// @return t, ax, ay, az, gx, gy, gz, mx, my, mz or temp; empty when unknown.
+std::string canonical_csv_column(std::string_view header_name, double* time_unit_scale = nullptr);
+
+}  // namespace imucal

@@ -1,0 +1,152 @@
+/// @file still.hpp
+/// @brief Still-interval detection: segments a recording into the intervals
+///        during which the sensor was held still, as the static calibration
+///        methods need.
+///
+/// Method. The sample rate is estimated from the timestamps
+/// (`Recording::timing()`), and `window_s` becomes a window of
+/// `w = round(window_s * rate)` samples. For every window position the sum
+/// of the three per-axis (unbiased) variances is computed with running sums
+/// in O(N); the sums are restarted every `w` steps around a fresh reference
+/// sample, which removes both the cancellation of large offsets (raw counts,
+/// m/s^2) and the drift of the running sums. Each sample gets the variance of
+/// the window centred on it (the first/last windows at the edges). A sample
+/// is still when its accelerometer variance is below the accelerometer
+/// threshold and, when the recording has a gyroscope and `use_gyro` is set,
+/// its gyroscope variance is below the gyroscope threshold. Runs of still
+/// samples are cut at timestamp gaps longer than 2.5 sample periods (two or
+/// more missing samples; `Recording::timing(2.5)`; bursty timestamps report
+/// no gaps, so nothing is cut there) and kept when
+/// they last at least `min_duration_s`. Since a window that overlaps a move
+/// is not still, detected intervals start and end up to about half a window
+/// inside the true still segment.
+///
+/// Thresholds (each channel separately), in order of precedence:
+///  1. `accel_threshold` / `gyro_threshold` > 0: used as given ("user").
+///  2. `init_still_s` > 0: `k` times the variance (sum over the axes) of the
+///     samples of the first `init_still_s` seconds, as imu_tk does.
+///  3. Automatic, from the noise floor: the 1st percentile of the window
+///     variances seeds the cluster of quiet windows (those at most 10 times
+///     that value), whose median is a first noise floor; the cluster is then
+///     narrowed to the windows at most `spread` times the floor, and the
+///     floor recomputed, until it settles (`spread = 1 + 6 sqrt(2 / (3 (w -
+///     1)))`, the upper end of still-noise window variances: they are about
+///     chi-square with 3(w-1) degrees of freedom). `k` times the floor is the
+///     threshold. The floor is the still noise level whether most of the
+///     recording is still or most of it is moving (it needs more than about
+///     1 % of still windows, and slow motions whose variance is near the
+///     noise drop out of the cluster). When quantisation makes the median 0,
+///     the mean of the cluster is used.
+/// Every rule uses at least the variance `(1e-7 * range)^2` (range = the
+/// largest per-axis max - min of the channel), so that noise-free data,
+/// whose still windows vary only by rounding errors, are still detected.
+/// The default `k` is `max(3, spread)`: 3 for usual windows, more for very
+/// short ones (fewer than 7 samples), where still-noise variances scatter more.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+#include "imucal/types.hpp"
+
+namespace imucal {
+
+/// Options of `detect_still()`.
+struct StillOptions {
+  /// Length of the sliding variance window, seconds (>= 2 samples).
+  double window_s = 0.5;
+  /// Shortest still interval kept, seconds.
+  double min_duration_s = 1.0;
+  /// Threshold on the accelerometer window variance (sum of the per-axis
+  /// variances, raw units^2); 0 = from `init_still_s` or automatic.
+  double accel_threshold = 0.0;
+  /// The same for the gyroscope; 0 = from `init_still_s` or automatic.
+  /// Ignored when the recording has no gyroscope or `use_gyro` is false.
+  double gyro_threshold = 0.0;
+  /// Whether the gyroscope (when present) must be still too.
+  bool use_gyro = true;
+  /// When > 0: the first `init_still_s` seconds are a still period whose
+  /// variance, times `threshold_factor`, sets the thresholds not given
+  /// explicitly (imu_tk's "initial static interval").
+  double init_still_s = 0.0;
+  /// The factor `k` of the threshold rules; 0 = the default
+  /// `max(3, 1 + 6 * sqrt(2 / (3 (w - 1))))` for a window of w samples.
+  double threshold_factor = 0.0;
+  /// Raw accelerometer |value| at or above which a sample is saturated; an
+  /// interval holding a saturated sample is rejected. 0 = off.
+  double full_scale = 0.0;
+  /// Rejects an interval in which a sample lies farther than `spike_sigma`
+  /// standard deviations (of the interval, per axis, accelerometer and the
+  /// gyroscope when used) from the interval mean. 0 = off; use >= 5, since
+  /// 4-sigma deviations occur by chance in long intervals.
+  double spike_sigma = 0.0;
+};
+
+/// One detected still interval.
+struct StillInterval {
+  /// First sample of the interval.
+  std::size_t begin = 0;
+  /// One past the last sample: the interval is [begin, end).
+  std::size_t end = 0;
+  /// Timestamp of the first sample, seconds.
+  double t_begin_s = 0.0;
+  /// Timestamp of the last sample (index end - 1), seconds.
+  double t_end_s = 0.0;
+  /// Mean of the accelerometer over the interval, raw units.
+  Vec3 accel_mean = Vec3::Zero();
+  /// Per-axis standard deviation (n - 1 normalisation) of the accelerometer.
+  Vec3 accel_std = Vec3::Zero();
+  /// Mean of the gyroscope, when the recording has one (even if `use_gyro`
+  /// is false).
+  std::optional<Vec3> gyro_mean;
+  /// Per-axis standard deviation of the gyroscope, when present.
+  std::optional<Vec3> gyro_std;
+};
+
+/// A still interval that was found but rejected.
+struct RejectedInterval {
+  /// First sample of the interval.
+  std::size_t begin = 0;
+  /// One past the last sample.
+  std::size_t end = 0;
+  /// Why, naming the first offending sample, e.g.
+  /// "saturated at sample 123 (az = 32767)" or
+  /// "spike at sample 456 (gx = 3.2, 7.5 sigma from the interval mean 0.01)".
+  std::string reason;
+};
+
+/// Result of `detect_still()`.
+struct StillDetection {
+  /// Sample rate estimated from the timestamps, Hz.
+  double sample_rate_hz = 0.0;
+  /// Window length used, samples.
+  std::size_t window_samples = 0;
+  /// Accelerometer variance threshold used (raw units^2).
+  double accel_threshold = 0.0;
+  /// Gyroscope variance threshold used; 0 when the gyroscope was not used.
+  double gyro_threshold = 0.0;
+  /// Where the thresholds came from: "user", "initial still period 0–10 s
+  /// (...)" or "noise floor (...)"; when the two channels differ,
+  /// "accel: ...; gyro: ...".
+  std::string threshold_source;
+  /// Accepted still intervals, in time order.
+  std::vector<StillInterval> intervals;
+  /// Rejected intervals (saturation, spikes), in time order.
+  std::vector<RejectedInterval> rejected;
+};
+
+/// Finds the still intervals of a recording (method in the file comment).
+/// @param recording the samples; needs strictly increasing timestamps and at
+///        least one window of finite samples
+/// @param options window, duration, thresholds and rejection rules
+/// @return the detection, or an invalid_argument error: bad option, too short
+///         a recording, fewer than 2 samples per window, a non-finite value
+///         (naming channel and sample index), an initial still period longer
+///         than the recording or shorter than a window
+Result<StillDetection> detect_still(const Recording& recording, const StillOptions& options = {});
+
+}  // namespace imucal

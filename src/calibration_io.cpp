@@ -1,0 +1,617 @@
+// Reading and writing calibration files (imucal JSON, reference-tool CSV).
+#include "imucal/calibration_io.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "imucal/detail/file_util.hpp"
+
+namespace imucal {
+namespace {
+
+using nlohmann::json;
+using detail::format_double;
+using detail::NumberParse;
+using detail::parse_double;
+using detail::position_of_offset;
+
+constexpr const char* kBlockNames[3] = {"accelerometer", "gyroscope", "magnetometer"};
+
+// |det S| at or below this fraction of ||S||_F^3 counts as singular.
+constexpr double kSingularRelDet = 1e-12;
+
+bool is_singular(const Mat3& S) {
+  const double n = S.norm();
+  return !(std::abs(S.determinant()) > kSingularRelDet * n * n * n);
+}
+
+std::string location(const std::string& source, std::string_view text, std::size_t offset) {
+  const detail::TextPosition p = position_of_offset(text, offset);
+  return source + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) + ": ";
+}
+
+bool is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+// ------------------------------------------------------------------ JSON paths
+
+// One step of a JSON path: an object key or an array index.
+struct PathStep {
+  std::string key;
+  long index = -1;  // >= 0 for an array element
+};
+
+std::string path_string(const std::vector<PathStep>& path) {
+  std::string s;
+  for (const auto& st : path) {
+    if (st.index >= 0) {
+      s += "[" + std::to_string(st.index) + "]";
+    } else {
+      if (!s.empty()) s += '.';
+      s += st.key;
+    }
+  }
+  return s.empty() ? std::string("(root)") : s;
+}
+
+// Finds byte offsets of values in JSON text that is known to be well formed.
+class JsonLocator {
+ public:
+  explicit JsonLocator(std::string_view text) : t_(text) {}
+
+  /// Offset of the value at `path`; of the deepest existing prefix when the
+  /// path does not exist all the way.
+  std::size_t locate(const std::vector<PathStep>& path) const {
+    std::size_t pos = ws(0);
+    for (const auto& step : path) {
+      if (pos >= t_.size()) return pos;
+      std::size_t found = std::string_view::npos;
+      if (step.index < 0) {
+        if (t_[pos] != '{') return pos;
+        std::size_t i = ws(pos + 1);
+        while (i < t_.size() && t_[i] == '"') {
+          const std::size_t key_end = skip_string(i);
+          const bool match = decode_key(i + 1, key_end - 1) == step.key;
+          i = ws(key_end);
+          if (i < t_.size() && t_[i] == ':') i = ws(i + 1);
+          if (match) found = i;  // the last duplicate wins, as in nlohmann::json
+          i = ws(skip_value(i));
+          if (i < t_.size() && t_[i] == ',') i = ws(i + 1);
+        }
+      } else {
+        if (t_[pos] != '[') return pos;
+        std::size_t i = ws(pos + 1);
+        long k = 0;
+        while (i < t_.size() && t_[i] != ']') {
+          if (k == step.index) {
+            found = i;
+            break;
+          }
+          i = ws(skip_value(i));
+          if (i < t_.size() && t_[i] == ',') i = ws(i + 1);
+          ++k;
+        }
+      }
+      if (found == std::string_view::npos) return pos;
+      pos = found;
+    }
+    return pos;
+  }
+
+ private:
+  std::size_t ws(std::size_t i) const {
+    while (i < t_.size() && is_ws(t_[i])) ++i;
+    return i;
+  }
+  // i at the opening quote; returns the offset after the closing quote.
+  std::size_t skip_string(std::size_t i) const {
+    ++i;
+    while (i < t_.size() && t_[i] != '"') i += t_[i] == '\\' ? 2 : 1;
+    return i < t_.size() ? i + 1 : t_.size();
+  }
+  std::size_t skip_value(std::size_t i) const {
+    if (i >= t_.size()) return i;
+    const char c = t_[i];
+    if (c == '"') return skip_string(i);
+    if (c == '{' || c == '[') {
+      int depth = 0;
+      while (i < t_.size()) {
+        const char d = t_[i];
+        if (d == '"') {
+          i = skip_string(i);
+          continue;
+        }
+        if (d == '{' || d == '[') ++depth;
+        if (d == '}' || d == ']') {
+          if (--depth == 0) return i + 1;
+        }
+        ++i;
+      }
+      return i;
+    }
+    while (i < t_.size() && !is_ws(t_[i]) && t_[i] != ',' && t_[i] != ']' && t_[i] != '}') ++i;
+    return i;
+  }
+  std::string decode_key(std::size_t b, std::size_t e) const {
+    std::string k;
+    for (std::size_t i = b; i < e; ++i) {
+      if (t_[i] == '\\' && i + 1 < e) {
+        const char n = t_[++i];
+        switch (n) {
+          case 'n': k += '\n'; break;
+          case 't': k += '\t'; break;
+          case 'r': k += '\r'; break;
+          case 'b': k += '\b'; break;
+          case 'f': k += '\f'; break;
+          case 'u': k += "\\u"; break;  // not decoded: never equals a schema key
+          default: k += n; break;
+        }
+      } else {
+        k += t_[i];
+      }
+    }
+    return k;
+  }
+
+  std::string_view t_;
+};
+
+// Records the first error of a SAX parse, with its byte position.
+class SyntaxCheck final : public nlohmann::json_sax<json> {
+ public:
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) override {
+    failed = true;
+    id = ex.id;
+    byte = position;
+    token = last_token;
+    what = ex.what();
+    return false;
+  }
+
+  bool failed = false;
+  int id = 0;
+  std::size_t byte = 0;
+  std::string token;
+  std::string what;
+};
+
+// "syntax error while parsing value - invalid literal; last read: 'tru}'" from
+// "[json.exception.parse_error.101] parse error at line 2, column 6: syntax ...".
+std::string strip_nlohmann_prefix(const std::string& what) {
+  std::string s = what;
+  if (!s.empty() && s.front() == '[') {
+    const std::size_t close = s.find("] ");
+    if (close != std::string::npos) s = s.substr(close + 2);
+  }
+  if (s.rfind("parse error", 0) == 0) {
+    const std::size_t colon = s.find(": ");
+    if (colon != std::string::npos) s = s.substr(colon + 2);
+  }
+  return s;
+}
+
+// Reads and checks the JSON document; errors carry line:column and JSON path.
+class CalibrationJsonReader {
+ public:
+  CalibrationJsonReader(std::string_view text, const std::string& source)
+      : text_(text), source_(source), loc_(text) {}
+
+  Result<CalibrationFile> read(const json& root) {
+    if (!root.is_object()) return fail({}, "expected a JSON object at the top level, found " +
+                                               std::string(root.type_name()));
+    const auto fmt = root.find("format");
+    if (fmt == root.end())
+      return fail({}, "missing key \"format\" (expected \"" + std::string(kCalibrationFormatName) +
+                          "\"): not an imucal calibration file");
+    if (!fmt->is_string() || fmt->get_ref<const std::string&>() != kCalibrationFormatName)
+      return fail({{"format"}}, "is " + fmt->dump(-1, ' ', false, json::error_handler_t::replace) +
+                                    ", expected \"" + kCalibrationFormatName +
+                                    "\": not an imucal calibration file");
+    const auto ver = root.find("version");
+    if (ver == root.end()) return fail({}, "missing key \"version\"");
+    if (!ver->is_number_integer())
+      return fail({{"version"}}, "must be an integer, found " +
+                                     ver->dump(-1, ' ', false, json::error_handler_t::replace));
+    // Non-negative integers are stored unsigned, negative ones signed.
+    if (ver->is_number_unsigned() &&
+        ver->get<std::uint64_t>() > static_cast<std::uint64_t>(kCalibrationFormatVersion))
+      return fail({{"version"}},
+                  ver->dump() + " is newer than this library supports (it reads versions up to " +
+                      std::to_string(kCalibrationFormatVersion) + ")",
+                  ErrorCode::unsupported);
+    if (ver->get<std::int64_t>() < 1)
+      return fail({{"version"}}, ver->dump() + " is not a valid version (must be >= 1)");
+
+    CalibrationFile file;
+    std::optional<CalibrationBlock>* slots[3] = {&file.accelerometer, &file.gyroscope,
+                                                 &file.magnetometer};
+    bool any = false;
+    for (int k = 0; k < 3; ++k) {
+      const auto it = root.find(kBlockNames[k]);
+      if (it == root.end()) continue;
+      auto block = read_block(*it, kBlockNames[k]);
+      if (!block) return block.error();
+      *slots[k] = std::move(*block);
+      any = true;
+    }
+    if (!any)
+      return fail({}, "no calibration block: the file needs at least one of \"accelerometer\", "
+                      "\"gyroscope\", \"magnetometer\"");
+    return file;
+  }
+
+ private:
+  Error fail(const std::vector<PathStep>& path, const std::string& reason,
+             ErrorCode code = ErrorCode::parse) const {
+    std::string msg = location(source_, text_, loc_.locate(path));
+    if (!path.empty()) msg += path_string(path) + ": ";
+    return make_error(code, msg + reason);
+  }
+
+  static std::string type_of(const json& j) { return j.type_name(); }
+
+  // Reads n numbers of the array at `path` into out.
+  std::optional<Error> read_numbers(const json& j, std::vector<PathStep> path, int n,
+                                    double* out) const {
+    if (!j.is_array())
+      return fail(path, "expected an array of " + std::to_string(n) + " numbers, found " +
+                            type_of(j));
+    if (j.size() != static_cast<std::size_t>(n))
+      return fail(path, "expected " + std::to_string(n) + " numbers, found " +
+                            std::to_string(j.size()) + " elements");
+    for (int i = 0; i < n; ++i) {
+      const json& e = j[static_cast<std::size_t>(i)];
+      path.push_back({"", i});
+      if (!e.is_number()) return fail(path, "expected a number, found " + type_of(e));
+      const double x = e.get<double>();
+      if (!std::isfinite(x)) return fail(path, "value is not finite");
+      out[i] = x;
+      path.pop_back();
+    }
+    return std::nullopt;
+  }
+
+  Result<CalibrationBlock> read_block(const json& j, const std::string& name) const {
+    const std::vector<PathStep> base = {{name}};
+    if (!j.is_object()) return fail(base, "expected an object, found " + type_of(j));
+    CalibrationBlock b;
+
+    auto path = [&](const char* key) {
+      std::vector<PathStep> p = base;
+      p.push_back({key});
+      return p;
+    };
+    const auto m = j.find("matrix");
+    if (m == j.end()) return fail(base, "missing key \"matrix\" (3x3 array of numbers)");
+    if (!m->is_array())
+      return fail(path("matrix"), "expected a 3x3 array of numbers, found " + type_of(*m));
+    if (m->size() != 3)
+      return fail(path("matrix"),
+                  "expected 3 rows, found " + std::to_string(m->size()));
+    for (int r = 0; r < 3; ++r) {
+      std::vector<PathStep> p = path("matrix");
+      p.push_back({"", r});
+      double row[3];
+      if (auto e = read_numbers((*m)[static_cast<std::size_t>(r)], p, 3, row)) return *e;
+      for (int c = 0; c < 3; ++c) b.cal.S(r, c) = row[c];
+    }
+    const auto bias = j.find("bias");
+    if (bias == j.end()) return fail(base, "missing key \"bias\" (array of 3 numbers)");
+    {
+      double v[3];
+      if (auto e = read_numbers(*bias, path("bias"), 3, v)) return *e;
+      b.cal.b = Vec3(v[0], v[1], v[2]);
+    }
+    if (const auto g = j.find("gravity"); g != j.end()) {
+      if (!g->is_number()) return fail(path("gravity"), "expected a number, found " + type_of(*g));
+      b.gravity = g->get<double>();
+      if (!(std::isfinite(b.gravity) && b.gravity > 0.0))
+        return fail(path("gravity"), "must be finite and positive, found " + g->dump());
+    }
+    if (const auto me = j.find("method"); me != j.end()) {
+      if (!me->is_string()) return fail(path("method"), "expected a string, found " + type_of(*me));
+      b.method = me->get<std::string>();
+    }
+    if (is_singular(b.cal.S))
+      return fail(path("matrix"), "matrix is singular (determinant " +
+                                      format_double(b.cal.S.determinant()) + ")");
+    return b;
+  }
+
+  std::string_view text_;
+  const std::string& source_;
+  JsonLocator loc_;
+};
+
+// ------------------------------------------------------------------ JSON writing
+
+std::string json_number(double x) {
+  if (!std::isfinite(x)) return "null";
+  std::string s = format_double(x);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string json_string(const std::string& s) {
+  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void append_block(std::string& out, const char* name, const CalibrationBlock& b) {
+  out += "  \"";
+  out += name;
+  out += "\": {\n    \"matrix\": [\n";
+  for (int r = 0; r < 3; ++r) {
+    out += "      [" + json_number(b.cal.S(r, 0)) + ", " + json_number(b.cal.S(r, 1)) + ", " +
+           json_number(b.cal.S(r, 2)) + "]";
+    out += r < 2 ? ",\n" : "\n";
+  }
+  out += "    ],\n    \"bias\": [" + json_number(b.cal.b[0]) + ", " + json_number(b.cal.b[1]) +
+         ", " + json_number(b.cal.b[2]) + "],\n";
+  out += "    \"gravity\": " + json_number(b.gravity) + ",\n";
+  out += "    \"method\": " + json_string(b.method) + "\n  }";
+}
+
+std::optional<Error> check_triad(const TriadCalibration& cal, const std::string& what) {
+  if (!cal.S.allFinite() || !cal.b.allFinite())
+    return make_error(ErrorCode::invalid_argument, what + ": matrix or bias is not finite");
+  if (is_singular(cal.S))
+    return make_error(ErrorCode::invalid_argument, what + ": matrix is singular");
+  return std::nullopt;
+}
+
+// ------------------------------------------------------------------ CSV
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+void split_csv_row(std::string_view line, std::vector<std::string_view>& out) {
+  out.clear();
+  if (line.find(',') != std::string_view::npos) {
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t d = line.find(',', start);
+      if (d == std::string_view::npos) {
+        out.push_back(trim(line.substr(start)));
+        return;
+      }
+      out.push_back(trim(line.substr(start, d - start)));
+      start = d + 1;
+    }
+  }
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i >= line.size()) break;
+    const std::size_t s = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    out.push_back(line.substr(s, i - s));
+  }
+}
+
+std::string row_label(int row) {
+  return row < 3 ? "row " + std::to_string(row + 1) + " of the matrix" : std::string("the bias row");
+}
+
+std::string lower_extension(const std::string& path) {
+  const std::size_t slash = path.find_last_of("/\\");
+  const std::size_t dot = path.rfind('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return {};
+  std::string e = path.substr(dot);
+  for (char& c : e)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return e;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ public API
+
+std::string to_json(const CalibrationFile& file) {
+  std::string out = "{\n  \"format\": \"";
+  out += kCalibrationFormatName;
+  out += "\",\n  \"version\": " + std::to_string(kCalibrationFormatVersion);
+  const std::optional<CalibrationBlock>* blocks[3] = {&file.accelerometer, &file.gyroscope,
+                                                      &file.magnetometer};
+  for (int k = 0; k < 3; ++k) {
+    if (!*blocks[k]) continue;
+    out += ",\n";
+    append_block(out, kBlockNames[k], **blocks[k]);
+  }
+  out += "\n}\n";
+  return out;
+}
+
+Result<CalibrationFile> parse_calibration_json(std::string_view text,
+                                               const std::string& source_name) {
+  text.remove_prefix(detail::utf8_bom_size(text));
+  SyntaxCheck check;
+  json::sax_parse(text.begin(), text.end(), &check);
+  if (check.failed) {
+    // Syntax errors report the number of bytes read: point at the last one
+    // read (or at the end of the text); out_of_range (a number too large for
+    // a double) reports the position after the number: point at its start.
+    std::size_t offset = check.byte >= text.size() ? text.size()
+                         : check.byte > 0          ? check.byte - 1
+                                                   : 0;
+    std::string reason = strip_nlohmann_prefix(check.what);
+    if (check.id == 406) {
+      offset = check.byte >= check.token.size() ? check.byte - check.token.size() : 0;
+      reason = "number " + check.token + " is out of the range of a double (not finite)";
+    }
+    if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
+      offset = text.size();
+      reason = "empty file: expected a JSON object";
+    }
+    return make_error(ErrorCode::parse,
+                      location(source_name, text, offset) + "JSON syntax error: " + reason);
+  }
+  json root;
+  try {
+    root = json::parse(text.begin(), text.end());
+  } catch (const json::exception& e) {  // not expected after the SAX check
+    return make_error(ErrorCode::parse, source_name + ": JSON error: " + strip_nlohmann_prefix(e.what()));
+  }
+  CalibrationJsonReader reader(text, source_name);
+  return reader.read(root);
+}
+
+Status save_calibration_json(const std::string& path, const CalibrationFile& file) {
+  const std::optional<CalibrationBlock>* blocks[3] = {&file.accelerometer, &file.gyroscope,
+                                                      &file.magnetometer};
+  bool any = false;
+  for (int k = 0; k < 3; ++k) {
+    if (!*blocks[k]) continue;
+    any = true;
+    const std::string what = "cannot write '" + path + "': " + kBlockNames[k];
+    if (auto e = check_triad((*blocks[k])->cal, what)) return *e;
+    const double g = (*blocks[k])->gravity;
+    if (!(std::isfinite(g) && g > 0.0))
+      return make_error(ErrorCode::invalid_argument,
+                        what + ": gravity must be finite and positive, is " + format_double(g));
+  }
+  if (!any)
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "': the calibration has no block");
+  return detail::write_file_atomic(path, to_json(file));
+}
+
+Result<CalibrationFile> load_calibration_json(const std::string& path) {
+  auto text = detail::read_file_text(path);
+  if (!text) return text.error();
+  return parse_calibration_json(*text, path);
+}
+
+std::string to_csv(const TriadCalibration& cal) {
+  std::string out;
+  for (int r = 0; r < 3; ++r)
+    out += format_double(cal.S(r, 0)) + "," + format_double(cal.S(r, 1)) + "," +
+           format_double(cal.S(r, 2)) + "\n";
+  out += format_double(cal.b[0]) + "," + format_double(cal.b[1]) + "," + format_double(cal.b[2]) +
+         "\n";
+  return out;
+}
+
+Result<TriadCalibration> parse_calibration_csv(std::string_view text,
+                                               const std::string& source_name) {
+  text.remove_prefix(detail::utf8_bom_size(text));
+  auto at = [&](std::size_t line, std::size_t col) {
+    return source_name + ":" + std::to_string(line) + ":" + std::to_string(col) + ": ";
+  };
+  TriadCalibration cal;
+  int rows = 0;
+  std::size_t first_row_line = 0;
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  std::vector<std::string_view> fields;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::size_t end = nl == std::string_view::npos ? text.size() : nl;
+    const std::string_view line = text.substr(pos, end - pos);
+    pos = nl == std::string_view::npos ? text.size() : nl + 1;
+    ++line_no;
+    const std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    if (rows == 4)
+      return make_error(ErrorCode::parse,
+                        at(line_no, 1) + "unexpected row 5: expected 4 rows (three rows of the "
+                                         "matrix S, then the bias b)");
+    split_csv_row(t, fields);
+    if (fields.size() != 3)
+      return make_error(ErrorCode::parse,
+                        at(line_no, (fields.size() < 3 ? fields.size() : 3) + 1) + "expected 3 fields in " +
+                            row_label(rows) + ", found " + std::to_string(fields.size()));
+    for (int c = 0; c < 3; ++c) {
+      const std::string_view f = fields[static_cast<std::size_t>(c)];
+      double x = 0.0;
+      const NumberParse r = parse_double(f, x);
+      std::string reason;
+      if (r == NumberParse::not_number)
+        reason = f.empty() ? std::string("empty field")
+                           : "non-numeric value \"" + std::string(f) + "\"";
+      else if (r != NumberParse::ok)
+        reason = "value \"" + std::string(f) + "\" is out of the range of a double";
+      else if (std::isnan(x))
+        reason = "value \"" + std::string(f) + "\" is NaN";
+      else if (std::isinf(x))
+        reason = "value \"" + std::string(f) + "\" is infinite";
+      if (!reason.empty())
+        return make_error(ErrorCode::parse, at(line_no, static_cast<std::size_t>(c) + 1) + reason +
+                                                " in " + row_label(rows) + ", field " +
+                                                std::to_string(c + 1));
+      if (rows < 3)
+        cal.S(rows, c) = x;
+      else
+        cal.b[c] = x;
+    }
+    if (rows == 0) first_row_line = line_no;
+    ++rows;
+  }
+  if (rows < 4) {
+    const detail::TextPosition eof = position_of_offset(text, text.size());
+    return make_error(ErrorCode::parse,
+                      at(eof.line, eof.column) + (rows == 0 ? std::string("empty file: ") : std::string()) +
+                          "expected 4 rows (three rows of the matrix S, then the bias b), found " +
+                          std::to_string(rows));
+  }
+  if (is_singular(cal.S))
+    return make_error(ErrorCode::parse, at(first_row_line, 1) + "the matrix is singular (determinant " +
+                                            format_double(cal.S.determinant()) + ")");
+  return cal;
+}
+
+Status save_calibration_csv(const std::string& path, const TriadCalibration& cal) {
+  if (auto e = check_triad(cal, "cannot write '" + path + "'")) return *e;
+  return detail::write_file_atomic(path, to_csv(cal));
+}
+
+Result<TriadCalibration> load_calibration_csv(const std::string& path) {
+  auto text = detail::read_file_text(path);
+  if (!text) return text.error();
+  return parse_calibration_csv(*text, path);
+}
+
+Result<CalibrationFile> load_calibration(const std::string& path) {
+  auto text = detail::read_file_text(path);
+  if (!text) return text.error();
+  const std::string ext = lower_extension(path);
+  bool is_json = false;
+  if (ext == ".json") {
+    is_json = true;
+  } else if (ext == ".csv" || ext == ".txt") {
+    is_json = false;
+  } else {
+    std::string_view t = *text;
+    t.remove_prefix(detail::utf8_bom_size(t));
+    const std::size_t first = t.find_first_not_of(" \t\r\n");
+    is_json = first != std::string_view::npos && t[first] == '{';
+  }
+  if (is_json) return parse_calibration_json(*text, path);
+  auto cal = parse_calibration_csv(*text, path);
+  if (!cal) return cal.error();
+  CalibrationFile file;
+  file.accelerometer = CalibrationBlock{*cal, 1.0, ""};
+  return file;
+}
+
+}  // namespace imucal

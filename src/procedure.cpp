@@ -1,0 +1,134 @@
+#include "imucal/procedure.hpp"
+
+#include <sstream>
+
+#include "imucal/detail/numeric.hpp"
+
+namespace imucal {
+
+namespace {
+
+int dominant_axis(const Vec3& v) {
+  int axis = 0;
+  v.cwiseAbs().maxCoeff(&axis);
+  return axis;
+}
+
+std::string describe_intervals(const StillDetection& d) {
+  std::ostringstream os;
+  os.precision(4);
+  for (std::size_t i = 0; i < d.intervals.size(); ++i) {
+    const auto& iv = d.intervals[i];
+    os << (i ? ", " : "") << nearest_canonical_pose(iv.accel_mean) << " (" << iv.t_begin_s
+       << "-" << iv.t_end_s << " s)";
+  }
+  return os.str();
+}
+
+}  // namespace
+
+std::string nearest_canonical_pose(const Vec3& a) {
+  const int axis = dominant_axis(a);
+  std::string s = a(axis) >= 0 ? "+" : "-";
+  s += static_cast<char>('X' + axis);
+  return s + " up";
+}
+
+Result<TableProcedureResult> run_table_procedure(const Recording& rec,
+                                                 const TableProcedureOptions& opt) {
+  if (auto st = rec.validate(); !st) return st.error();
+  TableProcedureResult out;
+
+  if (!opt.segments.empty()) {
+    if (opt.segments.size() != 3)
+      return make_error(ErrorCode::invalid_argument,
+                        "table procedure: need 3 segments (+X, +Y, +Z up), got " +
+                            std::to_string(opt.segments.size()));
+    for (std::size_t j = 0; j < 3; ++j) {
+      const auto [b, e] = opt.segments[j];
+      if (b >= e || e > rec.size())
+        return make_error(ErrorCode::out_of_range,
+                          "table procedure: segment " + std::to_string(j + 1) + " [" +
+                              std::to_string(b) + ", " + std::to_string(e) +
+                              ") is empty or past the " + std::to_string(rec.size()) +
+                              " samples");
+      out.segments[j] = opt.segments[j];
+    }
+  } else {
+    auto det = detect_still(rec, opt.still);
+    if (!det) return det.error();
+    // Merge consecutive intervals in the same canonical pose, keep the longest.
+    struct Pose {
+      std::string name;
+      SampleRange longest;
+    };
+    std::vector<Pose> poses;
+    for (const auto& iv : det->intervals) {
+      const std::string name = nearest_canonical_pose(iv.accel_mean);
+      const SampleRange r{iv.begin, iv.end};
+      if (!poses.empty() && poses.back().name == name) {
+        auto& l = poses.back().longest;
+        if (r.second - r.first > l.second - l.first) l = r;
+      } else {
+        poses.push_back({name, r});
+      }
+    }
+    const char* want[3] = {"+X up", "+Y up", "+Z up"};
+    bool match = poses.size() == 3;
+    for (std::size_t j = 0; match && j < 3; ++j) match = poses[j].name == want[j];
+    if (!match) {
+      std::ostringstream os;
+      os << "table procedure: need the 3 poses +X up, +Y up, +Z up in that order; found "
+         << det->intervals.size() << " still interval(s) in " << poses.size() << " pose(s)";
+      if (!det->intervals.empty()) os << ": " << describe_intervals(*det);
+      if (!det->rejected.empty()) {
+        os << "; rejected " << det->rejected.size() << " interval(s): " << det->rejected[0].reason;
+      }
+      os << " (threshold " << detail::fmt_num(det->accel_threshold, 3) << ", "
+         << det->threshold_source << ")";
+      return make_error(ErrorCode::degenerate, os.str());
+    }
+    for (std::size_t j = 0; j < 3; ++j) out.segments[j] = poses[j].longest;
+    out.detection = std::move(det).value();
+  }
+
+  std::array<Vec3, 3> means;
+  for (std::size_t j = 0; j < 3; ++j) {
+    auto s = block_stats(rec.accel, out.segments[j].first, out.segments[j].second);
+    if (!s) return s.error();
+    out.raw_stats[j] = *s;
+    means[j] = s->mean;
+    const double dur =
+        rec.t_s[out.segments[j].second - 1] - rec.t_s[out.segments[j].first];
+    if (dur < opt.min_pose_s)
+      out.warnings.push_back(std::string("pose ") + gram_schmidt_pose_name(static_cast<int>(j)) +
+                             " was held still for only " + detail::fmt_num(dur, 3) +
+                             " s (recommended >= " + detail::fmt_num(opt.min_pose_s, 3) + " s)");
+  }
+
+  if (opt.bias) {
+    out.bias.bias = *opt.bias;
+    out.bias_source = "given";
+  } else {
+    auto b = bias_three_pose(out.raw_stats);
+    if (!b) return b.error();
+    out.bias = *b;
+    out.bias_source = "3-pose rule";
+  }
+
+  out.input_gravity =
+      opt.method.input_gravity > 0.0 ? opt.method.input_gravity : opt.method.gravity;
+  auto r = gram_schmidt_calibrate(means, out.bias.bias, opt.method);
+  if (!r) return r.error();
+  out.result = std::move(r).value();
+
+  for (std::size_t j = 0; j < 3; ++j) {
+    RunningStats acc;
+    for (std::size_t i = out.segments[j].first; i < out.segments[j].second; ++i)
+      acc.push(out.result.calibration.apply(rec.accel[i]));
+    out.calibrated_stats[j] = acc.stats();
+  }
+  return out;
+}
+
+}  // namespace imucal

@@ -1,0 +1,606 @@
+// Tests of calibration_io.hpp: imucal JSON calibration files and the
+// reference tool's CSV.
+#include "imucal/calibration_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "imucal/detail/file_util.hpp"
+#include "test_util.hpp"
+
+namespace imucal {
+namespace {
+
+namespace fs = std::filesystem;
+using test::read_file;
+using test::tmp_dir;
+using test::write_tmp;
+
+#define EXPECT_HAS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
+
+std::uint64_t bits(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+// "L:C" of the n-th (0-based) occurrence of needle in text, counted here
+// independently of the library.
+std::string pos_of(const std::string& text, const std::string& needle, int nth = 0) {
+  std::size_t at = text.find(needle);
+  for (int i = 0; i < nth && at != std::string::npos; ++i) at = text.find(needle, at + 1);
+  EXPECT_NE(at, std::string::npos) << needle;
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < at; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return std::to_string(line) + ":" + std::to_string(col);
+}
+
+std::string scratch(const std::string& name) {
+  const fs::path p = fs::path(tmp_dir()) / ("calio_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+bool has_temp_files(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
+}
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const std::size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+const std::string kGoodJson = R"({
+  "format": "imucal-calibration",
+  "version": 1,
+  "comment": "extra keys are ignored",
+  "accelerometer": {
+    "matrix": [
+      [1.01, 0.002, -0.003],
+      [0, 0.99, 0.004],
+      [0.0, 0.0, 1.02]
+    ],
+    "bias": [0.01, -0.02, 0.03],
+    "gravity": 9.80665,
+    "method": "gram-schmidt",
+    "future": {"a": [1, 2], "matrix": "not this one"}
+  },
+  "gyroscope": {
+    "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+    "bias": [0.5, -0.25, 0.125]
+  }
+}
+)";
+
+Error json_fail(const std::string& text, ErrorCode code = ErrorCode::parse) {
+  auto r = parse_calibration_json(text, "cal.json");
+  EXPECT_FALSE(r.ok()) << "parsed unexpectedly:\n" << text;
+  if (r.ok()) return Error{};
+  EXPECT_EQ(r.error().code, code) << r.error().message;
+  return r.error();
+}
+
+Error csv_fail(const std::string& text) {
+  auto r = parse_calibration_csv(text, "cal.csv");
+  EXPECT_FALSE(r.ok()) << "parsed unexpectedly:\n" << text;
+  if (r.ok()) return Error{};
+  EXPECT_EQ(r.error().code, ErrorCode::parse) << r.error().message;
+  return r.error();
+}
+
+TriadCalibration random_triad(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> ex(-40, 40);
+  TriadCalibration c;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) c.S(r, k) = (r == k ? 1.0 : 0.0) + 0.01 * u(rng);
+  c.S *= std::ldexp(1.0, ex(rng));
+  c.S(0, 1) = 1.0 / 3.0 * c.S(0, 0);
+  c.S(2, 0) = -0.0;
+  c.b = Vec3(u(rng) * std::pow(10.0, ex(rng)), std::numeric_limits<double>::denorm_min() * 3,
+             -std::numeric_limits<double>::min() / 3.0);
+  return c;
+}
+
+void expect_bit_equal(const TriadCalibration& a, const TriadCalibration& b) {
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(bits(a.S(r, k)), bits(b.S(r, k))) << r << "," << k;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(bits(a.b[k]), bits(b.b[k])) << k;
+}
+
+// ------------------------------------------------------------ JSON
+
+TEST(CalibrationIo, ToJsonKnownAnswer) {
+  CalibrationFile f;
+  CalibrationBlock a;
+  a.cal.S << 1.0, 0.5, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0 / 3.0;
+  a.cal.b = Vec3(0.1, -0.2, 1e-300);
+  a.gravity = 9.80665;
+  a.method = "gram-schmidt";
+  f.accelerometer = a;
+  CalibrationBlock m;
+  m.cal.S = Mat3::Identity() * 2.0;
+  m.cal.b = Vec3(-156.7, 52.79, 1e21);
+  m.gravity = 369.4;
+  m.method = "ellipsoid \"li\"";
+  f.magnetometer = m;
+  EXPECT_EQ(to_json(f), R"({
+  "format": "imucal-calibration",
+  "version": 1,
+  "accelerometer": {
+    "matrix": [
+      [1.0, 0.5, 0.0],
+      [0.0, 2.0, 0.0],
+      [0.0, 0.0, 0.3333333333333333]
+    ],
+    "bias": [0.1, -0.2, 1e-300],
+    "gravity": 9.80665,
+    "method": "gram-schmidt"
+  },
+  "magnetometer": {
+    "matrix": [
+      [2.0, 0.0, 0.0],
+      [0.0, 2.0, 0.0],
+      [0.0, 0.0, 2.0]
+    ],
+    "bias": [-156.7, 52.79, 1e+21],
+    "gravity": 369.4,
+    "method": "ellipsoid \"li\""
+  }
+}
+)");
+}
+
+TEST(CalibrationIo, ParseJsonKnownAnswer) {
+  auto r = parse_calibration_json(kGoodJson, "good.json");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->accelerometer.has_value());
+  ASSERT_TRUE(r->gyroscope.has_value());
+  EXPECT_FALSE(r->magnetometer.has_value());
+  Mat3 S;
+  S << 1.01, 0.002, -0.003, 0, 0.99, 0.004, 0.0, 0.0, 1.02;
+  EXPECT_EQ(r->accelerometer->cal.S, S);
+  EXPECT_EQ(r->accelerometer->cal.b, Vec3(0.01, -0.02, 0.03));
+  EXPECT_EQ(r->accelerometer->gravity, 9.80665);
+  EXPECT_EQ(r->accelerometer->method, "gram-schmidt");
+  EXPECT_EQ(r->gyroscope->cal.S, Mat3::Identity());
+  EXPECT_EQ(r->gyroscope->cal.b, Vec3(0.5, -0.25, 0.125));
+  EXPECT_EQ(r->gyroscope->gravity, 1.0);  // defaults
+  EXPECT_EQ(r->gyroscope->method, "");
+  // The model: calibrated = matrix * (raw - bias).
+  const Vec3 raw(1.0, 2.0, 3.0);
+  EXPECT_EIGEN_NEAR(r->accelerometer->cal.apply(raw), S * (raw - Vec3(0.01, -0.02, 0.03)), 0.0);
+  // A UTF-8 byte order mark and CRLF line ends are fine.
+  std::string crlf = "\xEF\xBB\xBF";
+  for (char c : kGoodJson) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  EXPECT_TRUE(parse_calibration_json(crlf, "crlf.json").ok());
+}
+
+TEST(CalibrationIo, JsonRoundTripIsBitExact) {
+  const std::string dir = scratch("jsonrt");
+  std::mt19937_64 rng(42);
+  for (int trial = 0; trial < 20; ++trial) {
+    CalibrationFile f;
+    f.accelerometer = CalibrationBlock{random_triad(rng), 1.0 / 3.0, "gram-schmidt"};
+    if (trial % 2 == 0) f.gyroscope = CalibrationBlock{random_triad(rng), 1.0, "bias only"};
+    if (trial % 3 == 0)
+      f.magnetometer = CalibrationBlock{random_triad(rng), 48.123456789012345, "\xC2\xB5T \\ \"q\""};
+    const std::string path = dir + "/c" + std::to_string(trial) + ".json";
+    const Status st = save_calibration_json(path, f);
+    ASSERT_TRUE(st.ok()) << st.error().message;
+    auto back = load_calibration_json(path);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    ASSERT_EQ(back->gyroscope.has_value(), f.gyroscope.has_value());
+    ASSERT_EQ(back->magnetometer.has_value(), f.magnetometer.has_value());
+    expect_bit_equal(f.accelerometer->cal, back->accelerometer->cal);
+    EXPECT_EQ(bits(back->accelerometer->gravity), bits(1.0 / 3.0));
+    EXPECT_EQ(back->accelerometer->method, "gram-schmidt");
+    if (f.gyroscope) expect_bit_equal(f.gyroscope->cal, back->gyroscope->cal);
+    if (f.magnetometer) {
+      expect_bit_equal(f.magnetometer->cal, back->magnetometer->cal);
+      EXPECT_EQ(back->magnetometer->method, f.magnetometer->method);
+      EXPECT_EQ(back->magnetometer->gravity, f.magnetometer->gravity);
+    }
+    EXPECT_EQ(to_json(*back), read_file(path));
+  }
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+TEST(CalibrationIo, LoadJsonMissingFile) {
+  const std::string path = tmp_dir() + "/calio_nothing_here.json";
+  auto r = load_calibration_json(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::io);
+  EXPECT_EQ(r.error().message, "cannot open '" + path + "': No such file or directory");
+}
+
+TEST(CalibrationIo, RejectsJsonSyntaxErrors) {
+  std::string text = replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03],", "\"bias\": [0.01, -0.02, 0.03]");
+  Error e = json_fail(text);
+  // The error is found at the next key, "gravity", where a ',' or '}' was due:
+  // the position is that of the last character read, its closing quote.
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "\": 9.80665") + ": JSON syntax error: ");
+  EXPECT_HAS(e.message, "unexpected string literal; expected '}'");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": tru,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:");
+  EXPECT_HAS(e.message, "invalid literal");
+
+  e = json_fail("{\"format\": \"imucal-calibration\",\n \"version\": 1,\n");
+  EXPECT_HAS(e.message, "cal.json:3:");
+  EXPECT_HAS(e.message, "unexpected end of input");
+
+  e = json_fail("");
+  EXPECT_HAS(e.message, "cal.json:1:1: JSON syntax error: empty file");
+  e = json_fail("  \n ");
+  EXPECT_HAS(e.message, "cal.json:2:2: JSON syntax error: empty file");
+
+  text = replaced(kGoodJson, "[0.0, 0.0, 1.02]", "[0.0, 1e999, 1.02]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "1e999") + ":");
+  EXPECT_HAS(e.message, "1e999 is out of the range of a double");
+}
+
+TEST(CalibrationIo, RejectsJsonWrongFormatOrVersion) {
+  Error e = json_fail("[1, 2]");
+  EXPECT_HAS(e.message, "cal.json:1:1: expected a JSON object at the top level, found array");
+
+  std::string text = replaced(kGoodJson, "\"format\": \"imucal-calibration\",", "");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:1:1: missing key \"format\"");
+
+  text = replaced(kGoodJson, "\"imucal-calibration\"", "\"imu_tk\"");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:2:13: format: is \"imu_tk\", expected \"imucal-calibration\"");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:1:1: missing key \"version\"");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": \"1\",");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:14: version: must be an integer, found \"1\"");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 1.5,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:14: version: must be an integer, found 1.5");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 0,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:14: version: 0 is not a valid version (must be >= 1)");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": -3,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:14: version: -3 is not a valid version");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 99999999999999999999,");
+  e = json_fail(text);  // beyond uint64: stored as a float, so not an integer
+  EXPECT_HAS(e.message, "cal.json:3:14: version: must be an integer");
+
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 2,");
+  e = json_fail(text, ErrorCode::unsupported);
+  EXPECT_HAS(e.message, "cal.json:3:14: version: 2 is newer than this library supports (it reads versions up to 1)");
+}
+
+TEST(CalibrationIo, RejectsJsonWithoutBlocks) {
+  const Error e = json_fail("{\"format\": \"imucal-calibration\", \"version\": 1, \"extra\": {}}");
+  EXPECT_HAS(e.message, "cal.json:1:1: no calibration block");
+  EXPECT_HAS(e.message, "\"accelerometer\", \"gyroscope\", \"magnetometer\"");
+}
+
+TEST(CalibrationIo, RejectsBadBlocks) {
+  std::string text =
+      replaced(kGoodJson, "\"gyroscope\": {\n    \"matrix\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],\n"
+                          "    \"bias\": [0.5, -0.25, 0.125]\n  }",
+               "\"gyroscope\": [1, 2]");
+  Error e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[1, 2]", 1) + ": gyroscope: expected an object, found array");
+
+  text = replaced(kGoodJson, "\"bias\": [0.5, -0.25, 0.125]", "\"bias\": [0.5, -0.25]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[0.5, -0.25]") +
+                            ": gyroscope.bias: expected 3 numbers, found 2 elements");
+
+  text = replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03]", "\"bias\": [0.01, null, 0.03]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "null") +
+                            ": accelerometer.bias[1]: expected a number, found null");
+
+  text = replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03]", "\"bias\": 0.01");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "accelerometer.bias: expected an array of 3 numbers, found number");
+
+  text = replaced(kGoodJson, "\"bias\": [0.5, -0.25, 0.125]", "\"offset\": 1");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "{\n    \"matrix\": [[1") +
+                            ": gyroscope: missing key \"bias\"");
+}
+
+TEST(CalibrationIo, RejectsBadMatrices) {
+  std::string text = replaced(kGoodJson, "[0, 0.99, 0.004]", "[0, 0.99, \"x\"]");
+  Error e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "\"x\"") +
+                            ": accelerometer.matrix[1][2]: expected a number, found string");
+
+  text = replaced(kGoodJson, "[0, 1, 0]", "[0, 1]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[0, 1]") +
+                            ": gyroscope.matrix[1]: expected 3 numbers, found 2 elements");
+
+  text = replaced(kGoodJson, ",\n      [0.0, 0.0, 1.02]", "");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[\n      [1.01") +
+                            ": accelerometer.matrix: expected 3 rows, found 2");
+
+  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "\"identity\"");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "\"identity\"") +
+                            ": gyroscope.matrix: expected a 3x3 array of numbers, found string");
+
+  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[1, 0, 0], [0, 1, 0], 7]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "gyroscope.matrix[2]: expected an array of 3 numbers, found number");
+
+  text = replaced(kGoodJson, "    \"matrix\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],\n", "");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "{\n    \"bias\": [0.5") +
+                            ": gyroscope: missing key \"matrix\"");
+
+  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[1, 2, 3], [2, 4, 6], [0, 0, 1]]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[[1, 2, 3]") + ": gyroscope.matrix: matrix is singular");
+
+  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "gyroscope.matrix: matrix is singular");
+}
+
+TEST(CalibrationIo, RejectsBadGravityAndMethod) {
+  std::string text = replaced(kGoodJson, "\"gravity\": 9.80665", "\"gravity\": -1");
+  Error e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "-1,") +
+                            ": accelerometer.gravity: must be finite and positive, found -1");
+  text = replaced(kGoodJson, "\"gravity\": 9.80665", "\"gravity\": \"1g\"");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "accelerometer.gravity: expected a number, found string");
+  text = replaced(kGoodJson, "\"method\": \"gram-schmidt\"", "\"method\": 3");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "3,\n    \"future\"") +
+                            ": accelerometer.method: expected a string, found number");
+}
+
+TEST(CalibrationIo, NonFiniteValuesBecomeNullAndAreRejected) {
+  CalibrationFile f;
+  f.accelerometer = CalibrationBlock{};
+  f.accelerometer->cal.b = Vec3(0.0, std::nan(""), 0.0);
+  const std::string text = to_json(f);
+  EXPECT_HAS(text, "\"bias\": [0.0, null, 0.0]");
+  const Error e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "null") +
+                            ": accelerometer.bias[1]: expected a number, found null");
+}
+
+TEST(CalibrationIo, SaveJsonRejectsInvalidCalibrations) {
+  const std::string dir = scratch("savebad");
+  const std::string path = dir + "/bad.json";
+  CalibrationFile none;
+  Status st = save_calibration_json(path, none);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "no block");
+
+  CalibrationFile f;
+  f.gyroscope = CalibrationBlock{};
+  f.gyroscope->cal.S(1, 1) = std::numeric_limits<double>::infinity();
+  st = save_calibration_json(path, f);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "gyroscope: matrix or bias is not finite");
+
+  f.gyroscope->cal.S = Mat3::Zero();
+  st = save_calibration_json(path, f);
+  EXPECT_HAS(st.error().message, "gyroscope: matrix is singular");
+
+  f.gyroscope->cal.S = Mat3::Identity();
+  f.gyroscope->gravity = 0.0;
+  st = save_calibration_json(path, f);
+  EXPECT_HAS(st.error().message, "gravity must be finite and positive");
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(CalibrationIo, AtomicSaveFailuresLeaveNothingOrTheOldFile) {
+  const std::string dir = scratch("atomic");
+  CalibrationFile f;
+  f.accelerometer = CalibrationBlock{};
+
+  const std::string nowhere = dir + "/missing/sub/cal.json";
+  Status st = save_calibration_json(nowhere, f);
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_HAS(st.error().message, "cannot write '" + nowhere + "'");
+  EXPECT_HAS(st.error().message, "No such file or directory");
+  st = save_calibration_csv(dir + "/missing/cal.csv", f.accelerometer->cal);
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_TRUE(fs::is_empty(dir));
+
+  const std::string path = dir + "/cal.json";
+  const std::string old = "{\"old\": true}\n";
+  write_tmp("calio_atomic/cal.json", old);
+  fs::create_directory(detail::atomic_temp_path(path));
+  st = save_calibration_json(path, f);
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_EQ(read_file(path), old);
+  fs::remove(detail::atomic_temp_path(path));
+
+  const std::string csv = dir + "/cal.csv";
+  write_tmp("calio_atomic/cal.csv", old);
+  fs::create_directory(detail::atomic_temp_path(csv));
+  st = save_calibration_csv(csv, f.accelerometer->cal);
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_EQ(read_file(csv), old);
+  fs::remove(detail::atomic_temp_path(csv));
+
+  ASSERT_TRUE(save_calibration_json(path, f).ok());
+  ASSERT_TRUE(save_calibration_csv(csv, f.accelerometer->cal).ok());
+  EXPECT_EQ(read_file(path), to_json(f));
+  EXPECT_EQ(read_file(csv), to_csv(f.accelerometer->cal));
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+// ------------------------------------------------------------ CSV
+
+TEST(CalibrationIo, ToCsvKnownAnswer) {
+  TriadCalibration c;
+  c.S << 1.0, 0.5, 0.0, -0.25, 2.0, 0.0, 0.0, 0.0, 1.0 / 3.0;
+  c.b = Vec3(0.1, -2.0, 1e-300);
+  EXPECT_EQ(to_csv(c), "1,0.5,0\n-0.25,2,0\n0,0,0.3333333333333333\n0.1,-2,1e-300\n");
+}
+
+TEST(CalibrationIo, ParseCsvKnownAnswer) {
+  const std::string text =
+      "\xEF\xBB\xBF# S rows then b\r\n1.00847, 0.00470, -0.00428\r\n\r\n0.00470,1.00846,-0.00328\r\n"
+      "-0.00428,-0.00328,0.99559\r\n79.60,-18.56,383.31\r\n\r\n";
+  auto r = parse_calibration_csv(text, "m.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  Mat3 S;
+  S << 1.00847, 0.00470, -0.00428, 0.00470, 1.00846, -0.00328, -0.00428, -0.00328, 0.99559;
+  EXPECT_EQ(r->S, S);
+  EXPECT_EQ(r->b, Vec3(79.60, -18.56, 383.31));
+  // Blank-separated rows are accepted too.
+  auto w = parse_calibration_csv("2 0 0\n0\t2 0\n0 0 2\n1 2 3", "w.csv");
+  ASSERT_TRUE(w.ok()) << w.error().message;
+  EXPECT_EQ(w->S, 2.0 * Mat3::Identity());
+  EXPECT_EQ(w->b, Vec3(1, 2, 3));
+}
+
+TEST(CalibrationIo, CsvRoundTripIsBitExact) {
+  const std::string dir = scratch("csvrt");
+  std::mt19937_64 rng(7);
+  for (int trial = 0; trial < 30; ++trial) {
+    const TriadCalibration c = random_triad(rng);
+    const std::string path = dir + "/c" + std::to_string(trial) + ".csv";
+    ASSERT_TRUE(save_calibration_csv(path, c).ok());
+    auto back = load_calibration_csv(path);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    expect_bit_equal(c, *back);
+  }
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+TEST(CalibrationIo, RejectsCsvRowCounts) {
+  Error e = csv_fail("1,0,0\n0,1,0\n0,0,1\n");
+  EXPECT_HAS(e.message, "cal.csv:4:1: expected 4 rows (three rows of the matrix S, then the bias b), found 3");
+  e = csv_fail("1,0,0\n0,1,0\n0,0,1\n0,0,0\n\n# c\n1,2,3\n");
+  EXPECT_HAS(e.message, "cal.csv:7:1: unexpected row 5");
+  e = csv_fail("");
+  EXPECT_HAS(e.message, "cal.csv:1:1: empty file: expected 4 rows");
+  e = csv_fail("# only a comment\n");
+  EXPECT_HAS(e.message, "cal.csv:2:1: empty file: expected 4 rows");
+}
+
+TEST(CalibrationIo, RejectsCsvFieldCounts) {
+  Error e = csv_fail("1,0,0\n0,1\n0,0,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:2:3: expected 3 fields in row 2 of the matrix, found 2");
+  e = csv_fail("1,0,0\n0,1,0\n0,0,1\n0,0,0,4\n");
+  EXPECT_HAS(e.message, "cal.csv:4:4: expected 3 fields in the bias row, found 4");
+  e = csv_fail("1,0,0,\n0,1,0\n0,0,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:1:4: expected 3 fields in row 1 of the matrix, found 4");
+}
+
+TEST(CalibrationIo, RejectsCsvBadNumbers) {
+  Error e = csv_fail("1,0,0\n0,1,0\n0,zero,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:3:2: non-numeric value \"zero\" in row 3 of the matrix, field 2");
+  e = csv_fail("1,0,0\n0,1,0\n0,0,1\n0,,0\n");
+  EXPECT_HAS(e.message, "cal.csv:4:2: empty field in the bias row");
+  e = csv_fail("1,0,0\n0,nan,0\n0,0,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:2:2: value \"nan\" is NaN");
+  e = csv_fail("1,0,0\n0,1,0\n0,0,1\n0,0,-inf\n");
+  EXPECT_HAS(e.message, "cal.csv:4:3: value \"-inf\" is infinite");
+  e = csv_fail("1e400,0,0\n0,1,0\n0,0,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:1:1: value \"1e400\" is out of the range of a double");
+  e = csv_fail("# c\n1,2,3\n2,4,6\n0,0,1\n0,0,0\n");
+  EXPECT_HAS(e.message, "cal.csv:2:1: the matrix is singular");
+}
+
+TEST(CalibrationIo, SaveCsvRejectsNonFinite) {
+  const std::string dir = scratch("csvbad");
+  TriadCalibration c;
+  c.b[2] = std::nan("");
+  const Status st = save_calibration_csv(dir + "/x.csv", c);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "not finite");
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// ------------------------------------------------------------ load_calibration
+
+TEST(CalibrationIo, LoadCalibrationChoosesTheFormat) {
+  const std::string dir = scratch("choose");
+  TriadCalibration c;
+  c.S = Mat3::Identity() * 1.5;
+  c.b = Vec3(1, 2, 3);
+  CalibrationFile f;
+  f.gyroscope = CalibrationBlock{c, 1.0, "static"};
+  const std::string json = to_json(f);
+  const std::string csv = to_csv(c);
+  for (const std::string name : {"a.json", "a.JSON", "a.cal", "noext"}) {
+    const std::string path = write_tmp("calio_choose/" + name, json);
+    auto r = load_calibration(path);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.error().message;
+    ASSERT_TRUE(r->gyroscope.has_value()) << name;
+    EXPECT_FALSE(r->accelerometer.has_value());
+    EXPECT_EQ(r->gyroscope->cal.S, c.S);
+    EXPECT_EQ(r->gyroscope->method, "static");
+  }
+  for (const std::string name : {"b.csv", "b.CSV", "b.txt", "b.cal", "dir.x/noext"}) {
+    fs::create_directories(fs::path(dir) / fs::path(name).parent_path());
+    const std::string path = write_tmp("calio_choose/" + name, "# S, b\n" + csv);
+    auto r = load_calibration(path);
+    ASSERT_TRUE(r.ok()) << name << ": " << r.error().message;
+    ASSERT_TRUE(r->accelerometer.has_value()) << name;
+    EXPECT_EQ(r->accelerometer->cal.S, c.S);
+    EXPECT_EQ(r->accelerometer->cal.b, c.b);
+    EXPECT_EQ(r->accelerometer->gravity, 1.0);
+  }
+  // The extension wins over the content: JSON text in a .csv file is a CSV error.
+  const std::string wrong = write_tmp("calio_choose/wrong.csv", json);
+  auto w = load_calibration(wrong);
+  ASSERT_FALSE(w.ok());
+  EXPECT_EQ(w.error().code, ErrorCode::parse);
+  EXPECT_HAS(w.error().message, wrong + ":1:");
+  auto missing = load_calibration(dir + "/none.json");
+  EXPECT_EQ(missing.error().code, ErrorCode::io);
+  EXPECT_HAS(missing.error().message, "No such file or directory");
+}
+
+TEST(CalibrationIo, LoadErrorsNameTheFile) {
+  const std::string path = write_tmp("calio_named.json", "{\"format\": \"imucal-calibration\"}");
+  auto r = load_calibration_json(path);
+  ASSERT_FALSE(r.ok());
+  EXPECT_HAS(r.error().message, path + ":1:1: missing key \"version\"");
+  const std::string csv = write_tmp("calio_named.csv", "1,2\n");
+  auto c = load_calibration_csv(csv);
+  ASSERT_FALSE(c.ok());
+  EXPECT_HAS(c.error().message, csv + ":1:3: expected 3 fields");
+}
+
+}  // namespace
+}  // namespace imucal

@@ -1,0 +1,186 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "imucal/procedure.hpp"
+#include "imucal/sim.hpp"
+#include "test_util.hpp"
+
+using namespace imucal;
+
+namespace {
+
+/// An MPU-6050-like accelerometer in g: scale errors of a few percent and axes
+/// skewed by tenths of a degree, written in the method's frame (raw = A f + b
+/// with A lower triangular, so the true S = A^-1 is what the method returns).
+SimSensor realistic_sensor(const Mat3& mounting) {
+  Mat3 A;
+  const double d = kRadPerDeg;
+  A << 1.021, 0, 0,                                                      //
+      0.987 * std::sin(0.5 * d), 0.987 * std::cos(0.5 * d), 0,           //
+      1.013 * std::sin(-0.3 * d), 1.013 * std::sin(0.6 * d), 1.013;
+  SimSensor s;
+  s.accel.S = A.inverse();
+  s.accel.b = Vec3(0.035, -0.021, 0.047);
+  s.accel_noise_density = 400e-6;  // MPU-6050 datasheet, g/sqrt(Hz)
+  s.gyro_noise_density = 0.005;    // dps/sqrt(Hz)
+  s.mounting = mounting;
+  return s;
+}
+
+Mat3 some_mounting() {
+  return Eigen::AngleAxisd(0.8 * kRadPerDeg, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
+}
+
+Vec3 row_angles(const Mat3& A) {
+  const auto ang = [&](int i, int k) {
+    return std::acos(A.row(i).normalized().dot(A.row(k).normalized()));
+  };
+  return Vec3(ang(0, 1), ang(0, 2), ang(1, 2));
+}
+
+}  // namespace
+
+TEST(TableProcedure, RecoversScaleSkewAndMountingFromSimulatedRecording) {
+  const SimSensor sensor = realistic_sensor(some_mounting());
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SimOptions so;
+    so.rate_hz = 100;
+    so.seed = seed;
+    auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), so);
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    TableProcedureOptions o;
+    o.bias = sensor.accel.b;  // the method needs the bias from elsewhere
+    auto r = run_table_procedure(sim->recording, o);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_TRUE(r->detection.has_value());
+    EXPECT_EQ(r->detection->intervals.size(), 3u);
+    EXPECT_TRUE(r->warnings.empty());
+    const auto& g = r->result;
+    // S: noise of the pose means is ~0.2 mg, so S agrees to ~1e-3.
+    EXPECT_EIGEN_NEAR(g.calibration.S, sensor.accel.S, 1.5e-3);
+    // Inter-axis angles of the raw sensor to 0.05 deg.
+    const Vec3 true_angles = row_angles(sensor.accel.S.inverse());
+    EXPECT_EIGEN_NEAR(Vec3(g.axis_angles_before_rad * kDegPerRad),
+                      Vec3(true_angles * kDegPerRad), 0.05);
+    // Mounting: Q is the up directions in the sensor frame = mounting^T.
+    const double mount_err =
+        Eigen::AngleAxisd(g.Q * sensor.mounting).angle() * kDegPerRad;  // Q * mounting ~ I
+    EXPECT_LT(mount_err, 0.05);
+    EXPECT_NEAR(g.mounting_angle_rad * kDegPerRad, 0.8, 0.05);
+    // Calibrated pose means: orthogonal, 1 g.
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(r->calibrated_stats[j].mean.norm(), 1.0, 1e-3);
+      for (int k = j + 1; k < 3; ++k)
+        EXPECT_NEAR(std::abs(r->calibrated_stats[j].mean.normalized().dot(
+                        r->calibrated_stats[k].mean.normalized())),
+                    0.0, 1e-3);
+    }
+    EXPECT_EIGEN_NEAR(g.axis_angles_after_rad, Vec3::Constant(kPi / 2), 1e-9);
+  }
+}
+
+TEST(TableProcedure, ThreePoseBiasIsBiasedBySkewAsDocumented) {
+  SimSensor sensor = realistic_sensor(Mat3::Identity());
+  sensor.accel_noise_density = 0;
+  sensor.gyro_noise_density = 0;
+  SimOptions so;
+  auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), so);
+  ASSERT_TRUE(sim.ok());
+  TableProcedureOptions o;
+  o.still.accel_threshold = 1e-9;
+  o.still.gyro_threshold = 1e-9;
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->bias_source, "3-pose rule");
+  // Noise-free: b_y error = A(1,0) * g / 2 (y reads its skew toward x in pose +X up).
+  const Mat3 A = sensor.accel.S.inverse();
+  EXPECT_NEAR(r->bias.bias.y() - sensor.accel.b.y(), A(1, 0) / 2.0, 1e-9);
+  EXPECT_NEAR(r->bias.bias.x() - sensor.accel.b.x(), 0.0, 1e-9);
+}
+
+TEST(TableProcedure, RawCountsWithInputGravity) {
+  SimSensor sensor = realistic_sensor(some_mounting());
+  sensor.accel.S /= 16384.0;  // raw counts at +-2 g
+  sensor.accel.b *= 16384.0;
+  sensor.accel_noise_density *= 16384.0;
+  sensor.accel_lsb = 1.0;
+  sensor.accel_full_scale = 32767;
+  auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  TableProcedureOptions o;
+  o.method.input_gravity = 16384.0;
+  o.method.gravity = kStandardGravity_mps2;
+  o.bias = sensor.accel.b;
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EIGEN_NEAR(Mat3(r->result.calibration.S / kStandardGravity_mps2), sensor.accel.S,
+                    1.5e-3 / 16384.0);
+  EXPECT_NEAR(r->calibrated_stats[2].mean.norm(), kStandardGravity_mps2, 1e-2);
+}
+
+TEST(TableProcedure, ExplicitSegmentsAndShortPoseWarning) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  auto sim = simulate(sensor, gram_schmidt_poses(3.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  TableProcedureOptions o;
+  for (const auto& iv : sim->still) o.segments.emplace_back(iv.begin, iv.end);
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_FALSE(r->detection.has_value());
+  ASSERT_EQ(r->warnings.size(), 3u);
+  EXPECT_NE(r->warnings[0].find("pose +X up was held still for only"), std::string::npos)
+      << r->warnings[0];
+}
+
+TEST(TableProcedure, WrongPoseOrderNamesWhatWasFound) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  std::vector<SimPose> poses = gram_schmidt_poses(6.0, 2.0);
+  std::swap(poses[0].housing_to_world, poses[1].housing_to_world);
+  auto sim = simulate(sensor, poses, SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  auto r = run_table_procedure(sim->recording);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
+  const std::string& m = r.error().message;
+  EXPECT_NE(m.find("found 3 still interval(s) in 3 pose(s): +Y up"), std::string::npos) << m;
+}
+
+TEST(TableProcedure, TooFewPosesSaysHowManyWereFound) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  std::vector<SimPose> poses = gram_schmidt_poses(6.0, 2.0);
+  poses.pop_back();
+  auto sim = simulate(sensor, poses, SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  auto r = run_table_procedure(sim->recording);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("found 2 still interval(s)"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(TableProcedure, BadSegmentsAreRejected) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  TableProcedureOptions o;
+  o.segments = {{0, 10}, {20, 30}};
+  EXPECT_NE(run_table_procedure(sim->recording, o).error().message.find("need 3 segments"),
+            std::string::npos);
+  o.segments = {{0, 10}, {20, 30}, {40, 1000000}};
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("segment 3 [40, 1000000)"), std::string::npos)
+      << r.error().message;
+}
+
+TEST(TableProcedure, RejectsNonFiniteRecording) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  sim->recording.accel[123].z() = std::nan("");
+  auto r = run_table_procedure(sim->recording);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("sample 123"), std::string::npos) << r.error().message;
+}

@@ -1,0 +1,664 @@
+// Tests of recording_io.hpp (CSV recordings) and detail/file_util.hpp.
+#include "imucal/recording_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "imucal/detail/file_util.hpp"
+#include "test_util.hpp"
+
+namespace imucal {
+namespace {
+
+namespace fs = std::filesystem;
+using test::read_file;
+using test::tmp_dir;
+using test::write_tmp;
+
+std::uint64_t bits(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+// Parses text that must fail; returns the error.
+Error parse_fail(const std::string& text, const CsvReadOptions& opt = {},
+                 const std::string& src = "rec.csv") {
+  auto r = parse_recording_csv(text, src, opt);
+  EXPECT_FALSE(r.ok()) << "parsed unexpectedly:\n" << text;
+  return r.ok() ? Error{} : r.error();
+}
+
+#define EXPECT_HAS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
+
+// A fresh scratch folder for one test.
+std::string scratch(const std::string& name) {
+  const fs::path p = fs::path(tmp_dir()) / ("recio_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+bool has_temp_files(const std::string& dir) {
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
+}
+
+// ------------------------------------------------------------ column names
+
+TEST(RecordingIo, CanonicalColumnNames) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"t", "t"},           {"Time", "t"},         {" timestamp ", "t"},   {"t_s", "t"},
+      {"time_s", "t"},      {"time (s)", "t"},     {"\"t\"", "t"},         {"ax", "ax"},
+      {"acc_x", "ax"},      {"AccX", "ax"},        {"accel_y", "ay"},      {"a_z", "az"},
+      {"acc_x_g", "ax"},    {"ax_g", "ax"},        {"acc_z_mps2", "az"},   {"acc_x_m/s^2", "ax"},
+      {"acc x (g)", "ax"},  {"acc_y [m/s^2]", "ay"}, {"gx", "gx"},         {"gyr_x", "gx"},
+      {"gyro_y", "gy"},     {"gyrz", "gz"},        {"g_x", "gx"},          {"gx_dps", "gx"},
+      {"gyr_y_rads", "gy"}, {"mx", "mx"},          {"mag_x", "mx"},        {"magy", "my"},
+      {"m_z", "mz"},        {"mx_ut", "mx"},       {"temp", "temp"},       {"temperature", "temp"},
+      {"temp_C", "temp"},   {"t_c", "temp"},       {"part", ""},           {"n_samples", ""},
+      {"x (g)", ""},        {"samples", ""},       {"", ""},               {"time (s)x (g)", ""}};
+  for (const auto& [name, want] : cases) EXPECT_EQ(canonical_csv_column(name), want) << name;
+
+  double scale = 0.0;
+  EXPECT_EQ(canonical_csv_column("time_us", &scale), "t");
+  EXPECT_EQ(scale, 1e-6);
+  EXPECT_EQ(canonical_csv_column("t_us", &scale), "t");
+  EXPECT_EQ(scale, 1e-6);
+  EXPECT_EQ(canonical_csv_column("timestamp (us)", &scale), "t");
+  EXPECT_EQ(scale, 1e-6);
+  EXPECT_EQ(canonical_csv_column("time_ms", &scale), "t");
+  EXPECT_EQ(scale, 1e-3);
+  EXPECT_EQ(canonical_csv_column("t_s", &scale), "t");
+  EXPECT_EQ(scale, 1.0);
+  EXPECT_EQ(canonical_csv_column("ax_us", &scale), "ax");  // a unit on a non-time column
+  EXPECT_EQ(scale, 1.0);
+}
+
+// ------------------------------------------------------------ known answers
+
+TEST(RecordingIo, ParsesHeaderedCsvKnownAnswer) {
+  CsvReadInfo info;
+  auto r = parse_recording_csv("t,ax,ay,az\n0,1,2,3\n0.5,-4.25,5e-3,6\n", "k.csv", {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const Recording& rec = *r;
+  ASSERT_EQ(rec.size(), 2u);
+  EXPECT_EQ(rec.t_s[0], 0.0);
+  EXPECT_EQ(rec.t_s[1], 0.5);
+  EXPECT_EQ(rec.accel[0], Vec3(1, 2, 3));
+  EXPECT_EQ(rec.accel[1], Vec3(-4.25, 5e-3, 6));
+  EXPECT_FALSE(rec.has_gyro());
+  EXPECT_FALSE(rec.has_mag());
+  EXPECT_FALSE(rec.has_temp());
+  EXPECT_TRUE(info.has_header);
+  EXPECT_EQ(info.header_line, 1u);
+  EXPECT_EQ(info.first_data_line, 2u);
+  EXPECT_EQ(info.data_rows, 2u);
+  EXPECT_EQ(info.delimiter, ',');
+  EXPECT_FALSE(info.time_from_sample_rate);
+  ASSERT_EQ(info.columns.size(), 4u);
+  EXPECT_EQ(info.columns[1].name, "ax");
+  EXPECT_EQ(info.columns[1].canonical, "ax");
+}
+
+TEST(RecordingIo, AliasesUnitsAndAllChannels) {
+  const std::string text =
+      "time_s,acc_x_g,acc_y_g,acc_z_g,gyr_x_dps,gyr_y_dps,gyr_z_dps,mag_x_uT,mag_y_uT,mag_z_uT,"
+      "temp_C,part\n"
+      "1.5,0.1,0.2,0.3,1,2,3,10,20,30,25.5,x_a\n"
+      "1.75,0.4,0.5,0.6,4,5,6,40,50,60,26,x_b\n";
+  CsvReadInfo info;
+  auto r = parse_recording_csv(text, "all.csv", {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 2u);
+  ASSERT_TRUE(r->has_gyro());
+  ASSERT_TRUE(r->has_mag());
+  ASSERT_TRUE(r->has_temp());
+  EXPECT_EQ(r->t_s[1], 1.75);
+  EXPECT_EQ(r->accel[1], Vec3(0.4, 0.5, 0.6));
+  EXPECT_EQ(r->gyro[0], Vec3(1, 2, 3));
+  EXPECT_EQ(r->mag[1], Vec3(40, 50, 60));
+  EXPECT_EQ(r->temp_C[0], 25.5);
+  ASSERT_EQ(info.columns.size(), 12u);
+  const char* want[] = {"t", "ax", "ay", "az", "gx", "gy", "gz", "mx", "my", "mz", "temp", ""};
+  for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(info.columns[i].canonical, want[i]) << i;
+  EXPECT_EQ(info.columns[11].name, "part");
+  EXPECT_EQ(info.columns[0].name, "time_s");
+}
+
+TEST(RecordingIo, ColumnOrderIsFree) {
+  auto r = parse_recording_csv("az,gyr_z,ay,gyr_y,t,ax,gyr_x\n3,6,2,5,0.1,1,4\n", "o.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->t_s[0], 0.1);
+  EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
+  EXPECT_EQ(r->gyro[0], Vec3(4, 5, 6));
+}
+
+TEST(RecordingIo, UnknownColumnsAreNotParsed) {
+  auto r = parse_recording_csv("part,t,ax,ay,az,note\nx_a,0,1,2,3,hello\nz_rot,1,4,5,6,\n", "u.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->accel[1], Vec3(4, 5, 6));
+}
+
+TEST(RecordingIo, Delimiters) {
+  const char* texts[] = {"t;ax;ay;az\n0;1;2;3\n1;4;5;6\n", "t\tax\tay\taz\n0\t1\t2\t3\n1\t4\t5\t6\n",
+                         "t ax  ay az\n  0 1   2\t3  \n1 4 5 6\n",
+                         "t, ax, ay, az\n0, 1, 2, 3\n1 , 4 ,5 , 6\n"};
+  const char want_delim[] = {';', '\t', ' ', ','};
+  for (int k = 0; k < 4; ++k) {
+    CsvReadInfo info;
+    auto r = parse_recording_csv(texts[k], "d.csv", {}, &info);
+    ASSERT_TRUE(r.ok()) << texts[k] << r.error().message;
+    ASSERT_EQ(r->size(), 2u) << texts[k];
+    EXPECT_EQ(r->accel[0], Vec3(1, 2, 3)) << texts[k];
+    EXPECT_EQ(r->accel[1], Vec3(4, 5, 6)) << texts[k];
+    EXPECT_EQ(info.delimiter, want_delim[k]);
+  }
+  CsvReadOptions opt;
+  opt.delimiter = '|';
+  auto r = parse_recording_csv("t|ax|ay|az\n0|1|2|3\n", "p.csv", opt);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
+}
+
+TEST(RecordingIo, CrlfBomCommentsAndBlankLines) {
+  const std::string text =
+      "\xEF\xBB\xBF# logged by foo\r\n\r\nt,ax,ay,az\r\n# a comment\r\n0,1,2,3\r\n\r\n   \r\n1,4,5,6\r\n";
+  CsvReadInfo info;
+  auto r = parse_recording_csv(text, "crlf.csv", {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->accel[1], Vec3(4, 5, 6));
+  EXPECT_EQ(info.header_line, 3u);
+  EXPECT_EQ(info.first_data_line, 5u);
+  // No final newline.
+  auto r2 = parse_recording_csv("t,ax,ay,az\n0,1,2,3", "nonl.csv");
+  ASSERT_TRUE(r2.ok()) << r2.error().message;
+  EXPECT_EQ(r2->accel[0], Vec3(1, 2, 3));
+}
+
+TEST(RecordingIo, HeaderlessWithColumnsAndSkips) {
+  CsvReadOptions opt;
+  opt.columns = {"ax", "-", "ay", "az"};
+  opt.sample_rate_hz = 4.0;
+  CsvReadInfo info;
+  auto r = parse_recording_csv("1,junk,2,3\n4,more,5,6\n7,x,8,9\n", "h.csv", opt, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 3u);
+  EXPECT_EQ(r->t_s[0], 0.0);
+  EXPECT_EQ(r->t_s[1], 0.25);
+  EXPECT_EQ(r->t_s[2], 0.5);
+  EXPECT_EQ(r->accel[2], Vec3(7, 8, 9));
+  EXPECT_FALSE(info.has_header);
+  EXPECT_TRUE(info.time_from_sample_rate);
+  EXPECT_EQ(info.columns[1].canonical, "");
+}
+
+TEST(RecordingIo, ColumnsOverrideABadHeader) {
+  CsvReadOptions opt;
+  opt.columns = {"t", "ax", "ay", "az"};
+  CsvReadInfo info;
+  auto r = parse_recording_csv("time (s)x (g),y (g),z (g)\n0.5,1,2,3\n0.75,4,5,6\n", "b.csv", opt,
+                               &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->t_s[0], 0.5);
+  EXPECT_EQ(r->accel[1], Vec3(4, 5, 6));
+  EXPECT_TRUE(info.has_header);
+  EXPECT_EQ(info.header_line, 1u);
+}
+
+TEST(RecordingIo, SkipLines) {
+  CsvReadOptions opt;
+  opt.skip_lines = 2;
+  auto r = parse_recording_csv("Title line, with comma\n1 2 3 4 5\nt,ax,ay,az\n0,1,2,3\n", "s.csv", opt);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 1u);
+  EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
+}
+
+TEST(RecordingIo, SampleRateIgnoredWithTimeColumn) {
+  CsvReadOptions opt;
+  opt.sample_rate_hz = 100.0;
+  CsvReadInfo info;
+  auto r = parse_recording_csv("t,ax,ay,az\n3,1,2,3\n4,1,2,3\n", "r.csv", opt, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->t_s[0], 3.0);
+  EXPECT_EQ(r->t_s[1], 4.0);
+  EXPECT_FALSE(info.time_from_sample_rate);
+}
+
+TEST(RecordingIo, TimeUnits) {
+  CsvReadInfo info;
+  auto us = parse_recording_csv("time_us,ax,ay,az\n1000000,1,2,3\n1500000,1,2,3\n", "us.csv", {}, &info);
+  ASSERT_TRUE(us.ok()) << us.error().message;
+  EXPECT_EQ(us->t_s[0], 1.0);
+  EXPECT_EQ(us->t_s[1], 1.5);
+  EXPECT_EQ(info.time_scale, 1e-6);
+
+  auto par = parse_recording_csv("time (ms),ax,ay,az\n1000,1,2,3\n", "ms.csv");
+  ASSERT_TRUE(par.ok()) << par.error().message;
+  EXPECT_EQ(par->t_s[0], 1.0);
+
+  CsvReadOptions opt;  // an explicit time_scale wins over the suffix
+  opt.time_scale = 1e-3;
+  auto ex = parse_recording_csv("t_us,ax,ay,az\n2000,1,2,3\n", "x.csv", opt);
+  ASSERT_TRUE(ex.ok()) << ex.error().message;
+  EXPECT_EQ(ex->t_s[0], 2.0);
+  auto plain = parse_recording_csv("t,ax,ay,az\n2000,1,2,3\n", "x.csv", opt);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->t_s[0], 2.0);
+}
+
+TEST(RecordingIo, NumberSyntax) {
+  auto r = parse_recording_csv("t,ax,ay,az\n+1,-0,.5,5.\n2,1E3,\"7\",2.5e-3\n", "n.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->t_s[0], 1.0);
+  EXPECT_TRUE(std::signbit(r->accel[0].x()));
+  EXPECT_EQ(r->accel[0], Vec3(0, 0.5, 5));
+  EXPECT_EQ(r->accel[1], Vec3(1000, 7, 2.5e-3));
+}
+
+TEST(RecordingIo, ReadsFileAndReportsMissingFile) {
+  const std::string path = write_tmp("recio_read.csv", "t,ax,ay,az\n0,1,2,3\n");
+  auto r = read_recording_csv(path);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
+
+  const std::string missing = tmp_dir() + "/recio_no_such_file.csv";
+  auto m = read_recording_csv(missing);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().code, ErrorCode::io);
+  EXPECT_EQ(m.error().message, "cannot open '" + missing + "': No such file or directory");
+}
+
+// ------------------------------------------------------------ rejections
+
+TEST(RecordingIo, RejectsNonNumericField) {
+  const Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,1,abc,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:3:3:");
+  EXPECT_HAS(e.message, "non-numeric value \"abc\"");
+  EXPECT_HAS(e.message, "column 3 \"ay\"");
+}
+
+TEST(RecordingIo, RejectsEmptyField) {
+  const Error e = parse_fail("t,ax_g,ay_g,az_g\n0,1,,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:2:3:");
+  EXPECT_HAS(e.message, "empty field");
+  EXPECT_HAS(e.message, "\"ay_g\"");
+}
+
+TEST(RecordingIo, RejectsRaggedRows) {
+  Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,1,2,3,4\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:3:5:");
+  EXPECT_HAS(e.message, "expected 4 fields, found 5");
+  e = parse_fail("t,ax,ay,az\n0,1,2\n");
+  EXPECT_HAS(e.message, "rec.csv:2:4:");
+  EXPECT_HAS(e.message, "expected 4 fields, found 3");
+  e = parse_fail("t,ax,ay,az\n0,1,2,3,\n");  // a trailing delimiter is an extra field
+  EXPECT_HAS(e.message, "rec.csv:2:5:");
+  EXPECT_HAS(e.message, "expected 4 fields, found 5");
+}
+
+TEST(RecordingIo, RejectsNanAndInf) {
+  Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,NaN,2,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:3:2:");
+  EXPECT_HAS(e.message, "is NaN");
+  EXPECT_HAS(e.message, "\"ax\"");
+  e = parse_fail("t,ax,ay,az\n0,1,2,inf\n");
+  EXPECT_HAS(e.message, "rec.csv:2:4:");
+  EXPECT_HAS(e.message, "is +Inf");
+  e = parse_fail("t,ax,ay,az\n0,1,-Infinity,3\n");
+  EXPECT_HAS(e.message, "rec.csv:2:3:");
+  EXPECT_HAS(e.message, "is -Inf");
+  e = parse_fail("t,ax,ay,az\n0,1,2,1e999\n");
+  EXPECT_HAS(e.message, "rec.csv:2:4:");
+  EXPECT_HAS(e.message, "overflows");
+  e = parse_fail("t,ax,ay,az\n0,1,2,1e-999\n");
+  EXPECT_HAS(e.message, "rec.csv:2:4:");
+  EXPECT_HAS(e.message, "underflow");
+  e = parse_fail("t,ax,ay,az,temp\nnan,1,2,3,4\n");  // also in the time column
+  EXPECT_HAS(e.message, "rec.csv:2:1:");
+  EXPECT_HAS(e.message, "is NaN");
+}
+
+TEST(RecordingIo, RejectsNonMonotonicTime) {
+  Error e = parse_fail("t,ax,ay,az\n0.5,1,2,3\n# c\n0.5,1,2,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:4:1:");
+  EXPECT_HAS(e.message, "timestamp 0.5 is not greater than the previous one, 0.5 (line 2)");
+  e = parse_fail("ax,ay,az,time_us\n1,2,3,100\n1,2,3,200\n1,2,3,150\n");
+  EXPECT_HAS(e.message, "rec.csv:4:4:");
+  EXPECT_HAS(e.message, "timestamp 150 is not greater than the previous one, 200 (line 3)");
+  EXPECT_HAS(e.message, "\"time_us\"");
+}
+
+TEST(RecordingIo, RejectsEmptyFileAndNoDataRows) {
+  Error e = parse_fail("");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:1:1: empty file");
+  e = parse_fail("# only a comment\n\n");
+  EXPECT_HAS(e.message, "rec.csv:3:1:");
+  EXPECT_HAS(e.message, "no header and no data rows");
+  e = parse_fail("t,ax,ay,az\n");
+  EXPECT_HAS(e.message, "rec.csv:2:1:");
+  EXPECT_HAS(e.message, "no data rows after the header (line 1)");
+  CsvReadOptions opt;
+  opt.skip_lines = 5;
+  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
+  EXPECT_HAS(e.message, "rec.csv:3:1:");
+  EXPECT_HAS(e.message, "no header and no data rows");
+}
+
+TEST(RecordingIo, RejectsMissingAccelColumns) {
+  const Error e = parse_fail("t,ax,gy,temp\n0,1,2,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:1:1:");
+  EXPECT_HAS(e.message, "missing accelerometer columns ay, az");
+  EXPECT_HAS(e.message, "columns found: t, ax, gy, temp");
+}
+
+TEST(RecordingIo, RejectsPartialChannelGroups) {
+  Error e = parse_fail("t,ax,ay,az,gyr_x,gyr_y\n0,1,2,3,4,5\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:1:1:");
+  EXPECT_HAS(e.message, "incomplete gyroscope columns: found gx, gy but not gz");
+  e = parse_fail("t,ax,ay,az,mag_z\n0,1,2,3,4\n");
+  EXPECT_HAS(e.message, "incomplete magnetometer columns: found mz but not mx, my");
+}
+
+TEST(RecordingIo, RejectsMissingTimeWithoutRate) {
+  const Error e = parse_fail("n_samples,acc_x,acc_y,acc_z\n0,1,2,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:1:1:");
+  EXPECT_HAS(e.message, "no time column");
+  EXPECT_HAS(e.message, "sample_rate_hz");
+}
+
+TEST(RecordingIo, RejectsHeaderlessWithoutColumns) {
+  const Error e = parse_fail("\n0,1,2,3\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:2:1:");
+  EXPECT_HAS(e.message, "no header row");
+  EXPECT_HAS(e.message, "CsvReadOptions::columns");
+}
+
+TEST(RecordingIo, RejectsDuplicateColumns) {
+  const Error e = parse_fail("t,ax,ay,az,acc_x\n0,1,2,3,4\n");
+  EXPECT_EQ(e.code, ErrorCode::parse);
+  EXPECT_HAS(e.message, "rec.csv:1:5:");
+  EXPECT_HAS(e.message, "both map to 'ax'");
+  CsvReadOptions opt;
+  opt.columns = {"ax", "ay", "az", "a_z"};
+  opt.sample_rate_hz = 1.0;
+  const Error o = parse_fail("1,2,3,4\n", opt);
+  EXPECT_EQ(o.code, ErrorCode::invalid_argument);
+  EXPECT_HAS(o.message, "both map to 'az'");
+}
+
+TEST(RecordingIo, RejectsBadOptions) {
+  CsvReadOptions opt;
+  opt.sample_rate_hz = 0.0;
+  Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
+  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  EXPECT_HAS(e.message, "rec.csv: CsvReadOptions::sample_rate_hz");
+  opt = {};
+  opt.time_scale = -1.0;
+  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
+  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  EXPECT_HAS(e.message, "time_scale");
+  opt = {};
+  opt.columns = {"t", "axx", "ay", "az"};
+  e = parse_fail("0,1,2,3\n", opt);
+  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  EXPECT_HAS(e.message, "CsvReadOptions::columns[1] \"axx\" is not a known column name");
+  opt = {};
+  opt.delimiter = '.';
+  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
+  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  EXPECT_HAS(e.message, "delimiter");
+}
+
+// ------------------------------------------------------------ writing
+
+TEST(RecordingIo, FormatKnownAnswer) {
+  Recording rec;
+  rec.t_s = {0.0, 0.01};
+  rec.accel = {Vec3(1, 0.5, -2), Vec3(0.1, 1.0 / 3.0, 1e-300)};
+  auto t = format_recording_csv(rec);
+  ASSERT_TRUE(t.ok()) << t.error().message;
+  EXPECT_EQ(*t, "t,ax,ay,az\n0,1,0.5,-2\n0.01,0.1,0.3333333333333333,1e-300\n");
+  rec.gyro = {Vec3(1, 2, 3), Vec3(4, 5, 6)};
+  rec.temp_C = {25.0, 25.5};
+  t = format_recording_csv(rec);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(*t, "t,ax,ay,az,gx,gy,gz,temp\n0,1,0.5,-2,1,2,3,25\n"
+                "0.01,0.1,0.3333333333333333,1e-300,4,5,6,25.5\n");
+  rec.mag = {Vec3(7, 8, 9), Vec3(10, 11, 12)};
+  rec.temp_C.clear();
+  t = format_recording_csv(rec);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->substr(0, t->find('\n')), "t,ax,ay,az,gx,gy,gz,mx,my,mz");
+}
+
+Recording random_recording(std::size_t n, bool gyro, bool mag, bool temp, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> ex(-320, 280);
+  const double specials[] = {1.0 / 3.0, -2.0 / 3.0, 0.1, -0.0, 0.0,
+                             std::numeric_limits<double>::denorm_min(),
+                             std::numeric_limits<double>::min(),
+                             -std::numeric_limits<double>::min() / 7.0,
+                             std::numeric_limits<double>::max(),
+                             std::numeric_limits<double>::lowest(),
+                             std::numeric_limits<double>::epsilon(), 9.80665, 123456789.123456789};
+  auto value = [&](std::size_t i) {
+    if (i % 5 == 0) return specials[(i / 5) % (sizeof specials / sizeof specials[0])];
+    return std::ldexp(u(rng), ex(rng) % 60) * (i % 7 == 0 ? std::pow(10.0, ex(rng)) : 1.0);
+  };
+  auto vec = [&](std::size_t i) { return Vec3(value(i), value(i + 1), value(i + 2)); };
+  Recording rec;
+  double t = 1.0 / 3.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    rec.t_s.push_back(t);
+    t += 0.01 + 1e-3 * std::abs(u(rng));
+    rec.accel.push_back(vec(i));
+    if (gyro) rec.gyro.push_back(vec(i + 1));
+    if (mag) rec.mag.push_back(vec(i + 2));
+    if (temp) rec.temp_C.push_back(value(i + 3));
+  }
+  return rec;
+}
+
+void expect_bit_equal(const Recording& a, const Recording& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.has_gyro(), b.has_gyro());
+  ASSERT_EQ(a.has_mag(), b.has_mag());
+  ASSERT_EQ(a.has_temp(), b.has_temp());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(bits(a.t_s[i]), bits(b.t_s[i])) << i;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(bits(a.accel[i][k]), bits(b.accel[i][k])) << i << " " << a.accel[i][k];
+      if (a.has_gyro()) {
+        EXPECT_EQ(bits(a.gyro[i][k]), bits(b.gyro[i][k])) << i;
+      }
+      if (a.has_mag()) {
+        EXPECT_EQ(bits(a.mag[i][k]), bits(b.mag[i][k])) << i;
+      }
+    }
+    if (a.has_temp()) {
+      EXPECT_EQ(bits(a.temp_C[i]), bits(b.temp_C[i])) << i;
+    }
+  }
+}
+
+TEST(RecordingIo, WriteReadRoundTripIsBitExact) {
+  const std::string dir = scratch("roundtrip");
+  unsigned seed = 1;
+  for (bool gyro : {false, true})
+    for (bool mag : {false, true})
+      for (bool temp : {false, true}) {
+        const Recording rec = random_recording(500, gyro, mag, temp, seed++);
+        const std::string path = dir + "/r" + std::to_string(seed) + ".csv";
+        const Status st = write_recording_csv(path, rec);
+        ASSERT_TRUE(st.ok()) << st.error().message;
+        CsvReadInfo info;
+        auto back = read_recording_csv(path, {}, &info);
+        ASSERT_TRUE(back.ok()) << back.error().message;
+        expect_bit_equal(rec, *back);
+        EXPECT_EQ(info.data_rows, 500u);
+      }
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+TEST(RecordingIo, WriteRejectsInvalidRecordings) {
+  const std::string dir = scratch("invalid");
+  const std::string path = dir + "/bad.csv";
+  Recording empty;
+  Status st = write_recording_csv(path, empty);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
+  EXPECT_HAS(st.error().message, "empty");
+
+  Recording rec;
+  rec.t_s = {0.0, 1.0};
+  rec.accel = {Vec3::Zero()};
+  st = write_recording_csv(path, rec);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "accel");
+
+  rec.accel = {Vec3::Zero(), Vec3(std::nan(""), 0, 0)};
+  st = write_recording_csv(path, rec);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+
+  rec.accel = {Vec3::Zero(), Vec3::Zero()};
+  rec.t_s = {1.0, 1.0};
+  st = write_recording_csv(path, rec);
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+TEST(RecordingIo, WriteIntoMissingDirectoryFailsAndLeavesNothing) {
+  const std::string dir = scratch("missingdir");
+  const std::string path = dir + "/no/such/dir/out.csv";
+  Recording rec = random_recording(3, false, false, false, 7);
+  const Status st = write_recording_csv(path, rec);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
+  EXPECT_HAS(st.error().message, "No such file or directory");
+  EXPECT_FALSE(fs::exists(dir + "/no"));
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(RecordingIo, FailedWriteKeepsPreviousFile) {
+  const std::string dir = scratch("keep");
+  const std::string path = dir + "/keep.csv";
+  const std::string old = "t,ax,ay,az\n0,1,2,3\n";
+  write_tmp("recio_keep/keep.csv", old);
+  ASSERT_EQ(read_file(path), old);
+  // Block the temporary file name with a directory: creating it must fail.
+  const std::string tmp = detail::atomic_temp_path(path);
+  fs::create_directory(tmp);
+  const Recording rec = random_recording(10, true, false, true, 3);
+  const Status st = write_recording_csv(path, rec);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
+  EXPECT_HAS(st.error().message, tmp);
+  EXPECT_EQ(read_file(path), old);
+  EXPECT_TRUE(fs::is_directory(tmp));  // not ours: left alone
+  fs::remove(tmp);
+
+  // Now it works, replaces the old content and leaves no temporary file.
+  ASSERT_TRUE(write_recording_csv(path, rec).ok());
+  auto back = read_recording_csv(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  expect_bit_equal(rec, *back);
+  EXPECT_FALSE(has_temp_files(dir));
+}
+
+TEST(RecordingIo, FailedRenameRemovesTemporary) {
+  const std::string dir = scratch("rename");
+  const std::string target = dir + "/target.csv";
+  fs::create_directory(target);  // a non-empty directory cannot be replaced by a file
+  write_tmp("recio_rename/target.csv/inside.txt", "x");
+  const Recording rec = random_recording(4, false, false, false, 5);
+  const Status st = write_recording_csv(target, rec);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, ErrorCode::io);
+  EXPECT_HAS(st.error().message, "cannot rename");
+  EXPECT_FALSE(has_temp_files(dir));
+  EXPECT_EQ(read_file(target + "/inside.txt"), "x");
+}
+
+// ------------------------------------------------------------ file_util
+
+TEST(RecordingIo, FileUtilReadErrorsAndAtomicWrite) {
+  const std::string dir = scratch("futil");
+  auto missing = detail::read_file_text(dir + "/nope.txt");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, ErrorCode::io);
+  EXPECT_EQ(missing.error().message, "cannot open '" + dir + "/nope.txt': No such file or directory");
+  auto isdir = detail::read_file_text(dir);
+  ASSERT_FALSE(isdir.ok());
+  EXPECT_EQ(isdir.error().code, ErrorCode::io);
+  EXPECT_HAS(isdir.error().message, "'" + dir + "'");
+
+  const std::string path = dir + "/a.bin";
+  const std::string data("bin\0ary\r\n", 9);
+  ASSERT_TRUE(detail::write_file_atomic(path, data).ok());
+  auto back = detail::read_file_text(path);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(*back, data);
+  ASSERT_TRUE(detail::write_file_atomic(path, "").ok());
+  EXPECT_EQ(*detail::read_file_text(path), "");
+  EXPECT_FALSE(has_temp_files(dir));
+  EXPECT_EQ(detail::write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
+}
+
+TEST(RecordingIo, FileUtilNumbers) {
+  double x = 0.0;
+  EXPECT_EQ(detail::parse_double("1.5", x), detail::NumberParse::ok);
+  EXPECT_EQ(x, 1.5);
+  EXPECT_EQ(detail::parse_double("+2", x), detail::NumberParse::ok);
+  EXPECT_EQ(x, 2.0);
+  EXPECT_EQ(detail::parse_double("+-2", x), detail::NumberParse::not_number);
+  EXPECT_EQ(detail::parse_double("", x), detail::NumberParse::not_number);
+  EXPECT_EQ(detail::parse_double("1.5x", x), detail::NumberParse::not_number);
+  EXPECT_EQ(detail::parse_double("0x10", x), detail::NumberParse::not_number);
+  EXPECT_EQ(detail::parse_double(" 1", x), detail::NumberParse::not_number);
+  EXPECT_EQ(detail::parse_double("1e400", x), detail::NumberParse::overflow);
+  EXPECT_EQ(detail::parse_double("-123456e395", x), detail::NumberParse::overflow);
+  EXPECT_EQ(detail::parse_double("1e-400", x), detail::NumberParse::underflow);
+  EXPECT_EQ(detail::parse_double("0.0001e-320", x), detail::NumberParse::underflow);
+  EXPECT_EQ(detail::parse_double("5e-324", x), detail::NumberParse::ok);
+  EXPECT_EQ(x, std::numeric_limits<double>::denorm_min());
+  EXPECT_EQ(detail::parse_double("nan", x), detail::NumberParse::ok);
+  EXPECT_TRUE(std::isnan(x));
+  EXPECT_EQ(detail::format_double(0.1), "0.1");
+  EXPECT_EQ(detail::format_double(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(detail::format_double(1e21), "1e+21");
+  EXPECT_EQ(detail::format_double(-0.0), "-0");
+  const auto p = detail::position_of_offset("ab\ncd\n", 4);
+  EXPECT_EQ(p.line, 2u);
+  EXPECT_EQ(p.column, 2u);
+}
+
+}  // namespace
+}  // namespace imucal
