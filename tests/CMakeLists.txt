@@ -18,3 +18,9 @@ gtest_discover_tests(imucal_tests DISCOVERY_TIMEOUT 60
 if(IMUCAL_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt")
   add_subdirectory(cli)
 endif()
+
+# The README's C++ example is the compiled examples/usage/readme_example.cpp.
+add_test(NAME readme.example_in_sync
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+          -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/usage/readme_example.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_sync.cmake)
