@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 
-# The version lives in include/imucal/version.hpp only.
-file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal/version.hpp" _imucal_ver
+# The version lives in include/imucal/version.h only.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal/version.h" _imucal_ver
      REGEX "^#define IMUCAL_VERSION_(MAJOR|MINOR|PATCH) ")
 foreach(_part MAJOR MINOR PATCH)
   string(REGEX MATCH "IMUCAL_VERSION_${_part} ([0-9]+)" _m "${_imucal_ver}")

@@ -24,3 +24,20 @@ add_test(NAME readme.example_in_sync
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
           -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/usage/readme_example.cpp
           -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_sync.cmake)
+
+# The C API from C99 (tests/capi/test_capi_c.c), compiled as C.
+add_executable(imucal_capi_c_test capi/test_capi_c.c)
+set_target_properties(imucal_capi_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(imucal_capi_c_test PRIVATE imucal::capi m)
+imucal_target_defaults(imucal_capi_c_test)
+if(IMUCAL_SANITIZE)
+  # The C test links the C++ library: the sanitizer runtimes need the C++ linker.
+  set_target_properties(imucal_capi_c_test PROPERTIES LINKER_LANGUAGE CXX)
+endif()
+add_test(NAME capi.c99 COMMAND imucal_capi_c_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+# The shared C library exports imucal_* and nothing else.
+if(BUILD_SHARED_LIBS)
+  add_test(NAME capi.exports_only_imucal_symbols
+    COMMAND bash -c "out=$(nm -D --defined-only '$<TARGET_FILE:imucal_c>' | awk '{print $3}' | grep -v -e '^imucal_' -e '^IMUCAL_C_1$'); if [ -n \"$out\" ]; then echo \"unexpected exports: $out\"; exit 1; fi; nm -D --defined-only '$<TARGET_FILE:imucal_c>' | grep -c ' imucal_'")
+endif()

@@ -14,5 +14,6 @@
 #include "imucal/still.hpp"
 #include "imucal/procedure.hpp"
 #include "imucal/sim.hpp"
+#include "imucal/quality.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"

@@ -1,14 +1,8 @@
 /// @file version.hpp
-/// @brief Library version, in one place (CMake reads it from here).
+/// @brief Library version (the macros live in version.h, shared with the C API).
 #pragma once
 
-#define IMUCAL_VERSION_MAJOR 0
-#define IMUCAL_VERSION_MINOR 1
-#define IMUCAL_VERSION_PATCH 0
-
-/// Version as one number: major * 10000 + minor * 100 + patch.
-#define IMUCAL_VERSION_NUMBER \
-  (IMUCAL_VERSION_MAJOR * 10000 + IMUCAL_VERSION_MINOR * 100 + IMUCAL_VERSION_PATCH)
+#include "imucal/version.h"
 
 namespace imucal {
 /// Version of the library the program runs against, as "major.minor.patch".
