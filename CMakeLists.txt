@@ -68,3 +68,5 @@ endif()
 if(IMUCAL_BUILD_DOCS)
   include(ImucalDocs)
 endif()
+
+include(ImucalInstall)

@@ -41,3 +41,11 @@ if(BUILD_SHARED_LIBS)
   add_test(NAME capi.exports_only_imucal_symbols
     COMMAND bash -c "out=$(nm -D --defined-only '$<TARGET_FILE:imucal_c>' | awk '{print $3}' | grep -v -e '^imucal_' -e '^IMUCAL_C_1$'); if [ -n \"$out\" ]; then echo \"unexpected exports: $out\"; exit 1; fi; nm -D --defined-only '$<TARGET_FILE:imucal_c>' | grep -c ' imucal_'")
 endif()
+
+# Packaging: install into a staging prefix, build and run consumer projects against it.
+if(NOT IMUCAL_SANITIZE)
+  add_test(NAME packaging.consumers
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/consumers)
+  set_tests_properties(packaging.consumers PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
+endif()

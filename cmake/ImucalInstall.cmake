@@ -1,0 +1,34 @@
+# Installation: headers, libraries, CMake package (imucalConfig.cmake) and pkg-config file.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+install(TARGETS imucal imucal_c
+  EXPORT imucalTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Public headers (not detail/, which only the library's sources include).
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/imucal"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "detail" EXCLUDE)
+install(FILES "${PROJECT_SOURCE_DIR}/capi/include/imucal.h"
+              "${PROJECT_BINARY_DIR}/capi/include/imucal_c_export.h"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+set(IMUCAL_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/imucal")
+install(EXPORT imucalTargets NAMESPACE imucal:: DESTINATION "${IMUCAL_CMAKE_DIR}")
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/imucalConfig.cmake.in"
+  "${PROJECT_BINARY_DIR}/imucalConfig.cmake" INSTALL_DESTINATION "${IMUCAL_CMAKE_DIR}")
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/imucalConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/imucalConfig.cmake"
+              "${PROJECT_BINARY_DIR}/imucalConfigVersion.cmake"
+  DESTINATION "${IMUCAL_CMAKE_DIR}")
+
+# Relocatable: the prefix is found from the .pc file's own folder.
+file(RELATIVE_PATH IMUCAL_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
+string(REGEX REPLACE "/$" "" IMUCAL_PC_TO_PREFIX "${IMUCAL_PC_TO_PREFIX}")
+configure_file("${PROJECT_SOURCE_DIR}/cmake/imucal.pc.in" "${PROJECT_BINARY_DIR}/imucal.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/imucal.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
