@@ -15,5 +15,6 @@
 #include "imucal/procedure.hpp"
 #include "imucal/sim.hpp"
 #include "imucal/quality.hpp"
+#include "imucal/six_position.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"
