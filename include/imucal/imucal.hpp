@@ -16,5 +16,6 @@
 #include "imucal/sim.hpp"
 #include "imucal/quality.hpp"
 #include "imucal/six_position.hpp"
+#include "imucal/ellipsoid.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"
