@@ -6,3 +6,4 @@ function(imucal_add_benchmark name)
 endfunction()
 
 imucal_add_benchmark(bench_core)
+imucal_add_benchmark(bench_multi_position)

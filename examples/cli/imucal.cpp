@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "imucal/imucal.hpp"
+#include "methods.hpp"
 #include "report.hpp"
 
 using namespace imucal;
@@ -135,11 +136,11 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-Status save_accel_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
-                              const std::string& method) {
+Status save_triad_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
+                              const std::string& method, const std::string& block = "accelerometer") {
   if (ends_with(path, ".csv")) return save_calibration_csv(path, cal);
   CalibrationFile f;
-  f.accelerometer = CalibrationBlock{cal, gravity, method};
+  (block == "magnetometer" ? f.magnetometer : f.accelerometer) = CalibrationBlock{cal, gravity, method};
   return save_calibration_json(path, f);
 }
 
@@ -236,12 +237,45 @@ struct CalibrateArgs {
   double gravity = 1.0;
   double input_gravity = 0.0;
   double window_s = 0.5, min_still_s = 1.0, threshold = 0.0;
+  std::string channel = "accel", target;
+  double reject_sigma = 0.0;
   bool json_out = false;
 };
+
+int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
+  cli::MethodArgs m;
+  m.gravity = a.gravity;
+  m.input_gravity = a.input_gravity;
+  m.still.window_s = a.window_s;
+  m.still.min_duration_s = a.min_still_s;
+  m.still.accel_threshold = a.threshold;
+  m.channel = a.channel;
+  m.target = a.target;
+  m.reject_sigma = a.reject_sigma;
+  m.json = a.json_out;
+  auto r = a.method == "six-position"     ? cli::run_six_position(rec, m)
+           : a.method == "multi-position" ? cli::run_multi_position(rec, m)
+                                          : cli::run_ellipsoid(rec, m);
+  if (!r) return fail(r.error());
+  if (!a.output.empty()) {
+    if (auto st = save_triad_calibration(a.output, r->calibration, r->magnitude, a.method, r->block);
+        !st)
+      return fail(st.error());
+  }
+  if (a.json_out) {
+    r->report["input"] = a.in.input;
+    if (!a.output.empty()) r->report["output"] = a.output;
+    std::cout << r->report.dump(2) << "\n";
+  } else if (!a.output.empty()) {
+    std::cout << "saved: " << a.output << "\n";
+  }
+  return 0;
+}
 
 int cmd_calibrate(const CalibrateArgs& a) {
   auto rec = load_input(a.in);
   if (!rec) return fail(rec.error());
+  if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec);
   TableProcedureOptions o;
   o.method.gravity = a.gravity;
   o.method.input_gravity = a.input_gravity;
@@ -261,7 +295,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
   auto r = run_table_procedure(*rec, o);
   if (!r) return fail(r.error());
   if (!a.output.empty()) {
-    if (auto st = save_accel_calibration(a.output, r->result.calibration, a.gravity, a.method); !st)
+    if (auto st = save_triad_calibration(a.output, r->result.calibration, a.gravity, a.method); !st)
       return fail(st.error());
   }
   if (a.json_out) {
@@ -448,7 +482,7 @@ int cmd_demo(const DemoArgs& a) {
   o.method.input_gravity = lsb;
   auto r = run_table_procedure(sim->recording, o);
   if (!r) return fail(r.error());
-  if (auto st = save_accel_calibration(a.output, r->result.calibration, 1.0, "gram-schmidt"); !st)
+  if (auto st = save_triad_calibration(a.output, r->result.calibration, 1.0, "gram-schmidt"); !st)
     return fail(st.error());
 
   // The truth in the method's frame: the method returns S in the frame of the
@@ -523,7 +557,15 @@ int main(int argc, char** argv) {
   auto* c_cal = app.add_subcommand("calibrate", "Calibrate the accelerometer from a recording");
   add_input_options(c_cal, cal.in);
   c_cal->add_option("--method", cal.method, "Calibration method")
-      ->check(CLI::IsMember({"gram-schmidt"}));
+      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ellipsoid"}));
+  c_cal->add_option("--channel", cal.channel, "ellipsoid: the triad to fit, accel or mag")
+      ->check(CLI::IsMember({"accel", "mag"}));
+  c_cal->add_option("--target", cal.target,
+                    "ellipsoid: calibrated magnitude, or 'mean' (mean |h|, as Magneto); "
+                    "default: --gravity for accel, mean for mag");
+  c_cal->add_option("--reject-sigma", cal.reject_sigma,
+                    "ellipsoid: drop points whose |h| is more than k sigma from the mean (0 = off)")
+      ->check(CLI::NonNegativeNumber);
   c_cal->add_option("--output,-o", cal.output, "Calibration file to write (.json or .csv)");
   c_cal->add_option("--bias", cal.bias, "auto (3-pose rule) or x,y,z in raw units");
   c_cal->add_option("--segments", cal.segments, "The three pose ranges begin:end,begin:end,begin:end");

@@ -17,5 +17,6 @@
 #include "imucal/quality.hpp"
 #include "imucal/six_position.hpp"
 #include "imucal/ellipsoid.hpp"
+#include "imucal/multi_position.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"

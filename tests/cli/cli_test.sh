@@ -48,7 +48,7 @@ expect "calibrate with explicit segments" 0 "saved" -- \
 expect "bad --bias is named" 1 "--bias: expected three" -- \
   "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --bias 1,2
 expect "unknown method is refused" 105 "method" -- \
-  "$IMUCAL" calibrate --input demo.csv --method ellipsoid
+  "$IMUCAL" calibrate --input demo.csv --method kalman
 
 # --- apply and check the calibrated recording
 expect "apply writes a calibrated recording" 0 "applied accelerometer calibration" -- \
@@ -87,6 +87,20 @@ if [ -n "${IMUCAL_DATA_DIR:-}" ] && [ -d "$IMUCAL_DATA_DIR/mpu6050_static" ]; th
   expect "check-pose on the MPU-6050 recording (x down)" 0 "nearest pose   -X up" -- \
     "$IMUCAL" check-pose --input "$IMUCAL_DATA_DIR/mpu6050_static/mpu6050_static_z-pointing-front-and-x-up.csv" \
     --target -x --tolerance-deg 5
+  expect "six-position on the imucal Ferraris session" 0 "Ferraris K" -- \
+    "$IMUCAL" calibrate --method six-position --input "$IMUCAL_DATA_DIR/imucal_ferraris/annotated_session.csv" \
+    --rate 204.8 --gravity 9.81 --output six.json
+  grep -q '"method": "six-position"' six.json && ok "six-position file names its method" \
+    || bad "six-position file names its method"
+  expect "ellipsoid on the ICM-20948 accelerometer tumble (Magneto settings)" 0 "289 used, 11 rejected" -- \
+    "$IMUCAL" calibrate --method ellipsoid --input "$IMUCAL_DATA_DIR/icm20948_magneto/icm_20948_cal_acc.csv" \
+    --columns ax,ay,az --rate 5 --target mean --reject-sigma 2
+  expect "ellipsoid --json reports the rejected points" 0 '"rejected"' -- \
+    "$IMUCAL" calibrate --method ellipsoid --input "$IMUCAL_DATA_DIR/icm20948_magneto/icm_20948_cal_acc.csv" \
+    --columns ax,ay,az --rate 5 --target mean --reject-sigma 2 --json
+  expect "multi-position on a six-pose session says how many poses it needs" 1 "9" -- \
+    "$IMUCAL" calibrate --method multi-position --input "$IMUCAL_DATA_DIR/imucal_ferraris/annotated_session.csv" \
+    --rate 204.8 --gravity 9.81
 else
   echo "skip real-data checks: IMUCAL_DATA_DIR is not set"
 fi

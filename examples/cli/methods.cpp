@@ -1,0 +1,213 @@
+#include "methods.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+#include "report.hpp"
+
+namespace imucal::cli {
+
+using nlohmann::json;
+
+namespace {
+
+json quality_json(const CalibrationQuality& q) {
+  return json{{"count", q.count},
+              {"rms_before", q.rms_before},
+              {"rms_after", q.rms_after},
+              {"max_abs_after", q.max_abs_after}};
+}
+
+void print_quality(const CalibrationQuality& q, double target) {
+  std::printf("residual |a| - target over %zu readings: RMS before %.6g (raw units), after %.6g "
+              "(target %.6g), max |residual| after %.6g\n",
+              q.count, q.rms_before, q.rms_after, target, q.max_abs_after);
+}
+
+void print_vec(const char* label, const Vec3& v, const char* fmt = "%14.7g") {
+  std::printf("  %-28s", label);
+  for (int i = 0; i < 3; ++i) std::printf(fmt, v(i));
+  std::printf("\n");
+}
+
+void print_warnings(const std::vector<std::string>& w) {
+  for (const auto& s : w) std::printf("warning: %s\n", s.c_str());
+}
+
+}  // namespace
+
+Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a) {
+  SixPositionProcedureOptions o;
+  o.method.gravity = a.gravity;
+  o.method.input_gravity = a.input_gravity;
+  o.still = a.still;
+  auto r = run_six_position_procedure(rec, o);
+  if (!r) return r.error();
+  const SixPositionResult& s = r->result;
+  MethodOutcome out;
+  out.calibration = s.calibration;
+  out.magnitude = a.gravity;
+  json poses = json::array();
+  for (std::size_t j = 0; j < kSixPositionPoses; ++j)
+    poses.push_back({{"pose", six_position_pose_name(j)},
+                     {"begin", r->segments[j].first},
+                     {"end", r->segments[j].second},
+                     {"raw", to_json(r->raw_stats[j])},
+                     {"calibrated_mean", to_json(r->calibrated_stats[j].mean)},
+                     {"pose_error_before_deg", s.pose_error_before_rad[j] * kDegPerRad}});
+  std::vector<std::string> warnings = r->warnings;
+  warnings.insert(warnings.end(), s.warnings.begin(), s.warnings.end());
+  out.report = {{"method", "six-position"},
+                {"matrix", to_json(s.calibration.S)},
+                {"bias", to_json(s.calibration.b)},
+                {"gravity", a.gravity},
+                {"ferraris", {{"K", to_json(Vec3(s.ferraris.k))}, {"R", to_json(s.ferraris.R)}}},
+                {"bias_u", s.has_uncertainty ? to_json(s.uncertainty.bias) : json(nullptr)},
+                {"matrix_u", s.has_uncertainty ? to_json(s.uncertainty.S) : json(nullptr)},
+                {"least_squares",
+                 {{"forward_matrix", to_json(r->least_squares.fit.S_f)},
+                  {"bias", to_json(r->least_squares.fit.b)},
+                  {"matrix", to_json(r->least_squares.fit.calibration.S)},
+                  {"quality", quality_json(r->least_squares.quality)}}},
+                {"midpoint_spread", s.midpoint_spread},
+                {"poses", poses},
+                {"quality", quality_json(s.quality)},
+                {"warnings", warnings}};
+  if (r->detection) out.report["still_detection"] = to_json(*r->detection);
+  if (!a.json) {
+    if (r->detection) print_detection(std::cout, *r->detection);
+    std::printf("\nsix-position (closed form, bias = (m+ + m-)/2, S from (m+ - m-)/2g)\n");
+    for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
+      const Vec3& m = r->raw_stats[j].mean;
+      const Vec3& c = r->calibrated_stats[j].mean;
+      std::printf("  %-6s samples %6zu-%-6zu raw (%.6g, %.6g, %.6g)  calibrated (%.5f, %.5f, %.5f)\n",
+                  six_position_pose_name(j), r->segments[j].first, r->segments[j].second, m.x(),
+                  m.y(), m.z(), c.x(), c.y(), c.z());
+    }
+    print_vec("bias", s.calibration.b);
+    if (s.has_uncertainty) print_vec("bias u (1 sigma)", s.uncertainty.bias);
+    print_vec("Ferraris K (sensitivity)", s.ferraris.k);
+    print_matrix(std::cout, "  S (calibrated = S (raw - b)):", s.calibration.S, 8);
+    if (s.has_uncertainty) print_matrix(std::cout, "  u(S) (1 sigma):", s.uncertainty.S, 3);
+    print_quality(s.quality, a.gravity);
+    std::printf("least squares on the six means: bias (%.7g, %.7g, %.7g), residual RMS after %.6g\n",
+                r->least_squares.fit.b.x(), r->least_squares.fit.b.y(), r->least_squares.fit.b.z(),
+                r->least_squares.quality.rms_after);
+    print_warnings(warnings);
+  }
+  return out;
+}
+
+Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a) {
+  MultiPositionOptions o;
+  o.gravity = a.gravity;
+  o.input_gravity = a.input_gravity;
+  auto r = calibrate_multi_position(rec, o, a.still);
+  if (!r) return r.error();
+  const MultiPositionResult& f = r->fit;
+  MethodOutcome out;
+  out.calibration = f.calibration;
+  out.magnitude = a.gravity;
+  const auto& u = f.uncertainty;
+  out.report = {{"method", "multi-position"},
+                {"matrix", to_json(f.calibration.S)},
+                {"bias", to_json(f.calibration.b)},
+                {"gravity", a.gravity},
+                {"imu_tk", {{"T", to_json(f.imu_tk.T)}, {"K", to_json(Vec3(f.imu_tk.k))}}},
+                {"nonorthogonality_deg", to_json(f.nonorthogonality_deg)},
+                {"uncertainty",
+                 {{"bias", to_json(u.bias_sigma)},
+                  {"scale_ppm", to_json(u.scale_sigma_ppm)},
+                  {"nonorthogonality_deg", to_json(u.nonorthogonality_sigma_deg)},
+                  {"source", f.covariance_source}}},
+                {"poses", f.pose_count},
+                {"distinct_directions", f.distinct_directions},
+                {"coverage", f.coverage},
+                {"octants_covered", f.octants_covered},
+                {"iterations", f.iterations},
+                {"final_cost", f.final_cost},
+                {"solver_status", f.solver_status},
+                {"initialisation", f.initialisation},
+                {"reduced_chi2", f.reduced_chi2},
+                {"quality", quality_json(f.quality)},
+                {"warnings", f.warnings},
+                {"still_detection", to_json(r->detection)}};
+  if (!a.json) {
+    print_detection(std::cout, r->detection);
+    std::printf("\nmulti-position (Levenberg-Marquardt on sum (|S (a - b)| - g)^2, S = T K upper "
+                "triangular)\n");
+    std::printf("  %zu poses, %zu distinct directions, coverage %.2f, %d of 8 octants; %d iterations, "
+                "cost %.4g -> %.4g (%s)\n",
+                f.pose_count, f.distinct_directions, f.coverage, f.octants_covered, f.iterations,
+                f.initial_cost, f.final_cost, f.solver_status.c_str());
+    print_vec("bias", f.calibration.b);
+    print_vec("bias sigma", u.bias_sigma);
+    print_vec("scale K", f.imu_tk.k);
+    print_vec("scale sigma (ppm)", u.scale_sigma_ppm, "%14.1f");
+    print_vec("non-orthogonality (deg)", f.nonorthogonality_deg, "%14.4f");
+    print_vec("non-orthogonality sigma", u.nonorthogonality_sigma_deg, "%14.4f");
+    print_matrix(std::cout, "  S (calibrated = S (raw - b)):", f.calibration.S, 8);
+    print_quality(f.quality, a.gravity);
+    print_warnings(f.warnings);
+  }
+  return out;
+}
+
+Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
+  const bool mag = a.channel == "mag";
+  if (mag && !rec.has_mag())
+    return make_error(ErrorCode::invalid_argument,
+                      "--channel mag: the recording has no magnetometer columns (mx, my, mz)");
+  const std::vector<Vec3>& points = mag ? rec.mag : rec.accel;
+  EllipsoidFitOptions o;
+  o.reject_sigma = a.reject_sigma;
+  if (a.target.empty()) {
+    if (!mag) o.target = a.gravity;  // accelerometer: calibrated output in gravity units
+  } else if (a.target != "mean") {
+    try {
+      std::size_t used = 0;
+      const double t = std::stod(a.target, &used);
+      if (used != a.target.size() || !(t > 0)) throw std::invalid_argument(a.target);
+      o.target = t;
+    } catch (const std::exception&) {
+      return make_error(ErrorCode::invalid_argument,
+                        "--target: '" + a.target + "' is neither a positive number nor 'mean'");
+    }
+  }
+  auto f = fit_ellipsoid(points, o);
+  if (!f) return f.error();
+  MethodOutcome out;
+  out.calibration = f->calibration;
+  out.magnitude = f->target;
+  out.block = mag ? "magnetometer" : "accelerometer";
+  out.report = {{"method", "ellipsoid"},
+                {"channel", a.channel},
+                {"matrix", to_json(f->calibration.S)},
+                {"bias", to_json(f->calibration.b)},
+                {"target", f->target},
+                {"mean_magnitude", f->mean_magnitude},
+                {"points", points.size()},
+                {"used", f->used},
+                {"rejected", f->rejected},
+                {"radii", to_json(f->radii)},
+                {"coverage", {{"cell_fraction", f->coverage.cell_fraction},
+                              {"scatter_ratio", f->coverage.scatter_ratio}}},
+                {"quality", quality_json(f->quality)},
+                {"warnings", f->warnings}};
+  if (!a.json) {
+    std::printf("ellipsoid fit (Li & Griffiths 2004) of %zu %s points: %zu used, %zu rejected "
+                "(|h| beyond %.3g sigma)\n",
+                points.size(), mag ? "magnetometer" : "accelerometer", f->used, f->rejected.size(),
+                a.reject_sigma);
+    print_vec("centre b", f->calibration.b);
+    print_vec("radii", f->radii);
+    print_matrix(std::cout, "  A^-1 (calibrated = A^-1 (h - b)):", f->calibration.S, 8);
+    std::printf("  target magnitude %.6g (mean |h| %.6g); sphere coverage %.0f %% of cells\n",
+                f->target, f->mean_magnitude, 100.0 * f->coverage.cell_fraction);
+    print_quality(f->quality, f->target);
+    print_warnings(f->warnings);
+  }
+  return out;
+}
+
+}  // namespace imucal::cli
