@@ -7,3 +7,4 @@ endfunction()
 
 imucal_add_benchmark(bench_core)
 imucal_add_benchmark(bench_multi_position)
+imucal_add_benchmark(bench_pose_monitor)

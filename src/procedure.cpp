@@ -1,25 +1,21 @@
 #include "imucal/procedure.hpp"
 
+#include <cctype>
 #include <sstream>
 
 #include "imucal/detail/numeric.hpp"
+#include "imucal/pose_monitor.hpp"
 
 namespace imucal {
 
 namespace {
-
-int dominant_axis(const Vec3& v) {
-  int axis = 0;
-  v.cwiseAbs().maxCoeff(&axis);
-  return axis;
-}
 
 std::string describe_intervals(const StillDetection& d) {
   std::ostringstream os;
   os.precision(4);
   for (std::size_t i = 0; i < d.intervals.size(); ++i) {
     const auto& iv = d.intervals[i];
-    os << (i ? ", " : "") << nearest_canonical_pose(iv.accel_mean) << " (" << iv.t_begin_s
+    os << (i ? ", " : "") << canonical_pose_name(iv.accel_mean) << " (" << iv.t_begin_s
        << "-" << iv.t_end_s << " s)";
   }
   return os.str();
@@ -27,11 +23,10 @@ std::string describe_intervals(const StillDetection& d) {
 
 }  // namespace
 
-std::string nearest_canonical_pose(const Vec3& a) {
-  const int axis = dominant_axis(a);
-  std::string s = a(axis) >= 0 ? "+" : "-";
-  s += static_cast<char>('X' + axis);
-  return s + " up";
+std::string canonical_pose_name(const Vec3& a) {
+  std::string s = to_string(nearest_canonical_pose(a));  // "+x up"
+  s[1] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[1])));
+  return s;
 }
 
 Result<TableProcedureResult> run_table_procedure(const Recording& rec,
@@ -64,7 +59,7 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
     };
     std::vector<Pose> poses;
     for (const auto& iv : det->intervals) {
-      const std::string name = nearest_canonical_pose(iv.accel_mean);
+      const std::string name = canonical_pose_name(iv.accel_mean);
       const SampleRange r{iv.begin, iv.end};
       if (!poses.empty() && poses.back().name == name) {
         auto& l = poses.back().longest;

@@ -407,7 +407,7 @@ int cmd_check_pose(const CheckPoseArgs& a) {
              {"mean", cli::to_json(stats->mean)},
              {"u_a", cli::to_json(stats->u_a)},
              {"up", cli::to_json(tilt->up)},
-             {"nearest_pose", nearest_canonical_pose(stats->mean)},
+             {"nearest_pose", canonical_pose_name(stats->mean)},
              {"error_deg", err_deg},
              {"tolerance_deg", a.tolerance_deg},
              {"within_tolerance", ok},
@@ -424,7 +424,7 @@ int cmd_check_pose(const CheckPoseArgs& a) {
                 still ? "longest still interval" : "no still interval found: whole recording");
     std::printf("mean reading   (%.5f, %.5f, %.5f)%s, |a| = %.5f\n", stats->mean.x(),
                 stats->mean.y(), stats->mean.z(), cal ? " calibrated" : " raw", tilt->magnitude);
-    std::printf("nearest pose   %s\n", nearest_canonical_pose(stats->mean).c_str());
+    std::printf("nearest pose   %s\n", canonical_pose_name(stats->mean).c_str());
     std::printf("axis to vertical (deg)   x %.3f   y %.3f   z %.3f\n",
                 tilt->axis_to_vertical_rad.x() * kDegPerRad,
                 tilt->axis_to_vertical_rad.y() * kDegPerRad,

@@ -18,5 +18,7 @@
 #include "imucal/six_position.hpp"
 #include "imucal/ellipsoid.hpp"
 #include "imucal/multi_position.hpp"
+#include "imucal/pose_monitor.hpp"
+#include "imucal/placement.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"

@@ -56,7 +56,9 @@ struct TableProcedureResult {
 Result<TableProcedureResult> run_table_procedure(const Recording& recording,
                                                  const TableProcedureOptions& options = {});
 
-/// The canonical pose nearest to an accelerometer reading, "+X up" ... "-Z up".
-std::string nearest_canonical_pose(const Vec3& accel);
+/// Name of the canonical pose nearest to an accelerometer reading
+/// (nearest_canonical_pose() of pose_monitor.hpp), written as the table
+/// procedure's messages write poses: "+X up" ... "-Z up".
+std::string canonical_pose_name(const Vec3& accel);
 
 }  // namespace imucal

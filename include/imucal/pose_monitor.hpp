@@ -1,0 +1,511 @@
+/// @file pose_monitor.hpp
+/// @brief Live feedback on the pose of one worn or table-mounted sensor:
+///        still/moving, the gravity-up direction over a sliding window, the
+///        angle to a required up direction and the rotation that corrects it,
+///        abnormal values; and the check of a levelled table.
+///
+/// Directions are in the *sensor* frame (right-handed). A still
+/// accelerometer reads specific force, so the window mean of the
+/// accelerometer points UP. Angles are radians; degrees appear only in text.
+///
+/// Real-time use: `PoseMonitor::create()` allocates the ring buffer once;
+/// `push()` is O(1) per sample (evictions are amortised O(1): each sample is
+/// evicted once) and never allocates. The geometric quantities of a
+/// `PoseFeedback` (angles, correction) are member functions computed on
+/// demand, so that a push costs only the window update; none of them
+/// allocates either.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imucal/calibration.hpp"
+#include "imucal/result.hpp"
+#include "imucal/types.hpp"
+
+namespace imucal {
+
+// ------------------------------------------------------------------ canonical poses
+
+/// The six poses with a sensor axis pointing straight up.
+enum class CanonicalPose : int {
+  pos_x = 0,  ///< +x up
+  neg_x = 1,  ///< -x up
+  pos_y = 2,  ///< +y up
+  neg_y = 3,  ///< -y up
+  pos_z = 4,  ///< +z up (lying flat, face up)
+  neg_z = 5,  ///< -z up (lying flat, face down)
+};
+
+/// The pose's name: "+x up", "-x up", "+y up", "-y up", "+z up", "-z up".
+/// @param pose the pose
+/// @return a static string ("?" for a value outside the enumeration)
+const char* to_string(CanonicalPose pose) noexcept;
+
+/// The unit up direction of a canonical pose in the sensor frame, e.g.
+/// `canonical_up(CanonicalPose::neg_y) == (0, -1, 0)`. Use it to set
+/// `PoseMonitorOptions::required_up` to ±x/±y/±z.
+/// @param pose the pose
+/// @return the unit vector (zero for a value outside the enumeration)
+Vec3 canonical_up(CanonicalPose pose) noexcept;
+
+/// The canonical pose nearest to an up direction: the axis with the largest
+/// |component|, with its sign (ties go to the lower axis, x before y before z).
+/// @param up an up direction in the sensor frame, any length
+/// @return the nearest pose (pos_z for a zero or non-finite vector)
+CanonicalPose nearest_canonical_pose(const Vec3& up) noexcept;
+
+// ------------------------------------------------------------------ correction
+
+/// The rotation that brings a measured up direction onto a required one.
+///
+/// **Which way it turns.** `axis` and `angle_rad` describe the rotation of
+/// the up *vector* in sensor coordinates: turning `measured_up` by
+/// `angle_rad` about `axis` by the right-hand rule (thumb along `axis`,
+/// fingers curl the positive way) moves it onto `required_up`, i.e.
+/// `rotation() * measured_up == required_up` (for unit inputs). It is the
+/// smallest such rotation: `axis` is perpendicular to both directions
+/// (`axis = measured × required / |measured × required|`).
+///
+/// **What to do with the sensor.** Turning the sensor (its body) turns the
+/// gravity direction seen in its own frame the opposite way. To get the
+/// sensor there physically, turn it by `angle_rad` right-handed about its
+/// own axis `body_axis() == -axis` (equivalently: left-handed about `axis`).
+/// Example: a sensor that must lie flat (+z up) but reads up = (sin 5 deg, 0,
+/// cos 5 deg) has its +x end raised by 5 deg; `axis` is -y ("tilt about -y") and
+/// `body_axis()` is +y: turning the sensor 5 deg right-handed about its +y
+/// axis lowers the +x end.
+struct PoseCorrection {
+  /// Angle between the measured and the required up direction, radians in [0, pi].
+  double angle_rad = 0.0;
+  /// Unit rotation axis in the sensor frame (see above); zero when
+  /// `angle_rad == 0`. For opposite directions (angle pi) any perpendicular
+  /// axis would do; the one perpendicular to the sensor axis nearest to
+  /// `measured_up` is chosen.
+  Vec3 axis = Vec3::Zero();
+  /// The sensor axis (0 = x, 1 = y, 2 = z) of the largest |component| of
+  /// `axis` (ties to the lower axis); -1 when `axis` is zero.
+  int dominant_axis = -1;
+  /// Sign (+1 or -1) of that component; 0 when `axis` is zero.
+  int dominant_sign = 0;
+  /// `axis` in words, naming the dominant axis and sign: "tilt about +x",
+  /// "tilt about -x", ..., "tilt about -z"; "no tilt" when `angle_rad == 0`.
+  /// A static string (no allocation).
+  const char* axis_words = "no tilt";
+  /// The physical action, naming `body_axis()`: "turn the sensor about its
+  /// +y axis (right-hand rule)", ...; "no turn" when `angle_rad == 0`.
+  /// A static string.
+  const char* body_words = "no turn";
+
+  /// The axis to turn the sensor about, right-handed, by `angle_rad`: `-axis`.
+  Vec3 body_axis() const { return -axis; }
+  /// `angle_rad * axis`: the rotation as a rotation vector (small angles:
+  /// its components are the tilts about x, y, z).
+  Vec3 rotation_vector() const { return angle_rad * axis; }
+  /// The rotation matrix R with `R * measured_up = required_up` (unit inputs);
+  /// identity when `angle_rad == 0`.
+  Mat3 rotation() const;
+};
+
+/// The correction from a measured to a required up direction (see
+/// PoseCorrection for the sense of rotation). This is the one function the
+/// pose monitor and the placement check both use.
+/// @param measured_up the measured up direction (e.g. a still accelerometer
+///        mean), sensor frame, any length and units
+/// @param required_up the required up direction, sensor frame, any length
+/// @return the correction, or an ErrorCode::invalid_argument error when a
+///         vector is zero or not finite
+Result<PoseCorrection> pose_correction(const Vec3& measured_up, const Vec3& required_up);
+
+/// A sentence describing a correction, for display, e.g. "12.30 deg off: tilt
+/// about -y (turn the sensor about its +y axis (right-hand rule))" or
+/// "aligned (0.00 deg)".
+/// @param c the correction
+/// @return the text (degrees, two decimals)
+std::string describe(const PoseCorrection& c);
+
+// ------------------------------------------------------------------ options
+
+/// Still-detection thresholds of the PoseMonitor.
+///
+/// A window is still when the sum of the three per-axis (n - 1) variances of
+/// the accelerometer is at most `accel_variance` and, when the gyroscope is
+/// used, that of the gyroscope at most `gyro_variance` and |mean gyro| at
+/// most `max_gyro_rate` (when > 0). The values are in the units of the
+/// input *after* the optional calibration. The defaults suit a sensor worn by
+/// a person standing still (body sway passes as still) with the
+/// accelerometer in g and the gyroscope in deg/s; use for_units() for other
+/// units. For table work tighten them (e.g. 1e-5 g^2 and 0.05 dps^2).
+struct StillThresholds {
+  /// Default accelerometer threshold, g^2 (3e-4: about 10 mg RMS per axis).
+  static constexpr double kDefaultAccelVariance_g2 = 3e-4;
+  /// Default gyroscope threshold, (deg/s)^2 (3: about 1 deg/s RMS per axis).
+  static constexpr double kDefaultGyroVariance_dps2 = 3.0;
+
+  /// Accelerometer threshold on the summed per-axis variance, input units^2.
+  double accel_variance = kDefaultAccelVariance_g2;
+  /// Gyroscope threshold on the summed per-axis variance, input units^2.
+  double gyro_variance = kDefaultGyroVariance_dps2;
+  /// Largest |window mean| of the gyroscope that is still, input units; 0 =
+  /// off (the default, since an uncalibrated gyroscope bias would trip it).
+  /// Variance alone does not see a slow rotation at constant rate; set this
+  /// when the gyroscope is calibrated (`gyro_calibration`).
+  double max_gyro_rate = 0.0;
+
+  /// The default thresholds converted to other units: the variances scale
+  /// with the square of the unit factor, `max_gyro_rate` linearly.
+  /// @param accel_units_per_g input accelerometer units per g
+  ///        (1 for g, kStandardGravity_mps2 for m/s^2, 16384 for counts of a ±2 g part)
+  /// @param gyro_units_per_dps input gyroscope units per deg/s
+  ///        (1 for deg/s, kRadPerDeg for rad/s, 131 for counts of a ±250 dps part)
+  /// @return the scaled thresholds; NaN thresholds (which PoseMonitor::create()
+  ///         rejects) for a factor that is not finite and > 0
+  static StillThresholds for_units(double accel_units_per_g, double gyro_units_per_dps);
+};
+
+/// Options of a PoseMonitor.
+struct PoseMonitorOptions {
+  /// Length of the sliding window, seconds (it must hold at least 2 samples).
+  double window_s = 1.0;
+  /// Sample rate, Hz. When > 0 the window holds `round(window_s *
+  /// sample_rate_hz)` samples (create() fails below 2) and the timestamps of the samples are ignored
+  /// (times are `i / sample_rate_hz`, i counting pushes since the last
+  /// reset). When 0 the timestamps are used: the window holds the samples of
+  /// the last `window_s` seconds and the rate is estimated over the window.
+  double sample_rate_hz = 0.0;
+  /// Only when `sample_rate_hz == 0`: the highest rate to expect, Hz; it sizes
+  /// the ring buffer (`ceil(window_s * max_sample_rate_hz) + 1` samples).
+  /// Faster data make the window shorter than `window_s` (bounded by the
+  /// buffer), never reallocate.
+  double max_sample_rate_hz = 1000.0;
+  /// Still-detection thresholds (calibrated units when a calibration is given).
+  StillThresholds still;
+  /// Whether the gyroscope, when the samples carry one, must be still too.
+  /// The gyroscope test applies to a window only when every sample in it has
+  /// a gyroscope reading.
+  bool use_gyro = true;
+  /// The required up direction in the sensor frame; any non-zero vector
+  /// (normalised by create()). `canonical_up()` gives ±x/±y/±z.
+  Vec3 required_up = Vec3::UnitZ();
+  /// Largest angle between the measured and the required up direction that
+  /// is within tolerance, radians (in [0, pi]).
+  double tolerance_rad = 5.0 * kRadPerDeg;
+  /// Calibration applied to each raw accelerometer reading before anything
+  /// else (`S * (raw - b)`); none = use the raw values.
+  std::optional<TriadCalibration> accel_calibration;
+  /// Calibration applied to each raw gyroscope reading; none = raw.
+  std::optional<TriadCalibration> gyro_calibration;
+  /// The magnitude a still accelerometer should read, in the units after
+  /// calibration (1 for g, kStandardGravity_mps2 for m/s^2, counts per g for
+  /// raw counts). Used by PoseFeedback::magnitude_error() and to scale the
+  /// spike floor.
+  double expected_magnitude = 1.0;
+  /// A sample is a spike when an axis of the accelerometer (or of the used
+  /// gyroscope) lies farther than `spike_sigma` standard deviations of the
+  /// window from the window mean (both taken before the sample joins the
+  /// window, once the window holds at least kMinSpikeSamples samples). To
+  /// ignore rounding-level deviations of noise-free data, the per-axis
+  /// variance used is at least 1e-6 of the channel's still threshold / 3.
+  /// 0 = off. At the onset of a motion its first samples may count as
+  /// spikes; the count is meaningful while still.
+  double spike_sigma = 6.0;
+  /// Raw accelerometer |value| (any axis, before calibration) at or above
+  /// which a sample counts as saturated; 0 = off.
+  double accel_full_scale = 0.0;
+  /// Raw gyroscope |value| at or above which a sample counts as saturated; 0 = off.
+  double gyro_full_scale = 0.0;
+
+  /// Sets `required_up` to a canonical pose's direction.
+  /// @param pose the pose
+  /// @return *this
+  PoseMonitorOptions& require(CanonicalPose pose) {
+    required_up = canonical_up(pose);
+    return *this;
+  }
+  /// Adapts the unit-dependent defaults to other input units:
+  /// `still = StillThresholds::for_units(...)` and
+  /// `expected_magnitude = accel_units_per_g`.
+  /// @param accel_units_per_g accelerometer units per g (after calibration)
+  /// @param gyro_units_per_dps gyroscope units per deg/s (after calibration)
+  /// @return *this
+  PoseMonitorOptions& set_units(double accel_units_per_g, double gyro_units_per_dps);
+};
+
+// ------------------------------------------------------------------ feedback
+
+/// The state of a PoseMonitor after a push.
+///
+/// Data members are what the window measured; member functions derive the
+/// geometry from them on demand (each costs a few square roots and
+/// arctangents; none allocates). The geometric functions return NaN values
+/// when `!valid()`.
+struct PoseFeedback {
+  /// Timestamp of the newest sample, seconds (`i / sample_rate_hz` in
+  /// fixed-rate mode).
+  double t_s = 0.0;
+  /// Number of samples in the window.
+  std::size_t window_samples = 0;
+  /// The window spans `window_s` (fixed rate: it holds its full count; from
+  /// timestamps: a sample older than `window_s` has left it, or the buffer is
+  /// full). Stillness is only reported for a full window.
+  bool window_full = false;
+  /// The sample rate, Hz: the fixed rate, or (n - 1) / span of the window's
+  /// timestamps (0 while it cannot be estimated).
+  double sample_rate_hz = 0.0;
+  /// The window is full and below the still thresholds.
+  bool still = false;
+  /// How long the sensor has been still, seconds: from the oldest sample of
+  /// the first still window of the current still run to the newest sample;
+  /// 0 when not still.
+  double still_duration_s = 0.0;
+  /// Window mean of the accelerometer (calibrated units): points up when still.
+  Vec3 accel_mean = Vec3::Zero();
+  /// Sum of the three per-axis (n - 1) variances of the accelerometer in the window.
+  double accel_variance = 0.0;
+  /// Every sample in the window has a gyroscope reading and the gyroscope is used.
+  bool has_gyro = false;
+  /// Window mean of the gyroscope (calibrated units); zero unless `has_gyro`.
+  Vec3 gyro_mean = Vec3::Zero();
+  /// Sum of the per-axis variances of the gyroscope; 0 unless `has_gyro`.
+  double gyro_variance = 0.0;
+  /// Samples in the window that were spikes (see PoseMonitorOptions::spike_sigma).
+  std::size_t spikes = 0;
+  /// Samples in the window with a saturated raw value.
+  std::size_t saturated = 0;
+  /// Samples rejected since creation or reset (non-finite time, accelerometer
+  /// or gyroscope): they never enter the window.
+  std::uint64_t rejected_samples = 0;
+  /// The sample of this push was rejected (the rest describes the window as before).
+  bool last_rejected = false;
+  /// The required up direction (unit), copied from the options.
+  Vec3 required_up = Vec3::UnitZ();
+  /// The tolerance, radians, copied from the options.
+  double tolerance_rad = 0.0;
+  /// The expected still magnitude, copied from the options.
+  double expected_magnitude = 1.0;
+
+  /// There is a direction to report: the window is not empty and its mean is
+  /// finite and non-zero.
+  bool valid() const noexcept;
+  /// Unit gravity-up direction in the sensor frame (the normalised window mean).
+  Vec3 up() const noexcept;
+  /// |accel_mean|, calibrated units.
+  double magnitude() const noexcept;
+  /// |accel_mean| - expected_magnitude, calibrated units (meaningful when still).
+  double magnitude_error() const noexcept;
+  /// The canonical pose nearest to up() (pos_z when not valid).
+  CanonicalPose nearest_pose() const noexcept;
+  /// Angle between up() and the nearest canonical pose's direction, radians.
+  double nearest_pose_angle_rad() const noexcept;
+  /// Angle between up() and `required_up`, radians in [0, pi].
+  double angle_rad() const noexcept;
+  /// `angle_rad() <= tolerance_rad` (false when not valid).
+  bool within_tolerance() const noexcept;
+  /// The rotation bringing up() onto `required_up` (see PoseCorrection).
+  PoseCorrection correction() const noexcept;
+  /// Angle between each sensor axis (+x, +y, +z) and the upward vertical,
+  /// radians (0 = points up, pi/2 = horizontal, pi = points down).
+  Vec3 axis_to_vertical_rad() const noexcept;
+  /// The window holds a spike or a saturated sample.
+  bool abnormal() const noexcept { return spikes > 0 || saturated > 0; }
+  /// Still, within tolerance and without abnormal values: the pose is good.
+  bool placed_ok() const noexcept { return still && !abnormal() && within_tolerance(); }
+};
+
+// ------------------------------------------------------------------ monitor
+
+/// Sliding-window pose monitor of one sensor.
+///
+/// Each push adds the (calibrated) sample to a fixed-capacity ring buffer
+/// and updates running sums of the accelerometer and gyroscope around a
+/// reference sample (a sample of the window, so that large offsets such as
+/// raw counts do not cancel digits). Rounding drift of the add/subtract
+/// updates is bounded: a second set of sums accumulates from a fresh
+/// reference, and replaces the first as soon as it covers exactly the
+/// window (about once per window length), all in O(1) per sample.
+///
+/// In timestamp mode (`sample_rate_hz == 0`) a step longer than `window_s`,
+/// or a timestamp going backwards, restarts the window. Samples with a
+/// non-finite time, accelerometer or (used) gyroscope value are rejected
+/// and counted.
+///
+/// One monitor serves one sensor from one thread at a time. Moving a
+/// monitor does not allocate; copying it copies (allocates) its buffer.
+/// Cost (bench/bench_pose_monitor.cpp): a push is about 3.7 times a bare
+/// ring-buffer running sum of the same samples; evaluating all the derived
+/// geometry of a PoseFeedback costs several times a push.
+class PoseMonitor {
+ public:
+  /// Samples the window must hold before spikes are tested.
+  static constexpr std::size_t kMinSpikeSamples = 10;
+
+  /// Checks the options and allocates the ring buffer (the only allocation).
+  /// @param options the options
+  /// @return the monitor, or an ErrorCode::invalid_argument error naming the
+  ///         option out of its domain (window shorter than 2 samples, zero
+  ///         required direction, negative threshold, singular calibration...)
+  static Result<PoseMonitor> create(const PoseMonitorOptions& options);
+
+  /// Adds one sample (its accelerometer, and its gyroscope when present and
+  /// used; magnetometer and temperature are ignored). O(1), no allocation.
+  /// @param s the sample, raw units (the calibration is applied here)
+  /// @return the feedback after this sample: a reference to the monitor's
+  ///         feedback(), valid until the next push() or reset() (copy it to
+  ///         keep it; returning a reference saves a copy per sample)
+  const PoseFeedback& push(const Sample& s) noexcept;
+  /// Adds a sample without a gyroscope reading.
+  /// @param t_s timestamp, seconds
+  /// @param accel raw accelerometer reading
+  /// @return the feedback after this sample (see push(const Sample&))
+  const PoseFeedback& push(double t_s, const Vec3& accel) noexcept;
+  /// Adds a sample with a gyroscope reading.
+  /// @param t_s timestamp, seconds
+  /// @param accel raw accelerometer reading
+  /// @param gyro raw gyroscope reading
+  /// @return the feedback after this sample (see push(const Sample&))
+  const PoseFeedback& push(double t_s, const Vec3& accel, const Vec3& gyro) noexcept;
+
+  /// The feedback after the last push (a default PoseFeedback, with the
+  /// required direction and tolerance set, before the first one).
+  const PoseFeedback& feedback() const noexcept { return fb_; }
+  /// Empties the window and forgets the still run and counters (no allocation).
+  void reset() noexcept;
+  /// The options, with `required_up` normalised.
+  const PoseMonitorOptions& options() const noexcept { return opt_; }
+  /// Capacity of the ring buffer, samples.
+  std::size_t capacity() const noexcept { return cap_; }
+
+ private:
+  static constexpr int kCh = 6;  // accel x, y, z, gyro x, y, z
+  using Arr6 = Eigen::Array<double, kCh, 1>;
+  struct Slot {
+    Arr6 v = Arr6::Zero();     // calibrated accelerometer and gyroscope (0 when absent)
+    double t = 0.0;            // time, seconds
+    std::uint64_t seq = 0;     // sequence number
+    std::uint8_t flags = 0;    // bit 0 spike, bit 1 saturated, bit 2 has gyro
+  };
+  struct Sums {
+    Arr6 ref = Arr6::Zero();  // reference sample
+    Arr6 s1 = Arr6::Zero();   // sum of (x - ref)
+    Arr6 s2 = Arr6::Zero();   // sum of (x - ref)^2
+  };
+
+  PoseMonitor() = default;
+  const PoseFeedback& push_impl(double t_s, const Vec3& accel, const Vec3* gyro) noexcept;
+  void clear_window() noexcept;
+  void evict_oldest() noexcept;
+
+  PoseMonitorOptions opt_;
+  std::vector<Slot> ring_;
+  std::size_t cap_ = 0;        // ring capacity
+  std::size_t fixed_n_ = 0;    // window length in fixed-rate mode, else 0
+  std::size_t head_ = 0;       // index of the oldest slot
+  std::size_t n_ = 0;          // samples in the window
+  std::uint64_t seq_ = 0;      // sequence number of the next sample
+  std::uint64_t pushes_ = 0;   // accepted pushes since reset (fixed-rate time base)
+  Sums a_;                     // sums over the window
+  Sums b_;                     // fresh sums over the samples with seq >= b_seq_
+  std::uint64_t b_seq_ = 0;
+  std::size_t spikes_ = 0, saturated_ = 0, gyro_count_ = 0;
+  bool full_ = false;
+  bool still_ = false;
+  double still_since_s_ = 0.0;
+  double t_last_ = 0.0;
+  Arr6 floor_ = Arr6::Zero();      // per-axis variance floors of the spike test
+  double spike_k2_ = 0.0;       // spike_sigma^2
+  Arr6 mean_ = Arr6::Zero();       // window mean after the last push
+  Arr6 spike_lim_ = Arr6::Zero();  // k^2 max(var, floor) after the last push
+  bool spike_ready_ = false;    // the window is long enough for the spike test
+  bool spike_gyro_ = false;     // ... and its gyroscope channels count
+  std::size_t inv_for_n_ = 0;   // window length of the cached reciprocals
+  double inv_n_ = 0.0, inv_nm1_ = 0.0;
+  double dt_ = 0.0;             // 1 / sample_rate_hz in fixed-rate mode
+  std::uint64_t rejected_ = 0;
+  PoseFeedback fb_;
+};
+
+// ------------------------------------------------------------------ table level
+
+/// Options of check_table_level().
+struct TableLevelOptions {
+  /// Largest slope of each table axis (x and y) that counts as level,
+  /// radians; default 0.2 deg, what a calibration table needs.
+  double tolerance_rad = 0.2 * kRadPerDeg;
+  /// Largest tilt of the reference sensor's +z axis from the vertical that is
+  /// accepted as "lying flat"; beyond it the check fails (the sensor is not
+  /// +z up, so "which side to raise" would be meaningless). Radians.
+  double max_tilt_rad = 30.0 * kRadPerDeg;
+};
+
+/// The tilt of a table measured with a reference sensor lying flat on it
+/// with +z up. The table's axes are the sensor's x and y axes.
+struct TableLevel {
+  /// Unit up direction in the table (sensor) frame.
+  Vec3 up = Vec3::UnitZ();
+  /// Angle between the table normal (+z) and the vertical, radians.
+  double tilt_rad = 0.0;
+  /// Roll as in tilt.hpp, atan2(u_y, u_z): positive when the +y side is high.
+  double roll_rad = 0.0;
+  /// Pitch as in tilt.hpp, atan2(-u_x, hypot(u_y, u_z)): positive when the +x side is LOW.
+  double pitch_rad = 0.0;
+  /// Slope of the table's x axis: elevation of +x above the horizontal,
+  /// radians; positive when the +x side is high.
+  double x_slope_rad = 0.0;
+  /// Slope of the table's y axis; positive when the +y side is high.
+  double y_slope_rad = 0.0;
+  /// The tolerance used, radians.
+  double tolerance_rad = 0.0;
+  /// |x_slope_rad| and |y_slope_rad| are both within the tolerance.
+  bool level = false;
+  /// Side to raise along x: +1 = raise the +x side, -1 = the -x side, 0 =
+  /// within tolerance along x.
+  int raise_x = 0;
+  /// Side to raise along y: +1, -1 or 0, as raise_x.
+  int raise_y = 0;
+  /// From check_table_level_reversal(): the reference sensor's own tilt
+  /// relative to its housing (x and y slopes it reads on a level table),
+  /// radians; zero otherwise.
+  double sensor_x_offset_rad = 0.0;
+  /// See sensor_x_offset_rad.
+  double sensor_y_offset_rad = 0.0;
+  /// What to do, e.g. "raise the -x side by 0.35 deg (6.1 mm per m); y is level
+  /// (+0.05 deg)" or "level within +/-0.20 deg (x +0.05 deg, y -0.12 deg)".
+  std::string advice;
+};
+
+/// Checks the level of a table from the still accelerometer reading of a
+/// reference sensor lying flat on it (+z up). Any units.
+/// @param accel_mean the still (window mean) reading, sensor frame
+/// @param options tolerance and the flatness limit
+/// @return the table tilt and advice, or ErrorCode::invalid_argument for a
+///         zero or non-finite reading or bad options, ErrorCode::degenerate
+///         when the sensor is not lying +z up (tilt beyond max_tilt_rad)
+Result<TableLevel> check_table_level(const Vec3& accel_mean, const TableLevelOptions& options = {});
+
+/// check_table_level() of a monitor's window; fails (ErrorCode::degenerate)
+/// when the reference sensor is not still or the window holds abnormal
+/// values.
+/// @param reference the feedback of the reference sensor's monitor
+/// @param options tolerance and the flatness limit
+/// @return the table tilt, or an error saying why it cannot be judged
+Result<TableLevel> check_table_level(const PoseFeedback& reference,
+                                     const TableLevelOptions& options = {});
+
+/// The reversal method: the table tilt free of the reference sensor's own
+/// mounting error. Measure once, turn the sensor 180 deg about its z axis on
+/// the same spot, measure again. To first order in the (small) angles the
+/// table slopes are half the difference of the two readings' slopes and
+/// the sensor's offset is half their sum. The table axes are those of the
+/// first placement.
+/// @param accel_first still reading in the first placement
+/// @param accel_turned still reading after turning the sensor 180 deg about z
+/// @param options tolerance and the flatness limit
+/// @return the table tilt with `sensor_*_offset_rad` set, or an error as
+///         check_table_level()
+Result<TableLevel> check_table_level_reversal(const Vec3& accel_first, const Vec3& accel_turned,
+                                              const TableLevelOptions& options = {});
+
+}  // namespace imucal
