@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "imucal/detail/file_util.hpp"
+#include "imucal/detail/json_util.hpp"
 #include "imucal/detail/numeric.hpp"
 #include "imucal/tilt.hpp"
 
@@ -255,53 +256,6 @@ class JsonIndex {
   std::map<std::string, std::size_t> values_;
   std::optional<Duplicate> dup_;
 };
-
-// Records the first error of a SAX parse, with its byte position.
-class SyntaxCheck final : public nlohmann::json_sax<json> {
- public:
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
-  bool parse_error(std::size_t position, const std::string& last_token,
-                   const nlohmann::detail::exception& ex) override {
-    failed = true;
-    id = ex.id;
-    byte = position;
-    token = last_token;
-    what = ex.what();
-    return false;
-  }
-
-  bool failed = false;
-  int id = 0;
-  std::size_t byte = 0;
-  std::string token;
-  std::string what;
-};
-
-// "syntax error while parsing value - ..." from "[json.exception.parse_error.101] parse
-// error at line 2, column 6: syntax error ...".
-std::string strip_nlohmann_prefix(const std::string& what) {
-  std::string s = what;
-  if (!s.empty() && s.front() == '[') {
-    const std::size_t close = s.find("] ");
-    if (close != std::string::npos) s = s.substr(close + 2);
-  }
-  if (s.rfind("parse error", 0) == 0) {
-    const std::size_t colon = s.find(": ");
-    if (colon != std::string::npos) s = s.substr(colon + 2);
-  }
-  return s;
-}
 
 std::string location(const std::string& source, std::string_view text, std::size_t offset) {
   const detail::TextPosition p = detail::position_of_offset(text, offset);
@@ -571,7 +525,7 @@ Status PlacementModel::validate() const {
 Result<PlacementModel> parse_placement_model(std::string_view text,
                                              const std::string& source_name) {
   text.remove_prefix(detail::utf8_bom_size(text));
-  SyntaxCheck check;
+  detail::JsonSyntaxCheck check;
   json::sax_parse(text.begin(), text.end(), &check);
   if (check.failed) {
     // Syntax errors report the number of bytes read: point at the last one
@@ -580,7 +534,7 @@ Result<PlacementModel> parse_placement_model(std::string_view text,
     std::size_t offset = check.byte >= text.size() ? text.size()
                          : check.byte > 0          ? check.byte - 1
                                                    : 0;
-    std::string reason = strip_nlohmann_prefix(check.what);
+    std::string reason = detail::strip_nlohmann_prefix(check.what);
     if (check.id == 406) {
       offset = check.byte >= check.token.size() ? check.byte - check.token.size() : 0;
       reason = "number " + check.token + " is out of the range of a double (not finite)";
@@ -597,7 +551,7 @@ Result<PlacementModel> parse_placement_model(std::string_view text,
     root = json::parse(text.begin(), text.end());
   } catch (const json::exception& e) {  // not expected after the SAX check
     return make_error(ErrorCode::parse,
-                      source_name + ": JSON error: " + strip_nlohmann_prefix(e.what()));
+                      source_name + ": JSON error: " + detail::strip_nlohmann_prefix(e.what()));
   }
   ModelReader reader(text, source_name);
   return reader.read(root);
