@@ -30,6 +30,9 @@ struct TriadCalibration {
   Result<TriadCalibration> inverse() const;
 
   /// `this` applied after `first`: result.apply(x) == this->apply(first.apply(x)).
+  /// The bias of the result solves `first.S * b' = first.S * first.b + b`; when
+  /// first.S is singular the composition is not of the form S (x - b) and b' is
+  /// a least-squares solution (check first.S before composing in that case).
   TriadCalibration compose(const TriadCalibration& first) const;
 
   /// True when every element of S and b is finite.
