@@ -31,11 +31,6 @@ bool is_singular(const Mat3& S) {
   return !(std::abs(S.determinant()) > kSingularRelDet * n * n * n);
 }
 
-std::string location(const std::string& source, std::string_view text, std::size_t offset) {
-  const detail::TextPosition p = position_of_offset(text, offset);
-  return source + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) + ": ";
-}
-
 bool is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
 // ------------------------------------------------------------------ JSON paths
@@ -214,7 +209,7 @@ class CalibrationJsonReader {
  private:
   Error fail(const std::vector<PathStep>& path, const std::string& reason,
              ErrorCode code = ErrorCode::parse) const {
-    std::string msg = location(source_, text_, loc_.locate(path));
+    std::string msg = detail::source_location(source_, text_, loc_.locate(path));
     if (!path.empty()) msg += path_string(path) + ": ";
     return make_error(code, msg + reason);
   }
@@ -399,35 +394,10 @@ std::string to_json(const CalibrationFile& file) {
 Result<CalibrationFile> parse_calibration_json(std::string_view text,
                                                const std::string& source_name) {
   text.remove_prefix(detail::utf8_bom_size(text));
-  detail::JsonSyntaxCheck check;
-  json::sax_parse(text.begin(), text.end(), &check);
-  if (check.failed) {
-    // Syntax errors report the number of bytes read: point at the last one
-    // read (or at the end of the text); out_of_range (a number too large for
-    // a double) reports the position after the number: point at its start.
-    std::size_t offset = check.byte >= text.size() ? text.size()
-                         : check.byte > 0          ? check.byte - 1
-                                                   : 0;
-    std::string reason = detail::strip_nlohmann_prefix(check.what);
-    if (check.id == 406) {
-      offset = check.byte >= check.token.size() ? check.byte - check.token.size() : 0;
-      reason = "number " + check.token + " is out of the range of a double (not finite)";
-    }
-    if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
-      offset = text.size();
-      reason = "empty file: expected a JSON object";
-    }
-    return make_error(ErrorCode::parse,
-                      location(source_name, text, offset) + "JSON syntax error: " + reason);
-  }
-  json root;
-  try {
-    root = json::parse(text.begin(), text.end());
-  } catch (const json::exception& e) {  // not expected after the SAX check
-    return make_error(ErrorCode::parse, source_name + ": JSON error: " + detail::strip_nlohmann_prefix(e.what()));
-  }
+  auto root = detail::parse_json_document(text, source_name);
+  if (!root) return root.error();
   CalibrationJsonReader reader(text, source_name);
-  return reader.read(root);
+  return reader.read(*root);
 }
 
 Status save_calibration_json(const std::string& path, const CalibrationFile& file) {

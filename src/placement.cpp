@@ -257,11 +257,6 @@ class JsonIndex {
   std::optional<Duplicate> dup_;
 };
 
-std::string location(const std::string& source, std::string_view text, std::size_t offset) {
-  const detail::TextPosition p = detail::position_of_offset(text, offset);
-  return source + ":" + std::to_string(p.line) + ":" + std::to_string(p.column) + ": ";
-}
-
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
 
 // ------------------------------------------------------------------ model reader
@@ -280,7 +275,7 @@ class ModelReader {
       if (d->path == "sensors." + key) what = "duplicate sensor name \"" + key + "\"";
       if (d->path == "joints." + key) what = "duplicate joint name \"" + key + "\"";
       return make_error(ErrorCode::parse,
-                        location(source_, text_, d->offset) + d->path + ": " + what +
+                        detail::source_location(source_, text_, d->offset) + d->path + ": " + what +
                             " (first given at line " + std::to_string(first.line) + ", column " +
                             std::to_string(first.column) + ")");
     }
@@ -396,7 +391,7 @@ class ModelReader {
  private:
   Error fail(const std::string& path, const std::string& reason,
              ErrorCode code = ErrorCode::parse) const {
-    std::string msg = location(source_, text_, index_.offset(path));
+    std::string msg = detail::source_location(source_, text_, index_.offset(path));
     if (!path.empty()) msg += path + ": ";
     return make_error(code, msg + reason);
   }
@@ -525,36 +520,10 @@ Status PlacementModel::validate() const {
 Result<PlacementModel> parse_placement_model(std::string_view text,
                                              const std::string& source_name) {
   text.remove_prefix(detail::utf8_bom_size(text));
-  detail::JsonSyntaxCheck check;
-  json::sax_parse(text.begin(), text.end(), &check);
-  if (check.failed) {
-    // Syntax errors report the number of bytes read: point at the last one
-    // read; out_of_range (a number too large for a double) reports the
-    // position after the number: point at its start.
-    std::size_t offset = check.byte >= text.size() ? text.size()
-                         : check.byte > 0          ? check.byte - 1
-                                                   : 0;
-    std::string reason = detail::strip_nlohmann_prefix(check.what);
-    if (check.id == 406) {
-      offset = check.byte >= check.token.size() ? check.byte - check.token.size() : 0;
-      reason = "number " + check.token + " is out of the range of a double (not finite)";
-    }
-    if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
-      offset = text.size();
-      reason = "empty file: expected a JSON object";
-    }
-    return make_error(ErrorCode::parse,
-                      location(source_name, text, offset) + "JSON syntax error: " + reason);
-  }
-  json root;
-  try {
-    root = json::parse(text.begin(), text.end());
-  } catch (const json::exception& e) {  // not expected after the SAX check
-    return make_error(ErrorCode::parse,
-                      source_name + ": JSON error: " + detail::strip_nlohmann_prefix(e.what()));
-  }
+  auto root = detail::parse_json_document<json>(text, source_name);
+  if (!root) return root.error();
   ModelReader reader(text, source_name);
-  return reader.read(root);
+  return reader.read(*root);
 }
 
 Result<PlacementModel> load_placement_model(const std::string& path) {
