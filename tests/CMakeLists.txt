@@ -3,7 +3,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB IMUCAL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-add_executable(imucal_tests ${IMUCAL_TEST_SOURCES})
+add_executable(imucal_tests ${IMUCAL_TEST_SOURCES} alloc_counter.cpp)
 target_link_libraries(imucal_tests PRIVATE imucal::imucal GTest::gtest GTest::gtest_main)
 target_include_directories(imucal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 imucal_target_defaults(imucal_tests)

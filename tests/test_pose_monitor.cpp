@@ -13,69 +13,8 @@
 
 #include "imucal/pose_monitor.hpp"
 #include "imucal/sim.hpp"
+#include "alloc_counter.hpp"
 #include "test_util.hpp"
-
-// ---------------------------------------------------------------------------
-// Allocation counter. Replacing the global operator new/delete affects the
-// whole test binary, so the replacements only forward to malloc/free and
-// count when the current thread has opted in (g_count_allocations); every
-// other test is unaffected.
-namespace {
-thread_local bool g_count_allocations = false;
-thread_local std::size_t g_allocations = 0;
-
-void* counted_alloc(std::size_t n) {
-  if (g_count_allocations) ++g_allocations;
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* counted_aligned_alloc(std::size_t n, std::align_val_t al) {
-  if (g_count_allocations) ++g_allocations;
-  const std::size_t a = std::max(static_cast<std::size_t>(al), sizeof(void*));
-  void* p = nullptr;
-  if (posix_memalign(&p, a, n == 0 ? a : n) != 0) return nullptr;
-  return p;
-}
-// Out of line, so that the compiler does not pair an inlined free() with
-// operator new at call sites (-Wmismatched-new-delete).
-[[gnu::noinline]] void counted_free(void* p) noexcept { std::free(p); }
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (void* p = counted_alloc(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (void* p = counted_alloc(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t al) {
-  if (void* p = counted_aligned_alloc(n, al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t al) {
-  if (void* p = counted_aligned_alloc(n, al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, std::align_val_t al, const std::nothrow_t&) noexcept {
-  return counted_aligned_alloc(n, al);
-}
-void* operator new[](std::size_t n, std::align_val_t al, const std::nothrow_t&) noexcept {
-  return counted_aligned_alloc(n, al);
-}
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { counted_free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_free(p); }
 
 namespace imucal {
 namespace {
@@ -84,15 +23,6 @@ constexpr double kDeg = kRadPerDeg;
 /// 0.01 deg, the accuracy asked of the tilt and correction tests.
 constexpr double kHundredthDeg = 0.01 * kRadPerDeg;
 
-/// RAII opt-in of the allocation counter for the current thread.
-struct CountAllocations {
-  CountAllocations() {
-    g_allocations = 0;
-    g_count_allocations = true;
-  }
-  ~CountAllocations() { g_count_allocations = false; }
-  std::size_t count() const { return g_allocations; }
-};
 
 /// Angle between two vectors, radians (atan2 form, accurate near 0).
 double detail_angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
@@ -635,7 +565,7 @@ TEST(PoseMonitorAlloc, CounterSeesAllocations) {
   static int* volatile sink = nullptr;
   std::size_t n = 0;
   {
-    CountAllocations count;
+    imucal::test::CountAllocations count;
     sink = new int(1);
     n = count.count();
   }
@@ -669,7 +599,7 @@ TEST(PoseMonitorAlloc, NoAllocationAfterConstruction) {
   double sink = 0.0;  // uses every result, so that no call is optimised away
   std::size_t stills = 0, allocations = 0;
   {
-    CountAllocations count;
+    imucal::test::CountAllocations count;
     for (const Sample& smp : x) {
       fb = m.push(smp);
       stills += fb.still ? 1 : 0;

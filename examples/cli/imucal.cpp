@@ -20,129 +20,16 @@
 #include <vector>
 
 #include "imucal/imucal.hpp"
+#include "commands.hpp"
+#include "common.hpp"
 #include "methods.hpp"
 #include "report.hpp"
 
 using namespace imucal;
 using nlohmann::json;
+using namespace imucal::cli;
 
 namespace {
-
-constexpr int kExitError = 1;
-constexpr int kExitOutOfTolerance = 3;
-
-/// Options shared by the commands that read a recording.
-struct InputOptions {
-  std::string input;
-  std::string columns;
-  std::size_t skip_lines = 0;
-  double rate_hz = 0.0;
-};
-
-void add_input_options(CLI::App* cmd, InputOptions& o) {
-  cmd->add_option("--input,-i", o.input, "Recording (CSV with a header, or headerless with --columns)")
-      ->required();
-  cmd->add_option("--columns", o.columns,
-                  "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
-  cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
-  cmd->add_option("--rate", o.rate_hz, "Sample rate (Hz) of a file without a time column")
-      ->check(CLI::PositiveNumber);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream is(s);
-  while (std::getline(is, cur, sep)) out.push_back(cur);
-  return out;
-}
-
-Result<double> parse_number(const std::string& s, const std::string& what) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
-    return v;
-  } catch (const std::exception&) {
-    return make_error(ErrorCode::invalid_argument, what + ": '" + s + "' is not a finite number");
-  }
-}
-
-Result<Vec3> parse_vec3(const std::string& s, const std::string& what) {
-  const auto parts = split(s, ',');
-  if (parts.size() != 3)
-    return make_error(ErrorCode::invalid_argument,
-                      what + ": expected three comma-separated numbers x,y,z, got '" + s + "'");
-  Vec3 v;
-  for (int i = 0; i < 3; ++i) {
-    auto n = parse_number(parts[static_cast<std::size_t>(i)], what);
-    if (!n) return n.error();
-    v(i) = *n;
-  }
-  return v;
-}
-
-Result<std::vector<SampleRange>> parse_segments(const std::string& s) {
-  std::vector<SampleRange> out;
-  for (const auto& part : split(s, ',')) {
-    const auto ab = split(part, ':');
-    if (ab.size() != 2)
-      return make_error(ErrorCode::invalid_argument,
-                        "--segments: expected begin:end sample ranges separated by commas, got '" +
-                            part + "'");
-    try {
-      std::size_t u1 = 0, u2 = 0;
-      const unsigned long long b = std::stoull(ab[0], &u1), e = std::stoull(ab[1], &u2);
-      if (u1 != ab[0].size() || u2 != ab[1].size() || b >= e) throw std::invalid_argument(part);
-      out.emplace_back(static_cast<std::size_t>(b), static_cast<std::size_t>(e));
-    } catch (const std::exception&) {
-      return make_error(ErrorCode::invalid_argument,
-                        "--segments: '" + part + "' is not a range begin:end with begin < end");
-    }
-  }
-  return out;
-}
-
-/// "+x" / "-Z" / "z" -> unit vector.
-Result<Vec3> parse_axis_target(const std::string& s) {
-  std::string t = s;
-  double sign = 1.0;
-  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
-    sign = t[0] == '-' ? -1.0 : 1.0;
-    t = t.substr(1);
-  }
-  if (t.size() == 1) {
-    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(t[0])));
-    if (c >= 'x' && c <= 'z') return Vec3(sign * Vec3::Unit(c - 'x'));
-  }
-  return make_error(ErrorCode::invalid_argument,
-                    "--target: '" + s + "' is not one of +x, -x, +y, -y, +z, -z");
-}
-
-Result<Recording> load_input(const InputOptions& o) {
-  CsvReadOptions ro;
-  if (!o.columns.empty()) ro.columns = split(o.columns, ',');
-  ro.skip_lines = o.skip_lines;
-  if (o.rate_hz > 0) ro.sample_rate_hz = o.rate_hz;
-  return read_recording_csv(o.input, ro);
-}
-
-int fail(const Error& e) {
-  std::cerr << "imucal: error: " << e.message << "\n";
-  return kExitError;
-}
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-Status save_triad_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
-                              const std::string& method, const std::string& block = "accelerometer") {
-  if (ends_with(path, ".csv")) return save_calibration_csv(path, cal);
-  CalibrationFile f;
-  (block == "magnetometer" ? f.magnetometer : f.accelerometer) = CalibrationBlock{cal, gravity, method};
-  return save_calibration_json(path, f);
-}
 
 // ---------------------------------------------------------------- stats
 struct StatsArgs {
@@ -604,8 +491,12 @@ int main(int argc, char** argv) {
   c_demo->add_option("--seed", demo.seed, "Random seed of the simulation");
   c_demo->add_flag("--json", demo.json_out, "Machine-readable output");
 
+  std::vector<Command> extra = add_extra_commands(app);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    for (const Command& c : extra)
+      if (*c.app) return c.run();
     if (*c_stats) return cmd_stats(stats);
     if (*c_cal) return cmd_calibrate(cal);
     if (*c_apply) return cmd_apply(ap);
