@@ -16,6 +16,12 @@ packages=(
   libcli11-dev
   doxygen
   python3
+  python3-numpy        # the ctypes binding's test (examples/python)
+  abigail-tools        # abidw/abidiff: the C ABI guard
+  libsdbus-c++-dev     # the BLE example reader (examples/ble) talks to BlueZ over D-Bus
+  dbus                 # a private dbus-daemon for the BLE reader's tests
+  python3-dbus         # the fake BlueZ service of those tests
+  python3-gi           # its GLib main loop
 )
 
 missing=()
