@@ -3,8 +3,9 @@
 //    with running sums (add new, subtract old) and the variance threshold
 //    test: the least work a sliding-window still detector can do per sample
 //  - PoseMonitor_Push (fixed rate and from timestamps, with and without a
-//    calibration, from Sample structs): the full window update (calibration,
-//    spike and saturation tests, drift-free sums, still run) per sample
+//    calibration, without the gyroscope, from Sample structs): the full
+//    window update (calibration, spike and saturation tests, drift-free sums,
+//    still run) per sample
 //  - PoseMonitor_PushAndCorrection: push plus the derived geometry a live
 //    display would ask for on every sample (angle, correction, axis angles)
 // Data: a simulated sensor (MPU-6050-like noise) in 40 random poses, 5 s
@@ -128,6 +129,20 @@ void BM_PoseMonitor_Push_FixedRate(benchmark::State& st) { run_push(st, true, fa
 void BM_PoseMonitor_Push_Timestamps(benchmark::State& st) { run_push(st, false, false); }
 void BM_PoseMonitor_Push_Calibrated(benchmark::State& st) { run_push(st, true, true); }
 
+// The same samples without their gyroscope: the accelerometer-only path.
+void BM_PoseMonitor_Push_AccelOnly(benchmark::State& st) {
+  const Data& d = data();
+  PoseMonitor m = make_monitor(true, false);
+  std::size_t still = 0;
+  for (auto _ : st) {
+    m.reset();
+    for (std::size_t i = 0; i < d.accel.size(); ++i)
+      still += m.push(d.t[i], d.accel[i]).still ? 1 : 0;
+    benchmark::DoNotOptimize(still);
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(d.accel.size()));
+}
+
 void BM_PoseMonitor_Push_Sample(benchmark::State& st) {
   const Data& d = data();
   PoseMonitor m = make_monitor(true, false);
@@ -162,6 +177,7 @@ BENCHMARK(BM_Baseline_RunningSum);
 BENCHMARK(BM_PoseMonitor_Push_FixedRate);
 BENCHMARK(BM_PoseMonitor_Push_Timestamps);
 BENCHMARK(BM_PoseMonitor_Push_Calibrated);
+BENCHMARK(BM_PoseMonitor_Push_AccelOnly);
 BENCHMARK(BM_PoseMonitor_Push_Sample);
 BENCHMARK(BM_PoseMonitor_PushAndCorrection);
 

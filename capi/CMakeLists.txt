@@ -5,7 +5,9 @@ include(GenerateExportHeader)
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal.h" _abi REGEX "^#define IMUCAL_C_ABI_VERSION ")
 string(REGEX MATCH "[0-9]+" IMUCAL_C_ABI_VERSION "${_abi}")
 
-add_library(imucal_c src/imucal_c.cpp include/imucal.h)
+add_library(imucal_c src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp
+  src/capi_internal.hpp
+  include/imucal.h)
 add_library(imucal::capi ALIAS imucal_c)
 generate_export_header(imucal_c
   BASE_NAME IMUCAL_C
@@ -35,4 +37,26 @@ if(BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imucal_c.map"
     "LINKER:--exclude-libs,ALL")
   set_property(TARGET imucal_c APPEND PROPERTY LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/imucal_c.map")
+endif()
+
+# ABI guard (capi/abi/README.md): the shared library carries debug information so that
+# abidw/abidiff see the types of imucal.h; tests/CMakeLists.txt compares it with the
+# committed dump capi/abi/imucal_c.abi (ctest capi.abi_compatible).
+if(BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(imucal_c PRIVATE -g)
+endif()
+
+# A shared copy of the C library for the Python ctypes binding's test in static builds
+# (tests/python; ctypes needs a shared object). Not installed; same sources and exports.
+if(NOT BUILD_SHARED_LIBS AND IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZE
+   AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_library(imucal_c_py MODULE src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp)
+  target_include_directories(imucal_c_py PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(imucal_c_py PRIVATE imucal::imucal)
+  imucal_target_defaults(imucal_c_py)
+  # The export header of a static build defines IMUCAL_C_API empty, so this copy keeps the
+  # default visibility and lets the version script alone pick the exported imucal_* symbols.
+  target_link_options(imucal_c_py PRIVATE
+    "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imucal_c.map" "LINKER:--exclude-libs,ALL")
 endif()

@@ -6,11 +6,24 @@ if(DOXYGEN_FOUND)
   set(DOXYGEN_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/docs")
   set(DOXYGEN_USE_MDFILE_AS_MAINPAGE "${PROJECT_SOURCE_DIR}/README.md")
   set(DOXYGEN_EXTRACT_ALL NO)
-  set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)
+  # every public declaration is documented (a missing comment is a warning, hence an error)
+  set(DOXYGEN_WARN_IF_UNDOCUMENTED YES)
   set(DOXYGEN_GENERATE_LATEX NO)
   set(DOXYGEN_EXCLUDE_PATTERNS "*/detail/*")
+  # zero warnings: any warning fails the build (after all of them are printed)
+  set(DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)
+  # formulas of the pages in cmake/docs/ and the headers, rendered in the browser
+  set(DOXYGEN_USE_MATHJAX YES)
+  # imucal.h's export macro (generated header) is not part of the documented API
+  set(DOXYGEN_ENABLE_PREPROCESSING YES)
+  set(DOXYGEN_MACRO_EXPANSION YES)
+  set(DOXYGEN_EXPAND_ONLY_PREDEF YES)
+  set(DOXYGEN_PREDEFINED "IMUCAL_C_API=")
   doxygen_add_docs(docs
     "${PROJECT_SOURCE_DIR}/README.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/model.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/procedure.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/methods.md"
     "${PROJECT_SOURCE_DIR}/include"
     "${PROJECT_SOURCE_DIR}/capi/include"
     COMMENT "Generating the libimucal API reference with Doxygen")

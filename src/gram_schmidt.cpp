@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "imucal/detail/numeric.hpp"
+#include "imucal/procedure.hpp"
 
 namespace imucal {
 
@@ -15,15 +16,6 @@ using detail::angle_between;
 using detail::fmt_num;
 
 const char* const kPoseNames[3] = {"+X up", "+Y up", "+Z up"};
-
-/// The canonical pose (+-x, +-y, +-z up) nearest to a reading, e.g. "-Z up".
-std::string nearest_pose(const Vec3& v) {
-  int axis = 0;
-  v.cwiseAbs().maxCoeff(&axis);
-  std::string s = v(axis) >= 0 ? "+" : "-";
-  s += static_cast<char>('X' + axis);
-  return s + " up";
-}
 
 Vec3 row_angles(const Mat3& m) {
   return Vec3(angle_between(m.row(0).transpose(), m.row(1).transpose()),
@@ -95,7 +87,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
                         std::string(fn) + "pose " + kPoseNames[j] + ": the reading is " +
                             fmt_num(a, 3) + " deg from the " + std::string(kPoseNames[j], 2) +
                             " axis (limit " + fmt_num(opt.max_pose_error_deg, 3) +
-                            " deg); the sensor looks like " + nearest_pose(r.M.col(j)));
+                            " deg); the sensor looks like " + canonical_pose_name(r.M.col(j)));
   }
   // 4. M = L Q from the QR factorisation of M^T (Householder; the same
   //    factors as Gram-Schmidt on the rows of M, computed stably).

@@ -735,6 +735,82 @@ Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& trut
   return derive(C, th);
 }
 
+Result<MultiPositionUncertainty> crb_known_poses(const TriadCalibration& truth,
+                                                 const std::vector<Vec3>& true_values,
+                                                 const std::vector<double>& sigma_mean,
+                                                 bool bias_known) {
+  const std::string fn = "crb_known_poses: ";
+  if (sigma_mean.size() != true_values.size())
+    return make_error(ErrorCode::invalid_argument,
+                      fn + "got " + std::to_string(true_values.size()) + " poses but " +
+                          std::to_string(sigma_mean.size()) + " sigmas");
+  if (!truth.S.allFinite() || !truth.b.allFinite() || detail::is_singular(truth.S))
+    return make_error(ErrorCode::invalid_argument, fn + "truth: S is singular or not finite");
+  const std::size_t need = bias_known ? 3 : 4;
+  if (true_values.size() < need)
+    return make_error(ErrorCode::degenerate,
+                      fn + "got " + std::to_string(true_values.size()) + " poses, need at least " +
+                          std::to_string(need) + (bias_known ? " (bias known)" : ""));
+  // Per raw axis: F = sum_j x_j x_j^T / sigma_j^2 (the same for every axis).
+  const int P = bias_known ? 3 : 4;
+  Eigen::Matrix4d F = Eigen::Matrix4d::Zero();
+  for (std::size_t j = 0; j < true_values.size(); ++j) {
+    const std::string pose = "pose " + std::to_string(j) + ": ";
+    if (!true_values[j].allFinite())
+      return make_error(ErrorCode::invalid_argument,
+                        fn + pose + "true value is not finite " + fmt_vec(true_values[j]));
+    if (!finite_pos(sigma_mean[j]))
+      return make_error(ErrorCode::invalid_argument,
+                        fn + pose + "sigma must be > 0, got " + fmt_num(sigma_mean[j]));
+    Eigen::Vector4d x;
+    x << true_values[j], 1.0;
+    F += x * x.transpose() / (sigma_mean[j] * sigma_mean[j]);
+  }
+  const Eigen::MatrixXd Fp = F.topLeftCorner(P, P);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Fp);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  if (es.info() != Eigen::Success || !(ev(0) > 1e-12 * ev(P - 1)))
+    return make_error(ErrorCode::degenerate,
+                      fn + "the " + std::to_string(true_values.size()) +
+                          " poses do not determine the forward model (they lie in one plane" +
+                          (bias_known ? " through the origin" : "") + ")");
+  const Eigen::MatrixXd Cp = es.eigenvectors() * ev.cwiseInverse().asDiagonal() *
+                             es.eigenvectors().transpose();
+
+  auto thr = multi_position_parameters(truth);
+  if (!thr) return make_error(thr.error().code, fn + "truth: " + thr.error().message);
+  const MultiPositionVector th = *thr;
+  // d(k, t)/d(S_f) by central differences; theta's bias is b itself.
+  const Mat3 Sf = truth.S.inverse();
+  const double h = 1e-6 * Sf.cwiseAbs().maxCoeff();
+  Eigen::Matrix<double, 6, 9> G;
+  for (int e = 0; e < 9; ++e) {
+    Mat3 Sp = Sf, Sm = Sf;
+    Sp(e / 3, e % 3) += h;
+    Sm(e / 3, e % 3) -= h;
+    auto tp = multi_position_parameters(TriadCalibration{Sp.inverse(), truth.b});
+    auto tm = multi_position_parameters(TriadCalibration{Sm.inverse(), truth.b});
+    if (!tp || !tm)
+      return make_error(ErrorCode::invalid_argument, fn + "truth: S is too close to singular");
+    G.col(e) = (tp->tail<6>() - tm->tail<6>()) / (2.0 * h);
+  }
+  // Covariance of (S_f row-major, b): axis i's block Cp over (S_f(i, 0..2), b_i).
+  Eigen::Matrix<double, 12, 12> C12 = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int i = 0; i < 3; ++i) {
+    C12.block<3, 3>(3 * i, 3 * i) = Cp.topLeftCorner(3, 3);
+    if (!bias_known) {
+      C12.block<3, 1>(3 * i, 9 + i) = Cp.topRightCorner(3, 1);
+      C12.block<1, 3>(9 + i, 3 * i) = Cp.bottomLeftCorner(1, 3);
+      C12(9 + i, 9 + i) = Cp(3, 3);
+    }
+  }
+  Eigen::Matrix<double, 9, 12> H = Eigen::Matrix<double, 9, 12>::Zero();
+  H.block<3, 3>(0, 9).setIdentity();
+  H.block<6, 9>(3, 0) = G;
+  const MultiPositionMatrix C = H * C12 * H.transpose();
+  return derive(0.5 * (C + C.transpose()), th);
+}
+
 Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& truth,
                                                     const std::vector<Vec3>& raw_means,
                                                     double sample_sigma,

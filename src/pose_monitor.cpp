@@ -9,6 +9,20 @@
 
 #include "imucal/detail/numeric.hpp"
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#endif
+
+#if defined(__GNUC__)
+#define IMUCAL_PM_INLINE __attribute__((always_inline)) inline
+#define IMUCAL_PM_HOT __attribute__((hot))
+#define IMUCAL_PM_UNLIKELY(x) __builtin_expect(!!(x), 0)
+#else
+#define IMUCAL_PM_INLINE inline
+#define IMUCAL_PM_HOT
+#define IMUCAL_PM_UNLIKELY(x) (x)
+#endif
+
 namespace imucal {
 namespace {
 
@@ -292,8 +306,10 @@ Result<PoseMonitor> PoseMonitor::create(const PoseMonitorOptions& options) {
   m.ring_.resize(cap);
   m.spike_k2_ = m.opt_.spike_sigma * m.opt_.spike_sigma;
   m.dt_ = fixed_n > 0 ? 1.0 / m.opt_.sample_rate_hz : 0.0;
-  m.floor_.head<3>().setConstant(1e-6 * m.opt_.still.accel_variance / 3.0);
-  m.floor_.tail<3>().setConstant(1e-6 * m.opt_.still.gyro_variance / 3.0);
+  for (int c = 0; c < 3; ++c) {
+    m.floor_[c] = 1e-6 * m.opt_.still.accel_variance / 3.0;
+    m.floor_[c + 3] = 1e-6 * m.opt_.still.gyro_variance / 3.0;
+  }
   m.reset();
   return m;
 }
@@ -301,6 +317,7 @@ Result<PoseMonitor> PoseMonitor::create(const PoseMonitorOptions& options) {
 void PoseMonitor::clear_window() noexcept {
   head_ = 0;
   n_ = 0;
+  b_n_ = 0;
   spikes_ = saturated_ = gyro_count_ = 0;
   full_ = false;
   still_ = false;
@@ -318,19 +335,85 @@ void PoseMonitor::reset() noexcept {
   fb_.sample_rate_hz = fixed_n_ > 0 ? opt_.sample_rate_hz : 0.0;
 }
 
-// Inlined into push_impl, its hot caller (it is private to this file).
-#if defined(__GNUC__)
-__attribute__((always_inline))
+// ------------------------------------------------------------------ monitor: the hot path
+//
+// The six channels (accel x, y, z, gyro x, y, z) are processed as three
+// pairs (ax ay | az gx | gy gz), each pair one SSE2 register on x86-64 (a
+// two-double struct elsewhere). Working on register pairs built directly
+// from the inputs, instead of on a 6-double array written element-wise and
+// read back in pairs, avoids a failed store-to-load forwarding (a stall of
+// ~10+ cycles) in every push. The arithmetic is the same, operation for
+// operation, as a plain per-channel loop.
+
+namespace {
+
+#if defined(__SSE2__) || defined(_M_X64)
+struct Pair {
+  __m128d v;
+};
+IMUCAL_PM_INLINE Pair load2(const double* p) noexcept { return {_mm_load_pd(p)}; }
+IMUCAL_PM_INLINE Pair loadu2(const double* p) noexcept { return {_mm_loadu_pd(p)}; }
+IMUCAL_PM_INLINE Pair set2(double lo, double hi) noexcept { return {_mm_set_pd(hi, lo)}; }
+IMUCAL_PM_INLINE Pair zero2() noexcept { return {_mm_setzero_pd()}; }
+IMUCAL_PM_INLINE void store2(double* p, Pair a) noexcept { _mm_store_pd(p, a.v); }
+IMUCAL_PM_INLINE Pair operator+(Pair a, Pair b) noexcept { return {_mm_add_pd(a.v, b.v)}; }
+IMUCAL_PM_INLINE Pair operator-(Pair a, Pair b) noexcept { return {_mm_sub_pd(a.v, b.v)}; }
+IMUCAL_PM_INLINE Pair operator*(Pair a, Pair b) noexcept { return {_mm_mul_pd(a.v, b.v)}; }
+// max(a, b) as `a > b ? a : b` per lane
+// (MAXPD is exactly `a > b ? a : b` per lane.)
+IMUCAL_PM_INLINE Pair max2(Pair a, Pair b) noexcept { return {_mm_max_pd(a.v, b.v)}; }
+// Bit 0: lane 0 of a > b; bit 1: lane 1.
+IMUCAL_PM_INLINE int gt_mask(Pair a, Pair b) noexcept {
+  return _mm_movemask_pd(_mm_cmpgt_pd(a.v, b.v));
+}
+IMUCAL_PM_INLINE double lo(Pair a) noexcept { return _mm_cvtsd_f64(a.v); }
+IMUCAL_PM_INLINE double hi(Pair a) noexcept { return _mm_cvtsd_f64(_mm_unpackhi_pd(a.v, a.v)); }
+#else
+struct Pair {
+  double a, b;
+};
+IMUCAL_PM_INLINE Pair load2(const double* p) noexcept { return {p[0], p[1]}; }
+IMUCAL_PM_INLINE Pair loadu2(const double* p) noexcept { return {p[0], p[1]}; }
+IMUCAL_PM_INLINE Pair set2(double l, double h) noexcept { return {l, h}; }
+IMUCAL_PM_INLINE Pair zero2() noexcept { return {0.0, 0.0}; }
+IMUCAL_PM_INLINE void store2(double* p, Pair x) noexcept {
+  p[0] = x.a;
+  p[1] = x.b;
+}
+IMUCAL_PM_INLINE Pair operator+(Pair x, Pair y) noexcept { return {x.a + y.a, x.b + y.b}; }
+IMUCAL_PM_INLINE Pair operator-(Pair x, Pair y) noexcept { return {x.a - y.a, x.b - y.b}; }
+IMUCAL_PM_INLINE Pair operator*(Pair x, Pair y) noexcept { return {x.a * y.a, x.b * y.b}; }
+IMUCAL_PM_INLINE Pair max2(Pair x, Pair y) noexcept {
+  return {x.a > y.a ? x.a : y.a, x.b > y.b ? x.b : y.b};
+}
+IMUCAL_PM_INLINE int gt_mask(Pair x, Pair y) noexcept {
+  return (x.a > y.a ? 1 : 0) | (x.b > y.b ? 2 : 0);
+}
+IMUCAL_PM_INLINE double lo(Pair x) noexcept { return x.a; }
+IMUCAL_PM_INLINE double hi(Pair x) noexcept { return x.b; }
 #endif
-inline void PoseMonitor::evict_oldest() noexcept {
+
+IMUCAL_PM_INLINE Pair splat2(double v) noexcept { return set2(v, v); }
+
+}  // namespace
+
+// Removes the oldest sample from the window (and from the fresh sums when
+// they hold it). Used when more than one sample leaves (timestamp mode) and
+// in the rare case that the fresh sums cover the whole window before a push.
+void PoseMonitor::evict_oldest() noexcept {
   const Slot& s = ring_[head_];
-  const Arr6 d = s.v - a_.ref;
-  a_.s1 -= d;
-  a_.s2 -= d.square();
-  if (s.seq >= b_seq_) {
-    const Arr6 e = s.v - b_.ref;
-    b_.s1 -= e;
-    b_.s2 -= e.square();
+  for (int c = 0; c < kCh; ++c) {
+    const double d = s.v[c] - a_.ref[c];
+    a_.s1[c] -= d;
+    a_.s2[c] -= d * d;
+  }
+  if (b_n_ >= n_) {  // b_ holds the newest b_n_ samples: the oldest too
+    for (int c = 0; c < kCh; ++c) {
+      const double e = s.v[c] - b_.ref[c];
+      b_.s1[c] -= e;
+      b_.s2[c] -= e * e;
+    }
+    --b_n_;
   }
   spikes_ -= s.flags & 1u;
   saturated_ -= (s.flags >> 1) & 1u;
@@ -351,15 +434,16 @@ const PoseFeedback& PoseMonitor::push(double t_s, const Vec3& accel, const Vec3&
   return push_impl(t_s, accel, &gyro);
 }
 
-const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
-                                           const Vec3* raw_g) noexcept {
+IMUCAL_PM_HOT const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
+                                                         const Vec3* raw_g) noexcept {
   const bool gyro_in = opt_.use_gyro && raw_g != nullptr;
   const bool fixed = fixed_n_ > 0;
   // x - x is 0 for a finite x and NaN otherwise: one test for all inputs.
-  double nonfinite = (raw_a - raw_a).sum();
-  if (gyro_in) nonfinite += (*raw_g - *raw_g).sum();
+  double nonfinite = (raw_a.x() - raw_a.x()) + (raw_a.y() - raw_a.y()) + (raw_a.z() - raw_a.z());
+  if (gyro_in)
+    nonfinite += (raw_g->x() - raw_g->x()) + (raw_g->y() - raw_g->y()) + (raw_g->z() - raw_g->z());
   if (!fixed) nonfinite += t_in - t_in;
-  if (!(nonfinite == 0.0)) {
+  if (IMUCAL_PM_UNLIKELY(!(nonfinite == 0.0))) {
     ++rejected_;
     fb_.rejected_samples = rejected_;
     fb_.last_rejected = true;
@@ -377,29 +461,46 @@ const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
   ++pushes_;
   t_last_ = t;
 
-  // Calibrated values and raw-value flags.
-  Arr6 x;
-  x.head<3>() = (opt_.accel_calibration ? opt_.accel_calibration->apply(raw_a) : raw_a).array();
-  std::uint8_t flags = 0;
+  // Calibrated values (pairs ax ay | az gx | gy gz) and raw-value flags.
+  Pair x0, x1, x2;
+  if (opt_.accel_calibration.has_value()) {
+    const Vec3 a = opt_.accel_calibration->apply(raw_a);
+    x0 = set2(a.x(), a.y());
+    x1 = set2(a.z(), 0.0);
+  } else {
+    x0 = loadu2(raw_a.data());
+    x1 = set2(raw_a.z(), 0.0);
+  }
+  std::uint32_t flags = 0;
   if (opt_.accel_full_scale > 0.0 && raw_a.cwiseAbs().maxCoeff() >= opt_.accel_full_scale)
     flags |= 2u;
   if (gyro_in) {
-    x.tail<3>() =
-        (opt_.gyro_calibration ? opt_.gyro_calibration->apply(*raw_g) : *raw_g).array();
+    if (opt_.gyro_calibration.has_value()) {
+      const Vec3 g = opt_.gyro_calibration->apply(*raw_g);
+      x1 = set2(lo(x1), g.x());
+      x2 = set2(g.y(), g.z());
+    } else {
+      x1 = set2(lo(x1), raw_g->x());
+      x2 = loadu2(raw_g->data() + 1);
+    }
     flags |= 4u;
     if (opt_.gyro_full_scale > 0.0 && raw_g->cwiseAbs().maxCoeff() >= opt_.gyro_full_scale)
       flags |= 2u;
   } else {
-    x.tail<3>().setZero();
+    x2 = zero2();
   }
 
   // Spike test against the window as the previous push left it (its mean
   // and limits k^2 max(var, floor) were computed there).
-  if (spike_ready_ && n_ > 0) {
-    const Arr6 dev2 = (x - mean_).square();
-    const bool spike = gyro_in && spike_gyro_ ? (dev2 > spike_lim_).any()
-                                              : (dev2.head<3>() > spike_lim_.head<3>()).any();
-    if (spike) flags |= 1u;
+  if (spike_ready_) {
+    const Pair d0 = x0 - load2(mean_), d1 = x1 - load2(mean_ + 2), d2 = x2 - load2(mean_ + 4);
+    const int m0 = gt_mask(d0 * d0, load2(lim_));
+    const int m1 = gt_mask(d1 * d1, load2(lim_ + 2));
+    // Lane 1 of pair 1 and pair 2 are gyroscope channels: tested only when
+    // this sample and the whole window have one.
+    const int m = gyro_in && spike_gyro_ ? (m0 | m1 | gt_mask(d2 * d2, load2(lim_ + 4)))
+                                         : (m0 | (m1 & 1));
+    if (m != 0) flags |= 1u;
   }
 
   // Samples leaving the window before this one joins. The usual case, one
@@ -423,48 +524,63 @@ const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
       out_one = true;
     }
   }
-  if (out_one && ring_[head_].seq >= b_seq_) {  // the fresh sums hold it too (rare)
+  if (IMUCAL_PM_UNLIKELY(out_one && b_n_ >= n_)) {  // the fresh sums hold it too (rare)
     evict_oldest();
     out_one = false;
   }
-  if (n_ == 0) {
-    a_.ref = b_.ref = x;
-    a_.s1.setZero();
-    a_.s2.setZero();
-    b_.s1.setZero();
-    b_.s2.setZero();
-    b_seq_ = seq_;
+  if (IMUCAL_PM_UNLIKELY(n_ == 0)) {
+    store2(a_.ref, x0);
+    store2(a_.ref + 2, x1);
+    store2(a_.ref + 4, x2);
+    for (int c = 0; c < kCh; ++c) {
+      b_.ref[c] = a_.ref[c];
+      a_.s1[c] = a_.s2[c] = b_.s1[c] = b_.s2[c] = 0.0;
+    }
+    b_n_ = 0;
   }
 
-  // One pass: sums in and out, then the window statistics.
+  // One pass: the sums in and out, then the window statistics.
   const std::size_t n_new = out_one ? n_ : n_ + 1;
   if (n_new != inv_for_n_) {  // the reciprocals change only with the window length
     inv_for_n_ = n_new;
     inv_n_ = 1.0 / static_cast<double>(n_new);
     inv_nm1_ = n_new > 1 ? 1.0 / static_cast<double>(n_new - 1) : 0.0;
   }
-  const Arr6 d = x - a_.ref;
-  std::uint8_t old_flags = 0;
-  if (out_one) {
-    const Slot& o = ring_[head_];
-    const Arr6 od = o.v - a_.ref;
-    a_.s1 += d - od;
-    a_.s2 += d.square() - od.square();
-    old_flags = o.flags;
-  } else {
-    a_.s1 += d;
-    a_.s2 += d.square();
+  Slot* const ring = ring_.data();
+  const Slot& o = ring[head_];
+  const Pair inv_n = splat2(inv_n_), inv_nm1 = splat2(inv_nm1_), k2 = splat2(spike_k2_);
+  Pair var[3], mean[3];
+  const Pair xs[3] = {x0, x1, x2};
+  for (int p = 0; p < 3; ++p) {
+    const int c = 2 * p;
+    const Pair ref = load2(a_.ref + c);
+    const Pair d = xs[p] - ref;
+    Pair s1 = load2(a_.s1 + c), s2 = load2(a_.s2 + c);
+    if (out_one) {
+      const Pair od = load2(o.v + c) - ref;
+      s1 = s1 + (d - od);
+      s2 = s2 + (d * d - od * od);
+    } else {
+      s1 = s1 + d;
+      s2 = s2 + d * d;
+    }
+    store2(a_.s1 + c, s1);
+    store2(a_.s2 + c, s2);
+    const Pair e = xs[p] - load2(b_.ref + c);
+    store2(b_.s1 + c, load2(b_.s1 + c) + e);
+    store2(b_.s2 + c, load2(b_.s2 + c) + e * e);
+    const Pair md = s1 * inv_n;
+    mean[p] = ref + md;
+    store2(mean_ + c, mean[p]);
+    const Pair v = max2((s2 - s1 * md) * inv_nm1, zero2());
+    var[p] = v;
+    store2(lim_ + c, k2 * max2(v, load2(floor_ + c)));
   }
-  const Arr6 e = x - b_.ref;
-  b_.s1 += e;
-  b_.s2 += e.square();
-  const Arr6 md = a_.s1 * inv_n_;
-  mean_ = a_.ref + md;
-  const Arr6 var = ((a_.s2 - a_.s1 * md) * inv_nm1_).max(0.0);
-  spike_lim_ = spike_k2_ * var.max(floor_);
+  ++b_n_;
 
   // The ring: the new sample takes the next slot (the evicted one when full).
   if (out_one) {
+    const std::uint32_t old_flags = o.flags;
     head_ = head_ + 1 == cap_ ? 0 : head_ + 1;
     spikes_ -= old_flags & 1u;
     saturated_ -= (old_flags >> 1) & 1u;
@@ -474,40 +590,43 @@ const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
   }
   std::size_t idx = head_ + n_ - 1;
   if (idx >= cap_) idx -= cap_;
-  Slot& slot = ring_[idx];
-  slot.v = x;
+  Slot& slot = ring[idx];
+  store2(slot.v, x0);
+  store2(slot.v + 2, x1);
+  store2(slot.v + 4, x2);
   slot.t = t;
-  slot.seq = seq_++;
   slot.flags = flags;
   spikes_ += flags & 1u;
   saturated_ += (flags >> 1) & 1u;
   gyro_count_ += (flags >> 2) & 1u;
   if (fixed) full_ = n_ == fixed_n_;
-  const Slot& oldest = ring_[head_];
+  const double oldest_t = ring[head_].t;
 
   // The fresh sums cover exactly the window: they replace the drifting ones
-  // (from the next push on; this push's statistics differ only by rounding).
-  if (oldest.seq >= b_seq_) {
+  // (from the next push on; this push's statistics differ only by rounding)
+  // and restart from this sample as reference (about once per window).
+  if (IMUCAL_PM_UNLIKELY(b_n_ >= n_)) {
     a_ = b_;
-    b_.ref = x;
-    b_.s1.setZero();
-    b_.s2.setZero();
-    b_seq_ = seq_;
+    store2(b_.ref, x0);
+    store2(b_.ref + 2, x1);
+    store2(b_.ref + 4, x2);
+    for (int c = 0; c < kCh; ++c) b_.s1[c] = b_.s2[c] = 0.0;
+    b_n_ = 0;
   }
 
   const bool has_gyro = opt_.use_gyro && gyro_count_ == n_;
   spike_ready_ = spike_k2_ > 0.0 && n_ >= kMinSpikeSamples;
   spike_gyro_ = has_gyro;
-  const double acc_var = var.head<3>().sum();
-  const double gyr_var = has_gyro ? var.tail<3>().sum() : 0.0;
+  const double acc_var = lo(var[0]) + hi(var[0]) + lo(var[1]);
+  const double gyr_var = has_gyro ? hi(var[1]) + lo(var[2]) + hi(var[2]) : 0.0;
   bool still = full_ && n_ >= 2 && acc_var <= opt_.still.accel_variance;
   if (still && has_gyro) {
     still = gyr_var <= opt_.still.gyro_variance;
     if (opt_.still.max_gyro_rate > 0.0)
-      still = still && mean_.tail<3>().square().sum() <=
+      still = still && mean_[3] * mean_[3] + mean_[4] * mean_[4] + mean_[5] * mean_[5] <=
                            opt_.still.max_gyro_rate * opt_.still.max_gyro_rate;
   }
-  if (still && !still_) still_since_s_ = oldest.t;
+  if (still && !still_) still_since_s_ = oldest_t;
   still_ = still;
 
   PoseFeedback& f = fb_;
@@ -515,15 +634,15 @@ const PoseFeedback& PoseMonitor::push_impl(double t_in, const Vec3& raw_a,
   f.window_samples = n_;
   f.window_full = full_;
   if (!fixed) {
-    const double span = t - oldest.t;
+    const double span = t - oldest_t;
     f.sample_rate_hz = n_ > 1 && span > 0.0 ? static_cast<double>(n_ - 1) / span : 0.0;
   }
   f.still = still;
   f.still_duration_s = still ? t - still_since_s_ : 0.0;
-  f.accel_mean = mean_.head<3>().matrix();
+  f.accel_mean = Vec3(lo(mean[0]), hi(mean[0]), lo(mean[1]));
   f.accel_variance = acc_var;
   f.has_gyro = has_gyro;
-  f.gyro_mean = has_gyro ? Vec3(mean_.tail<3>().matrix()) : Vec3::Zero();
+  f.gyro_mean = has_gyro ? Vec3(hi(mean[1]), lo(mean[2]), hi(mean[2])) : Vec3::Zero();
   f.gyro_variance = gyr_var;
   f.spikes = spikes_;
   f.saturated = saturated_;

@@ -116,6 +116,9 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
   auto r = gram_schmidt_calibrate(means, out.bias.bias, opt.method);
   if (!r) return r.error();
   out.result = std::move(r).value();
+  out.quality = compute_quality(std::vector<Vec3>(means.begin(), means.end()),
+                                out.result.calibration, opt.method.gravity, out.input_gravity);
+  out.warnings.insert(out.warnings.end(), out.quality.warnings.begin(), out.quality.warnings.end());
 
   for (std::size_t j = 0; j < 3; ++j) {
     RunningStats acc;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "imucal/detail/numeric.hpp"
+#include "imucal/pose_monitor.hpp"
 
 namespace imucal {
 
@@ -288,9 +289,8 @@ Vec3 six_position_pose_direction(std::size_t j) noexcept {
 }
 
 std::size_t nearest_six_position_pose(const Vec3& a) noexcept {
-  Eigen::Index axis = 0;
-  a.cwiseAbs().maxCoeff(&axis);
-  return 2 * static_cast<std::size_t>(axis) + (a(axis) < 0.0 ? 1 : 0);
+  // The pose order +X, -X, +Y, -Y, +Z, -Z is CanonicalPose's.
+  return static_cast<std::size_t>(nearest_canonical_pose(a));
 }
 
 Result<SixPositionResult> six_position_calibrate(const std::array<Vec3, kN>& m,

@@ -36,6 +36,77 @@ if(IMUCAL_SANITIZE)
 endif()
 add_test(NAME capi.c99 COMMAND imucal_capi_c_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
+# The C API of the methods, pose monitor and placement check on data simulated in C
+# (tests/capi/capi_test_util.h), and the bad-argument sweep over every function.
+foreach(_capi_test methods bad_args)
+  add_executable(imucal_capi_${_capi_test}_test capi/test_capi_${_capi_test}.c capi/capi_test_util.h)
+  set_target_properties(imucal_capi_${_capi_test}_test PROPERTIES
+    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_link_libraries(imucal_capi_${_capi_test}_test PRIVATE imucal::capi m)
+  imucal_target_defaults(imucal_capi_${_capi_test}_test)
+  if(IMUCAL_SANITIZE)
+    set_target_properties(imucal_capi_${_capi_test}_test PROPERTIES LINKER_LANGUAGE CXX)
+  endif()
+endforeach()
+add_test(NAME capi.methods COMMAND imucal_capi_methods_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+add_test(NAME capi.bad_arguments COMMAND imucal_capi_bad_args_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+# The sweep calls every function imucal.h declares.
+add_test(NAME capi.bad_arguments_cover_every_function
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/capi/sweep_covers_api.sh
+          ${PROJECT_SOURCE_DIR}/capi/include/imucal.h ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_bad_args.c)
+
+# The ABI guard (capi/abi/README.md): the built shared libimucal_c against the committed dump
+# capi/abi/imucal_c.abi, and the guard's rules on a toy library. Shared builds with abidiff.
+find_program(IMUCAL_ABIDW abidw)
+find_program(IMUCAL_ABIDIFF abidiff)
+if(BUILD_SHARED_LIBS AND IMUCAL_ABIDW AND IMUCAL_ABIDIFF)
+  add_test(NAME capi.abi_compatible
+    COMMAND bash ${PROJECT_SOURCE_DIR}/capi/abi/abi.sh check $<TARGET_FILE:imucal_c>)
+  add_test(NAME capi.abi_guard_selftest
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/capi/abi_guard_selftest.sh
+            ${PROJECT_SOURCE_DIR}/capi/abi/abi.sh ${CMAKE_CURRENT_BINARY_DIR}/abi_selftest)
+endif()
+
+# The Python ctypes binding (examples/python/imucal.py) on the shared C library: imucal_c in
+# shared builds, its shared copy imucal_c_py (capi/CMakeLists.txt) in static ones. Needs a
+# python3 with numpy (Debian's python3-numpy); skipped (code 77) without one. Not run under
+# the sanitizers (the interpreter is not instrumented).
+if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_py))
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  set(IMUCAL_PYTHON_NUMPY "")
+  foreach(_py ${Python3_EXECUTABLE} /usr/bin/python3)
+    if(NOT IMUCAL_PYTHON_NUMPY AND EXISTS "${_py}")
+      execute_process(COMMAND ${_py} -c "import numpy" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+      if(_rc EQUAL 0)
+        set(IMUCAL_PYTHON_NUMPY "${_py}")
+      endif()
+    endif()
+  endforeach()
+  if(BUILD_SHARED_LIBS)
+    set(_imucal_py_lib $<TARGET_FILE:imucal_c>)
+  else()
+    set(_imucal_py_lib $<TARGET_FILE:imucal_c_py>)
+  endif()
+  if(IMUCAL_PYTHON_NUMPY)
+    add_test(NAME python.binding
+      COMMAND ${IMUCAL_PYTHON_NUMPY} -m unittest -v test_imucal
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.binding PROPERTIES ENVIRONMENT
+      "IMUCAL_C_LIBRARY=${_imucal_py_lib};PYTHONPATH=${PROJECT_SOURCE_DIR}/examples/python;PYTHONDONTWRITEBYTECODE=1")
+  else()
+    add_test(NAME python.binding COMMAND ${CMAKE_COMMAND} -E echo
+      "skipped: no python3 with numpy found (install python3-numpy)")
+    set_tests_properties(python.binding PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  endif()
+endif()
+
+# The C example (examples/c/monitor_and_apply.c) on a fixture its script writes.
+if(TARGET imucal_monitor_and_apply)
+  add_test(NAME capi.example_monitor_and_apply
+    COMMAND bash ${PROJECT_SOURCE_DIR}/examples/c/run_example.sh
+            $<TARGET_FILE:imucal_monitor_and_apply> ${CMAKE_CURRENT_BINARY_DIR}/example_c)
+endif()
+
 # The shared C library exports imucal_* and nothing else.
 if(BUILD_SHARED_LIBS)
   add_test(NAME capi.exports_only_imucal_symbols

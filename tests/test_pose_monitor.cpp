@@ -491,6 +491,142 @@ TEST(PoseMonitor, RejectsNonFiniteSamples) {
   EXPECT_EQ(m.feedback().rejected_samples, 0u);
 }
 
+/// A two-pass recomputation of what the monitor reports after each push, from
+/// the window's samples (the window rule of PoseMonitorOptions; every sample
+/// has a gyroscope reading, no calibration, nothing rejected).
+struct TwoPassReference {
+  PoseMonitorOptions o;
+  std::size_t fixed_n = 0;
+  std::vector<Sample> all;
+  std::vector<bool> spike;  // per pushed sample
+  std::size_t begin = 0;    // first sample of the window
+  bool full = false;        // the window spans window_s
+
+  struct Stats {
+    Eigen::Array<double, 6, 1> mean, var;
+    std::size_t n = 0;
+  };
+  Stats stats(std::size_t b, std::size_t e) const {
+    Stats s;
+    s.n = e - b;
+    s.mean.setZero();
+    s.var.setZero();
+    for (std::size_t i = b; i < e; ++i) s.mean += value(i);
+    s.mean /= static_cast<double>(s.n);
+    for (std::size_t i = b; i < e; ++i) s.var += (value(i) - s.mean).square();
+    s.var /= s.n > 1 ? static_cast<double>(s.n - 1) : 1.0;
+    return s;
+  }
+  Eigen::Array<double, 6, 1> value(std::size_t i) const {
+    Eigen::Array<double, 6, 1> v;
+    v << all[i].accel.x(), all[i].accel.y(), all[i].accel.z(), all[i].gyro->x(),
+        all[i].gyro->y(), all[i].gyro->z();
+    return v;
+  }
+  double time(std::size_t i) const {
+    return fixed_n > 0 ? static_cast<double>(i) / o.sample_rate_hz : all[i].t_s;
+  }
+  // Pushes sample s; returns (window stats, window full).
+  std::pair<Stats, bool> push(const Sample& s, std::size_t capacity) {
+    all.push_back(s);
+    const std::size_t i = all.size() - 1;
+    // Spike test against the window before this sample (the monitor's rule).
+    bool sp = false;
+    const std::size_t n_before = i - begin;
+    if (o.spike_sigma > 0 && n_before >= PoseMonitor::kMinSpikeSamples) {
+      const Stats w = stats(begin, i);
+      for (int c = 0; c < 6; ++c) {
+        const double floor = 1e-6 * (c < 3 ? o.still.accel_variance : o.still.gyro_variance) / 3;
+        const double lim = o.spike_sigma * o.spike_sigma * std::max(w.var(c), floor);
+        sp = sp || (value(i)(c) - w.mean(c)) * (value(i)(c) - w.mean(c)) > lim;
+      }
+    }
+    spike.push_back(sp);
+    if (fixed_n > 0) {
+      if (i + 1 - begin > fixed_n) ++begin;
+      full = i + 1 - begin == fixed_n;
+    } else {  // full from the first eviction on
+      const double limit = o.window_s * (1.0 - 1e-9);
+      while (begin < i && time(i) - time(begin) >= limit) {
+        ++begin;
+        full = true;
+      }
+      if (i + 1 - begin > capacity) {
+        ++begin;
+        full = true;
+      }
+    }
+    return {stats(begin, i + 1), full};
+  }
+};
+
+TEST(PoseMonitor, MatchesATwoPassComputationAtEveryPush) {
+  // 40 random poses with motion between them, spikes, both window modes:
+  // the running sums, spike flags, still flags and durations agree with a
+  // two-pass recomputation from the window's samples after every push.
+  SimSensor sen = sensor(Mat3::Identity(), 400e-6, 0.005);
+  sen.accel.b = Vec3(0.03, -0.02, 0.05);
+  sen.gyro.b = Vec3(0.8, -0.5, 0.3);
+  auto r = simulate(sen, random_poses(12, 11, 3.0, 1.0));
+  ASSERT_TRUE(r.ok());
+  std::vector<Sample> x;
+  for (std::size_t i = 0; i < r->recording.size(); ++i) x.push_back(r->recording.sample(i));
+  for (std::size_t i = 150; i < x.size(); i += 397) x[i].accel(static_cast<int>(i % 3)) += 0.3;
+  for (std::size_t i = 250; i < x.size(); i += 701) x[i].gyro->y() -= 40.0;
+  for (const bool fixed : {true, false}) {
+    SCOPED_TRACE(fixed ? "fixed rate" : "timestamps");
+    PoseMonitorOptions o;
+    o.window_s = 0.5;
+    o.sample_rate_hz = fixed ? 100.0 : 0.0;
+    PoseMonitor m = monitor(o);
+    TwoPassReference ref;
+    ref.o = o;
+    ref.fixed_n = fixed ? 50 : 0;
+    std::size_t stills = 0, spikes = 0, still_changes = 0;
+    bool was_still = false;
+    double still_since = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const PoseFeedback& fb = m.push(x[i]);
+      const auto [w, full] = ref.push(x[i], m.capacity());
+      ASSERT_EQ(fb.window_samples, w.n) << i;
+      ASSERT_EQ(fb.window_full, full) << i;
+      EXPECT_EIGEN_NEAR(fb.accel_mean, Vec3(w.mean.head<3>().matrix()), 1e-12);
+      EXPECT_EIGEN_NEAR(fb.gyro_mean, Vec3(w.mean.tail<3>().matrix()), 1e-11);
+      const double av = w.var.head<3>().sum(), gv = w.var.tail<3>().sum();
+      // Running sums carry the rounding of the larger values (motion) that
+      // left the window since the last refresh: absolute bounds far below
+      // the thresholds (3e-4 g^2, 3 dps^2).
+      ASSERT_NEAR(fb.accel_variance, av, 1e-9 * av + 1e-12) << i;
+      ASSERT_NEAR(fb.gyro_variance, gv, 1e-9 * gv + 1e-9) << i;
+      std::size_t ref_spikes = 0;
+      for (std::size_t j = ref.begin; j <= i; ++j) ref_spikes += ref.spike[j] ? 1 : 0;
+      ASSERT_EQ(fb.spikes, ref_spikes) << i;
+      const bool still = full && w.n >= 2 && av <= o.still.accel_variance &&
+                         gv <= o.still.gyro_variance;
+      // Rounding may flip a verdict only at the threshold itself.
+      const bool near_threshold = std::abs(av - o.still.accel_variance) < 1e-9 ||
+                                  std::abs(gv - o.still.gyro_variance) < 1e-9;
+      if (!near_threshold) {
+        ASSERT_EQ(fb.still, still) << i;
+      }
+      if (fb.still && !was_still) {
+        still_since = ref.time(ref.begin);
+        ++still_changes;
+      }
+      was_still = fb.still;
+      if (fb.still) {
+        EXPECT_NEAR(fb.still_duration_s, ref.time(i) - still_since, 1e-12);
+      }
+      EXPECT_TRUE(fb.has_gyro);
+      stills += fb.still ? 1 : 0;
+      spikes += fb.spikes;
+    }
+    EXPECT_GT(stills, 1500u);  // the test exercises both states ...
+    EXPECT_GE(still_changes, 10u);
+    EXPECT_GT(spikes, 100u);  // ... and the spike counts
+  }
+}
+
 TEST(PoseMonitor, RunningSumsStayAccurateWithLargeOffsets) {
   // Raw counts around 5e6 (a 24-bit ADC with a large offset) and 1-count
   // noise: E[x^2] - E[x]^2 would lose every digit; the monitor's sums are

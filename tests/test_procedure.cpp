@@ -184,3 +184,29 @@ TEST(TableProcedure, RejectsNonFiniteRecording) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("sample 123"), std::string::npos) << r.error().message;
 }
+
+TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
+  // A realistic sensor: residuals before are percent-level, after ~noise; no note.
+  auto sim = simulate(realistic_sensor(some_mounting()), gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  auto r = run_table_procedure(sim->recording);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->quality.count, 3u);
+  EXPECT_GT(r->quality.rms_before, 5e-3);
+  EXPECT_LT(r->quality.rms_after, 1e-9);  // three poses, S = g L^-1: exact on its own means
+  for (const auto& w : r->warnings) EXPECT_EQ(w.find("already calibrated"), std::string::npos) << w;
+
+  // An already calibrated input (|a| = 1 g): the procedure succeeds and says so.
+  SimSensor ideal;
+  ideal.accel_noise_density = 400e-6;
+  ideal.gyro_noise_density = 0.005;
+  auto cal = simulate(ideal, gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(cal.ok());
+  auto c = run_table_procedure(cal->recording);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_LT(c->quality.rms_before, 1e-3);
+  bool noted = false;
+  for (const auto& w : c->warnings) noted = noted || w.find("input already calibrated") != std::string::npos;
+  EXPECT_TRUE(noted) << "no 'already calibrated' warning";
+  EXPECT_EIGEN_NEAR(c->result.calibration.S, Mat3::Identity(), 2e-3);
+}

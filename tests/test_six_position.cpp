@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 
+#include "imucal/pose_monitor.hpp"
 #include "imucal/sim.hpp"
 #include "imucal/six_position.hpp"
 #include "test_util.hpp"
@@ -71,6 +72,20 @@ TEST(SixPosition, PoseHelpers) {
     EXPECT_EQ(nearest_six_position_pose(2048.0 * six_position_pose_direction(j) + Vec3(300, -200, 100)),
               j);
   }
+}
+
+TEST(SixPosition, NearestPoseIsTheSharedCanonicalPoseFunction) {
+  // One rule for the whole library (pose_monitor.hpp): largest |component|,
+  // ties to the lower axis, -0 counts as +.
+  const std::vector<Vec3> cases = {Vec3(1, 1, 1),     Vec3(-1, 1, 0),   Vec3(0, -2, 2),
+                                   Vec3(-0.0, 0, 0),  Vec3(0.3, -0.31, 0.1), Vec3(0, 0, -5),
+                                   Vec3::Zero(),      Vec3(std::nan(""), 1, 0)};
+  for (const Vec3& v : cases)
+    EXPECT_EQ(nearest_six_position_pose(v), static_cast<std::size_t>(nearest_canonical_pose(v)))
+        << v.transpose();
+  EXPECT_EQ(nearest_six_position_pose(Vec3(-1, 1, 0)), 1u);  // tie x/y -> x, sign of x
+  EXPECT_EQ(nearest_six_position_pose(Vec3(0, -2, 2)), 3u);  // tie y/z -> y
+  EXPECT_EQ(nearest_six_position_pose(Vec3::Zero()), 4u);    // documented: +Z up
 }
 
 TEST(SixPosition, ClosedFormRecoversKnownCalibrationExactly) {

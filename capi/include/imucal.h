@@ -11,6 +11,15 @@
  *  - Options and result structs start with `size_t struct_size`; set it to
  *    `sizeof(the struct)` (the `_init` functions do) so the library reads and writes only
  *    the fields your version of this header knows. Fields are only ever appended.
+ *    The struct_size rule: a struct_size smaller than the first published version of the
+ *    struct (today: its size in this header) is IMUCAL_ERR_STRUCT_SIZE. A larger one (a
+ *    caller built against a newer header) is accepted: for an input struct the bytes the
+ *    library does not know must be zero (else IMUCAL_ERR_STRUCT_SIZE naming the offset),
+ *    for an output struct the library writes the fields it knows and zeroes the rest.
+ *  - Array arguments are caller-owned and only read (or written) during the call; n == 0
+ *    is IMUCAL_ERR_INVALID_ARGUMENT unless stated otherwise. Analysis functions reject
+ *    non-finite data (IMUCAL_ERR_INVALID_ARGUMENT or IMUCAL_ERR_DEGENERATE, naming the
+ *    sample index); the apply functions do not check (NaN in, NaN out).
  *  - No exception crosses this boundary; no C++ type appears in this header.
  *  - Vectors are `double[3]` (x, y, z); 3x3 matrices are `double[9]`, row-major.
  *  - Angles are radians.
@@ -220,6 +229,861 @@ IMUCAL_C_API imucal_status imucal_tilt_from_accel(const double accel[3], imucal_
 /** Angle between the gravity directions of two sensors (relative inclination), radians. */
 IMUCAL_C_API imucal_status imucal_inclination_between(const double accel_a[3],
                                                       const double accel_b[3], double* out_rad);
+
+/* ----------------------------------------------------------------- recordings */
+
+/** A recording held in caller-owned arrays (nothing is copied until a function is called
+ *  with it; nothing is kept after the call returns). Initialise with
+ *  imucal_recording_view_init(), then set the pointers. */
+typedef struct imucal_recording_view {
+  size_t struct_size;  /**< sizeof(imucal_recording_view) */
+  size_t count;        /**< number of samples */
+  const double* t_s;   /**< count timestamps, seconds, strictly increasing */
+  const double* accel; /**< 3 * count accelerometer values, interleaved x0 y0 z0 x1 ... */
+  const double* gyro;  /**< NULL (no gyroscope), or 3 * count gyroscope values */
+  const double* mag;   /**< NULL (no magnetometer), or 3 * count magnetometer values */
+} imucal_recording_view;
+
+/** Sets struct_size and every other field to zero / NULL.
+ *  @param view the view to initialise (NULL is ignored) */
+IMUCAL_C_API void imucal_recording_view_init(imucal_recording_view* view);
+
+/* Warnings and other strings of the result handles below are owned by the handle and valid
+ * until it is destroyed. */
+
+/* ------------------------------------------------------------ still detection */
+
+/** Options of still-interval detection (imucal::StillOptions; see still.hpp for the method).
+ *  Initialise with imucal_still_options_init(). */
+typedef struct imucal_still_options {
+  size_t struct_size;      /**< sizeof(imucal_still_options) */
+  double window_s;         /**< sliding variance window, seconds (default 0.5) */
+  double min_duration_s;   /**< shortest interval kept, seconds (default 1) */
+  double accel_threshold;  /**< accelerometer window variance threshold; 0 = automatic */
+  double gyro_threshold;   /**< gyroscope window variance threshold; 0 = automatic */
+  int use_gyro;            /**< non-zero: the gyroscope (when present) must be still too (default 1) */
+  double init_still_s;     /**< > 0: the first seconds are still and set the thresholds (default 0) */
+  double threshold_factor; /**< factor k of the threshold rules; 0 = default */
+  double full_scale;       /**< raw |accel| counted as saturated; 0 = off */
+  double spike_sigma;      /**< reject intervals with a sample this many sigma off; 0 = off */
+} imucal_still_options;
+
+/** Fills the defaults and struct_size.
+ *  @param options the struct to fill (NULL is ignored) */
+IMUCAL_C_API void imucal_still_options_init(imucal_still_options* options);
+
+/** The result of a still detection. Opaque; release with imucal_still_detection_destroy(). */
+typedef struct imucal_still_detection imucal_still_detection;
+
+/** Figures of a still detection. */
+typedef struct imucal_still_summary {
+  size_t struct_size;          /**< sizeof(imucal_still_summary), set by the caller */
+  double sample_rate_hz;       /**< sample rate estimated from the timestamps */
+  size_t window_samples;       /**< window length used, samples */
+  double accel_threshold;      /**< accelerometer threshold used */
+  double gyro_threshold;       /**< gyroscope threshold used (0 when not used) */
+  size_t interval_count;       /**< accepted intervals */
+  size_t rejected_count;       /**< rejected intervals (saturation, spikes) */
+  const char* threshold_source; /**< where the thresholds came from; owned by the handle */
+} imucal_still_summary;
+
+/** One accepted still interval [begin, end). */
+typedef struct imucal_still_interval {
+  size_t struct_size;   /**< sizeof(imucal_still_interval), set by the caller */
+  size_t begin;         /**< first sample */
+  size_t end;           /**< one past the last sample */
+  double t_begin_s;     /**< timestamp of the first sample */
+  double t_end_s;       /**< timestamp of the last sample */
+  double accel_mean[3]; /**< accelerometer mean */
+  double accel_std[3];  /**< accelerometer standard deviation (n - 1) */
+  int has_gyro;         /**< non-zero when gyro_mean/gyro_std are filled */
+  double gyro_mean[3];  /**< gyroscope mean (zero without gyroscope) */
+  double gyro_std[3];   /**< gyroscope standard deviation */
+} imucal_still_interval;
+
+/** Finds the still intervals of a recording.
+ *  @param recording the samples (at least one window; finite values)
+ *  @param options NULL for the defaults
+ *  @param out receives a new handle (caller owns it)
+ *  @return IMUCAL_OK, IMUCAL_ERR_INVALID_ARGUMENT (bad option, too short, non-finite value
+ *          naming channel and sample) or another status */
+IMUCAL_C_API imucal_status imucal_still_detect(const imucal_recording_view* recording,
+                                               const imucal_still_options* options,
+                                               imucal_still_detection** out);
+/** Releases a detection; NULL is accepted. @param detection the handle */
+IMUCAL_C_API void imucal_still_detection_destroy(imucal_still_detection* detection);
+/** Figures of a detection.
+ *  @param detection the handle
+ *  @param out struct_size set by the caller; its threshold_source is valid until destroy
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_still_detection_summary(const imucal_still_detection* detection,
+                                                          imucal_still_summary* out);
+/** Accepted interval `index` (0 .. interval_count - 1, in time order).
+ *  @param detection the handle
+ *  @param index the interval
+ *  @param out struct_size set by the caller
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE for a bad index, or another status */
+IMUCAL_C_API imucal_status imucal_still_detection_interval(const imucal_still_detection* detection,
+                                                           size_t index, imucal_still_interval* out);
+/** Rejected interval `index` (0 .. rejected_count - 1).
+ *  @param detection the handle
+ *  @param index the rejected interval
+ *  @param begin receives its first sample (may be NULL)
+ *  @param end receives one past its last sample (may be NULL)
+ *  @param reason receives why, naming the sample (owned by the handle; may be NULL)
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or another status */
+IMUCAL_C_API imucal_status imucal_still_detection_rejected(const imucal_still_detection* detection,
+                                                           size_t index, size_t* begin,
+                                                           size_t* end, const char** reason);
+
+/* -------------------------------------------------------- six-position method */
+
+/** Which bias the closed-form six-position calibration returns. */
+typedef enum imucal_six_position_bias_rule {
+  IMUCAL_SIX_POSITION_BIAS_PER_AXIS = 0,  /**< (m_i+(i) + m_i-(i)) / 2, Ferraris / imucal */
+  IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX = 1 /**< mean of the six pose means (least squares) */
+} imucal_six_position_bias_rule;
+
+/** Options of the six-position method (imucal::SixPositionOptions; six_position.hpp).
+ *  Initialise with imucal_six_position_options_init(). */
+typedef struct imucal_six_position_options {
+  size_t struct_size;          /**< sizeof(imucal_six_position_options) */
+  double gravity;              /**< magnitude of calibrated output at rest (default 1) */
+  double input_gravity;        /**< gravity in raw units; 0 = unknown (default) */
+  double magnitude_tolerance;  /**< with input_gravity: allowed relative |reading| error (0.25) */
+  double max_pose_error_deg;   /**< largest angle of a pose from its axis (30) */
+  double max_pair_error_deg;   /**< largest deviation of an up/down pair from opposite (30) */
+  double warn_pose_error_deg;  /**< warning above this pose angle (10) */
+  double warn_midpoint_spread; /**< warning above this relative midpoint spread (0.03) */
+  double warn_residual;        /**< warning above this relative residual (0.01) */
+  int bias_rule;               /**< an ::imucal_six_position_bias_rule (default per axis) */
+  /* procedure on a recording only: */
+  double min_pose_s;           /**< a shorter pose gets a warning, seconds (5) */
+} imucal_six_position_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_six_position_options_init(imucal_six_position_options* options);
+
+/** A six-position result: the closed form and the least-squares fit. Opaque. */
+typedef struct imucal_six_position imucal_six_position;
+
+/** Figures of a six-position result. */
+typedef struct imucal_six_position_info {
+  size_t struct_size;              /**< sizeof(imucal_six_position_info), set by the caller */
+  double forward[9];               /**< S_f = U_d / (2 g), row-major (m = S_f t + b) */
+  double bias_per_axis[3];         /**< per-axis bias (imucal's b_a) */
+  double bias_mean_of_six[3];      /**< mean of the six pose means */
+  double midpoint_spread;          /**< largest distance of two pair midpoints, raw units */
+  double ferraris_R[9];            /**< Ferraris R (rows of unit length) */
+  double ferraris_k[3];            /**< Ferraris k */
+  int has_uncertainty;             /**< non-zero when the u_ fields are filled (from a recording) */
+  double u_bias[3];                /**< standard uncertainty of the bias, raw units */
+  double u_S[9];                   /**< standard uncertainty of S */
+  double rms_before;               /**< RMS of |m_j| - raw target, raw units */
+  double rms_after;                /**< RMS of |S (m_j - b)| - g, calibrated units */
+  double max_abs_after;            /**< largest |residual| after */
+  double pose_error_before_rad[6]; /**< angle of each bias-free mean from its axis */
+  double pose_error_after_rad[6];  /**< the same after calibration */
+  double pair_error_rad[3];        /**< per axis, deviation of the pair from opposite */
+  double ls_forward[9];            /**< least squares: S_f */
+  double ls_bias[3];               /**< least squares: b */
+  double ls_rms_residual[3];       /**< least squares: per-axis RMS residual, raw units */
+  int from_recording;              /**< non-zero: segments and intervals_per_pose are filled */
+  size_t segments[12];             /**< from a recording: [begin, end) of each pose, pose after pose */
+  size_t intervals_per_pose[6];    /**< from a recording: still intervals seen per pose */
+} imucal_six_position_info;
+
+/** Closed-form (Ferraris et al. 1995) and least-squares six-position calibration from the
+ *  pose means, order +X, -X, +Y, -Y, +Z, -Z up.
+ *  @param pose_means 18 doubles, raw units, pose after pose
+ *  @param options NULL for the defaults (min_pose_s is not used)
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE naming the pose, IMUCAL_ERR_INVALID_ARGUMENT ... */
+IMUCAL_C_API imucal_status imucal_six_position_calibrate(const double pose_means[18],
+                                                         const imucal_six_position_options* options,
+                                                         imucal_six_position** out);
+/** The six-position procedure on a recording: detects the still intervals, assigns each to
+ *  the nearest canonical pose (any order), calibrates from the pose statistics (with
+ *  uncertainties).
+ *  @param recording the samples
+ *  @param options NULL for the defaults
+ *  @param still NULL for the default still detection
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE naming the poses found and missing, ... */
+IMUCAL_C_API imucal_status imucal_six_position_run(const imucal_recording_view* recording,
+                                                   const imucal_six_position_options* options,
+                                                   const imucal_still_options* still,
+                                                   imucal_six_position** out);
+/** Releases a result; NULL is accepted. @param result the handle */
+IMUCAL_C_API void imucal_six_position_destroy(imucal_six_position* result);
+/** The calibration (new handle, caller owns it).
+ *  @param result the handle
+ *  @param least_squares 0: the closed form; non-zero: the least-squares fit
+ *  @param out receives the calibration
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_six_position_calibration(const imucal_six_position* result,
+                                                           int least_squares,
+                                                           imucal_calibration** out);
+/** Figures of the result. @param result the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_six_position_get_info(const imucal_six_position* result,
+                                                        imucal_six_position_info* out);
+/** Number of warnings (procedure warnings, then the calibration's).
+ *  @param result the handle @param count receives the number @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_six_position_warning_count(const imucal_six_position* result,
+                                                             size_t* count);
+/** Warning `index`, owned by the handle.
+ *  @param result the handle @param index 0 .. count - 1 @param text receives the string
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_six_position_warning(const imucal_six_position* result,
+                                                       size_t index, const char** text);
+
+/* ------------------------------------------------------ multi-position method */
+
+/** Residual weighting of the multi-position fit. */
+typedef enum imucal_multi_position_weighting {
+  IMUCAL_MULTI_POSITION_UNIFORM = 0,   /**< the plain imu_tk cost */
+  IMUCAL_MULTI_POSITION_EFFICIENT = 1  /**< the weights that attain the Cramer-Rao bound (default) */
+} imucal_multi_position_weighting;
+
+/** Options of the multi-position method (imucal::MultiPositionOptions; multi_position.hpp).
+ *  Initialise with imucal_multi_position_options_init(). */
+typedef struct imucal_multi_position_options {
+  size_t struct_size;           /**< sizeof(imucal_multi_position_options) */
+  double gravity;               /**< magnitude of calibrated output at rest (default 1) */
+  double input_gravity;         /**< gravity in raw units; 0 = same as gravity */
+  int weighting;                /**< an ::imucal_multi_position_weighting */
+  double min_distinct_deg;      /**< poses closer than this are one direction (5) */
+  double min_coverage;          /**< warning below this coverage (0.3) */
+  int max_function_evaluations; /**< per Levenberg-Marquardt run (1000) */
+  double tolerance;             /**< relative solver tolerance (1e-12) */
+} imucal_multi_position_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_multi_position_options_init(imucal_multi_position_options* options);
+
+/** A multi-position result. Opaque. */
+typedef struct imucal_multi_position imucal_multi_position;
+
+/** Figures of a multi-position result. Strings are owned by the handle. */
+typedef struct imucal_multi_position_info {
+  size_t struct_size;               /**< sizeof(imucal_multi_position_info), set by the caller */
+  double parameters[9];             /**< (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz) */
+  double covariance[81];            /**< 9 x 9 covariance, row-major (NaN when unavailable) */
+  double std_dev[9];                /**< sqrt of its diagonal */
+  double bias_sigma[3];             /**< 1-sigma bias, raw units */
+  double bias_sigma_calibrated[3];  /**< 1-sigma bias, calibrated units */
+  double scale_sigma_ppm[3];        /**< 1-sigma scale, ppm */
+  double nonorthogonality_sigma_deg[3]; /**< 1-sigma non-orthogonality, degrees */
+  double nonorthogonality_deg[3];   /**< 90 deg - angle between sensor axes (x,y), (x,z), (y,z) */
+  double imu_tk_T[9];               /**< imu_tk T (unit upper triangular) */
+  double imu_tk_k[3];               /**< imu_tk k */
+  int noise_known;                  /**< the pose noise was known (statistics) */
+  double reduced_chi2;              /**< with known noise and N > 9; NaN otherwise */
+  int iterations;                   /**< Levenberg-Marquardt iterations */
+  int function_evaluations;         /**< residual evaluations */
+  int solver_runs;                  /**< 1 (uniform) or 2 (efficient) */
+  double final_cost;                /**< minimised cost */
+  double initial_cost;              /**< cost at the algebraic start */
+  size_t pose_count;                /**< poses used */
+  size_t distinct_directions;       /**< distinct raw directions */
+  double coverage;                  /**< 3 lambda_min of the direction scatter (1 = even) */
+  int octants_covered;              /**< 0 .. 8 */
+  double rms_before;                /**< RMS |m_i| - raw target, raw units */
+  double rms_after;                 /**< RMS |S (m_i - b)| - g */
+  double max_abs_after;             /**< largest |residual| after */
+  const char* covariance_source;    /**< how the covariance was scaled */
+  const char* solver_status;        /**< how the solver stopped */
+  const char* initialisation;       /**< "ellipsoid" or "sphere" */
+  size_t still_intervals;           /**< from a recording: accepted still intervals; else 0 */
+} imucal_multi_position_info;
+
+/** Multi-position calibration from at least 9 still pose means.
+ *  @param means 3 * n doubles, raw units, pose after pose
+ *  @param u_a NULL (pose noise unknown), or 3 * n type-A uncertainties of the means (known noise)
+ *  @param counts NULL (equal counts), or n sample counts (> 0): without u_a the pose noise is
+ *         s^2 / n_i with s common; with u_a they are used only for poses whose u_a is zero
+ *  @param n number of poses
+ *  @param options NULL for the defaults
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE (too few poses or directions), IMUCAL_ERR_NOT_CONVERGED, ... */
+IMUCAL_C_API imucal_status imucal_multi_position_calibrate(const double* means, const double* u_a,
+                                                           const size_t* counts, size_t n,
+                                                           const imucal_multi_position_options* options,
+                                                           imucal_multi_position** out);
+/** Multi-position calibration of a recording from every still interval it holds.
+ *  @param recording the samples
+ *  @param options NULL for the defaults
+ *  @param still NULL for the default still detection
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK or the error of the detection or the fit */
+IMUCAL_C_API imucal_status imucal_multi_position_run(const imucal_recording_view* recording,
+                                                     const imucal_multi_position_options* options,
+                                                     const imucal_still_options* still,
+                                                     imucal_multi_position** out);
+/** Releases a result; NULL is accepted. @param result the handle */
+IMUCAL_C_API void imucal_multi_position_destroy(imucal_multi_position* result);
+/** The calibration (new handle). @param result the handle @param out receives it
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_multi_position_calibration(const imucal_multi_position* result,
+                                                             imucal_calibration** out);
+/** Figures of the result. @param result the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_multi_position_get_info(const imucal_multi_position* result,
+                                                          imucal_multi_position_info* out);
+/** Number of warnings. @param result the handle @param count receives it
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_multi_position_warning_count(const imucal_multi_position* result,
+                                                               size_t* count);
+/** Warning `index`, owned by the handle.
+ *  @param result the handle @param index 0 .. count - 1 @param text receives the string
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_multi_position_warning(const imucal_multi_position* result,
+                                                         size_t index, const char** text);
+
+/* ------------------------------------------------------------ ellipsoid method */
+
+/** Options of the ellipsoid fit (imucal::EllipsoidFitOptions; ellipsoid.hpp). Initialise
+ *  with imucal_ellipsoid_options_init(), imucal_ellipsoid_options_magneto() or
+ *  imucal_ellipsoid_options_calibrate3(). */
+typedef struct imucal_ellipsoid_options {
+  size_t struct_size;        /**< sizeof(imucal_ellipsoid_options) */
+  double target;             /**< calibrated magnitude; 0 = mean |h| of all points (Magneto) */
+  double reject_sigma;       /**< outlier rejection k (Magneto); 0 = off */
+  double coplanar_tolerance; /**< nearly coplanar points are degenerate (1e-3) */
+  double min_cell_fraction;  /**< coverage warning below this (0.3) */
+  double min_scatter_ratio;  /**< coverage warning below this (0.25) */
+  double min_determinacy;    /**< warning below this (0.01) */
+  double not_ellipsoid_rms;  /**< see EllipsoidFitOptions (0.1) */
+} imucal_ellipsoid_options;
+
+/** Fills the defaults (target = mean |h|, no rejection) and struct_size.
+ *  @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_ellipsoid_options_init(imucal_ellipsoid_options* options);
+/** Magneto 1.4's settings: target = mean |h|, rejection at reject_sigma.
+ *  @param options the struct (NULL is ignored) @param reject_sigma Magneto's k (2 suggested) */
+IMUCAL_C_API void imucal_ellipsoid_options_magneto(imucal_ellipsoid_options* options,
+                                                   double reject_sigma);
+/** calibrate3.py's settings: target = field, no rejection.
+ *  @param options the struct (NULL is ignored) @param field the normalisation (1000) */
+IMUCAL_C_API void imucal_ellipsoid_options_calibrate3(imucal_ellipsoid_options* options,
+                                                      double field);
+
+/** Coverage of a set of directions (imucal::SphereCoverage). */
+typedef struct imucal_sphere_coverage {
+  size_t struct_size;             /**< sizeof(imucal_sphere_coverage), set by the caller */
+  size_t directions;              /**< non-zero finite vectors counted */
+  size_t cells_hit;               /**< cells of the equal-area grid visited */
+  size_t cells_total;             /**< cells of the grid */
+  double cell_fraction;           /**< cells_hit / cells_total */
+  double scatter_eigenvalues[3];  /**< eigenvalues of the direction scatter, ascending */
+  double scatter_ratio;           /**< smallest / largest eigenvalue */
+} imucal_sphere_coverage;
+
+/** Coverage of the directions of n vectors (zero and non-finite ones are skipped).
+ *  @param xyz 3 * n doubles @param n number of vectors (0 gives all-zero figures)
+ *  @param out struct_size set by the caller @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_sphere_coverage_compute(const double* xyz, size_t n,
+                                                          imucal_sphere_coverage* out);
+
+/** An ellipsoid fit result. Opaque. */
+typedef struct imucal_ellipsoid imucal_ellipsoid;
+
+/** Figures of an ellipsoid fit. */
+typedef struct imucal_ellipsoid_info {
+  size_t struct_size;           /**< sizeof(imucal_ellipsoid_info), set by the caller */
+  double coefficients[10];      /**< quadric (a, b, c, f, g, h, p, q, r, d), normalised */
+  double center[3];             /**< centre b (hard iron / bias; Magneto's B) */
+  double shape[9];              /**< shape matrix, row-major */
+  double a_inv[9];              /**< A^-1 (soft iron; Magneto's Ainv), row-major */
+  double radii[3];              /**< semi-axes, ascending */
+  double axes[9];               /**< unit axis directions as columns, row-major */
+  double constraint_margin;     /**< (4J - I^2) / I^2 */
+  double determinacy;           /**< how well the points determine the quadric */
+  double target;                /**< calibrated magnitude */
+  double mean_magnitude;        /**< mean |h| of all points */
+  double sigma_magnitude;       /**< population std of |h| */
+  size_t used;                  /**< points used */
+  size_t rejected_count;        /**< points rejected as outliers */
+  double rms_before;            /**< RMS |h| - mean |h| */
+  double rms_after;             /**< RMS |A^-1 (h - b)| - target */
+  double max_abs_after;         /**< largest |residual| after */
+  imucal_sphere_coverage coverage; /**< coverage of the calibrated directions (its struct_size is set) */
+  int poor_coverage;            /**< a coverage figure is below its threshold */
+} imucal_ellipsoid_info;
+
+/** Ellipsoid fit (Li & Griffiths 2004) of n readings that should share one magnitude: an
+ *  accelerometer turned slowly, or a magnetometer waved around (save the result with
+ *  IMUCAL_TRIAD_MAGNETOMETER).
+ *  @param points 3 * n doubles, raw units @param n number of points (>= 10)
+ *  @param options NULL for the defaults
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_INVALID_ARGUMENT (non-finite point, bad option),
+ *          IMUCAL_ERR_DEGENERATE (too few, coplanar, not an ellipsoid) */
+IMUCAL_C_API imucal_status imucal_ellipsoid_fit(const double* points, size_t n,
+                                                const imucal_ellipsoid_options* options,
+                                                imucal_ellipsoid** out);
+/** Releases a result; NULL is accepted. @param result the handle */
+IMUCAL_C_API void imucal_ellipsoid_destroy(imucal_ellipsoid* result);
+/** The calibration calibrated = A^-1 (h - b) (new handle).
+ *  @param result the handle @param out receives it @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_ellipsoid_calibration(const imucal_ellipsoid* result,
+                                                        imucal_calibration** out);
+/** Figures of the fit. @param result the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_ellipsoid_get_info(const imucal_ellipsoid* result,
+                                                     imucal_ellipsoid_info* out);
+/** Input index of rejected point `index` (ascending).
+ *  @param result the handle @param index 0 .. rejected_count - 1 @param point receives it
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_ellipsoid_rejected(const imucal_ellipsoid* result, size_t index,
+                                                     size_t* point);
+/** Number of warnings. @param result the handle @param count receives it
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_ellipsoid_warning_count(const imucal_ellipsoid* result,
+                                                          size_t* count);
+/** Warning `index`, owned by the handle.
+ *  @param result the handle @param index 0 .. count - 1 @param text receives the string
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_ellipsoid_warning(const imucal_ellipsoid* result, size_t index,
+                                                    const char** text);
+
+/* -------------------------------------------------- canonical poses, correction */
+
+/** The six poses with a sensor axis straight up (values of imucal::CanonicalPose). */
+typedef enum imucal_canonical_pose {
+  IMUCAL_POSE_POS_X = 0, /**< +x up */
+  IMUCAL_POSE_NEG_X = 1, /**< -x up */
+  IMUCAL_POSE_POS_Y = 2, /**< +y up */
+  IMUCAL_POSE_NEG_Y = 3, /**< -y up */
+  IMUCAL_POSE_POS_Z = 4, /**< +z up (flat, face up) */
+  IMUCAL_POSE_NEG_Z = 5  /**< -z up (flat, face down) */
+} imucal_canonical_pose;
+
+/** Static name of a pose ("+x up", ...; "?" for a value outside the enumeration).
+ *  @param pose the pose @return a static string, never NULL */
+IMUCAL_C_API const char* imucal_canonical_pose_name(imucal_canonical_pose pose);
+/** Unit up direction of a canonical pose.
+ *  @param pose the pose @param up receives the vector
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE for an unknown pose, IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_canonical_up(imucal_canonical_pose pose, double up[3]);
+
+/** The rotation bringing a measured up direction onto a required one (imucal::PoseCorrection:
+ *  turning the up *vector* by angle_rad about axis, right-handed, moves it onto the required
+ *  direction; turn the sensor body about body_axis = -axis). */
+typedef struct imucal_pose_correction {
+  size_t struct_size;     /**< sizeof(imucal_pose_correction), set by the caller */
+  double angle_rad;       /**< angle between the directions, [0, pi] */
+  double axis[3];         /**< unit rotation axis, sensor frame (zero when aligned) */
+  double body_axis[3];    /**< -axis: the sensor axis to turn about, right-handed */
+  int dominant_axis;      /**< 0 = x, 1 = y, 2 = z of the largest |axis| component; -1 aligned */
+  int dominant_sign;      /**< +1 / -1; 0 aligned */
+  const char* axis_words; /**< "tilt about -y", ...; static string */
+  const char* body_words; /**< "turn the sensor about its +y axis (right-hand rule)"; static */
+} imucal_pose_correction;
+
+/** The correction from a measured to a required up direction.
+ *  @param measured_up e.g. a still accelerometer mean, any length
+ *  @param required_up the required direction, any length
+ *  @param out struct_size set by the caller
+ *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT for a zero or non-finite vector */
+IMUCAL_C_API imucal_status imucal_pose_correction_compute(const double measured_up[3],
+                                                          const double required_up[3],
+                                                          imucal_pose_correction* out);
+
+/* ---------------------------------------------------------------- pose monitor */
+
+/** Options of a pose monitor (imucal::PoseMonitorOptions; pose_monitor.hpp). Initialise
+ *  with imucal_pose_monitor_options_init(). */
+typedef struct imucal_pose_monitor_options {
+  size_t struct_size;          /**< sizeof(imucal_pose_monitor_options) */
+  double window_s;             /**< sliding window, seconds (1) */
+  double sample_rate_hz;       /**< > 0: fixed rate, timestamps ignored; 0: from timestamps (0) */
+  double max_sample_rate_hz;   /**< timestamp mode: sizes the ring buffer (1000) */
+  double still_accel_variance; /**< still threshold, summed accelerometer variance (3e-4 g^2) */
+  double still_gyro_variance;  /**< still threshold, summed gyroscope variance (3 dps^2) */
+  double still_max_gyro_rate;  /**< largest |mean gyro| that is still; 0 = off */
+  int use_gyro;                /**< non-zero: the gyroscope must be still too (1) */
+  double required_up[3];       /**< required up direction, sensor frame (0, 0, 1) */
+  double tolerance_rad;        /**< largest accepted angle to required_up (5 deg) */
+  const imucal_calibration* accel_calibration; /**< NULL or applied to raw accelerometer (copied) */
+  const imucal_calibration* gyro_calibration;  /**< NULL or applied to raw gyroscope (copied) */
+  double expected_magnitude;   /**< still magnitude after calibration (1) */
+  double spike_sigma;          /**< spike test in window sigmas; 0 = off (6) */
+  double accel_full_scale;     /**< raw |accel| counted as saturated; 0 = off */
+  double gyro_full_scale;      /**< raw |gyro| counted as saturated; 0 = off */
+} imucal_pose_monitor_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_pose_monitor_options_init(imucal_pose_monitor_options* options);
+/** Scales the unit-dependent defaults (still thresholds, expected magnitude) to other units.
+ *  @param options an initialised struct
+ *  @param accel_units_per_g accelerometer units per g (9.80665 for m/s^2)
+ *  @param gyro_units_per_dps gyroscope units per deg/s (pi/180 for rad/s)
+ *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT for a factor not finite and > 0 */
+IMUCAL_C_API imucal_status imucal_pose_monitor_options_set_units(imucal_pose_monitor_options* options,
+                                                                 double accel_units_per_g,
+                                                                 double gyro_units_per_dps);
+
+/** A sliding-window pose monitor of one sensor. Opaque; one thread at a time. */
+typedef struct imucal_pose_monitor imucal_pose_monitor;
+
+/** The state of a pose monitor after a push (imucal::PoseFeedback with its derived values).
+ *  Derived geometry is NaN when `valid` is 0. */
+typedef struct imucal_pose_feedback {
+  size_t struct_size;         /**< sizeof(imucal_pose_feedback), set by the caller */
+  double t_s;                 /**< timestamp of the newest sample */
+  size_t window_samples;      /**< samples in the window */
+  int window_full;            /**< the window spans window_s */
+  double sample_rate_hz;      /**< fixed or estimated rate (0 while unknown) */
+  int still;                  /**< full window below the still thresholds */
+  double still_duration_s;    /**< how long still, seconds */
+  double accel_mean[3];       /**< window mean of the accelerometer (points up when still) */
+  double accel_variance;      /**< summed per-axis variance */
+  int has_gyro;               /**< gyroscope figures are filled */
+  double gyro_mean[3];        /**< window mean of the gyroscope */
+  double gyro_variance;       /**< summed per-axis variance of the gyroscope */
+  size_t spikes;              /**< spike samples in the window */
+  size_t saturated;           /**< saturated samples in the window */
+  uint64_t rejected_samples;  /**< non-finite samples rejected since creation or reset */
+  int last_rejected;          /**< the last push was rejected */
+  double required_up[3];      /**< the required up direction (unit) */
+  double tolerance_rad;       /**< the tolerance */
+  int valid;                  /**< there is a direction: window not empty, mean finite, non-zero */
+  double up[3];               /**< unit up direction (normalised window mean) */
+  double magnitude;           /**< |accel_mean| */
+  double magnitude_error;     /**< |accel_mean| - expected magnitude */
+  int nearest_pose;           /**< ::imucal_canonical_pose nearest to up */
+  double nearest_pose_angle_rad; /**< angle from up to that pose */
+  double angle_rad;           /**< angle between up and required_up */
+  int within_tolerance;       /**< angle_rad <= tolerance_rad */
+  int abnormal;               /**< spikes or saturated samples in the window */
+  int placed_ok;              /**< still, not abnormal, within tolerance */
+  double axis_to_vertical_rad[3]; /**< angle of +x, +y, +z to the upward vertical */
+  imucal_pose_correction correction; /**< the rotation onto required_up (its struct_size is set) */
+} imucal_pose_feedback;
+
+/** Creates a pose monitor (allocates its ring buffer once; pushes never allocate).
+ *  @param options NULL for the defaults
+ *  @param out receives a new handle
+ *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT naming the option */
+IMUCAL_C_API imucal_status imucal_pose_monitor_create(const imucal_pose_monitor_options* options,
+                                                      imucal_pose_monitor** out);
+/** Releases a monitor; NULL is accepted. @param monitor the handle */
+IMUCAL_C_API void imucal_pose_monitor_destroy(imucal_pose_monitor* monitor);
+/** Adds one sample (raw units; the calibrations are applied here). O(1).
+ *  @param monitor the handle
+ *  @param t_s timestamp, seconds (ignored in fixed-rate mode)
+ *  @param accel raw accelerometer reading
+ *  @param gyro NULL, or raw gyroscope reading
+ *  @param feedback NULL, or receives the feedback after this sample
+ *  @return IMUCAL_OK; IMUCAL_ERR_INVALID_ARGUMENT for a non-finite sample, which the monitor
+ *          rejects and counts (rejected_samples) while the window stays as it was */
+IMUCAL_C_API imucal_status imucal_pose_monitor_push(imucal_pose_monitor* monitor, double t_s,
+                                                    const double accel[3], const double gyro[3],
+                                                    imucal_pose_feedback* feedback);
+/** Adds n samples (as n pushes; non-finite samples are rejected and counted, without error).
+ *  @param monitor the handle
+ *  @param t_s n timestamps (may be NULL in fixed-rate mode)
+ *  @param accel 3 * n values
+ *  @param gyro NULL, or 3 * n values
+ *  @param n number of samples
+ *  @param feedback NULL, or receives the feedback after the last sample
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_pose_monitor_push_batch(imucal_pose_monitor* monitor,
+                                                          const double* t_s, const double* accel,
+                                                          const double* gyro, size_t n,
+                                                          imucal_pose_feedback* feedback);
+/** The feedback after the last push.
+ *  @param monitor the handle @param feedback struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_pose_monitor_feedback(const imucal_pose_monitor* monitor,
+                                                        imucal_pose_feedback* feedback);
+/** Empties the window and the counters. @param monitor the handle
+ *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_pose_monitor_reset(imucal_pose_monitor* monitor);
+/** Capacity of the ring buffer. @param monitor the handle @param capacity receives it
+ *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_pose_monitor_capacity(const imucal_pose_monitor* monitor,
+                                                        size_t* capacity);
+
+/* ------------------------------------------------------------- placement check */
+
+/** A placement model with its check and the last report. Opaque. Strings it returns are
+ *  owned by it: model strings until destroy, report strings until the next
+ *  imucal_placement_check() or destroy. */
+typedef struct imucal_placement imucal_placement;
+
+/** Options of a placement check. Initialise with imucal_placement_options_init(). */
+typedef struct imucal_placement_options {
+  size_t struct_size;        /**< sizeof(imucal_placement_options) */
+  int allow_unknown_sensors; /**< non-zero: a reading of an unknown sensor does not fail (0) */
+} imucal_placement_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_placement_options_init(imucal_placement_options* options);
+/** Loads a placement model file (imucal-placement JSON, see placement.hpp).
+ *  @param path the file @param options NULL for the defaults @param out receives a new handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_IO, IMUCAL_ERR_PARSE ("file:line:column: json.path: reason"),
+ *          IMUCAL_ERR_UNSUPPORTED (newer version) */
+IMUCAL_C_API imucal_status imucal_placement_load(const char* path,
+                                                 const imucal_placement_options* options,
+                                                 imucal_placement** out);
+/** Parses a placement model from text.
+ *  @param json the JSON text (NUL-terminated)
+ *  @param source_name name used in error messages (NULL = "<string>")
+ *  @param options NULL for the defaults @param out receives a new handle
+ *  @return as imucal_placement_load() */
+IMUCAL_C_API imucal_status imucal_placement_parse(const char* json, const char* source_name,
+                                                  const imucal_placement_options* options,
+                                                  imucal_placement** out);
+/** Releases a placement handle; NULL is accepted. @param placement the handle */
+IMUCAL_C_API void imucal_placement_destroy(imucal_placement* placement);
+/** Number of sensors and joints of the model.
+ *  @param placement the handle @param sensors receives the sensor count (may be NULL)
+ *  @param joints receives the joint count (may be NULL) @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_placement_model_size(const imucal_placement* placement,
+                                                       size_t* sensors, size_t* joints);
+/** Name of model sensor `index` (model order; owned by the handle, valid until destroy).
+ *  @param placement the handle @param index 0 .. sensors - 1 @param name receives it
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_placement_sensor_name(const imucal_placement* placement,
+                                                        size_t index, const char** name);
+/** Name of model joint `index` (owned by the handle, valid until destroy).
+ *  @param placement the handle @param index 0 .. joints - 1 @param name receives it
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_placement_joint_name(const imucal_placement* placement,
+                                                       size_t index, const char** name);
+/** Sets (or replaces) the reading of a sensor by name; unknown names are kept and reported.
+ *  @param placement the handle @param sensor the sensor name (copied)
+ *  @param accel_mean still accelerometer mean, sensor frame, any units
+ *  @param still non-zero when the sensor is still
+ *  @return IMUCAL_OK or an error status (non-finite readings are reported by the check) */
+IMUCAL_C_API imucal_status imucal_placement_set_reading(imucal_placement* placement,
+                                                        const char* sensor,
+                                                        const double accel_mean[3], int still);
+/** Sets the reading of a sensor from its pose monitor's current feedback (its window mean,
+ *  still when still and no abnormal sample).
+ *  @param placement the handle @param sensor the sensor name @param monitor the monitor
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_placement_set_monitor(imucal_placement* placement,
+                                                        const char* sensor,
+                                                        const imucal_pose_monitor* monitor);
+/** Forgets all readings. @param placement the handle @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_placement_clear_readings(imucal_placement* placement);
+
+/** Which list of sensor names of a report. */
+typedef enum imucal_placement_list {
+  IMUCAL_PLACEMENT_UNKNOWN = 0, /**< readings whose name is not in the model (sorted) */
+  IMUCAL_PLACEMENT_MISSING = 1, /**< model sensors without a reading */
+  IMUCAL_PLACEMENT_MOVING = 2,  /**< model sensors that are not still */
+  IMUCAL_PLACEMENT_INVALID = 3  /**< model sensors with a zero or non-finite reading */
+} imucal_placement_list;
+
+/** Sensor verdicts (values of imucal::SensorPlacementStatus). */
+typedef enum imucal_sensor_status {
+  IMUCAL_SENSOR_OK = 0,               /**< still and within tolerance */
+  IMUCAL_SENSOR_OUT_OF_TOLERANCE = 1, /**< still but too far from the required up */
+  IMUCAL_SENSOR_MOVING = 2,           /**< not still */
+  IMUCAL_SENSOR_MISSING = 3,          /**< no reading */
+  IMUCAL_SENSOR_INVALID_READING = 4   /**< zero or non-finite reading */
+} imucal_sensor_status;
+
+/** Joint verdicts (values of imucal::JointPlacementStatus). */
+typedef enum imucal_joint_status {
+  IMUCAL_JOINT_OK = 0,               /**< within tolerance */
+  IMUCAL_JOINT_OUT_OF_TOLERANCE = 1, /**< inclination off by more than the tolerance */
+  IMUCAL_JOINT_NOT_CHECKED = 2       /**< a sensor is missing, moving or invalid */
+} imucal_joint_status;
+
+/** Overall figures of the last report. */
+typedef struct imucal_placement_summary {
+  size_t struct_size;   /**< sizeof(imucal_placement_summary), set by the caller */
+  int pass;             /**< every sensor and joint ok, no unknown sensor (unless allowed) */
+  size_t sensor_count;  /**< sensor results */
+  size_t joint_count;   /**< joint results */
+  size_t list_count[4]; /**< lengths of the lists, indexed by ::imucal_placement_list */
+  const char* text;     /**< multi-line summary (PASS/FAIL, one line per sensor and joint) */
+} imucal_placement_summary;
+
+/** The result for one sensor. Strings valid until the next check or destroy. */
+typedef struct imucal_sensor_placement {
+  size_t struct_size;     /**< sizeof(imucal_sensor_placement), set by the caller */
+  const char* name;       /**< the sensor */
+  int status;             /**< an ::imucal_sensor_status */
+  int pass;               /**< status == IMUCAL_SENSOR_OK */
+  double measured_up[3];  /**< measured unit up; NaN when missing or invalid */
+  double required_up[3];  /**< from the model */
+  double error_rad;       /**< angle to required up; NaN when missing or invalid */
+  double tolerance_rad;   /**< from the model */
+  int nearest_pose;       /**< ::imucal_canonical_pose nearest to measured_up */
+  imucal_pose_correction correction; /**< rotation onto required_up (its struct_size is set) */
+  const char* message;    /**< one line for display */
+} imucal_sensor_placement;
+
+/** The result for one joint. Strings valid until the next check or destroy. */
+typedef struct imucal_joint_placement {
+  size_t struct_size;     /**< sizeof(imucal_joint_placement), set by the caller */
+  const char* name;       /**< the joint */
+  const char* sensor_a;   /**< its first sensor */
+  const char* sensor_b;   /**< its second sensor */
+  int status;             /**< an ::imucal_joint_status */
+  int pass;               /**< status == IMUCAL_JOINT_OK */
+  double inclination_rad; /**< measured relative inclination; NaN when not measured */
+  double expected_rad;    /**< from the model */
+  double error_rad;       /**< measured - expected; NaN when not measured */
+  double tolerance_rad;   /**< from the model */
+  const char* message;    /**< one line for display */
+} imucal_joint_placement;
+
+/** Checks the current readings against the model and keeps the report in the handle.
+ *  @param placement the handle @param pass receives the verdict (may be NULL)
+ *  @return IMUCAL_OK or an error status (a failing check is not an error) */
+IMUCAL_C_API imucal_status imucal_placement_check(imucal_placement* placement, int* pass);
+/** Overall figures of the last report (IMUCAL_ERR_OUT_OF_RANGE before the first check).
+ *  @param placement the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_placement_report_summary(const imucal_placement* placement,
+                                                           imucal_placement_summary* out);
+/** Sensor result `index` (model order) of the last report.
+ *  @param placement the handle @param index 0 .. sensor_count - 1
+ *  @param out struct_size set by the caller @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, ... */
+IMUCAL_C_API imucal_status imucal_placement_report_sensor(const imucal_placement* placement,
+                                                          size_t index, imucal_sensor_placement* out);
+/** Joint result `index` (model order) of the last report.
+ *  @param placement the handle @param index 0 .. joint_count - 1
+ *  @param out struct_size set by the caller @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, ... */
+IMUCAL_C_API imucal_status imucal_placement_report_joint(const imucal_placement* placement,
+                                                         size_t index, imucal_joint_placement* out);
+/** Entry `index` of a name list of the last report.
+ *  @param placement the handle @param list an ::imucal_placement_list
+ *  @param index 0 .. list_count[list] - 1 @param name receives the name (owned by the handle)
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_placement_report_list(const imucal_placement* placement,
+                                                        imucal_placement_list list, size_t index,
+                                                        const char** name);
+
+
+/* -------------------------------------------------------- calibration session */
+
+/** The procedure of a guided calibration session (values of imucal::SessionMethod). */
+typedef enum imucal_session_method {
+  IMUCAL_SESSION_GRAM_SCHMIDT = 0,  /**< +x, +y, +z up on a levelled table (3 poses) */
+  IMUCAL_SESSION_SIX_POSITION = 1,  /**< +x, -x, +y, -y, +z, -z up (6 poses) */
+  IMUCAL_SESSION_MULTI_POSITION = 2 /**< N >= 9 distinct still directions */
+} imucal_session_method;
+
+/** Options of a calibration session (imucal::SessionOptions; session.hpp). Initialise with
+ *  imucal_session_options_init(). */
+typedef struct imucal_session_options {
+  size_t struct_size;        /**< sizeof(imucal_session_options) */
+  int method;                /**< an ::imucal_session_method (six-position) */
+  double still_time_s;       /**< time a pose must be held still to be captured (5) */
+  double tolerance_rad;      /**< gram-schmidt / six-position: largest angle to the pose's axis (10 deg) */
+  double min_separation_rad; /**< multi-position: smallest angle to every captured direction (30 deg) */
+  size_t poses;              /**< multi-position: poses to capture (12) */
+  int any_order;             /**< non-zero: capture any missing pose, else only the announced one (1) */
+  double settle_s;           /**< still this long before a pose is rejected (2) */
+  double repeat_rejection_s; /**< repeat a persisting rejection at most this often; 0 = once (5) */
+  double max_drift_rad;      /**< largest drift of the up direction during a capture (3 deg) */
+  size_t event_capacity;     /**< capacity of the event queue, >= 16 (256) */
+  const imucal_pose_monitor_options* monitor; /**< NULL, or the still detection (copied; its
+                                                   required_up and tolerance are not used) */
+  double gravity;            /**< magnitude of calibrated output at rest, every method (1) */
+  double input_gravity;      /**< gravity in raw units, every method; 0 = same as gravity */
+  int has_gram_schmidt_bias; /**< non-zero: gram_schmidt_bias is used, else the 3-pose rule */
+  double gram_schmidt_bias[3]; /**< gram-schmidt: the bias, raw units */
+} imucal_session_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_session_options_init(imucal_session_options* options);
+
+/** A guided calibration session of one sensor. Opaque; one thread at a time. */
+typedef struct imucal_session imucal_session;
+
+/** One event of a session (imucal::SessionEvent), read with imucal_session_poll(). Plain
+ *  data: it owns its message. */
+typedef struct imucal_session_event {
+  size_t struct_size;    /**< sizeof(imucal_session_event), set by the caller */
+  int kind;              /**< 0 state changed, 1 pose wanted, 2 progress, 3 captured, 4 rejected, 5 done, 6 failed */
+  double t_s;            /**< time of the sample that caused it */
+  int state;             /**< state after the event: 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
+  int pose;              /**< pose index (method order) the event is about; -1 none */
+  int has_wanted;        /**< `wanted` holds a canonical pose */
+  int wanted;            /**< ::imucal_canonical_pose wanted */
+  int has_actual;        /**< `actual` holds a canonical pose */
+  int actual;            /**< ::imucal_canonical_pose the sensor is in */
+  double up[3];          /**< measured unit up direction; zero when unknown */
+  double angle_rad;      /**< the angle the event reports (see session.hpp) */
+  double progress_pct;   /**< progress of the current capture, percent */
+  double overall_pct;    /**< progress of the session, percent */
+  int captured_count;    /**< poses captured */
+  int required_count;    /**< poses the method needs */
+  int reason;            /**< rejected: 1 moved, 2 wrong pose, 3 already captured, 4 too far, 5 not still */
+  double residual_rms;   /**< done: RMS residual of the pose means, calibrated units */
+  double residual_max;   /**< done: largest |residual| */
+  char message[200];     /**< a sentence for display, zero-terminated */
+} imucal_session_event;
+
+/** The state of a session. */
+typedef struct imucal_session_status {
+  size_t struct_size;          /**< sizeof(imucal_session_status), set by the caller */
+  int state;                   /**< 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
+  int required_count;          /**< poses the method needs */
+  int captured_count;          /**< poses captured */
+  int has_wanted;              /**< `wanted` holds the canonical pose wanted next */
+  int wanted;                  /**< ::imucal_canonical_pose wanted next */
+  size_t pending_events;       /**< events waiting in the queue */
+  uint64_t dropped_events;     /**< events dropped because the queue was full */
+  const char* missing;         /**< the missing poses in words; owned by the handle, valid until
+                                    the next call on it */
+  const char* error;           /**< state failed: why; owned by the handle, as `missing` */
+} imucal_session_status;
+
+/** Creates a session (allocates its monitor, queue and captures).
+ *  @param options NULL for the defaults @param out receives a new handle
+ *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT naming the option */
+IMUCAL_C_API imucal_status imucal_session_create(const imucal_session_options* options,
+                                                 imucal_session** out);
+/** Releases a session; NULL is accepted. @param session the handle */
+IMUCAL_C_API void imucal_session_destroy(imucal_session* session);
+/** Feeds one sample (raw units).
+ *  @param session the handle @param t_s time, seconds @param accel raw accelerometer
+ *  @param gyro NULL or raw gyroscope @param state NULL, or receives the state after the sample
+ *  @return IMUCAL_OK; IMUCAL_ERR_INVALID_ARGUMENT for a non-finite sample (ignored) */
+IMUCAL_C_API imucal_status imucal_session_push(imucal_session* session, double t_s,
+                                               const double accel[3], const double gyro[3],
+                                               int* state);
+/** Takes the next event from the queue.
+ *  @param session the handle @param event struct_size set by the caller; written when there is one
+ *  @param has_event receives 1 when an event was written, 0 when the queue is empty
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_session_poll(imucal_session* session, imucal_session_event* event,
+                                               int* has_event);
+/** Captures the pose the sensor is still in now (see CalibrationSession::capture_now()).
+ *  @param session the handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE with the reason, IMUCAL_ERR_INVALID_ARGUMENT after done */
+IMUCAL_C_API imucal_status imucal_session_capture_now(imucal_session* session);
+/** Discards pose k so that it is captured again (reopens a done or failed session).
+ *  @param session the handle @param pose the pose index
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, IMUCAL_ERR_INVALID_ARGUMENT after cancel */
+IMUCAL_C_API imucal_status imucal_session_redo(imucal_session* session, int pose);
+/** Ends the session (state cancelled). @param session the handle @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_session_cancel(imucal_session* session);
+/** The state of the session. @param session the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_session_get_status(imucal_session* session,
+                                                     imucal_session_status* out);
+/** The session monitor's feedback after the last sample (for a live display).
+ *  @param session the handle @param feedback struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_session_feedback(const imucal_session* session,
+                                                   imucal_pose_feedback* feedback);
+/** The calibration of a done session (new handle).
+ *  @param session the handle @param out receives it
+ *  @return IMUCAL_OK, or IMUCAL_ERR_OUT_OF_RANGE when the session is not done */
+IMUCAL_C_API imucal_status imucal_session_calibration(const imucal_session* session,
+                                                      imucal_calibration** out);
 
 #ifdef __cplusplus
 }

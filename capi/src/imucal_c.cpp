@@ -1,23 +1,13 @@
 // The C API: every function catches everything and maps it to an imucal_status.
-#include "imucal.h"
+#include "capi_internal.hpp"
 
-#include <cmath>
-#include <cstring>
-#include <new>
-#include <string>
-
-#include "imucal/imucal.hpp"
-
-struct imucal_calibration {
-  imucal::TriadCalibration cal;
-};
+namespace imucal_capi {
 
 namespace {
-
-using imucal::Mat3;
-using imucal::Vec3;
-
 thread_local std::string g_last_error;
+}  // namespace
+
+const char* last_error() noexcept { return g_last_error.c_str(); }
 
 imucal_status fail(imucal_status s, std::string message) {
   g_last_error = std::move(message);
@@ -29,84 +19,34 @@ imucal_status fail(const imucal::Error& e) {
   return fail(static_cast<imucal_status>(static_cast<int>(e.code)), e.message);
 }
 
-/// Runs f, turning any exception into a status (no exception crosses the boundary).
-template <typename F>
-imucal_status guarded(const char* fn, F&& f) noexcept {
-  try {
-    return f();
-  } catch (const std::bad_alloc&) {
-    return fail(IMUCAL_ERR_OUT_OF_MEMORY, std::string(fn) + ": out of memory");
-  } catch (const std::exception& e) {
-    return fail(IMUCAL_ERR_INTERNAL, std::string(fn) + ": internal error: " + e.what());
-  } catch (...) {
-    return fail(IMUCAL_ERR_INTERNAL, std::string(fn) + ": internal error");
-  }
+imucal_status fail(const char* fn, const imucal::Error& e) {
+  return fail(static_cast<imucal_status>(static_cast<int>(e.code)), std::string(fn) + ": " + e.message);
 }
 
-#define IMUCAL_REQUIRE(ptr, fn)                                                        \
-  do {                                                                                 \
-    if ((ptr) == nullptr)                                                              \
-      return fail(IMUCAL_ERR_NULL_POINTER, std::string(fn) + ": " #ptr " is NULL");   \
-  } while (0)
-
-Mat3 mat_from(const double m[9]) {
-  Mat3 M;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) M(i, j) = m[3 * i + j];
-  return M;
-}
-void mat_to(const Mat3& M, double m[9]) {
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m[3 * i + j] = M(i, j);
-}
-Vec3 vec_from(const double v[3]) { return Vec3(v[0], v[1], v[2]); }
-void vec_to(const Vec3& v, double out[3]) {
-  out[0] = v.x();
-  out[1] = v.y();
-  out[2] = v.z();
-}
-
-/// Reads a caller's options struct: defaults, overwritten by the bytes the caller's
-/// struct_size covers.
-template <typename T>
-imucal_status read_options(const T* user, T& out, const char* fn) {
-  if (!user) return IMUCAL_OK;
-  if (user->struct_size < sizeof(size_t) + sizeof(double))
-    return fail(IMUCAL_ERR_STRUCT_SIZE, std::string(fn) + ": options struct_size " +
-                                            std::to_string(user->struct_size) +
-                                            " is too small (did you call the _init function?)");
-  const std::size_t n = user->struct_size < sizeof(T) ? user->struct_size : sizeof(T);
-  std::memcpy(static_cast<void*>(&out), user, n);
-  out.struct_size = sizeof(T);
+imucal_status check_struct_size(std::size_t struct_size, std::size_t min_size, const char* fn,
+                                const char* what) {
+  if (struct_size < min_size)
+    return fail(IMUCAL_ERR_STRUCT_SIZE,
+                std::string(fn) + ": " + what + "->struct_size is " + std::to_string(struct_size) +
+                    ", smaller than the " + std::to_string(min_size) +
+                    " bytes of its first version (set it to sizeof the struct, or call the "
+                    "_init function)");
   return IMUCAL_OK;
 }
 
-/// Writes a result struct: only the bytes the caller's struct_size covers.
-template <typename T>
-imucal_status check_out_struct(const T* user, const char* fn) {
-  if (user->struct_size < sizeof(size_t) + sizeof(double))
-    return fail(IMUCAL_ERR_STRUCT_SIZE, std::string(fn) + ": struct_size " +
-                                            std::to_string(user->struct_size) +
-                                            " is too small (set it to sizeof the struct)");
-  return IMUCAL_OK;
-}
-template <typename T>
-void write_out_struct(T* user, T value) {
-  const std::size_t n = user->struct_size < sizeof(T) ? user->struct_size : sizeof(T);
-  value.struct_size = user->struct_size;
-  std::memcpy(static_cast<void*>(user), &value, n);
-}
-
-imucal_status new_calibration(const imucal::TriadCalibration& c, imucal_calibration** out) {
-  *out = new imucal_calibration{c};
+imucal_status check_index(std::size_t index, std::size_t size, const char* fn, const char* what) {
+  if (index >= size)
+    return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": " + what + " " +
+                                             std::to_string(index) + " is out of range (there are " +
+                                             std::to_string(size) + ")");
   return IMUCAL_OK;
 }
 
-bool all_finite(const double* v, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
-}
+}  // namespace imucal_capi
+
+namespace {
+
+using namespace imucal_capi;
 
 template <typename T>
 imucal_status apply_aos(const imucal_calibration* cal, const T* in, T* out, size_t n,
@@ -177,23 +117,23 @@ const char* imucal_status_string(imucal_status s) {
   return "unknown status";
 }
 
-const char* imucal_last_error_message(void) { return g_last_error.c_str(); }
+const char* imucal_last_error_message(void) { return imucal_capi::last_error(); }
 
 imucal_status imucal_calibration_create_identity(imucal_calibration** out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(out, fn);
     return new_calibration(imucal::TriadCalibration::identity(), out);
   });
 }
 
 imucal_status imucal_calibration_create(const double S[9], const double b[3],
                                         imucal_calibration** out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(S, __func__);
-    IMUCAL_REQUIRE(b, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(S, fn);
+    IMUCAL_REQUIRE(b, fn);
+    IMUCAL_REQUIRE(out, fn);
     if (!all_finite(S, 9) || !all_finite(b, 3))
-      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(__func__) + ": S or b is not finite");
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": S or b is not finite");
     return new_calibration(imucal::TriadCalibration{mat_from(S), vec_from(b)}, out);
   });
 }
@@ -201,8 +141,8 @@ imucal_status imucal_calibration_create(const double S[9], const double b[3],
 void imucal_calibration_destroy(imucal_calibration* cal) { delete cal; }
 
 imucal_status imucal_calibration_get(const imucal_calibration* cal, double S[9], double b[3]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
     if (S) mat_to(cal->cal.S, S);
     if (b) vec_to(cal->cal.b, b);
     return IMUCAL_OK;
@@ -211,11 +151,11 @@ imucal_status imucal_calibration_get(const imucal_calibration* cal, double S[9],
 
 imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
                                       imucal_calibration** out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(path, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(path, fn);
+    IMUCAL_REQUIRE(out, fn);
     auto f = imucal::load_calibration(path);
-    if (!f) return fail(f.error());
+    if (!f) return fail(fn, f.error());
     const std::optional<imucal::CalibrationBlock>* blk = nullptr;
     const char* name = "";
     switch (triad) {
@@ -224,7 +164,7 @@ imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
       case IMUCAL_TRIAD_MAGNETOMETER: blk = &f->magnetometer; name = "magnetometer"; break;
       default:
         return fail(IMUCAL_ERR_OUT_OF_RANGE,
-                    std::string(__func__) + ": triad " + std::to_string(static_cast<int>(triad)) +
+                    std::string(fn) + ": triad " + std::to_string(static_cast<int>(triad)) +
                         " is not accelerometer (0), gyroscope (1) or magnetometer (2)");
     }
     if (!blk->has_value())
@@ -237,9 +177,12 @@ imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
 imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const char* path,
                                            imucal_triad triad, double gravity,
                                            const char* method) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(path, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(path, fn);
+    if (!(std::isfinite(gravity) && gravity > 0.0))
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": gravity " +
+                                                   std::to_string(gravity) + " is not finite and > 0");
     imucal::CalibrationFile f;
     imucal::CalibrationBlock blk{cal->cal, gravity, method ? method : ""};
     switch (triad) {
@@ -247,30 +190,30 @@ imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const 
       case IMUCAL_TRIAD_GYROSCOPE: f.gyroscope = blk; break;
       case IMUCAL_TRIAD_MAGNETOMETER: f.magnetometer = blk; break;
       default:
-        return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(__func__) + ": triad " +
+        return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": triad " +
                                                  std::to_string(static_cast<int>(triad)) +
                                                  " is not 0, 1 or 2");
     }
-    if (auto st = imucal::save_calibration_json(path, f); !st) return fail(st.error());
+    if (auto st = imucal::save_calibration_json(path, f); !st) return fail(fn, st.error());
     return IMUCAL_OK;
   });
 }
 
 imucal_status imucal_calibration_save_csv(const imucal_calibration* cal, const char* path) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(path, __func__);
-    if (auto st = imucal::save_calibration_csv(path, cal->cal); !st) return fail(st.error());
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(path, fn);
+    if (auto st = imucal::save_calibration_csv(path, cal->cal); !st) return fail(fn, st.error());
     return IMUCAL_OK;
   });
 }
 
 imucal_status imucal_calibration_apply(const imucal_calibration* cal, const double in[3],
                                        double out[3]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(in, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(in, fn);
+    IMUCAL_REQUIRE(out, fn);
     vec_to(cal->cal.apply(vec_from(in)), out);
     return IMUCAL_OK;
   });
@@ -278,43 +221,43 @@ imucal_status imucal_calibration_apply(const imucal_calibration* cal, const doub
 
 imucal_status imucal_calibration_apply_aos_f64(const imucal_calibration* cal, const double* in,
                                                double* out, size_t n) {
-  return guarded(__func__, [&] { return apply_aos(cal, in, out, n, __func__); });
+  return guarded(__func__, [&, fn = __func__] { return apply_aos(cal, in, out, n, fn); });
 }
 imucal_status imucal_calibration_apply_aos_f32(const imucal_calibration* cal, const float* in,
                                                float* out, size_t n) {
-  return guarded(__func__, [&] { return apply_aos(cal, in, out, n, __func__); });
+  return guarded(__func__, [&, fn = __func__] { return apply_aos(cal, in, out, n, fn); });
 }
 imucal_status imucal_calibration_apply_soa_f64(const imucal_calibration* cal, const double* x,
                                                const double* y, const double* z, double* ox,
                                                double* oy, double* oz, size_t n) {
-  return guarded(__func__, [&] { return apply_soa(cal, x, y, z, ox, oy, oz, n, __func__); });
+  return guarded(__func__, [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
 }
 imucal_status imucal_calibration_apply_soa_f32(const imucal_calibration* cal, const float* x,
                                                const float* y, const float* z, float* ox,
                                                float* oy, float* oz, size_t n) {
-  return guarded(__func__, [&] { return apply_soa(cal, x, y, z, ox, oy, oz, n, __func__); });
+  return guarded(__func__, [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
 }
 
 imucal_status imucal_calibration_inverse(const imucal_calibration* cal, imucal_calibration** out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(out, fn);
     auto inv = cal->cal.inverse();
-    if (!inv) return fail(inv.error());
+    if (!inv) return fail(fn, inv.error());
     return new_calibration(*inv, out);
   });
 }
 
 imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal, double T[9],
                                            double k[3], double b[3], double frame_rotation[9]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(T, __func__);
-    IMUCAL_REQUIRE(k, __func__);
-    IMUCAL_REQUIRE(b, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(T, fn);
+    IMUCAL_REQUIRE(k, fn);
+    IMUCAL_REQUIRE(b, fn);
     Mat3 Q;
     auto f = imucal::to_imu_tk(cal->cal, &Q);
-    if (!f) return fail(f.error());
+    if (!f) return fail(fn, f.error());
     mat_to(f->T, T);
     vec_to(f->k, k);
     vec_to(f->b, b);
@@ -325,13 +268,13 @@ imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal, double
 
 imucal_status imucal_calibration_to_ferraris(const imucal_calibration* cal, double R[9],
                                              double k[3], double b[3]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(cal, __func__);
-    IMUCAL_REQUIRE(R, __func__);
-    IMUCAL_REQUIRE(k, __func__);
-    IMUCAL_REQUIRE(b, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(R, fn);
+    IMUCAL_REQUIRE(k, fn);
+    IMUCAL_REQUIRE(b, fn);
     auto f = imucal::to_ferraris(cal->cal);
-    if (!f) return fail(f.error());
+    if (!f) return fail(fn, f.error());
     mat_to(f->R, R);
     vec_to(f->k, k);
     vec_to(f->b, b);
@@ -341,29 +284,29 @@ imucal_status imucal_calibration_to_ferraris(const imucal_calibration* cal, doub
 
 imucal_status imucal_calibration_from_ferraris(const double R[9], const double k[3],
                                                const double b[3], imucal_calibration** out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(R, __func__);
-    IMUCAL_REQUIRE(k, __func__);
-    IMUCAL_REQUIRE(b, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(R, fn);
+    IMUCAL_REQUIRE(k, fn);
+    IMUCAL_REQUIRE(b, fn);
+    IMUCAL_REQUIRE(out, fn);
     auto c = imucal::from_ferraris(imucal::FerrarisForm{mat_from(R), vec_from(k), vec_from(b)});
-    if (!c) return fail(c.error());
+    if (!c) return fail(fn, c.error());
     return new_calibration(*c, out);
   });
 }
 
 imucal_status imucal_block_stats_compute(const double* xyz, size_t n, imucal_block_stats* out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(xyz, __func__);
-    IMUCAL_REQUIRE(out, __func__);
-    if (auto s = check_out_struct(out, __func__); s != IMUCAL_OK) return s;
-    if (n == 0) return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(__func__) + ": n is 0");
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(xyz, fn);
+    IMUCAL_REQUIRE(out, fn);
+    IMUCAL_TRY(check_out(out, fn, "out"));
+    if (n == 0) return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": n is 0");
     imucal::RunningStats acc;
     for (size_t i = 0; i < n; ++i) {
       const Vec3 v(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
       if (!v.allFinite())
         return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                    std::string(__func__) + ": sample " + std::to_string(i) + " is not finite");
+                    std::string(fn) + ": sample " + std::to_string(i) + " is not finite");
       acc.push(v);
     }
     const imucal::BlockStats s = acc.stats();
@@ -374,30 +317,30 @@ imucal_status imucal_block_stats_compute(const double* xyz, size_t n, imucal_blo
     vec_to(s.max, r.max);
     vec_to(s.std, r.std);
     vec_to(s.u_a, r.u_a);
-    write_out_struct(out, r);
+    write_out(out, r);
     return IMUCAL_OK;
   });
 }
 
 imucal_status imucal_bias_three_pose(const double m[9], double bias[3]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(m, __func__);
-    IMUCAL_REQUIRE(bias, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(m, fn);
+    IMUCAL_REQUIRE(bias, fn);
     auto b = imucal::bias_three_pose(std::array<Vec3, 3>{vec_from(m), vec_from(m + 3), vec_from(m + 6)});
-    if (!b) return fail(b.error());
+    if (!b) return fail(fn, b.error());
     vec_to(b->bias, bias);
     return IMUCAL_OK;
   });
 }
 
 imucal_status imucal_bias_six_position(const double m[18], double bias[3]) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(m, __func__);
-    IMUCAL_REQUIRE(bias, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(m, fn);
+    IMUCAL_REQUIRE(bias, fn);
     std::array<Vec3, 6> means;
     for (int j = 0; j < 6; ++j) means[static_cast<std::size_t>(j)] = vec_from(m + 3 * j);
     auto b = imucal::bias_six_position(means);
-    if (!b) return fail(b.error());
+    if (!b) return fail(fn, b.error());
     vec_to(b->bias, bias);
     return IMUCAL_OK;
   });
@@ -418,14 +361,14 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
                                             const imucal_gram_schmidt_options* options,
                                             imucal_calibration** out,
                                             imucal_gram_schmidt_info* info) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(m, __func__);
-    IMUCAL_REQUIRE(out, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(m, fn);
+    IMUCAL_REQUIRE(out, fn);
     imucal_gram_schmidt_options o;
     imucal_gram_schmidt_options_init(&o);
-    if (auto s = read_options(options, o, __func__); s != IMUCAL_OK) return s;
+    IMUCAL_TRY(read_struct(options, o, fn, "options"));
     if (info)
-      if (auto s = check_out_struct(info, __func__); s != IMUCAL_OK) return s;
+      IMUCAL_TRY(check_out(info, fn, "info"));
     imucal::GramSchmidtOptions go;
     go.gravity = o.gravity;
     go.input_gravity = o.input_gravity;
@@ -435,7 +378,7 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
     const std::array<Vec3, 3> means{vec_from(m), vec_from(m + 3), vec_from(m + 6)};
     auto r = bias ? imucal::gram_schmidt_calibrate(means, vec_from(bias), go)
                   : imucal::gram_schmidt_calibrate(means, go);
-    if (!r) return fail(r.error());
+    if (!r) return fail(fn, r.error());
     if (info) {
       imucal_gram_schmidt_info gi{};
       vec_to(r->calibration.b, gi.bias);
@@ -445,37 +388,37 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
       vec_to(r->axis_angles_before_rad, gi.axis_angles_before_rad);
       vec_to(r->axis_angles_after_rad, gi.axis_angles_after_rad);
       vec_to(r->pose_error_before_rad, gi.pose_error_before_rad);
-      write_out_struct(info, gi);
+      write_out(info, gi);
     }
     return new_calibration(r->calibration, out);
   });
 }
 
 imucal_status imucal_tilt_from_accel(const double accel[3], imucal_tilt* out) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(accel, __func__);
-    IMUCAL_REQUIRE(out, __func__);
-    if (auto s = check_out_struct(out, __func__); s != IMUCAL_OK) return s;
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(accel, fn);
+    IMUCAL_REQUIRE(out, fn);
+    IMUCAL_TRY(check_out(out, fn, "out"));
     auto t = imucal::tilt_from_accel(vec_from(accel));
-    if (!t) return fail(t.error());
+    if (!t) return fail(fn, t.error());
     imucal_tilt r{};
     vec_to(t->up, r.up);
     r.magnitude = t->magnitude;
     vec_to(t->axis_to_vertical_rad, r.axis_to_vertical_rad);
     r.roll_rad = t->roll_rad;
     r.pitch_rad = t->pitch_rad;
-    write_out_struct(out, r);
+    write_out(out, r);
     return IMUCAL_OK;
   });
 }
 
 imucal_status imucal_inclination_between(const double a[3], const double b[3], double* out_rad) {
-  return guarded(__func__, [&] {
-    IMUCAL_REQUIRE(a, __func__);
-    IMUCAL_REQUIRE(b, __func__);
-    IMUCAL_REQUIRE(out_rad, __func__);
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(a, fn);
+    IMUCAL_REQUIRE(b, fn);
+    IMUCAL_REQUIRE(out_rad, fn);
     auto r = imucal::inclination_between(vec_from(a), vec_from(b));
-    if (!r) return fail(r.error());
+    if (!r) return fail(fn, r.error());
     *out_rad = *r;
     return IMUCAL_OK;
   });

@@ -3,8 +3,17 @@
 
 namespace imucal::cli {
 
-std::vector<Command> add_extra_commands(CLI::App& /*app*/) {
+Command add_session_command(CLI::App& app);
+Command add_monitor_command(CLI::App& app);
+Command add_placement_command(CLI::App& app);
+Command add_apply_command(CLI::App& app);
+
+std::vector<Command> add_extra_commands(CLI::App& app) {
   std::vector<Command> out;
+  out.push_back(add_session_command(app));
+  out.push_back(add_monitor_command(app));
+  out.push_back(add_placement_command(app));
+  out.push_back(add_apply_command(app));
   return out;
 }
 

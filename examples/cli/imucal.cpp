@@ -2,11 +2,14 @@
 //
 //   imucal stats       statistics of a recording (whole, per segment, per still interval)
 //   imucal calibrate   calibrate an accelerometer from a recording (--method gram-schmidt)
-//   imucal apply       apply a calibration file to a recording
+//   imucal apply       apply a calibration file to a recording, streaming (cmd_apply.cpp)
 //   imucal check-pose  check that a still sensor lies in a required pose
+//   imucal monitor     live pose feedback over a replayed recording (cmd_monitor.cpp)
+//   imucal session     the guided calibration session over a recording (cmd_session.cpp)
+//   imucal placement   check every sensor of a body setup (cmd_placement.cpp)
 //   imucal demo        simulate a sensor, calibrate it, and compare with the truth
 //
-// Exit status: 0 success, 1 error (message on stderr), 3 check-pose out of tolerance,
+// Exit status: 0 success, 1 error (message on stderr), 3 check-pose / monitor / placement out of tolerance,
 // CLI11's codes for bad command lines.
 
 #include <CLI/CLI.hpp>
@@ -195,46 +198,6 @@ int cmd_calibrate(const CalibrateArgs& a) {
     std::cout << "\n";
     cli::print_table_procedure(std::cout, *r, a.gravity);
     if (!a.output.empty()) std::cout << "saved: " << a.output << "\n";
-  }
-  return 0;
-}
-
-// ---------------------------------------------------------------- apply
-struct ApplyArgs {
-  InputOptions in;
-  std::string calibration, output;
-  bool json_out = false;
-};
-
-int cmd_apply(const ApplyArgs& a) {
-  auto cal = load_calibration(a.calibration);
-  if (!cal) return fail(cal.error());
-  auto rec = load_input(a.in);
-  if (!rec) return fail(rec.error());
-  std::vector<std::string> applied;
-  const auto apply_block = [&](const std::optional<CalibrationBlock>& blk, std::vector<Vec3>& col,
-                               const char* name) {
-    if (!blk || col.empty()) return;
-    for (auto& v : col) v = blk->cal.apply(v);
-    applied.emplace_back(name);
-  };
-  apply_block(cal->accelerometer, rec->accel, "accelerometer");
-  apply_block(cal->gyroscope, rec->gyro, "gyroscope");
-  apply_block(cal->magnetometer, rec->mag, "magnetometer");
-  if (applied.empty())
-    return fail(make_error(ErrorCode::invalid_argument,
-                           "'" + a.calibration + "' calibrates no channel that '" + a.in.input +
-                               "' has"));
-  if (auto st = write_recording_csv(a.output, *rec); !st) return fail(st.error());
-  if (a.json_out) {
-    std::cout << json{{"input", a.in.input}, {"output", a.output}, {"samples", rec->size()},
-                      {"applied", applied}}
-                     .dump(2)
-              << "\n";
-  } else {
-    std::cout << "applied";
-    for (const auto& s : applied) std::cout << " " << s;
-    std::cout << " calibration to " << rec->size() << " samples -> " << a.output << "\n";
   }
   return 0;
 }
@@ -467,13 +430,6 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   c_cal->add_flag("--json", cal.json_out, "Machine-readable output");
 
-  ApplyArgs ap;
-  auto* c_apply = app.add_subcommand("apply", "Apply a calibration file to a recording");
-  add_input_options(c_apply, ap.in);
-  c_apply->add_option("--calibration,-c", ap.calibration, "Calibration file (.json or .csv)")->required();
-  c_apply->add_option("--output,-o", ap.output, "Calibrated recording (CSV)")->required();
-  c_apply->add_flag("--json", ap.json_out, "Machine-readable output");
-
   CheckPoseArgs cp;
   auto* c_cp = app.add_subcommand("check-pose", "Check that a still sensor is in a required pose");
   add_input_options(c_cp, cp.in);
@@ -499,7 +455,6 @@ int main(int argc, char** argv) {
       if (*c.app) return c.run();
     if (*c_stats) return cmd_stats(stats);
     if (*c_cal) return cmd_calibrate(cal);
-    if (*c_apply) return cmd_apply(ap);
     if (*c_cp) return cmd_check_pose(cp);
     if (*c_demo) return cmd_demo(demo);
   } catch (const std::exception& e) {

@@ -22,3 +22,6 @@
 #include "imucal/placement.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/calibration_io.hpp"
+#include "imucal/session.hpp"
+#include "imucal/stream_applier.hpp"
+#include "imucal/csv_stream.hpp"

@@ -257,7 +257,11 @@ Result<MultiPositionResult> calibrate_multi_position(const std::vector<Vec3>& me
 
 /// As above with the sample counts of the poses: the noise of pose i is
 /// taken as `s^2 / n_i` (s common, scaled from the residuals).
-/// @param counts one per mean, each > 0
+/// @param means   at least 9 pose means, raw units
+/// @param counts  one per mean, each > 0
+/// @param options gravity, weighting and solver settings
+/// @return the calibration, or an error as above (and invalid_argument for a
+///         count of 0 or a count per mean missing)
 Result<MultiPositionResult> calibrate_multi_position(const std::vector<Vec3>& means,
                                                      const std::vector<std::size_t>& counts,
                                                      const MultiPositionOptions& options = {});
@@ -308,13 +312,50 @@ Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& trut
                                                     double gravity);
 
 /// As above with `sigma_i = sample_sigma / sqrt(counts[i])`.
+/// @param truth        the true calibration (reduced to T K as above)
+/// @param raw_means    the pose means in raw units, as above
 /// @param sample_sigma per-sample white-noise standard deviation of each raw axis
 /// @param counts       samples averaged in each pose, each > 0
+/// @param gravity      the calibrated magnitude at rest
+/// @return the bound or an error as above
 Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& truth,
                                                     const std::vector<Vec3>& raw_means,
                                                     double sample_sigma,
                                                     const std::vector<std::size_t>& counts,
                                                     double gravity);
+
+/// Cramér–Rao bound of the multi-position parameters theta for a design with
+/// KNOWN poses (six-position, Gram–Schmidt on a levelled table): the true
+/// specific force t_j of every pose is known in the calibration's output
+/// frame, and the pose means follow the affine forward model
+///
+///     m_j = S_f t_j + b + e_j,   S_f = S^-1,   e_j ~ N(0, sigma_j^2 I),
+///
+/// with the 12 unknowns (S_f, b), or the 9 of S_f when the bias is known.
+/// The model is linear, so each raw axis i is its own problem with the
+/// Fisher information `F_i = sum_j x_j x_j^T / sigma_j^2`, `x_j = (t_j, 1)`
+/// (or `x_j = t_j` with a known bias), and the bound of (S_f row i, b_i) is
+/// `F_i^-1`. It is carried to theta (b, k, T of the triangular form S = T K,
+/// the output rotation dropped) by the Jacobian of theta(S_f, b) (central
+/// differences), `CRB(theta) = H CRB(S_f, b) H^T`, and reported with the
+/// derived figures of the file comment (the bias figures are zero when the
+/// bias is known). The unweighted least-squares fit of the forward model is
+/// efficient for equal sigma_j, so it attains this bound.
+///
+/// @param truth       the true calibration in the frame of the poses
+///                    (`raw = S^-1 t + b`)
+/// @param true_values the true specific force of each pose, calibrated units
+///                    (e.g. +-g e_axis)
+/// @param sigma_mean  the isotropic standard deviation of each pose mean, raw units
+/// @param bias_known  true when the bias is given rather than estimated
+/// @return the bound, or an error: invalid_argument (sizes, non-finite
+///         values, sigma <= 0, a singular truth), degenerate (the poses do not
+///         determine the parameters: fewer than 4 poses, or 3 with a known
+///         bias, or poses in one plane)
+Result<MultiPositionUncertainty> crb_known_poses(const TriadCalibration& truth,
+                                                 const std::vector<Vec3>& true_values,
+                                                 const std::vector<double>& sigma_mean,
+                                                 bool bias_known = false);
 
 /// Non-orthogonality of the sensor axes of a calibration: `90 deg -
 /// angle(axis_i, axis_j)` for (x,y), (x,z), (y,z), degrees, with the axes the

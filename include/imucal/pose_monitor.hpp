@@ -334,9 +334,10 @@ struct PoseFeedback {
 ///
 /// One monitor serves one sensor from one thread at a time. Moving a
 /// monitor does not allocate; copying it copies (allocates) its buffer.
-/// Cost (bench/bench_pose_monitor.cpp): a push is about 3.7 times a bare
-/// ring-buffer running sum of the same samples; evaluating all the derived
-/// geometry of a PoseFeedback costs several times a push.
+/// Cost (bench/bench_pose_monitor.cpp): a push is about 2.3 times a bare
+/// ring-buffer running sum of the same samples (accelerometer only: about
+/// 2 times); evaluating all the derived geometry of a PoseFeedback costs
+/// several times a push.
 class PoseMonitor {
  public:
   /// Samples the window must hold before spikes are tested.
@@ -380,17 +381,19 @@ class PoseMonitor {
 
  private:
   static constexpr int kCh = 6;  // accel x, y, z, gyro x, y, z
-  using Arr6 = Eigen::Array<double, kCh, 1>;
+  // One ring entry (64 bytes): calibrated values (gyroscope 0 when absent),
+  // time and flags (bit 0 spike, bit 1 saturated, bit 2 has gyro).
   struct Slot {
-    Arr6 v = Arr6::Zero();     // calibrated accelerometer and gyroscope (0 when absent)
-    double t = 0.0;            // time, seconds
-    std::uint64_t seq = 0;     // sequence number
-    std::uint8_t flags = 0;    // bit 0 spike, bit 1 saturated, bit 2 has gyro
+    alignas(16) double v[kCh] = {};
+    double t = 0.0;
+    std::uint32_t flags = 0;
   };
+  // Sums of (x - ref) and (x - ref)^2 per channel over a run of samples.
+  // Plain aligned arrays: each channel pair is one SSE2 register.
   struct Sums {
-    Arr6 ref = Arr6::Zero();  // reference sample
-    Arr6 s1 = Arr6::Zero();   // sum of (x - ref)
-    Arr6 s2 = Arr6::Zero();   // sum of (x - ref)^2
+    alignas(16) double ref[kCh] = {};  // reference sample
+    alignas(16) double s1[kCh] = {};
+    alignas(16) double s2[kCh] = {};
   };
 
   PoseMonitor() = default;
@@ -398,32 +401,32 @@ class PoseMonitor {
   void clear_window() noexcept;
   void evict_oldest() noexcept;
 
-  PoseMonitorOptions opt_;
-  std::vector<Slot> ring_;
+  // Hot state first (one or two cache lines per array group).
+  Sums a_;                     // sums over the window
+  Sums b_;                     // fresh sums over the newest b_n_ samples
+  alignas(16) double mean_[kCh] = {};  // window mean after the last push
+  alignas(16) double lim_[kCh] = {};  // spike limits k^2 max(var, floor) after the last push
+  alignas(16) double floor_[kCh] = {};  // per-channel variance floors of the spike test
+  std::size_t b_n_ = 0;        // samples in b_ (the newest ones; <= n_)
   std::size_t cap_ = 0;        // ring capacity
   std::size_t fixed_n_ = 0;    // window length in fixed-rate mode, else 0
   std::size_t head_ = 0;       // index of the oldest slot
   std::size_t n_ = 0;          // samples in the window
-  std::uint64_t seq_ = 0;      // sequence number of the next sample
   std::uint64_t pushes_ = 0;   // accepted pushes since reset (fixed-rate time base)
-  Sums a_;                     // sums over the window
-  Sums b_;                     // fresh sums over the samples with seq >= b_seq_
-  std::uint64_t b_seq_ = 0;
   std::size_t spikes_ = 0, saturated_ = 0, gyro_count_ = 0;
-  bool full_ = false;
-  bool still_ = false;
+  std::size_t inv_for_n_ = 0;  // window length of the cached reciprocals
+  double inv_n_ = 0.0, inv_nm1_ = 0.0;
+  double dt_ = 0.0;            // 1 / sample_rate_hz in fixed-rate mode
+  double spike_k2_ = 0.0;      // spike_sigma^2
   double still_since_s_ = 0.0;
   double t_last_ = 0.0;
-  Arr6 floor_ = Arr6::Zero();      // per-axis variance floors of the spike test
-  double spike_k2_ = 0.0;       // spike_sigma^2
-  Arr6 mean_ = Arr6::Zero();       // window mean after the last push
-  Arr6 spike_lim_ = Arr6::Zero();  // k^2 max(var, floor) after the last push
-  bool spike_ready_ = false;    // the window is long enough for the spike test
-  bool spike_gyro_ = false;     // ... and its gyroscope channels count
-  std::size_t inv_for_n_ = 0;   // window length of the cached reciprocals
-  double inv_n_ = 0.0, inv_nm1_ = 0.0;
-  double dt_ = 0.0;             // 1 / sample_rate_hz in fixed-rate mode
+  bool full_ = false;
+  bool still_ = false;
+  bool spike_ready_ = false;   // the window is long enough for the spike test
+  bool spike_gyro_ = false;    // ... and its gyroscope channels count
   std::uint64_t rejected_ = 0;
+  std::vector<Slot> ring_;
+  PoseMonitorOptions opt_;
   PoseFeedback fb_;
 };
 

@@ -12,6 +12,7 @@
 
 #include "imucal/bias.hpp"
 #include "imucal/gram_schmidt.hpp"
+#include "imucal/quality.hpp"
 #include "imucal/recording.hpp"
 #include "imucal/result.hpp"
 #include "imucal/statistics.hpp"
@@ -44,7 +45,11 @@ struct TableProcedureResult {
   std::array<BlockStats, 3> raw_stats{};    ///< raw accelerometer statistics per pose
   std::array<BlockStats, 3> calibrated_stats{};  ///< calibrated statistics per pose
   std::optional<StillDetection> detection;  ///< the still detection, when it ran
-  std::vector<std::string> warnings;        ///< short poses and the like
+  /// Residuals |S (m_j - b)| - gravity of the three pose means, and before
+  /// calibration |m_j| - input_gravity (compute_quality()); its warnings
+  /// (input already calibrated) are repeated in `warnings`.
+  CalibrationQuality quality;
+  std::vector<std::string> warnings;        ///< short poses, input already calibrated and the like
 };
 
 /// Runs the Gram–Schmidt table procedure on a recording holding the poses

@@ -53,11 +53,11 @@ class Recording {
  public:
   Recording() = default;
 
-  std::size_t size() const noexcept { return t_s.size(); }
-  bool empty() const noexcept { return t_s.empty(); }
-  bool has_gyro() const noexcept { return !gyro.empty(); }
-  bool has_mag() const noexcept { return !mag.empty(); }
-  bool has_temp() const noexcept { return !temp_C.empty(); }
+  std::size_t size() const noexcept { return t_s.size(); }    ///< number of samples
+  bool empty() const noexcept { return t_s.empty(); }         ///< no samples
+  bool has_gyro() const noexcept { return !gyro.empty(); }    ///< the gyroscope channel is present
+  bool has_mag() const noexcept { return !mag.empty(); }      ///< the magnetometer channel is present
+  bool has_temp() const noexcept { return !temp_C.empty(); }  ///< the temperature channel is present
 
   /// Sample i as a struct (optional channels filled when present).
   Sample sample(std::size_t i) const;

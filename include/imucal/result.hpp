@@ -32,13 +32,14 @@ const char* to_string(ErrorCode code) noexcept;
 
 /// An error: a code and a message that names what is wrong and where.
 struct Error {
-  ErrorCode code = ErrorCode::invalid_argument;
-  std::string message;
+  ErrorCode code = ErrorCode::invalid_argument;  ///< what went wrong, coarsely
+  std::string message;                          ///< what is wrong and where
 };
 
 /// Thrown by `Result::value()` when the result holds an error.
 class BadResultAccess : public std::logic_error {
  public:
+  /// @param e the error the result held
   explicit BadResultAccess(const Error& e)
       : std::logic_error("imucal: value() on an error result: " + e.message) {}
 };
@@ -47,28 +48,35 @@ class BadResultAccess : public std::logic_error {
 template <typename T>
 class [[nodiscard]] Result {
  public:
+  /// A result holding a value. @param value the value
   Result(T value) : v_(std::move(value)) {}         // NOLINT: implicit by design
+  /// A result holding an error. @param error the error
   Result(Error error) : v_(std::move(error)) {}     // NOLINT: implicit by design
 
+  /// @return true when the result holds a value
   bool ok() const noexcept { return v_.index() == 0; }
+  /// @return ok()
   explicit operator bool() const noexcept { return ok(); }
 
+  /// The value; throws BadResultAccess on an error. @return the value
   const T& value() const& {
     if (!ok()) throw BadResultAccess(std::get<1>(v_));
     return std::get<0>(v_);
   }
+  /// The value; throws BadResultAccess on an error. @return the value
   T& value() & {
     if (!ok()) throw BadResultAccess(std::get<1>(v_));
     return std::get<0>(v_);
   }
+  /// The value, moved out; throws BadResultAccess on an error. @return the value
   T&& value() && {
     if (!ok()) throw BadResultAccess(std::get<1>(v_));
     return std::get<0>(std::move(v_));
   }
-  const T& operator*() const& { return value(); }
-  T& operator*() & { return value(); }
-  const T* operator->() const { return &value(); }
-  T* operator->() { return &value(); }
+  const T& operator*() const& { return value(); }  ///< value()
+  T& operator*() & { return value(); }             ///< value()
+  const T* operator->() const { return &value(); } ///< &value()
+  T* operator->() { return &value(); }             ///< &value()
 
   /// The error; only meaningful when `!ok()`.
   const Error& error() const {
@@ -84,11 +92,16 @@ class [[nodiscard]] Result {
 class [[nodiscard]] Status {
  public:
   Status() = default;
+  /// A failure. @param error the error
   Status(Error error) : error_(std::move(error)) {}  // NOLINT: implicit by design
+  /// @return a success
   static Status success() { return Status(); }
 
+  /// @return true on success
   bool ok() const noexcept { return error_.code == ErrorCode::ok; }
+  /// @return ok()
   explicit operator bool() const noexcept { return ok(); }
+  /// @return the error (code ok on success)
   const Error& error() const noexcept { return error_; }
 
  private:

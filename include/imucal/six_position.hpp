@@ -285,9 +285,11 @@ const char* six_position_pose_name(std::size_t j) noexcept;
 Vec3 six_position_pose_direction(std::size_t j) noexcept;
 
 /// Index of the canonical pose nearest to a reading: its largest |component|
-/// decides the axis, that component's sign the direction (2 axis + (sign < 0)).
+/// decides the axis (ties to the lower axis), that component's sign the
+/// direction (2 axis + (sign < 0)). This is nearest_canonical_pose() of
+/// pose_monitor.hpp as an index (CanonicalPose has the same order).
 /// @param accel a reading (raw or calibrated)
-/// @return the pose index 0..5
+/// @return the pose index 0..5 (4, +Z up, for a zero or non-finite reading)
 std::size_t nearest_six_position_pose(const Vec3& accel) noexcept;
 
 /// Options of the six-position procedure on a recording.

@@ -41,8 +41,8 @@ class RunningStats {
   /// Forgets all samples.
   void reset() noexcept { *this = RunningStats(); }
 
-  std::size_t count() const noexcept { return n_; }
-  const Vec3& mean() const noexcept { return mean_; }
+  std::size_t count() const noexcept { return n_; }         ///< samples pushed
+  const Vec3& mean() const noexcept { return mean_; }       ///< mean so far
   /// Sample variance (n - 1); zero for fewer than 2 samples.
   Vec3 variance() const noexcept;
   /// The statistics so far (std and u_A are 0 for fewer than 2 samples).

@@ -17,8 +17,8 @@ using Mat3 = Eigen::Matrix3d;
 inline constexpr double kStandardGravity_mps2 = 9.80665;
 /// Pi, to double precision.
 inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kDegPerRad = 180.0 / kPi;
-inline constexpr double kRadPerDeg = kPi / 180.0;
+inline constexpr double kDegPerRad = 180.0 / kPi;  ///< degrees per radian
+inline constexpr double kRadPerDeg = kPi / 180.0;  ///< radians per degree
 
 /// One sample of an inertial sensor. The accelerometer reads specific force:
 /// a still sensor reads +1 g on the axis pointing up.

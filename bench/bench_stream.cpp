@@ -1,0 +1,210 @@
+// StreamApplier throughput next to its baselines, all in this binary and run:
+//   memcpy   - copying the same bytes (the memory-bandwidth limit)
+//   scalar   - a plain loop of S (x - b) per sample (what an application writes)
+//   peer     - a per-sample calibration function called once per sample, the
+//              form peer C libraries expose (imu_calibrate(&cal, in, out))
+//   applier  - StreamApplier (apply_aos, apply_soa, apply_frames)
+// Names: <layout>/<precision>/s<sensors>/n<samples>/<variant>; layouts aos, soa
+// (1 sensor) and frames (17 sensors interleaved, AoS). Throughput is input
+// bytes per second (SetBytesProcessed), the same definition for every variant,
+// so ratios are direct; bench/bench_table.py turns the JSON output into a table.
+// one/<precision>/applier: time of one StreamApplier::apply() call of one sample.
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "imucal/stream_applier.hpp"
+
+using namespace imucal;
+
+namespace {
+
+constexpr std::size_t kFrameSensors = 17;
+
+TriadCalibration cal_of(std::size_t sensor) {
+  TriadCalibration c;
+  const double e = 0.001 * static_cast<double>(sensor);
+  c.S << 1.01 + e, 0.002, -0.003, 0.001, 0.99 - e, 0.004, -0.002, 0.003, 1.02;
+  c.b = Vec3(0.03 + e, -0.02, 0.05 - e);
+  return c;
+}
+
+// Plain per-sensor parameters for the baselines.
+template <typename T>
+struct PlainCal {
+  T S[9];
+  T b[3];
+};
+template <typename T>
+PlainCal<T> plain(const TriadCalibration& c) {
+  PlainCal<T> p;
+  for (int i = 0; i < 3; ++i) {
+    p.b[i] = static_cast<T>(c.b(i));
+    for (int j = 0; j < 3; ++j) p.S[3 * i + j] = static_cast<T>(c.S(i, j));
+  }
+  return p;
+}
+
+template <typename T>
+inline void plain_apply(const PlainCal<T>& c, const T* in, T* out) {
+  const T x = in[0] - c.b[0], y = in[1] - c.b[1], z = in[2] - c.b[2];
+  out[0] = c.S[0] * x + c.S[1] * y + c.S[2] * z;
+  out[1] = c.S[3] * x + c.S[4] * y + c.S[5] * z;
+  out[2] = c.S[6] * x + c.S[7] * y + c.S[8] * z;
+}
+
+// The peer-library form: one out-of-line call per sample.
+template <typename T>
+__attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in, T* out) {
+  plain_apply(*c, in, out);
+}
+
+enum class Layout { aos, soa, frames };
+enum class Variant { memcpy_, scalar, peer, applier };
+
+const char* name(Layout l) { return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames"; }
+const char* name(Variant v) {
+  switch (v) {
+    case Variant::memcpy_: return "memcpy";
+    case Variant::scalar: return "scalar";
+    case Variant::peer: return "peer";
+    case Variant::applier: return "applier";
+  }
+  return "?";
+}
+
+template <typename T>
+void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req) {
+  const std::size_t sensors = layout == Layout::frames ? kFrameSensors : 1;
+  const std::size_t frames = (n_req + sensors - 1) / sensors;
+  const std::size_t n = frames * sensors;  // samples
+  std::vector<T> in(3 * n), out(3 * n);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> d(0.0, 1.0);
+  for (auto& v : in) v = static_cast<T>(d(rng));
+
+  auto applier = StreamApplier::create(sensors);
+  if (!applier) {
+    st.SkipWithError(applier.error().message.c_str());
+    return;
+  }
+  std::vector<PlainCal<T>> pc;
+  for (std::size_t s = 0; s < sensors; ++s) {
+    (void)applier->set_calibration(s, Triad::accelerometer, cal_of(s));
+    pc.push_back(plain<T>(cal_of(s)));
+  }
+  const StreamApplier& a = *applier;
+  const PlainCal<T>* cals = pc.data();
+  T* o = out.data();
+  const T* i = in.data();
+  for (auto _ : st) {
+    switch (variant) {
+      case Variant::memcpy_:
+        std::memcpy(o, i, sizeof(T) * 3 * n);
+        break;
+      case Variant::scalar:
+        if (layout == Layout::soa) {
+          const PlainCal<T> c = cals[0];
+          for (std::size_t k = 0; k < n; ++k) {
+            const T x = i[k] - c.b[0], y = i[n + k] - c.b[1], z = i[2 * n + k] - c.b[2];
+            o[k] = c.S[0] * x + c.S[1] * y + c.S[2] * z;
+            o[n + k] = c.S[3] * x + c.S[4] * y + c.S[5] * z;
+            o[2 * n + k] = c.S[6] * x + c.S[7] * y + c.S[8] * z;
+          }
+        } else if (sensors == 1) {
+          const PlainCal<T> c = cals[0];
+          for (std::size_t k = 0; k < n; ++k) plain_apply(c, i + 3 * k, o + 3 * k);
+        } else {
+          for (std::size_t f = 0, k = 0; f < frames; ++f)
+            for (std::size_t s = 0; s < sensors; ++s, ++k) plain_apply(cals[s], i + 3 * k, o + 3 * k);
+        }
+        break;
+      case Variant::peer:
+        if (layout == Layout::soa) {
+          for (std::size_t k = 0; k < n; ++k) {
+            T x[3] = {i[k], i[n + k], i[2 * n + k]}, y[3];
+            peer_calibrate(cals, x, y);
+            o[k] = y[0];
+            o[n + k] = y[1];
+            o[2 * n + k] = y[2];
+          }
+        } else {
+          for (std::size_t f = 0, k = 0; f < frames; ++f)
+            for (std::size_t s = 0; s < sensors; ++s, ++k) peer_calibrate(cals + s, i + 3 * k, o + 3 * k);
+        }
+        break;
+      case Variant::applier: {
+        Status r;
+        if (layout == Layout::aos)
+          r = a.apply_aos(0, Triad::accelerometer, i, o, n);
+        else if (layout == Layout::soa)
+          r = a.apply_soa(0, Triad::accelerometer, Soa3<const T>{i, i + n, i + 2 * n},
+                          Soa3<T>{o, o + n, o + 2 * n}, n);
+        else
+          r = a.apply_frames(Triad::accelerometer, i, o, frames);
+        if (!r) st.SkipWithError(r.error().message.c_str());
+        break;
+      }
+    }
+    benchmark::DoNotOptimize(o);
+    benchmark::ClobberMemory();
+  }
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) *
+                       static_cast<std::int64_t>(sizeof(T) * 3 * n));
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(n));
+  st.counters["samples"] = static_cast<double>(n);
+  st.SetLabel(to_string(a.simd_level()));
+}
+
+// One StreamApplier::apply() call per sample, cycling over 256 samples in L1.
+template <typename T>
+void run_one(benchmark::State& st) {
+  auto applier = StreamApplier::create(1);
+  (void)applier->set_calibration(0, Triad::accelerometer, cal_of(0));
+  const StreamApplier& a = *applier;
+  std::vector<T> in(3 * 256), out(3 * 256);
+  for (std::size_t k = 0; k < in.size(); ++k) in[k] = static_cast<T>(0.001 * k);
+  std::size_t k = 0;
+  for (auto _ : st) {
+    Status r = a.apply(0, Triad::accelerometer, &in[3 * k], &out[3 * k]);
+    benchmark::DoNotOptimize(r);
+    k = (k + 1) & 255;
+  }
+  benchmark::DoNotOptimize(out.data());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()));
+  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(3 * sizeof(T)));
+  st.SetLabel(to_string(a.simd_level()));
+}
+
+template <typename T>
+void register_all(const char* prec) {
+  for (Layout l : {Layout::aos, Layout::soa, Layout::frames})
+    for (std::size_t n : {std::size_t(1), std::size_t(16), std::size_t(256), std::size_t(4096),
+                          std::size_t(10000000)})
+      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::peer, Variant::applier}) {
+        const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
+                               std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
+                               std::to_string(n) + "/" + name(v);
+        auto* b = benchmark::RegisterBenchmark(nm.c_str(), [l, v, n](benchmark::State& st) {
+          run<T>(st, l, v, n);
+        });
+        if (n >= 1000000) b->Unit(benchmark::kMillisecond)->MinTime(1.0);
+      }
+  benchmark::RegisterBenchmark((std::string("one/") + prec + "/s1/n1/applier").c_str(), run_one<T>);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_all<double>("double");
+  register_all<float>("float");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

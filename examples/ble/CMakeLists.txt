@@ -1,0 +1,36 @@
+# Example: reading an MPU-6050 sensor board over Bluetooth LE (BlueZ, D-Bus) or a
+# serial line into libimucal. See PROTOCOL.md for the wire format.
+
+# The packet format: encoder, decoder, COBS. No D-Bus; a small static library the
+# reader and its tests link.
+add_library(imucal_ble_protocol STATIC protocol/src/protocol.cpp protocol/src/cobs.cpp)
+target_include_directories(imucal_ble_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/protocol/include)
+target_link_libraries(imucal_ble_protocol PUBLIC imucal::imucal)
+imucal_target_defaults(imucal_ble_protocol)
+
+# The reader, imucal-ble: the serial transport always, the BLE transport (scan,
+# stream) when sdbus-c++ is found.
+find_package(sdbus-c++ QUIET)
+set(IMUCAL_BLE_SOURCES main.cpp session.cpp serial.cpp)
+if(TARGET SDBusCpp::sdbus-c++)
+  list(APPEND IMUCAL_BLE_SOURCES bluez.cpp)
+endif()
+add_executable(imucal_ble ${IMUCAL_BLE_SOURCES})
+set_target_properties(imucal_ble PROPERTIES OUTPUT_NAME imucal-ble)
+target_link_libraries(imucal_ble PRIVATE imucal_ble_protocol imucal::imucal CLI11::CLI11)
+if(TARGET SDBusCpp::sdbus-c++)
+  target_link_libraries(imucal_ble PRIVATE SDBusCpp::sdbus-c++)
+  target_compile_definitions(imucal_ble PRIVATE IMUCAL_BLE_HAVE_SDBUS=1)
+  set_property(GLOBAL PROPERTY IMUCAL_BLE_HAVE_SDBUS ON)
+else()
+  message(STATUS "imucal-ble: sdbus-c++ not found, building the serial transport only")
+endif()
+imucal_target_defaults(imucal_ble)
+
+# Tests (tests/ble): the targets are made there; the top-level CMakeLists.txt
+# calls enable_testing() only after adding examples/, so the tests are
+# registered by a call deferred to the end of the top-level directory.
+if(IMUCAL_BUILD_TESTS)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/ble ${CMAKE_CURRENT_BINARY_DIR}/tests)
+  cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL imucal_ble_register_tests)
+endif()

@@ -1,0 +1,96 @@
+// What imucal-ble does with the packets of one sensor, whatever the transport:
+// decode, calibrate, feed the pose monitor, record to CSV, print the live
+// status block and the summary.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+
+#include "imucal/calibration.hpp"
+#include "imucal/pose_monitor.hpp"
+#include "imucal/result.hpp"
+#include "imucal_ble/cobs.hpp"
+#include "imucal_ble/protocol.hpp"
+
+namespace imucal::ble_app {
+
+/// Exit status of an error (message on stderr).
+constexpr int kExitError = 1;
+
+/// Options shared by the stream and serial commands.
+struct SessionOptions {
+  std::string calibration_path;        ///< imucal calibration file (JSON or reference CSV); empty = none
+  std::string calibration_input = "g"; ///< what the calibration expects: "g" (decoded units) or "counts"
+  std::string target = "+z";           ///< required up axis of the pose monitor
+  double tolerance_deg = 5.0;          ///< pose tolerance
+  std::string record_path;             ///< CSV to record to; empty = none
+  std::uint64_t max_samples = 0;       ///< stop after this many good samples (0 = no limit)
+  double max_seconds = 0.0;            ///< stop after this long (0 = no limit)
+  double status_interval_s = 1.0;      ///< period of the live status block (0 = never)
+};
+
+/// The unit up vector of "+x", "-y", "z", ...; an error naming --target otherwise.
+Result<Vec3> parse_target(const std::string& s);
+
+/// One sensor's stream: decoder, calibration, pose monitor, CSV recorder.
+class Session {
+ public:
+  /// Loads the calibration, creates the pose monitor and the CSV file.
+  static Result<std::unique_ptr<Session>> create(const SessionOptions& o, std::ostream& out,
+                                                 std::ostream& err);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// One BLE notification (one packet).
+  void on_packet(const std::uint8_t* data, std::size_t size);
+  /// Bytes from a serial line (COBS frames delimited by 0x00).
+  void on_serial_bytes(const std::uint8_t* data, std::size_t size);
+  /// Periodic work (status block); call at least a few times per second.
+  void tick();
+  /// A limit (--max-samples, --max-seconds) is reached.
+  bool done() const;
+  /// Seconds until --max-seconds ends the session (a large number when unlimited).
+  double seconds_left() const;
+  /// Prints an informational line "imucal-ble: <text>" on stderr.
+  void note(const std::string& text);
+  /// Counts a reconnection of the transport (for the summary).
+  void count_reconnect() { ++reconnects_; }
+  /// Prints the summary block on stdout and flushes the CSV.
+  void print_summary(const std::string& reason);
+  /// Good samples handled (recorded) so far.
+  std::uint64_t samples() const { return rows_; }
+
+ private:
+  Session(const SessionOptions& o, std::ostream& out, std::ostream& err);
+  void handle(const ble::DecodedPacket& p);
+  void report_error(const Status& st, ble::DecodeErrorKind kind);
+  void print_status();
+  double elapsed_s() const;
+
+  SessionOptions opt_;
+  std::ostream& out_;
+  std::ostream& err_;
+  ble::PacketDecoder decoder_;
+  ble::DecodedPacket packet_;
+  ble::FrameSplitter splitter_;
+  std::optional<TriadCalibration> accel_cal_, gyro_cal_;
+  double accel_gravity_ = 1.0, gyro_gravity_ = 1.0;
+  bool cal_on_counts_ = false;
+  std::optional<PoseMonitor> monitor_;
+  std::FILE* csv_ = nullptr;
+  std::uint64_t rows_ = 0;
+  std::uint64_t reconnects_ = 0;
+  std::uint64_t shown_[ble::kDecodeErrorKinds] = {};
+  std::chrono::steady_clock::time_point start_, last_status_;
+  bool have_last_ = false;
+  Vec3 last_accel_ = Vec3::Zero(), last_gyro_ = Vec3::Zero();
+  double last_temp_C_ = 0.0;
+};
+
+}  // namespace imucal::ble_app

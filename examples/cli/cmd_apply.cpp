@@ -1,0 +1,254 @@
+// imucal apply: calibrates a recording with a calibration file, streaming it
+// through a StreamApplier in chunks (constant memory for any file size).
+// --input - reads standard input, --output - writes standard output; a file
+// output is written under a temporary name and renamed when complete.
+#include <unistd.h>
+
+#include <charconv>
+#include <chrono>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "imucal/csv_stream.hpp"
+#include "imucal/detail/file_util.hpp"
+#include "imucal/stream_applier.hpp"
+
+namespace imucal::cli {
+namespace {
+
+struct ApplyArgs {
+  InputOptions in;
+  std::string calibration, output;
+  std::string non_finite = "propagate";
+  double replacement = 0.0;
+  std::size_t chunk_rows = 4096;
+  bool no_progress = false;
+  bool json_out = false;
+};
+
+// Buffered output with shortest round-trip number formatting (the text of
+// format_recording_csv()).
+class Writer {
+ public:
+  explicit Writer(std::FILE* f) : f_(f) { buf_.reserve(kCap + 512); }
+  void put(double x) {
+    char tmp[64];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
+    buf_.append(tmp, r.ptr);
+  }
+  void put(char c) { buf_.push_back(c); }
+  void put(const std::string& s) { buf_ += s; }
+  bool maybe_flush() { return buf_.size() < kCap || flush(); }
+  bool flush() {
+    const bool ok = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
+    buf_.clear();
+    return ok;
+  }
+
+ private:
+  static constexpr std::size_t kCap = std::size_t(1) << 20;
+  std::FILE* f_;
+  std::string buf_;
+};
+
+int cmd_apply(const ApplyArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto cal = load_calibration(a.calibration);
+  if (!cal) return fail(cal.error());
+  CsvStreamOptions so;
+  if (!a.in.columns.empty()) so.csv.columns = split(a.in.columns, ',');
+  so.csv.skip_lines = a.in.skip_lines;
+  if (a.in.rate_hz > 0) so.csv.sample_rate_hz = a.in.rate_hz;
+  so.allow_non_finite = true;
+  auto reader = CsvStreamReader::open(a.in.input, so);
+  if (!reader) return fail(reader.error());
+
+  StreamApplierOptions ao;
+  ao.non_finite = a.non_finite == "replace" ? NonFinitePolicy::replace : NonFinitePolicy::propagate;
+  ao.replacement = a.replacement;
+  auto applier = StreamApplier::create(1, ao);
+  if (!applier) return fail(applier.error());
+  struct Channel {
+    Triad triad;
+    const char* name;
+    bool on;
+  };
+  std::vector<Channel> channels = {
+      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value()},
+      {Triad::gyroscope, "gyroscope", cal->gyroscope.has_value() && reader->has_gyro()},
+      {Triad::magnetometer, "magnetometer", cal->magnetometer.has_value() && reader->has_mag()}};
+  std::vector<std::string> applied;
+  for (const Channel& c : channels) {
+    if (!c.on) continue;
+    const auto& blk = c.triad == Triad::accelerometer ? cal->accelerometer
+                      : c.triad == Triad::gyroscope   ? cal->gyroscope
+                                                      : cal->magnetometer;
+    if (auto st = applier->set_calibration(0, c.triad, blk->cal); !st) return fail(st.error());
+    applied.emplace_back(c.name);
+  }
+  if (applied.empty())
+    return fail(make_error(ErrorCode::invalid_argument,
+                           "'" + a.calibration + "' calibrates no channel that '" + a.in.input +
+                               "' has"));
+
+  const bool to_stdout = a.output == "-";
+  const std::string tmp = to_stdout ? std::string() : detail::atomic_temp_path(a.output);
+  std::FILE* out = to_stdout ? stdout : std::fopen(tmp.c_str(), "wb");
+  if (out == nullptr)
+    return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': cannot create '" +
+                                              tmp + "': " + std::strerror(errno)));
+  auto abandon = [&](const Error& e) {
+    if (!to_stdout) {
+      std::fclose(out);
+      std::remove(tmp.c_str());
+    }
+    return fail(e);
+  };
+  Writer w(out);
+  w.put(std::string("t,ax,ay,az"));
+  if (reader->has_gyro()) w.put(std::string(",gx,gy,gz"));
+  if (reader->has_mag()) w.put(std::string(",mx,my,mz"));
+  if (reader->has_temp()) w.put(std::string(",temp"));
+  w.put('\n');
+
+  const bool progress = !a.no_progress && isatty(fileno(stderr));
+  auto last_progress = t0;
+  CsvChunk chunk;
+  std::uint64_t rows = 0;
+  for (;;) {
+    auto got = reader->read(chunk, a.chunk_rows);
+    if (!got) return abandon(got.error());
+    const std::size_t n = *got;
+    if (n == 0) break;
+    for (const Channel& c : channels) {
+      if (!c.on) continue;
+      std::vector<double>& v = c.triad == Triad::accelerometer ? chunk.accel
+                               : c.triad == Triad::gyroscope   ? chunk.gyro
+                                                               : chunk.mag;
+      if (auto st = applier->apply_aos(0, c.triad, v.data(), v.data(), n); !st)
+        return abandon(st.error());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      w.put(chunk.t_s[i]);
+      for (const std::vector<double>* v : {&chunk.accel, &chunk.gyro, &chunk.mag}) {
+        if (v->empty()) continue;
+        for (int k = 0; k < 3; ++k) {
+          w.put(',');
+          w.put((*v)[3 * i + static_cast<std::size_t>(k)]);
+        }
+      }
+      if (!chunk.temp_C.empty()) {
+        w.put(',');
+        w.put(chunk.temp_C[i]);
+      }
+      w.put('\n');
+    }
+    if (!w.maybe_flush())
+      return abandon(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
+    rows += n;
+    if (progress) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_progress > std::chrono::milliseconds(200)) {
+        last_progress = now;
+        const double s = std::chrono::duration<double>(now - t0).count();
+        const double mb = static_cast<double>(reader->bytes_read()) / 1e6;
+        if (reader->total_bytes() > 0) {
+          const double frac = static_cast<double>(reader->bytes_read()) /
+                              static_cast<double>(reader->total_bytes());
+          const int width = 30, filled = static_cast<int>(frac * width);
+          std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%  %llu samples  %.1f MB/s ", filled,
+                       "##############################", width - filled, "", 100.0 * frac,
+                       static_cast<unsigned long long>(rows), s > 0 ? mb / s : 0.0);
+        } else {
+          std::fprintf(stderr, "\r%llu samples  %.1f MB  %.1f MB/s ",
+                       static_cast<unsigned long long>(rows), mb, s > 0 ? mb / s : 0.0);
+        }
+        std::fflush(stderr);
+      }
+    }
+  }
+  if (!w.flush() || std::fflush(out) != 0)
+    return abandon(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
+  if (!to_stdout) {
+    const bool synced = fsync(fileno(out)) == 0;
+    if (std::fclose(out) != 0 || !synced) {
+      std::remove(tmp.c_str());
+      return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
+    }
+    if (std::rename(tmp.c_str(), a.output.c_str()) != 0) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': rename failed: " +
+                                                std::strerror(err)));
+    }
+  }
+  if (progress) std::fprintf(stderr, "\r%*s\r", 78, "");
+
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double mbps = secs > 0 ? static_cast<double>(reader->bytes_read()) / 1e6 / secs : 0.0;
+  std::uint64_t non_finite = 0;
+  nlohmann::json nf = nlohmann::json::object();
+  for (const Channel& c : channels)
+    if (c.on) {
+      nf[c.name] = applier->non_finite_count(0, c.triad);
+      non_finite += applier->non_finite_count(0, c.triad);
+    }
+  std::ostream& os = to_stdout ? std::cerr : std::cout;
+  if (a.json_out) {
+    os << nlohmann::json{{"input", a.in.input},
+                         {"output", a.output},
+                         {"samples", rows},
+                         {"sensors", 1},
+                         {"applied", applied},
+                         {"non_finite", nf},
+                         {"non_finite_policy", a.non_finite},
+                         {"seconds", secs},
+                         {"input_mb_per_s", mbps},
+                         {"samples_per_s", secs > 0 ? static_cast<double>(rows) / secs : 0.0}}
+              .dump(2)
+       << "\n";
+  } else {
+    os << "applied";
+    for (const auto& s : applied) os << " " << s;
+    os << " calibration to " << rows << " samples -> " << a.output << "\n";
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "summary: %llu samples, 1 sensor, %llu non-finite (%s), %.2f s, %.1f MB/s, %.0f "
+                  "samples/s\n",
+                  static_cast<unsigned long long>(rows), static_cast<unsigned long long>(non_finite),
+                  a.non_finite.c_str(), secs, mbps, secs > 0 ? static_cast<double>(rows) / secs : 0.0);
+    os << line;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_apply_command(CLI::App& app) {
+  auto args = std::make_shared<ApplyArgs>();
+  CLI::App* c = app.add_subcommand("apply", "Apply a calibration file to a recording (streamed)");
+  add_input_options(c, args->in);
+  c->add_option("--calibration,-c", args->calibration, "Calibration file (.json or .csv)")->required();
+  c->add_option("--output,-o", args->output, "Calibrated recording (CSV; - for standard output)")
+      ->required();
+  c->add_option("--non-finite", args->non_finite,
+                "NaN/Inf samples: propagate (write them as computed) or replace")
+      ->check(CLI::IsMember({"propagate", "replace"}));
+  c->add_option("--replacement", args->replacement, "Value written by --non-finite replace");
+  c->add_option("--chunk-rows", args->chunk_rows, "Rows read and calibrated at a time")
+      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 24));
+  c->add_flag("--no-progress", args->no_progress, "No progress bar on a terminal");
+  c->add_flag("--json", args->json_out, "Machine-readable summary");
+  return {c, [args] { return cmd_apply(*args); }};
+}
+
+}  // namespace imucal::cli

@@ -1,0 +1,218 @@
+// `imucal session`: replays a recording through the guided calibration
+// session (imucal/session.hpp), prints every event with its time (or one JSON
+// object per line), then the calibration. Exit 1 when the session does not
+// complete, naming the missing poses.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "imucal/session.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "report.hpp"
+
+namespace imucal::cli {
+namespace {
+
+using nlohmann::json;
+
+struct SessionArgs {
+  InputOptions in;
+  std::string method = "six-position";
+  double still_s = 5.0;
+  double tolerance_deg = 10.0;
+  double separation_deg = 30.0;
+  std::size_t poses = 12;
+  double settle_s = 2.0;
+  bool in_order = false;
+  double gravity = 1.0;
+  double input_gravity = 1.0;
+  double gyro_units_per_dps = 1.0;
+  bool no_progress = false;
+  std::string output;
+  bool json_out = false;
+};
+
+json event_json(const SessionEvent& e) {
+  json j{{"t_s", e.t_s},
+         {"event", to_string(e.kind)},
+         {"state", to_string(e.state)},
+         {"pose", e.pose},
+         {"captured", e.captured_count},
+         {"required", e.required_count},
+         {"progress_pct", e.progress_pct},
+         {"overall_pct", e.overall_pct},
+         {"message", e.message}};
+  j["wanted"] = e.has_wanted ? json(to_string(e.wanted)) : json(nullptr);
+  j["actual"] = e.has_actual ? json(to_string(e.actual)) : json(nullptr);
+  if (e.kind == SessionEventKind::rejected) j["reason"] = to_string(e.reason);
+  if (e.kind == SessionEventKind::rejected || e.kind == SessionEventKind::captured)
+    j["angle_deg"] = e.angle_rad * kDegPerRad;
+  if (e.kind == SessionEventKind::done) {
+    j["residual_rms"] = e.residual_rms;
+    j["residual_max"] = e.residual_max;
+  }
+  return j;
+}
+
+const char* pose_label(const SessionResult& r, const SessionCapture& c) {
+  static char buf[32];
+  if (r.method == SessionMethod::multi_position) {
+    std::snprintf(buf, sizeof buf, "pose %d", c.pose + 1);
+    return buf;
+  }
+  const CanonicalPose p = r.method == SessionMethod::gram_schmidt
+                              ? (c.pose == 0   ? CanonicalPose::pos_x
+                                 : c.pose == 1 ? CanonicalPose::pos_y
+                                               : CanonicalPose::pos_z)
+                              : static_cast<CanonicalPose>(c.pose);
+  return to_string(p);
+}
+
+void print_result(const SessionResult& r) {
+  std::printf("\ncalibration (%s): calibrated = S (raw - b), gravity %g\n", to_string(r.method),
+              r.gravity);
+  for (int i = 0; i < 3; ++i)
+    std::printf("  S  [% .8f % .8f % .8f]\n", r.calibration.S(i, 0), r.calibration.S(i, 1),
+                r.calibration.S(i, 2));
+  std::printf("  b  [% .8g % .8g % .8g]\n", r.calibration.b.x(), r.calibration.b.y(),
+              r.calibration.b.z());
+  std::printf("residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g\n",
+              r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
+  std::printf("poses:\n");
+  for (const SessionCapture& c : r.captures)
+    std::printf("  %-8s %8.2f .. %8.2f s  %5zu samples  mean (% .6g, % .6g, % .6g)%s\n",
+                pose_label(r, c), c.t_begin_s, c.t_end_s, c.raw.count, c.raw.mean.x(),
+                c.raw.mean.y(), c.raw.mean.z(), c.manual ? "  manual" : "");
+  for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+json result_json(const SessionResult& r) {
+  json caps = json::array();
+  for (const SessionCapture& c : r.captures)
+    caps.push_back({{"pose", c.pose},
+                    {"name", pose_label(r, c)},
+                    {"t_begin_s", c.t_begin_s},
+                    {"t_end_s", c.t_end_s},
+                    {"up", to_json(c.up)},
+                    {"raw", to_json(c.raw)}});
+  return json{{"event", "result"},
+              {"method", to_string(r.method)},
+              {"matrix", to_json(r.calibration.S)},
+              {"bias", to_json(r.calibration.b)},
+              {"gravity", r.gravity},
+              {"rms_before", r.quality.rms_before},
+              {"rms_after", r.quality.rms_after},
+              {"max_abs_after", r.quality.max_abs_after},
+              {"captures", caps},
+              {"warnings", r.warnings}};
+}
+
+int run_session(const SessionArgs& a) {
+  auto method = parse_session_method(a.method);
+  if (!method) return fail(method.error());
+  auto rec = load_input(a.in);
+  if (!rec) return fail(rec.error());
+  if (auto st = rec->validate(); !st) return fail(st.error());
+
+  SessionOptions o;
+  o.method = *method;
+  o.still_time_s = a.still_s;
+  o.tolerance_rad = a.tolerance_deg * kRadPerDeg;
+  o.min_separation_rad = a.separation_deg * kRadPerDeg;
+  o.poses = a.poses;
+  o.settle_s = a.settle_s;
+  o.any_order = !a.in_order;
+  o.set_units(a.input_gravity, a.gyro_units_per_dps);
+  o.set_gravity(a.gravity);
+  auto created = CalibrationSession::create(o);
+  if (!created) return fail(created.error());
+  CalibrationSession& ses = *created;
+
+  SessionEvent e;
+  auto flush = [&]() {
+    while (ses.poll(e)) {
+      if (a.no_progress && e.kind == SessionEventKind::progress) continue;
+      if (a.json_out)
+        std::cout << event_json(e).dump() << "\n";
+      else
+        std::printf("%9.2f s  %-9s %s\n", e.t_s, to_string(e.kind), e.message);
+    }
+  };
+  flush();
+  for (std::size_t i = 0; i < rec->size(); ++i) {
+    const SessionState st = ses.push(rec->sample(i));
+    flush();
+    if (st == SessionState::done) break;
+  }
+  std::fflush(stdout);
+
+  if (ses.state() == SessionState::failed)
+    return fail(make_error(ses.error().code, "session failed: " + ses.error().message));
+  if (ses.state() != SessionState::done) {
+    return fail(make_error(
+        ErrorCode::degenerate,
+        "session incomplete: " + std::to_string(ses.captured_count()) + " of " +
+            std::to_string(ses.required_count()) + " poses captured in " +
+            std::to_string(rec->size()) + " samples of " + a.in.input +
+            "; missing: " + ses.missing_description()));
+  }
+  const SessionResult& r = *ses.result();
+  if (!a.output.empty()) {
+    if (auto st = save_triad_calibration(a.output, r.calibration, r.gravity,
+                                         std::string("session ") + to_string(r.method));
+        !st)
+      return fail(st.error());
+  }
+  if (a.json_out) {
+    json j = result_json(r);
+    j["input"] = a.in.input;
+    if (!a.output.empty()) j["output"] = a.output;
+    std::cout << j.dump() << "\n";
+  } else {
+    print_result(r);
+    if (!a.output.empty()) std::printf("saved: %s\n", a.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_session_command(CLI::App& app) {
+  auto a = std::make_shared<SessionArgs>();
+  CLI::App* c = app.add_subcommand(
+      "session", "Replay a recording through the guided calibration session and calibrate");
+  add_input_options(c, a->in);
+  c->add_option("--method", a->method, "Procedure: gram-schmidt, six-position, multi-position")
+      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position"}));
+  c->add_option("--still-s", a->still_s, "Time each pose must be held still, s")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--tolerance-deg", a->tolerance_deg,
+                "gram-schmidt, six-position: largest angle from the pose's axis, degrees")
+      ->check(CLI::Range(0.01, 45.0));
+  c->add_option("--separation-deg", a->separation_deg,
+                "multi-position: smallest angle between two captured directions, degrees")
+      ->check(CLI::Range(0.01, 90.0));
+  c->add_option("--poses", a->poses, "multi-position: poses to capture (>= 9)")
+      ->check(CLI::Range(static_cast<std::size_t>(9), static_cast<std::size_t>(1000)));
+  c->add_option("--settle-s", a->settle_s, "Still this long before a pose is rejected, s")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("--in-order", a->in_order,
+              "Capture the poses only in the method's order (default: any order)");
+  c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--input-gravity", a->input_gravity,
+                "Gravity in raw units (16384 for counts at +-2 g); scales the still thresholds")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--gyro-units-per-dps", a->gyro_units_per_dps,
+                "Raw gyroscope units per deg/s (131 for counts at +-250 dps)")
+      ->check(CLI::PositiveNumber);
+  c->add_flag("--no-progress", a->no_progress, "Leave out the progress events");
+  c->add_option("--output,-o", a->output, "Calibration file to write (.json or .csv)");
+  c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
+  return Command{c, [a]() { return run_session(*a); }};
+}
+
+}  // namespace imucal::cli

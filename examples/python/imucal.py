@@ -1,0 +1,1018 @@
+"""ctypes binding of libimucal's C API (libimucal_c): no compiled extension.
+
+The library is found through the environment variable IMUCAL_C_LIBRARY (a path), else by the
+usual names (libimucal_c.so.1, libimucal_c.so, ctypes.util.find_library("imucal_c")).
+
+Arrays are numpy arrays passed without copying: a sample array must be C-contiguous, of dtype
+float64 (float32 where named) and of shape (n, 3); a wrong one raises ValueError naming the
+argument. Every failure of the library raises ImucalError with its status and the detailed
+message of the C API. Angles are radians, as in the C API.
+
+    import numpy as np, imucal
+    cal = imucal.Calibration.load("cal.json")
+    calibrated = cal.apply(raw)                  # raw: (n, 3) float64 or float32
+    cal.apply(raw, out=raw)                      # in place
+"""
+import ctypes
+import ctypes.util
+import os
+
+import numpy as np
+
+__all__ = [
+    "ImucalError", "Calibration", "RecordingView", "StillDetection", "SixPosition",
+    "MultiPosition", "Ellipsoid", "PoseMonitor", "Placement", "block_stats", "tilt",
+    "inclination_between", "gram_schmidt", "pose_correction", "canonical_up", "version",
+    "TRIAD_ACCELEROMETER", "TRIAD_GYROSCOPE", "TRIAD_MAGNETOMETER", "Session",
+]
+
+# --------------------------------------------------------------------------- library
+
+
+def _load_library():
+    path = os.environ.get("IMUCAL_C_LIBRARY")
+    if path:
+        return ctypes.CDLL(path)
+    errors = []
+    for name in ("libimucal_c.so.1", "libimucal_c.so", ctypes.util.find_library("imucal_c")):
+        if not name:
+            continue
+        try:
+            return ctypes.CDLL(name)
+        except OSError as e:
+            errors.append(str(e))
+    raise OSError("libimucal_c not found: set IMUCAL_C_LIBRARY to its path (" + "; ".join(errors) + ")")
+
+
+_lib = _load_library()
+
+_d = ctypes.c_double
+_sz = ctypes.c_size_t
+_int = ctypes.c_int
+_vp = ctypes.c_void_p
+_pd = ctypes.POINTER(ctypes.c_double)
+_pf = ctypes.POINTER(ctypes.c_float)
+_psz = ctypes.POINTER(ctypes.c_size_t)
+_pcc = ctypes.POINTER(ctypes.c_char_p)
+
+TRIAD_ACCELEROMETER, TRIAD_GYROSCOPE, TRIAD_MAGNETOMETER = 0, 1, 2
+STATUS_NAMES = {0: "OK", 1: "INVALID_ARGUMENT", 2: "IO", 3: "PARSE", 4: "DEGENERATE",
+                5: "NOT_CONVERGED", 6: "OUT_OF_RANGE", 7: "UNSUPPORTED", 8: "NULL_POINTER",
+                9: "STRUCT_SIZE", 10: "OUT_OF_MEMORY", 11: "INTERNAL"}
+POSE_NAMES = ["+x up", "-x up", "+y up", "-y up", "+z up", "-z up"]
+
+
+class ImucalError(RuntimeError):
+    """A failure of libimucal: `status` (int, imucal_status), `status_name`, `message`."""
+
+    def __init__(self, status, message):
+        self.status = status
+        self.status_name = STATUS_NAMES.get(status, str(status))
+        self.message = message
+        super().__init__("%s: %s" % (self.status_name, message))
+
+
+def _fn(name, argtypes, restype=_int):
+    f = getattr(_lib, name)
+    f.argtypes = argtypes
+    f.restype = restype
+    return f
+
+
+_lib.imucal_last_error_message.restype = ctypes.c_char_p
+_lib.imucal_last_error_message.argtypes = []
+
+
+def _check(status):
+    if status != 0:
+        raise ImucalError(status, _lib.imucal_last_error_message().decode("utf-8", "replace"))
+
+
+def _str(p):
+    return p.decode("utf-8", "replace") if p else ""
+
+
+# --------------------------------------------------------------------------- structs
+
+
+class _Struct(ctypes.Structure):
+    """A C struct starting with struct_size (set on construction)."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.struct_size = ctypes.sizeof(self)
+
+    def to_dict(self):
+        out = {}
+        for name, ctype in self._fields_:
+            if name == "struct_size":
+                continue
+            v = getattr(self, name)
+            if isinstance(v, ctypes.Array):
+                v = np.array(v[:])
+            elif isinstance(v, bytes):
+                v = v.decode("utf-8", "replace")
+            elif isinstance(v, _Struct):
+                v = v.to_dict()
+            out[name] = v
+        return out
+
+
+def _S(name, fields):
+    return type(name, (_Struct,), {"_fields_": [("struct_size", _sz)] + fields})
+
+
+_BlockStats = _S("_BlockStats", [("count", _sz), ("mean", _d * 3), ("min", _d * 3), ("max", _d * 3),
+                                 ("std", _d * 3), ("u_a", _d * 3)])
+_GsOptions = _S("_GsOptions", [("gravity", _d), ("input_gravity", _d), ("magnitude_tolerance", _d),
+                               ("max_pose_error_deg", _d), ("min_pose_separation_deg", _d)])
+_GsInfo = _S("_GsInfo", [("bias", _d * 3), ("mounting_rotation", _d * 9), ("mounting_rpy_rad", _d * 3),
+                         ("mounting_angle_rad", _d), ("axis_angles_before_rad", _d * 3),
+                         ("axis_angles_after_rad", _d * 3), ("pose_error_before_rad", _d * 3)])
+_Tilt = _S("_Tilt", [("up", _d * 3), ("magnitude", _d), ("axis_to_vertical_rad", _d * 3),
+                     ("roll_rad", _d), ("pitch_rad", _d)])
+_RecordingView = _S("_RecordingView", [("count", _sz), ("t_s", _pd), ("accel", _pd), ("gyro", _pd),
+                                       ("mag", _pd)])
+_StillOptions = _S("_StillOptions", [("window_s", _d), ("min_duration_s", _d), ("accel_threshold", _d),
+                                     ("gyro_threshold", _d), ("use_gyro", _int), ("init_still_s", _d),
+                                     ("threshold_factor", _d), ("full_scale", _d), ("spike_sigma", _d)])
+_StillSummary = _S("_StillSummary", [("sample_rate_hz", _d), ("window_samples", _sz),
+                                     ("accel_threshold", _d), ("gyro_threshold", _d),
+                                     ("interval_count", _sz), ("rejected_count", _sz),
+                                     ("threshold_source", ctypes.c_char_p)])
+_StillInterval = _S("_StillInterval", [("begin", _sz), ("end", _sz), ("t_begin_s", _d), ("t_end_s", _d),
+                                       ("accel_mean", _d * 3), ("accel_std", _d * 3), ("has_gyro", _int),
+                                       ("gyro_mean", _d * 3), ("gyro_std", _d * 3)])
+_SixOptions = _S("_SixOptions", [("gravity", _d), ("input_gravity", _d), ("magnitude_tolerance", _d),
+                                 ("max_pose_error_deg", _d), ("max_pair_error_deg", _d),
+                                 ("warn_pose_error_deg", _d), ("warn_midpoint_spread", _d),
+                                 ("warn_residual", _d), ("bias_rule", _int), ("min_pose_s", _d)])
+_SixInfo = _S("_SixInfo", [("forward", _d * 9), ("bias_per_axis", _d * 3), ("bias_mean_of_six", _d * 3),
+                           ("midpoint_spread", _d), ("ferraris_R", _d * 9), ("ferraris_k", _d * 3),
+                           ("has_uncertainty", _int), ("u_bias", _d * 3), ("u_S", _d * 9),
+                           ("rms_before", _d), ("rms_after", _d), ("max_abs_after", _d),
+                           ("pose_error_before_rad", _d * 6), ("pose_error_after_rad", _d * 6),
+                           ("pair_error_rad", _d * 3), ("ls_forward", _d * 9), ("ls_bias", _d * 3),
+                           ("ls_rms_residual", _d * 3), ("from_recording", _int), ("segments", _sz * 12),
+                           ("intervals_per_pose", _sz * 6)])
+_MultiOptions = _S("_MultiOptions", [("gravity", _d), ("input_gravity", _d), ("weighting", _int),
+                                     ("min_distinct_deg", _d), ("min_coverage", _d),
+                                     ("max_function_evaluations", _int), ("tolerance", _d)])
+_MultiInfo = _S("_MultiInfo", [("parameters", _d * 9), ("covariance", _d * 81), ("std_dev", _d * 9),
+                               ("bias_sigma", _d * 3), ("bias_sigma_calibrated", _d * 3),
+                               ("scale_sigma_ppm", _d * 3), ("nonorthogonality_sigma_deg", _d * 3),
+                               ("nonorthogonality_deg", _d * 3), ("imu_tk_T", _d * 9), ("imu_tk_k", _d * 3),
+                               ("noise_known", _int), ("reduced_chi2", _d), ("iterations", _int),
+                               ("function_evaluations", _int), ("solver_runs", _int), ("final_cost", _d),
+                               ("initial_cost", _d), ("pose_count", _sz), ("distinct_directions", _sz),
+                               ("coverage", _d), ("octants_covered", _int), ("rms_before", _d),
+                               ("rms_after", _d), ("max_abs_after", _d),
+                               ("covariance_source", ctypes.c_char_p), ("solver_status", ctypes.c_char_p),
+                               ("initialisation", ctypes.c_char_p), ("still_intervals", _sz)])
+_EllOptions = _S("_EllOptions", [("target", _d), ("reject_sigma", _d), ("coplanar_tolerance", _d),
+                                 ("min_cell_fraction", _d), ("min_scatter_ratio", _d),
+                                 ("min_determinacy", _d), ("not_ellipsoid_rms", _d)])
+_Coverage = _S("_Coverage", [("directions", _sz), ("cells_hit", _sz), ("cells_total", _sz),
+                             ("cell_fraction", _d), ("scatter_eigenvalues", _d * 3), ("scatter_ratio", _d)])
+_EllInfo = _S("_EllInfo", [("coefficients", _d * 10), ("center", _d * 3), ("shape", _d * 9),
+                           ("a_inv", _d * 9), ("radii", _d * 3), ("axes", _d * 9),
+                           ("constraint_margin", _d), ("determinacy", _d), ("target", _d),
+                           ("mean_magnitude", _d), ("sigma_magnitude", _d), ("used", _sz),
+                           ("rejected_count", _sz), ("rms_before", _d), ("rms_after", _d),
+                           ("max_abs_after", _d), ("coverage", _Coverage), ("poor_coverage", _int)])
+_Correction = _S("_Correction", [("angle_rad", _d), ("axis", _d * 3), ("body_axis", _d * 3),
+                                 ("dominant_axis", _int), ("dominant_sign", _int),
+                                 ("axis_words", ctypes.c_char_p), ("body_words", ctypes.c_char_p)])
+_MonitorOptions = _S("_MonitorOptions", [("window_s", _d), ("sample_rate_hz", _d), ("max_sample_rate_hz", _d),
+                                         ("still_accel_variance", _d), ("still_gyro_variance", _d),
+                                         ("still_max_gyro_rate", _d), ("use_gyro", _int),
+                                         ("required_up", _d * 3), ("tolerance_rad", _d),
+                                         ("accel_calibration", _vp), ("gyro_calibration", _vp),
+                                         ("expected_magnitude", _d), ("spike_sigma", _d),
+                                         ("accel_full_scale", _d), ("gyro_full_scale", _d)])
+_Feedback = _S("_Feedback", [("t_s", _d), ("window_samples", _sz), ("window_full", _int),
+                             ("sample_rate_hz", _d), ("still", _int), ("still_duration_s", _d),
+                             ("accel_mean", _d * 3), ("accel_variance", _d), ("has_gyro", _int),
+                             ("gyro_mean", _d * 3), ("gyro_variance", _d), ("spikes", _sz),
+                             ("saturated", _sz), ("rejected_samples", ctypes.c_uint64),
+                             ("last_rejected", _int), ("required_up", _d * 3), ("tolerance_rad", _d),
+                             ("valid", _int), ("up", _d * 3), ("magnitude", _d), ("magnitude_error", _d),
+                             ("nearest_pose", _int), ("nearest_pose_angle_rad", _d), ("angle_rad", _d),
+                             ("within_tolerance", _int), ("abnormal", _int), ("placed_ok", _int),
+                             ("axis_to_vertical_rad", _d * 3), ("correction", _Correction)])
+_PlacementOptions = _S("_PlacementOptions", [("allow_unknown_sensors", _int)])
+_PlacementSummary = _S("_PlacementSummary", [("pass_", _int), ("sensor_count", _sz), ("joint_count", _sz),
+                                             ("list_count", _sz * 4), ("text", ctypes.c_char_p)])
+_SensorPlacement = _S("_SensorPlacement", [("name", ctypes.c_char_p), ("status", _int), ("pass_", _int),
+                                           ("measured_up", _d * 3), ("required_up", _d * 3),
+                                           ("error_rad", _d), ("tolerance_rad", _d), ("nearest_pose", _int),
+                                           ("correction", _Correction), ("message", ctypes.c_char_p)])
+_JointPlacement = _S("_JointPlacement", [("name", ctypes.c_char_p), ("sensor_a", ctypes.c_char_p),
+                                         ("sensor_b", ctypes.c_char_p), ("status", _int), ("pass_", _int),
+                                         ("inclination_rad", _d), ("expected_rad", _d), ("error_rad", _d),
+                                         ("tolerance_rad", _d), ("message", ctypes.c_char_p)])
+
+_SessionOptions = _S("_SessionOptions", [("method", _int), ("still_time_s", _d), ("tolerance_rad", _d),
+                                         ("min_separation_rad", _d), ("poses", _sz), ("any_order", _int),
+                                         ("settle_s", _d), ("repeat_rejection_s", _d), ("max_drift_rad", _d),
+                                         ("event_capacity", _sz), ("monitor", _vp), ("gravity", _d),
+                                         ("input_gravity", _d), ("has_gram_schmidt_bias", _int),
+                                         ("gram_schmidt_bias", _d * 3)])
+_SessionEvent = _S("_SessionEvent", [("kind", _int), ("t_s", _d), ("state", _int), ("pose", _int),
+                                     ("has_wanted", _int), ("wanted", _int), ("has_actual", _int),
+                                     ("actual", _int), ("up", _d * 3), ("angle_rad", _d), ("progress_pct", _d),
+                                     ("overall_pct", _d), ("captured_count", _int), ("required_count", _int),
+                                     ("reason", _int), ("residual_rms", _d), ("residual_max", _d),
+                                     ("message", ctypes.c_char * 200)])
+_SessionStatus = _S("_SessionStatus", [("state", _int), ("required_count", _int), ("captured_count", _int),
+                                       ("has_wanted", _int), ("wanted", _int), ("pending_events", _sz),
+                                       ("dropped_events", ctypes.c_uint64), ("missing", ctypes.c_char_p),
+                                       ("error", ctypes.c_char_p)])
+
+P = ctypes.POINTER
+_VP = P(_vp)
+_fn("imucal_version_number", [], ctypes.c_uint)
+_fn("imucal_version_string", [], ctypes.c_char_p)
+_fn("imucal_status_string", [_int], ctypes.c_char_p)
+_fn("imucal_calibration_create_identity", [_VP])
+_fn("imucal_calibration_create", [_pd, _pd, _VP])
+_fn("imucal_calibration_destroy", [_vp], None)
+_fn("imucal_calibration_get", [_vp, _pd, _pd])
+_fn("imucal_calibration_load", [ctypes.c_char_p, _int, _VP])
+_fn("imucal_calibration_save_json", [_vp, ctypes.c_char_p, _int, _d, ctypes.c_char_p])
+_fn("imucal_calibration_save_csv", [_vp, ctypes.c_char_p])
+_fn("imucal_calibration_apply", [_vp, _pd, _pd])
+_fn("imucal_calibration_apply_aos_f64", [_vp, _pd, _pd, _sz])
+_fn("imucal_calibration_apply_aos_f32", [_vp, _pf, _pf, _sz])
+_fn("imucal_calibration_apply_soa_f64", [_vp, _pd, _pd, _pd, _pd, _pd, _pd, _sz])
+_fn("imucal_calibration_apply_soa_f32", [_vp, _pf, _pf, _pf, _pf, _pf, _pf, _sz])
+_fn("imucal_calibration_inverse", [_vp, _VP])
+_fn("imucal_calibration_to_imu_tk", [_vp, _pd, _pd, _pd, _pd])
+_fn("imucal_calibration_to_ferraris", [_vp, _pd, _pd, _pd])
+_fn("imucal_calibration_from_ferraris", [_pd, _pd, _pd, _VP])
+_fn("imucal_block_stats_compute", [_pd, _sz, P(_BlockStats)])
+_fn("imucal_bias_three_pose", [_pd, _pd])
+_fn("imucal_bias_six_position", [_pd, _pd])
+_fn("imucal_gram_schmidt_options_init", [P(_GsOptions)], None)
+_fn("imucal_gram_schmidt_calibrate", [_pd, _pd, P(_GsOptions), _VP, P(_GsInfo)])
+_fn("imucal_tilt_from_accel", [_pd, P(_Tilt)])
+_fn("imucal_inclination_between", [_pd, _pd, _pd])
+_fn("imucal_still_options_init", [P(_StillOptions)], None)
+_fn("imucal_still_detect", [P(_RecordingView), P(_StillOptions), _VP])
+_fn("imucal_still_detection_destroy", [_vp], None)
+_fn("imucal_still_detection_summary", [_vp, P(_StillSummary)])
+_fn("imucal_still_detection_interval", [_vp, _sz, P(_StillInterval)])
+_fn("imucal_still_detection_rejected", [_vp, _sz, _psz, _psz, _pcc])
+_fn("imucal_six_position_options_init", [P(_SixOptions)], None)
+_fn("imucal_six_position_calibrate", [_pd, P(_SixOptions), _VP])
+_fn("imucal_six_position_run", [P(_RecordingView), P(_SixOptions), P(_StillOptions), _VP])
+_fn("imucal_six_position_destroy", [_vp], None)
+_fn("imucal_six_position_calibration", [_vp, _int, _VP])
+_fn("imucal_six_position_get_info", [_vp, P(_SixInfo)])
+_fn("imucal_six_position_warning_count", [_vp, _psz])
+_fn("imucal_six_position_warning", [_vp, _sz, _pcc])
+_fn("imucal_multi_position_options_init", [P(_MultiOptions)], None)
+_fn("imucal_multi_position_calibrate", [_pd, _pd, _psz, _sz, P(_MultiOptions), _VP])
+_fn("imucal_multi_position_run", [P(_RecordingView), P(_MultiOptions), P(_StillOptions), _VP])
+_fn("imucal_multi_position_destroy", [_vp], None)
+_fn("imucal_multi_position_calibration", [_vp, _VP])
+_fn("imucal_multi_position_get_info", [_vp, P(_MultiInfo)])
+_fn("imucal_multi_position_warning_count", [_vp, _psz])
+_fn("imucal_multi_position_warning", [_vp, _sz, _pcc])
+_fn("imucal_ellipsoid_options_init", [P(_EllOptions)], None)
+_fn("imucal_ellipsoid_options_magneto", [P(_EllOptions), _d], None)
+_fn("imucal_ellipsoid_options_calibrate3", [P(_EllOptions), _d], None)
+_fn("imucal_sphere_coverage_compute", [_pd, _sz, P(_Coverage)])
+_fn("imucal_ellipsoid_fit", [_pd, _sz, P(_EllOptions), _VP])
+_fn("imucal_ellipsoid_destroy", [_vp], None)
+_fn("imucal_ellipsoid_calibration", [_vp, _VP])
+_fn("imucal_ellipsoid_get_info", [_vp, P(_EllInfo)])
+_fn("imucal_ellipsoid_rejected", [_vp, _sz, _psz])
+_fn("imucal_ellipsoid_warning_count", [_vp, _psz])
+_fn("imucal_ellipsoid_warning", [_vp, _sz, _pcc])
+_fn("imucal_canonical_pose_name", [_int], ctypes.c_char_p)
+_fn("imucal_canonical_up", [_int, _pd])
+_fn("imucal_pose_correction_compute", [_pd, _pd, P(_Correction)])
+_fn("imucal_pose_monitor_options_init", [P(_MonitorOptions)], None)
+_fn("imucal_pose_monitor_options_set_units", [P(_MonitorOptions), _d, _d])
+_fn("imucal_pose_monitor_create", [P(_MonitorOptions), _VP])
+_fn("imucal_pose_monitor_destroy", [_vp], None)
+_fn("imucal_pose_monitor_push", [_vp, _d, _pd, _pd, P(_Feedback)])
+_fn("imucal_pose_monitor_push_batch", [_vp, _pd, _pd, _pd, _sz, P(_Feedback)])
+_fn("imucal_pose_monitor_feedback", [_vp, P(_Feedback)])
+_fn("imucal_pose_monitor_reset", [_vp])
+_fn("imucal_pose_monitor_capacity", [_vp, _psz])
+_fn("imucal_placement_options_init", [P(_PlacementOptions)], None)
+_fn("imucal_placement_load", [ctypes.c_char_p, P(_PlacementOptions), _VP])
+_fn("imucal_placement_parse", [ctypes.c_char_p, ctypes.c_char_p, P(_PlacementOptions), _VP])
+_fn("imucal_placement_destroy", [_vp], None)
+_fn("imucal_placement_model_size", [_vp, _psz, _psz])
+_fn("imucal_placement_sensor_name", [_vp, _sz, _pcc])
+_fn("imucal_placement_joint_name", [_vp, _sz, _pcc])
+_fn("imucal_placement_set_reading", [_vp, ctypes.c_char_p, _pd, _int])
+_fn("imucal_placement_set_monitor", [_vp, ctypes.c_char_p, _vp])
+_fn("imucal_placement_clear_readings", [_vp])
+_fn("imucal_placement_check", [_vp, P(_int)])
+_fn("imucal_placement_report_summary", [_vp, P(_PlacementSummary)])
+_fn("imucal_placement_report_sensor", [_vp, _sz, P(_SensorPlacement)])
+_fn("imucal_placement_report_joint", [_vp, _sz, P(_JointPlacement)])
+_fn("imucal_placement_report_list", [_vp, _int, _sz, _pcc])
+_fn("imucal_session_options_init", [P(_SessionOptions)], None)
+_fn("imucal_session_create", [P(_SessionOptions), _VP])
+_fn("imucal_session_destroy", [_vp], None)
+_fn("imucal_session_push", [_vp, _d, _pd, _pd, P(_int)])
+_fn("imucal_session_poll", [_vp, P(_SessionEvent), P(_int)])
+_fn("imucal_session_capture_now", [_vp])
+_fn("imucal_session_redo", [_vp, _int])
+_fn("imucal_session_cancel", [_vp])
+_fn("imucal_session_get_status", [_vp, P(_SessionStatus)])
+_fn("imucal_session_feedback", [_vp, P(_Feedback)])
+_fn("imucal_session_calibration", [_vp, _VP])
+
+# --------------------------------------------------------------------------- helpers
+
+
+def version():
+    """The loaded library's version string, e.g. "0.1.0"."""
+    return _str(_lib.imucal_version_string())
+
+
+def _samples(name, a, dtype=np.float64, cols=3, allow=(np.float64,)):
+    """Checks a caller's array for zero-copy use: C-contiguous, dtype in `allow`, shape (n, cols)."""
+    if not isinstance(a, np.ndarray):
+        raise ValueError("%s must be a numpy array, not %s" % (name, type(a).__name__))
+    if a.dtype not in [np.dtype(t) for t in allow]:
+        raise ValueError("%s has dtype %s; expected %s" % (name, a.dtype, " or ".join(np.dtype(t).name for t in allow)))
+    if cols is None:
+        if a.ndim != 1:
+            raise ValueError("%s must have shape (n,), not %s" % (name, a.shape))
+    elif a.ndim != 2 or a.shape[1] != cols:
+        raise ValueError("%s must have shape (n, %d), not %s" % (name, cols, a.shape))
+    if not a.flags["C_CONTIGUOUS"]:
+        raise ValueError("%s must be C-contiguous (use np.ascontiguousarray)" % name)
+    return a
+
+
+def _ptr(a):
+    return a.ctypes.data_as(_pf if a.dtype == np.float32 else _pd)
+
+
+def _vec(name, v, n=3):
+    a = np.ascontiguousarray(v, dtype=np.float64).reshape(-1)
+    if a.size != n:
+        raise ValueError("%s must hold %d numbers, not %d" % (name, n, a.size))
+    return a
+
+
+def _bytes(s):
+    return os.fsencode(s) if not isinstance(s, bytes) else s
+
+
+def _set_fields(struct, kw, what):
+    for k, v in kw.items():
+        if k == "struct_size" or k not in dict(struct._fields_):
+            raise TypeError("unknown %s option %r" % (what, k))
+        f = getattr(struct, k)
+        if isinstance(f, ctypes.Array):
+            f[:] = list(_vec(k, v, len(f)))
+        else:
+            setattr(struct, k, v)
+    return struct
+
+
+class _Handle:
+    _destroy = None
+
+    def __init__(self, handle):
+        self._h = handle
+
+    def close(self):
+        """Releases the C handle now (otherwise when the object is collected)."""
+        if getattr(self, "_h", None):
+            type(self)._destroy(self._h)
+            self._h = None
+
+    def __del__(self):
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _warnings(self, count_fn, get_fn):
+        n = _sz()
+        _check(count_fn(self._h, ctypes.byref(n)))
+        out = []
+        for i in range(n.value):
+            p = ctypes.c_char_p()
+            _check(get_fn(self._h, i, ctypes.byref(p)))
+            out.append(_str(p.value))
+        return out
+
+
+def _new(create, *args):
+    h = _vp()
+    _check(create(*args, ctypes.byref(h)))
+    return h
+
+
+# --------------------------------------------------------------------------- calibration
+
+
+class Calibration(_Handle):
+    """A triad calibration: calibrated = S (raw - b)."""
+
+    _destroy = _lib.imucal_calibration_destroy
+
+    def __init__(self, S=None, b=None, _handle=None):
+        if _handle is not None:
+            super().__init__(_handle)
+        elif S is None and b is None:
+            super().__init__(_new(_lib.imucal_calibration_create_identity))
+        else:
+            S = _vec("S", S, 9)
+            b = _vec("b", np.zeros(3) if b is None else b, 3)
+            super().__init__(_new(_lib.imucal_calibration_create, _ptr(S), _ptr(b)))
+
+    @classmethod
+    def load(cls, path, triad=TRIAD_ACCELEROMETER):
+        """Loads one triad of a JSON calibration file or the reference CSV."""
+        return cls(_handle=_new(_lib.imucal_calibration_load, _bytes(path), triad))
+
+    @classmethod
+    def from_ferraris(cls, R, k, b):
+        """A calibration from the Ferraris form calibrated = R^-1 K^-1 (raw - b)."""
+        R, k, b = _vec("R", R, 9), _vec("k", k), _vec("b", b)
+        return cls(_handle=_new(_lib.imucal_calibration_from_ferraris, _ptr(R), _ptr(k), _ptr(b)))
+
+    @property
+    def S(self):
+        S = np.zeros(9)
+        _check(_lib.imucal_calibration_get(self._h, _ptr(S), None))
+        return S.reshape(3, 3)
+
+    @property
+    def b(self):
+        b = np.zeros(3)
+        _check(_lib.imucal_calibration_get(self._h, None, _ptr(b)))
+        return b
+
+    def save_json(self, path, triad=TRIAD_ACCELEROMETER, gravity=1.0, method=""):
+        _check(_lib.imucal_calibration_save_json(self._h, _bytes(path), triad, gravity, method.encode()))
+
+    def save_csv(self, path):
+        _check(_lib.imucal_calibration_save_csv(self._h, _bytes(path)))
+
+    def apply(self, samples, out=None):
+        """Applies to samples of shape (n, 3) (float64 or float32; also a single 3-vector).
+        out: None (a new array) or a C-contiguous array of the same shape and dtype, which may
+        be `samples` itself (in place). Returns out."""
+        if isinstance(samples, np.ndarray) and samples.ndim == 1 and samples.shape == (3,) and out is None:
+            return self.apply(samples.reshape(1, 3).astype(np.float64, copy=True))[0]
+        _samples("samples", samples, allow=(np.float64, np.float32))
+        if out is None:
+            out = np.empty_like(samples)
+        _samples("out", out, allow=(samples.dtype.type,))
+        if out.shape != samples.shape:
+            raise ValueError("out has shape %s, samples %s" % (out.shape, samples.shape))
+        f = _lib.imucal_calibration_apply_aos_f32 if samples.dtype == np.float32 else _lib.imucal_calibration_apply_aos_f64
+        _check(f(self._h, _ptr(samples), _ptr(out), samples.shape[0]))
+        return out
+
+    def apply_soa(self, x, y, z, out=None):
+        """Applies to separate x, y, z arrays (1-D, same length and dtype, float64 or float32).
+        out: None or a tuple of three arrays (each may be its input). Returns (x', y', z')."""
+        for name, a in (("x", x), ("y", y), ("z", z)):
+            _samples(name, a, cols=None, allow=(np.float64, np.float32))
+            if a.shape != x.shape or a.dtype != x.dtype:
+                raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, x.shape, x.dtype))
+        if out is None:
+            out = (np.empty_like(x), np.empty_like(y), np.empty_like(z))
+        for name, a in zip(("out[0]", "out[1]", "out[2]"), out):
+            _samples(name, a, cols=None, allow=(x.dtype.type,))
+            if a.shape != x.shape:
+                raise ValueError("%s has shape %s, x %s" % (name, a.shape, x.shape))
+        f = _lib.imucal_calibration_apply_soa_f32 if x.dtype == np.float32 else _lib.imucal_calibration_apply_soa_f64
+        _check(f(self._h, _ptr(x), _ptr(y), _ptr(z), _ptr(out[0]), _ptr(out[1]), _ptr(out[2]), x.shape[0]))
+        return out
+
+    def inverse(self):
+        return Calibration(_handle=_new(_lib.imucal_calibration_inverse, self._h))
+
+    def to_imu_tk(self):
+        """(T, k, b, frame_rotation) with S = Q T K."""
+        T, k, b, Q = np.zeros(9), np.zeros(3), np.zeros(3), np.zeros(9)
+        _check(_lib.imucal_calibration_to_imu_tk(self._h, _ptr(T), _ptr(k), _ptr(b), _ptr(Q)))
+        return T.reshape(3, 3), k, b, Q.reshape(3, 3)
+
+    def to_ferraris(self):
+        """(R, k, b) with calibrated = R^-1 K^-1 (raw - b)."""
+        R, k, b = np.zeros(9), np.zeros(3), np.zeros(3)
+        _check(_lib.imucal_calibration_to_ferraris(self._h, _ptr(R), _ptr(k), _ptr(b)))
+        return R.reshape(3, 3), k, b
+
+
+def _calibration_from(getter, h, *args):
+    return Calibration(_handle=_new(getter, h, *args))
+
+
+def block_stats(samples):
+    """Per-axis statistics (dict: count, mean, min, max, std, u_a) of (n, 3) float64 samples."""
+    _samples("samples", samples)
+    st = _BlockStats()
+    _check(_lib.imucal_block_stats_compute(_ptr(samples), samples.shape[0], ctypes.byref(st)))
+    return st.to_dict()
+
+
+def bias_three_pose(pose_means):
+    m = _vec("pose_means", pose_means, 9)
+    b = np.zeros(3)
+    _check(_lib.imucal_bias_three_pose(_ptr(m), _ptr(b)))
+    return b
+
+
+def bias_six_position(pose_means):
+    m = _vec("pose_means", pose_means, 18)
+    b = np.zeros(3)
+    _check(_lib.imucal_bias_six_position(_ptr(m), _ptr(b)))
+    return b
+
+
+def gram_schmidt(pose_means, bias=None, **options):
+    """Gram-Schmidt 3-pose calibration from the +X, +Y, +Z up means (3 x 3). Returns
+    (Calibration, info dict). options: gravity, input_gravity, magnitude_tolerance, ..."""
+    m = _vec("pose_means", pose_means, 9)
+    o = _GsOptions()
+    _lib.imucal_gram_schmidt_options_init(ctypes.byref(o))
+    _set_fields(o, options, "gram-schmidt")
+    info = _GsInfo()
+    b = None if bias is None else _vec("bias", bias)
+    h = _vp()
+    _check(_lib.imucal_gram_schmidt_calibrate(_ptr(m), None if b is None else _ptr(b), ctypes.byref(o),
+                                              ctypes.byref(h), ctypes.byref(info)))
+    return Calibration(_handle=h), info.to_dict()
+
+
+def tilt(accel):
+    """Tilt of a still sensor (dict: up, magnitude, axis_to_vertical_rad, roll_rad, pitch_rad)."""
+    a = _vec("accel", accel)
+    t = _Tilt()
+    _check(_lib.imucal_tilt_from_accel(_ptr(a), ctypes.byref(t)))
+    return t.to_dict()
+
+
+def inclination_between(accel_a, accel_b):
+    a, b = _vec("accel_a", accel_a), _vec("accel_b", accel_b)
+    r = _d()
+    _check(_lib.imucal_inclination_between(_ptr(a), _ptr(b), ctypes.byref(r)))
+    return r.value
+
+
+# --------------------------------------------------------------------------- recordings
+
+
+class RecordingView:
+    """A recording over numpy arrays (not copied by Python; the library copies during a call).
+    t_s: (n,) float64; accel, gyro, mag: (n, 3) float64 (gyro and mag optional)."""
+
+    def __init__(self, t_s, accel, gyro=None, mag=None):
+        _samples("t_s", t_s, cols=None)
+        _samples("accel", accel)
+        n = t_s.shape[0]
+        if accel.shape[0] != n:
+            raise ValueError("accel has %d samples, t_s %d" % (accel.shape[0], n))
+        for name, a in (("gyro", gyro), ("mag", mag)):
+            if a is not None:
+                _samples(name, a)
+                if a.shape[0] != n:
+                    raise ValueError("%s has %d samples, t_s %d" % (name, a.shape[0], n))
+        self._keep = (t_s, accel, gyro, mag)
+        self.view = _RecordingView(count=n, t_s=_ptr(t_s), accel=_ptr(accel),
+                                   gyro=_ptr(gyro) if gyro is not None else None,
+                                   mag=_ptr(mag) if mag is not None else None)
+
+
+def _still_options(still):
+    o = _StillOptions()
+    _lib.imucal_still_options_init(ctypes.byref(o))
+    return _set_fields(o, still or {}, "still")
+
+
+class StillDetection(_Handle):
+    """Still intervals of a recording: .summary (dict), .intervals (list of dicts), .rejected."""
+
+    _destroy = _lib.imucal_still_detection_destroy
+
+    def __init__(self, recording, **options):
+        o = _still_options(options)
+        super().__init__(_new(_lib.imucal_still_detect, ctypes.byref(recording.view), ctypes.byref(o)))
+        s = _StillSummary()
+        _check(_lib.imucal_still_detection_summary(self._h, ctypes.byref(s)))
+        self.summary = s.to_dict()
+        self.intervals = []
+        for i in range(s.interval_count):
+            iv = _StillInterval()
+            _check(_lib.imucal_still_detection_interval(self._h, i, ctypes.byref(iv)))
+            self.intervals.append(iv.to_dict())
+        self.rejected = []
+        for i in range(s.rejected_count):
+            b, e, r = _sz(), _sz(), ctypes.c_char_p()
+            _check(_lib.imucal_still_detection_rejected(self._h, i, ctypes.byref(b), ctypes.byref(e), ctypes.byref(r)))
+            self.rejected.append({"begin": b.value, "end": e.value, "reason": _str(r.value)})
+
+
+# --------------------------------------------------------------------------- methods
+
+
+class SixPosition(_Handle):
+    """Six-position calibration (closed form and least squares). Build with from_means() or
+    from_recording(); .calibration(least_squares=False), .info (dict), .warnings."""
+
+    _destroy = _lib.imucal_six_position_destroy
+
+    @staticmethod
+    def _options(options):
+        o = _SixOptions()
+        _lib.imucal_six_position_options_init(ctypes.byref(o))
+        return _set_fields(o, options, "six-position")
+
+    @classmethod
+    def from_means(cls, pose_means, **options):
+        """pose_means: (6, 3), order +X, -X, +Y, -Y, +Z, -Z up."""
+        m = _vec("pose_means", pose_means, 18)
+        o = cls._options(options)
+        return cls(_new(_lib.imucal_six_position_calibrate, _ptr(m), ctypes.byref(o)))
+
+    @classmethod
+    def from_recording(cls, recording, still=None, **options):
+        o, so = cls._options(options), _still_options(still)
+        return cls(_new(_lib.imucal_six_position_run, ctypes.byref(recording.view), ctypes.byref(o), ctypes.byref(so)))
+
+    def calibration(self, least_squares=False):
+        return _calibration_from(_lib.imucal_six_position_calibration, self._h, 1 if least_squares else 0)
+
+    @property
+    def info(self):
+        i = _SixInfo()
+        _check(_lib.imucal_six_position_get_info(self._h, ctypes.byref(i)))
+        return i.to_dict()
+
+    @property
+    def warnings(self):
+        return self._warnings(_lib.imucal_six_position_warning_count, _lib.imucal_six_position_warning)
+
+
+class MultiPosition(_Handle):
+    """Multi-position calibration; from_means() or from_recording(); .calibration(), .info, .warnings."""
+
+    _destroy = _lib.imucal_multi_position_destroy
+
+    @staticmethod
+    def _options(options):
+        o = _MultiOptions()
+        _lib.imucal_multi_position_options_init(ctypes.byref(o))
+        if "weighting" in options and isinstance(options["weighting"], str):
+            options = dict(options, weighting={"uniform": 0, "efficient": 1}[options["weighting"]])
+        return _set_fields(o, options, "multi-position")
+
+    @classmethod
+    def from_means(cls, means, u_a=None, counts=None, **options):
+        """means: (n, 3) float64 pose means; u_a: None or (n, 3) their uncertainties; counts: None or n ints."""
+        _samples("means", means)
+        n = means.shape[0]
+        if u_a is not None:
+            _samples("u_a", u_a)
+            if u_a.shape[0] != n:
+                raise ValueError("u_a has %d rows, means %d" % (u_a.shape[0], n))
+        c = None
+        if counts is not None:
+            c = np.ascontiguousarray(counts, dtype=np.uintp)
+            if c.shape != (n,):
+                raise ValueError("counts must hold %d counts, not shape %s" % (n, c.shape))
+        o = cls._options(options)
+        return cls(_new(_lib.imucal_multi_position_calibrate, _ptr(means), None if u_a is None else _ptr(u_a),
+                        None if c is None else c.ctypes.data_as(_psz), n, ctypes.byref(o)))
+
+    @classmethod
+    def from_recording(cls, recording, still=None, **options):
+        o, so = cls._options(options), _still_options(still)
+        return cls(_new(_lib.imucal_multi_position_run, ctypes.byref(recording.view), ctypes.byref(o), ctypes.byref(so)))
+
+    def calibration(self):
+        return _calibration_from(_lib.imucal_multi_position_calibration, self._h)
+
+    @property
+    def info(self):
+        i = _MultiInfo()
+        _check(_lib.imucal_multi_position_get_info(self._h, ctypes.byref(i)))
+        d = i.to_dict()
+        d["covariance"] = d["covariance"].reshape(9, 9)
+        return d
+
+    @property
+    def warnings(self):
+        return self._warnings(_lib.imucal_multi_position_warning_count, _lib.imucal_multi_position_warning)
+
+
+class Ellipsoid(_Handle):
+    """Ellipsoid fit (accelerometer turned slowly, magnetometer waved around).
+    preset: None, "magneto" (with reject_sigma) or "calibrate3" (with target)."""
+
+    _destroy = _lib.imucal_ellipsoid_destroy
+
+    def __init__(self, points, preset=None, **options):
+        _samples("points", points)
+        o = _EllOptions()
+        if preset == "magneto":
+            _lib.imucal_ellipsoid_options_magneto(ctypes.byref(o), options.pop("reject_sigma", 2.0))
+        elif preset == "calibrate3":
+            _lib.imucal_ellipsoid_options_calibrate3(ctypes.byref(o), options.pop("target", 1000.0))
+        elif preset is None:
+            _lib.imucal_ellipsoid_options_init(ctypes.byref(o))
+        else:
+            raise ValueError("preset must be None, 'magneto' or 'calibrate3', not %r" % (preset,))
+        _set_fields(o, options, "ellipsoid")
+        super().__init__(_new(_lib.imucal_ellipsoid_fit, _ptr(points), points.shape[0], ctypes.byref(o)))
+
+    def calibration(self):
+        return _calibration_from(_lib.imucal_ellipsoid_calibration, self._h)
+
+    @property
+    def info(self):
+        i = _EllInfo()
+        _check(_lib.imucal_ellipsoid_get_info(self._h, ctypes.byref(i)))
+        return i.to_dict()
+
+    @property
+    def rejected(self):
+        out = []
+        for i in range(self.info["rejected_count"]):
+            p = _sz()
+            _check(_lib.imucal_ellipsoid_rejected(self._h, i, ctypes.byref(p)))
+            out.append(p.value)
+        return out
+
+    @property
+    def warnings(self):
+        return self._warnings(_lib.imucal_ellipsoid_warning_count, _lib.imucal_ellipsoid_warning)
+
+
+# --------------------------------------------------------------------------- poses, monitor
+
+
+def canonical_up(pose):
+    up = np.zeros(3)
+    _check(_lib.imucal_canonical_up(pose, _ptr(up)))
+    return up
+
+
+def pose_correction(measured_up, required_up):
+    """The rotation bringing measured_up onto required_up (dict: angle_rad, axis, body_axis, ...)."""
+    m, r = _vec("measured_up", measured_up), _vec("required_up", required_up)
+    c = _Correction()
+    _check(_lib.imucal_pose_correction_compute(_ptr(m), _ptr(r), ctypes.byref(c)))
+    return c.to_dict()
+
+
+class PoseMonitor(_Handle):
+    """Sliding-window pose monitor. Options as in imucal_pose_monitor_options (window_s,
+    sample_rate_hz, required_up, tolerance_rad, ...); accel_calibration/gyro_calibration take
+    Calibration objects; units=(accel_units_per_g, gyro_units_per_dps) scales the defaults."""
+
+    _destroy = _lib.imucal_pose_monitor_destroy
+
+    def __init__(self, accel_calibration=None, gyro_calibration=None, units=None, **options):
+        o = _MonitorOptions()
+        _lib.imucal_pose_monitor_options_init(ctypes.byref(o))
+        if units is not None:
+            _check(_lib.imucal_pose_monitor_options_set_units(ctypes.byref(o), units[0], units[1]))
+        _set_fields(o, options, "pose monitor")
+        if accel_calibration is not None:
+            o.accel_calibration = accel_calibration._h
+        if gyro_calibration is not None:
+            o.gyro_calibration = gyro_calibration._h
+        super().__init__(_new(_lib.imucal_pose_monitor_create, ctypes.byref(o)))
+
+    def push(self, t_s, accel, gyro=None):
+        """One sample; returns the feedback dict. A non-finite sample raises ImucalError
+        (INVALID_ARGUMENT) and is counted in rejected_samples."""
+        a = _vec("accel", accel)
+        g = None if gyro is None else _vec("gyro", gyro)
+        fb = _Feedback()
+        _check(_lib.imucal_pose_monitor_push(self._h, t_s, _ptr(a), None if g is None else _ptr(g), ctypes.byref(fb)))
+        return fb.to_dict()
+
+    def push_batch(self, t_s, accel, gyro=None):
+        """n samples from arrays (t_s (n,) or None in fixed-rate mode; accel, gyro (n, 3));
+        returns the feedback after the last."""
+        _samples("accel", accel)
+        n = accel.shape[0]
+        if t_s is not None:
+            _samples("t_s", t_s, cols=None)
+            if t_s.shape[0] != n:
+                raise ValueError("t_s has %d samples, accel %d" % (t_s.shape[0], n))
+        if gyro is not None:
+            _samples("gyro", gyro)
+            if gyro.shape[0] != n:
+                raise ValueError("gyro has %d samples, accel %d" % (gyro.shape[0], n))
+        fb = _Feedback()
+        _check(_lib.imucal_pose_monitor_push_batch(self._h, None if t_s is None else _ptr(t_s), _ptr(accel),
+                                                   None if gyro is None else _ptr(gyro), n, ctypes.byref(fb)))
+        return fb.to_dict()
+
+    @property
+    def feedback(self):
+        fb = _Feedback()
+        _check(_lib.imucal_pose_monitor_feedback(self._h, ctypes.byref(fb)))
+        return fb.to_dict()
+
+    def reset(self):
+        _check(_lib.imucal_pose_monitor_reset(self._h))
+
+    @property
+    def capacity(self):
+        c = _sz()
+        _check(_lib.imucal_pose_monitor_capacity(self._h, ctypes.byref(c)))
+        return c.value
+
+
+# --------------------------------------------------------------------------- placement
+
+SENSOR_STATUS = ["ok", "out of tolerance", "moving", "missing", "invalid reading"]
+JOINT_STATUS = ["ok", "out of tolerance", "not checked"]
+_LISTS = ["unknown", "missing", "moving", "invalid"]
+
+
+class Placement(_Handle):
+    """A placement model and its check. Placement.load(path) or Placement.parse(text)."""
+
+    _destroy = _lib.imucal_placement_destroy
+
+    @staticmethod
+    def _options(allow_unknown_sensors):
+        o = _PlacementOptions()
+        _lib.imucal_placement_options_init(ctypes.byref(o))
+        o.allow_unknown_sensors = 1 if allow_unknown_sensors else 0
+        return o
+
+    @classmethod
+    def load(cls, path, allow_unknown_sensors=False):
+        o = cls._options(allow_unknown_sensors)
+        return cls(_new(_lib.imucal_placement_load, _bytes(path), ctypes.byref(o)))
+
+    @classmethod
+    def parse(cls, text, source_name="<string>", allow_unknown_sensors=False):
+        o = cls._options(allow_unknown_sensors)
+        return cls(_new(_lib.imucal_placement_parse, text.encode(), source_name.encode(), ctypes.byref(o)))
+
+    def _names(self, fn, count):
+        out = []
+        for i in range(count):
+            p = ctypes.c_char_p()
+            _check(fn(self._h, i, ctypes.byref(p)))
+            out.append(_str(p.value))
+        return out
+
+    @property
+    def sensors(self):
+        n = _sz()
+        _check(_lib.imucal_placement_model_size(self._h, ctypes.byref(n), None))
+        return self._names(_lib.imucal_placement_sensor_name, n.value)
+
+    @property
+    def joints(self):
+        n = _sz()
+        _check(_lib.imucal_placement_model_size(self._h, None, ctypes.byref(n)))
+        return self._names(_lib.imucal_placement_joint_name, n.value)
+
+    def set_reading(self, sensor, accel_mean, still=True):
+        a = _vec("accel_mean", accel_mean)
+        _check(_lib.imucal_placement_set_reading(self._h, sensor.encode(), _ptr(a), 1 if still else 0))
+
+    def set_monitor(self, sensor, monitor):
+        _check(_lib.imucal_placement_set_monitor(self._h, sensor.encode(), monitor._h))
+
+    def clear_readings(self):
+        _check(_lib.imucal_placement_clear_readings(self._h))
+
+    def check(self):
+        """Runs the check; returns a report dict: pass, text, sensors, joints, unknown,
+        missing, moving, invalid (the strings are copied)."""
+        p = _int()
+        _check(_lib.imucal_placement_check(self._h, ctypes.byref(p)))
+        s = _PlacementSummary()
+        _check(_lib.imucal_placement_report_summary(self._h, ctypes.byref(s)))
+        rep = {"pass": bool(s.pass_), "text": _str(s.text), "sensors": [], "joints": []}
+        for i in range(s.sensor_count):
+            r = _SensorPlacement()
+            _check(_lib.imucal_placement_report_sensor(self._h, i, ctypes.byref(r)))
+            d = r.to_dict()
+            d["pass"] = bool(d.pop("pass_"))
+            d["status_name"] = SENSOR_STATUS[d["status"]]
+            rep["sensors"].append(d)
+        for i in range(s.joint_count):
+            r = _JointPlacement()
+            _check(_lib.imucal_placement_report_joint(self._h, i, ctypes.byref(r)))
+            d = r.to_dict()
+            d["pass"] = bool(d.pop("pass_"))
+            d["status_name"] = JOINT_STATUS[d["status"]]
+            rep["joints"].append(d)
+        for li, name in enumerate(_LISTS):
+            out = []
+            for i in range(s.list_count[li]):
+                q = ctypes.c_char_p()
+                _check(_lib.imucal_placement_report_list(self._h, li, i, ctypes.byref(q)))
+                out.append(_str(q.value))
+            rep[name] = out
+        return rep
+
+
+# --------------------------------------------------------------------------- session
+
+SESSION_METHODS = {"gram-schmidt": 0, "six-position": 1, "multi-position": 2}
+SESSION_STATES = ["waiting", "capturing", "done", "failed", "cancelled"]
+SESSION_EVENTS = ["state", "wanted", "progress", "captured", "rejected", "done", "failed"]
+
+
+class Session(_Handle):
+    """A guided calibration session. method: "gram-schmidt", "six-position" (default) or
+    "multi-position"; other options as imucal_session_options (still_time_s, tolerance_rad,
+    poses, gravity, input_gravity, ...); monitor: a dict of pose monitor options for the still
+    detection. push() feeds samples; poll()/events() return the events as dicts."""
+
+    _destroy = _lib.imucal_session_destroy
+
+    def __init__(self, method="six-position", monitor=None, gram_schmidt_bias=None, **options):
+        o = _SessionOptions()
+        _lib.imucal_session_options_init(ctypes.byref(o))
+        if method not in SESSION_METHODS:
+            raise ValueError("method must be one of %s, not %r" % (", ".join(SESSION_METHODS), method))
+        o.method = SESSION_METHODS[method]
+        _set_fields(o, options, "session")
+        mo = None
+        if monitor is not None:
+            mo = _MonitorOptions()
+            _lib.imucal_pose_monitor_options_init(ctypes.byref(mo))
+            _set_fields(mo, monitor, "pose monitor")
+            o.monitor = ctypes.cast(ctypes.pointer(mo), _vp)
+        if gram_schmidt_bias is not None:
+            o.has_gram_schmidt_bias = 1
+            o.gram_schmidt_bias[:] = list(_vec("gram_schmidt_bias", gram_schmidt_bias))
+        super().__init__(_new(_lib.imucal_session_create, ctypes.byref(o)))
+
+    def push(self, t_s, accel, gyro=None):
+        """One raw sample; returns the state name after it."""
+        a = _vec("accel", accel)
+        g = None if gyro is None else _vec("gyro", gyro)
+        st = _int()
+        _check(_lib.imucal_session_push(self._h, t_s, _ptr(a), None if g is None else _ptr(g), ctypes.byref(st)))
+        return SESSION_STATES[st.value]
+
+    def poll(self):
+        """The next event as a dict (kind named in "kind_name"), or None when the queue is empty."""
+        ev, has = _SessionEvent(), _int()
+        _check(_lib.imucal_session_poll(self._h, ctypes.byref(ev), ctypes.byref(has)))
+        if not has.value:
+            return None
+        d = ev.to_dict()
+        d["kind_name"] = SESSION_EVENTS[d["kind"]]
+        d["state_name"] = SESSION_STATES[d["state"]]
+        return d
+
+    def events(self):
+        """Every queued event, oldest first."""
+        out = []
+        while True:
+            e = self.poll()
+            if e is None:
+                return out
+            out.append(e)
+
+    def capture_now(self):
+        _check(_lib.imucal_session_capture_now(self._h))
+
+    def redo(self, pose):
+        _check(_lib.imucal_session_redo(self._h, pose))
+
+    def cancel(self):
+        _check(_lib.imucal_session_cancel(self._h))
+
+    @property
+    def status(self):
+        s = _SessionStatus()
+        _check(_lib.imucal_session_get_status(self._h, ctypes.byref(s)))
+        d = s.to_dict()
+        d["state_name"] = SESSION_STATES[d["state"]]
+        return d
+
+    @property
+    def feedback(self):
+        fb = _Feedback()
+        _check(_lib.imucal_session_feedback(self._h, ctypes.byref(fb)))
+        return fb.to_dict()
+
+    def calibration(self):
+        """The calibration of a done session (ImucalError OUT_OF_RANGE before)."""
+        return _calibration_from(_lib.imucal_session_calibration, self._h)

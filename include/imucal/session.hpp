@@ -1,0 +1,482 @@
+/// @file session.hpp
+/// @brief The guided calibration session: a state machine that is fed a live
+///        stream of samples, announces the pose it wants next, captures each
+///        pose automatically once the sensor has been still in it long
+///        enough, rejects wrong, repeated, tilted and disturbed poses with a
+///        reason, and computes the calibration when all poses are in.
+///
+/// ## Procedures
+///  - **gram-schmidt** (3 poses): +x, +y, +z up on a levelled table; the
+///    calibration is gram_schmidt_calibrate() with the 3-pose bias rule (or a
+///    given bias). A still pose with a negative axis up is a wrong pose.
+///  - **six-position** (6 poses): +x, -x, +y, -y, +z, -z up;
+///    six_position_calibrate() from the pose statistics.
+///  - **multi-position** (N >= 9 poses, default 12): any still direction at
+///    least `min_separation_rad` (default 30 deg) from every captured one;
+///    calibrate_multi_position() from the pose statistics.
+///
+/// Pose indices are those of the method: gram-schmidt 0..2 = +x, +y, +z up;
+/// six-position 0..5 = +x, -x, +y, -y, +z, -z up (the order of
+/// six_position.hpp and of CanonicalPose); multi-position 0..N-1 in capture
+/// order.
+///
+/// **Order.** The session announces the first missing pose of the method's
+/// order, but by default (`SessionOptions::any_order`) it captures any of the
+/// method's missing canonical poses the sensor is held still in, and then
+/// announces the next missing one. With `any_order = false` only the
+/// announced pose is captured and another missing pose is a wrong pose.
+///
+/// ## How a pose is judged
+/// A PoseMonitor (sliding window, `SessionOptions::monitor`) says whether
+/// the sensor is still; a window holding a spike or a saturated sample
+/// counts as moving. While still, the up direction of the window (its
+/// accelerometer mean, after the monitor's optional calibration) is
+/// classified:
+///  - gram-schmidt / six-position: the nearest canonical pose P
+///    (nearest_canonical_pose()). P not one of the method's poses, or (with
+///    `any_order = false`) not the announced one: **wrong pose**. P already
+///    captured: **pose already captured**. P farther than `tolerance_rad`
+///    from its axis: **too far from the required direction**. Otherwise P is
+///    captured.
+///  - multi-position: closer than `min_separation_rad` to a captured
+///    direction: **pose already captured** (naming the nearest one).
+///    Otherwise the direction is captured.
+///
+/// An acceptable pose starts a capture at once: the raw accelerometer samples
+/// are accumulated (RunningStats) until they span `still_time_s` (from the
+/// first to the last sample), with progress events every 10 %. The capture is
+/// **rejected as moved during capture**, and starts again from zero when the
+/// sensor is still again, if the window stops being still (motion, a jolt),
+/// if its up direction drifts more than `max_drift_rad` from where the
+/// capture began, or if the pose stops being acceptable.
+///
+/// The other rejections are given only after the sensor has been still for
+/// `settle_s` (as PoseFeedback::still_duration_s counts), so that turning
+/// through poses gives none, and the same rejection (reason and pose) is
+/// repeated at most every `repeat_rejection_s` while it persists. After a
+/// capture nothing is rejected until the sensor has moved.
+///
+/// When the last pose is captured the calibration is computed; its
+/// CalibrationQuality comes from compute_quality() on the pose means (the
+/// methods' own for six- and multi-position). A method error ends the
+/// session in the failed state with the message; redo() reopens it.
+///
+/// ## Events
+/// Everything the session does comes out as SessionEvent values, plain data
+/// (trivially copyable, a fixed-size message) kept in a bounded queue that
+/// the consumer empties with poll() or drain(); when it is full the oldest
+/// event is dropped and counted (dropped_events()).
+///
+/// ## Real time
+/// create() allocates everything (the monitor's ring buffer, the event queue,
+/// room for every capture). push() does not allocate, except in the push
+/// that completes the last pose (the calibration is computed there).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "imucal/calibration.hpp"
+#include "imucal/gram_schmidt.hpp"
+#include "imucal/multi_position.hpp"
+#include "imucal/pose_monitor.hpp"
+#include "imucal/quality.hpp"
+#include "imucal/result.hpp"
+#include "imucal/six_position.hpp"
+#include "imucal/statistics.hpp"
+#include "imucal/types.hpp"
+
+namespace imucal {
+
+/// The calibration procedure a session guides. Numbered explicitly, only ever
+/// appended to (the C API mirrors these numbers).
+enum class SessionMethod : int {
+  gram_schmidt = 0,    ///< +x, +y, +z up on a levelled table (3 poses)
+  six_position = 1,    ///< +x, -x, +y, -y, +z, -z up (6 poses)
+  multi_position = 2,  ///< N >= 9 distinct still directions
+};
+
+/// The method's name: "gram-schmidt", "six-position", "multi-position".
+/// @param method the method
+/// @return a static string ("?" outside the enumeration)
+const char* to_string(SessionMethod method) noexcept;
+
+/// Parses a method name as to_string() writes it.
+/// @param name "gram-schmidt", "six-position" or "multi-position"
+/// @return the method, or ErrorCode::invalid_argument naming the known ones
+Result<SessionMethod> parse_session_method(const std::string& name);
+
+/// The state of a session.
+enum class SessionState : int {
+  waiting = 0,    ///< waiting for the sensor to be still in an acceptable pose
+  capturing = 1,  ///< still in an acceptable pose: accumulating its samples
+  done = 2,       ///< every pose captured and the calibration computed
+  failed = 3,     ///< every pose captured but the calibration failed (redo() reopens)
+  cancelled = 4,  ///< cancel() was called; the session ignores further samples
+};
+
+/// The state's name: "waiting", "capturing", "done", "failed", "cancelled".
+/// @param state the state
+/// @return a static string ("?" outside the enumeration)
+const char* to_string(SessionState state) noexcept;
+
+/// What a SessionEvent reports.
+enum class SessionEventKind : int {
+  state_changed = 0,  ///< the state changed (SessionEvent::state is the new one)
+  pose_wanted = 1,    ///< the session announces the pose it wants next
+  progress = 2,       ///< capture progress, every 10 % of still_time_s
+  captured = 3,       ///< a pose was captured (SessionEvent::pose)
+  rejected = 4,       ///< a pose or a capture was rejected (SessionEvent::reason)
+  done = 5,           ///< the calibration is computed (CalibrationSession::result())
+  failed = 6,         ///< the calibration failed (CalibrationSession::error())
+};
+
+/// The kind's name: "state", "wanted", "progress", "captured", "rejected",
+/// "done", "failed".
+/// @param kind the kind
+/// @return a static string ("?" outside the enumeration)
+const char* to_string(SessionEventKind kind) noexcept;
+
+/// Why a pose or a capture was rejected.
+enum class SessionRejectReason : int {
+  none = 0,                  ///< not a rejection
+  moved_during_capture = 1,  ///< motion, a jolt or drift during the capture: restart the pose
+  wrong_pose = 2,            ///< still in another canonical pose than the one wanted
+  already_captured = 3,      ///< still in a pose (or direction) already captured
+  too_far = 4,               ///< near the wanted pose but beyond the tolerance
+  not_still = 5,             ///< capture_now() while the sensor is not still
+};
+
+/// The reason's name: "none", "moved during capture", "wrong pose", "pose
+/// already captured", "too far from the required direction", "not still".
+/// @param reason the reason
+/// @return a static string ("?" outside the enumeration)
+const char* to_string(SessionRejectReason reason) noexcept;
+
+/// Length of SessionEvent::message including the terminating zero.
+inline constexpr std::size_t kSessionMessageSize = 200;
+
+/// One event of a session: plain data, trivially copyable, for a GUI, the
+/// CLI and the C API alike. Fields that do not apply to an event keep their
+/// defaults (-1, false, NaN-free zeros).
+struct SessionEvent {
+  /// What happened.
+  SessionEventKind kind = SessionEventKind::state_changed;
+  /// Time of the sample that caused it, seconds (the monitor's time base,
+  /// PoseFeedback::t_s; manual calls use the last sample's time).
+  double t_s = 0.0;
+  /// The session's state after the event.
+  SessionState state = SessionState::waiting;
+  /// Pose index (in the method's order, see the file comment) the event is
+  /// about: the one captured, being captured, rejected as already captured
+  /// or too far; otherwise the announced (first missing) pose; -1 when none
+  /// (every pose captured). multi-position: the capture index.
+  int pose = -1;
+  /// Whether `wanted` holds a canonical pose (never for multi-position).
+  bool has_wanted = false;
+  /// The canonical pose wanted (announced, or being captured).
+  CanonicalPose wanted = CanonicalPose::pos_z;
+  /// Whether `actual` holds the canonical pose the sensor is in.
+  bool has_actual = false;
+  /// The canonical pose nearest to the measured up direction.
+  CanonicalPose actual = CanonicalPose::pos_z;
+  /// The measured unit up direction (x, y, z), sensor frame; zero when unknown.
+  std::array<double, 3> up{{0.0, 0.0, 0.0}};
+  /// An angle, radians: from the measured up direction to the pose's axis
+  /// (rejected too_far, captured), to the nearest captured direction
+  /// (multi-position already_captured), or the drift (moved_during_capture).
+  double angle_rad = 0.0;
+  /// Progress of the current capture, percent (0..100).
+  double progress_pct = 0.0;
+  /// Progress of the whole session, percent: (captured + current capture's
+  /// fraction) / required * 100.
+  double overall_pct = 0.0;
+  /// Poses captured so far.
+  int captured_count = 0;
+  /// Poses the method needs.
+  int required_count = 0;
+  /// Why (rejected events only).
+  SessionRejectReason reason = SessionRejectReason::none;
+  /// done: RMS of the residuals |S (m - b)| - gravity of the pose means,
+  /// calibrated units.
+  double residual_rms = 0.0;
+  /// done: largest |residual|, calibrated units.
+  double residual_max = 0.0;
+  /// A sentence for display, e.g. "wrong pose: sensor is in -y up, wanted +x
+  /// up"; zero-terminated, truncated to fit.
+  char message[kSessionMessageSize] = {};
+
+  /// `up` as a vector.
+  /// @return the measured up direction
+  Vec3 up_vec() const { return Vec3(up[0], up[1], up[2]); }
+};
+
+static_assert(std::is_trivially_copyable<SessionEvent>::value,
+              "SessionEvent must stay plain data (C API)");
+
+/// Options of a CalibrationSession.
+struct SessionOptions {
+  /// The procedure.
+  SessionMethod method = SessionMethod::six_position;
+  /// Time a pose must be held still to be captured, seconds (> 0): the
+  /// captured samples span it from the first to the last.
+  double still_time_s = 5.0;
+  /// gram-schmidt / six-position: largest angle between the measured up
+  /// direction and the pose's axis, radians (in (0, 45 deg]). Default 10 deg.
+  double tolerance_rad = 10.0 * kRadPerDeg;
+  /// multi-position: smallest angle between a new direction and every
+  /// captured one, radians (in (0, 90 deg]). Default 30 deg.
+  double min_separation_rad = 30.0 * kRadPerDeg;
+  /// multi-position: poses to capture (>= kMultiPositionMinPoses).
+  std::size_t poses = 12;
+  /// Capture any missing pose of the method (true) or only the announced
+  /// one, the first missing in the method's order (false). gram-schmidt and
+  /// six-position only.
+  bool any_order = true;
+  /// Still for this long (PoseFeedback::still_duration_s, which includes the
+  /// monitor window) before a pose is rejected, seconds (>= 0).
+  double settle_s = 2.0;
+  /// The same rejection (reason and pose) is repeated at most this often
+  /// while it persists, seconds; 0 = given once until the sensor moves.
+  double repeat_rejection_s = 5.0;
+  /// Largest drift of the up direction during a capture, radians (> 0).
+  double max_drift_rad = 3.0 * kRadPerDeg;
+  /// Capacity of the event queue (>= 16).
+  std::size_t event_capacity = 256;
+  /// Still detection: window, thresholds (raw units unless a calibration is
+  /// set here, which then also applies to the direction checks; captures
+  /// always hold raw samples), spike and saturation tests. Its
+  /// `required_up` and `tolerance_rad` are not used.
+  PoseMonitorOptions monitor;
+  /// gram-schmidt: gravity, raw gravity and limits of gram_schmidt_calibrate().
+  GramSchmidtOptions gram_schmidt;
+  /// gram-schmidt: the bias, raw units; none = the 3-pose rule (bias_three_pose()).
+  std::optional<Vec3> gram_schmidt_bias;
+  /// six-position: options of six_position_calibrate().
+  SixPositionOptions six_position;
+  /// multi-position: options of calibrate_multi_position().
+  MultiPositionOptions multi_position;
+
+  /// Sets the units of the raw input for every part: the monitor's
+  /// thresholds (PoseMonitorOptions::set_units()), and the raw gravity
+  /// (`input_gravity`) of the three methods.
+  /// @param accel_units_per_g raw accelerometer units per g (16384 for counts at +-2 g)
+  /// @param gyro_units_per_dps raw gyroscope units per deg/s
+  /// @return *this
+  SessionOptions& set_units(double accel_units_per_g, double gyro_units_per_dps);
+  /// Sets the magnitude calibrated output has at rest for the three methods
+  /// (1 = g, kStandardGravity_mps2 = m/s^2).
+  /// @param gravity the magnitude, > 0
+  /// @return *this
+  SessionOptions& set_gravity(double gravity);
+};
+
+/// One captured pose.
+struct SessionCapture {
+  /// Whether this pose is captured (gram-schmidt / six-position keep one
+  /// entry per pose of the method; multi-position only captured ones).
+  bool captured = false;
+  /// The pose index (method order; multi-position: capture order).
+  int pose = -1;
+  /// Statistics of the raw accelerometer samples of the capture.
+  BlockStats raw;
+  /// Unit up direction of the capture (the normalised monitor window mean
+  /// when it completed; calibrated when the monitor has a calibration).
+  Vec3 up = Vec3::Zero();
+  /// Time of the first captured sample, seconds.
+  double t_begin_s = 0.0;
+  /// Time of the last captured sample, seconds.
+  double t_end_s = 0.0;
+  /// Captured by capture_now() (possibly shorter than still_time_s).
+  bool manual = false;
+};
+
+/// The outcome of a completed session.
+struct SessionResult {
+  /// The method that ran.
+  SessionMethod method = SessionMethod::six_position;
+  /// The calibration: calibrated = S (raw - b).
+  TriadCalibration calibration;
+  /// The magnitude calibrated output has at rest (the method's gravity).
+  double gravity = 1.0;
+  /// Residuals of the calibration on the pose means.
+  CalibrationQuality quality;
+  /// The captures in the method's pose order.
+  std::vector<SessionCapture> captures;
+  /// gram-schmidt: everything the method computed.
+  std::optional<GramSchmidtResult> gram_schmidt;
+  /// gram-schmidt: the bias used and its uncertainty.
+  std::optional<BiasEstimate> gram_schmidt_bias;
+  /// six-position: everything the method computed (with uncertainties).
+  std::optional<SixPositionResult> six_position;
+  /// multi-position: everything the method computed.
+  std::optional<MultiPositionResult> multi_position;
+  /// The method's warnings and those of the quality check.
+  std::vector<std::string> warnings;
+};
+
+/// The guided calibration session (see the file comment).
+///
+/// One session serves one sensor from one thread. It is movable; copying
+/// copies its buffers.
+class CalibrationSession {
+ public:
+  /// Checks the options and allocates the monitor, the event queue and the
+  /// capture storage. The first events (state waiting, the first pose
+  /// wanted) are queued.
+  /// @param options the options
+  /// @return the session, or ErrorCode::invalid_argument naming the option
+  ///         out of its domain (or the monitor's error)
+  static Result<CalibrationSession> create(const SessionOptions& options);
+
+  /// Feeds one sample (raw units; time in seconds). Ignored in the done,
+  /// failed and cancelled states (the monitor still follows the sensor so
+  /// that redo() can resume) and when the monitor rejects it (non-finite).
+  /// Allocates only when it completes the last pose.
+  /// @param s the sample
+  /// @return the state after the sample
+  SessionState push(const Sample& s);
+
+  /// Takes the next event from the queue.
+  /// @param out the event, when there is one
+  /// @return false when the queue is empty
+  bool poll(SessionEvent& out) noexcept;
+  /// Takes every queued event (allocates the vector).
+  /// @return the events, oldest first
+  std::vector<SessionEvent> drain();
+  /// Events waiting in the queue.
+  /// @return the count
+  std::size_t pending() const noexcept { return queue_n_; }
+  /// Events dropped because the queue was full (the oldest go first).
+  /// @return the count since creation
+  std::uint64_t dropped_events() const noexcept { return dropped_; }
+
+  /// Captures the pose the sensor is still in now, from the samples
+  /// accumulated since it became still in it, without waiting for
+  /// still_time_s and without the tolerance check. A Rejected event (and the
+  /// error) when the sensor is not still or has fewer than 2 still samples
+  /// (not_still), when the pose is not one of the method's or not the one
+  /// wanted with any_order = false (wrong_pose), or when it is already
+  /// captured (already_captured). Completes the session like an automatic
+  /// capture when it was the last pose.
+  /// @return success, or ErrorCode::degenerate with the reason
+  ///         (ErrorCode::invalid_argument after done, failed or cancel)
+  Status capture_now();
+  /// Discards pose k so that it is captured again; after done or failed the
+  /// session reopens (the result is cleared). multi-position: the captures
+  /// after k move down by one. A capture in progress is abandoned.
+  /// @param k the pose index (method order; multi-position: capture order)
+  /// @return success, or ErrorCode::out_of_range when k is not a captured
+  ///         pose, ErrorCode::invalid_argument after cancel()
+  Status redo(int k);
+  /// Ends the session: state cancelled, further samples are ignored.
+  void cancel();
+
+  /// The current state.
+  /// @return the state
+  SessionState state() const noexcept { return state_; }
+  /// The options, as given.
+  /// @return the options
+  const SessionOptions& options() const noexcept { return opt_; }
+  /// Poses the method needs (3, 6 or SessionOptions::poses).
+  /// @return the count
+  int required_count() const noexcept { return required_; }
+  /// Poses captured so far.
+  /// @return the count
+  int captured_count() const noexcept { return captured_n_; }
+  /// Whether pose k is captured.
+  /// @param k the pose index
+  /// @return true when captured (false out of range)
+  bool is_captured(int k) const noexcept;
+  /// The canonical pose the session wants next (the first missing one);
+  /// none for multi-position or when every pose is in.
+  /// @return the pose
+  std::optional<CanonicalPose> wanted_pose() const noexcept;
+  /// The captures: gram-schmidt / six-position one entry per pose of the
+  /// method (SessionCapture::captured tells which are in), multi-position one
+  /// per captured pose in capture order.
+  /// @return the captures
+  const std::vector<SessionCapture>& captures() const noexcept { return captures_; }
+  /// The missing poses in words, e.g. "-y up, -z up" or "5 more directions
+  /// (at least 30 deg from the captured ones)"; empty when none is missing.
+  /// @return the text
+  std::string missing_description() const;
+  /// The monitor's feedback after the last sample (for a live display).
+  /// @return the feedback
+  const PoseFeedback& feedback() const noexcept { return monitor_.feedback(); }
+  /// The result, when the state is done.
+  /// @return the result, or nullptr
+  const SessionResult* result() const noexcept { return result_ ? &*result_ : nullptr; }
+  /// The error of the calibration, when the state is failed.
+  /// @return the error (code ok otherwise)
+  const Error& error() const noexcept { return error_; }
+
+ private:
+  /// Verdict on a still up direction.
+  struct Verdict {
+    SessionRejectReason reason = SessionRejectReason::none;  // none = acceptable
+    int pose = -1;          // the pose it would be / is already
+    CanonicalPose actual = CanonicalPose::pos_z;
+    bool has_actual = false;
+    double angle_rad = 0.0;
+  };
+
+  CalibrationSession(const SessionOptions& o, PoseMonitor m);
+  Verdict classify(const Vec3& up, bool check_tolerance) const noexcept;
+  int wanted_index() const noexcept;
+  CanonicalPose pose_canonical(int k) const noexcept;
+  void pose_name(int k, char* buf, std::size_t n) const noexcept;
+  SessionEvent make_event(SessionEventKind kind) const noexcept;
+  void emit(const SessionEvent& e) noexcept;
+  void set_state(SessionState s, const char* why) noexcept;
+  void announce() noexcept;
+  void reject(const Verdict& v, const Vec3& up, bool force) noexcept;
+  void reject_moved(const char* what, double angle_rad) noexcept;
+  void emit_progress(double fraction) noexcept;
+  void start_run(const Vec3& up, const Vec3& raw) noexcept;
+  void store_capture(int pose, bool manual);
+  void finish();
+
+  SessionOptions opt_;
+  PoseMonitor monitor_;
+  int required_ = 0;
+  int captured_n_ = 0;
+  std::vector<SessionCapture> captures_;
+  SessionState state_ = SessionState::waiting;
+
+  // The current still run: raw samples since the sensor became still here.
+  bool run_active_ = false;
+  RunningStats run_;
+  double run_t0_ = 0.0;
+  double run_t1_ = 0.0;
+  Vec3 run_up0_ = Vec3::Zero();
+  Vec3 last_up_ = Vec3::Zero();
+  bool capturing_ = false;
+  int capture_pose_ = -1;
+  int progress_step_ = 0;     // tenths of the capture reported so far
+  double capture_frac_ = 0.0; // fraction of still_time_s captured so far
+  bool awaiting_move_ = false;
+  double t_now_ = 0.0;
+
+  // Rate limit of rejections.
+  bool have_last_reject_ = false;
+  SessionRejectReason last_reason_ = SessionRejectReason::none;
+  int last_reject_pose_ = -1;
+  double last_reject_t_ = 0.0;
+
+  // Event ring.
+  std::vector<SessionEvent> queue_;
+  std::size_t queue_head_ = 0;
+  std::size_t queue_n_ = 0;
+  std::uint64_t dropped_ = 0;
+
+  std::optional<SessionResult> result_;
+  Error error_{ErrorCode::ok, ""};
+};
+
+}  // namespace imucal

@@ -1,0 +1,350 @@
+/// @file stream_applier.hpp
+/// @brief Applying the calibrations of many sensors to live or recorded
+///        streams: one sample, interleaved (AoS), separate-array (SoA),
+///        strided and multi-sensor frame batches, float and double, in place
+///        or out of place; lock-free calibration replacement; no allocation
+///        on the apply path.
+///
+/// **Formula.** For each (sensor, triad) the applier keeps `S` and the
+/// precomputed `c = S * b` (evaluated in long double, rounded once), and
+/// computes `y = S * x - c` per component in the order
+/// `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r`. The portable kernel rounds every
+/// product and sum; the AVX2 kernel fuses the second and third product with
+/// the sum (FMA). The float functions use float copies of S and c
+/// (`float(S)`, `float(c)`) and compute in float.
+///
+/// **Accuracy (the bound the tests check).** Let T be float or double, u its
+/// unit roundoff (2^-24, 2^-53), S_T and c_T the coefficients in T and
+/// `M_r = |S_r0 x0| + |S_r1 x1| + |S_r2 x2| + |c_r|`. Every kernel, layout and
+/// path returns, for each component,
+/// `|y_r - (S_T x - c_T)_r| <= kStreamKappa * u * M_r` against the exact value
+/// (kStreamKappa = 4: a 4-term dot product, gamma_4 / u rounded up). Against
+/// the literal `S * (x - b)` in exact arithmetic with the double S and b, add
+/// the rounding of the coefficients: `u_d * |c_r|` for double, and for float
+/// `u_f * (sum_k |S_rk x_k| + |c_r|)` (from rounding S and c to float).
+/// Within one kernel every layout, path and call splitting gives the same
+/// value for a sample (equal as numbers): the result of a sample never
+/// depends on its neighbours, the batch size or the layout.
+///
+/// **Replacing a calibration while applying.** set_calibration() may run on
+/// one thread while others apply. Each slot (sensor, triad) is a sequence
+/// lock: the writer makes the sequence odd, stores the coefficients and makes
+/// it even again; an apply call copies the coefficients it needs and retries
+/// the copy when the sequence changed (no lock, no wait on the writer beyond
+/// its few dozen stores; readers never write shared state on the fast path).
+/// **Which sample first sees a new calibration:** every apply call reads each
+/// calibration it uses exactly once, at its start, so all samples of one call
+/// (one sensor, or one sensor's samples in apply_frames()) use the same
+/// calibration; every call that starts after set_calibration() has returned
+/// (in the happens-before sense) uses the new one; a call that overlaps it
+/// uses the old or the new one whole, never a mix. The first calibrated
+/// sample is thus the first sample of the first call that starts after the
+/// writer returned.
+///
+/// **Non-finite values.** A sample counts as non-finite when its calibrated
+/// value has a NaN or infinite component, which happens exactly when a raw
+/// component is NaN or infinite (0 * Inf is NaN, so every output component of
+/// such a sample is non-finite), or when finite raw values overflow the range
+/// of T. Kernels detect this with one vector add per output vector (no
+/// branch); only a batch that holds one is scanned again. Such samples are
+/// counted per sensor and triad (non_finite_count()) and, by the policy,
+/// left as computed (NonFinitePolicy::propagate) or replaced by
+/// StreamApplierOptions::replacement in all three components
+/// (NonFinitePolicy::replace).
+///
+/// **Allocation.** Nothing allocates after create() except set_calibration()
+/// (it does not either, today) and the message of a returned error.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+
+#include "imucal/calibration.hpp"
+#include "imucal/result.hpp"
+
+namespace imucal {
+
+/// The triads a sensor carries.
+enum class Triad : std::uint8_t {
+  accelerometer = 0,  ///< accelerometer
+  gyroscope = 1,      ///< gyroscope
+  magnetometer = 2,   ///< magnetometer
+};
+/// Number of Triad values.
+inline constexpr std::size_t kTriadCount = 3;
+/// Lower-case name of a triad ("accelerometer", ...).
+/// @param t the triad.
+/// @return its static name.
+const char* to_string(Triad t) noexcept;
+
+/// What an apply call does with a sample whose calibrated value is not finite.
+enum class NonFinitePolicy : std::uint8_t {
+  propagate = 0,  ///< keep the computed (NaN / Inf) value; count it
+  replace = 1,    ///< write StreamApplierOptions::replacement to all three components; count it
+};
+
+/// The kernels an applier can use.
+enum class SimdLevel : std::uint8_t {
+  automatic = 0,  ///< the best this CPU supports (runtime dispatch at create())
+  portable = 1,   ///< plain C++ loops (the compiler's baseline vectorisation), no FMA
+  avx2 = 2,       ///< x86-64 AVX2 + FMA intrinsics
+};
+/// Name of a SIMD level ("automatic", "portable", "avx2").
+/// @param s the level.
+/// @return its static name.
+const char* to_string(SimdLevel s) noexcept;
+/// Whether this build and CPU can run a level (automatic and portable always).
+/// @param s the level.
+/// @return true when create() accepts it.
+bool simd_level_supported(SimdLevel s) noexcept;
+/// The level SimdLevel::automatic resolves to on this CPU.
+/// @return avx2 when the CPU has AVX2 and FMA and the build has the kernel, else portable.
+SimdLevel best_simd_level() noexcept;
+
+/// The accuracy factor kappa of the documented bound
+/// `|y - (S x - c)| <= kappa * u * M` (see the file comment).
+inline constexpr double kStreamKappa = 4.0;
+
+/// How a StreamApplier treats its input.
+struct StreamApplierOptions {
+  NonFinitePolicy non_finite = NonFinitePolicy::propagate;  ///< see NonFinitePolicy
+  /// Value written to each component of a non-finite sample under
+  /// NonFinitePolicy::replace (rounded to float for the float functions).
+  /// Must be finite.
+  double replacement = 0.0;
+  SimdLevel simd = SimdLevel::automatic;  ///< kernel selection
+  /// Out-of-place AoS and SoA batches whose output is at least this many
+  /// bytes are written with non-temporal (streaming) stores by the AVX2
+  /// kernel, so that a batch larger than the caches costs no read-for-
+  /// ownership of the output; 0 disables streaming stores.
+  std::size_t streaming_store_bytes = std::size_t(8) << 20;
+};
+
+/// Three separate arrays x[], y[], z[] of a structure-of-arrays batch.
+/// @tparam T `double`, `float`, or their const versions for input.
+template <typename T>
+struct Soa3 {
+  T* x = nullptr;  ///< x components
+  T* y = nullptr;  ///< y components
+  T* z = nullptr;  ///< z components
+};
+
+namespace detail {
+/// Coefficients of one triad as the kernels read them: the columns of S
+/// padded to four lanes (`col[k] = (S_0k, S_1k, S_2k, 0)`) and
+/// `c = (c_0, c_1, c_2, 0)` with `y = S x - c`.
+template <typename T>
+struct alignas(32) StreamCoeffs {
+  T col[3][4];  ///< columns of S, padded
+  T c[4];       ///< S * b, padded
+};
+struct StreamSlot;
+struct StreamKernels;
+}  // namespace detail
+
+/// Applies the calibrations of many sensors to streams of raw samples.
+///
+/// Holds, for sensors 0..sensor_count()-1, up to one TriadCalibration per
+/// Triad. Every apply function is const, thread-safe (any number of threads
+/// may apply at once, also while another thread calls set_calibration()),
+/// lock-free and allocation-free on success. In-place operation: pass the
+/// same pointer(s) for input and output; otherwise input and output must not
+/// overlap. Applying a triad of a sensor that has no calibration for it, or
+/// a sensor index >= sensor_count(), is an ErrorCode::out_of_range error and
+/// leaves the output untouched.
+class StreamApplier {
+ public:
+  /// Makes an applier for `sensor_count` sensors with no calibrations.
+  /// @param sensor_count number of sensors (> 0).
+  /// @param options policy, replacement value, kernel choice.
+  /// @return the applier; ErrorCode::invalid_argument for no sensors or a
+  ///         non-finite replacement; ErrorCode::unsupported when the kernel
+  ///         asked for cannot run on this CPU or build.
+  static Result<StreamApplier> create(std::size_t sensor_count,
+                                      const StreamApplierOptions& options = {});
+
+  /// Moves an applier (not while another thread uses it).
+  /// @param other the applier moved from; unusable afterwards.
+  StreamApplier(StreamApplier&& other) noexcept;
+  /// Move-assigns an applier (not while another thread uses either).
+  /// @param other the applier moved from; unusable afterwards.
+  /// @return *this.
+  StreamApplier& operator=(StreamApplier&& other) noexcept;
+  StreamApplier(const StreamApplier&) = delete;
+  StreamApplier& operator=(const StreamApplier&) = delete;
+  ~StreamApplier();
+
+  /// @return the number of sensors.
+  std::size_t sensor_count() const noexcept { return sensors_; }
+  /// @return the kernel in use (never SimdLevel::automatic).
+  SimdLevel simd_level() const noexcept { return level_; }
+  /// @return the options the applier was made with.
+  const StreamApplierOptions& options() const noexcept { return opt_; }
+
+  /// Sets or replaces the calibration of one triad of one sensor. Safe while
+  /// other threads apply (see the file comment for which sample first sees
+  /// it); concurrent writers to one slot are serialised.
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param cal the calibration; S and b must be finite.
+  /// @return success; ErrorCode::out_of_range for a bad sensor index;
+  ///         ErrorCode::invalid_argument for a non-finite calibration.
+  Status set_calibration(std::size_t sensor, Triad triad, const TriadCalibration& cal);
+  /// Removes the calibration of one triad (later apply calls of it fail).
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @return success or ErrorCode::out_of_range for a bad sensor index.
+  Status clear_calibration(std::size_t sensor, Triad triad);
+  /// The calibration of one triad as last set.
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @return the calibration, or ErrorCode::out_of_range when the index is
+  ///         bad or the triad has no calibration.
+  Result<TriadCalibration> calibration(std::size_t sensor, Triad triad) const;
+
+  /// Calibrates one sample (`in` and `out` may be the same array).
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in three raw values.
+  /// @param out receives three calibrated values.
+  /// @return success or ErrorCode::out_of_range (unknown sensor, no calibration).
+  Status apply(std::size_t sensor, Triad triad, const double* in, double* out) const;
+  /// Calibrates one float sample; see the double overload.
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in three raw values.
+  /// @param out receives three calibrated values.
+  /// @return success or ErrorCode::out_of_range.
+  Status apply(std::size_t sensor, Triad triad, const float* in, float* out) const;
+
+  /// Calibrates n interleaved samples x0 y0 z0 x1 y1 z1 ... (AoS).
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in 3 n raw values.
+  /// @param out receives 3 n calibrated values (may equal `in`).
+  /// @param n number of samples (0 is a no-op).
+  /// @return success; ErrorCode::out_of_range; ErrorCode::invalid_argument
+  ///         for a null pointer with n > 0.
+  Status apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
+                   std::size_t n) const;
+  /// Float version of apply_aos().
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in 3 n raw values.
+  /// @param out receives 3 n calibrated values (may equal `in`).
+  /// @param n number of samples.
+  /// @return as for the double version.
+  Status apply_aos(std::size_t sensor, Triad triad, const float* in, float* out,
+                   std::size_t n) const;
+
+  /// Calibrates n samples held in three separate arrays (SoA).
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in the raw x[], y[], z[] (n values each).
+  /// @param out the calibrated x[], y[], z[] (may be the same arrays as `in`).
+  /// @param n number of samples.
+  /// @return as for apply_aos().
+  Status apply_soa(std::size_t sensor, Triad triad, Soa3<const double> in, Soa3<double> out,
+                   std::size_t n) const;
+  /// Float version of apply_soa().
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in the raw x[], y[], z[].
+  /// @param out the calibrated x[], y[], z[] (may be the same arrays as `in`).
+  /// @param n number of samples.
+  /// @return as for apply_aos().
+  Status apply_soa(std::size_t sensor, Triad triad, Soa3<const float> in, Soa3<float> out,
+                   std::size_t n) const;
+
+  /// Calibrates n records that carry other fields (timestamp, temperature):
+  /// record i's x, y, z are the three consecutive values at
+  /// `in + i * in_stride_bytes` (bytes); only those three values of each
+  /// output record are written.
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in x of the first input record.
+  /// @param in_stride_bytes distance between records, a multiple of
+  ///        sizeof(double) and at least 3 * sizeof(double).
+  /// @param out x of the first output record (may equal `in` with the same stride).
+  /// @param out_stride_bytes as in_stride_bytes, for the output.
+  /// @param n number of records.
+  /// @return as for apply_aos(), and ErrorCode::invalid_argument for a bad stride.
+  Status apply_strided(std::size_t sensor, Triad triad, const double* in,
+                       std::size_t in_stride_bytes, double* out, std::size_t out_stride_bytes,
+                       std::size_t n) const;
+  /// Float version of apply_strided().
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @param in x of the first input record.
+  /// @param in_stride_bytes distance between records, bytes.
+  /// @param out x of the first output record.
+  /// @param out_stride_bytes distance between output records, bytes.
+  /// @param n number of records.
+  /// @return as for the double version.
+  Status apply_strided(std::size_t sensor, Triad triad, const float* in,
+                       std::size_t in_stride_bytes, float* out, std::size_t out_stride_bytes,
+                       std::size_t n) const;
+
+  /// Calibrates frames of interleaved sensors: frame f holds one AoS sample
+  /// of every sensor in index order, so sample j of frame f is at
+  /// `in + 3 * (f * sensor_count() + j)` and is calibrated with sensor j's
+  /// calibration of `triad` (a full-body suit delivering 17 sensors per tick).
+  /// Every sensor needs a calibration of the triad.
+  /// @param triad the triad.
+  /// @param in 3 * sensor_count() * frames raw values.
+  /// @param out receives as many calibrated values (may equal `in`).
+  /// @param frames number of frames.
+  /// @return as for apply_aos().
+  Status apply_frames(Triad triad, const double* in, double* out, std::size_t frames) const;
+  /// Float version of apply_frames().
+  /// @param triad the triad.
+  /// @param in 3 * sensor_count() * frames raw values.
+  /// @param out receives as many calibrated values (may equal `in`).
+  /// @param frames number of frames.
+  /// @return as for apply_aos().
+  Status apply_frames(Triad triad, const float* in, float* out, std::size_t frames) const;
+
+  /// Non-finite samples seen for one triad of one sensor since create() or
+  /// the last reset.
+  /// @param sensor sensor index.
+  /// @param triad the triad.
+  /// @return the count (0 for a bad index).
+  std::uint64_t non_finite_count(std::size_t sensor, Triad triad) const noexcept;
+  /// Non-finite samples seen for all triads of one sensor.
+  /// @param sensor sensor index.
+  /// @return the sum over the triads (0 for a bad index).
+  std::uint64_t non_finite_count(std::size_t sensor) const noexcept;
+  /// Sets every non-finite count to zero.
+  void reset_non_finite_counts() noexcept;
+
+ private:
+  StreamApplier() = default;
+  template <typename T>
+  Status snapshot(std::size_t sensor, Triad triad, detail::StreamCoeffs<T>& out) const;
+  template <typename T>
+  void fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z, std::size_t step,
+                      std::size_t n) const;
+  template <typename T>
+  Status apply_aos_t(std::size_t sensor, Triad triad, const T* in, T* out, std::size_t n) const;
+  template <typename T>
+  Status apply_soa_t(std::size_t sensor, Triad triad, Soa3<const T> in, Soa3<T> out,
+                     std::size_t n) const;
+  template <typename T>
+  Status apply_strided_t(std::size_t sensor, Triad triad, const T* in, std::size_t in_stride,
+                         T* out, std::size_t out_stride, std::size_t n) const;
+  template <typename T>
+  Status apply_frames_t(Triad triad, const T* in, T* out, std::size_t frames) const;
+  template <typename T>
+  Status apply_one_t(std::size_t sensor, Triad triad, const T* in, T* out) const;
+
+  std::size_t sensors_ = 0;
+  SimdLevel level_ = SimdLevel::portable;
+  StreamApplierOptions opt_;
+  const detail::StreamKernels* kernels_ = nullptr;
+  std::unique_ptr<detail::StreamSlot[]> slots_;                // sensors_ * kTriadCount
+  std::unique_ptr<std::atomic<std::uint64_t>[]> non_finite_;  // sensors_ * kTriadCount
+};
+
+}  // namespace imucal

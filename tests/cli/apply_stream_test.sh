@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# `imucal apply` streaming: file and pipe input/output, values against an
+# independent computation, NaN handling, errors, atomic output, and flat peak
+# memory on a generated stream of IMUCAL_APPLY_STREAM_ROWS rows (default 10^7).
+# Usage: apply_stream_test.sh /path/to/imucal WORKDIR
+set -u
+IMUCAL="$1"
+WORK="$2"
+BIG_ROWS="${IMUCAL_APPLY_STREAM_ROWS:-10000000}"
+rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
+passed=0
+failed=0
+
+ok() { passed=$((passed + 1)); echo "ok   $1"; }
+bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | head -20; }
+
+# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
+expect() {
+  local name="$1" code="$2" regex="$3"
+  shift 4
+  "$@" > out.txt 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
+  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
+  ok "$name"
+}
+
+"$IMUCAL" demo --recording demo.csv --output cal.json > /dev/null 2>&1 || { echo "demo failed"; exit 1; }
+
+# --- file to file, with the summary line
+expect "apply file -> file prints the summary" 0 \
+  "summary: [0-9]+ samples, 1 sensor, 0 non-finite" -- \
+  "$IMUCAL" apply --input demo.csv --calibration cal.json --output calibrated.csv
+grep -q "applied accelerometer calibration" out.txt && ok "apply names the calibrated channel" \
+  || bad "apply names the calibrated channel"
+ls calibrated.csv.tmp.* > /dev/null 2>&1 && bad "no temporary file is left" || ok "no temporary file is left"
+
+# --- values: S (raw - b) computed independently from cal.json
+python3 - demo.csv calibrated.csv cal.json <<'PY' && ok "calibrated values match S (raw - b)" || bad "calibrated values match S (raw - b)"
+import csv, json, sys
+raw = list(csv.DictReader(open(sys.argv[1])))
+out = list(csv.DictReader(open(sys.argv[2])))
+c = json.load(open(sys.argv[3]))["accelerometer"]
+S, b = c["matrix"], c["bias"]
+assert len(raw) == len(out) and len(raw) > 1000, (len(raw), len(out))
+assert list(out[0].keys()) == list(raw[0].keys()), (out[0].keys(), raw[0].keys())
+worst = 0.0
+for r, o in zip(raw, out):
+    x = [float(r[k]) - b[i] for i, k in enumerate(("ax", "ay", "az"))]
+    for i, k in enumerate(("ax", "ay", "az")):
+        e = sum(S[i][j] * x[j] for j in range(3))
+        m = sum(abs(S[i][j] * x[j]) for j in range(3)) + sum(abs(S[i][j] * b[j]) for j in range(3))
+        worst = max(worst, abs(float(o[k]) - e) / (m * 2.0 ** -52))
+    assert r["t"] == o["t"] and r["gx"] == o["gx"] and r["temp"] == o["temp"]
+sys.exit(0 if worst < 16 else 1)
+PY
+
+# --- pipe: stdin -> stdout gives the same bytes; the summary goes to stderr
+cat demo.csv | "$IMUCAL" apply --input - --calibration cal.json --output - > piped.csv 2> piped.err
+cmp -s piped.csv calibrated.csv && ok "stdin -> stdout gives the same bytes as file -> file" \
+  || bad "stdin -> stdout gives the same bytes as file -> file"
+grep -q "summary:" piped.err && ok "summary on stderr when writing to stdout" \
+  || bad "summary on stderr when writing to stdout"
+expect "json summary" 0 '"samples_per_s"' -- \
+  "$IMUCAL" apply --input demo.csv --calibration cal.json --output c2.json.csv --json
+expect "small chunks give the same output" 0 "summary" -- \
+  "$IMUCAL" apply --input demo.csv --calibration cal.json --output chunked.csv --chunk-rows 7
+cmp -s chunked.csv calibrated.csv && ok "chunk size does not change the output" \
+  || bad "chunk size does not change the output"
+
+# --- non-finite input: counted, propagated or replaced
+printf 't,ax,ay,az\n0,0.1,0.2,1\n0.01,nan,0.2,1\n0.02,0.1,inf,1\n0.03,0.1,0.2,1\n' > nan.csv
+printf '0.5,0,0\n0,2,0\n0,0,1\n0.1,0,0\n' > small_cal.csv
+expect "NaN and Inf are counted" 0 "4 samples, 1 sensor, 2 non-finite \(propagate\)" -- \
+  "$IMUCAL" apply --input nan.csv --calibration small_cal.csv --output nan_out.csv
+sed -n 3p nan_out.csv | grep -q "nan" && ok "propagate keeps NaN" || bad "propagate keeps NaN"
+expect "replace policy" 0 "2 non-finite \(replace\)" -- \
+  "$IMUCAL" apply --input nan.csv --calibration small_cal.csv --output rep.csv --non-finite replace --replacement -1
+[ "$(sed -n 3p rep.csv)" = "0.01,-1,-1,-1" ] && [ "$(sed -n 2p rep.csv)" = "0,0,0.4,1" ] \
+  && ok "replace writes the replacement, others calibrated" || bad "replace writes the replacement, others calibrated"
+
+# --- errors: named with file:line, nothing written
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,0\n' > ragged.csv
+expect "ragged row is named" 1 "ragged.csv:3:" -- \
+  "$IMUCAL" apply --input ragged.csv --calibration cal.json --output r.csv
+[ ! -e r.csv ] && ! ls r.csv.tmp.* > /dev/null 2>&1 && ok "nothing written after an error" \
+  || bad "nothing written after an error"
+printf 't,ax,ay,az\n0,0,0,1\n0,0,0,1\n' > dup.csv
+expect "repeated timestamp is named" 1 "dup.csv:3:1: timestamp" -- \
+  "$IMUCAL" apply --input dup.csv --calibration cal.json --output d.csv
+expect "missing input is named" 1 "nope.csv" -- \
+  "$IMUCAL" apply --input nope.csv --calibration cal.json --output d.csv
+printf 't,gx,gy,gz\n0,0,0,1\n' > gyro_only.csv
+expect "header without accelerometer is refused" 1 "missing accelerometer" -- \
+  "$IMUCAL" apply --input gyro_only.csv --calibration cal.json --output d.csv
+
+# --- constant memory: peak RSS at 10^5 rows and at BIG_ROWS rows
+python3 - "$IMUCAL" "$BIG_ROWS" small_cal.csv <<'PY' > mem.txt 2>&1 && ok "peak memory stays flat ($(tail -1 mem.txt))" || { bad "peak memory stays flat"; cat mem.txt; }
+import os, subprocess, sys, time
+imucal, big, cal = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+def run(rows):
+    gen = subprocess.Popen(["awk", "BEGIN{print \"t,ax,ay,az\"; for(i=0;i<%d;i++) printf \"%%d,%%.5f,%%.5f,1\\n\", i, (i%%977)/977.0, (i%%313)/313.0}" % rows],
+                           stdout=subprocess.PIPE)
+    t0 = time.time()
+    app = subprocess.Popen([imucal, "apply", "--input", "-", "--calibration", cal, "--output", "-",
+                            "--no-progress"], stdin=gen.stdout, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    gen.stdout.close()
+    lines = 0
+    for chunk in iter(lambda: app.stdout.read(1 << 20), b""):
+        lines += chunk.count(b"\n")
+    _, status, ru = os.wait4(app.pid, 0)
+    gen.wait()
+    err = app.stderr.read().decode()
+    if status != 0 or lines != rows + 1 or ("%d samples" % rows) not in err:
+        print("run of", rows, "rows failed:", status, lines, err)
+        sys.exit(1)
+    return ru.ru_maxrss / 1024.0, time.time() - t0  # MiB, s
+small, ts = run(100000)
+large, tl = run(big)
+print("peak RSS %.1f MiB at 1e5 rows, %.1f MiB at %d rows (%.1f s)" % (small, large, big, tl))
+sys.exit(0 if large <= small + 8.0 else 1)
+PY
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,155 @@
+#!/usr/bin/env bash
+# End-to-end checks of `imucal calibrate` for every method: what it prints and
+# emits as JSON (intervals, parameters with uncertainties, residuals before and
+# after) and its errors on bad input (too few still intervals, poses not
+# distinct, input already calibrated, NaN/Inf).
+# Usage: calibrate_test.sh /path/to/imucal WORKDIR
+set -u
+IMUCAL="$1"
+WORK="$2"
+rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
+passed=0
+failed=0
+
+ok() { passed=$((passed + 1)); echo "ok   $1"; }
+bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | head -20; }
+
+# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
+expect() {
+  local name="$1" code="$2" regex="$3"
+  shift 4
+  "$@" > out.txt 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
+  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
+  ok "$name"
+}
+
+# check NAME FILE PYTHON -- runs the Python snippet with the JSON document of FILE as `d`
+check() {
+  local name="$1" file="$2" code="$3"
+  if python3 -c "import json,sys,math
+d = json.load(open('$file'))
+$code" 2> py.txt; then ok "$name"; else bad "$name"; sed 's/^/     | /' py.txt | head -5; fi
+}
+
+# gen FILE KIND: a raw-count recording (16384 LSB/g, 100 Hz, t,ax,ay,az) of a
+# sensor with a known error held still for 3 s in each pose, with 1 s of
+# motion (large random accelerations) between the poses. KIND: six (the six
+# axis poses), multi (14 well-spread poses), two (two orientations, 10 times).
+gen() {
+  python3 - "$1" "$2" <<'PY'
+import math, random, sys
+path, kind = sys.argv[1], sys.argv[2]
+random.seed(7)
+lsb = 16384.0
+b = (500.0, -300.0, 700.0)                       # bias, counts
+A = ((1.02, 0.01, -0.005), (0.0, 0.98, 0.015), (0.0, 0.0, 1.01))  # raw = lsb * A f + b
+def raw(f):
+    return [lsb * sum(A[i][k] * f[k] for k in range(3)) + b[i] for i in range(3)]
+if kind == "six":
+    ups = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+elif kind == "two":
+    ups = [(0, 0, 1), (1, 0, 0)] * 5
+else:
+    n = 14
+    ups = []
+    for i in range(n):                             # Fibonacci sphere
+        z = 1 - 2 * (i + 0.5) / n
+        r = math.sqrt(1 - z * z)
+        a = i * math.pi * (3 - math.sqrt(5))
+        ups.append((r * math.cos(a), r * math.sin(a), z))
+t = 0
+with open(path, "w") as f:
+    f.write("t,ax,ay,az\n")
+    for k, u in enumerate(ups):
+        m = raw(u)
+        for _ in range(300):
+            f.write("%.2f,%.1f,%.1f,%.1f\n" % ((t / 100.0,) + tuple(round(v + random.gauss(0, 65)) for v in m)))
+            t += 1
+        if k + 1 < len(ups):
+            for _ in range(100):
+                f.write("%.2f,%.1f,%.1f,%.1f\n" % ((t / 100.0,) + tuple(random.uniform(-16000, 16000) for _ in range(3))))
+                t += 1
+PY
+}
+
+gen six.csv six
+gen multi.csv multi
+gen two.csv two
+[ -s six.csv ] && [ -s multi.csv ] && [ -s two.csv ] && ok "recordings generated" || bad "recordings generated"
+
+# --- six-position: intervals, parameters with uncertainties, residuals before/after
+expect "six-position prints intervals, bias and its uncertainty, residuals" 0 \
+  "still intervals: 6" -- "$IMUCAL" calibrate --method six-position --input six.csv --input-gravity 16384
+grep -q "bias u (1 sigma)" out.txt && grep -q "u(S) (1 sigma)" out.txt && ok "six-position prints u(b) and u(S)" \
+  || bad "six-position prints u(b) and u(S)"
+grep -Eq "RMS before [0-9.e+-]+ \(raw units\), after [0-9.e+-]+" out.txt && ok "six-position prints residuals before/after" \
+  || bad "six-position prints residuals before/after"
+"$IMUCAL" calibrate --method six-position --input six.csv --input-gravity 16384 --json > six.json 2> err.txt
+check "six-position --json: intervals, bias near truth, u(b), residuals" six.json "
+assert len(d['still_detection']['intervals']) == 6
+assert all(abs(x - y) < 20 for x, y in zip(d['bias'], (500, -300, 700))), d['bias']
+assert all(0 < u < 20 for u in d['bias_u'])
+q = d['quality']
+assert q['count'] == 6 and q['rms_before'] > 100 and q['rms_after'] < 2e-3, q"
+
+# --- multi-position: the same, plus solver figures
+expect "multi-position prints intervals, sigmas, solver and residuals" 0 "still intervals: 14" -- \
+  "$IMUCAL" calibrate --method multi-position --input multi.csv --input-gravity 16384 --output mp.json
+grep -q "bias sigma" out.txt && grep -q "scale sigma (ppm)" out.txt && grep -Eq "[0-9]+ iterations, cost" out.txt \
+  && grep -q "RMS before" out.txt && ok "multi-position prints sigmas, iterations, cost, residuals" \
+  || bad "multi-position prints sigmas, iterations, cost, residuals"
+"$IMUCAL" calibrate --method multi-position --input multi.csv --input-gravity 16384 --json > mp_out.json 2> err.txt
+check "multi-position --json: intervals, bias near truth, uncertainty, solver, residuals" mp_out.json "
+assert len(d['still_detection']['intervals']) == 14
+assert all(abs(x - y) < 30 for x, y in zip(d['bias'], (500, -300, 700))), d['bias']
+u = d['uncertainty']
+assert all(0 < s < 30 for s in u['bias']) and all(0 < s < 5000 for s in u['scale_ppm'])
+assert d['iterations'] > 0 and d['final_cost'] >= 0 and d['solver_status'].startswith('converged')
+q = d['quality']
+assert q['count'] == 14 and q['rms_before'] > 100 and q['rms_after'] < 2e-3, q"
+
+# --- too few still intervals: found vs needed
+expect "multi-position on 6 poses says found 6, need 9" 1 "found 6 still intervals.*need at least 9" -- \
+  "$IMUCAL" calibrate --method multi-position --input six.csv --input-gravity 16384
+expect "demo writes a 3-pose table recording" 0 "saved: demo-cal.json" -- \
+  "$IMUCAL" demo --recording demo.csv --output demo-cal.json
+expect "six-position on a 3-pose table recording says found 3, need 6" 1 \
+  "found 3 still interval\(s\), need at least 6" -- \
+  "$IMUCAL" calibrate --method six-position --input demo.csv --input-gravity 16384
+expect "gram-schmidt on 6 poses names what it found" 1 "need the 3 poses.*found 6 still interval" -- \
+  "$IMUCAL" calibrate --method gram-schmidt --input six.csv --input-gravity 16384
+
+# --- poses not distinct
+expect "multi-position on two repeated orientations counts the distinct directions" 1 \
+  "only 2 distinct directions" -- \
+  "$IMUCAL" calibrate --method multi-position --input two.csv --input-gravity 16384
+expect "gram-schmidt with three segments of one pose says they are not distinct" 1 "deg apart" -- \
+  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:700,150:650,200:600 \
+  --bias 573,-344,770
+
+# --- input already calibrated: said, and still succeeds
+"$IMUCAL" apply --input demo.csv --calibration demo-cal.json --output calibrated.csv > out.txt 2>&1 \
+  && ok "demo recording calibrated" || bad "demo recording calibrated"
+expect "gram-schmidt on an already calibrated recording says so and succeeds" 0 \
+  "input already calibrated" -- "$IMUCAL" calibrate --method gram-schmidt --input calibrated.csv \
+  --output again.json
+[ -s again.json ] && ok "the calibration of calibrated data is saved" || bad "the calibration of calibrated data is saved"
+"$IMUCAL" calibrate --method gram-schmidt --input calibrated.csv --json > gs_again.json 2> err.txt
+check "gram-schmidt --json carries the already-calibrated warning" gs_again.json "
+assert any('already calibrated' in w for w in d['warnings']), d['warnings']"
+
+# --- NaN / Inf anywhere: file, line, column
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,nan,1\n0.02,0,0,1\n' > nan.csv
+expect "NaN in a recording is named with line and column" 1 "nan.csv:3.*NaN" -- \
+  "$IMUCAL" calibrate --method multi-position --input nan.csv
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n0.02,inf,0,1\n' > inf.csv
+expect "Inf in a recording is named with line and column" 1 "inf.csv:4.*Inf" -- \
+  "$IMUCAL" calibrate --method six-position --input inf.csv
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,0,1e999\n' > big.csv
+expect "an overflowing value is named" 1 "big.csv:3.*overflow" -- \
+  "$IMUCAL" calibrate --method ellipsoid --input big.csv
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,189 @@
+#!/usr/bin/env bash
+# End-to-end checks of `imucal monitor` on recordings generated here (python3,
+# standard library only): a still sensor tilted by a known angle, moving
+# phases, a calibration to apply, pacing of the replay.
+# Usage: monitor_test.sh /path/to/imucal WORKDIR
+set -u
+IMUCAL="$1"
+WORK="$2"
+rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
+passed=0
+failed=0
+
+ok() { passed=$((passed + 1)); echo "ok   $1"; }
+bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | tail -20; }
+
+# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
+expect() {
+  local name="$1" code="$2" regex="$3"
+  shift 4
+  "$@" > out.txt 2>&1
+  local rc=$?
+  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
+  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
+  ok "$name"
+}
+
+# check NAME -- python3 script args...: passes when the script exits 0
+check() {
+  local name="$1"
+  shift 2
+  if "$@" >> out.txt 2>&1; then ok "$name"; else bad "$name"; fi
+}
+
+# gen.py FILE RATE_HZ BIAS_X PHASE...   PHASE = still:SECONDS:TILT_DEG or move:SECONDS
+# A still phase holds the sensor with its +x end raised by TILT_DEG from flat
+# (up = (sin a, 0, cos a), +z up when 0), 2 mg noise per axis; a move phase
+# swings it (0.3 g, 60 deg/s). BIAS_X is added to every raw ax.
+cat > gen.py <<'PY'
+import math, random, sys
+path, rate, bias_x = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+rnd = random.Random(42)
+rows, t = [], 0.0
+for phase in sys.argv[4:]:
+    p = phase.split(":")
+    n = int(round(float(p[1]) * rate))
+    for i in range(n):
+        if p[0] == "still":
+            a = math.radians(float(p[2]))
+            acc = [math.sin(a), 0.0, math.cos(a)]
+            gyr = [0.0, 0.0, 0.0]
+        else:
+            w = math.sin(2 * math.pi * 1.5 * i / rate)
+            acc = [0.3 * w, 0.2 * w, 1.0 - 0.1 * w]
+            gyr = [60.0 * w, -40.0 * w, 10.0 * w]
+        acc = [v + rnd.gauss(0, 0.002) for v in acc]
+        gyr = [v + rnd.gauss(0, 0.05) for v in gyr]
+        acc[0] += bias_x
+        rows.append((t, acc, gyr))
+        t += 1.0 / rate
+with open(path, "w") as f:
+    f.write("t,ax,ay,az,gx,gy,gz\n")
+    for t, a, g in rows:
+        f.write("%.5f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f\n" % (t, a[0], a[1], a[2], g[0], g[1], g[2]))
+PY
+
+python3 gen.py tilt.csv 100 0 still:3:5 move:2 still:3:5 || exit 1
+python3 gen.py flat_end.csv 100 0 still:3:5 move:2 still:3:0.5 || exit 1
+python3 gen.py ends_moving.csv 100 0 still:3:1 move:2 || exit 1
+python3 gen.py moving.csv 100 0 move:4 || exit 1
+python3 gen.py biased.csv 100 0.05 still:3:5 || exit 1
+python3 gen.py short.csv 100 0 still:2:0 || exit 1
+cat > cal.json <<'JS'
+{"format": "imucal-calibration", "version": 1,
+ "accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0.05, 0, 0],
+                   "gravity": 1.0, "method": "test"}}
+JS
+
+# --- a still sensor 5 deg off the target: angle, correction words, exit 3
+expect "5 deg tilt is out of a 2 deg tolerance (exit 3)" 3 "OUT OF TOLERANCE" -- \
+  "$IMUCAL" monitor --input tilt.csv --target +z --as-fast-as-possible
+grep -Eq "final still window .*: 5\.0[0-9] deg from the target" out.txt \
+  && ok "summary reports the 5.0 deg tilt" || bad "summary reports the 5.0 deg tilt"
+grep -q "correction: 5.0[0-9] deg off: tilt about -y (turn the sensor about its +y axis (right-hand rule))" out.txt \
+  && ok "correction names tilt about -y / turn about +y" || bad "correction names tilt about -y / turn about +y"
+grep -Eq "^t +[0-9.]+ s +STILL" out.txt && grep -Eq "^t +[0-9.]+ s +MOVING" out.txt \
+  && ok "plain lines show STILL and MOVING" || bad "plain lines show STILL and MOVING"
+grep -q $'\x1b' out.txt && bad "no escape sequences when stdout is not a terminal" \
+  || ok "no escape sequences when stdout is not a terminal"
+grep -Eq "summary: 800 samples" out.txt && ok "summary counts the samples" || bad "summary counts the samples"
+expect "the same recording within a 6 deg tolerance (exit 0)" 0 "OK" -- \
+  "$IMUCAL" monitor --input tilt.csv --target +z --tolerance-deg 6 --as-fast-as-possible
+expect "verdict uses the final still window (0.5 deg, exit 0)" 0 "final still window .*: 0\.[45][0-9] deg" -- \
+  "$IMUCAL" monitor --input flat_end.csv --as-fast-as-possible
+expect "a recording ending in motion uses its last still window (1 deg)" 0 "final still window \(t 3\.0[0-9] s.*: (1\.0|0\.9)[0-9] deg" -- \
+  "$IMUCAL" monitor --input ends_moving.csv --as-fast-as-possible
+expect "never still: no verdict, exit 3" 3 "never still" -- \
+  "$IMUCAL" monitor --input moving.csv --as-fast-as-possible
+expect "--target-vector along the tilt reads 0 deg" 0 "final still window .*: 0\.[0-9]+ deg" -- \
+  "$IMUCAL" monitor --input tilt.csv --target-vector 0.0871557,0,0.9961947 --tolerance-deg 0.2 \
+  --as-fast-as-possible
+expect "another axis: +x target is 85 deg away" 3 ": 85\.0[0-9] deg from the target" -- \
+  "$IMUCAL" monitor --input tilt.csv --target +x --as-fast-as-possible
+
+# --- the calibration's accelerometer block is applied
+expect "raw biased data reads about 7.9 deg" 3 ": 7\.[89][0-9] deg from the target" -- \
+  "$IMUCAL" monitor --input biased.csv --as-fast-as-possible
+expect "with --calibration the bias is removed (5.0 deg)" 3 ": 5\.0[0-9] deg from the target" -- \
+  "$IMUCAL" monitor --input biased.csv --calibration cal.json --as-fast-as-possible
+
+# --- JSON: one object per update, every line parses, changes are reported
+expect "--json runs" 3 '"event":"summary"' -- \
+  "$IMUCAL" monitor --input tilt.csv --json --as-fast-as-possible --every-s 0.5
+check "every --json line parses; fields and values are right" -- python3 - out.txt <<'PY'
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+ups = [l for l in lines if l["event"] in ("update", "change")]
+summ = lines[-1]
+assert summ["event"] == "summary" and summ["samples"] == 800, summ
+assert summ["verdict"] == "out of tolerance" and summ["within_tolerance"] is False, summ
+fin = summ["final_still"]
+assert abs(fin["angle_deg"] - 5.0) < 0.05, fin
+assert fin["correction"]["axis_words"] == "tilt about -y", fin
+assert "its +y axis" in fin["correction"]["body_words"], fin
+assert abs(fin["correction"]["axis"][1] + 1) < 1e-3, fin
+assert fin["nearest_pose"] == "+z up", fin
+assert abs(fin["axis_to_vertical_deg"][2] - 5.0) < 0.05, fin
+assert abs(fin["magnitude_error"]) < 0.01, fin
+keys = {"t_s", "still", "still_for_s", "up", "nearest_pose", "angle_deg", "within_tolerance",
+        "correction", "axis_to_vertical_deg", "magnitude_error", "spikes", "saturated"}
+for u in ups:
+    assert keys <= set(u), set(u) ^ keys
+# updates every 0.5 s of recording time plus the state changes
+assert 16 <= len(ups) <= 40, len(ups)
+stills = [u["still"] for u in ups]
+assert True in stills and False in stills
+changes = [u for u in ups if u["event"] == "change"]
+assert any(c["still"] for c in changes) and any(not c["still"] for c in changes), changes
+# within a still phase the tilt reads 5 deg
+assert all(abs(u["angle_deg"] - 5.0) < 0.1 for u in ups if u["still"] and u["still_for_s"] > 0.5)
+PY
+expect "--json with a tolerance met: verdict within tolerance" 0 '"verdict":"within tolerance"' -- \
+  "$IMUCAL" monitor --input tilt.csv --json --as-fast-as-possible --tolerance-deg 6
+
+# --- on a terminal the status block is redrawn in place
+if command -v script > /dev/null 2>&1; then
+  script -qec "$IMUCAL monitor --input tilt.csv --as-fast-as-possible --every-s 1" /dev/null > out.txt 2>&1
+  if grep -q $'\x1b\[4A' out.txt && grep -q "tilt \[" out.txt && grep -q $'\x1b\[2K' out.txt; then
+    ok "terminal: the block is redrawn with cursor-up and clear-line"
+  else
+    bad "terminal: the block is redrawn with cursor-up and clear-line"
+  fi
+  grep -q "correction: 5.0[0-9] deg off: tilt about -y" out.txt && grep -q "STILL for" out.txt \
+    && ok "terminal: the block shows the state and the correction hint" \
+    || bad "terminal: the block shows the state and the correction hint"
+else
+  echo "skip terminal checks (no 'script' command)"
+fi
+
+# --- pacing: a 2 s recording at --speed 4 takes about 0.5 s
+start=$(date +%s.%N)
+"$IMUCAL" monitor --input short.csv --speed 4 > out.txt 2>&1
+rc=$?
+end=$(date +%s.%N)
+check "--speed 4 replays 2 s in about 0.5 s (exit $rc)" -- python3 -c "
+import sys
+el = $end - $start
+print('elapsed %.3f s' % el)
+sys.exit(0 if $rc == 0 and 0.45 <= el <= 3.0 else 1)"
+
+# --- errors
+expect "bad --target is named" 1 "--target: '\+w' is not one of" -- \
+  "$IMUCAL" monitor --input tilt.csv --target +w --as-fast-as-possible
+expect "zero --target-vector is refused" 1 "--target-vector: '0,0,0' is the zero vector" -- \
+  "$IMUCAL" monitor --input tilt.csv --target-vector 0,0,0 --as-fast-as-possible
+expect "a missing recording is named" 1 "nope.csv" -- \
+  "$IMUCAL" monitor --input nope.csv --as-fast-as-possible
+cat > gyro_cal.json <<'JS'
+{"format": "imucal-calibration", "version": 1,
+ "gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0.5, 0, 0], "gravity": 1.0,
+               "method": "test"}}
+JS
+expect "a calibration file without accelerometer block is refused" 1 "'gyro_cal.json' has no accelerometer calibration" -- \
+  "$IMUCAL" monitor --input tilt.csv --calibration gyro_cal.json --as-fast-as-possible
+"$IMUCAL" monitor --input tilt.csv --speed 2 --as-fast-as-possible > out.txt 2>&1
+[ $? -ne 0 ] && ok "--speed and --as-fast-as-possible exclude each other" \
+  || bad "--speed and --as-fast-as-possible exclude each other"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]

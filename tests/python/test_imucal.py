@@ -1,0 +1,340 @@
+"""Tests of the ctypes binding examples/python/imucal.py against the built libimucal_c
+(IMUCAL_C_LIBRARY), on data simulated here with numpy: an affine sensor
+raw = F (g u) + b + noise in known poses, so the expected calibration is S = F^-1 and b.
+Run: IMUCAL_C_LIBRARY=.../libimucal_c.so PYTHONPATH=examples/python python3 -m unittest test_imucal
+"""
+import math
+import os
+import tempfile
+import unittest
+
+import numpy as np
+
+import imucal
+
+F = np.array([[1.02, 0.01, -0.02], [0.005, 0.98, 0.015], [-0.01, 0.02, 1.01]])
+B = np.array([0.03, -0.02, 0.05])
+SIGMA = 0.002
+SIX = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+
+
+def reading(u, rng=None):
+    r = F @ np.asarray(u, dtype=float) + B
+    return r + (SIGMA * rng.standard_normal(3) if rng is not None else 0)
+
+
+def recording(ups, still_s=6.0, turn_s=2.0, rate=100.0, seed=1):
+    """Poses held still with turns between them: (t, accel, [(begin, end) per pose])."""
+    rng = np.random.default_rng(seed)
+    ns, nt = int(still_s * rate), int(turn_s * rate)
+    acc, truth = [], []
+    for k, u in enumerate(ups):
+        truth.append((len(acc), len(acc) + ns))
+        acc += [reading(u, rng) for _ in range(ns)]
+        if k + 1 < len(ups):
+            u0, u1 = np.asarray(u, float), np.asarray(ups[k + 1], float)
+            w = np.array([0.48, 0.6, 0.64])
+            w -= (w @ u0) * u0
+            w /= np.linalg.norm(w)
+            for i in range(nt):
+                a = (i + 1) / (nt + 1)
+                v = (1 - a) * u0 + a * u1 + math.sin(math.pi * a) * w
+                acc.append(reading(v / np.linalg.norm(v), rng))
+    accel = np.array(acc)
+    return np.arange(len(accel)) / rate, accel, truth
+
+
+def fourteen_directions():
+    ups = [list(u) for u in SIX]
+    for k in range(8):
+        v = np.array([1 if k & 1 else -1, 1 if k & 2 else -1, 1 if k & 4 else -1], float)
+        ups.append(list(v / np.linalg.norm(v)))
+    return np.array(ups)
+
+
+class CalibrationTest(unittest.TestCase):
+    def setUp(self):
+        self.cal = imucal.Calibration(np.linalg.inv(F), B)
+        self.raw = np.array([reading(u) for u in SIX])
+
+    def test_version(self):
+        self.assertRegex(imucal.version(), r"^\d+\.\d+\.\d+$")
+
+    def test_apply_aos_f64_f32_and_in_place_zero_copy(self):
+        out = self.cal.apply(self.raw)
+        np.testing.assert_allclose(out, SIX, atol=1e-12)
+        f32 = self.raw.astype(np.float32)
+        np.testing.assert_allclose(self.cal.apply(f32), SIX, atol=1e-6)
+        self.assertEqual(self.cal.apply(f32).dtype, np.float32)
+        buf = self.raw.copy()
+        res = self.cal.apply(buf, out=buf)
+        self.assertTrue(res is buf)  # written through the caller's buffer, no copy
+        np.testing.assert_allclose(buf, SIX, atol=1e-12)
+        np.testing.assert_allclose(self.cal.apply(self.raw[0]), SIX[0], atol=1e-12)
+
+    def test_apply_soa(self):
+        x, y, z = (np.ascontiguousarray(self.raw[:, i]) for i in range(3))
+        ox, oy, oz = self.cal.apply_soa(x, y, z)
+        np.testing.assert_allclose(np.stack([ox, oy, oz], axis=1), SIX, atol=1e-12)
+        xf, yf, zf = (a.astype(np.float32) for a in (x, y, z))
+        self.cal.apply_soa(xf, yf, zf, out=(xf, yf, zf))
+        np.testing.assert_allclose(np.stack([xf, yf, zf], axis=1), SIX, atol=1e-6)
+
+    def test_array_checks_name_the_argument(self):
+        with self.assertRaisesRegex(ValueError, "samples has dtype int64"):
+            self.cal.apply(np.zeros((2, 3), dtype=np.int64))
+        with self.assertRaisesRegex(ValueError, "samples must have shape"):
+            self.cal.apply(np.zeros((3, 2)))
+        with self.assertRaisesRegex(ValueError, "samples must be C-contiguous"):
+            self.cal.apply(np.zeros((3, 6))[:, ::2])
+        with self.assertRaisesRegex(ValueError, "out has dtype float32"):
+            self.cal.apply(self.raw, out=np.zeros((6, 3), dtype=np.float32))
+        with self.assertRaisesRegex(ValueError, "z must have the shape"):
+            self.cal.apply_soa(np.zeros(3), np.zeros(3), np.zeros(4))
+        with self.assertRaises(imucal.ImucalError) as e:
+            self.cal.apply(np.zeros((0, 3)))
+        self.assertEqual(e.exception.status_name, "INVALID_ARGUMENT")
+        self.assertIn("n is 0", e.exception.message)
+
+    def test_save_load_json_csv(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "cal.json")
+            self.cal.save_json(p, gravity=1.0, method="test")
+            back = imucal.Calibration.load(p)
+            np.testing.assert_array_equal(back.S, self.cal.S)
+            np.testing.assert_array_equal(back.b, self.cal.b)
+            c = os.path.join(d, "cal.csv")
+            self.cal.save_csv(c)
+            np.testing.assert_allclose(imucal.Calibration.load(c).S, self.cal.S, rtol=1e-12)
+            with self.assertRaises(imucal.ImucalError) as e:
+                imucal.Calibration.load(p, imucal.TRIAD_GYROSCOPE)
+            self.assertEqual(e.exception.status_name, "OUT_OF_RANGE")
+            with open(os.path.join(d, "bad.json"), "w") as f:
+                f.write('{"format": "imucal-calibration",\n "version": 1, "accelerometer": [}')
+            with self.assertRaises(imucal.ImucalError) as e:
+                imucal.Calibration.load(os.path.join(d, "bad.json"))
+            self.assertEqual(e.exception.status_name, "PARSE")
+            self.assertIn("bad.json:2:", e.exception.message)
+
+    def test_forms_and_inverse(self):
+        inv = self.cal.inverse()
+        np.testing.assert_allclose(inv.apply(SIX.copy()), self.raw, atol=1e-12)
+        T, k, b, Q = self.cal.to_imu_tk()
+        np.testing.assert_allclose(Q @ T @ np.diag(k), self.cal.S, atol=1e-12)
+        R, k2, b2 = self.cal.to_ferraris()
+        back = imucal.Calibration.from_ferraris(R, k2, b2)
+        np.testing.assert_allclose(back.S, self.cal.S, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(R, axis=1), 1, atol=1e-12)
+
+    def test_stats_tilt_gram_schmidt(self):
+        st = imucal.block_stats(np.array([[5.0, 5, 5], [1, 2, 3]]))
+        self.assertEqual(st["count"], 2)
+        self.assertAlmostEqual(st["std"][0], math.sqrt(8.0))
+        t = imucal.tilt([0, math.sin(0.1), math.cos(0.1)])
+        self.assertAlmostEqual(t["roll_rad"], 0.1)
+        self.assertAlmostEqual(imucal.inclination_between([1, 0, 0], [0, 1, 0]), math.pi / 2)
+        means = np.array([reading(u) for u in SIX[[0, 2, 4]]])
+        cal, info = imucal.gram_schmidt(means, bias=B)
+        calibrated = cal.apply(means.copy())
+        np.testing.assert_allclose(np.linalg.norm(calibrated, axis=1), 1, atol=1e-12)
+        self.assertEqual(info["mounting_rotation"].shape, (9,))
+        np.testing.assert_allclose(imucal.bias_six_position(np.array([reading(u) for u in SIX])), B, atol=1e-15)
+
+
+class MethodsTest(unittest.TestCase):
+    def test_still_detection(self):
+        t, a, truth = recording(SIX)
+        det = imucal.StillDetection(imucal.RecordingView(t, a))
+        self.assertEqual(det.summary["interval_count"], 6)
+        self.assertEqual(det.summary["window_samples"], 50)
+        for iv, (b, e) in zip(det.intervals, truth):
+            self.assertGreaterEqual(iv["begin"], b)
+            self.assertLessEqual(iv["end"], e)
+            self.assertLessEqual(e - iv["end"] + iv["begin"] - b, 100)
+        with self.assertRaises(imucal.ImucalError) as ex:
+            imucal.StillDetection(imucal.RecordingView(t, a), window_s=float("nan"))
+        self.assertIn("window_s", ex.exception.message)
+        with self.assertRaisesRegex(ValueError, "accel has 5 samples"):
+            imucal.RecordingView(t, a[:5])
+        with self.assertRaisesRegex(TypeError, "unknown still option 'windows'"):
+            imucal.StillDetection(imucal.RecordingView(t, a), windows=1)
+
+    def test_six_position_means_and_recording(self):
+        six = imucal.SixPosition.from_means(np.array([reading(u) for u in SIX]))
+        np.testing.assert_allclose(six.calibration().S, np.linalg.inv(F), atol=1e-12)
+        np.testing.assert_allclose(six.calibration(least_squares=True).b, B, atol=1e-12)
+        np.testing.assert_allclose(six.info["forward"].reshape(3, 3), F, atol=1e-12)
+        t, a, truth = recording(SIX)
+        run = imucal.SixPosition.from_recording(imucal.RecordingView(t, a))
+        info = run.info
+        self.assertEqual(info["from_recording"], 1)
+        np.testing.assert_allclose(run.calibration().S, np.linalg.inv(F), atol=1e-3)
+        np.testing.assert_allclose(run.calibration().b, B, atol=1e-3)
+        self.assertIsInstance(run.warnings, list)
+        with self.assertRaises(imucal.ImucalError) as ex:
+            imucal.SixPosition.from_recording(imucal.RecordingView(t[:truth[2][1]], a[:truth[2][1]]))
+        self.assertEqual(ex.exception.status_name, "DEGENERATE")
+
+    def test_multi_position(self):
+        ups = fourteen_directions()
+        means = np.array([reading(u) for u in ups])
+        mp = imucal.MultiPosition.from_means(means)
+        S = mp.calibration().S
+        np.testing.assert_allclose(S.T @ S, np.linalg.inv(F).T @ np.linalg.inv(F), atol=1e-9)
+        np.testing.assert_allclose(mp.calibration().b, B, atol=1e-9)
+        self.assertEqual(mp.info["pose_count"], 14)
+        self.assertEqual(mp.info["covariance"].shape, (9, 9))
+        u = imucal.MultiPosition.from_means(means, counts=[300] * 14, weighting="uniform")
+        self.assertEqual(u.info["solver_runs"], 1)
+        t, a, _ = recording(ups, still_s=4.0)
+        rec = imucal.MultiPosition.from_recording(imucal.RecordingView(t, a))
+        info = rec.info
+        self.assertEqual(info["still_intervals"], 14)
+        np.testing.assert_allclose(rec.calibration().b, B, atol=5 * info["bias_sigma"].max() + 1e-6)
+        with self.assertRaises(imucal.ImucalError) as ex:
+            imucal.MultiPosition.from_means(means[:8])
+        self.assertEqual(ex.exception.status_name, "DEGENERATE")
+
+    def test_ellipsoid_magnetometer(self):
+        A = np.array([[1.1, 0.05, 0.02], [0.05, 0.9, -0.03], [0.02, -0.03, 1.0]])
+        hard = np.array([12.0, -7, 20])
+        n = 300
+        z = 1 - (2 * np.arange(n) + 1) / n
+        phi = 2.399963229728653 * np.arange(n)
+        u = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], axis=1)
+        h = 50 * u @ A.T + hard + 0.05 * np.random.default_rng(3).standard_normal((n, 3))
+        fit = imucal.Ellipsoid(h, preset="calibrate3", target=50.0)
+        info = fit.info
+        np.testing.assert_allclose(info["center"], hard, atol=0.05)
+        np.testing.assert_allclose(info["a_inv"].reshape(3, 3), np.linalg.inv(A), atol=3e-3)
+        self.assertGreater(info["coverage"]["cell_fraction"], 0.9)
+        cal = fit.calibration()
+        np.testing.assert_allclose(np.linalg.norm(cal.apply(h), axis=1), 50, atol=0.3)
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "mag.json")
+            cal.save_json(p, imucal.TRIAD_MAGNETOMETER, gravity=50.0, method="ellipsoid")
+            np.testing.assert_array_equal(imucal.Calibration.load(p, imucal.TRIAD_MAGNETOMETER).S, cal.S)
+        h2 = h.copy()
+        h2[[10, 100, 200]] *= 3
+        mag = imucal.Ellipsoid(h2, preset="magneto", reject_sigma=2.0)
+        self.assertTrue({10, 100, 200} <= set(mag.rejected))
+        bad = h.copy()
+        bad[12, 0] = np.nan
+        with self.assertRaises(imucal.ImucalError) as ex:
+            imucal.Ellipsoid(bad)
+        self.assertEqual(ex.exception.status_name, "INVALID_ARGUMENT")
+        self.assertIn("12", ex.exception.message)
+
+
+class MonitorPlacementTest(unittest.TestCase):
+    def test_pose_monitor(self):
+        d10 = math.radians(10)
+        up = np.array([0, math.sin(d10), math.cos(d10)])
+        rng = np.random.default_rng(5)
+        m = imucal.PoseMonitor(sample_rate_hz=100.0)
+        self.assertGreaterEqual(m.capacity, 100)
+        a = up + 0.002 * rng.standard_normal((150, 3))
+        fb = m.push_batch(None, a)
+        self.assertTrue(fb["still"] and fb["window_full"])
+        self.assertAlmostEqual(fb["angle_rad"], d10, delta=math.radians(0.2))
+        self.assertEqual(fb["correction"]["axis_words"], "tilt about +x")
+        self.assertFalse(fb["placed_ok"])
+        with self.assertRaises(imucal.ImucalError) as ex:
+            m.push(0.0, [np.nan, 0, 1])
+        self.assertEqual(ex.exception.status_name, "INVALID_ARGUMENT")
+        self.assertEqual(m.feedback["rejected_samples"], 1)
+        m.reset()
+        self.assertEqual(m.feedback["window_samples"], 0)
+        # the calibration is applied inside the monitor
+        cal = imucal.Calibration(np.linalg.inv(F), B)
+        mc = imucal.PoseMonitor(accel_calibration=cal, sample_rate_hz=100.0, required_up=up)
+        raw = np.array([reading(up, rng) for _ in range(120)])
+        for s in raw:
+            fb = mc.push(0.0, s)
+        self.assertTrue(fb["placed_ok"])
+        self.assertLess(fb["angle_rad"], math.radians(0.2))
+        mm = imucal.PoseMonitor(units=(9.80665, math.pi / 180), sample_rate_hz=100.0)
+        self.assertAlmostEqual(mm.push_batch(None, 9.80665 * (up + 0.0 * raw))["magnitude"], 9.80665)
+
+    def test_placement(self):
+        model = ('{"format": "imucal-placement", "version": 1, "default_tolerance_deg": 5,\n'
+                 ' "sensors": {"thigh": {"up": [1, 0, 0]}, "shank": {"up": [1, 0, 0]}},\n'
+                 ' "joints": {"knee": {"sensors": ["thigh", "shank"], "tolerance_deg": 3}}}\n')
+        p = imucal.Placement.parse(model, "model.json")
+        self.assertEqual(p.sensors, ["thigh", "shank"])
+        self.assertEqual(p.joints, ["knee"])
+        m = imucal.PoseMonitor(sample_rate_hz=100.0, required_up=[1, 0, 0])
+        m.push_batch(None, np.tile([1.0, 0, 0], (120, 1)))
+        p.set_monitor("thigh", m)
+        d8 = math.radians(8)
+        p.set_reading("shank", [math.cos(d8), math.sin(d8), 0])
+        rep = p.check()
+        self.assertFalse(rep["pass"])
+        self.assertEqual(rep["sensors"][0]["status_name"], "ok")
+        self.assertEqual(rep["sensors"][1]["status_name"], "out of tolerance")
+        self.assertAlmostEqual(rep["joints"][0]["inclination_rad"], d8, places=9)
+        self.assertEqual(rep["joints"][0]["status_name"], "out of tolerance")
+        p.set_reading("shank", [1, 0, 0])
+        p.set_reading("arm", [1, 0, 0])
+        rep = p.check()
+        self.assertEqual(rep["unknown"], ["arm"])
+        self.assertFalse(rep["pass"])
+        p.clear_readings()
+        p.set_reading("thigh", [1, 0, 0], still=False)
+        rep = p.check()
+        self.assertEqual((rep["missing"], rep["moving"]), (["shank"], ["thigh"]))
+        self.assertTrue(rep["text"].startswith("FAIL"))
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "m.json")
+            with open(path, "w") as f:
+                f.write(model)
+            q = imucal.Placement.load(path, allow_unknown_sensors=True)
+            for s in ("thigh", "shank", "arm"):
+                q.set_reading(s, [1, 0, 0])
+            self.assertTrue(q.check()["pass"])
+            with open(path, "w") as f:
+                f.write(model.replace("[1, 0, 0]}, \"shank\"", "[1, 0]}, \"shank\""))
+            with self.assertRaises(imucal.ImucalError) as ex:
+                imucal.Placement.load(path)
+            self.assertEqual(ex.exception.status_name, "PARSE")
+            self.assertIn("m.json:2:", ex.exception.message)
+        c = imucal.pose_correction([0, math.sin(0.1), math.cos(0.1)], [0, 0, 1])
+        self.assertAlmostEqual(c["angle_rad"], 0.1)
+        np.testing.assert_array_equal(imucal.canonical_up(3), [0, -1, 0])
+
+
+class SessionTest(unittest.TestCase):
+    def test_six_position_session(self):
+        t, a, _ = recording(SIX, still_s=8.0)
+        ses = imucal.Session("six-position")
+        self.assertEqual(ses.status["required_count"], 6)
+        with self.assertRaises(imucal.ImucalError) as ex:
+            ses.calibration()
+        self.assertEqual(ex.exception.status_name, "OUT_OF_RANGE")
+        events = []
+        for i in range(len(t)):
+            state = ses.push(t[i], a[i])
+            events += ses.events()
+        kinds = [e["kind_name"] for e in events]
+        self.assertEqual(state, "done")
+        self.assertEqual(kinds.count("captured"), 6)
+        self.assertEqual(kinds.count("done"), 1)
+        self.assertEqual(events[0]["state_name"], "waiting")
+        self.assertTrue(all(isinstance(e["message"], str) and e["message"] for e in events))
+        cal = ses.calibration()
+        np.testing.assert_allclose(cal.S, np.linalg.inv(F), atol=1.5e-3)
+        np.testing.assert_allclose(cal.b, B, atol=1e-3)
+        self.assertEqual(ses.status["missing"], "")
+        ses.redo(0)
+        self.assertEqual(ses.status["captured_count"], 5)
+        ses.cancel()
+        self.assertEqual(ses.status["state_name"], "cancelled")
+        with self.assertRaisesRegex(ValueError, "method must be one of"):
+            imucal.Session("ellipsoid")
+        with self.assertRaises(imucal.ImucalError) as ex:
+            imucal.Session(still_time_s=-1.0)
+        self.assertIn("still_time_s", ex.exception.message)
+
+
+if __name__ == "__main__":
+    unittest.main()
