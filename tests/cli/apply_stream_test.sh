@@ -7,23 +7,8 @@ set -u
 IMUCAL="$1"
 WORK="$2"
 BIG_ROWS="${IMUCAL_APPLY_STREAM_ROWS:-10000000}"
-rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
-passed=0
-failed=0
-
-ok() { passed=$((passed + 1)); echo "ok   $1"; }
-bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | head -20; }
-
-# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
-expect() {
-  local name="$1" code="$2" regex="$3"
-  shift 4
-  "$@" > out.txt 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
-  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
-  ok "$name"
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup "$WORK"
 
 "$IMUCAL" demo --recording demo.csv --output cal.json > /dev/null 2>&1 || { echo "demo failed"; exit 1; }
 
@@ -121,5 +106,4 @@ print("peak RSS %.1f MiB at 1e5 rows, %.1f MiB at %d rows (%.1f s)" % (small, la
 sys.exit(0 if large <= small + 8.0 else 1)
 PY
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+cli_test_finish

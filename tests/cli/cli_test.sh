@@ -4,23 +4,8 @@
 set -u
 IMUCAL="$1"
 WORK="$2"
-rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
-passed=0
-failed=0
-
-ok() { passed=$((passed + 1)); echo "ok   $1"; }
-bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | head -20; }
-
-# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
-expect() {
-  local name="$1" code="$2" regex="$3"
-  shift 4
-  "$@" > out.txt 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
-  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
-  ok "$name"
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup "$WORK"
 
 # --- demo: simulate, calibrate, save, compare
 expect "demo runs and saves the calibration" 0 "saved: demo-calibration.json" -- \
@@ -105,5 +90,4 @@ else
   echo "skip real-data checks: IMUCAL_DATA_DIR is not set"
 fi
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+cli_test_finish

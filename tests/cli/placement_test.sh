@@ -9,23 +9,8 @@ set -u
 IMUCAL="$1"
 WORK="$2"
 MODEL="$3"
-rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
-passed=0
-failed=0
-
-ok() { passed=$((passed + 1)); echo "ok   $1"; }
-bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | tail -30; }
-
-# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
-expect() {
-  local name="$1" code="$2" regex="$3"
-  shift 4
-  "$@" > out.txt 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
-  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
-  ok "$name"
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup "$WORK"
 
 # check NAME -- python3 script args...: passes when the script exits 0
 check() {
@@ -209,5 +194,4 @@ printf '{"format": "imucal-placement", "version": 1, "sensors": {"a": {"up": [0,
 expect "a bad model is refused with its position" 1 "bad_model.json:1:[0-9]+: sensors.a.up" -- \
   "$IMUCAL" placement --model bad_model.json --input a=pelvis.csv
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+cli_test_finish

@@ -7,23 +7,8 @@
 set -u
 IMUCAL="$1"
 WORK="$2"
-rm -rf "$WORK" && mkdir -p "$WORK" && cd "$WORK" || exit 1
-passed=0
-failed=0
-
-ok() { passed=$((passed + 1)); echo "ok   $1"; }
-bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f out.txt ] && sed 's/^/     | /' out.txt | head -30; }
-
-# expect NAME EXIT_CODE REGEX -- command...   (REGEX is matched against stdout+stderr)
-expect() {
-  local name="$1" code="$2" regex="$3"
-  shift 4
-  "$@" > out.txt 2>&1
-  local rc=$?
-  if [ "$rc" -ne "$code" ]; then bad "$name (exit $rc, expected $code)"; return; fi
-  if ! grep -Eq -- "$regex" out.txt; then bad "$name (output lacks /$regex/)"; return; fi
-  ok "$name"
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup "$WORK"
 
 # --- the generator: gen.py OUT.csv LSB_PER_G POSE... ; a pose is "+x:7" (axis up, seconds
 # still), "tilt+y:20:5" (+y up tilted 20 deg towards +z, 5 s), "dir:X,Y,Z:7" (any
@@ -175,5 +160,4 @@ expect "multi-position incomplete with --poses 13" 1 "12 of 13 poses captured.*1
 expect "unknown method is refused" 105 "method" -- \
   "$IMUCAL" session --method kalman --input six.csv
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+cli_test_finish
