@@ -66,17 +66,24 @@ Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::o
   if (!o.calibration_path.empty()) {
     auto file = load_calibration(o.calibration_path);
     if (!file) return file.error();
-    if (file->accelerometer) {
-      s->accel_cal_ = file->accelerometer->cal;
-      s->accel_gravity_ = file->accelerometer->gravity;
-    }
-    if (file->gyroscope) {
-      s->gyro_cal_ = file->gyroscope->cal;
-      s->gyro_gravity_ = file->gyroscope->gravity;
-    }
+    auto applier = StreamApplier::create(1);
+    if (!applier) return applier.error();
+    // A block calibrated to magnitude G (e.g. 9.80665 for m/s^2) gives g / deg/s once S is
+    // divided by G: S (x - b) / G = (S / G) (x - b).
+    auto set = [&](const std::optional<CalibrationBlock>& block, Triad triad) -> Status {
+      if (!block) return Status{};
+      TriadCalibration c = block->cal;
+      c.S /= block->gravity;
+      return applier->set_calibration(0, triad, c);
+    };
+    if (auto st = set(file->accelerometer, Triad::accelerometer); !st) return st.error();
+    if (auto st = set(file->gyroscope, Triad::gyroscope); !st) return st.error();
+    s->accel_cal_ = file->accelerometer.has_value();
+    s->gyro_cal_ = file->gyroscope.has_value();
     if (!s->accel_cal_ && !s->gyro_cal_)
       return make_error(ErrorCode::invalid_argument,
                         o.calibration_path + ": no accelerometer or gyroscope calibration");
+    s->applier_.emplace(std::move(*applier));
   }
   auto up = parse_target(o.target);
   if (!up) return up.error();
@@ -171,18 +178,28 @@ void Session::handle(const ble::DecodedPacket& p) {
   if (p.restarted)
     note("the sensor restarted its stream at packet " + std::to_string(st.received) +
          " (sequence " + std::to_string(p.seq) + ")");
-  for (std::size_t i = 0; i < p.count; ++i) {
+  const std::size_t n = std::min<std::size_t>(p.count, ble::kMaxSamplesPerPacket);
+  // The packet's triads through the stream applier, one batch per triad.
+  auto calibrate = [&](Triad triad, double* out) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const ble::DecodedSample& d = p.samples[i];
+      const bool accel = triad == Triad::accelerometer;
+      for (int k = 0; k < 3; ++k)
+        in_[3 * i + static_cast<std::size_t>(k)] =
+            cal_on_counts_ ? static_cast<double>(accel ? d.raw.accel[k] : d.raw.gyro[k])
+                           : (accel ? d.sample.accel : *d.sample.gyro)(k);
+    }
+    if (auto st = applier_->apply_aos(0, triad, in_, out, n); !st)
+      note("calibration: " + st.error().message);
+  };
+  if (accel_cal_) calibrate(Triad::accelerometer, accel_out_);
+  if (gyro_cal_) calibrate(Triad::gyroscope, gyro_out_);
+  for (std::size_t i = 0; i < n; ++i) {
     if (opt_.max_samples > 0 && rows_ >= opt_.max_samples) break;
     const ble::DecodedSample& d = p.samples[i];
     Vec3 a = d.sample.accel, g = *d.sample.gyro;
-    if (accel_cal_) {
-      const Vec3 in = cal_on_counts_ ? Vec3(d.raw.accel[0], d.raw.accel[1], d.raw.accel[2]) : a;
-      a = accel_cal_->apply(in) / accel_gravity_;
-    }
-    if (gyro_cal_) {
-      const Vec3 in = cal_on_counts_ ? Vec3(d.raw.gyro[0], d.raw.gyro[1], d.raw.gyro[2]) : g;
-      g = gyro_cal_->apply(in) / gyro_gravity_;
-    }
+    if (accel_cal_) a = Vec3(accel_out_[3 * i], accel_out_[3 * i + 1], accel_out_[3 * i + 2]);
+    if (gyro_cal_) g = Vec3(gyro_out_[3 * i], gyro_out_[3 * i + 1], gyro_out_[3 * i + 2]);
     monitor_->push(d.sample.t_s, a, g);
     last_accel_ = a;
     last_gyro_ = g;

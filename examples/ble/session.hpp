@@ -12,6 +12,7 @@
 #include <string>
 
 #include "imucal/calibration.hpp"
+#include "imucal/stream_applier.hpp"
 #include "imucal/pose_monitor.hpp"
 #include "imucal/result.hpp"
 #include "imucal_ble/cobs.hpp"
@@ -79,8 +80,13 @@ class Session {
   ble::PacketDecoder decoder_;
   ble::DecodedPacket packet_;
   ble::FrameSplitter splitter_;
-  std::optional<TriadCalibration> accel_cal_, gyro_cal_;
-  double accel_gravity_ = 1.0, gyro_gravity_ = 1.0;
+  // The calibrations (scaled to g and deg/s) live in a one-sensor StreamApplier, applied to a
+  // whole packet at a time; in_/out_ hold a packet's accelerometer or gyroscope triads.
+  std::optional<StreamApplier> applier_;
+  bool accel_cal_ = false, gyro_cal_ = false;
+  double in_[3 * ble::kMaxSamplesPerPacket] = {};
+  double accel_out_[3 * ble::kMaxSamplesPerPacket] = {};
+  double gyro_out_[3 * ble::kMaxSamplesPerPacket] = {};
   bool cal_on_counts_ = false;
   std::optional<PoseMonitor> monitor_;
   std::FILE* csv_ = nullptr;
