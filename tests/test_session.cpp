@@ -117,6 +117,8 @@ std::vector<const SessionEvent*> of_kind(const std::vector<SessionEvent>& ev,
     if (e.kind == k) out.push_back(&e);
   return out;
 }
+// The pointers point into `ev`: a temporary would leave them dangling.
+std::vector<const SessionEvent*> of_kind(std::vector<SessionEvent>&& ev, SessionEventKind k) = delete;
 
 std::string dump(const std::vector<SessionEvent>& ev) {
   std::string s;
@@ -386,7 +388,8 @@ TEST(Session, RejectionsAreRepeatedOnlyAfterTheRepeatTime) {
   SessionOptions o;
   o.method = SessionMethod::gram_schmidt;
   CalibrationSession ses = session(o);
-  const auto rej = of_kind(feed(ses, sim.recording), SessionEventKind::rejected);
+  const std::vector<SessionEvent> events = feed(ses, sim.recording);
+  const auto rej = of_kind(events, SessionEventKind::rejected);
   ASSERT_EQ(rej.size(), 3u);  // at ~2 s, ~7 s, ~12 s
   EXPECT_NEAR(rej[0]->t_s, 2.0, 0.1);
   EXPECT_NEAR(rej[1]->t_s - rej[0]->t_s, 5.0, 0.02);
@@ -394,7 +397,8 @@ TEST(Session, RejectionsAreRepeatedOnlyAfterTheRepeatTime) {
 
   o.repeat_rejection_s = 0.0;  // once until the sensor moves
   CalibrationSession once = session(o);
-  EXPECT_EQ(of_kind(feed(once, sim.recording), SessionEventKind::rejected).size(), 1u);
+  const std::vector<SessionEvent> once_events = feed(once, sim.recording);
+  EXPECT_EQ(of_kind(once_events, SessionEventKind::rejected).size(), 1u);
 }
 
 // ------------------------------------------------------------------ multi-position

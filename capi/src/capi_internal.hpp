@@ -18,6 +18,21 @@ struct imucal_calibration {
 
 namespace imucal_capi {
 
+/// The integer value of an enum that came from C. A C caller may pass any int where the
+/// header declares an enum; in C++ a value outside the enumerators' range must not be read
+/// as the enum type (UBSan's -fsanitize=enum rightly reports it), so the bytes are copied
+/// into an int and every check works on that.
+/// @param e the enum argument or field, as received
+/// @return its int value
+template <class E>
+inline int enum_value(const E& e) noexcept {
+  static_assert(sizeof(E) == sizeof(int), "C enums are int-sized");
+  int v = 0;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
+
+
 using imucal::Mat3;
 using imucal::Vec3;
 

@@ -100,7 +100,7 @@ unsigned imucal_version_number(void) { return static_cast<unsigned>(imucal::vers
 const char* imucal_version_string(void) { return imucal::version_string(); }
 
 const char* imucal_status_string(imucal_status s) {
-  switch (s) {
+  switch (enum_value(s)) {
     case IMUCAL_OK: return "ok";
     case IMUCAL_ERR_INVALID_ARGUMENT: return "invalid argument";
     case IMUCAL_ERR_IO: return "input/output error";
@@ -158,13 +158,13 @@ imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
     if (!f) return fail(fn, f.error());
     const std::optional<imucal::CalibrationBlock>* blk = nullptr;
     const char* name = "";
-    switch (triad) {
+    switch (enum_value(triad)) {
       case IMUCAL_TRIAD_ACCELEROMETER: blk = &f->accelerometer; name = "accelerometer"; break;
       case IMUCAL_TRIAD_GYROSCOPE: blk = &f->gyroscope; name = "gyroscope"; break;
       case IMUCAL_TRIAD_MAGNETOMETER: blk = &f->magnetometer; name = "magnetometer"; break;
       default:
         return fail(IMUCAL_ERR_OUT_OF_RANGE,
-                    std::string(fn) + ": triad " + std::to_string(static_cast<int>(triad)) +
+                    std::string(fn) + ": triad " + std::to_string(enum_value(triad)) +
                         " is not accelerometer (0), gyroscope (1) or magnetometer (2)");
     }
     if (!blk->has_value())
@@ -185,13 +185,13 @@ imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const 
                                                    std::to_string(gravity) + " is not finite and > 0");
     imucal::CalibrationFile f;
     imucal::CalibrationBlock blk{cal->cal, gravity, method ? method : ""};
-    switch (triad) {
+    switch (enum_value(triad)) {
       case IMUCAL_TRIAD_ACCELEROMETER: f.accelerometer = blk; break;
       case IMUCAL_TRIAD_GYROSCOPE: f.gyroscope = blk; break;
       case IMUCAL_TRIAD_MAGNETOMETER: f.magnetometer = blk; break;
       default:
         return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": triad " +
-                                                 std::to_string(static_cast<int>(triad)) +
+                                                 std::to_string(enum_value(triad)) +
                                                  " is not 0, 1 or 2");
     }
     if (auto st = imucal::save_calibration_json(path, f); !st) return fail(fn, st.error());

@@ -76,10 +76,10 @@ imucal_status six_options_from(const imucal_six_position_options* user,
   imucal_six_position_options c;
   imucal_six_position_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, "options"));
-  if (c.bias_rule != IMUCAL_SIX_POSITION_BIAS_PER_AXIS &&
-      c.bias_rule != IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX)
+  const int bias_rule = enum_value(c.bias_rule);
+  if (bias_rule != IMUCAL_SIX_POSITION_BIAS_PER_AXIS && bias_rule != IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->bias_rule " +
-                                                 std::to_string(c.bias_rule) + " is not 0 or 1");
+                                                 std::to_string(bias_rule) + " is not 0 or 1");
   o.gravity = c.gravity;
   o.input_gravity = c.input_gravity;
   o.magnitude_tolerance = c.magnitude_tolerance;
@@ -88,7 +88,7 @@ imucal_status six_options_from(const imucal_six_position_options* user,
   o.warn_pose_error_deg = c.warn_pose_error_deg;
   o.warn_midpoint_spread = c.warn_midpoint_spread;
   o.warn_residual = c.warn_residual;
-  o.bias_rule = c.bias_rule == IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX
+  o.bias_rule = bias_rule == IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX
                     ? imucal::SixPositionBiasRule::mean_of_six
                     : imucal::SixPositionBiasRule::per_axis;
   if (min_pose_s) *min_pose_s = c.min_pose_s;
@@ -100,12 +100,13 @@ imucal_status multi_options_from(const imucal_multi_position_options* user,
   imucal_multi_position_options c;
   imucal_multi_position_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, "options"));
-  if (c.weighting != IMUCAL_MULTI_POSITION_UNIFORM && c.weighting != IMUCAL_MULTI_POSITION_EFFICIENT)
+  const int weighting = enum_value(c.weighting);
+  if (weighting != IMUCAL_MULTI_POSITION_UNIFORM && weighting != IMUCAL_MULTI_POSITION_EFFICIENT)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->weighting " +
-                                                 std::to_string(c.weighting) + " is not 0 or 1");
+                                                 std::to_string(weighting) + " is not 0 or 1");
   o.gravity = c.gravity;
   o.input_gravity = c.input_gravity;
-  o.weighting = c.weighting == IMUCAL_MULTI_POSITION_UNIFORM
+  o.weighting = weighting == IMUCAL_MULTI_POSITION_UNIFORM
                     ? imucal::MultiPositionWeighting::uniform
                     : imucal::MultiPositionWeighting::efficient;
   o.min_distinct_deg = c.min_distinct_deg;

@@ -123,13 +123,14 @@ imucal_status placement_new(imucal::Result<imucal::PlacementModel> model,
 extern "C" {
 
 const char* imucal_canonical_pose_name(imucal_canonical_pose pose) {
-  return imucal::to_string(static_cast<imucal::CanonicalPose>(static_cast<int>(pose)));
+  const int p = enum_value(pose);
+  return p >= 0 && p <= 5 ? imucal::to_string(static_cast<imucal::CanonicalPose>(p)) : "?";
 }
 
 imucal_status imucal_canonical_up(imucal_canonical_pose pose, double up[3]) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(up, fn);
-    const int p = static_cast<int>(pose);
+    const int p = enum_value(pose);
     if (p < 0 || p > 5)
       return fail(IMUCAL_ERR_OUT_OF_RANGE,
                   std::string(fn) + ": pose " + std::to_string(p) + " is not 0 .. 5");
@@ -473,14 +474,14 @@ imucal_status imucal_placement_report_list(const imucal_placement* placement,
     IMUCAL_TRY(report_ready(placement, fn));
     const auto& rep = placement->report;
     const std::vector<std::string>* v = nullptr;
-    switch (list) {
+    switch (enum_value(list)) {
       case IMUCAL_PLACEMENT_UNKNOWN: v = &rep.unknown_sensors; break;
       case IMUCAL_PLACEMENT_MISSING: v = &rep.missing_sensors; break;
       case IMUCAL_PLACEMENT_MOVING: v = &rep.moving_sensors; break;
       case IMUCAL_PLACEMENT_INVALID: v = &rep.invalid_sensors; break;
       default:
         return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": list " +
-                                                 std::to_string(static_cast<int>(list)) +
+                                                 std::to_string(enum_value(list)) +
                                                  " is not 0 .. 3");
     }
     IMUCAL_TRY(check_index(index, v->size(), fn, "entry"));
