@@ -10,68 +10,23 @@
 #include <cstring>
 #include <sys/stat.h>
 
+#include "imucal/detail/csv_fields.hpp"
 #include "imucal/detail/file_util.hpp"
 
 namespace imucal {
 namespace {
 
+using detail::detect_delimiter;
+using detail::is_blank;
+using detail::is_skippable;
 using detail::NumberParse;
+using detail::split_fields;
+using detail::trim;
+using detail::unquote;
 
 enum Slot : int { kT, kAx, kAy, kAz, kGx, kGy, kGz, kMx, kMy, kMz, kTemp, kSlotCount };
 constexpr std::array<const char*, kSlotCount> kSlotNames = {"t",  "ax", "ay", "az", "gx", "gy",
                                                             "gz", "mx", "my", "mz", "temp"};
-
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::string_view unquote(std::string_view s) {
-  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front())
-    return trim(s.substr(1, s.size() - 2));
-  return s;
-}
-
-bool is_skippable(std::string_view line) {
-  const std::string_view t = trim(line);
-  return t.empty() || t.front() == '#';
-}
-
-// As in recording_io.cpp: trimmed, unquoted fields; ' ' means runs of blanks.
-void split_fields(std::string_view line, char delim, std::vector<std::string_view>& out) {
-  out.clear();
-  if (delim == ' ') {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && is_blank(line[i])) ++i;
-      if (i >= line.size()) break;
-      const std::size_t start = i;
-      while (i < line.size() && !is_blank(line[i])) ++i;
-      out.push_back(unquote(line.substr(start, i - start)));
-    }
-    return;
-  }
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t d = line.find(delim, start);
-    if (d == std::string_view::npos) {
-      out.push_back(unquote(trim(line.substr(start))));
-      return;
-    }
-    out.push_back(unquote(trim(line.substr(start, d - start))));
-    start = d + 1;
-  }
-}
-
-char detect_delimiter(std::string_view line) {
-  if (line.find(',') != std::string_view::npos) return ',';
-  if (line.find(';') != std::string_view::npos) return ';';
-  if (line.find('\t') != std::string_view::npos) return '\t';
-  return ' ';
-}
 
 int slot_of(std::string_view canonical) {
   for (int i = 0; i < kSlotCount; ++i)

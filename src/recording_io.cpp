@@ -5,13 +5,20 @@
 #include <cmath>
 #include <utility>
 
+#include "imucal/detail/csv_fields.hpp"
 #include "imucal/detail/file_util.hpp"
 
 namespace imucal {
 namespace {
 
 using detail::format_double;
+using detail::detect_delimiter;
+using detail::is_blank;
+using detail::is_skippable;
 using detail::NumberParse;
+using detail::split_fields;
+using detail::trim;
+using detail::unquote;
 using detail::parse_double;
 
 // Canonical channel slots, in output order.
@@ -24,21 +31,6 @@ int slot_of(std::string_view canonical) {
   for (int i = 0; i < kSlotCount; ++i)
     if (canonical == kSlotNames[static_cast<std::size_t>(i)]) return i;
   return -1;
-}
-
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-// Removes one pair of matching double or single quotes around a field.
-std::string_view unquote(std::string_view s) {
-  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front())
-    return trim(s.substr(1, s.size() - 2));
-  return s;
 }
 
 bool ends_with(std::string_view s, std::string_view suffix) {
@@ -119,44 +111,6 @@ class LineReader {
   std::size_t pos_ = 0;
   std::size_t number_ = 0;
 };
-
-bool is_skippable(std::string_view line) {
-  const std::string_view t = trim(line);
-  return t.empty() || t.front() == '#';
-}
-
-// Splits a line into trimmed, unquoted fields. delim ' ' means runs of blanks.
-void split_fields(std::string_view line, char delim, std::vector<std::string_view>& out) {
-  out.clear();
-  if (delim == ' ') {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && is_blank(line[i])) ++i;
-      if (i >= line.size()) break;
-      const std::size_t start = i;
-      while (i < line.size() && !is_blank(line[i])) ++i;
-      out.push_back(unquote(line.substr(start, i - start)));
-    }
-    return;
-  }
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t d = line.find(delim, start);
-    if (d == std::string_view::npos) {
-      out.push_back(unquote(trim(line.substr(start))));
-      return;
-    }
-    out.push_back(unquote(trim(line.substr(start, d - start))));
-    start = d + 1;
-  }
-}
-
-char detect_delimiter(std::string_view line) {
-  if (line.find(',') != std::string_view::npos) return ',';
-  if (line.find(';') != std::string_view::npos) return ';';
-  if (line.find('\t') != std::string_view::npos) return '\t';
-  return ' ';
-}
 
 bool looks_numeric(std::string_view field) {
   double v = 0.0;

@@ -1,0 +1,68 @@
+/// @file csv_fields.hpp
+/// @brief Field splitting shared by the CSV readers (recording_io.cpp, csv_stream.cpp).
+/// Internal: not part of the public API.
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+namespace imucal::detail {
+
+/// Blank characters between fields (not the line break).
+inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+/// `s` without leading and trailing blanks.
+inline std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// `s` without one pair of matching surrounding quotes (" or '), trimmed inside.
+inline std::string_view unquote(std::string_view s) {
+  if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front())
+    return trim(s.substr(1, s.size() - 2));
+  return s;
+}
+
+/// Whether a line is blank or a '#' comment.
+inline bool is_skippable(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t.front() == '#';
+}
+
+/// Splits a line into trimmed, unquoted fields; `delim == ' '` means runs of blanks.
+inline void split_fields(std::string_view line, char delim, std::vector<std::string_view>& out) {
+  out.clear();
+  if (delim == ' ') {
+    std::size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_blank(line[i])) ++i;
+      if (i >= line.size()) break;
+      const std::size_t start = i;
+      while (i < line.size() && !is_blank(line[i])) ++i;
+      out.push_back(unquote(line.substr(start, i - start)));
+    }
+    return;
+  }
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t d = line.find(delim, start);
+    if (d == std::string_view::npos) {
+      out.push_back(unquote(trim(line.substr(start))));
+      return;
+    }
+    out.push_back(unquote(trim(line.substr(start, d - start))));
+    start = d + 1;
+  }
+}
+
+/// The delimiter of a line: ',', then ';', then tab, else blanks (' ').
+inline char detect_delimiter(std::string_view line) {
+  if (line.find(',') != std::string_view::npos) return ',';
+  if (line.find(';') != std::string_view::npos) return ';';
+  if (line.find('\t') != std::string_view::npos) return '\t';
+  return ' ';
+}
+
+}  // namespace imucal::detail
