@@ -4,6 +4,8 @@
 //   peer     - a per-sample calibration function called once per sample, the
 //              form peer C libraries expose (imu_calibrate(&cal, in, out))
 //   applier  - StreamApplier (apply_aos, apply_soa, apply_frames)
+//   applier_nt_on - the same with non-temporal stores (StreamApplierOptions::
+//              streaming_store_bytes = 8 MiB; out-of-cache sizes only)
 // Names: <layout>/<precision>/s<sensors>/n<samples>/<variant>; layouts aos, soa
 // (1 sensor) and frames (17 sensors interleaved, AoS). Throughput is input
 // bytes per second (SetBytesProcessed), the same definition for every variant,
@@ -64,7 +66,7 @@ __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in,
 }
 
 enum class Layout { aos, soa, frames };
-enum class Variant { memcpy_, scalar, peer, applier };
+enum class Variant { memcpy_, scalar, peer, applier, applier_nt };
 
 const char* name(Layout l) { return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames"; }
 const char* name(Variant v) {
@@ -73,6 +75,7 @@ const char* name(Variant v) {
     case Variant::scalar: return "scalar";
     case Variant::peer: return "peer";
     case Variant::applier: return "applier";
+    case Variant::applier_nt: return "applier_nt_on";
   }
   return "?";
 }
@@ -87,7 +90,9 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   std::normal_distribution<double> d(0.0, 1.0);
   for (auto& v : in) v = static_cast<T>(d(rng));
 
-  auto applier = StreamApplier::create(sensors);
+  StreamApplierOptions opt;
+  if (variant == Variant::applier_nt) opt.streaming_store_bytes = std::size_t(8) << 20;
+  auto applier = StreamApplier::create(sensors, opt);
   if (!applier) {
     st.SkipWithError(applier.error().message.c_str());
     return;
@@ -137,7 +142,8 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
             for (std::size_t s = 0; s < sensors; ++s, ++k) peer_calibrate(cals + s, i + 3 * k, o + 3 * k);
         }
         break;
-      case Variant::applier: {
+      case Variant::applier:
+      case Variant::applier_nt: {
         Status r;
         if (layout == Layout::aos)
           r = a.apply_aos(0, Triad::accelerometer, i, o, n);
@@ -185,7 +191,9 @@ void register_all(const char* prec) {
   for (Layout l : {Layout::aos, Layout::soa, Layout::frames})
     for (std::size_t n : {std::size_t(1), std::size_t(16), std::size_t(256), std::size_t(4096),
                           std::size_t(10000000)})
-      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::peer, Variant::applier}) {
+      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::peer, Variant::applier,
+                        Variant::applier_nt}) {
+        if (v == Variant::applier_nt && n < 1000000) continue;
         const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
                                std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
                                std::to_string(n) + "/" + name(v);

@@ -3,64 +3,30 @@
 #include "imucal/stream_applier.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <thread>
 
 #include "stream_applier_kernels.hpp"
 
-#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define IMUCAL_SPIN_PAUSE() _mm_pause()
-#else
-#define IMUCAL_SPIN_PAUSE() std::this_thread::yield()
-#endif
-
 namespace imucal {
-
-namespace detail {
-
-// One (sensor, triad) calibration behind a sequence lock. Every shared field
-// is an atomic: the readers' copies are ordered by acquire loads and the
-// sequence check, the writer's stores by release stores, so there is no data
-// race in the C++ sense (ThreadSanitizer sees none) and no torn copy is ever
-// used.
-struct alignas(64) StreamSlot {
-  std::atomic<std::uint32_t> seq{0};      // odd while a writer updates the slot
-  std::atomic<std::uint32_t> present{0};  // 1 when a calibration is set
-  std::atomic<double> d[12];              // column k of S at 4k..4k+2 (4k+3 unused)
-  std::atomic<double> dc[3];
-  std::atomic<float> f[12];
-  std::atomic<float> fc[3];
-  std::atomic<double> b[3];               // the bias as given (for calibration())
-
-  StreamSlot() {
-    for (auto& v : d) v.store(0.0, std::memory_order_relaxed);
-    for (auto& v : dc) v.store(0.0, std::memory_order_relaxed);
-    for (auto& v : f) v.store(0.0f, std::memory_order_relaxed);
-    for (auto& v : fc) v.store(0.0f, std::memory_order_relaxed);
-    for (auto& v : b) v.store(0.0, std::memory_order_relaxed);
-  }
-};
-
-}  // namespace detail
 
 namespace {
 
-using detail::StreamCoeffs;
+using detail::KernelStatus;
+using detail::SlotArrays;
 using detail::StreamSlot;
 
-template <typename T>
-struct SlotArrays;
-template <>
-struct SlotArrays<double> {
-  static const std::atomic<double>* s(const StreamSlot& sl) { return sl.d; }
-  static const std::atomic<double>* c(const StreamSlot& sl) { return sl.dc; }
-};
-template <>
-struct SlotArrays<float> {
-  static const std::atomic<float>* s(const StreamSlot& sl) { return sl.f; }
-  static const std::atomic<float>* c(const StreamSlot& sl) { return sl.fc; }
-};
+std::uint64_t bits(double v) {
+  std::uint64_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+std::uint32_t bits(float v) {
+  std::uint32_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
 
 // Writer side: take the slot (sequence even -> odd), serialising writers.
 std::uint32_t lock_slot(StreamSlot& sl) {
@@ -130,8 +96,7 @@ struct Kern<float> {
   static auto frames(const detail::StreamKernels& k) { return k.frames_f; }
 };
 
-// Sensors whose coefficients apply_frames() copies to the stack at a time.
-constexpr std::size_t kFrameBlock = 32;
+using detail::kFrameBlock;
 
 }  // namespace
 
@@ -157,7 +122,7 @@ bool simd_level_supported(SimdLevel s) noexcept {
   switch (s) {
     case SimdLevel::automatic:
     case SimdLevel::portable: return true;
-    case SimdLevel::avx2: return detail::stream_kernels_avx2() != nullptr && detail::cpu_has_avx2_fma();
+    case SimdLevel::avx2: return detail::stream_kernels_avx2() != nullptr && detail::cpu_has_avx2();
   }
   return false;
 }
@@ -224,13 +189,13 @@ Status StreamApplier::set_calibration(std::size_t sensor, Triad triad,
   constexpr auto rel = std::memory_order_release;
   for (int k = 0; k < 3; ++k)
     for (int r = 0; r < 3; ++r) {
-      sl.d[4 * k + r].store(cal.S(r, k), rel);
-      sl.f[4 * k + r].store(static_cast<float>(cal.S(r, k)), rel);
+      sl.d[4 * k + r].store(bits(cal.S(r, k)), rel);
+      sl.f[4 * k + r].store(bits(static_cast<float>(cal.S(r, k))), rel);
     }
   for (int r = 0; r < 3; ++r) {
-    sl.dc[r].store(c[r], rel);
-    sl.fc[r].store(static_cast<float>(c[r]), rel);
-    sl.b[r].store(cal.b[r], rel);
+    sl.dc[r].store(bits(c[r]), rel);
+    sl.fc[r].store(bits(static_cast<float>(c[r])), rel);
+    sl.b[r].store(bits(cal.b[r]), rel);
   }
   sl.present.store(1, rel);
   sl.seq.store(s + 1, std::memory_order_release);
@@ -261,46 +226,19 @@ Result<TriadCalibration> StreamApplier::calibration(std::size_t sensor, Triad tr
     }
     present = sl.present.load(std::memory_order_acquire);
     for (int k = 0; k < 3; ++k)
-      for (int r = 0; r < 3; ++r) cal.S(r, k) = sl.d[4 * k + r].load(std::memory_order_acquire);
-    for (int r = 0; r < 3; ++r) cal.b[r] = sl.b[r].load(std::memory_order_acquire);
+      for (int r = 0; r < 3; ++r) cal.S(r, k) = SlotArrays<double>::load(sl.d[4 * k + r]);
+    for (int r = 0; r < 3; ++r) cal.b[r] = SlotArrays<double>::load(sl.b[r]);
     if (sl.seq.load(std::memory_order_relaxed) == s1) break;
   }
   if (!present) return no_calibration(sensor, triad);
   return cal;
 }
 
-template <typename T>
-Status StreamApplier::snapshot(std::size_t sensor, Triad triad, StreamCoeffs<T>& k) const {
+Status StreamApplier::check_slot(std::size_t sensor, Triad triad) const {
   if (sensor >= sensors_) return bad_sensor(sensor, sensors_);
   if (static_cast<std::size_t>(triad) >= kTriadCount) return bad_triad();
-  const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
-  const std::atomic<T>* s = SlotArrays<T>::s(sl);
-  const std::atomic<T>* c = SlotArrays<T>::c(sl);
-  constexpr auto acq = std::memory_order_acquire;
-  std::uint32_t present = 0;
-  for (;;) {
-    const std::uint32_t s1 = sl.seq.load(acq);
-    if (s1 & 1u) {
-      IMUCAL_SPIN_PAUSE();
-      continue;
-    }
-    present = sl.present.load(acq);
-    for (int q = 0; q < 3; ++q) {
-      k.col[q][0] = s[4 * q].load(acq);
-      k.col[q][1] = s[4 * q + 1].load(acq);
-      k.col[q][2] = s[4 * q + 2].load(acq);
-    }
-    k.c[0] = c[0].load(acq);
-    k.c[1] = c[1].load(acq);
-    k.c[2] = c[2].load(acq);
-    // Acquire loads above keep this load after them.
-    if (sl.seq.load(std::memory_order_relaxed) == s1) break;
-  }
-  if (!present) return no_calibration(sensor, triad);
-  k.col[0][3] = k.col[1][3] = k.col[2][3] = k.c[3] = T(0);
   return {};
 }
-
 
 template <typename T>
 void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z,
@@ -315,50 +253,85 @@ void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, 
 
 template <typename T>
 Status StreamApplier::apply_one_t(std::size_t sensor, Triad triad, const T* in, T* out) const {
-  StreamCoeffs<T> k;
-  if (Status st = snapshot(sensor, triad, k); !st) return st;
-  if (in == nullptr || out == nullptr) return null_pointer("apply", in ? "out" : "in");
-  if (!Kern<T>::one(*kernels_)(k, in, out)) fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, 1);
+  if (sensor >= sensors_ || static_cast<std::size_t>(triad) >= kTriadCount || !in || !out)
+    return one_error(sensor, triad, in, out);
+  const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
+  const KernelStatus ks = Kern<T>::one(*kernels_)(sl, in, out);
+  if (ks == KernelStatus::ok) return {};
+  if (ks == KernelStatus::absent) return no_calibration(sensor, triad);
+  fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, 1);
+  return {};
+}
+
+Status StreamApplier::one_error(std::size_t sensor, Triad triad, const void* in,
+                                const void* /*out*/) const {
+  if (Status st = check_slot(sensor, triad); !st) return st;
+  if (std::uint32_t present = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)]
+                                  .present.load(std::memory_order_acquire);
+      !present)
+    return no_calibration(sensor, triad);
+  return null_pointer("apply", in ? "out" : "in");
+}
+
+// Applies kernel call `run` (returning a KernelStatus) to slot (sensor,
+// triad) after the argument checks; `fix` scans the output after a
+// non-finite report.
+template <typename Run, typename Fix>
+Status StreamApplier::run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
+                                 const char* what, Run&& run, Fix&& fix) const {
+  if (Status st = check_slot(sensor, triad); !st) return st;
+  const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
+  if (!args_ok) {
+    if (!sl.present.load(std::memory_order_acquire)) return no_calibration(sensor, triad);
+    return null_pointer(fn, what);
+  }
+  const KernelStatus ks = run(sl);
+  if (ks == KernelStatus::absent) return no_calibration(sensor, triad);
+  if (ks == KernelStatus::non_finite) fix();
   return {};
 }
 
 template <typename T>
 Status StreamApplier::apply_aos_t(std::size_t sensor, Triad triad, const T* in, T* out,
                                   std::size_t n) const {
-  StreamCoeffs<T> k;
-  if (Status st = snapshot(sensor, triad, k); !st) return st;
-  if (n == 0) return {};
-  if (in == nullptr || out == nullptr) return null_pointer("apply_aos", in ? "out" : "in");
   const bool stream = in != out && opt_.streaming_store_bytes != 0 &&
                       n * 3 * sizeof(T) >= opt_.streaming_store_bytes;
-  if (!Kern<T>::aos(*kernels_)(k, in, out, n, stream))
-    fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, n);
-  return {};
+  return run_kernel(
+      sensor, triad, n == 0 || (in && out), "apply_aos", in ? "out" : "in",
+      [&](const StreamSlot& sl) {
+        return n == 0 ? (sl.present.load(std::memory_order_acquire) ? KernelStatus::ok
+                                                                    : KernelStatus::absent)
+                      : Kern<T>::aos(*kernels_)(sl, in, out, n, stream);
+      },
+      [&] { fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, n); });
 }
 
 template <typename T>
 Status StreamApplier::apply_soa_t(std::size_t sensor, Triad triad, Soa3<const T> in,
                                   Soa3<T> out, std::size_t n) const {
-  StreamCoeffs<T> k;
-  if (Status st = snapshot(sensor, triad, k); !st) return st;
-  if (n == 0) return {};
-  if (!in.x || !in.y || !in.z) return null_pointer("apply_soa", "an input array");
-  if (!out.x || !out.y || !out.z) return null_pointer("apply_soa", "an output array");
+  const bool in_ok = in.x && in.y && in.z, out_ok = out.x && out.y && out.z;
   const T* const ip[3] = {in.x, in.y, in.z};
   T* const op[3] = {out.x, out.y, out.z};
   const bool stream = in.x != out.x && opt_.streaming_store_bytes != 0 &&
                       n * 3 * sizeof(T) >= opt_.streaming_store_bytes;
-  if (!Kern<T>::soa(*kernels_)(k, ip, op, n, stream))
-    fix_non_finite(sensor, triad, out.x, out.y, out.z, 1, n);
-  return {};
+  return run_kernel(
+      sensor, triad, n == 0 || (in_ok && out_ok), "apply_soa",
+      in_ok ? "an output array" : "an input array",
+      [&](const StreamSlot& sl) {
+        return n == 0 ? (sl.present.load(std::memory_order_acquire) ? KernelStatus::ok
+                                                                    : KernelStatus::absent)
+                      : Kern<T>::soa(*kernels_)(sl, ip, op, n, stream);
+      },
+      [&] { fix_non_finite(sensor, triad, out.x, out.y, out.z, 1, n); });
 }
 
 template <typename T>
 Status StreamApplier::apply_strided_t(std::size_t sensor, Triad triad, const T* in,
                                       std::size_t in_stride, T* out, std::size_t out_stride,
                                       std::size_t n) const {
-  StreamCoeffs<T> k;
-  if (Status st = snapshot(sensor, triad, k); !st) return st;
+  if (Status st = check_slot(sensor, triad); !st) return st;
+  const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
+  if (!sl.present.load(std::memory_order_acquire)) return no_calibration(sensor, triad);
   if (n == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_strided", in ? "out" : "in");
   for (std::size_t stride : {in_stride, out_stride})
@@ -368,25 +341,37 @@ Status StreamApplier::apply_strided_t(std::size_t sensor, Triad triad, const T* 
                             " bytes is not a multiple of " + std::to_string(sizeof(T)) +
                             " of at least " + std::to_string(3 * sizeof(T)));
   const std::size_t is = in_stride / sizeof(T), os = out_stride / sizeof(T);
-  if (!Kern<T>::strided(*kernels_)(k, in, is, out, os, n))
-    fix_non_finite(sensor, triad, out, out + 1, out + 2, os, n);
+  const KernelStatus ks = Kern<T>::strided(*kernels_)(sl, in, is, out, os, n);
+  if (ks == KernelStatus::absent) return no_calibration(sensor, triad);
+  if (ks == KernelStatus::non_finite) fix_non_finite(sensor, triad, out, out + 1, out + 2, os, n);
   return {};
 }
 
 template <typename T>
 Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size_t frames) const {
-  StreamCoeffs<T> k[kFrameBlock];
   // Check every sensor first so that an error leaves the output untouched.
-  for (std::size_t j = 0; j < sensors_; ++j)
-    if (Status st = snapshot(j, triad, k[0]); !st) return st;
+  for (std::size_t j = 0; j < sensors_; ++j) {
+    if (Status st = check_slot(j, triad); !st) return st;
+    if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+            std::memory_order_acquire))
+      return no_calibration(j, triad);
+  }
   if (frames == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_frames", in ? "out" : "in");
   const std::size_t row = 3 * sensors_;
   for (std::size_t j0 = 0; j0 < sensors_; j0 += kFrameBlock) {
     const std::size_t nb = sensors_ - j0 < kFrameBlock ? sensors_ - j0 : kFrameBlock;
-    for (std::size_t j = 0; j < nb; ++j)
-      if (Status st = snapshot(j0 + j, triad, k[j]); !st) return st;  // cleared meanwhile
-    if (!Kern<T>::frames(*kernels_)(k, nb, in + 3 * j0, out + 3 * j0, frames, row))
+    const KernelStatus ks =
+        Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + static_cast<std::size_t>(triad)],
+                                   kTriadCount, nb, in + 3 * j0, out + 3 * j0, frames, row);
+    if (ks == KernelStatus::absent) {  // cleared meanwhile: name the sensor
+      for (std::size_t j = j0; j < j0 + nb; ++j)
+        if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+                std::memory_order_acquire))
+          return no_calibration(j, triad);
+      return no_calibration(j0, triad);
+    }
+    if (ks == KernelStatus::non_finite)
       for (std::size_t j = 0; j < nb; ++j) {
         T* q = out + 3 * (j0 + j);
         fix_non_finite(j0 + j, triad, q, q + 1, q + 2, row, frames);
@@ -395,12 +380,11 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
   return {};
 }
 
-Status StreamApplier::apply(std::size_t sensor, Triad triad, const double* in, double* out) const {
-  return apply_one_t(sensor, triad, in, out);
-}
-Status StreamApplier::apply(std::size_t sensor, Triad triad, const float* in, float* out) const {
-  return apply_one_t(sensor, triad, in, out);
-}
+// The out-of-line half of the inline apply() (stream_applier.hpp).
+template Status StreamApplier::apply_one_t<double>(std::size_t, Triad, const double*,
+                                                   double*) const;
+template Status StreamApplier::apply_one_t<float>(std::size_t, Triad, const float*,
+                                                  float*) const;
 Status StreamApplier::apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
                                 std::size_t n) const {
   return apply_aos_t(sensor, triad, in, out, n);

@@ -1,47 +1,117 @@
-// Internal: the kernel table of StreamApplier (include/imucal/stream_applier.hpp).
-// One table per SIMD level; stream_applier.cpp picks one at create().
+// Internal: the calibration slots of StreamApplier (include/imucal/stream_applier.hpp)
+// and the kernel table. One table per SIMD level; stream_applier.cpp picks one
+// at create(). Every kernel reads the coefficients it needs from the slot
+// itself, straight into registers (a copy to the stack first and a vector load
+// of that copy would stall on store forwarding, which cost a one-sample call
+// about 20 ns), and writes no output before it has a consistent copy.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 
 #include "imucal/stream_applier.hpp"
 
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define IMUCAL_SPIN_PAUSE() _mm_pause()
+#else
+#include <thread>
+#define IMUCAL_SPIN_PAUSE() std::this_thread::yield()
+#endif
+
 namespace imucal::detail {
 
-// Every batch kernel computes y = S x - c per sample with the level's
-// per-component formula (the same for all kernels of a level) and returns
-// true when every output value is finite (false: some may not be; the caller
-// scans the output). Input and output are identical or do not overlap.
-// `stream`: the caller allows non-temporal stores (out-of-place, large).
-struct StreamKernels {
-  bool (*one_d)(const StreamCoeffs<double>& k, const double* in, double* out);
-  bool (*one_f)(const StreamCoeffs<float>& k, const float* in, float* out);
-  bool (*aos_d)(const StreamCoeffs<double>& k, const double* in, double* out, std::size_t n,
-                bool stream);
-  bool (*aos_f)(const StreamCoeffs<float>& k, const float* in, float* out, std::size_t n,
-                bool stream);
-  bool (*soa_d)(const StreamCoeffs<double>& k, const double* const in[3], double* const out[3],
-                std::size_t n, bool stream);
-  bool (*soa_f)(const StreamCoeffs<float>& k, const float* const in[3], float* const out[3],
-                std::size_t n, bool stream);
-  // Steps in elements between consecutive records.
-  bool (*strided_d)(const StreamCoeffs<double>& k, const double* in, std::size_t in_step,
-                    double* out, std::size_t out_step, std::size_t n);
-  bool (*strided_f)(const StreamCoeffs<float>& k, const float* in, std::size_t in_step, float* out,
-                    std::size_t out_step, std::size_t n);
-  // Frames: `frames` rows of `nk` AoS samples, row r starting at in + r * row_step,
-  // sample j of a row calibrated with k[j].
-  bool (*frames_d)(const StreamCoeffs<double>* k, std::size_t nk, const double* in, double* out,
-                   std::size_t frames, std::size_t row_step);
-  bool (*frames_f)(const StreamCoeffs<float>* k, std::size_t nk, const float* in, float* out,
-                   std::size_t frames, std::size_t row_step);
+// The coefficients of one precision as scalars: y_r = ((s[r][0] x + s[r][1] y) + s[r][2] z) - c[r].
+template <typename T>
+struct Coeffs {
+  T s[3][3];
+  T c[3];
 };
+
+using imucal::detail::SlotArrays;
+using imucal::detail::StreamSlot;
+
+// Reader side of the sequence lock: a consistent copy of the coefficients of
+// precision T. Returns false (and leaves k unspecified) when the slot holds no
+// calibration. Scalar atomic loads only, so that the compiler cannot merge
+// them into a vector load of memory just written.
+template <typename T>
+inline bool read_slot(const StreamSlot& sl, Coeffs<T>& k) noexcept {
+  using A = SlotArrays<T>;
+  const auto* s = A::s(sl);
+  const auto* c = A::c(sl);
+  for (;;) {
+    const std::uint32_t s1 = sl.seq.load(std::memory_order_acquire);
+    if (s1 & 1u) {
+      IMUCAL_SPIN_PAUSE();
+      continue;
+    }
+    const bool present = sl.present.load(std::memory_order_acquire) != 0;
+    // Written out: compilers keep a loop over atomics rolled, through the stack.
+    k.s[0][0] = A::load(s[0]);
+    k.s[1][0] = A::load(s[1]);
+    k.s[2][0] = A::load(s[2]);
+    k.s[0][1] = A::load(s[4]);
+    k.s[1][1] = A::load(s[5]);
+    k.s[2][1] = A::load(s[6]);
+    k.s[0][2] = A::load(s[8]);
+    k.s[1][2] = A::load(s[9]);
+    k.s[2][2] = A::load(s[10]);
+    k.c[0] = A::load(c[0]);
+    k.c[1] = A::load(c[1]);
+    k.c[2] = A::load(c[2]);
+    // The acquire loads above keep this load after them.
+    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+  }
+}
+
+// What a kernel reports.
+enum class KernelStatus : int {
+  ok = 0,          // every output value is finite
+  non_finite = 1,  // some output value may not be finite: the caller scans the output
+  absent = 2,      // a slot holds no calibration; nothing was written
+};
+
+// Every kernel computes y = S x - c per sample with the level's per-component
+// formula (the same for all kernels of a level). Input and output are
+// identical or do not overlap. `stream`: the caller allows non-temporal
+// stores (out-of-place, large).
+struct StreamKernels {
+  KernelStatus (*one_d)(const StreamSlot& sl, const double* in, double* out);
+  KernelStatus (*one_f)(const StreamSlot& sl, const float* in, float* out);
+  KernelStatus (*aos_d)(const StreamSlot& sl, const double* in, double* out, std::size_t n,
+                        bool stream);
+  KernelStatus (*aos_f)(const StreamSlot& sl, const float* in, float* out, std::size_t n,
+                        bool stream);
+  KernelStatus (*soa_d)(const StreamSlot& sl, const double* const in[3], double* const out[3],
+                        std::size_t n, bool stream);
+  KernelStatus (*soa_f)(const StreamSlot& sl, const float* const in[3], float* const out[3],
+                        std::size_t n, bool stream);
+  // Steps in elements between consecutive records.
+  KernelStatus (*strided_d)(const StreamSlot& sl, const double* in, std::size_t in_step,
+                            double* out, std::size_t out_step, std::size_t n);
+  KernelStatus (*strided_f)(const StreamSlot& sl, const float* in, std::size_t in_step,
+                            float* out, std::size_t out_step, std::size_t n);
+  // Frames: `frames` rows of `nk` (<= kFrameBlock) AoS samples, row r starting
+  // at in + r * row_step; sample j of a row is calibrated with slot
+  // `slots[j * slot_step]`. Reads every slot before writing anything.
+  KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+                           const double* in, double* out, std::size_t frames,
+                           std::size_t row_step);
+  KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+                           const float* in, float* out, std::size_t frames,
+                           std::size_t row_step);
+};
+
+// Sensors a frames kernel handles per call (their coefficients live on its stack).
+inline constexpr std::size_t kFrameBlock = 32;
 
 // Plain C++ kernels (always available).
 const StreamKernels& stream_kernels_portable() noexcept;
-// AVX2 + FMA kernels; nullptr when this build has none (not x86-64 GCC/Clang).
+// AVX2 kernels; nullptr when this build has none (not x86-64 GCC/Clang).
 const StreamKernels* stream_kernels_avx2() noexcept;
-// Whether the CPU runs the AVX2 kernels (AVX2 and FMA).
-bool cpu_has_avx2_fma() noexcept;
+// Whether the CPU runs the AVX2 kernels.
+bool cpu_has_avx2() noexcept;
 
 }  // namespace imucal::detail

@@ -12,11 +12,11 @@ namespace imucal::detail {
 namespace {
 
 template <typename T>
-inline void calib3(const StreamCoeffs<T>& k, T x, T y, T z, T* out) {
+inline void calib3(const Coeffs<T>& k, T x, T y, T z, T* out) {
   // All three inputs are read before any output is written (in place is safe).
-  const T o0 = ((k.col[0][0] * x + k.col[1][0] * y) + k.col[2][0] * z) - k.c[0];
-  const T o1 = ((k.col[0][1] * x + k.col[1][1] * y) + k.col[2][1] * z) - k.c[1];
-  const T o2 = ((k.col[0][2] * x + k.col[1][2] * y) + k.col[2][2] * z) - k.c[2];
+  const T o0 = ((k.s[0][0] * x + k.s[0][1] * y) + k.s[0][2] * z) - k.c[0];
+  const T o1 = ((k.s[1][0] * x + k.s[1][1] * y) + k.s[1][2] * z) - k.c[1];
+  const T o2 = ((k.s[2][0] * x + k.s[2][1] * y) + k.s[2][2] * z) - k.c[2];
   out[0] = o0;
   out[1] = o1;
   out[2] = o2;
@@ -25,18 +25,22 @@ inline void calib3(const StreamCoeffs<T>& k, T x, T y, T z, T* out) {
 // A sum of all outputs is finite only if every output is (an overflow of the
 // sum only sends the caller to its exact scan).
 template <typename T>
-inline bool finite_sum(T s) {
-  return s - s == T(0);
+inline KernelStatus finite_sum(T s) {
+  return s - s == T(0) ? KernelStatus::ok : KernelStatus::non_finite;
 }
 
 template <typename T>
-bool one(const StreamCoeffs<T>& k, const T* in, T* out) {
+KernelStatus one(const StreamSlot& sl, const T* in, T* out) {
+  Coeffs<T> k;
+  if (!read_slot(sl, k)) return KernelStatus::absent;
   calib3(k, in[0], in[1], in[2], out);
   return finite_sum((out[0] + out[1]) + out[2]);
 }
 
 template <typename T>
-bool aos(const StreamCoeffs<T>& k, const T* in, T* out, std::size_t n, bool /*stream*/) {
+KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n, bool /*stream*/) {
+  Coeffs<T> k;
+  if (!read_slot(sl, k)) return KernelStatus::absent;
   T acc = 0;
   for (std::size_t i = 0; i < n; ++i) {
     calib3(k, in[3 * i], in[3 * i + 1], in[3 * i + 2], out + 3 * i);
@@ -46,17 +50,19 @@ bool aos(const StreamCoeffs<T>& k, const T* in, T* out, std::size_t n, bool /*st
 }
 
 template <typename T>
-bool soa(const StreamCoeffs<T>& k, const T* const in[3], T* const out[3], std::size_t n,
-         bool /*stream*/) {
+KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3], std::size_t n,
+                 bool /*stream*/) {
+  Coeffs<T> k;
+  if (!read_slot(sl, k)) return KernelStatus::absent;
   const T* x = in[0];
   const T* y = in[1];
   const T* z = in[2];
   T* ox = out[0];
   T* oy = out[1];
   T* oz = out[2];
-  const T s00 = k.col[0][0], s01 = k.col[1][0], s02 = k.col[2][0];
-  const T s10 = k.col[0][1], s11 = k.col[1][1], s12 = k.col[2][1];
-  const T s20 = k.col[0][2], s21 = k.col[1][2], s22 = k.col[2][2];
+  const T s00 = k.s[0][0], s01 = k.s[0][1], s02 = k.s[0][2];
+  const T s10 = k.s[1][0], s11 = k.s[1][1], s12 = k.s[1][2];
+  const T s20 = k.s[2][0], s21 = k.s[2][1], s22 = k.s[2][2];
   const T c0 = k.c[0], c1 = k.c[1], c2 = k.c[2];
   T a0 = 0, a1 = 0, a2 = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -71,12 +77,14 @@ bool soa(const StreamCoeffs<T>& k, const T* const in[3], T* const out[3], std::s
     a1 += o1;
     a2 += o2;
   }
-  return finite_sum(a0) && finite_sum(a1) && finite_sum(a2);
+  return finite_sum((a0 + a1) + a2);
 }
 
 template <typename T>
-bool strided(const StreamCoeffs<T>& k, const T* in, std::size_t in_step, T* out,
-             std::size_t out_step, std::size_t n) {
+KernelStatus strided(const StreamSlot& sl, const T* in, std::size_t in_step, T* out,
+                     std::size_t out_step, std::size_t n) {
+  Coeffs<T> k;
+  if (!read_slot(sl, k)) return KernelStatus::absent;
   T acc = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const T* p = in + i * in_step;
@@ -88,8 +96,11 @@ bool strided(const StreamCoeffs<T>& k, const T* in, std::size_t in_step, T* out,
 }
 
 template <typename T>
-bool frames(const StreamCoeffs<T>* k, std::size_t nk, const T* in, T* out, std::size_t nf,
-            std::size_t row_step) {
+KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, std::size_t nk, const T* in,
+                    T* out, std::size_t nf, std::size_t row_step) {
+  Coeffs<T> k[kFrameBlock];
+  for (std::size_t j = 0; j < nk; ++j)
+    if (!read_slot(slots[j * slot_step], k[j])) return KernelStatus::absent;
   T acc = 0;
   for (std::size_t f = 0; f < nf; ++f) {
     const T* p = in + f * row_step;

@@ -280,26 +280,64 @@ TEST(StreamApplier, StreamingStoresWithUnalignedOutput) {
   }
 }
 
-// The kernels differ only by FMA rounding; both lie within the bound.
-TEST(StreamApplier, KernelsAgreeWithinTheBound) {
-  if (!simd_level_supported(SimdLevel::avx2)) GTEST_SKIP() << "no AVX2 on this CPU";
+// Every operation is rounded in every kernel (no FMA): the portable and the
+// AVX2 kernels, and the inline one-sample path, give equal values, float and
+// double, every batch length (whole groups and tails), AoS, SoA and frames.
+template <typename T>
+void check_kernels_identical() {
+  SCOPED_TRACE(sizeof(T) == 4 ? "float" : "double");
   std::mt19937_64 rng(11);
-  StreamApplier p = make(1, SimdLevel::portable), v = make(1, SimdLevel::avx2);
-  for (int trial = 0; trial < 50; ++trial) {
-    const TriadCalibration cal = random_cal(rng);
-    ASSERT_TRUE(p.set_calibration(0, Triad::magnetometer, cal).ok());
-    ASSERT_TRUE(v.set_calibration(0, Triad::magnetometer, cal).ok());
-    const auto in = random_samples<double>(rng, 64, 1e4);
-    std::vector<double> a(in.size()), b(in.size());
-    ASSERT_TRUE(p.apply_aos(0, Triad::magnetometer, in.data(), a.data(), 64).ok());
-    ASSERT_TRUE(v.apply_aos(0, Triad::magnetometer, in.data(), b.data(), 64).ok());
-    const RefCoeffs<double> ref(cal);
-    for (std::size_t i = 0; i < 64; ++i) {
-      ASSERT_TRUE(within_kappa(ref, &in[3 * i], &a[3 * i]));
-      ASSERT_TRUE(within_kappa(ref, &in[3 * i], &b[3 * i]));
+  StreamApplier p = make(3, SimdLevel::portable), v = make(3, SimdLevel::avx2);
+  for (int trial = 0; trial < 20; ++trial) {
+    for (std::size_t s = 0; s < 3; ++s) {
+      const TriadCalibration cal = random_cal(rng);
+      ASSERT_TRUE(p.set_calibration(s, Triad::magnetometer, cal).ok());
+      ASSERT_TRUE(v.set_calibration(s, Triad::magnetometer, cal).ok());
+    }
+    const RefCoeffs<T> ref(*p.calibration(0, Triad::magnetometer));
+    for (std::size_t n = 1; n <= 40; ++n) {
+      const auto in = random_samples<T>(rng, n, 1e4);
+      std::vector<T> a(in.size()), b(in.size()), one(in.size());
+      ASSERT_TRUE(p.apply_aos(0, Triad::magnetometer, in.data(), a.data(), n).ok());
+      ASSERT_TRUE(v.apply_aos(0, Triad::magnetometer, in.data(), b.data(), n).ok());
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_TRUE(v.apply(0, Triad::magnetometer, &in[3 * i], &one[3 * i]).ok());
+      for (std::size_t i = 0; i < 3 * n; ++i) {
+        ASSERT_EQ(a[i], b[i]) << "AoS n " << n << " value " << i;
+        ASSERT_EQ(a[i], one[i]) << "one sample, value " << i;
+      }
+      for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(within_kappa(ref, &in[3 * i], &a[3 * i]));
+      // SoA.
+      std::vector<T> x(n), y(n), z(n), px(n), py(n), pz(n), vx(n), vy(n), vz(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = in[3 * i];
+        y[i] = in[3 * i + 1];
+        z[i] = in[3 * i + 2];
+      }
+      const Soa3<const T> si{x.data(), y.data(), z.data()};
+      ASSERT_TRUE(p.apply_soa(0, Triad::magnetometer, si, Soa3<T>{px.data(), py.data(), pz.data()}, n).ok());
+      ASSERT_TRUE(v.apply_soa(0, Triad::magnetometer, si, Soa3<T>{vx.data(), vy.data(), vz.data()}, n).ok());
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(px[i], vx[i]);
+        ASSERT_EQ(py[i], vy[i]);
+        ASSERT_EQ(pz[i], vz[i]);
+        ASSERT_EQ(px[i], a[3 * i]);
+      }
+      // Frames of three sensors.
+      const auto fr = random_samples<T>(rng, 3 * n, 1e4);
+      std::vector<T> fp(fr.size()), fv(fr.size());
+      ASSERT_TRUE(p.apply_frames(Triad::magnetometer, fr.data(), fp.data(), n).ok());
+      ASSERT_TRUE(v.apply_frames(Triad::magnetometer, fr.data(), fv.data(), n).ok());
+      for (std::size_t i = 0; i < fr.size(); ++i) ASSERT_EQ(fp[i], fv[i]) << "frames value " << i;
     }
   }
-  EXPECT_EQ(v.simd_level(), SimdLevel::avx2);
+}
+
+TEST(StreamApplier, KernelsGiveIdenticalResults) {
+  if (!simd_level_supported(SimdLevel::avx2)) GTEST_SKIP() << "no AVX2 on this CPU";
+  check_kernels_identical<double>();
+  check_kernels_identical<float>();
+  EXPECT_EQ(make(1, SimdLevel::avx2).simd_level(), SimdLevel::avx2);
   EXPECT_EQ(best_simd_level(), SimdLevel::avx2);
 }
 

@@ -8,10 +8,10 @@
 /// **Formula.** For each (sensor, triad) the applier keeps `S` and the
 /// precomputed `c = S * b` (evaluated in long double, rounded once), and
 /// computes `y = S * x - c` per component in the order
-/// `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r`. The portable kernel rounds every
-/// product and sum; the AVX2 kernel fuses the second and third product with
-/// the sum (FMA). The float functions use float copies of S and c
-/// (`float(S)`, `float(c)`) and compute in float.
+/// `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r`, every product and sum rounded
+/// (no FMA), in every kernel (portable and AVX2), layout and path. The float
+/// functions use float copies of S and c (`float(S)`, `float(c)`) and compute
+/// in float.
 ///
 /// **Accuracy (the bound the tests check).** Let T be float or double, u its
 /// unit roundoff (2^-24, 2^-53), S_T and c_T the coefficients in T and
@@ -22,9 +22,18 @@
 /// the literal `S * (x - b)` in exact arithmetic with the double S and b, add
 /// the rounding of the coefficients: `u_d * |c_r|` for double, and for float
 /// `u_f * (sum_k |S_rk x_k| + |c_r|)` (from rounding S and c to float).
-/// Within one kernel every layout, path and call splitting gives the same
-/// value for a sample (equal as numbers): the result of a sample never
-/// depends on its neighbours, the batch size or the layout.
+/// Every kernel, layout, path and call splitting gives the same value for a
+/// sample (equal as numbers): the result of a sample never depends on its
+/// neighbours, the batch size, the layout or the CPU.
+///
+/// **One sample.** apply() of one sample is inline: it reads the slot's
+/// sequence, the coefficients and the sequence again with atomic loads,
+/// computes in the caller's code and falls back to the library for every
+/// unusual case (an error, a writer active, a non-finite result). The
+/// products pass through an empty asm statement on GCC and Clang (x86-64,
+/// AArch64) so that a caller compiled with `-ffp-contract=fast` and FMA
+/// cannot fuse them into the sums; with another compiler, build the caller
+/// without floating-point contraction (MSVC's default /fp:precise).
 ///
 /// **Replacing a calibration while applying.** set_calibration() may run on
 /// one thread while others apply. Each slot (sensor, triad) is a sequence
@@ -59,6 +68,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 
 #include "imucal/calibration.hpp"
@@ -88,8 +98,8 @@ enum class NonFinitePolicy : std::uint8_t {
 /// The kernels an applier can use.
 enum class SimdLevel : std::uint8_t {
   automatic = 0,  ///< the best this CPU supports (runtime dispatch at create())
-  portable = 1,   ///< plain C++ loops (the compiler's baseline vectorisation), no FMA
-  avx2 = 2,       ///< x86-64 AVX2 + FMA intrinsics
+  portable = 1,   ///< plain C++ loops (the compiler's baseline vectorisation)
+  avx2 = 2,       ///< x86-64 AVX2 intrinsics (same results as portable)
 };
 /// Name of a SIMD level ("automatic", "portable", "avx2").
 /// @param s the level.
@@ -100,7 +110,7 @@ const char* to_string(SimdLevel s) noexcept;
 /// @return true when create() accepts it.
 bool simd_level_supported(SimdLevel s) noexcept;
 /// The level SimdLevel::automatic resolves to on this CPU.
-/// @return avx2 when the CPU has AVX2 and FMA and the build has the kernel, else portable.
+/// @return avx2 when the CPU has AVX2 and the build has the kernel, else portable.
 SimdLevel best_simd_level() noexcept;
 
 /// The accuracy factor kappa of the documented bound
@@ -117,9 +127,13 @@ struct StreamApplierOptions {
   SimdLevel simd = SimdLevel::automatic;  ///< kernel selection
   /// Out-of-place AoS and SoA batches whose output is at least this many
   /// bytes are written with non-temporal (streaming) stores by the AVX2
-  /// kernel, so that a batch larger than the caches costs no read-for-
-  /// ownership of the output; 0 disables streaming stores.
-  std::size_t streaming_store_bytes = std::size_t(8) << 20;
+  /// kernel (computed in L1, then streamed), so that a batch larger than the
+  /// caches costs no read-for-ownership of the output; 0 disables them. Off
+  /// by default: on the machine we measured (AMD EPYC, Zen 5, virtualised)
+  /// batches of 10^7 samples ran 1.8-2x slower with streaming stores than
+  /// with ordinary ones, which already reach memcpy's throughput (see
+  /// bench/bench_stream.cpp, variant applier_nt_on).
+  std::size_t streaming_store_bytes = 0;
 };
 
 /// Three separate arrays x[], y[], z[] of a structure-of-arrays batch.
@@ -132,15 +146,68 @@ struct Soa3 {
 };
 
 namespace detail {
-/// Coefficients of one triad as the kernels read them: the columns of S
-/// padded to four lanes (`col[k] = (S_0k, S_1k, S_2k, 0)`) and
-/// `c = (c_0, c_1, c_2, 0)` with `y = S x - c`.
-template <typename T>
-struct alignas(32) StreamCoeffs {
-  T col[3][4];  ///< columns of S, padded
-  T c[4];       ///< S * b, padded
+/// One (sensor, triad) calibration behind a sequence lock (internal; see the
+/// file comment). Every shared field is an atomic, so readers and the writer
+/// never race in the C++ sense (ThreadSanitizer sees nothing). The values are
+/// kept as bit patterns in integer atomics: a load of `std::atomic<double>`
+/// goes through memory in libstdc++, an integer load goes to a register.
+struct alignas(64) StreamSlot {
+  std::atomic<std::uint32_t> seq{0};      ///< odd while a writer updates the slot
+  std::atomic<std::uint32_t> present{0};  ///< 1 when a calibration is set
+  std::atomic<std::uint64_t> d[12]{};     ///< column k of S at 4k..4k+2 (4k+3 unused), double bits
+  std::atomic<std::uint64_t> dc[3]{};     ///< c = S b, double bits
+  std::atomic<std::uint32_t> f[12]{};     ///< float bits of d
+  std::atomic<std::uint32_t> fc[3]{};     ///< float bits of dc
+  std::atomic<std::uint64_t> b[3]{};      ///< the bias as given (for calibration()), double bits
 };
-struct StreamSlot;
+/// The coefficient arrays of one precision in a slot.
+/// @tparam T double or float.
+template <typename T>
+struct SlotArrays;
+/// Double coefficients.
+template <>
+struct SlotArrays<double> {
+  using Bits = std::uint64_t;  ///< the bit pattern type
+  /// @param sl the slot. @return its S columns.
+  static const std::atomic<Bits>* s(const StreamSlot& sl) noexcept { return sl.d; }
+  /// @param sl the slot. @return its c.
+  static const std::atomic<Bits>* c(const StreamSlot& sl) noexcept { return sl.dc; }
+  /// @param a one value. @return it, by an acquire load.
+  static double load(const std::atomic<Bits>& a) noexcept {
+    const Bits v = a.load(std::memory_order_acquire);
+    double x;
+    std::memcpy(&x, &v, sizeof x);
+    return x;
+  }
+};
+/// Float coefficients.
+template <>
+struct SlotArrays<float> {
+  using Bits = std::uint32_t;  ///< the bit pattern type
+  /// @param sl the slot. @return its S columns.
+  static const std::atomic<Bits>* s(const StreamSlot& sl) noexcept { return sl.f; }
+  /// @param sl the slot. @return its c.
+  static const std::atomic<Bits>* c(const StreamSlot& sl) noexcept { return sl.fc; }
+  /// @param a one value. @return it, by an acquire load.
+  static float load(const std::atomic<Bits>& a) noexcept {
+    const Bits v = a.load(std::memory_order_acquire);
+    float x;
+    std::memcpy(&x, &v, sizeof x);
+    return x;
+  }
+};
+/// Returns v unchanged through an empty asm statement, so that the compiler
+/// cannot fuse the product v into a following sum (FMA contraction).
+/// @param v a value. @return v.
+template <typename T>
+inline T no_contract(T v) noexcept {
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+  __asm__("" : "+x"(v));
+#elif (defined(__GNUC__) || defined(__clang__)) && defined(__aarch64__)
+  __asm__("" : "+w"(v));
+#endif
+  return v;
+}
 struct StreamKernels;
 }  // namespace detail
 
@@ -210,14 +277,20 @@ class StreamApplier {
   /// @param in three raw values.
   /// @param out receives three calibrated values.
   /// @return success or ErrorCode::out_of_range (unknown sensor, no calibration).
-  Status apply(std::size_t sensor, Triad triad, const double* in, double* out) const;
+  Status apply(std::size_t sensor, Triad triad, const double* in, double* out) const {
+    if (try_apply_one(sensor, triad, in, out)) return Status();
+    return apply_one_t(sensor, triad, in, out);
+  }
   /// Calibrates one float sample; see the double overload.
   /// @param sensor sensor index.
   /// @param triad the triad.
   /// @param in three raw values.
   /// @param out receives three calibrated values.
   /// @return success or ErrorCode::out_of_range.
-  Status apply(std::size_t sensor, Triad triad, const float* in, float* out) const;
+  Status apply(std::size_t sensor, Triad triad, const float* in, float* out) const {
+    if (try_apply_one(sensor, triad, in, out)) return Status();
+    return apply_one_t(sensor, triad, in, out);
+  }
 
   /// Calibrates n interleaved samples x0 y0 z0 x1 y1 z1 ... (AoS).
   /// @param sensor sensor index.
@@ -321,8 +394,40 @@ class StreamApplier {
 
  private:
   StreamApplier() = default;
+  // The inline one-sample path: true when it wrote a finite result; false
+  // (output untouched) for everything apply_one_t() must handle.
   template <typename T>
-  Status snapshot(std::size_t sensor, Triad triad, detail::StreamCoeffs<T>& out) const;
+  bool try_apply_one(std::size_t sensor, Triad triad, const T* in, T* out) const noexcept {
+    const auto t = static_cast<std::size_t>(triad);
+    if (sensor >= sensors_ || t >= kTriadCount || in == nullptr || out == nullptr) return false;
+    const detail::StreamSlot& sl = slots_[sensor * kTriadCount + t];
+    constexpr auto acq = std::memory_order_acquire;
+    const std::uint32_t s1 = sl.seq.load(acq);
+    if ((s1 & 1u) != 0 || sl.present.load(acq) == 0) return false;
+    using A = detail::SlotArrays<T>;
+    const auto* s = A::s(sl);
+    const auto* c = A::c(sl);
+    const T x = in[0], y = in[1], z = in[2];
+    using detail::no_contract;
+    const T o0 = ((no_contract(A::load(s[0]) * x) + no_contract(A::load(s[4]) * y)) +
+                  no_contract(A::load(s[8]) * z)) - A::load(c[0]);
+    const T o1 = ((no_contract(A::load(s[1]) * x) + no_contract(A::load(s[5]) * y)) +
+                  no_contract(A::load(s[9]) * z)) - A::load(c[1]);
+    const T o2 = ((no_contract(A::load(s[2]) * x) + no_contract(A::load(s[6]) * y)) +
+                  no_contract(A::load(s[10]) * z)) - A::load(c[2]);
+    if (sl.seq.load(std::memory_order_relaxed) != s1) return false;
+    const T sum = (o0 + o1) + o2;
+    if (!(sum - sum == T(0))) return false;  // non-finite: counted by the library
+    out[0] = o0;
+    out[1] = o1;
+    out[2] = o2;
+    return true;
+  }
+  Status check_slot(std::size_t sensor, Triad triad) const;
+  Status one_error(std::size_t sensor, Triad triad, const void* in, const void* out) const;
+  template <typename Run, typename Fix>
+  Status run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
+                    const char* what, Run&& run, Fix&& fix) const;
   template <typename T>
   void fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z, std::size_t step,
                       std::size_t n) const;
