@@ -55,6 +55,19 @@ add_test(NAME capi.bad_arguments_cover_every_function
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/capi/sweep_covers_api.sh
           ${PROJECT_SOURCE_DIR}/capi/include/imucal.h ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_bad_args.c)
 
+# The stream applier through the C API (tests/capi/test_capi_stream.c), compiled as C99.
+add_executable(imucal_capi_stream_test capi/test_capi_stream.c capi/capi_test_util.h)
+set_target_properties(imucal_capi_stream_test PROPERTIES
+  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(imucal_capi_stream_test PRIVATE imucal::capi m)
+imucal_target_defaults(imucal_capi_stream_test)
+if(IMUCAL_SANITIZE)
+  set_target_properties(imucal_capi_stream_test PROPERTIES LINKER_LANGUAGE CXX)
+endif()
+add_test(NAME capi.stream COMMAND imucal_capi_stream_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+# tests/test_capi_no_alloc.cpp (zero allocations of the C API's hot paths) calls the C API.
+target_link_libraries(imucal_tests PRIVATE imucal::capi)
+
 # The ABI guard (capi/abi/README.md): the built shared libimucal_c against the committed dump
 # capi/abi/imucal_c.abi, and the guard's rules on a toy library. Shared builds with abidiff.
 find_program(IMUCAL_ABIDW abidw)

@@ -1085,6 +1085,229 @@ IMUCAL_C_API imucal_status imucal_session_feedback(const imucal_session* session
 IMUCAL_C_API imucal_status imucal_session_calibration(const imucal_session* session,
                                                       imucal_calibration** out);
 
+/* ------------------------------------------------------------- stream applier */
+
+/* The calibrations of many sensors applied to live or recorded streams
+ * (imucal::StreamApplier; stream_applier.hpp). A sensor's triads are named by ::imucal_triad.
+ *
+ * Formula and accuracy: for each (sensor, triad) the applier keeps S and c = S b (rounded
+ * once) and computes y = S x - c; each component satisfies
+ * |y_r - (S_T x - c_T)_r| <= IMUCAL_STREAM_KAPPA * u * M_r with u the unit roundoff of the
+ * type (2^-53 for the _f64 functions, 2^-24 for _f32), S_T, c_T the coefficients in that type
+ * and M_r = |S_r0 x0| + |S_r1 x1| + |S_r2 x2| + |c_r|. Against S (x - b) in exact arithmetic
+ * add u |c_r| (f64) or u (sum_k |S_rk x_k| + |c_r|) (f32, from rounding S and c to float).
+ * Every kernel (portable, AVX2), layout (one sample, AoS, SoA, strided, frames) and batch size
+ * gives the same value for a sample (equal as numbers): every operation is rounded, no FMA.
+ *
+ * Threads: the apply functions may run on any number of threads at once, also while one
+ * thread calls imucal_stream_applier_set_calibration() (each apply call uses the old or the new
+ * calibration whole; every call that starts after set_calibration() returned uses the new one).
+ * Destroy is not thread-safe.
+ *
+ * The apply functions: in == out (in place) is allowed, other overlap is not; n == 0 is
+ * IMUCAL_ERR_INVALID_ARGUMENT; a sensor index >= the sensor count, or a triad the sensor has
+ * no calibration for, is IMUCAL_ERR_OUT_OF_RANGE naming the index and leaves the output
+ * untouched. They do not reject NaN or infinite data: a sample whose calibrated value is not
+ * finite is counted (imucal_stream_applier_non_finite_count()) and, by the policy, kept or
+ * replaced. On success they neither allocate nor take a lock. */
+
+/** The accuracy factor kappa of the bound above (imucal::kStreamKappa). */
+#define IMUCAL_STREAM_KAPPA 4.0
+
+/** What the apply functions do with a sample whose calibrated value is not finite (values of
+ *  imucal::NonFinitePolicy). */
+typedef enum imucal_non_finite_policy {
+  IMUCAL_NON_FINITE_PROPAGATE = 0, /**< keep the computed NaN / Inf; count the sample */
+  IMUCAL_NON_FINITE_REPLACE = 1    /**< write `replacement` to all three components; count it */
+} imucal_non_finite_policy;
+
+/** The kernels a stream applier can use (values of imucal::SimdLevel). */
+typedef enum imucal_simd_level {
+  IMUCAL_SIMD_AUTOMATIC = 0, /**< the best this CPU supports (chosen at create) */
+  IMUCAL_SIMD_PORTABLE = 1,  /**< plain loops; runs everywhere */
+  IMUCAL_SIMD_AVX2 = 2       /**< x86-64 AVX2 intrinsics */
+} imucal_simd_level;
+
+/** Static name of a SIMD level ("automatic", "portable", "avx2"; "?" for a value outside the
+ *  enumeration). @param level the level @return a static string, never NULL */
+IMUCAL_C_API const char* imucal_simd_level_name(imucal_simd_level level);
+/** Whether this build and CPU can run a level (automatic and portable always can).
+ *  @param level the level @return 1 when imucal_stream_applier_create() accepts it, else 0 */
+IMUCAL_C_API int imucal_simd_level_supported(imucal_simd_level level);
+/** The level IMUCAL_SIMD_AUTOMATIC resolves to on this CPU.
+ *  @return IMUCAL_SIMD_AVX2 when the CPU and build have it, else IMUCAL_SIMD_PORTABLE */
+IMUCAL_C_API imucal_simd_level imucal_simd_level_best(void);
+
+/** Options of a stream applier (imucal::StreamApplierOptions). Initialise with
+ *  imucal_stream_applier_options_init(). */
+typedef struct imucal_stream_applier_options {
+  size_t struct_size;           /**< sizeof(imucal_stream_applier_options) */
+  int non_finite;               /**< an ::imucal_non_finite_policy (propagate) */
+  double replacement;           /**< written under IMUCAL_NON_FINITE_REPLACE, finite (0); rounded
+                                     to float by the _f32 functions */
+  int simd;                     /**< an ::imucal_simd_level (automatic) */
+  size_t streaming_store_bytes; /**< out-of-place AoS / SoA batches with at least this many
+                                     output bytes use non-temporal stores (AVX2); 0 = never (0) */
+} imucal_stream_applier_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_stream_applier_options_init(imucal_stream_applier_options* options);
+
+/** A stream applier: up to one calibration per triad for each of its sensors. Opaque. */
+typedef struct imucal_stream_applier imucal_stream_applier;
+
+/** Creates an applier with no calibrations (allocates once; nothing allocates afterwards).
+ *  @param sensor_count number of sensors, > 0
+ *  @param options NULL for the defaults
+ *  @param out receives a new handle (caller owns it)
+ *  @return IMUCAL_OK; IMUCAL_ERR_INVALID_ARGUMENT naming the option or sensor_count;
+ *          IMUCAL_ERR_UNSUPPORTED when the kernel asked for cannot run here */
+IMUCAL_C_API imucal_status imucal_stream_applier_create(size_t sensor_count,
+                                                        const imucal_stream_applier_options* options,
+                                                        imucal_stream_applier** out);
+/** Releases an applier; NULL is accepted. @param applier the handle */
+IMUCAL_C_API void imucal_stream_applier_destroy(imucal_stream_applier* applier);
+/** Number of sensors. @param applier the handle @param count receives it
+ *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_sensor_count(const imucal_stream_applier* applier,
+                                                              size_t* count);
+/** The kernel in use (never IMUCAL_SIMD_AUTOMATIC).
+ *  @param applier the handle @param level receives it
+ *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_simd_level(const imucal_stream_applier* applier,
+                                                            imucal_simd_level* level);
+/** The options the applier was made with, `simd` resolved to the kernel in use.
+ *  @param applier the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_get_options(const imucal_stream_applier* applier,
+                                                             imucal_stream_applier_options* out);
+/** Sets or replaces the calibration of one triad of one sensor (copied). Safe while other
+ *  threads apply.
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param cal the calibration
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE (sensor index, triad), IMUCAL_ERR_NULL_POINTER,
+ *          IMUCAL_ERR_INVALID_ARGUMENT for a non-finite calibration */
+IMUCAL_C_API imucal_status imucal_stream_applier_set_calibration(imucal_stream_applier* applier,
+                                                                 size_t sensor, imucal_triad triad,
+                                                                 const imucal_calibration* cal);
+/** Removes the calibration of one triad (later apply calls of it fail).
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_clear_calibration(imucal_stream_applier* applier,
+                                                                   size_t sensor, imucal_triad triad);
+/** The calibration of one triad as last set, as a new handle.
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param out receives a new calibration (caller destroys it)
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE (bad index, or no calibration set), ... */
+IMUCAL_C_API imucal_status imucal_stream_applier_get_calibration(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad,
+    imucal_calibration** out);
+
+/** Calibrates one sample. @param applier the handle @param sensor sensor index
+ *  @param triad the triad @param in three raw values @param out receives three calibrated
+ *  values (may equal in) @return IMUCAL_OK or an error status (see the section comment) */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_f64(const imucal_stream_applier* applier,
+                                                           size_t sensor, imucal_triad triad,
+                                                           const double in[3], double out[3]);
+/** Float version of imucal_stream_applier_apply_f64() (computed in float).
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param in three raw values @param out receives three calibrated values (may equal in)
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_f32(const imucal_stream_applier* applier,
+                                                           size_t sensor, imucal_triad triad,
+                                                           const float in[3], float out[3]);
+/** Calibrates n interleaved samples x0 y0 z0 x1 ... (AoS).
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param in 3 n raw values @param out receives 3 n calibrated values (may equal in)
+ *  @param n number of samples, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_aos_f64(const imucal_stream_applier* applier,
+                                                               size_t sensor, imucal_triad triad,
+                                                               const double* in, double* out,
+                                                               size_t n);
+/** Float version of imucal_stream_applier_apply_aos_f64().
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param in 3 n raw values @param out receives 3 n calibrated values (may equal in)
+ *  @param n number of samples, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_aos_f32(const imucal_stream_applier* applier,
+                                                               size_t sensor, imucal_triad triad,
+                                                               const float* in, float* out,
+                                                               size_t n);
+/** Calibrates n samples held as separate x[], y[], z[] arrays (SoA); each output array may
+ *  be its input array.
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param x raw x values @param y raw y values @param z raw z values
+ *  @param out_x calibrated x @param out_y calibrated y @param out_z calibrated z
+ *  @param n number of samples, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_soa_f64(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad, const double* x,
+    const double* y, const double* z, double* out_x, double* out_y, double* out_z, size_t n);
+/** Float version of imucal_stream_applier_apply_soa_f64().
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param x raw x values @param y raw y values @param z raw z values
+ *  @param out_x calibrated x @param out_y calibrated y @param out_z calibrated z
+ *  @param n number of samples, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_soa_f32(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad, const float* x,
+    const float* y, const float* z, float* out_x, float* out_y, float* out_z, size_t n);
+/** Calibrates n records that carry other fields: record i's x, y, z are the three consecutive
+ *  values at byte offset i * in_stride_bytes from `in`; only those three values of each output
+ *  record are written.
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param in x of the first input record
+ *  @param in_stride_bytes distance between input records: a multiple of sizeof(double), at
+ *         least 3 * sizeof(double) (else IMUCAL_ERR_INVALID_ARGUMENT)
+ *  @param out x of the first output record (may equal in, with the same stride)
+ *  @param out_stride_bytes as in_stride_bytes, for the output
+ *  @param n number of records, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_strided_f64(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad, const double* in,
+    size_t in_stride_bytes, double* out, size_t out_stride_bytes, size_t n);
+/** Float version of imucal_stream_applier_apply_strided_f64() (strides in bytes, multiples of
+ *  sizeof(float), at least 3 * sizeof(float)).
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param in x of the first input record @param in_stride_bytes distance between input records
+ *  @param out x of the first output record @param out_stride_bytes distance between output records
+ *  @param n number of records, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_strided_f32(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad, const float* in,
+    size_t in_stride_bytes, float* out, size_t out_stride_bytes, size_t n);
+/** Calibrates frames of interleaved sensors: frame f holds one AoS sample of every sensor in
+ *  index order (sample j of frame f at in + 3 (f * sensor_count + j)), each calibrated with
+ *  its sensor's calibration of `triad`; every sensor needs one (else IMUCAL_ERR_OUT_OF_RANGE
+ *  naming the first sensor without, output untouched).
+ *  @param applier the handle @param triad the triad
+ *  @param in 3 * sensor_count * frames raw values
+ *  @param out receives as many calibrated values (may equal in)
+ *  @param frames number of frames, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_frames_f64(
+    const imucal_stream_applier* applier, imucal_triad triad, const double* in, double* out,
+    size_t frames);
+/** Float version of imucal_stream_applier_apply_frames_f64().
+ *  @param applier the handle @param triad the triad
+ *  @param in 3 * sensor_count * frames raw values
+ *  @param out receives as many calibrated values (may equal in)
+ *  @param frames number of frames, > 0 @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_stream_applier_apply_frames_f32(
+    const imucal_stream_applier* applier, imucal_triad triad, const float* in, float* out,
+    size_t frames);
+
+/** Non-finite samples seen for one triad of one sensor since create or the last reset.
+ *  @param applier the handle @param sensor sensor index @param triad the triad
+ *  @param count receives the count
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE (sensor index, triad), IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_non_finite_count(
+    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad, uint64_t* count);
+/** Non-finite samples seen for all triads of one sensor.
+ *  @param applier the handle @param sensor sensor index @param count receives the sum
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_non_finite_count_sensor(
+    const imucal_stream_applier* applier, size_t sensor, uint64_t* count);
+/** Sets every non-finite count to zero. @param applier the handle
+ *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
+IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
+    imucal_stream_applier* applier);
+
+
 #ifdef __cplusplus
 }
 #endif

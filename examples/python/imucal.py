@@ -24,6 +24,9 @@ __all__ = [
     "MultiPosition", "Ellipsoid", "PoseMonitor", "Placement", "block_stats", "tilt",
     "inclination_between", "gram_schmidt", "pose_correction", "canonical_up", "version",
     "TRIAD_ACCELEROMETER", "TRIAD_GYROSCOPE", "TRIAD_MAGNETOMETER", "Session",
+    "StreamApplier", "NON_FINITE_PROPAGATE", "NON_FINITE_REPLACE", "SIMD_AUTOMATIC",
+    "SIMD_PORTABLE", "SIMD_AVX2", "simd_level_name", "simd_level_supported", "simd_level_best",
+    "STREAM_KAPPA",
 ]
 
 # --------------------------------------------------------------------------- library
@@ -1016,3 +1019,233 @@ class Session(_Handle):
     def calibration(self):
         """The calibration of a done session (ImucalError OUT_OF_RANGE before)."""
         return _calibration_from(_lib.imucal_session_calibration, self._h)
+
+
+# --------------------------------------------------------------------------- stream applier
+
+NON_FINITE_PROPAGATE, NON_FINITE_REPLACE = 0, 1
+SIMD_AUTOMATIC, SIMD_PORTABLE, SIMD_AVX2 = 0, 1, 2
+STREAM_KAPPA = 4.0  # IMUCAL_STREAM_KAPPA: |y - (S x - c)| <= kappa u M (imucal.h)
+
+_StreamOptions = _S("_StreamOptions", [("non_finite", _int), ("replacement", _d), ("simd", _int),
+                                       ("streaming_store_bytes", _sz)])
+_SA = _vp
+_pu64 = P(ctypes.c_uint64)
+_fn("imucal_simd_level_name", [_int], ctypes.c_char_p)
+_fn("imucal_simd_level_supported", [_int], _int)
+_fn("imucal_simd_level_best", [], _int)
+_fn("imucal_stream_applier_options_init", [P(_StreamOptions)], None)
+_fn("imucal_stream_applier_create", [_sz, P(_StreamOptions), _VP])
+_fn("imucal_stream_applier_destroy", [_vp], None)
+_fn("imucal_stream_applier_sensor_count", [_SA, _psz])
+_fn("imucal_stream_applier_simd_level", [_SA, P(_int)])
+_fn("imucal_stream_applier_get_options", [_SA, P(_StreamOptions)])
+_fn("imucal_stream_applier_set_calibration", [_SA, _sz, _int, _vp])
+_fn("imucal_stream_applier_clear_calibration", [_SA, _sz, _int])
+_fn("imucal_stream_applier_get_calibration", [_SA, _sz, _int, _VP])
+_fn("imucal_stream_applier_apply_f64", [_SA, _sz, _int, _pd, _pd])
+_fn("imucal_stream_applier_apply_f32", [_SA, _sz, _int, _pf, _pf])
+_fn("imucal_stream_applier_apply_aos_f64", [_SA, _sz, _int, _pd, _pd, _sz])
+_fn("imucal_stream_applier_apply_aos_f32", [_SA, _sz, _int, _pf, _pf, _sz])
+_fn("imucal_stream_applier_apply_soa_f64", [_SA, _sz, _int, _pd, _pd, _pd, _pd, _pd, _pd, _sz])
+_fn("imucal_stream_applier_apply_soa_f32", [_SA, _sz, _int, _pf, _pf, _pf, _pf, _pf, _pf, _sz])
+_fn("imucal_stream_applier_apply_strided_f64", [_SA, _sz, _int, _pd, _sz, _pd, _sz, _sz])
+_fn("imucal_stream_applier_apply_strided_f32", [_SA, _sz, _int, _pf, _sz, _pf, _sz, _sz])
+_fn("imucal_stream_applier_apply_frames_f64", [_SA, _int, _pd, _pd, _sz])
+_fn("imucal_stream_applier_apply_frames_f32", [_SA, _int, _pf, _pf, _sz])
+_fn("imucal_stream_applier_non_finite_count", [_SA, _sz, _int, _pu64])
+_fn("imucal_stream_applier_non_finite_count_sensor", [_SA, _sz, _pu64])
+_fn("imucal_stream_applier_reset_non_finite_counts", [_SA])
+
+
+def simd_level_name(level):
+    """"automatic", "portable", "avx2" ("?" for another value)."""
+    return _str(_lib.imucal_simd_level_name(level))
+
+
+def simd_level_supported(level):
+    """Whether this build and CPU run a SIMD level."""
+    return bool(_lib.imucal_simd_level_supported(level))
+
+
+def simd_level_best():
+    """The level SIMD_AUTOMATIC resolves to here (SIMD_AVX2 or SIMD_PORTABLE)."""
+    return int(_lib.imucal_simd_level_best())
+
+
+def _float_array(name, a, shape_text, ndim):
+    if not isinstance(a, np.ndarray):
+        raise ValueError("%s must be a numpy array, not %s" % (name, type(a).__name__))
+    if a.dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
+        raise ValueError("%s has dtype %s; expected float64 or float32" % (name, a.dtype))
+    if a.ndim != ndim:
+        raise ValueError("%s must have shape %s, not %s" % (name, shape_text, a.shape))
+    if not a.flags["C_CONTIGUOUS"]:
+        raise ValueError("%s must be C-contiguous (use np.ascontiguousarray)" % name)
+    return a
+
+
+def _out_like(out, a, what="samples"):
+    """out: None (a new array like a) or a C-contiguous array of a's shape and dtype."""
+    if out is None:
+        return np.empty_like(a)
+    if not isinstance(out, np.ndarray):
+        raise ValueError("out must be a numpy array, not %s" % type(out).__name__)
+    if out.dtype != a.dtype:
+        raise ValueError("out has dtype %s; %s have %s" % (out.dtype, what, a.dtype))
+    if out.shape != a.shape:
+        raise ValueError("out has shape %s, %s %s" % (out.shape, what, a.shape))
+    if not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
+        raise ValueError("out must be a writeable C-contiguous array")
+    if out.ctypes.data != a.ctypes.data and np.may_share_memory(out, a):
+        raise ValueError("out overlaps %s without being the same array (only exact in-place is allowed)" % what)
+    return out
+
+
+class StreamApplier(_Handle):
+    """Applies the calibrations of many sensors to streams (imucal_stream_applier_*): one
+    calibration per sensor and triad; apply on numpy arrays without copying, float64 or float32
+    (computed in that type), in place when `out` is the input.
+
+        sa = imucal.StreamApplier(17, non_finite=imucal.NON_FINITE_REPLACE)
+        sa.set_calibration(3, imucal.TRIAD_ACCELEROMETER, cal)
+        sa.apply(3, imucal.TRIAD_ACCELEROMETER, raw, out=raw)    # raw: (n, 3)
+        sa.apply_frames(imucal.TRIAD_ACCELEROMETER, frames)      # frames: (n_frames, 17, 3)
+    """
+
+    _destroy = _lib.imucal_stream_applier_destroy
+
+    def __init__(self, sensor_count, non_finite=NON_FINITE_PROPAGATE, replacement=0.0,
+                 simd=SIMD_AUTOMATIC, streaming_store_bytes=None):
+        o = _StreamOptions()
+        _lib.imucal_stream_applier_options_init(ctypes.byref(o))
+        o.non_finite = non_finite
+        o.replacement = replacement
+        o.simd = simd
+        if streaming_store_bytes is not None:
+            o.streaming_store_bytes = streaming_store_bytes
+        super().__init__(_new(_lib.imucal_stream_applier_create, sensor_count, ctypes.byref(o)))
+
+    @property
+    def sensor_count(self):
+        n = _sz()
+        _check(_lib.imucal_stream_applier_sensor_count(self._h, ctypes.byref(n)))
+        return n.value
+
+    @property
+    def simd_level(self):
+        """The kernel in use (SIMD_PORTABLE or SIMD_AVX2)."""
+        v = _int()
+        _check(_lib.imucal_stream_applier_simd_level(self._h, ctypes.byref(v)))
+        return v.value
+
+    @property
+    def simd_name(self):
+        return simd_level_name(self.simd_level)
+
+    @property
+    def options(self):
+        """dict: non_finite, replacement, simd (resolved), streaming_store_bytes."""
+        o = _StreamOptions()
+        _check(_lib.imucal_stream_applier_get_options(self._h, ctypes.byref(o)))
+        return o.to_dict()
+
+    def set_calibration(self, sensor, triad, calibration):
+        """Sets or replaces a calibration (copied; safe while other threads apply)."""
+        if not isinstance(calibration, Calibration):
+            raise ValueError("calibration must be an imucal.Calibration, not %s" % type(calibration).__name__)
+        _check(_lib.imucal_stream_applier_set_calibration(self._h, sensor, triad, calibration._h))
+
+    def clear_calibration(self, sensor, triad):
+        _check(_lib.imucal_stream_applier_clear_calibration(self._h, sensor, triad))
+
+    def calibration(self, sensor, triad):
+        """The calibration as last set (a new Calibration; ImucalError OUT_OF_RANGE when none)."""
+        return _calibration_from(_lib.imucal_stream_applier_get_calibration, self._h, sensor, triad)
+
+    def apply(self, sensor, triad, samples, out=None):
+        """Calibrates samples of shape (n, 3), or one sample of shape (3,). out: None (a new
+        array) or an array of the same shape and dtype, which may be `samples` (in place).
+        Returns out."""
+        if isinstance(samples, np.ndarray) and samples.ndim == 1:
+            _float_array("samples", samples, "(3,) or (n, 3)", 1)
+            if samples.shape != (3,):
+                raise ValueError("samples must have shape (3,) or (n, 3), not %s" % (samples.shape,))
+            out = _out_like(out, samples)
+            f = (_lib.imucal_stream_applier_apply_f32 if samples.dtype == np.float32
+                 else _lib.imucal_stream_applier_apply_f64)
+            _check(f(self._h, sensor, triad, _ptr(samples), _ptr(out)))
+            return out
+        _float_array("samples", samples, "(n, 3)", 2)
+        if samples.shape[1] != 3:
+            raise ValueError("samples must have shape (n, 3), not %s" % (samples.shape,))
+        out = _out_like(out, samples)
+        f = (_lib.imucal_stream_applier_apply_aos_f32 if samples.dtype == np.float32
+             else _lib.imucal_stream_applier_apply_aos_f64)
+        _check(f(self._h, sensor, triad, _ptr(samples), _ptr(out), samples.shape[0]))
+        return out
+
+    def apply_soa(self, sensor, triad, x, y, z, out=None):
+        """Calibrates separate x, y, z arrays (1-D, same length and dtype). out: None or a tuple
+        of three arrays (each may be its input). Returns (x', y', z')."""
+        for name, a in (("x", x), ("y", y), ("z", z)):
+            _float_array(name, a, "(n,)", 1)
+            if a.shape != x.shape or a.dtype != x.dtype:
+                raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, x.shape, x.dtype))
+        if out is None:
+            out = (np.empty_like(x), np.empty_like(y), np.empty_like(z))
+        if len(out) != 3:
+            raise ValueError("out must be a tuple of three arrays")
+        out = tuple(_out_like(o, a, n) for o, a, n in zip(out, (x, y, z), ("x", "y", "z")))
+        f = (_lib.imucal_stream_applier_apply_soa_f32 if x.dtype == np.float32
+             else _lib.imucal_stream_applier_apply_soa_f64)
+        _check(f(self._h, sensor, triad, _ptr(x), _ptr(y), _ptr(z), _ptr(out[0]), _ptr(out[1]),
+                 _ptr(out[2]), x.shape[0]))
+        return out
+
+    def apply_records(self, sensor, triad, records, column=0, out=None):
+        """Calibrates the three columns column..column+2 of records of shape (n, m) (other
+        columns such as time or temperature are left as they are: in place, or copied into a
+        new out). out: None, or an array of the shape and dtype of records (may be records).
+        Returns out."""
+        _float_array("records", records, "(n, m)", 2)
+        if not 0 <= column <= records.shape[1] - 3:
+            raise ValueError("column %d: records of shape %s have no columns %d..%d"
+                             % (column, records.shape, column, column + 2))
+        if out is None:
+            out = records.copy()
+        out = _out_like(out, records, "records")
+        stride = records.strides[0]
+        f = (_lib.imucal_stream_applier_apply_strided_f32 if records.dtype == np.float32
+             else _lib.imucal_stream_applier_apply_strided_f64)
+        el = _pf if records.dtype == np.float32 else _pd
+        off = column * records.itemsize
+        _check(f(self._h, sensor, triad, ctypes.cast(records.ctypes.data + off, el), stride,
+                 ctypes.cast(out.ctypes.data + off, el), stride, records.shape[0]))
+        return out
+
+    def apply_frames(self, triad, frames, out=None):
+        """Calibrates frames of shape (n_frames, sensor_count, 3): sample j of each frame with
+        sensor j's calibration. out: None or an array of the same shape and dtype (may be
+        frames). Returns out."""
+        _float_array("frames", frames, "(n_frames, sensor_count, 3)", 3)
+        n = self.sensor_count
+        if frames.shape[1:] != (n, 3):
+            raise ValueError("frames must have shape (n_frames, %d, 3), not %s" % (n, frames.shape))
+        out = _out_like(out, frames, "frames")
+        f = (_lib.imucal_stream_applier_apply_frames_f32 if frames.dtype == np.float32
+             else _lib.imucal_stream_applier_apply_frames_f64)
+        _check(f(self._h, triad, _ptr(frames), _ptr(out), frames.shape[0]))
+        return out
+
+    def non_finite_count(self, sensor, triad=None):
+        """Non-finite samples seen for one triad of a sensor, or for all its triads."""
+        c = ctypes.c_uint64()
+        if triad is None:
+            _check(_lib.imucal_stream_applier_non_finite_count_sensor(self._h, sensor, ctypes.byref(c)))
+        else:
+            _check(_lib.imucal_stream_applier_non_finite_count(self._h, sensor, triad, ctypes.byref(c)))
+        return c.value
+
+    def reset_non_finite_counts(self):
+        _check(_lib.imucal_stream_applier_reset_non_finite_counts(self._h))

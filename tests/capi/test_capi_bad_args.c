@@ -687,6 +687,159 @@ int main(int argc, char** argv) {
     imucal_session_destroy(ses);
   }
 
+  /* ------------------------------------------------------------- stream applier */
+  {
+    imucal_stream_applier_options o, got;
+    BIG(imucal_stream_applier_options) big;
+    imucal_stream_applier* sa = NULL;
+    imucal_stream_applier* s2 = NULL;
+    imucal_simd_level lvl = IMUCAL_SIMD_AUTOMATIC;
+    uint64_t cnt = 0;
+    double rec[2][4] = {{1, 2, 3, 4}, {5, 6, 7, 8}};
+    float recf[2][4] = {{1, 2, 3, 4}, {5, 6, 7, 8}};
+    CHECK(strcmp(imucal_simd_level_name((imucal_simd_level)-3), "?") == 0);
+    CHECK(imucal_simd_level_supported((imucal_simd_level)9) == 0);
+    CHECK(imucal_simd_level_supported(imucal_simd_level_best()) == 1);
+    imucal_stream_applier_options_init(NULL);
+    imucal_stream_applier_options_init(&o);
+    EXPECT_NULL_ARG(imucal_stream_applier_create(2, &o, NULL), "imucal_stream_applier_create", "out");
+    EXPECT_ERR(imucal_stream_applier_create(0, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "sensor_count is 0");
+    o.replacement = nan;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->replacement is not finite");
+    imucal_stream_applier_options_init(&o);
+    o.non_finite = 2;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->non_finite 2");
+    imucal_stream_applier_options_init(&o);
+    o.simd = -1;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->simd -1");
+    o.simd = 3;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->simd 3");
+    imucal_stream_applier_options_init(&o);
+    o.struct_size = sizeof o - 8;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_STRUCT_SIZE, "options->struct_size");
+    o.struct_size = 0;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_STRUCT_SIZE, "options->struct_size is 0");
+    memset(&big, 0, sizeof big);
+    imucal_stream_applier_options_init(&big.s);
+    big.s.struct_size = sizeof big;
+    big.tail[5] = 1;
+    EXPECT_ERR(imucal_stream_applier_create(2, &big.s, &s2), IMUCAL_ERR_STRUCT_SIZE, "is not zero");
+    CHECK(s2 == NULL);
+    big.tail[5] = 0;
+    big.s.replacement = 3.0;
+    EXPECT_OK(imucal_stream_applier_create(2, &big.s, &sa)); /* a newer caller's zero tail is accepted */
+    imucal_stream_applier_destroy(NULL);
+
+    EXPECT_NULL_ARG(imucal_stream_applier_sensor_count(NULL, &sz), "imucal_stream_applier_sensor_count", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_sensor_count(sa, NULL), "imucal_stream_applier_sensor_count", "count");
+    EXPECT_NULL_ARG(imucal_stream_applier_simd_level(NULL, &lvl), "imucal_stream_applier_simd_level", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_simd_level(sa, NULL), "imucal_stream_applier_simd_level", "level");
+    got.struct_size = sizeof got;
+    EXPECT_NULL_ARG(imucal_stream_applier_get_options(NULL, &got), "imucal_stream_applier_get_options", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_get_options(sa, NULL), "imucal_stream_applier_get_options", "out");
+    got.struct_size = 4;
+    EXPECT_ERR(imucal_stream_applier_get_options(sa, &got), IMUCAL_ERR_STRUCT_SIZE, "out->struct_size is 4");
+    memset(&big, 0xAB, sizeof big);
+    big.s.struct_size = sizeof big;
+    EXPECT_OK(imucal_stream_applier_get_options(sa, &big.s));
+    CHECK(big.s.replacement == 3.0 && big.s.struct_size == sizeof big && big.tail[0] == 0 && big.tail[23] == 0);
+
+    EXPECT_NULL_ARG(imucal_stream_applier_set_calibration(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, cal), "imucal_stream_applier_set_calibration", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_set_calibration(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL), "imucal_stream_applier_set_calibration", "cal");
+    EXPECT_ERR(imucal_stream_applier_set_calibration(sa, 2, IMUCAL_TRIAD_ACCELEROMETER, cal), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 2");
+    EXPECT_ERR(imucal_stream_applier_set_calibration(sa, 0, (imucal_triad)3, cal), IMUCAL_ERR_OUT_OF_RANGE, "triad 3");
+    EXPECT_ERR(imucal_stream_applier_set_calibration(sa, 0, (imucal_triad)-1, cal), IMUCAL_ERR_OUT_OF_RANGE, "triad -1");
+    EXPECT_OK(imucal_stream_applier_set_calibration(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, cal));
+    EXPECT_NULL_ARG(imucal_stream_applier_clear_calibration(NULL, 0, IMUCAL_TRIAD_GYROSCOPE), "imucal_stream_applier_clear_calibration", "applier");
+    EXPECT_ERR(imucal_stream_applier_clear_calibration(sa, 5, IMUCAL_TRIAD_GYROSCOPE), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 5");
+    EXPECT_ERR(imucal_stream_applier_clear_calibration(sa, 0, (imucal_triad)9), IMUCAL_ERR_OUT_OF_RANGE, "triad 9");
+    EXPECT_NULL_ARG(imucal_stream_applier_get_calibration(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, &tmp), "imucal_stream_applier_get_calibration", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_get_calibration(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL), "imucal_stream_applier_get_calibration", "out");
+    EXPECT_ERR(imucal_stream_applier_get_calibration(sa, 1, IMUCAL_TRIAD_ACCELEROMETER, &tmp), IMUCAL_ERR_OUT_OF_RANGE, "sensor 1 has no accelerometer calibration");
+    EXPECT_ERR(imucal_stream_applier_get_calibration(sa, 0, (imucal_triad)4, &tmp), IMUCAL_ERR_OUT_OF_RANGE, "triad 4");
+    CHECK(tmp == NULL);
+
+    /* one sample */
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_f64(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, v3, out3), "imucal_stream_applier_apply_f64", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, out3), "imucal_stream_applier_apply_f64", "in");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, v3, NULL), "imucal_stream_applier_apply_f64", "out");
+    EXPECT_ERR(imucal_stream_applier_apply_f64(sa, 0, (imucal_triad)3, v3, out3), IMUCAL_ERR_OUT_OF_RANGE, "triad 3");
+    EXPECT_ERR(imucal_stream_applier_apply_f64(sa, 2, IMUCAL_TRIAD_ACCELEROMETER, v3, out3), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 2");
+    EXPECT_ERR(imucal_stream_applier_apply_f64(sa, 0, IMUCAL_TRIAD_GYROSCOPE, v3, out3), IMUCAL_ERR_OUT_OF_RANGE, "no gyroscope calibration");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_f32(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf), "imucal_stream_applier_apply_f32", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, xyzf), "imucal_stream_applier_apply_f32", "in");
+    EXPECT_ERR(imucal_stream_applier_apply_f32(sa, 7, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 7");
+    /* NaN data: not an error, counted (non_finite_count) */
+    {
+      double nv[3] = {nan, 0, 0}, o3[3];
+      EXPECT_OK(imucal_stream_applier_apply_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, nv, o3));
+      CHECK(isnan(o3[0]) && isnan(o3[1]) && isnan(o3[2]));
+      EXPECT_OK(imucal_stream_applier_non_finite_count(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &cnt));
+      CHECK(cnt == 1);
+    }
+
+    /* AoS */
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_aos_f64(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 2), "imucal_stream_applier_apply_aos_f64", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_aos_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, xyz, 2), "imucal_stream_applier_apply_aos_f64", "in");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_aos_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, NULL, 2), "imucal_stream_applier_apply_aos_f64", "out");
+    EXPECT_ERR(imucal_stream_applier_apply_aos_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 0), IMUCAL_ERR_INVALID_ARGUMENT, "imucal_stream_applier_apply_aos_f64: n is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_aos_f64(sa, 3, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 2), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 3");
+    EXPECT_ERR(imucal_stream_applier_apply_aos_f64(sa, 0, (imucal_triad)3, xyz, xyz, 2), IMUCAL_ERR_OUT_OF_RANGE, "triad 3");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_aos_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyzf, NULL, 2), "imucal_stream_applier_apply_aos_f32", "out");
+    EXPECT_ERR(imucal_stream_applier_apply_aos_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, 0), IMUCAL_ERR_INVALID_ARGUMENT, "imucal_stream_applier_apply_aos_f32: n is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_aos_f32(sa, 1, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, 2), IMUCAL_ERR_OUT_OF_RANGE, "sensor 1 has no accelerometer");
+
+    /* SoA */
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_soa_f64(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, xyz, xyz, xyz, xyz, 2), "imucal_stream_applier_apply_soa_f64", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_soa_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, NULL, xyz, xyz, xyz, xyz, 2), "imucal_stream_applier_apply_soa_f64", "y");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_soa_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, xyz, xyz, xyz, NULL, 2), "imucal_stream_applier_apply_soa_f64", "out_z");
+    EXPECT_ERR(imucal_stream_applier_apply_soa_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, xyz, xyz, xyz, xyz, 0), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_soa_f64(sa, 9, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, xyz, xyz, xyz, xyz, 2), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 9");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_soa_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, xyzf, xyzf, xyzf, xyzf, xyzf, 2), "imucal_stream_applier_apply_soa_f32", "x");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_soa_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, xyzf, NULL, xyzf, xyzf, 2), "imucal_stream_applier_apply_soa_f32", "out_x");
+    EXPECT_ERR(imucal_stream_applier_apply_soa_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, xyzf, xyzf, xyzf, xyzf, 0), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+
+    /* strided */
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_strided_f64(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 32, &rec[0][0], 32, 2), "imucal_stream_applier_apply_strided_f64", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_strided_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, 32, &rec[0][0], 32, 2), "imucal_stream_applier_apply_strided_f64", "in");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_strided_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 32, NULL, 32, 2), "imucal_stream_applier_apply_strided_f64", "out");
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 32, &rec[0][0], 32, 0), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 16, &rec[0][0], 32, 2), IMUCAL_ERR_INVALID_ARGUMENT, "stride 16 bytes");
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f64(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 32, &rec[0][0], 30, 2), IMUCAL_ERR_INVALID_ARGUMENT, "stride 30 bytes");
+    CHECK(rec[0][0] == 1 && rec[1][3] == 8); /* untouched by the failures */
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f64(sa, 4, IMUCAL_TRIAD_ACCELEROMETER, &rec[0][0], 32, &rec[0][0], 32, 2), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 4");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_strided_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL, 16, &recf[0][0], 16, 2), "imucal_stream_applier_apply_strided_f32", "in");
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &recf[0][0], 16, &recf[0][0], 16, 0), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_strided_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &recf[0][0], 8, &recf[0][0], 16, 2), IMUCAL_ERR_INVALID_ARGUMENT, "stride 8 bytes");
+    EXPECT_OK(imucal_stream_applier_apply_strided_f32(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, &recf[0][0], 16, &recf[0][0], 16, 2));
+    CHECK(recf[0][3] == 4 && recf[1][3] == 8);
+
+    /* frames: sensor 1 has no accelerometer calibration yet */
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_frames_f64(NULL, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 1), "imucal_stream_applier_apply_frames_f64", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_frames_f64(sa, IMUCAL_TRIAD_ACCELEROMETER, NULL, xyz, 1), "imucal_stream_applier_apply_frames_f64", "in");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_frames_f64(sa, IMUCAL_TRIAD_ACCELEROMETER, xyz, NULL, 1), "imucal_stream_applier_apply_frames_f64", "out");
+    EXPECT_ERR(imucal_stream_applier_apply_frames_f64(sa, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 0), IMUCAL_ERR_INVALID_ARGUMENT, "frames is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_frames_f64(sa, (imucal_triad)5, xyz, xyz, 1), IMUCAL_ERR_OUT_OF_RANGE, "triad 5");
+    EXPECT_ERR(imucal_stream_applier_apply_frames_f64(sa, IMUCAL_TRIAD_ACCELEROMETER, xyz, xyz, 1), IMUCAL_ERR_OUT_OF_RANGE, "sensor 1 has no accelerometer calibration");
+    EXPECT_NULL_ARG(imucal_stream_applier_apply_frames_f32(sa, IMUCAL_TRIAD_ACCELEROMETER, NULL, xyzf, 1), "imucal_stream_applier_apply_frames_f32", "in");
+    EXPECT_ERR(imucal_stream_applier_apply_frames_f32(sa, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, 0), IMUCAL_ERR_INVALID_ARGUMENT, "frames is 0");
+    EXPECT_ERR(imucal_stream_applier_apply_frames_f32(sa, IMUCAL_TRIAD_ACCELEROMETER, xyzf, xyzf, 1), IMUCAL_ERR_OUT_OF_RANGE, "sensor 1 has no accelerometer calibration");
+
+    /* counts */
+    EXPECT_NULL_ARG(imucal_stream_applier_non_finite_count(NULL, 0, IMUCAL_TRIAD_ACCELEROMETER, &cnt), "imucal_stream_applier_non_finite_count", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_non_finite_count(sa, 0, IMUCAL_TRIAD_ACCELEROMETER, NULL), "imucal_stream_applier_non_finite_count", "count");
+    EXPECT_ERR(imucal_stream_applier_non_finite_count(sa, 2, IMUCAL_TRIAD_ACCELEROMETER, &cnt), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 2");
+    EXPECT_ERR(imucal_stream_applier_non_finite_count(sa, 0, (imucal_triad)3, &cnt), IMUCAL_ERR_OUT_OF_RANGE, "triad 3");
+    EXPECT_NULL_ARG(imucal_stream_applier_non_finite_count_sensor(NULL, 0, &cnt), "imucal_stream_applier_non_finite_count_sensor", "applier");
+    EXPECT_NULL_ARG(imucal_stream_applier_non_finite_count_sensor(sa, 0, NULL), "imucal_stream_applier_non_finite_count_sensor", "count");
+    EXPECT_ERR(imucal_stream_applier_non_finite_count_sensor(sa, 2, &cnt), IMUCAL_ERR_OUT_OF_RANGE, "sensor index 2");
+    EXPECT_NULL_ARG(imucal_stream_applier_reset_non_finite_counts(NULL), "imucal_stream_applier_reset_non_finite_counts", "applier");
+    EXPECT_OK(imucal_stream_applier_reset_non_finite_counts(sa));
+    EXPECT_OK(imucal_stream_applier_non_finite_count_sensor(sa, 0, &cnt));
+    CHECK(cnt == 0);
+    imucal_stream_applier_destroy(sa);
+  }
+
   imucal_calibration_destroy(cal);
   imucal_still_detection_destroy(det);
   imucal_six_position_destroy(six);

@@ -336,5 +336,204 @@ class SessionTest(unittest.TestCase):
         self.assertIn("still_time_s", ex.exception.message)
 
 
+
+U64, U32 = 2.0 ** -53, 2.0 ** -24
+
+
+def stream_bound(S, b, x, is_float):
+    """The bound of imucal.h (IMUCAL_STREAM_KAPPA) against Calibration.apply, per component:
+    kappa u M + coefficient rounding, plus the reference's own error (4 u_d sum |S| (|x|+|b|))."""
+    aS = np.abs(S)
+    sx = np.abs(x[:, None, :] * S[None, :, :]).sum(axis=2)  # sum_k |S_rk x_k|
+    c = aS @ np.abs(b)  # >= |S b|
+    ref = 4 * U64 * ((np.abs(x) + np.abs(b)) @ aS.T)
+    if is_float:
+        return (imucal.STREAM_KAPPA + 1) * U32 * (sx + c) * (1 + 1e-6) + ref
+    return (imucal.STREAM_KAPPA * U64 * (sx + c) + U64 * c) * (1 + 1e-9) + ref
+
+
+class StreamApplierTest(unittest.TestCase):
+    SENSORS = 17
+
+    def setUp(self):
+        rng = np.random.default_rng(7)
+        self.truth, self.cals = [], []
+        for j in range(self.SENSORS):
+            scale, full = (1 / 16384, 16384.0) if j % 2 else (1.0, 1.0)
+            S = scale * (np.eye(3) + 0.06 * (rng.random((3, 3)) - 0.5))
+            b = full * 0.1 * (rng.random(3) - 0.5)
+            self.truth.append((S, b))
+            self.cals.append(imucal.Calibration(S, b))
+        self.raw = [(16384.0 if j % 2 else 1.0) * 2.4 * (rng.random((41, 3)) - 0.5)
+                    for j in range(self.SENSORS)]
+        self.levels = [imucal.SIMD_PORTABLE] + (
+            [imucal.SIMD_AVX2] if imucal.simd_level_supported(imucal.SIMD_AVX2) else [])
+
+    def make(self, simd=imucal.SIMD_AUTOMATIC, **kw):
+        sa = imucal.StreamApplier(self.SENSORS, simd=simd, **kw)
+        for j, cal in enumerate(self.cals):
+            sa.set_calibration(j, imucal.TRIAD_ACCELEROMETER, cal)
+        return sa
+
+    def test_levels_and_options(self):
+        self.assertEqual(imucal.simd_level_name(imucal.SIMD_PORTABLE), "portable")
+        self.assertEqual(imucal.simd_level_name(7), "?")
+        self.assertTrue(imucal.simd_level_supported(imucal.simd_level_best()))
+        sa = self.make()
+        self.assertEqual(sa.sensor_count, self.SENSORS)
+        self.assertEqual(sa.simd_level, imucal.simd_level_best())
+        self.assertEqual(sa.simd_name, imucal.simd_level_name(imucal.simd_level_best()))
+        o = imucal.StreamApplier(2, non_finite=imucal.NON_FINITE_REPLACE, replacement=2.5,
+                                 simd=imucal.SIMD_PORTABLE, streaming_store_bytes=0).options
+        self.assertEqual(o, {"non_finite": 1, "replacement": 2.5, "simd": imucal.SIMD_PORTABLE,
+                             "streaming_store_bytes": 0})
+        with self.assertRaises(imucal.ImucalError) as e:
+            imucal.StreamApplier(0)
+        self.assertEqual(e.exception.status_name, "INVALID_ARGUMENT")
+        self.assertIn("sensor_count is 0", e.exception.message)
+        with self.assertRaises(imucal.ImucalError) as e:
+            imucal.StreamApplier(2, replacement=float("nan"))
+        self.assertIn("replacement is not finite", e.exception.message)
+
+    def test_apply_equals_calibration_apply_within_the_bound(self):
+        for level in self.levels:
+            sa = self.make(level)
+            for j in range(self.SENSORS):
+                S, b = self.truth[j]
+                x = self.raw[j]
+                ref = self.cals[j].apply(x)
+                y = sa.apply(j, imucal.TRIAD_ACCELEROMETER, x)
+                self.assertEqual(y.dtype, np.float64)
+                self.assertTrue(np.all(np.abs(y - ref) <= stream_bound(S, b, x, False)), (level, j))
+                xf = x.astype(np.float32)
+                yf = sa.apply(j, imucal.TRIAD_ACCELEROMETER, xf)
+                self.assertEqual(yf.dtype, np.float32)
+                xd = xf.astype(np.float64)
+                err = np.abs(yf.astype(np.float64) - self.cals[j].apply(xd))
+                self.assertTrue(np.all(err <= stream_bound(S, b, xd, True)), (level, j))
+                # one sample, as in the batch (same kernel: equal as numbers)
+                np.testing.assert_array_equal(sa.apply(j, imucal.TRIAD_ACCELEROMETER, x[5]), y[5])
+                np.testing.assert_array_equal(sa.apply(j, imucal.TRIAD_ACCELEROMETER, xf[5]), yf[5])
+
+    def test_layouts_agree_and_in_place_is_zero_copy(self):
+        acc = imucal.TRIAD_ACCELEROMETER
+        for level in self.levels:
+            sa = self.make(level)
+            for dtype in (np.float64, np.float32):
+                raws = [r.astype(dtype) for r in self.raw]
+                aos = [sa.apply(j, acc, r) for j, r in enumerate(raws)]
+                # in place: written through the caller's buffer
+                buf = raws[3].copy()
+                res = sa.apply(3, acc, buf, out=buf)
+                self.assertTrue(res is buf)
+                np.testing.assert_array_equal(buf, aos[3])
+                # SoA, in place
+                x, y, z = (np.ascontiguousarray(raws[4][:, i]) for i in range(3))
+                ox, oy, oz = sa.apply_soa(4, acc, x, y, z)
+                np.testing.assert_array_equal(np.stack([ox, oy, oz], axis=1), aos[4])
+                r = sa.apply_soa(4, acc, x, y, z, out=(x, y, z))
+                self.assertTrue(r[0] is x and r[2] is z)
+                np.testing.assert_array_equal(np.stack([x, y, z], axis=1), aos[4])
+                # records t, x, y, z, temperature: only x, y, z change
+                rec = np.column_stack([np.arange(41.0), raws[5], np.full(41, 25.0)]).astype(dtype)
+                out = sa.apply_records(5, acc, rec, column=1)
+                np.testing.assert_array_equal(out[:, 1:4], aos[5])
+                np.testing.assert_array_equal(out[:, [0, 4]], rec[:, [0, 4]])
+                self.assertTrue(sa.apply_records(5, acc, rec, column=1, out=rec) is rec)
+                np.testing.assert_array_equal(rec, out)
+                # frames of the 17 sensors
+                frames = np.ascontiguousarray(np.stack(raws, axis=1))  # (41, 17, 3)
+                fo = sa.apply_frames(acc, frames)
+                np.testing.assert_array_equal(fo, np.stack(aos, axis=1))
+                self.assertTrue(sa.apply_frames(acc, frames, out=frames) is frames)
+                np.testing.assert_array_equal(frames, fo)
+
+    def test_calibrations_set_replace_clear(self):
+        sa = imucal.StreamApplier(3)
+        acc, mag = imucal.TRIAD_ACCELEROMETER, imucal.TRIAD_MAGNETOMETER
+        sa.set_calibration(1, mag, self.cals[0])
+        first = sa.apply(1, mag, self.raw[0])
+        sa.set_calibration(1, mag, self.cals[2])
+        got = sa.calibration(1, mag)
+        np.testing.assert_array_equal(got.S, self.truth[2][0])
+        np.testing.assert_array_equal(got.b, self.truth[2][1])
+        second = sa.apply(1, mag, self.raw[0])
+        self.assertFalse(np.array_equal(first, second))
+        S, b = self.truth[2]
+        self.assertTrue(np.all(np.abs(second - self.cals[2].apply(self.raw[0]))
+                               <= stream_bound(S, b, self.raw[0], False)))
+        sa.clear_calibration(1, mag)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.apply(1, mag, self.raw[0])
+        self.assertEqual(e.exception.status_name, "OUT_OF_RANGE")
+        self.assertIn("sensor 1 has no magnetometer calibration", e.exception.message)
+        with self.assertRaises(imucal.ImucalError):
+            sa.calibration(1, mag)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.set_calibration(3, acc, self.cals[0])
+        self.assertIn("sensor index 3", e.exception.message)
+
+    def test_non_finite_replace_and_propagate(self):
+        acc = imucal.TRIAD_ACCELEROMETER
+        for policy in (imucal.NON_FINITE_PROPAGATE, imucal.NON_FINITE_REPLACE):
+            sa = self.make(non_finite=policy, replacement=-7.5)
+            clean = sa.apply(2, acc, self.raw[2])
+            x = self.raw[2].copy()
+            x[3, 1], x[20, 0] = np.nan, np.inf
+            y = sa.apply(2, acc, x)
+            bad = [3, 20]
+            if policy == imucal.NON_FINITE_REPLACE:
+                np.testing.assert_array_equal(y[bad], np.full((2, 3), -7.5))
+            else:
+                self.assertFalse(np.isfinite(y[bad]).any())
+            good = np.setdiff1d(np.arange(len(x)), bad)
+            np.testing.assert_array_equal(y[good], clean[good])
+            xf = self.raw[2].astype(np.float32)
+            xf[7, 2] = np.nan
+            yf = sa.apply(2, acc, xf, out=xf)
+            if policy == imucal.NON_FINITE_REPLACE:
+                np.testing.assert_array_equal(yf[7], np.float32(-7.5))
+            self.assertEqual(sa.non_finite_count(2, acc), 3)
+            self.assertEqual(sa.non_finite_count(2), 3)
+            self.assertEqual(sa.non_finite_count(1), 0)
+            sa.reset_non_finite_counts()
+            self.assertEqual(sa.non_finite_count(2), 0)
+
+    def test_wrong_arrays_and_indices_raise_with_the_message(self):
+        sa = self.make()
+        acc = imucal.TRIAD_ACCELEROMETER
+        with self.assertRaisesRegex(ValueError, "samples has dtype int64; expected float64 or float32"):
+            sa.apply(0, acc, np.zeros((2, 3), dtype=np.int64))
+        with self.assertRaisesRegex(ValueError, r"samples must have shape \(n, 3\)"):
+            sa.apply(0, acc, np.zeros((3, 2)))
+        with self.assertRaisesRegex(ValueError, "samples must be C-contiguous"):
+            sa.apply(0, acc, np.zeros((3, 6))[:, ::2])
+        with self.assertRaisesRegex(ValueError, "out has dtype float32; samples have float64"):
+            sa.apply(0, acc, np.zeros((2, 3)), out=np.zeros((2, 3), dtype=np.float32))
+        with self.assertRaisesRegex(ValueError, "out overlaps"):
+            buf = np.zeros((4, 3))
+            sa.apply(0, acc, buf[:3], out=buf[1:])
+        with self.assertRaisesRegex(ValueError, r"frames must have shape \(n_frames, 17, 3\)"):
+            sa.apply_frames(acc, np.zeros((2, 16, 3)))
+        with self.assertRaisesRegex(ValueError, "z must have the shape and dtype of x"):
+            sa.apply_soa(0, acc, np.zeros(3), np.zeros(3), np.zeros(3, dtype=np.float32))
+        with self.assertRaisesRegex(ValueError, "column 3"):
+            sa.apply_records(0, acc, np.zeros((2, 5)), column=3)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.apply(17, acc, self.raw[0])
+        self.assertEqual(e.exception.status_name, "OUT_OF_RANGE")
+        self.assertIn("sensor index 17", e.exception.message)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.apply(0, imucal.TRIAD_GYROSCOPE, self.raw[0])
+        self.assertIn("no gyroscope calibration", e.exception.message)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.apply(0, 5, self.raw[0])
+        self.assertIn("triad 5", e.exception.message)
+        with self.assertRaises(imucal.ImucalError) as e:
+            sa.apply(0, acc, np.zeros((0, 3)))
+        self.assertEqual(e.exception.status_name, "INVALID_ARGUMENT")
+        self.assertIn("n is 0", e.exception.message)
+
+
 if __name__ == "__main__":
     unittest.main()
