@@ -79,25 +79,7 @@ int mc_trials() {
 
 /// The MPU-6050 population: errors uniform within the budget, the chip
 /// turned in its housing by up to 1 deg about a random axis.
-SimSensor mpu6050(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> n(0.0, 1.0);
-  Mat3 T = Mat3::Identity();
-  T(0, 1) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(0, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(1, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  Vec3 k;
-  for (int j = 0; j < 3; ++j) k(j) = 1.0 / (kLsbPerG * (1.0 + 0.03 * u(rng)));
-  const Vec3 axis = Vec3(n(rng), n(rng), n(rng)).normalized();
-  const Mat3 R = Eigen::AngleAxisd(1.0 * kRadPerDeg * 0.5 * (1.0 + u(rng)), axis).toRotationMatrix();
-  SimSensor s;
-  s.accel.S = R * T * k.asDiagonal();
-  for (int j = 0; j < 3; ++j) s.accel.b(j) = 0.050 * kLsbPerG * u(rng);
-  s.accel_noise_density = 400e-6 * kLsbPerG;
-  s.accel_lsb = 1.0;
-  s.accel_full_scale = 32767.0;
-  return s;
-}
+SimSensor mpu6050(std::mt19937_64& rng) { return random_mpu6050(rng); }
 
 double sample_sigma(const SimSensor& s) { return s.accel_noise_density * std::sqrt(kRate); }
 

@@ -47,27 +47,11 @@ int mc_trials() {
 /// An MPU-6050-like sensor with random errors (uniform within the budget)
 /// and a random output rotation.
 SimSensor mpu6050(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> n(0.0, 1.0);
-  Mat3 T = Mat3::Identity();
-  T(0, 1) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(0, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(1, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  Vec3 k;
-  for (int j = 0; j < 3; ++j) k(j) = 1.0 / (kLsbPerG * (1.0 + 0.03 * u(rng)));
-  const Mat3 R = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
-  SimSensor s;
-  s.accel.S = R * T * k.asDiagonal();
-  for (int j = 0; j < 3; ++j) s.accel.b(j) = 0.050 * kLsbPerG * u(rng);
-  s.accel_noise_density = 400e-6 * kLsbPerG;
-  s.accel_lsb = 1.0;
-  s.accel_full_scale = 32767.0;
-  s.gyro.S = Mat3::Identity() / kGyroLsbPerDps;
-  for (int j = 0; j < 3; ++j) s.gyro.b(j) = 2.0 * kGyroLsbPerDps * u(rng);
-  s.gyro_noise_density = 0.005 * kGyroLsbPerDps;
-  s.gyro_lsb = 1.0;
-  s.gyro_full_scale = 32767.0;
-  return s;
+  Mpu6050Population p;
+  p.random_output_rotation = true;
+  p.with_gyro = true;
+  p.gyro_lsb_per_dps = kGyroLsbPerDps;
+  return random_mpu6050(rng, p);
 }
 
 enum class Source { true_segments, detect_still };

@@ -61,6 +61,59 @@ Mat3 quadratic_matrix(const Vec6& v) {
   return m;
 }
 
+using Vec9 = Eigen::Matrix<double, kEllipsoidParameters, 1>;
+
+/// The first-order uncertainty of the header comment: J^T J and the residuals
+/// over the points used, solved with the columns of J scaled to unit length
+/// (b is in raw units, W in calibrated per raw units: their columns differ by
+/// the square of the raw magnitude). False when J^T J is singular.
+bool ellipsoid_uncertainty(const std::vector<Vec3>& used, const Mat3& w, const Vec3& b,
+                           double target, EllipsoidUncertainty& out) {
+  EllipsoidParameterMatrix jtj = EllipsoidParameterMatrix::Zero();
+  double ssr = 0.0;
+  for (const Vec3& h : used) {
+    const Vec3 d = h - b;
+    const Vec3 v = w * d;
+    const double len = v.norm();
+    if (!(len > 0.0)) continue;  // a point at the centre carries no information
+    const Vec3 u = v / len;
+    Vec9 row;
+    row.head<3>() = -(w * u);
+    row(3) = u.x() * d.x();
+    row(4) = u.y() * d.y();
+    row(5) = u.z() * d.z();
+    row(6) = u.y() * d.z() + u.z() * d.y();
+    row(7) = u.x() * d.z() + u.z() * d.x();
+    row(8) = u.x() * d.y() + u.y() * d.x();
+    jtj.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    ssr += (len - target) * (len - target);
+  }
+  jtj = jtj.selfadjointView<Eigen::Lower>();
+  const Vec9 diag = jtj.diagonal();
+  if (!(diag.minCoeff() > 0.0) || !diag.allFinite()) return false;
+  const Vec9 scale = diag.cwiseSqrt().cwiseInverse();
+  const EllipsoidParameterMatrix scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<EllipsoidParameterMatrix> es(scaled);
+  if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > kNullRel * es.eigenvalues()(8)))
+    return false;
+  const EllipsoidParameterMatrix inv = es.eigenvectors() *
+                                       es.eigenvalues().cwiseInverse().asDiagonal() *
+                                       es.eigenvectors().transpose();
+  out.dof = used.size() - kEllipsoidParameters;
+  const double s2 = ssr / static_cast<double>(out.dof);
+  out.residual_sigma = std::sqrt(s2);
+  out.covariance = s2 * scale.asDiagonal() * inv * scale.asDiagonal();
+  const Vec9 sd = out.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  out.center_sigma = sd.head<3>();
+  const Mat3 cov_b_calibrated = w * out.covariance.topLeftCorner<3, 3>() * w.transpose();
+  out.center_sigma_calibrated = cov_b_calibrated.diagonal().cwiseMax(0.0).cwiseSqrt();
+  out.a_inv_sigma << sd(3), sd(8), sd(7),  //
+      sd(8), sd(4), sd(6),                 //
+      sd(7), sd(6), sd(5);
+  out.scale_sigma_ppm = 1e6 * Vec3(sd(3), sd(4), sd(5)).cwiseQuotient(w.diagonal().cwiseAbs());
+  return out.covariance.allFinite();
+}
+
 }  // namespace
 
 SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors) {
@@ -391,6 +444,14 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
         detail::fmt_num(fit.center.norm() / fit.radii(0), 3) +
         " smallest radii from the origin: |h| does not measure the distance from the ellipsoid; "
         "consider fitting without rejection");
+  fit.has_uncertainty =
+      ellipsoid_uncertainty(used, fit.a_inv, fit.center, fit.target, fit.uncertainty);
+  if (!fit.has_uncertainty) {
+    fit.uncertainty = EllipsoidUncertainty{};
+    fit.warnings.push_back(
+        "the parameter uncertainties are not available: the linearised fit is singular "
+        "(the points do not determine all 9 parameters)");
+  }
   for (const std::string& w : fit.quality.warnings) fit.warnings.push_back(w);
   return fit;
 }

@@ -103,6 +103,7 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
 
   if (opt.bias) {
     out.bias.bias = *opt.bias;
+    out.bias.u = opt.bias_u;
     out.bias_source = "given";
   } else {
     auto b = bias_three_pose(out.raw_stats);
@@ -113,7 +114,8 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
 
   out.input_gravity =
       opt.method.input_gravity > 0.0 ? opt.method.input_gravity : opt.method.gravity;
-  auto r = gram_schmidt_calibrate(means, out.bias.bias, opt.method);
+  auto r = opt.bias ? gram_schmidt_calibrate(out.raw_stats, out.bias, opt.method)
+                    : gram_schmidt_calibrate(out.raw_stats, opt.method);
   if (!r) return r.error();
   out.result = std::move(r).value();
   out.quality = compute_quality(std::vector<Vec3>(means.begin(), means.end()),

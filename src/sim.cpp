@@ -365,4 +365,39 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
   return Result<SimResult>(std::move(out));
 }
 
+SimSensor random_mpu6050(std::mt19937_64& rng, const Mpu6050Population& p) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Mat3 T = Mat3::Identity();
+  T(0, 1) = std::tan(p.max_nonorthogonality_deg * kRadPerDeg * u(rng));
+  T(0, 2) = std::tan(p.max_nonorthogonality_deg * kRadPerDeg * u(rng));
+  T(1, 2) = std::tan(p.max_nonorthogonality_deg * kRadPerDeg * u(rng));
+  Vec3 k;
+  for (int j = 0; j < 3; ++j) k(j) = 1.0 / (p.lsb_per_g * (1.0 + p.max_scale_error * u(rng)));
+  Mat3 R;
+  if (p.random_output_rotation) {
+    const double w = n(rng), x = n(rng), y = n(rng), z = n(rng);
+    R = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  } else {
+    const double ax = n(rng), ay = n(rng), az = n(rng);
+    const Vec3 axis = Vec3(ax, ay, az).normalized();
+    R = Eigen::AngleAxisd(p.max_misalignment_deg * kRadPerDeg * 0.5 * (1.0 + u(rng)), axis)
+            .toRotationMatrix();
+  }
+  SimSensor s;
+  s.accel.S = R * T * k.asDiagonal();
+  for (int j = 0; j < 3; ++j) s.accel.b(j) = p.max_bias_g * p.lsb_per_g * u(rng);
+  s.accel_noise_density = p.noise_density_g * p.lsb_per_g;
+  s.accel_lsb = p.lsb;
+  s.accel_full_scale = p.full_scale;
+  if (p.with_gyro) {
+    s.gyro.S = Mat3::Identity() / p.gyro_lsb_per_dps;
+    for (int j = 0; j < 3; ++j) s.gyro.b(j) = p.max_gyro_bias_dps * p.gyro_lsb_per_dps * u(rng);
+    s.gyro_noise_density = p.gyro_noise_density_dps * p.gyro_lsb_per_dps;
+    s.gyro_lsb = p.lsb;
+    s.gyro_full_scale = p.full_scale;
+  }
+  return s;
+}
+
 }  // namespace imucal

@@ -39,25 +39,7 @@ constexpr int kTrials = 100;
 
 /// The population of bench_accuracy: bias <= 50 mg, scale <= 3 %,
 /// non-orthogonality <= 2 deg, mounting <= 1 deg, 400 ug/sqrt(Hz) at 100 Hz.
-SimSensor mpu6050(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> n(0.0, 1.0);
-  Mat3 T = Mat3::Identity();
-  T(0, 1) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(0, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  T(1, 2) = std::tan(2.0 * kRadPerDeg * u(rng));
-  Vec3 k;
-  for (int j = 0; j < 3; ++j) k(j) = 1.0 / (kLsbPerG * (1.0 + 0.03 * u(rng)));
-  const Vec3 axis = Vec3(n(rng), n(rng), n(rng)).normalized();
-  const Mat3 R = Eigen::AngleAxisd(0.5 * kRadPerDeg * (1.0 + u(rng)), axis).toRotationMatrix();
-  SimSensor s;
-  s.accel.S = R * T * k.asDiagonal();
-  for (int j = 0; j < 3; ++j) s.accel.b(j) = 0.050 * kLsbPerG * u(rng);
-  s.accel_noise_density = 400e-6 * kLsbPerG;
-  s.accel_lsb = 1.0;
-  s.accel_full_scale = 32767.0;
-  return s;
-}
+SimSensor mpu6050(std::mt19937_64& rng) { return random_mpu6050(rng); }
 
 SimResult sim_of(const SimSensor& s, const std::vector<SimPose>& poses, std::uint64_t seed) {
   SimOptions so;

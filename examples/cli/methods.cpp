@@ -176,6 +176,18 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
   }
   auto f = fit_ellipsoid(points, o);
   if (!f) return f.error();
+  json unc = nullptr;
+  if (f->has_uncertainty) {
+    const EllipsoidUncertainty& u = f->uncertainty;
+    unc = {{"bias", to_json(u.center_sigma)},
+           {"bias_calibrated", to_json(u.center_sigma_calibrated)},
+           {"matrix", to_json(u.a_inv_sigma)},
+           {"scale_ppm", to_json(u.scale_sigma_ppm)},
+           {"residual_sigma", u.residual_sigma},
+           {"dof", u.dof},
+           {"source", "residuals (s = " + std::to_string(u.residual_sigma) +
+                          ", N - 9 = " + std::to_string(u.dof) + " dof)"}};
+  }
   MethodOutcome out;
   out.calibration = f->calibration;
   out.magnitude = f->target;
@@ -190,6 +202,9 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                 {"used", f->used},
                 {"rejected", f->rejected},
                 {"radii", to_json(f->radii)},
+                {"bias_u", unc.is_null() ? json(nullptr) : unc["bias"]},
+                {"matrix_u", unc.is_null() ? json(nullptr) : unc["matrix"]},
+                {"uncertainty", unc},
                 {"coverage", {{"cell_fraction", f->coverage.cell_fraction},
                               {"scatter_ratio", f->coverage.scatter_ratio}}},
                 {"quality", quality_json(f->quality)},
@@ -200,8 +215,18 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                 points.size(), mag ? "magnetometer" : "accelerometer", f->used, f->rejected.size(),
                 a.reject_sigma);
     print_vec("centre b", f->calibration.b);
+    if (f->has_uncertainty) {
+      print_vec("centre sigma", f->uncertainty.center_sigma);
+      print_vec("centre sigma (calibrated)", f->uncertainty.center_sigma_calibrated);
+    }
     print_vec("radii", f->radii);
     print_matrix(std::cout, "  A^-1 (calibrated = A^-1 (h - b)):", f->calibration.S, 8);
+    if (f->has_uncertainty) {
+      print_matrix(std::cout, "  u(A^-1) (1 sigma):", f->uncertainty.a_inv_sigma, 3);
+      print_vec("scale sigma (ppm)", f->uncertainty.scale_sigma_ppm, "%14.1f");
+      std::printf("  uncertainties from the residuals: s = %.6g (calibrated units), %zu dof\n",
+                  f->uncertainty.residual_sigma, f->uncertainty.dof);
+    }
     std::printf("  target magnitude %.6g (mean |h| %.6g); sphere coverage %.0f %% of cells\n",
                 f->target, f->mean_magnitude, 100.0 * f->coverage.cell_fraction);
     print_quality(f->quality, f->target);

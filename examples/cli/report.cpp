@@ -86,8 +86,27 @@ json to_json(const TableProcedureResult& r, double gravity) {
            {"mounting_angle_deg", g.mounting_angle_rad * kDegPerRad},
            {"axis_angles_before_deg", to_json(Vec3(g.axis_angles_before_rad * kDegPerRad))},
            {"axis_angles_after_deg", to_json(Vec3(g.axis_angles_after_rad * kDegPerRad))},
+           {"sensitivity", to_json(g.sensitivity)},
+           {"matrix_u", g.has_uncertainty ? to_json(g.uncertainty.S) : json(nullptr)},
            {"poses", poses},
+           {"quality",
+            {{"count", r.quality.count},
+             {"rms_before", r.quality.rms_before},
+             {"rms_after", r.quality.rms_after},
+             {"max_abs_after", r.quality.max_abs_after}}},
            {"warnings", r.warnings}};
+  if (g.has_uncertainty) {
+    const auto& u = g.uncertainty;
+    out["uncertainty"] = {{"bias", to_json(u.bias)},
+                          {"matrix", to_json(u.S)},
+                          {"sensitivity_ppm", to_json(u.sensitivity_ppm)},
+                          {"axis_angles_deg", to_json(Vec3(u.axis_angles_rad * kDegPerRad))},
+                          {"mounting_rpy_deg", to_json(Vec3(u.mounting_rpy_rad * kDegPerRad))},
+                          {"source", "first-order propagation of the pose means' u_A and the "
+                                     "bias's u"}};
+  } else {
+    out["uncertainty"] = nullptr;
+  }
   if (r.detection) out["still_detection"] = to_json(*r.detection);
   return out;
 }
@@ -223,7 +242,11 @@ void print_table_procedure(std::ostream& os, const TableProcedureResult& r, doub
   const auto deg = [](const Vec3& v) { return Vec3(v * kDegPerRad); };
   os << "angles between sensor axes (deg)       x-y           x-z           y-z\n";
   row(os, "before", deg(g.axis_angles_before_rad), 4);
+  if (g.has_uncertainty) row(os, "u (1 sigma)", deg(g.uncertainty.axis_angles_rad), 4);
   row(os, "after", deg(g.axis_angles_after_rad), 4);
+  header(os, "sensitivity (raw per g)");
+  row(os, "|row of M| / g", g.sensitivity, 6);
+  if (g.has_uncertainty) row(os, "u (1 sigma, ppm)", g.uncertainty.sensitivity_ppm, 1);
   os << "pose error before calibration (deg):  +X " << num(g.pose_error_before_rad(0) * kDegPerRad, 3)
      << "  +Y " << num(g.pose_error_before_rad(1) * kDegPerRad, 3) << "  +Z "
      << num(g.pose_error_before_rad(2) * kDegPerRad, 3) << "\n";
@@ -231,7 +254,24 @@ void print_table_procedure(std::ostream& os, const TableProcedureResult& r, doub
      << " deg (roll " << num(g.mounting_rpy_rad(0) * kDegPerRad, 3) << ", pitch "
      << num(g.mounting_rpy_rad(1) * kDegPerRad, 3) << ", yaw "
      << num(g.mounting_rpy_rad(2) * kDegPerRad, 3) << ")\n";
+  if (g.has_uncertainty)
+    os << "  u (1 sigma, deg):  roll " << num(g.uncertainty.mounting_rpy_rad(0) * kDegPerRad, 4)
+       << ", pitch " << num(g.uncertainty.mounting_rpy_rad(1) * kDegPerRad, 4) << ", yaw "
+       << num(g.uncertainty.mounting_rpy_rad(2) * kDegPerRad, 4) << "\n";
   print_matrix(os, "calibration matrix S (calibrated = S (raw - b)):", g.calibration.S, 7);
+  if (g.has_uncertainty) {
+    print_matrix(os, "u(S) (1 sigma):", g.uncertainty.S, 3);
+    os << "bias u (1 sigma): (" << num(g.uncertainty.bias.x(), 7) << ", "
+       << num(g.uncertainty.bias.y(), 7) << ", " << num(g.uncertainty.bias.z(), 7) << ")\n";
+  }
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "residual |a| - target over %zu pose means: RMS before %.6g (raw units), after "
+                "%.6g (target %.6g), max |residual| after %.6g (zero up to rounding: the method "
+                "maps its 3 poses onto g exactly)\n",
+                r.quality.count, r.quality.rms_before, r.quality.rms_after, gravity,
+                r.quality.max_abs_after);
+  os << line;
   for (const auto& w : r.warnings) os << "warning: " << w << "\n";
 }
 

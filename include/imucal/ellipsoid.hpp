@@ -27,7 +27,30 @@
 /// correction `A^-1 = target * shape^(1/2)`, so that `|A^-1 (h - b)| = target`
 /// on the ellipsoid. These are Magneto 1.4's `B` and `Ainv` (with
 /// `target = Hm`) and calibrate3.py's `b` and `A_1` (with `target = F`).
-#pragma once
+///
+/// ## Uncertainty
+/// The fitted ellipsoid has 9 degrees of freedom, parametrised as
+///
+///     theta = (b_x, b_y, b_z,  W_xx, W_yy, W_zz, W_yz, W_xz, W_xy),   W = A^-1 (symmetric),
+///
+/// and the points are modelled as `|W (h_i - b)| = target + e_i` with
+/// independent errors e_i of a common variance. Linearising the residuals
+/// `r_i(theta) = |W (h_i - b)| - target` at the solution, with
+/// `d_i = h_i - b`, `u_i = W d_i / |W d_i|`, gives the rows of the N x 9
+/// Jacobian J:
+///
+///     dr_i/db    = -(W u_i)^T,
+///     dr_i/dW_kk = u_k d_k,    dr_i/dW_kl = u_k d_l + u_l d_k   (k != l),
+///
+/// and the first-order covariance `Cov(theta) = s^2 (J^T J)^-1` with the
+/// residual variance `s^2 = sum_i r_i^2 / (N - 9)` of the points used (so
+/// that misfit as well as noise enters it). It is the covariance of the
+/// geometric least-squares fit of this model; the algebraic Li–Griffiths fit
+/// has the same one to first order when the gradient of the quadric has about
+/// the same length all over the ellipsoid (a sensor whose axes differ by a few
+/// per cent), which the tests check by Monte Carlo. The target is taken as
+/// exact: with the default target (the mean |h| of the points) its own
+/// scatter, of relative size about sigma_magnitude / (Hm sqrt(N)), is not included.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -82,6 +105,32 @@ struct SphereCoverage {
 /// @param vectors the vectors, e.g. calibrated readings (centred on the origin).
 /// @return the coverage figures; all zero when no vector has a direction.
 SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors);
+
+/// Number of parameters of the ellipsoid's uncertainty model (file comment):
+/// the centre b and the 6 distinct elements of the symmetric A^-1.
+inline constexpr int kEllipsoidParameters = 9;
+
+/// A 9 x 9 matrix over theta = (b_x, b_y, b_z, W_xx, W_yy, W_zz, W_yz, W_xz, W_xy), W = A^-1.
+using EllipsoidParameterMatrix = Eigen::Matrix<double, kEllipsoidParameters, kEllipsoidParameters>;
+
+/// First-order 1-sigma uncertainties of the ellipsoid fit (file comment).
+struct EllipsoidUncertainty {
+  /// `s^2 (J^T J)^-1` over theta = (b_x, b_y, b_z, W_xx, W_yy, W_zz, W_yz, W_xz, W_xy).
+  EllipsoidParameterMatrix covariance = EllipsoidParameterMatrix::Zero();
+  /// Standard uncertainty of the centre b, raw units.
+  Vec3 center_sigma = Vec3::Zero();
+  /// The same in calibrated units, `sqrt(diag(W C_bb W^T))` (e.g. g; x 1000 = mg).
+  Vec3 center_sigma_calibrated = Vec3::Zero();
+  /// Standard uncertainty of each element of A^-1 (symmetric; calibrated
+  /// units per raw unit).
+  Mat3 a_inv_sigma = Mat3::Zero();
+  /// Scale: `1e6 u(W_ii) / W_ii`, parts per million of each diagonal element of A^-1.
+  Vec3 scale_sigma_ppm = Vec3::Zero();
+  /// Residual standard deviation s = sqrt(sum r_i^2 / (N - 9)), calibrated units.
+  double residual_sigma = 0.0;
+  /// Degrees of freedom N - 9 of s.
+  std::size_t dof = 0;
+};
 
 /// Options of fit_ellipsoid().
 struct EllipsoidFitOptions {
@@ -192,6 +241,12 @@ struct EllipsoidFit {
   /// True when SphereCoverage::cell_fraction or SphereCoverage::scatter_ratio
   /// is below its threshold in the options (a warning says which).
   bool poor_coverage = false;
+  /// True when the parameter uncertainties were computed (J^T J invertible);
+  /// false only for a degenerate geometry, with a warning.
+  bool has_uncertainty = false;
+  /// First-order uncertainties of b and A^-1 from the residuals (file
+  /// comment); zero unless has_uncertainty.
+  EllipsoidUncertainty uncertainty;
   /// Everything that makes the result doubtful (poor coverage or
   /// determinacy, an unconstrained quadric that is not an ellipsoid or lies
   /// outside the constraint, a poor fit, rejection by |h| far from the

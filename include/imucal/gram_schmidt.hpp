@@ -19,6 +19,24 @@
 /// The method needs the bias from elsewhere (a given value, or the 3-pose rule
 /// of bias.hpp, which is biased by axis skew) and cannot separate bias from
 /// misalignment; six-position and multi-position calibration can.
+///
+/// ## Uncertainty
+/// From block statistics (the overloads taking BlockStats) the standard
+/// uncertainties of every output are propagated to first order from the
+/// type-A uncertainties u_A of the pose means (each component independent)
+/// and, with a given bias, from BiasEstimate::u (independent of the means).
+/// The inputs are x = (m_X, m_Y, m_Z[, b]) (9 or 12 numbers); the outputs
+/// y(x) are computed by exactly the function the method uses (with the
+/// 3-pose rule, b is recomputed from the perturbed means, so the correlation
+/// between the bias and the means is carried through). The Jacobian
+/// J = dy/dx is taken by central differences,
+///
+///     J(:, k) = (y(x + h e_k) - y(x - h e_k)) / (2 h),   h = kGramSchmidtJacobianStep * g_in,
+///
+/// g_in the gravity in raw units (the size of every input), and
+/// u(y_i)^2 = sum_k J(i, k)^2 u(x_k)^2. The truncation error of the step is
+/// of relative order (h / g_in)^2 = 1e-10 and its rounding error of order
+/// eps / (h / g_in) = 2e-11, both far below the precision an uncertainty needs.
 #pragma once
 
 #include <array>
@@ -26,6 +44,7 @@
 #include "imucal/bias.hpp"
 #include "imucal/calibration.hpp"
 #include "imucal/result.hpp"
+#include "imucal/statistics.hpp"
 #include "imucal/types.hpp"
 
 namespace imucal {
@@ -47,6 +66,29 @@ struct GramSchmidtOptions {
   double min_pose_separation_deg = 45.0;
 };
 
+/// Relative step of the central-difference Jacobian of the uncertainty
+/// propagation (file comment): h = kGramSchmidtJacobianStep * input gravity.
+inline constexpr double kGramSchmidtJacobianStep = 1e-5;
+
+/// Standard (1-sigma) uncertainties of the Gram–Schmidt outputs, propagated to
+/// first order from the pose means' u_A and the bias's u (file comment).
+/// Cross-correlations are not reported.
+struct GramSchmidtUncertainty {
+  /// u(S(i, j)), calibrated units per raw unit. The elements above the
+  /// diagonal are exactly zero in every result (S is lower triangular), and so
+  /// are their uncertainties.
+  Mat3 S = Mat3::Zero();
+  /// u(b), raw units: BiasEstimate::u for a given bias; for the 3-pose rule
+  /// 0.5 sqrt(u1^2 + u2^2) per axis, as bias_three_pose() propagates it.
+  Vec3 bias = Vec3::Zero();
+  /// u(sensitivity_i) / sensitivity_i, parts per million.
+  Vec3 sensitivity_ppm = Vec3::Zero();
+  /// u(axis_angles_before_rad), radians, (x,y), (x,z), (y,z).
+  Vec3 axis_angles_rad = Vec3::Zero();
+  /// u(mounting_rpy_rad), radians (roll, pitch, yaw).
+  Vec3 mounting_rpy_rad = Vec3::Zero();
+};
+
 /// Everything the method computes.
 struct GramSchmidtResult {
   TriadCalibration calibration;   ///< S = g L^-1 and the bias used
@@ -66,6 +108,14 @@ struct GramSchmidtResult {
   Vec3 pose_error_before_rad = Vec3::Zero();
   /// Calibrated pose means S (m_j), j = +X, +Y, +Z up (magnitude = gravity).
   std::array<Vec3, 3> calibrated_pose_means{};
+  /// Sensitivity of each sensor axis, |row i of M| / gravity: raw units per
+  /// calibrated unit along the axis (Ferraris' K, imu_tk's k up to the
+  /// non-orthogonality terms).
+  Vec3 sensitivity = Vec3::Zero();
+  /// True when the result was computed from BlockStats (uncertainty filled).
+  bool has_uncertainty = false;
+  /// Propagated standard uncertainties; zero unless has_uncertainty.
+  GramSchmidtUncertainty uncertainty;
 };
 
 /// Gram–Schmidt calibration from the three pose means (order +X, +Y, +Z up;
@@ -80,6 +130,29 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
 
 /// As above with the bias from the 3-pose rule (bias_three_pose()).
 Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
+                                                 const GramSchmidtOptions& options = {});
+
+/// Gram–Schmidt calibration from block statistics of the three poses and a
+/// given bias, propagating the poses' u_A and the bias's u (independent) into
+/// GramSchmidtResult::uncertainty (file comment). The calibration is the one
+/// the means give (the same as the overload on means).
+/// @param poses statistics of the poses +X, +Y, +Z up, raw units
+/// @param bias the bias and its standard uncertainty, raw units
+/// @param options gravity, units and acceptance limits
+/// @return the calibration with uncertainties; ErrorCode::invalid_argument for
+///         a block without samples, a non-finite or negative uncertainty, or
+///         the errors of the overload on means
+Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
+                                                 const BiasEstimate& bias,
+                                                 const GramSchmidtOptions& options = {});
+
+/// As above with the bias from the 3-pose rule (bias_three_pose()), which is
+/// recomputed from the perturbed means inside the propagation (so its
+/// correlation with the means is accounted for).
+/// @param poses statistics of the poses +X, +Y, +Z up, raw units
+/// @param options gravity, units and acceptance limits
+/// @return the calibration with uncertainties, or the errors as above
+Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
                                                  const GramSchmidtOptions& options = {});
 
 /// Name of pose j of the method: "+X up", "+Y up", "+Z up".

@@ -29,6 +29,9 @@ struct TableProcedureOptions {
   StillOptions still;              ///< still detection (ignored with explicit segments)
   /// Bias in raw units; empty = the 3-pose rule (bias_three_pose()).
   std::optional<Vec3> bias;
+  /// Standard uncertainty of a given `bias`, raw units (propagated into the
+  /// result's uncertainty, independent of the pose means); ignored without `bias`.
+  Vec3 bias_u = Vec3::Zero();
   /// The three pose segments (+X, +Y, +Z up) as sample ranges; empty = detect.
   std::vector<SampleRange> segments;
   /// A pose held still for less than this is reported in `warnings`, seconds.
@@ -37,7 +40,9 @@ struct TableProcedureOptions {
 
 /// Result of the table procedure.
 struct TableProcedureResult {
-  GramSchmidtResult result;                 ///< the calibration and its figures
+  /// The calibration and its figures, with the uncertainties propagated from
+  /// the poses' u_A and the bias's u (has_uncertainty is true).
+  GramSchmidtResult result;
   BiasEstimate bias;                        ///< the bias used and its uncertainty
   std::string bias_source;                  ///< "given" or "3-pose rule"
   double input_gravity = 1.0;               ///< gravity in raw units used by the checks

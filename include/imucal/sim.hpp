@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -196,6 +197,61 @@ std::vector<SimPose> six_position_poses(double still_s, double move_s);
 /// @return the poses
 std::vector<SimPose> random_poses(std::size_t n, std::uint64_t seed, double still_s,
                                   double move_s);
+
+/// The error budget of a population of MPU-6050 class sensors, for
+/// random_mpu6050(). The defaults are the population of the accuracy tests and
+/// benchmarks: +-2 g range (16384 LSB/g), bias up to 50 mg, scale error up to
+/// 3 %, non-orthogonality up to 2 deg, the chip turned in its housing by up to
+/// 1 deg, 400 ug/sqrt(Hz) of noise (the datasheet figure), 1-count
+/// quantisation, clipping at +-32767 counts.
+struct Mpu6050Population {
+  /// Accelerometer sensitivity, counts per g.
+  double lsb_per_g = 16384.0;
+  /// Each bias component is uniform in +-max_bias_g, g.
+  double max_bias_g = 0.050;
+  /// Each axis's scale is uniform in 1 +- max_scale_error (fraction).
+  double max_scale_error = 0.03;
+  /// Each of the three non-orthogonality angles is uniform in +-this, degrees.
+  double max_nonorthogonality_deg = 2.0;
+  /// The output rotation (chip in its housing) turns by an angle uniform in
+  /// [0, max_misalignment_deg] about a uniformly random axis, degrees.
+  double max_misalignment_deg = 1.0;
+  /// When true the output rotation is uniformly random over all rotations
+  /// instead (the frame of the calibrated output is then arbitrary, as for
+  /// multi-position calibration); max_misalignment_deg is ignored.
+  bool random_output_rotation = false;
+  /// Accelerometer noise density, g per sqrt(Hz).
+  double noise_density_g = 400e-6;
+  /// Quantisation step of the raw output, counts (0 = none).
+  double lsb = 1.0;
+  /// Clipping of the raw output, counts (0 = none).
+  double full_scale = 32767.0;
+  /// When true the gyroscope is drawn as well (after the accelerometer, from
+  /// the same generator): gyro_lsb_per_dps, a bias uniform in
+  /// +-max_gyro_bias_dps, gyro_noise_density_dps of noise, the same
+  /// quantisation and clipping. When false the gyroscope is ideal (S = I, b = 0, no noise).
+  bool with_gyro = false;
+  /// Gyroscope sensitivity, counts per deg/s (131 at +-250 deg/s).
+  double gyro_lsb_per_dps = 131.0;
+  /// Each gyroscope bias component is uniform in +-this, deg/s.
+  double max_gyro_bias_dps = 2.0;
+  /// Gyroscope noise density, deg/s per sqrt(Hz).
+  double gyro_noise_density_dps = 0.005;
+};
+
+/// Draws one sensor of a population (Mpu6050Population): the TRUE
+/// accelerometer calibration `S = R T K` with K = diag(1 / (lsb_per_g (1 + e_j))),
+/// T upper unit-triangular with `T(0,1), T(0,2), T(1,2) = tan(angle_j)` (imu_tk
+/// form) and R the output rotation, and `b_j = max_bias_g lsb_per_g u_j`;
+/// every e_j, angle_j, u_j uniform within its budget. The draws, in this order
+/// from `rng`: the 3 angles, the 3 scales, the rotation (a normal 3-vector for
+/// the axis and a uniform for the angle, or a normal 4-vector quaternion for a
+/// random rotation), the 3 biases, then (with_gyro) the 3 gyroscope biases.
+/// The mounting is the identity (the misalignment is part of S).
+/// @param rng the generator (advanced by the draws)
+/// @param population the error budget
+/// @return the simulated sensor with its true calibration
+SimSensor random_mpu6050(std::mt19937_64& rng, const Mpu6050Population& population = {});
 
 /// Simulates a recording of `sensor` held in the `poses` in turn.
 ///

@@ -125,6 +125,59 @@ expect "gram-schmidt on an already calibrated recording says so and succeeds" 0 
 check "gram-schmidt --json carries the already-calibrated warning" gs_again.json "
 assert any('already calibrated' in w for w in d['warnings']), d['warnings']"
 
+# --- gram-schmidt: the parameters with their propagated uncertainties, residuals before/after
+expect "gram-schmidt prints u(S), u(b), the axis-angle and sensitivity u, residuals" 0 \
+  "u\(S\) \(1 sigma\)" -- "$IMUCAL" calibrate --method gram-schmidt --input demo.csv --input-gravity 16384
+grep -q "bias u (1 sigma)" out.txt && grep -q "u (1 sigma, ppm)" out.txt \
+  && grep -Eq "RMS before [0-9.e+-]+ \(raw units\), after" out.txt \
+  && ok "gram-schmidt prints u(b), u(sensitivity) and the residuals" \
+  || bad "gram-schmidt prints u(b), u(sensitivity) and the residuals"
+"$IMUCAL" calibrate --method gram-schmidt --input demo.csv --input-gravity 16384 --json > gs.json 2> err.txt
+check "gram-schmidt --json: uncertainty of S (lower triangle), b, sensitivity, angles; residuals" gs.json "
+u = d['uncertainty']
+m = u['matrix']
+assert m == d['matrix_u']
+assert all(m[i][j] == 0 for i in range(3) for j in range(3) if j > i), m
+# u(S) of a 16384 LSB/g sensor, 7.8 s per pose: about 1e-8 g per count (1.7e-4 relative)
+assert all(2e-9 < m[i][j] < 5e-8 for i in range(3) for j in range(i + 1)), m
+assert all(abs(x - y) < 1e-9 for x, y in zip(u['bias'], d['bias_u'])) and all(0.5 < x < 5 for x in u['bias'])
+assert all(50 < x < 500 for x in u['sensitivity_ppm']) and all(0.002 < x < 0.03 for x in u['axis_angles_deg'])
+q = d['quality']
+assert q['count'] == 3 and q['rms_before'] > 100 and q['rms_after'] < 1e-9, q"
+
+# --- ellipsoid: a slow tumble over the whole sphere (spherical spiral, 3000 samples)
+python3 - tumble.csv <<'PY'
+import math, random, sys
+random.seed(11)
+lsb = 16384.0
+b = (500.0, -300.0, 700.0)
+A = ((1.02, 0.01, -0.005), (0.0, 0.98, 0.015), (0.0, 0.0, 1.01))
+n = 3000
+with open(sys.argv[1], "w") as f:
+    f.write("t,ax,ay,az\n")
+    for k in range(n):
+        th, ph = math.pi * (k + 0.5) / n, 40 * math.pi * k / n
+        u = (math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph), math.cos(th))
+        m = [lsb * sum(A[i][j] * u[j] for j in range(3)) + b[i] + random.gauss(0, 65) for i in range(3)]
+        f.write("%.2f,%.1f,%.1f,%.1f\n" % ((k / 100.0,) + tuple(m)))
+PY
+expect "ellipsoid prints the centre sigma, u(A^-1) and the scale sigma" 0 "u\(A\^-1\) \(1 sigma\)" -- \
+  "$IMUCAL" calibrate --method ellipsoid --input tumble.csv
+grep -q "centre sigma" out.txt && grep -q "scale sigma (ppm)" out.txt && grep -q "RMS before" out.txt \
+  && ok "ellipsoid prints centre sigma, scale sigma, residuals" \
+  || bad "ellipsoid prints centre sigma, scale sigma, residuals"
+"$IMUCAL" calibrate --method ellipsoid --input tumble.csv --json > ell.json 2> err.txt
+check "ellipsoid --json: centre within its sigma of the truth, u(A^-1), scale ppm, residual sigma" ell.json "
+u = d['uncertainty']
+assert u['bias'] == d['bias_u'] and u['matrix'] == d['matrix_u']
+# 65 counts of noise per axis, 3000 points: about 65 / sqrt(3000 / 3) = 2 counts
+assert all(0.5 < s < 10 for s in u['bias']), u['bias']
+assert all(abs(x - y) < 5 * s for x, y, s in zip(d['bias'], (500, -300, 700), u['bias'])), (d['bias'], u['bias'])
+assert all(0 < s < 1e-6 for row in u['matrix'] for s in row), u['matrix']
+assert all(20 < s < 2000 for s in u['scale_ppm']) and u['dof'] == 3000 - 9
+assert abs(u['residual_sigma'] - 65 / 16384) < 0.5e-3, u['residual_sigma']
+assert d['quality']['rms_after'] < 5e-3"
+
 # --- NaN / Inf anywhere: file, line, column
 printf 't,ax,ay,az\n0,0,0,1\n0.01,0,nan,1\n0.02,0,0,1\n' > nan.csv
 expect "NaN in a recording is named with line and column" 1 "nan.csv:3.*NaN" -- \
