@@ -4,7 +4,7 @@
 //   peer     - a per-sample calibration function called once per sample, the
 //              form peer C libraries expose (imu_calibrate(&cal, in, out))
 //   applier  - StreamApplier (apply_aos, apply_soa, apply_frames)
-//   applier_nt_on - the same with non-temporal stores (StreamApplierOptions::
+//   applier_nt_on - the AVX2 kernel with non-temporal stores (StreamApplierOptions::
 //              streaming_store_bytes = 8 MiB; out-of-cache sizes only)
 // Names: <layout>/<precision>/s<sensors>/n<samples>/<variant>; layouts aos, soa
 // (1 sensor) and frames (17 sensors interleaved, AoS). Throughput is input
@@ -91,7 +91,10 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   for (auto& v : in) v = static_cast<T>(d(rng));
 
   StreamApplierOptions opt;
-  if (variant == Variant::applier_nt) opt.streaming_store_bytes = std::size_t(8) << 20;
+  if (variant == Variant::applier_nt) {  // the AVX2 kernel has the streaming-store path
+    opt.streaming_store_bytes = std::size_t(8) << 20;
+    if (simd_level_supported(SimdLevel::avx2)) opt.simd = SimdLevel::avx2;
+  }
   auto applier = StreamApplier::create(sensors, opt);
   if (!applier) {
     st.SkipWithError(applier.error().message.c_str());

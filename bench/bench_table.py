@@ -6,7 +6,7 @@ Usage:
   bench/bench_table.py stream.json [--machine "AMD EPYC ..., 2 cores"] > table.md
 
 Benchmark names are <layout>/<precision>/s<sensors>/n<samples>/<variant> with
-variant memcpy, scalar, peer or applier (see bench/bench_stream.cpp). Each row
+variant memcpy, scalar, peer, applier or applier_nt_on (see bench/bench_stream.cpp). Each row
 shows one layout/precision/sensors/size, the throughput of every variant
 (input bytes per second) and the applier's ratio to each baseline of the same
 row. Rows named one/<precision>/... give the time of one single-sample call.
@@ -16,7 +16,7 @@ import argparse
 import json
 import sys
 
-VARIANTS = ["memcpy", "scalar", "peer", "applier"]
+VARIANTS = ["memcpy", "scalar", "peer", "applier", "applier_nt_on"]
 
 
 def load(path):
@@ -87,8 +87,8 @@ def main():
     out.append("")
     out.append("Throughput in GB/s of input bytes (3 × samples × sizeof(T)); ratios are applier ÷ baseline of the same row.")
     out.append("")
-    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | peer per-sample call | applier | ÷ memcpy | ÷ scalar | ÷ peer | kernel |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | peer per-sample call | applier | ÷ memcpy | ÷ scalar | ÷ peer | AVX2 kernel, streaming stores | kernel |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for key in order:
         r = rows[key]
         layout, prec, sensors, n = key
@@ -99,14 +99,18 @@ def main():
         out.append(
             f"| {layout} | {prec} | {sensors[1:]} | {int(float(samples))} | {fmt(g['memcpy'])} | {fmt(g['scalar'])} | "
             f"{fmt(g['peer'])} | {fmt(g['applier'])} | {fmt(ratio('memcpy'))} | {fmt(ratio('scalar'))} | "
-            f"{fmt(ratio('peer'))} | {label} |"
+            f"{fmt(ratio('peer'))} | {fmt(g['applier_nt_on'])} | {label} |"
         )
     if singles:
         out.append("")
-        out.append("| one-sample call | ns per call (CPU time) | kernel |")
-        out.append("|---|---:|---|")
+        out.append("| one-sample call | ns per call (CPU time) | peer per-sample call, ns | ÷ peer | kernel |")
+        out.append("|---|---:|---:|---:|---|")
         for prec, ns, label in singles:
-            out.append(f"| StreamApplier::apply, {prec} | {ns:.2f} | {label} |")
+            # The peer baseline of one sample: the aos/<prec>/s1/n1 row, time per iteration.
+            peer = rows.get(("aos", prec, "s1", "n1"), {}).get("peer")
+            pns = seconds(peer) * 1e9 if peer else None
+            ratio = None if pns is None else ns / pns
+            out.append(f"| StreamApplier::apply, {prec} | {ns:.2f} | {fmt(pns)} | {fmt(ratio)} | {label} |")
     print("\n".join(out))
     return 0
 

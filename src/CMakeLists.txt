@@ -9,6 +9,15 @@ target_include_directories(imucal PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(imucal PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 imucal_target_defaults(imucal)
+# The stream applier's kernels promise equal results on every kernel (no FMA
+# contraction of a product and a sum; AVX-512F has FMA instructions).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(
+    ${CMAKE_CURRENT_SOURCE_DIR}/stream_applier_portable.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/stream_applier_avx2.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/stream_applier_avx512.cpp
+    PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+endif()
 set_target_properties(imucal PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}

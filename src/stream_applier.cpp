@@ -114,6 +114,7 @@ const char* to_string(SimdLevel s) noexcept {
     case SimdLevel::automatic: return "automatic";
     case SimdLevel::portable: return "portable";
     case SimdLevel::avx2: return "avx2";
+    case SimdLevel::avx512: return "avx512";
   }
   return "unknown";
 }
@@ -123,11 +124,14 @@ bool simd_level_supported(SimdLevel s) noexcept {
     case SimdLevel::automatic:
     case SimdLevel::portable: return true;
     case SimdLevel::avx2: return detail::stream_kernels_avx2() != nullptr && detail::cpu_has_avx2();
+    case SimdLevel::avx512:
+      return detail::stream_kernels_avx512() != nullptr && detail::cpu_has_avx512();
   }
   return false;
 }
 
 SimdLevel best_simd_level() noexcept {
+  if (simd_level_supported(SimdLevel::avx512)) return SimdLevel::avx512;
   return simd_level_supported(SimdLevel::avx2) ? SimdLevel::avx2 : SimdLevel::portable;
 }
 
@@ -143,7 +147,7 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
     return make_error(ErrorCode::invalid_argument,
                       "StreamApplier::create: unknown StreamApplierOptions::non_finite policy");
   SimdLevel level = options.simd == SimdLevel::automatic ? best_simd_level() : options.simd;
-  if (level != SimdLevel::portable && level != SimdLevel::avx2)
+  if (level != SimdLevel::portable && level != SimdLevel::avx2 && level != SimdLevel::avx512)
     return make_error(ErrorCode::invalid_argument,
                       "StreamApplier::create: unknown StreamApplierOptions::simd level");
   if (!simd_level_supported(level))
@@ -155,8 +159,9 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
   a.level_ = level;
   a.opt_ = options;
   a.opt_.simd = level;
-  a.kernels_ = level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
-                                        : &detail::stream_kernels_portable();
+  a.kernels_ = level == SimdLevel::avx512 ? detail::stream_kernels_avx512()
+               : level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
+                                          : &detail::stream_kernels_portable();
   a.slots_ = std::make_unique<StreamSlot[]>(sensor_count * kTriadCount);
   a.non_finite_ = std::make_unique<std::atomic<std::uint64_t>[]>(sensor_count * kTriadCount);
   for (std::size_t i = 0; i < sensor_count * kTriadCount; ++i)

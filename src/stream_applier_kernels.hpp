@@ -113,5 +113,10 @@ const StreamKernels& stream_kernels_portable() noexcept;
 const StreamKernels* stream_kernels_avx2() noexcept;
 // Whether the CPU runs the AVX2 kernels.
 bool cpu_has_avx2() noexcept;
+// AVX-512F kernels for AoS and SoA, the AVX2 ones for the rest; nullptr when
+// this build has none.
+const StreamKernels* stream_kernels_avx512() noexcept;
+// Whether the CPU runs them (AVX-512F and AVX2).
+bool cpu_has_avx512() noexcept;
 
 }  // namespace imucal::detail

@@ -124,9 +124,13 @@ TEST(CapiNoAlloc, StreamApplierApplyPortable) {
 }
 
 TEST(CapiNoAlloc, StreamApplierApplyAvx2) {
-  if (!imucal_simd_level_supported(IMUCAL_SIMD_AVX2)) GTEST_SKIP() << "no AVX2 + FMA here";
+  if (!imucal_simd_level_supported(IMUCAL_SIMD_AVX2)) GTEST_SKIP() << "no AVX2 here";
   expect_no_allocation(IMUCAL_SIMD_AVX2, IMUCAL_NON_FINITE_PROPAGATE);
   expect_no_allocation(IMUCAL_SIMD_AVX2, IMUCAL_NON_FINITE_REPLACE);
+  if (imucal_simd_level_supported(IMUCAL_SIMD_AVX512)) {
+    expect_no_allocation(IMUCAL_SIMD_AVX512, IMUCAL_NON_FINITE_PROPAGATE);
+    expect_no_allocation(IMUCAL_SIMD_AVX512, IMUCAL_NON_FINITE_REPLACE);
+  }
 }
 
 TEST(CapiNoAlloc, PoseMonitorPushBatchFeedback) {

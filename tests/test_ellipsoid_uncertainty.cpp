@@ -30,21 +30,10 @@
 namespace imucal {
 namespace {
 
-constexpr double kLsbPerG = 16384.0;
+constexpr double kLsbPerG = test::kMpu6050LsbPerG;
 
-/// An MPU-6050-like sensor at +-2 g (scale errors 1-3 %, axes 0.3-0.8 deg off
-/// orthogonal, tens of mg of bias, 400 ug/sqrt(Hz) at 100 Hz = 65.5 counts).
-SimSensor sensor() {
-  Mat3 A;  // raw counts = A f + b
-  A << 1.021, 0.004, -0.002,  //
-      0.009, 0.987, 0.006,    //
-      -0.005, 0.013, 1.013;
-  SimSensor s;
-  s.accel.S = (kLsbPerG * A).inverse();
-  s.accel.b = Vec3(0.035, -0.021, 0.047) * kLsbPerG;
-  s.accel_noise_density = 400e-6 * kLsbPerG;
-  return s;
-}
+/// The MPU-6050-like sensor of test_util.hpp.
+SimSensor sensor() { return test::mpu6050_counts_sensor(); }
 
 /// A slow tumble through 12 well-spread orientations (0.5 s still, 3 s per
 /// move, no linear acceleration): about 3900 points on the ellipsoid.

@@ -30,20 +30,11 @@
 namespace imucal {
 namespace {
 
-constexpr double kLsbPerG = 16384.0;
+constexpr double kLsbPerG = test::kMpu6050LsbPerG;
 
-/// An MPU-6050-like sensor at +-2 g: scale errors of 1-3 %, axes 0.3-0.8 deg
-/// off orthogonal, tens of mg of bias, the chip turned 0.7 deg in its housing,
-/// 400 ug/sqrt(Hz) of noise (65.5 counts per sample at 100 Hz), no quantisation.
+/// The MPU-6050-like sensor of test_util.hpp with the chip turned 0.7 deg in its housing.
 SimSensor sensor() {
-  Mat3 A;  // raw counts = A f + b
-  A << 1.021, 0.004, -0.002,  //
-      0.009, 0.987, 0.006,    //
-      -0.005, 0.013, 1.013;
-  SimSensor s;
-  s.accel.S = (kLsbPerG * A).inverse();
-  s.accel.b = Vec3(0.035, -0.021, 0.047) * kLsbPerG;
-  s.accel_noise_density = 400e-6 * kLsbPerG;
+  SimSensor s = test::mpu6050_counts_sensor();
   s.mounting = Eigen::AngleAxisd(0.7 * kRadPerDeg, Vec3(1, -2, 3).normalized()).toRotationMatrix();
   return s;
 }

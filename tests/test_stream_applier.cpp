@@ -23,6 +23,7 @@ namespace {
 std::vector<SimdLevel> levels() {
   std::vector<SimdLevel> out{SimdLevel::portable};
   if (simd_level_supported(SimdLevel::avx2)) out.push_back(SimdLevel::avx2);
+  if (simd_level_supported(SimdLevel::avx512)) out.push_back(SimdLevel::avx512);
   return out;
 }
 
@@ -284,18 +285,21 @@ TEST(StreamApplier, StreamingStoresWithUnalignedOutput) {
 // AVX2 kernels, and the inline one-sample path, give equal values, float and
 // double, every batch length (whole groups and tails), AoS, SoA and frames.
 template <typename T>
-void check_kernels_identical() {
-  SCOPED_TRACE(sizeof(T) == 4 ? "float" : "double");
+void check_kernels_identical(SimdLevel level) {
+  SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double"));
   std::mt19937_64 rng(11);
-  StreamApplier p = make(3, SimdLevel::portable), v = make(3, SimdLevel::avx2);
-  for (int trial = 0; trial < 20; ++trial) {
-    for (std::size_t s = 0; s < 3; ++s) {
+  // 35 sensors: frames take whole lane groups (8 doubles, 16 floats), their
+  // tails, and a second stack block of sensors (kFrameBlock = 32).
+  constexpr std::size_t kSensors = 35;
+  StreamApplier p = make(kSensors, SimdLevel::portable), v = make(kSensors, level);
+  for (int trial = 0; trial < 6; ++trial) {
+    for (std::size_t s = 0; s < kSensors; ++s) {
       const TriadCalibration cal = random_cal(rng);
       ASSERT_TRUE(p.set_calibration(s, Triad::magnetometer, cal).ok());
       ASSERT_TRUE(v.set_calibration(s, Triad::magnetometer, cal).ok());
     }
     const RefCoeffs<T> ref(*p.calibration(0, Triad::magnetometer));
-    for (std::size_t n = 1; n <= 40; ++n) {
+    for (std::size_t n = 1; n <= 70; ++n) {
       const auto in = random_samples<T>(rng, n, 1e4);
       std::vector<T> a(in.size()), b(in.size()), one(in.size());
       ASSERT_TRUE(p.apply_aos(0, Triad::magnetometer, in.data(), a.data(), n).ok());
@@ -323,8 +327,8 @@ void check_kernels_identical() {
         ASSERT_EQ(pz[i], vz[i]);
         ASSERT_EQ(px[i], a[3 * i]);
       }
-      // Frames of three sensors.
-      const auto fr = random_samples<T>(rng, 3 * n, 1e4);
+      // Frames of all the sensors.
+      const auto fr = random_samples<T>(rng, kSensors * n, 1e4);
       std::vector<T> fp(fr.size()), fv(fr.size());
       ASSERT_TRUE(p.apply_frames(Triad::magnetometer, fr.data(), fp.data(), n).ok());
       ASSERT_TRUE(v.apply_frames(Triad::magnetometer, fr.data(), fv.data(), n).ok());
@@ -335,10 +339,14 @@ void check_kernels_identical() {
 
 TEST(StreamApplier, KernelsGiveIdenticalResults) {
   if (!simd_level_supported(SimdLevel::avx2)) GTEST_SKIP() << "no AVX2 on this CPU";
-  check_kernels_identical<double>();
-  check_kernels_identical<float>();
-  EXPECT_EQ(make(1, SimdLevel::avx2).simd_level(), SimdLevel::avx2);
-  EXPECT_EQ(best_simd_level(), SimdLevel::avx2);
+  for (SimdLevel level : levels()) {
+    if (level == SimdLevel::portable) continue;
+    check_kernels_identical<double>(level);
+    check_kernels_identical<float>(level);
+    EXPECT_EQ(make(1, level).simd_level(), level);
+  }
+  EXPECT_EQ(best_simd_level(), levels().back());
+  EXPECT_STREQ(to_string(SimdLevel::avx512), "avx512");
 }
 
 template <typename T>

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "imucal/sim.hpp"
+
 namespace imucal::test {
 
 /// Max |a - b| over all elements; fails the assertion with both matrices.
@@ -64,6 +66,25 @@ inline std::string read_file(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+/// Raw counts per g of an MPU-6050 at +-2 g.
+inline constexpr double kMpu6050LsbPerG = 16384.0;
+
+/// An MPU-6050-like accelerometer at +-2 g in raw counts, fixed values: scale
+/// errors of 1-3 %, axes 0.3-0.8 deg off orthogonal, tens of mg of bias,
+/// 400 ug/sqrt(Hz) of noise (65.5 counts per sample at 100 Hz), no
+/// quantisation, no mounting rotation.
+inline SimSensor mpu6050_counts_sensor() {
+  Mat3 A;  // raw counts = A f + b, in units of kMpu6050LsbPerG
+  A << 1.021, 0.004, -0.002,  //
+      0.009, 0.987, 0.006,    //
+      -0.005, 0.013, 1.013;
+  SimSensor s;
+  s.accel.S = (kMpu6050LsbPerG * A).inverse();
+  s.accel.b = Vec3(0.035, -0.021, 0.047) * kMpu6050LsbPerG;
+  s.accel_noise_density = 400e-6 * kMpu6050LsbPerG;
+  return s;
 }
 
 }  // namespace imucal::test

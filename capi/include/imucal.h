@@ -1125,17 +1125,19 @@ typedef enum imucal_non_finite_policy {
 typedef enum imucal_simd_level {
   IMUCAL_SIMD_AUTOMATIC = 0, /**< the best this CPU supports (chosen at create) */
   IMUCAL_SIMD_PORTABLE = 1,  /**< plain loops; runs everywhere */
-  IMUCAL_SIMD_AVX2 = 2       /**< x86-64 AVX2 intrinsics */
+  IMUCAL_SIMD_AVX2 = 2,      /**< x86-64 AVX2 intrinsics */
+  IMUCAL_SIMD_AVX512 = 3     /**< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest */
 } imucal_simd_level;
 
-/** Static name of a SIMD level ("automatic", "portable", "avx2"; "?" for a value outside the
+/** Static name of a SIMD level ("automatic", "portable", "avx2", "avx512"; "?" for a value outside the
  *  enumeration). @param level the level @return a static string, never NULL */
 IMUCAL_C_API const char* imucal_simd_level_name(imucal_simd_level level);
 /** Whether this build and CPU can run a level (automatic and portable always can).
  *  @param level the level @return 1 when imucal_stream_applier_create() accepts it, else 0 */
 IMUCAL_C_API int imucal_simd_level_supported(imucal_simd_level level);
 /** The level IMUCAL_SIMD_AUTOMATIC resolves to on this CPU.
- *  @return IMUCAL_SIMD_AVX2 when the CPU and build have it, else IMUCAL_SIMD_PORTABLE */
+ *  @return IMUCAL_SIMD_AVX512, else IMUCAL_SIMD_AVX2 when the CPU and build have it, else
+ *          IMUCAL_SIMD_PORTABLE */
 IMUCAL_C_API imucal_simd_level imucal_simd_level_best(void);
 
 /** Options of a stream applier (imucal::StreamApplierOptions). Initialise with

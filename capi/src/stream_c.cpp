@@ -112,12 +112,12 @@ extern "C" {
 
 const char* imucal_simd_level_name(imucal_simd_level level) {
   const int l = enum_value(level);
-  return l >= 0 && l <= 2 ? imucal::to_string(static_cast<imucal::SimdLevel>(l)) : "?";
+  return l >= 0 && l <= IMUCAL_SIMD_AVX512 ? imucal::to_string(static_cast<imucal::SimdLevel>(l)) : "?";
 }
 
 int imucal_simd_level_supported(imucal_simd_level level) {
   const int l = enum_value(level);
-  return l >= 0 && l <= 2 && imucal::simd_level_supported(static_cast<imucal::SimdLevel>(l)) ? 1
+  return l >= 0 && l <= IMUCAL_SIMD_AVX512 && imucal::simd_level_supported(static_cast<imucal::SimdLevel>(l)) ? 1
                                                                                               : 0;
 }
 
@@ -153,7 +153,7 @@ imucal_status imucal_stream_applier_create(size_t sensor_count,
     if (!std::isfinite(c.replacement))
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                   std::string(fn) + ": options->replacement is not finite");
-    if (c.simd < IMUCAL_SIMD_AUTOMATIC || c.simd > IMUCAL_SIMD_AVX2)
+    if (c.simd < IMUCAL_SIMD_AUTOMATIC || c.simd > IMUCAL_SIMD_AVX512)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                   std::string(fn) + ": options->simd " + std::to_string(c.simd) +
                       " is not automatic (0), portable (1) or avx2 (2)");

@@ -25,7 +25,7 @@ __all__ = [
     "inclination_between", "gram_schmidt", "pose_correction", "canonical_up", "version",
     "TRIAD_ACCELEROMETER", "TRIAD_GYROSCOPE", "TRIAD_MAGNETOMETER", "Session",
     "StreamApplier", "NON_FINITE_PROPAGATE", "NON_FINITE_REPLACE", "SIMD_AUTOMATIC",
-    "SIMD_PORTABLE", "SIMD_AVX2", "simd_level_name", "simd_level_supported", "simd_level_best",
+    "SIMD_PORTABLE", "SIMD_AVX2", "SIMD_AVX512", "simd_level_name", "simd_level_supported", "simd_level_best",
     "STREAM_KAPPA",
 ]
 
@@ -1024,7 +1024,7 @@ class Session(_Handle):
 # --------------------------------------------------------------------------- stream applier
 
 NON_FINITE_PROPAGATE, NON_FINITE_REPLACE = 0, 1
-SIMD_AUTOMATIC, SIMD_PORTABLE, SIMD_AVX2 = 0, 1, 2
+SIMD_AUTOMATIC, SIMD_PORTABLE, SIMD_AVX2, SIMD_AVX512 = 0, 1, 2, 3
 STREAM_KAPPA = 4.0  # IMUCAL_STREAM_KAPPA: |y - (S x - c)| <= kappa u M (imucal.h)
 
 _StreamOptions = _S("_StreamOptions", [("non_finite", _int), ("replacement", _d), ("simd", _int),
@@ -1069,7 +1069,7 @@ def simd_level_supported(level):
 
 
 def simd_level_best():
-    """The level SIMD_AUTOMATIC resolves to here (SIMD_AVX2 or SIMD_PORTABLE)."""
+    """The level SIMD_AUTOMATIC resolves to here (SIMD_AVX512, SIMD_AVX2 or SIMD_PORTABLE)."""
     return int(_lib.imucal_simd_level_best())
 
 
@@ -1134,7 +1134,7 @@ class StreamApplier(_Handle):
 
     @property
     def simd_level(self):
-        """The kernel in use (SIMD_PORTABLE or SIMD_AVX2)."""
+        """The kernel in use (SIMD_PORTABLE, SIMD_AVX2 or SIMD_AVX512)."""
         v = _int()
         _check(_lib.imucal_stream_applier_simd_level(self._h, ctypes.byref(v)))
         return v.value

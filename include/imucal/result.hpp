@@ -7,6 +7,7 @@
 /// (a programming error of the caller; test with `ok()` first).
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -91,21 +92,38 @@ class [[nodiscard]] Result {
 /// Success or an Error, for functions that return nothing.
 class [[nodiscard]] Status {
  public:
-  Status() = default;
-  /// A failure. @param error the error
-  Status(Error error) : error_(std::move(error)) {}  // NOLINT: implicit by design
+  /// A success (holds nothing: one null pointer, cheap to return from hot paths).
+  Status() noexcept = default;
+  /// A failure (an Error with code ok makes a success). @param error the error
+  Status(Error error)  // NOLINT: implicit by design
+      : error_(error.code == ErrorCode::ok ? nullptr : new Error(std::move(error))) {}
+  /// Copies the error. @param other the status copied
+  Status(const Status& other) : error_(other.error_ ? new Error(*other.error_) : nullptr) {}
+  /// Copies the error. @param other the status copied @return *this
+  Status& operator=(const Status& other) {
+    if (this != &other) error_.reset(other.error_ ? new Error(*other.error_) : nullptr);
+    return *this;
+  }
+  /// Moves. @param other the status moved from (a success afterwards)
+  Status(Status&& other) noexcept = default;
+  /// Moves. @param other the status moved from (a success afterwards) @return *this
+  Status& operator=(Status&& other) noexcept = default;
+  ~Status() = default;
   /// @return a success
-  static Status success() { return Status(); }
+  static Status success() noexcept { return Status(); }
 
   /// @return true on success
-  bool ok() const noexcept { return error_.code == ErrorCode::ok; }
+  bool ok() const noexcept { return error_ == nullptr; }
   /// @return ok()
   explicit operator bool() const noexcept { return ok(); }
-  /// @return the error (code ok on success)
-  const Error& error() const noexcept { return error_; }
+  /// @return the error (code ok and an empty message on success)
+  const Error& error() const noexcept {
+    static const Error none{ErrorCode::ok, ""};
+    return error_ ? *error_ : none;
+  }
 
  private:
-  Error error_{ErrorCode::ok, ""};
+  std::unique_ptr<Error> error_;
 };
 
 /// Builds an Error; shorthand used throughout the library.

@@ -100,8 +100,9 @@ enum class SimdLevel : std::uint8_t {
   automatic = 0,  ///< the best this CPU supports (runtime dispatch at create())
   portable = 1,   ///< plain C++ loops (the compiler's baseline vectorisation)
   avx2 = 2,       ///< x86-64 AVX2 intrinsics (same results as portable)
+  avx512 = 3,     ///< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest (same results)
 };
-/// Name of a SIMD level ("automatic", "portable", "avx2").
+/// Name of a SIMD level ("automatic", "portable", "avx2", "avx512").
 /// @param s the level.
 /// @return its static name.
 const char* to_string(SimdLevel s) noexcept;
@@ -110,7 +111,8 @@ const char* to_string(SimdLevel s) noexcept;
 /// @return true when create() accepts it.
 bool simd_level_supported(SimdLevel s) noexcept;
 /// The level SimdLevel::automatic resolves to on this CPU.
-/// @return avx2 when the CPU has AVX2 and the build has the kernel, else portable.
+/// @return avx512 when the CPU has AVX-512F (and AVX2), else avx2 when it has AVX2, else
+///         portable (each only when the build has the kernels).
 SimdLevel best_simd_level() noexcept;
 
 /// The accuracy factor kappa of the documented bound

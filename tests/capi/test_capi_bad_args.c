@@ -712,8 +712,8 @@ int main(int argc, char** argv) {
     imucal_stream_applier_options_init(&o);
     o.simd = -1;
     EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->simd -1");
-    o.simd = 3;
-    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->simd 3");
+    o.simd = 4;
+    EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->simd 4");
     imucal_stream_applier_options_init(&o);
     o.struct_size = sizeof o - 8;
     EXPECT_ERR(imucal_stream_applier_create(2, &o, &s2), IMUCAL_ERR_STRUCT_SIZE, "options->struct_size");

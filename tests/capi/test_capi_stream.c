@@ -415,11 +415,12 @@ static void check_create(void) {
   CHECK(strcmp(imucal_simd_level_name(IMUCAL_SIMD_AUTOMATIC), "automatic") == 0);
   CHECK(strcmp(imucal_simd_level_name(IMUCAL_SIMD_PORTABLE), "portable") == 0);
   CHECK(strcmp(imucal_simd_level_name(IMUCAL_SIMD_AVX2), "avx2") == 0);
+  CHECK(strcmp(imucal_simd_level_name(IMUCAL_SIMD_AVX512), "avx512") == 0);
   CHECK(strcmp(imucal_simd_level_name((imucal_simd_level)7), "?") == 0);
   CHECK(imucal_simd_level_supported(IMUCAL_SIMD_AUTOMATIC) == 1);
   CHECK(imucal_simd_level_supported(IMUCAL_SIMD_PORTABLE) == 1);
   CHECK(imucal_simd_level_supported((imucal_simd_level)-1) == 0);
-  CHECK(best == IMUCAL_SIMD_PORTABLE || best == IMUCAL_SIMD_AVX2);
+  CHECK(best == IMUCAL_SIMD_PORTABLE || best == IMUCAL_SIMD_AVX2 || best == IMUCAL_SIMD_AVX512);
   CHECK(imucal_simd_level_supported(best) == 1);
   imucal_stream_applier_options_init(&o);
   CHECK(o.struct_size == sizeof o && o.non_finite == IMUCAL_NON_FINITE_PROPAGATE && o.replacement == 0 &&
@@ -470,6 +471,10 @@ int main(void) {
     check_kernel(IMUCAL_SIMD_AVX2);
   else
     printf("avx2 kernel not supported here: only the portable kernel checked\n");
+  if (imucal_simd_level_supported(IMUCAL_SIMD_AVX512))
+    check_kernel(IMUCAL_SIMD_AVX512);
+  else
+    printf("avx512 kernel not supported here: not checked\n");
   printf("largest error / bound: %.3g\n", worst_ratio);
   check_non_finite(IMUCAL_NON_FINITE_PROPAGATE);
   check_non_finite(IMUCAL_NON_FINITE_REPLACE);

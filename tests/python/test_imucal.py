@@ -366,8 +366,9 @@ class StreamApplierTest(unittest.TestCase):
             self.cals.append(imucal.Calibration(S, b))
         self.raw = [(16384.0 if j % 2 else 1.0) * 2.4 * (rng.random((41, 3)) - 0.5)
                     for j in range(self.SENSORS)]
-        self.levels = [imucal.SIMD_PORTABLE] + (
-            [imucal.SIMD_AVX2] if imucal.simd_level_supported(imucal.SIMD_AVX2) else [])
+        self.levels = [imucal.SIMD_PORTABLE] + [
+            level for level in (imucal.SIMD_AVX2, imucal.SIMD_AVX512)
+            if imucal.simd_level_supported(level)]
 
     def make(self, simd=imucal.SIMD_AUTOMATIC, **kw):
         sa = imucal.StreamApplier(self.SENSORS, simd=simd, **kw)

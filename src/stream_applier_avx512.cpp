@@ -1,0 +1,386 @@
+// StreamApplier kernels with AVX-512F intrinsics for the AoS, SoA and frames
+// batches (8 doubles or 16 floats per vector); one sample and strided records
+// use the AVX2 kernels, whose per-sample form gains nothing from wider vectors. Per component, every operation rounded, in the order of
+// the other kernels:
+//   y_r = ((S_r0 * x + S_r1 * y) + S_r2 * z) - c_r
+// This file is compiled with -ffp-contract=off (src/CMakeLists.txt): AVX-512F
+// has FMA instructions, and a contracted product and sum would round
+// differently from the portable kernels.
+//
+// AoS is transposed with two-source permutes: a group of W samples (W = 8
+// doubles or 16 floats) is three vectors v0 v1 v2 holding the 3W values in
+// order; component c of sample i sits at position g = 3i + c, i.e. lane
+// g mod W of vector g / W. Each of the x, y, z vectors takes two permutes
+// (from v0:v1, then from v2), and back again.
+#include "stream_applier_kernels.hpp"
+
+#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
+#define IMUCAL_HAVE_AVX512_KERNELS 1
+#include <immintrin.h>
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+#endif
+
+namespace imucal::detail {
+
+#if defined(IMUCAL_HAVE_AVX512_KERNELS)
+namespace {
+
+#define IMUCAL_AVX512 __attribute__((target("avx512f")))
+#define IMUCAL_AVX512_INLINE __attribute__((target("avx512f"), always_inline)) inline
+
+template <typename T>
+struct Z;
+template <>
+struct Z<double> {
+  using V = __m512d;
+  using I = __m512i;
+  static constexpr int W = 8;
+  IMUCAL_AVX512_INLINE static V load(const double* p) { return _mm512_loadu_pd(p); }
+  IMUCAL_AVX512_INLINE static void store(double* p, V v) { _mm512_storeu_pd(p, v); }
+  IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_pd(); }
+  IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
+  IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V bits(std::uint64_t u) {
+    return _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(u)));
+  }
+  // Non-zero when some lane is not finite.
+  IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
+    return _mm512_cmp_pd_mask(_mm512_sub_pd(acc, acc), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
+  }
+  IMUCAL_AVX512_INLINE static double lane0(V v) { return _mm512_cvtsd_f64(v); }
+};
+template <>
+struct Z<float> {
+  using V = __m512;
+  using I = __m512i;
+  static constexpr int W = 16;
+  IMUCAL_AVX512_INLINE static V load(const float* p) { return _mm512_loadu_ps(p); }
+  IMUCAL_AVX512_INLINE static void store(float* p, V v) { _mm512_storeu_ps(p, v); }
+  IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_ps(); }
+  IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_ps(a, idx, b); }
+  IMUCAL_AVX512_INLINE static I index(const std::int32_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V bits(std::uint32_t u) {
+    return _mm512_castsi512_ps(_mm512_set1_epi32(static_cast<int>(u)));
+  }
+  IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
+    return _mm512_cmp_ps_mask(_mm512_sub_ps(acc, acc), _mm512_setzero_ps(), _CMP_EQ_OQ) == 0xFFFF;
+  }
+  IMUCAL_AVX512_INLINE static float lane0(V v) { return _mm512_cvtss_f32(v); }
+};
+
+// ------------------------------------------------------ permute indices
+// For W lanes: gather[c] picks component c of the W samples (step 1 from
+// v0:v1, step 2 keeps those lanes and takes the rest from v2); scatter[v]
+// builds output vector v from the x, y, z vectors (step 1 from x:y, step 2
+// keeps those lanes and takes z's).
+template <int W>
+struct AosIndex {
+  // Lane indices as wide as the lanes (64-bit for doubles, 32-bit for floats).
+  using Idx = std::conditional_t<W == 8, std::int64_t, std::int32_t>;
+  std::array<Idx, W> gather1[3], gather2[3], scatter1[3], scatter2[3];
+  constexpr AosIndex() : gather1{}, gather2{}, scatter1{}, scatter2{} {
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < W; ++i) {
+        const int g = 3 * i + c;  // position of component c of sample i
+        gather1[c][i] = g < 2 * W ? g : 0;
+        gather2[c][i] = g < 2 * W ? i : W + (g - 2 * W);
+      }
+    for (int v = 0; v < 3; ++v)
+      for (int l = 0; l < W; ++l) {
+        const int g = v * W + l, i = g / 3, c = g % 3;  // output lane <- component c of sample i
+        scatter1[v][l] = c == 0 ? i : c == 1 ? W + i : 0;
+        scatter2[v][l] = c == 2 ? W + i : l;
+      }
+  }
+};
+constexpr AosIndex<8> kIndex8{};
+constexpr AosIndex<16> kIndex16{};
+template <typename T>
+constexpr const AosIndex<Z<T>::W>& aos_index() {
+  if constexpr (Z<T>::W == 8)
+    return kIndex8;
+  else
+    return kIndex16;
+}
+
+// ------------------------------------------------------ coefficients
+template <typename T>
+struct Bc {
+  typename Z<T>::V s00, s01, s02, s10, s11, s12, s20, s21, s22, c0, c1, c2;
+};
+// The sequence-lock read of read_slot(), straight into broadcasts.
+template <typename T>
+IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
+  using V = Z<T>;
+  constexpr auto acq = std::memory_order_acquire;
+  const auto* s = SlotArrays<T>::s(sl);
+  const auto* c = SlotArrays<T>::c(sl);
+  for (;;) {
+    const std::uint32_t s1 = sl.seq.load(acq);
+    if (s1 & 1u) {
+      _mm_pause();
+      continue;
+    }
+    const bool present = sl.present.load(acq) != 0;
+    b.s00 = V::bits(s[0].load(acq));
+    b.s10 = V::bits(s[1].load(acq));
+    b.s20 = V::bits(s[2].load(acq));
+    b.s01 = V::bits(s[4].load(acq));
+    b.s11 = V::bits(s[5].load(acq));
+    b.s21 = V::bits(s[6].load(acq));
+    b.s02 = V::bits(s[8].load(acq));
+    b.s12 = V::bits(s[9].load(acq));
+    b.s22 = V::bits(s[10].load(acq));
+    b.c0 = V::bits(c[0].load(acq));
+    b.c1 = V::bits(c[1].load(acq));
+    b.c2 = V::bits(c[2].load(acq));
+    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+  }
+}
+
+template <typename T>
+IMUCAL_AVX512_INLINE void calib_z(const Bc<T>& b, typename Z<T>::V X, typename Z<T>::V Y,
+                                  typename Z<T>::V W, typename Z<T>::V& o0,
+                                  typename Z<T>::V& o1, typename Z<T>::V& o2) {
+  using V = Z<T>;
+  o0 = V::sub(V::add(V::add(V::mul(b.s00, X), V::mul(b.s01, Y)), V::mul(b.s02, W)), b.c0);
+  o1 = V::sub(V::add(V::add(V::mul(b.s10, X), V::mul(b.s11, Y)), V::mul(b.s12, W)), b.c1);
+  o2 = V::sub(V::add(V::add(V::mul(b.s20, X), V::mul(b.s21, Y)), V::mul(b.s22, W)), b.c2);
+}
+
+// One sample with scalar operations in the same order.
+template <typename T>
+IMUCAL_AVX512_INLINE void calib_one(const Bc<T>& b, const T* p, T* q) {
+  using V = Z<T>;
+  const T x = p[0], y = p[1], z = p[2];
+  const T o0 = ((V::lane0(b.s00) * x + V::lane0(b.s01) * y) + V::lane0(b.s02) * z) - V::lane0(b.c0);
+  const T o1 = ((V::lane0(b.s10) * x + V::lane0(b.s11) * y) + V::lane0(b.s12) * z) - V::lane0(b.c1);
+  const T o2 = ((V::lane0(b.s20) * x + V::lane0(b.s21) * y) + V::lane0(b.s22) * z) - V::lane0(b.c2);
+  q[0] = o0;
+  q[1] = o1;
+  q[2] = o2;
+}
+
+inline KernelStatus status_of(bool finite) {
+  return finite ? KernelStatus::ok : KernelStatus::non_finite;
+}
+
+// ------------------------------------------------------------------- AoS
+template <typename T>
+IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n,
+                               bool /*stream*/) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  Bc<T> b;
+  if (!read_bc(sl, b)) return KernelStatus::absent;
+  const auto& ix = aos_index<T>();
+  const typename V::I g1x = V::index(ix.gather1[0].data()), g2x = V::index(ix.gather2[0].data());
+  const typename V::I g1y = V::index(ix.gather1[1].data()), g2y = V::index(ix.gather2[1].data());
+  const typename V::I g1z = V::index(ix.gather1[2].data()), g2z = V::index(ix.gather2[2].data());
+  const typename V::I p10 = V::index(ix.scatter1[0].data()), p20 = V::index(ix.scatter2[0].data());
+  const typename V::I p11 = V::index(ix.scatter1[1].data()), p21 = V::index(ix.scatter2[1].data());
+  const typename V::I p12 = V::index(ix.scatter1[2].data()), p22 = V::index(ix.scatter2[2].data());
+  auto acc = V::zero();
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) {
+    const T* p = in + 3 * i;
+    const auto v0 = V::load(p), v1 = V::load(p + W), v2 = V::load(p + 2 * W);
+    const auto X = V::perm2(V::perm2(v0, g1x, v1), g2x, v2);
+    const auto Y = V::perm2(V::perm2(v0, g1y, v1), g2y, v2);
+    const auto Zc = V::perm2(V::perm2(v0, g1z, v1), g2z, v2);
+    typename V::V o0, o1, o2;
+    calib_z(b, X, Y, Zc, o0, o1, o2);
+    T* q = out + 3 * i;
+    V::store(q, V::perm2(V::perm2(o0, p10, o1), p20, o2));
+    V::store(q + W, V::perm2(V::perm2(o0, p11, o1), p21, o2));
+    V::store(q + 2 * W, V::perm2(V::perm2(o0, p12, o1), p22, o2));
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  T acc1 = 0;
+  for (; i < n; ++i) {
+    T* q = out + 3 * i;
+    calib_one(b, in + 3 * i, q);
+    acc1 += (q[0] + q[1]) + q[2];
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// ------------------------------------------------------------------- SoA
+template <typename T>
+IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3],
+                               std::size_t n, bool /*stream*/) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  Bc<T> b;
+  if (!read_bc(sl, b)) return KernelStatus::absent;
+  const T* x = in[0];
+  const T* y = in[1];
+  const T* z = in[2];
+  T* ox = out[0];
+  T* oy = out[1];
+  T* oz = out[2];
+  auto acc = V::zero();
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) {
+    typename V::V o0, o1, o2;
+    calib_z(b, V::load(x + i), V::load(y + i), V::load(z + i), o0, o1, o2);
+    V::store(ox + i, o0);
+    V::store(oy + i, o1);
+    V::store(oz + i, o2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  T acc1 = 0;
+  for (; i < n; ++i) {
+    const T p[3] = {x[i], y[i], z[i]};
+    T q[3];
+    calib_one(b, p, q);
+    ox[i] = q[0];
+    oy[i] = q[1];
+    oz[i] = q[2];
+    acc1 += (q[0] + q[1]) + q[2];
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// ---------------------------------------------------------------- frames
+// Frames of nk sensors: the sensors go in blocks of W, each block one AoS
+// group per frame (as in aos()), with per-lane coefficients (lane i of
+// coefficient vector s_rk holds sensor i's S_rk); the last nk mod W sensors go
+// one sample at a time with their own broadcasts.
+template <typename T>
+struct LaneCoeffs {
+  alignas(64) T s[3][3][Z<T>::W];
+  alignas(64) T c[3][Z<T>::W];
+};
+
+template <typename T>
+IMUCAL_AVX512 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+                                  const T* in, T* out, std::size_t nf, std::size_t row_step) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  static_assert(kFrameBlock % W == 0 || W > kFrameBlock, "frame blocks hold whole lane groups");
+  constexpr std::size_t kBlocks = (kFrameBlock + W - 1) / W;
+  LaneCoeffs<T> lanes[kBlocks];
+  Coeffs<T> tail[W];  // the sensors after the whole blocks (fewer than W)
+  const std::size_t blocks = nk / W, rest = nk % W;
+  for (std::size_t j = 0; j < nk; ++j) {
+    Bc<T> b;
+    if (!read_bc(slots[j * slot_step], b)) return KernelStatus::absent;
+    if (j < blocks * W) {
+      LaneCoeffs<T>& L = lanes[j / W];
+      const std::size_t i = j % W;
+      L.s[0][0][i] = V::lane0(b.s00);
+      L.s[0][1][i] = V::lane0(b.s01);
+      L.s[0][2][i] = V::lane0(b.s02);
+      L.s[1][0][i] = V::lane0(b.s10);
+      L.s[1][1][i] = V::lane0(b.s11);
+      L.s[1][2][i] = V::lane0(b.s12);
+      L.s[2][0][i] = V::lane0(b.s20);
+      L.s[2][1][i] = V::lane0(b.s21);
+      L.s[2][2][i] = V::lane0(b.s22);
+      L.c[0][i] = V::lane0(b.c0);
+      L.c[1][i] = V::lane0(b.c1);
+      L.c[2][i] = V::lane0(b.c2);
+    } else {
+      Coeffs<T>& t = tail[j - blocks * W];
+      t.s[0][0] = V::lane0(b.s00);
+      t.s[0][1] = V::lane0(b.s01);
+      t.s[0][2] = V::lane0(b.s02);
+      t.s[1][0] = V::lane0(b.s10);
+      t.s[1][1] = V::lane0(b.s11);
+      t.s[1][2] = V::lane0(b.s12);
+      t.s[2][0] = V::lane0(b.s20);
+      t.s[2][1] = V::lane0(b.s21);
+      t.s[2][2] = V::lane0(b.s22);
+      t.c[0] = V::lane0(b.c0);
+      t.c[1] = V::lane0(b.c1);
+      t.c[2] = V::lane0(b.c2);
+    }
+  }
+  const auto& ix = aos_index<T>();
+  const typename V::I g1x = V::index(ix.gather1[0].data()), g2x = V::index(ix.gather2[0].data());
+  const typename V::I g1y = V::index(ix.gather1[1].data()), g2y = V::index(ix.gather2[1].data());
+  const typename V::I g1z = V::index(ix.gather1[2].data()), g2z = V::index(ix.gather2[2].data());
+  const typename V::I p10 = V::index(ix.scatter1[0].data()), p20 = V::index(ix.scatter2[0].data());
+  const typename V::I p11 = V::index(ix.scatter1[1].data()), p21 = V::index(ix.scatter2[1].data());
+  const typename V::I p12 = V::index(ix.scatter1[2].data()), p22 = V::index(ix.scatter2[2].data());
+  auto acc = V::zero();
+  T acc1 = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const T* row = in + f * row_step;
+    T* orow = out + f * row_step;
+    for (std::size_t k = 0; k < blocks; ++k) {
+      const LaneCoeffs<T>& L = lanes[k];
+      const T* p = row + 3 * W * k;
+      const auto v0 = V::load(p), v1 = V::load(p + W), v2 = V::load(p + 2 * W);
+      const auto X = V::perm2(V::perm2(v0, g1x, v1), g2x, v2);
+      const auto Y = V::perm2(V::perm2(v0, g1y, v1), g2y, v2);
+      const auto Zc = V::perm2(V::perm2(v0, g1z, v1), g2z, v2);
+      const auto o0 = V::sub(V::add(V::add(V::mul(V::load(L.s[0][0]), X), V::mul(V::load(L.s[0][1]), Y)),
+                                    V::mul(V::load(L.s[0][2]), Zc)),
+                             V::load(L.c[0]));
+      const auto o1 = V::sub(V::add(V::add(V::mul(V::load(L.s[1][0]), X), V::mul(V::load(L.s[1][1]), Y)),
+                                    V::mul(V::load(L.s[1][2]), Zc)),
+                             V::load(L.c[1]));
+      const auto o2 = V::sub(V::add(V::add(V::mul(V::load(L.s[2][0]), X), V::mul(V::load(L.s[2][1]), Y)),
+                                    V::mul(V::load(L.s[2][2]), Zc)),
+                             V::load(L.c[2]));
+      T* q = orow + 3 * W * k;
+      V::store(q, V::perm2(V::perm2(o0, p10, o1), p20, o2));
+      V::store(q + W, V::perm2(V::perm2(o0, p11, o1), p21, o2));
+      V::store(q + 2 * W, V::perm2(V::perm2(o0, p12, o1), p22, o2));
+      acc = V::add(acc, V::add(V::add(o0, o1), o2));
+    }
+    for (std::size_t j = 0; j < rest; ++j) {
+      const std::size_t o = 3 * (blocks * W + j);
+      const Coeffs<T>& t = tail[j];
+      const T x = row[o], y = row[o + 1], z = row[o + 2];
+      orow[o] = ((t.s[0][0] * x + t.s[0][1] * y) + t.s[0][2] * z) - t.c[0];
+      orow[o + 1] = ((t.s[1][0] * x + t.s[1][1] * y) + t.s[1][2] * z) - t.c[1];
+      orow[o + 2] = ((t.s[2][0] * x + t.s[2][1] * y) + t.s[2][2] * z) - t.c[2];
+      acc1 += (orow[o] + orow[o + 1]) + orow[o + 2];
+    }
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+StreamKernels make_table() {
+  const StreamKernels* avx2 = stream_kernels_avx2();
+  StreamKernels k = *avx2;  // one sample, strided, frames
+  k.aos_d = aos<double>;
+  k.aos_f = aos<float>;
+  k.soa_d = soa<double>;
+  k.soa_f = soa<float>;
+  k.frames_d = frames<double>;
+  k.frames_f = frames<float>;
+  return k;
+}
+
+}  // namespace
+
+const StreamKernels* stream_kernels_avx512() noexcept {
+  if (stream_kernels_avx2() == nullptr) return nullptr;
+  static const StreamKernels table = make_table();
+  return &table;
+}
+bool cpu_has_avx512() noexcept {
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
+}
+
+#else
+
+const StreamKernels* stream_kernels_avx512() noexcept { return nullptr; }
+bool cpu_has_avx512() noexcept { return false; }
+
+#endif
+
+}  // namespace imucal::detail
