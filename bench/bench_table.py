@@ -89,11 +89,16 @@ def main():
     out.append("")
     out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | peer per-sample call | applier | ÷ memcpy | ÷ scalar | ÷ peer | AVX2 kernel, streaming stores | kernel |")
     out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    shown = set()
     for key in order:
         r = rows[key]
         layout, prec, sensors, n = key
         g = {v: gbps(r.get(v)) for v in VARIANTS}
         samples = r.get("applier", r.get("memcpy", {})).get("samples", n[1:])
+        # Frames round the size up to whole frames: n1 and n16 are both one frame of 17.
+        if (layout, prec, sensors, int(float(samples))) in shown:
+            continue
+        shown.add((layout, prec, sensors, int(float(samples))))
         ratio = lambda base: None if g["applier"] is None or not g[base] else g["applier"] / g[base]
         label = r.get("applier", {}).get("label", "")
         out.append(

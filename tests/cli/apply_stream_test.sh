@@ -79,6 +79,34 @@ printf 't,gx,gy,gz\n0,0,0,1\n' > gyro_only.csv
 expect "header without accelerometer is refused" 1 "missing accelerometer" -- \
   "$IMUCAL" apply --input gyro_only.csv --calibration cal.json --output d.csv
 
+# --- progress on a terminal: script(1) gives the command a pseudo-terminal;
+# the input arrives in two bursts 0.6 s apart, so at least one update is due.
+if command -v script > /dev/null 2>&1; then
+  cat > burst.sh <<'EOF'
+#!/usr/bin/env bash
+# burst.sh IMUCAL [OPTION]: 2 x 20000 rows, 0.6 s apart, through imucal apply.
+{
+  echo t,ax,ay,az
+  awk 'BEGIN { for (i = 0; i < 20000; i++) printf "%d,0.1,0.2,1\n", i }'
+  sleep 0.6
+  awk 'BEGIN { for (i = 20000; i < 40000; i++) printf "%d,0.1,0.2,1\n", i }'
+} | "$1" apply --input - --calibration small_cal.csv --output tty_out.csv ${2:+"$2"}
+EOF
+  script -qec "bash burst.sh '$IMUCAL'" /dev/null > tty.txt 2>&1
+  tr '\r' '\n' < tty.txt | grep -Eq "^[0-9]+ samples +[0-9.]+ MB +[0-9.]+ MB/s" \
+    && ok "a terminal shows the progress (samples, MB, MB/s)" \
+    || { bad "a terminal shows the progress (samples, MB, MB/s)"; cat -v tty.txt; }
+  grep -q "summary: 40000 samples" tty.txt && [ "$(wc -l < tty_out.csv)" -eq 40001 ] \
+    && ok "the summary follows the progress, all rows written" \
+    || bad "the summary follows the progress, all rows written"
+  script -qec "bash burst.sh '$IMUCAL' --no-progress" /dev/null > tty2.txt 2>&1
+  grep -q "summary: 40000 samples" tty2.txt && ! tr '\r' '\n' < tty2.txt | grep -Eq "^[0-9]+ samples +[0-9.]+ MB" \
+    && ok "--no-progress prints no progress on a terminal" \
+    || bad "--no-progress prints no progress on a terminal"
+else
+  echo "script(1) not found: the terminal progress check is skipped"
+fi
+
 # --- constant memory: peak RSS at 10^5 rows and at BIG_ROWS rows
 python3 - "$IMUCAL" "$BIG_ROWS" small_cal.csv <<'PY' > mem.txt 2>&1 && ok "peak memory stays flat ($(tail -1 mem.txt))" || { bad "peak memory stays flat"; cat mem.txt; }
 import os, subprocess, sys, time
