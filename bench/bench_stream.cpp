@@ -80,15 +80,37 @@ const char* name(Variant v) {
   return "?";
 }
 
+// The input and output arrays of one size, shared by every variant of that
+// size (consecutive in the run), so that all of them stream the very same
+// pages: separate allocations of hundreds of MB land on differently backed
+// memory (huge pages or not) and move the out-of-cache ratios by +-20 %.
+template <typename T>
+struct Buffers {
+  std::size_t n = 0;
+  std::vector<T> in, out;
+};
+template <typename T>
+Buffers<T>& buffers(std::size_t n) {
+  static Buffers<T> b;
+  if (b.n != n) {
+    b.in.assign(3 * n, T(0));
+    b.out.assign(3 * n, T(0));
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> d(0.0, 1.0);
+    for (auto& v : b.in) v = static_cast<T>(d(rng));
+    b.n = n;
+  }
+  return b;
+}
+
 template <typename T>
 void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req) {
   const std::size_t sensors = layout == Layout::frames ? kFrameSensors : 1;
   const std::size_t frames = (n_req + sensors - 1) / sensors;
   const std::size_t n = frames * sensors;  // samples
-  std::vector<T> in(3 * n), out(3 * n);
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> d(0.0, 1.0);
-  for (auto& v : in) v = static_cast<T>(d(rng));
+  Buffers<T>& buf = buffers<T>(n);
+  std::vector<T>& in = buf.in;
+  std::vector<T>& out = buf.out;
 
   StreamApplierOptions opt;
   if (variant == Variant::applier_nt) {  // the AVX2 kernel has the streaming-store path

@@ -190,7 +190,16 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   const typename V::I p11 = V::index(ix.scatter1[1].data()), p21 = V::index(ix.scatter2[1].data());
   const typename V::I p12 = V::index(ix.scatter1[2].data()), p22 = V::index(ix.scatter2[2].data());
   auto acc = V::zero();
+  T acc1 = 0;
   std::size_t i = 0;
+  // Single samples until the output is 64-byte aligned (at most W - 1 for an
+  // output aligned to its element size), so that no vector store of the
+  // groups splits a cache line (out of cache a split costs two line fills).
+  for (; i < n && i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
+    T* q = out + 3 * i;
+    calib_one(b, in + 3 * i, q);
+    acc1 += (q[0] + q[1]) + q[2];
+  }
   for (; i + W <= n; i += W) {
     const T* p = in + 3 * i;
     const auto v0 = V::load(p), v1 = V::load(p + W), v2 = V::load(p + 2 * W);
@@ -205,7 +214,6 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
     V::store(q + 2 * W, V::perm2(V::perm2(o0, p12, o1), p22, o2));
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
-  T acc1 = 0;
   for (; i < n; ++i) {
     T* q = out + 3 * i;
     calib_one(b, in + 3 * i, q);
@@ -215,6 +223,19 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
 }
 
 // ------------------------------------------------------------------- SoA
+// Sample k of a SoA batch, one at a time.
+template <typename T>
+IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const T* const in[3], T* const out[3],
+                                  std::size_t k, T& acc1) {
+  const T p[3] = {in[0][k], in[1][k], in[2][k]};
+  T q[3];
+  calib_one(b, p, q);
+  out[0][k] = q[0];
+  out[1][k] = q[1];
+  out[2][k] = q[2];
+  acc1 += (q[0] + q[1]) + q[2];
+}
+
 template <typename T>
 IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3],
                                std::size_t n, bool /*stream*/) {
@@ -229,7 +250,11 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* co
   T* oy = out[1];
   T* oz = out[2];
   auto acc = V::zero();
+  T acc1 = 0;
   std::size_t i = 0;
+  // Single samples until the x output is 64-byte aligned (see aos()).
+  for (; i < n && i < W && (reinterpret_cast<std::uintptr_t>(ox + i) & 63) != 0; ++i)
+    soa_one(b, in, out, i, acc1);
   for (; i + W <= n; i += W) {
     typename V::V o0, o1, o2;
     calib_z(b, V::load(x + i), V::load(y + i), V::load(z + i), o0, o1, o2);
@@ -238,16 +263,7 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* co
     V::store(oz + i, o2);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
-  T acc1 = 0;
-  for (; i < n; ++i) {
-    const T p[3] = {x[i], y[i], z[i]};
-    T q[3];
-    calib_one(b, p, q);
-    ox[i] = q[0];
-    oy[i] = q[1];
-    oz[i] = q[2];
-    acc1 += (q[0] + q[1]) + q[2];
-  }
+  for (; i < n; ++i) soa_one(b, in, out, i, acc1);
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -310,6 +311,16 @@ void check_kernels_identical(SimdLevel level) {
         ASSERT_EQ(a[i], b[i]) << "AoS n " << n << " value " << i;
         ASSERT_EQ(a[i], one[i]) << "one sample, value " << i;
       }
+      // Every alignment of input and output (the wide kernels peel samples
+      // until the output is aligned).
+      for (std::size_t shift = 1; shift < 8; ++shift) {
+        std::vector<T> is(in.size() + 8), os(in.size() + 8);
+        std::copy(in.begin(), in.end(), is.begin() + static_cast<std::ptrdiff_t>(8 - shift));
+        const T* ip = is.data() + (8 - shift);
+        ASSERT_TRUE(v.apply_aos(0, Triad::magnetometer, ip, os.data() + shift, n).ok());
+        for (std::size_t i = 0; i < 3 * n; ++i)
+          ASSERT_EQ(a[i], os[shift + i]) << "AoS shift " << shift << " n " << n << " value " << i;
+      }
       for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(within_kappa(ref, &in[3 * i], &a[3 * i]));
       // SoA.
       std::vector<T> x(n), y(n), z(n), px(n), py(n), pz(n), vx(n), vy(n), vz(n);
@@ -326,6 +337,15 @@ void check_kernels_identical(SimdLevel level) {
         ASSERT_EQ(py[i], vy[i]);
         ASSERT_EQ(pz[i], vz[i]);
         ASSERT_EQ(px[i], a[3 * i]);
+      }
+      for (std::size_t shift = 1; shift < 16; shift += 5) {  // unaligned x output
+        std::vector<T> sx(n + 16), sy(n), sz(n);
+        ASSERT_TRUE(v.apply_soa(0, Triad::magnetometer, si, Soa3<T>{sx.data() + shift, sy.data(), sz.data()}, n).ok());
+        for (std::size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(sx[shift + i], px[i]) << "SoA shift " << shift;
+          ASSERT_EQ(sy[i], py[i]);
+          ASSERT_EQ(sz[i], pz[i]);
+        }
       }
       // Frames of all the sensors.
       const auto fr = random_samples<T>(rng, kSensors * n, 1e4);
