@@ -132,7 +132,7 @@ struct StreamApplierOptions {
   /// kernel (computed in L1, then streamed), so that a batch larger than the
   /// caches costs no read-for-ownership of the output; 0 disables them. Off
   /// by default: on the machine we measured (AMD EPYC, Zen 5, virtualised)
-  /// batches of 10^7 samples ran 1.8-2x slower with streaming stores than
+  /// batches of 10^7 samples ran 1.5-2x slower with streaming stores than
   /// with ordinary ones, which already reach memcpy's throughput (see
   /// bench/bench_stream.cpp, variant applier_nt_on).
   std::size_t streaming_store_bytes = 0;
