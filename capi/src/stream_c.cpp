@@ -14,7 +14,7 @@ struct imucal_stream_applier {
 
 namespace {
 
-imucal_status triad_from(imucal_triad triad, const char* fn, imucal::Triad& out) {
+imucal_status triad_from(const imucal_triad& triad, const char* fn, imucal::Triad& out) {
   const int t = enum_value(triad);
   if (t < 0 || t > 2)
     return fail(IMUCAL_ERR_OUT_OF_RANGE,
@@ -40,7 +40,7 @@ inline imucal_status status_of(const imucal::Status& st, const char* fn) {
 }
 
 template <typename T>
-imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor, imucal_triad triad,
+imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
                         const T* in, T* out, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
@@ -51,7 +51,7 @@ imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor
 }
 
 template <typename T>
-imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor, imucal_triad triad,
+imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
                         const T* in, T* out, std::size_t n, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
@@ -63,7 +63,7 @@ imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor
 }
 
 template <typename T>
-imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor, imucal_triad triad,
+imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
                         const T* x, const T* y, const T* z, T* out_x, T* out_y, T* out_z,
                         std::size_t n, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
@@ -83,7 +83,7 @@ imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor
 
 template <typename T>
 imucal_status apply_strided(const imucal_stream_applier* applier, std::size_t sensor,
-                            imucal_triad triad, const T* in, std::size_t in_stride, T* out,
+                            const imucal_triad& triad, const T* in, std::size_t in_stride, T* out,
                             std::size_t out_stride, std::size_t n, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
@@ -95,7 +95,7 @@ imucal_status apply_strided(const imucal_stream_applier* applier, std::size_t se
 }
 
 template <typename T>
-imucal_status apply_frames(const imucal_stream_applier* applier, imucal_triad triad, const T* in,
+imucal_status apply_frames(const imucal_stream_applier* applier, const imucal_triad& triad, const T* in,
                            T* out, std::size_t frames, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
