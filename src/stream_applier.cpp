@@ -224,16 +224,12 @@ Result<TriadCalibration> StreamApplier::calibration(std::size_t sensor, Triad tr
   TriadCalibration cal;
   std::uint32_t present = 0;
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(std::memory_order_acquire);
-    if (s1 & 1u) {
-      IMUCAL_SPIN_PAUSE();
-      continue;
-    }
+    const std::uint32_t s1 = detail::seq_begin(sl);
     present = sl.present.load(std::memory_order_acquire);
     for (int k = 0; k < 3; ++k)
       for (int r = 0; r < 3; ++r) cal.S(r, k) = SlotArrays<double>::load(sl.d[4 * k + r]);
     for (int r = 0; r < 3; ++r) cal.b[r] = SlotArrays<double>::load(sl.b[r]);
-    if (sl.seq.load(std::memory_order_relaxed) == s1) break;
+    if (detail::seq_unchanged(sl, s1)) break;
   }
   if (!present) return no_calibration(sensor, triad);
   return cal;

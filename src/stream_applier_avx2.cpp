@@ -60,40 +60,19 @@ IMUCAL_AVX2_INLINE __m128 col(std::uint32_t a, std::uint32_t b, std::uint32_t e)
 }
 // Reads the columns of a slot (sequence lock as read_slot()) with integer
 // loads assembled in registers; false when the slot holds no calibration.
-IMUCAL_AVX2_INLINE bool read_cols(const StreamSlot& sl, Cols4d& k) {
+template <typename T>
+IMUCAL_AVX2_INLINE bool read_cols(const StreamSlot& sl, typename ColsOf<T>::type& k) {
   constexpr auto acq = std::memory_order_acquire;
-  const auto* d = sl.d;
-  const auto* c = sl.dc;
+  const auto* s = SlotArrays<T>::s(sl);
+  const auto* c = SlotArrays<T>::c(sl);
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(acq);
-    if (s1 & 1u) {
-      _mm_pause();
-      continue;
-    }
+    const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(acq) != 0;
-    k.c0 = col(d[0].load(acq), d[1].load(acq), d[2].load(acq));
-    k.c1 = col(d[4].load(acq), d[5].load(acq), d[6].load(acq));
-    k.c2 = col(d[8].load(acq), d[9].load(acq), d[10].load(acq));
+    k.c0 = col(s[0].load(acq), s[1].load(acq), s[2].load(acq));
+    k.c1 = col(s[4].load(acq), s[5].load(acq), s[6].load(acq));
+    k.c2 = col(s[8].load(acq), s[9].load(acq), s[10].load(acq));
     k.c = col(c[0].load(acq), c[1].load(acq), c[2].load(acq));
-    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
-  }
-}
-IMUCAL_AVX2_INLINE bool read_cols(const StreamSlot& sl, Cols4f& k) {
-  constexpr auto acq = std::memory_order_acquire;
-  const auto* f = sl.f;
-  const auto* c = sl.fc;
-  for (;;) {
-    const std::uint32_t s1 = sl.seq.load(acq);
-    if (s1 & 1u) {
-      _mm_pause();
-      continue;
-    }
-    const bool present = sl.present.load(acq) != 0;
-    k.c0 = col(f[0].load(acq), f[1].load(acq), f[2].load(acq));
-    k.c1 = col(f[4].load(acq), f[5].load(acq), f[6].load(acq));
-    k.c2 = col(f[8].load(acq), f[9].load(acq), f[10].load(acq));
-    k.c = col(c[0].load(acq), c[1].load(acq), c[2].load(acq));
-    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+    if (seq_unchanged(sl, s1)) return present;
   }
 }
 IMUCAL_AVX2 inline __m256d calib_lanes(const Cols4d& k, __m256d x, __m256d y, __m256d z) {
@@ -190,11 +169,7 @@ IMUCAL_AVX2_INLINE bool read_bcast(const StreamSlot& sl, Bcast<T>& b) {
   const auto* s = SlotArrays<T>::s(sl);
   const auto* c = SlotArrays<T>::c(sl);
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(acq);
-    if (s1 & 1u) {
-      _mm_pause();
-      continue;
-    }
+    const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(acq) != 0;
     b.s00 = vbits(s[0].load(acq));
     b.s10 = vbits(s[1].load(acq));
@@ -208,7 +183,7 @@ IMUCAL_AVX2_INLINE bool read_bcast(const StreamSlot& sl, Bcast<T>& b) {
     b.c0 = vbits(c[0].load(acq));
     b.c1 = vbits(c[1].load(acq));
     b.c2 = vbits(c[2].load(acq));
-    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+    if (seq_unchanged(sl, s1)) return present;
   }
 }
 IMUCAL_AVX2_INLINE double lane0(__m256d v) { return _mm256_cvtsd_f64(v); }
@@ -459,7 +434,7 @@ template <typename T>
 IMUCAL_AVX2 KernelStatus strided(const StreamSlot& sl, const T* in, std::size_t in_step, T* out,
                                  std::size_t out_step, std::size_t n) {
   typename ColsOf<T>::type c;
-  if (!read_cols(sl, c)) return KernelStatus::absent;
+  if (!read_cols<T>(sl, c)) return KernelStatus::absent;
   auto acc = zero_like(c.c);
   for (std::size_t i = 0; i < n; ++i) {
     const T* p = in + i * in_step;
@@ -478,7 +453,7 @@ IMUCAL_AVX2 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, 
                                 const T* in, T* out, std::size_t nf, std::size_t row_step) {
   typename ColsOf<T>::type cols[kFrameBlock];
   for (std::size_t j = 0; j < nk; ++j)
-    if (!read_cols(slots[j * slot_step], cols[j])) return KernelStatus::absent;
+    if (!read_cols<T>(slots[j * slot_step], cols[j])) return KernelStatus::absent;
   if (nk == 0) return KernelStatus::ok;
   auto acc = zero_like(cols[0].c);
   for (std::size_t f = 0; f < nf; ++f) {

@@ -125,11 +125,7 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
   const auto* s = SlotArrays<T>::s(sl);
   const auto* c = SlotArrays<T>::c(sl);
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(acq);
-    if (s1 & 1u) {
-      _mm_pause();
-      continue;
-    }
+    const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(acq) != 0;
     b.s00 = V::bits(s[0].load(acq));
     b.s10 = V::bits(s[1].load(acq));
@@ -143,7 +139,7 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
     b.c0 = V::bits(c[0].load(acq));
     b.c1 = V::bits(c[1].load(acq));
     b.c2 = V::bits(c[2].load(acq));
-    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+    if (seq_unchanged(sl, s1)) return present;
   }
 }
 

@@ -32,6 +32,21 @@ struct Coeffs {
 using imucal::detail::SlotArrays;
 using imucal::detail::StreamSlot;
 
+// The two halves of every reader of a slot (read_slot() and the kernels' own
+// readers into vector registers): wait for an even sequence and return it ...
+inline std::uint32_t seq_begin(const StreamSlot& sl) noexcept {
+  for (;;) {
+    const std::uint32_t s1 = sl.seq.load(std::memory_order_acquire);
+    if ((s1 & 1u) == 0) return s1;
+    IMUCAL_SPIN_PAUSE();
+  }
+}
+// ... and, after the acquire loads of the values (which keep this load after
+// them), tell whether no writer came in between.
+inline bool seq_unchanged(const StreamSlot& sl, std::uint32_t s1) noexcept {
+  return sl.seq.load(std::memory_order_relaxed) == s1;
+}
+
 // Reader side of the sequence lock: a consistent copy of the coefficients of
 // precision T. Returns false (and leaves k unspecified) when the slot holds no
 // calibration. Scalar atomic loads only, so that the compiler cannot merge
@@ -42,11 +57,7 @@ inline bool read_slot(const StreamSlot& sl, Coeffs<T>& k) noexcept {
   const auto* s = A::s(sl);
   const auto* c = A::c(sl);
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(std::memory_order_acquire);
-    if (s1 & 1u) {
-      IMUCAL_SPIN_PAUSE();
-      continue;
-    }
+    const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(std::memory_order_acquire) != 0;
     // Written out: compilers keep a loop over atomics rolled, through the stack.
     k.s[0][0] = A::load(s[0]);
@@ -61,8 +72,7 @@ inline bool read_slot(const StreamSlot& sl, Coeffs<T>& k) noexcept {
     k.c[0] = A::load(c[0]);
     k.c[1] = A::load(c[1]);
     k.c[2] = A::load(c[2]);
-    // The acquire loads above keep this load after them.
-    if (sl.seq.load(std::memory_order_relaxed) == s1) return present;
+    if (seq_unchanged(sl, s1)) return present;
   }
 }
 
