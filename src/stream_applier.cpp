@@ -280,7 +280,8 @@ Status StreamApplier::one_error(std::size_t sensor, Triad triad, const void* in,
 template <typename Run, typename Fix>
 Status StreamApplier::run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
                                  const char* what, Run&& run, Fix&& fix) const {
-  if (Status st = check_slot(sensor, triad); !st) return st;
+  if (sensor >= sensors_ || static_cast<std::size_t>(triad) >= kTriadCount)
+    return check_slot(sensor, triad);
   const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
   if (!args_ok) {
     if (!sl.present.load(std::memory_order_acquire)) return no_calibration(sensor, triad);
@@ -308,11 +309,9 @@ Status StreamApplier::apply_aos_t(std::size_t sensor, Triad triad, const T* in, 
 }
 
 template <typename T>
-Status StreamApplier::apply_soa_t(std::size_t sensor, Triad triad, Soa3<const T> in,
-                                  Soa3<T> out, std::size_t n) const {
+Status StreamApplier::apply_soa_t(std::size_t sensor, Triad triad, const Soa3<const T>& in,
+                                  const Soa3<T>& out, std::size_t n) const {
   const bool in_ok = in.x && in.y && in.z, out_ok = out.x && out.y && out.z;
-  const T* const ip[3] = {in.x, in.y, in.z};
-  T* const op[3] = {out.x, out.y, out.z};
   const bool stream = in.x != out.x && opt_.streaming_store_bytes != 0 &&
                       n * 3 * sizeof(T) >= opt_.streaming_store_bytes;
   return run_kernel(
@@ -321,7 +320,7 @@ Status StreamApplier::apply_soa_t(std::size_t sensor, Triad triad, Soa3<const T>
       [&](const StreamSlot& sl) {
         return n == 0 ? (sl.present.load(std::memory_order_acquire) ? KernelStatus::ok
                                                                     : KernelStatus::absent)
-                      : Kern<T>::soa(*kernels_)(sl, ip, op, n, stream);
+                      : Kern<T>::soa(*kernels_)(sl, in, out, n, stream);
       },
       [&] { fix_non_finite(sensor, triad, out.x, out.y, out.z, 1, n); });
 }
@@ -394,12 +393,12 @@ Status StreamApplier::apply_aos(std::size_t sensor, Triad triad, const float* in
                                 std::size_t n) const {
   return apply_aos_t(sensor, triad, in, out, n);
 }
-Status StreamApplier::apply_soa(std::size_t sensor, Triad triad, Soa3<const double> in,
-                                Soa3<double> out, std::size_t n) const {
+Status StreamApplier::apply_soa(std::size_t sensor, Triad triad, const Soa3<const double>& in,
+                                const Soa3<double>& out, std::size_t n) const {
   return apply_soa_t(sensor, triad, in, out, n);
 }
-Status StreamApplier::apply_soa(std::size_t sensor, Triad triad, Soa3<const float> in,
-                                Soa3<float> out, std::size_t n) const {
+Status StreamApplier::apply_soa(std::size_t sensor, Triad triad, const Soa3<const float>& in,
+                                const Soa3<float>& out, std::size_t n) const {
   return apply_soa_t(sensor, triad, in, out, n);
 }
 Status StreamApplier::apply_strided(std::size_t sensor, Triad triad, const double* in,

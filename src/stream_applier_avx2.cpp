@@ -399,23 +399,24 @@ IMUCAL_AVX2_INLINE void soa_block(const Bcast<T>& b, const T* x, const T* y, con
 
 // As aos_stream(), for three arrays.
 template <typename T>
-__attribute__((target("avx2"), noinline)) void soa_stream(const Bcast<T>& b, const T* const in[3], T* const out[3],
+__attribute__((target("avx2"), noinline)) void soa_stream(const Bcast<T>& b, const Soa3<const T>& in, const Soa3<T>& out,
                                                           std::size_t n, typename Wide<T>::V& acc,
                                                           T& acc1) {
   alignas(32) T buf[3][kChunk];
   std::size_t i = 0;
   for (; i + kChunk <= n; i += kChunk) {
-    soa_block<T>(b, in[0] + i, in[1] + i, in[2] + i, buf[0], buf[1], buf[2], kChunk, acc,
-                 acc1);
-    for (int r = 0; r < 3; ++r) nt_copy(out[r] + i, buf[r], sizeof(T) * kChunk);
+    soa_block<T>(b, in.x + i, in.y + i, in.z + i, buf[0], buf[1], buf[2], kChunk, acc, acc1);
+    nt_copy(out.x + i, buf[0], sizeof(T) * kChunk);
+    nt_copy(out.y + i, buf[1], sizeof(T) * kChunk);
+    nt_copy(out.z + i, buf[2], sizeof(T) * kChunk);
   }
   _mm_sfence();
-  soa_block<T>(b, in[0] + i, in[1] + i, in[2] + i, out[0] + i, out[1] + i, out[2] + i, n - i,
-               acc, acc1);
+  soa_block<T>(b, in.x + i, in.y + i, in.z + i, out.x + i, out.y + i, out.z + i, n - i, acc,
+               acc1);
 }
 
 template <typename T>
-IMUCAL_AVX2 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3],
+IMUCAL_AVX2 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out,
                              std::size_t n, bool stream) {
   using V = Wide<T>;
   Bcast<T> b;
@@ -423,7 +424,7 @@ IMUCAL_AVX2 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* cons
   auto acc = V::zero();
   T acc1 = 0;
   if (!stream || n < 2 * kChunk)
-    soa_block<T>(b, in[0], in[1], in[2], out[0], out[1], out[2], n, acc, acc1);
+    soa_block<T>(b, in.x, in.y, in.z, out.x, out.y, out.z, n, acc, acc1);
   else
     soa_stream<T>(b, in, out, n, acc, acc1);
   return status_of(all_finite(acc) && acc1 - acc1 == T(0));

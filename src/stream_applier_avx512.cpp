@@ -46,6 +46,7 @@ struct Z<double> {
   IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_pd(); }
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V set1(double v) { return _mm512_set1_pd(v); }
   IMUCAL_AVX512_INLINE static V bits(std::uint64_t u) {
     return _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(u)));
   }
@@ -54,6 +55,14 @@ struct Z<double> {
     return _mm512_cmp_pd_mask(_mm512_sub_pd(acc, acc), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
   }
   IMUCAL_AVX512_INLINE static double lane0(V v) { return _mm512_cvtsd_f64(v); }
+  // The first m (0..W) lanes; the loads fill the others with zeros and never
+  // touch their memory (masked-out lanes do not fault).
+  using M = __mmask8;
+  IMUCAL_AVX512_INLINE static M first(std::size_t m) {
+    return static_cast<M>(m >= 8 ? 0xFFu : (1u << m) - 1u);
+  }
+  IMUCAL_AVX512_INLINE static V load(const double* p, M k) { return _mm512_maskz_loadu_pd(k, p); }
+  IMUCAL_AVX512_INLINE static void store(double* p, V v, M k) { _mm512_mask_storeu_pd(p, k, v); }
 };
 template <>
 struct Z<float> {
@@ -68,6 +77,7 @@ struct Z<float> {
   IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_ps(); }
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_ps(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int32_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V set1(float v) { return _mm512_set1_ps(v); }
   IMUCAL_AVX512_INLINE static V bits(std::uint32_t u) {
     return _mm512_castsi512_ps(_mm512_set1_epi32(static_cast<int>(u)));
   }
@@ -75,6 +85,12 @@ struct Z<float> {
     return _mm512_cmp_ps_mask(_mm512_sub_ps(acc, acc), _mm512_setzero_ps(), _CMP_EQ_OQ) == 0xFFFF;
   }
   IMUCAL_AVX512_INLINE static float lane0(V v) { return _mm512_cvtss_f32(v); }
+  using M = __mmask16;
+  IMUCAL_AVX512_INLINE static M first(std::size_t m) {
+    return static_cast<M>(m >= 16 ? 0xFFFFu : (1u << m) - 1u);
+  }
+  IMUCAL_AVX512_INLINE static V load(const float* p, M k) { return _mm512_maskz_loadu_ps(k, p); }
+  IMUCAL_AVX512_INLINE static void store(float* p, V v, M k) { _mm512_mask_storeu_ps(p, k, v); }
 };
 
 // ------------------------------------------------------ permute indices
@@ -127,6 +143,23 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
   for (;;) {
     const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(acq) != 0;
+#if IMUCAL_SLOT_PLAIN_READS
+    const T* ps = plain_values<T>(s);
+    const T* pc = plain_values<T>(c);
+    b.s00 = V::set1(ps[0]);
+    b.s10 = V::set1(ps[1]);
+    b.s20 = V::set1(ps[2]);
+    b.s01 = V::set1(ps[4]);
+    b.s11 = V::set1(ps[5]);
+    b.s21 = V::set1(ps[6]);
+    b.s02 = V::set1(ps[8]);
+    b.s12 = V::set1(ps[9]);
+    b.s22 = V::set1(ps[10]);
+    b.c0 = V::set1(pc[0]);
+    b.c1 = V::set1(pc[1]);
+    b.c2 = V::set1(pc[2]);
+    std::atomic_thread_fence(acq);
+#else
     b.s00 = V::bits(s[0].load(acq));
     b.s10 = V::bits(s[1].load(acq));
     b.s20 = V::bits(s[2].load(acq));
@@ -139,6 +172,7 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
     b.c0 = V::bits(c[0].load(acq));
     b.c1 = V::bits(c[1].load(acq));
     b.c2 = V::bits(c[2].load(acq));
+#endif
     if (seq_unchanged(sl, s1)) return present;
   }
 }
@@ -171,6 +205,47 @@ inline KernelStatus status_of(bool finite) {
 }
 
 // ------------------------------------------------------------------- AoS
+// The twelve permute indices of aos_index(), in registers.
+template <typename T>
+struct AosPerm {
+  typename Z<T>::I g1x, g2x, g1y, g2y, g1z, g2z, p10, p20, p11, p21, p12, p22;
+};
+template <typename T>
+IMUCAL_AVX512_INLINE AosPerm<T> aos_perm() {
+  using V = Z<T>;
+  const auto& ix = aos_index<T>();
+  return {V::index(ix.gather1[0].data()),  V::index(ix.gather2[0].data()),
+          V::index(ix.gather1[1].data()),  V::index(ix.gather2[1].data()),
+          V::index(ix.gather1[2].data()),  V::index(ix.gather2[2].data()),
+          V::index(ix.scatter1[0].data()), V::index(ix.scatter2[0].data()),
+          V::index(ix.scatter1[1].data()), V::index(ix.scatter2[1].data()),
+          V::index(ix.scatter1[2].data()), V::index(ix.scatter2[2].data())};
+}
+// Three vectors of W interleaved samples to x, y, z ...
+template <typename T>
+IMUCAL_AVX512_INLINE void aos_split(const AosPerm<T>& ix, typename Z<T>::V v0, typename Z<T>::V v1,
+                                    typename Z<T>::V v2, typename Z<T>::V& X,
+                                    typename Z<T>::V& Y, typename Z<T>::V& Zc) {
+  using V = Z<T>;
+  X = V::perm2(V::perm2(v0, ix.g1x, v1), ix.g2x, v2);
+  Y = V::perm2(V::perm2(v0, ix.g1y, v1), ix.g2y, v2);
+  Zc = V::perm2(V::perm2(v0, ix.g1z, v1), ix.g2z, v2);
+}
+// ... and back.
+template <typename T>
+IMUCAL_AVX512_INLINE void aos_join(const AosPerm<T>& ix, typename Z<T>::V o0, typename Z<T>::V o1,
+                                   typename Z<T>::V o2, typename Z<T>::V& v0,
+                                   typename Z<T>::V& v1, typename Z<T>::V& v2) {
+  using V = Z<T>;
+  v0 = V::perm2(V::perm2(o0, ix.p10, o1), ix.p20, o2);
+  v1 = V::perm2(V::perm2(o0, ix.p11, o1), ix.p21, o2);
+  v2 = V::perm2(V::perm2(o0, ix.p12, o1), ix.p22, o2);
+}
+
+// Batches of at least this many bytes align their output to cache lines
+// first; smaller ones (in cache) start at once.
+inline constexpr std::size_t kAlignBatchBytes = 32 * 1024;
+
 template <typename T>
 IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n,
                                bool /*stream*/) {
@@ -178,42 +253,45 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   constexpr std::size_t W = V::W;
   Bc<T> b;
   if (!read_bc(sl, b)) return KernelStatus::absent;
-  const auto& ix = aos_index<T>();
-  const typename V::I g1x = V::index(ix.gather1[0].data()), g2x = V::index(ix.gather2[0].data());
-  const typename V::I g1y = V::index(ix.gather1[1].data()), g2y = V::index(ix.gather2[1].data());
-  const typename V::I g1z = V::index(ix.gather1[2].data()), g2z = V::index(ix.gather2[2].data());
-  const typename V::I p10 = V::index(ix.scatter1[0].data()), p20 = V::index(ix.scatter2[0].data());
-  const typename V::I p11 = V::index(ix.scatter1[1].data()), p21 = V::index(ix.scatter2[1].data());
-  const typename V::I p12 = V::index(ix.scatter1[2].data()), p22 = V::index(ix.scatter2[2].data());
+  const AosPerm<T> ix = aos_perm<T>();
   auto acc = V::zero();
   T acc1 = 0;
   std::size_t i = 0;
-  // Single samples until the output is 64-byte aligned (at most W - 1 for an
-  // output aligned to its element size), so that no vector store of the
-  // groups splits a cache line (out of cache a split costs two line fills).
-  for (; i < n && i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
-    T* q = out + 3 * i;
-    calib_one(b, in + 3 * i, q);
-    acc1 += (q[0] + q[1]) + q[2];
-  }
+  // Large batches: single samples until the output is 64-byte aligned (at
+  // most W - 1 for an output aligned to its element size), so that no vector
+  // store of the groups splits a cache line (out of cache a split costs two
+  // line fills).
+  if (n * 3 * sizeof(T) >= kAlignBatchBytes)
+    for (; i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
+      T* q = out + 3 * i;
+      calib_one(b, in + 3 * i, q);
+      acc1 += (q[0] + q[1]) + q[2];
+    }
+  typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
   for (; i + W <= n; i += W) {
     const T* p = in + 3 * i;
-    const auto v0 = V::load(p), v1 = V::load(p + W), v2 = V::load(p + 2 * W);
-    const auto X = V::perm2(V::perm2(v0, g1x, v1), g2x, v2);
-    const auto Y = V::perm2(V::perm2(v0, g1y, v1), g2y, v2);
-    const auto Zc = V::perm2(V::perm2(v0, g1z, v1), g2z, v2);
-    typename V::V o0, o1, o2;
+    aos_split(ix, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);
+    aos_join(ix, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
-    V::store(q, V::perm2(V::perm2(o0, p10, o1), p20, o2));
-    V::store(q + W, V::perm2(V::perm2(o0, p11, o1), p21, o2));
-    V::store(q + 2 * W, V::perm2(V::perm2(o0, p12, o1), p22, o2));
+    V::store(q, v0);
+    V::store(q + W, v1);
+    V::store(q + 2 * W, v2);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
-  for (; i < n; ++i) {
+  if (i < n) {  // the last n - i < W samples: one masked group (3 (n - i) values)
+    const std::size_t m = 3 * (n - i);
+    const typename V::M k0 = V::first(m), k1 = V::first(m > W ? m - W : 0),
+                        k2 = V::first(m > 2 * W ? m - 2 * W : 0);
+    const T* p = in + 3 * i;
+    aos_split(ix, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+    calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
+    aos_join(ix, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
-    calib_one(b, in + 3 * i, q);
-    acc1 += (q[0] + q[1]) + q[2];
+    V::store(q, v0, k0);
+    V::store(q + W, v1, k1);
+    V::store(q + 2 * W, v2, k2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
@@ -221,45 +299,53 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
 // ------------------------------------------------------------------- SoA
 // Sample k of a SoA batch, one at a time.
 template <typename T>
-IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const T* const in[3], T* const out[3],
+IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const Soa3<T>& out,
                                   std::size_t k, T& acc1) {
-  const T p[3] = {in[0][k], in[1][k], in[2][k]};
+  const T p[3] = {in.x[k], in.y[k], in.z[k]};
   T q[3];
   calib_one(b, p, q);
-  out[0][k] = q[0];
-  out[1][k] = q[1];
-  out[2][k] = q[2];
+  out.x[k] = q[0];
+  out.y[k] = q[1];
+  out.z[k] = q[2];
   acc1 += (q[0] + q[1]) + q[2];
 }
 
 template <typename T>
-IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3],
-                               std::size_t n, bool /*stream*/) {
+IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
+                               const Soa3<T>& out, std::size_t n, bool /*stream*/) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   Bc<T> b;
   if (!read_bc(sl, b)) return KernelStatus::absent;
-  const T* x = in[0];
-  const T* y = in[1];
-  const T* z = in[2];
-  T* ox = out[0];
-  T* oy = out[1];
-  T* oz = out[2];
+  const T* x = in.x;
+  const T* y = in.y;
+  const T* z = in.z;
+  T* ox = out.x;
+  T* oy = out.y;
+  T* oz = out.z;
   auto acc = V::zero();
   T acc1 = 0;
   std::size_t i = 0;
-  // Single samples until the x output is 64-byte aligned (see aos()).
-  for (; i < n && i < W && (reinterpret_cast<std::uintptr_t>(ox + i) & 63) != 0; ++i)
-    soa_one(b, in, out, i, acc1);
+  // Large batches: single samples until the x output is 64-byte aligned (see aos()).
+  if (n * 3 * sizeof(T) >= kAlignBatchBytes)
+    for (; i < W && (reinterpret_cast<std::uintptr_t>(ox + i) & 63) != 0; ++i)
+      soa_one(b, in, out, i, acc1);
+  typename V::V o0, o1, o2;
   for (; i + W <= n; i += W) {
-    typename V::V o0, o1, o2;
     calib_z(b, V::load(x + i), V::load(y + i), V::load(z + i), o0, o1, o2);
     V::store(ox + i, o0);
     V::store(oy + i, o1);
     V::store(oz + i, o2);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
-  for (; i < n; ++i) soa_one(b, in, out, i, acc1);
+  if (i < n) {  // the last n - i < W samples: one masked group
+    const typename V::M k = V::first(n - i);
+    calib_z(b, V::load(x + i, k), V::load(y + i, k), V::load(z + i, k), o0, o1, o2);
+    V::store(ox + i, o0, k);
+    V::store(oy + i, o1, k);
+    V::store(oz + i, o2, k);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
@@ -318,13 +404,7 @@ IMUCAL_AVX512 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step
       t.c[2] = V::lane0(b.c2);
     }
   }
-  const auto& ix = aos_index<T>();
-  const typename V::I g1x = V::index(ix.gather1[0].data()), g2x = V::index(ix.gather2[0].data());
-  const typename V::I g1y = V::index(ix.gather1[1].data()), g2y = V::index(ix.gather2[1].data());
-  const typename V::I g1z = V::index(ix.gather1[2].data()), g2z = V::index(ix.gather2[2].data());
-  const typename V::I p10 = V::index(ix.scatter1[0].data()), p20 = V::index(ix.scatter2[0].data());
-  const typename V::I p11 = V::index(ix.scatter1[1].data()), p21 = V::index(ix.scatter2[1].data());
-  const typename V::I p12 = V::index(ix.scatter1[2].data()), p22 = V::index(ix.scatter2[2].data());
+  const AosPerm<T> ix = aos_perm<T>();
   auto acc = V::zero();
   T acc1 = 0;
   for (std::size_t f = 0; f < nf; ++f) {
@@ -333,10 +413,8 @@ IMUCAL_AVX512 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step
     for (std::size_t k = 0; k < blocks; ++k) {
       const LaneCoeffs<T>& L = lanes[k];
       const T* p = row + 3 * W * k;
-      const auto v0 = V::load(p), v1 = V::load(p + W), v2 = V::load(p + 2 * W);
-      const auto X = V::perm2(V::perm2(v0, g1x, v1), g2x, v2);
-      const auto Y = V::perm2(V::perm2(v0, g1y, v1), g2y, v2);
-      const auto Zc = V::perm2(V::perm2(v0, g1z, v1), g2z, v2);
+      typename V::V X, Y, Zc, v0, v1, v2;
+      aos_split(ix, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
       const auto o0 = V::sub(V::add(V::add(V::mul(V::load(L.s[0][0]), X), V::mul(V::load(L.s[0][1]), Y)),
                                     V::mul(V::load(L.s[0][2]), Zc)),
                              V::load(L.c[0]));
@@ -347,9 +425,10 @@ IMUCAL_AVX512 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step
                                     V::mul(V::load(L.s[2][2]), Zc)),
                              V::load(L.c[2]));
       T* q = orow + 3 * W * k;
-      V::store(q, V::perm2(V::perm2(o0, p10, o1), p20, o2));
-      V::store(q + W, V::perm2(V::perm2(o0, p11, o1), p21, o2));
-      V::store(q + 2 * W, V::perm2(V::perm2(o0, p12, o1), p22, o2));
+      aos_join(ix, o0, o1, o2, v0, v1, v2);
+      V::store(q, v0);
+      V::store(q + W, v1);
+      V::store(q + 2 * W, v2);
       acc = V::add(acc, V::add(V::add(o0, o1), o2));
     }
     for (std::size_t j = 0; j < rest; ++j) {

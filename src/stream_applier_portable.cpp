@@ -50,16 +50,16 @@ KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n, bool 
 }
 
 template <typename T>
-KernelStatus soa(const StreamSlot& sl, const T* const in[3], T* const out[3], std::size_t n,
-                 bool /*stream*/) {
+KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out,
+                 std::size_t n, bool /*stream*/) {
   Coeffs<T> k;
   if (!read_slot(sl, k)) return KernelStatus::absent;
-  const T* x = in[0];
-  const T* y = in[1];
-  const T* z = in[2];
-  T* ox = out[0];
-  T* oy = out[1];
-  T* oz = out[2];
+  const T* x = in.x;
+  const T* y = in.y;
+  const T* z = in.z;
+  T* ox = out.x;
+  T* oy = out.y;
+  T* oz = out.z;
   const T s00 = k.s[0][0], s01 = k.s[0][1], s02 = k.s[0][2];
   const T s10 = k.s[1][0], s11 = k.s[1][1], s12 = k.s[1][2];
   const T s20 = k.s[2][0], s21 = k.s[2][1], s22 = k.s[2][2];

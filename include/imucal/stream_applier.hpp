@@ -321,8 +321,8 @@ class StreamApplier {
   /// @param out the calibrated x[], y[], z[] (may be the same arrays as `in`).
   /// @param n number of samples.
   /// @return as for apply_aos().
-  Status apply_soa(std::size_t sensor, Triad triad, Soa3<const double> in, Soa3<double> out,
-                   std::size_t n) const;
+  Status apply_soa(std::size_t sensor, Triad triad, const Soa3<const double>& in,
+                   const Soa3<double>& out, std::size_t n) const;
   /// Float version of apply_soa().
   /// @param sensor sensor index.
   /// @param triad the triad.
@@ -330,8 +330,8 @@ class StreamApplier {
   /// @param out the calibrated x[], y[], z[] (may be the same arrays as `in`).
   /// @param n number of samples.
   /// @return as for apply_aos().
-  Status apply_soa(std::size_t sensor, Triad triad, Soa3<const float> in, Soa3<float> out,
-                   std::size_t n) const;
+  Status apply_soa(std::size_t sensor, Triad triad, const Soa3<const float>& in,
+                   const Soa3<float>& out, std::size_t n) const;
 
   /// Calibrates n records that carry other fields (timestamp, temperature):
   /// record i's x, y, z are the three consecutive values at
@@ -436,7 +436,7 @@ class StreamApplier {
   template <typename T>
   Status apply_aos_t(std::size_t sensor, Triad triad, const T* in, T* out, std::size_t n) const;
   template <typename T>
-  Status apply_soa_t(std::size_t sensor, Triad triad, Soa3<const T> in, Soa3<T> out,
+  Status apply_soa_t(std::size_t sensor, Triad triad, const Soa3<const T>& in, const Soa3<T>& out,
                      std::size_t n) const;
   template <typename T>
   Status apply_strided_t(std::size_t sensor, Triad triad, const T* in, std::size_t in_stride,
