@@ -10,7 +10,7 @@
 // (1 sensor) and frames (17 sensors interleaved, AoS). Throughput is input
 // bytes per second (SetBytesProcessed), the same definition for every variant,
 // so ratios are direct; bench/bench_table.py turns the JSON output into a table.
-// one/<precision>/applier: time of one StreamApplier::apply() call of one sample.
+// one/<precision>/s1/n1/{peer,applier}: time of one single-sample call (see run_one).
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -191,23 +191,38 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   st.SetLabel(to_string(a.simd_level()));
 }
 
-// One StreamApplier::apply() call per sample, cycling over 256 samples in L1.
+// One-sample calls: each iteration calls StreamApplier::apply() (variant
+// applier) or the peer per-sample function (variant peer) once for each of 256
+// samples in L1, so that the benchmark loop's own cost (about 1-2 ns per
+// iteration, more than a call) is spread over 256 calls. Time per call =
+// iteration time / 256 (the items_per_second rate is calls per second).
+constexpr std::size_t kOneCalls = 256;
 template <typename T>
-void run_one(benchmark::State& st) {
+void run_one(benchmark::State& st, Variant variant) {
   auto applier = StreamApplier::create(1);
   (void)applier->set_calibration(0, Triad::accelerometer, cal_of(0));
   const StreamApplier& a = *applier;
-  std::vector<T> in(3 * 256), out(3 * 256);
+  const PlainCal<T> pc = plain<T>(cal_of(0));
+  std::vector<T> in(3 * kOneCalls), out(3 * kOneCalls);
   for (std::size_t k = 0; k < in.size(); ++k) in[k] = static_cast<T>(0.001 * k);
-  std::size_t k = 0;
+  const T* i = in.data();
+  T* o = out.data();
+  std::size_t failed = 0;
   for (auto _ : st) {
-    Status r = a.apply(0, Triad::accelerometer, &in[3 * k], &out[3 * k]);
-    benchmark::DoNotOptimize(r);
-    k = (k + 1) & 255;
+    if (variant == Variant::applier) {
+      for (std::size_t k = 0; k < kOneCalls; ++k)
+        failed += !a.apply(0, Triad::accelerometer, i + 3 * k, o + 3 * k).ok();
+    } else {
+      for (std::size_t k = 0; k < kOneCalls; ++k) peer_calibrate(&pc, i + 3 * k, o + 3 * k);
+    }
+    benchmark::DoNotOptimize(o);
+    benchmark::ClobberMemory();
   }
-  benchmark::DoNotOptimize(out.data());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()));
-  st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(3 * sizeof(T)));
+  if (failed) st.SkipWithError("StreamApplier::apply failed");
+  const auto calls = static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(kOneCalls);
+  st.SetItemsProcessed(calls);
+  st.SetBytesProcessed(calls * static_cast<std::int64_t>(3 * sizeof(T)));
+  st.counters["calls_per_iteration"] = static_cast<double>(kOneCalls);
   st.SetLabel(to_string(a.simd_level()));
 }
 
@@ -227,7 +242,9 @@ void register_all(const char* prec) {
         });
         if (n >= 1000000) b->Unit(benchmark::kMillisecond)->MinTime(1.0);
       }
-  benchmark::RegisterBenchmark((std::string("one/") + prec + "/s1/n1/applier").c_str(), run_one<T>);
+  for (Variant v : {Variant::peer, Variant::applier})
+    benchmark::RegisterBenchmark((std::string("one/") + prec + "/s1/n1/" + name(v)).c_str(),
+                                 [v](benchmark::State& st) { run_one<T>(st, v); });
 }
 
 }  // namespace

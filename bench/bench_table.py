@@ -9,7 +9,8 @@ Benchmark names are <layout>/<precision>/s<sensors>/n<samples>/<variant> with
 variant memcpy, scalar, peer, applier or applier_nt_on (see bench/bench_stream.cpp). Each row
 shows one layout/precision/sensors/size, the throughput of every variant
 (input bytes per second) and the applier's ratio to each baseline of the same
-row. Rows named one/<precision>/... give the time of one single-sample call.
+row. Rows named one/<precision>/s1/n1/{peer,applier} give the time of one
+single-sample call (iteration time / calls_per_iteration).
 With --benchmark_repetitions the median aggregate is used. Python 3 stdlib only.
 """
 import argparse
@@ -61,7 +62,7 @@ def main():
     doc = load(args.json)
     runs = pick_runs(doc.get("benchmarks", []))
 
-    rows, order, singles = {}, [], []
+    rows, order, singles = {}, [], {}
     for name, run in runs.items():
         # Drop the suffixes Google Benchmark appends (min_time:1.000, real_time, ...).
         parts = [p for p in name.split("/") if ":" not in p and p != "real_time"]
@@ -69,7 +70,9 @@ def main():
             continue
         key, variant = tuple(parts[:4]), parts[4]
         if parts[0] == "one":
-            singles.append((parts[1], seconds(run) * 1e9, run.get("label", "")))
+            # ns per call: iteration time over the calls made per iteration.
+            calls = float(run.get("calls_per_iteration", 1))
+            singles.setdefault(parts[1], {})[variant] = (seconds(run) * 1e9 / calls, run.get("label", ""))
             continue
         if key not in rows:
             rows[key] = {}
@@ -110,10 +113,11 @@ def main():
         out.append("")
         out.append("| one-sample call | ns per call (CPU time) | peer per-sample call, ns | ÷ peer | kernel |")
         out.append("|---|---:|---:|---:|---|")
-        for prec, ns, label in singles:
-            # The peer baseline of one sample: the aos/<prec>/s1/n1 row, time per iteration.
-            peer = rows.get(("aos", prec, "s1", "n1"), {}).get("peer")
-            pns = seconds(peer) * 1e9 if peer else None
+        for prec, v in singles.items():
+            if "applier" not in v:
+                continue
+            ns, label = v["applier"]
+            pns = v["peer"][0] if "peer" in v else None
             ratio = None if pns is None else ns / pns
             out.append(f"| StreamApplier::apply, {prec} | {ns:.2f} | {fmt(pns)} | {fmt(ratio)} | {label} |")
     print("\n".join(out))

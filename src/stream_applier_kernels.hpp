@@ -47,34 +47,6 @@ inline bool seq_unchanged(const StreamSlot& sl, std::uint32_t s1) noexcept {
   return sl.seq.load(std::memory_order_relaxed) == s1;
 }
 
-// Whether the vector readers may load a slot's values with plain loads (a
-// broadcast straight from memory) between seq_begin() and seq_unchanged()
-// instead of one atomic load per value into a general register. The plain
-// loads race with a writer by design, as in every sequence lock: a torn value
-// is never used, since seq_unchanged() then fails and the reader retries; the
-// acquire fence keeps the loads before the second sequence load (on x86 loads
-// are not reordered with loads, so the fence costs no instruction). Builds
-// with ThreadSanitizer use the atomic loads, so that it checks the protocol
-// without reporting the designed race.
-#if defined(__SANITIZE_THREAD__)
-#define IMUCAL_SLOT_PLAIN_READS 0
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define IMUCAL_SLOT_PLAIN_READS 0
-#endif
-#endif
-#ifndef IMUCAL_SLOT_PLAIN_READS
-#define IMUCAL_SLOT_PLAIN_READS 1
-#endif
-
-// The values of a slot's coefficient array of precision T, for plain loads.
-template <typename T>
-inline const T* plain_values(const std::atomic<typename SlotArrays<T>::Bits>* a) noexcept {
-  static_assert(sizeof(*a) == sizeof(T), "an atomic value has the size of its value");
-  typedef T __attribute__((may_alias)) aliasing_t;
-  return reinterpret_cast<const aliasing_t*>(a);
-}
-
 // Reader side of the sequence lock: a consistent copy of the coefficients of
 // precision T. Returns false (and leaves k unspecified) when the slot holds no
 // calibration. Scalar atomic loads only, so that the compiler cannot merge

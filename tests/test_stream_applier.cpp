@@ -300,7 +300,12 @@ void check_kernels_identical(SimdLevel level) {
       ASSERT_TRUE(v.set_calibration(s, Triad::magnetometer, cal).ok());
     }
     const RefCoeffs<T> ref(*p.calibration(0, Triad::magnetometer));
-    for (std::size_t n = 1; n <= 70; ++n) {
+    // Lengths 1..70 cover every group tail; the longer ones (32 KiB and more
+    // for both precisions) take the wide kernels' alignment peel.
+    std::vector<std::size_t> lengths;
+    for (std::size_t n = 1; n <= 70; ++n) lengths.push_back(n);
+    for (std::size_t n : {1371, 2753, 4103}) lengths.push_back(n);
+    for (std::size_t n : lengths) {
       const auto in = random_samples<T>(rng, n, 1e4);
       std::vector<T> a(in.size()), b(in.size()), one(in.size());
       ASSERT_TRUE(p.apply_aos(0, Triad::magnetometer, in.data(), a.data(), n).ok());
@@ -320,6 +325,10 @@ void check_kernels_identical(SimdLevel level) {
         ASSERT_TRUE(v.apply_aos(0, Triad::magnetometer, ip, os.data() + shift, n).ok());
         for (std::size_t i = 0; i < 3 * n; ++i)
           ASSERT_EQ(a[i], os[shift + i]) << "AoS shift " << shift << " n " << n << " value " << i;
+        for (std::size_t j = 0; j < os.size(); ++j)  // nothing outside the batch (masked tails)
+          if (j < shift || j >= shift + 3 * n) {
+            ASSERT_EQ(os[j], T(0)) << "AoS wrote value " << j;
+          }
       }
       for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(within_kappa(ref, &in[3 * i], &a[3 * i]));
       // SoA.
@@ -346,6 +355,10 @@ void check_kernels_identical(SimdLevel level) {
           ASSERT_EQ(sy[i], py[i]);
           ASSERT_EQ(sz[i], pz[i]);
         }
+        for (std::size_t j = 0; j < sx.size(); ++j)  // nothing outside the batch (masked tails)
+          if (j < shift || j >= shift + n) {
+            ASSERT_EQ(sx[j], T(0)) << "SoA wrote x value " << j;
+          }
       }
       // Frames of all the sensors.
       const auto fr = random_samples<T>(rng, kSensors * n, 1e4);

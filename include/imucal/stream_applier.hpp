@@ -198,6 +198,40 @@ struct SlotArrays<float> {
     return x;
   }
 };
+/// @def IMUCAL_SLOT_PLAIN_READS
+/// 1 when the readers of a slot (the inline apply() and the vector kernels)
+/// load its values with plain loads between the two sequence loads, instead
+/// of one atomic load per value into a general register (a load of an
+/// `std::atomic<std::uint64_t>` and a move to a vector register: two
+/// instructions, and no memory operand for the multiply). The plain loads race
+/// with a writer by design, as in every sequence lock: a torn value is never
+/// used, since the second sequence load then differs and the reader retries.
+/// An acquire fence keeps the loads before that second load (on x86, where
+/// loads are not reordered with loads, it costs no instruction). Builds with
+/// ThreadSanitizer use the atomic loads, so that it checks the protocol
+/// without reporting the designed race; so do compilers without `may_alias`.
+#if !defined(IMUCAL_SLOT_PLAIN_READS)
+#if defined(__SANITIZE_THREAD__) || !(defined(__GNUC__) || defined(__clang__))
+#define IMUCAL_SLOT_PLAIN_READS 0
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define IMUCAL_SLOT_PLAIN_READS 0
+#endif
+#endif
+#endif
+#if !defined(IMUCAL_SLOT_PLAIN_READS)
+#define IMUCAL_SLOT_PLAIN_READS 1
+#endif
+#if IMUCAL_SLOT_PLAIN_READS
+/// The values of a slot's coefficient array of precision T, for plain loads.
+/// @param a the array. @return the same memory as T values.
+template <typename T>
+inline const T* plain_values(const std::atomic<typename SlotArrays<T>::Bits>* a) noexcept {
+  static_assert(sizeof(*a) == sizeof(T), "an atomic value has the size of its value");
+  typedef T __attribute__((may_alias)) aliasing_t;
+  return reinterpret_cast<const aliasing_t*>(a);
+}
+#endif
 /// Returns v unchanged through an empty asm statement, so that the compiler
 /// cannot fuse the product v into a following sum (FMA contraction).
 /// @param v a value. @return v.
@@ -407,16 +441,24 @@ class StreamApplier {
     const std::uint32_t s1 = sl.seq.load(acq);
     if ((s1 & 1u) != 0 || sl.present.load(acq) == 0) return false;
     using A = detail::SlotArrays<T>;
+#if IMUCAL_SLOT_PLAIN_READS
+    const T* s = detail::plain_values<T>(A::s(sl));
+    const T* c = detail::plain_values<T>(A::c(sl));
+    const auto value = [](const T& v) { return v; };
+#else
     const auto* s = A::s(sl);
     const auto* c = A::c(sl);
+    const auto value = [](const std::atomic<typename A::Bits>& v) { return A::load(v); };
+#endif
     const T x = in[0], y = in[1], z = in[2];
     using detail::no_contract;
-    const T o0 = ((no_contract(A::load(s[0]) * x) + no_contract(A::load(s[4]) * y)) +
-                  no_contract(A::load(s[8]) * z)) - A::load(c[0]);
-    const T o1 = ((no_contract(A::load(s[1]) * x) + no_contract(A::load(s[5]) * y)) +
-                  no_contract(A::load(s[9]) * z)) - A::load(c[1]);
-    const T o2 = ((no_contract(A::load(s[2]) * x) + no_contract(A::load(s[6]) * y)) +
-                  no_contract(A::load(s[10]) * z)) - A::load(c[2]);
+    const T o0 = ((no_contract(value(s[0]) * x) + no_contract(value(s[4]) * y)) +
+                  no_contract(value(s[8]) * z)) - value(c[0]);
+    const T o1 = ((no_contract(value(s[1]) * x) + no_contract(value(s[5]) * y)) +
+                  no_contract(value(s[9]) * z)) - value(c[1]);
+    const T o2 = ((no_contract(value(s[2]) * x) + no_contract(value(s[6]) * y)) +
+                  no_contract(value(s[10]) * z)) - value(c[2]);
+    std::atomic_thread_fence(acq);  // the loads above come before the next one
     if (sl.seq.load(std::memory_order_relaxed) != s1) return false;
     const T sum = (o0 + o1) + o2;
     if (!(sum - sum == T(0))) return false;  // non-finite: counted by the library
