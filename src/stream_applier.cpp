@@ -28,12 +28,13 @@ std::uint32_t bits(float v) {
   return u;
 }
 
-// Writer side: take the slot (sequence even -> odd), serialising writers.
-std::uint32_t lock_slot(StreamSlot& sl) {
+// Writer side: take a slot or frame table (sequence even -> odd), serialising
+// writers. A writer takes a slot first, then its triad's table.
+std::uint32_t lock_seq(std::atomic<std::uint32_t>& seq) {
   for (;;) {
-    std::uint32_t s = sl.seq.load(std::memory_order_relaxed);
+    std::uint32_t s = seq.load(std::memory_order_relaxed);
     if ((s & 1u) == 0 &&
-        sl.seq.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_relaxed))
+        seq.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_relaxed))
       return s + 1;
     std::this_thread::yield();
   }
@@ -163,6 +164,18 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
                : level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
                                           : &detail::stream_kernels_portable();
   a.slots_ = std::make_unique<StreamSlot[]>(sensor_count * kTriadCount);
+  a.frame_tables_ = std::make_unique<detail::FrameTable[]>(kTriadCount);
+  for (std::size_t t = 0; t < kTriadCount; ++t) {
+    detail::FrameTable& ft = a.frame_tables_[t];
+    ft.sensors = sensor_count;
+    ft.stride = (sensor_count + 15) / 16 * 16;
+    ft.d = std::make_unique<std::atomic<std::uint64_t>[]>(detail::kFrameCoeffs * ft.stride);
+    ft.f = std::make_unique<std::atomic<std::uint32_t>[]>(detail::kFrameCoeffs * ft.stride);
+    for (std::size_t i = 0; i < detail::kFrameCoeffs * ft.stride; ++i) {
+      ft.d[i].store(0, std::memory_order_relaxed);
+      ft.f[i].store(0, std::memory_order_relaxed);
+    }
+  }
   a.non_finite_ = std::make_unique<std::atomic<std::uint64_t>[]>(sensor_count * kTriadCount);
   for (std::size_t i = 0; i < sensor_count * kTriadCount; ++i)
     a.non_finite_[i].store(0, std::memory_order_relaxed);
@@ -190,7 +203,8 @@ Status StreamApplier::set_calibration(std::size_t sensor, Triad triad,
     c[r] = static_cast<double>(s);
   }
   StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
-  const std::uint32_t s = lock_slot(sl);
+  const std::uint32_t s = lock_seq(sl.seq);
+  const bool was_present = sl.present.load(std::memory_order_relaxed) != 0;
   constexpr auto rel = std::memory_order_release;
   for (int k = 0; k < 3; ++k)
     for (int r = 0; r < 3; ++r) {
@@ -203,6 +217,22 @@ Status StreamApplier::set_calibration(std::size_t sensor, Triad triad,
     sl.b[r].store(bits(cal.b[r]), rel);
   }
   sl.present.store(1, rel);
+  // The frame table's column of this sensor, while the slot is held.
+  detail::FrameTable& ft = frame_tables_[static_cast<std::size_t>(triad)];
+  const std::uint32_t ts = lock_seq(ft.seq);
+  for (int k = 0; k < 3; ++k)
+    for (int r = 0; r < 3; ++r) {
+      const std::size_t i = static_cast<std::size_t>(3 * k + r) * ft.stride + sensor;
+      ft.d[i].store(bits(cal.S(r, k)), rel);
+      ft.f[i].store(bits(static_cast<float>(cal.S(r, k))), rel);
+    }
+  for (int r = 0; r < 3; ++r) {
+    const std::size_t i = static_cast<std::size_t>(9 + r) * ft.stride + sensor;
+    ft.d[i].store(bits(c[r]), rel);
+    ft.f[i].store(bits(static_cast<float>(c[r])), rel);
+  }
+  if (!was_present) ft.present.fetch_add(1, std::memory_order_relaxed);
+  ft.seq.store(ts + 1, std::memory_order_release);
   sl.seq.store(s + 1, std::memory_order_release);
   return {};
 }
@@ -211,7 +241,13 @@ Status StreamApplier::clear_calibration(std::size_t sensor, Triad triad) {
   if (sensor >= sensors_) return bad_sensor(sensor, sensors_);
   if (static_cast<std::size_t>(triad) >= kTriadCount) return bad_triad();
   StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
-  const std::uint32_t s = lock_slot(sl);
+  const std::uint32_t s = lock_seq(sl.seq);
+  if (sl.present.load(std::memory_order_relaxed) != 0) {
+    detail::FrameTable& ft = frame_tables_[static_cast<std::size_t>(triad)];
+    const std::uint32_t ts = lock_seq(ft.seq);
+    ft.present.fetch_sub(1, std::memory_order_relaxed);
+    ft.seq.store(ts + 1, std::memory_order_release);
+  }
   sl.present.store(0, std::memory_order_release);
   sl.seq.store(s + 1, std::memory_order_release);
   return {};
@@ -349,13 +385,15 @@ Status StreamApplier::apply_strided_t(std::size_t sensor, Triad triad, const T* 
 
 template <typename T>
 Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size_t frames) const {
-  // Check every sensor first so that an error leaves the output untouched.
-  for (std::size_t j = 0; j < sensors_; ++j) {
-    if (Status st = check_slot(j, triad); !st) return st;
-    if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
-            std::memory_order_acquire))
-      return no_calibration(j, triad);
-  }
+  // Check every sensor first so that an error leaves the output untouched:
+  // the table counts the sensors that have a calibration of the triad.
+  if (static_cast<std::size_t>(triad) >= kTriadCount) return bad_triad();
+  const detail::FrameTable& table = frame_tables_[static_cast<std::size_t>(triad)];
+  if (table.present.load(std::memory_order_acquire) != sensors_)
+    for (std::size_t j = 0; j < sensors_; ++j)
+      if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+              std::memory_order_acquire))
+        return no_calibration(j, triad);
   if (frames == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_frames", in ? "out" : "in");
   const std::size_t row = 3 * sensors_;
@@ -363,7 +401,8 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
     const std::size_t nb = sensors_ - j0 < kFrameBlock ? sensors_ - j0 : kFrameBlock;
     const KernelStatus ks =
         Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + static_cast<std::size_t>(triad)],
-                                   kTriadCount, nb, in + 3 * j0, out + 3 * j0, frames, row);
+                                   kTriadCount, table, j0, nb, in + 3 * j0, out + 3 * j0, frames,
+                                   row);
     if (ks == KernelStatus::absent) {  // cleared meanwhile: name the sensor
       for (std::size_t j = j0; j < j0 + nb; ++j)
         if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(

@@ -450,7 +450,8 @@ IMUCAL_AVX2 KernelStatus strided(const StreamSlot& sl, const T* in, std::size_t 
 // One sample per vector, each with its sensor's columns (kept on the stack,
 // written and read as whole vectors).
 template <typename T>
-IMUCAL_AVX2 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+IMUCAL_AVX2 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step,
+                                const FrameTable& /*table*/, std::size_t /*j0*/, std::size_t nk,
                                 const T* in, T* out, std::size_t nf, std::size_t row_step) {
   typename ColsOf<T>::type cols[kFrameBlock];
   for (std::size_t j = 0; j < nk; ++j)

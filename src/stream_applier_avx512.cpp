@@ -350,95 +350,111 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
 }
 
 // ---------------------------------------------------------------- frames
-// Frames of nk sensors: the sensors go in blocks of W, each block one AoS
-// group per frame (as in aos()), with per-lane coefficients (lane i of
-// coefficient vector s_rk holds sensor i's S_rk); the last nk mod W sensors go
-// one sample at a time with their own broadcasts.
+// Frames of nk sensors: the sensors go in lane groups of W, each group one
+// AoS group per frame (as in aos()) with per-lane coefficients (lane i of
+// coefficient vector s_rk holds sensor i's S_rk), read from the frame table
+// as whole vectors; a last group of fewer than W sensors is a masked group.
 template <typename T>
 struct LaneCoeffs {
-  alignas(64) T s[3][3][Z<T>::W];
-  alignas(64) T c[3][Z<T>::W];
+  alignas(64) T m[kFrameCoeffs][Z<T>::W];  // coefficient m of the group's sensors (FrameTable order)
 };
 
+// Copies the coefficients of lane groups 0..groups-1 (sensors j0 + g W ...)
+// to L under the table's sequence lock. False when some sensor of the table
+// has no calibration.
 template <typename T>
-IMUCAL_AVX512 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+IMUCAL_AVX512_INLINE bool read_lanes(const FrameTable& t, std::size_t j0, std::size_t groups,
+                                     LaneCoeffs<T>* L) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  const auto* a = frame_values<T>(t);
+  for (;;) {
+    const std::uint32_t s1 = seq_begin(t.seq);
+    if (t.present.load(std::memory_order_acquire) != t.sensors) return false;
+#if IMUCAL_SLOT_PLAIN_READS
+    const T* v = plain_values<T>(a);
+    for (std::size_t g = 0; g < groups; ++g)
+      for (std::size_t m = 0; m < kFrameCoeffs; ++m)
+        _mm512_store_si512(L[g].m[m], _mm512_loadu_si512(v + m * t.stride + j0 + g * W));
+    std::atomic_thread_fence(std::memory_order_acquire);
+#else
+    for (std::size_t g = 0; g < groups; ++g)
+      for (std::size_t m = 0; m < kFrameCoeffs; ++m)
+        for (std::size_t i = 0; i < W; ++i)
+          L[g].m[m][i] = SlotArrays<T>::load(a[m * t.stride + j0 + g * W + i]);
+#endif
+    if (seq_unchanged(t.seq, s1)) return true;
+  }
+}
+
+// One AoS group of W sensors of a frame with the lane coefficients L (the
+// first values of each of the three vectors per the masks).
+template <typename T>
+IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const LaneCoeffs<T>& L, const T* p,
+                                      T* q, typename Z<T>::M k0, typename Z<T>::M k1,
+                                      typename Z<T>::M k2, typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  typename V::V X, Y, Zc, v0, v1, v2;
+  aos_split(ix, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+  const T(&c)[kFrameCoeffs][W] = L.m;
+  const auto o0 = V::sub(
+      V::add(V::add(V::mul(V::load(c[0]), X), V::mul(V::load(c[3]), Y)), V::mul(V::load(c[6]), Zc)),
+      V::load(c[9]));
+  const auto o1 = V::sub(
+      V::add(V::add(V::mul(V::load(c[1]), X), V::mul(V::load(c[4]), Y)), V::mul(V::load(c[7]), Zc)),
+      V::load(c[10]));
+  const auto o2 = V::sub(
+      V::add(V::add(V::mul(V::load(c[2]), X), V::mul(V::load(c[5]), Y)), V::mul(V::load(c[8]), Zc)),
+      V::load(c[11]));
+  aos_join(ix, o0, o1, o2, v0, v1, v2);
+  V::store(q, v0, k0);
+  V::store(q + W, v1, k1);
+  V::store(q + 2 * W, v2, k2);
+  acc = V::add(acc, V::add(V::add(o0, o1), o2));  // masked-out lanes hold 0 (zero padding)
+}
+
+template <typename T>
+IMUCAL_AVX512 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/,
+                                  const FrameTable& table, std::size_t j0, std::size_t nk,
                                   const T* in, T* out, std::size_t nf, std::size_t row_step) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
-  static_assert(kFrameBlock % W == 0 || W > kFrameBlock, "frame blocks hold whole lane groups");
-  constexpr std::size_t kBlocks = (kFrameBlock + W - 1) / W;
-  LaneCoeffs<T> lanes[kBlocks];
-  Coeffs<T> tail[W];  // the sensors after the whole blocks (fewer than W)
-  const std::size_t blocks = nk / W, rest = nk % W;
-  for (std::size_t j = 0; j < nk; ++j) {
-    Bc<T> b;
-    if (!read_bc(slots[j * slot_step], b)) return KernelStatus::absent;
-    if (j < blocks * W) {
-      LaneCoeffs<T>& L = lanes[j / W];
-      const std::size_t i = j % W;
-      L.s[0][0][i] = V::lane0(b.s00);
-      L.s[0][1][i] = V::lane0(b.s01);
-      L.s[0][2][i] = V::lane0(b.s02);
-      L.s[1][0][i] = V::lane0(b.s10);
-      L.s[1][1][i] = V::lane0(b.s11);
-      L.s[1][2][i] = V::lane0(b.s12);
-      L.s[2][0][i] = V::lane0(b.s20);
-      L.s[2][1][i] = V::lane0(b.s21);
-      L.s[2][2][i] = V::lane0(b.s22);
-      L.c[0][i] = V::lane0(b.c0);
-      L.c[1][i] = V::lane0(b.c1);
-      L.c[2][i] = V::lane0(b.c2);
-    } else {
-      Coeffs<T>& t = tail[j - blocks * W];
-      t.s[0][0] = V::lane0(b.s00);
-      t.s[0][1] = V::lane0(b.s01);
-      t.s[0][2] = V::lane0(b.s02);
-      t.s[1][0] = V::lane0(b.s10);
-      t.s[1][1] = V::lane0(b.s11);
-      t.s[1][2] = V::lane0(b.s12);
-      t.s[2][0] = V::lane0(b.s20);
-      t.s[2][1] = V::lane0(b.s21);
-      t.s[2][2] = V::lane0(b.s22);
-      t.c[0] = V::lane0(b.c0);
-      t.c[1] = V::lane0(b.c1);
-      t.c[2] = V::lane0(b.c2);
-    }
-  }
+  constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
+  LaneCoeffs<T> lanes[kGroups];
+  const std::size_t full = nk / W, rest = nk % W, groups = full + (rest != 0);
+  if (!read_lanes(table, j0, groups, lanes)) return KernelStatus::absent;
   const AosPerm<T> ix = aos_perm<T>();
+  const typename V::M all = V::first(W);
+  const std::size_t m = 3 * rest;  // values of the last, partial group
+  const typename V::M r0 = V::first(m), r1 = V::first(m > W ? m - W : 0),
+                      r2 = V::first(m > 2 * W ? m - 2 * W : 0);
+  // A last group of a few sensors (all in its first vector) goes one sample
+  // at a time: cheaper than the twelve permutes of a masked group.
+  const bool scalar_rest = m <= W;
+  const LaneCoeffs<T>& R = lanes[full];
   auto acc = V::zero();
   T acc1 = 0;
   for (std::size_t f = 0; f < nf; ++f) {
     const T* row = in + f * row_step;
     T* orow = out + f * row_step;
-    for (std::size_t k = 0; k < blocks; ++k) {
-      const LaneCoeffs<T>& L = lanes[k];
-      const T* p = row + 3 * W * k;
-      typename V::V X, Y, Zc, v0, v1, v2;
-      aos_split(ix, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
-      const auto o0 = V::sub(V::add(V::add(V::mul(V::load(L.s[0][0]), X), V::mul(V::load(L.s[0][1]), Y)),
-                                    V::mul(V::load(L.s[0][2]), Zc)),
-                             V::load(L.c[0]));
-      const auto o1 = V::sub(V::add(V::add(V::mul(V::load(L.s[1][0]), X), V::mul(V::load(L.s[1][1]), Y)),
-                                    V::mul(V::load(L.s[1][2]), Zc)),
-                             V::load(L.c[1]));
-      const auto o2 = V::sub(V::add(V::add(V::mul(V::load(L.s[2][0]), X), V::mul(V::load(L.s[2][1]), Y)),
-                                    V::mul(V::load(L.s[2][2]), Zc)),
-                             V::load(L.c[2]));
-      T* q = orow + 3 * W * k;
-      aos_join(ix, o0, o1, o2, v0, v1, v2);
-      V::store(q, v0);
-      V::store(q + W, v1);
-      V::store(q + 2 * W, v2);
-      acc = V::add(acc, V::add(V::add(o0, o1), o2));
+    for (std::size_t g = 0; g < full; ++g)
+      frame_group(ix, lanes[g], row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
+    if (rest == 0) continue;
+    if (!scalar_rest) {
+      frame_group(ix, R, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
+      continue;
     }
-    for (std::size_t j = 0; j < rest; ++j) {
-      const std::size_t o = 3 * (blocks * W + j);
-      const Coeffs<T>& t = tail[j];
+    for (std::size_t i = 0; i < rest; ++i) {
+      const std::size_t o = 3 * (W * full + i);
       const T x = row[o], y = row[o + 1], z = row[o + 2];
-      orow[o] = ((t.s[0][0] * x + t.s[0][1] * y) + t.s[0][2] * z) - t.c[0];
-      orow[o + 1] = ((t.s[1][0] * x + t.s[1][1] * y) + t.s[1][2] * z) - t.c[1];
-      orow[o + 2] = ((t.s[2][0] * x + t.s[2][1] * y) + t.s[2][2] * z) - t.c[2];
-      acc1 += (orow[o] + orow[o + 1]) + orow[o + 2];
+      const T o0 = ((R.m[0][i] * x + R.m[3][i] * y) + R.m[6][i] * z) - R.m[9][i];
+      const T o1 = ((R.m[1][i] * x + R.m[4][i] * y) + R.m[7][i] * z) - R.m[10][i];
+      const T o2 = ((R.m[2][i] * x + R.m[5][i] * y) + R.m[8][i] * z) - R.m[11][i];
+      orow[o] = o0;
+      orow[o + 1] = o1;
+      orow[o + 2] = o2;
+      acc1 += (o0 + o1) + o2;
     }
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));

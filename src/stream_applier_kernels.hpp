@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "imucal/stream_applier.hpp"
 
@@ -32,19 +33,51 @@ struct Coeffs {
 using imucal::detail::SlotArrays;
 using imucal::detail::StreamSlot;
 
-// The two halves of every reader of a slot (read_slot() and the kernels' own
-// readers into vector registers): wait for an even sequence and return it ...
-inline std::uint32_t seq_begin(const StreamSlot& sl) noexcept {
+// The two halves of every reader of a slot or frame table (read_slot() and
+// the kernels' own readers into vector registers): wait for an even sequence
+// and return it ...
+inline std::uint32_t seq_begin(const std::atomic<std::uint32_t>& seq) noexcept {
   for (;;) {
-    const std::uint32_t s1 = sl.seq.load(std::memory_order_acquire);
+    const std::uint32_t s1 = seq.load(std::memory_order_acquire);
     if ((s1 & 1u) == 0) return s1;
     IMUCAL_SPIN_PAUSE();
   }
 }
-// ... and, after the acquire loads of the values (which keep this load after
-// them), tell whether no writer came in between.
+inline std::uint32_t seq_begin(const StreamSlot& sl) noexcept { return seq_begin(sl.seq); }
+// ... and, after the acquire loads of the values or the acquire fence after
+// plain loads (either keeps this load after them), tell whether no writer
+// came in between.
+inline bool seq_unchanged(const std::atomic<std::uint32_t>& seq, std::uint32_t s1) noexcept {
+  return seq.load(std::memory_order_relaxed) == s1;
+}
 inline bool seq_unchanged(const StreamSlot& sl, std::uint32_t s1) noexcept {
-  return sl.seq.load(std::memory_order_relaxed) == s1;
+  return seq_unchanged(sl.seq, s1);
+}
+
+// The calibrations of one triad of every sensor, laid out for the frames
+// kernels: coefficient m of sensor j at m * stride + j, so that W consecutive
+// sensors' values of one coefficient are one vector load. m = 3k + r is S(r, k)
+// (column-major), m = 9 + r is c_r. The sensors are padded with zeros to a
+// multiple of 16 (whole lane groups of every kernel). One sequence lock for
+// the whole table: a frames call reads every sensor's coefficients from one
+// moment. set_calibration() and clear_calibration() update it after the
+// sensor's slot, while they hold the slot.
+struct FrameTable {
+  std::atomic<std::uint32_t> seq{0};      // odd while a writer updates the table
+  std::atomic<std::uint32_t> present{0};  // sensors that have a calibration of this triad
+  std::size_t sensors = 0;
+  std::size_t stride = 0;  // sensors rounded up to a multiple of 16
+  std::unique_ptr<std::atomic<std::uint64_t>[]> d;  // 12 * stride double bit patterns
+  std::unique_ptr<std::atomic<std::uint32_t>[]> f;  // 12 * stride float bit patterns
+};
+inline constexpr std::size_t kFrameCoeffs = 12;
+// The table's array of precision T.
+template <typename T>
+inline const std::atomic<typename SlotArrays<T>::Bits>* frame_values(const FrameTable& t) noexcept {
+  if constexpr (sizeof(T) == 8)
+    return t.d.get();
+  else
+    return t.f.get();
 }
 
 // Reader side of the sequence lock: a consistent copy of the coefficients of
@@ -106,12 +139,15 @@ struct StreamKernels {
   KernelStatus (*strided_f)(const StreamSlot& sl, const float* in, std::size_t in_step,
                             float* out, std::size_t out_step, std::size_t n);
   // Frames: `frames` rows of `nk` (<= kFrameBlock) AoS samples, row r starting
-  // at in + r * row_step; sample j of a row is calibrated with slot
-  // `slots[j * slot_step]`. Reads every slot before writing anything.
-  KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+  // at in + r * row_step; sample j of a row is sensor j0 + j, calibrated with
+  // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or column
+  // j0 + j of `table` (AVX-512). Reads every coefficient before writing anything.
+  KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step,
+                           const FrameTable& table, std::size_t j0, std::size_t nk,
                            const double* in, double* out, std::size_t frames,
                            std::size_t row_step);
-  KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step, std::size_t nk,
+  KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step,
+                           const FrameTable& table, std::size_t j0, std::size_t nk,
                            const float* in, float* out, std::size_t frames,
                            std::size_t row_step);
 };

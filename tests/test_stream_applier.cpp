@@ -291,13 +291,20 @@ void check_kernels_identical(SimdLevel level) {
   std::mt19937_64 rng(11);
   // 35 sensors: frames take whole lane groups (8 doubles, 16 floats), their
   // tails, and a second stack block of sensors (kFrameBlock = 32).
-  constexpr std::size_t kSensors = 35;
+  // 23 sensors: a last partial lane group of 7 (more than one vector of
+  // values for both precisions: the masked group).
+  constexpr std::size_t kSensors = 35, kSensors2 = 23;
   StreamApplier p = make(kSensors, SimdLevel::portable), v = make(kSensors, level);
+  StreamApplier p2 = make(kSensors2, SimdLevel::portable), v2 = make(kSensors2, level);
   for (int trial = 0; trial < 6; ++trial) {
     for (std::size_t s = 0; s < kSensors; ++s) {
       const TriadCalibration cal = random_cal(rng);
       ASSERT_TRUE(p.set_calibration(s, Triad::magnetometer, cal).ok());
       ASSERT_TRUE(v.set_calibration(s, Triad::magnetometer, cal).ok());
+      if (s < kSensors2) {
+        ASSERT_TRUE(p2.set_calibration(s, Triad::magnetometer, cal).ok());
+        ASSERT_TRUE(v2.set_calibration(s, Triad::magnetometer, cal).ok());
+      }
     }
     const RefCoeffs<T> ref(*p.calibration(0, Triad::magnetometer));
     // Lengths 1..70 cover every group tail; the longer ones (32 KiB and more
@@ -366,6 +373,12 @@ void check_kernels_identical(SimdLevel level) {
       ASSERT_TRUE(p.apply_frames(Triad::magnetometer, fr.data(), fp.data(), n).ok());
       ASSERT_TRUE(v.apply_frames(Triad::magnetometer, fr.data(), fv.data(), n).ok());
       for (std::size_t i = 0; i < fr.size(); ++i) ASSERT_EQ(fp[i], fv[i]) << "frames value " << i;
+      const auto fr2 = random_samples<T>(rng, kSensors2 * n, 1e4);
+      std::vector<T> fp2(fr2.size()), fv2(fr2.size());
+      ASSERT_TRUE(p2.apply_frames(Triad::magnetometer, fr2.data(), fp2.data(), n).ok());
+      ASSERT_TRUE(v2.apply_frames(Triad::magnetometer, fr2.data(), fv2.data(), n).ok());
+      for (std::size_t i = 0; i < fr2.size(); ++i)
+        ASSERT_EQ(fp2[i], fv2[i]) << "frames of 23, value " << i;
     }
   }
 }
@@ -570,6 +583,44 @@ TEST(StreamApplier, ANewCalibrationIsUsedByTheNextCall) {
   EXPECT_EQ(v[1], 4.0f);
 }
 
+// Frames read every sensor's calibration from the triad's frame table, which
+// set_calibration() and clear_calibration() keep with the slots: replaced,
+// cleared and set again, on every kernel.
+TEST(StreamApplier, FramesFollowSetReplaceAndClear) {
+  for (SimdLevel level : levels()) {
+    SCOPED_TRACE(to_string(level));
+    StreamApplier a = make(19, level);
+    TriadCalibration A, B;
+    B.S = Mat3::Identity() * 2.0;
+    B.b = Vec3(0.5, 0, 0);
+    const std::size_t n = 19;
+    std::vector<double> in(3 * n), out(3 * n, 7.0);
+    for (std::size_t i = 0; i < in.size(); ++i) in[i] = static_cast<double>(i % 5);
+    for (std::size_t s = 0; s < n; ++s) ASSERT_TRUE(a.set_calibration(s, Triad::gyroscope, A).ok());
+    ASSERT_TRUE(a.apply_frames(Triad::gyroscope, in.data(), out.data(), 1).ok());
+    EXPECT_EQ(out, in);
+    ASSERT_TRUE(a.set_calibration(18, Triad::gyroscope, B).ok());  // replaced, still 19 present
+    ASSERT_TRUE(a.set_calibration(18, Triad::gyroscope, B).ok());
+    ASSERT_TRUE(a.apply_frames(Triad::gyroscope, in.data(), out.data(), 1).ok());
+    EXPECT_EQ(out[3 * 18], 2.0 * (in[3 * 18] - 0.5));
+    EXPECT_EQ(out[3 * 18 + 1], 2.0 * in[3 * 18 + 1]);
+    EXPECT_EQ(out[3 * 17], in[3 * 17]);
+    ASSERT_TRUE(a.clear_calibration(9, Triad::gyroscope).ok());
+    ASSERT_TRUE(a.clear_calibration(9, Triad::gyroscope).ok());  // twice: counted once
+    std::vector<double> untouched(3 * n, 7.0);
+    Status st = a.apply_frames(Triad::gyroscope, in.data(), untouched.data(), 1);
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.error().message.find("sensor 9 has no gyroscope"), std::string::npos)
+        << st.error().message;
+    EXPECT_EQ(untouched, std::vector<double>(3 * n, 7.0));
+    ASSERT_TRUE(a.set_calibration(9, Triad::gyroscope, B).ok());
+    ASSERT_TRUE(a.apply_frames(Triad::gyroscope, in.data(), out.data(), 1).ok());
+    EXPECT_EQ(out[3 * 9 + 2], 2.0 * in[3 * 9 + 2]);
+    // Other triads have their own tables.
+    EXPECT_FALSE(a.apply_frames(Triad::accelerometer, in.data(), out.data(), 1).ok());
+  }
+}
+
 TEST(StreamApplier, NoAllocationOnAnyApplyPath) {
   for (SimdLevel level : levels()) {
     StreamApplierOptions o;
@@ -691,6 +742,16 @@ TEST(StreamApplierConcurrency, SwapsNeverTearABatch) {
           got[3 * i + 2] = z[i];
         }
         classify(got, fA, fB, 3, 6, n);
+      } else if (kind == 3) {
+        // Frames of both sensors, double; each sensor's samples are all A or all B.
+        std::vector<double>& o = d;
+        if (!a.apply_frames(Triad::accelerometer, in.data(), o.data(), n).ok()) ++failures;
+        for (std::size_t j = 0; j < 2; ++j) {
+          std::vector<double> got(3 * n);
+          for (std::size_t i = 0; i < n; ++i)
+            for (int r = 0; r < 3; ++r) got[3 * i + r] = o[6 * i + 3 * j + r];
+          classify(got, dA, dB, 3 * j, 6, n);
+        }
       } else {
         // One sample, double.
         double o[3];
@@ -700,7 +761,7 @@ TEST(StreamApplierConcurrency, SwapsNeverTearABatch) {
     }
   };
   std::vector<std::thread> readers;
-  for (int k = 0; k < 3; ++k) readers.emplace_back(reader, k);
+  for (int k = 0; k < 4; ++k) readers.emplace_back(reader, k);
   const auto t_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
   long swaps = 0;
   while (std::chrono::steady_clock::now() < t_end || seenB.load() == 0 || seenA.load() == 0) {

@@ -9,7 +9,7 @@
 /// precomputed `c = S * b` (evaluated in long double, rounded once), and
 /// computes `y = S * x - c` per component in the order
 /// `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r`, every product and sum rounded
-/// (no FMA), in every kernel (portable and AVX2), layout and path. The float
+/// (no FMA), in every kernel (portable, AVX2 and AVX-512), layout and path. The float
 /// functions use float copies of S and c (`float(S)`, `float(c)`) and compute
 /// in float.
 ///
@@ -27,7 +27,8 @@
 /// neighbours, the batch size, the layout or the CPU.
 ///
 /// **One sample.** apply() of one sample is inline: it reads the slot's
-/// sequence, the coefficients and the sequence again with atomic loads,
+/// sequence, the coefficients and the sequence again (plain loads inside the
+/// sequence lock, see IMUCAL_SLOT_PLAIN_READS),
 /// computes in the caller's code and falls back to the library for every
 /// unusual case (an error, a writer active, a non-finite result). The
 /// products pass through an empty asm statement on GCC and Clang (x86-64,
@@ -44,7 +45,11 @@
 /// **Which sample first sees a new calibration:** every apply call reads each
 /// calibration it uses exactly once, at its start, so all samples of one call
 /// (one sensor, or one sensor's samples in apply_frames()) use the same
-/// calibration; every call that starts after set_calibration() has returned
+/// calibration. apply_frames() reads the calibrations of up to 32 sensors
+/// at once from the triad's frame table (one sequence lock over every
+/// sensor's coefficients, kept by set_calibration() and clear_calibration()
+/// with the slots), so all sensors of such a block come from one moment;
+/// every call that starts after set_calibration() has returned
 /// (in the happens-before sense) uses the new one; a call that overlaps it
 /// uses the old or the new one whole, never a mix. The first calibrated
 /// sample is thus the first sample of the first call that starts after the
@@ -245,6 +250,7 @@ inline T no_contract(T v) noexcept {
   return v;
 }
 struct StreamKernels;
+struct FrameTable;
 }  // namespace detail
 
 /// Applies the calibrations of many sensors to streams of raw samples.
@@ -493,6 +499,7 @@ class StreamApplier {
   StreamApplierOptions opt_;
   const detail::StreamKernels* kernels_ = nullptr;
   std::unique_ptr<detail::StreamSlot[]> slots_;                // sensors_ * kTriadCount
+  std::unique_ptr<detail::FrameTable[]> frame_tables_;         // kTriadCount
   std::unique_ptr<std::atomic<std::uint64_t>[]> non_finite_;  // sensors_ * kTriadCount
 };
 
