@@ -221,25 +221,30 @@ IMUCAL_AVX512_INLINE AosPerm<T> aos_perm() {
           V::index(ix.scatter1[1].data()), V::index(ix.scatter2[1].data()),
           V::index(ix.scatter1[2].data()), V::index(ix.scatter2[2].data())};
 }
-// Three vectors of W interleaved samples to x, y, z ...
+// perm2(perm2(a, i1, b), i2, c): one vector from three, lanes picked by two indices.
+template <typename T>
+IMUCAL_AVX512_INLINE typename Z<T>::V pick3(typename Z<T>::V a, typename Z<T>::V b,
+                                            typename Z<T>::V c, typename Z<T>::I i1,
+                                            typename Z<T>::I i2) {
+  return Z<T>::perm2(Z<T>::perm2(a, i1, b), i2, c);
+}
+// Three vectors of W interleaved samples to x, y, z (v = v0 v1 v2) and back
+// (v = o0 o1 o2).
 template <typename T>
 IMUCAL_AVX512_INLINE void aos_split(const AosPerm<T>& ix, typename Z<T>::V v0, typename Z<T>::V v1,
                                     typename Z<T>::V v2, typename Z<T>::V& X,
                                     typename Z<T>::V& Y, typename Z<T>::V& Zc) {
-  using V = Z<T>;
-  X = V::perm2(V::perm2(v0, ix.g1x, v1), ix.g2x, v2);
-  Y = V::perm2(V::perm2(v0, ix.g1y, v1), ix.g2y, v2);
-  Zc = V::perm2(V::perm2(v0, ix.g1z, v1), ix.g2z, v2);
+  X = pick3<T>(v0, v1, v2, ix.g1x, ix.g2x);
+  Y = pick3<T>(v0, v1, v2, ix.g1y, ix.g2y);
+  Zc = pick3<T>(v0, v1, v2, ix.g1z, ix.g2z);
 }
-// ... and back.
 template <typename T>
 IMUCAL_AVX512_INLINE void aos_join(const AosPerm<T>& ix, typename Z<T>::V o0, typename Z<T>::V o1,
                                    typename Z<T>::V o2, typename Z<T>::V& v0,
                                    typename Z<T>::V& v1, typename Z<T>::V& v2) {
-  using V = Z<T>;
-  v0 = V::perm2(V::perm2(o0, ix.p10, o1), ix.p20, o2);
-  v1 = V::perm2(V::perm2(o0, ix.p11, o1), ix.p21, o2);
-  v2 = V::perm2(V::perm2(o0, ix.p12, o1), ix.p22, o2);
+  v0 = pick3<T>(o0, o1, o2, ix.p10, ix.p20);
+  v1 = pick3<T>(o0, o1, o2, ix.p11, ix.p21);
+  v2 = pick3<T>(o0, o1, o2, ix.p12, ix.p22);
 }
 
 // Batches of at least this many bytes align their output to cache lines
@@ -317,12 +322,8 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
   constexpr std::size_t W = V::W;
   Bc<T> b;
   if (!read_bc(sl, b)) return KernelStatus::absent;
-  const T* x = in.x;
-  const T* y = in.y;
-  const T* z = in.z;
-  T* ox = out.x;
-  T* oy = out.y;
-  T* oz = out.z;
+  const T *x = in.x, *y = in.y, *z = in.z;
+  T *ox = out.x, *oy = out.y, *oz = out.z;
   auto acc = V::zero();
   T acc1 = 0;
   std::size_t i = 0;
