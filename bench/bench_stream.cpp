@@ -14,6 +14,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstring>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -81,24 +82,26 @@ const char* name(Variant v) {
 }
 
 // The input and output arrays of one size, shared by every variant of that
-// size (consecutive in the run), so that all of them stream the very same
-// pages: separate allocations of hundreds of MB land on differently backed
-// memory (huge pages or not) and move the out-of-cache ratios by +-20 %.
+// size and kept for the whole run, so that all variants stream the very same
+// pages however the run orders them (--benchmark_enable_random_interleaving):
+// separate allocations of hundreds of MB land on differently backed memory
+// (huge pages or not) and move the out-of-cache ratios by +-20 %. All sizes
+// together take about 1.5 GB.
 template <typename T>
 struct Buffers {
-  std::size_t n = 0;
   std::vector<T> in, out;
 };
 template <typename T>
 Buffers<T>& buffers(std::size_t n) {
-  static Buffers<T> b;
-  if (b.n != n) {
+  static std::map<std::size_t, Buffers<T>> all;
+  auto [it, fresh] = all.try_emplace(n);
+  Buffers<T>& b = it->second;
+  if (fresh) {
     b.in.assign(3 * n, T(0));
     b.out.assign(3 * n, T(0));
     std::mt19937_64 rng(1);
     std::normal_distribution<double> d(0.0, 1.0);
     for (auto& v : b.in) v = static_cast<T>(d(rng));
-    b.n = n;
   }
   return b;
 }

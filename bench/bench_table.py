@@ -2,7 +2,8 @@
 """Turns Google Benchmark JSON output of bench_stream into a Markdown table.
 
 Usage:
-  bench_stream --benchmark_format=json > stream.json   (or --benchmark_out=stream.json)
+  bench_stream --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
+      --benchmark_report_aggregates_only=true --benchmark_format=json > stream.json
   bench/bench_table.py stream.json [--machine "AMD EPYC ..., 2 cores"] > table.md
 
 Benchmark names are <layout>/<precision>/s<sensors>/n<samples>/<variant> with
@@ -93,6 +94,10 @@ def main():
     out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | peer per-sample call | applier | ÷ memcpy | ÷ scalar | ÷ peer | AVX2 kernel, streaming stores | kernel |")
     out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     shown = set()
+    # Registration order (precision, layout, size), whatever order the run took.
+    rank = lambda seq, v: seq.index(v) if v in seq else len(seq)
+    order.sort(key=lambda k: (rank(["double", "float"], k[1]), rank(["aos", "soa", "frames"], k[0]),
+                              int(k[3][1:]) if k[3][1:].isdigit() else 0))
     for key in order:
         r = rows[key]
         layout, prec, sensors, n = key
@@ -113,7 +118,7 @@ def main():
         out.append("")
         out.append("| one-sample call | ns per call (CPU time) | peer per-sample call, ns | ÷ peer | kernel |")
         out.append("|---|---:|---:|---:|---|")
-        for prec, v in singles.items():
+        for prec, v in sorted(singles.items(), key=lambda kv: rank(["double", "float"], kv[0])):
             if "applier" not in v:
                 continue
             ns, label = v["applier"]

@@ -133,3 +133,13 @@ if(NOT IMUCAL_SANITIZE)
             ${CMAKE_CURRENT_BINARY_DIR}/consumers)
   set_tests_properties(packaging.consumers PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
 endif()
+
+# bench/bench_table.py (the README's benchmark table) on synthetic JSON with known ratios.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME bench.table COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench/test_bench_table.py)
+  set_tests_properties(bench.table PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+else()
+  add_test(NAME bench.table COMMAND ${CMAKE_COMMAND} -E echo "skipped: no python3 found")
+  set_tests_properties(bench.table PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+endif()
