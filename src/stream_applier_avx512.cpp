@@ -205,48 +205,37 @@ inline KernelStatus status_of(bool finite) {
 }
 
 // ------------------------------------------------------------------- AoS
-// The twelve permute indices of aos_index(), in registers.
+// Three vectors from three, output j = perm2(perm2(a, i1[j], b), i2[j], c):
+// the AoS split of W interleaved samples into x, y, z (gather) and the join
+// back (scatter) are both this, with aos_index()'s indices in registers.
+template <typename T>
+struct Permute3 {
+  typename Z<T>::I i1[3], i2[3];
+};
+template <typename T, typename Idx>
+IMUCAL_AVX512_INLINE Permute3<T> permute3_of(const Idx (&first)[3], const Idx (&second)[3]) {
+  using V = Z<T>;
+  return {{V::index(first[0].data()), V::index(first[1].data()), V::index(first[2].data())},
+          {V::index(second[0].data()), V::index(second[1].data()), V::index(second[2].data())}};
+}
+template <typename T>
+IMUCAL_AVX512_INLINE void permute3(const Permute3<T>& p, typename Z<T>::V a, typename Z<T>::V b,
+                                   typename Z<T>::V c, typename Z<T>::V& o0,
+                                   typename Z<T>::V& o1, typename Z<T>::V& o2) {
+  using V = Z<T>;
+  o0 = V::perm2(V::perm2(a, p.i1[0], b), p.i2[0], c);
+  o1 = V::perm2(V::perm2(a, p.i1[1], b), p.i2[1], c);
+  o2 = V::perm2(V::perm2(a, p.i1[2], b), p.i2[2], c);
+}
 template <typename T>
 struct AosPerm {
-  typename Z<T>::I g1x, g2x, g1y, g2y, g1z, g2z, p10, p20, p11, p21, p12, p22;
+  Permute3<T> split, join;  // v0 v1 v2 -> x, y, z and back
 };
 template <typename T>
 IMUCAL_AVX512_INLINE AosPerm<T> aos_perm() {
-  using V = Z<T>;
   const auto& ix = aos_index<T>();
-  return {V::index(ix.gather1[0].data()),  V::index(ix.gather2[0].data()),
-          V::index(ix.gather1[1].data()),  V::index(ix.gather2[1].data()),
-          V::index(ix.gather1[2].data()),  V::index(ix.gather2[2].data()),
-          V::index(ix.scatter1[0].data()), V::index(ix.scatter2[0].data()),
-          V::index(ix.scatter1[1].data()), V::index(ix.scatter2[1].data()),
-          V::index(ix.scatter1[2].data()), V::index(ix.scatter2[2].data())};
+  return {permute3_of<T>(ix.gather1, ix.gather2), permute3_of<T>(ix.scatter1, ix.scatter2)};
 }
-// perm2(perm2(a, i1, b), i2, c): one vector from three, lanes picked by two indices.
-template <typename T>
-IMUCAL_AVX512_INLINE typename Z<T>::V pick3(typename Z<T>::V a, typename Z<T>::V b,
-                                            typename Z<T>::V c, typename Z<T>::I i1,
-                                            typename Z<T>::I i2) {
-  return Z<T>::perm2(Z<T>::perm2(a, i1, b), i2, c);
-}
-// Three vectors of W interleaved samples to x, y, z (v = v0 v1 v2) and back
-// (v = o0 o1 o2).
-template <typename T>
-IMUCAL_AVX512_INLINE void aos_split(const AosPerm<T>& ix, typename Z<T>::V v0, typename Z<T>::V v1,
-                                    typename Z<T>::V v2, typename Z<T>::V& X,
-                                    typename Z<T>::V& Y, typename Z<T>::V& Zc) {
-  X = pick3<T>(v0, v1, v2, ix.g1x, ix.g2x);
-  Y = pick3<T>(v0, v1, v2, ix.g1y, ix.g2y);
-  Zc = pick3<T>(v0, v1, v2, ix.g1z, ix.g2z);
-}
-template <typename T>
-IMUCAL_AVX512_INLINE void aos_join(const AosPerm<T>& ix, typename Z<T>::V o0, typename Z<T>::V o1,
-                                   typename Z<T>::V o2, typename Z<T>::V& v0,
-                                   typename Z<T>::V& v1, typename Z<T>::V& v2) {
-  v0 = pick3<T>(o0, o1, o2, ix.p10, ix.p20);
-  v1 = pick3<T>(o0, o1, o2, ix.p11, ix.p21);
-  v2 = pick3<T>(o0, o1, o2, ix.p12, ix.p22);
-}
-
 // Batches of at least this many bytes align their output to cache lines
 // first; smaller ones (in cache) start at once.
 inline constexpr std::size_t kAlignBatchBytes = 32 * 1024;
@@ -275,9 +264,9 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
   for (; i + W <= n; i += W) {
     const T* p = in + 3 * i;
-    aos_split(ix, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
+    permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);
-    aos_join(ix, o0, o1, o2, v0, v1, v2);
+    permute3(ix.join, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
     V::store(q, v0);
     V::store(q + W, v1);
@@ -289,9 +278,9 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
     const typename V::M k0 = V::first(m), k1 = V::first(m > W ? m - W : 0),
                         k2 = V::first(m > 2 * W ? m - 2 * W : 0);
     const T* p = in + 3 * i;
-    aos_split(ix, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+    permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
-    aos_join(ix, o0, o1, o2, v0, v1, v2);
+    permute3(ix.join, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
     V::store(q, v0, k0);
     V::store(q + W, v1, k1);
@@ -397,7 +386,7 @@ IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const LaneCoeffs<T>&
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   typename V::V X, Y, Zc, v0, v1, v2;
-  aos_split(ix, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+  permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
   const T(&c)[kFrameCoeffs][W] = L.m;
   const auto o0 = V::sub(
       V::add(V::add(V::mul(V::load(c[0]), X), V::mul(V::load(c[3]), Y)), V::mul(V::load(c[6]), Zc)),
@@ -408,7 +397,7 @@ IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const LaneCoeffs<T>&
   const auto o2 = V::sub(
       V::add(V::add(V::mul(V::load(c[2]), X), V::mul(V::load(c[5]), Y)), V::mul(V::load(c[8]), Zc)),
       V::load(c[11]));
-  aos_join(ix, o0, o1, o2, v0, v1, v2);
+  permute3(ix.join, o0, o1, o2, v0, v1, v2);
   V::store(q, v0, k0);
   V::store(q + W, v1, k1);
   V::store(q + 2 * W, v2, k2);
