@@ -47,9 +47,6 @@ struct Z<double> {
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
   IMUCAL_AVX512_INLINE static V set1(double v) { return _mm512_set1_pd(v); }
-  IMUCAL_AVX512_INLINE static V bits(std::uint64_t u) {
-    return _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(u)));
-  }
   // Non-zero when some lane is not finite.
   IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
     return _mm512_cmp_pd_mask(_mm512_sub_pd(acc, acc), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
@@ -78,9 +75,6 @@ struct Z<float> {
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_ps(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int32_t* p) { return _mm512_loadu_si512(p); }
   IMUCAL_AVX512_INLINE static V set1(float v) { return _mm512_set1_ps(v); }
-  IMUCAL_AVX512_INLINE static V bits(std::uint32_t u) {
-    return _mm512_castsi512_ps(_mm512_set1_epi32(static_cast<int>(u)));
-  }
   IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
     return _mm512_cmp_ps_mask(_mm512_sub_ps(acc, acc), _mm512_setzero_ps(), _CMP_EQ_OQ) == 0xFFFF;
   }
@@ -143,35 +137,32 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
   for (;;) {
     const std::uint32_t s1 = seq_begin(sl);
     const bool present = sl.present.load(acq) != 0;
+    // Plain or atomic loads (IMUCAL_SLOT_PLAIN_READS), as in the inline apply().
 #if IMUCAL_SLOT_PLAIN_READS
     const T* ps = plain_values<T>(s);
     const T* pc = plain_values<T>(c);
-    b.s00 = V::set1(ps[0]);
-    b.s10 = V::set1(ps[1]);
-    b.s20 = V::set1(ps[2]);
-    b.s01 = V::set1(ps[4]);
-    b.s11 = V::set1(ps[5]);
-    b.s21 = V::set1(ps[6]);
-    b.s02 = V::set1(ps[8]);
-    b.s12 = V::set1(ps[9]);
-    b.s22 = V::set1(ps[10]);
-    b.c0 = V::set1(pc[0]);
-    b.c1 = V::set1(pc[1]);
-    b.c2 = V::set1(pc[2]);
-    std::atomic_thread_fence(acq);
+    const auto value = [](const T& v) { return v; };
 #else
-    b.s00 = V::bits(s[0].load(acq));
-    b.s10 = V::bits(s[1].load(acq));
-    b.s20 = V::bits(s[2].load(acq));
-    b.s01 = V::bits(s[4].load(acq));
-    b.s11 = V::bits(s[5].load(acq));
-    b.s21 = V::bits(s[6].load(acq));
-    b.s02 = V::bits(s[8].load(acq));
-    b.s12 = V::bits(s[9].load(acq));
-    b.s22 = V::bits(s[10].load(acq));
-    b.c0 = V::bits(c[0].load(acq));
-    b.c1 = V::bits(c[1].load(acq));
-    b.c2 = V::bits(c[2].load(acq));
+    const auto* ps = s;
+    const auto* pc = c;
+    const auto value = [](const std::atomic<typename SlotArrays<T>::Bits>& v) {
+      return SlotArrays<T>::load(v);
+    };
+#endif
+    b.s00 = V::set1(value(ps[0]));
+    b.s10 = V::set1(value(ps[1]));
+    b.s20 = V::set1(value(ps[2]));
+    b.s01 = V::set1(value(ps[4]));
+    b.s11 = V::set1(value(ps[5]));
+    b.s21 = V::set1(value(ps[6]));
+    b.s02 = V::set1(value(ps[8]));
+    b.s12 = V::set1(value(ps[9]));
+    b.s22 = V::set1(value(ps[10]));
+    b.c0 = V::set1(value(pc[0]));
+    b.c1 = V::set1(value(pc[1]));
+    b.c2 = V::set1(value(pc[2]));
+#if IMUCAL_SLOT_PLAIN_READS
+    std::atomic_thread_fence(acq);  // the plain loads above come before the next one
 #endif
     if (seq_unchanged(sl, s1)) return present;
   }
