@@ -168,10 +168,11 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
   for (std::size_t t = 0; t < kTriadCount; ++t) {
     detail::FrameTable& ft = a.frame_tables_[t];
     ft.sensors = sensor_count;
-    ft.stride = (sensor_count + 15) / 16 * 16;
-    ft.d = std::make_unique<std::atomic<std::uint64_t>[]>(detail::kFrameCoeffs * ft.stride);
-    ft.f = std::make_unique<std::atomic<std::uint32_t>[]>(detail::kFrameCoeffs * ft.stride);
-    for (std::size_t i = 0; i < detail::kFrameCoeffs * ft.stride; ++i) {
+    ft.size = (sensor_count + detail::kFrameBlock - 1) / detail::kFrameBlock *
+              (detail::kFrameCoeffs * detail::kFrameBlock);
+    ft.d = std::make_unique<std::atomic<std::uint64_t>[]>(ft.size);
+    ft.f = std::make_unique<std::atomic<std::uint32_t>[]>(ft.size);
+    for (std::size_t i = 0; i < ft.size; ++i) {
       ft.d[i].store(0, std::memory_order_relaxed);
       ft.f[i].store(0, std::memory_order_relaxed);
     }
@@ -222,12 +223,12 @@ Status StreamApplier::set_calibration(std::size_t sensor, Triad triad,
   const std::uint32_t ts = lock_seq(ft.seq);
   for (int k = 0; k < 3; ++k)
     for (int r = 0; r < 3; ++r) {
-      const std::size_t i = static_cast<std::size_t>(3 * k + r) * ft.stride + sensor;
+      const std::size_t i = detail::frame_index(static_cast<std::size_t>(3 * k + r), sensor);
       ft.d[i].store(bits(cal.S(r, k)), rel);
       ft.f[i].store(bits(static_cast<float>(cal.S(r, k))), rel);
     }
   for (int r = 0; r < 3; ++r) {
-    const std::size_t i = static_cast<std::size_t>(9 + r) * ft.stride + sensor;
+    const std::size_t i = detail::frame_index(static_cast<std::size_t>(9 + r), sensor);
     ft.d[i].store(bits(c[r]), rel);
     ft.f[i].store(bits(static_cast<float>(c[r])), rel);
   }

@@ -334,7 +334,11 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
 // Frames of nk sensors: the sensors go in lane groups of W, each group one
 // AoS group per frame (as in aos()) with per-lane coefficients (lane i of
 // coefficient vector s_rk holds sensor i's S_rk), read from the frame table
-// as whole vectors; a last group of fewer than W sensors is a masked group.
+// as whole vectors; a last group of fewer than W sensors is a masked group,
+// or, when all its values fit in one vector, goes sample by sample (cheaper
+// than the twelve permutes of a group). A call of one frame computes
+// straight from the table (one_frame()); more frames work from a copy of the
+// block's coefficients (frames_many()).
 template <typename T>
 struct LaneCoeffs {
   alignas(64) T m[kFrameCoeffs][Z<T>::W];  // coefficient m of the group's sensors (FrameTable order)
@@ -356,49 +360,172 @@ IMUCAL_AVX512_INLINE bool read_lanes(const FrameTable& t, std::size_t j0, std::s
     const T* v = plain_values<T>(a);
     for (std::size_t g = 0; g < groups; ++g)
       for (std::size_t m = 0; m < kFrameCoeffs; ++m)
-        _mm512_store_si512(L[g].m[m], _mm512_loadu_si512(v + m * t.stride + j0 + g * W));
+        _mm512_store_si512(L[g].m[m], _mm512_loadu_si512(v + frame_index(m, j0 + g * W)));
     std::atomic_thread_fence(std::memory_order_acquire);
 #else
     for (std::size_t g = 0; g < groups; ++g)
       for (std::size_t m = 0; m < kFrameCoeffs; ++m)
         for (std::size_t i = 0; i < W; ++i)
-          L[g].m[m][i] = SlotArrays<T>::load(a[m * t.stride + j0 + g * W + i]);
+          L[g].m[m][i] = SlotArrays<T>::load(a[frame_index(m, j0 + g * W + i)]);
 #endif
     if (seq_unchanged(t.seq, s1)) return true;
   }
 }
 
-// One AoS group of W sensors of a frame with the lane coefficients L (the
-// first values of each of the three vectors per the masks).
+// One AoS group of W sensors of a frame, to the three output vectors v0..v2;
+// coefficient m of the group's sensors is the vector at c + m * cs (lane i:
+// sensor i), from a LaneCoeffs copy or straight from the frame table. k0..k2
+// select the first values of each of the three input vectors (a last group
+// of fewer than W sensors).
 template <typename T>
-IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const LaneCoeffs<T>& L, const T* p,
-                                      T* q, typename Z<T>::M k0, typename Z<T>::M k1,
-                                      typename Z<T>::M k2, typename Z<T>::V& acc) {
+IMUCAL_AVX512_INLINE void frame_compute(const AosPerm<T>& ix, const T* c, std::size_t cs,
+                                       const T* p, typename Z<T>::M k0, typename Z<T>::M k1,
+                                       typename Z<T>::M k2, typename Z<T>::V& v0,
+                                       typename Z<T>::V& v1, typename Z<T>::V& v2,
+                                       typename Z<T>::V& acc) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
-  typename V::V X, Y, Zc, v0, v1, v2;
+  typename V::V X, Y, Zc;
   permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
-  const T(&c)[kFrameCoeffs][W] = L.m;
-  const auto o0 = V::sub(
-      V::add(V::add(V::mul(V::load(c[0]), X), V::mul(V::load(c[3]), Y)), V::mul(V::load(c[6]), Zc)),
-      V::load(c[9]));
-  const auto o1 = V::sub(
-      V::add(V::add(V::mul(V::load(c[1]), X), V::mul(V::load(c[4]), Y)), V::mul(V::load(c[7]), Zc)),
-      V::load(c[10]));
-  const auto o2 = V::sub(
-      V::add(V::add(V::mul(V::load(c[2]), X), V::mul(V::load(c[5]), Y)), V::mul(V::load(c[8]), Zc)),
-      V::load(c[11]));
+  // (A lambda cannot carry the target attribute, so the loads are written out.)
+  const auto o0 = V::sub(V::add(V::add(V::mul(V::load(c), X), V::mul(V::load(c + 3 * cs), Y)),
+                                V::mul(V::load(c + 6 * cs), Zc)),
+                         V::load(c + 9 * cs));
+  const auto o1 = V::sub(V::add(V::add(V::mul(V::load(c + cs), X), V::mul(V::load(c + 4 * cs), Y)),
+                                V::mul(V::load(c + 7 * cs), Zc)),
+                         V::load(c + 10 * cs));
+  const auto o2 =
+      V::sub(V::add(V::add(V::mul(V::load(c + 2 * cs), X), V::mul(V::load(c + 5 * cs), Y)),
+                    V::mul(V::load(c + 8 * cs), Zc)),
+             V::load(c + 11 * cs));
   permute3(ix.join, o0, o1, o2, v0, v1, v2);
+  acc = V::add(acc, V::add(V::add(o0, o1), o2));  // masked-out lanes hold 0 (zero padding)
+}
+// The same, stored to q.
+template <typename T>
+IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const T* c, std::size_t cs,
+                                      const T* p, T* q, typename Z<T>::M k0,
+                                      typename Z<T>::M k1, typename Z<T>::M k2,
+                                      typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  typename V::V v0, v1, v2;
+  frame_compute(ix, c, cs, p, k0, k1, k2, v0, v1, v2, acc);
   V::store(q, v0, k0);
   V::store(q + W, v1, k1);
   V::store(q + 2 * W, v2, k2);
-  acc = V::add(acc, V::add(V::add(o0, o1), o2));  // masked-out lanes hold 0 (zero padding)
 }
 
+#if IMUCAL_SLOT_PLAIN_READS
+// How one_frame() handles the sensors after its full lane groups.
+enum class Last { none, masked, scalar };
+// One frame (the live case: one tick of a suit) of nk sensors: F full lane
+// groups and the rest per L, straight from the frame table without the copy
+// of read_lanes(). With F and L fixed at compile time the results stay in
+// registers until the second sequence load shows that every coefficient
+// came from one moment; only then do they go to out (which may be in).
+template <typename T, std::size_t F, Last L>
+__attribute__((target("avx512f"), noinline)) KernelStatus one_frame(const FrameTable& t,
+                                                                    std::size_t j0,
+                                                                    std::size_t nk, const T* in,
+                                                                    T* out) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  constexpr std::size_t G = F + (L == Last::masked);  // vector groups
+  constexpr std::size_t kScalar = L == Last::scalar ? W / 3 : 1;  // most sensors done one by one
+  const AosPerm<T> ix = aos_perm<T>();
+  const std::size_t rest = nk - F * W, m = 3 * rest;
+  const typename V::M all = V::first(W), r0 = V::first(m), r1 = V::first(m > W ? m - W : 0),
+                      r2 = V::first(m > 2 * W ? m - 2 * W : 0);
+  const T* v = plain_values<T>(frame_values<T>(t)) + frame_index(0, j0);
+  constexpr std::size_t cs = kFrameBlock;
+  typename V::V o[G > 0 ? G : 1][3];
+  T os[kScalar][3] = {};  // (zeros: GCC cannot see that only rows < rest are read)
+  typename V::V acc;
+  T acc1;
+  for (;;) {
+    const std::uint32_t s1 = seq_begin(t.seq);
+    if (t.present.load(std::memory_order_acquire) != t.sensors) return KernelStatus::absent;
+    acc = V::zero();
+    acc1 = 0;
+    for (std::size_t g = 0; g < G; ++g) {
+      const bool part = g == F;  // the masked last group
+      frame_compute(ix, v + g * W, cs, in + 3 * W * g, part ? r0 : all, part ? r1 : all,
+                    part ? r2 : all, o[g][0], o[g][1], o[g][2], acc);
+    }
+    if constexpr (L == Last::scalar)
+      for (std::size_t i = 0; i < kScalar; ++i) {
+        if (i == rest) break;
+        const std::size_t j = F * W + i;
+        const T* c = v + j;
+        const T x = in[3 * j], y = in[3 * j + 1], z = in[3 * j + 2];
+        os[i][0] = ((c[0] * x + c[3 * cs] * y) + c[6 * cs] * z) - c[9 * cs];
+        os[i][1] = ((c[cs] * x + c[4 * cs] * y) + c[7 * cs] * z) - c[10 * cs];
+        os[i][2] = ((c[2 * cs] * x + c[5 * cs] * y) + c[8 * cs] * z) - c[11 * cs];
+        acc1 += (os[i][0] + os[i][1]) + os[i][2];
+      }
+    std::atomic_thread_fence(std::memory_order_acquire);  // the plain loads come first
+    if (seq_unchanged(t.seq, s1)) break;
+  }
+  for (std::size_t g = 0; g < G; ++g) {
+    T* q = out + 3 * W * g;
+    const bool part = g == F;
+    V::store(q, o[g][0], part ? r0 : all);
+    V::store(q + W, o[g][1], part ? r1 : all);
+    V::store(q + 2 * W, o[g][2], part ? r2 : all);
+  }
+  if constexpr (L == Last::scalar)
+    for (std::size_t i = 0; i < kScalar; ++i) {
+      if (i == rest) break;
+      T* q = out + 3 * (F * W + i);
+      q[0] = os[i][0];
+      q[1] = os[i][1];
+      q[2] = os[i][2];
+    }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+// one_frame() for nk (1..kFrameBlock) sensors: a last group of a few sensors
+// (all in its first vector) goes sample by sample, as in frames_many().
+template <typename T, std::size_t F>
+KernelStatus one_frame_rest(const FrameTable& t, std::size_t j0, std::size_t nk, const T* in,
+                            T* out) {
+  constexpr std::size_t W = Z<T>::W;
+  const std::size_t rest = nk - F * W;
+  if constexpr (F * W < kFrameBlock) {
+    if (rest == 0) return one_frame<T, F, Last::none>(t, j0, nk, in, out);
+    if (3 * rest <= W) return one_frame<T, F, Last::scalar>(t, j0, nk, in, out);
+    return one_frame<T, F, Last::masked>(t, j0, nk, in, out);
+  } else {
+    return one_frame<T, F, Last::none>(t, j0, nk, in, out);
+  }
+}
 template <typename T>
-IMUCAL_AVX512 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/,
-                                  const FrameTable& table, std::size_t j0, std::size_t nk,
-                                  const T* in, T* out, std::size_t nf, std::size_t row_step) {
+KernelStatus one_frame(const FrameTable& t, std::size_t j0, std::size_t nk, const T* in, T* out) {
+  constexpr std::size_t W = Z<T>::W;
+  static_assert(kFrameBlock == 4 * 8 && kFrameBlock == 2 * 16, "the cases below");
+  switch (nk / W) {
+    case 0:
+      return one_frame_rest<T, 0>(t, j0, nk, in, out);
+    case 1:
+      return one_frame_rest<T, 1>(t, j0, nk, in, out);
+    case 2:
+      return one_frame_rest<T, 2>(t, j0, nk, in, out);
+    default:
+      break;
+  }
+  if constexpr (W == 8) {
+    if (nk / W == 3) return one_frame_rest<T, 3>(t, j0, nk, in, out);
+    return one_frame_rest<T, 4>(t, j0, nk, in, out);
+  }
+  return KernelStatus::absent;  // not reached: nk <= kFrameBlock
+}
+#endif
+
+// Frames from a copy of the block's coefficients, read once (read_lanes()).
+template <typename T>
+__attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
+    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
+    std::size_t row_step) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
@@ -420,10 +547,10 @@ IMUCAL_AVX512 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slo
     const T* row = in + f * row_step;
     T* orow = out + f * row_step;
     for (std::size_t g = 0; g < full; ++g)
-      frame_group(ix, lanes[g], row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
+      frame_group(ix, lanes[g].m[0], W, row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
     if (rest == 0) continue;
     if (!scalar_rest) {
-      frame_group(ix, R, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
+      frame_group(ix, R.m[0], W, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
       continue;
     }
     for (std::size_t i = 0; i < rest; ++i) {
@@ -439,6 +566,17 @@ IMUCAL_AVX512 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slo
     }
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
+template <typename T>
+KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/,
+                    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in,
+                    T* out, std::size_t nf, std::size_t row_step) {
+#if IMUCAL_SLOT_PLAIN_READS
+  if (nf == 1) return one_frame(table, j0, nk, in, out);
+#endif
+  return frames_many(table, j0, nk, in, out, nf, row_step);
 }
 
 StreamKernels make_table() {

@@ -54,23 +54,31 @@ inline bool seq_unchanged(const StreamSlot& sl, std::uint32_t s1) noexcept {
   return seq_unchanged(sl.seq, s1);
 }
 
+// Sensors a frames kernel handles per call (their coefficients live on its stack).
+inline constexpr std::size_t kFrameBlock = 32;
+inline constexpr std::size_t kFrameCoeffs = 12;
+
 // The calibrations of one triad of every sensor, laid out for the frames
-// kernels: coefficient m of sensor j at m * stride + j, so that W consecutive
-// sensors' values of one coefficient are one vector load. m = 3k + r is S(r, k)
-// (column-major), m = 9 + r is c_r. The sensors are padded with zeros to a
-// multiple of 16 (whole lane groups of every kernel). One sequence lock for
-// the whole table: a frames call reads every sensor's coefficients from one
-// moment. set_calibration() and clear_calibration() update it after the
+// kernels in blocks of kFrameBlock sensors (the block of a frames kernel
+// call): coefficient m of sensor j is at frame_index(m, j), so that W
+// consecutive sensors' values of one coefficient are one vector load at a
+// fixed offset from the block's start. m = 3k + r is S(r, k) (column-major),
+// m = 9 + r is c_r. The last block is padded with zeros. One sequence lock
+// for the whole table: a frames call reads every sensor's coefficients from
+// one moment. set_calibration() and clear_calibration() update it after the
 // sensor's slot, while they hold the slot.
 struct FrameTable {
   std::atomic<std::uint32_t> seq{0};      // odd while a writer updates the table
   std::atomic<std::uint32_t> present{0};  // sensors that have a calibration of this triad
   std::size_t sensors = 0;
-  std::size_t stride = 0;  // sensors rounded up to a multiple of 16
-  std::unique_ptr<std::atomic<std::uint64_t>[]> d;  // 12 * stride double bit patterns
-  std::unique_ptr<std::atomic<std::uint32_t>[]> f;  // 12 * stride float bit patterns
+  std::size_t size = 0;  // values per array: kFrameCoeffs * kFrameBlock per block
+  std::unique_ptr<std::atomic<std::uint64_t>[]> d;  // double bit patterns
+  std::unique_ptr<std::atomic<std::uint32_t>[]> f;  // float bits of d
 };
-inline constexpr std::size_t kFrameCoeffs = 12;
+// Where coefficient m of sensor j sits in a FrameTable array.
+inline constexpr std::size_t frame_index(std::size_t m, std::size_t j) noexcept {
+  return (j / kFrameBlock) * (kFrameCoeffs * kFrameBlock) + m * kFrameBlock + j % kFrameBlock;
+}
 // The table's array of precision T.
 template <typename T>
 inline const std::atomic<typename SlotArrays<T>::Bits>* frame_values(const FrameTable& t) noexcept {
@@ -140,8 +148,8 @@ struct StreamKernels {
                             float* out, std::size_t out_step, std::size_t n);
   // Frames: `frames` rows of `nk` (<= kFrameBlock) AoS samples, row r starting
   // at in + r * row_step; sample j of a row is sensor j0 + j, calibrated with
-  // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or column
-  // j0 + j of `table` (AVX-512). Reads every coefficient before writing anything.
+  // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or sensor
+  // j0 + j (j0 a multiple of kFrameBlock) of `table` (AVX-512). Reads every coefficient before writing anything.
   KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step,
                            const FrameTable& table, std::size_t j0, std::size_t nk,
                            const double* in, double* out, std::size_t frames,
@@ -151,9 +159,6 @@ struct StreamKernels {
                            const float* in, float* out, std::size_t frames,
                            std::size_t row_step);
 };
-
-// Sensors a frames kernel handles per call (their coefficients live on its stack).
-inline constexpr std::size_t kFrameBlock = 32;
 
 // Plain C++ kernels (always available).
 const StreamKernels& stream_kernels_portable() noexcept;

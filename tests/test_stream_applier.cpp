@@ -395,6 +395,60 @@ TEST(StreamApplier, KernelsGiveIdenticalResults) {
   EXPECT_STREQ(to_string(SimdLevel::avx512), "avx512");
 }
 
+// One frame per call (a suit's tick) has its own AVX-512 path, compiled per
+// number of lane groups and kind of last group: every sensor count from 1 to
+// 33 (and 65: three blocks) against the portable kernel, out of place and in
+// place, nothing written outside the frame, and a non-finite sample counted
+// for its own sensor only.
+template <typename T>
+void check_one_frame(SimdLevel level) {
+  SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double"));
+  std::mt19937_64 rng(23);
+  std::vector<std::size_t> counts;
+  for (std::size_t k = 1; k <= 33; ++k) counts.push_back(k);
+  counts.push_back(65);
+  for (std::size_t ns : counts) {
+    SCOPED_TRACE("sensors " + std::to_string(ns));
+    StreamApplier p = make(ns, SimdLevel::portable), v = make(ns, level);
+    for (std::size_t s = 0; s < ns; ++s) {
+      const TriadCalibration cal = random_cal(rng);
+      ASSERT_TRUE(p.set_calibration(s, Triad::gyroscope, cal).ok());
+      ASSERT_TRUE(v.set_calibration(s, Triad::gyroscope, cal).ok());
+    }
+    const auto in = random_samples<T>(rng, ns, 1e4);
+    std::vector<T> ref(in.size());
+    ASSERT_TRUE(p.apply_frames(Triad::gyroscope, in.data(), ref.data(), 1).ok());
+    constexpr std::size_t kPad = 20;
+    std::vector<T> out(in.size() + 2 * kPad, T(-7));
+    ASSERT_TRUE(v.apply_frames(Triad::gyroscope, in.data(), out.data() + kPad, 1).ok());
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (i < kPad || i >= kPad + in.size()) {
+        ASSERT_EQ(out[i], T(-7)) << "wrote outside the frame at " << i;
+      } else {
+        ASSERT_EQ(out[i], ref[i - kPad]) << "value " << i - kPad;
+      }
+    std::vector<T> io = in;
+    ASSERT_TRUE(v.apply_frames(Triad::gyroscope, io.data(), io.data(), 1).ok());
+    for (std::size_t i = 0; i < io.size(); ++i) ASSERT_EQ(io[i], ref[i]) << "in place, value " << i;
+    // A NaN in the last sensor's sample (the scalar or masked rest, or a
+    // whole group): only that sensor's output is non-finite and counted.
+    std::vector<T> bad = in, bo(in.size());
+    bad[3 * (ns - 1) + 1] = std::numeric_limits<T>::quiet_NaN();
+    ASSERT_TRUE(v.apply_frames(Triad::gyroscope, bad.data(), bo.data(), 1).ok());
+    EXPECT_EQ(v.non_finite_count(ns - 1, Triad::gyroscope), 1u);
+    for (std::size_t i = 0; i + 3 < bo.size(); ++i) ASSERT_EQ(bo[i], ref[i]) << "value " << i;
+    for (std::size_t s = 0; s + 1 < ns; ++s) EXPECT_EQ(v.non_finite_count(s, Triad::gyroscope), 0u);
+  }
+}
+
+TEST(StreamApplier, OneFrameEverySensorCount) {
+  for (SimdLevel level : levels()) {
+    if (level == SimdLevel::portable) continue;
+    check_one_frame<double>(level);
+    check_one_frame<float>(level);
+  }
+}
+
 template <typename T>
 void check_non_finite(SimdLevel level, NonFinitePolicy policy) {
   SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double") +
