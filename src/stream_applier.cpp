@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <thread>
 
@@ -26,6 +27,17 @@ std::uint32_t bits(float v) {
   std::uint32_t u;
   std::memcpy(&u, &v, sizeof u);
   return u;
+}
+
+// A slot without a calibration holds c = NaN, so that the inline apply()
+// needs no test of `present`: its result is not finite, and it falls back to
+// the library, which reports the missing calibration.
+void mark_absent(StreamSlot& sl) {
+  constexpr auto rel = std::memory_order_release;
+  for (int r = 0; r < 3; ++r) {
+    sl.dc[r].store(bits(std::numeric_limits<double>::quiet_NaN()), rel);
+    sl.fc[r].store(bits(std::numeric_limits<float>::quiet_NaN()), rel);
+  }
 }
 
 // Writer side: take a slot or frame table (sequence even -> odd), serialising
@@ -164,6 +176,7 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
                : level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
                                           : &detail::stream_kernels_portable();
   a.slots_ = std::make_unique<StreamSlot[]>(sensor_count * kTriadCount);
+  for (std::size_t i = 0; i < sensor_count * kTriadCount; ++i) mark_absent(a.slots_[i]);
   a.frame_tables_ = std::make_unique<detail::FrameTable[]>(kTriadCount);
   for (std::size_t t = 0; t < kTriadCount; ++t) {
     detail::FrameTable& ft = a.frame_tables_[t];
@@ -250,6 +263,7 @@ Status StreamApplier::clear_calibration(std::size_t sensor, Triad triad) {
     ft.seq.store(ts + 1, std::memory_order_release);
   }
   sl.present.store(0, std::memory_order_release);
+  mark_absent(sl);
   sl.seq.store(s + 1, std::memory_order_release);
   return {};
 }

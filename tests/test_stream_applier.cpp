@@ -619,6 +619,23 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
   EXPECT_EQ(out[2], 0.0);
   ASSERT_TRUE(a.clear_calibration(16, Triad::accelerometer).ok());
   EXPECT_EQ(a.apply(16, Triad::accelerometer, in, out).error().code, ErrorCode::out_of_range);
+  // The inline apply() of a slot without a calibration (never set, or
+  // cleared): an error naming it, the output untouched, nothing counted as
+  // non-finite (such a slot computes NaN and falls back to the library).
+  for (std::size_t sensor : {std::size_t(5), std::size_t(16)}) {
+    double od[3] = {7, 7, 7};
+    float fi[3] = {1, 2, 3}, of[3] = {7, 7, 7};
+    st = a.apply(sensor, Triad::accelerometer, in, od);
+    EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
+    EXPECT_NE(st.error().message.find("sensor " + std::to_string(sensor) +
+                                      " has no accelerometer calibration"),
+              std::string::npos)
+        << st.error().message;
+    EXPECT_EQ(a.apply(sensor, Triad::accelerometer, fi, of).error().code, ErrorCode::out_of_range);
+    EXPECT_EQ(od[0], 7.0);
+    EXPECT_EQ(of[2], 7.0f);
+    EXPECT_EQ(a.non_finite_count(sensor), 0u);
+  }
   EXPECT_EQ(a.calibration(16, Triad::accelerometer).error().code, ErrorCode::out_of_range);
   EXPECT_STREQ(to_string(Triad::magnetometer), "magnetometer");
   EXPECT_STREQ(to_string(SimdLevel::portable), "portable");

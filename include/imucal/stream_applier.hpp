@@ -162,7 +162,7 @@ struct alignas(64) StreamSlot {
   std::atomic<std::uint32_t> seq{0};      ///< odd while a writer updates the slot
   std::atomic<std::uint32_t> present{0};  ///< 1 when a calibration is set
   std::atomic<std::uint64_t> d[12]{};     ///< column k of S at 4k..4k+2 (4k+3 unused), double bits
-  std::atomic<std::uint64_t> dc[3]{};     ///< c = S b, double bits
+  std::atomic<std::uint64_t> dc[3]{};     ///< c = S b, double bits; NaN while no calibration is set
   std::atomic<std::uint32_t> f[12]{};     ///< float bits of d
   std::atomic<std::uint32_t> fc[3]{};     ///< float bits of dc
   std::atomic<std::uint64_t> b[3]{};      ///< the bias as given (for calibration()), double bits
@@ -445,7 +445,9 @@ class StreamApplier {
     const detail::StreamSlot& sl = slots_[sensor * kTriadCount + t];
     constexpr auto acq = std::memory_order_acquire;
     const std::uint32_t s1 = sl.seq.load(acq);
-    if ((s1 & 1u) != 0 || sl.present.load(acq) == 0) return false;
+    // No test of `present`: a slot without a calibration holds c = NaN, so
+    // the result is not finite and the library reports the error.
+    if ((s1 & 1u) != 0) return false;
     using A = detail::SlotArrays<T>;
 #if IMUCAL_SLOT_PLAIN_READS
     const T* s = detail::plain_values<T>(A::s(sl));
