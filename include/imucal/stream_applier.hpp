@@ -466,7 +466,9 @@ class StreamApplier {
                   no_contract(value(s[9]) * z)) - value(c[1]);
     const T o2 = ((no_contract(value(s[2]) * x) + no_contract(value(s[6]) * y)) +
                   no_contract(value(s[10]) * z)) - value(c[2]);
-    std::atomic_thread_fence(acq);  // the loads above come before the next one
+#if IMUCAL_SLOT_PLAIN_READS
+    std::atomic_thread_fence(acq);  // the plain loads above come before the next one
+#endif
     if (sl.seq.load(std::memory_order_relaxed) != s1) return false;
     const T sum = (o0 + o1) + o2;
     if (!(sum - sum == T(0))) return false;  // non-finite: counted by the library
