@@ -65,6 +65,17 @@ Error no_calibration(std::size_t sensor, Triad triad) {
                                                  " calibration (call set_calibration() first)");
 }
 
+// The error paths of the apply calls, out of line (and out of the way of
+// the fast path's registers).
+#if defined(__GNUC__) || defined(__clang__)
+#define IMUCAL_COLD __attribute__((noinline, cold))
+#else
+#define IMUCAL_COLD
+#endif
+IMUCAL_COLD Status absent_status(std::size_t sensor, Triad triad) {
+  return no_calibration(sensor, triad);
+}
+
 Error bad_triad() {
   return make_error(ErrorCode::invalid_argument, "StreamApplier: the triad is not a Triad value");
 }
@@ -293,7 +304,7 @@ Status StreamApplier::check_slot(std::size_t sensor, Triad triad) const {
 }
 
 template <typename T>
-void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z,
+IMUCAL_COLD void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z,
                                    std::size_t step, std::size_t n) const {
   const std::uint64_t bad =
       scan_non_finite(x, y, z, step, n, opt_.non_finite == NonFinitePolicy::replace,
@@ -331,17 +342,22 @@ Status StreamApplier::one_error(std::size_t sensor, Triad triad, const void* in,
 template <typename Run, typename Fix>
 Status StreamApplier::run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
                                  const char* what, Run&& run, Fix&& fix) const {
-  if (sensor >= sensors_ || static_cast<std::size_t>(triad) >= kTriadCount)
-    return check_slot(sensor, triad);
-  const StreamSlot& sl = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)];
-  if (!args_ok) {
-    if (!sl.present.load(std::memory_order_acquire)) return no_calibration(sensor, triad);
-    return null_pointer(fn, what);
-  }
-  const KernelStatus ks = run(sl);
-  if (ks == KernelStatus::absent) return no_calibration(sensor, triad);
+  const auto t = static_cast<std::size_t>(triad);
+  if (sensor >= sensors_ || t >= kTriadCount || !args_ok)
+    return argument_error(sensor, triad, fn, what);
+  const KernelStatus ks = run(slots_[sensor * kTriadCount + t]);
+  if (ks == KernelStatus::absent) return absent_status(sensor, triad);
   if (ks == KernelStatus::non_finite) fix();
   return {};
+}
+
+IMUCAL_COLD Status StreamApplier::argument_error(std::size_t sensor, Triad triad, const char* fn,
+                                                 const char* what) const {
+  if (Status st = check_slot(sensor, triad); !st) return st;
+  if (!slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+          std::memory_order_acquire))
+    return no_calibration(sensor, triad);
+  return null_pointer(fn, what);
 }
 
 template <typename T>
