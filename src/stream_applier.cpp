@@ -418,28 +418,22 @@ template <typename T>
 Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size_t frames) const {
   // Check every sensor first so that an error leaves the output untouched:
   // the table counts the sensors that have a calibration of the triad.
-  if (static_cast<std::size_t>(triad) >= kTriadCount) return bad_triad();
-  const detail::FrameTable& table = frame_tables_[static_cast<std::size_t>(triad)];
+  const auto t = static_cast<std::size_t>(triad);
+  if (t >= kTriadCount) return bad_triad();
+  const detail::FrameTable& table = frame_tables_[t];
   if (table.present.load(std::memory_order_acquire) != sensors_)
-    for (std::size_t j = 0; j < sensors_; ++j)
-      if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
-              std::memory_order_acquire))
-        return no_calibration(j, triad);
+    if (Status st = frames_absent(triad, 0, sensors_); !st) return st;
   if (frames == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_frames", in ? "out" : "in");
   const std::size_t row = 3 * sensors_;
   for (std::size_t j0 = 0; j0 < sensors_; j0 += kFrameBlock) {
     const std::size_t nb = sensors_ - j0 < kFrameBlock ? sensors_ - j0 : kFrameBlock;
-    const KernelStatus ks =
-        Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + static_cast<std::size_t>(triad)],
-                                   kTriadCount, table, j0, nb, in + 3 * j0, out + 3 * j0, frames,
-                                   row);
+    const KernelStatus ks = Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + t], kTriadCount,
+                                                       table, j0, nb, in + 3 * j0, out + 3 * j0,
+                                                       frames, row);
     if (ks == KernelStatus::absent) {  // cleared meanwhile: name the sensor
-      for (std::size_t j = j0; j < j0 + nb; ++j)
-        if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
-                std::memory_order_acquire))
-          return no_calibration(j, triad);
-      return no_calibration(j0, triad);
+      if (Status st = frames_absent(triad, j0, nb); !st) return st;
+      return absent_status(j0, triad);  // and set again since
     }
     if (ks == KernelStatus::non_finite)
       for (std::size_t j = 0; j < nb; ++j) {
@@ -447,6 +441,17 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
         fix_non_finite(j0 + j, triad, q, q + 1, q + 2, row, frames);
       }
   }
+  return {};
+}
+
+// The error for the first of sensors j0..j0+nb-1 without a calibration of
+// the triad; success when every one has one (a writer set it meanwhile).
+IMUCAL_COLD Status StreamApplier::frames_absent(Triad triad, std::size_t j0,
+                                                std::size_t nb) const {
+  for (std::size_t j = j0; j < j0 + nb; ++j)
+    if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+            std::memory_order_acquire))
+      return no_calibration(j, triad);
   return {};
 }
 

@@ -480,6 +480,7 @@ class StreamApplier {
   Status check_slot(std::size_t sensor, Triad triad) const;
   Status one_error(std::size_t sensor, Triad triad, const void* in, const void* out) const;
   Status argument_error(std::size_t sensor, Triad triad, const char* fn, const char* what) const;
+  Status frames_absent(Triad triad, std::size_t j0, std::size_t nb) const;
   template <typename Run, typename Fix>
   Status run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
                     const char* what, Run&& run, Fix&& fix) const;
