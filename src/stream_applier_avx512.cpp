@@ -238,9 +238,17 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   constexpr std::size_t W = V::W;
   Bc<T> b;
   if (!read_bc(sl, b)) return KernelStatus::absent;
+  T acc1 = 0;
+  if (3 * n <= W) {  // a sample or two (five floats): one by one, cheaper than the permutes
+    for (std::size_t i = 0; i < n; ++i) {
+      T* q = out + 3 * i;
+      calib_one(b, in + 3 * i, q);
+      acc1 += (q[0] + q[1]) + q[2];
+    }
+    return status_of(acc1 - acc1 == T(0));
+  }
   const AosPerm<T> ix = aos_perm<T>();
   auto acc = V::zero();
-  T acc1 = 0;
   std::size_t i = 0;
   // Large batches: single samples until the output is 64-byte aligned (at
   // most W - 1 for an output aligned to its element size), so that no vector
@@ -304,8 +312,12 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
   if (!read_bc(sl, b)) return KernelStatus::absent;
   const T *x = in.x, *y = in.y, *z = in.z;
   T *ox = out.x, *oy = out.y, *oz = out.z;
-  auto acc = V::zero();
   T acc1 = 0;
+  if (n <= 2) {  // one or two samples: one by one (no broadcasts)
+    for (std::size_t i = 0; i < n; ++i) soa_one(b, in, out, i, acc1);
+    return status_of(acc1 - acc1 == T(0));
+  }
+  auto acc = V::zero();
   std::size_t i = 0;
   // Large batches: single samples until the x output is 64-byte aligned (see aos()).
   if (n * 3 * sizeof(T) >= kAlignBatchBytes)
