@@ -304,8 +304,8 @@ Status StreamApplier::check_slot(std::size_t sensor, Triad triad) const {
 }
 
 template <typename T>
-IMUCAL_COLD void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z,
-                                   std::size_t step, std::size_t n) const {
+IMUCAL_COLD void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y,
+                                               T* z, std::size_t step, std::size_t n) const {
   const std::uint64_t bad =
       scan_non_finite(x, y, z, step, n, opt_.non_finite == NonFinitePolicy::replace,
                       static_cast<T>(opt_.replacement));

@@ -149,7 +149,8 @@ struct StreamKernels {
   // Frames: `frames` rows of `nk` (<= kFrameBlock) AoS samples, row r starting
   // at in + r * row_step; sample j of a row is sensor j0 + j, calibrated with
   // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or sensor
-  // j0 + j (j0 a multiple of kFrameBlock) of `table` (AVX-512). Reads every coefficient before writing anything.
+  // j0 + j (j0 a multiple of kFrameBlock) of `table` (AVX-512). Reads every
+  // coefficient before writing anything.
   KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step,
                            const FrameTable& table, std::size_t j0, std::size_t nk,
                            const double* in, double* out, std::size_t frames,
