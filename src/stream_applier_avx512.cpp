@@ -191,6 +191,16 @@ IMUCAL_AVX512_INLINE void calib_one(const Bc<T>& b, const T* p, T* q) {
   q[2] = o2;
 }
 
+// The masks of a last group of m (0..3W) values over its three vectors.
+template <typename T>
+IMUCAL_AVX512_INLINE void first3(std::size_t m, typename Z<T>::M& k0, typename Z<T>::M& k1,
+                                 typename Z<T>::M& k2) {
+  constexpr std::size_t W = Z<T>::W;
+  k0 = Z<T>::first(m);
+  k1 = Z<T>::first(m > W ? m - W : 0);
+  k2 = Z<T>::first(m > 2 * W ? m - 2 * W : 0);
+}
+
 inline KernelStatus status_of(bool finite) {
   return finite ? KernelStatus::ok : KernelStatus::non_finite;
 }
@@ -274,8 +284,8 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   }
   if (i < n) {  // the last n - i < W samples: one masked group (3 (n - i) values)
     const std::size_t m = 3 * (n - i);
-    const typename V::M k0 = V::first(m), k1 = V::first(m > W ? m - W : 0),
-                        k2 = V::first(m > 2 * W ? m - 2 * W : 0);
+    typename V::M k0, k1, k2;
+    first3<T>(m, k0, k1, k2);
     const T* p = in + 3 * i;
     permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
@@ -353,7 +363,8 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
 // block's coefficients (frames_many()).
 template <typename T>
 struct LaneCoeffs {
-  alignas(64) T m[kFrameCoeffs][Z<T>::W];  // coefficient m of the group's sensors (FrameTable order)
+  // Coefficient m (FrameTable order) of the group's sensor i at m[m * W + i].
+  alignas(64) T m[kFrameCoeffs * Z<T>::W];
 };
 
 // Copies the coefficients of lane groups 0..groups-1 (sensors j0 + g W ...)
@@ -372,13 +383,13 @@ IMUCAL_AVX512_INLINE bool read_lanes(const FrameTable& t, std::size_t j0, std::s
     const T* v = plain_values<T>(a);
     for (std::size_t g = 0; g < groups; ++g)
       for (std::size_t m = 0; m < kFrameCoeffs; ++m)
-        _mm512_store_si512(L[g].m[m], _mm512_loadu_si512(v + frame_index(m, j0 + g * W)));
+        _mm512_store_si512(L[g].m + m * W, _mm512_loadu_si512(v + frame_index(m, j0 + g * W)));
     std::atomic_thread_fence(std::memory_order_acquire);
 #else
     for (std::size_t g = 0; g < groups; ++g)
       for (std::size_t m = 0; m < kFrameCoeffs; ++m)
         for (std::size_t i = 0; i < W; ++i)
-          L[g].m[m][i] = SlotArrays<T>::load(a[frame_index(m, j0 + g * W + i)]);
+          L[g].m[m * W + i] = SlotArrays<T>::load(a[frame_index(m, j0 + g * W + i)]);
 #endif
     if (seq_unchanged(t.seq, s1)) return true;
   }
@@ -412,6 +423,20 @@ IMUCAL_AVX512_INLINE void frame_compute(const AosPerm<T>& ix, const T* c, std::s
              V::load(c + 11 * cs));
   permute3(ix.join, o0, o1, o2, v0, v1, v2);
   acc = V::add(acc, V::add(V::add(o0, o1), o2));  // masked-out lanes hold 0 (zero padding)
+}
+// One sensor alone, with scalar operations in the kernels' order: its
+// coefficient m is c[m * cs] (a LaneCoeffs copy: cs = W; the frame table: cs
+// = kFrameBlock). Returns the sum of the three outputs (the finiteness test).
+template <typename T>
+IMUCAL_AVX512_INLINE T lane_one(const T* c, std::size_t cs, const T* p, T* q) {
+  const T x = p[0], y = p[1], z = p[2];
+  const T o0 = ((c[0] * x + c[3 * cs] * y) + c[6 * cs] * z) - c[9 * cs];
+  const T o1 = ((c[cs] * x + c[4 * cs] * y) + c[7 * cs] * z) - c[10 * cs];
+  const T o2 = ((c[2 * cs] * x + c[5 * cs] * y) + c[8 * cs] * z) - c[11 * cs];
+  q[0] = o0;
+  q[1] = o1;
+  q[2] = o2;
+  return (o0 + o1) + o2;
 }
 // The same, stored to q.
 template <typename T>
@@ -447,8 +472,9 @@ __attribute__((target("avx512f"), noinline)) KernelStatus one_frame(const FrameT
   constexpr std::size_t kScalar = L == Last::scalar ? W / 3 : 1;  // most sensors done one by one
   const AosPerm<T> ix = aos_perm<T>();
   const std::size_t rest = nk - F * W, m = 3 * rest;
-  const typename V::M all = V::first(W), r0 = V::first(m), r1 = V::first(m > W ? m - W : 0),
-                      r2 = V::first(m > 2 * W ? m - 2 * W : 0);
+  const typename V::M all = V::first(W);
+  typename V::M r0, r1, r2;
+  first3<T>(m, r0, r1, r2);
   const T* v = plain_values<T>(frame_values<T>(t)) + frame_index(0, j0);
   constexpr std::size_t cs = kFrameBlock;
   typename V::V o[G > 0 ? G : 1][3];
@@ -469,12 +495,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus one_frame(const FrameT
       for (std::size_t i = 0; i < kScalar; ++i) {
         if (i == rest) break;
         const std::size_t j = F * W + i;
-        const T* c = v + j;
-        const T x = in[3 * j], y = in[3 * j + 1], z = in[3 * j + 2];
-        os[i][0] = ((c[0] * x + c[3 * cs] * y) + c[6 * cs] * z) - c[9 * cs];
-        os[i][1] = ((c[cs] * x + c[4 * cs] * y) + c[7 * cs] * z) - c[10 * cs];
-        os[i][2] = ((c[2 * cs] * x + c[5 * cs] * y) + c[8 * cs] * z) - c[11 * cs];
-        acc1 += (os[i][0] + os[i][1]) + os[i][2];
+        acc1 += lane_one(v + j, cs, in + 3 * j, os[i]);
       }
     std::atomic_thread_fence(std::memory_order_acquire);  // the plain loads come first
     if (seq_unchanged(t.seq, s1)) break;
@@ -547,8 +568,8 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
   const AosPerm<T> ix = aos_perm<T>();
   const typename V::M all = V::first(W);
   const std::size_t m = 3 * rest;  // values of the last, partial group
-  const typename V::M r0 = V::first(m), r1 = V::first(m > W ? m - W : 0),
-                      r2 = V::first(m > 2 * W ? m - 2 * W : 0);
+  typename V::M r0, r1, r2;
+  first3<T>(m, r0, r1, r2);
   // A last group of a few sensors (all in its first vector) goes one sample
   // at a time: cheaper than the twelve permutes of a masked group.
   const bool scalar_rest = m <= W;
@@ -559,22 +580,15 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
     const T* row = in + f * row_step;
     T* orow = out + f * row_step;
     for (std::size_t g = 0; g < full; ++g)
-      frame_group(ix, lanes[g].m[0], W, row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
+      frame_group(ix, lanes[g].m, W, row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
     if (rest == 0) continue;
     if (!scalar_rest) {
-      frame_group(ix, R.m[0], W, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
+      frame_group(ix, R.m, W, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
       continue;
     }
     for (std::size_t i = 0; i < rest; ++i) {
       const std::size_t o = 3 * (W * full + i);
-      const T x = row[o], y = row[o + 1], z = row[o + 2];
-      const T o0 = ((R.m[0][i] * x + R.m[3][i] * y) + R.m[6][i] * z) - R.m[9][i];
-      const T o1 = ((R.m[1][i] * x + R.m[4][i] * y) + R.m[7][i] * z) - R.m[10][i];
-      const T o2 = ((R.m[2][i] * x + R.m[5][i] * y) + R.m[8][i] * z) - R.m[11][i];
-      orow[o] = o0;
-      orow[o + 1] = o1;
-      orow[o + 2] = o2;
-      acc1 += (o0 + o1) + o2;
+      acc1 += lane_one(R.m + i, W, row + o, orow + o);
     }
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
