@@ -6,49 +6,10 @@
 #include <cstdio>
 #include <system_error>
 
-#ifdef _WIN32
-#include <io.h>
-#include <process.h>
-#define NOMINMAX
-#include <windows.h>
-#else
-#include <unistd.h>
-#endif
-
 namespace imucal::detail {
 namespace {
 
 std::string errno_text(int err) { return std::generic_category().message(err); }
-
-long process_id() {
-#ifdef _WIN32
-  return static_cast<long>(_getpid());
-#else
-  return static_cast<long>(getpid());
-#endif
-}
-
-// Flushes the C stream and the OS buffers of an open file to the device.
-bool sync_file(std::FILE* f) {
-  if (std::fflush(f) != 0) return false;
-#ifdef _WIN32
-  return _commit(_fileno(f)) == 0;
-#else
-  return fsync(fileno(f)) == 0;
-#endif
-}
-
-// Renames `from` over `to`, replacing an existing `to`. Returns 0 or an errno.
-int replace_file(const std::string& from, const std::string& to) {
-#ifdef _WIN32
-  if (MoveFileExA(from.c_str(), to.c_str(), MOVEFILE_REPLACE_EXISTING | MOVEFILE_WRITE_THROUGH))
-    return 0;
-  return EACCES;
-#else
-  if (std::rename(from.c_str(), to.c_str()) == 0) return 0;
-  return errno != 0 ? errno : EIO;
-#endif
-}
 
 // Decimal exponent of the leading significant digit of a decimal number in
 // from_chars general syntax; used to tell overflow from underflow.
@@ -87,7 +48,7 @@ long leading_decimal_exponent(std::string_view s) {
 
 }  // namespace
 
-Result<std::string> read_file_text(const std::string& path) {
+Result<std::string> read_file_text(const std::string& path, std::size_t max_bytes) {
   errno = 0;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
@@ -98,6 +59,12 @@ Result<std::string> read_file_text(const std::string& path) {
   char buf[65536];
   for (;;) {
     const std::size_t n = std::fread(buf, 1, sizeof buf, f);
+    if (n > max_bytes - text.size()) {
+      std::fclose(f);
+      return make_error(ErrorCode::invalid_argument,
+                        "'" + path + "' is larger than " + std::to_string(max_bytes >> 20) +
+                            " MiB, more than a file of this kind can be");
+    }
     text.append(buf, n);
     if (n < sizeof buf) break;
   }
@@ -108,48 +75,6 @@ Result<std::string> read_file_text(const std::string& path) {
   }
   std::fclose(f);
   return text;
-}
-
-std::string atomic_temp_path(const std::string& path) {
-  return path + ".tmp." + std::to_string(process_id());
-}
-
-Status write_file_atomic(const std::string& path, std::string_view contents) {
-  if (path.empty())
-    return make_error(ErrorCode::invalid_argument, "cannot write a file with an empty name");
-  const std::string tmp = atomic_temp_path(path);
-  errno = 0;
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    const int err = errno != 0 ? errno : EIO;
-    return make_error(ErrorCode::io, "cannot write '" + path + "': cannot create temporary file '" +
-                                         tmp + "': " + errno_text(err));
-  }
-  bool good = true;
-  int err = 0;
-  if (!contents.empty() && std::fwrite(contents.data(), 1, contents.size(), f) != contents.size()) {
-    good = false;
-    err = errno;
-  }
-  if (good && !sync_file(f)) {
-    good = false;
-    err = errno;
-  }
-  if (std::fclose(f) != 0 && good) {
-    good = false;
-    err = errno;
-  }
-  if (!good) {
-    std::remove(tmp.c_str());
-    return make_error(ErrorCode::io, "cannot write '" + path + "': writing '" + tmp +
-                                         "' failed: " + errno_text(err != 0 ? err : EIO));
-  }
-  if (const int rerr = replace_file(tmp, path); rerr != 0) {
-    std::remove(tmp.c_str());
-    return make_error(ErrorCode::io, "cannot write '" + path + "': cannot rename '" + tmp +
-                                         "' over it: " + errno_text(rerr));
-  }
-  return Status::success();
 }
 
 std::string format_double(double x) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -444,19 +445,17 @@ TEST(CalibrationIo, AtomicSaveFailuresLeaveNothingOrTheOldFile) {
   const std::string path = dir + "/cal.json";
   const std::string old = "{\"old\": true}\n";
   write_tmp("calio_atomic/cal.json", old);
-  fs::create_directory(detail::atomic_temp_path(path));
+  detail::inject_output_fault(detail::OutputFault::create_temp, ENOSPC);
   st = save_calibration_json(path, f);
   EXPECT_EQ(st.error().code, ErrorCode::io);
   EXPECT_EQ(read_file(path), old);
-  fs::remove(detail::atomic_temp_path(path));
 
   const std::string csv = dir + "/cal.csv";
   write_tmp("calio_atomic/cal.csv", old);
-  fs::create_directory(detail::atomic_temp_path(csv));
+  detail::inject_output_fault(detail::OutputFault::write, EIO);
   st = save_calibration_csv(csv, f.accelerometer->cal);
   EXPECT_EQ(st.error().code, ErrorCode::io);
   EXPECT_EQ(read_file(csv), old);
-  fs::remove(detail::atomic_temp_path(csv));
 
   ASSERT_TRUE(save_calibration_json(path, f).ok());
   ASSERT_TRUE(save_calibration_csv(csv, f.accelerometer->cal).ok());

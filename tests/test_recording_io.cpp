@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -572,18 +573,21 @@ TEST(RecordingIo, FailedWriteKeepsPreviousFile) {
   const std::string old = "t,ax,ay,az\n0,1,2,3\n";
   write_tmp("recio_keep/keep.csv", old);
   ASSERT_EQ(read_file(path), old);
-  // Block the temporary file name with a directory: creating it must fail.
-  const std::string tmp = detail::atomic_temp_path(path);
-  fs::create_directory(tmp);
+  // Creating the temporary file fails (injected: as root no permission stops it).
+  detail::inject_output_fault(detail::OutputFault::create_temp, ENOSPC);
   const Recording rec = random_recording(10, true, false, true, 3);
   const Status st = write_recording_csv(path, rec);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, ErrorCode::io);
   EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
-  EXPECT_HAS(st.error().message, tmp);
+  EXPECT_HAS(st.error().message, "No space left on device");
   EXPECT_EQ(read_file(path), old);
-  EXPECT_TRUE(fs::is_directory(tmp));  // not ours: left alone
-  fs::remove(tmp);
+  EXPECT_FALSE(has_temp_files(dir));
+  // A failing write leaves the old file too, and no temporary file.
+  detail::inject_output_fault(detail::OutputFault::write, EIO);
+  ASSERT_FALSE(write_recording_csv(path, rec).ok());
+  EXPECT_EQ(read_file(path), old);
+  EXPECT_FALSE(has_temp_files(dir));
 
   // Now it works, replaces the old content and leaves no temporary file.
   ASSERT_TRUE(write_recording_csv(path, rec).ok());
@@ -596,13 +600,25 @@ TEST(RecordingIo, FailedWriteKeepsPreviousFile) {
 TEST(RecordingIo, FailedRenameRemovesTemporary) {
   const std::string dir = scratch("rename");
   const std::string target = dir + "/target.csv";
-  fs::create_directory(target);  // a non-empty directory cannot be replaced by a file
-  write_tmp("recio_rename/target.csv/inside.txt", "x");
+  write_tmp("recio_rename/target.csv", "old");
+  detail::inject_output_fault(detail::OutputFault::rename, EXDEV);
   const Recording rec = random_recording(4, false, false, false, 5);
   const Status st = write_recording_csv(target, rec);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, ErrorCode::io);
   EXPECT_HAS(st.error().message, "cannot rename");
+  EXPECT_FALSE(has_temp_files(dir));
+  EXPECT_EQ(read_file(target), "old");
+}
+
+TEST(RecordingIo, WriteOverDirectoryIsRefused) {
+  const std::string dir = scratch("ontodir");
+  const std::string target = dir + "/target.csv";
+  fs::create_directory(target);
+  write_tmp("recio_ontodir/target.csv/inside.txt", "x");
+  const Status st = write_recording_csv(target, random_recording(4, false, false, false, 5));
+  ASSERT_FALSE(st.ok());
+  EXPECT_HAS(st.error().message, "is a directory");
   EXPECT_FALSE(has_temp_files(dir));
   EXPECT_EQ(read_file(target + "/inside.txt"), "x");
 }

@@ -1,15 +1,15 @@
 // imucal apply: calibrates a recording with a calibration file, streaming it
 // through a StreamApplier in chunks (constant memory for any file size).
 // --input - reads standard input, --output - writes standard output; a file
-// output is written under a temporary name and renamed when complete.
+// output is written under a unique temporary name and renamed when complete
+// (a device or FIFO is written directly; see detail/output_file.hpp). An
+// error or a signal leaves an existing output untouched.
 #include <unistd.h>
 
 #include <charconv>
 #include <chrono>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -18,8 +18,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "options.hpp"
 #include "imucal/csv_stream.hpp"
-#include "imucal/detail/file_util.hpp"
+#include "imucal/detail/output_file.hpp"
 #include "imucal/stream_applier.hpp"
 
 namespace imucal::cli {
@@ -39,7 +40,7 @@ struct ApplyArgs {
 // format_recording_csv()).
 class Writer {
  public:
-  explicit Writer(std::FILE* f) : f_(f) { buf_.reserve(kCap + 512); }
+  explicit Writer(detail::OutputFile& f) : f_(f) { buf_.reserve(kCap + 512); }
   void put(double x) {
     char tmp[64];
     const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
@@ -47,16 +48,16 @@ class Writer {
   }
   void put(char c) { buf_.push_back(c); }
   void put(const std::string& s) { buf_ += s; }
-  bool maybe_flush() { return buf_.size() < kCap || flush(); }
-  bool flush() {
-    const bool ok = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
+  Status maybe_flush() { return buf_.size() < kCap ? Status::success() : flush(); }
+  Status flush() {
+    Status st = f_.write(buf_);
     buf_.clear();
-    return ok;
+    return st;
   }
 
  private:
   static constexpr std::size_t kCap = std::size_t(1) << 20;
-  std::FILE* f_;
+  detail::OutputFile& f_;
   std::string buf_;
 };
 
@@ -101,19 +102,14 @@ int cmd_apply(const ApplyArgs& a) {
                                "' has"));
 
   const bool to_stdout = a.output == "-";
-  const std::string tmp = to_stdout ? std::string() : detail::atomic_temp_path(a.output);
-  std::FILE* out = to_stdout ? stdout : std::fopen(tmp.c_str(), "wb");
-  if (out == nullptr)
-    return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': cannot create '" +
-                                              tmp + "': " + std::strerror(errno)));
-  auto abandon = [&](const Error& e) {
-    if (!to_stdout) {
-      std::fclose(out);
-      std::remove(tmp.c_str());
-    }
-    return fail(e);
-  };
-  Writer w(out);
+  if (auto st = detail::check_output_is_not_input(
+          a.output, "--output", {{a.in.input, "--input"}, {a.calibration, "--calibration"}});
+      !st)
+    return fail(st.error());
+  auto out = detail::OutputFile::open(a.output);
+  if (!out) return fail(out.error());
+  report_removed_stale(out->removed_stale());
+  Writer w(*out);
   w.put(std::string("t,ax,ay,az"));
   if (reader->has_gyro()) w.put(std::string(",gx,gy,gz"));
   if (reader->has_mag()) w.put(std::string(",mx,my,mz"));
@@ -126,7 +122,7 @@ int cmd_apply(const ApplyArgs& a) {
   std::uint64_t rows = 0;
   for (;;) {
     auto got = reader->read(chunk, a.chunk_rows);
-    if (!got) return abandon(got.error());
+    if (!got) return fail(got.error());
     const std::size_t n = *got;
     if (n == 0) break;
     for (const Channel& c : channels) {
@@ -135,7 +131,7 @@ int cmd_apply(const ApplyArgs& a) {
                                : c.triad == Triad::gyroscope   ? chunk.gyro
                                                                : chunk.mag;
       if (auto st = applier->apply_aos(0, c.triad, v.data(), v.data(), n); !st)
-        return abandon(st.error());
+        return fail(st.error());
     }
     for (std::size_t i = 0; i < n; ++i) {
       w.put(chunk.t_s[i]);
@@ -152,8 +148,7 @@ int cmd_apply(const ApplyArgs& a) {
       }
       w.put('\n');
     }
-    if (!w.maybe_flush())
-      return abandon(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
+    if (auto st = w.maybe_flush(); !st) return fail(st.error());
     rows += n;
     if (progress) {
       const auto now = std::chrono::steady_clock::now();
@@ -176,21 +171,8 @@ int cmd_apply(const ApplyArgs& a) {
       }
     }
   }
-  if (!w.flush() || std::fflush(out) != 0)
-    return abandon(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
-  if (!to_stdout) {
-    const bool synced = fsync(fileno(out)) == 0;
-    if (std::fclose(out) != 0 || !synced) {
-      std::remove(tmp.c_str());
-      return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': " + std::strerror(errno)));
-    }
-    if (std::rename(tmp.c_str(), a.output.c_str()) != 0) {
-      const int err = errno;
-      std::remove(tmp.c_str());
-      return fail(make_error(ErrorCode::io, "cannot write '" + a.output + "': rename failed: " +
-                                                std::strerror(err)));
-    }
-  }
+  if (auto st = w.flush(); !st) return fail(st.error());
+  if (auto st = out->commit(); !st) return fail(st.error());
   if (progress) std::fprintf(stderr, "\r%*s\r", 78, "");
 
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -245,7 +227,7 @@ Command add_apply_command(CLI::App& app) {
       ->check(CLI::IsMember({"propagate", "replace"}));
   c->add_option("--replacement", args->replacement, "Value written by --non-finite replace");
   c->add_option("--chunk-rows", args->chunk_rows, "Rows read and calibrated at a time")
-      ->check(CLI::Range(std::size_t(1), std::size_t(1) << 24));
+      ->transform(count_in_range(1, 1ULL << 24));
   c->add_flag("--no-progress", args->no_progress, "No progress bar on a terminal");
   c->add_flag("--json", args->json_out, "Machine-readable summary");
   return {c, [args] { return cmd_apply(*args); }};

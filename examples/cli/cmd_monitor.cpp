@@ -20,6 +20,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "options.hpp"
 #include "report.hpp"
 
 namespace imucal::cli {
@@ -257,26 +258,26 @@ Command add_monitor_command(CLI::App& app) {
                 "Required up direction x,y,z in the sensor frame (instead of --target)")
       ->excludes(t);
   c->add_option("--tolerance-deg", a->tolerance_deg, "Allowed angle to the target, degrees")
-      ->check(CLI::Range(0.0, 180.0));
-  c->add_option("--window-s", a->window_s, "Sliding window, s")->check(CLI::PositiveNumber);
+      ->check(in_range(0.0, 180.0));
+  c->add_option("--window-s", a->window_s, "Sliding window, s")->check(positive());
   c->add_option("--calibration,-c", a->calibration,
                 "Calibration file; its accelerometer block is applied to every sample");
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw accelerometer units (16384 for counts at +-2 g); scales the still "
                 "thresholds (ignored with --calibration)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_option("--gyro-units-per-dps", a->gyro_units_per_dps,
                 "Raw gyroscope units per deg/s (131 for counts at +-250 dps)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   auto* sp = c->add_option("--speed", a->speed,
                            "Replay at N times real time, using the recording's timestamps")
-                 ->check(CLI::PositiveNumber);
+                 ->check(positive());
   c->add_flag("--as-fast-as-possible", a->as_fast_as_possible, "Replay without waiting")
       ->excludes(sp);
   c->add_option("--every-s", a->every_s,
                 "Recording time between feedback updates, s (also on every change still/moving "
                 "and in/out of tolerance)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   c->add_flag("--json", a->json_out, "One JSON object per update, then a summary object");
   return Command{c, [a]() { return run_monitor(*a); }};
 }

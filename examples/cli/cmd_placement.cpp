@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "options.hpp"
 #include "report.hpp"
 
 namespace imucal::cli {
@@ -227,15 +228,15 @@ Command add_placement_command(CLI::App& app) {
                 "Column names of headerless files, e.g. t,ax,ay,az (- skips a column)");
   c->add_option("--skip-lines", a->skip_lines, "Lines to skip before the header or data");
   c->add_option("--rate", a->rate_hz, "Sample rate (Hz) of files without a time column")
-      ->check(CLI::PositiveNumber);
-  c->add_option("--window-s", a->window_s, "Still window, s")->check(CLI::PositiveNumber);
+      ->check(positive());
+  c->add_option("--window-s", a->window_s, "Still window, s")->check(positive());
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw accelerometer units (scales the still thresholds; a sensor's "
                 "calibration sets its own)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_option("--gyro-units-per-dps", a->gyro_units_per_dps,
                 "Raw gyroscope units per deg/s (131 for counts at +-250 dps)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_flag("--allow-unknown", a->allow_unknown,
               "A recording named after no sensor of the model is reported but does not fail");
   c->add_flag("--json", a->json_out, "Machine-readable report");

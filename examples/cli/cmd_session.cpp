@@ -11,6 +11,7 @@
 #include "imucal/session.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "options.hpp"
 #include "report.hpp"
 
 namespace imucal::cli {
@@ -32,6 +33,7 @@ struct SessionArgs {
   double gyro_units_per_dps = 1.0;
   bool no_progress = false;
   std::string output;
+  bool replace = false;
   bool json_out = false;
 };
 
@@ -111,6 +113,10 @@ json result_json(const SessionResult& r) {
 }
 
 int run_session(const SessionArgs& a) {
+  if (!a.output.empty())  // before the work, not after it
+    if (auto st = detail::check_output_is_not_input(a.output, "--output", {{a.in.input, "--input"}}); !st)
+      return fail(st.error());
+  StdoutToStderr redirect(a.output == "-");  // with --output -, the report goes to stderr
   auto method = parse_session_method(a.method);
   if (!method) return fail(method.error());
   auto rec = load_input(a.in);
@@ -160,12 +166,6 @@ int run_session(const SessionArgs& a) {
             "; missing: " + ses.missing_description()));
   }
   const SessionResult& r = *ses.result();
-  if (!a.output.empty()) {
-    if (auto st = save_triad_calibration(a.output, r.calibration, r.gravity,
-                                         std::string("session ") + to_string(r.method));
-        !st)
-      return fail(st.error());
-  }
   if (a.json_out) {
     json j = result_json(r);
     j["input"] = a.in.input;
@@ -173,7 +173,14 @@ int run_session(const SessionArgs& a) {
     std::cout << j.dump() << "\n";
   } else {
     print_result(r);
-    if (!a.output.empty()) std::printf("saved: %s\n", a.output.c_str());
+  }
+  if (!a.output.empty()) {
+    redirect.restore();  // standard output belongs to the calibration now
+    auto st = save_calibration_block(
+        {a.output, a.replace, {{a.in.input, "--input"}}}, "accelerometer",
+        CalibrationBlock{r.calibration, r.gravity, std::string("session ") + to_string(r.method)});
+    if (!st) return fail(st.error());
+    if (!a.json_out) (a.output == "-" ? std::cerr : std::cout) << *st << "\n";
   }
   return 0;
 }
@@ -188,31 +195,44 @@ Command add_session_command(CLI::App& app) {
   c->add_option("--method", a->method, "Procedure: gram-schmidt, six-position, multi-position")
       ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position"}));
   c->add_option("--still-s", a->still_s, "Time each pose must be held still, s")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_option("--tolerance-deg", a->tolerance_deg,
                 "gram-schmidt, six-position: largest angle from the pose's axis, degrees")
-      ->check(CLI::Range(0.01, 45.0));
+      ->check(in_range(0.01, 45.0));
   c->add_option("--separation-deg", a->separation_deg,
                 "multi-position: smallest angle between two captured directions, degrees")
-      ->check(CLI::Range(0.01, 90.0));
+      ->check(in_range(0.01, 90.0));
   c->add_option("--poses", a->poses, "multi-position: poses to capture (>= 9)")
-      ->check(CLI::Range(static_cast<std::size_t>(9), static_cast<std::size_t>(1000)));
+      ->transform(count_in_range(9, 1000));
   c->add_option("--settle-s", a->settle_s, "Still this long before a pose is rejected, s")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   c->add_flag("--in-order", a->in_order,
               "Capture the poses only in the method's order (default: any order)");
   c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw units (16384 for counts at +-2 g); scales the still thresholds")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_option("--gyro-units-per-dps", a->gyro_units_per_dps,
                 "Raw gyroscope units per deg/s (131 for counts at +-250 dps)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c->add_flag("--no-progress", a->no_progress, "Leave out the progress events");
-  c->add_option("--output,-o", a->output, "Calibration file to write (.json or .csv)");
+  c->add_option("--output,-o", a->output,
+                "Calibration file to write (.json or .csv); an existing calibration file keeps "
+                "its other blocks");
+  c->add_flag("--replace", a->replace, "Rewrite --output whole instead of updating one block");
   c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
-  return Command{c, [a]() { return run_session(*a); }};
+  return Command{c, [a, c]() {
+                   const std::vector<std::string> axis{"gram-schmidt", "six-position"};
+                   const std::string unused = unused_option_error(
+                       *c, "--method", a->method,
+                       {{"--tolerance-deg", axis},
+                        {"--in-order", axis},
+                        {"--separation-deg", {"multi-position"}},
+                        {"--poses", {"multi-position"}}});
+                   if (!unused.empty()) return fail_usage(unused);
+                   return run_session(*a);
+                 }};
 }
 
 }  // namespace imucal::cli

@@ -1,8 +1,13 @@
 // Helpers shared by the commands of the imucal tool (see common.hpp).
 #include "common.hpp"
+#include "options.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -16,7 +21,7 @@ void add_input_options(CLI::App* cmd, InputOptions& o) {
                   "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
   cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
   cmd->add_option("--rate", o.rate_hz, "Sample rate (Hz) of a file without a time column")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -106,12 +111,106 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-Status save_triad_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
-                              const std::string& method, const std::string& block) {
-  if (ends_with(path, ".csv")) return save_calibration_csv(path, cal);
-  CalibrationFile f;
-  (block == "magnetometer" ? f.magnetometer : f.accelerometer) = CalibrationBlock{cal, gravity, method};
+int fail_usage(const std::string& message) {
+  std::cerr << "imucal: error: " << message << "\n";
+  return kExitUsage;
+}
+
+StdoutToStderr::StdoutToStderr(bool active) {
+  if (!active) return;
+  std::cout.flush();
+  std::fflush(stdout);
+  saved_ = ::dup(STDOUT_FILENO);
+  if (saved_ >= 0) ::dup2(STDERR_FILENO, STDOUT_FILENO);
+}
+
+StdoutToStderr::~StdoutToStderr() { restore(); }
+
+void StdoutToStderr::restore() {
+  if (saved_ < 0) return;
+  std::cout.flush();
+  std::fflush(stdout);
+  ::dup2(saved_, STDOUT_FILENO);
+  ::close(saved_);
+  saved_ = -1;
+}
+
+void report_removed_stale(const std::vector<std::string>& removed) {
+  for (const std::string& f : removed)
+    std::cerr << "imucal: removed stale temporary file '" << f
+              << "' left by an interrupted earlier run\n";
+}
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// TEMPORARY until the library's save_calibration() lands: .json -> JSON,
+// .csv -> reference CSV (accelerometer only), standard output and streams
+// JSON, anything else refused.
+Status save_calibration(const std::string& path, const CalibrationFile& f) {
+  const std::string l = lower(path);
+  const auto ends = [&](const char* e) { return ends_with(l, e); };
+  if (ends(".csv")) {
+    if (f.gyroscope || f.magnetometer || !f.accelerometer)
+      return make_error(ErrorCode::invalid_argument,
+                        "--output '" + path +
+                            "': the reference CSV format holds an accelerometer calibration only; "
+                            "save this calibration as .json");
+    return save_calibration_csv(path, f.accelerometer->cal);
+  }
+  struct stat st {};
+  const bool stream = path == "-" || (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode));
+  if (!ends(".json") && !stream)
+    return make_error(ErrorCode::invalid_argument,
+                      "--output '" + path + "': unknown extension; use .json or .csv");
   return save_calibration_json(path, f);
+}
+
+std::optional<CalibrationBlock>& block_of(CalibrationFile& f, const std::string& block) {
+  return block == "magnetometer" ? f.magnetometer
+         : block == "gyroscope"  ? f.gyroscope
+                                 : f.accelerometer;
+}
+
+}  // namespace
+
+Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
+                                           const CalibrationBlock& value) {
+  const std::string& path = out.path;
+  if (auto st = detail::check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
+  report_removed_stale(detail::remove_stale_temporaries(path));
+  CalibrationFile file;
+  std::vector<std::string> kept;
+  struct stat st {};
+  const bool existing_file = path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  if (existing_file && !out.replace) {
+    auto old = load_calibration(path);
+    if (!old)
+      return make_error(ErrorCode::invalid_argument,
+                        "--output '" + path + "' exists and is not a calibration file (" +
+                            old.error().message +
+                            "); refusing to overwrite it: choose another name or pass --replace");
+    file = *old;
+    for (const char* name : {"accelerometer", "gyroscope", "magnetometer"})
+      if (name != block && block_of(file, name).has_value()) kept.emplace_back(name);
+  }
+  block_of(file, block) = value;
+  if (auto st2 = save_calibration(path, file); !st2) return st2.error();
+  std::string msg;
+  if (existing_file && !out.replace) {
+    msg = "updated " + block + " block of " + path;
+    if (!kept.empty()) {
+      msg += "; kept";
+      for (std::size_t i = 0; i < kept.size(); ++i) msg += (i == 0 ? " " : ", ") + kept[i];
+    }
+  } else {
+    msg = "saved " + block + " calibration to " + (path == "-" ? "standard output" : path);
+  }
+  return msg;
 }
 
 }  // namespace imucal::cli

@@ -6,11 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "imucal/detail/output_file.hpp"
 #include "imucal/imucal.hpp"
 
 namespace imucal::cli {
 
 constexpr int kExitError = 1;           ///< any error (message on stderr)
+constexpr int kExitUsage = 2;           ///< the command line is wrong (unknown option, bad value)
 constexpr int kExitOutOfTolerance = 3;  ///< a check ran and failed (check-pose, placement)
 
 /// Options shared by the commands that read a recording.
@@ -37,11 +39,44 @@ Result<Vec3> parse_axis_target(const std::string& s);
 Result<Recording> load_input(const InputOptions& o);
 /// Prints "imucal: error: <message>" to stderr and returns kExitError.
 int fail(const Error& e);
+/// Prints "imucal: error: <message>" to stderr and returns kExitUsage.
+int fail_usage(const std::string& message);
 /// Whether `s` ends with `suffix`.
 bool ends_with(const std::string& s, const std::string& suffix);
-/// Saves one triad's calibration as .csv (reference format) or JSON (block
-/// "accelerometer" or "magnetometer", with its magnitude and method).
-Status save_triad_calibration(const std::string& path, const TriadCalibration& cal, double gravity,
-                              const std::string& method, const std::string& block = "accelerometer");
+/// Prints "imucal: removed stale temporary file ..." for each file.
+void report_removed_stale(const std::vector<std::string>& removed);
+
+/// While alive (and `active`), the process's standard output goes to standard
+/// error, so a command whose --output is `-` can print its report and still
+/// give standard output to the file alone; restore() (or the destructor)
+/// gives standard output back.
+class StdoutToStderr {
+ public:
+  explicit StdoutToStderr(bool active);
+  ~StdoutToStderr();
+  StdoutToStderr(const StdoutToStderr&) = delete;
+  StdoutToStderr& operator=(const StdoutToStderr&) = delete;
+  void restore();
+
+ private:
+  int saved_ = -1;
+};
+
+/// Where a command saves a calibration.
+struct CalibrationOutput {
+  std::string path;                     ///< --output (`-` for standard output)
+  bool replace = false;                 ///< --replace: rewrite the file instead of updating a block
+  std::vector<detail::NamedPath> inputs;  ///< the command's inputs, never overwritten
+};
+
+/// Saves one block ("accelerometer", "gyroscope" or "magnetometer") to a
+/// calibration file. An existing calibration file keeps its other blocks
+/// (unless `replace`); an existing file that is not a calibration is refused
+/// without `replace`; an output that is one of the inputs is refused. The
+/// format follows save_calibration() (by extension).
+/// @return the line to print, e.g. "updated magnetometer block of cal.json;
+///         kept accelerometer", or the error.
+Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
+                                           const CalibrationBlock& value);
 
 }  // namespace imucal::cli

@@ -24,6 +24,7 @@
 
 #include "imucal/imucal.hpp"
 #include "commands.hpp"
+#include "options.hpp"
 #include "common.hpp"
 #include "methods.hpp"
 #include "report.hpp"
@@ -129,7 +130,12 @@ struct CalibrateArgs {
   double window_s = 0.5, min_still_s = 1.0, threshold = 0.0;
   std::string channel = "accel", target;
   double reject_sigma = 0.0;
+  bool replace = false;
   bool json_out = false;
+
+  CalibrationOutput output_target() const {
+    return {output, replace, {{in.input, "--input"}}};
+  }
 };
 
 int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
@@ -147,22 +153,29 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
            : a.method == "multi-position" ? cli::run_multi_position(rec, m)
                                           : cli::run_ellipsoid(rec, m);
   if (!r) return fail(r.error());
+  std::string saved;
   if (!a.output.empty()) {
-    if (auto st = save_triad_calibration(a.output, r->calibration, r->magnitude, a.method, r->block);
-        !st)
-      return fail(st.error());
+    auto st = save_calibration_block(a.output_target(), r->block,
+                                     CalibrationBlock{r->calibration, r->magnitude, a.method});
+    if (!st) return fail(st.error());
+    saved = *st;
   }
   if (a.json_out) {
     r->report["input"] = a.in.input;
     if (!a.output.empty()) r->report["output"] = a.output;
     std::cout << r->report.dump(2) << "\n";
   } else if (!a.output.empty()) {
-    std::cout << "saved: " << a.output << "\n";
+    (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
   }
   return 0;
 }
 
 int cmd_calibrate(const CalibrateArgs& a) {
+  if (a.output == "-" && a.json_out)
+    return fail_usage("--output - and --json both write to standard output; give --output a file name");
+  if (!a.output.empty())  // before the work, not after it
+    if (auto st = detail::check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
+      return fail(st.error());
   auto rec = load_input(a.in);
   if (!rec) return fail(rec.error());
   if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec);
@@ -184,9 +197,12 @@ int cmd_calibrate(const CalibrateArgs& a) {
   }
   auto r = run_table_procedure(*rec, o);
   if (!r) return fail(r.error());
+  std::string saved;
   if (!a.output.empty()) {
-    if (auto st = save_triad_calibration(a.output, r->result.calibration, a.gravity, a.method); !st)
-      return fail(st.error());
+    auto st = save_calibration_block(a.output_target(), "accelerometer",
+                                     CalibrationBlock{r->result.calibration, a.gravity, a.method});
+    if (!st) return fail(st.error());
+    saved = *st;
   }
   if (a.json_out) {
     json out = cli::to_json(*r, a.gravity);
@@ -194,10 +210,11 @@ int cmd_calibrate(const CalibrateArgs& a) {
     if (!a.output.empty()) out["output"] = a.output;
     std::cout << out.dump(2) << "\n";
   } else {
-    if (r->detection) cli::print_detection(std::cout, *r->detection);
-    std::cout << "\n";
-    cli::print_table_procedure(std::cout, *r, a.gravity);
-    if (!a.output.empty()) std::cout << "saved: " << a.output << "\n";
+    std::ostream& os = a.output == "-" ? std::cerr : std::cout;  // the calibration owns stdout
+    if (r->detection) cli::print_detection(os, *r->detection);
+    os << "\n";
+    cli::print_table_procedure(os, *r, a.gravity);
+    if (!a.output.empty()) os << saved << "\n";
   }
   return 0;
 }
@@ -299,6 +316,20 @@ struct DemoArgs {
 };
 
 int cmd_demo(const DemoArgs& a) {
+  if (a.output == "-" && a.recording == "-")
+    return fail_usage("--output - and --recording - both write to standard output");
+  if (a.recording == "-" && a.json_out)
+    return fail_usage("--recording - and --json both write to standard output");
+  if (a.output == "-" && a.json_out)
+    return fail_usage("--output - and --json both write to standard output");
+  if (!a.recording.empty()) {
+    if (auto st = detail::check_output_is_not_input(a.recording, "--recording",
+                                                    {{a.output, "--output"}});
+        !st)
+      return fail(st.error());
+    if (a.recording == a.output)
+      return fail_usage("--recording and --output name the same file '" + a.output + "'");
+  }
   // An MPU-6050 at +-2 g (16384 LSB/g) with realistic errors: scale +-3 %, axes
   // 0.3-0.6 deg off orthogonal, bias tens of mg, chip rotated 0.4 deg in its box.
   SimSensor sensor;
@@ -324,16 +355,24 @@ int cmd_demo(const DemoArgs& a) {
   so.seed = a.seed;
   auto sim = simulate(sensor, gram_schmidt_poses(8.0, 3.0), so);
   if (!sim) return fail(sim.error());
-  if (!a.recording.empty())
+  if (!a.recording.empty()) {
+    report_removed_stale(detail::remove_stale_temporaries(a.recording));
     if (auto st = write_recording_csv(a.recording, sim->recording); !st) return fail(st.error());
+  }
 
   TableProcedureOptions o;
   o.method.gravity = 1.0;
   o.method.input_gravity = lsb;
   auto r = run_table_procedure(sim->recording, o);
   if (!r) return fail(r.error());
-  if (auto st = save_triad_calibration(a.output, r->result.calibration, 1.0, "gram-schmidt"); !st)
-    return fail(st.error());
+  std::string saved;
+  {
+    auto st = save_calibration_block({a.output, false, {}}, "accelerometer",
+                                     CalibrationBlock{r->result.calibration, 1.0, "gram-schmidt"});
+    if (!st) return fail(st.error());
+    saved = *st;
+  }
+  StdoutToStderr report_redirect(a.output == "-" || a.recording == "-");  // report to stderr
 
   // The truth in the method's frame: the method returns S in the frame of the
   // sensor's own x axis and x-y plane, which is the frame A is written in.
@@ -381,7 +420,7 @@ int cmd_demo(const DemoArgs& a) {
               b_err.z() / lsb * 1e3);
   std::printf("  (the 3-pose bias rule carries g*sin(e)/2 for every axis tilted by e toward the\n"
               "   up direction, by skew or mounting; six opposite poses remove it)\n");
-  std::cout << "\nsaved: " << a.output << "\n";
+  std::cout << "\n" << saved << "\n";
   if (!a.recording.empty()) std::cout << "recording: " << a.recording << "\n";
   return 0;
 }
@@ -398,9 +437,15 @@ int main(int argc, char** argv) {
   auto* c_stats = app.add_subcommand("stats", "Statistics of a recording: mean, min, max, std, u_A");
   add_input_options(c_stats, stats.in);
   c_stats->add_option("--segments", stats.segments, "Sample ranges begin:end[,begin:end...]");
-  c_stats->add_flag("--still", stats.still, "Statistics of each detected still interval");
-  c_stats->add_option("--window-s", stats.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
-  c_stats->add_option("--min-still-s", stats.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+  auto* still_flag =
+      c_stats->add_flag("--still", stats.still, "Statistics of each detected still interval");
+  still_flag->excludes("--segments");
+  c_stats->add_option("--window-s", stats.window_s, "Still detection window, s (with --still)")
+      ->check(positive())
+      ->needs(still_flag);
+  c_stats->add_option("--min-still-s", stats.min_still_s, "Shortest still interval, s (with --still)")
+      ->check(positive())
+      ->needs(still_flag);
   c_stats->add_flag("--json", stats.json_out, "Machine-readable output");
 
   CalibrateArgs cal;
@@ -415,29 +460,33 @@ int main(int argc, char** argv) {
                     "default: --gravity for accel, mean for mag");
   c_cal->add_option("--reject-sigma", cal.reject_sigma,
                     "ellipsoid: drop points whose |h| is more than k sigma from the mean (0 = off)")
-      ->check(CLI::NonNegativeNumber);
-  c_cal->add_option("--output,-o", cal.output, "Calibration file to write (.json or .csv)");
+      ->check(non_negative());
+  c_cal->add_option("--output,-o", cal.output,
+                    "Calibration file to write (.json or .csv; - for standard output); an existing "
+                    "calibration file keeps its other blocks");
+  c_cal->add_flag("--replace", cal.replace,
+                  "Rewrite --output whole instead of updating one block of it");
   c_cal->add_option("--bias", cal.bias, "auto (3-pose rule) or x,y,z in raw units");
   c_cal->add_option("--segments", cal.segments, "The three pose ranges begin:end,begin:end,begin:end");
   c_cal->add_option("--gravity", cal.gravity, "Magnitude calibrated output has at rest (1 = g)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   c_cal->add_option("--input-gravity", cal.input_gravity,
                     "Gravity in raw units (16384 for counts at +-2 g); default = --gravity")
-      ->check(CLI::NonNegativeNumber);
-  c_cal->add_option("--window-s", cal.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
-  c_cal->add_option("--min-still-s", cal.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+      ->check(non_negative());
+  c_cal->add_option("--window-s", cal.window_s, "Still detection window, s")->check(positive());
+  c_cal->add_option("--min-still-s", cal.min_still_s, "Shortest still interval, s")->check(positive());
   c_cal->add_option("--threshold", cal.threshold, "Accel variance threshold (raw units^2), 0 = automatic")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   c_cal->add_flag("--json", cal.json_out, "Machine-readable output");
 
   CheckPoseArgs cp;
   auto* c_cp = app.add_subcommand("check-pose", "Check that a still sensor is in a required pose");
   add_input_options(c_cp, cp.in);
   c_cp->add_option("--target", cp.target, "Required up axis: +x, -x, +y, -y, +z, -z");
-  c_cp->add_option("--tolerance-deg", cp.tolerance_deg, "Allowed angle, degrees")->check(CLI::PositiveNumber);
+  c_cp->add_option("--tolerance-deg", cp.tolerance_deg, "Allowed angle, degrees")->check(positive());
   c_cp->add_option("--calibration,-c", cp.calibration, "Calibrate the accelerometer first");
-  c_cp->add_option("--window-s", cp.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
-  c_cp->add_option("--min-still-s", cp.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
+  c_cp->add_option("--window-s", cp.window_s, "Still detection window, s")->check(positive());
+  c_cp->add_option("--min-still-s", cp.min_still_s, "Shortest still interval, s")->check(positive());
   c_cp->add_flag("--json", cp.json_out, "Machine-readable output");
 
   DemoArgs demo;
@@ -449,12 +498,38 @@ int main(int argc, char** argv) {
 
   std::vector<Command> extra = add_extra_commands(app);
 
-  CLI11_PARSE(app, argc, argv);
+  harden_number_options(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the help, the version or the usage error
+    return rc == 0 ? 0 : kExitUsage;
+  }
+  detail::remove_temporaries_on_signal();
   try {
     for (const Command& c : extra)
       if (*c.app) return c.run();
     if (*c_stats) return cmd_stats(stats);
-    if (*c_cal) return cmd_calibrate(cal);
+    if (*c_cal) {
+      const std::vector<std::string> still_methods{"gram-schmidt", "six-position", "multi-position"};
+      const std::string unused = unused_option_error(
+          *c_cal, "--method", cal.method,
+          {{"--bias", {"gram-schmidt"}},
+           {"--segments", {"gram-schmidt"}},
+           {"--channel", {"ellipsoid"}},
+           {"--target", {"ellipsoid"}},
+           {"--reject-sigma", {"ellipsoid"}},
+           {"--input-gravity", still_methods},
+           {"--window-s", still_methods},
+           {"--min-still-s", still_methods},
+           {"--threshold", still_methods}});
+      if (!unused.empty()) return fail_usage(unused);
+      if (cal.method == "ellipsoid" && cal.channel == "mag" && c_cal->count("--gravity") > 0)
+        return fail_usage(
+            "--gravity does nothing with --channel mag (the field magnitude is --target); "
+            "leave it out");
+      return cmd_calibrate(cal);
+    }
     if (*c_cp) return cmd_check_pose(cp);
     if (*c_demo) return cmd_demo(demo);
   } catch (const std::exception& e) {

@@ -42,3 +42,16 @@ add_test(NAME cli.apply_stream
           ${CMAKE_CURRENT_BINARY_DIR}/work-apply-stream)
 set_tests_properties(cli.apply_stream PROPERTIES TIMEOUT 300
   ENVIRONMENT "IMUCAL_APPLY_STREAM_ROWS=${_imucal_apply_rows}")
+
+# Outputs never destroy what the user has: devices, FIFOs, links, inputs, other
+# calibration blocks; signals and SIGKILL; exit codes of usage errors.
+add_test(NAME cli.output_safety
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_safety_test.sh $<TARGET_FILE:imucal_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/work-output-safety)
+set_tests_properties(cli.output_safety PROPERTIES TIMEOUT 300)
+
+# One table of bad command lines and inputs: exit code and key words of each message.
+add_test(NAME cli.bad_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:imucal_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/work-bad-input)
+set_tests_properties(cli.bad_input PROPERTIES TIMEOUT 300)

@@ -98,7 +98,7 @@ assert q['count'] == 14 and q['rms_before'] > 100 and q['rms_after'] < 2e-3, q"
 # --- too few still intervals: found vs needed
 expect "multi-position on 6 poses says found 6, need 9" 1 "found 6 still intervals.*need at least 9" -- \
   "$IMUCAL" calibrate --method multi-position --input six.csv --input-gravity 16384
-expect "demo writes a 3-pose table recording" 0 "saved: demo-cal.json" -- \
+expect "demo writes a 3-pose table recording" 0 "(saved accelerometer calibration to|updated accelerometer block of) demo-cal.json" -- \
   "$IMUCAL" demo --recording demo.csv --output demo-cal.json
 expect "six-position on a 3-pose table recording says found 3, need 6" 1 \
   "found 3 still interval\(s\), need at least 6" -- \

@@ -8,7 +8,7 @@ WORK="$2"
 cli_test_setup "$WORK"
 
 # --- demo: simulate, calibrate, save, compare
-expect "demo runs and saves the calibration" 0 "saved: demo-calibration.json" -- \
+expect "demo runs and saves the calibration" 0 "(saved accelerometer calibration to|updated accelerometer block of) demo-calibration.json" -- \
   "$IMUCAL" demo --recording demo.csv
 [ -s demo-calibration.json ] && grep -q '"format": "imucal-calibration"' demo-calibration.json \
   && ok "demo file is an imucal calibration" || bad "demo file is an imucal calibration"
@@ -17,12 +17,12 @@ grep -q "u_A" out.txt && grep -q "angle between axes" out.txt && ok "demo prints
   || bad "demo prints the parameter table"
 
 # --- calibrate on the demo's own recording (raw counts)
-expect "calibrate gram-schmidt on a recording" 0 "saved: cal.json" -- \
+expect "calibrate gram-schmidt on a recording" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.json" -- \
   "$IMUCAL" calibrate --method gram-schmidt --input demo.csv --input-gravity 16384 --output cal.json
 grep -q "still intervals: 3" out.txt && ok "calibrate reports the 3 intervals" || bad "calibrate reports the 3 intervals"
 expect "calibrate --json gives the matrix" 0 '"matrix"' -- \
   "$IMUCAL" calibrate --method gram-schmidt --input demo.csv --input-gravity 16384 --json
-expect "calibrate writes the reference CSV" 0 "saved: cal.csv" -- \
+expect "calibrate writes the reference CSV" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.csv" -- \
   "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --output cal.csv
 [ "$(grep -c , cal.csv)" -eq 4 ] && ok "reference CSV has 4 rows" || bad "reference CSV has 4 rows"
 expect "calibrate without --input-gravity on counts says what is wrong" 1 "far from gravity" -- \
@@ -32,7 +32,7 @@ expect "calibrate with explicit segments" 0 "saved" -- \
   --bias 573,-344,770 --output cal2.json
 expect "bad --bias is named" 1 "--bias: expected three" -- \
   "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --bias 1,2
-expect "unknown method is refused" 105 "method" -- \
+expect "unknown method is refused" 2 "method" -- \
   "$IMUCAL" calibrate --input demo.csv --method kalman
 
 # --- apply and check the calibrated recording

@@ -77,7 +77,7 @@ PY
 python3 gen.py six.csv 1 +z:7 -x:7 +z:5 tilt+y:20:5 jolt+y:11:3 -y:7 +x:7 -z:7 \
   && ok "generator writes the six-position recording" || bad "generator writes the six-position recording"
 
-expect "six-position session completes and saves" 0 "saved: cal.json" -- \
+expect "six-position session completes and saves" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.json" -- \
   "$IMUCAL" session --method six-position --input six.csv --output cal.json
 [ "$(grep -c 'captured  captured' out.txt)" -eq 6 ] && ok "six poses captured" || bad "six poses captured"
 grep -Eq "rejected +pose already captured: \+z up; wanted \+x up" out.txt \
@@ -157,7 +157,7 @@ grep -Eq "rejected +pose already captured: [0-9.]+ deg from captured pose 2 \(ne
 expect "multi-position incomplete with --poses 13" 1 "12 of 13 poses captured.*1 more direction" -- \
   "$IMUCAL" session --method multi-position --input multi.csv --poses 13
 
-expect "unknown method is refused" 105 "method" -- \
+expect "unknown method is refused" 2 "method" -- \
   "$IMUCAL" session --method kalman --input six.csv
 
 cli_test_finish

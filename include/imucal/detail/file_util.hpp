@@ -1,6 +1,6 @@
 /// @file detail/file_util.hpp
 /// @brief Internal helpers shared by the file readers and writers: reading a
-///        whole file, replacing a file atomically, and locale-independent
+///        whole file and locale-independent
 ///        number conversion. Not part of the stable API.
 #pragma once
 
@@ -8,30 +8,24 @@
 #include <string>
 #include <string_view>
 
+#include "imucal/detail/output_file.hpp"
 #include "imucal/result.hpp"
 
 namespace imucal::detail {
 
-/// Reads a whole file as bytes (no newline translation).
+/// The default cap of read_file_text(): 1 GiB.
+inline constexpr std::size_t kMaxReadBytes = std::size_t(1) << 30;
+/// The cap for small structured files (calibrations, placement models): 64 MiB.
+inline constexpr std::size_t kMaxSmallFileBytes = std::size_t(64) << 20;
+
+/// Reads a whole file as bytes (no newline translation), at most `max_bytes`
+/// (so /dev/zero or a wrong file cannot take all memory).
 /// @param path the file to read.
-/// @return its contents, or an ErrorCode::io error such as
-///         "cannot open 'x.csv': No such file or directory".
-Result<std::string> read_file_text(const std::string& path);
-
-/// Replaces `path` with `contents` atomically: the data are written to
-/// `path + ".tmp.<pid>"`, flushed and synced, and the temporary file is then
-/// renamed over `path`. On any failure the temporary file is removed and an
-/// existing `path` is left untouched.
-/// @param path the file to create or replace.
-/// @param contents the bytes to write.
-/// @return success, or an ErrorCode::io error naming the file and the reason.
-Status write_file_atomic(const std::string& path, std::string_view contents);
-
-/// The name of the temporary file write_file_atomic() uses for `path`
-/// (`path + ".tmp.<pid>"`).
-/// @param path the target file.
-/// @return the temporary file name.
-std::string atomic_temp_path(const std::string& path);
+/// @param max_bytes the largest size accepted.
+/// @return its contents, an ErrorCode::io error such as "cannot open 'x.csv':
+///         No such file or directory", or ErrorCode::invalid_argument for a
+///         file larger than `max_bytes`.
+Result<std::string> read_file_text(const std::string& path, std::size_t max_bytes = kMaxReadBytes);
 
 /// Formats a double as the shortest text that reads back to the same bits
 /// (std::to_chars); independent of the locale. NaN and infinities come out

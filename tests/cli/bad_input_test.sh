@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Table-driven bad-input test of the imucal tool: every row runs one command
+# line on a prepared input and asserts its exit code (1 error, 2 usage, 3 check
+# failed) and key words of its message (an extended regex). The inputs are
+# made here from the tool's own demo and small literal files.
+# Usage: bad_input_test.sh /path/to/imucal WORKDIR
+set -u
+IMUCAL="$1"
+WORK="$2"
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cli_test_setup "$WORK"
+
+"$IMUCAL" demo --recording demo.csv --output cal.json > /dev/null 2>&1 || { echo "demo failed"; exit 1; }
+cp demo.csv demo.orig && cp cal.json cal.orig
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,abc,1\n' > badnum.csv
+printf 't,ax,ay,az\n0,1e308,1e308,1e308\n0.01,-1e308,-1e308,-1e308\n0.02,1e308,1e308,1e308\n' > huge.csv
+
+# exit ~ regex ~ arguments (shell words)
+while IFS='~' read -r code regex args; do
+  code="${code// /}"
+  [ -z "$code" ] && continue
+  case "$code" in \#*) continue ;; esac
+  regex="$(echo "$regex" | sed 's/^ *//; s/ *$//')"
+  eval "set -- $args"
+  expect "imucal $args" "$code" "$regex" -- "$IMUCAL" "$@"
+done <<'TABLE'
+# --- usage errors exit 2 (item 18: options that do nothing are refused)
+2 ~ --bias does nothing with --method six-position \(only gram-schmidt uses it\) ~ calibrate --method six-position --input demo.csv --input-gravity 16384 --bias 1,2,3
+2 ~ --segments does nothing with --method multi-position ~ calibrate --method multi-position --input demo.csv --segments 5:1
+2 ~ --channel does nothing with --method gram-schmidt ~ calibrate --input demo.csv --input-gravity 16384 --channel mag
+2 ~ --target does nothing with --method six-position ~ calibrate --method six-position --input demo.csv --target 1
+2 ~ --reject-sigma does nothing with --method gram-schmidt ~ calibrate --input demo.csv --reject-sigma 3
+2 ~ --input-gravity does nothing with --method ellipsoid ~ calibrate --method ellipsoid --input demo.csv --input-gravity 16384
+2 ~ --gravity does nothing with --channel mag ~ calibrate --method ellipsoid --channel mag --input demo.csv --gravity 2
+2 ~ --poses does nothing with --method gram-schmidt ~ session --method gram-schmidt --input demo.csv --poses 12
+2 ~ --tolerance-deg does nothing with --method multi-position ~ session --method multi-position --input demo.csv --tolerance-deg 5
+2 ~ --window-s requires --still ~ stats --input demo.csv --window-s 0.2
+2 ~ (--still excludes --segments|--segments excludes --still) ~ stats --input demo.csv --still --segments 0:10
+# --- item 19: NaN, negative and out-of-range numbers, ranges in words
+2 ~ 'nan' is not a finite number > 0 ~ calibrate --input demo.csv --gravity nan
+2 ~ 'nan' is not a finite number > 0 ~ stats --input demo.csv --rate nan
+2 ~ 'inf' is not a finite number ~ apply --input demo.csv --calibration cal.json --output o.csv --replacement inf
+2 ~ '-1' is not a whole number ~ stats --input demo.csv --skip-lines -1
+1 ~ demo.csv:11:1: ~ stats --input demo.csv --skip-lines 010
+2 ~ 'nan' is not a finite number > 0 ~ check-pose --input demo.csv --target +z --tolerance-deg nan
+2 ~ '-1' is not a finite number > 0 ~ calibrate --input demo.csv --gravity -1
+2 ~ 'x' is not a finite number >= 0 ~ calibrate --input demo.csv --input-gravity x
+2 ~ --frobnicate ~ stats --input demo.csv --frobnicate
+2 ~ kalman ~ calibrate --input demo.csv --method kalman
+2 ~ --output - and --json ~ calibrate --input demo.csv --input-gravity 16384 --output - --json
+# --- errors exit 1, named with file:line:column
+1 ~ badnum.csv:3:[0-9]+: ~ stats --input badnum.csv
+1 ~ --output 'cal.json' is the same file as --calibration 'cal.json' ~ apply --input demo.csv --calibration cal.json --output cal.json
+1 ~ --output 'demo.csv' is the same file as --input 'demo.csv' ~ calibrate --input demo.csv --input-gravity 16384 --output demo.csv
+1 ~ unknown extension.*\.json or \.csv ~ calibrate --input demo.csv --input-gravity 16384 --output cal.txt
+1 ~ is a directory ~ apply --input demo.csv --calibration cal.json --output .
+TABLE
+
+# Ranges are said in words, never as a 309-digit number.
+for opt in "calibrate --input demo.csv --gravity -1" "calibrate --input demo.csv --input-gravity -5" \
+           "session --method six-position --input demo.csv --still-s -1" \
+           "monitor --input demo.csv --target +z --speed -2" "stats --input demo.csv --rate 0"; do
+  "$IMUCAL" $opt > out.txt 2>&1
+  rc=$?
+  [ "$rc" -eq 2 ] && ! grep -Eq '[0-9]{20}' out.txt && ok "range in words, exit 2: $opt" \
+    || bad "range in words, exit 2: $opt (exit $rc)"
+done
+
+cmp -s demo.csv demo.orig && cmp -s cal.json cal.orig \
+  && ok "the inputs are unchanged by every row above" || bad "the inputs are unchanged by every row above"
+
+cli_test_finish
