@@ -23,6 +23,25 @@ imucal_target_defaults(imucal_c)
 if(NOT BUILD_SHARED_LIBS)
   target_compile_definitions(imucal_c PUBLIC IMUCAL_C_STATIC_DEFINE)
 endif()
+
+# The C++ runtime of a static libimucal_c: the libraries the C++ compiler links implicitly and
+# the C compiler does not (stdc++ and m with GCC). A C program links the static archives with
+# the C compiler, which leaves them out; imucal::capi carries them as an interface link
+# dependency for a link in C ($<LINK_LANGUAGE:C>; a C++ link adds them itself), and the .pc
+# file of a static install lists them in Libs (cmake/ImucalInstall.cmake reads the property
+# IMUCAL_CXX_RUNTIME_LIBS).
+set(_imucal_cxx_runtime "")
+foreach(_lib IN LISTS CMAKE_CXX_IMPLICIT_LINK_LIBRARIES)
+  if(NOT _lib IN_LIST CMAKE_C_IMPLICIT_LINK_LIBRARIES AND NOT _lib IN_LIST _imucal_cxx_runtime)
+    list(APPEND _imucal_cxx_runtime "${_lib}")
+  endif()
+endforeach()
+set_property(TARGET imucal_c PROPERTY IMUCAL_CXX_RUNTIME_LIBS "${_imucal_cxx_runtime}")
+if(NOT BUILD_SHARED_LIBS)
+  foreach(_lib IN LISTS _imucal_cxx_runtime)
+    target_link_libraries(imucal_c INTERFACE "$<$<LINK_LANGUAGE:C>:${_lib}>")
+  endforeach()
+endif()
 set_target_properties(imucal_c PROPERTIES
   C_VISIBILITY_PRESET hidden
   CXX_VISIBILITY_PRESET hidden

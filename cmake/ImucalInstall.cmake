@@ -30,5 +30,26 @@ install(FILES "${PROJECT_BINARY_DIR}/imucalConfig.cmake"
 # Relocatable: the prefix is found from the .pc file's own folder.
 file(RELATIVE_PATH IMUCAL_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 string(REGEX REPLACE "/$" "" IMUCAL_PC_TO_PREFIX "${IMUCAL_PC_TO_PREFIX}")
+# The C++ runtime the C library needs (capi/CMakeLists.txt): a static-only install lists it in
+# Libs, as a plain `cc main.c $(pkg-config --cflags --libs imucal)` needs it; a shared library
+# brings it itself (its DT_NEEDED), so there it is only in Libs.private.
+get_target_property(_imucal_runtime imucal_c IMUCAL_CXX_RUNTIME_LIBS)
+set(_imucal_runtime_flags "")
+foreach(_lib IN LISTS _imucal_runtime)
+  if(IS_ABSOLUTE "${_lib}" OR _lib MATCHES "^-")
+    string(APPEND _imucal_runtime_flags " ${_lib}")
+  else()
+    string(APPEND _imucal_runtime_flags " -l${_lib}")
+  endif()
+endforeach()
+string(STRIP "${_imucal_runtime_flags}" _imucal_runtime_flags)
+if(BUILD_SHARED_LIBS)
+  set(IMUCAL_PC_LIBS "-L\${libdir} -limucal_c -limucal")
+  set(IMUCAL_PC_LIBS_PRIVATE "${_imucal_runtime_flags}")
+else()
+  set(IMUCAL_PC_LIBS "-L\${libdir} -limucal_c -limucal ${_imucal_runtime_flags}")
+  set(IMUCAL_PC_LIBS_PRIVATE "")
+endif()
+string(STRIP "${IMUCAL_PC_LIBS}" IMUCAL_PC_LIBS)
 configure_file("${PROJECT_SOURCE_DIR}/cmake/imucal.pc.in" "${PROJECT_BINARY_DIR}/imucal.pc" @ONLY)
 install(FILES "${PROJECT_BINARY_DIR}/imucal.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig")

@@ -6,5 +6,5 @@ find_package(imucal 0.1 REQUIRED)
 add_executable(consumer_cpp main.cpp)
 target_link_libraries(consumer_cpp PRIVATE imucal::imucal)
 add_executable(consumer_c main.c)
+# The usual way: no LINKER_LANGUAGE override (the package says what a static capi needs).
 target_link_libraries(consumer_c PRIVATE imucal::capi)
-set_target_properties(consumer_c PROPERTIES LINKER_LANGUAGE CXX)
