@@ -3,10 +3,19 @@
 The library is found through the environment variable IMUCAL_C_LIBRARY (a path), else by the
 usual names (libimucal_c.so.1, libimucal_c.so, ctypes.util.find_library("imucal_c")).
 
-Arrays are numpy arrays passed without copying: a sample array must be C-contiguous, of dtype
-float64 (float32 where named) and of shape (n, 3); a wrong one raises ValueError naming the
-argument. Every failure of the library raises ImucalError with its status and the detailed
-message of the C API. Angles are radians, as in the C API.
+Input arrays: a C-contiguous, aligned numpy array of dtype float64 (or float32 where named) is
+passed to the library without copying. Any other array of numbers -- raw int16/int32 counts,
+float16, another byte order, a strided view such as a[:, ::2] or a column of a wider array,
+a list -- is converted first to a C-contiguous float64 copy: that costs O(n) time and one more
+array of n float64 in memory for the call, so convert once (np.ascontiguousarray(a, np.float64))
+when calling many times on the same data. Arrays that are not numbers (bool, complex, object,
+strings) or of the wrong shape raise ValueError naming the argument.
+
+Output arrays (`out=`) receive the results in place and are never converted: they must be
+writeable (a read-only array, e.g. a np.memmap opened with mode="r", raises ValueError naming
+`out`), C-contiguous, and of the shape and dtype of the results (float32 results for float32
+input, float64 otherwise). Every failure of the library raises ImucalError with its status and
+the detailed message of the C API. Angles are radians, as in the C API.
 
     import numpy as np, imucal
     cal = imucal.Calibration.load("cal.json")
@@ -340,20 +349,73 @@ def version():
     return _str(_lib.imucal_version_string())
 
 
-def _samples(name, a, dtype=np.float64, cols=3, allow=(np.float64,)):
-    """Checks a caller's array for zero-copy use: C-contiguous, dtype in `allow`, shape (n, cols)."""
+def _numbers(name, a):
+    """`a` as a numpy array of numbers (integer or floating dtype); ValueError naming `name` for
+    anything else (bool, complex, object, strings, ragged lists)."""
     if not isinstance(a, np.ndarray):
-        raise ValueError("%s must be a numpy array, not %s" % (name, type(a).__name__))
-    if a.dtype not in [np.dtype(t) for t in allow]:
-        raise ValueError("%s has dtype %s; expected %s" % (name, a.dtype, " or ".join(np.dtype(t).name for t in allow)))
-    if cols is None:
-        if a.ndim != 1:
-            raise ValueError("%s must have shape (n,), not %s" % (name, a.shape))
-    elif a.ndim != 2 or a.shape[1] != cols:
-        raise ValueError("%s must have shape (n, %d), not %s" % (name, cols, a.shape))
-    if not a.flags["C_CONTIGUOUS"]:
-        raise ValueError("%s must be C-contiguous (use np.ascontiguousarray)" % name)
+        try:
+            a = np.asarray(a)
+        except (ValueError, TypeError) as e:
+            raise ValueError("%s is not an array of numbers (%s)" % (name, e)) from None
+    if a.dtype.kind not in "iuf":
+        raise ValueError("%s has dtype %s; expected numbers (an integer or floating-point dtype)"
+                         % (name, a.dtype))
     return a
+
+
+def _as_input(name, a, floats=(np.float64,)):
+    """An input array for the C API: `a` itself when it is a C-contiguous, aligned array of a
+    dtype in `floats` (native byte order); else a C-contiguous copy (a cost of O(n) time and
+    memory, see the module's documentation) of the same dtype when it is one of `floats`
+    (a strided float32 view stays float32), of float64 otherwise."""
+    a = _numbers(name, a)
+    native = a.dtype in [np.dtype(t) for t in floats]
+    if native and a.flags["C_CONTIGUOUS"] and a.flags["ALIGNED"]:
+        return a
+    return np.array(a, dtype=a.dtype if native else np.float64, order="C")  # always a copy
+
+
+def _shape_check(name, a, shape_text, ok):
+    if not ok:
+        raise ValueError("%s must have shape %s, not %s" % (name, shape_text, a.shape))
+
+
+def _samples(name, a, cols=3, allow=(np.float64,)):
+    """An input array of shape (n, cols) ((n,) when cols is None), of a dtype in `allow` as it
+    is, any other numbers converted to float64 (a copy)."""
+    a = _numbers(name, a)
+    if cols is None:
+        _shape_check(name, a, "(n,)", a.ndim == 1)
+    else:
+        _shape_check(name, a, "(n, %d)" % cols, a.ndim == 2 and a.shape[1] == cols)
+    return _as_input(name, a, allow)
+
+
+def _writeable_out(out, a, name="out", what="samples", source=None):
+    """Checks an output array for the results of input `a` (already converted): a numpy array
+    of a's shape and dtype, writeable, C-contiguous and aligned (never converted: the results
+    go into the caller's memory), and either `a` itself (in place) or not overlapping it.
+    `source` is the caller's input before conversion (for the message)."""
+    if not isinstance(out, np.ndarray):
+        raise ValueError("%s must be a numpy array, not %s" % (name, type(out).__name__))
+    if not out.flags["WRITEABLE"]:
+        raise ValueError("%s is read-only (its writeable flag is False, e.g. a np.memmap opened with "
+                         "mode='r' or a broadcast view): pass a writeable array, or out=None for a "
+                         "new one" % name)
+    if out.dtype != a.dtype:
+        conv = ""
+        if source is not None and getattr(source, "dtype", a.dtype) != a.dtype:
+            conv = " (converted from %s)" % source.dtype
+        raise ValueError("%s has dtype %s; %s have %s%s" % (name, out.dtype, what, a.dtype, conv))
+    if out.shape != a.shape:
+        raise ValueError("%s has shape %s, %s %s" % (name, out.shape, what, a.shape))
+    if not out.flags["C_CONTIGUOUS"] or not out.flags["ALIGNED"]:
+        raise ValueError("%s must be a C-contiguous array (results are written in place, not "
+                         "through a copy; use out=None for a new array)" % name)
+    if out.ctypes.data != a.ctypes.data and np.may_share_memory(out, a):
+        raise ValueError("%s overlaps %s without being the same array (only exact in-place is "
+                         "allowed)" % (name, what))
+    return out
 
 
 def _ptr(a):
@@ -361,7 +423,7 @@ def _ptr(a):
 
 
 def _vec(name, v, n=3):
-    a = np.ascontiguousarray(v, dtype=np.float64).reshape(-1)
+    a = np.ascontiguousarray(_numbers(name, v), dtype=np.float64).reshape(-1)
     if a.size != n:
         raise ValueError("%s must hold %d numbers, not %d" % (name, n, a.size))
     return a
@@ -469,34 +531,29 @@ class Calibration(_Handle):
         _check(_lib.imucal_calibration_save_csv(self._h, _bytes(path)))
 
     def apply(self, samples, out=None):
-        """Applies to samples of shape (n, 3) (float64 or float32; also a single 3-vector).
-        out: None (a new array) or a C-contiguous array of the same shape and dtype, which may
-        be `samples` itself (in place). Returns out."""
-        if isinstance(samples, np.ndarray) and samples.ndim == 1 and samples.shape == (3,) and out is None:
+        """Applies to samples of shape (n, 3) (also a single 3-vector). float64 and float32 are
+        computed in their type without a copy; other numbers (e.g. int16 counts) and
+        non-contiguous views are converted to a float64 copy first. out: None (a new array) or
+        a writeable C-contiguous array of the shape and dtype of the results, which may be
+        `samples` itself (in place). Returns out."""
+        source = samples
+        samples = _numbers("samples", samples)
+        if samples.ndim == 1 and samples.shape == (3,) and out is None:
             return self.apply(samples.reshape(1, 3).astype(np.float64, copy=True))[0]
-        _samples("samples", samples, allow=(np.float64, np.float32))
+        samples = _samples("samples", samples, allow=(np.float64, np.float32))
         if out is None:
             out = np.empty_like(samples)
-        _samples("out", out, allow=(samples.dtype.type,))
-        if out.shape != samples.shape:
-            raise ValueError("out has shape %s, samples %s" % (out.shape, samples.shape))
+        _writeable_out(out, samples, source=source)
         f = _lib.imucal_calibration_apply_aos_f32 if samples.dtype == np.float32 else _lib.imucal_calibration_apply_aos_f64
         _check(f(self._h, _ptr(samples), _ptr(out), samples.shape[0]))
         return out
 
     def apply_soa(self, x, y, z, out=None):
-        """Applies to separate x, y, z arrays (1-D, same length and dtype, float64 or float32).
-        out: None or a tuple of three arrays (each may be its input). Returns (x', y', z')."""
-        for name, a in (("x", x), ("y", y), ("z", z)):
-            _samples(name, a, cols=None, allow=(np.float64, np.float32))
-            if a.shape != x.shape or a.dtype != x.dtype:
-                raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, x.shape, x.dtype))
-        if out is None:
-            out = (np.empty_like(x), np.empty_like(y), np.empty_like(z))
-        for name, a in zip(("out[0]", "out[1]", "out[2]"), out):
-            _samples(name, a, cols=None, allow=(x.dtype.type,))
-            if a.shape != x.shape:
-                raise ValueError("%s has shape %s, x %s" % (name, a.shape, x.shape))
+        """Applies to separate x, y, z arrays (1-D, same length and dtype; float64 or float32
+        without a copy, other numbers or strided views converted to float64 copies).
+        out: None or a tuple of three writeable arrays (each may be its input). Returns (x', y', z')."""
+        x, y, z = _soa_inputs(x, y, z)
+        out = _soa_out(out, (x, y, z))
         f = _lib.imucal_calibration_apply_soa_f32 if x.dtype == np.float32 else _lib.imucal_calibration_apply_soa_f64
         _check(f(self._h, _ptr(x), _ptr(y), _ptr(z), _ptr(out[0]), _ptr(out[1]), _ptr(out[2]), x.shape[0]))
         return out
@@ -517,13 +574,36 @@ class Calibration(_Handle):
         return R.reshape(3, 3), k, b
 
 
+def _soa_inputs(x, y, z):
+    """x, y, z as input arrays of one shape (n,) and one dtype (converted alike)."""
+    src = [_numbers(name, a) for name, a in (("x", x), ("y", y), ("z", z))]
+    for name, a in zip(("x", "y", "z"), src):
+        _shape_check(name, a, "(n,)", a.ndim == 1)
+        if a.shape != src[0].shape or a.dtype != src[0].dtype:
+            raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, src[0].shape, src[0].dtype))
+    conv = [_as_input(name, a, (np.float64, np.float32)) for name, a in zip(("x", "y", "z"), src)]
+    if len({a.dtype for a in conv}) != 1:  # one converted (e.g. strided), another not
+        conv = [np.ascontiguousarray(a, dtype=np.float64) for a in conv]
+    return tuple(conv)
+
+
+def _soa_out(out, xyz):
+    """out: None (three new arrays) or three writeable arrays for the results of x, y, z."""
+    if out is None:
+        return tuple(np.empty_like(a) for a in xyz)
+    if len(out) != 3:
+        raise ValueError("out must be a tuple of three arrays")
+    return tuple(_writeable_out(o, a, "out[%d]" % i, n) for i, (o, a, n) in enumerate(zip(out, xyz, "xyz")))
+
+
 def _calibration_from(getter, h, *args):
     return Calibration(_handle=_new(getter, h, *args))
 
 
 def block_stats(samples):
-    """Per-axis statistics (dict: count, mean, min, max, std, u_a) of (n, 3) float64 samples."""
-    _samples("samples", samples)
+    """Per-axis statistics (dict: count, mean, min, max, std, u_a) of (n, 3) samples (float64;
+    other numbers are converted to a float64 copy)."""
+    samples = _samples("samples", samples)
     st = _BlockStats()
     _check(_lib.imucal_block_stats_compute(_ptr(samples), samples.shape[0], ctypes.byref(st)))
     return st.to_dict()
@@ -577,20 +657,23 @@ def inclination_between(accel_a, accel_b):
 
 
 class RecordingView:
-    """A recording over numpy arrays (not copied by Python; the library copies during a call).
-    t_s: (n,) float64; accel, gyro, mag: (n, 3) float64 (gyro and mag optional)."""
+    """A recording over numpy arrays (C-contiguous float64 ones are not copied by Python; other
+    numbers, e.g. int16 counts, are converted to float64 copies held by the view; the library
+    copies during a call). t_s: (n,); accel, gyro, mag: (n, 3) (gyro and mag optional)."""
 
     def __init__(self, t_s, accel, gyro=None, mag=None):
-        _samples("t_s", t_s, cols=None)
-        _samples("accel", accel)
+        t_s = _samples("t_s", t_s, cols=None)
+        accel = _samples("accel", accel)
         n = t_s.shape[0]
         if accel.shape[0] != n:
             raise ValueError("accel has %d samples, t_s %d" % (accel.shape[0], n))
+        if gyro is not None:
+            gyro = _samples("gyro", gyro)
+        if mag is not None:
+            mag = _samples("mag", mag)
         for name, a in (("gyro", gyro), ("mag", mag)):
-            if a is not None:
-                _samples(name, a)
-                if a.shape[0] != n:
-                    raise ValueError("%s has %d samples, t_s %d" % (name, a.shape[0], n))
+            if a is not None and a.shape[0] != n:
+                raise ValueError("%s has %d samples, t_s %d" % (name, a.shape[0], n))
         self._keep = (t_s, accel, gyro, mag)
         self.view = _RecordingView(count=n, t_s=_ptr(t_s), accel=_ptr(accel),
                                    gyro=_ptr(gyro) if gyro is not None else None,
@@ -682,18 +765,22 @@ class MultiPosition(_Handle):
 
     @classmethod
     def from_means(cls, means, u_a=None, counts=None, **options):
-        """means: (n, 3) float64 pose means; u_a: None or (n, 3) their uncertainties; counts: None or n ints."""
-        _samples("means", means)
+        """means: (n, 3) pose means; u_a: None or (n, 3) their uncertainties (float64; other
+        numbers converted); counts: None or n whole numbers >= 0 (samples per pose)."""
+        means = _samples("means", means)
         n = means.shape[0]
         if u_a is not None:
-            _samples("u_a", u_a)
+            u_a = _samples("u_a", u_a)
             if u_a.shape[0] != n:
                 raise ValueError("u_a has %d rows, means %d" % (u_a.shape[0], n))
         c = None
         if counts is not None:
-            c = np.ascontiguousarray(counts, dtype=np.uintp)
+            c = _numbers("counts", counts)
             if c.shape != (n,):
                 raise ValueError("counts must hold %d counts, not shape %s" % (n, c.shape))
+            if not np.all(np.isfinite(c)) or np.any(c != np.floor(c)) or np.any(c < 0):
+                raise ValueError("counts must be whole numbers >= 0 (samples per pose), not %s" % (c,))
+            c = np.ascontiguousarray(c, dtype=np.uintp)
         o = cls._options(options)
         return cls(_new(_lib.imucal_multi_position_calibrate, _ptr(means), None if u_a is None else _ptr(u_a),
                         None if c is None else c.ctypes.data_as(_psz), n, ctypes.byref(o)))
@@ -726,7 +813,7 @@ class Ellipsoid(_Handle):
     _destroy = _lib.imucal_ellipsoid_destroy
 
     def __init__(self, points, preset=None, **options):
-        _samples("points", points)
+        points = _samples("points", points)
         o = _EllOptions()
         if preset == "magneto":
             _lib.imucal_ellipsoid_options_magneto(ctypes.byref(o), options.pop("reject_sigma", 2.0))
@@ -808,16 +895,16 @@ class PoseMonitor(_Handle):
         return fb.to_dict()
 
     def push_batch(self, t_s, accel, gyro=None):
-        """n samples from arrays (t_s (n,) or None in fixed-rate mode; accel, gyro (n, 3));
-        returns the feedback after the last."""
-        _samples("accel", accel)
+        """n samples from arrays (t_s (n,) or None in fixed-rate mode; accel, gyro (n, 3);
+        float64, other numbers converted to a float64 copy); returns the feedback after the last."""
+        accel = _samples("accel", accel)
         n = accel.shape[0]
         if t_s is not None:
-            _samples("t_s", t_s, cols=None)
+            t_s = _samples("t_s", t_s, cols=None)
             if t_s.shape[0] != n:
                 raise ValueError("t_s has %d samples, accel %d" % (t_s.shape[0], n))
         if gyro is not None:
-            _samples("gyro", gyro)
+            gyro = _samples("gyro", gyro)
             if gyro.shape[0] != n:
                 raise ValueError("gyro has %d samples, accel %d" % (gyro.shape[0], n))
         fb = _Feedback()
@@ -1074,32 +1161,18 @@ def simd_level_best():
 
 
 def _float_array(name, a, shape_text, ndim):
-    if not isinstance(a, np.ndarray):
-        raise ValueError("%s must be a numpy array, not %s" % (name, type(a).__name__))
-    if a.dtype not in (np.dtype(np.float64), np.dtype(np.float32)):
-        raise ValueError("%s has dtype %s; expected float64 or float32" % (name, a.dtype))
-    if a.ndim != ndim:
-        raise ValueError("%s must have shape %s, not %s" % (name, shape_text, a.shape))
-    if not a.flags["C_CONTIGUOUS"]:
-        raise ValueError("%s must be C-contiguous (use np.ascontiguousarray)" % name)
-    return a
+    """An input of `ndim` dimensions: float64/float32 as it is when C-contiguous, any other
+    numbers or layout converted to a float64 copy."""
+    a = _numbers(name, a)
+    _shape_check(name, a, shape_text, a.ndim == ndim)
+    return _as_input(name, a, (np.float64, np.float32))
 
 
-def _out_like(out, a, what="samples"):
-    """out: None (a new array like a) or a C-contiguous array of a's shape and dtype."""
+def _out_like(out, a, what="samples", source=None):
+    """out: None (a new array like a) or a writeable C-contiguous array of a's shape and dtype."""
     if out is None:
         return np.empty_like(a)
-    if not isinstance(out, np.ndarray):
-        raise ValueError("out must be a numpy array, not %s" % type(out).__name__)
-    if out.dtype != a.dtype:
-        raise ValueError("out has dtype %s; %s have %s" % (out.dtype, what, a.dtype))
-    if out.shape != a.shape:
-        raise ValueError("out has shape %s, %s %s" % (out.shape, what, a.shape))
-    if not out.flags["C_CONTIGUOUS"] or not out.flags["WRITEABLE"]:
-        raise ValueError("out must be a writeable C-contiguous array")
-    if out.ctypes.data != a.ctypes.data and np.may_share_memory(out, a):
-        raise ValueError("out overlaps %s without being the same array (only exact in-place is allowed)" % what)
-    return out
+    return _writeable_out(out, a, "out", what, source)
 
 
 class StreamApplier(_Handle):
@@ -1167,19 +1240,20 @@ class StreamApplier(_Handle):
         """Calibrates samples of shape (n, 3), or one sample of shape (3,). out: None (a new
         array) or an array of the same shape and dtype, which may be `samples` (in place).
         Returns out."""
-        if isinstance(samples, np.ndarray) and samples.ndim == 1:
-            _float_array("samples", samples, "(3,) or (n, 3)", 1)
+        source = samples = _numbers("samples", samples)
+        if samples.ndim == 1:
+            samples = _float_array("samples", samples, "(3,) or (n, 3)", 1)
             if samples.shape != (3,):
                 raise ValueError("samples must have shape (3,) or (n, 3), not %s" % (samples.shape,))
-            out = _out_like(out, samples)
+            out = _out_like(out, samples, source=source)
             f = (_lib.imucal_stream_applier_apply_f32 if samples.dtype == np.float32
                  else _lib.imucal_stream_applier_apply_f64)
             _check(f(self._h, sensor, triad, _ptr(samples), _ptr(out)))
             return out
-        _float_array("samples", samples, "(n, 3)", 2)
+        samples = _float_array("samples", samples, "(n, 3)", 2)
         if samples.shape[1] != 3:
             raise ValueError("samples must have shape (n, 3), not %s" % (samples.shape,))
-        out = _out_like(out, samples)
+        out = _out_like(out, samples, source=source)
         f = (_lib.imucal_stream_applier_apply_aos_f32 if samples.dtype == np.float32
              else _lib.imucal_stream_applier_apply_aos_f64)
         _check(f(self._h, sensor, triad, _ptr(samples), _ptr(out), samples.shape[0]))
@@ -1188,15 +1262,8 @@ class StreamApplier(_Handle):
     def apply_soa(self, sensor, triad, x, y, z, out=None):
         """Calibrates separate x, y, z arrays (1-D, same length and dtype). out: None or a tuple
         of three arrays (each may be its input). Returns (x', y', z')."""
-        for name, a in (("x", x), ("y", y), ("z", z)):
-            _float_array(name, a, "(n,)", 1)
-            if a.shape != x.shape or a.dtype != x.dtype:
-                raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, x.shape, x.dtype))
-        if out is None:
-            out = (np.empty_like(x), np.empty_like(y), np.empty_like(z))
-        if len(out) != 3:
-            raise ValueError("out must be a tuple of three arrays")
-        out = tuple(_out_like(o, a, n) for o, a, n in zip(out, (x, y, z), ("x", "y", "z")))
+        x, y, z = _soa_inputs(x, y, z)
+        out = _soa_out(out, (x, y, z))
         f = (_lib.imucal_stream_applier_apply_soa_f32 if x.dtype == np.float32
              else _lib.imucal_stream_applier_apply_soa_f64)
         _check(f(self._h, sensor, triad, _ptr(x), _ptr(y), _ptr(z), _ptr(out[0]), _ptr(out[1]),
@@ -1208,13 +1275,14 @@ class StreamApplier(_Handle):
         columns such as time or temperature are left as they are: in place, or copied into a
         new out). out: None, or an array of the shape and dtype of records (may be records).
         Returns out."""
-        _float_array("records", records, "(n, m)", 2)
+        source = records
+        records = _float_array("records", records, "(n, m)", 2)
         if not 0 <= column <= records.shape[1] - 3:
             raise ValueError("column %d: records of shape %s have no columns %d..%d"
                              % (column, records.shape, column, column + 2))
         if out is None:
             out = records.copy()
-        out = _out_like(out, records, "records")
+        out = _out_like(out, records, "records", source)
         stride = records.strides[0]
         f = (_lib.imucal_stream_applier_apply_strided_f32 if records.dtype == np.float32
              else _lib.imucal_stream_applier_apply_strided_f64)
@@ -1228,11 +1296,12 @@ class StreamApplier(_Handle):
         """Calibrates frames of shape (n_frames, sensor_count, 3): sample j of each frame with
         sensor j's calibration. out: None or an array of the same shape and dtype (may be
         frames). Returns out."""
-        _float_array("frames", frames, "(n_frames, sensor_count, 3)", 3)
+        source = frames
+        frames = _float_array("frames", frames, "(n_frames, sensor_count, 3)", 3)
         n = self.sensor_count
         if frames.shape[1:] != (n, 3):
             raise ValueError("frames must have shape (n_frames, %d, 3), not %s" % (n, frames.shape))
-        out = _out_like(out, frames, "frames")
+        out = _out_like(out, frames, "frames", source)
         f = (_lib.imucal_stream_applier_apply_frames_f32 if frames.dtype == np.float32
              else _lib.imucal_stream_applier_apply_frames_f64)
         _check(f(self._h, triad, _ptr(frames), _ptr(out), frames.shape[0]))

@@ -5,6 +5,9 @@ Run: IMUCAL_C_LIBRARY=.../libimucal_c.so PYTHONPATH=examples/python python3 -m u
 """
 import math
 import os
+import re
+import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -81,12 +84,15 @@ class CalibrationTest(unittest.TestCase):
         np.testing.assert_allclose(np.stack([xf, yf, zf], axis=1), SIX, atol=1e-6)
 
     def test_array_checks_name_the_argument(self):
-        with self.assertRaisesRegex(ValueError, "samples has dtype int64"):
-            self.cal.apply(np.zeros((2, 3), dtype=np.int64))
+        with self.assertRaisesRegex(ValueError, "samples has dtype complex128; expected numbers"):
+            self.cal.apply(np.zeros((2, 3), dtype=np.complex128))
         with self.assertRaisesRegex(ValueError, "samples must have shape"):
             self.cal.apply(np.zeros((3, 2)))
-        with self.assertRaisesRegex(ValueError, "samples must be C-contiguous"):
-            self.cal.apply(np.zeros((3, 6))[:, ::2])
+        with self.assertRaisesRegex(ValueError, "out must be a C-contiguous array"):
+            self.cal.apply(self.raw, out=np.zeros((6, 6))[:, ::2])
+        with self.assertRaisesRegex(ValueError, "out overlaps samples"):
+            buf = np.zeros((7, 3))
+            self.cal.apply(buf[:6], out=buf[1:])
         with self.assertRaisesRegex(ValueError, "out has dtype float32"):
             self.cal.apply(self.raw, out=np.zeros((6, 3), dtype=np.float32))
         with self.assertRaisesRegex(ValueError, "z must have the shape"):
@@ -503,12 +509,14 @@ class StreamApplierTest(unittest.TestCase):
     def test_wrong_arrays_and_indices_raise_with_the_message(self):
         sa = self.make()
         acc = imucal.TRIAD_ACCELEROMETER
-        with self.assertRaisesRegex(ValueError, "samples has dtype int64; expected float64 or float32"):
-            sa.apply(0, acc, np.zeros((2, 3), dtype=np.int64))
+        with self.assertRaisesRegex(ValueError, "samples has dtype bool; expected numbers"):
+            sa.apply(0, acc, np.zeros((2, 3), dtype=bool))
         with self.assertRaisesRegex(ValueError, r"samples must have shape \(n, 3\)"):
             sa.apply(0, acc, np.zeros((3, 2)))
-        with self.assertRaisesRegex(ValueError, "samples must be C-contiguous"):
-            sa.apply(0, acc, np.zeros((3, 6))[:, ::2])
+        with self.assertRaisesRegex(ValueError, "out has dtype int64; samples have float64 "
+                                                r"\(converted from int64\)"):
+            counts = np.zeros((2, 3), dtype=np.int64)
+            sa.apply(0, acc, counts, out=counts)
         with self.assertRaisesRegex(ValueError, "out has dtype float32; samples have float64"):
             sa.apply(0, acc, np.zeros((2, 3)), out=np.zeros((2, 3), dtype=np.float32))
         with self.assertRaisesRegex(ValueError, "out overlaps"):
@@ -534,6 +542,164 @@ class StreamApplierTest(unittest.TestCase):
             sa.apply(0, acc, np.zeros((0, 3)))
         self.assertEqual(e.exception.status_name, "INVALID_ARGUMENT")
         self.assertIn("n is 0", e.exception.message)
+
+
+def _read_only(a):
+    a = np.array(a)
+    a.flags.writeable = False
+    return a
+
+
+class ArrayInputOutputTest(unittest.TestCase):
+    """Issue 14 item 17: outputs must be writeable (the library used to write into read-only
+    arrays: a read-only np.memmap as out= killed the interpreter with SIGSEGV), and inputs of
+    other numeric dtypes or layouts are converted (a copy), not refused."""
+
+    def setUp(self):
+        self.cal = imucal.Calibration(np.linalg.inv(F), B)
+        rng = np.random.default_rng(11)
+        # Raw 16-bit counts of an accelerometer at 4096 counts/g with zero at 0 (int16) and
+        # the same counts as float64.
+        self.counts16 = np.round(4096 * (2 * rng.random((40, 3)) - 1)).astype(np.int16)
+        self.counts = self.counts16.astype(np.float64)
+        self.sa = imucal.StreamApplier(3)
+        for j in range(3):
+            self.sa.set_calibration(j, imucal.TRIAD_ACCELEROMETER, self.cal)
+
+    def test_read_only_out_is_refused_naming_it_and_left_unchanged(self):
+        acc = imucal.TRIAD_ACCELEROMETER
+        x, y, z = (np.ascontiguousarray(self.counts[:, i]) for i in range(3))
+        calls = [
+            ("out", lambda o: self.cal.apply(self.counts, out=o), (40, 3)),
+            ("out[1]", lambda o: self.cal.apply_soa(x, y, z, out=(np.empty(40), o, np.empty(40))), (40,)),
+            ("out", lambda o: self.sa.apply(0, acc, self.counts, out=o), (40, 3)),
+            ("out", lambda o: self.sa.apply(0, acc, self.counts[0], out=o), (3,)),
+            ("out[2]", lambda o: self.sa.apply_soa(0, acc, x, y, z, out=(np.empty(40), np.empty(40), o)), (40,)),
+            ("out", lambda o: self.sa.apply_records(0, acc, self.counts, out=o), (40, 3)),
+            ("out", lambda o: self.sa.apply_frames(acc, self.counts[:39].reshape(13, 3, 3), out=o), (13, 3, 3)),
+        ]
+        for name, call, shape in calls:
+            ro = _read_only(np.full(shape, 7.0))
+            with self.subTest(out=name, shape=shape):
+                with self.assertRaisesRegex(ValueError, r"^%s is read-only" % re.escape(name)):
+                    call(ro)
+                np.testing.assert_array_equal(ro, 7.0)
+
+    def test_read_only_memmap_out_raises_instead_of_crashing(self):
+        # In a child interpreter: before the fix the library wrote into the read-only mapping
+        # and the process died of SIGSEGV.
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "out.f64")
+            np.zeros((1000, 3)).tofile(path)
+            code = (
+                "import numpy as np, imucal\n"
+                "cal = imucal.Calibration(np.eye(3) * 2, [0, 0, 0])\n"
+                "out = np.memmap(%r, dtype=np.float64, mode='r', shape=(1000, 3))\n"
+                "try:\n"
+                "    cal.apply(np.ones((1000, 3)), out=out)\n"
+                "except ValueError as e:\n"
+                "    print('ValueError:', e)\n" % path)
+            r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                               timeout=60, env=os.environ.copy())
+            self.assertEqual(r.returncode, 0, "child exited with %d: %s" % (r.returncode, r.stderr))
+            self.assertIn("ValueError: out is read-only", r.stdout)
+            np.testing.assert_array_equal(np.fromfile(path), 0.0)
+
+    def test_read_only_inputs_are_fine(self):
+        ro = _read_only(self.counts)
+        np.testing.assert_array_equal(self.cal.apply(ro), self.cal.apply(self.counts))
+        np.testing.assert_array_equal(self.sa.apply(0, imucal.TRIAD_ACCELEROMETER, ro),
+                                      self.sa.apply(0, imucal.TRIAD_ACCELEROMETER, self.counts))
+
+    def test_integer_counts_and_strided_views_are_converted(self):
+        want = self.cal.apply(self.counts)
+        wide = np.zeros((40, 6))
+        wide[:, ::2] = self.counts
+        inputs = {
+            "int16": self.counts16, "int32": self.counts16.astype(np.int32),
+            "uint16 zero at 32768": None, "big-endian float64": self.counts.astype(">f8"),
+            "strided view": wide[:, ::2], "Fortran order": np.asfortranarray(self.counts),
+            "list": self.counts.tolist(),
+        }
+        offset = (self.counts16.astype(np.int32) + 32768).astype(np.uint16)
+        for label, a in inputs.items():
+            with self.subTest(input=label):
+                if a is None:  # unsigned counts: the calibration's bias carries the zero
+                    cal = imucal.Calibration(np.linalg.inv(F), B + 32768)
+                    got = cal.apply(offset)
+                else:
+                    got = self.cal.apply(a)
+                self.assertEqual(got.dtype, np.float64)
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+                if a is not None:
+                    sa = self.sa.apply(1, imucal.TRIAD_ACCELEROMETER, a)
+                    self.assertEqual(sa.dtype, np.float64)
+                    np.testing.assert_allclose(sa, want, rtol=1e-12, atol=1e-9)
+        # A strided float32 view stays float32 (a contiguous float32 copy).
+        f32 = np.zeros((40, 6), dtype=np.float32)
+        f32[:, ::2] = self.counts
+        got = self.cal.apply(f32[:, ::2])
+        self.assertEqual(got.dtype, np.float32)
+        np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-3)
+        # Separate axes as int16 and as strided columns.
+        ox, oy, oz = self.cal.apply_soa(*(self.counts16[:, i] for i in range(3)))
+        np.testing.assert_allclose(np.stack([ox, oy, oz], axis=1), want, atol=1e-9)
+        sx, sy, sz = self.sa.apply_soa(2, imucal.TRIAD_ACCELEROMETER,
+                                       *(self.counts[:, i] for i in range(3)))
+        np.testing.assert_allclose(np.stack([sx, sy, sz], axis=1), want, rtol=1e-12, atol=1e-9)
+        # Records with a time column, int32; frames of 3 sensors, int16.
+        rec = np.concatenate([np.arange(40)[:, None], self.counts16], axis=1).astype(np.int32)
+        out = self.sa.apply_records(0, imucal.TRIAD_ACCELEROMETER, rec, column=1)
+        np.testing.assert_array_equal(out[:, 0], np.arange(40))
+        np.testing.assert_allclose(out[:, 1:], want, rtol=1e-12, atol=1e-9)
+        frames = self.counts16[:39].reshape(13, 3, 3)
+        np.testing.assert_allclose(self.sa.apply_frames(imucal.TRIAD_ACCELEROMETER, frames),
+                                   want[:39].reshape(13, 3, 3), rtol=1e-12, atol=1e-9)
+        # The caller's arrays are not touched by a conversion.
+        np.testing.assert_array_equal(self.counts16.astype(np.float64), self.counts)
+
+    def test_methods_take_integer_counts(self):
+        # Counts of the simulated sensor at 4065 counts/g (int32, int16): the same results as
+        # the same numbers in float64.
+        k = 4065
+        means = np.array([reading(u) for u in fourteen_directions()])
+        m32 = np.round(k * means).astype(np.int32)
+        mp = imucal.MultiPosition.from_means(m32)
+        np.testing.assert_array_equal(mp.calibration().S,
+                                      imucal.MultiPosition.from_means(m32.astype(float)).calibration().S)
+        np.testing.assert_allclose(mp.calibration().b, k * B, atol=1.0)
+        stats = imucal.block_stats(self.counts16)
+        np.testing.assert_allclose(stats["mean"], self.counts.mean(axis=0), rtol=1e-12)
+        t, a, _ = recording(SIX)
+        counts = np.round(k * a).astype(np.int16)
+        t_strided = np.repeat(t, 2)[::2]
+        det = imucal.StillDetection(imucal.RecordingView(t_strided, counts))
+        ref = imucal.StillDetection(imucal.RecordingView(t, counts.astype(np.float64)))
+        self.assertEqual(det.summary["interval_count"], 6)
+        self.assertEqual([(iv["begin"], iv["end"]) for iv in det.intervals],
+                         [(iv["begin"], iv["end"]) for iv in ref.intervals])
+        for iv, rv in zip(det.intervals, ref.intervals):
+            np.testing.assert_array_equal(iv["accel_mean"], rv["accel_mean"])
+        fbs = []
+        for acc in (counts[:300], counts[:300].astype(np.float64)):
+            mon = imucal.PoseMonitor(units=(k, 131.0))
+            fbs.append(mon.push_batch(t_strided[:300], acc))
+        np.testing.assert_array_equal(fbs[0]["accel_mean"], fbs[1]["accel_mean"])
+        self.assertEqual(fbs[0]["window_samples"], fbs[1]["window_samples"])
+        with self.assertRaisesRegex(ValueError, r"counts must be whole numbers >= 0"):
+            imucal.MultiPosition.from_means(means, counts=[300] * 13 + [-1])
+        with self.assertRaisesRegex(ValueError, r"counts must be whole numbers >= 0"):
+            imucal.MultiPosition.from_means(means, counts=[300.5] * 14)
+
+    def test_not_numbers_are_refused_naming_the_argument(self):
+        with self.assertRaisesRegex(ValueError, "^points has dtype <U1; expected numbers"):
+            imucal.Ellipsoid(np.array([["a", "b", "c"]] * 20))
+        with self.assertRaisesRegex(ValueError, "^accel has dtype bool"):
+            imucal.tilt([True, False, True])
+        with self.assertRaisesRegex(ValueError, "^means is not an array of numbers"):
+            imucal.MultiPosition.from_means([[1, 2, 3], [1, 2]])
+        with self.assertRaisesRegex(ValueError, "^x has dtype complex128"):
+            self.cal.apply_soa(np.zeros(3, complex), np.zeros(3), np.zeros(3))
 
 
 if __name__ == "__main__":
