@@ -39,10 +39,15 @@ void add_session_options(CLI::App* cmd, SessionOptions& o) {
   cmd->add_option("--record", o.record_path,
                   "CSV file receiving every good sample, raw and calibrated");
   cmd->add_option("--max-samples", o.max_samples, "stop after this many samples (0: no limit)");
-  cmd->add_option("--max-seconds", o.max_seconds, "stop after this many seconds (0: no limit)");
+  // Range checks (in words, naming the option) are Session::create's: -1, nan or inf would
+  // otherwise mean "no limit" and run forever.
+  cmd->add_option("--max-seconds", o.max_seconds,
+                  "stop after this many seconds (0: no limit; a finite number >= 0)");
   cmd->add_option("--status-interval", o.status_interval_s,
                   "seconds between live status blocks (0: none)")
       ->capture_default_str();
+  cmd->add_flag("--json", o.json,
+                "print the summary as one JSON object on stdout (no live status blocks)");
 }
 
 std::unique_ptr<Session> make_session(const SessionOptions& o) {

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "imucal/calibration_io.hpp"
 
 namespace imucal::ble_app {
@@ -56,8 +58,21 @@ Session::~Session() {
   if (csv_) std::fclose(csv_);
 }
 
+static Status check_seconds_option(const char* option, double value, const char* zero_means) {
+  if (std::isfinite(value) && value >= 0.0) return Status::success();
+  return make_error(ErrorCode::invalid_argument,
+                    std::string(option) + ": " + fmt("%g", value) +
+                        " is not a duration: expected 0 (" + zero_means +
+                        ") or a positive, finite number of seconds");
+}
+
 Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::ostream& out,
                                                  std::ostream& err) {
+  if (auto st = check_seconds_option("--max-seconds", o.max_seconds, "no limit"); !st)
+    return st.error();
+  if (auto st = check_seconds_option("--status-interval", o.status_interval_s, "no status blocks");
+      !st)
+    return st.error();
   std::unique_ptr<Session> s(new Session(o, out, err));
   if (o.calibration_input != "g" && o.calibration_input != "counts")
     return make_error(ErrorCode::invalid_argument, "--calibration-input: '" + o.calibration_input +
@@ -175,6 +190,15 @@ void Session::handle(const ble::DecodedPacket& p) {
     note(std::to_string(p.lost_before) + " samples lost before packet " +
          std::to_string(st.received) + " (sequence " + std::to_string(p.seq) + ", expected " +
          std::to_string(p.expected_seq) + ")");
+  if (p.counter_fault)
+    note("sequence counter fault at packet " + std::to_string(st.received) + ": sequence " +
+         std::to_string(p.seq) + ", expected " + std::to_string(p.expected_seq) +
+         " (the counter claims " + std::to_string(p.counter_claimed_lost) +
+         " lost samples), but the device clock shows " +
+         (p.lost_before == 0 ? std::string("no gap")
+                             : std::to_string(p.lost_before) + " missing samples") +
+         ": counted as " + std::to_string(p.lost_before) + " lost; continuing from sequence " +
+         std::to_string(p.seq));
   if (p.restarted)
     note("the sensor restarted its stream at packet " + std::to_string(st.received) +
          " (sequence " + std::to_string(p.seq) + ")");
@@ -221,7 +245,7 @@ void Session::handle(const ble::DecodedPacket& p) {
 }
 
 void Session::tick() {
-  if (opt_.status_interval_s <= 0.0) return;
+  if (opt_.json || opt_.status_interval_s <= 0.0) return;
   const auto now = std::chrono::steady_clock::now();
   if (std::chrono::duration<double>(now - last_status_).count() < opt_.status_interval_s) return;
   last_status_ = now;
@@ -280,6 +304,10 @@ void Session::print_status() {
 
 void Session::print_summary(const std::string& reason) {
   if (csv_) std::fflush(csv_);
+  if (opt_.json) {
+    print_json_summary(reason);
+    return;
+  }
   if (opt_.status_interval_s > 0.0) print_status();  // the final state, then the summary
   const auto& st = decoder_.stats();
   out_ << "summary (" << reason << "):\n";
@@ -289,6 +317,12 @@ void Session::print_summary(const std::string& reason) {
     out_ << " (device rate " << fmt("%.1f", 1e6 / decoder_.sample_period_us()) << " Hz)";
   out_ << "\n";
   out_ << "  lost samples: " << st.lost_samples << " in " << st.gaps << " gaps\n";
+  out_ << "  counter faults: " << st.counter_faults;
+  if (st.counter_faults > 0)
+    out_ << " (sequence jumps the device clock contradicts, claiming "
+         << st.counter_claimed_lost
+         << " lost samples; not counted as lost, the clock's count is used)";
+  out_ << "\n";
   out_ << "  rejected packets: " << st.rejected();
   if (st.rejected() > 0) {
     std::string sep = " (";
@@ -310,6 +344,43 @@ void Session::print_summary(const std::string& reason) {
          << fmt("%.2f", fb.angle_rad() * kDegPerRad) << " deg from the target, "
          << (fb.placed_ok() ? "placed OK" : (fb.still ? "still, not OK" : "not still")) << "\n";
   out_ << std::flush;
+}
+
+void Session::print_json_summary(const std::string& reason) {
+  const auto& st = decoder_.stats();
+  nlohmann::json rejected = nlohmann::json::object();
+  for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
+    rejected[ble::to_string(static_cast<ble::DecodeErrorKind>(k))] = st.errors[k];
+  nlohmann::json j{
+      {"reason", reason},
+      {"seconds", elapsed_s()},
+      {"packets", {{"received", st.received}, {"accepted", st.accepted}}},
+      {"samples", st.samples},
+      {"device_rate_hz", decoder_.sample_period_us() > 0.0
+                             ? nlohmann::json(1e6 / decoder_.sample_period_us())
+                             : nlohmann::json(nullptr)},
+      {"lost_samples", st.lost_samples},
+      {"gaps", st.gaps},
+      {"counter_faults", st.counter_faults},
+      {"counter_claimed_lost_samples", st.counter_claimed_lost},
+      {"rejected_packets", st.rejected()},
+      {"rejected", rejected},
+      {"restarts", st.restarts},
+      {"reconnects", reconnects_},
+      {"clock_wraps", st.timestamp_wraps},
+      {"recorded", csv_ ? nlohmann::json{{"path", opt_.record_path}, {"samples", rows_}}
+                        : nlohmann::json(nullptr)}};
+  const PoseFeedback& fb = monitor_->feedback();
+  if (fb.valid()) {
+    const Vec3 up = fb.up();
+    j["last_pose"] = {{"up", {up.x(), up.y(), up.z()}},
+                      {"angle_deg", fb.angle_rad() * kDegPerRad},
+                      {"still", fb.still},
+                      {"placed_ok", fb.placed_ok()}};
+  } else {
+    j["last_pose"] = nullptr;
+  }
+  out_ << j.dump(2) << "\n" << std::flush;
 }
 
 }  // namespace imucal::ble_app

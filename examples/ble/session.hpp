@@ -33,6 +33,7 @@ struct SessionOptions {
   std::uint64_t max_samples = 0;       ///< stop after this many good samples (0 = no limit)
   double max_seconds = 0.0;            ///< stop after this long (0 = no limit)
   double status_interval_s = 1.0;      ///< period of the live status block (0 = never)
+  bool json = false;                   ///< summary as one JSON object on stdout, no status blocks
 };
 
 /// The unit up vector of "+x", "-y", "z", ...; an error naming --target otherwise.
@@ -41,7 +42,8 @@ Result<Vec3> parse_target(const std::string& s);
 /// One sensor's stream: decoder, calibration, pose monitor, CSV recorder.
 class Session {
  public:
-  /// Loads the calibration, creates the pose monitor and the CSV file.
+  /// Checks the options (an error naming the option and its range in words), loads the
+  /// calibration, creates the pose monitor and the CSV file.
   static Result<std::unique_ptr<Session>> create(const SessionOptions& o, std::ostream& out,
                                                  std::ostream& err);
   ~Session();
@@ -72,6 +74,7 @@ class Session {
   void handle(const ble::DecodedPacket& p);
   void report_error(const Status& st, ble::DecodeErrorKind kind);
   void print_status();
+  void print_json_summary(const std::string& reason);
   double elapsed_s() const;
 
   SessionOptions opt_;

@@ -17,8 +17,11 @@ def sample(i):
     return t, acc, gyr, -1200 + i % 4
 
 
-def packet(first, n, flags=0, afs=0, gfs=0, version=1):
-    out = HEADER.pack(version, flags, first & 0xFFFF, afs, gfs, n, 0)
+def packet(first, n, flags=0, afs=0, gfs=0, version=1, seq=None):
+    """Samples first..first+n-1; `seq` overrides the header's sequence number (a board
+    whose counter is wrong), the device times stay those of the samples."""
+    seq = first if seq is None else seq
+    out = HEADER.pack(version, flags, seq & 0xFFFF, afs, gfs, n, 0)
     for i in range(first, first + n):
         t, a, g, temp = sample(i)
         out += SAMPLE.pack(t, *a, *g, temp)

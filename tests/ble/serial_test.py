@@ -132,5 +132,53 @@ report(r.returncode == 1 and "--target: 'up' is not an axis" in r.stderr, "bad t
 os.close(master)
 os.close(slave)
 
+# --- 4: a board that skips its counter (issue 14 item 16): the device clock runs on, so the
+# jumps are counter faults, not lost samples; the --json summary says so too.
+import json  # noqa: E402
+master, slave, dev = pty_pair()
+proc = subprocess.Popen([exe, "serial", "--device", dev, "--record", "skip.csv", "--json",
+                         "--calibration", "cal.json",
+                         "--max-samples", "15"],
+                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+frames = serial_frame(packet(0, 3, FLAG_START)) + serial_frame(packet(3, 3))
+frames += serial_frame(packet(6, 3, seq=20006))           # the counter jumps by 20000
+frames += serial_frame(packet(9, 3, seq=20009))
+frames += serial_frame(packet(12, 3, seq=20011))          # and steps back by one
+os.write(master, frames)
+try:
+    out, err = proc.communicate(timeout=20)
+except subprocess.TimeoutExpired:
+    proc.kill()
+    out, err = proc.communicate()
+try:
+    summary = json.loads(out)
+except ValueError:
+    summary = {}
+report(proc.returncode == 0 and summary.get("samples") == 15 and
+       summary.get("lost_samples") == 0 and summary.get("gaps") == 0 and
+       summary.get("counter_faults") == 2 and
+       summary.get("counter_claimed_lost_samples") == 20000 + 65535,
+       "counter jumps the clock contradicts are counter faults, not lost samples (--json)",
+       f"exit {proc.returncode}\n{out}{err}")
+report("sequence counter fault at packet 3: sequence 20006, expected 6 (the counter claims 20000 "
+       "lost samples), but the device clock shows no gap: counted as 0 lost" in err and
+       "expected 20012 (the counter claims 65535 lost samples)" in err and
+       "lost before packet" not in err,
+       "the counter fault is reported, no lost samples", err)
+report("tilt [" not in out and "stream " not in out, "--json prints no status blocks", out)
+check_csv("skip.csv", list(range(15)), report, "CSV of the skipping board")
+os.close(master)
+os.close(slave)
+
+# --- 5: --max-seconds and --status-interval out of range are refused, in words
+for opt, val in (("--max-seconds", "-1"), ("--max-seconds", "nan"), ("--max-seconds", "inf"),
+                 ("--status-interval", "-0.5")):
+    r = subprocess.run([exe, "serial", "--device", "cal.json", opt, val], capture_output=True,
+                       text=True, timeout=20)
+    report(r.returncode == 1 and (opt + ": ") in r.stderr and "is not a duration" in r.stderr and
+           "positive, finite number of seconds" in r.stderr and "cannot open" not in r.stderr and
+           "serial device" not in r.stderr,
+           f"{opt} {val} is refused with the range in words", f"exit {r.returncode}\n{r.stderr}")
+
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

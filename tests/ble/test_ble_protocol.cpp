@@ -223,6 +223,76 @@ TEST(BleProtocol, LongDropoutIsResolvedByTheClock) {
   EXPECT_EQ(d.stats().lost_samples, lost);
 }
 
+// Issue 14 item 16: a board that skipped its counter. The device clock runs on without a
+// gap, so the sequence jump is a counter fault, not lost samples; a jump of a few samples
+// less than 65536 (the counter stepping back by one, repeated) once made 1.3 million
+// "lost" samples of a 3 s run.
+TEST(BleProtocol, SequenceJumpTheClockContradictsIsACounterFault) {
+  PacketDecoder d;
+  DecodedPacket p;
+  ASSERT_TRUE(feed(d, packet(0, ramp(3, 0, 1000), kFlagStreamStart), p).ok());
+  ASSERT_TRUE(feed(d, packet(3, ramp(3, 3000, 1000)), p).ok());
+  // The counter jumps by 20000, the clock shows the next sample one period later.
+  ASSERT_TRUE(feed(d, packet(20006, ramp(3, 6000, 1000)), p).ok());
+  EXPECT_TRUE(p.counter_fault);
+  EXPECT_EQ(p.lost_before, 0u);
+  EXPECT_EQ(p.counter_claimed_lost, 20000u);
+  EXPECT_EQ(p.expected_seq, 6);
+  EXPECT_EQ(p.samples[0].index, 6u);  // the index follows the clock
+  // The counter is resynchronised: the next packet continues from the new number.
+  ASSERT_TRUE(feed(d, packet(20009, ramp(3, 9000, 1000)), p).ok());
+  EXPECT_FALSE(p.counter_fault);
+  EXPECT_EQ(p.lost_before, 0u);
+  EXPECT_EQ(p.samples[0].index, 9u);
+  // The counter steps back by one (65535 "lost" at face value), 20 times in about 3 s at 1 kHz.
+  std::uint16_t seq = 20012;
+  std::uint32_t t = 12000;
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_TRUE(feed(d, packet(static_cast<std::uint16_t>(seq - 1), ramp(3, t, 1000)), p).ok());
+    EXPECT_TRUE(p.counter_fault) << k;
+    EXPECT_EQ(p.lost_before, 0u) << k;
+    EXPECT_EQ(p.counter_claimed_lost, 65535u) << k;
+    seq = static_cast<std::uint16_t>(seq - 1 + 3);
+    t += 3000;
+    for (int j = 0; j < 50; ++j, seq = static_cast<std::uint16_t>(seq + 3), t += 3000)
+      ASSERT_TRUE(feed(d, packet(seq, ramp(3, t, 1000)), p).ok());
+  }
+  EXPECT_EQ(d.stats().lost_samples, 0u);
+  EXPECT_EQ(d.stats().gaps, 0u);
+  EXPECT_EQ(d.stats().counter_faults, 21u);
+  EXPECT_EQ(d.stats().counter_claimed_lost, 20000u + 20u * 65535u);
+  EXPECT_EQ(d.stats().samples, 4u * 3u + 20u * 51u * 3u);
+  EXPECT_GE(static_cast<double>(t) * 1e-6, 2.5);  // a run of about 3 s
+  EXPECT_DOUBLE_EQ(d.sample_period_us(), 1000.0);
+}
+
+// A real loss the counter under-states is counted from the clock; a real loss it states
+// within the tolerance is no fault, and a contiguous counter is taken as it is.
+TEST(BleProtocol, CounterGapIsCheckedAgainstTheClockBothWays) {
+  PacketDecoder d;
+  DecodedPacket p;
+  ASSERT_TRUE(feed(d, packet(0, ramp(10, 0, 1000)), p).ok());
+  // 100 samples lost by the clock (the first arrives 101 periods after the last), the
+  // counter claims 5: a counter fault, 100 lost.
+  ASSERT_TRUE(feed(d, packet(15, ramp(3, 9000 + 101000, 1000)), p).ok());
+  EXPECT_TRUE(p.counter_fault);
+  EXPECT_EQ(p.lost_before, 100u);
+  EXPECT_EQ(p.counter_claimed_lost, 5u);
+  EXPECT_EQ(p.samples[0].index, 110u);
+  EXPECT_EQ(d.stats().lost_samples, 100u);
+  EXPECT_EQ(d.stats().gaps, 1u);
+  // 400 lost by both, with 1 % jitter on the clock (4 samples, within 2 + 5 %): no fault.
+  ASSERT_TRUE(feed(d, packet(18 + 400, ramp(3, 112000 + 405000, 1000)), p).ok());
+  EXPECT_FALSE(p.counter_fault);
+  EXPECT_EQ(p.lost_before, 400u);
+  EXPECT_EQ(d.stats().counter_faults, 1u);
+  // A jump of 3 samples where the clock shows 10 is beyond 2 + 5 % of 10: a fault.
+  ASSERT_TRUE(feed(d, packet(421 + 3, ramp(3, 519000 + 11000, 1000)), p).ok());
+  EXPECT_TRUE(p.counter_fault);
+  EXPECT_EQ(p.lost_before, 10u);
+  EXPECT_EQ(p.counter_claimed_lost, 3u);
+}
+
 TEST(BleProtocol, TimestampWrapAroundIsUnwrapped) {
   PacketDecoder d;
   DecodedPacket p;

@@ -204,6 +204,8 @@ Status PacketDecoder::decode(const std::uint8_t* d, std::size_t n, DecodedPacket
   std::int64_t t64 = 0;
   std::uint64_t wraps = 0;
   bool restarted = false;
+  bool counter_fault = false;
+  std::uint64_t claimed = 0;
   if (!started_) {
     index = seq;
     t64 = t_first;
@@ -220,6 +222,15 @@ Status PacketDecoder::decode(const std::uint8_t* d, std::size_t n, DecodedPacket
       if (est > static_cast<double>(lost) + 32768.0)
         lost += 65536u * static_cast<std::uint64_t>(
                              std::llround((est - static_cast<double>(lost)) / 65536.0));
+      // A gap the clock contradicts is the counter's fault, not lost samples:
+      // the clock's count is taken.
+      const double clock_lost = std::max(est, 0.0);
+      if (lost > 0 && std::fabs(static_cast<double>(lost) - clock_lost) >
+                          kCounterToleranceSamples + kCounterToleranceFraction * clock_lost) {
+        counter_fault = true;
+        claimed = lost;
+        lost = static_cast<std::uint64_t>(std::llround(clock_lost));
+      }
     }
     index = next_index_ + lost;
     t64 = last_t64_ + step;
@@ -260,6 +271,8 @@ Status PacketDecoder::decode(const std::uint8_t* d, std::size_t n, DecodedPacket
   out.lost_before = lost;
   out.expected_seq = next_seq_;
   out.restarted = restarted;
+  out.counter_fault = counter_fault;
+  out.counter_claimed_lost = claimed;
   out.count = count;
 
   started_ = true;
@@ -274,6 +287,10 @@ Status PacketDecoder::decode(const std::uint8_t* d, std::size_t n, DecodedPacket
   stats_.lost_samples += lost;
   if (lost > 0) ++stats_.gaps;
   if (restarted) ++stats_.restarts;
+  if (counter_fault) {
+    ++stats_.counter_faults;
+    stats_.counter_claimed_lost += claimed;
+  }
   stats_.timestamp_wraps += wraps;
   return Status::success();
 }

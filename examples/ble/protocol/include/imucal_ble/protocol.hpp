@@ -151,11 +151,20 @@ struct DecodedPacket {
   AccelRange accel_range = AccelRange::g2;  ///< the header's accelerometer range
   GyroRange gyro_range = GyroRange::dps250; ///< the header's gyroscope range
   /// Samples lost between the previous accepted packet and this one (from
-  /// the sequence gap; 0 for the first packet and after a stream start).
+  /// the sequence gap, or from the device clock on a counter fault; 0 for
+  /// the first packet and after a stream start).
   std::uint64_t lost_before = 0;
   /// The sequence number this packet should have had (meaningful when
-  /// `lost_before > 0`).
+  /// `lost_before > 0` or `counter_fault`).
   std::uint16_t expected_seq = 0;
+  /// The sequence number jumped where the device clock shows no such gap (a
+  /// counter fault of the board, not lost samples): `lost_before` is then the
+  /// clock's count of missing samples and `counter_claimed_lost` what the
+  /// sequence number alone said.
+  bool counter_fault = false;
+  /// On a counter fault, the samples the sequence jump alone would have
+  /// meant lost (0 otherwise).
+  std::uint64_t counter_claimed_lost = 0;
   /// The device restarted its stream (kFlagStreamStart on a packet that is
   /// not the first).
   bool restarted = false;
@@ -168,8 +177,16 @@ struct DecoderStats {
   std::uint64_t received = 0;       ///< packets given to the decoder (accepted or not)
   std::uint64_t accepted = 0;       ///< packets decoded
   std::uint64_t samples = 0;        ///< samples decoded
-  std::uint64_t lost_samples = 0;   ///< samples missing from sequence gaps
+  /// Samples missing from sequence gaps (the device clock's count where it
+  /// contradicts the sequence number: see counter_faults).
+  std::uint64_t lost_samples = 0;
   std::uint64_t gaps = 0;           ///< sequence gaps (packets with lost_before > 0)
+  /// Sequence jumps the device clock contradicts (packets with counter_fault);
+  /// their claimed samples are not in lost_samples.
+  std::uint64_t counter_faults = 0;
+  /// Samples the counter faults claimed lost, summed (what lost_samples would
+  /// have been increased by on the sequence number alone).
+  std::uint64_t counter_claimed_lost = 0;
   std::uint64_t restarts = 0;       ///< stream restarts after the first packet
   std::uint64_t timestamp_wraps = 0;///< wrap-arounds of the 32-bit device clock
   /// Rejected packets by kind, indexed by DecodeErrorKind.
@@ -191,7 +208,16 @@ struct DecoderStats {
 /// `stats().lost_samples` — a rejected packet's samples are therefore counted
 /// as lost too. When the sample period is known (from earlier packets) the
 /// device times resolve a gap of more than 65535 samples (a long dropout) to
-/// the multiple of 2^16 that matches the elapsed time.
+/// the multiple of 2^16 that matches the elapsed time, and every gap is
+/// cross-checked with them: a sequence jump of g samples where the device
+/// clock shows e missing samples (the time since the last sample over the
+/// period, less one) with |g - e| above kCounterToleranceSamples +
+/// kCounterToleranceFraction * e is a **counter fault** (a board that skipped
+/// or reset its counter): the packet is accepted with `lost_before` = round(e)
+/// from the clock, `counter_fault` set, and counted in
+/// `stats().counter_faults`, not as g lost samples. A contiguous sequence
+/// (g = 0) is taken as it is, and before the period is known (a first packet
+/// of one sample) a gap cannot be checked.
 ///
 /// **Time.** The 32-bit µs device clock is unwrapped to 64 bits sample by
 /// sample (a wrap is a step forward across 2^32). A step of zero or
@@ -211,6 +237,12 @@ class PacketDecoder {
   /// Consecutive out-of-order packets after which the decoder resynchronises
   /// (the last one is accepted as a stream start).
   static constexpr int kResyncAfterOutOfOrder = 3;
+  /// Samples by which a sequence gap may differ from the device clock's count
+  /// before it is a counter fault (sampling jitter).
+  static constexpr double kCounterToleranceSamples = 2.0;
+  /// Further tolerance, as a fraction of the clock's count (the error of the
+  /// estimated period over a long dropout).
+  static constexpr double kCounterToleranceFraction = 0.05;
 
   /// Decodes one packet.
   /// @param data the packet bytes
