@@ -7,6 +7,7 @@
 
 #include "imucal/detail/numeric.hpp"
 #include "imucal/procedure.hpp"
+#include "imucal/quality.hpp"
 
 namespace imucal {
 
@@ -172,9 +173,9 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
       return make_error(
           ErrorCode::degenerate,
           std::string(fn) + "pose " + kPoseNames[j] + ": bias-free reading magnitude " +
-              fmt_num(mag) + " is far from gravity " + fmt_num(g_in) + " (allowed +-" +
-              fmt_num(100.0 * opt.magnitude_tolerance) +
-              " %): was the sensor still, are the units right (see input_gravity)?");
+              fmt_num(mag) + " is far from the gravity in the input's units " + fmt_num(g_in) +
+              " (allowed +-" + fmt_num(100.0 * opt.magnitude_tolerance) +
+              " %): was the sensor still, are the units right?" + counts_per_g_hint(mag));
   }
   // 2. The three poses must point in distinct directions.
   for (int j = 0; j < 3; ++j) {

@@ -316,11 +316,13 @@ Result<Start> algebraic_start(const std::vector<Vec3>& m, double g) {
 }
 
 /// Greedy count of distinct directions (each new direction farther than
-/// min_deg from every earlier representative).
+/// min_deg from every earlier representative). A zero vector has no
+/// direction and is not counted.
 std::size_t count_distinct(const std::vector<Vec3>& m, double min_deg) {
   std::vector<Vec3> reps;
   const double cos_min = std::cos(min_deg * kRadPerDeg);
   for (const Vec3& a : m) {
+    if (!(a.norm() > 0.0)) continue;
     const Vec3 u = a.normalized();
     bool seen = false;
     for (const Vec3& r : reps) {
@@ -375,17 +377,34 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
     if (m[i].squaredNorm() == 0.0)
       return fail(ErrorCode::invalid_argument, "pose " + std::to_string(i) + ": mean is zero");
   }
-  const std::size_t distinct = count_distinct(m, opt.min_distinct_deg);
+  const double g = opt.gravity;
+  auto start = algebraic_start(m, g);
+  // The pose directions are those of the readings seen from the sensor's
+  // zero, not from the origin of the raw units: a raw zero offset of several
+  // g (unsigned counts, zero at 32768) makes every raw reading point nearly
+  // the same way from the origin. With the algebraic start they are its
+  // calibrated directions S0 (m_i - b0); when no ellipsoid fits (too few
+  // distinct poses, a plane), the directions from the centroid of the means.
+  std::vector<Vec3> dirs(N);
+  if (start) {
+    const Mat3 S0 = s_of(start->theta);
+    const Vec3 b0 = start->theta.head<3>();
+    for (std::size_t i = 0; i < N; ++i) dirs[i] = S0 * (m[i] - b0);
+  } else {
+    Vec3 c = Vec3::Zero();
+    for (const Vec3& a : m) c += a;
+    c /= static_cast<double>(N);
+    for (std::size_t i = 0; i < N; ++i) dirs[i] = m[i] - c;
+  }
+  const std::size_t distinct = count_distinct(dirs, opt.min_distinct_deg);
   if (distinct < kMultiPositionMinPoses)
     return fail(ErrorCode::degenerate,
                 "the " + std::to_string(N) + " poses point in only " + std::to_string(distinct) +
                     " distinct directions (closer than " + fmt_num(opt.min_distinct_deg, 3) +
-                    " deg count as one), need at least " +
-                    std::to_string(kMultiPositionMinPoses) +
+                    " deg count as one, seen from the " +
+                    (start ? "fitted zero of the sensor" : "centre of the pose means") +
+                    "), need at least " + std::to_string(kMultiPositionMinPoses) +
                     ": turn the sensor to more orientations");
-
-  const double g = opt.gravity;
-  auto start = algebraic_start(m, g);
   if (!start) return start.error();
   MultiPositionVector th = start->theta;
 

@@ -1,5 +1,6 @@
 #include "imucal/procedure.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <sstream>
 
@@ -10,18 +11,44 @@ namespace imucal {
 
 namespace {
 
-std::string describe_intervals(const StillDetection& d) {
+std::string describe_intervals(const StillDetection& d, const Vec3& zero) {
   std::ostringstream os;
   os.precision(4);
   for (std::size_t i = 0; i < d.intervals.size(); ++i) {
     const auto& iv = d.intervals[i];
-    os << (i ? ", " : "") << canonical_pose_name(iv.accel_mean) << " (" << iv.t_begin_s
+    os << (i ? ", " : "") << canonical_pose_name(iv.accel_mean - zero) << " (" << iv.t_begin_s
        << "-" << iv.t_end_s << " s)";
   }
   return os.str();
 }
 
 }  // namespace
+
+Status check_segments_disjoint(const std::vector<SampleRange>& segments, const char* what,
+                               const char* (*pose_name)(int)) {
+  for (std::size_t j = 0; j < segments.size(); ++j) {
+    for (std::size_t k = j + 1; k < segments.size(); ++k) {
+      const SampleRange& a = segments[j];
+      const SampleRange& b = segments[k];
+      const std::size_t lo = std::max(a.first, b.first), hi = std::min(a.second, b.second);
+      if (lo >= hi) continue;
+      const auto name = [&](std::size_t i) {
+        const SampleRange& r = segments[i];
+        std::string s = "segment " + std::to_string(i + 1);
+        if (pose_name) s += std::string(" (") + pose_name(static_cast<int>(i)) + ")";
+        return s + " [" + std::to_string(r.first) + ", " + std::to_string(r.second) + ")";
+      };
+      const std::string how =
+          a == b ? " are identical"
+                 : " overlap in samples [" + std::to_string(lo) + ", " + std::to_string(hi) + ")";
+      return make_error(ErrorCode::invalid_argument,
+                        std::string(what) + ": " + name(j) + " and " + name(k) + how +
+                            ": each pose needs its own samples (one segment per pose, in the "
+                            "order of the poses)");
+    }
+  }
+  return {};
+}
 
 std::string canonical_pose_name(const Vec3& a) {
   std::string s = to_string(nearest_canonical_pose(a));  // "+x up"
@@ -49,6 +76,9 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
                               " samples");
       out.segments[j] = opt.segments[j];
     }
+    if (auto st = check_segments_disjoint(opt.segments, "table procedure", gram_schmidt_pose_name);
+        !st)
+      return st.error();
   } else {
     auto det = detect_still(rec, opt.still);
     if (!det) return det.error();
@@ -58,8 +88,11 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
       SampleRange longest;
     };
     std::vector<Pose> poses;
+    // Poses are named from the sensor's zero, not the raw origin, when a zero
+    // offset of several g dominates the readings (raw unsigned counts).
+    const Vec3 zero = pose_reference_zero(det->intervals);
     for (const auto& iv : det->intervals) {
-      const std::string name = canonical_pose_name(iv.accel_mean);
+      const std::string name = canonical_pose_name(iv.accel_mean - zero);
       const SampleRange r{iv.begin, iv.end};
       if (!poses.empty() && poses.back().name == name) {
         auto& l = poses.back().longest;
@@ -75,12 +108,16 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
       std::ostringstream os;
       os << "table procedure: need the 3 poses +X up, +Y up, +Z up in that order; found "
          << det->intervals.size() << " still interval(s) in " << poses.size() << " pose(s)";
-      if (!det->intervals.empty()) os << ": " << describe_intervals(*det);
+      if (!det->intervals.empty()) os << ": " << describe_intervals(*det, zero);
       if (!det->rejected.empty()) {
         os << "; rejected " << det->rejected.size() << " interval(s): " << det->rejected[0].reason;
       }
       os << " (threshold " << detail::fmt_num(det->accel_threshold, 3) << ", "
          << det->threshold_source << ")";
+      if (zero.norm() > 0.0)
+        os << "; the poses are named as seen from " << detail::fmt_vec(zero)
+           << ", the zero estimated from the readings, not from the raw origin: the readings "
+              "carry a zero offset of several g (raw unsigned counts?)";
       return make_error(ErrorCode::degenerate, os.str());
     }
     for (std::size_t j = 0; j < 3; ++j) out.segments[j] = poses[j].longest;

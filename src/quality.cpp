@@ -33,4 +33,24 @@ CalibrationQuality compute_quality(const std::vector<Vec3>& readings, const Tria
   return q;
 }
 
+std::string counts_per_g_hint(double magnitude) {
+  if (!std::isfinite(magnitude) || !(magnitude > 0.0)) return {};
+  struct Unit {
+    double per_g;
+    const char* what;
+  };
+  static const Unit kUnits[] = {{16384.0, "counts per g (a +-2 g part)"},
+                                {8192.0, "counts per g (a +-4 g part)"},
+                                {4096.0, "counts per g (a +-8 g part)"},
+                                {2048.0, "counts per g (a +-16 g part)"},
+                                {kStandardGravity_mps2, "m/s^2"}};
+  for (const Unit& u : kUnits) {
+    if (std::abs(magnitude / u.per_g - 1.0) <= 0.10)
+      return " " + detail::fmt_num(magnitude, 6) + " is near " + detail::fmt_num(u.per_g, 6) +
+             " " + u.what + ": give " + detail::fmt_num(u.per_g, 6) +
+             " as the gravity in the input's units.";
+  }
+  return {};
+}
+
 }  // namespace imucal

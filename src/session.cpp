@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <utility>
 
 #include "imucal/bias.hpp"
@@ -123,7 +124,12 @@ Result<CalibrationSession> CalibrationSession::create(const SessionOptions& o) {
   if (o.event_capacity < 16 || o.event_capacity > 1000000)
     return bad("event_capacity = " + std::to_string(o.event_capacity) +
                " must be in [16, 1000000]");
-  auto mon = PoseMonitor::create(o.monitor);
+  PoseMonitorOptions mo = o.monitor;
+  if (o.accel_zero) {
+    if (!o.accel_zero->allFinite()) return bad("accel_zero is not finite");
+    if (!mo.accel_calibration) mo.accel_calibration = TriadCalibration{Mat3::Identity(), *o.accel_zero};
+  }
+  auto mon = PoseMonitor::create(mo);
   if (!mon) return bad("monitor: " + mon.error().message);
   CalibrationSession s(o, std::move(mon).value());
   return s;
@@ -143,6 +149,10 @@ CalibrationSession::CalibrationSession(const SessionOptions& o, PoseMonitor m)
     for (int k = 0; k < required_; ++k) captures_[static_cast<std::size_t>(k)].pose = k;
   }
   queue_.resize(opt_.event_capacity);
+  stillness_.min_accel_variance = std::numeric_limits<double>::infinity();
+  stillness_.min_gyro_variance_accel_quiet = std::numeric_limits<double>::infinity();
+  stillness_.accel_threshold = opt_.monitor.still.accel_variance;
+  stillness_.gyro_threshold = opt_.monitor.still.gyro_variance;
   state_ = SessionState::waiting;
   SessionEvent e = make_event(SessionEventKind::state_changed);
   std::snprintf(e.message, sizeof e.message, "state: waiting (%s, %d poses)",
@@ -232,14 +242,17 @@ CalibrationSession::Verdict CalibrationSession::classify(const Vec3& up,
       if (kGramSchmidtPoses[k] == v.actual) idx = k;
   }
   v.pose = idx;
-  if (idx < 0)
+  // Beyond the tolerance of the nearest canonical pose the sensor is at no
+  // axis pose at all: say so before anything else (a sensor held 31 deg from
+  // a captured pose is not a repeat of it, nor in a wrong pose).
+  if (check_tolerance && v.angle_rad > opt_.tolerance_rad)
+    v.reason = SessionRejectReason::too_far;
+  else if (idx < 0)
     v.reason = SessionRejectReason::wrong_pose;
   else if (captures_[static_cast<std::size_t>(idx)].captured)
     v.reason = SessionRejectReason::already_captured;
   else if (!opt_.any_order && idx != wanted_index())
     v.reason = SessionRejectReason::wrong_pose;
-  else if (check_tolerance && v.angle_rad > opt_.tolerance_rad)
-    v.reason = SessionRejectReason::too_far;
   return v;
 }
 
@@ -365,14 +378,27 @@ void CalibrationSession::reject(const Verdict& v, const Vec3& /*up*/, bool force
         std::snprintf(e.message, sizeof e.message, "pose already captured: %s; wanted %s",
                       to_string(v.actual), wanted);
       break;
-    case SessionRejectReason::too_far:
-      e.pose = v.pose;
-      e.has_wanted = true;
-      e.wanted = pose_canonical(v.pose);
-      std::snprintf(e.message, sizeof e.message,
-                    "too far from the required direction (%.1f deg): %s must be within %.1f deg",
-                    deg, to_string(e.wanted), opt_.tolerance_rad * kDegPerRad);
+    case SessionRejectReason::too_far: {
+      // Near a pose the session would capture: how far from it. Otherwise
+      // (nearest pose captured, not one of the method's, or not the one
+      // wanted): at no axis pose, naming the nearest.
+      const bool capturable =
+          v.pose >= 0 && !captures_[static_cast<std::size_t>(v.pose)].captured &&
+          (opt_.any_order || v.pose == wanted_index());
+      if (capturable) {
+        e.pose = v.pose;
+        e.has_wanted = true;
+        e.wanted = pose_canonical(v.pose);
+        std::snprintf(e.message, sizeof e.message,
+                      "too far from the required direction (%.1f deg): %s must be within %.1f deg",
+                      deg, to_string(e.wanted), opt_.tolerance_rad * kDegPerRad);
+      } else {
+        std::snprintf(e.message, sizeof e.message,
+                      "not at an axis pose: %.1f deg from %s (tolerance %.1f deg); wanted %s", deg,
+                      to_string(v.actual), opt_.tolerance_rad * kDegPerRad, wanted);
+      }
       break;
+    }
     case SessionRejectReason::not_still:
       std::snprintf(e.message, sizeof e.message,
                     "not still: cannot capture now (hold the sensor still)");
@@ -429,6 +455,16 @@ SessionState CalibrationSession::push(const Sample& s) {
   const PoseFeedback& fb = monitor_.push(s);
   if (fb.last_rejected) return state_;
   t_now_ = fb.t_s;
+  if (fb.window_full) {
+    SessionStillness& k = stillness_;
+    ++k.full_windows;
+    if (fb.still && !fb.abnormal()) ++k.still_windows;
+    k.min_accel_variance = std::min(k.min_accel_variance, fb.accel_variance);
+    if (fb.has_gyro && fb.accel_variance <= k.accel_threshold) {
+      k.min_gyro_variance_accel_quiet = std::min(k.min_gyro_variance_accel_quiet, fb.gyro_variance);
+      if (fb.gyro_variance > k.gyro_threshold) ++k.gyro_only_moving;
+    }
+  }
   if (state_ == SessionState::done || state_ == SessionState::failed ||
       state_ == SessionState::cancelled)
     return state_;
@@ -488,6 +524,25 @@ SessionState CalibrationSession::push(const Sample& s) {
     reject(v, up, false);
   }
   return state_;
+}
+
+SessionStillness CalibrationSession::stillness() const noexcept { return stillness_; }
+
+std::string CalibrationSession::stillness_hint() const {
+  const SessionStillness& k = stillness_;
+  if (k.full_windows == 0 || k.still_windows > 0) return "";
+  if (k.gyro_only_moving > 0)
+    return "the gyroscope never looked still: while the accelerometer was quiet its window "
+           "variance was at least " +
+           detail::fmt_num(k.min_gyro_variance_accel_quiet, 4) + " input units^2 (threshold " +
+           detail::fmt_num(k.gyro_threshold, 4) +
+           "); are the gyroscope readings raw counts? give the gyroscope units per deg/s (131 "
+           "for counts of a +-250 dps part)";
+  return "the accelerometer never looked still: its smallest window variance was " +
+         detail::fmt_num(k.min_accel_variance, 4) + " input units^2 (threshold " +
+         detail::fmt_num(k.accel_threshold, 4) +
+         "); are the readings raw counts? give the gravity in the input's units (e.g. 16384 "
+         "for counts of a +-2 g part)";
 }
 
 // ------------------------------------------------------------------ captures

@@ -400,4 +400,24 @@ SimSensor random_mpu6050(std::mt19937_64& rng, const Mpu6050Population& p) {
   return s;
 }
 
+SimSensor unsigned_counts_sensor(std::mt19937_64& rng, double counts_per_g, double zero_counts,
+                                 double gyro_counts_per_dps) {
+  Mpu6050Population p;
+  p.lsb_per_g = counts_per_g;
+  p.full_scale = 0.0;  // the unsigned range [0, 65535] is not reached by a still sensor
+  p.with_gyro = true;
+  p.gyro_lsb_per_dps = gyro_counts_per_dps;
+  SimSensor s = random_mpu6050(rng, p);
+  s.accel.b += Vec3::Constant(zero_counts);
+  s.gyro.b += Vec3::Constant(zero_counts);
+  return s;
+}
+
+std::vector<SimPose> hand_held_poses(std::size_t n, std::uint64_t seed, double first_still_s,
+                                     double still_s, double move_s) {
+  std::vector<SimPose> poses = random_poses(n, seed, still_s, move_s);
+  if (!poses.empty()) poses.front().still_s = first_still_s;
+  return poses;
+}
+
 }  // namespace imucal

@@ -21,6 +21,11 @@ constexpr std::size_t kN = kSixPositionPoses;
 
 const char* const kPoseNames[kN] = {"+X up", "-X up", "+Y up", "-Y up", "+Z up", "-Z up"};
 
+/// Pose j's name, for check_segments_disjoint().
+const char* pose_name_of(int j) {
+  return j >= 0 && static_cast<std::size_t>(j) < kN ? kPoseNames[j] : "?";
+}
+
 /// "+X" of "+X up".
 std::string axis_label(std::size_t j) { return std::string(kPoseNames[j], 2); }
 
@@ -133,9 +138,11 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
         return make_error(ErrorCode::degenerate,
                           std::string(fn) + "pose " + kPoseNames[j] +
                               ": bias-free reading magnitude " + fmt_num(mag) +
-                              " is far from input_gravity " + fmt_num(o.input_gravity) +
-                              " (allowed +-" + fmt_num(100.0 * o.magnitude_tolerance) +
-                              " %): was the sensor still, are the units right?");
+                              " is far from the gravity in the input's units " +
+                              fmt_num(o.input_gravity) + " (allowed +-" +
+                              fmt_num(100.0 * o.magnitude_tolerance) +
+                              " %): was the sensor still, are the units right?" +
+                              counts_per_g_hint(mag));
     }
   }
   const Mat3 Ud = c.Up - c.Un;
@@ -454,12 +461,18 @@ Result<SixPositionProcedureResult> run_six_position_procedure(
       out.segments[j] = opt.segments[j];
       out.intervals_per_pose[j] = 1;
     }
+    if (auto st = check_segments_disjoint(opt.segments, "six-position procedure", pose_name_of);
+        !st)
+      return st.error();
   } else {
     auto det = detect_still(rec, opt.still);
     if (!det) return det.error();
     std::array<std::optional<SampleRange>, kN> longest;
+    // Poses are named from the sensor's zero, not the raw origin, when a zero
+    // offset of several g dominates the readings (raw unsigned counts).
+    const Vec3 zero = pose_reference_zero(det->intervals);
     for (const auto& iv : det->intervals) {
-      const std::size_t j = nearest_six_position_pose(iv.accel_mean);
+      const std::size_t j = nearest_six_position_pose(iv.accel_mean - zero);
       ++out.intervals_per_pose[j];
       const SampleRange r{iv.begin, iv.end};
       if (!longest[j] || r.second - r.first > longest[j]->second - longest[j]->first)
@@ -487,6 +500,10 @@ Result<SixPositionProcedureResult> run_six_position_procedure(
            << " interval(s), the first: " << det->rejected[0].reason;
       os << " (accel threshold " << fmt_num(det->accel_threshold, 3) << ", "
          << det->threshold_source << ")";
+      if (zero.norm() > 0.0)
+        os << "; the poses are named as seen from " << fmt_vec(zero)
+           << ", the zero estimated from the readings, not from the raw origin: the readings carry a "
+              "zero offset of several g (raw unsigned counts?)";
       return make_error(ErrorCode::degenerate, os.str());
     }
     for (std::size_t j = 0; j < kN; ++j) {

@@ -403,4 +403,44 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
   return Result<StillDetection>(std::move(det));
 }
 
+Vec3 pose_reference_zero(const std::vector<StillInterval>& iv) {
+  const std::size_t n = iv.size();
+  if (n < 2) return Vec3::Zero();
+  Vec3 lo = iv[0].accel_mean, hi = iv[0].accel_mean;
+  double noise = 0.0;
+  for (const StillInterval& s : iv) {
+    if (!s.accel_mean.allFinite()) return Vec3::Zero();
+    lo = lo.cwiseMin(s.accel_mean);
+    hi = hi.cwiseMax(s.accel_mean);
+    if (s.accel_std.allFinite()) noise = std::max(noise, s.accel_std.norm());
+  }
+  const double spread = (hi - lo).maxCoeff();
+  // A single pose (means within their noise): no zero to estimate.
+  if (!(spread > 10.0 * noise) || !(spread > 0.0)) return Vec3::Zero();
+  // Poses: greedy clusters of means within spread / 4 of the cluster's first.
+  std::vector<Vec3> first, sum;
+  std::vector<double> count;
+  for (const StillInterval& s : iv) {
+    std::size_t c = 0;
+    while (c < first.size() && (s.accel_mean - first[c]).norm() > 0.25 * spread) ++c;
+    if (c == first.size()) {
+      first.push_back(s.accel_mean);
+      sum.push_back(Vec3::Zero());
+      count.push_back(0.0);
+    }
+    sum[c] += s.accel_mean;
+    count[c] += 1.0;
+  }
+  const std::size_t k = first.size();
+  if (k < 3) return Vec3::Zero();  // two poses do not fix a zero
+  Vec3 zero;
+  std::vector<double> v(k);
+  for (int a = 0; a < 3; ++a) {
+    for (std::size_t c = 0; c < k; ++c) v[c] = sum[c](a) / count[c];
+    std::sort(v.begin(), v.end());
+    zero(a) = k % 2 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
+  }
+  return zero.norm() > spread ? zero : Vec3::Zero();
+}
+
 }  // namespace imucal

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "imucal/gram_schmidt.hpp"
+#include "imucal/quality.hpp"
 #include "test_util.hpp"
 
 using namespace imucal;
@@ -116,7 +117,37 @@ TEST(GramSchmidt, RejectsReadingFarFromGravity) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_NE(r.error().message.find("pose +Y up"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("far from gravity"), std::string::npos);
+  EXPECT_NE(r.error().message.find("far from the gravity in the input's units"),
+            std::string::npos)
+      << r.error().message;
+}
+
+// Issue 14 item 20: raw counts given as g. The message says the units in
+// words (not a field name) and suggests the count value per g it is near.
+TEST(GramSchmidt, FarFromGravityInCountsSuggestsTheCountsPerG) {
+  const Vec3 b = Vec3::Constant(32768.0);
+  const std::array<Vec3, 3> m = {Vec3(4065, 0, 0) + b, Vec3(0, 4065, 0) + b,
+                                 Vec3(0, 0, 4065) + b};
+  auto r = gram_schmidt_calibrate(m);  // input_gravity unset: g
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.error().message;
+  EXPECT_EQ(msg.find("input_gravity"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("4065 is near 4096 counts per g (a +-8 g part): give 4096 as the gravity "
+                     "in the input's units"),
+            std::string::npos)
+      << msg;
+  // 16384 counts per g, 3 % off: the +-2 g part; m/s^2; nothing near 700.
+  EXPECT_NE(counts_per_g_hint(16900.0).find("near 16384 counts per g (a +-2 g part)"),
+            std::string::npos);
+  EXPECT_NE(counts_per_g_hint(9.7).find("near 9.80665 m/s^2"), std::string::npos);
+  EXPECT_EQ(counts_per_g_hint(700.0), "");
+  EXPECT_EQ(counts_per_g_hint(std::nan("")), "");
+  // The same sensor with its units: calibrated, offset and all.
+  GramSchmidtOptions o;
+  o.input_gravity = 4065.0;
+  auto ok = gram_schmidt_calibrate(m, o);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_EIGEN_NEAR(ok->calibration.b, b, 1e-9);
 }
 
 TEST(GramSchmidt, RejectsPosesNotDistinct) {

@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -231,6 +232,58 @@ TEST(MultiPosition, RejectsRepeatedPosesAndCountsDistinctDirections) {
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_NE(r.error().message.find("only 6 distinct directions"), std::string::npos)
       << r.error().message;
+}
+
+// Issue 14 item 9: raw unsigned counts with the zero at 32768 (8 g at 4065
+// counts per g): every raw mean points within a few degrees of (1, 1, 1) from
+// the origin, which made "the 41 poses point in only 2 distinct directions".
+TEST(MultiPosition, CalibratesRawUnsignedCountsWithAZeroOffsetOfSeveralG) {
+  std::mt19937_64 rng(91);
+  const SimSensor sensor = unsigned_counts_sensor(rng);
+  SimOptions so;
+  so.seed = 91;
+  so.move_accel_rms = 0.3;  // hand rotations
+  const auto poses = hand_held_poses();
+  ASSERT_EQ(poses.size(), 41u);
+  auto sim = simulate(sensor, poses, so);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  // The premise: seen from the origin the poses are not distinct.
+  double widest = 0.0;
+  for (const auto& a : sim->still)
+    for (const auto& b : sim->still)
+      widest = std::max(widest, std::acos(std::min(1.0, a.accel_raw_expected.normalized().dot(
+                                                            b.accel_raw_expected.normalized()))));
+  EXPECT_LT(widest * kDegPerRad, 12.0);
+
+  MultiPositionOptions o;
+  o.input_gravity = kUnsignedCountsPerG;
+  auto r = calibrate_multi_position(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->detection.intervals.size(), 41u);
+  EXPECT_EQ(r->fit.distinct_directions, 41u);
+  EXPECT_EQ(r->fit.initialisation, "ellipsoid");
+  EXPECT_GT(r->fit.coverage, 0.8);
+  const MultiPositionVector truth = *multi_position_parameters(sensor.accel);
+  EXPECT_NEAR(truth(0), kUnsignedZeroCounts, 300.0);  // the offset is in the truth
+  const MultiPositionVector z =
+      (r->fit.parameters - truth).cwiseQuotient(r->fit.uncertainty.std_dev);
+  EXPECT_LT(z.cwiseAbs().maxCoeff(), 5.0) << z.transpose();
+  EXPECT_LT(r->fit.quality.rms_after, 2e-3);
+
+  // The means alone (no noise) with the same offset: exact.
+  std::vector<Vec3> m;
+  for (const auto& iv : sim->still) m.push_back(iv.accel_raw_expected);
+  auto rm = calibrate_multi_position(m);
+  ASSERT_TRUE(rm.ok()) << rm.error().message;
+  expect_params_near(rm->parameters, truth, 1e-6);
+
+  // Repeated poses are still counted as repeated with the offset.
+  std::vector<Vec3> rep(m.begin(), m.begin() + 6);
+  for (std::size_t i = 0; i < 6; ++i) rep.push_back(m[i] + Vec3(0.5, -0.5, 1.0));
+  auto rr = calibrate_multi_position(rep);
+  ASSERT_FALSE(rr.ok());
+  EXPECT_NE(rr.error().message.find("only 6 distinct directions"), std::string::npos)
+      << rr.error().message;
 }
 
 TEST(MultiPosition, RejectsNonFiniteAndZeroInputNamingTheIndex) {

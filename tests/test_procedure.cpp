@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
+#include <random>
 
 #include "imucal/procedure.hpp"
 #include "imucal/sim.hpp"
@@ -209,4 +210,84 @@ TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
   for (const auto& w : c->warnings) noted = noted || w.find("input already calibrated") != std::string::npos;
   EXPECT_TRUE(noted) << "no 'already calibrated' warning";
   EXPECT_EIGEN_NEAR(c->result.calibration.S, Mat3::Identity(), 2e-3);
+}
+
+// Issue 14 item 9: raw unsigned counts with the zero at 32768 (8 g at 4065
+// counts per g). The poses were named from the raw origin, where every
+// reading points along about (1, 1, 1).
+TEST(TableProcedure, RawUnsignedCountsWithAZeroOffsetOfSeveralG) {
+  std::mt19937_64 rng(23);
+  const SimSensor sensor = unsigned_counts_sensor(rng);
+  SimOptions so;
+  so.seed = 23;
+  so.move_accel_rms = 0.3;
+  auto sim = simulate(sensor, gram_schmidt_poses(8.0, 3.0), so);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  TableProcedureOptions o;
+  o.method.input_gravity = kUnsignedCountsPerG;
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(sim->still.size(), 3u);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_GE(r->segments[j].first, sim->still[j].begin) << j;
+    EXPECT_LE(r->segments[j].second, sim->still[j].end) << j;
+    EXPECT_NEAR(r->calibrated_stats[j].mean.norm(), 1.0, 1e-3) << j;
+  }
+  // The 3-pose bias rule is biased by the axis skew (a few tens of counts here).
+  EXPECT_EIGEN_NEAR(r->bias.bias, sensor.accel.b, 150.0);
+
+  // A pose taken the wrong way up (-Y for +Y) is named as seen from the
+  // sensor's zero; from the raw origin it looked like +X or +Z up.
+  auto poses = gram_schmidt_poses(8.0, 3.0);
+  poses[1].housing_to_world = pose_axis_up(1, -1);
+  auto wrong = simulate(sensor, poses, so);
+  ASSERT_TRUE(wrong.ok());
+  auto w = run_table_procedure(wrong->recording, o);
+  ASSERT_FALSE(w.ok());
+  const std::string& m = w.error().message;
+  EXPECT_NE(m.find("in 3 pose(s): +X up ("), std::string::npos) << m;
+  EXPECT_NE(m.find(", -Y up ("), std::string::npos) << m;
+  EXPECT_NE(m.find(", +Z up ("), std::string::npos) << m;
+  EXPECT_NE(m.find("zero offset of several g"), std::string::npos) << m;
+  // Two wrong poses (-X, -Y, +Z up): still named right.
+  poses[0].housing_to_world = pose_axis_up(0, -1);
+  auto two = simulate(sensor, poses, so);
+  ASSERT_TRUE(two.ok());
+  auto w2 = run_table_procedure(two->recording, o);
+  ASSERT_FALSE(w2.ok());
+  EXPECT_NE(w2.error().message.find("in 3 pose(s): -X up ("), std::string::npos)
+      << w2.error().message;
+  EXPECT_NE(w2.error().message.find(", -Y up ("), std::string::npos) << w2.error().message;
+}
+
+// Issue 14 item 20: segments that share samples were reported as a magnitude
+// problem; they are named, with the shared samples.
+TEST(TableProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
+  auto sim = simulate(realistic_sensor(Mat3::Identity()), gram_schmidt_poses(6.0, 2.0),
+                      SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  TableProcedureOptions o;
+  o.segments = {{100, 500}, {100, 500}, {sim->still[2].begin, sim->still[2].end}};
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
+  const std::string& m = r.error().message;
+  EXPECT_NE(m.find("segment 1 (+X up) [100, 500) and segment 2 (+Y up) [100, 500) are identical"),
+            std::string::npos)
+      << m;
+  EXPECT_EQ(m.find("magnitude"), std::string::npos) << m;
+
+  o.segments = {{100, 500}, {sim->still[1].begin, sim->still[1].end}, {300, 700}};
+  r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("segment 1 (+X up) [100, 500) and segment 3 (+Z up) [300, "
+                                   "700) overlap in samples [300, 500)"),
+            std::string::npos)
+      << r.error().message;
+
+  // Adjacent segments share no sample: accepted (they fail later, on the poses).
+  o.segments = {{100, 300}, {300, 500}, {sim->still[2].begin, sim->still[2].end}};
+  r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message.find("overlap"), std::string::npos) << r.error().message;
 }

@@ -9,7 +9,9 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -399,6 +401,122 @@ TEST(Session, RejectionsAreRepeatedOnlyAfterTheRepeatTime) {
   CalibrationSession once = session(o);
   const std::vector<SessionEvent> once_events = feed(once, sim.recording);
   EXPECT_EQ(of_kind(once_events, SessionEventKind::rejected).size(), 1u);
+}
+
+// Issue 14 item 11: a sensor held 31 or 45 deg from every axis pose, next to
+// a captured one, is at no axis pose; it was reported as "pose already
+// captured: +x up".
+TEST(Session, TiltedBeyondTheToleranceOfEveryAxisPoseIsNotARepeat) {
+  // 45 deg from +x and 60 deg from +y and +z: +x is the nearest pose.
+  const double c45 = std::cos(45.0 * kRadPerDeg), s45 = std::sin(45.0 * kRadPerDeg);
+  const Mat3 diag45 = pose_from_up(Vec3(c45, s45 / std::sqrt(2.0), s45 / std::sqrt(2.0)));
+  const SimResult sim = make(sensor(), {{pose_axis_up(0, 1), 7.0, 2.0},
+                                        {tilted(0, 1, 31.0), 6.0, 2.0},
+                                        {diag45, 6.0, 2.0}},
+                             {}, 21);
+  for (SessionMethod m : {SessionMethod::six_position, SessionMethod::gram_schmidt}) {
+    SessionOptions o;
+    o.method = m;
+    o.repeat_rejection_s = 0.0;
+    CalibrationSession ses = session(o);
+    const auto ev = feed(ses, sim.recording);
+    SCOPED_TRACE(dump(ev));
+    const auto cap = of_kind(ev, SessionEventKind::captured);
+    ASSERT_EQ(cap.size(), 1u);
+    EXPECT_EQ(cap[0]->pose, 0);
+    const auto rej = of_kind(ev, SessionEventKind::rejected);
+    ASSERT_EQ(rej.size(), 2u);
+    for (const SessionEvent* e : rej) {
+      EXPECT_EQ(e->reason, SessionRejectReason::too_far);
+      EXPECT_EQ(std::strstr(e->message, "already captured"), nullptr) << e->message;
+      EXPECT_TRUE(e->has_actual);
+      EXPECT_EQ(e->actual, CanonicalPose::pos_x);
+    }
+    // The raw up direction: the housing tilt seen through the sensor's
+    // misalignment and bias (a few degrees).
+    EXPECT_NEAR(rej[0]->angle_rad * kDegPerRad, 31.0, 4.0);
+    EXPECT_NEAR(rej[1]->angle_rad * kDegPerRad, 45.0, 4.0);
+    char want[96];
+    for (const SessionEvent* e : rej) {
+      std::snprintf(want, sizeof want, "not at an axis pose: %.1f deg from +x up (tolerance 10.0 deg)",
+                    e->angle_rad * kDegPerRad);
+      EXPECT_NE(std::strstr(e->message, want), nullptr) << e->message;
+    }
+  }
+}
+
+// Issue 14 item 20: a gyroscope in raw counts (131 per deg/s, zero offset
+// 32768) never looks still with the thresholds in deg/s; the session says so
+// and names the units to give, instead of only "0 of 3 poses captured".
+TEST(Session, RawGyroCountsNeverStillSaysWhyAndNamesTheUnits) {
+  SimSensor s = sensor();
+  s.gyro.S = Mat3::Identity() / 131.0;
+  s.gyro.b = Vec3::Constant(kUnsignedZeroCounts) + Vec3(52.0, -39.0, 26.0);
+  s.gyro_noise_density = 0.005 * 131.0;
+  s.gyro_lsb = 1.0;
+  const SimResult sim = make(s, gram_schmidt_poses(7.0, 2.0), {}, 22);
+  SessionOptions o;
+  o.method = SessionMethod::gram_schmidt;
+  CalibrationSession ses = session(o);
+  feed(ses, sim.recording);
+  EXPECT_EQ(ses.captured_count(), 0);
+  const SessionStillness k = ses.stillness();
+  EXPECT_GT(k.full_windows, 1000u);
+  EXPECT_EQ(k.still_windows, 0u);
+  EXPECT_GT(k.gyro_only_moving, 1000u);
+  EXPECT_GT(k.min_gyro_variance_accel_quiet, k.gyro_threshold);
+  const std::string hint = ses.stillness_hint();
+  EXPECT_NE(hint.find("gyroscope never looked still"), std::string::npos) << hint;
+  EXPECT_NE(hint.find("gyroscope units per deg/s (131"), std::string::npos) << hint;
+
+  // With the gyroscope's units the same recording completes, and no hint.
+  o.set_units(1.0, 131.0);
+  CalibrationSession ok = session(o);
+  feed(ok, sim.recording);
+  EXPECT_EQ(ok.state(), SessionState::done);
+  EXPECT_EQ(ok.stillness_hint(), "");
+
+  // An accelerometer in raw counts given as g: the accelerometer is named.
+  SimSensor counts = sensor(4096.0);
+  const SimResult raw = make(counts, gram_schmidt_poses(7.0, 2.0), {}, 23, 4096.0);
+  CalibrationSession acc = session(SessionOptions{});
+  feed(acc, raw.recording);
+  EXPECT_EQ(acc.captured_count(), 0);
+  EXPECT_NE(acc.stillness_hint().find("accelerometer never looked still"), std::string::npos)
+      << acc.stillness_hint();
+  EXPECT_NE(acc.stillness_hint().find("gravity in the input's units"), std::string::npos);
+}
+
+// Issue 14 item 9: raw unsigned counts (zero at 32768, 4065 counts per g).
+// From the raw origin every pose points along about (1, 1, 1); with the zero
+// given the session captures the six poses and calibrates, offset and all.
+TEST(Session, RawUnsignedCountsWithTheZeroGiven) {
+  std::mt19937_64 rng(31);
+  const SimSensor s = unsigned_counts_sensor(rng);
+  SimOptions so;
+  so.seed = 31;
+  auto sim = simulate(s, six_position_poses(7.0, 2.0), so);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  SessionOptions o;
+  o.method = SessionMethod::six_position;
+  o.set_units(kUnsignedCountsPerG, 131.0);
+  CalibrationSession raw = session(o);
+  feed(raw, sim->recording);
+  EXPECT_LT(raw.captured_count(), 6);
+
+  o.accel_zero = Vec3::Constant(kUnsignedZeroCounts);
+  CalibrationSession ses = session(o);
+  const auto ev = feed(ses, sim->recording);
+  SCOPED_TRACE(dump(ev));
+  ASSERT_EQ(ses.state(), SessionState::done);
+  const SessionResult& r = *ses.result();
+  EXPECT_EIGEN_NEAR(r.calibration.b, s.accel.b, 3.0);
+  EXPECT_EIGEN_NEAR(Mat3(r.calibration.S * s.accel.S.inverse()), Mat3::Identity(), 2e-3);
+  for (const SessionCapture& c : r.captures)
+    EXPECT_NEAR((c.raw.mean - s.accel.b).norm(), kUnsignedCountsPerG, 0.05 * kUnsignedCountsPerG);
+
+  o.accel_zero = Vec3(std::nan(""), 0.0, 0.0);
+  EXPECT_FALSE(CalibrationSession::create(o).ok());
 }
 
 // ------------------------------------------------------------------ multi-position

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -315,6 +316,47 @@ TEST(Sim, RawCountsQuantisationAndSaturation) {
   // -z up is not clipped.
   const SimInterval& zdown = r.still[5];
   EXPECT_NEAR(mean_of(r.recording.accel, zdown.begin, zdown.end).z(), 1200.0 - 16384.0, 5.0);
+}
+
+// The format of issue 14 item 9: raw unsigned 16-bit counts with the zero at
+// 32768 and about 4065 counts per g, 41 hand-held poses over about 512 s.
+TEST(Sim, UnsignedCountsSensorAndHandHeldPoses) {
+  std::mt19937_64 rng(5);
+  const SimSensor s = unsigned_counts_sensor(rng);
+  const auto poses = hand_held_poses();
+  ASSERT_EQ(poses.size(), 41u);
+  EXPECT_EQ(poses.front().still_s, 50.0);
+  SimOptions o;
+  o.move_accel_rms = 0.3;
+  o.seed = 5;
+  auto sim = simulate(s, poses, o);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  const Recording& rec = sim->recording;
+  const double duration = rec.t_s.back() - rec.t_s.front();
+  EXPECT_GT(duration, 480.0);
+  EXPECT_LT(duration, 540.0);
+  ASSERT_EQ(sim->still.size(), 41u);
+  for (std::size_t i = 0; i < rec.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(rec.accel[i][a], std::round(rec.accel[i][a])) << i;
+      ASSERT_GE(rec.accel[i][a], 0.0) << i;
+      ASSERT_LE(rec.accel[i][a], 65535.0) << i;
+      ASSERT_GE(rec.gyro[i][a], 0.0) << i;
+      ASSERT_LE(rec.gyro[i][a], 65535.0) << i;
+    }
+  for (const SimInterval& iv : sim->still) {
+    const Vec3 m = mean_of(rec.accel, iv.begin, iv.end);
+    // Within 1.1 g (and 50 mg of bias) of 32768 on every axis, |m - zero| near 4065.
+    EXPECT_LT((m - Vec3::Constant(kUnsignedZeroCounts)).cwiseAbs().maxCoeff(), 1.1 * 4065.0 + 300.0);
+    EXPECT_NEAR((m - s.accel.b).norm() / kUnsignedCountsPerG, 1.0, 0.05);
+    EXPECT_EIGEN_NEAR(m, iv.accel_raw_expected, 5.0);
+  }
+  // The still gyroscope reads its zero: 32768 counts plus a bias of at most 2 deg/s.
+  const SimInterval& first = sim->still.front();
+  EXPECT_LT((mean_of(rec.gyro, first.begin, first.end) - Vec3::Constant(32768.0))
+                .cwiseAbs()
+                .maxCoeff(),
+            2.0 * 131.0 + 1.0);
 }
 
 TEST(Sim, TimestampsJitterAndDroppedSamples) {

@@ -593,3 +593,80 @@ TEST(SixPositionProcedure, WarnsAboutShortPoses) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(any_contains(r->warnings, "held still for only")) << ::testing::PrintToString(r->warnings);
 }
+
+// Issue 14 item 9: raw unsigned counts with the zero at 32768 (8 g at 4065
+// counts per g). The intervals were named from the raw origin, where every
+// reading points along about (1, 1, 1): "missing -X, -Y, -Z up".
+TEST(SixPositionProcedure, RawUnsignedCountsWithAZeroOffsetOfSeveralG) {
+  std::mt19937_64 rng(17);
+  const SimSensor sensor = unsigned_counts_sensor(rng);
+  SimOptions so;
+  so.seed = 17;
+  so.move_accel_rms = 0.3;
+  auto sim = simulate(sensor, six_position_poses(8.0, 3.0), so);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  SixPositionProcedureOptions o;
+  o.method.input_gravity = kUnsignedCountsPerG;
+  auto r = run_six_position_procedure(sim->recording, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(sim->still.size(), 6u);
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(r->intervals_per_pose[j], 1u) << j;
+    EXPECT_GE(r->segments[j].first, sim->still[j].begin) << j;
+    EXPECT_LE(r->segments[j].second, sim->still[j].end) << j;
+    EXPECT_NEAR(r->calibrated_stats[j].mean.norm(), 1.0, 2e-3) << j;
+  }
+  EXPECT_EIGEN_NEAR(r->result.calibration.b, sensor.accel.b, 3.0);
+  EXPECT_EIGEN_NEAR(Mat3(r->result.calibration.S * sensor.accel.S.inverse()), Mat3::Identity(),
+                    2e-3);
+
+  // Two poses left out: named as missing, with the offset said.
+  auto poses = six_position_poses(8.0, 3.0);
+  poses.resize(4);
+  auto part = simulate(sensor, poses, so);
+  ASSERT_TRUE(part.ok()) << part.error().message;
+  auto m = run_six_position_procedure(part->recording, o);
+  ASSERT_FALSE(m.ok());
+  const std::string& msg = m.error().message;
+  EXPECT_TRUE(contains(msg, "covering 4 pose(s): +X up (1), -X up (1), +Y up (1), -Y up (1)"))
+      << msg;
+  EXPECT_TRUE(contains(msg, "missing: +Z up, -Z up")) << msg;
+  EXPECT_TRUE(contains(msg, "zero offset of several g")) << msg;
+
+  // The same poses in g (no offset) say nothing about an offset.
+  SimSensor g = counts_sensor();
+  auto gp = simulate(g, poses, so);
+  ASSERT_TRUE(gp.ok());
+  auto gm = run_six_position_procedure(gp->recording);
+  ASSERT_FALSE(gm.ok());
+  EXPECT_FALSE(contains(gm.error().message, "zero offset")) << gm.error().message;
+}
+
+// Issue 14 item 20: segments that share samples are named as such.
+TEST(SixPositionProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
+  auto sim = simulate(counts_sensor(), six_position_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  SixPositionProcedureOptions o;
+  for (const auto& iv : sim->still) o.segments.push_back({iv.begin, iv.end});
+  o.segments[3] = o.segments[1];
+  auto r = run_six_position_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
+  EXPECT_TRUE(contains(r.error().message, "segment 2 (-X up)")) << r.error().message;
+  EXPECT_TRUE(contains(r.error().message, "and segment 4 (-Y up)")) << r.error().message;
+  EXPECT_TRUE(contains(r.error().message, "are identical")) << r.error().message;
+}
+
+// Issue 14 item 20: a magnitude far from the gravity in the input's units is
+// said in words, with the count value per g it is near.
+TEST(SixPosition, WrongMagnitudeNamesTheUnitsInWordsAndSuggestsCounts) {
+  const auto m = means_of(Mat3::Identity() * 4065.0, Vec3::Constant(32768.0), 1.0);
+  SixPositionOptions o;
+  o.input_gravity = 1.0;
+  auto r = six_position_calibrate(m, o);
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.error().message;
+  EXPECT_TRUE(contains(msg, "far from the gravity in the input's units 1")) << msg;
+  EXPECT_FALSE(contains(msg, "input_gravity")) << msg;
+  EXPECT_TRUE(contains(msg, "4065 is near 4096 counts per g (a +-8 g part)")) << msg;
+}

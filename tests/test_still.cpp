@@ -423,5 +423,39 @@ TEST(Still, RejectsBadInput) {
   EXPECT_EQ(detect_error(sim.recording, o).rfind("detect_still: ", 0), 0u);
 }
 
+// Issue 14 item 9: the zero the poses are named from.
+TEST(Still, PoseReferenceZeroIsTheOriginUnlessAZeroOffsetDominates) {
+  const auto interval = [](const Vec3& m) {
+    StillInterval iv;
+    iv.accel_mean = m;
+    iv.accel_std = Vec3::Constant(16.0);
+    return iv;
+  };
+  const Vec3 zero(32890.0, 32680.0, 32930.0);
+  const double g = 4065.0;
+  // +x, +y, +z up, +x twice: the zero of the level axes.
+  std::vector<StillInterval> table = {interval(zero + g * Vec3::UnitX()),
+                                      interval(zero + g * Vec3::UnitX() + Vec3(3, -2, 1)),
+                                      interval(zero + g * Vec3::UnitY()),
+                                      interval(zero + g * Vec3::UnitZ())};
+  EXPECT_EIGEN_NEAR(pose_reference_zero(table), zero, 2.0);
+  // The six axis poses, and four of them.
+  std::vector<StillInterval> six;
+  for (int a = 0; a < 3; ++a)
+    for (double sgn : {1.0, -1.0}) six.push_back(interval(zero + sgn * g * Vec3::Unit(a)));
+  EXPECT_EIGEN_NEAR(pose_reference_zero(six), zero, 1e-9);
+  six.resize(4);
+  EXPECT_EIGEN_NEAR(pose_reference_zero(six), zero, 1e-9);
+  // Signed data (a bias of tens of mg): the origin, as before.
+  for (auto& iv : table) iv.accel_mean -= zero - Vec3(120.0, -80.0, 60.0);
+  EXPECT_EQ(pose_reference_zero(table), Vec3::Zero());
+  // One pose, or two: nothing to estimate.
+  EXPECT_EQ(pose_reference_zero({interval(zero), interval(zero + Vec3(5, 5, 5))}), Vec3::Zero());
+  EXPECT_EQ(pose_reference_zero({interval(zero + g * Vec3::UnitX()),
+                                 interval(zero + g * Vec3::UnitY())}),
+            Vec3::Zero());
+  EXPECT_EQ(pose_reference_zero({}), Vec3::Zero());
+}
+
 }  // namespace
 }  // namespace imucal

@@ -11,6 +11,7 @@
 #include "imucal/session.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "methods.hpp"
 #include "report.hpp"
 
 namespace imucal::cli {
@@ -150,14 +151,22 @@ int run_session(const SessionArgs& a) {
   std::fflush(stdout);
 
   if (ses.state() == SessionState::failed)
-    return fail(make_error(ses.error().code, "session failed: " + ses.error().message));
+    return fail(make_error(ses.error().code,
+                           "session failed: " + with_input_gravity_option(ses.error()).message));
   if (ses.state() != SessionState::done) {
+    // Why nothing was still, with the option that sets the units.
+    std::string why = ses.stillness_hint();
+    if (!why.empty()) {
+      const SessionStillness k = ses.stillness();
+      why = "; " + why +
+            (k.gyro_only_moving > 0 ? " (--gyro-units-per-dps 131)" : " (--input-gravity)");
+    }
     return fail(make_error(
         ErrorCode::degenerate,
         "session incomplete: " + std::to_string(ses.captured_count()) + " of " +
             std::to_string(ses.required_count()) + " poses captured in " +
             std::to_string(rec->size()) + " samples of " + a.in.input +
-            "; missing: " + ses.missing_description()));
+            "; missing: " + ses.missing_description() + why));
   }
   const SessionResult& r = *ses.result();
   if (!a.output.empty()) {

@@ -183,7 +183,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
     o.segments = *s;
   }
   auto r = run_table_procedure(*rec, o);
-  if (!r) return fail(r.error());
+  if (!r) return fail(cli::with_input_gravity_option(r.error()));
   if (!a.output.empty()) {
     if (auto st = save_triad_calibration(a.output, r->result.calibration, a.gravity, a.method); !st)
       return fail(st.error());

@@ -36,13 +36,23 @@ void print_warnings(const std::vector<std::string>& w) {
 
 }  // namespace
 
+Error with_input_gravity_option(const Error& e) {
+  const std::string words = "the gravity in the input's units";
+  std::string m = e.message;
+  for (std::size_t at = m.find(words); at != std::string::npos; at = m.find(words, at)) {
+    at += words.size();
+    m.insert(at, " (--input-gravity)");
+  }
+  return make_error(e.code, m);
+}
+
 Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a) {
   SixPositionProcedureOptions o;
   o.method.gravity = a.gravity;
   o.method.input_gravity = a.input_gravity;
   o.still = a.still;
   auto r = run_six_position_procedure(rec, o);
-  if (!r) return r.error();
+  if (!r) return with_input_gravity_option(r.error());
   const SixPositionResult& s = r->result;
   MethodOutcome out;
   out.calibration = s.calibration;

@@ -29,6 +29,10 @@ struct MethodOutcome {
   nlohmann::json report;         ///< the machine-readable report (printed with --json)
 };
 
+/// The error with the CLI option named where the library says "the gravity
+/// in the input's units": "... (--input-gravity)".
+Error with_input_gravity_option(const Error& e);
+
 Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a);

@@ -143,9 +143,11 @@ struct MultiPositionOptions {
   double input_gravity = 0.0;
   /// Residual weighting.
   MultiPositionWeighting weighting = MultiPositionWeighting::efficient;
-  /// Two poses whose raw directions are closer than this count as one
+  /// Two poses whose directions are closer than this count as one
   /// direction, degrees (at least kMultiPositionMinPoses distinct directions
-  /// are needed).
+  /// are needed). The directions are seen from the sensor's zero (the
+  /// algebraic start's `S0 (m_i - b0)`), not from the origin of the raw
+  /// units, so any zero offset (unsigned counts with the zero at 32768) works.
   double min_distinct_deg = 5.0;
   /// A coverage figure (MultiPositionResult::coverage) below this adds a warning.
   double min_coverage = 0.3;
@@ -214,7 +216,8 @@ struct MultiPositionResult {
   std::string initialisation;
   /// Poses used.
   std::size_t pose_count = 0;
-  /// Distinct raw directions among them (see MultiPositionOptions::min_distinct_deg).
+  /// Distinct pose directions among them, seen from the sensor's zero (see
+  /// MultiPositionOptions::min_distinct_deg).
   std::size_t distinct_directions = 0;
   /// Pose coverage: `3 * lambda_min` of the covariance matrix of the unit
   /// calibrated pose directions u_i. 1 for directions spread evenly over the

@@ -66,6 +66,18 @@ struct TableProcedureResult {
 Result<TableProcedureResult> run_table_procedure(const Recording& recording,
                                                  const TableProcedureOptions& options = {});
 
+/// Checks that pose segments given by hand do not share samples: two
+/// segments that overlap (or are identical) would give two poses the same
+/// readings, which the method would then misreport (as a magnitude or a
+/// direction problem).
+/// @param segments the segments, one per pose, in the method's pose order
+/// @param what the procedure, for the message ("table procedure")
+/// @param pose_name the name of pose i (e.g. gram_schmidt_pose_name()), or null
+/// @return success, or ErrorCode::invalid_argument naming both segments (1-based,
+///         with their poses and sample ranges) and the shared samples
+Status check_segments_disjoint(const std::vector<SampleRange>& segments, const char* what,
+                               const char* (*pose_name)(int));
+
 /// Name of the canonical pose nearest to an accelerometer reading
 /// (nearest_canonical_pose() of pose_monitor.hpp), written as the table
 /// procedure's messages write poses: "+X up" ... "-Z up".

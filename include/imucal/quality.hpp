@@ -39,4 +39,14 @@ inline constexpr double kAlreadyCalibratedRelRms = 5e-3;
 CalibrationQuality compute_quality(const std::vector<Vec3>& readings, const TriadCalibration& cal,
                                    double target, double raw_target);
 
+/// A hint on the units of a still accelerometer magnitude in raw units, for
+/// the messages that find a magnitude far from the expected gravity: when
+/// `magnitude` lies within 10 % of a common count value per g (16384, 8192,
+/// 4096, 2048: parts at +-2, 4, 8, 16 g) or of 9.80665 (m/s^2), e.g. " 4065
+/// is near 4096 counts per g (a +-8 g part): give 4096 as the gravity in the
+/// input's units."; empty otherwise.
+/// @param magnitude the still magnitude, raw units
+/// @return the hint, a sentence starting with a space, or an empty string
+std::string counts_per_g_hint(double magnitude);
+
 }  // namespace imucal

@@ -33,11 +33,14 @@
 /// accelerometer mean, after the monitor's optional calibration) is
 /// classified:
 ///  - gram-schmidt / six-position: the nearest canonical pose P
-///    (nearest_canonical_pose()). P not one of the method's poses, or (with
+///    (nearest_canonical_pose()). P farther than `tolerance_rad` from its
+///    axis: the sensor is at no axis pose, reason `too_far` (message "too far
+///    from the required direction" when P is a pose the session would
+///    capture, else "not at an axis pose: 31.0 deg from +x up (tolerance 10.0
+///    deg)"); this comes first, so a tilted sensor is never a repeat or a
+///    wrong pose. Else P not one of the method's poses, or (with
 ///    `any_order = false`) not the announced one: **wrong pose**. P already
-///    captured: **pose already captured**. P farther than `tolerance_rad`
-///    from its axis: **too far from the required direction**. Otherwise P is
-///    captured.
+///    captured: **pose already captured**. Otherwise P is captured.
 ///  - multi-position: closer than `min_separation_rad` to a captured
 ///    direction: **pose already captured** (naming the nearest one).
 ///    Otherwise the direction is captured.
@@ -148,7 +151,7 @@ enum class SessionRejectReason : int {
   moved_during_capture = 1,  ///< motion, a jolt or drift during the capture: restart the pose
   wrong_pose = 2,            ///< still in another canonical pose than the one wanted
   already_captured = 3,      ///< still in a pose (or direction) already captured
-  too_far = 4,               ///< near the wanted pose but beyond the tolerance
+  too_far = 4,               ///< beyond the tolerance of the nearest axis pose (at no axis pose)
   not_still = 5,             ///< capture_now() while the sensor is not still
 };
 
@@ -253,6 +256,12 @@ struct SessionOptions {
   /// always hold raw samples), spike and saturation tests. Its
   /// `required_up` and `tolerance_rad` are not used.
   PoseMonitorOptions monitor;
+  /// The zero of the raw accelerometer, raw units, subtracted before the up
+  /// direction is judged (the captures keep the raw samples): for raw
+  /// unsigned counts with the zero at 32768, whose raw readings all point
+  /// along about (1, 1, 1) from the origin. Used only when `monitor` has no
+  /// accelerometer calibration (which then sets the directions); none = 0.
+  std::optional<Vec3> accel_zero;
   /// gram-schmidt: gravity, raw gravity and limits of gram_schmidt_calibrate().
   GramSchmidtOptions gram_schmidt;
   /// gram-schmidt: the bias, raw units; none = the 3-pose rule (bias_three_pose()).
@@ -320,6 +329,29 @@ struct SessionResult {
   std::vector<std::string> warnings;
 };
 
+/// What the still detection of a session has seen: for telling why a
+/// session captured nothing (e.g. a gyroscope in raw counts whose noise is
+/// above every threshold in deg/s, so the sensor never looks still).
+struct SessionStillness {
+  /// Samples pushed with a full monitor window (PoseFeedback::window_full).
+  std::uint64_t full_windows = 0;
+  /// Of them, still (below every threshold, without spike or saturation).
+  std::uint64_t still_windows = 0;
+  /// Of them, not still only because of the gyroscope: the accelerometer's
+  /// window variance was within its threshold, the gyroscope's was not.
+  std::uint64_t gyro_only_moving = 0;
+  /// Smallest accelerometer window variance seen (input units^2; +inf when
+  /// no window was full).
+  double min_accel_variance = 0.0;
+  /// Smallest gyroscope window variance among the windows whose
+  /// accelerometer was within its threshold (input units^2; +inf when none).
+  double min_gyro_variance_accel_quiet = 0.0;
+  /// The monitor's accelerometer threshold (PoseMonitorOptions::still).
+  double accel_threshold = 0.0;
+  /// The monitor's gyroscope threshold.
+  double gyro_threshold = 0.0;
+};
+
 /// The guided calibration session (see the file comment).
 ///
 /// One session serves one sensor from one thread. It is movable; copying
@@ -355,6 +387,15 @@ class CalibrationSession {
   /// Events dropped because the queue was full (the oldest go first).
   /// @return the count since creation
   std::uint64_t dropped_events() const noexcept { return dropped_; }
+  /// What the still detection has seen since creation (see SessionStillness).
+  /// @return the counts and the smallest variances
+  SessionStillness stillness() const noexcept;
+  /// Why the sensor never looked still, in words, when it never did although
+  /// windows were full; empty otherwise. E.g. "the gyroscope never looked
+  /// still: ... are the gyroscope readings raw counts? give the gyroscope
+  /// units per deg/s (131 for counts of a +-250 dps part)".
+  /// @return the sentence, or an empty string
+  std::string stillness_hint() const;
 
   /// Captures the pose the sensor is still in now, from the samples
   /// accumulated since it became still in it, without waiting for
@@ -462,6 +503,7 @@ class CalibrationSession {
   double capture_frac_ = 0.0; // fraction of still_time_s captured so far
   bool awaiting_move_ = false;
   double t_now_ = 0.0;
+  SessionStillness stillness_;  // counts of the still detection (stillness())
 
   // Rate limit of rejections.
   bool have_last_reject_ = false;

@@ -253,6 +253,47 @@ struct Mpu6050Population {
 /// @return the simulated sensor with its true calibration
 SimSensor random_mpu6050(std::mt19937_64& rng, const Mpu6050Population& population = {});
 
+/// Zero of a raw unsigned 16-bit output: the count an axis reads at 0 g.
+inline constexpr double kUnsignedZeroCounts = 32768.0;
+
+/// Counts per g of the raw unsigned accelerometer output of the best-known
+/// open-source calibration tool's sample data (about 4065).
+inline constexpr double kUnsignedCountsPerG = 4065.0;
+
+/// A sensor whose accelerometer and gyroscope output raw unsigned 16-bit
+/// counts with the zero at `zero_counts` (a 16-bit ADC read without sign, as
+/// many logging boards write it): an MPU-6050 class error budget
+/// (random_mpu6050() with `lsb_per_g = counts_per_g`, a 50 mg bias, 3 % scale,
+/// 2 deg non-orthogonality, 1-count quantisation, no clipping) whose
+/// accelerometer and gyroscope biases are then moved by `zero_counts` on
+/// every axis. The zero offset is several g (32768 counts = 8 g at 4065
+/// counts per g), so the raw readings of every pose point nearly the same
+/// way from the origin: only their differences carry the orientation.
+/// @param rng the generator (advanced as by random_mpu6050())
+/// @param counts_per_g accelerometer counts per g (> 0)
+/// @param zero_counts the count of a zero reading, every axis
+/// @param gyro_counts_per_dps gyroscope counts per deg/s (> 0)
+/// @return the sensor; its `accel.b` and `gyro.b` hold the offset
+SimSensor unsigned_counts_sensor(std::mt19937_64& rng, double counts_per_g = kUnsignedCountsPerG,
+                                 double zero_counts = kUnsignedZeroCounts,
+                                 double gyro_counts_per_dps = 131.0);
+
+/// Poses of a hand-held multi-position session in the style of that tool's
+/// sample data: a long still start (the tool takes its gyroscope bias there),
+/// then `n - 1` further poses, each held still for `still_s` and reached by a
+/// hand rotation of `move_s`. The orientations are random_poses(n, seed)
+/// (well spread, consecutive ones far apart). With the defaults, 41 poses over
+/// about 512 s (at 100 Hz, 51 200 samples).
+/// @param n number of poses (the first included)
+/// @param seed random seed of the orientations
+/// @param first_still_s time still in the first pose, seconds
+/// @param still_s time still in each further pose, seconds
+/// @param move_s duration of each hand rotation, seconds
+/// @return the poses
+std::vector<SimPose> hand_held_poses(std::size_t n = 41, std::uint64_t seed = 1,
+                                     double first_still_s = 50.0, double still_s = 6.0,
+                                     double move_s = 5.3);
+
 /// Simulates a recording of `sensor` held in the `poses` in turn.
 ///
 /// Timeline: pose k contributes `round(still_s * rate_hz)` still samples and

@@ -149,4 +149,20 @@ struct StillDetection {
 ///         than the recording or shorter than a window
 Result<StillDetection> detect_still(const Recording& recording, const StillOptions& options = {});
 
+/// The point from which the poses of still intervals are named (e.g. "+X
+/// up" for the axis a mean points along): the origin of the raw units, unless
+/// the readings are dominated by a zero offset. The zero is estimated from
+/// the means: intervals whose means lie within a quarter of the largest
+/// per-axis spread of the means of each other are one pose, and per axis the
+/// zero is the median of the poses' means (the reading of an axis held level,
+/// which most poses of a calibration are for each axis: +x, +y, +z up, the six
+/// axis poses, or these with one pose wrong or missing). When that zero lies
+/// farther from the origin than the largest spread, every raw mean points
+/// nearly the same way from the origin (raw unsigned counts with the zero at
+/// 32768, several g), and the estimated zero is returned. The origin also
+/// when the means do not spread beyond their noise (a single pose).
+/// @param intervals the still intervals (their accel_mean and accel_std)
+/// @return the point to subtract from a mean before naming its pose
+Vec3 pose_reference_zero(const std::vector<StillInterval>& intervals);
+
 }  // namespace imucal

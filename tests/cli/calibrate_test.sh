@@ -111,7 +111,7 @@ expect "multi-position on two repeated orientations counts the distinct directio
   "only 2 distinct directions" -- \
   "$IMUCAL" calibrate --method multi-position --input two.csv --input-gravity 16384
 expect "gram-schmidt with three segments of one pose says they are not distinct" 1 "deg apart" -- \
-  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:700,150:650,200:600 \
+  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:300,350:550,600:780 \
   --bias 573,-344,770
 
 # --- input already calibrated: said, and still succeeds
@@ -188,5 +188,80 @@ expect "Inf in a recording is named with line and column" 1 "inf.csv:4.*Inf" -- 
 printf 't,ax,ay,az\n0,0,0,1\n0.01,0,0,1e999\n' > big.csv
 expect "an overflowing value is named" 1 "big.csv:3.*overflow" -- \
   "$IMUCAL" calibrate --method ellipsoid --input big.csv
+
+# --- issue 14 (methods): raw unsigned counts with the zero at 32768 and ~4065 counts per g
+# (a zero offset of 8 g, the format of imu_tk's sample data), overlapping segments, units in words.
+# gen_raw FILE KIND: KIND multi (41 hand-held poses, the first 10 s), six (the six axis
+# poses), table (+x, +y, +z up); still 3 s, 2 s of hand motion between poses (t,ax,ay,az).
+gen_raw() {
+  python3 - "$1" "$2" <<'PY'
+import math, random, sys
+path, kind = sys.argv[1], sys.argv[2]
+random.seed(14)
+zero, lsb = 32768.0, 4065.0
+b = (zero + 120.0, zero - 85.0, zero + 160.0)           # zero offset plus a bias, counts
+A = ((1.02, 0.0, 0.0), (0.012, 0.985, 0.0), (-0.008, 0.015, 1.01))   # lower triangular
+def raw(f):
+    return [lsb * sum(A[i][k] * f[k] for k in range(3)) + b[i] for i in range(3)]
+if kind == "six":
+    ups = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+elif kind == "table":
+    ups = [(1, 0, 0), (0, 1, 0), (0, 0, 1)]
+else:
+    n = 41
+    ups = []
+    for i in range(n):                             # Fibonacci sphere
+        z = 1 - 2 * (i + 0.5) / n
+        r = math.sqrt(1 - z * z)
+        a = i * math.pi * (3 - math.sqrt(5))
+        ups.append((r * math.cos(a), r * math.sin(a), z))
+t = 0
+with open(path, "w") as f:
+    f.write("t,ax,ay,az\n")
+    for k, u in enumerate(ups):
+        m = raw(u)
+        for _ in range(1000 if (kind == "multi" and k == 0) else 300):
+            f.write("%.2f,%d,%d,%d\n" % ((t / 100.0,) + tuple(int(round(v + random.gauss(0, 16))) for v in m)))
+            t += 1
+        if k + 1 < len(ups):
+            for _ in range(200):
+                f.write("%.2f,%d,%d,%d\n" % ((t / 100.0,) + tuple(int(zero + random.uniform(-8000, 8000)) for _ in range(3))))
+                t += 1
+PY
+}
+gen_raw raw_multi.csv multi
+gen_raw raw_six.csv six
+gen_raw raw_table.csv table
+[ -s raw_multi.csv ] && [ -s raw_six.csv ] && [ -s raw_table.csv ] && ok "raw unsigned-count recordings generated" \
+  || bad "raw unsigned-count recordings generated"
+expect "multi-position on raw unsigned counts (zero at 32768) finds 41 distinct poses" 0 \
+  "41 poses, 41 distinct directions" -- \
+  "$IMUCAL" calibrate --method multi-position --input raw_multi.csv --input-gravity 4065
+"$IMUCAL" calibrate --method multi-position --input raw_multi.csv --input-gravity 4065 --json > raw_mp.json 2> err.txt
+check "multi-position on raw unsigned counts: the bias holds the 32768 offset, residual at the noise" raw_mp.json "
+assert d['distinct_directions'] == 41, d['distinct_directions']
+assert all(abs(x - y) < 10 for x, y in zip(d['bias'], (32888, 32683, 32928))), d['bias']
+assert d['quality']['rms_after'] < 2e-3, d['quality']"
+expect "six-position on raw unsigned counts finds the six poses" 0 "still intervals: 6" -- \
+  "$IMUCAL" calibrate --method six-position --input raw_six.csv --input-gravity 4065
+"$IMUCAL" calibrate --method six-position --input raw_six.csv --input-gravity 4065 --json > raw_six.json 2> err.txt
+check "six-position on raw unsigned counts: bias near the truth" raw_six.json "
+assert all(abs(x - y) < 10 for x, y in zip(d['bias'], (32888, 32683, 32928))), d['bias']"
+expect "gram-schmidt on raw unsigned counts finds +X, +Y, +Z up" 0 "RMS before" -- \
+  "$IMUCAL" calibrate --method gram-schmidt --input raw_table.csv --input-gravity 4065
+expect "gram-schmidt on raw counts without --input-gravity names the option and suggests 4096" 1 \
+  "gravity in the input's units \(--input-gravity\) 1 .*near 4096 counts per g" -- \
+  "$IMUCAL" calibrate --method gram-schmidt --input raw_table.csv
+grep -q "input_gravity" out.txt && bad "the message names no library field" || ok "the message names no library field"
+expect "six-position on raw counts without --input-gravity names the option" 0 "still intervals: 6" -- \
+  "$IMUCAL" calibrate --method six-position --input raw_six.csv
+expect "gram-schmidt with identical segments says they are identical" 1 \
+  "segment 1 \(\+X up\) \[100, 700\) and segment 2 \(\+Y up\) \[100, 700\) are identical" -- \
+  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:700,100:700,1200:1800
+expect "gram-schmidt with overlapping segments names the shared samples" 1 \
+  "segment 1 \(\+X up\) \[100, 700\) and segment 2 \(\+Y up\) \[150, 650\) overlap in samples \[150, 650\)" -- \
+  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:700,150:650,200:600 \
+  --bias 573,-344,770
+# --- end of issue 14 (methods)
 
 cli_test_finish

@@ -160,4 +160,29 @@ expect "multi-position incomplete with --poses 13" 1 "12 of 13 poses captured.*1
 expect "unknown method is refused" 105 "method" -- \
   "$IMUCAL" session --method kalman --input six.csv
 
+# --- issue 14 (methods): a pose 31 deg (28 deg seen through the sensor's errors) from every axis pose, next to a captured one, is
+# "not at an axis pose", never a repeat; a gyroscope in raw counts (131 per deg/s, zero at
+# 32768) never looks still with the thresholds in deg/s: said, with the option to give.
+python3 gen.py tilt31.csv 1 +x:7 tilt+x:31:6 +y:7
+expect "a pose 31 deg from +x up after +x is not at an axis pose" 1 \
+  "not at an axis pose: (2[6-9]|3[0-4])\.[0-9] deg from \+x up \(tolerance 10\.0 deg\)" -- \
+  "$IMUCAL" session --method six-position --input tilt31.csv --no-progress
+grep -q "already captured" out.txt && bad "the tilted pose is no repeat" || ok "the tilted pose is no repeat"
+python3 - gs.csv gs_rawgyro.csv <<'PY'
+import sys
+src, dst = sys.argv[1], sys.argv[2]
+with open(src) as f, open(dst, "w") as o:
+    o.write(f.readline())
+    for line in f:
+        v = line.strip().split(",")
+        o.write(",".join(v[:4] + ["%d" % round(32768 + 131 * float(x)) for x in v[4:7]]) + "\n")
+PY
+expect "raw gyro counts: the session says the gyroscope never looked still and names the option" 1 \
+  "0 of 3 poses captured.*gyroscope never looked still.*--gyro-units-per-dps 131" -- \
+  "$IMUCAL" session --method gram-schmidt --input gs_rawgyro.csv
+expect "raw gyro counts with --gyro-units-per-dps 131 complete" 0 \
+  "done: gram-schmidt calibration from 3 poses" -- \
+  "$IMUCAL" session --method gram-schmidt --input gs_rawgyro.csv --gyro-units-per-dps 131
+# --- end of issue 14 (methods)
+
 cli_test_finish
