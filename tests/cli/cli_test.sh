@@ -25,7 +25,7 @@ expect "calibrate --json gives the matrix" 0 '"matrix"' -- \
 expect "calibrate writes the reference CSV" 0 "saved: cal.csv" -- \
   "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --output cal.csv
 [ "$(grep -c , cal.csv)" -eq 4 ] && ok "reference CSV has 4 rows" || bad "reference CSV has 4 rows"
-expect "calibrate without --input-gravity on counts says what is wrong" 1 "far from gravity" -- \
+expect "calibrate without --input-gravity on counts says what is wrong" 1 "far from the gravity in the input.s units \(--input-gravity\).*near 16384 counts per g" -- \
   "$IMUCAL" calibrate --input demo.csv
 expect "calibrate with explicit segments" 0 "saved" -- \
   "$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --segments 100:700,1200:1800,2300:2900 \
