@@ -11,6 +11,7 @@
 #include "imucal/session.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "methods.hpp"
 #include "options.hpp"
 #include "report.hpp"
 
@@ -30,6 +31,7 @@ struct SessionArgs {
   bool in_order = false;
   double gravity = 1.0;
   double input_gravity = 1.0;
+  std::string accel_zero;
   double gyro_units_per_dps = 1.0;
   bool no_progress = false;
   std::string output;
@@ -132,6 +134,11 @@ int run_session(const SessionArgs& a) {
   o.settle_s = a.settle_s;
   o.any_order = !a.in_order;
   o.set_units(a.input_gravity, a.gyro_units_per_dps);
+  if (!a.accel_zero.empty()) {
+    auto z = parse_vec3(a.accel_zero, "--accel-zero");
+    if (!z) return fail_usage(z.error().message);
+    o.accel_zero = *z;
+  }
   o.set_gravity(a.gravity);
   auto created = CalibrationSession::create(o);
   if (!created) return fail(created.error());
@@ -156,14 +163,22 @@ int run_session(const SessionArgs& a) {
   std::fflush(stdout);
 
   if (ses.state() == SessionState::failed)
-    return fail(make_error(ses.error().code, "session failed: " + ses.error().message));
+    return fail(make_error(ses.error().code,
+                           "session failed: " + with_input_gravity_option(ses.error()).message));
   if (ses.state() != SessionState::done) {
+    // Why nothing was still, with the option that sets the units.
+    std::string why = ses.stillness_hint();
+    if (!why.empty()) {
+      const SessionStillness k = ses.stillness();
+      why = "; " + why +
+            (k.gyro_only_moving > 0 ? " (--gyro-units-per-dps 131)" : " (--input-gravity)");
+    }
     return fail(make_error(
         ErrorCode::degenerate,
         "session incomplete: " + std::to_string(ses.captured_count()) + " of " +
             std::to_string(ses.required_count()) + " poses captured in " +
             std::to_string(rec->size()) + " samples of " + a.in.input +
-            "; missing: " + ses.missing_description()));
+            "; missing: " + ses.missing_description() + why));
   }
   const SessionResult& r = *ses.result();
   if (a.json_out) {
@@ -210,6 +225,9 @@ Command add_session_command(CLI::App& app) {
               "Capture the poses only in the method's order (default: any order)");
   c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")
       ->check(positive());
+  c->add_option("--accel-zero", a->accel_zero,
+                "Raw accelerometer reading at zero specific force, x,y,z (32768,32768,32768 for "
+                "unsigned 16-bit counts)");
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw units (16384 for counts at +-2 g); scales the still thresholds")
       ->check(positive());

@@ -196,7 +196,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
     o.segments = *s;
   }
   auto r = run_table_procedure(*rec, o);
-  if (!r) return fail(r.error());
+  if (!r) return fail(cli::with_input_gravity_option(r.error()));
   std::string saved;
   if (!a.output.empty()) {
     auto st = save_calibration_block(a.output_target(), "accelerometer",
