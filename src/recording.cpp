@@ -35,7 +35,7 @@ Status check_column(const std::vector<Vec3>& col, const char* name, std::size_t 
 Sample Recording::sample(std::size_t i) const {
   Sample s;
   s.t_s = t_s.at(i);
-  s.accel = accel.at(i);
+  if (has_accel()) s.accel = accel.at(i);
   if (has_gyro()) s.gyro = gyro.at(i);
   if (has_mag()) s.mag = mag.at(i);
   if (has_temp()) s.temp_C = temp_C.at(i);
@@ -56,8 +56,9 @@ Status Recording::push_back(const Sample& s) {
     if (auto st = mismatch("mag", has_mag(), s.mag.has_value()); !st) return st;
     if (auto st = mismatch("temp", has_temp(), s.temp_C.has_value()); !st) return st;
   }
+  const bool keep_accel = first || has_accel();  // a recording without accel ignores it
   t_s.push_back(s.t_s);
-  accel.push_back(s.accel);
+  if (keep_accel) accel.push_back(s.accel);
   if (s.gyro) gyro.push_back(*s.gyro);
   if (s.mag) mag.push_back(*s.mag);
   if (s.temp_C) temp_C.push_back(*s.temp_C);
@@ -66,10 +67,10 @@ Status Recording::push_back(const Sample& s) {
 
 Status Recording::validate() const {
   const std::size_t n = t_s.size();
-  if (accel.size() != n)
+  if (n > 0 && accel.empty() && gyro.empty() && mag.empty())
     return make_error(ErrorCode::invalid_argument,
-                      "recording: channel 'accel' has " + std::to_string(accel.size()) +
-                          " samples, timestamps have " + std::to_string(n));
+                      "recording: no sensor channel (accel, gyro or mag) for the " +
+                          std::to_string(n) + " timestamps");
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(t_s[i]))
       return make_error(ErrorCode::invalid_argument,

@@ -18,6 +18,7 @@ void RunningStats::push(const Vec3& x) noexcept {
   const Vec3 delta = x - mean_;
   mean_ += delta / static_cast<double>(n_);
   m2_ += delta.cwiseProduct(x - mean_);
+  if (first_bad_ == 0 && !(mean_.allFinite() && m2_.allFinite())) first_bad_ = n_;
 }
 
 void RunningStats::merge(const RunningStats& o) noexcept {
@@ -33,7 +34,9 @@ void RunningStats::merge(const RunningStats& o) noexcept {
   m2_ += o.m2_ + delta.cwiseProduct(delta) * (na * nb / n);
   min_ = min_.cwiseMin(o.min_);
   max_ = max_.cwiseMax(o.max_);
+  if (first_bad_ == 0 && o.first_bad_ != 0) first_bad_ = n_ + o.first_bad_;
   n_ += o.n_;
+  if (first_bad_ == 0 && !(mean_.allFinite() && m2_.allFinite())) first_bad_ = n_;
 }
 
 Vec3 RunningStats::variance() const noexcept {
@@ -69,6 +72,12 @@ Result<BlockStats> block_stats(const std::vector<Vec3>& samples, std::size_t beg
                         "block_stats: sample " + std::to_string(i) + " is not finite " +
                             detail::fmt_vec(samples[i]));
     acc.push(samples[i]);
+    if (!acc.finite())
+      return make_error(ErrorCode::invalid_argument,
+                        "block_stats: sample " + std::to_string(i) + " " +
+                            detail::fmt_vec(samples[i]) +
+                            ": the mean or the variance overflows a double (values too large to "
+                            "average; rescale them)");
   }
   return acc.stats();
 }

@@ -107,6 +107,17 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   r = regular(5, 100);
   r.accel.pop_back();
   EXPECT_NE(r.validate().error().message.find("'accel' has 4 samples"), std::string::npos);
+  // No accelerometer is fine when another triad is there (a magnetometer
+  // log), but a recording needs one triad.
+  r = regular(5, 100);
+  r.accel.clear();
+  EXPECT_TRUE(r.validate().ok()) << r.validate().error().message;
+  EXPECT_EQ(r.sample(2).accel, Vec3::Zero());
+  r.gyro.clear();
+  r.mag.clear();
+  ASSERT_FALSE(r.validate().ok());
+  EXPECT_NE(r.validate().error().message.find("no sensor channel"), std::string::npos)
+      << r.validate().error().message;
   r = regular(5, 100);
   r.t_s[2] = 0.0;
   EXPECT_NE(r.validate().error().message.find("sample 2: timestamp 0 s does not increase"),

@@ -1,8 +1,11 @@
 // Tests of recording_io.hpp (CSV recordings) and detail/file_util.hpp.
 #include "imucal/recording_io.hpp"
 
+#include "imucal/csv_stream.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -364,12 +367,12 @@ TEST(RecordingIo, RejectsEmptyFileAndNoDataRows) {
   EXPECT_HAS(e.message, "no header and no data rows");
 }
 
-TEST(RecordingIo, RejectsMissingAccelColumns) {
-  const Error e = parse_fail("t,ax,gy,temp\n0,1,2,3\n");
+TEST(RecordingIo, RejectsIncompleteAccelColumns) {
+  const Error e = parse_fail("t,ax,gx,gy,gz,temp\n0,1,2,3,4,5\n");
   EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1:");
-  EXPECT_HAS(e.message, "missing accelerometer columns ay, az");
-  EXPECT_HAS(e.message, "columns found: t, ax, gy, temp");
+  EXPECT_HAS(e.message, "incomplete accelerometer columns: found ax but not ay, az");
+  EXPECT_HAS(e.message, "columns found: t, ax, gx, gy, gz, temp");
 }
 
 TEST(RecordingIo, RejectsPartialChannelGroups) {
@@ -386,7 +389,8 @@ TEST(RecordingIo, RejectsMissingTimeWithoutRate) {
   EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1:");
   EXPECT_HAS(e.message, "no time column");
-  EXPECT_HAS(e.message, "sample_rate_hz");
+  EXPECT_HAS(e.message, "no sample rate given (--rate HZ)");
+  EXPECT_EQ(e.message.find("CsvReadOptions"), std::string::npos) << e.message;
 }
 
 TEST(RecordingIo, RejectsHeaderlessWithoutColumns) {
@@ -394,7 +398,7 @@ TEST(RecordingIo, RejectsHeaderlessWithoutColumns) {
   EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:2:1:");
   EXPECT_HAS(e.message, "no header row");
-  EXPECT_HAS(e.message, "CsvReadOptions::columns");
+  EXPECT_HAS(e.message, "(--columns, e.g. t,ax,ay,az)");
 }
 
 TEST(RecordingIo, RejectsDuplicateColumns) {
@@ -415,7 +419,7 @@ TEST(RecordingIo, RejectsBadOptions) {
   opt.sample_rate_hz = 0.0;
   Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
   EXPECT_EQ(e.code, ErrorCode::invalid_argument);
-  EXPECT_HAS(e.message, "rec.csv: CsvReadOptions::sample_rate_hz");
+  EXPECT_HAS(e.message, "rec.csv: the sample rate (--rate) must be finite and positive");
   opt = {};
   opt.time_scale = -1.0;
   e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
@@ -425,7 +429,7 @@ TEST(RecordingIo, RejectsBadOptions) {
   opt.columns = {"t", "axx", "ay", "az"};
   e = parse_fail("0,1,2,3\n", opt);
   EXPECT_EQ(e.code, ErrorCode::invalid_argument);
-  EXPECT_HAS(e.message, "CsvReadOptions::columns[1] \"axx\" is not a known column name");
+  EXPECT_HAS(e.message, "--columns: name 2 \"axx\" is not a known column name");
   opt = {};
   opt.delimiter = '.';
   e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
@@ -658,6 +662,310 @@ TEST(RecordingIo, FileUtilNumbers) {
   const auto p = detail::position_of_offset("ab\ncd\n", 4);
   EXPECT_EQ(p.line, 2u);
   EXPECT_EQ(p.column, 2u);
+}
+
+
+// ------------------------------------------- both readers, side by side (issue 14)
+
+// A recording as the stream reader delivers it, chunk by chunk.
+Result<Recording> read_streaming(const std::string& path, const CsvReadOptions& opt,
+                                 std::size_t chunk_rows, CsvReadInfo* info = nullptr) {
+  CsvStreamOptions so;
+  so.csv = opt;
+  auto r = CsvStreamReader::open(path, so);
+  if (!r) return r.error();
+  Recording rec;
+  CsvChunk c;
+  for (;;) {
+    auto got = r->read(c, chunk_rows);
+    if (!got) return got.error();
+    if (*got == 0) break;
+    EXPECT_TRUE(c.accel.empty() || c.accel.size() == 3 * c.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      rec.t_s.push_back(c.t_s[i]);
+      if (!c.accel.empty()) rec.accel.emplace_back(c.accel[3 * i], c.accel[3 * i + 1], c.accel[3 * i + 2]);
+      if (!c.gyro.empty()) rec.gyro.emplace_back(c.gyro[3 * i], c.gyro[3 * i + 1], c.gyro[3 * i + 2]);
+      if (!c.mag.empty()) rec.mag.emplace_back(c.mag[3 * i], c.mag[3 * i + 1], c.mag[3 * i + 2]);
+      if (!c.temp_C.empty()) rec.temp_C.push_back(c.temp_C[i]);
+    }
+  }
+  if (info != nullptr) *info = r->info();
+  return rec;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (bits(a[i][k]) != bits(b[i][k])) return false;
+  return true;
+}
+
+// Reads `text` with parse_recording_csv(), read_recording_csv() of a file
+// holding it, and CsvStreamReader over that file in chunks of 1, 3 and 4096
+// rows; expects the same recording or the same error from all, and returns
+// the first.
+Result<Recording> read_both(const std::string& name, const std::string& text,
+                            const CsvReadOptions& opt = {}, CsvReadInfo* info = nullptr) {
+  const std::string path = write_tmp(name, text);
+  CsvReadInfo i0;
+  auto whole = parse_recording_csv(text, path, opt, &i0);
+  std::vector<std::pair<std::string, Result<Recording>>> others;
+  CsvReadInfo i1;
+  others.emplace_back("read_recording_csv", read_recording_csv(path, opt, &i1));
+  for (std::size_t rows : {std::size_t(1), std::size_t(3), std::size_t(4096)})
+    others.emplace_back("stream " + std::to_string(rows), read_streaming(path, opt, rows));
+  for (auto& [what, r] : others) {
+    EXPECT_EQ(whole.ok(), r.ok()) << what << ": " << (r.ok() ? whole.error().message : r.error().message);
+    if (!whole.ok() || !r.ok()) {
+      if (!whole.ok() && !r.ok()) {
+        EXPECT_EQ(whole.error().message, r.error().message) << what;
+        EXPECT_EQ(whole.error().code, r.error().code) << what;
+      }
+      continue;
+    }
+    EXPECT_EQ(whole->size(), r->size()) << what;
+    bool t_same = whole->t_s.size() == r->t_s.size();
+    for (std::size_t k = 0; t_same && k < r->t_s.size(); ++k) t_same = bits(whole->t_s[k]) == bits(r->t_s[k]);
+    EXPECT_TRUE(t_same) << what;
+    EXPECT_TRUE(same_bits(whole->accel, r->accel)) << what;
+    EXPECT_TRUE(same_bits(whole->gyro, r->gyro)) << what;
+    EXPECT_TRUE(same_bits(whole->mag, r->mag)) << what;
+    EXPECT_EQ(whole->temp_C.size(), r->temp_C.size()) << what;
+  }
+  if (whole.ok()) {
+    EXPECT_EQ(i0.warnings, i1.warnings);
+    EXPECT_EQ(i0.time_scale, i1.time_scale);
+  }
+  if (info != nullptr) *info = i0;
+  return whole;
+}
+
+TEST(RecordingIoIssue14, MagnetometerOnlyRecording) {
+  CsvReadInfo info;
+  auto r = read_both("magonly.csv", "t,mx,my,mz\n0,10,20,30\n0.01,11,21,31\n0.02,12,22,-32\n", {},
+                     &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_FALSE(r->has_accel());
+  EXPECT_FALSE(info.has_accel);
+  ASSERT_TRUE(r->has_mag());
+  EXPECT_EQ(r->size(), 3u);
+  EXPECT_EQ(r->mag[2], Vec3(12, 22, -32));
+  EXPECT_TRUE(r->validate().ok());
+  // It writes and reads back without accelerometer columns.
+  auto text = format_recording_csv(*r);
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  EXPECT_EQ(text->substr(0, text->find('\n')), "t,mx,my,mz");
+  auto back = parse_recording_csv(*text, "back.csv");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_TRUE(same_bits(back->mag, r->mag));
+  // Gyroscope only, too.
+  auto g = read_both("gyroonly.csv", "t,gx,gy,gz\n0,1,2,3\n1,4,5,6\n");
+  ASSERT_TRUE(g.ok()) << g.error().message;
+  EXPECT_FALSE(g->has_accel());
+  EXPECT_TRUE(g->has_gyro());
+}
+
+TEST(RecordingIoIssue14, PointsWithoutTime) {
+  const std::string text = "mx,my,mz\n10,20,30\n11,21,31\n12,22,32\n";
+  auto no = read_both("points_notime.csv", text);
+  ASSERT_FALSE(no.ok());
+  EXPECT_HAS(no.error().message, "no time column");
+  EXPECT_HAS(no.error().message, "--rate");
+  CsvReadOptions opt;
+  opt.allow_no_time = true;
+  CsvReadInfo info;
+  auto r = read_both("points_notime.csv", text, opt, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(info.time_from_index);
+  EXPECT_FALSE(info.time_from_sample_rate);
+  EXPECT_EQ(r->t_s, (std::vector<double>{0, 1, 2}));
+  EXPECT_EQ(r->mag[1], Vec3(11, 21, 31));
+}
+
+TEST(RecordingIoIssue14, RejectsFileWithoutSensorColumns) {
+  auto r = read_both("nosensor.csv", "t,temp,x\n0,25,1\n1,25,2\n");
+  ASSERT_FALSE(r.ok());
+  EXPECT_HAS(r.error().message, ":1:1: no sensor columns");
+  EXPECT_HAS(r.error().message, "columns found: t, temp, x");
+}
+
+TEST(RecordingIoIssue14, LongLineIsAnErrorWithItsNumber) {
+  CsvReadOptions opt;
+  opt.max_line_bytes = 100;
+  const std::string text = "t,ax,ay,az\n0,1,2,3\n1," + std::string(200, '7') + ",2,3\n2,1,2,3\n";
+  auto r = read_both("longline.csv", text, opt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::parse);
+  EXPECT_HAS(r.error().message, "longline.csv:3:1: line 3 is longer than 100 bytes");
+  // A line of exactly the limit is read.
+  const std::string fit = "t,ax,ay,az\n0,1,2,3\n1," + std::string(100 - 6, '7') + ",2,3\n";
+  ASSERT_EQ(fit.size() - fit.rfind('\n', fit.size() - 2) - 2, 100u);
+  EXPECT_TRUE(read_both("fitline.csv", fit, opt).ok());
+  // The default limit (1 MiB) over a file with no line end at all: zero bytes
+  // as /dev/zero gives them. Old readers took the whole file as one line.
+  const std::string zeros(3u << 20, '\0');
+  auto z = read_both("zeros.csv", zeros);
+  ASSERT_FALSE(z.ok());
+  EXPECT_HAS(z.error().message, "zeros.csv:1:1: line 1 is longer than 1048576 bytes");
+  opt.max_line_bytes = 0;
+  EXPECT_FALSE(read_both("longline.csv", text, opt).ok());
+}
+
+TEST(RecordingIoIssue14, CarriageReturnOnlyLineEnds) {
+  CsvReadInfo info;
+  auto r = read_both("mac.csv", "t,ax,ay,az\r0,1,2,3\r0.5,4,5,6\r", {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->accel[1], Vec3(4, 5, 6));
+  EXPECT_EQ(info.first_data_line, 2u);
+  auto bad = read_both("mac_bad.csv", "t,ax,ay,az\r0,1,2,3\r0.5,4,x,6\r");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_HAS(bad.error().message, "mac_bad.csv:3:3:");
+  // Mixed LF, CRLF and CR.
+  auto mixed = read_both("mixed.csv", "t,ax,ay,az\n0,1,2,3\r\n1,4,5,6\r2,7,8,9\n3,1,1,1");
+  ASSERT_TRUE(mixed.ok()) << mixed.error().message;
+  EXPECT_EQ(mixed->size(), 4u);
+}
+
+TEST(RecordingIoIssue14, LineEndsAcrossTheReadBlocks) {
+  // Rows around the stream reader's 1 MiB block boundary, with CRLF line ends
+  // whose CR is the last byte of a block, and a bad row at the end: both
+  // readers give the same rows and the same line number.
+  for (std::size_t shift = 0; shift < 3; ++shift) {
+    std::string text = "t,ax,ay,az\r\n";
+    std::size_t i = 0;
+    while (text.size() < (1u << 20) - 40) text += std::to_string(i++) + ",1,2,3\r\n";
+    // Pad one row so that a CR falls on byte 2^20 - 1 (+ shift).
+    std::string row = std::to_string(i++) + ",1,2,3";
+    const std::size_t target = (1u << 20) - 1 + shift;
+    while (text.size() + row.size() < target) row.insert(row.find(','), 1, ' ');
+    text += row + "\r\n";
+    for (int k = 0; k < 10; ++k) text += std::to_string(i++) + ",1,2,3\r\n";
+    text += std::to_string(i++) + ",1,oops,3\r\n";
+    auto r = read_both("blocks.csv", text);
+    ASSERT_FALSE(r.ok());
+    const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+    EXPECT_HAS(r.error().message, "blocks.csv:" + std::to_string(lines) + ":3:");
+  }
+}
+
+TEST(RecordingIoIssue14, MessagesEscapeBinaryAndCutLongFields) {
+  auto r = read_both("binary.csv", std::string("t,ax,ay,az\n0,1,\x01\x02\x7f" "ab\xff,3\n"));
+  ASSERT_FALSE(r.ok());
+  const std::string& m = r.error().message;
+  EXPECT_HAS(m, "\"\\x01\\x02\\x7fab\\xff\"");
+  for (char c : m) EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20) << m;
+  // A valid UTF-8 name is shown as it is.
+  auto u = read_both("utf8.csv", "t,ax,ay,az,\xC2\xB5" "x\n0,1,2,3,4\n");
+  EXPECT_TRUE(u.ok());
+  // A 1 MB field is cut to 40 characters and an ellipsis.
+  const std::string big(1000000, 'q');
+  auto b = read_both("bigfield.csv", "t,ax,ay,az\n0,1," + big + ",3\n");
+  ASSERT_FALSE(b.ok());
+  EXPECT_LT(b.error().message.size(), 300u) << b.error().message.substr(0, 300);
+  EXPECT_HAS(b.error().message, "\"" + std::string(40, 'q') + "\xE2\x80\xA6\"");
+}
+
+TEST(RecordingIoIssue14, TimeUnitsFromNamesOptionsAndEpochStamps) {
+  struct Case {
+    const char* name;
+    double scale;
+  };
+  for (const Case& c : {Case{"t_ms", 1e-3}, Case{"time_us", 1e-6}, Case{"timestamp_ns", 1e-9},
+                        Case{"millis", 1e-3}, Case{"micros", 1e-6}, Case{"nanos", 1e-9},
+                        Case{"time (ms)", 1e-3}}) {
+    CsvReadInfo info;
+    const std::string text = std::string(c.name) + ",ax,ay,az\n0,1,2,3\n10,1,2,3\n20,1,2,3\n";
+    auto r = read_both("unit.csv", text, {}, &info);
+    ASSERT_TRUE(r.ok()) << c.name << ": " << r.error().message;
+    EXPECT_EQ(info.time_scale, c.scale) << c.name;
+    EXPECT_EQ(r->t_s[1], 10 * c.scale) << c.name;
+  }
+  // Nanoseconds since 1970 under a bare name: 100 Hz.
+  std::string text = "t,ax,ay,az\n";
+  for (int i = 0; i < 5; ++i) text += std::to_string(1765000000000000000LL + i * 10000000LL) + ",0,0,1\n";
+  CsvReadInfo info;
+  auto r = read_both("epoch.csv", text, {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(info.time_scale, 1e-9);
+  EXPECT_NEAR(r->t_s[1] - r->t_s[0], 0.01, 1e-6);
+  EXPECT_TRUE(info.warnings.empty()) << info.warnings.front();
+  // An explicit unit wins over the name, both ways.
+  CsvReadOptions opt;
+  opt.time_unit = CsvTimeUnit::s;
+  auto s = read_both("unit.csv", "t_ms,ax,ay,az\n0,1,2,3\n0.01,1,2,3\n", opt, &info);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(info.time_scale, 1.0);
+  opt.time_unit = CsvTimeUnit::ms;
+  auto ms = read_both("unit.csv", "t,ax,ay,az\n0,1,2,3\n10,1,2,3\n", opt, &info);
+  ASSERT_TRUE(ms.ok());
+  EXPECT_EQ(ms->t_s[1], 10 * 1e-3);
+  EXPECT_TRUE(info.warnings.empty());
+}
+
+TEST(RecordingIoIssue14, WarnsOfAnImplausibleRate) {
+  // Milliseconds under a column called t: 0.1 Hz read as seconds.
+  std::string text = "t,ax,ay,az\n";
+  for (int i = 0; i < 200; ++i) text += std::to_string(i * 10) + ",0,0,1\n";
+  CsvReadInfo info;
+  auto r = read_both("ms_as_s.csv", text, {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_HAS(info.warnings[0], "ms_as_s.csv: the time column \"t\", read as seconds, gives a "
+                               "sample rate of 0.1 Hz");
+  EXPECT_HAS(info.warnings[0], "--time-scale");
+  // A short file is checked at its end; seconds at 100 Hz are not warned of.
+  auto few = read_both("few.csv", "t,ax,ay,az\n0,0,0,1\n10,0,0,1\n", {}, &info);
+  ASSERT_TRUE(few.ok());
+  EXPECT_EQ(info.warnings.size(), 1u);
+  auto fine = read_both("fine.csv", "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1\n", {}, &info);
+  ASSERT_TRUE(fine.ok());
+  EXPECT_TRUE(info.warnings.empty());
+}
+
+TEST(RecordingIoIssue14, TruncatedLastLineIsDroppedWithAWarning) {
+  CsvReadInfo info;
+  auto r = read_both("cut.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3\n0.02,1,2", {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 2u);
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_HAS(info.warnings[0], "cut.csv:4:4: ragged row: expected 4 fields, found 3");
+  EXPECT_HAS(info.warnings[0], "no line end");
+  auto num = read_both("cut2.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3e", {}, &info);
+  ASSERT_TRUE(num.ok()) << num.error().message;
+  EXPECT_EQ(num->size(), 1u);
+  // A complete last line without line end is a row; a cut line with a line
+  // end, or a last line with too many fields, is an error.
+  auto whole = read_both("cut3.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3", {}, &info);
+  ASSERT_TRUE(whole.ok());
+  EXPECT_EQ(whole->size(), 2u);
+  EXPECT_TRUE(info.warnings.empty());
+  EXPECT_FALSE(read_both("cut4.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2\n").ok());
+  EXPECT_FALSE(read_both("cut5.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3,4").ok());
+}
+
+TEST(RecordingIoIssue14, ReadersAgreeOnEveryError) {
+  const std::vector<std::string> texts = {
+      "",
+      "\n\n# c\n",
+      "t,ax,ay,az\n",
+      "t,ax,ay,az\n0,1,2",  // cut off: dropped, and then no data row
+      "t,ax,ay,az\n0,1,2,3\n0,1,2,3\n",
+      "t,ax,ay\n0,1,2\n",
+      "t,ax,ay,az\n0,nan,2,3\n",
+      "t,ax,ay,az\n0,1e999,2,3\n",
+      "1,2,3,4\n",
+      "t,ax,ax,az\n0,1,2,3\n",
+      "t,ax,ay,az\n0,1,2,3\n1,1,2,3,4\n",
+      "\xEF\xBB\xBFt,ax,ay,az\n0,1,,3\n",
+      "\xEF\xBB\xBF",
+  };
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    SCOPED_TRACE(i);
+    auto r = read_both("agree.csv", texts[i]);
+    EXPECT_FALSE(r.ok());
+  }
 }
 
 }  // namespace

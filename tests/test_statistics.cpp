@@ -193,3 +193,32 @@ TEST(Bias, RejectsNonFiniteNamingThePose) {
   EXPECT_NE(t.error().message.find("pose +X up has no samples"), std::string::npos)
       << t.error().message;
 }
+
+// Issue 14 item 15: +-1e308 gave a mean of -nan and success.
+TEST(Statistics, OverflowIsAnErrorNamingTheSample) {
+  std::vector<Vec3> v = {Vec3(1, 2, 3), Vec3(1e308, 0, 0), Vec3(-1e308, 0, 0), Vec3(1, 2, 3)};
+  auto s = block_stats(v);
+  ASSERT_FALSE(s.ok()) << "mean " << s->mean.transpose();
+  EXPECT_EQ(s.error().code, ErrorCode::invalid_argument);
+  EXPECT_NE(s.error().message.find("sample 1 "), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("overflows"), std::string::npos) << s.error().message;
+  // The accumulator itself says so, and from which sample.
+  RunningStats acc;
+  for (const Vec3& x : v) acc.push(x);
+  EXPECT_FALSE(acc.finite());
+  EXPECT_EQ(acc.first_non_finite(), 1u);  // 1e308 after 1: the squared deviation overflows
+  RunningStats fine;
+  fine.push(Vec3(1e300, -1e300, 0));
+  fine.push(Vec3(1e300, -1e300, 0));
+  EXPECT_TRUE(fine.finite());
+  EXPECT_EQ(fine.first_non_finite(), 2u);
+  // A merge of an overflowed accumulator keeps the position.
+  RunningStats m = fine;
+  m.merge(acc);
+  EXPECT_FALSE(m.finite());
+  EXPECT_EQ(m.first_non_finite(), 3u);
+  // Large but harmless values still work.
+  auto ok = block_stats(std::vector<Vec3>{Vec3::Constant(1e150), Vec3::Constant(-1e150)});
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_TRUE(ok->std.allFinite());
+}

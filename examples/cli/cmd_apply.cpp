@@ -65,9 +65,7 @@ int cmd_apply(const ApplyArgs& a) {
   auto cal = load_calibration(a.calibration);
   if (!cal) return fail(cal.error());
   CsvStreamOptions so;
-  if (!a.in.columns.empty()) so.csv.columns = split(a.in.columns, ',');
-  so.csv.skip_lines = a.in.skip_lines;
-  if (a.in.rate_hz > 0) so.csv.sample_rate_hz = a.in.rate_hz;
+  so.csv = read_options(a.in);
   so.allow_non_finite = true;
   auto reader = CsvStreamReader::open(a.in.input, so);
   if (!reader) return fail(reader.error());
@@ -83,7 +81,7 @@ int cmd_apply(const ApplyArgs& a) {
     bool on;
   };
   std::vector<Channel> channels = {
-      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value()},
+      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value() && reader->has_accel()},
       {Triad::gyroscope, "gyroscope", cal->gyroscope.has_value() && reader->has_gyro()},
       {Triad::magnetometer, "magnetometer", cal->magnetometer.has_value() && reader->has_mag()}};
   std::vector<std::string> applied;
@@ -114,7 +112,7 @@ int cmd_apply(const ApplyArgs& a) {
     return fail(e);
   };
   Writer w(out);
-  w.put(std::string("t,ax,ay,az"));
+  w.put(std::string(reader->has_accel() ? "t,ax,ay,az" : "t"));
   if (reader->has_gyro()) w.put(std::string(",gx,gy,gz"));
   if (reader->has_mag()) w.put(std::string(",mx,my,mz"));
   if (reader->has_temp()) w.put(std::string(",temp"));
@@ -128,7 +126,10 @@ int cmd_apply(const ApplyArgs& a) {
     auto got = reader->read(chunk, a.chunk_rows);
     if (!got) return abandon(got.error());
     const std::size_t n = *got;
-    if (n == 0) break;
+    if (n == 0) {
+      print_read_warnings(reader->info());  // implausible rate, cut-off last line
+      break;
+    }
     for (const Channel& c : channels) {
       if (!c.on) continue;
       std::vector<double>& v = c.triad == Triad::accelerometer ? chunk.accel

@@ -170,9 +170,29 @@ int run_monitor(const MonitorArgs& a) {
   std::optional<PoseFeedback> final_still;  // the last still window
   std::size_t accepted = 0;
 
+  // Replay pauses at most this long, whatever the gap in the timestamps (a
+  // logger restarted, a clock that jumped): the skipped time is taken off.
+  constexpr double kMaxPauseS = 1.0;
+  double skipped_s = 0.0;
+  bool warned_gap = false;
   for (std::size_t i = 0; i < rec->size(); ++i) {
     if (!a.as_fast_as_possible) {
-      const double due_s = (rec->t_s[i] - t0) / a.speed;
+      if (i > 0) {
+        const double step_s = (rec->t_s[i] - rec->t_s[i - 1]) / a.speed;
+        if (step_s > kMaxPauseS) {
+          skipped_s += step_s - kMaxPauseS;
+          if (!warned_gap) {
+            warned_gap = true;
+            std::fprintf(stderr,
+                         "imucal: warning: --input %s: the timestamps jump by %.6g s before sample "
+                         "%zu (t = %.6g s -> %.6g s); the replay pauses %.0f s there instead "
+                         "(and at any later gap)\n",
+                         a.in.input.c_str(), rec->t_s[i] - rec->t_s[i - 1], i, rec->t_s[i - 1],
+                         rec->t_s[i], kMaxPauseS);
+          }
+        }
+      }
+      const double due_s = (rec->t_s[i] - t0) / a.speed - skipped_s;
       const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                    std::chrono::duration<double>(due_s));
       if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);

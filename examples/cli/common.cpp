@@ -10,13 +10,56 @@
 namespace imucal::cli {
 
 void add_input_options(CLI::App* cmd, InputOptions& o) {
-  cmd->add_option("--input,-i", o.input, "Recording (CSV with a header, or headerless with --columns)")
+  cmd->add_option("--input,-i", o.input,
+                  "Recording (CSV with a header, or headerless with --columns); - reads standard "
+                  "input")
       ->required();
   cmd->add_option("--columns", o.columns,
                   "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
   cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
   cmd->add_option("--rate", o.rate_hz, "Sample rate (Hz) of a file without a time column")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            double v = 0.0;
+            if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || !(v > 0.0))
+              return "--rate: '" + s + "' is not a positive finite number of Hz";
+            return {};
+          },
+          "HZ > 0"));
+  cmd->add_option("--time-scale", o.time_scale,
+                  "Unit of the time column: s, ms, us, ns, or auto (the column name's unit: t_ms, "
+                  "time_us, timestamp_ns, millis, micros; ns for epoch stamps ~1e18; else s)")
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}));
+}
+
+CsvReadOptions read_options(const InputOptions& o, const InputNeeds& needs) {
+  CsvReadOptions ro;
+  if (!o.columns.empty()) ro.columns = split(o.columns, ',');
+  ro.skip_lines = o.skip_lines;
+  if (o.rate_hz > 0) ro.sample_rate_hz = o.rate_hz;
+  ro.time_unit = o.time_scale == "s"    ? CsvTimeUnit::s
+                 : o.time_scale == "ms" ? CsvTimeUnit::ms
+                 : o.time_scale == "us" ? CsvTimeUnit::us
+                 : o.time_scale == "ns" ? CsvTimeUnit::ns
+                                        : CsvTimeUnit::automatic;
+  ro.allow_no_time = !needs.time;
+  return ro;
+}
+
+void print_read_warnings(const CsvReadInfo& info) {
+  for (const std::string& w : info.warnings) std::cerr << "imucal: warning: " << w << "\n";
+}
+
+Status check_input_channels(const InputOptions& o, const InputNeeds& needs, bool has_accel,
+                            bool has_mag) {
+  const auto lacks = [&](const char* what, const char* cols) {
+    return make_error(ErrorCode::invalid_argument,
+                      "--input " + o.input + " has no " + what + " columns (" + cols +
+                          "); this command needs them");
+  };
+  if (needs.accel && !has_accel) return lacks("accelerometer", "ax, ay, az");
+  if (needs.mag && !has_mag) return lacks("magnetometer", "mx, my, mz");
+  return {};
 }
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -89,12 +132,14 @@ Result<Vec3> parse_axis_target(const std::string& s) {
                     "--target: '" + s + "' is not one of +x, -x, +y, -y, +z, -z");
 }
 
-Result<Recording> load_input(const InputOptions& o) {
-  CsvReadOptions ro;
-  if (!o.columns.empty()) ro.columns = split(o.columns, ',');
-  ro.skip_lines = o.skip_lines;
-  if (o.rate_hz > 0) ro.sample_rate_hz = o.rate_hz;
-  return read_recording_csv(o.input, ro);
+Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs) {
+  CsvReadInfo info;
+  auto rec = read_recording_csv(o.input, read_options(o, needs), &info);
+  if (!rec) return rec.error();
+  print_read_warnings(info);
+  if (auto st = check_input_channels(o, needs, rec->has_accel(), rec->has_mag()); !st)
+    return st.error();
+  return rec;
 }
 
 int fail(const Error& e) {

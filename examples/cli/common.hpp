@@ -18,11 +18,28 @@ struct InputOptions {
   std::string input;
   std::string columns;
   std::size_t skip_lines = 0;
-  double rate_hz = 0.0;
+  double rate_hz = 0.0;            ///< 0: not given
+  std::string time_scale = "auto";  ///< s, ms, us, ns or auto
 };
 
-/// Adds --input (required), --columns, --skip-lines and --rate to a command.
+/// What a command needs from the recording it reads.
+struct InputNeeds {
+  bool accel = true;  ///< the accelerometer columns
+  bool mag = false;   ///< the magnetometer columns
+  bool time = true;   ///< timestamps (a time column or --rate); false: points, no time needed
+};
+
+/// Adds --input (required; - reads standard input), --columns, --skip-lines,
+/// --rate and --time-scale to a command.
 void add_input_options(CLI::App* cmd, InputOptions& o);
+/// The reader options the input options give (for CsvStreamReader).
+CsvReadOptions read_options(const InputOptions& o, const InputNeeds& needs = {});
+/// Prints the reader's warnings (implausible rate, ...) to stderr.
+void print_read_warnings(const CsvReadInfo& info);
+/// An error when the recording lacks a channel the command needs:
+/// "--input x.csv has no accelerometer columns (ax, ay, az); this command needs them".
+Status check_input_channels(const InputOptions& o, const InputNeeds& needs, bool has_accel,
+                            bool has_mag);
 /// Splits at `sep` (empty fields kept).
 std::vector<std::string> split(const std::string& s, char sep);
 /// A finite number, or an error naming `what`.
@@ -33,8 +50,10 @@ Result<Vec3> parse_vec3(const std::string& s, const std::string& what);
 Result<std::vector<SampleRange>> parse_segments(const std::string& s);
 /// "+x" / "-Z" / "z" -> unit vector; an error naming --target otherwise.
 Result<Vec3> parse_axis_target(const std::string& s);
-/// Reads the recording the input options name.
-Result<Recording> load_input(const InputOptions& o);
+/// Reads the recording the input options name (whole, into memory), prints
+/// the reader's warnings and checks that it has what the command needs (by
+/// default the accelerometer and timestamps).
+Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs = {});
 /// Prints "imucal: error: <message>" to stderr and returns kExitError.
 int fail(const Error& e);
 /// Whether `s` ends with `suffix`.

@@ -17,12 +17,15 @@
 #include <Eigen/LU>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "imucal/imucal.hpp"
+#include "imucal/csv_stream.hpp"
+#include "imucal/detail/numeric.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "methods.hpp"
@@ -43,71 +46,173 @@ struct StatsArgs {
   bool json_out = false;
 };
 
-int cmd_stats(const StatsArgs& a) {
-  auto rec = load_input(a.in);
-  if (!rec) return fail(rec.error());
-  auto timing = rec->timing();
-  if (!timing) return fail(timing.error());
+// The statistics of one block, per channel present.
+struct BlockAcc {
+  std::size_t begin = 0, end = 0;
+  RunningStats accel, gyro, mag, temp;
+};
 
-  std::vector<SampleRange> blocks;
-  std::optional<StillDetection> det;
+json temp_json(const BlockStats& st) {
+  return {{"mean", st.mean.x()}, {"std", st.std.x()}, {"min", st.min.x()}, {"max", st.max.x()}};
+}
+
+// Adds a sample to one channel's statistics; an error naming the sample when
+// they overflow (values near the largest double), never a NaN mean.
+Status push_checked(RunningStats& acc, const Vec3& x, const char* channel, std::size_t index,
+                    const std::string& input) {
+  acc.push(x);
+  if (acc.finite()) return {};
+  return make_error(ErrorCode::invalid_argument,
+                    input + ": sample " + std::to_string(index) + ": " + channel + " " +
+                        detail::fmt_vec(x) +
+                        ": the mean or the variance overflows a double (values too large to "
+                        "average; rescale them)");
+}
+
+// imucal stats streams the recording through CsvStreamReader: the statistics
+// are Welford accumulators (the ones block_stats() runs, so the numbers are
+// the same bit for bit), one per block and channel. What is kept: one
+// timestamp per sample (8 bytes) for the timing report, whose median step and
+// gap list need them all. --still needs the whole recording (still detection
+// looks back and forth over windows) and reads it into memory.
+int cmd_stats(const StatsArgs& a) {
+  InputNeeds needs;
+  needs.accel = a.still;  // still detection needs the accelerometer; statistics take any triad
+  std::vector<SampleRange> ranges;
   if (!a.segments.empty()) {
     auto s = parse_segments(a.segments);
     if (!s) return fail(s.error());
-    blocks = *s;
-  } else if (a.still) {
+    ranges = *s;
+  }
+
+  Recording timeline;  // timestamps only (all of them with --still: the whole recording)
+  std::optional<StillDetection> det;
+  std::vector<BlockAcc> blocks;
+  bool has_accel = false, has_gyro = false, has_mag = false, has_temp = false;
+  if (a.still) {
+    auto rec = load_input(a.in, needs);
+    if (!rec) return fail(rec.error());
     StillOptions so;
     so.window_s = a.window_s;
     so.min_duration_s = a.min_still_s;
     auto d = detect_still(*rec, so);
     if (!d) return fail(d.error());
-    for (const auto& iv : d->intervals) blocks.emplace_back(iv.begin, iv.end);
     det = *d;
+    has_accel = rec->has_accel(), has_gyro = rec->has_gyro(), has_mag = rec->has_mag(),
+    has_temp = rec->has_temp();
+    for (const auto& iv : d->intervals) {
+      BlockAcc b;
+      b.begin = iv.begin;
+      b.end = iv.end;
+      for (std::size_t i = b.begin; i < b.end; ++i) {
+        if (auto st = push_checked(b.accel, rec->accel[i], "accelerometer", i, a.in.input); !st)
+          return fail(st.error());
+        if (has_gyro)
+          if (auto st = push_checked(b.gyro, rec->gyro[i], "gyroscope", i, a.in.input); !st)
+            return fail(st.error());
+        if (has_mag)
+          if (auto st = push_checked(b.mag, rec->mag[i], "magnetometer", i, a.in.input); !st)
+            return fail(st.error());
+        if (has_temp)
+          if (auto st = push_checked(b.temp, Vec3::Constant(rec->temp_C[i]), "temperature", i,
+                                     a.in.input);
+              !st)
+            return fail(st.error());
+      }
+      blocks.push_back(std::move(b));
+    }
+    timeline.t_s = std::move(rec->t_s);
   } else {
-    blocks.emplace_back(0, rec->size());
+    CsvStreamOptions so;
+    so.csv = read_options(a.in, needs);
+    auto reader = CsvStreamReader::open(a.in.input, so);
+    if (!reader) return fail(reader.error());
+    has_accel = reader->has_accel(), has_gyro = reader->has_gyro(), has_mag = reader->has_mag(),
+    has_temp = reader->has_temp();
+    if (ranges.empty()) ranges.emplace_back(0, std::numeric_limits<std::size_t>::max());
+    for (const auto& [b, e] : ranges) {
+      BlockAcc acc;
+      acc.begin = b;
+      acc.end = e;
+      blocks.push_back(acc);
+    }
+    CsvChunk chunk;
+    std::size_t row = 0;
+    for (;;) {
+      auto got = reader->read(chunk, 4096);
+      if (!got) return fail(got.error());
+      if (*got == 0) break;
+      timeline.t_s.insert(timeline.t_s.end(), chunk.t_s.begin(), chunk.t_s.end());
+      for (std::size_t i = 0; i < *got; ++i, ++row) {
+        for (BlockAcc& b : blocks) {
+          if (row < b.begin || row >= b.end) continue;
+          const auto v3 = [](const std::vector<double>& v, std::size_t k) {
+            return Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+          };
+          if (has_accel)
+            if (auto st = push_checked(b.accel, v3(chunk.accel, i), "accelerometer", row, a.in.input); !st)
+              return fail(st.error());
+          if (has_gyro)
+            if (auto st = push_checked(b.gyro, v3(chunk.gyro, i), "gyroscope", row, a.in.input); !st)
+              return fail(st.error());
+          if (has_mag)
+            if (auto st = push_checked(b.mag, v3(chunk.mag, i), "magnetometer", row, a.in.input); !st)
+              return fail(st.error());
+          if (has_temp)
+            if (auto st = push_checked(b.temp, Vec3::Constant(chunk.temp_C[i]), "temperature", row,
+                                       a.in.input);
+                !st)
+              return fail(st.error());
+        }
+      }
+    }
+    print_read_warnings(reader->info());
+    if (a.segments.empty()) blocks.front().end = row;
+    for (const BlockAcc& b : blocks)
+      if (b.end > row)
+        return fail(make_error(ErrorCode::out_of_range,
+                               "--segments: range " + std::to_string(b.begin) + ":" +
+                                   std::to_string(b.end) + " is past the " + std::to_string(row) +
+                                   " samples"));
   }
+  auto timing = timeline.timing();
+  if (!timing) return fail(timing.error());
 
+  std::string channels;
+  for (auto [has, name] : {std::pair<bool, const char*>{has_accel, "accel"},
+                           {has_gyro, "gyro"}, {has_mag, "mag"}, {has_temp, "temp"}})
+    if (has) channels += (channels.empty() ? "" : ", ") + std::string(name);
+  const std::vector<double>& t_s = timeline.t_s;
   json jblocks = json::array();
   std::ostringstream text;
-  cli::print_timing(text, *rec, *timing);
+  cli::print_timing(text, t_s.size(), channels, *timing);
   if (det) cli::print_detection(text, *det);
-  for (const auto& [b, e] : blocks) {
-    if (e > rec->size())
-      return fail(make_error(ErrorCode::out_of_range,
-                             "--segments: range " + std::to_string(b) + ":" + std::to_string(e) +
-                                 " is past the " + std::to_string(rec->size()) + " samples"));
-    json jb{{"begin", b}, {"end", e}, {"t_begin_s", rec->t_s[b]}, {"t_end_s", rec->t_s[e - 1]}};
-    text << "\nsamples " << b << "-" << e << " (" << rec->t_s[b] << " - " << rec->t_s[e - 1]
-         << " s)\n";
-    auto sa = block_stats(rec->accel, b, e);
-    if (!sa) return fail(sa.error());
-    jb["accel"] = cli::to_json(*sa);
-    cli::print_stats(text, "accelerometer", *sa, 6);
-    if (rec->has_gyro()) {
-      auto sg = block_stats(rec->gyro, b, e);
-      if (!sg) return fail(sg.error());
-      jb["gyro"] = cli::to_json(*sg);
-      cli::print_stats(text, "gyroscope", *sg, 6);
+  for (const BlockAcc& blk : blocks) {
+    const std::size_t b = blk.begin, e = blk.end;
+    json jb{{"begin", b}, {"end", e}, {"t_begin_s", t_s[b]}, {"t_end_s", t_s[e - 1]}};
+    text << "\nsamples " << b << "-" << e << " (" << t_s[b] << " - " << t_s[e - 1] << " s)\n";
+    if (has_accel) {
+      jb["accel"] = cli::to_json(blk.accel.stats());
+      cli::print_stats(text, "accelerometer", blk.accel.stats(), 6);
     }
-    if (rec->has_mag()) {
-      auto sm = block_stats(rec->mag, b, e);
-      if (!sm) return fail(sm.error());
-      jb["mag"] = cli::to_json(*sm);
-      cli::print_stats(text, "magnetometer", *sm, 6);
+    if (has_gyro) {
+      jb["gyro"] = cli::to_json(blk.gyro.stats());
+      cli::print_stats(text, "gyroscope", blk.gyro.stats(), 6);
     }
-    if (rec->has_temp()) {
-      RunningStats t;
-      for (std::size_t i = b; i < e; ++i) t.push(Vec3::Constant(rec->temp_C[i]));
-      const BlockStats st = t.stats();
-      jb["temp_C"] = {{"mean", st.mean.x()}, {"std", st.std.x()}, {"min", st.min.x()},
-                      {"max", st.max.x()}};
+    if (has_mag) {
+      jb["mag"] = cli::to_json(blk.mag.stats());
+      cli::print_stats(text, "magnetometer", blk.mag.stats(), 6);
+    }
+    if (has_temp) {
+      const BlockStats st = blk.temp.stats();
+      jb["temp_C"] = temp_json(st);
       text << "  temperature: mean " << st.mean.x() << " C, std " << st.std.x() << ", min "
            << st.min.x() << ", max " << st.max.x() << "\n";
     }
     jblocks.push_back(jb);
   }
   if (a.json_out) {
-    json out{{"input", a.in.input}, {"samples", rec->size()}, {"timing", cli::to_json(*timing)},
+    json out{{"input", a.in.input}, {"samples", t_s.size()}, {"timing", cli::to_json(*timing)},
              {"blocks", jblocks}};
     if (det) out["still_detection"] = cli::to_json(*det);
     std::cout << out.dump(2) << "\n";
@@ -163,7 +268,13 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
 }
 
 int cmd_calibrate(const CalibrateArgs& a) {
-  auto rec = load_input(a.in);
+  InputNeeds needs;  // the accelerometer methods need it and its timestamps
+  if (a.method == "ellipsoid") {  // points, not a time series
+    needs.time = false;
+    needs.accel = a.channel != "mag";
+    needs.mag = a.channel == "mag";
+  }
+  auto rec = load_input(a.in, needs);
   if (!rec) return fail(rec.error());
   if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec);
   TableProcedureOptions o;

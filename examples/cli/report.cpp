@@ -144,8 +144,16 @@ Vec3 legacy_angles_deg(const Vec3& mean, int up_axis) {
 }  // namespace
 
 void print_timing(std::ostream& os, const Recording& rec, const TimingReport& t) {
-  os << "samples: " << rec.size() << "   channels: accel" << (rec.has_gyro() ? ", gyro" : "")
-     << (rec.has_mag() ? ", mag" : "") << (rec.has_temp() ? ", temp" : "") << "\n";
+  std::string ch;
+  for (auto [has, name] : {std::pair<bool, const char*>{rec.has_accel(), "accel"},
+                           {rec.has_gyro(), "gyro"}, {rec.has_mag(), "mag"}, {rec.has_temp(), "temp"}})
+    if (has) ch += (ch.empty() ? "" : ", ") + std::string(name);
+  print_timing(os, rec.size(), ch, t);
+}
+
+void print_timing(std::ostream& os, std::size_t samples, const std::string& channels,
+                  const TimingReport& t) {
+  os << "samples: " << samples << "   channels: " << channels << "\n";
   os << "sample rate: " << num(t.sample_rate_hz, 3) << " Hz" << (t.bursty ? " (timestamps come in bursts: rate from the mean step)" : "")
      << " (median step " << num(t.median_dt_s * 1e3, 3)
      << " ms, min " << num(t.min_dt_s * 1e3, 3) << " ms, max " << num(t.max_dt_s * 1e3, 3)

@@ -18,6 +18,9 @@ nlohmann::json to_json(const TableProcedureResult& r, double gravity);
 
 /// Recording summary: samples, channels, rate, duration, gaps.
 void print_timing(std::ostream& os, const Recording& rec, const TimingReport& t);
+/// As above for a recording read as a stream: its sample count and channel list ("accel, gyro").
+void print_timing(std::ostream& os, std::size_t samples, const std::string& channels,
+                  const TimingReport& t);
 /// One block's statistics as a small table (rows mean, std, min, max, u_A, 2u_A, 3u_A).
 void print_stats(std::ostream& os, const std::string& title, const BlockStats& s, int precision);
 /// The still intervals found.

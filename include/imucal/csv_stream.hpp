@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "imucal/recording_io.hpp"
@@ -33,7 +34,7 @@ struct CsvStreamOptions {
 /// x, y, z per row (AoS), ready for StreamApplier::apply_aos().
 struct CsvChunk {
   std::vector<double> t_s;     ///< timestamps, seconds
-  std::vector<double> accel;   ///< 3 values per row
+  std::vector<double> accel;   ///< 3 values per row, empty when the file has no accelerometer
   std::vector<double> gyro;    ///< 3 values per row, empty when the file has no gyroscope
   std::vector<double> mag;     ///< 3 values per row, empty when the file has no magnetometer
   std::vector<double> temp_C;  ///< 1 value per row, empty when the file has no temperature
@@ -42,7 +43,9 @@ struct CsvChunk {
 };
 
 /// Reads a CSV recording chunk by chunk. Memory use is bounded by the chunk
-/// size and the longest line, whatever the file size.
+/// size and CsvReadOptions::max_line_bytes, whatever the file size.
+/// read_recording_csv() and parse_recording_csv() are this reader run to the
+/// end, so the two accept the same files with the same values and messages.
 class CsvStreamReader {
  public:
   /// Opens a file ("-" reads standard input) and reads its header.
@@ -52,6 +55,14 @@ class CsvStreamReader {
   ///         read, or the errors of parse_recording_csv() for a bad header,
   ///         bad options or a bad first data row.
   static Result<CsvStreamReader> open(const std::string& path, const CsvStreamOptions& opt = {});
+
+  /// Reads CSV text held in memory, as open() reads a file.
+  /// @param text the text; it must outlive the reader (it is not copied).
+  /// @param source_name the name used in messages (usually the path).
+  /// @param opt how to read it.
+  /// @return the reader, or the errors of open().
+  static Result<CsvStreamReader> open_text(std::string_view text, const std::string& source_name,
+                                           const CsvStreamOptions& opt = {});
 
   /// Moves a reader.
   /// @param other the reader moved from.
@@ -64,6 +75,8 @@ class CsvStreamReader {
 
   /// @return the column mapping and layout (data_rows counts the rows delivered so far).
   const CsvReadInfo& info() const noexcept { return info_; }
+  /// @return whether the rows have accelerometer columns.
+  bool has_accel() const noexcept { return accel_; }
   /// @return whether the rows have gyroscope columns.
   bool has_gyro() const noexcept { return gyro_; }
   /// @return whether the rows have magnetometer columns.
@@ -86,8 +99,12 @@ class CsvStreamReader {
 
  private:
   CsvStreamReader() = default;
-  bool next_line(std::string_view& line);
+  static Result<CsvStreamReader> start(CsvStreamReader r);
+  int next_line(std::string_view& line);
+  Status layout(std::string_view first, std::size_t first_line_no, bool header);
   Status parse_row(std::string_view line, CsvChunk& chunk);
+  void check_rate();
+  Error eof_error(const std::string& what) const;
 
   struct FileCloser {
     void operator()(std::FILE* f) const noexcept;
@@ -97,17 +114,25 @@ class CsvStreamReader {
   CsvStreamOptions opt_;
   CsvReadInfo info_;
   std::vector<char> buf_;
+  const char* data_ = nullptr;   // buf_.data(), or the text of open_text()
   std::size_t buf_pos_ = 0, buf_end_ = 0;
   bool eof_ = false;
+  bool skip_lf_ = false;         // a CR ended the last block: drop a LF that starts the next
+  bool last_terminated_ = true;  // the last line read had a line end
+  std::size_t last_len_ = 0;     // length of the last line read
   std::string carry_;            // a line split across buffer refills
+  Error line_error_;             // why next_line() returned -1
   std::size_t line_no_ = 0;      // lines consumed
   std::uint64_t bytes_read_ = 0, total_bytes_ = 0;
   std::vector<int> slot_of_field_;  // per field: 0..10 (t, ax.. temp) or -1 unused
-  std::size_t ncols_ = 0;
-  bool gyro_ = false, mag_ = false, temp_ = false, has_time_ = false;
+  std::size_t ncols_ = 0, t_field_ = 0;
+  bool accel_ = false, gyro_ = false, mag_ = false, temp_ = false, has_time_ = false;
+  bool time_scale_open_ = false;  // the time unit is decided by the first timestamp
   double prev_t_raw_ = 0.0, prev_t_ = 0.0;
   std::size_t prev_t_line_ = 0;
   std::uint64_t rows_ = 0;
+  std::vector<double> first_steps_;  // the first time steps, for check_rate()
+  bool rate_checked_ = false;
   CsvChunk pending_;             // rows parsed while reading the header
   std::vector<std::string_view> fields_;
 };

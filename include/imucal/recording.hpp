@@ -46,24 +46,30 @@ struct TimingReport {
   std::vector<TimeGap> gaps;     ///< steps longer than gap_factor * nominal_dt_s (none when bursty)
 };
 
-/// Samples of one sensor as columns. `accel` and `t_s` are always present and
-/// of equal length; `gyro`, `mag` and `temp_C` are either empty (the channel is
-/// absent) or of the same length.
+/// Samples of one sensor as columns. `t_s` is always present; `accel`, `gyro`,
+/// `mag` and `temp_C` are either empty (the channel is absent) or of the same
+/// length, and a non-empty recording has at least one of accel, gyro and mag
+/// (a magnetometer-only log has no accel). Functions that need the
+/// accelerometer (still detection, the accelerometer methods) reject a
+/// recording without one.
 class Recording {
  public:
   Recording() = default;
 
   std::size_t size() const noexcept { return t_s.size(); }    ///< number of samples
   bool empty() const noexcept { return t_s.empty(); }         ///< no samples
+  bool has_accel() const noexcept { return !accel.empty(); }  ///< the accelerometer channel is present
   bool has_gyro() const noexcept { return !gyro.empty(); }    ///< the gyroscope channel is present
   bool has_mag() const noexcept { return !mag.empty(); }      ///< the magnetometer channel is present
   bool has_temp() const noexcept { return !temp_C.empty(); }  ///< the temperature channel is present
 
-  /// Sample i as a struct (optional channels filled when present).
+  /// Sample i as a struct (optional channels filled when present; accel is
+  /// zero when the recording has none).
   Sample sample(std::size_t i) const;
 
-  /// Appends a sample. The first sample decides which optional channels the
-  /// recording has; later samples must carry the same channels.
+  /// Appends a sample. Its accel is dropped when the recording is not empty
+  /// and has no accelerometer (build one column by column). The first sample decides which optional
+  /// channels the recording has; later samples must carry the same channels.
   Status push_back(const Sample& s);
 
   /// Checks column lengths, finiteness and that timestamps strictly increase.
@@ -78,7 +84,7 @@ class Recording {
   Result<TimingReport> timing(double gap_factor = 1.5) const;
 
   std::vector<double> t_s;       ///< timestamps, seconds, strictly increasing
-  std::vector<Vec3> accel;       ///< accelerometer
+  std::vector<Vec3> accel;       ///< accelerometer (empty when absent)
   std::vector<Vec3> gyro;        ///< gyroscope (empty when absent)
   std::vector<Vec3> mag;         ///< magnetometer (empty when absent)
   std::vector<double> temp_C;    ///< temperature (empty when absent)

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,16 @@
 #include "imucal/result.hpp"
 
 namespace imucal {
+
+/// The unit of a CSV time column (CsvReadOptions::time_unit).
+enum class CsvTimeUnit {
+  automatic,  ///< CsvReadOptions::time_scale when not 1, else the column name's unit, else seconds
+              ///< (nanoseconds for epoch stamps of 1e17 and more)
+  s,          ///< seconds
+  ms,         ///< milliseconds
+  us,         ///< microseconds
+  ns,         ///< nanoseconds
+};
 
 /// How to read a CSV recording. The defaults read a file with a header row.
 struct CsvReadOptions {
@@ -35,8 +46,21 @@ struct CsvReadOptions {
   std::optional<double> sample_rate_hz;
   /// Factor applied to the time column (1e-6 for microseconds). When left at
   /// 1.0 a unit suffix of the time column's name is applied instead
-  /// (`_us`/`(us)`: 1e-6, `_ms`/`(ms)`: 1e-3).
+  /// (`_us`/`(us)`: 1e-6, `_ms`/`(ms)`: 1e-3, `_ns`: 1e-9, `millis`,
+  /// `micros`, `nanos`), and a first timestamp of 1e17 or more (nanoseconds
+  /// since 1970) is read as nanoseconds. Ignored unless time_unit is automatic.
   double time_scale = 1.0;
+  /// The unit of the time column; anything but automatic overrides
+  /// time_scale and the column name's unit.
+  CsvTimeUnit time_unit = CsvTimeUnit::automatic;
+  /// Accept a file with neither a time column nor sample_rate_hz: the
+  /// timestamps are then the sample indices 0, 1, 2, ... (for point clouds
+  /// such as a magnetometer ellipsoid fit, which need no time).
+  bool allow_no_time = false;
+  /// Longest line accepted, in bytes (without its line end); a longer line
+  /// is an error naming its number, so that binary data or a file without
+  /// line ends cannot take unbounded memory. Must be positive.
+  std::size_t max_line_bytes = std::size_t(1) << 20;
   /// Field delimiter; 0 picks it from the first line read: comma if it holds
   /// one, else semicolon, else tab, else runs of blanks (spaces and tabs).
   char delimiter = 0;
@@ -58,6 +82,15 @@ struct CsvReadInfo {
   char delimiter = ',';             ///< the delimiter used; ' ' means runs of blanks
   double time_scale = 1.0;          ///< factor applied to the time column
   bool time_from_sample_rate = false;  ///< timestamps were made from sample_rate_hz
+  bool time_from_index = false;     ///< no time and no rate: timestamps are the sample indices
+  bool has_accel = false;           ///< the file has accelerometer columns
+  /// Things the reader accepted but a person should know, each a full
+  /// sentence starting with the file name: a time column whose rate is
+  /// implausible for an IMU (below 1 Hz or above 100 kHz over the first
+  /// steps: a unit other than seconds?); a last line without line end that
+  /// was cut off mid-write (too few fields, or a field that does not parse),
+  /// which is dropped. At most one of each kind.
+  std::vector<std::string> warnings;
 };
 
 /// Reads a recording from a CSV file.
@@ -73,11 +106,22 @@ struct CsvReadInfo {
 /// their fields not parsed. Names and values may be enclosed in double
 /// quotes, but a quoted field cannot contain the delimiter.
 ///
-/// Requirements: ax, ay and az are present; the gyroscope (gx, gy, gz) and
-/// magnetometer (mx, my, mz) groups are complete or absent; a time column or
+/// Requirements: at least one of the accelerometer (ax, ay, az), gyroscope
+/// (gx, gy, gz) and magnetometer (mx, my, mz) groups is present, and each
+/// group is complete or absent (a magnetometer-only log is a recording; the
+/// caller checks it has the channels it needs); a time column or
 /// CsvReadOptions::sample_rate_hz gives the timestamps, which must strictly
-/// increase; every row has as many fields as the header; every used field is
-/// a finite number; there is at least one data row.
+/// increase (or CsvReadOptions::allow_no_time); every row has as many fields
+/// as the header; every used field is a finite number; no line is longer
+/// than CsvReadOptions::max_line_bytes; there is at least one data row. The
+/// one exception: a last line without line end that is short of fields or
+/// does not parse (a logger killed mid-write) is dropped with a warning
+/// (CsvReadInfo::warnings).
+/// Lines end with LF, CRLF or CR alone (old Mac files).
+///
+/// Memory: the recording, plus one line; the file is read in blocks ("-"
+/// reads standard input). Values quoted in messages are cut to 40
+/// characters and non-printable bytes shown as a backslash, x and two hex digits.
 ///
 /// @param path the file to read.
 /// @param opt how to read it.
@@ -98,7 +142,7 @@ Result<Recording> read_recording_csv(const std::string& path, const CsvReadOptio
 Result<Recording> parse_recording_csv(std::string_view text, const std::string& source_name,
                                       const CsvReadOptions& opt = {}, CsvReadInfo* info = nullptr);
 
-/// Formats a recording as CSV text: header `t,ax,ay,az[,gx,gy,gz][,mx,my,mz][,temp]`,
+/// Formats a recording as CSV text: header `t[,ax,ay,az][,gx,gy,gz][,mx,my,mz][,temp]`,
 /// comma delimited, '\n' line ends, numbers as the shortest text that reads
 /// back to the same double, so that parse_recording_csv() restores it exactly.
 /// @param rec the recording; must be non-empty, its columns of consistent
@@ -120,7 +164,8 @@ Status write_recording_csv(const std::string& path, const Recording& rec);
 /// normalisation described at read_recording_csv().
 /// @param header_name a column name as found in a header.
 /// @param[out] time_unit_scale when not null and the name is a time column,
-///         receives the factor its unit suffix implies (1, 1e-3 or 1e-6).
+///         receives the factor its unit suffix implies (1, 1e-3, 1e-6 or 1e-9;
+///         `millis`, `micros` and `nanos` are time columns in ms, us, ns).
 /// @return t, ax, ay, az, gx, gy, gz, mx, my, mz or temp; empty when unknown.
 std::string canonical_csv_column(std::string_view header_name, double* time_unit_scale = nullptr);
 

@@ -34,7 +34,8 @@ struct BlockStats {
 class RunningStats {
  public:
   /// Adds one sample. Non-finite samples are the caller's to reject: they make
-  /// the statistics non-finite.
+  /// the statistics non-finite, as do finite samples so large that the mean
+  /// or the sum of squared deviations overflows (see finite()).
   void push(const Vec3& x) noexcept;
   /// Merges another accumulator (as if its samples had been pushed here).
   void merge(const RunningStats& other) noexcept;
@@ -42,6 +43,13 @@ class RunningStats {
   void reset() noexcept { *this = RunningStats(); }
 
   std::size_t count() const noexcept { return n_; }         ///< samples pushed
+  /// @return whether mean and variance are finite numbers; false from the
+  ///         sample on that overflowed them (or was not finite).
+  bool finite() const noexcept { return first_bad_ == 0; }
+  /// @return the 0-based position, among the samples pushed, of the sample
+  ///         after which the statistics stopped being finite; count() when
+  ///         they are finite.
+  std::size_t first_non_finite() const noexcept { return first_bad_ == 0 ? n_ : first_bad_ - 1; }
   const Vec3& mean() const noexcept { return mean_; }       ///< mean so far
   /// Sample variance (n - 1); zero for fewer than 2 samples.
   Vec3 variance() const noexcept;
@@ -54,10 +62,13 @@ class RunningStats {
   Vec3 m2_ = Vec3::Zero();
   Vec3 min_ = Vec3::Zero();
   Vec3 max_ = Vec3::Zero();
+  std::size_t first_bad_ = 0;  // 1-based sample that made the statistics non-finite, 0: none
 };
 
 /// Statistics of samples [begin, end) of `samples`. Fails on an empty range,
-/// a range past the end, or a non-finite sample (the message names its index).
+/// a range past the end, a non-finite sample, or samples so large that the
+/// mean or variance would overflow (the message names the sample's index):
+/// never a NaN or infinite statistic.
 Result<BlockStats> block_stats(const std::vector<Vec3>& samples, std::size_t begin,
                                std::size_t end);
 /// Statistics of all of `samples`.

@@ -76,7 +76,7 @@ expect "repeated timestamp is named" 1 "dup.csv:3:1: timestamp" -- \
 expect "missing input is named" 1 "nope.csv" -- \
   "$IMUCAL" apply --input nope.csv --calibration cal.json --output d.csv
 printf 't,gx,gy,gz\n0,0,0,1\n' > gyro_only.csv
-expect "header without accelerometer is refused" 1 "missing accelerometer" -- \
+expect "a file without the calibrated channel is refused" 1 "calibrates no channel that 'gyro_only.csv' has" -- \
   "$IMUCAL" apply --input gyro_only.csv --calibration cal.json --output d.csv
 
 # --- progress on a terminal: script(1) gives the command a pseudo-terminal;

@@ -65,6 +65,105 @@ expect "malformed calibration is refused" 1 "badcal.json" -- \
   "$IMUCAL" apply --input demo.csv --calibration badcal.json --output x.csv
 [ ! -e x.csv ] && ok "nothing written after a refused calibration" || bad "nothing written after a refused calibration"
 
+# --- recordings and readers (issue 14 items 10, 14, 15, 20, 21)
+# A magnetometer-only log, no time column: points on an ellipsoid (python3, stdlib only).
+python3 - <<'PY'
+import math, random
+rnd = random.Random(7)
+with open("magonly.csv", "w") as f:
+    f.write("mx,my,mz\n")
+    for i in range(400):
+        u, v = rnd.uniform(-1, 1), rnd.uniform(0, 2 * math.pi)
+        s = math.sqrt(1 - u * u)
+        x, y, z = s * math.cos(v), s * math.sin(v), u
+        f.write("%.4f,%.4f,%.4f\n" % (40 * 1.1 * x + 12, 40 * 0.9 * y - 7, 40 * z + 3))
+with open("magonly_t.csv", "w") as f:
+    f.write("t,mx,my,mz\n")
+    for i in range(200):
+        f.write("%.3f,%.3f,%.3f,%.3f\n" % (i * 0.01, 20 + 0.01 * i, -5.0, 40.0))
+PY
+expect "ellipsoid --channel mag on a magnetometer-only log without time or --rate" 0 "saved: mag.json" -- \
+  "$IMUCAL" calibrate --method ellipsoid --channel mag --input magonly.csv --output mag.json
+expect "stats of a magnetometer-only log" 0 "channels: mag" -- "$IMUCAL" stats --input magonly_t.csv
+grep -q "magnetometer (n = 200)" out.txt && ! grep -q "accelerometer" out.txt \
+  && ok "stats shows the magnetometer block only" || bad "stats shows the magnetometer block only"
+expect "check-pose on a magnetometer-only log says it needs the accelerometer" 1 \
+  "--input magonly_t.csv has no accelerometer columns \(ax, ay, az\); this command needs them" -- \
+  "$IMUCAL" check-pose --input magonly_t.csv
+expect "gram-schmidt on a magnetometer-only log says it needs the accelerometer" 1 \
+  "has no accelerometer columns" -- "$IMUCAL" calibrate --input magonly_t.csv
+expect "ellipsoid --channel accel on a magnetometer-only log" 1 "has no accelerometer columns" -- \
+  "$IMUCAL" calibrate --method ellipsoid --input magonly.csv
+expect "no time column and no --rate names --rate" 1 "no sample rate given \(--rate HZ\)" -- \
+  "$IMUCAL" stats --input magonly.csv
+grep -q "CsvReadOptions" out.txt && bad "no C++ names in the --rate message" || ok "no C++ names in the --rate message"
+
+# Lines are capped: /dev/zero through a FIFO (the old whole-file reader took it
+# all into memory) and through standard input (the old stream reader grew its
+# line buffer without end), under a 300 MB address-space limit.
+rm -f zero.fifo && mkfifo zero.fifo
+(head -c 1000000000 /dev/zero > zero.fifo &) 2>/dev/null
+expect "stats on 1 GB of zero bytes stops at the line cap (bounded memory)" 1 \
+  "zero.fifo:1:1: line 1 is longer than 1048576 bytes" -- \
+  bash -c "ulimit -v 300000; exec \"$IMUCAL\" stats --input zero.fifo"
+rm -f zero.fifo
+expect "apply on 1 GB of zero bytes from stdin stops at the line cap" 1 \
+  "<stdin>:1:1: line 1 is longer than 1048576 bytes" -- \
+  bash -c "ulimit -v 300000; head -c 1000000000 /dev/zero | \"$IMUCAL\" apply --input - --calibration cal.json --output zero_out.csv"
+expect "calibrate on zero bytes from stdin stops at the line cap" 1 "longer than 1048576 bytes" -- \
+  bash -c "ulimit -v 300000; head -c 1000000000 /dev/zero | \"$IMUCAL\" calibrate --input -"
+
+# stats streams: the same numbers from a pipe as from the file, and as block_stats gave.
+"$IMUCAL" stats --input demo.csv --json > stats_file.json 2>&1
+expect "stats --input - reads standard input" 0 '"samples"' -- \
+  bash -c "\"$IMUCAL\" stats --input - --json < demo.csv"
+cmp -s out.txt stats_file.json || python3 - out.txt stats_file.json <<'PY' && ok "stats from a pipe equals stats of the file" || bad "stats from a pipe equals stats of the file"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+a.pop("input"); b.pop("input")
+sys.exit(0 if a == b else 1)
+PY
+expect "check-pose --input - reads standard input" 3 "nearest pose" -- \
+  bash -c "\"$IMUCAL\" check-pose --input - --target -z < demo.csv"
+expect "stats --segments streams and checks the range" 1 "range 2990:3001 is past the 3000 samples" -- \
+  "$IMUCAL" stats --input demo.csv --segments 0:10,2990:3001
+
+# Overflow is an error naming the sample, not a NaN mean.
+printf 't,ax,ay,az\n0,1,0,0\n1,1e308,0,0\n2,-1e308,0,0\n' > huge.csv
+expect "stats of +-1e308 samples is an overflow error naming the sample" 1 "sample 1: accelerometer.*overflows" -- \
+  "$IMUCAL" stats --input huge.csv
+grep -qi "nan" out.txt && bad "no NaN in the overflow message" || ok "no NaN in the overflow message"
+
+# Old Mac line ends, binary and huge fields in messages.
+printf 't,ax,ay,az\r0,0,0,1\r0.01,0,0,1\r0.02,0,0,1\r' > mac.csv
+expect "CR-only line ends are read" 0 "samples: 3 " -- "$IMUCAL" stats --input mac.csv
+printf 't,ax,ay,az\n0,0,0,1\n0.01,0,\001\033[2J,1\n' > binary.csv
+expect "binary bytes in a message are escaped" 1 'non-numeric value "\\x01\\x1b\[2J"' -- \
+  "$IMUCAL" stats --input binary.csv
+LC_ALL=C grep -q "$(printf '\033')" out.txt && bad "no raw escape byte on the terminal" || ok "no raw escape byte on the terminal"
+python3 -c "print('t,ax,ay,az'); print('0,0,0,1'); print('0.01,0,' + 'x' * 1000000 + ',1')" > bigfield.csv
+expect "a 1 MB field is cut in the message" 1 "bigfield.csv:3:3: non-numeric value \"x{40}…\"" -- \
+  "$IMUCAL" stats --input bigfield.csv
+[ "$(wc -c < out.txt)" -lt 400 ] && ok "the message of a 1 MB field is short" || bad "the message of a 1 MB field is short"
+
+# Time units: ms under a column called t is warned of; --time-scale and names fix it.
+python3 -c "
+print('t,ax,ay,az')
+for i in range(300): print('%d,0,0,1' % (i * 10))" > ms_as_t.csv
+expect "milliseconds under 't' are warned of and --time-scale is named" 0 \
+  "warning: .*gives a sample rate of 0.1 Hz.*--time-scale" -- "$IMUCAL" stats --input ms_as_t.csv
+expect "--time-scale ms reads them at 100 Hz without a warning" 0 "sample rate: 100(\.0+)? Hz" -- \
+  "$IMUCAL" stats --input ms_as_t.csv --time-scale ms
+grep -q "warning" out.txt && bad "no warning with --time-scale ms" || ok "no warning with --time-scale ms"
+sed '1s/^t,/t_ms,/' ms_as_t.csv > t_ms.csv
+expect "a t_ms column is read as milliseconds" 0 "sample rate: 100(\.0+)? Hz" -- "$IMUCAL" stats --input t_ms.csv
+python3 -c "
+print('timestamp,ax,ay,az')
+for i in range(300): print('%d,0,0,1' % (1765000000000000000 + i * 10000000))" > epoch_ns.csv
+expect "nanosecond epoch stamps are read as ns" 0 "sample rate: 100(\.0+)? Hz" -- "$IMUCAL" stats --input epoch_ns.csv
+expect "--time-scale takes only s, ms, us, ns, auto" 105 "time-scale" -- \
+  "$IMUCAL" stats --input t_ms.csv --time-scale minutes
+
 # --- real data (skipped without IMUCAL_DATA_DIR)
 if [ -n "${IMUCAL_DATA_DIR:-}" ] && [ -d "$IMUCAL_DATA_DIR/mpu6050_static" ]; then
   expect "stats on the MPU-6050 still recording" 0 "samples: 13181" -- \

@@ -170,4 +170,21 @@ expect "a calibration file without accelerometer block is refused" 1 "'gyro_cal.
 [ $? -ne 0 ] && ok "--speed and --as-fast-as-possible exclude each other" \
   || bad "--speed and --as-fast-as-possible exclude each other"
 
+# --- issue 14 item 21: a timestamp gap in real-time replay is not slept through
+# 1 s of still data, a 1e7 s (115 days) gap, 1 s more. The old replay slept
+# the whole gap; `timeout` only guards against that hang.
+python3 - <<'PY'
+with open("gap.csv", "w") as f:
+    f.write("t,ax,ay,az,gx,gy,gz\n")
+    for i in range(100): f.write("%.2f,0,0,1,0,0,0\n" % (i * 0.01))
+    for i in range(100): f.write("%.2f,0,0,1,0,0,0\n" % (1e7 + i * 0.01))
+PY
+expect "a 1e7 s timestamp gap is capped, with one warning naming it" 0 \
+  "warning: --input gap.csv: the timestamps jump by 1e\+07 s before sample 100.*pauses 1 s" -- \
+  timeout 60 "$IMUCAL" monitor --input gap.csv --window-s 0.5 --tolerance-deg 5
+[ "$(grep -c "jump by" out.txt)" -eq 1 ] && ok "the gap warning is printed once" || bad "the gap warning is printed once"
+expect "monitor on a magnetometer-only log says it needs the accelerometer" 1 \
+  "has no accelerometer columns \(ax, ay, az\); this command needs them" -- \
+  bash -c "printf 't,mx,my,mz\n0,1,2,3\n0.01,1,2,3\n' > magonly.csv; \"$IMUCAL\" monitor --input magonly.csv"
+
 cli_test_finish

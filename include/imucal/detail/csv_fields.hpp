@@ -3,6 +3,7 @@
 /// Internal: not part of the public API.
 #pragma once
 
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -55,6 +56,49 @@ inline void split_fields(std::string_view line, char delim, std::vector<std::str
     out.push_back(unquote(trim(line.substr(start, d - start))));
     start = d + 1;
   }
+}
+
+/// Length of the valid UTF-8 sequence at s[i] (2..4), or 0 when s[i] does not
+/// start one.
+inline std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
+  const auto b = static_cast<unsigned char>(s[i]);
+  const std::size_t n = b >= 0xC2 && b <= 0xDF ? 2 : b >= 0xE0 && b <= 0xEF ? 3
+                        : b >= 0xF0 && b <= 0xF4 ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return 0;
+  return n;
+}
+
+/// Text from a file made safe to print in a message: at most `max_chars`
+/// characters (then "…"), control bytes and bytes that are not valid UTF-8
+/// written as a backslash, x and two hex digits, in double quotes.
+inline std::string quote_for_message(std::string_view s, std::size_t max_chars = 40) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "\"";
+  std::size_t chars = 0, i = 0;
+  while (i < s.size()) {
+    if (chars == max_chars) {
+      out += "\xE2\x80\xA6";  // …
+      break;
+    }
+    const auto b = static_cast<unsigned char>(s[i]);
+    if (b >= 0x20 && b < 0x7F) {
+      out += static_cast<char>(b);
+      ++i;
+    } else if (const std::size_t n = b >= 0x80 ? utf8_sequence_length(s, i) : 0; n != 0) {
+      out.append(s.data() + i, n);
+      i += n;
+    } else {
+      out += "\\x";
+      out += kHex[b >> 4];
+      out += kHex[b & 15];
+      ++i;
+    }
+    ++chars;
+  }
+  out += '"';
+  return out;
 }
 
 /// The delimiter of a line: ',', then ';', then tab, else blanks (' ').
