@@ -161,8 +161,10 @@ python3 -c "
 print('timestamp,ax,ay,az')
 for i in range(300): print('%d,0,0,1' % (1765000000000000000 + i * 10000000))" > epoch_ns.csv
 expect "nanosecond epoch stamps are read as ns" 0 "sample rate: 100(\.0+)? Hz" -- "$IMUCAL" stats --input epoch_ns.csv
-expect "--time-scale takes only s, ms, us, ns, auto" 105 "time-scale" -- \
-  "$IMUCAL" stats --input t_ms.csv --time-scale minutes
+"$IMUCAL" stats --input t_ms.csv --time-scale minutes > out.txt 2>&1
+rc=$?  # a usage error: CLI11's 105, or 2 once usage errors exit 2
+{ [ "$rc" -eq 105 ] || [ "$rc" -eq 2 ]; } && grep -q -- "--time-scale" out.txt \
+  && ok "--time-scale takes only s, ms, us, ns, auto" || bad "--time-scale takes only s, ms, us, ns, auto (exit $rc)"
 
 # --- real data (skipped without IMUCAL_DATA_DIR)
 if [ -n "${IMUCAL_DATA_DIR:-}" ] && [ -d "$IMUCAL_DATA_DIR/mpu6050_static" ]; then
