@@ -273,6 +273,45 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
     if (explicit_columns && i < o.columns.size() && trim(o.columns[i]) == "-") continue;
     if (!fields[i].empty() && !looks_numeric(fields[i])) header = true;
   }
+  if (header && !explicit_columns) {
+    // A boot banner before the header ("MPU6050 ready"): a first line with no
+    // known column name. The header is looked for in the next lines; found,
+    // the lines before it are skipped with a warning naming --skip-lines.
+    const auto known = [](const std::vector<std::string_view>& fs) {
+      for (auto f : fs) {
+        const int s = slot_of(canonical_csv_column(f));
+        if (s >= kAx && s <= kMz) return true;
+      }
+      return false;
+    };
+    if (!known(fields)) {
+      const std::size_t first_no = r.line_no_;
+      for (int k = 0; k < 32; ++k) {
+        const int got = r.next_line(line);
+        if (got < 0) return r.line_error_;
+        if (got == 0) break;
+        if (is_skippable(line)) continue;
+        std::vector<std::string_view> f2;
+        const char d2 = o.delimiter == 0 ? detect_delimiter(line) : o.delimiter;
+        split_fields(line, d2, f2);
+        if (!known(f2)) continue;
+        r.info_.delimiter = d2;
+        r.info_.warnings.push_back(
+            r.path_ + ":" + std::to_string(r.line_no_) + ": the header is on line " +
+            std::to_string(r.line_no_) + "; the " + std::to_string(r.line_no_ - 1) +
+            " lines before it (from line " + std::to_string(first_no) + ", " +
+            detail::quote_for_message(first) +
+            ": a boot banner?) were skipped (--skip-lines " + std::to_string(r.line_no_ - 1) +
+            " says so)");
+        const std::string header_line(line);
+        if (Status st = r.layout(header_line, r.line_no_, true); !st) return st.error();
+        return r;
+      }
+      // No header further down: the first line is reported (no sensor columns).
+      if (Status st = r.layout(first, first_no, header); !st) return st.error();
+      return r;
+    }
+  }
   if (Status st = r.layout(first, r.line_no_, header); !st) return st.error();
   if (!header)
     if (Status st = r.parse_row(first, r.pending_); !st) return st.error();

@@ -945,6 +945,23 @@ TEST(RecordingIoIssue14, TruncatedLastLineIsDroppedWithAWarning) {
   EXPECT_FALSE(read_both("cut5.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3,4").ok());
 }
 
+TEST(RecordingIoIssue14, BootBannerBeforeTheHeaderIsSkippedWithAHint) {
+  CsvReadInfo info;
+  auto r = read_both("banner.csv",
+                     "MPU6050 ready\nCalibrating... done\n\nt,ax,ay,az\n0,1,2,3\n0.01,1,2,3\n", {},
+                     &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 2u);
+  EXPECT_EQ(info.header_line, 4u);
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_HAS(info.warnings[0], "banner.csv:4: the header is on line 4");
+  EXPECT_HAS(info.warnings[0], "--skip-lines 3");
+  // Without a header further down, the first line is the one reported.
+  auto bad = read_both("nobanner.csv", "hello world\nfoo bar\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_HAS(bad.error().message, "nobanner.csv:1:1: no sensor columns");
+}
+
 TEST(RecordingIoIssue14, ReadersAgreeOnEveryError) {
   const std::vector<std::string> texts = {
       "",

@@ -83,6 +83,8 @@ class CsvStreamReader {
   bool has_mag() const noexcept { return mag_; }
   /// @return whether the rows have a temperature column.
   bool has_temp() const noexcept { return temp_; }
+  /// @return the name used in messages: the path, or "<stdin>" for "-".
+  const std::string& source() const noexcept { return path_; }
   /// @return bytes consumed from the input so far.
   std::uint64_t bytes_read() const noexcept { return bytes_read_; }
   /// @return the size of the input file in bytes, 0 when unknown (a pipe).

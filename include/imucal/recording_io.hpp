@@ -96,7 +96,10 @@ struct CsvReadInfo {
 /// Reads a recording from a CSV file.
 ///
 /// A header row is recognised when the first line that is not blank and not a
-/// `#` comment (after `skip_lines`) has a field that is not a number. Header
+/// `#` comment (after `skip_lines`) has a field that is not a number. When
+/// that line names no sensor column (a boot banner such as "MPU6050 ready")
+/// and no column names are given, the header is looked for in the next 32
+/// lines; the lines before it are then skipped with a warning. Header
 /// names are lowercased, trimmed, stripped of quotes, of a parenthesised or
 /// bracketed unit (`x (g)`, `acc [m/s^2]`) and of a unit suffix (`_g`,
 /// `_mps2`, `_m/s^2`, `_dps`, `_rads`, `_ut`, `_c`, `_s`, `_ms`, `_us`, ...), and
