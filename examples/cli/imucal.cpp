@@ -76,8 +76,9 @@ Status push_checked(RunningStats& acc, const Vec3& x, const char* channel, std::
 // gap list need them all. --still needs the whole recording (still detection
 // looks back and forth over windows) and reads it into memory.
 int cmd_stats(const StatsArgs& a) {
+  const bool still_mode = a.still && a.segments.empty();  // --segments wins, as before
   InputNeeds needs;
-  needs.accel = a.still;  // still detection needs the accelerometer; statistics take any triad
+  needs.accel = still_mode;  // still detection needs the accelerometer; statistics take any triad
   std::vector<SampleRange> ranges;
   if (!a.segments.empty()) {
     auto s = parse_segments(a.segments);
@@ -89,7 +90,7 @@ int cmd_stats(const StatsArgs& a) {
   std::optional<StillDetection> det;
   std::vector<BlockAcc> blocks;
   bool has_accel = false, has_gyro = false, has_mag = false, has_temp = false;
-  if (a.still) {
+  if (still_mode) {
     auto rec = load_input(a.in, needs);
     if (!rec) return fail(rec.error());
     StillOptions so;
@@ -509,7 +510,9 @@ int main(int argc, char** argv) {
   auto* c_stats = app.add_subcommand("stats", "Statistics of a recording: mean, min, max, std, u_A");
   add_input_options(c_stats, stats.in);
   c_stats->add_option("--segments", stats.segments, "Sample ranges begin:end[,begin:end...]");
-  c_stats->add_flag("--still", stats.still, "Statistics of each detected still interval");
+  c_stats->add_flag("--still", stats.still,
+                    "Statistics of each detected still interval (reads the whole recording into "
+                    "memory; otherwise stats streams it, keeping one timestamp per sample)");
   c_stats->add_option("--window-s", stats.window_s, "Still detection window, s")->check(CLI::PositiveNumber);
   c_stats->add_option("--min-still-s", stats.min_still_s, "Shortest still interval, s")->check(CLI::PositiveNumber);
   c_stats->add_flag("--json", stats.json_out, "Machine-readable output");
