@@ -66,9 +66,7 @@ int cmd_apply(const ApplyArgs& a) {
   auto cal = load_calibration(a.calibration);
   if (!cal) return fail(cal.error());
   CsvStreamOptions so;
-  if (!a.in.columns.empty()) so.csv.columns = split(a.in.columns, ',');
-  so.csv.skip_lines = a.in.skip_lines;
-  if (a.in.rate_hz > 0) so.csv.sample_rate_hz = a.in.rate_hz;
+  so.csv = read_options(a.in);
   so.allow_non_finite = true;
   auto reader = CsvStreamReader::open(a.in.input, so);
   if (!reader) return fail(reader.error());
@@ -84,7 +82,7 @@ int cmd_apply(const ApplyArgs& a) {
     bool on;
   };
   std::vector<Channel> channels = {
-      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value()},
+      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value() && reader->has_accel()},
       {Triad::gyroscope, "gyroscope", cal->gyroscope.has_value() && reader->has_gyro()},
       {Triad::magnetometer, "magnetometer", cal->magnetometer.has_value() && reader->has_mag()}};
   std::vector<std::string> applied;
@@ -110,7 +108,7 @@ int cmd_apply(const ApplyArgs& a) {
   if (!out) return fail(out.error());
   report_removed_stale(out->removed_stale());
   Writer w(*out);
-  w.put(std::string("t,ax,ay,az"));
+  w.put(std::string(reader->has_accel() ? "t,ax,ay,az" : "t"));
   if (reader->has_gyro()) w.put(std::string(",gx,gy,gz"));
   if (reader->has_mag()) w.put(std::string(",mx,my,mz"));
   if (reader->has_temp()) w.put(std::string(",temp"));
@@ -124,7 +122,10 @@ int cmd_apply(const ApplyArgs& a) {
     auto got = reader->read(chunk, a.chunk_rows);
     if (!got) return fail(got.error());
     const std::size_t n = *got;
-    if (n == 0) break;
+    if (n == 0) {
+      print_read_warnings(reader->info());  // implausible rate, cut-off last line
+      break;
+    }
     for (const Channel& c : channels) {
       if (!c.on) continue;
       std::vector<double>& v = c.triad == Triad::accelerometer ? chunk.accel
@@ -148,7 +149,8 @@ int cmd_apply(const ApplyArgs& a) {
       }
       w.put('\n');
     }
-    if (auto st = w.maybe_flush(); !st) return fail(st.error());
+    // A short chunk is a live stream that paused: pass its rows on now.
+    if (auto st = n < a.chunk_rows ? w.flush() : w.maybe_flush(); !st) return fail(st.error());
     rows += n;
     if (progress) {
       const auto now = std::chrono::steady_clock::now();

@@ -76,7 +76,7 @@ expect "repeated timestamp is named" 1 "dup.csv:3:1: timestamp" -- \
 expect "missing input is named" 1 "nope.csv" -- \
   "$IMUCAL" apply --input nope.csv --calibration cal.json --output d.csv
 printf 't,gx,gy,gz\n0,0,0,1\n' > gyro_only.csv
-expect "header without accelerometer is refused" 1 "missing accelerometer" -- \
+expect "a file without the calibrated channel is refused" 1 "calibrates no channel that 'gyro_only.csv' has" -- \
   "$IMUCAL" apply --input gyro_only.csv --calibration cal.json --output d.csv
 
 # --- progress on a terminal: script(1) gives the command a pseudo-terminal;
@@ -133,5 +133,17 @@ large, tl = run(big)
 print("peak RSS %.1f MiB at 1e5 rows, %.1f MiB at %d rows (%.1f s)" % (small, large, big, tl))
 sys.exit(0 if large <= small + 8.0 else 1)
 PY
+
+# --- a live pipe is calibrated as it arrives, not when it ends (or a megabyte later)
+mkfifo live.fifo
+(head -n 101 demo.csv; exec sleep 30) > live.fifo &
+feeder=$!
+"$IMUCAL" apply --input live.fifo --calibration cal.json --output - > live_out.csv 2> /dev/null &
+pid=$!
+for _ in $(seq 200); do [ "$(wc -l < live_out.csv)" -ge 101 ] && break; sleep 0.05; done
+lines=$(wc -l < live_out.csv)
+kill "$feeder" 2> /dev/null; wait "$feeder" 2> /dev/null; wait "$pid"
+[ "$lines" -eq 101 ] && ok "a live pipe's 100 rows are out while the pipe is still open" \
+  || bad "a live pipe's 100 rows are out while the pipe is still open (got $lines lines)"
 
 cli_test_finish
