@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdint>
+#include <sys/stat.h>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <utility>
@@ -31,130 +32,15 @@ bool is_singular(const Mat3& S) {
   return !(std::abs(S.determinant()) > kSingularRelDet * n * n * n);
 }
 
-bool is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
 
 // ------------------------------------------------------------------ JSON paths
 
-// One step of a JSON path: an object key or an array index.
-struct PathStep {
-  std::string key;
-  long index = -1;  // >= 0 for an array element
-};
+using PathStep = detail::JsonPathStep;
 
 std::string path_string(const std::vector<PathStep>& path) {
-  std::string s;
-  for (const auto& st : path) {
-    if (st.index >= 0) {
-      s += "[" + std::to_string(st.index) + "]";
-    } else {
-      if (!s.empty()) s += '.';
-      s += st.key;
-    }
-  }
+  const std::string s = detail::json_path_string(path);
   return s.empty() ? std::string("(root)") : s;
 }
-
-// Finds byte offsets of values in JSON text that is known to be well formed.
-class JsonLocator {
- public:
-  explicit JsonLocator(std::string_view text) : t_(text) {}
-
-  /// Offset of the value at `path`; of the deepest existing prefix when the
-  /// path does not exist all the way.
-  std::size_t locate(const std::vector<PathStep>& path) const {
-    std::size_t pos = ws(0);
-    for (const auto& step : path) {
-      if (pos >= t_.size()) return pos;
-      std::size_t found = std::string_view::npos;
-      if (step.index < 0) {
-        if (t_[pos] != '{') return pos;
-        std::size_t i = ws(pos + 1);
-        while (i < t_.size() && t_[i] == '"') {
-          const std::size_t key_end = skip_string(i);
-          const bool match = decode_key(i + 1, key_end - 1) == step.key;
-          i = ws(key_end);
-          if (i < t_.size() && t_[i] == ':') i = ws(i + 1);
-          if (match) found = i;  // the last duplicate wins, as in nlohmann::json
-          i = ws(skip_value(i));
-          if (i < t_.size() && t_[i] == ',') i = ws(i + 1);
-        }
-      } else {
-        if (t_[pos] != '[') return pos;
-        std::size_t i = ws(pos + 1);
-        long k = 0;
-        while (i < t_.size() && t_[i] != ']') {
-          if (k == step.index) {
-            found = i;
-            break;
-          }
-          i = ws(skip_value(i));
-          if (i < t_.size() && t_[i] == ',') i = ws(i + 1);
-          ++k;
-        }
-      }
-      if (found == std::string_view::npos) return pos;
-      pos = found;
-    }
-    return pos;
-  }
-
- private:
-  std::size_t ws(std::size_t i) const {
-    while (i < t_.size() && is_ws(t_[i])) ++i;
-    return i;
-  }
-  // i at the opening quote; returns the offset after the closing quote.
-  std::size_t skip_string(std::size_t i) const {
-    ++i;
-    while (i < t_.size() && t_[i] != '"') i += t_[i] == '\\' ? 2 : 1;
-    return i < t_.size() ? i + 1 : t_.size();
-  }
-  std::size_t skip_value(std::size_t i) const {
-    if (i >= t_.size()) return i;
-    const char c = t_[i];
-    if (c == '"') return skip_string(i);
-    if (c == '{' || c == '[') {
-      int depth = 0;
-      while (i < t_.size()) {
-        const char d = t_[i];
-        if (d == '"') {
-          i = skip_string(i);
-          continue;
-        }
-        if (d == '{' || d == '[') ++depth;
-        if (d == '}' || d == ']') {
-          if (--depth == 0) return i + 1;
-        }
-        ++i;
-      }
-      return i;
-    }
-    while (i < t_.size() && !is_ws(t_[i]) && t_[i] != ',' && t_[i] != ']' && t_[i] != '}') ++i;
-    return i;
-  }
-  std::string decode_key(std::size_t b, std::size_t e) const {
-    std::string k;
-    for (std::size_t i = b; i < e; ++i) {
-      if (t_[i] == '\\' && i + 1 < e) {
-        const char n = t_[++i];
-        switch (n) {
-          case 'n': k += '\n'; break;
-          case 't': k += '\t'; break;
-          case 'r': k += '\r'; break;
-          case 'b': k += '\b'; break;
-          case 'f': k += '\f'; break;
-          case 'u': k += "\\u"; break;  // not decoded: never equals a schema key
-          default: k += n; break;
-        }
-      } else {
-        k += t_[i];
-      }
-    }
-    return k;
-  }
-
-  std::string_view t_;
-};
 
 // Reads and checks the JSON document; errors carry line:column and JSON path.
 class CalibrationJsonReader {
@@ -286,7 +172,7 @@ class CalibrationJsonReader {
 
   std::string_view text_;
   const std::string& source_;
-  JsonLocator loc_;
+  detail::JsonLocator loc_;
 };
 
 // ------------------------------------------------------------------ JSON writing
@@ -372,6 +258,42 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
+
+// The two formats of a calibration file.
+enum class CalFormat { json, csv };
+
+constexpr const char* kAcceptedExtensions =
+    "a calibration file is named .json (the imucal JSON, any block) or .csv (the reference "
+    "CSV, an accelerometer block only)";
+
+bool is_device_or_fifo(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;  // follows symbolic links
+  return S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode);
+}
+
+// The format a calibration is written in at `path`, or why none is.
+Result<CalFormat> format_for_writing(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".json") return CalFormat::json;
+  if (ext == ".csv") return CalFormat::csv;
+  if (!ext.empty())
+    return make_error(ErrorCode::invalid_argument, "cannot write '" + path +
+                                                       "': unknown extension \"" + ext + "\"; " +
+                                                       kAcceptedExtensions);
+  if (path == "-" || is_device_or_fifo(path)) return CalFormat::json;
+  return make_error(ErrorCode::invalid_argument, "cannot write '" + path + "': no extension; " +
+                                                     kAcceptedExtensions +
+                                                     " (a device, a FIFO or - get JSON)");
+}
+
+// The first non-blank character of a file's text, after a BOM.
+char first_char(std::string_view t) {
+  t.remove_prefix(detail::utf8_bom_size(t));
+  const std::size_t first = t.find_first_not_of(" \t\r\n");
+  return first == std::string_view::npos ? '\0' : t[first];
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------ public API
@@ -401,6 +323,10 @@ Result<CalibrationFile> parse_calibration_json(std::string_view text,
 }
 
 Status save_calibration_json(const std::string& path, const CalibrationFile& file) {
+  if (lower_extension(path) == ".csv")
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "' as JSON: a .csv calibration file is read as "
+                      "the reference CSV; name it .json");
   const std::optional<CalibrationBlock>* blocks[3] = {&file.accelerometer, &file.gyroscope,
                                                       &file.magnetometer};
   bool any = false;
@@ -505,6 +431,10 @@ Result<TriadCalibration> parse_calibration_csv(std::string_view text,
 }
 
 Status save_calibration_csv(const std::string& path, const TriadCalibration& cal) {
+  if (lower_extension(path) == ".json")
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "' as the reference CSV: a .json calibration file "
+                      "is read as JSON; name it .csv");
   if (auto e = check_triad(cal, "cannot write '" + path + "'")) return *e;
   return detail::write_file_atomic(path, to_csv(cal));
 }
@@ -519,23 +449,46 @@ Result<CalibrationFile> load_calibration(const std::string& path) {
   auto text = detail::read_file_text(path);
   if (!text) return text.error();
   const std::string ext = lower_extension(path);
-  bool is_json = false;
-  if (ext == ".json") {
-    is_json = true;
-  } else if (ext == ".csv" || ext == ".txt") {
-    is_json = false;
-  } else {
-    std::string_view t = *text;
-    t.remove_prefix(detail::utf8_bom_size(t));
-    const std::size_t first = t.find_first_not_of(" \t\r\n");
-    is_json = first != std::string_view::npos && t[first] == '{';
-  }
+  const bool looks_json = first_char(*text) == '{';
+  const bool is_json = ext == ".json" || (ext != ".csv" && looks_json);
   if (is_json) return parse_calibration_json(*text, path);
   auto cal = parse_calibration_csv(*text, path);
-  if (!cal) return cal.error();
+  if (!cal) {
+    if (!looks_json) return cal.error();
+    Error e = cal.error();
+    e.message += " (the file holds JSON text, but a .csv file is read as the reference CSV: "
+                 "name it .json)";
+    return e;
+  }
   CalibrationFile file;
   file.accelerometer = CalibrationBlock{*cal, 1.0, ""};
   return file;
+}
+
+Status save_calibration(const std::string& path, const CalibrationFile& file) {
+  auto format = format_for_writing(path);
+  if (!format) return format.error();
+  if (*format == CalFormat::json) return save_calibration_json(path, file);
+  std::string others;
+  if (file.gyroscope) others = "gyroscope";
+  if (file.magnetometer) others += std::string(others.empty() ? "" : " and ") + "magnetometer";
+  if (!others.empty())
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path +
+                          "': the reference CSV format holds an accelerometer calibration only; "
+                          "save the " + others + " block" +
+                          (file.gyroscope && file.magnetometer ? "s" : "") + " as .json");
+  if (!file.accelerometer)
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "': the calibration has no block");
+  const CalibrationBlock& acc = *file.accelerometer;
+  if (acc.gravity != 1.0)
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "': the reference CSV format holds no gravity, "
+                      "and this accelerometer calibration is to gravity " +
+                          format_double(acc.gravity) +
+                          " (it would read back as 1); save it as .json");
+  return save_calibration_csv(path, acc.cal);
 }
 
 }  // namespace imucal

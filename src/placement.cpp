@@ -65,197 +65,28 @@ std::optional<std::string> unsatisfiable(const PlacementJoint& j, const Placemen
          " + " + deg(j.tolerance_rad) + ") allow only " + deg(slack) + " of difference";
 }
 
-// ------------------------------------------------------------------ JSON locations
+// ------------------------------------------------------------------ JSON paths
 
-bool is_ws(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+using detail::JsonPath;
 
-std::string join_key(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
+JsonPath join_key(const JsonPath& parent, const std::string& key) {
+  return detail::json_path_key(parent, key);
 }
-std::string join_index(const std::string& parent, std::size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
+JsonPath join_key(const char* top, const std::string& key) {
+  return detail::json_path_key(JsonPath{{top}}, key);
 }
-
-void append_utf8(std::string& out, std::uint32_t cp) {
-  if (cp < 0x80) {
-    out += static_cast<char>(cp);
-  } else if (cp < 0x800) {
-    out += static_cast<char>(0xC0 | (cp >> 6));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else if (cp < 0x10000) {
-    out += static_cast<char>(0xE0 | (cp >> 12));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  } else {
-    out += static_cast<char>(0xF0 | (cp >> 18));
-    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    out += static_cast<char>(0x80 | (cp & 0x3F));
-  }
+JsonPath join_index(const JsonPath& parent, std::size_t i) {
+  return detail::json_path_index(parent, i);
 }
 
-// The byte offset of every value of a well-formed JSON text by its path
-// (`sensors.thigh_l.up[2]`), and the first key that occurs twice in an object.
-class JsonIndex {
- public:
-  struct Duplicate {
-    std::string path;          // path of the duplicated member
-    std::size_t offset = 0;    // of its second key
-    std::size_t first_offset = 0;  // of its first key
-  };
-
-  explicit JsonIndex(std::string_view t) : t_(t) { scan(); }
-
-  /// Offset of the value at `path`, or of the deepest existing prefix.
-  std::size_t offset(std::string path) const {
-    for (;;) {
-      const auto it = values_.find(path);
-      if (it != values_.end()) return it->second;
-      if (path.empty()) return 0;
-      const std::size_t cut = path.find_last_of(".[");
-      path = cut == std::string::npos ? std::string() : path.substr(0, cut);
-    }
+// What a key given twice is called in the error message.
+std::string name_duplicate(const JsonPath& object, const std::string& key) {
+  if (object.size() == 1 && object[0].index < 0) {
+    if (object[0].key == "sensors") return "duplicate sensor name \"" + key + "\"";
+    if (object[0].key == "joints") return "duplicate joint name \"" + key + "\"";
   }
-  const std::optional<Duplicate>& duplicate() const { return dup_; }
-
- private:
-  struct Frame {
-    bool object = false;
-    std::string path;
-    std::size_t index = 0;
-    std::map<std::string, std::size_t> keys;  // key -> offset of its first occurrence
-  };
-
-  std::size_t ws(std::size_t i) const {
-    while (i < t_.size() && is_ws(t_[i])) ++i;
-    return i;
-  }
-  // i at the opening quote; returns the offset after the closing quote.
-  std::size_t skip_string(std::size_t i) const {
-    ++i;
-    while (i < t_.size() && t_[i] != '"') i += t_[i] == '\\' ? 2 : 1;
-    return i < t_.size() ? i + 1 : t_.size();
-  }
-  std::size_t skip_scalar(std::size_t i) const {
-    if (i < t_.size() && t_[i] == '"') return skip_string(i);
-    while (i < t_.size() && !is_ws(t_[i]) && t_[i] != ',' && t_[i] != ']' && t_[i] != '}') ++i;
-    return i;
-  }
-  std::uint32_t hex4(std::size_t i) const {
-    std::uint32_t v = 0;
-    for (std::size_t k = i; k < i + 4 && k < t_.size(); ++k) {
-      const char c = t_[k];
-      v <<= 4;
-      if (c >= '0' && c <= '9') v |= static_cast<std::uint32_t>(c - '0');
-      else if (c >= 'a' && c <= 'f') v |= static_cast<std::uint32_t>(c - 'a' + 10);
-      else if (c >= 'A' && c <= 'F') v |= static_cast<std::uint32_t>(c - 'A' + 10);
-    }
-    return v;
-  }
-  // Decodes the string whose content is [b, e) as nlohmann does.
-  std::string decode(std::size_t b, std::size_t e) const {
-    std::string k;
-    for (std::size_t i = b; i < e; ++i) {
-      if (t_[i] != '\\' || i + 1 >= e) {
-        k += t_[i];
-        continue;
-      }
-      const char n = t_[++i];
-      switch (n) {
-        case 'n': k += '\n'; break;
-        case 't': k += '\t'; break;
-        case 'r': k += '\r'; break;
-        case 'b': k += '\b'; break;
-        case 'f': k += '\f'; break;
-        case 'u': {
-          std::uint32_t cp = hex4(i + 1);
-          i += 4;
-          if (cp >= 0xD800 && cp <= 0xDBFF && i + 6 < e && t_[i + 1] == '\\' &&
-              t_[i + 2] == 'u') {
-            const std::uint32_t lo = hex4(i + 3);
-            cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-            i += 6;
-          }
-          append_utf8(k, cp);
-          break;
-        }
-        default: k += n; break;  // \" \\ \/
-      }
-    }
-    return k;
-  }
-
-  void scan() {
-    std::vector<Frame> stack;
-    std::size_t i = ws(0);
-    std::string path;
-    enum class State { value, key, after } state = State::value;
-    while (i <= t_.size()) {
-      if (state == State::value) {
-        if (i >= t_.size()) return;
-        values_[path] = i;  // a duplicated member: the last one wins, as in nlohmann
-        const char c = t_[i];
-        if (c == '{' || c == '[') {
-          Frame f;
-          f.object = c == '{';
-          f.path = path;
-          i = ws(i + 1);
-          if (i < t_.size() && (t_[i] == '}' || t_[i] == ']')) {
-            ++i;
-            state = State::after;
-            continue;
-          }
-          stack.push_back(std::move(f));
-          if (stack.back().object) {
-            state = State::key;
-          } else {
-            path = join_index(stack.back().path, 0);
-            state = State::value;
-          }
-          continue;
-        }
-        i = skip_scalar(i);
-        state = State::after;
-        continue;
-      }
-      if (state == State::key) {
-        if (i >= t_.size() || t_[i] != '"') return;
-        const std::size_t key_end = skip_string(i);
-        const std::string key = decode(i + 1, key_end - 1);
-        Frame& f = stack.back();
-        const auto ins = f.keys.emplace(key, i);
-        if (!ins.second && !dup_) dup_ = Duplicate{join_key(f.path, key), i, ins.first->second};
-        path = join_key(f.path, key);
-        i = ws(key_end);
-        if (i < t_.size() && t_[i] == ':') i = ws(i + 1);
-        state = State::value;
-        continue;
-      }
-      // after a value
-      if (stack.empty()) return;
-      i = ws(i);
-      if (i >= t_.size()) return;
-      Frame& f = stack.back();
-      if (t_[i] == ',') {
-        i = ws(i + 1);
-        if (f.object) {
-          state = State::key;
-        } else {
-          path = join_index(f.path, ++f.index);
-          state = State::value;
-        }
-        continue;
-      }
-      ++i;  // '}' or ']'
-      stack.pop_back();
-      state = State::after;
-    }
-  }
-
-  std::string_view t_;
-  std::map<std::string, std::size_t> values_;
-  std::optional<Duplicate> dup_;
-};
+  return "duplicate key \"" + key + "\"";
+}
 
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
 
@@ -264,21 +95,9 @@ std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_hand
 class ModelReader {
  public:
   ModelReader(std::string_view text, const std::string& source)
-      : text_(text), source_(source), index_(text) {}
+      : text_(text), source_(source), locator_(text) {}
 
   Result<PlacementModel> read(const json& root) {
-    if (const auto& d = index_.duplicate()) {
-      const detail::TextPosition first = detail::position_of_offset(text_, d->first_offset);
-      const std::size_t dot = d->path.find_last_of('.');
-      const std::string key = dot == std::string::npos ? d->path : d->path.substr(dot + 1);
-      std::string what = "duplicate key \"" + key + "\"";
-      if (d->path == "sensors." + key) what = "duplicate sensor name \"" + key + "\"";
-      if (d->path == "joints." + key) what = "duplicate joint name \"" + key + "\"";
-      return make_error(ErrorCode::parse,
-                        detail::source_location(source_, text_, d->offset) + d->path + ": " + what +
-                            " (first given at line " + std::to_string(first.line) + ", column " +
-                            std::to_string(first.column) + ")");
-    }
     if (!root.is_object())
       return fail("", "expected a JSON object at the top level, found " + type(root));
     const auto fmt = root.find("format");
@@ -302,12 +121,12 @@ class ModelReader {
       return fail("version", dump(*ver) + " is not a valid version (must be >= 1)");
 
     PlacementModel m;
-    if (auto e = opt_string(root, "", "name", m.name)) return *e;
-    if (auto e = opt_string(root, "", "posture", m.posture)) return *e;
+    if (auto e = opt_string(root, JsonPath{}, "name", m.name)) return *e;
+    if (auto e = opt_string(root, JsonPath{}, "posture", m.posture)) return *e;
     std::optional<double> default_tol;
     if (const auto d = root.find("default_tolerance_deg"); d != root.end()) {
       double v = 0.0;
-      if (auto e = angle_deg(*d, "default_tolerance_deg", v)) return *e;
+      if (auto e = angle_deg(*d, JsonPath{{"default_tolerance_deg"}}, v)) return *e;
       default_tol = v;
     }
 
@@ -318,7 +137,7 @@ class ModelReader {
       return fail("sensors", "expected an object of sensors by name, found " + type(*sensors));
     if (sensors->empty()) return fail("sensors", "no sensor: the model needs at least one");
     for (const auto& [name, js] : sensors->items()) {
-      const std::string path = join_key("sensors", name);
+      const JsonPath path = join_key("sensors", name);
       if (auto why = bad_name(name)) return fail(path, "sensor " + *why);
       if (!js.is_object()) return fail(path, "expected an object, found " + type(js));
       PlacementSensor s;
@@ -343,13 +162,13 @@ class ModelReader {
       if (!joints->is_object())
         return fail("joints", "expected an object of joints by name, found " + type(*joints));
       for (const auto& [name, jj] : joints->items()) {
-        const std::string path = join_key("joints", name);
+        const JsonPath path = join_key("joints", name);
         if (auto why = bad_name(name)) return fail(path, "joint " + *why);
         if (!jj.is_object()) return fail(path, "expected an object, found " + type(jj));
         PlacementJoint j;
         j.name = name;
         const auto ss = jj.find("sensors");
-        const std::string spath = join_key(path, "sensors");
+        const JsonPath spath = join_key(path, "sensors");
         if (ss == jj.end())
           return fail(path, "missing key \"sensors\" (the names of its two sensors)");
         if (!ss->is_array() || ss->size() != 2)
@@ -359,7 +178,7 @@ class ModelReader {
         std::string* ends[2] = {&j.sensor_a, &j.sensor_b};
         for (std::size_t k = 0; k < 2; ++k) {
           const json& e = (*ss)[k];
-          const std::string epath = join_index(spath, k);
+          const JsonPath epath = join_index(spath, k);
           if (!e.is_string()) return fail(epath, "expected a sensor name, found " + type(e));
           *ends[k] = e.get<std::string>();
           if (!m.find_sensor(*ends[k]))
@@ -389,11 +208,16 @@ class ModelReader {
   }
 
  private:
-  Error fail(const std::string& path, const std::string& reason,
+  Error fail(const JsonPath& path, const std::string& reason,
              ErrorCode code = ErrorCode::parse) const {
-    std::string msg = detail::source_location(source_, text_, index_.offset(path));
-    if (!path.empty()) msg += path + ": ";
+    std::string msg = detail::source_location(source_, text_, locator_.locate(path));
+    if (!path.empty()) msg += detail::json_path_string(path) + ": ";
     return make_error(code, msg + reason);
+  }
+  // A top-level key, or the root for "".
+  Error fail(const char* top_key, const std::string& reason,
+             ErrorCode code = ErrorCode::parse) const {
+    return fail(*top_key ? JsonPath{{top_key}} : JsonPath{}, reason, code);
   }
 
   static std::string type(const json& j) { return j.type_name(); }
@@ -404,7 +228,7 @@ class ModelReader {
     return s;
   }
 
-  std::optional<Error> opt_string(const json& obj, const std::string& base, const char* key,
+  std::optional<Error> opt_string(const json& obj, const JsonPath& base, const char* key,
                                   std::string& out) const {
     const auto it = obj.find(key);
     if (it == obj.end()) return std::nullopt;
@@ -414,7 +238,7 @@ class ModelReader {
     return std::nullopt;
   }
 
-  std::optional<Error> numbers3(const json& j, const std::string& path, double* out) const {
+  std::optional<Error> numbers3(const json& j, const JsonPath& path, double* out) const {
     if (!j.is_array())
       return fail(path, "expected an array of 3 numbers, found " + type(j));
     if (j.size() != 3)
@@ -430,7 +254,7 @@ class ModelReader {
   }
 
   // An angle in degrees in [0, 180], returned in radians.
-  std::optional<Error> angle_deg(const json& j, const std::string& path, double& out_rad) const {
+  std::optional<Error> angle_deg(const json& j, const JsonPath& path, double& out_rad) const {
     if (!j.is_number()) return fail(path, "expected a number of degrees, found " + type(j));
     const double d = j.get<double>();
     if (!(std::isfinite(d) && d >= 0.0 && d <= 180.0))
@@ -439,7 +263,7 @@ class ModelReader {
     return std::nullopt;
   }
 
-  std::optional<Error> tolerance(const json& obj, const std::string& path,
+  std::optional<Error> tolerance(const json& obj, const JsonPath& path,
                                  const std::optional<double>& default_rad, double& out) const {
     const auto it = obj.find("tolerance_deg");
     if (it == obj.end()) {
@@ -455,7 +279,7 @@ class ModelReader {
 
   std::string_view text_;
   const std::string& source_;
-  JsonIndex index_;
+  detail::JsonLocator locator_;
 };
 
 }  // namespace
@@ -520,7 +344,7 @@ Status PlacementModel::validate() const {
 Result<PlacementModel> parse_placement_model(std::string_view text,
                                              const std::string& source_name) {
   text.remove_prefix(detail::utf8_bom_size(text));
-  auto root = detail::parse_json_document<json>(text, source_name);
+  auto root = detail::parse_json_document<json>(text, source_name, name_duplicate);
   if (!root) return root.error();
   ModelReader reader(text, source_name);
   return reader.read(*root);

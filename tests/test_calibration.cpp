@@ -160,3 +160,85 @@ TEST(Calibration, ConversionsRejectSingular) {
   EXPECT_EQ(to_imu_tk(c).error().code, ErrorCode::degenerate);
   EXPECT_EQ(to_ferraris(c).error().code, ErrorCode::degenerate);
 }
+
+// Issue 14 item 15: overflow and underflow in the conversions came back as
+// success with infinite or NaN elements. Now they are computed on S scaled by
+// a power of two (exact), and a result that does not fit a double is an error.
+
+namespace {
+
+bool all_finite(const ImuTkForm& f) { return f.T.allFinite() && f.k.allFinite(); }
+
+Mat3 a_general_matrix() {
+  Mat3 S;
+  S << 1.02, 0.03, -0.01, -0.02, 0.98, 0.04, 0.015, -0.025, 1.01;
+  return S;
+}
+
+}  // namespace
+
+TEST(Calibration, ConversionsOfExtremeScalesAreExactScalings) {
+  const TriadCalibration unit{a_general_matrix(), Vec3(0.1, -0.2, 0.3)};
+  const auto inv1 = unit.inverse();
+  Mat3 Q1;
+  const auto tk1 = to_imu_tk(unit, &Q1);
+  const auto fe1 = to_ferraris(unit);
+  ASSERT_TRUE(inv1.ok() && tk1.ok() && fe1.ok());
+  // 2^-700 ~ 1e-211 and 2^600 ~ 4e180: squares and determinants under- or
+  // overflow, the results themselves fit.
+  for (const int e : {-700, 600, -1000}) {
+    const double s = std::ldexp(1.0, e);
+    TriadCalibration c = unit;
+    c.S *= s;
+    c.b = Vec3(0.1, -0.2, 0.3);
+    auto inv = c.inverse();
+    ASSERT_TRUE(inv.ok()) << e << ": " << inv.error().message;
+    EXPECT_TRUE(inv->S.allFinite()) << e;
+    EXPECT_EQ(inv->S, inv1->S / s) << e;  // scaling by a power of two is exact
+    Mat3 Q;
+    auto tk = to_imu_tk(c, &Q);
+    ASSERT_TRUE(tk.ok()) << e << ": " << tk.error().message;
+    ASSERT_TRUE(all_finite(*tk)) << e;
+    EXPECT_EQ(tk->T, tk1->T) << e;
+    EXPECT_EQ(tk->k, tk1->k * s) << e;
+    EXPECT_EQ(Q, Q1) << e;
+    auto fe = to_ferraris(c);
+    ASSERT_TRUE(fe.ok()) << e << ": " << fe.error().message;
+    EXPECT_EQ(fe->R, fe1->R) << e;
+    EXPECT_EQ(fe->k, fe1->k / s) << e;
+    auto back = from_ferraris(*fe);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EIGEN_NEAR(Mat3(back->S / s), unit.S, 1e-15);
+  }
+}
+
+TEST(Calibration, ResultsTooLargeForADoubleAreErrors) {
+  // S of 1e-310 (subnormal, well conditioned): S^-1 is 1e310.
+  TriadCalibration tiny{Mat3::Identity() * 1e-310, Vec3::Zero()};
+  auto inv = tiny.inverse();
+  ASSERT_FALSE(inv.ok());
+  EXPECT_EQ(inv.error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(inv.error().message,
+            "calibration: an element of the inverse S^-1 is too large for a double (overflow)");
+  auto fe = to_ferraris(tiny);
+  ASSERT_FALSE(fe.ok());
+  EXPECT_EQ(fe.error().message,
+            "to_ferraris: an element of K is too large for a double (overflow)");
+  // -S*b overflows.
+  TriadCalibration big{Mat3::Identity() * 1e200, Vec3(1e200, 0, 0)};
+  auto ib = big.inverse();
+  ASSERT_FALSE(ib.ok());
+  EXPECT_EQ(ib.error().message, "calibration: an element of the inverse's bias -S*b is too large "
+                                "for a double (overflow)");
+  // K of 1e-310: S = R^-1 K^-1 is 1e310.
+  FerrarisForm f;
+  f.k = Vec3(1, 1e-310, 1);
+  auto c = from_ferraris(f);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(c.error().message,
+            "from_ferraris: an element of S = R^-1 K^-1 is too large for a double (overflow)");
+  // (to_imu_tk needs no such case: its K and T are bounded by the largest
+  // singular value and the condition number of S, which the singularity
+  // check bounds; its intermediate squares are covered by the test above.)
+}

@@ -13,7 +13,12 @@
 #include <string>
 
 #include "imucal/detail/file_util.hpp"
+#include "memory_probe.hpp"
 #include "test_util.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace imucal {
 namespace {
@@ -561,7 +566,9 @@ TEST(CalibrationIo, LoadCalibrationChoosesTheFormat) {
   f.gyroscope = CalibrationBlock{c, 1.0, "static"};
   const std::string json = to_json(f);
   const std::string csv = to_csv(c);
-  for (const std::string name : {"a.json", "a.JSON", "a.cal", "noext"}) {
+  // .txt, like every name but .json and .csv, is read by its content (the old
+  // rule read .txt as CSV, so JSON written to cal.txt did not read back).
+  for (const std::string name : {"a.json", "a.JSON", "a.cal", "noext", "a.txt", "a.TXT"}) {
     const std::string path = write_tmp("calio_choose/" + name, json);
     auto r = load_calibration(path);
     ASSERT_TRUE(r.ok()) << name << ": " << r.error().message;
@@ -586,6 +593,10 @@ TEST(CalibrationIo, LoadCalibrationChoosesTheFormat) {
   ASSERT_FALSE(w.ok());
   EXPECT_EQ(w.error().code, ErrorCode::parse);
   EXPECT_HAS(w.error().message, wrong + ":1:");
+  EXPECT_HAS(w.error().message, "the file holds JSON text, but a .csv file is read as the "
+                                "reference CSV: name it .json");
+  const std::string wrong_upper = write_tmp("calio_choose/wrong.CSV", json);
+  EXPECT_HAS(load_calibration(wrong_upper).error().message, "name it .json");
   auto missing = load_calibration(dir + "/none.json");
   EXPECT_EQ(missing.error().code, ErrorCode::io);
   EXPECT_HAS(missing.error().message, "No such file or directory");
@@ -600,6 +611,214 @@ TEST(CalibrationIo, LoadErrorsNameTheFile) {
   auto c = load_calibration_csv(csv);
   ASSERT_FALSE(c.ok());
   EXPECT_HAS(c.error().message, csv + ":1:3: expected 3 fields");
+}
+
+// ------------------------------------------------------------ duplicate keys, nesting (issue 14: 8, 13)
+
+TEST(CalibrationIo, RejectsDuplicateKeys) {
+  // A key given twice in one object was accepted, the last one winning.
+  std::string text = replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03],",
+                              "\"bias\": [0.01, -0.02, 0.03], \"bias\": [9, 9, 9],");
+  Error e = json_fail(text);
+  const std::string first = pos_of(text, "\"bias\"");
+  EXPECT_EQ(e.message, "cal.json:" + pos_of(text, "\"bias\"", 1) +
+                           ": accelerometer.bias: duplicate key \"bias\" (first given at line " +
+                           first.substr(0, first.find(':')) + ", column " +
+                           first.substr(first.find(':') + 1) + ")");
+  // A whole block twice.
+  text = replaced(kGoodJson, "\"gyroscope\": {", "\"accelerometer\": {");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "\"accelerometer\"", 1) +
+                            ": accelerometer: duplicate key \"accelerometer\" (first given at "
+                            "line 5, column 3)");
+  // The same key spelled with an escape, in an ignored object too.
+  text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 1, \"vers\\u0069on\": 1,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "cal.json:3:17: version: duplicate key \"version\" (first given at line "
+                        "3, column 3)");
+  text = replaced(kGoodJson, "{\"a\": [1, 2],", "{\"a\": [1, 2], \"a\": 3,");
+  e = json_fail(text);
+  EXPECT_HAS(e.message, "accelerometer.future.a: duplicate key \"a\"");
+  // Keys that differ are fine, equal keys in different objects too.
+  auto ok = parse_calibration_json(
+      replaced(kGoodJson, "\"comment\": \"extra keys are ignored\",",
+               "\"comment\": {\"bias\": 1, \"Bias\": 2}, \"bias\": {\"bias\": 3},"),
+      "cal.json");
+  EXPECT_TRUE(ok.ok()) << ok.error().message;
+}
+
+// 100 000 levels of `[` or `{"a":` (a 100 kB or 500 kB file).
+std::string deep(const std::string& unit, int levels = 100000) {
+  std::string s;
+  s.reserve(unit.size() * static_cast<std::size_t>(levels));
+  for (int i = 0; i < levels; ++i) s += unit;
+  return s;
+}
+
+TEST(CalibrationIo, NestingDepthIsCapped) {
+  // The 65th '[' is at column 65; the 65th '{' of `{"a":` repeated at 64 * 5 + 1.
+  EXPECT_EQ(json_fail(deep("[")).message,
+            "cal.json:1:65: nesting deeper than 64 levels of arrays and objects");
+  EXPECT_EQ(json_fail(deep("{\"a\":")).message,
+            "cal.json:1:321: nesting deeper than 64 levels of arrays and objects");
+  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + deep("[", 70)).message,
+            "cal.json:2:70: nesting deeper than 64 levels of arrays and objects");
+  // 64 levels are within the limit: the error is then about the content.
+  const std::string ok64 = deep("[", 64) + std::string(64, ']');
+  EXPECT_HAS(json_fail(ok64).message, "cal.json:1:1: expected a JSON object at the top level");
+  EXPECT_HAS(json_fail(deep("[", 65) + std::string(65, ']')).message, "cal.json:1:65: nesting");
+
+  // Bounded memory: the file is read and rejected in a few MB.
+  const std::string dir = scratch("deep");
+  const std::string path = dir + "/deep.json";
+  write_tmp("calio_deep/deep.json", deep("{\"a\":"));
+  const test::ChildMemory m = test::run_measuring_memory(
+      [&] {
+        auto r = load_calibration(path);
+        return !r.ok() && r.error().message.find("nesting deeper than 64") != std::string::npos;
+      },
+      1024);
+  EXPECT_TRUE(m.ran) << m.failure;
+  EXPECT_TRUE(m.fn_ok);
+  EXPECT_LT(m.peak_growth_kb, 100 * 1024);
+}
+
+// ------------------------------------------------------------ save_calibration (issue 14: 6, 7)
+
+CalibrationFile one_block(const char* which, double gravity = 1.0) {
+  TriadCalibration c;
+  c.S << 1.01, 0.002, -0.003, 0.0, 0.99, 0.004, 0.0, 0.0, 1.02;
+  c.b = Vec3(0.01, -0.02, 0.03);
+  CalibrationFile f;
+  const CalibrationBlock b{c, gravity, "test"};
+  if (std::string(which) == "accelerometer") f.accelerometer = b;
+  if (std::string(which) == "gyroscope") f.gyroscope = b;
+  if (std::string(which) == "magnetometer") f.magnetometer = b;
+  return f;
+}
+
+TEST(CalibrationIo, SaveCalibrationWritesWhatLoadCalibrationReads) {
+  const std::string dir = scratch("save");
+  // JSON for .json in any case, with every block kept.
+  CalibrationFile all = one_block("accelerometer", 9.80665);
+  all.gyroscope = one_block("gyroscope").gyroscope;
+  all.magnetometer = one_block("magnetometer", 48.5).magnetometer;
+  for (const std::string name : {"a.json", "b.JSON", "c.Json", "d.x.json"}) {
+    const std::string path = dir + "/" + name;
+    ASSERT_TRUE(save_calibration(path, all).ok()) << name;
+    EXPECT_EQ(read_file(path), to_json(all)) << name;
+    auto back = load_calibration(path);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(to_json(*back), to_json(all)) << name;
+  }
+  // The reference CSV for .csv in any case: an accelerometer of gravity 1.
+  const CalibrationFile acc = one_block("accelerometer");
+  for (const std::string name : {"e.csv", "f.CSV", "g.Csv"}) {
+    const std::string path = dir + "/" + name;
+    ASSERT_TRUE(save_calibration(path, acc).ok()) << name;
+    EXPECT_EQ(read_file(path), to_csv(acc.accelerometer->cal)) << name;
+    auto back = load_calibration(path);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    ASSERT_TRUE(back->accelerometer.has_value());
+    EXPECT_FALSE(back->gyroscope || back->magnetometer);
+    expect_bit_equal(back->accelerometer->cal, acc.accelerometer->cal);
+    EXPECT_EQ(back->accelerometer->gravity, 1.0);
+  }
+}
+
+TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
+  const std::string dir = scratch("savenames");
+  const CalibrationFile acc = one_block("accelerometer");
+  // cal.txt and cal.CSV came out as JSON before and then read as CSV.
+  const std::string accepted =
+      "a calibration file is named .json (the imucal JSON, any block) or .csv (the reference "
+      "CSV, an accelerometer block only)";
+  for (const std::string name : {"cal.txt", "cal.cal", "cal.", "cal.json.bak", "cal.csv~"}) {
+    const std::string path = dir + "/" + name;
+    const Status st = save_calibration(path, acc);
+    ASSERT_FALSE(st.ok()) << name;
+    EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+    EXPECT_HAS(st.error().message, "cannot write '" + path + "': unknown extension \"");
+    EXPECT_HAS(st.error().message, accepted);
+  }
+  EXPECT_EQ(save_calibration(dir + "/cal.txt", acc).error().message,
+            "cannot write '" + dir + "/cal.txt': unknown extension \".txt\"; " + accepted);
+  // No extension: a regular file, a missing one, a folder with a dot in its name.
+  write_tmp("calio_savenames/existing", "x");
+  fs::create_directories(dir + "/dir.json");
+  for (const std::string name : {"calibration", "existing", "dir.json/cal"}) {
+    const std::string path = dir + "/" + name;
+    const Status st = save_calibration(path, acc);
+    ASSERT_FALSE(st.ok()) << name;
+    EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+    EXPECT_EQ(st.error().message, "cannot write '" + path + "': no extension; " + accepted +
+                                      " (a device, a FIFO or - get JSON)");
+  }
+  EXPECT_EQ(read_file(dir + "/existing"), "x");
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(files, 1u);  // only "existing": nothing was written
+
+  // The format functions refuse a name that load_calibration() reads as the other format.
+  const Status j = save_calibration_json(dir + "/x.CSV", acc);
+  EXPECT_EQ(j.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(j.error().message, "x.CSV' as JSON: a .csv calibration file is read as the "
+                                "reference CSV; name it .json");
+  const Status c = save_calibration_csv(dir + "/x.json", acc.accelerometer->cal);
+  EXPECT_EQ(c.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(c.error().message, "x.json' as the reference CSV: a .json calibration file is read "
+                                "as JSON; name it .csv");
+}
+
+TEST(CalibrationIo, SaveCalibrationToAFifoWithoutExtensionWritesJson) {
+  const std::string dir = scratch("fifo");
+  const std::string fifo = dir + "/pipe";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  // A reader, so that writing into the FIFO does not wait for one.
+  const int rd = open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(rd, 0);
+  const CalibrationFile mag = one_block("magnetometer", 48.5);
+  const Status st = save_calibration(fifo, mag);
+  ASSERT_TRUE(st.ok()) << st.error().message;
+  std::string got;
+  char buf[4096];
+  for (ssize_t n; (n = read(rd, buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  close(rd);
+  // (a writer that replaces the FIFO by a file leaves the text there instead)
+  if (got.empty()) got = read_file(fifo);
+  EXPECT_EQ(got, to_json(mag));
+}
+
+TEST(CalibrationIo, SaveCalibrationCsvHoldsAnAccelerometerOnly) {
+  const std::string dir = scratch("savecsv");
+  const std::string path = dir + "/cal.csv";
+  // An ellipsoid magnetometer calibration saved as CSV was later read as an
+  // accelerometer calibration.
+  Status st = save_calibration(path, one_block("magnetometer", 48.5));
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(st.error().message,
+            "cannot write '" + path +
+                "': the reference CSV format holds an accelerometer calibration only; save the "
+                "magnetometer block as .json");
+  st = save_calibration(path, one_block("gyroscope"));
+  EXPECT_HAS(st.error().message, "save the gyroscope block as .json");
+  CalibrationFile both = one_block("accelerometer");
+  both.gyroscope = one_block("gyroscope").gyroscope;
+  both.magnetometer = one_block("magnetometer").magnetometer;
+  st = save_calibration(dir + "/both.CSV", both);
+  EXPECT_HAS(st.error().message, "save the gyroscope and magnetometer blocks as .json");
+  // The CSV holds no gravity: one other than 1 would not read back.
+  st = save_calibration(path, one_block("accelerometer", 9.80665));
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
+  EXPECT_HAS(st.error().message, "the reference CSV format holds no gravity, and this "
+                                 "accelerometer calibration is to gravity 9.80665");
+  EXPECT_HAS(st.error().message, "save it as .json");
+  EXPECT_EQ(save_calibration(path, CalibrationFile{}).error().code, ErrorCode::invalid_argument);
+  EXPECT_TRUE(fs::is_empty(dir));
+  // The same calibrations go to JSON whole.
+  ASSERT_TRUE(save_calibration(dir + "/cal.json", both).ok());
+  EXPECT_EQ(to_json(*load_calibration(dir + "/cal.json")), to_json(both));
 }
 
 }  // namespace

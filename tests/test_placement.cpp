@@ -11,6 +11,7 @@
 #include "imucal/placement.hpp"
 #include "imucal/pose_monitor.hpp"
 #include "imucal/sim.hpp"
+#include "memory_probe.hpp"
 #include "test_util.hpp"
 
 namespace imucal {
@@ -201,6 +202,53 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message.rfind(path + ":5:23: sensors.thigh_l.up:", 0), 0u)
       << bad.error().message;
+}
+
+TEST(PlacementModel, DuplicateJointNamesAndKeysInArrays) {
+  const std::string knee = "\"knee_l\": {\"sensors\": [\"thigh_l\", \"shank_l\"], \"inclination_deg\": 0, "
+                           "\"tolerance_deg\": 5}";
+  EXPECT_EQ(parse_error(small_with(knee, knee + ",\n    " + knee)),
+            "m.json:10:5: joints.knee_l: duplicate joint name \"knee_l\" (first given at line 9, "
+            "column 5)");
+  // A duplicate inside an object inside an array names the element.
+  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": [0, {\"k\": 1, \"k\": 2}],")),
+            "m.json:3:35: x[1].k: duplicate key \"k\" (first given at line 3, column 27)");
+}
+
+// 100 000 levels of `[` or `{"a":`.
+std::string deep(const std::string& unit, int levels = 100000) {
+  std::string s;
+  for (int i = 0; i < levels; ++i) s += unit;
+  return s;
+}
+
+TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
+  // These took more than 9.7 GB and a minute (a path string per level of a
+  // path string per level).
+  EXPECT_EQ(parse_error(deep("[")),
+            "m.json:1:65: nesting deeper than 64 levels of arrays and objects");
+  EXPECT_EQ(parse_error(deep("{\"a\":")),
+            "m.json:1:321: nesting deeper than 64 levels of arrays and objects");
+  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 64) +
+                                                      std::string(64, ']') + ",")),
+            "m.json:3:85: nesting deeper than 64 levels of arrays and objects");
+  // 63 levels below the root object are within the limit.
+  auto ok = parse_placement_model(
+      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 63) + std::string(63, ']') + ","),
+      "m.json");
+  EXPECT_TRUE(ok.ok()) << ok.error().message;
+  for (const std::string unit : {"[", "{\"a\":", "[{\"a\":"}) {
+    const std::string text = deep(unit);
+    const test::ChildMemory m = test::run_measuring_memory(
+        [&] {
+          auto r = parse_placement_model(text, "m.json");
+          return !r.ok() && r.error().message.find("nesting deeper than 64") != std::string::npos;
+        },
+        1024);
+    EXPECT_TRUE(m.ran) << unit << ": " << m.failure;
+    EXPECT_TRUE(m.fn_ok) << unit;
+    EXPECT_LT(m.peak_growth_kb, 100 * 1024) << unit;
+  }
 }
 
 TEST(PlacementModel, ValidateModelsBuiltInCode) {

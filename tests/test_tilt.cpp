@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "imucal/tilt.hpp"
 #include "test_util.hpp"
@@ -74,4 +75,60 @@ TEST(Tilt, RejectsBadInput) {
   auto ib = inclination_between(Vec3(0, 0, 1), Vec3::Zero());
   ASSERT_FALSE(ib.ok());
   EXPECT_NE(ib.error().message.find("sensor b"), std::string::npos);
+}
+
+// Issue 14 item 15: the norm of (1e300, 1e300, 1e300) overflowed, and
+// tilt_from_accel returned success with up = (0, 0, 0); 1e-300 was "zero".
+TEST(Tilt, ExtremeMagnitudesGiveTheAnglesOfTheDirection) {
+  const Vec3 dir = Vec3(1, 2, 3).normalized();
+  const auto ref = tilt_from_accel(Vec3(1, 2, 3));
+  ASSERT_TRUE(ref.ok());
+  for (const double scale : {1e300, 1e-300, 1e200, 1e-200, 1e-307}) {
+    const Vec3 a = Vec3(1, 2, 3) * scale;
+    auto t = tilt_from_accel(a);
+    ASSERT_TRUE(t.ok()) << scale << ": " << t.error().message;
+    EXPECT_EIGEN_NEAR(t->up, dir, 1e-15) << scale;
+    EXPECT_TRUE(t->up.allFinite());
+    EXPECT_NEAR(t->magnitude / scale / std::sqrt(14.0), 1.0, 1e-15);
+    EXPECT_EIGEN_NEAR(t->axis_to_vertical_rad, ref->axis_to_vertical_rad, 1e-15) << scale;
+    EXPECT_NEAR(t->roll_rad, ref->roll_rad, 1e-15);
+    EXPECT_NEAR(t->pitch_rad, ref->pitch_rad, 1e-15);
+    EXPECT_NEAR(*axis_angle_to_vertical(a, 2), ref->axis_to_vertical_rad.z(), 1e-15) << scale;
+    EXPECT_NEAR(*legacy_axis_angle(a, 2, 0), std::acos(1 / std::sqrt(14.0)), 1e-15) << scale;
+    // The angle of the direction to itself and to its opposite, also across scales.
+    EXPECT_NEAR(*angle_between(a, Vec3(1, 2, 3)), 0.0, 1e-15) << scale;
+    EXPECT_NEAR(*inclination_between(a, -a), kPi, 1e-15) << scale;
+    EXPECT_NEAR(*angle_between(a, Vec3(-2, 1, 0) * scale), kPi / 2, 1e-15) << scale;
+  }
+  const auto t = tilt_from_accel(Vec3(1e300, 1e300, 1e300));
+  ASSERT_TRUE(t.ok());
+  EXPECT_NEAR(t->magnitude, std::sqrt(3.0) * 1e300, 1e285);
+  EXPECT_EIGEN_NEAR(t->up, Vec3::Ones().normalized(), 1e-15);
+  // The smallest subnormal reading is not zero.
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  const auto s = tilt_from_accel(Vec3(0, tiny, 0));
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->up, Vec3(0, 1, 0));
+  EXPECT_EQ(s->magnitude, tiny);
+}
+
+TEST(Tilt, MagnitudeOverflowIsAnError) {
+  // |a| = 1.7e308 * sqrt(3) is beyond the largest double (1.8e308).
+  const double big = 1.7e308;
+  auto t = tilt_from_accel(Vec3(big, big, big));
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
+  EXPECT_NE(t.error().message.find("is too large for a double (overflow)"), std::string::npos)
+      << t.error().message;
+  EXPECT_NE(t.error().message.find("1.7e+308"), std::string::npos) << t.error().message;
+  // The angles need no magnitude and stay defined.
+  EXPECT_NEAR(*axis_angle_to_vertical(Vec3(big, big, big), 0), std::acos(1 / std::sqrt(3.0)), 1e-15);
+  EXPECT_NEAR(*inclination_between(Vec3(big, big, big), Vec3(0, 0, -big)),
+              kPi - std::acos(1 / std::sqrt(3.0)), 1e-15);
+  // The largest finite reading along an axis still has a magnitude.
+  const double max = std::numeric_limits<double>::max();
+  auto m = tilt_from_accel(Vec3(0, 0, -max));
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->magnitude, max);
+  EXPECT_EQ(m->up, Vec3(0, 0, -1));
 }

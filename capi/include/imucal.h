@@ -112,6 +112,18 @@ IMUCAL_C_API imucal_status imucal_calibration_save_json(const imucal_calibration
 /** Saves as the reference tool's CSV (3 matrix rows then the bias row), atomically. */
 IMUCAL_C_API imucal_status imucal_calibration_save_csv(const imucal_calibration* cal,
                                                        const char* path);
+/** Saves in the format the file's name asks for, atomically (as save_calibration() of
+ *  calibration_io.hpp; imucal_calibration_load() reads back what it writes): ".json" (any
+ *  case) the imucal JSON with the block `triad`; ".csv" (any case) the reference CSV, which
+ *  holds an accelerometer calibration only (other triads, or a gravity other than 1, are
+ *  refused: save them as .json); no extension: JSON when path is "-" or a character device
+ *  or FIFO (/dev/stdout); any other name is refused. Refusals are
+ *  IMUCAL_ERR_INVALID_ARGUMENT with a message naming the path and the accepted extensions.
+ *  gravity: magnitude of the calibrated output at rest (> 0); method: free text such as
+ *  "gram-schmidt" (NULL = ""). */
+IMUCAL_C_API imucal_status imucal_calibration_save(const imucal_calibration* cal,
+                                                   const char* path, imucal_triad triad,
+                                                   double gravity, const char* method);
 /** Applies to one sample: out = S (in - b). in and out may alias. */
 IMUCAL_C_API imucal_status imucal_calibration_apply(const imucal_calibration* cal,
                                                     const double in[3], double out[3]);

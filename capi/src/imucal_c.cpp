@@ -174,27 +174,53 @@ imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
   });
 }
 
+namespace {
+
+// The calibration file of imucal_calibration_save_json() and imucal_calibration_save():
+// one block, `triad`; IMUCAL_OK or the status of a bad argument.
+imucal_status one_block_file(const char* fn, const imucal_calibration* cal, imucal_triad triad,
+                             double gravity, const char* method, imucal::CalibrationFile& f) {
+  if (!(std::isfinite(gravity) && gravity > 0.0))
+    return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": gravity " +
+                                                 std::to_string(gravity) + " is not finite and > 0");
+  imucal::CalibrationBlock blk{cal->cal, gravity, method ? method : ""};
+  switch (enum_value(triad)) {
+    case IMUCAL_TRIAD_ACCELEROMETER: f.accelerometer = blk; break;
+    case IMUCAL_TRIAD_GYROSCOPE: f.gyroscope = blk; break;
+    case IMUCAL_TRIAD_MAGNETOMETER: f.magnetometer = blk; break;
+    default:
+      return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": triad " +
+                                               std::to_string(enum_value(triad)) +
+                                               " is not 0, 1 or 2");
+  }
+  return IMUCAL_OK;
+}
+
+}  // namespace
+
 imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const char* path,
                                            imucal_triad triad, double gravity,
                                            const char* method) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(cal, fn);
     IMUCAL_REQUIRE(path, fn);
-    if (!(std::isfinite(gravity) && gravity > 0.0))
-      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": gravity " +
-                                                   std::to_string(gravity) + " is not finite and > 0");
     imucal::CalibrationFile f;
-    imucal::CalibrationBlock blk{cal->cal, gravity, method ? method : ""};
-    switch (enum_value(triad)) {
-      case IMUCAL_TRIAD_ACCELEROMETER: f.accelerometer = blk; break;
-      case IMUCAL_TRIAD_GYROSCOPE: f.gyroscope = blk; break;
-      case IMUCAL_TRIAD_MAGNETOMETER: f.magnetometer = blk; break;
-      default:
-        return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": triad " +
-                                                 std::to_string(enum_value(triad)) +
-                                                 " is not 0, 1 or 2");
-    }
+    if (const imucal_status s = one_block_file(fn, cal, triad, gravity, method, f); s != IMUCAL_OK)
+      return s;
     if (auto st = imucal::save_calibration_json(path, f); !st) return fail(fn, st.error());
+    return IMUCAL_OK;
+  });
+}
+
+imucal_status imucal_calibration_save(const imucal_calibration* cal, const char* path,
+                                      imucal_triad triad, double gravity, const char* method) {
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(path, fn);
+    imucal::CalibrationFile f;
+    if (const imucal_status s = one_block_file(fn, cal, triad, gravity, method, f); s != IMUCAL_OK)
+      return s;
+    if (auto st = imucal::save_calibration(path, f); !st) return fail(fn, st.error());
     return IMUCAL_OK;
   });
 }

@@ -244,6 +244,7 @@ _fn("imucal_calibration_get", [_vp, _pd, _pd])
 _fn("imucal_calibration_load", [ctypes.c_char_p, _int, _VP])
 _fn("imucal_calibration_save_json", [_vp, ctypes.c_char_p, _int, _d, ctypes.c_char_p])
 _fn("imucal_calibration_save_csv", [_vp, ctypes.c_char_p])
+_fn("imucal_calibration_save", [_vp, ctypes.c_char_p, _int, _d, ctypes.c_char_p])
 _fn("imucal_calibration_apply", [_vp, _pd, _pd])
 _fn("imucal_calibration_apply_aos_f64", [_vp, _pd, _pd, _sz])
 _fn("imucal_calibration_apply_aos_f32", [_vp, _pf, _pf, _sz])
@@ -467,6 +468,11 @@ class Calibration(_Handle):
 
     def save_csv(self, path):
         _check(_lib.imucal_calibration_save_csv(self._h, _bytes(path)))
+
+    def save(self, path, triad=TRIAD_ACCELEROMETER, gravity=1.0, method=""):
+        """Saves in the format the name asks for: .json (any triad) or .csv (the reference
+        CSV: accelerometer with gravity 1 only); other names are refused. load() reads it back."""
+        _check(_lib.imucal_calibration_save(self._h, _bytes(path), triad, gravity, method.encode()))
 
     def apply(self, samples, out=None):
         """Applies to samples of shape (n, 3) (float64 or float32; also a single 3-vector).

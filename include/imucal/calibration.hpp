@@ -21,18 +21,23 @@ struct TriadCalibration {
   /// The calibration that changes nothing.
   static TriadCalibration identity() { return TriadCalibration{}; }
 
-  /// `S * (raw - b)`.
+  /// `S * (raw - b)`. No check: a result too large for a double comes out
+  /// infinite (or NaN); use StreamApplier, or check allFinite(), where that
+  /// must be reported.
   Vec3 apply(const Vec3& raw) const { return S * (raw - b); }
 
   /// The inverse model: from a calibrated value back to the raw reading,
   /// `raw = S^-1 * calibrated + b`, expressed as a TriadCalibration
-  /// (`S' = S^-1`, `b' = -S * b`). Fails when S is singular.
+  /// (`S' = S^-1`, `b' = -S * b`). Fails when S is singular or not finite
+  /// (ErrorCode::degenerate, ErrorCode::invalid_argument), or when an element
+  /// of S^-1 or S*b is too large for a double (ErrorCode::invalid_argument).
   Result<TriadCalibration> inverse() const;
 
   /// `this` applied after `first`: result.apply(x) == this->apply(first.apply(x)).
   /// The bias of the result solves `first.S * b' = first.S * first.b + b`; when
   /// first.S is singular the composition is not of the form S (x - b) and b' is
   /// a least-squares solution (check first.S before composing in that case).
+  /// Elements too large for a double come out infinite: check is_finite().
   TriadCalibration compose(const TriadCalibration& first) const;
 
   /// True when every element of S and b is finite.
@@ -62,15 +67,20 @@ struct FerrarisForm {
 /// is first factored as Q * U (U upper triangular with positive diagonal,
 /// Q orthonormal) and the rotation Q, which only fixes the output frame, is
 /// returned in `*frame_rotation` (S = Q * T * K) and dropped from T.
-/// Fails when S is singular or not finite.
+/// Fails when S is singular or not finite, or when an element of K or T is
+/// too large for a double (ErrorCode::invalid_argument).
 Result<ImuTkForm> to_imu_tk(const TriadCalibration& cal, Mat3* frame_rotation = nullptr);
-/// From the imu_tk form: S = T * K.
+/// From the imu_tk form: S = T * K (elements too large for a double come out
+/// infinite: check is_finite()).
 TriadCalibration from_imu_tk(const ImuTkForm& f);
 
 /// Converts to the Ferraris form: S^-1 = K * R with the rows of R of unit
-/// length. Fails when S is singular or not finite.
+/// length. Fails when S is singular or not finite, or when an element of K is
+/// too large for a double (ErrorCode::invalid_argument).
 Result<FerrarisForm> to_ferraris(const TriadCalibration& cal);
-/// From the Ferraris form: S = R^-1 * K^-1. Fails when R or K is singular.
+/// From the Ferraris form: S = R^-1 * K^-1. Fails when R or K is singular or
+/// not finite, or when an element of S is too large for a double (a K of
+/// 1e-310; ErrorCode::invalid_argument).
 Result<TriadCalibration> from_ferraris(const FerrarisForm& f);
 
 }  // namespace imucal

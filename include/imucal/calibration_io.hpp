@@ -86,12 +86,14 @@ Result<CalibrationFile> parse_calibration_json(std::string_view text,
                                                const std::string& source_name);
 
 /// Writes a calibration file as JSON (see to_json()), atomically: an existing
-/// file is either replaced whole or left untouched.
-/// @param path the file to create or replace.
+/// file is either replaced whole or left untouched. To choose the format by
+/// the file's name, use save_calibration().
+/// @param path the file to create or replace; not named `.csv` (any case),
+///        which load_calibration() would read as the reference CSV.
 /// @param file the calibration; needs at least one block, all values finite,
 ///        every gravity positive.
-/// @return success, ErrorCode::invalid_argument for an invalid calibration, or
-///         ErrorCode::io when the file cannot be written.
+/// @return success, ErrorCode::invalid_argument for an invalid calibration or a
+///         `.csv` path, or ErrorCode::io when the file cannot be written.
 Status save_calibration_json(const std::string& path, const CalibrationFile& file);
 
 /// Reads an imucal calibration file (see parse_calibration_json()).
@@ -119,10 +121,13 @@ Result<TriadCalibration> parse_calibration_csv(std::string_view text,
                                                const std::string& source_name);
 
 /// Writes one triad in the reference tool's CSV (see to_csv()), atomically.
-/// @param path the file to create or replace.
+/// The file does not say which triad it holds (load_calibration() returns it
+/// as the accelerometer); save_calibration() checks that for you.
+/// @param path the file to create or replace; not named `.json` (any case),
+///        which load_calibration() would read as JSON.
 /// @param cal the calibration; all values must be finite.
-/// @return success, ErrorCode::invalid_argument for non-finite values, or
-///         ErrorCode::io when the file cannot be written.
+/// @return success, ErrorCode::invalid_argument for non-finite values or a
+///         `.json` path, or ErrorCode::io when the file cannot be written.
 Status save_calibration_csv(const std::string& path, const TriadCalibration& cal);
 
 /// Reads the reference tool's CSV (see parse_calibration_csv()).
@@ -131,12 +136,34 @@ Status save_calibration_csv(const std::string& path, const TriadCalibration& cal
 ///         parse_calibration_csv().
 Result<TriadCalibration> load_calibration_csv(const std::string& path);
 
-/// Reads a calibration in either format: by extension (`.json`, or `.csv` /
-/// `.txt`, any case), otherwise by content (JSON when the first non-blank
-/// character is `{`). A CSV file holds one triad without saying which; it is
-/// returned as the accelerometer block (gravity 1, method "").
+/// Reads a calibration in either format: by extension (`.json` or `.csv`, any
+/// case), otherwise by content (JSON when the first non-blank character is
+/// `{`, else the reference CSV). A CSV file holds one triad without saying
+/// which; it is returned as the accelerometer block (gravity 1, method "").
+/// The same rule as save_calibration(), so every file it writes reads back.
 /// @param path the file.
-/// @return the calibration or the errors of the format's reader.
+/// @return the calibration or the errors of the format's reader (a `.csv`
+///         file holding JSON text says so and suggests `.json`).
 Result<CalibrationFile> load_calibration(const std::string& path);
+
+/// Writes a calibration file in the format its name asks for, atomically (as
+/// save_calibration_json() and save_calibration_csv()); load_calibration()
+/// reads every file it writes back to the same blocks.
+///  - `.json` (any case): the imucal JSON, any blocks.
+///  - `.csv` (any case): the reference CSV, which holds an accelerometer
+///    calibration only: refused when the file has a gyroscope or magnetometer
+///    block, or an accelerometer gravity other than 1 (the CSV holds no
+///    gravity; the method is not kept either).
+///  - no extension: JSON when the path is `-` or names (through symbolic
+///    links) a character device or a FIFO, such as /dev/stdout; refused
+///    otherwise.
+///  - any other extension: refused.
+/// @param path the file to create or replace.
+/// @param file the calibration (see save_calibration_json()).
+/// @return success; ErrorCode::invalid_argument for a refused name or
+///         content, with a message naming the path and the accepted
+///         extensions, or for an invalid calibration; ErrorCode::io when the
+///         file cannot be written.
+Status save_calibration(const std::string& path, const CalibrationFile& file);
 
 }  // namespace imucal

@@ -4,7 +4,9 @@
 ///
 /// A still accelerometer reads specific force: the reading points UP, with
 /// magnitude 1 g. All functions accept any units (g, m/s^2, counts) because
-/// they only use the direction of the reading. Angles are radians.
+/// they only use the direction of the reading, over the whole range of a
+/// double (a reading of 1e-300 or 1e300 has the same angles as one of 1).
+/// Angles are radians.
 #pragma once
 
 #include "imucal/result.hpp"
@@ -23,7 +25,9 @@ struct Tilt {
   double pitch_rad = 0.0;  ///< rotation about y: atan2(-a_x, sqrt(a_y^2 + a_z^2))
 };
 
-/// Tilt from one (still) accelerometer reading. Fails on a non-finite or zero reading.
+/// Tilt from one (still) accelerometer reading. Fails (ErrorCode::invalid_argument)
+/// on a non-finite or zero reading, and on one whose magnitude is too large
+/// for a double (such as (1e308, 1e308, 1e308)).
 Result<Tilt> tilt_from_accel(const Vec3& accel);
 
 /// Angle between sensor axis `axis` (0 = x, 1 = y, 2 = z) and the upward vertical, radians.

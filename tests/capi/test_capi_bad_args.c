@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   double T9[9], k3[3];
   size_t sz = 0, k;
   const char* str = NULL;
-  char path[1024], bad_json[1024], bad_csv[1024], bad_model[1024], missing[1024];
+  char path[1024], bad_json[1024], bad_csv[1024], bad_model[1024], missing[1024], missing_csv[1024];
   imucal_calibration *cal = NULL, *tmp = NULL;
   imucal_still_detection* det = NULL;
   imucal_six_position* six = NULL;
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   snprintf(bad_csv, sizeof bad_csv, "%s/bad_args_garbled.csv", tmp_dir);
   snprintf(bad_model, sizeof bad_model, "%s/bad_args_model.json", tmp_dir);
   snprintf(missing, sizeof missing, "%s/no/such/file.json", tmp_dir);
+  snprintf(missing_csv, sizeof missing_csv, "%s/no/such/file.csv", tmp_dir);
   write_file(bad_json, "{\"format\": \"imucal-calibration\", \"version\": 1,\n  \"accelerometer\": {\"matrix\": [1, 2,\n");
   write_file(bad_csv, "1,0,0\n0,1,x\n0,0,1\n0,0,0\n");
   write_file(bad_model, "{\"format\": \"imucal-placement\", \"version\": 1, \"sensors\": {\"a\": {\"up\": [1, 0]}}}\n");
@@ -132,7 +133,18 @@ int main(int argc, char** argv) {
   EXPECT_ERR(imucal_calibration_save_json(cal, missing, IMUCAL_TRIAD_ACCELEROMETER, 1, ""), IMUCAL_ERR_IO, missing);
   EXPECT_NULL_ARG(imucal_calibration_save_csv(NULL, path), "imucal_calibration_save_csv", "cal");
   EXPECT_NULL_ARG(imucal_calibration_save_csv(cal, NULL), "imucal_calibration_save_csv", "path");
-  EXPECT_ERR(imucal_calibration_save_csv(cal, missing), IMUCAL_ERR_IO, missing);
+  EXPECT_ERR(imucal_calibration_save_csv(cal, missing_csv), IMUCAL_ERR_IO, missing_csv);
+  /* a .json file is read as JSON: CSV there would not read back */
+  EXPECT_ERR(imucal_calibration_save_csv(cal, missing), IMUCAL_ERR_INVALID_ARGUMENT, "name it .csv");
+  EXPECT_ERR(imucal_calibration_save_json(cal, missing_csv, IMUCAL_TRIAD_ACCELEROMETER, 1, ""), IMUCAL_ERR_INVALID_ARGUMENT, "name it .json");
+  EXPECT_NULL_ARG(imucal_calibration_save(NULL, path, IMUCAL_TRIAD_ACCELEROMETER, 1, ""), "imucal_calibration_save", "cal");
+  EXPECT_NULL_ARG(imucal_calibration_save(cal, NULL, IMUCAL_TRIAD_ACCELEROMETER, 1, ""), "imucal_calibration_save", "path");
+  EXPECT_ERR(imucal_calibration_save(cal, path, (imucal_triad)3, 1, ""), IMUCAL_ERR_OUT_OF_RANGE, "triad 3");
+  EXPECT_ERR(imucal_calibration_save(cal, path, IMUCAL_TRIAD_ACCELEROMETER, nan, ""), IMUCAL_ERR_INVALID_ARGUMENT, "gravity");
+  EXPECT_ERR(imucal_calibration_save(cal, missing, IMUCAL_TRIAD_ACCELEROMETER, 1, ""), IMUCAL_ERR_IO, missing);
+  EXPECT_ERR(imucal_calibration_save(cal, "cal.txt", IMUCAL_TRIAD_ACCELEROMETER, 1, ""), IMUCAL_ERR_INVALID_ARGUMENT, "unknown extension \".txt\"");
+  EXPECT_ERR(imucal_calibration_save(cal, "cal.csv", IMUCAL_TRIAD_GYROSCOPE, 1, ""), IMUCAL_ERR_INVALID_ARGUMENT, "save the gyroscope block as .json");
+  EXPECT_OK(imucal_calibration_save(cal, path, IMUCAL_TRIAD_ACCELEROMETER, 1.0, NULL));
   EXPECT_NULL_ARG(imucal_calibration_apply(NULL, v3, out3), "imucal_calibration_apply", "cal");
   EXPECT_NULL_ARG(imucal_calibration_apply(cal, NULL, out3), "imucal_calibration_apply", "in");
   EXPECT_NULL_ARG(imucal_calibration_apply(cal, v3, NULL), "imucal_calibration_apply", "out");

@@ -70,6 +70,36 @@ int main(int argc, char** argv) {
         IMUCAL_ERR_IO);
   CHECK(strstr(imucal_last_error_message(), "/nonexistent/x.json") != NULL);
 
+  /* imucal_calibration_save: the format by the name, and what it writes reads back. */
+  snprintf(path, sizeof path, "%s/capi_c_save.CSV", tmp);
+  CHECK(imucal_calibration_save(cal, path, IMUCAL_TRIAD_ACCELEROMETER, 1.0, "test") == IMUCAL_OK);
+  imucal_calibration_destroy(loaded);
+  loaded = NULL;
+  CHECK(imucal_calibration_load(path, IMUCAL_TRIAD_ACCELEROMETER, &loaded) == IMUCAL_OK);
+  {
+    double S2[9], b2[3];
+    CHECK(imucal_calibration_get(loaded, S2, b2) == IMUCAL_OK);
+    CHECK(memcmp(S, S2, sizeof S) == 0 && memcmp(b, b2, sizeof b) == 0);
+  }
+  CHECK(imucal_calibration_save(cal, path, IMUCAL_TRIAD_MAGNETOMETER, 48.0, "ellipsoid") ==
+        IMUCAL_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(imucal_last_error_message(),
+               "the reference CSV format holds an accelerometer calibration only; save the "
+               "magnetometer block as .json") != NULL);
+  snprintf(path, sizeof path, "%s/capi_c_save.Json", tmp);
+  CHECK(imucal_calibration_save(cal, path, IMUCAL_TRIAD_MAGNETOMETER, 48.0, "ellipsoid") ==
+        IMUCAL_OK);
+  imucal_calibration_destroy(loaded);
+  loaded = NULL;
+  CHECK(imucal_calibration_load(path, IMUCAL_TRIAD_MAGNETOMETER, &loaded) == IMUCAL_OK);
+  CHECK(imucal_calibration_load(path, IMUCAL_TRIAD_ACCELEROMETER, &inv) == IMUCAL_ERR_OUT_OF_RANGE);
+  snprintf(path, sizeof path, "%s/capi_c_save.txt", tmp);
+  CHECK(imucal_calibration_save(cal, path, IMUCAL_TRIAD_ACCELEROMETER, 1.0, "test") ==
+        IMUCAL_ERR_INVALID_ARGUMENT);
+  CHECK(strstr(imucal_last_error_message(), "unknown extension \".txt\"") != NULL);
+  imucal_calibration_destroy(loaded);
+  loaded = NULL;
+
   st.struct_size = sizeof st;
   CHECK(imucal_block_stats_compute(aos, 2, &st) == IMUCAL_OK);
   CHECK(st.count == 2 && st.mean[0] == 4 && fabs(st.std[0] - sqrt(32.0)) < 1e-12);
