@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <fstream>
 #include <functional>
@@ -18,7 +17,7 @@ namespace imucal::test {
 /// What run_measuring_memory() saw.
 struct ChildMemory {
   bool ran = false;          ///< the child ran fn to its end (no crash, no exception)
-  bool fn_ok = false;        ///< fn returned true
+  std::string result;        ///< what fn returned
   long peak_growth_kb = -1;  ///< child's peak resident set (VmHWM) minus its RSS before fn
   std::string failure;       ///< why the child did not run fn to its end
 };
@@ -33,11 +32,12 @@ inline long proc_status_kb(const char* key) {
   return -1;
 }
 
-/// Runs fn in a forked child and reports its peak memory growth. Outside the
-/// sanitizer builds the child's address space is also capped at its size at
-/// the fork plus `cap_extra_mb`, so that a regression fails quickly with
-/// std::bad_alloc instead of taking the machine's memory.
-inline ChildMemory run_measuring_memory(const std::function<bool()>& fn, long cap_extra_mb) {
+/// Runs fn in a forked child and reports what it returned and its peak memory
+/// growth. Outside the sanitizer builds the child's address space is also
+/// capped at its size at the fork plus `cap_extra_mb`, so that a regression
+/// fails quickly with std::bad_alloc instead of taking the machine's memory.
+inline ChildMemory run_measuring_memory(const std::function<std::string()>& fn,
+                                        long cap_extra_mb) {
   ChildMemory r;
   int fds[2];
   if (pipe(fds) != 0) {
@@ -72,20 +72,21 @@ inline ChildMemory run_measuring_memory(const std::function<bool()>& fn, long ca
       }
     }
     const long before = proc_status_kb("VmRSS");
-    char msg[256] = {0};
+    std::string result;
     int code = 0;
     try {
-      code = fn() ? 0 : 1;
+      result = fn();
     } catch (const std::exception& e) {
-      std::snprintf(msg, sizeof msg, "exception: %s", e.what());
+      result = std::string("exception: ") + e.what();
       code = 2;
     }
     const long hwm = proc_status_kb("VmHWM");
-    char buf[320];
-    const int n = std::snprintf(buf, sizeof buf, "%d %ld %s", code, hwm - before, msg);
-    if (n > 0) {
-      const ssize_t w = write(fds[1], buf, static_cast<std::size_t>(n));
-      (void)w;
+    const std::string report =
+        std::to_string(code) + " " + std::to_string(hwm - before) + " " + result;
+    for (std::size_t done = 0; done < report.size();) {
+      const ssize_t w = write(fds[1], report.data() + done, report.size() - done);
+      if (w <= 0) break;
+      done += static_cast<std::size_t>(w);
     }
     _exit(0);
   }
@@ -113,12 +114,13 @@ inline ChildMemory run_measuring_memory(const std::function<bool()>& fn, long ca
     return r;
   }
   r.peak_growth_kb = growth;
+  const std::string rest = out.substr(static_cast<std::size_t>(consumed));
   if (code == 2) {
-    r.failure = out.substr(static_cast<std::size_t>(consumed));
+    r.failure = rest;
     return r;
   }
   r.ran = true;
-  r.fn_ok = code == 0;
+  r.result = rest;
   return r;
 }
 

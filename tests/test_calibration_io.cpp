@@ -647,40 +647,55 @@ TEST(CalibrationIo, RejectsDuplicateKeys) {
   EXPECT_TRUE(ok.ok()) << ok.error().message;
 }
 
-// 100 000 levels of `[` or `{"a":` (a 100 kB or 500 kB file).
-std::string deep(const std::string& unit, int levels = 100000) {
+// 100 000 levels of `[` or `{"a":`, closed when `closed` (a well-formed
+// document of 200 kB or 600 kB) or cut off.
+std::string deep(const std::string& unit, int levels = 100000, bool closed = true) {
   std::string s;
-  s.reserve(unit.size() * static_cast<std::size_t>(levels));
+  s.reserve((unit.size() + 1) * static_cast<std::size_t>(levels) + 1);
   for (int i = 0; i < levels; ++i) s += unit;
+  if (!closed) return s;
+  if (unit.back() == ':') s += '1';
+  for (int i = levels - 1; i >= 0; --i) {
+    const std::string& u = unit;
+    // close the unit's brackets in reverse order
+    for (std::size_t k = u.size(); k-- > 0;) {
+      if (u[k] == '[') s += ']';
+      if (u[k] == '{') s += '}';
+    }
+  }
   return s;
 }
 
 TEST(CalibrationIo, NestingDepthIsCapped) {
   // The 65th '[' is at column 65; the 65th '{' of `{"a":` repeated at 64 * 5 + 1.
-  EXPECT_EQ(json_fail(deep("[")).message,
-            "cal.json:1:65: nesting deeper than 64 levels of arrays and objects");
-  EXPECT_EQ(json_fail(deep("{\"a\":")).message,
-            "cal.json:1:321: nesting deeper than 64 levels of arrays and objects");
-  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + deep("[", 70)).message,
+  // Each file is read in a child process whose memory is measured and capped
+  // (tests/memory_probe.hpp).
+  const std::string dir = scratch("deep");
+  struct Case {
+    std::string unit;
+    bool closed;
+    std::string where;
+  };
+  for (const Case& c : {Case{"[", true, "1:65"}, Case{"[", false, "1:65"},
+                        Case{"{\"a\":", true, "1:321"}, Case{"{\"a\":", false, "1:321"}}) {
+    const std::string path = dir + "/deep.json";
+    write_tmp("calio_deep/deep.json", deep(c.unit, 100000, c.closed));
+    const test::ChildMemory m = test::run_measuring_memory(
+        [&] {
+          auto r = load_calibration(path);
+          return r.ok() ? std::string("parsed") : r.error().message;
+        },
+        1024);
+    ASSERT_TRUE(m.ran) << c.unit << ": " << m.failure;
+    EXPECT_EQ(m.result, path + ":" + c.where + ": nesting deeper than 64 levels of arrays and objects")
+        << c.unit;
+    EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
+  }
+  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + deep("[", 70) + "}").message,
             "cal.json:2:70: nesting deeper than 64 levels of arrays and objects");
   // 64 levels are within the limit: the error is then about the content.
-  const std::string ok64 = deep("[", 64) + std::string(64, ']');
-  EXPECT_HAS(json_fail(ok64).message, "cal.json:1:1: expected a JSON object at the top level");
-  EXPECT_HAS(json_fail(deep("[", 65) + std::string(65, ']')).message, "cal.json:1:65: nesting");
-
-  // Bounded memory: the file is read and rejected in a few MB.
-  const std::string dir = scratch("deep");
-  const std::string path = dir + "/deep.json";
-  write_tmp("calio_deep/deep.json", deep("{\"a\":"));
-  const test::ChildMemory m = test::run_measuring_memory(
-      [&] {
-        auto r = load_calibration(path);
-        return !r.ok() && r.error().message.find("nesting deeper than 64") != std::string::npos;
-      },
-      1024);
-  EXPECT_TRUE(m.ran) << m.failure;
-  EXPECT_TRUE(m.fn_ok);
-  EXPECT_LT(m.peak_growth_kb, 100 * 1024);
+  EXPECT_HAS(json_fail(deep("[", 64)).message, "cal.json:1:1: expected a JSON object at the top level");
+  EXPECT_HAS(json_fail(deep("[", 65)).message, "cal.json:1:65: nesting");
 }
 
 // ------------------------------------------------------------ save_calibration (issue 14: 6, 7)

@@ -215,40 +215,56 @@ TEST(PlacementModel, DuplicateJointNamesAndKeysInArrays) {
             "m.json:3:35: x[1].k: duplicate key \"k\" (first given at line 3, column 27)");
 }
 
-// 100 000 levels of `[` or `{"a":`.
-std::string deep(const std::string& unit, int levels = 100000) {
+// 100 000 levels of `[` or `{"a":`, closed when `closed` (a well-formed
+// document of 200 kB or 600 kB) or cut off.
+std::string deep(const std::string& unit, int levels = 100000, bool closed = true) {
   std::string s;
+  s.reserve((unit.size() + 1) * static_cast<std::size_t>(levels) + 1);
   for (int i = 0; i < levels; ++i) s += unit;
+  if (!closed) return s;
+  if (unit.back() == ':') s += '1';
+  for (int i = levels - 1; i >= 0; --i) {
+    const std::string& u = unit;
+    // close the unit's brackets in reverse order
+    for (std::size_t k = u.size(); k-- > 0;) {
+      if (u[k] == '[') s += ']';
+      if (u[k] == '{') s += '}';
+    }
+  }
   return s;
 }
 
 TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
-  // These took more than 9.7 GB and a minute (a path string per level of a
-  // path string per level).
-  EXPECT_EQ(parse_error(deep("[")),
-            "m.json:1:65: nesting deeper than 64 levels of arrays and objects");
-  EXPECT_EQ(parse_error(deep("{\"a\":")),
-            "m.json:1:321: nesting deeper than 64 levels of arrays and objects");
-  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 64) +
-                                                      std::string(64, ']') + ",")),
-            "m.json:3:85: nesting deeper than 64 levels of arrays and objects");
-  // 63 levels below the root object are within the limit.
-  auto ok = parse_placement_model(
-      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 63) + std::string(63, ']') + ","),
-      "m.json");
-  EXPECT_TRUE(ok.ok()) << ok.error().message;
-  for (const std::string unit : {"[", "{\"a\":", "[{\"a\":"}) {
-    const std::string text = deep(unit);
+  // 100 000 nested '[' (200 kB) took more than 9.7 GB and a minute: a path
+  // string per level, each as long as the depth. Each file is parsed in a
+  // child process whose address space is capped (tests/memory_probe.hpp), so
+  // that a regression fails fast instead of taking the machine's memory.
+  struct Case {
+    std::string unit;
+    bool closed;
+    std::string where;  // of the bracket that opens level 65
+  };
+  for (const Case& c : {Case{"[", true, "1:65"}, Case{"[", false, "1:65"},
+                        Case{"{\"a\":", true, "1:321"}, Case{"{\"a\":", false, "1:321"},
+                        Case{"[{\"a\":", true, "1:193"}}) {
+    const std::string text = deep(c.unit, 100000, c.closed);
     const test::ChildMemory m = test::run_measuring_memory(
         [&] {
           auto r = parse_placement_model(text, "m.json");
-          return !r.ok() && r.error().message.find("nesting deeper than 64") != std::string::npos;
+          return r.ok() ? std::string("parsed") : r.error().message;
         },
         1024);
-    EXPECT_TRUE(m.ran) << unit << ": " << m.failure;
-    EXPECT_TRUE(m.fn_ok) << unit;
-    EXPECT_LT(m.peak_growth_kb, 100 * 1024) << unit;
+    ASSERT_TRUE(m.ran) << c.unit << ": " << m.failure;
+    EXPECT_EQ(m.result, "m.json:" + c.where + ": nesting deeper than 64 levels of arrays and objects")
+        << c.unit;
+    EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
   }
+  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 64) + ",")),
+            "m.json:3:85: nesting deeper than 64 levels of arrays and objects");
+  // 63 levels below the root object are within the limit.
+  auto ok = parse_placement_model(
+      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 63) + ","), "m.json");
+  EXPECT_TRUE(ok.ok()) << ok.error().message;
 }
 
 TEST(PlacementModel, ValidateModelsBuiltInCode) {
