@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -129,6 +130,17 @@ class CountingCharIterator {
   const char** cursor_ = nullptr;
 };
 
+/// True when an object type appends in O(1) (nlohmann::ordered_map, a vector
+/// of members whose own insertion searches the whole object first).
+template <typename Object, typename = void>
+struct appends_members : std::false_type {};
+/// (see above)
+template <typename Object>
+struct appends_members<Object, std::void_t<decltype(std::declval<Object&>().emplace_back(
+                                   std::declval<std::string>(),
+                                   std::declval<typename Object::mapped_type>()))>>
+    : std::true_type {};
+
 /// Names a duplicated key for the error message: gets the path of the object
 /// and the key, returns e.g. "duplicate sensor name \"thigh_l\"".
 using JsonDuplicateNamer = std::string (*)(const JsonPath& object_path, const std::string& key);
@@ -179,7 +191,16 @@ class JsonDocumentBuilder final : public nlohmann::json_sax<Json> {
       return false;
     }
     f.key = k;
-    object_element_ = &(*f.value)[k];
+    // The key is new in this object (checked above): add it without the
+    // object's own search, which is linear for ordered_json.
+    using Object = typename Json::object_t;
+    Object& obj = f.value->template get_ref<Object&>();
+    if constexpr (appends_members<Object>::value) {
+      obj.emplace_back(k, Json());
+      object_element_ = &obj.back().second;
+    } else {
+      object_element_ = &obj.emplace(k, Json()).first->second;
+    }
     return true;
   }
 
