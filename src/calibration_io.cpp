@@ -281,7 +281,11 @@ Result<CalFormat> format_for_writing(const std::string& path) {
     return make_error(ErrorCode::invalid_argument, "cannot write '" + path +
                                                        "': unknown extension \"" + ext + "\"; " +
                                                        kAcceptedExtensions);
-  if (path == "-" || is_device_or_fifo(path)) return CalFormat::json;
+  // The standard streams by name are JSON whatever stdout is (a terminal, a
+  // pipe, or a regular file it was redirected to).
+  const bool stream_name = path == "-" || path == "/dev/stdout" || path == "/dev/stderr" ||
+                           path.rfind("/dev/fd/", 0) == 0 || path.rfind("/proc/self/fd/", 0) == 0;
+  if (stream_name || is_device_or_fifo(path)) return CalFormat::json;
   return make_error(ErrorCode::invalid_argument, "cannot write '" + path + "': no extension; " +
                                                      kAcceptedExtensions +
                                                      " (a device, a FIFO or - get JSON)");

@@ -770,6 +770,17 @@ TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
                                       " (a device, a FIFO or - get JSON)");
   }
   EXPECT_EQ(read_file(dir + "/existing"), "x");
+  // Devices, FIFOs and the standard streams by name are JSON. Seen here
+  // without writing (the atomic writer of this version would replace a device
+  // node): an empty calibration gets past the name to the JSON writer's check.
+  for (const std::string name : {"-", "/dev/null", "/dev/stdout", "/dev/stderr", "/dev/fd/1",
+                                 "/proc/self/fd/2"}) {
+    const Status st = save_calibration(name, CalibrationFile{});
+    ASSERT_FALSE(st.ok()) << name;
+    EXPECT_EQ(st.error().message, "cannot write '" + name + "': the calibration has no block");
+  }
+  EXPECT_HAS(save_calibration(dir + "/calibration", CalibrationFile{}).error().message,
+             "no extension");
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1u);  // only "existing": nothing was written

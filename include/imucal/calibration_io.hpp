@@ -154,9 +154,9 @@ Result<CalibrationFile> load_calibration(const std::string& path);
 ///    calibration only: refused when the file has a gyroscope or magnetometer
 ///    block, or an accelerometer gravity other than 1 (the CSV holds no
 ///    gravity; the method is not kept either).
-///  - no extension: JSON when the path is `-` or names (through symbolic
-///    links) a character device or a FIFO, such as /dev/stdout; refused
-///    otherwise.
+///  - no extension: JSON when the path is `-`, /dev/stdout, /dev/stderr,
+///    /dev/fd/N or /proc/self/fd/N, or names (through symbolic links) a
+///    character device or a FIFO (/dev/null, a named pipe); refused otherwise.
 ///  - any other extension: refused.
 /// @param path the file to create or replace.
 /// @param file the calibration (see save_calibration_json()).
