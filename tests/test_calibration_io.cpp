@@ -771,8 +771,8 @@ TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
   }
   EXPECT_EQ(read_file(dir + "/existing"), "x");
   // Devices, FIFOs and the standard streams by name are JSON. Seen here
-  // without writing (the atomic writer of this version would replace a device
-  // node): an empty calibration gets past the name to the JSON writer's check.
+  // without writing to the machine's devices or the test's output: an empty
+  // calibration gets past the name to the JSON writer's check.
   for (const std::string name : {"-", "/dev/null", "/dev/stdout", "/dev/stderr", "/dev/fd/1",
                                  "/proc/self/fd/2"}) {
     const Status st = save_calibration(name, CalibrationFile{});
