@@ -27,6 +27,7 @@ option(IMUCAL_BUILD_BENCH "Build the Google Benchmark programs" ${IMUCAL_MASTER_
 option(IMUCAL_BUILD_EXAMPLES "Build the imucal command-line tool and examples" ${IMUCAL_MASTER_PROJECT})
 option(IMUCAL_BUILD_DOCS "Add the 'docs' target (Doxygen)" ${IMUCAL_MASTER_PROJECT})
 option(IMUCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IMUCAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only, own build dir)" OFF)
 set(IMUCAL_DATA_DIR "$ENV{IMUCAL_DATA_DIR}" CACHE PATH
     "Folder of the real reference recordings (shared/data); tests needing it skip when empty")
 
@@ -58,6 +59,12 @@ endif()
 if(IMUCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The fuzz targets and their corpus replay tests (tests/fuzz/README.md).
+if(IMUCAL_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(IMUCAL_BUILD_BENCH)

@@ -2,6 +2,8 @@
 # Installs the Debian 12 packages libimucal needs to build, test, benchmark and
 # document itself. A no-op when everything is already present.
 # Usage: cmake/install-deps.sh            (build + test + bench + docs)
+#        cmake/install-deps.sh fuzz       (the same, plus clang and its libFuzzer and
+#                                          sanitizer runtimes for tests/fuzz)
 set -euo pipefail
 
 packages=(
@@ -23,6 +25,15 @@ packages=(
   python3-dbus         # the fake BlueZ service of those tests
   python3-gi           # its GLib main loop
 )
+if [ "${1:-}" = "fuzz" ]; then
+  # On Debian 12 clang-14 gets its runtimes (libclang_rt.fuzzer, asan, ubsan) only as a
+  # recommendation (of libclang-common-14-dev),
+  # which --no-install-recommends below leaves out.
+  packages+=(clang libclang-rt-14-dev)
+elif [ $# -gt 0 ]; then
+  echo "install-deps: unknown argument '$1' (usage: $0 [fuzz])" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,104 @@
+// libFuzzer target: the two CSV recording readers agree. For every option set
+// of csv_option_sets(), the whole-file parse_recording_csv()
+// (src/recording_io.cpp) and the streaming CsvStreamReader (src/csv_stream.cpp,
+// allow_non_finite off, chunks of 1 to 64 rows) must both accept or both
+// reject the input, with the same error code; on acceptance they must deliver
+// the same samples bit for bit and the same layout (columns, header line,
+// first data line, delimiter, time scale, row count).
+//
+// With IMUCAL_FUZZ_COMPARE_MESSAGES=1 in the environment the error messages
+// must be equal too (the stream reader documents "the same error messages";
+// off by default, see README.md).
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+
+#include "fuzz_util.hpp"
+#include "imucal/csv_stream.hpp"
+#include "imucal/recording_io.hpp"
+
+using namespace imucal;
+using imucal_fuzz::fail;
+
+namespace {
+
+std::string printable(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u < 0x7f) {
+      out += c;
+    } else {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", u);
+      out += b;
+    }
+  }
+  return out;
+}
+
+bool compare_messages() {
+  static const bool on = [] {
+    const char* e = std::getenv("IMUCAL_FUZZ_COMPARE_MESSAGES");
+    return e != nullptr && std::string(e) == "1";
+  }();
+  return on;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  const imucal_fuzz::MemFile file(data, size);
+  const auto sets = imucal_fuzz::csv_option_sets();
+  static constexpr std::size_t kChunkRows[] = {64, 1, 3, 2, 7};
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const std::string where = "option set " + std::to_string(k) + ": ";
+    CsvReadInfo info;
+    auto whole = parse_recording_csv(text, file.path(), sets[k], &info);
+    CsvStreamOptions sopt;
+    sopt.csv = sets[k];
+    const imucal_fuzz::StreamRead s =
+        imucal_fuzz::read_stream(file.path(), sopt, kChunkRows[k % std::size(kChunkRows)]);
+    if (whole.ok() != s.ok)
+      fail(where + (whole.ok() ? "whole-file reader accepts (" + std::to_string(whole->size()) +
+                                     " rows), stream reader rejects: " + printable(s.error.message)
+                               : "stream reader accepts (" + std::to_string(s.rec.size()) +
+                                     " rows), whole-file reader rejects: " +
+                                     printable(whole.error().message)));
+    if (!s.ok) {
+      if (whole.error().code != s.error.code)
+        fail(where + "error codes differ: whole-file " + to_string(whole.error().code) + " (" +
+             printable(whole.error().message) + "), stream " + to_string(s.error.code) + " (" +
+             printable(s.error.message) + ")");
+      if (compare_messages() && whole.error().message != s.error.message)
+        fail(where + "messages differ:\n  whole-file: " + printable(whole.error().message) +
+             "\n  stream:     " + printable(s.error.message));
+      continue;
+    }
+    const std::string d = imucal_fuzz::recording_diff(*whole, s.rec);
+    if (!d.empty()) fail(where + "samples differ at " + d);
+    IMUCAL_FUZZ_CHECK(info.columns.size() == s.info.columns.size(), where + "column count");
+    for (std::size_t i = 0; i < info.columns.size(); ++i) {
+      IMUCAL_FUZZ_CHECK(info.columns[i].name == s.info.columns[i].name, where + "column name");
+      IMUCAL_FUZZ_CHECK(info.columns[i].canonical == s.info.columns[i].canonical,
+                        where + "column mapping");
+    }
+    IMUCAL_FUZZ_CHECK(info.has_header == s.info.has_header, where + "has_header");
+    IMUCAL_FUZZ_CHECK(info.header_line == s.info.header_line,
+                      where + "header_line " + std::to_string(info.header_line) + " vs " +
+                          std::to_string(s.info.header_line));
+    IMUCAL_FUZZ_CHECK(info.first_data_line == s.info.first_data_line,
+                      where + "first_data_line " + std::to_string(info.first_data_line) + " vs " +
+                          std::to_string(s.info.first_data_line));
+    IMUCAL_FUZZ_CHECK(info.data_rows == s.info.data_rows, where + "data_rows");
+    IMUCAL_FUZZ_CHECK(info.delimiter == s.info.delimiter, where + "delimiter");
+    IMUCAL_FUZZ_CHECK(imucal_fuzz::same_bits(info.time_scale, s.info.time_scale),
+                      where + "time_scale");
+    IMUCAL_FUZZ_CHECK(info.time_from_sample_rate == s.info.time_from_sample_rate,
+                      where + "time_from_sample_rate");
+  }
+  return 0;
+}
