@@ -1,16 +1,24 @@
-// libFuzzer target: the two CSV recording readers agree. For every option set
-// of csv_option_sets(), the whole-file parse_recording_csv()
+// libFuzzer target: the two CSV recording readers agree. For the default
+// options and one more option set of csv_option_sets() chosen by the input's
+// length (each stream open allocates 1 MiB: two opens keep the fuzzer fast), the
+// whole-file parse_recording_csv()
 // (src/recording_io.cpp) and the streaming CsvStreamReader (src/csv_stream.cpp,
 // allow_non_finite off, chunks of 1 to 64 rows) must both accept or both
 // reject the input, with the same error code; on acceptance they must deliver
 // the same samples bit for bit and the same layout (columns, header line,
 // first data line, delimiter, time scale, row count).
 //
+// Inputs are small, and CsvStreamReader reads 1 MiB at a time: for one input in four the
+// comparison is repeated (default options) with the input placed after ~1 MiB of
+// comment lines, so that the buffer refill (a line carried across two reads) falls
+// inside it, at an offset chosen by the input's first byte.
+//
 // With IMUCAL_FUZZ_COMPARE_MESSAGES=1 in the environment the error messages
 // must be equal too (the stream reader documents "the same error messages";
 // off by default, see README.md).
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <string_view>
@@ -47,6 +55,24 @@ bool compare_messages() {
   return on;
 }
 
+// CsvStreamReader's read size (kBufferBytes in src/csv_stream.cpp).
+constexpr std::size_t kStreamBufferBytes = std::size_t(1) << 20;
+
+// ~1 MiB of '#' comment lines (each under 1000 bytes) ending `back` bytes before
+// the stream reader's first refill, then the input.
+std::string padded(std::string_view text, std::size_t back) {
+  std::string out;
+  out.reserve(kStreamBufferBytes + text.size());
+  const std::size_t target = kStreamBufferBytes - back;
+  while (out.size() < target) {
+    const std::size_t len = std::min<std::size_t>(1000, target - out.size());  // with its '\n'
+    if (len >= 2) out.append("#").append(len - 2, 'c');
+    out.push_back('\n');  // a 1-byte remainder is a blank line
+  }
+  out.append(text);
+  return out;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -54,7 +80,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const imucal_fuzz::MemFile file(data, size);
   const auto sets = imucal_fuzz::csv_option_sets();
   static constexpr std::size_t kChunkRows[] = {64, 1, 3, 2, 7};
-  for (std::size_t k = 0; k < sets.size(); ++k) {
+  for (std::size_t k : {std::size_t(0), 1 + size % (sets.size() - 1)}) {
+    if (!imucal_fuzz::csv_set_enabled(k)) continue;
     const std::string where = "option set " + std::to_string(k) + ": ";
     CsvReadInfo info;
     auto whole = parse_recording_csv(text, file.path(), sets[k], &info);
@@ -99,6 +126,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                       where + "time_scale");
     IMUCAL_FUZZ_CHECK(info.time_from_sample_rate == s.info.time_from_sample_rate,
                       where + "time_from_sample_rate");
+  }
+  if (size > 0 && size % 4 == 0 && imucal_fuzz::csv_set_enabled(0)) {
+    const std::string big = padded(text, 1 + data[0] % 128);
+    const imucal_fuzz::MemFile big_file(reinterpret_cast<const std::uint8_t*>(big.data()),
+                                        big.size());
+    auto whole = parse_recording_csv(big, big_file.path());
+    const imucal_fuzz::StreamRead s = imucal_fuzz::read_stream(big_file.path(), {}, 5);
+    if (whole.ok() != s.ok)
+      fail("after 1 MiB of comments: " +
+           (whole.ok() ? "whole-file reader accepts, stream reader rejects: " +
+                             printable(s.error.message)
+                       : "stream reader accepts, whole-file reader rejects: " +
+                             printable(whole.error().message)));
+    if (s.ok) {
+      const std::string d = imucal_fuzz::recording_diff(*whole, s.rec);
+      if (!d.empty()) fail("after 1 MiB of comments: samples differ at " + d);
+    } else if (whole.error().code != s.error.code) {
+      fail("after 1 MiB of comments: error codes differ");
+    }
   }
   return 0;
 }

@@ -1,7 +1,8 @@
 // libFuzzer target: the streaming CSV recording reader, CsvStreamReader
-// (src/csv_stream.cpp), opened on the input as an in-memory file, under every
-// option set of csv_option_sets(), in chunks of 1 to 64 rows, with and
-// without CsvStreamOptions::allow_non_finite.
+// (src/csv_stream.cpp), opened on the input as an in-memory file, under one
+// option set of csv_option_sets() chosen by the input's length (each open
+// allocates a 1 MiB buffer: opening once per input keeps the fuzzer fast), in
+// chunks of 1 to 64 rows, with or without CsvStreamOptions::allow_non_finite.
 //
 // Properties: it never crashes, leaks or hits UB; a rejection is an io error or
 // a parse error "path:line:column: ..." (or invalid_argument for the options);
@@ -20,28 +21,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const imucal_fuzz::MemFile file(data, size);
   const auto sets = imucal_fuzz::csv_option_sets();
   static constexpr std::size_t kChunkRows[] = {1, 3, 64, 2, 7};
-  for (std::size_t k = 0; k < sets.size(); ++k) {
-    for (bool allow_non_finite : {false, true}) {
-      CsvStreamOptions opt;
-      opt.csv = sets[k];
-      opt.allow_non_finite = allow_non_finite;
-      const imucal_fuzz::StreamRead s =
-          imucal_fuzz::read_stream(file.path(), opt, kChunkRows[k % std::size(kChunkRows)]);
-      if (!s.ok) {
-        const Error& e = s.error;
-        IMUCAL_FUZZ_CHECK(e.code == ErrorCode::parse || e.code == ErrorCode::invalid_argument,
-                          "option set " + std::to_string(k) + ": unexpected error code " +
-                              to_string(e.code) + ": " + e.message);
-        if (e.code == ErrorCode::parse)
-          IMUCAL_FUZZ_CHECK(imucal_fuzz::has_location_prefix(e.message, file.path()),
-                            "option set " + std::to_string(k) +
-                                ": parse error without file:line:column: " + e.message);
-        continue;
-      }
-      IMUCAL_FUZZ_CHECK(s.rec.size() > 0, "accepted an input without rows");
-      IMUCAL_FUZZ_CHECK(s.info.first_data_line >= 1 && s.info.first_data_line > s.info.header_line,
-                        "info().first_data_line");
-    }
+  const std::size_t k = size % sets.size();
+  if (!imucal_fuzz::csv_set_enabled(k)) return 0;
+  CsvStreamOptions opt;
+  opt.csv = sets[k];
+  opt.allow_non_finite = (size / sets.size()) % 2 == 1;
+  const imucal_fuzz::StreamRead s =
+      imucal_fuzz::read_stream(file.path(), opt, kChunkRows[(size / 2) % std::size(kChunkRows)]);
+  if (!s.ok) {
+    const Error& e = s.error;
+    IMUCAL_FUZZ_CHECK(e.code == ErrorCode::parse || e.code == ErrorCode::invalid_argument,
+                      "option set " + std::to_string(k) + ": unexpected error code " +
+                          to_string(e.code) + ": " + e.message);
+    if (e.code == ErrorCode::parse)
+      IMUCAL_FUZZ_CHECK(imucal_fuzz::has_location_prefix(e.message, file.path()),
+                        "option set " + std::to_string(k) +
+                            ": parse error without file:line:column: " + e.message);
+    return 0;
   }
+  IMUCAL_FUZZ_CHECK(s.rec.size() > 0, "accepted an input without rows");
+  IMUCAL_FUZZ_CHECK(s.info.first_data_line >= 1 && s.info.first_data_line > s.info.header_line,
+                    "info().first_data_line");
   return 0;
 }

@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -88,6 +89,23 @@ inline std::vector<imucal::CsvReadOptions> csv_option_sets() {
   sets[4].sample_rate_hz = 200.0;
   sets[4].time_scale = 1e-3;
   return sets;
+}
+
+/// Whether option set k is enabled: all unless IMUCAL_FUZZ_CSV_SETS lists some
+/// (comma separated indices, e.g. "0,1,3", to fuzz past a known bug of one set).
+inline bool csv_set_enabled(std::size_t k) {
+  static const std::string sets = [] {
+    const char* e = std::getenv("IMUCAL_FUZZ_CSV_SETS");
+    return e != nullptr ? std::string(e) : std::string();
+  }();
+  if (sets.empty()) return true;
+  std::size_t pos = 0;
+  while (pos <= sets.size()) {
+    const std::size_t comma = std::min(sets.find(',', pos), sets.size());
+    if (sets.substr(pos, comma - pos) == std::to_string(k)) return true;
+    pos = comma + 1;
+  }
+  return false;
 }
 
 /// A parse error's message starts with "source:line:column: " (line and
