@@ -63,11 +63,17 @@ foreach(_name ${IMUCAL_FUZZ_TARGETS})
   foreach(_kind corpus regressions)
     file(GLOB _inputs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${_kind}/${_name}/*")
     list(FILTER _inputs EXCLUDE REGEX "/(README[^/]*|\\.gitkeep)$")
+    # A regression input gets tighter memory: a parser that is fixed needs little, and
+    # a memory blow-up (e.g. quadratic in nesting depth) then fails deterministically.
+    if(_kind STREQUAL "regressions")
+      set(_limits -timeout=60 -rss_limit_mb=512)
+    else()
+      set(_limits -timeout=20 -rss_limit_mb=2048)
+    endif()
     if(_inputs)
-      add_test(NAME fuzz.${_name}.${_kind}
-        COMMAND ${_tgt} -timeout=20 -rss_limit_mb=2048 ${_inputs})
+      add_test(NAME fuzz.${_name}.${_kind} COMMAND ${_tgt} ${_limits} ${_inputs})
       set_tests_properties(fuzz.${_name}.${_kind} PROPERTIES TIMEOUT 300
-        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+        ENVIRONMENT "IMUCAL_FUZZ_ALL_SETS=1;ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
     endif()
   endforeach()
 endforeach()

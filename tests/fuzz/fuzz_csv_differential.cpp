@@ -1,6 +1,7 @@
 // libFuzzer target: the two CSV recording readers agree. For the default
 // options and one more option set of csv_option_sets() chosen by the input's
-// length (each stream open allocates 1 MiB: two opens keep the fuzzer fast), the
+// length (each stream open allocates 1 MiB: two opens keep the fuzzer fast; with
+// IMUCAL_FUZZ_ALL_SETS=1, as in the replay ctests, every set), the
 // whole-file parse_recording_csv()
 // (src/recording_io.cpp) and the streaming CsvStreamReader (src/csv_stream.cpp,
 // allow_non_finite off, chunks of 1 to 64 rows) must both accept or both
@@ -8,7 +9,7 @@
 // the same samples bit for bit and the same layout (columns, header line,
 // first data line, delimiter, time scale, row count).
 //
-// Inputs are small, and CsvStreamReader reads 1 MiB at a time: for one input in four the
+// Inputs are small, and CsvStreamReader reads 1 MiB at a time: for one input in 16 the
 // comparison is repeated (default options) with the input placed after ~1 MiB of
 // comment lines, so that the buffer refill (a line carried across two reads) falls
 // inside it, at an offset chosen by the input's first byte.
@@ -16,12 +17,13 @@
 // With IMUCAL_FUZZ_COMPARE_MESSAGES=1 in the environment the error messages
 // must be equal too (the stream reader documents "the same error messages";
 // off by default, see README.md).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fuzz_util.hpp"
 #include "imucal/csv_stream.hpp"
@@ -80,7 +82,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const imucal_fuzz::MemFile file(data, size);
   const auto sets = imucal_fuzz::csv_option_sets();
   static constexpr std::size_t kChunkRows[] = {64, 1, 3, 2, 7};
-  for (std::size_t k : {std::size_t(0), 1 + size % (sets.size() - 1)}) {
+  std::vector<std::size_t> ks = {0, 1 + size % (sets.size() - 1)};
+  if (imucal_fuzz::all_csv_sets()) {
+    ks.clear();
+    for (std::size_t k = 0; k < sets.size(); ++k) ks.push_back(k);
+  }
+  for (std::size_t k : ks) {
     if (!imucal_fuzz::csv_set_enabled(k)) continue;
     const std::string where = "option set " + std::to_string(k) + ": ";
     CsvReadInfo info;
@@ -127,7 +134,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     IMUCAL_FUZZ_CHECK(info.time_from_sample_rate == s.info.time_from_sample_rate,
                       where + "time_from_sample_rate");
   }
-  if (size > 0 && size % 4 == 0 && imucal_fuzz::csv_set_enabled(0)) {
+  if (size > 0 && (size % 16 == 0 || imucal_fuzz::all_csv_sets()) &&
+      imucal_fuzz::csv_set_enabled(0)) {
     const std::string big = padded(text, 1 + data[0] % 128);
     const imucal_fuzz::MemFile big_file(reinterpret_cast<const std::uint8_t*>(big.data()),
                                         big.size());

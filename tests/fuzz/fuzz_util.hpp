@@ -91,6 +91,16 @@ inline std::vector<imucal::CsvReadOptions> csv_option_sets() {
   return sets;
 }
 
+/// Whether to read every input under every option set (IMUCAL_FUZZ_ALL_SETS=1, set by
+/// the replay ctests) instead of the one or two a fuzzing run picks by input length.
+inline bool all_csv_sets() {
+  static const bool on = [] {
+    const char* e = std::getenv("IMUCAL_FUZZ_ALL_SETS");
+    return e != nullptr && std::string(e) == "1";
+  }();
+  return on;
+}
+
 /// Whether option set k is enabled: all unless IMUCAL_FUZZ_CSV_SETS lists some
 /// (comma separated indices, e.g. "0,1,3", to fuzz past a known bug of one set).
 inline bool csv_set_enabled(std::size_t k) {
