@@ -351,7 +351,7 @@ Status save_calibration_json(const std::string& path, const CalibrationFile& fil
 }
 
 Result<CalibrationFile> load_calibration_json(const std::string& path) {
-  auto text = detail::read_file_text(path);
+  auto text = detail::read_file_text(path, detail::kMaxSmallFileBytes);
   if (!text) return text.error();
   return parse_calibration_json(*text, path);
 }
@@ -444,13 +444,13 @@ Status save_calibration_csv(const std::string& path, const TriadCalibration& cal
 }
 
 Result<TriadCalibration> load_calibration_csv(const std::string& path) {
-  auto text = detail::read_file_text(path);
+  auto text = detail::read_file_text(path, detail::kMaxSmallFileBytes);
   if (!text) return text.error();
   return parse_calibration_csv(*text, path);
 }
 
 Result<CalibrationFile> load_calibration(const std::string& path) {
-  auto text = detail::read_file_text(path);
+  auto text = detail::read_file_text(path, detail::kMaxSmallFileBytes);
   if (!text) return text.error();
   const std::string ext = lower_extension(path);
   const bool looks_json = first_char(*text) == '{';

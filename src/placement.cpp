@@ -351,7 +351,7 @@ Result<PlacementModel> parse_placement_model(std::string_view text,
 }
 
 Result<PlacementModel> load_placement_model(const std::string& path) {
-  auto text = detail::read_file_text(path);
+  auto text = detail::read_file_text(path, detail::kMaxSmallFileBytes);
   if (!text) return text.error();
   return parse_placement_model(*text, path);
 }

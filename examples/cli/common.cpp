@@ -181,33 +181,6 @@ void report_removed_stale(const std::vector<std::string>& removed) {
 
 namespace {
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// TEMPORARY until the library's save_calibration() lands: .json -> JSON,
-// .csv -> reference CSV (accelerometer only), standard output and streams
-// JSON, anything else refused.
-Status save_calibration(const std::string& path, const CalibrationFile& f) {
-  const std::string l = lower(path);
-  const auto ends = [&](const char* e) { return ends_with(l, e); };
-  if (ends(".csv")) {
-    if (f.gyroscope || f.magnetometer || !f.accelerometer)
-      return make_error(ErrorCode::invalid_argument,
-                        "--output '" + path +
-                            "': the reference CSV format holds an accelerometer calibration only; "
-                            "save this calibration as .json");
-    return save_calibration_csv(path, f.accelerometer->cal);
-  }
-  struct stat st {};
-  const bool stream = path == "-" || (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode));
-  if (!ends(".json") && !stream)
-    return make_error(ErrorCode::invalid_argument,
-                      "--output '" + path + "': unknown extension; use .json or .csv");
-  return save_calibration_json(path, f);
-}
-
 std::optional<CalibrationBlock>& block_of(CalibrationFile& f, const std::string& block) {
   return block == "magnetometer" ? f.magnetometer
          : block == "gyroscope"  ? f.gyroscope

@@ -14,6 +14,17 @@ cli_test_setup "$WORK"
 cp demo.csv demo.orig && cp cal.json cal.orig
 printf 't,ax,ay,az\n0,0,0,1\n0.01,0,abc,1\n' > badnum.csv
 printf 't,ax,ay,az\n0,1e308,1e308,1e308\n0.01,-1e308,-1e308,-1e308\n0.02,1e308,1e308,1e308\n' > huge.csv
+python3 - <<'PY'
+open("longline.csv", "w").write("t,ax,ay,az\n0,0,0,1\n" + "1" * 2000000 + "\n")
+open("binary.csv", "wb").write(b"t,ax,ay,az\n0,0,0,1\n0.01,\x01\x02\x1bzz,0,1\n")
+open("longfield.csv", "w").write("t,ax,ay,az\n0,0,0,1\n0.01," + "a" * 1000000 + ",0,1\n")
+open("dupkey.json", "w").write('{"format": "imucal-calibration", "version": 1, "accelerometer": '
+    '{"matrix": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0,0,0], "bias": [1,1,1]}}\n')
+open("deep.json", "w").write("[" * 100000 + "]" * 100000)
+open("gyro_only.csv", "w").write("t,gx,gy,gz\n0,0,0,1\n0.01,0,0,1\n")
+open("cal_as.txt", "w").write(open("cal.json").read())
+open("ms_as_t.csv", "w").write("t,ax,ay,az\n" + "".join("%d,0,0,1\n" % (i * 10) for i in range(300)))
+PY
 
 # exit ~ regex ~ arguments (shell words)
 while IFS='~' read -r code regex args; do
@@ -52,9 +63,46 @@ done <<'TABLE'
 1 ~ badnum.csv:3:[0-9]+: ~ stats --input badnum.csv
 1 ~ --output 'cal.json' is the same file as --calibration 'cal.json' ~ apply --input demo.csv --calibration cal.json --output cal.json
 1 ~ --output 'demo.csv' is the same file as --input 'demo.csv' ~ calibrate --input demo.csv --input-gravity 16384 --output demo.csv
-1 ~ unknown extension.*\.json or \.csv ~ calibrate --input demo.csv --input-gravity 16384 --output cal.txt
+1 ~ unknown extension.*\.json.*\.csv ~ calibrate --input demo.csv --input-gravity 16384 --output cal.txt
 1 ~ is a directory ~ apply --input demo.csv --calibration cal.json --output .
+# --- readers: bounded lines, overflow, escaped and cut values, files of other shapes
+1 ~ longline.csv:3:1: line 3 is longer than 1048576 bytes ~ stats --input longline.csv
+1 ~ longer than 1048576 bytes ~ stats --input /dev/zero
+1 ~ longer than 1048576 bytes ~ apply --input /dev/zero --calibration cal.json --output o.csv
+1 ~ sample [0-9]+.*overflow ~ stats --input huge.csv
+1 ~ \\x01\\x02\\x1b ~ stats --input binary.csv
+1 ~ longfield.csv:3:[0-9]+:.*aaaa… ~ stats --input longfield.csv
+1 ~ calibrates no channel that 'gyro_only.csv' has ~ apply --input gyro_only.csv --calibration cal.json --output o.csv
+1 ~ has no accelerometer columns \(ax, ay, az\); this command needs them ~ calibrate --input gyro_only.csv --input-gravity 16384
+0 ~ --time-scale ~ stats --input ms_as_t.csv
+0 ~ sample rate: 100\.000 Hz ~ stats --input ms_as_t.csv --time-scale ms
+2 ~ --time-scale ~ stats --input demo.csv --time-scale hours
+# --- calibration and placement files: duplicate keys, nesting, size, sniffing
+1 ~ dupkey.json:[0-9]+:[0-9]+:.*duplicate key "bias" ~ apply --input demo.csv --calibration dupkey.json --output o.csv
+1 ~ deep.json:1:65: nesting deeper than 64 ~ apply --input demo.csv --calibration deep.json --output o.csv
+1 ~ nesting deeper than 64 ~ placement --model deep.json --input pelvis=demo.csv
+1 ~ larger than 64 MiB ~ apply --input demo.csv --calibration /dev/zero --output o.csv
+0 ~ applied accelerometer calibration ~ apply --input demo.csv --calibration cal_as.txt --output o2.csv
 TABLE
+
+# A block device (a disk) is never written.
+blk=""
+for d in /dev/vda /dev/sda /dev/nvme0n1 /dev/loop0; do [ -b "$d" ] && { blk="$d"; break; }; done
+if [ -n "$blk" ]; then
+  expect "a block device as --output is refused" 1 "is a block device" -- \
+    "$IMUCAL" apply --input demo.csv --calibration cal.json --output "$blk"
+else
+  echo "skip a block device as --output: no block device on this machine"
+fi
+
+# A 1 MB field is cut in the message, not echoed whole.
+"$IMUCAL" stats --input longfield.csv > out.txt 2>&1
+[ "$(wc -c < out.txt)" -lt 2000 ] && ok "a 1 MB field is cut in the message ($(wc -c < out.txt) bytes)" \
+  || bad "a 1 MB field is cut in the message ($(wc -c < out.txt) bytes)"
+# Binary bytes are escaped, never sent raw to the terminal.
+"$IMUCAL" stats --input binary.csv > out.txt 2>&1
+! LC_ALL=C grep -q $'[\x01\x02\x1b]' out.txt && ok "binary bytes are escaped in the message" \
+  || bad "binary bytes are escaped in the message"
 
 # Ranges are said in words, never as a 309-digit number.
 for opt in "calibrate --input demo.csv --gravity -1" "calibrate --input demo.csv --input-gravity -5" \

@@ -165,7 +165,7 @@ struct StreamRead {
   imucal::Error error;
   imucal::Recording rec;
   imucal::CsvReadInfo info;
-  bool gyro = false, mag = false, temp = false;
+  bool accel = false, gyro = false, mag = false, temp = false;
 };
 
 /// Reads a whole input with CsvStreamReader in chunks of `chunk_rows` rows,
@@ -180,6 +180,7 @@ inline StreamRead read_stream(const std::string& path, const imucal::CsvStreamOp
     return out;
   }
   imucal::CsvStreamReader& reader = *r;
+  out.accel = reader.has_accel();
   out.gyro = reader.has_gyro();
   out.mag = reader.has_mag();
   out.temp = reader.has_temp();
@@ -192,7 +193,7 @@ inline StreamRead read_stream(const std::string& path, const imucal::CsvStreamOp
     }
     if (*n == 0) break;
     IMUCAL_FUZZ_CHECK(*n == chunk.size() && *n <= chunk_rows, "chunk row count");
-    IMUCAL_FUZZ_CHECK(chunk.accel.size() == 3 * *n, "accel size of a chunk");
+    IMUCAL_FUZZ_CHECK(chunk.accel.size() == (out.accel ? 3 * *n : 0), "accel size of a chunk");
     IMUCAL_FUZZ_CHECK(chunk.gyro.size() == (out.gyro ? 3 * *n : 0), "gyro size of a chunk");
     IMUCAL_FUZZ_CHECK(chunk.mag.size() == (out.mag ? 3 * *n : 0), "mag size of a chunk");
     IMUCAL_FUZZ_CHECK(chunk.temp_C.size() == (out.temp ? *n : 0), "temp size of a chunk");
@@ -203,7 +204,8 @@ inline StreamRead read_stream(const std::string& path, const imucal::CsvStreamOp
                         "timestamps not strictly increasing at row " +
                             std::to_string(out.rec.t_s.size()));
       out.rec.t_s.push_back(t);
-      out.rec.accel.emplace_back(chunk.accel[3 * i], chunk.accel[3 * i + 1], chunk.accel[3 * i + 2]);
+      if (out.accel)
+        out.rec.accel.emplace_back(chunk.accel[3 * i], chunk.accel[3 * i + 1], chunk.accel[3 * i + 2]);
       if (out.gyro)
         out.rec.gyro.emplace_back(chunk.gyro[3 * i], chunk.gyro[3 * i + 1], chunk.gyro[3 * i + 2]);
       if (out.mag)
