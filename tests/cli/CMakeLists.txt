@@ -3,6 +3,10 @@ add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:imucal_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/work)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
+if(IMUCAL_SANITIZE)
+  # ASan reserves terabytes of address space: the script's `ulimit -v` checks run unlimited.
+  set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "IMUCAL_SANITIZED=1")
+endif()
 
 # `imucal calibrate` for every method: reports, JSON and errors on bad input.
 add_test(NAME cli.calibrate

@@ -101,17 +101,20 @@ grep -q "CsvReadOptions" out.txt && bad "no C++ names in the --rate message" || 
 # Lines are capped: /dev/zero through a FIFO (the old whole-file reader took it
 # all into memory) and through standard input (the old stream reader grew its
 # line buffer without end), under a 300 MB address-space limit.
+# (A sanitizer build reserves terabytes of shadow memory: no address-space limit there.)
+LIMIT="ulimit -v 300000;"
+[ -n "${IMUCAL_SANITIZED:-}" ] && LIMIT=""
 rm -f zero.fifo && mkfifo zero.fifo
 (head -c 1000000000 /dev/zero > zero.fifo &) 2>/dev/null
 expect "stats on 1 GB of zero bytes stops at the line cap (bounded memory)" 1 \
   "zero.fifo:1:1: line 1 is longer than 1048576 bytes" -- \
-  bash -c "ulimit -v 300000; exec \"$IMUCAL\" stats --input zero.fifo"
+  bash -c "$LIMIT exec \"$IMUCAL\" stats --input zero.fifo"
 rm -f zero.fifo
 expect "apply on 1 GB of zero bytes from stdin stops at the line cap" 1 \
   "<stdin>:1:1: line 1 is longer than 1048576 bytes" -- \
-  bash -c "ulimit -v 300000; head -c 1000000000 /dev/zero | \"$IMUCAL\" apply --input - --calibration cal.json --output zero_out.csv"
+  bash -c "$LIMIT head -c 1000000000 /dev/zero | \"$IMUCAL\" apply --input - --calibration cal.json --output zero_out.csv"
 expect "calibrate on zero bytes from stdin stops at the line cap" 1 "longer than 1048576 bytes" -- \
-  bash -c "ulimit -v 300000; head -c 1000000000 /dev/zero | \"$IMUCAL\" calibrate --input -"
+  bash -c "$LIMIT head -c 1000000000 /dev/zero | \"$IMUCAL\" calibrate --input -"
 
 # stats streams: the same numbers from a pipe as from the file, and as block_stats gave.
 "$IMUCAL" stats --input demo.csv --json > stats_file.json 2>&1
