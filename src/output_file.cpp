@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <system_error>
@@ -174,9 +175,13 @@ std::vector<std::string> remove_stale(const std::string& dir, const std::string&
 
 std::string unique_suffix() {
   static std::atomic<unsigned long> counter{0};
-  thread_local std::mt19937_64 rng{std::random_device{}() ^
-                                   static_cast<unsigned long>(
-                                       std::chrono::steady_clock::now().time_since_epoch().count())};
+  // Seeded from the clock, the process and the thread (std::random_device may
+  // throw where no entropy source exists); O_EXCL makes a clash harmless.
+  thread_local unsigned char here = 0;
+  thread_local std::mt19937_64 rng{
+      static_cast<unsigned long long>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+      (static_cast<unsigned long long>(::getpid()) << 40) ^
+      static_cast<unsigned long long>(reinterpret_cast<std::uintptr_t>(&here))};
   static const char digits[] = "abcdefghijklmnopqrstuvwxyz0123456789";
   std::string s;
   unsigned long long r = rng() ^ (counter.fetch_add(1) * 0x9E3779B97F4A7C15ULL);
