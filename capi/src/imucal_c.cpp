@@ -178,8 +178,10 @@ namespace {
 
 // The calibration file of imucal_calibration_save_json() and imucal_calibration_save():
 // one block, `triad`; IMUCAL_OK or the status of a bad argument.
-imucal_status one_block_file(const char* fn, const imucal_calibration* cal, imucal_triad triad,
-                             double gravity, const char* method, imucal::CalibrationFile& f) {
+// `triad` by reference and read as int: no load of an out-of-range enum (UBSan).
+imucal_status one_block_file(const char* fn, const imucal_calibration* cal,
+                             const imucal_triad& triad, double gravity, const char* method,
+                             imucal::CalibrationFile& f) {
   if (!(std::isfinite(gravity) && gravity > 0.0))
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": gravity " +
                                                  std::to_string(gravity) + " is not finite and > 0");
