@@ -374,11 +374,8 @@ Status OutputFile::commit() {
 }
 
 void OutputFile::abandon() noexcept {
-  const bool open = !done_;
   release();
-  if (open || !temp_.empty()) {
-    if (!temp_.empty()) ::unlink(temp_.c_str());
-  }
+  if (!temp_.empty()) ::unlink(temp_.c_str());
   unregister_temp(slot_);
   slot_ = -1;
   temp_.clear();

@@ -198,33 +198,34 @@ imucal_status one_block_file(const char* fn, const imucal_calibration* cal,
   return IMUCAL_OK;
 }
 
+// imucal_calibration_save_json() and imucal_calibration_save(): the file of
+// one block, `triad`, written by `save`.
+imucal_status save_one_block(const char* fn, const imucal_calibration* cal, const char* path,
+                             const imucal_triad& triad, double gravity, const char* method,
+                             imucal::Status (*save)(const std::string&,
+                                                    const imucal::CalibrationFile&)) {
+  return guarded(fn, [&] {
+    IMUCAL_REQUIRE(cal, fn);
+    IMUCAL_REQUIRE(path, fn);
+    imucal::CalibrationFile f;
+    if (const imucal_status s = one_block_file(fn, cal, triad, gravity, method, f); s != IMUCAL_OK)
+      return s;
+    if (auto st = save(path, f); !st) return fail(fn, st.error());
+    return IMUCAL_OK;
+  });
+}
+
 }  // namespace
 
 imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const char* path,
                                            imucal_triad triad, double gravity,
                                            const char* method) {
-  return guarded(__func__, [&, fn = __func__] {
-    IMUCAL_REQUIRE(cal, fn);
-    IMUCAL_REQUIRE(path, fn);
-    imucal::CalibrationFile f;
-    if (const imucal_status s = one_block_file(fn, cal, triad, gravity, method, f); s != IMUCAL_OK)
-      return s;
-    if (auto st = imucal::save_calibration_json(path, f); !st) return fail(fn, st.error());
-    return IMUCAL_OK;
-  });
+  return save_one_block(__func__, cal, path, triad, gravity, method, imucal::save_calibration_json);
 }
 
 imucal_status imucal_calibration_save(const imucal_calibration* cal, const char* path,
                                       imucal_triad triad, double gravity, const char* method) {
-  return guarded(__func__, [&, fn = __func__] {
-    IMUCAL_REQUIRE(cal, fn);
-    IMUCAL_REQUIRE(path, fn);
-    imucal::CalibrationFile f;
-    if (const imucal_status s = one_block_file(fn, cal, triad, gravity, method, f); s != IMUCAL_OK)
-      return s;
-    if (auto st = imucal::save_calibration(path, f); !st) return fail(fn, st.error());
-    return IMUCAL_OK;
-  });
+  return save_one_block(__func__, cal, path, triad, gravity, method, imucal::save_calibration);
 }
 
 imucal_status imucal_calibration_save_csv(const imucal_calibration* cal, const char* path) {
