@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <sys/stat.h>
@@ -446,6 +447,20 @@ Status CsvStreamReader::layout(std::string_view first, std::size_t names_line, b
     }
   }
 
+  if (!o.label_column.empty()) {
+    auto lower = [](std::string_view v) {
+      std::string r(detail::unquote(trim(v)));
+      for (char& ch : r) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      return r;
+    };
+    const std::string want = lower(o.label_column);
+    for (std::size_t i = 0; i < ncols_ && label_field_ < 0; ++i)
+      if (lower(inf.columns[i].name) == want) label_field_ = static_cast<std::ptrdiff_t>(i);
+    if (label_field_ < 0)
+      return parse_error_at(source, names_line, 1,
+                            "no column " + quoted(o.label_column) + " for the labels" +
+                                columns_found());
+  }
   slot_of_field_.assign(ncols_, -1);
   for (std::size_t i = 0; i < ncols_; ++i) slot_of_field_[i] = slot_of(inf.columns[i].canonical);
   accel_ = field_of[kAx] >= 0;
@@ -538,6 +553,15 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
     t = static_cast<double>(rows_);
   }
   prev_t_ = t;
+  if (label_field_ >= 0) {
+    const std::string_view lab = fields_[static_cast<std::size_t>(label_field_)];
+    auto& runs = info_.label_runs;
+    if (!runs.empty() && runs.back().label == lab)
+      ++runs.back().end;
+    else
+      runs.push_back({std::string(lab), static_cast<std::size_t>(rows_),
+                      static_cast<std::size_t>(rows_) + 1, line_no_});
+  }
   if (rows_ == 0) info_.first_data_line = line_no_;
   ++rows_;
   c.t_s.push_back(t);

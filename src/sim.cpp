@@ -146,6 +146,20 @@ std::vector<SimPose> gram_schmidt_poses(double still_s, double move_s) {
   return poses;
 }
 
+std::vector<SimPose> ferraris_poses(double still_s, double move_s, double spin_s,
+                                    double spin_angle_rad) {
+  std::vector<SimPose> poses = six_position_poses(still_s, move_s);
+  for (int axis = 0; axis < 3; ++axis) {
+    SimPose p{pose_axis_up(axis, +1), still_s, move_s};
+    p.spin_axis_housing = Vec3::Unit(axis);
+    p.spin_angle_rad = spin_angle_rad;
+    p.spin_s = spin_s;
+    p.still_after_spin_s = still_s;
+    poses.push_back(p);
+  }
+  return poses;
+}
+
 std::vector<SimPose> six_position_poses(double still_s, double move_s) {
   std::vector<SimPose> poses;
   for (int axis = 0; axis < 3; ++axis)
@@ -204,6 +218,7 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
   if (!nonneg(sensor.accel_noise_density))
     return bad("sensor.accel_noise_density = " + num(sensor.accel_noise_density) +
                " must be finite and >= 0");
+  if (!sensor.gyro_g_sensitivity.allFinite()) return bad("sensor.gyro_g_sensitivity is not finite");
   if (!nonneg(sensor.gyro_noise_density))
     return bad("sensor.gyro_noise_density = " + num(sensor.gyro_noise_density) +
                " must be finite and >= 0");
@@ -223,7 +238,8 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
   if (sensor.with_temp && !std::isfinite(sensor.temp_C)) return bad("sensor.temp_C is not finite");
 
   if (poses.empty()) return bad("no poses");
-  std::vector<std::size_t> n_still(poses.size()), n_move(poses.size(), 0);
+  std::vector<std::size_t> n_still(poses.size()), n_move(poses.size(), 0),
+      n_spin(poses.size(), 0), n_still_after(poses.size(), 0);
   double total_d = 0.0;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const SimPose& p = poses[k];
@@ -234,13 +250,29 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
       return bad(where + "still_s = " + num(p.still_s) + " must be finite and >= 0");
     if (!nonneg(p.move_s))
       return bad(where + "move_s = " + num(p.move_s) + " must be finite and >= 0");
+    if (!std::isfinite(p.spin_angle_rad))
+      return bad(where + "spin_angle_rad is not finite");
+    double nsp = 0.0, ns2 = 0.0;
+    if (p.spin_angle_rad != 0.0) {
+      if (!(p.spin_axis_housing.allFinite() && p.spin_axis_housing.norm() > 0.0))
+        return bad(where + "spin_axis_housing must be finite and non-zero");
+      if (!(std::isfinite(p.spin_s) && p.spin_s > 0.0))
+        return bad(where + "spin_s = " + num(p.spin_s) + " must be finite and > 0 with a spin");
+      if (!nonneg(p.still_after_spin_s))
+        return bad(where + "still_after_spin_s = " + num(p.still_after_spin_s) +
+                   " must be finite and >= 0");
+      nsp = std::round(p.spin_s * rate);
+      ns2 = std::round(p.still_after_spin_s * rate);
+    }
     const double ns = std::round(p.still_s * rate);
     const double nm = k + 1 < poses.size() ? std::round(p.move_s * rate) : 0.0;
-    total_d += ns + nm;
+    total_d += ns + nm + nsp + ns2;
     if (!(total_d <= kMaxSamples))
       return bad(where + "the recording would exceed " + num(kMaxSamples) + " samples");
     n_still[k] = static_cast<std::size_t>(ns);
     n_move[k] = static_cast<std::size_t>(nm);
+    n_spin[k] = static_cast<std::size_t>(nsp);
+    n_still_after[k] = static_cast<std::size_t>(ns2);
   }
   const auto total = static_cast<std::size_t>(total_d);
   if (total == 0) return bad("no samples: every still_s and move_s rounds to 0 samples");
@@ -299,29 +331,61 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
       rec.accel.push_back(to_raw(force, accel_S_inv, sensor.accel.b + a_noise, sensor.accel_lsb,
                                  sensor.accel_full_scale));
       if (options.with_gyro)
-        rec.gyro.push_back(to_raw(omega_dps, gyro_S_inv, sensor.gyro.b + g_noise,
+        rec.gyro.push_back(to_raw(omega_dps, gyro_S_inv,
+                                  sensor.gyro.b + sensor.gyro_g_sensitivity * force + g_noise,
                                   sensor.gyro_lsb, sensor.gyro_full_scale));
       if (sensor.with_temp) rec.temp_C.push_back(sensor.temp_C);
     }
     ++i;
   };
 
-  for (std::size_t k = 0; k < poses.size(); ++k) {
-    const Mat3 R_k = poses[k].housing_to_world;
-    const Mat3 sensor_to_world = R_k * M;
-    const Vec3 f_still = sensor_to_world.transpose() * up_force;
-
+  // Holds orientation R still for n samples (ground truth of pose k).
+  auto hold = [&](const Mat3& R, std::size_t n, std::size_t k) {
+    const Vec3 f_still = (R * M).transpose() * up_force;
     const std::size_t still_begin = i;
-    for (std::size_t m = 0; m < n_still[k]; ++m) emit(f_still, Vec3::Zero());
-    if (n_still[k] > 0 && kept_before[still_begin] < kept_before[i]) {
+    for (std::size_t m = 0; m < n; ++m) emit(f_still, Vec3::Zero());
+    if (n > 0 && kept_before[still_begin] < kept_before[i]) {
       SimInterval iv;
       iv.begin = kept_before[still_begin];
       iv.end = kept_before[i];
       iv.pose = k;
       iv.specific_force = f_still;
       iv.accel_raw_expected = accel_S_inv * f_still + sensor.accel.b;
-      iv.gyro_raw_expected = options.with_gyro ? sensor.gyro.b : Vec3::Zero();
+      iv.gyro_raw_expected =
+          options.with_gyro ? Vec3(sensor.gyro.b + sensor.gyro_g_sensitivity * f_still)
+                            : Vec3::Zero();
       out.still.push_back(iv);
+    }
+  };
+
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    Mat3 R_k = poses[k].housing_to_world;
+    hold(R_k, n_still[k], k);
+    if (poses[k].spin_angle_rad != 0.0) {
+      // Spin about the housing-fixed axis: R(t) = R_k * exp(theta(t) [axis]x).
+      const Vec3 axis_h = poses[k].spin_axis_housing.normalized();
+      const double angle = poses[k].spin_angle_rad;
+      const std::size_t n = n_spin[k];
+      const double duration_s = static_cast<double>(n + 1) / rate;
+      const std::size_t spin_begin = i;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double tau = static_cast<double>(j + 1) / static_cast<double>(n + 1);
+        const Mat3 R = R_k * Eigen::AngleAxisd(angle * min_jerk(tau), axis_h).toRotationMatrix();
+        const Vec3 omega_housing_rad = axis_h * (angle * min_jerk_rate(tau) / duration_s);
+        emit((R * M).transpose() * up_force, M.transpose() * omega_housing_rad * kDegPerRad);
+      }
+      if (n > 0 && kept_before[spin_begin] < kept_before[i]) {
+        SimMove sp;
+        sp.begin = kept_before[spin_begin];
+        sp.end = kept_before[i];
+        sp.from_pose = k;
+        sp.angle_rad = angle;
+        sp.axis_sensor = M.transpose() * axis_h;
+        sp.duration_s = duration_s;
+        out.spins.push_back(sp);
+      }
+      R_k = R_k * Eigen::AngleAxisd(angle, axis_h).toRotationMatrix();
+      hold(R_k, n_still_after[k], k);
     }
     if (k + 1 == poses.size()) break;
 

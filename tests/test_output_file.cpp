@@ -268,7 +268,9 @@ TEST(OutputFile, SignalRemovesTemporaryAndKillsWithTheSignal) {
     ::close(ready[0]);
     ::close(ready[1]);
     EXPECT_TRUE(WIFSIGNALED(status)) << sig;
-    if (WIFSIGNALED(status)) EXPECT_EQ(WTERMSIG(status), sig);
+    if (WIFSIGNALED(status)) {
+      EXPECT_EQ(WTERMSIG(status), sig);
+    }
     EXPECT_TRUE(temp_files(dir).empty()) << "signal " << sig;
     EXPECT_EQ(read_file(path), "old");
   }

@@ -31,6 +31,8 @@
 
 using namespace imucal;
 using imucal::test::data_dir;
+using imucal::test::json_numbers;
+using imucal::test::max_rel_diff;
 
 namespace {
 
@@ -51,39 +53,6 @@ double to_double(const std::string& s) {
   const double v = std::strtod(s.c_str(), &end);
   EXPECT_TRUE(end && *end == '\0' && !s.empty()) << "not a number: '" << s << "'";
   return v;
-}
-
-/// The first `count` numbers after `"key"` in a JSON text (nested arrays are
-/// flattened row by row). Enough for the flat calibration files used here.
-std::vector<double> json_numbers(const std::string& text, const std::string& key,
-                                 std::size_t count) {
-  std::vector<double> out;
-  std::size_t pos = text.find("\"" + key + "\"");
-  if (pos == std::string::npos) return out;
-  pos = text.find(':', pos) + 1;
-  while (out.size() < count && pos < text.size()) {
-    const char c = text[pos];
-    if (c == '-' || c == '+' || c == '.' || (c >= '0' && c <= '9')) {
-      char* end = nullptr;
-      out.push_back(std::strtod(text.c_str() + pos, &end));
-      pos = static_cast<std::size_t>(end - text.c_str());
-    } else {
-      ++pos;
-    }
-  }
-  return out;
-}
-
-/// max |got - want| / |want| over the elements with want != 0, and max
-/// |got - want| over those with want == 0 (added).
-template <typename A, typename B>
-double max_rel_diff(const A& got, const B& want) {
-  double d = 0.0;
-  for (Eigen::Index i = 0; i < want.size(); ++i) {
-    const double w = want.data()[i], g = got.data()[i];
-    d = std::max(d, w != 0.0 ? std::abs(g - w) / std::abs(w) : std::abs(g));
-  }
-  return d;
 }
 
 /// One labelled row of annotated_session.csv.

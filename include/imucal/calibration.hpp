@@ -44,6 +44,23 @@ struct TriadCalibration {
   bool is_finite() const;
 };
 
+/// Calibration of a gyroscope that also responds to specific force:
+/// `omega = triad.S * (raw - triad.b - g_sensitivity * a)`, with `a` the
+/// calibrated accelerometer reading of the same instant (Ferraris et al.'s
+/// K_ga). `g_sensitivity` is in raw gyroscope units per unit of the
+/// calibrated accelerometer (per m/s^2 when the accelerometer is calibrated
+/// to m/s^2); zero = none, then this is `triad.apply(raw)`.
+struct GyroCalibration {
+  TriadCalibration triad;                  ///< scale, misalignment and bias
+  Mat3 g_sensitivity = Mat3::Zero();       ///< K_ga, raw units per calibrated accelerometer unit
+
+  /// `triad.S * (raw - triad.b - g_sensitivity * accel_calibrated)`. No check
+  /// (see TriadCalibration::apply()).
+  Vec3 apply(const Vec3& raw, const Vec3& accel_calibrated) const {
+    return triad.S * (raw - triad.b - g_sensitivity * accel_calibrated);
+  }
+};
+
 /// The imu_tk parametrisation: `calibrated = T * K * (raw - b)` with T the
 /// upper-triangular misalignment (unit diagonal), K the diagonal scale.
 /// (Tedaldi, Pretto, Menegatti, ICRA 2014, Eq. 3-6.)

@@ -129,6 +129,7 @@ class CsvStreamReader {
   std::uint64_t bytes_read_ = 0, total_bytes_ = 0;
   std::vector<int> slot_of_field_;  // per field: 0..10 (t, ax.. temp) or -1 unused
   std::size_t ncols_ = 0, t_field_ = 0;
+  std::ptrdiff_t label_field_ = -1;  // CsvReadOptions::label_column's field, -1 none
   bool accel_ = false, gyro_ = false, mag_ = false, temp_ = false, has_time_ = false;
   bool time_scale_open_ = false;  // the time unit is decided by the first timestamp
   double prev_t_raw_ = 0.0, prev_t_ = 0.0;

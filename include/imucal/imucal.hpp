@@ -16,6 +16,7 @@
 #include "imucal/sim.hpp"
 #include "imucal/quality.hpp"
 #include "imucal/six_position.hpp"
+#include "imucal/ferraris.hpp"
 #include "imucal/ellipsoid.hpp"
 #include "imucal/multi_position.hpp"
 #include "imucal/pose_monitor.hpp"

@@ -61,6 +61,10 @@ struct CsvReadOptions {
   /// is an error naming its number, so that binary data or a file without
   /// line ends cannot take unbounded memory. Must be positive.
   std::size_t max_line_bytes = std::size_t(1) << 20;
+  /// Name of a text column whose labels are collected (CsvReadInfo::label_runs),
+  /// e.g. imucal's "part" column; matched after trimming, quotes removed and
+  /// case ignored. Empty: none. A name the header lacks is an error.
+  std::string label_column;
   /// Field delimiter; 0 picks it from the first line read: comma if it holds
   /// one, else semicolon, else tab, else runs of blanks (spaces and tabs).
   char delimiter = 0;
@@ -70,6 +74,14 @@ struct CsvReadOptions {
 struct CsvColumn {
   std::string name;       ///< the name in the header (or in CsvReadOptions::columns)
   std::string canonical;  ///< t, ax, ay, az, gx, gy, gz, mx, my, mz, temp; empty when ignored
+};
+
+/// A run of consecutive data rows with the same label (CsvReadInfo::label_runs).
+struct LabelRun {
+  std::string label;      ///< the label text (trimmed, quotes removed)
+  std::size_t begin = 0;  ///< first row (0-based data row = sample index)
+  std::size_t end = 0;    ///< one past the last row
+  std::size_t line = 0;   ///< 1-based line of the first row in its file
 };
 
 /// What the reader found in a CSV file: the column mapping and the layout.
@@ -84,6 +96,9 @@ struct CsvReadInfo {
   bool time_from_sample_rate = false;  ///< timestamps were made from sample_rate_hz
   bool time_from_index = false;     ///< no time and no rate: timestamps are the sample indices
   bool has_accel = false;           ///< the file has accelerometer columns
+  /// With CsvReadOptions::label_column: the labels of the data rows as runs
+  /// of equal labels, in row order (memory: one entry per change of label).
+  std::vector<LabelRun> label_runs;
   /// Things the reader accepted but a person should know, each a full
   /// sentence starting with the file name: a time column whose rate is
   /// implausible for an IMU (below 1 Hz or above 100 kHz over the first

@@ -14,7 +14,8 @@
 ///  - `w_sensor(t) = M^T * w_housing(t)` (deg/s),
 ///  - `accel_raw = accel.S^-1 * f_sensor + accel.b + noise`, then quantised to
 ///    `accel_lsb` and clipped to `±accel_full_scale`,
-///  - `gyro_raw = gyro.S^-1 * w_sensor + gyro.b + noise`, then quantised to
+///  - `gyro_raw = gyro.S^-1 * w_sensor + gyro.b + K_ga * f_sensor + noise`
+///    (`K_ga` = `SimSensor::gyro_g_sensitivity`), then quantised to
 ///    `gyro_lsb` and clipped to `±gyro_full_scale`,
 /// with `R_hw` the housing-to-world rotation and `M` the mounting rotation.
 #pragma once
@@ -47,6 +48,10 @@ struct SimSensor {
   /// White noise of each raw gyroscope axis, raw units per sqrt(Hz)
   /// (per-sample sigma = `gyro_noise_density * sqrt(rate_hz)`).
   double gyro_noise_density = 0.0;
+  /// The TRUE g-sensitivity of the gyroscope: raw gyroscope units added per
+  /// calibrated unit of specific force (`K_ga` of Ferraris et al.; the raw
+  /// gyroscope reads `... + K_ga * f_sensor`). Zero = none.
+  Mat3 gyro_g_sensitivity = Mat3::Zero();
   /// Rotation from the sensor frame to the housing frame
   /// (`v_housing = mounting * v_sensor`): the chip sits tilted in its box.
   Mat3 mounting = Mat3::Identity();
@@ -72,6 +77,14 @@ struct SimSensor {
 /// One orientation of the housing in a simulated recording: still for
 /// `still_s` seconds, then a rotation to the next pose's orientation that
 /// lasts `move_s` seconds. The move of the last pose is ignored.
+///
+/// With `spin_angle_rad != 0` the pose has a *spin* between its still period
+/// and its move, as the rotations of a Ferraris calibration: the housing
+/// turns by `spin_angle_rad` (signed, right-handed; any size, 2 pi for a
+/// full turn) about the housing-fixed axis `spin_axis_housing` in `spin_s`
+/// seconds (minimum-jerk profile as for moves), then holds still for
+/// `still_after_spin_s` seconds in the turned orientation, from which the
+/// move to the next pose starts.
 struct SimPose {
   /// Housing orientation while still: `v_world = housing_to_world * v_housing`.
   Mat3 housing_to_world = Mat3::Identity();
@@ -79,6 +92,15 @@ struct SimPose {
   double still_s = 0.0;
   /// Duration of the move to the next pose, seconds (rounded to whole samples).
   double move_s = 0.0;
+  /// Axis of the spin in the housing frame (need not be unit; ignored
+  /// without a spin).
+  Vec3 spin_axis_housing = Vec3::UnitX();
+  /// Signed spin angle, radians; 0 = no spin.
+  double spin_angle_rad = 0.0;
+  /// Duration of the spin, seconds (rounded to whole samples; > 0 with a spin).
+  double spin_s = 0.0;
+  /// Time held still after the spin, seconds (rounded to whole samples).
+  double still_after_spin_s = 0.0;
 };
 
 /// Options of `simulate()` that are not properties of the sensor.
@@ -152,6 +174,11 @@ struct SimResult {
   std::vector<SimInterval> still;
   /// The moves, one per pose transition with at least one (kept) sample.
   std::vector<SimMove> moves;
+  /// The spins (SimPose::spin_angle_rad), in time order, each with at least
+  /// one kept sample. For a spin `from_pose` is the pose it belongs to,
+  /// `angle_rad` the SIGNED angle about `axis_sensor` (any size) and
+  /// `axis_sensor` the unit spin axis in the sensor frame.
+  std::vector<SimMove> spins;
 };
 
 /// A housing-to-world rotation that points housing axis `axis` (0 = x,
@@ -178,6 +205,18 @@ Mat3 pose_from_up(const Vec3& up_in_housing);
 /// @param move_s duration of each move, seconds
 /// @return the three poses
 std::vector<SimPose> gram_schmidt_poses(double still_s, double move_s);
+
+/// The Ferraris procedure (Ferraris et al. 1995, as imucal records it): the
+/// six poses of six_position_poses() in the order +x, -x, +y, -y, +z, -z up,
+/// then a spin of `spin_angle_rad` about housing x with +x up, about y with +y
+/// up and about z with +z up, each held still `still_s` before and after.
+/// @param still_s time still in each pose and around each spin, seconds
+/// @param move_s duration of each move, seconds
+/// @param spin_s duration of each spin, seconds
+/// @param spin_angle_rad signed spin angle, radians (2 pi: one turn)
+/// @return the nine poses (six still poses, then three with a spin)
+std::vector<SimPose> ferraris_poses(double still_s, double move_s, double spin_s,
+                                    double spin_angle_rad);
 
 /// The six poses of the classic six-position test: +x, -x, +y, -y, +z, -z up,
 /// in that order (each `pose_axis_up(axis, sign)`).
