@@ -86,6 +86,10 @@ class CalibrationJsonReader {
       *slots[k] = std::move(*block);
       any = true;
     }
+    if (file.gyroscope && file.gyroscope->g_sensitivity && !file.accelerometer)
+      return fail({{"gyroscope"}, {"g_sensitivity"}},
+                  "needs the accelerometer block: the g-sensitivity multiplies the calibrated "
+                  "accelerometer reading");
     if (!any)
       return fail({}, "no calibration block: the file needs at least one of \"accelerometer\", "
                       "\"gyroscope\", \"magnetometer\"");
@@ -164,6 +168,36 @@ class CalibrationJsonReader {
       if (!me->is_string()) return fail(path("method"), "expected a string, found " + type_of(*me));
       b.method = me->get<std::string>();
     }
+    if (const auto u = j.find("units"); u != j.end()) {
+      if (!u->is_object())
+        return fail(path("units"), "expected an object {\"input\": \"...\", \"output\": \"...\"}, found " +
+                                       type_of(*u));
+      for (auto [key, dest] : {std::pair<const char*, std::string*>{"input", &b.input_unit},
+                               std::pair<const char*, std::string*>{"output", &b.output_unit}}) {
+        const auto v = u->find(key);
+        if (v == u->end()) continue;
+        std::vector<PathStep> p = path("units");
+        p.push_back({key});
+        if (!v->is_string()) return fail(p, "expected a string, found " + type_of(*v));
+        *dest = v->get<std::string>();
+      }
+    }
+    if (const auto gs = j.find("g_sensitivity"); gs != j.end()) {
+      if (name != "gyroscope")
+        return fail(path("g_sensitivity"),
+                    "only the gyroscope block has a g-sensitivity (its response to acceleration)");
+      if (!gs->is_array() || gs->size() != 3)
+        return fail(path("g_sensitivity"), "expected a 3x3 array of numbers");
+      Mat3 K;
+      for (int r = 0; r < 3; ++r) {
+        std::vector<PathStep> p = path("g_sensitivity");
+        p.push_back({"", r});
+        double row[3];
+        if (auto e = read_numbers((*gs)[static_cast<std::size_t>(r)], p, 3, row)) return *e;
+        for (int c = 0; c < 3; ++c) K(r, c) = row[c];
+      }
+      b.g_sensitivity = K;
+    }
     if (is_singular(b.cal.S))
       return fail(path("matrix"), "matrix is singular (determinant " +
                                       format_double(b.cal.S.determinant()) + ")");
@@ -200,7 +234,25 @@ void append_block(std::string& out, const char* name, const CalibrationBlock& b)
   out += "    ],\n    \"bias\": [" + json_number(b.cal.b[0]) + ", " + json_number(b.cal.b[1]) +
          ", " + json_number(b.cal.b[2]) + "],\n";
   out += "    \"gravity\": " + json_number(b.gravity) + ",\n";
-  out += "    \"method\": " + json_string(b.method) + "\n  }";
+  out += "    \"method\": " + json_string(b.method);
+  if (b.g_sensitivity) {
+    const Mat3& K = *b.g_sensitivity;
+    out += ",\n    \"g_sensitivity\": [\n";
+    for (int r = 0; r < 3; ++r) {
+      out += "      [" + json_number(K(r, 0)) + ", " + json_number(K(r, 1)) + ", " +
+             json_number(K(r, 2)) + "]";
+      out += r < 2 ? ",\n" : "\n";
+    }
+    out += "    ]";
+  }
+  if (!b.input_unit.empty() || !b.output_unit.empty()) {
+    out += ",\n    \"units\": {";
+    if (!b.input_unit.empty()) out += "\"input\": " + json_string(b.input_unit);
+    if (!b.output_unit.empty())
+      out += std::string(b.input_unit.empty() ? "" : ", ") + "\"output\": " + json_string(b.output_unit);
+    out += "}";
+  }
+  out += "\n  }";
 }
 
 std::optional<Error> check_triad(const TriadCalibration& cal, const std::string& what) {
@@ -343,10 +395,16 @@ Status save_calibration_json(const std::string& path, const CalibrationFile& fil
     if (!(std::isfinite(g) && g > 0.0))
       return make_error(ErrorCode::invalid_argument,
                         what + ": gravity must be finite and positive, is " + format_double(g));
+    if ((*blocks[k])->g_sensitivity && !(*blocks[k])->g_sensitivity->allFinite())
+      return make_error(ErrorCode::invalid_argument, what + ": g_sensitivity is not finite");
   }
   if (!any)
     return make_error(ErrorCode::invalid_argument,
                       "cannot write '" + path + "': the calibration has no block");
+  if (file.gyroscope && file.gyroscope->g_sensitivity && !file.accelerometer)
+    return make_error(ErrorCode::invalid_argument,
+                      "cannot write '" + path + "': the gyroscope's g-sensitivity needs the "
+                      "accelerometer block (it multiplies the calibrated accelerometer reading)");
   return detail::write_file_atomic(path, to_json(file));
 }
 

@@ -94,6 +94,18 @@ int cmd_apply(const ApplyArgs& a) {
     if (auto st = applier->set_calibration(0, c.triad, blk->cal); !st) return fail(st.error());
     applied.emplace_back(c.name);
   }
+  // The gyroscope's g-sensitivity needs the accelerometer calibrated in the same row.
+  const Mat3* g_sensitivity = nullptr;
+  if (cal->gyroscope && cal->gyroscope->g_sensitivity && reader->has_gyro()) {
+    if (cal->accelerometer && reader->has_accel())
+      g_sensitivity = &*cal->gyroscope->g_sensitivity;
+    else
+      std::cerr << "imucal: warning: the gyroscope block of '" << a.calibration
+                << "' has a g-sensitivity, which needs calibrated accelerometer readings, but "
+                << (cal->accelerometer ? "--input " + a.in.input + " has no accelerometer columns"
+                                       : std::string("the file has no accelerometer block"))
+                << ": the gyroscope is calibrated without it\n";
+  }
   if (applied.empty())
     return fail(make_error(ErrorCode::invalid_argument,
                            "'" + a.calibration + "' calibrates no channel that '" + a.in.input +
@@ -131,6 +143,14 @@ int cmd_apply(const ApplyArgs& a) {
       std::vector<double>& v = c.triad == Triad::accelerometer ? chunk.accel
                                : c.triad == Triad::gyroscope   ? chunk.gyro
                                                                : chunk.mag;
+      if (c.triad == Triad::gyroscope && g_sensitivity != nullptr) {
+        // omega = S (raw - b - K_ga a): the accelerometer columns are calibrated by now.
+        for (std::size_t i = 0; i < n; ++i) {
+          const Eigen::Map<const Vec3> acc(chunk.accel.data() + 3 * i);
+          Eigen::Map<Vec3> gyr(chunk.gyro.data() + 3 * i);
+          gyr -= *g_sensitivity * acc;
+        }
+      }
       if (auto st = applier->apply_aos(0, c.triad, v.data(), v.data(), n); !st)
         return fail(st.error());
     }

@@ -41,6 +41,7 @@ CsvReadOptions read_options(const InputOptions& o, const InputNeeds& needs) {
                  : o.time_scale == "ns" ? CsvTimeUnit::ns
                                         : CsvTimeUnit::automatic;
   ro.allow_no_time = !needs.time;
+  ro.label_column = o.label_column;
   return ro;
 }
 
@@ -130,11 +131,12 @@ Result<Vec3> parse_axis_target(const std::string& s) {
                     "--target: '" + s + "' is not one of +x, -x, +y, -y, +z, -z");
 }
 
-Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs) {
+Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs, CsvReadInfo* info_out) {
   CsvReadInfo info;
   auto rec = read_recording_csv(o.input, read_options(o, needs), &info);
   if (!rec) return rec.error();
   print_read_warnings(info);
+  if (info_out != nullptr) *info_out = info;
   if (auto st = check_input_channels(o, needs, rec->has_accel(), rec->has_mag()); !st)
     return st.error();
   return rec;
@@ -191,6 +193,11 @@ std::optional<CalibrationBlock>& block_of(CalibrationFile& f, const std::string&
 
 Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
                                            const CalibrationBlock& value) {
+  return save_calibration_blocks(out, {{block, value}});
+}
+
+Result<std::string> save_calibration_blocks(
+    const CalibrationOutput& out, const std::vector<std::pair<std::string, CalibrationBlock>>& blocks) {
   const std::string& path = out.path;
   if (auto st = detail::check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
   report_removed_stale(detail::remove_stale_temporaries(path));
@@ -198,6 +205,11 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
   std::vector<std::string> kept;
   struct stat st {};
   const bool existing_file = path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  auto written = [&](const std::string& name) {
+    for (const auto& b : blocks)
+      if (b.first == name) return true;
+    return false;
+  };
   if (existing_file && !out.replace) {
     auto old = load_calibration(path);
     if (!old)
@@ -207,19 +219,23 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
                             "); refusing to overwrite it: choose another name or pass --replace");
     file = *old;
     for (const char* name : {"accelerometer", "gyroscope", "magnetometer"})
-      if (name != block && block_of(file, name).has_value()) kept.emplace_back(name);
+      if (!written(name) && block_of(file, name).has_value()) kept.emplace_back(name);
   }
-  block_of(file, block) = value;
+  std::string names;
+  for (const auto& b : blocks) {
+    block_of(file, b.first) = b.second;
+    names += (names.empty() ? "" : ", ") + b.first;
+  }
   if (auto st2 = save_calibration(path, file); !st2) return st2.error();
   std::string msg;
   if (existing_file && !out.replace) {
-    msg = "updated " + block + " block of " + path;
+    msg = "updated " + names + (blocks.size() > 1 ? " blocks of " : " block of ") + path;
     if (!kept.empty()) {
       msg += "; kept";
       for (std::size_t i = 0; i < kept.size(); ++i) msg += (i == 0 ? " " : ", ") + kept[i];
     }
   } else {
-    msg = "saved " + block + " calibration to " + (path == "-" ? "standard output" : path);
+    msg = "saved " + names + " calibration to " + (path == "-" ? "standard output" : path);
   }
   return msg;
 }

@@ -22,6 +22,7 @@ struct InputOptions {
   std::size_t skip_lines = 0;
   double rate_hz = 0.0;            ///< 0: not given
   std::string time_scale = "auto";  ///< s, ms, us, ns or auto
+  std::string label_column;        ///< a label column to collect (calibrate --parts-column); empty = none
 };
 
 /// What a command needs from the recording it reads.
@@ -55,7 +56,8 @@ Result<Vec3> parse_axis_target(const std::string& s);
 /// Reads the recording the input options name (whole, into memory), prints
 /// the reader's warnings and checks that it has what the command needs (by
 /// default the accelerometer and timestamps).
-Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs = {});
+Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs = {},
+                             CsvReadInfo* info = nullptr);
 /// Prints "imucal: error: <message>" to stderr and returns kExitError.
 int fail(const Error& e);
 /// Prints "imucal: error: <message>" to stderr and returns kExitUsage.
@@ -97,5 +99,12 @@ struct CalibrationOutput {
 ///         kept accelerometer", or the error.
 Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
                                            const CalibrationBlock& value);
+
+/// As save_calibration_block() for several blocks at once (e.g. the
+/// accelerometer and gyroscope of a Ferraris calibration), in one write.
+/// @return "saved accelerometer, gyroscope calibration to cal.json" or
+///         "updated accelerometer, gyroscope blocks of cal.json; kept magnetometer"
+Result<std::string> save_calibration_blocks(
+    const CalibrationOutput& out, const std::vector<std::pair<std::string, CalibrationBlock>>& blocks);
 
 }  // namespace imucal::cli

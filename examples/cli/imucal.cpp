@@ -238,14 +238,28 @@ struct CalibrateArgs {
   double reject_sigma = 0.0;
   bool replace = false;
   bool json_out = false;
+  std::string input_unit = "raw";
+  std::string sections, parts_column, gyro_unit = "rad/s";
+  double rotation_angle_deg = 360.0, gyro_counts_per_dps = 0.0, gyro_full_scale = 0.0;
+  bool allow_reversed = false;
 
   CalibrationOutput output_target() const {
     return {output, replace, {{in.input, "--input"}}};
   }
 };
 
-int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
+int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
+                        const std::vector<LabelRun>& labels) {
   cli::MethodArgs m;
+  m.sections = a.sections;
+  m.parts_column = a.parts_column;
+  m.label_runs = labels;
+  m.input = a.in.input;
+  m.rotation_angle_deg = a.rotation_angle_deg;
+  m.gyro_unit = a.gyro_unit;
+  m.gyro_counts_per_dps = a.gyro_counts_per_dps;
+  m.gyro_full_scale = a.gyro_full_scale;
+  m.allow_reversed = a.allow_reversed;
   m.gravity = a.gravity;
   m.input_gravity = a.input_gravity;
   m.still.window_s = a.window_s;
@@ -257,12 +271,21 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec) {
   m.json = a.json_out;
   auto r = a.method == "six-position"     ? cli::run_six_position(rec, m)
            : a.method == "multi-position" ? cli::run_multi_position(rec, m)
+           : a.method == "ferraris"       ? cli::run_ferraris(rec, m)
                                           : cli::run_ellipsoid(rec, m);
   if (!r) return fail(r.error());
   std::string saved;
   if (!a.output.empty()) {
-    auto st = save_calibration_block(a.output_target(), r->block,
-                                     CalibrationBlock{r->calibration, r->magnitude, a.method});
+    CalibrationBlock main{r->calibration, r->magnitude, a.method};
+    main.input_unit = a.input_unit;
+    main.output_unit = r->output_unit;
+    std::vector<std::pair<std::string, CalibrationBlock>> blocks = {{r->block, main}};
+    if (r->gyro) {
+      CalibrationBlock g = *r->gyro;
+      g.input_unit = a.input_unit;
+      blocks.emplace_back("gyroscope", g);
+    }
+    auto st = save_calibration_blocks(a.output_target(), blocks);
     if (!st) return fail(st.error());
     saved = *st;
   }
@@ -288,9 +311,16 @@ int cmd_calibrate(const CalibrateArgs& a) {
     needs.accel = a.channel != "mag";
     needs.mag = a.channel == "mag";
   }
-  auto rec = load_input(a.in, needs);
-  if (!rec) return fail(rec.error());
-  if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec);
+  CsvReadInfo info;
+  InputOptions in = a.in;
+  in.label_column = a.parts_column;
+  auto rec = load_input(in, needs, &info);
+  if (!rec) {
+    if (!a.parts_column.empty() && rec.error().message.find("for the labels") != std::string::npos)
+      return fail(make_error(rec.error().code, rec.error().message + " (--parts-column)"));
+    return fail(rec.error());
+  }
+  if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec, info.label_runs);
   TableProcedureOptions o;
   o.method.gravity = a.gravity;
   o.method.input_gravity = a.input_gravity;
@@ -562,10 +592,32 @@ int main(int argc, char** argv) {
   c_stats->add_flag("--json", stats.json_out, "Machine-readable output");
 
   CalibrateArgs cal;
-  auto* c_cal = app.add_subcommand("calibrate", "Calibrate the accelerometer from a recording");
+  auto* c_cal = app.add_subcommand("calibrate", "Calibrate the accelerometer (and with ferraris the gyroscope) from a recording");
   add_input_options(c_cal, cal.in);
   c_cal->add_option("--method", cal.method, "Calibration method")
-      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ellipsoid"}));
+      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
+  auto* o_sections = c_cal->add_option(
+      "--sections", cal.sections,
+      "ferraris: imucal section list (JSON: x_p, x_a, ..., z_rot with start/end sample indices)");
+  c_cal->add_option("--parts-column", cal.parts_column,
+                    "ferraris: the column labelling the sections (x_p, ..., z_rot), e.g. part")
+      ->excludes(o_sections);
+  c_cal->add_option("--rotation-angle-deg", cal.rotation_angle_deg,
+                    "ferraris: the signed angle of each turn, degrees (360: one turn "
+                    "counter-clockwise seen from above; -360 as imucal; 720 for a turntable)");
+  c_cal->add_option("--gyro-unit", cal.gyro_unit, "ferraris: unit of the calibrated gyroscope")
+      ->check(CLI::IsMember({"rad/s", "deg/s"}));
+  c_cal->add_option("--gyro-sensitivity", cal.gyro_counts_per_dps,
+                    "ferraris: nominal gyroscope sensitivity, raw units per deg/s (131 for an "
+                    "MPU-6050 at +-250 deg/s, 1 for input in deg/s): checks each turn's angle")
+      ->check(non_negative());
+  c_cal->add_option("--gyro-full-scale", cal.gyro_full_scale,
+                    "ferraris: raw gyroscope |value| that means saturated (0 = no check)")
+      ->check(non_negative());
+  c_cal->add_flag("--allow-reversed-rotation", cal.allow_reversed,
+                  "ferraris: accept turns made the opposite way to --rotation-angle-deg (imucal does)");
+  c_cal->add_option("--input-unit", cal.input_unit,
+                    "Unit of the raw input, written to the calibration file (default: raw)");
   c_cal->add_option("--channel", cal.channel, "ellipsoid: the triad to fit, accel or mag")
       ->check(CLI::IsMember({"accel", "mag"}));
   c_cal->add_option("--target", cal.target,
@@ -624,7 +676,8 @@ int main(int argc, char** argv) {
       if (*c.app) return c.run();
     if (*c_stats) return cmd_stats(stats);
     if (*c_cal) {
-      const std::vector<std::string> still_methods{"gram-schmidt", "six-position", "multi-position"};
+      const std::vector<std::string> still_methods{"gram-schmidt", "six-position", "multi-position",
+                                                   "ferraris"};
       const std::string unused = unused_option_error(
           *c_cal, "--method", cal.method,
           {{"--bias", {"gram-schmidt"}},
@@ -635,7 +688,14 @@ int main(int argc, char** argv) {
            {"--input-gravity", still_methods},
            {"--window-s", still_methods},
            {"--min-still-s", still_methods},
-           {"--threshold", still_methods}});
+           {"--threshold", still_methods},
+           {"--sections", {"ferraris"}},
+           {"--parts-column", {"ferraris"}},
+           {"--rotation-angle-deg", {"ferraris"}},
+           {"--gyro-unit", {"ferraris"}},
+           {"--gyro-sensitivity", {"ferraris"}},
+           {"--gyro-full-scale", {"ferraris"}},
+           {"--allow-reversed-rotation", {"ferraris"}}});
       if (!unused.empty()) return fail_usage(unused);
       if (cal.method == "ellipsoid" && cal.channel == "mag" && c_cal->count("--gravity") > 0)
         return fail_usage(

@@ -245,4 +245,140 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
   return out;
 }
 
+std::string accel_unit_of_gravity(double gravity) {
+  if (gravity == 1.0) return "g";
+  if (gravity >= 9.7 && gravity <= 9.9) return "m/s^2";
+  return "";
+}
+
+Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
+  if (!rec.has_gyro())
+    return make_error(ErrorCode::invalid_argument,
+                      "--method ferraris: --input " + a.input +
+                          " has no gyroscope columns (gx, gy, gz); the Ferraris turns need them");
+  FerrarisOptions o;
+  o.accel.gravity = a.gravity;
+  o.accel.input_gravity = a.input_gravity;
+  o.rotation_angle_rad = a.rotation_angle_deg * kRadPerDeg;
+  o.gyro_output_unit = a.gyro_unit == "deg/s" ? GyroUnit::deg_per_s : GyroUnit::rad_per_s;
+  o.nominal_gyro_sensitivity = a.gyro_counts_per_dps * kDegPerRad;
+  o.gyro_full_scale = a.gyro_full_scale;
+  o.allow_reversed_rotation = a.allow_reversed;
+  o.still = a.still;
+  std::vector<std::string> report_lines;
+  FerrarisSections sections_used;
+  bool detected = false;
+  if (!a.sections.empty()) {
+    auto sec = load_ferraris_sections(a.sections);
+    if (!sec) return make_error(sec.error().code, "--sections: " + sec.error().message);
+    sections_used = *sec;
+  } else if (!a.parts_column.empty()) {
+    auto sec = ferraris_sections_from_labels(a.label_runs, a.input, "--parts-column " + a.parts_column);
+    if (!sec) return sec.error();
+    sections_used = *sec;
+  } else {
+    auto det = detect_ferraris_sections(rec, o);
+    if (!det) return det.error();
+    report_lines = det->report;
+    sections_used = det->sections;
+    detected = true;
+  }
+  auto r = ferraris_calibrate(rec, sections_used, o);
+  if (r) r->sections_detected = detected;
+  if (!r) {
+    std::string m = r.error().message;
+    // Name the options behind the library's words.
+    for (auto [words, option] :
+         {std::pair<const char*, const char*>{"give the angle you turned with its sign",
+                                              " (--rotation-angle-deg)"},
+          {"turn more slowly", " (or raise --gyro-full-scale if it is not the range)"},
+          {"with the nominal sensitivity", " (--gyro-sensitivity)"}}) {
+      const std::size_t at = m.find(words);
+      if (at != std::string::npos) m.insert(at + std::string(words).size(), option);
+    }
+    return with_input_gravity_option(make_error(r.error().code, m));
+  }
+  const FerrarisResult& f = *r;
+  const SixPositionResult& s = f.accel;
+  MethodOutcome out;
+  out.calibration = s.calibration;
+  out.magnitude = a.gravity;
+  out.output_unit = accel_unit_of_gravity(a.gravity);
+  CalibrationBlock gyro;
+  gyro.cal = f.gyro.triad;
+  gyro.method = "ferraris";
+  gyro.g_sensitivity = f.gyro.g_sensitivity;
+  gyro.output_unit = to_string(f.gyro_output_unit);
+  out.gyro = gyro;
+  json sections = json::array();
+  for (std::size_t i = 0; i < kFerrarisSections; ++i)
+    sections.push_back({{"section", ferraris_section_name(i)},
+                        {"begin", f.sections.range[i].first},
+                        {"end", f.sections.range[i].second}});
+  json rotations = json::array();
+  for (const FerrarisRotation& t : f.rotations)
+    rotations.push_back({{"axis", std::string(1, "xyz"[t.axis])},
+                         {"begin", t.range.first},
+                         {"end", t.range.second},
+                         {"duration_s", t.duration_s},
+                         {"integral_raw", to_json(t.integral_raw)},
+                         {"off_axis_deg", t.off_axis_deg},
+                         {"nominal_angle_deg", t.nominal_angle_deg ? json(*t.nominal_angle_deg) : json(nullptr)}});
+  std::vector<std::string> warnings = f.warnings;
+  warnings.insert(warnings.end(), s.warnings.begin(), s.warnings.end());
+  out.report = {{"method", "ferraris"},
+                {"accelerometer",
+                 {{"matrix", to_json(s.calibration.S)},
+                  {"bias", to_json(s.calibration.b)},
+                  {"gravity", a.gravity},
+                  {"ferraris", {{"K", to_json(Vec3(s.ferraris.k))}, {"R", to_json(s.ferraris.R)}}},
+                  {"bias_u", s.has_uncertainty ? to_json(s.uncertainty.bias) : json(nullptr)},
+                  {"matrix_u", s.has_uncertainty ? to_json(s.uncertainty.S) : json(nullptr)},
+                  {"quality", quality_json(s.quality)}}},
+                {"gyroscope",
+                 {{"matrix", to_json(f.gyro.triad.S)},
+                  {"bias", to_json(f.gyro.triad.b)},
+                  {"g_sensitivity", to_json(f.gyro.g_sensitivity)},
+                  {"unit", to_string(f.gyro_output_unit)},
+                  {"ferraris", {{"K", to_json(Vec3(f.gyro_ferraris.k))}, {"R", to_json(f.gyro_ferraris.R)}}},
+                  {"bias_u", to_json(f.gyro_bias_sigma)},
+                  {"matrix_u", to_json(f.gyro_S_sigma)},
+                  {"g_sensitivity_u", to_json(f.g_sensitivity_sigma)},
+                  {"rotations", rotations}}},
+                {"sections", sections},
+                {"sections_detected", f.sections_detected},
+                {"sections_report", report_lines},
+                {"warnings", warnings}};
+  if (!a.json) {
+    std::printf("Ferraris calibration (%s)\n",
+                f.sections_detected ? "sections found in the recording"
+                : !a.sections.empty() ? ("sections from " + a.sections).c_str()
+                                      : ("sections from the " + a.parts_column + " column").c_str());
+    for (const auto& line : report_lines) std::printf("  %s\n", line.c_str());
+    if (report_lines.empty())
+      for (std::size_t i = 0; i < kFerrarisSections; ++i)
+        std::printf("  %-6s samples %zu-%zu\n", ferraris_section_name(i), f.sections.range[i].first,
+                    f.sections.range[i].second - 1);
+    std::printf("\naccelerometer (six still poses, closed form)\n");
+    print_vec("bias", s.calibration.b);
+    if (s.has_uncertainty) print_vec("bias u (1 sigma)", s.uncertainty.bias);
+    print_matrix(std::cout, "  S (calibrated = S (raw - b)):", s.calibration.S, 8);
+    print_quality(s.quality, a.gravity);
+    std::printf("\ngyroscope (%s; omega = S (raw - b - K_ga a))\n", to_string(f.gyro_output_unit));
+    print_vec("bias", f.gyro.triad.b);
+    print_vec("bias u (1 sigma)", f.gyro_bias_sigma);
+    print_matrix(std::cout, "  S:", f.gyro.triad.S, 8);
+    print_matrix(std::cout, "  u(S) (1 sigma, noise only):", f.gyro_S_sigma, 3);
+    print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", f.gyro.g_sensitivity, 5);
+    for (const FerrarisRotation& t : f.rotations) {
+      std::printf("  turn about %c: samples %zu-%zu, %.2f s, %.1f deg off the axis", "xyz"[t.axis],
+                  t.range.first, t.range.second - 1, t.duration_s, t.off_axis_deg);
+      if (t.nominal_angle_deg) std::printf(", %.1f deg with the nominal sensitivity", *t.nominal_angle_deg);
+      std::printf("\n");
+    }
+    print_warnings(warnings);
+  }
+  return out;
+}
+
 }  // namespace imucal::cli

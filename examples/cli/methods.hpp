@@ -4,7 +4,9 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "imucal/imucal.hpp"
 
@@ -19,6 +21,16 @@ struct MethodArgs {
   std::string target;          ///< ellipsoid: magnitude, or "mean" (Magneto's Hm)
   double reject_sigma = 0.0;   ///< ellipsoid: outlier rejection k (0 = off)
   bool json = false;
+  // ferraris
+  std::string sections;        ///< --sections: imucal section list (JSON); empty = not given
+  std::string parts_column;    ///< --parts-column: the label column; empty = not given
+  std::vector<LabelRun> label_runs;  ///< the labels read from --parts-column
+  std::string input;           ///< --input, for messages
+  double rotation_angle_deg = 360.0;  ///< --rotation-angle-deg, signed
+  std::string gyro_unit = "rad/s";    ///< --gyro-unit: rad/s or deg/s
+  double gyro_counts_per_dps = 0.0;   ///< --gyro-sensitivity, 0 = unknown
+  double gyro_full_scale = 0.0;       ///< --gyro-full-scale, 0 = off
+  bool allow_reversed = false;        ///< --allow-reversed-rotation
 };
 
 /// The calibration a method produced, for saving.
@@ -26,6 +38,8 @@ struct MethodOutcome {
   TriadCalibration calibration;
   double magnitude = 1.0;        ///< the gravity / field magnitude it is scaled to
   std::string block = "accelerometer";  ///< accelerometer or magnetometer
+  std::string output_unit;       ///< unit of the calibrated block ("" = not known)
+  std::optional<CalibrationBlock> gyro;  ///< a gyroscope block too (ferraris)
   nlohmann::json report;         ///< the machine-readable report (printed with --json)
 };
 
@@ -36,5 +50,10 @@ Error with_input_gravity_option(const Error& e);
 Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a);
+Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a);
+
+/// The unit of a calibrated accelerometer scaled to `gravity`: "g" for 1,
+/// "m/s^2" for 9.7-9.9 (standard gravity, imucal's 9.81); "" otherwise.
+std::string accel_unit_of_gravity(double gravity);
 
 }  // namespace imucal::cli

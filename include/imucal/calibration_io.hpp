@@ -12,15 +12,27 @@
 ///     "matrix": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
 ///     "bias": [0.0, 0.0, 0.0],
 ///     "gravity": 1.0,
-///     "method": "gram-schmidt"
+///     "method": "gram-schmidt",
+///     "units": {"input": "counts", "output": "g"}
 ///   },
-///   "gyroscope": { ... },
+///   "gyroscope": {
+///     "matrix": [...], "bias": [...], "gravity": 1.0, "method": "ferraris",
+///     "g_sensitivity": [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+///     "units": {"input": "counts", "output": "rad/s"}
+///   },
 ///   "magnetometer": { ... }
 /// }
 /// @endcode
 /// Each block means `calibrated = matrix * (raw - bias)`; "matrix" and "bias"
-/// are required, "gravity" (default 1) and "method" (default "") optional. At
-/// least one block must be present.
+/// are required, "gravity" (default 1), "method" (default "") and "units"
+/// (the units of the raw input and of the calibrated output, free text such
+/// as "counts", "g", "m/s^2", "rad/s", "deg/s", "uT"; each may be left out)
+/// optional. The gyroscope block may hold "g_sensitivity" (3x3, Ferraris'
+/// K_ga): then `calibrated = matrix * (raw - bias - g_sensitivity * a)` with
+/// `a` the reading calibrated by the accelerometer block, so g_sensitivity is
+/// in input units per accelerometer output unit. At least one block must be
+/// present. Files written before "units" and "g_sensitivity" existed read
+/// as before (no units stated, no g-sensitivity).
 ///
 /// CSV (the reference tool's format): four rows of three comma-separated
 /// numbers, the rows of S and then the bias b. Blank lines and lines starting
@@ -34,6 +46,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "imucal/calibration.hpp"
 #include "imucal/result.hpp"
@@ -42,6 +55,15 @@ namespace imucal {
 
 /// One triad's calibration as stored in a calibration file.
 struct CalibrationBlock {
+  /// An identity block (gravity 1, no method, no units).
+  CalibrationBlock() = default;
+  /// A block from its calibration, reference magnitude and method.
+  /// @param c the calibration
+  /// @param g the reference magnitude (see `gravity`)
+  /// @param m the method name
+  CalibrationBlock(const TriadCalibration& c, double g = 1.0, std::string m = {})
+      : cal(c), gravity(g), method(std::move(m)) {}
+
   TriadCalibration cal;  ///< `calibrated = cal.S * (raw - cal.b)`
   /// Reference magnitude of the calibrated output: for the accelerometer the
   /// gravity the calibration was fitted to (1 when the output is in g,
@@ -49,6 +71,11 @@ struct CalibrationBlock {
   /// for the gyroscope. Finite and positive.
   double gravity = 1.0;
   std::string method;    ///< how the calibration was obtained ("gram-schmidt", "ferraris", ...)
+  /// Gyroscope only: the g-sensitivity K_ga (input units per unit of the
+  /// accelerometer block's output); empty = none.
+  std::optional<Mat3> g_sensitivity;
+  std::string input_unit;   ///< unit of the raw input ("counts", "m/s^2", ...); "" = not stated
+  std::string output_unit;  ///< unit of the calibrated output ("g", "rad/s", ...); "" = not stated
 };
 
 /// The contents of an imucal calibration file: up to one block per triad.
