@@ -848,3 +848,82 @@ TEST(CalibrationIo, SaveCalibrationCsvHoldsAnAccelerometerOnly) {
 
 }  // namespace
 }  // namespace imucal
+
+namespace imucal {
+namespace {
+
+TEST(CalibrationIo, GyroscopeGSensitivityAndUnitsRoundTrip) {
+  const std::string dir = scratch("gsens");
+  std::mt19937_64 rng(7);
+  CalibrationFile f;
+  f.accelerometer = CalibrationBlock{random_triad(rng), 9.81, "ferraris"};
+  f.accelerometer->input_unit = "counts";
+  f.accelerometer->output_unit = "m/s^2";
+  f.gyroscope = CalibrationBlock{random_triad(rng), 1.0, "ferraris"};
+  Mat3 K;
+  K << 0.0022926499308660976, -0.016134632407810497, 0.018465435717563698, 0.0138737, 0.0054436,
+      -0.0088124, -0.0092591, 0.0085063, -0.0039353;
+  f.gyroscope->g_sensitivity = K;
+  f.gyroscope->output_unit = "deg/s";  // input left unstated
+  const std::string path = dir + "/g.json";
+  ASSERT_TRUE(save_calibration_json(path, f).ok());
+  const std::string text = read_file(path);
+  EXPECT_NE(text.find("\"units\": {\"input\": \"counts\", \"output\": \"m/s^2\"}"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\"units\": {\"output\": \"deg/s\"}"), std::string::npos) << text;
+  auto back = load_calibration_json(path);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_TRUE(back->gyroscope->g_sensitivity.has_value());
+  for (int i = 0; i < 9; ++i)
+    EXPECT_EQ(bits(back->gyroscope->g_sensitivity->data()[i]), bits(K.data()[i]));
+  EXPECT_EQ(back->gyroscope->output_unit, "deg/s");
+  EXPECT_EQ(back->gyroscope->input_unit, "");
+  EXPECT_EQ(back->accelerometer->input_unit, "counts");
+  EXPECT_FALSE(back->accelerometer->g_sensitivity.has_value());
+  EXPECT_EQ(to_json(*back), text);
+
+  // A file of the old version (no units, no g-sensitivity) reads as before.
+  const std::string old_file = R"({"format": "imucal-calibration", "version": 1,
+    "gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [1, 2, 3]}})";
+  auto o = parse_calibration_json(old_file, "old.json");
+  ASSERT_TRUE(o.ok()) << o.error().message;
+  EXPECT_FALSE(o->gyroscope->g_sensitivity.has_value());
+  EXPECT_EQ(o->gyroscope->output_unit, "");
+}
+
+TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
+  const std::string head = R"({"format": "imucal-calibration", "version": 1, )";
+  const std::string acc = R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0]})";
+  const std::string gyro = R"("gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], )";
+  struct Case {
+    std::string text, expect;
+  };
+  const Case cases[] = {
+      {head + gyro + R"("g_sensitivity": [[1, 0, 0], [0, 1, 0]]}, )" + acc + "}",
+       "gyroscope.g_sensitivity: expected a 3x3 array of numbers"},
+      {head + gyro + R"("g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, "x", 0]]}, )" + acc + "}",
+       "gyroscope.g_sensitivity[2][1]: expected a number, found string"},
+      {head + gyro + R"("g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})",
+       "gyroscope.g_sensitivity: needs the accelerometer block"},
+      {head + R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], "g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})",
+       "accelerometer.g_sensitivity: only the gyroscope block has a g-sensitivity"},
+      {head + gyro + R"("units": "rad/s"}})", "gyroscope.units: expected an object"},
+      {head + gyro + R"("units": {"output": 1}}})", "gyroscope.units.output: expected a string"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.text);
+    auto r = parse_calibration_json(c.text, "c.json");
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().message.rfind("c.json:1:", 0), 0u) << r.error().message;
+  }
+  CalibrationFile f;
+  f.gyroscope = CalibrationBlock{TriadCalibration{}, 1.0, "ferraris"};
+  f.gyroscope->g_sensitivity = Mat3::Identity();
+  const Status st = save_calibration_json(scratch("gsens_bad") + "/x.json", f);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("needs the accelerometer block"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace imucal

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "imucal/ferraris.hpp"
+#include "imucal/recording_io.hpp"
 #include "imucal/sim.hpp"
 #include "test_util.hpp"
 
@@ -415,4 +416,29 @@ TEST(Ferraris, SimulatedSpinsHaveTheirGroundTruth) {
   }
   // A full turn ends where it began: the accelerometer after equals before.
   EXPECT_EIGEN_NEAR(sim->still[7].specific_force, sim->still[6].specific_force, 1e-12);
+}
+
+TEST(Ferraris, TheCsvReaderCollectsLabelRuns) {
+  const std::string text =
+      "# boot\npart,t,ax,ay,az\n\"x_p\",0,1,0,0\nx_p,0.01,1,0,0\n\nx_a,0.02,-1,0,0\nX_P,0.03,1,0,0\nx_a,0.04";
+  CsvReadOptions ro;
+  ro.label_column = " PART ";
+  CsvReadInfo info;
+  auto rec = parse_recording_csv(text, "l.csv", ro, &info);
+  ASSERT_TRUE(rec.ok()) << rec.error().message;
+  EXPECT_EQ(rec->size(), 4u);  // the cut-off last line is dropped, and its label with it
+  ASSERT_EQ(info.label_runs.size(), 3u);
+  EXPECT_EQ(info.label_runs[0].label, "x_p");
+  EXPECT_EQ(info.label_runs[0].begin, 0u);
+  EXPECT_EQ(info.label_runs[0].end, 2u);
+  EXPECT_EQ(info.label_runs[0].line, 3u);
+  EXPECT_EQ(info.label_runs[1].label, "x_a");
+  EXPECT_EQ(info.label_runs[1].line, 6u);
+  EXPECT_EQ(info.label_runs[2].label, "X_P");  // labels are case-sensitive
+  ro.label_column = "section";
+  auto bad = parse_recording_csv(text, "l.csv", ro, &info);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("l.csv:2:1: no column \"section\" for the labels"),
+            std::string::npos)
+      << bad.error().message;
 }

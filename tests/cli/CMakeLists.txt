@@ -59,3 +59,10 @@ add_test(NAME cli.bad_input
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:imucal_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/work-bad-input)
 set_tests_properties(cli.bad_input PROPERTIES TIMEOUT 300)
+
+# The gyroscope: `imucal simulate`, `calibrate --method ferraris` and `apply`
+# on simulated sessions of a known sensor (signed and raw unsigned counts).
+add_test(NAME cli.gyro
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gyro_test.sh $<TARGET_FILE:imucal_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/work-gyro)
+set_tests_properties(cli.gyro PROPERTIES TIMEOUT 300)
