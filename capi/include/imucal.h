@@ -1322,6 +1322,108 @@ IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
     imucal_stream_applier* applier);
 
 
+/* ------------------------------------------------------ Ferraris (accelerometer + gyroscope) */
+
+/** Unit of a calibrated gyroscope. */
+typedef enum imucal_gyro_unit {
+  IMUCAL_GYRO_RAD_PER_S = 0, /**< radians per second (default) */
+  IMUCAL_GYRO_DEG_PER_S = 1  /**< degrees per second (imucal's output) */
+} imucal_gyro_unit;
+
+/** Options of the Ferraris calibration (imucal::FerrarisOptions; ferraris.hpp).
+ *  Initialise with imucal_ferraris_options_init(). */
+typedef struct imucal_ferraris_options {
+  size_t struct_size;              /**< sizeof(imucal_ferraris_options) */
+  double gravity;                  /**< magnitude of the calibrated accelerometer at rest (1) */
+  double rotation_angle_rad;       /**< signed expected angle of each turn, right-handed (2 pi) */
+  int gyro_output_unit;            /**< an ::imucal_gyro_unit (rad/s) */
+  double rate_hz;                  /**< > 0: integrate as sum / rate (imucal); 0: timestamps (0) */
+  int allow_reversed_rotation;     /**< non-zero: a turn made the other way is a warning (0) */
+  double nominal_gyro_sensitivity; /**< raw units per rad/s; 0 = unknown (0) */
+  double angle_tolerance;          /**< allowed relative angle error (0.1) */
+  double max_off_axis_deg;         /**< largest angle of a turn from its axis, degrees (20) */
+  double gyro_full_scale;          /**< raw |value| that means saturated; 0 = off (0) */
+  double min_pose_s;               /**< a shorter still section gets a warning, seconds (2) */
+} imucal_ferraris_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_ferraris_options_init(imucal_ferraris_options* options);
+
+/** A Ferraris result. Opaque. */
+typedef struct imucal_ferraris imucal_ferraris;
+
+/** Figures of a Ferraris result. Row-major matrices. */
+typedef struct imucal_ferraris_info {
+  size_t struct_size;                /**< sizeof(imucal_ferraris_info), set by the caller */
+  double gyro_S[9];                  /**< omega = S (raw - b - K_ga a) */
+  double gyro_bias[3];               /**< b_g, raw units */
+  double g_sensitivity[9];           /**< K_ga, raw units per calibrated accelerometer unit */
+  double gyro_ferraris_R[9];         /**< imucal's R_g (rows of unit length) */
+  double gyro_ferraris_k[3];         /**< imucal's K_g diagonal */
+  double u_gyro_S[9];                /**< 1-sigma of gyro_S (noise only) */
+  double u_gyro_bias[3];             /**< 1-sigma of gyro_bias */
+  double u_g_sensitivity[9];         /**< 1-sigma of g_sensitivity */
+  int gyro_output_unit;              /**< an ::imucal_gyro_unit */
+  int sections_detected;             /**< non-zero when the sections were found */
+  size_t sections[18];               /**< [begin, end) of x_p, x_a, y_p, y_a, z_p, z_a, x_rot, y_rot, z_rot */
+  double rotation_integral_raw[9];   /**< per turn (x, y, z), the integral, raw units * s */
+  double rotation_off_axis_deg[3];   /**< per turn, angle from its axis */
+  double rotation_duration_s[3];     /**< per turn, duration */
+  int has_nominal_angle;             /**< non-zero with a nominal sensitivity */
+  double rotation_nominal_angle_deg[3]; /**< per turn, the angle with the nominal sensitivity */
+} imucal_ferraris_info;
+
+/** The Ferraris calibration of a recording (accelerometer and gyroscope).
+ *  @param recording the samples, with gyro
+ *  @param sections NULL: find them; else 18 sample indices, [begin, end) per section in the
+ *         order x_p, x_a, y_p, y_a, z_p, z_a, x_rot, y_rot, z_rot
+ *  @param options NULL for the defaults
+ *  @param still NULL for the default still detection (used without sections)
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE naming the section and what is wrong (missing,
+ *          reversed, short or off-axis turn, gap, saturation), IMUCAL_ERR_INVALID_ARGUMENT ... */
+IMUCAL_C_API imucal_status imucal_ferraris_calibrate(const imucal_recording_view* recording,
+                                                     const size_t* sections,
+                                                     const imucal_ferraris_options* options,
+                                                     const imucal_still_options* still,
+                                                     imucal_ferraris** out);
+/** Releases a result; NULL is accepted. @param result the handle */
+IMUCAL_C_API void imucal_ferraris_destroy(imucal_ferraris* result);
+/** The accelerometer calibration (new handle, caller owns it).
+ *  @param result the handle @param out receives the calibration @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_ferraris_accel_calibration(const imucal_ferraris* result,
+                                                             imucal_calibration** out);
+/** The gyroscope's S and b as a calibration (new handle; the g-sensitivity is in the info and
+ *  applied by imucal_ferraris_apply_gyro()).
+ *  @param result the handle @param out receives the calibration @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_ferraris_gyro_calibration(const imucal_ferraris* result,
+                                                            imucal_calibration** out);
+/** Figures of the result. @param result the handle @param out struct_size set by the caller
+ *  @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_ferraris_get_info(const imucal_ferraris* result,
+                                                    imucal_ferraris_info* out);
+/** Calibrates one gyroscope reading: S (raw - b - K_ga a).
+ *  @param result the handle @param raw_gyro 3 raw values
+ *  @param accel_calibrated the accelerometer reading of the same instant, calibrated
+ *  @param out receives 3 values in the output unit @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_ferraris_apply_gyro(const imucal_ferraris* result,
+                                                      const double raw_gyro[3],
+                                                      const double accel_calibrated[3],
+                                                      double out[3]);
+/** Number of warnings (the gyroscope's, then the accelerometer's).
+ *  @param result the handle @param count receives the number @return IMUCAL_OK or an error */
+IMUCAL_C_API imucal_status imucal_ferraris_warning_count(const imucal_ferraris* result,
+                                                         size_t* count);
+/** Warning `index`, owned by the handle.
+ *  @param result the handle @param index 0 .. count - 1 @param text receives the string
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_ferraris_warning(const imucal_ferraris* result, size_t index,
+                                                   const char** text);
+/** Reads an imucal section list (JSON: x_p .. z_rot with "start" and "end").
+ *  @param path the file @param sections receives 18 indices, [begin, end) per section
+ *  @return IMUCAL_OK, IMUCAL_ERR_IO, IMUCAL_ERR_PARSE (file:line:column), ... */
+IMUCAL_C_API imucal_status imucal_ferraris_load_sections(const char* path, size_t sections[18]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -374,6 +374,44 @@ int main(int argc, char** argv) {
     EXPECT_ERR(imucal_six_position_warning(six, 99, &str), IMUCAL_ERR_OUT_OF_RANGE, "warning 99");
   }
 
+  /* -------------------------------------------------------------------- Ferraris */
+  {
+    imucal_ferraris_options o;
+    imucal_ferraris_info info;
+    imucal_ferraris* fr = NULL;
+    size_t sec[18];
+    double w3[3];
+    const double z3[3] = {0, 0, 0};
+    imucal_ferraris_options_init(NULL);
+    imucal_ferraris_options_init(&o);
+    EXPECT_NULL_ARG(imucal_ferraris_calibrate(NULL, NULL, &o, NULL, &fr), "imucal_ferraris_calibrate", "recording");
+    EXPECT_NULL_ARG(imucal_ferraris_calibrate(&view, NULL, &o, NULL, NULL), "imucal_ferraris_calibrate", "out");
+    EXPECT_ERR(imucal_ferraris_calibrate(&view, NULL, &o, NULL, &fr), IMUCAL_ERR_INVALID_ARGUMENT, "no gyroscope");
+    o.gyro_output_unit = 7;
+    EXPECT_ERR(imucal_ferraris_calibrate(&view, NULL, &o, NULL, &fr), IMUCAL_ERR_INVALID_ARGUMENT, "options->gyro_output_unit 7");
+    imucal_ferraris_options_init(&o);
+    o.gravity = nan;
+    EXPECT_ERR(imucal_ferraris_calibrate(&view, NULL, &o, NULL, &fr), IMUCAL_ERR_INVALID_ARGUMENT, "options->gravity");
+    imucal_ferraris_options_init(&o);
+    o.rotation_angle_rad = 0.0;
+    EXPECT_ERR(imucal_ferraris_calibrate(&view, NULL, &o, NULL, &fr), IMUCAL_ERR_INVALID_ARGUMENT, "rotation angle");
+    imucal_ferraris_options_init(&o);
+    o.struct_size = sizeof o / 2;
+    EXPECT_ERR(imucal_ferraris_calibrate(&view, NULL, &o, NULL, &fr), IMUCAL_ERR_STRUCT_SIZE, "options->struct_size");
+    CHECK(fr == NULL);
+    imucal_ferraris_destroy(NULL);
+    EXPECT_NULL_ARG(imucal_ferraris_accel_calibration(NULL, &tmp), "imucal_ferraris_accel_calibration", "result");
+    EXPECT_NULL_ARG(imucal_ferraris_gyro_calibration(NULL, &tmp), "imucal_ferraris_gyro_calibration", "result");
+    info.struct_size = sizeof info;
+    EXPECT_NULL_ARG(imucal_ferraris_get_info(NULL, &info), "imucal_ferraris_get_info", "result");
+    EXPECT_NULL_ARG(imucal_ferraris_apply_gyro(NULL, z3, z3, w3), "imucal_ferraris_apply_gyro", "result");
+    EXPECT_NULL_ARG(imucal_ferraris_warning_count(NULL, &sz), "imucal_ferraris_warning_count", "result");
+    EXPECT_NULL_ARG(imucal_ferraris_warning(NULL, 0, &str), "imucal_ferraris_warning", "result");
+    EXPECT_NULL_ARG(imucal_ferraris_load_sections(NULL, sec), "imucal_ferraris_load_sections", "path");
+    EXPECT_NULL_ARG(imucal_ferraris_load_sections("x.json", NULL), "imucal_ferraris_load_sections", "sections");
+    EXPECT_ERR(imucal_ferraris_load_sections("/nonexistent/x.json", sec), IMUCAL_ERR_IO, "/nonexistent/x.json");
+  }
+
   /* -------------------------------------------------------------- multi-position */
   {
     imucal_multi_position_options o;
