@@ -167,6 +167,17 @@ _SixInfo = _S("_SixInfo", [("forward", _d * 9), ("bias_per_axis", _d * 3), ("bia
                            ("pair_error_rad", _d * 3), ("ls_forward", _d * 9), ("ls_bias", _d * 3),
                            ("ls_rms_residual", _d * 3), ("from_recording", _int), ("segments", _sz * 12),
                            ("intervals_per_pose", _sz * 6)])
+_FerrarisOptions = _S("_FerrarisOptions", [("gravity", _d), ("rotation_angle_rad", _d), ("gyro_output_unit", _int),
+                                           ("rate_hz", _d), ("allow_reversed_rotation", _int),
+                                           ("nominal_gyro_sensitivity", _d), ("angle_tolerance", _d),
+                                           ("max_off_axis_deg", _d), ("gyro_full_scale", _d), ("min_pose_s", _d)])
+_FerrarisInfo = _S("_FerrarisInfo", [("gyro_S", _d * 9), ("gyro_bias", _d * 3), ("g_sensitivity", _d * 9),
+                                     ("gyro_ferraris_R", _d * 9), ("gyro_ferraris_k", _d * 3), ("u_gyro_S", _d * 9),
+                                     ("u_gyro_bias", _d * 3), ("u_g_sensitivity", _d * 9), ("gyro_output_unit", _int),
+                                     ("sections_detected", _int), ("sections", _sz * 18),
+                                     ("rotation_integral_raw", _d * 9), ("rotation_off_axis_deg", _d * 3),
+                                     ("rotation_duration_s", _d * 3), ("has_nominal_angle", _int),
+                                     ("rotation_nominal_angle_deg", _d * 3)])
 _MultiOptions = _S("_MultiOptions", [("gravity", _d), ("input_gravity", _d), ("weighting", _int),
                                      ("min_distinct_deg", _d), ("min_coverage", _d),
                                      ("max_function_evaluations", _int), ("tolerance", _d)])
@@ -284,6 +295,16 @@ _fn("imucal_six_position_calibration", [_vp, _int, _VP])
 _fn("imucal_six_position_get_info", [_vp, P(_SixInfo)])
 _fn("imucal_six_position_warning_count", [_vp, _psz])
 _fn("imucal_six_position_warning", [_vp, _sz, _pcc])
+_fn("imucal_ferraris_options_init", [P(_FerrarisOptions)], None)
+_fn("imucal_ferraris_calibrate", [P(_RecordingView), _psz, P(_FerrarisOptions), P(_StillOptions), _VP])
+_fn("imucal_ferraris_destroy", [_vp], None)
+_fn("imucal_ferraris_accel_calibration", [_vp, _VP])
+_fn("imucal_ferraris_gyro_calibration", [_vp, _VP])
+_fn("imucal_ferraris_get_info", [_vp, P(_FerrarisInfo)])
+_fn("imucal_ferraris_apply_gyro", [_vp, _pd, _pd, _pd])
+_fn("imucal_ferraris_warning_count", [_vp, _psz])
+_fn("imucal_ferraris_warning", [_vp, _sz, _pcc])
+_fn("imucal_ferraris_load_sections", [ctypes.c_char_p, _psz])
 _fn("imucal_multi_position_options_init", [P(_MultiOptions)], None)
 _fn("imucal_multi_position_calibrate", [_pd, _pd, _psz, _sz, P(_MultiOptions), _VP])
 _fn("imucal_multi_position_run", [P(_RecordingView), P(_MultiOptions), P(_StillOptions), _VP])
@@ -754,6 +775,73 @@ class SixPosition(_Handle):
     @property
     def warnings(self):
         return self._warnings(_lib.imucal_six_position_warning_count, _lib.imucal_six_position_warning)
+
+
+FERRARIS_SECTIONS = ("x_p", "x_a", "y_p", "y_a", "z_p", "z_a", "x_rot", "y_rot", "z_rot")
+
+
+def load_ferraris_sections(path):
+    """imucal's section list (JSON) as {name: (begin, end)}."""
+    a = (_sz * 18)()
+    _check(_lib.imucal_ferraris_load_sections(_bytes(path), a))
+    return {n: (a[2 * i], a[2 * i + 1]) for i, n in enumerate(FERRARIS_SECTIONS)}
+
+
+class Ferraris(_Handle):
+    """Ferraris calibration of accelerometer and gyroscope from six still poses and a turn
+    about each axis. Ferraris(recording, sections=None, still=None, **options): sections is
+    None (found in the recording) or {name: (begin, end)} for the nine FERRARIS_SECTIONS;
+    options are the fields of imucal_ferraris_options (gravity, rotation_angle_rad,
+    gyro_output_unit 0 = rad/s / 1 = deg/s, nominal_gyro_sensitivity, ...).
+    .accel_calibration(), .gyro_calibration() (S_g, b_g), .info (dict with g_sensitivity and
+    1-sigma figures), .apply_gyro(raw_gyro, accel_calibrated), .warnings."""
+
+    _destroy = _lib.imucal_ferraris_destroy
+
+    def __init__(self, recording, sections=None, still=None, **options):
+        o = _FerrarisOptions()
+        _lib.imucal_ferraris_options_init(ctypes.byref(o))
+        _set_fields(o, options, "ferraris")
+        so = _still_options(still)
+        sec = None
+        if sections is not None:
+            unknown = set(sections) - set(FERRARIS_SECTIONS)
+            missing = [n for n in FERRARIS_SECTIONS if n not in sections]
+            if unknown or missing:
+                raise ValueError("sections: unknown %s, missing %s" % (sorted(unknown), missing))
+            sec = (_sz * 18)()
+            for i, n in enumerate(FERRARIS_SECTIONS):
+                b, e = sections[n]
+                if int(b) < 0 or int(e) < 0:
+                    raise ValueError("sections: %s has a negative sample index" % n)
+                sec[2 * i], sec[2 * i + 1] = int(b), int(e)
+        super().__init__(_new(_lib.imucal_ferraris_calibrate, ctypes.byref(recording.view), sec,
+                              ctypes.byref(o), ctypes.byref(so)))
+
+    def accel_calibration(self):
+        return _calibration_from(_lib.imucal_ferraris_accel_calibration, self._h)
+
+    def gyro_calibration(self):
+        return _calibration_from(_lib.imucal_ferraris_gyro_calibration, self._h)
+
+    def apply_gyro(self, raw_gyro, accel_calibrated):
+        """S_g (raw - b_g - K_ga a) for one reading."""
+        g, a = _vec("raw_gyro", raw_gyro), _vec("accel_calibrated", accel_calibrated)
+        out = np.zeros(3)
+        _check(_lib.imucal_ferraris_apply_gyro(self._h, _ptr(g), _ptr(a), _ptr(out)))
+        return out
+
+    @property
+    def info(self):
+        i = _FerrarisInfo()
+        _check(_lib.imucal_ferraris_get_info(self._h, ctypes.byref(i)))
+        d = i.to_dict()
+        d["sections"] = {n: (i.sections[2 * k], i.sections[2 * k + 1]) for k, n in enumerate(FERRARIS_SECTIONS)}
+        return d
+
+    @property
+    def warnings(self):
+        return self._warnings(_lib.imucal_ferraris_warning_count, _lib.imucal_ferraris_warning)
 
 
 class MultiPosition(_Handle):

@@ -165,6 +165,60 @@ class MethodsTest(unittest.TestCase):
         with self.assertRaisesRegex(TypeError, "unknown still option 'windows'"):
             imucal.StillDetection(imucal.RecordingView(t, a), windows=1)
 
+    def test_ferraris_gyroscope(self):
+        # Six still poses, then a 360 deg turn about each axis with that axis up; the gyro
+        # reads raw = G omega + bg (omega in rad/s), so the calibration is S_g = G^-1.
+        rng = np.random.default_rng(5)
+        G = np.array([[131.0, 1.2, -0.8], [0.5, 128.0, 2.0], [-1.5, 0.7, 133.0]]) * 180 / math.pi
+        bg = np.array([20.0, -35.0, 12.0])
+        rate, n_turn = 100.0, 400
+        acc, gyr, sections = [], [], {}
+        def still(u, n):
+            for _ in range(n):
+                acc.append(reading(u, rng))
+                gyr.append(bg + 2.0 * rng.standard_normal(3))
+        for name, u in zip(imucal.FERRARIS_SECTIONS[:6], SIX):
+            sections[name] = (len(acc), len(acc) + 300)
+            still(u, 300)
+        for axis in range(3):
+            u = np.eye(3)[axis]
+            still(u, 200)
+            begin = len(acc)
+            for j in range(n_turn):
+                tau = (j + 1) / (n_turn + 1)
+                w = 2 * math.pi * 30 * tau ** 2 * (1 - tau) ** 2 / ((n_turn + 1) / rate)
+                acc.append(reading(u, rng))
+                gyr.append(G @ (w * u) + bg + 2.0 * rng.standard_normal(3))
+            sections[imucal.FERRARIS_SECTIONS[6 + axis]] = (begin - 10, len(acc) + 10)
+            still(u, 200)
+        t = np.arange(len(acc)) / rate
+        rec = imucal.RecordingView(t, np.array(acc), np.array(gyr))
+        with imucal.Ferraris(rec, sections=sections) as f:
+            info = f.info
+            S = info["gyro_S"].reshape(3, 3)
+            self.assertLess(np.abs(S - np.linalg.inv(G)).max(), 1e-3 * np.abs(np.linalg.inv(G)).max())
+            np.testing.assert_allclose(info["gyro_bias"], bg, atol=0.5)
+            self.assertEqual(info["gyro_output_unit"], 0)
+            self.assertEqual(info["sections"]["y_rot"], sections["y_rot"])
+            with f.gyro_calibration() as c:
+                np.testing.assert_array_equal(c.S, S)
+            with f.accel_calibration() as a:
+                acal = a.apply(np.array(acc[100]))
+            w = f.apply_gyro(gyr[100], acal)
+            self.assertLess(np.abs(w).max(), 0.01)  # still: about zero rad/s
+            self.assertEqual(f.warnings, [])
+        # The same session turned the other way is named as such.
+        with self.assertRaisesRegex(imucal.ImucalError, "x_rot section .* opposite way"):
+            imucal.Ferraris(rec, sections=sections, rotation_angle_rad=-2 * math.pi)
+        with self.assertRaisesRegex(ValueError, "missing \\['z_rot'\\]"):
+            imucal.Ferraris(rec, sections={k: v for k, v in sections.items() if k != "z_rot"})
+        with self.assertRaisesRegex(TypeError, "unknown ferraris option 'angle'"):
+            imucal.Ferraris(rec, sections=sections, angle=1.0)
+        path = os.path.join(tempfile.mkdtemp(), "list.json")
+        with open(path, "w") as fh:
+            fh.write('{' + ','.join('"%s": {"start": %d, "end": %d}' % (k, b, e) for k, (b, e) in sections.items()) + '}')
+        self.assertEqual(imucal.load_ferraris_sections(path), sections)
+
     def test_six_position_means_and_recording(self):
         six = imucal.SixPosition.from_means(np.array([reading(u) for u in SIX]))
         np.testing.assert_allclose(six.calibration().S, np.linalg.inv(F), atol=1e-12)
