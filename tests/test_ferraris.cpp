@@ -69,6 +69,10 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
   // pessimistic).
   double z2_S = 0.0, z2_b = 0.0, z2_K = 0.0;
   int nS = 0, nb = 0, nK = 0;
+  // For the README table: scale (diagonal, ppm) and cross-axis (off-diagonal
+  // relative to its column's diagonal, deg) errors and stated 1-sigma.
+  double e2_scale = 0.0, s2_scale = 0.0, e2_cross = 0.0, s2_cross = 0.0;
+  int n_scale = 0, n_cross = 0;
   for (std::uint64_t trial = 1; trial <= 40; ++trial) {
     const SimSensor s = gyro_sensor(trial);
     auto sim = session(s, trial);
@@ -85,6 +89,17 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
                          2);
         ++nS;
         ++nK;
+        const double d = s.gyro.S(j, j);
+        const double e = (r->gyro.triad.S(i, j) - s.gyro.S(i, j)) / d, u = r->gyro_S_sigma(i, j) / d;
+        if (i == j) {
+          e2_scale += e * e * 1e12;
+          s2_scale += u * u * 1e12;
+          ++n_scale;
+        } else {
+          e2_cross += e * e * kDegPerRad * kDegPerRad;
+          s2_cross += u * u * kDegPerRad * kDegPerRad;
+          ++n_cross;
+        }
       }
     }
     if (trial == 1) {
@@ -96,6 +111,10 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
   }
   const double zS = std::sqrt(z2_S / nS), zb = std::sqrt(z2_b / nb), zK = std::sqrt(z2_K / nK);
   std::printf("Ferraris gyroscope, 40 sensors: RMS z of S_g %.2f, b_g %.2f, K_ga %.2f\n", zS, zb, zK);
+  std::printf("  scale: RMS error %.1f ppm, RMS stated 1-sigma %.1f ppm; cross-axis: RMS error %.5f deg, "
+              "stated %.5f deg\n",
+              std::sqrt(e2_scale / n_scale), std::sqrt(s2_scale / n_scale),
+              std::sqrt(e2_cross / n_cross), std::sqrt(s2_cross / n_cross));
   EXPECT_GT(zS, 0.6);
   EXPECT_LT(zS, 1.4);
   EXPECT_GT(zb, 0.7);
