@@ -130,59 +130,47 @@ const char* to_string(GyroUnit u) noexcept {
   return u == GyroUnit::deg_per_s ? "deg/s" : "rad/s";
 }
 
-Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSections& sections,
+Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPositionPoses>& acc_stats,
+                                          const std::array<BlockStats, kSixPositionPoses>& gyr_stats,
+                                          const std::array<FerrarisTurn, 3>& turns,
                                           const FerrarisOptions& o) {
   if (auto st = check_options(o); !st) return st.error();
-  if (!rec.has_accel()) return invalid("the recording has no accelerometer");
-  if (!rec.has_gyro()) return invalid("the recording has no gyroscope");
-  if (auto st = rec.validate(); !st) return st.error();
-  for (std::size_t s = 0; s < kFerrarisSections; ++s) {
-    const SampleRange& r = sections.range[s];
-    if (r.first >= r.second)
-      return invalid(std::string("the ") + kSectionNames[s] + " section [" +
-                     std::to_string(r.first) + ", " + std::to_string(r.second) +
-                     ") is empty or reversed");
-    if (r.second > rec.size())
-      return invalid(std::string("the ") + kSectionNames[s] + " section [" +
-                     std::to_string(r.first) + ", " + std::to_string(r.second) +
-                     ") goes beyond the recording's " + std::to_string(rec.size()) + " samples");
-  }
-
   FerrarisResult out;
-  out.sections = sections;
   out.gyro_output_unit = o.gyro_output_unit;
   const double g = o.accel.gravity;
-
-  // ---- accelerometer: the six still sections
-  std::array<BlockStats, kSixPositionPoses> acc_stats, gyr_stats;
+  std::size_t n_still = 0;
   for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
-    const SampleRange& r = sections.range[j];
-    auto a = block_stats(rec.accel, r.first, r.second);
-    if (!a) return a.error();
-    auto w = block_stats(rec.gyro, r.first, r.second);
-    if (!w) return w.error();
-    acc_stats[j] = *a;
-    gyr_stats[j] = *w;
-    out.gyro_pose_means[j] = w->mean;
-    const double d = section_duration(rec, r, o.rate_hz);
-    if (d < o.min_pose_s)
-      out.warnings.push_back(section_text(j, r) + " lasts " + fmt(d, 2) + " s, less than " +
-                             fmt(o.min_pose_s, 1) + " s: its mean is noisy");
+    if (gyr_stats[j].count == 0 || gyr_stats[j].count != acc_stats[j].count)
+      return invalid(std::string("still pose ") + six_position_pose_name(j) + " has " +
+                     std::to_string(gyr_stats[j].count) + " gyroscope and " +
+                     std::to_string(acc_stats[j].count) +
+                     " accelerometer samples (needs the same samples of both, at least one)");
+    if (!gyr_stats[j].mean.allFinite())
+      return degenerate(std::string("the gyroscope mean of ") + six_position_pose_name(j) +
+                        " is not finite");
+    out.gyro_pose_means[j] = gyr_stats[j].mean;
+    n_still += gyr_stats[j].count;
   }
+  for (int j = 0; j < 3; ++j) {
+    const FerrarisTurn& t = turns[static_cast<std::size_t>(j)];
+    if (!(std::isfinite(t.duration_s) && t.duration_s > 0.0 && std::isfinite(t.sum_dt2) &&
+          t.sum_dt2 >= 0.0 && t.gyro_integral.allFinite() && t.accel_integral.allFinite()))
+      return invalid((t.label.empty() ? std::string("the turn about ") + kAxisNames[j] : t.label) +
+                     ": its integrals or duration are not finite, or the duration is not > 0");
+  }
+
+  // ---- accelerometer: the six still poses
   auto acc = six_position_calibrate(acc_stats, o.accel);
   if (!acc) return acc.error();
   out.accel = std::move(*acc);
   const TriadCalibration& acal = out.accel.calibration;
 
-  // ---- gyroscope bias: every sample of the six still sections alike
+  // ---- gyroscope bias: every sample of the six still poses alike
   Vec3 sum = Vec3::Zero();
-  std::size_t n_still = 0;
   Vec3 pooled = Vec3::Zero();  // sum of (n - 1) s^2
   std::size_t pooled_dof = 0;
   for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
-    const SampleRange& r = sections.range[j];
-    for (std::size_t i = r.first; i < r.second; ++i) sum += rec.gyro[i];
-    n_still += r.second - r.first;
+    sum += static_cast<double>(gyr_stats[j].count) * gyr_stats[j].mean;
     if (gyr_stats[j].count > 1) {
       pooled += static_cast<double>(gyr_stats[j].count - 1) * gyr_stats[j].std.cwiseAbs2();
       pooled_dof += gyr_stats[j].count - 1;
@@ -207,45 +195,24 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
   }
 
   // ---- rotations (Eq. 13-15)
-  const double nominal_dt = o.rate_hz > 0.0 ? 1.0 / o.rate_hz : median_step(rec);
   Mat3 W = Mat3::Zero();
-  std::vector<double> wt;
+  std::array<std::string, 3> label;
   for (int j = 0; j < 3; ++j) {
-    const std::size_t s = 6 + static_cast<std::size_t>(j);
-    const SampleRange& r = sections.range[s];
+    const FerrarisTurn& t = turns[static_cast<std::size_t>(j)];
+    label[static_cast<std::size_t>(j)] =
+        t.label.empty() ? std::string("the turn about ") + kAxisNames[j] : t.label;
+    const std::string& what = label[static_cast<std::size_t>(j)];
     FerrarisRotation& rot = out.rotations[static_cast<std::size_t>(j)];
-    rot.range = r;
     rot.axis = j;
-    if (r.second - r.first < 3)
-      return degenerate(section_text(s, r) + " has " + std::to_string(r.second - r.first) +
-                        " sample(s): a turn needs at least 3 to be integrated");
-    if (auto st = integration_weights(rec, r, s, o.rate_hz, nominal_dt, wt); !st)
-      return st.error();
-    Vec3 integral = Vec3::Zero(), acc_integral = Vec3::Zero();
-    double t_total = 0.0, w2 = 0.0;
-    for (std::size_t i = r.first; i < r.second; ++i) {
-      const Vec3& raw = rec.gyro[i];
-      if (o.gyro_full_scale > 0.0 && raw.cwiseAbs().maxCoeff() >= o.gyro_full_scale) {
-        int ax = 0;
-        raw.cwiseAbs().maxCoeff(&ax);
-        return degenerate(section_text(s, r) + ": the gyroscope is saturated at sample " +
-                          std::to_string(i) + " (g" + kAxisNames[ax] + " = " +
-                          format_double(raw(ax)) +
-                          "): the turn was too fast for the range; turn more slowly");
-      }
-      const Vec3 a = acal.apply(rec.accel[i]);
-      const double dt = wt[i - r.first];
-      integral += (raw - b_g - K_ga * a) * dt;
-      acc_integral += a * dt;
-      t_total += dt;
-      w2 += dt * dt;
-    }
+    rot.duration_s = t.duration_s;
+    // integral of a = S_a (integral of raw_a - b_a T)
+    const Vec3 acc_integral = acal.S * (t.accel_integral - acal.b * t.duration_s);
+    const Vec3 integral = t.gyro_integral - b_g * t.duration_s - K_ga * acc_integral;
     W.col(j) = integral;
     rot.integral_raw = integral;
-    rot.duration_s = t_total;
     for (int i = 0; i < 3; ++i) {
-      double v = sigma_g(i) * sigma_g(i) * w2 +
-                 t_total * t_total * out.gyro_bias_sigma(i) * out.gyro_bias_sigma(i);
+      double v = sigma_g(i) * sigma_g(i) * t.sum_dt2 +
+                 t.duration_s * t.duration_s * out.gyro_bias_sigma(i) * out.gyro_bias_sigma(i);
       for (int m = 0; m < 3; ++m)
         v += acc_integral(m) * acc_integral(m) * out.g_sensitivity_sigma(i, m) *
              out.g_sensitivity_sigma(i, m);
@@ -253,6 +220,8 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
     }
 
     const double along = integral(j);
+    if (!(integral.norm() > 0.0))
+      return degenerate(what + " shows no turn at all: the gyroscope reads its bias throughout");
     rot.off_axis_deg = angle_deg(integral.cwiseAbs(), Vec3::Unit(j));
     if (o.nominal_gyro_sensitivity > 0.0)
       rot.nominal_angle_deg = along / o.nominal_gyro_sensitivity * kDegPerRad;
@@ -260,36 +229,33 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
         rot.nominal_angle_deg ? " (it measures " + fmt(*rot.nominal_angle_deg) +
                                     " deg with the nominal sensitivity)"
                               : "";
-    if (!(integral.norm() > 0.0))
-      return degenerate(section_text(s, r) + " shows no turn at all: the gyroscope reads its "
-                                             "bias throughout");
     if (rot.off_axis_deg > o.max_off_axis_deg) {
       int dom = 0;
       integral.cwiseAbs().maxCoeff(&dom);
-      return degenerate(section_text(s, r) + ": the turn is " + fmt(rot.off_axis_deg) +
-                        " deg away from the " + kAxisNames[j] + " axis" +
+      return degenerate(what + ": the turn is " + fmt(rot.off_axis_deg) + " deg away from the " +
+                        kAxisNames[j] + " axis" +
                         (dom != j ? std::string(", mostly about ") + kAxisNames[dom] : "") +
                         " (at most " + fmt(o.max_off_axis_deg) + " deg): turn about " +
                         kAxisNames[j] + " with " + kUpNames[j]);
     }
     const bool reversed = (along > 0.0) != (o.rotation_angle_rad > 0.0);
     if (reversed) {
-      const std::string what =
-          section_text(s, r) + " turned the opposite way to the expected " +
-          fmt(o.rotation_angle_rad * kDegPerRad) + " deg" + measured;
+      const std::string w = what + " turned the opposite way to the expected " +
+                            fmt(o.rotation_angle_rad * kDegPerRad) + " deg" + measured;
       if (!o.allow_reversed_rotation)
-        return degenerate(what + ": the calibrated " + kAxisNames[j] +
+        return degenerate(w + ": the calibrated " + kAxisNames[j] +
                           " axis would be reversed. Turn counter-clockwise seen from above for a "
                           "positive angle (the right-hand rule about " + kUpNames[j] +
                           "), or give the angle you turned with its sign");
-      out.warnings.push_back(what + ": the calibrated " + kAxisNames[j] +
-                             " axis is reversed against the raw one (R_g(" +
-                             std::to_string(j) + "," + std::to_string(j) + ") < 0)");
+      out.warnings.push_back(w + ": the calibrated " + kAxisNames[j] +
+                             " axis is reversed against the raw one (R_g(" + std::to_string(j) +
+                             "," + std::to_string(j) + ") < 0)");
     }
     if (rot.nominal_angle_deg) {
-      const double ratio = std::abs(*rot.nominal_angle_deg) / std::abs(o.rotation_angle_rad * kDegPerRad);
+      const double ratio =
+          std::abs(*rot.nominal_angle_deg) / std::abs(o.rotation_angle_rad * kDegPerRad);
       if (std::abs(ratio - 1.0) > o.angle_tolerance)
-        return degenerate(section_text(s, r) + " measures " + fmt(*rot.nominal_angle_deg) +
+        return degenerate(what + " measures " + fmt(*rot.nominal_angle_deg) +
                           " deg with the nominal sensitivity, not the expected " +
                           fmt(o.rotation_angle_rad * kDegPerRad) + " deg (beyond " +
                           fmt(100.0 * o.angle_tolerance, 0) +
@@ -306,14 +272,12 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
       }
     for (int j = 0; j < 3; ++j) {
       const double frac = std::abs(W(j, j)) / largest;
-      if (frac < 1.0 - 2.0 * o.angle_tolerance) {
-        const std::size_t s = 6 + static_cast<std::size_t>(j);
-        return degenerate(section_text(s, sections.range[s]) + " turns only " +
+      if (frac < 1.0 - 2.0 * o.angle_tolerance)
+        return degenerate(label[static_cast<std::size_t>(j)] + " turns only " +
                           fmt(100.0 * frac, 0) + " % as far as the " + kAxisNames[big] +
                           " rotation (in raw units; the axes' sensitivities differ by a few "
                           "percent): turn each axis the same expected " +
                           fmt(o.rotation_angle_rad * kDegPerRad) + " deg");
-      }
     }
   }
 
@@ -349,6 +313,79 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
   if (!(S_g.allFinite() && out.gyro_S_sigma.allFinite()))
     return degenerate("the gyroscope calibration is not finite (the rotation integrals are too "
                       "small or too large for a double)");
+  return out;
+}
+
+Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSections& sections,
+                                          const FerrarisOptions& o) {
+  if (auto st = check_options(o); !st) return st.error();
+  if (!rec.has_accel()) return invalid("the recording has no accelerometer");
+  if (!rec.has_gyro()) return invalid("the recording has no gyroscope");
+  if (auto st = rec.validate(); !st) return st.error();
+  for (std::size_t s = 0; s < kFerrarisSections; ++s) {
+    const SampleRange& r = sections.range[s];
+    if (r.first >= r.second)
+      return invalid(std::string("the ") + kSectionNames[s] + " section [" +
+                     std::to_string(r.first) + ", " + std::to_string(r.second) +
+                     ") is empty or reversed");
+    if (r.second > rec.size())
+      return invalid(std::string("the ") + kSectionNames[s] + " section [" +
+                     std::to_string(r.first) + ", " + std::to_string(r.second) +
+                     ") goes beyond the recording's " + std::to_string(rec.size()) + " samples");
+  }
+
+  std::vector<std::string> warnings;
+  std::array<BlockStats, kSixPositionPoses> acc_stats, gyr_stats;
+  for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
+    const SampleRange& r = sections.range[j];
+    auto a = block_stats(rec.accel, r.first, r.second);
+    if (!a) return a.error();
+    auto w = block_stats(rec.gyro, r.first, r.second);
+    if (!w) return w.error();
+    acc_stats[j] = *a;
+    gyr_stats[j] = *w;
+    const double d = section_duration(rec, r, o.rate_hz);
+    if (d < o.min_pose_s)
+      warnings.push_back(section_text(j, r) + " lasts " + fmt(d, 2) + " s, less than " +
+                         fmt(o.min_pose_s, 1) + " s: its mean is noisy");
+  }
+
+  const double nominal_dt = o.rate_hz > 0.0 ? 1.0 / o.rate_hz : median_step(rec);
+  std::array<FerrarisTurn, 3> turns;
+  std::vector<double> wt;
+  for (int j = 0; j < 3; ++j) {
+    const std::size_t s = 6 + static_cast<std::size_t>(j);
+    const SampleRange& r = sections.range[s];
+    FerrarisTurn& t = turns[static_cast<std::size_t>(j)];
+    t.label = section_text(s, r);
+    if (r.second - r.first < 3)
+      return degenerate(t.label + " has " + std::to_string(r.second - r.first) +
+                        " sample(s): a turn needs at least 3 to be integrated");
+    if (auto st = integration_weights(rec, r, s, o.rate_hz, nominal_dt, wt); !st)
+      return st.error();
+    for (std::size_t i = r.first; i < r.second; ++i) {
+      const Vec3& raw = rec.gyro[i];
+      if (o.gyro_full_scale > 0.0 && raw.cwiseAbs().maxCoeff() >= o.gyro_full_scale) {
+        int ax = 0;
+        raw.cwiseAbs().maxCoeff(&ax);
+        return degenerate(t.label + ": the gyroscope is saturated at sample " + std::to_string(i) +
+                          " (g" + kAxisNames[ax] + " = " + format_double(raw(ax)) +
+                          "): the turn was too fast for the range; turn more slowly");
+      }
+      const double dt = wt[i - r.first];
+      t.gyro_integral += raw * dt;
+      t.accel_integral += rec.accel[i] * dt;
+      t.duration_s += dt;
+      t.sum_dt2 += dt * dt;
+    }
+  }
+  auto out = ferraris_calibrate(acc_stats, gyr_stats, turns, o);
+  if (!out) return out.error();
+  out->sections = sections;
+  for (int j = 0; j < 3; ++j)
+    out->rotations[static_cast<std::size_t>(j)].range = sections.range[6 + static_cast<std::size_t>(j)];
+  warnings.insert(warnings.end(), out->warnings.begin(), out->warnings.end());
+  out->warnings = std::move(warnings);
   return out;
 }
 

@@ -48,6 +48,7 @@
 #include "imucal/recording_io.hpp"
 #include "imucal/result.hpp"
 #include "imucal/six_position.hpp"
+#include "imucal/statistics.hpp"
 #include "imucal/still.hpp"
 #include "imucal/types.hpp"
 
@@ -130,6 +131,19 @@ struct FerrarisOptions {
   double min_pose_s = 2.0;
 };
 
+/// What the calibration needs of one turn: the integrals of the raw readings
+/// over it (a live session accumulates them sample by sample; the recording
+/// version sums the samples of a section).
+struct FerrarisTurn {
+  Vec3 gyro_integral = Vec3::Zero();   ///< integral of the raw gyroscope, raw units * s
+  Vec3 accel_integral = Vec3::Zero();  ///< integral of the raw accelerometer, raw units * s
+  double duration_s = 0.0;             ///< integral of dt, seconds (> 0)
+  double sum_dt2 = 0.0;                ///< sum of dt^2 (the white noise of the integral), s^2
+  /// How messages name the turn, e.g. "the x_rot section (samples 6770-7092)";
+  /// empty: "the turn about x".
+  std::string label;
+};
+
 /// One rotation of a Ferraris session as measured.
 struct FerrarisRotation {
   /// The samples of the rotation, [begin, end).
@@ -206,6 +220,25 @@ struct FerrarisResult {
 ///         section, its samples and the integrated angle), or singular W
 Result<FerrarisResult> ferraris_calibrate(const Recording& recording,
                                           const FerrarisSections& sections,
+                                          const FerrarisOptions& options = {});
+
+/// The Ferraris calibration from statistics: the six still poses'
+/// accelerometer and gyroscope statistics (order +X, -X, +Y, -Y, +Z, -Z up)
+/// and the integrals of the three turns (x, y, z). The equations are those of
+/// the file comment with `W(:, j) = gyro_integral - b_g T - K_ga S_a
+/// (accel_integral - b_a T)`, which equals the integral of
+/// `raw_g - b_g - K_ga a` over the turn. FerrarisRotation::range stays empty.
+/// @param accel accelerometer statistics of the six still poses, raw units
+/// @param gyro gyroscope statistics of the same samples, raw units
+/// @param turns the three turns, about x, y and z
+/// @param options angle, units and checks (rate_hz, gyro_full_scale, still
+///        and min_pose_s are not used: they concern samples)
+/// @return the calibration, or the errors of the recording version that do
+///         not concern samples (six-position, wrong axis, reversed, angle,
+///         singular), naming the turn by its label
+Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPositionPoses>& accel,
+                                          const std::array<BlockStats, kSixPositionPoses>& gyro,
+                                          const std::array<FerrarisTurn, 3>& turns,
                                           const FerrarisOptions& options = {});
 
 /// Finds the nine sections of a Ferraris session without labels, then
