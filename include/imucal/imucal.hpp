@@ -25,3 +25,5 @@
 #include "imucal/session.hpp"
 #include "imucal/stream_applier.hpp"
 #include "imucal/csv_stream.hpp"
+#include "imucal/allan.hpp"
+#include "imucal/sim_noise.hpp"

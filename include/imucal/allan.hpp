@@ -1,0 +1,270 @@
+/// @file allan.hpp
+/// @brief Allan deviation of rate data (gyroscope, accelerometer) and the
+///        noise model read from it: white noise density, bias instability and
+///        rate random walk per axis (IEEE Std 952-1997, Annex C), and the
+///        Kalibr `imu.yaml` text.
+///
+/// Definitions (rate samples y_0 .. y_{N-1}, spacing tau0_s, cluster size m,
+/// tau = m * tau0_s, phase x_k = tau0_s * (y_0 + ... + y_{k-1})):
+/// - overlapping Allan variance
+///   `sigma^2(tau) = sum_{k=0}^{N-2m} (x_{k+2m} - 2 x_{k+m} + x_k)^2 / (2 tau^2 (N - 2m + 1))`
+///   with N - 2m + 1 terms;
+/// - non-overlapping Allan variance (clusters of m samples, averages a_j,
+///   M = floor(N/m) of them)
+///   `sigma^2(tau) = sum_{j=0}^{M-2} (a_{j+1} - a_j)^2 / (2 (M - 1))` with M - 1 terms.
+///
+/// The Allan deviation is the square root. Both are computed in O(N) per tau
+/// from one cumulative sum of each channel: the channel's mean is taken off
+/// first and the sum is accumulated in long double and stored in double, so
+/// that the phase stays small (a random walk of the noise, not N times the
+/// offset: raw counts around 32768 lose no digits) and the second differences
+/// keep about 12 significant digits at 3.6e6 samples.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+
+namespace imucal {
+
+/// Which cluster sizes m an Allan deviation is evaluated at.
+enum class AllanTaus {
+  octave,  ///< m = 1, 2, 4, 8, ... (the default; about 20 points for 1e6 samples)
+  all,     ///< every m from 1 to the largest (O(N^2) in total: short records only)
+  decade,  ///< m = 1, 10, 100, ...
+};
+
+/// How to compute an Allan deviation.
+struct AllanOptions {
+  AllanTaus taus = AllanTaus::octave;  ///< the cluster sizes
+  /// Largest cluster size; 0: the largest the data allow (floor((N-1)/2)
+  /// overlapping, floor(N/2) non-overlapping, i.e. at least one term).
+  std::size_t max_m = 0;
+};
+
+/// One point of an Allan deviation curve.
+///
+/// The error bar is the usual approximation for K = N/m independent clusters
+/// (IEEE Std 952-1997 Annex C.1; El-Sheimy et al. 2008):
+/// `rel_error = 1 / sqrt(2 (N/m - 1))`, the relative 1-sigma uncertainty of
+/// the deviation. For the overlapping estimate it is conservative (the
+/// overlapping estimator has more degrees of freedom than that); at the
+/// longest tau (N/m close to 2) it is 50 % and more: those points say little.
+struct AllanPoint {
+  std::size_t m = 0;       ///< cluster size, samples
+  double tau_s = 0.0;      ///< cluster time m * tau0_s, seconds
+  double adev = 0.0;       ///< Allan deviation, in the unit of the data
+  std::size_t terms = 0;   ///< number of squared differences averaged
+  double rel_error = 0.0;  ///< relative 1-sigma error of adev: 1 / sqrt(2 (N/m - 1))
+};
+
+/// Allan deviation curves of several channels sampled together.
+struct AllanDeviation {
+  double tau0_s = 0.0;                          ///< sample spacing, seconds
+  std::size_t samples = 0;                      ///< N, samples per channel
+  bool overlapping = true;                      ///< overlapping (true) or non-overlapping estimate
+  std::vector<std::string> channels;            ///< channel names, one per curve
+  std::vector<std::vector<AllanPoint>> curves;  ///< curves[c][i]: channel c at the i-th tau
+};
+
+/// One channel of equally spaced rate samples: `data[i * stride]` for
+/// i = 0 .. n-1 (stride 3 reads one axis of an array of Vec3).
+struct AllanChannel {
+  std::string name;             ///< channel name (carried into the result)
+  const double* data = nullptr; ///< first sample
+  std::size_t stride = 1;       ///< distance between samples, in doubles (>= 1)
+};
+
+/// Overlapping Allan deviation of several channels of `n` equally spaced
+/// samples each, in one call (one cumulative-sum buffer reused for every
+/// channel). See the file comment for the definition.
+/// @param channels the channels (at least one; all of n samples).
+/// @param n samples per channel (at least 3: one term at m = 1).
+/// @param tau0_s sample spacing, seconds (finite, > 0).
+/// @param options cluster sizes.
+/// @return the curves, or ErrorCode::invalid_argument naming the channel and
+///         sample index of a non-finite value, a null pointer, too few samples
+///         or a bad tau0_s.
+Result<AllanDeviation> overlapping_allan_deviation(const std::vector<AllanChannel>& channels,
+                                                   std::size_t n, double tau0_s,
+                                                   const AllanOptions& options = {});
+
+/// Non-overlapping Allan deviation (clusters of m adjacent samples), as in
+/// NBS Monograph 140; same arguments and errors as
+/// overlapping_allan_deviation() (at least 2 samples).
+Result<AllanDeviation> allan_deviation(const std::vector<AllanChannel>& channels, std::size_t n,
+                                       double tau0_s, const AllanOptions& options = {});
+
+/// Overlapping Allan deviation of channels of a recording.
+///
+/// `channel_names` are gx, gy, gz, ax, ay, az, mx, my, mz (the recording's
+/// own units; convert them with NoiseUnits for SI figures). The sample
+/// spacing is the recording's nominal time step (Recording::timing()); the
+/// timestamps must strictly increase and have no gap (a step longer than 1.5
+/// nominal steps), since the Allan deviation assumes equally spaced samples.
+/// @return the curves, or an error: ErrorCode::invalid_argument for an
+///         unknown channel name ("unknown channel 'gq' (known: ...)"), a
+///         channel the recording lacks, or fewer than 3 samples;
+///         ErrorCode::invalid_argument naming the sample index of a time
+///         stamp that does not increase or of a gap.
+Result<AllanDeviation> overlapping_allan_deviation(const Recording& recording,
+                                                   const std::vector<std::string>& channel_names,
+                                                   const AllanOptions& options = {});
+
+/// Whether a noise figure could be read from the curve.
+enum class NoiseFigureStatus {
+  ok,           ///< `value` holds the figure
+  not_reached,  ///< the curve does not show the slope region: `note` says how long to record
+};
+
+/// One noise figure of one axis.
+struct NoiseFigure {
+  NoiseFigureStatus status = NoiseFigureStatus::not_reached;  ///< ok or not reached
+  /// The figure (units: see NoiseModel); empty when not reached, never a
+  /// made-up number.
+  std::optional<double> value;
+  /// Relative 1-sigma uncertainty of the figure: that of the weighted mean of
+  /// the curve points used (from their AllanPoint::rel_error); 0 when not reached.
+  double rel_error = 0.0;
+  /// The tau the figure is read at, seconds: 1 s for the white noise, the tau
+  /// of the minimum for the bias instability, 3 s for the rate random walk.
+  double tau_s = 0.0;
+  double region_begin_s = 0.0;  ///< shortest tau of the slope region used (0 when not reached)
+  double region_end_s = 0.0;    ///< longest tau of the slope region used (0 when not reached)
+  /// When not reached: the record duration needed at least, seconds (the
+  /// note's "record longer than X s"); 0 when ok.
+  double needed_duration_s = 0.0;
+  /// When not reached: "not reached: ...; record longer than X s"; when ok, empty.
+  std::string note;
+};
+
+/// Noise figures of one axis, read from its overlapping Allan deviation.
+struct AxisNoise {
+  std::string channel;           ///< channel name (gx, ax, ...)
+  NoiseFigure white_noise;       ///< N, unit * sqrt(s) (= unit / sqrt(Hz))
+  NoiseFigure bias_instability;  ///< B, unit
+  NoiseFigure rate_random_walk;  ///< K, unit / sqrt(s) (= unit/s / sqrt(Hz))
+  /// Upper bound of K from the longest usable tau, sigma(tau) * sqrt(3 / tau),
+  /// unit / sqrt(s): the random walk cannot be larger than this (every noise
+  /// adds to the Allan variance). Always set; useful when K is not reached.
+  double rate_random_walk_bound = 0.0;
+};
+
+/// The noise model of one sensor (a triad or any set of channels) read from
+/// Allan deviation curves (IEEE Std 952-1997 Annex C), self-contained so that
+/// it can be stored (e.g. as a "noise" object in a calibration file).
+///
+/// Figures, with `unit` the unit of the data (e.g. "rad/s", "m/s^2", "counts"):
+/// - white noise density N (angle/velocity random walk), `unit * sqrt(s)`,
+///   i.e. unit/sqrt(Hz): the line of slope -1/2, sigma = N / sqrt(tau), read at tau = 1 s;
+/// - bias instability B, `unit`: the minimum of the curve / 0.664
+///   (0.664 = sqrt(2 ln 2 / pi)), at the tau of the minimum;
+/// - rate random walk K, `unit / sqrt(s)`, i.e. unit/s/sqrt(Hz): the line of
+///   slope +1/2, sigma = K sqrt(tau / 3), read at tau = 3 s.
+///
+/// How the slope regions are found (estimate_noise()): only points with
+/// at least NoiseOptions::min_terms terms (and a finite error bar) are used.
+/// The local slope of the log-log curve over the interval between
+/// neighbouring points i, i+1 is
+/// `s_i = ln(sigma_{i+1}/sigma_i) / ln(tau_{i+1}/tau_i)`; an interval
+/// matches slope S when |s_i - S| <= NoiseOptions::slope_tolerance. Let i_min
+/// be the point of the smallest deviation. The -1/2 region is the first run
+/// of consecutive matching intervals (slope -1/2) among the intervals before
+/// i_min; the +1/2 region is the last run of consecutive matching intervals
+/// (slope +1/2) among those after i_min; a region's points are the ends of its
+/// intervals (at least 2 points). A line of the fixed slope is fitted to the
+/// region's points in log-log space, each weighted by 1/rel_error^2, and read
+/// at the tau above (the figure's rel_error treats the points as
+/// independent, which overlapping points are not: it is optimistic). The
+/// minimum counts as a bias instability only when it is neither the first
+/// nor the last usable point (otherwise the curve still falls, or rises from
+/// the start, and has no minimum).
+struct NoiseModel {
+  std::string unit;              ///< unit of the data the figures refer to ("rad/s", "m/s^2", ...)
+  double sample_rate_hz = 0.0;   ///< 1 / tau0_s
+  double duration_s = 0.0;       ///< N * tau0_s, the record length used
+  std::vector<AxisNoise> axes;   ///< one entry per channel, in the curves' order
+};
+
+/// How estimate_noise() reads the figures.
+struct NoiseOptions {
+  std::size_t min_terms = 4;      ///< points with fewer terms are not used (>= 1)
+  double slope_tolerance = 0.1;   ///< |local slope - region slope| accepted (0 .. 0.5)
+};
+
+/// Reads the noise model from overlapping Allan deviation curves (octave or
+/// denser cluster sizes; see NoiseModel for the method).
+/// @param adev curves from overlapping_allan_deviation().
+/// @param unit the unit of the data, carried into the model ("rad/s", ...).
+/// @param options region detection.
+/// @return the model, or an error: ErrorCode::degenerate when the record is
+///         too short for any figure ("... a noise figure needs at least X s
+///         (M samples at R Hz)"), ErrorCode::invalid_argument for a
+///         non-overlapping curve, a curve with fewer than 3 points or bad options.
+Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string& unit,
+                                  const NoiseOptions& options = {});
+
+/// Fewest samples estimate_noise() accepts: an octave curve then has 7 points
+/// with at least 4 terms (m = 1 .. 64).
+inline constexpr std::size_t kNoiseMinSamples = 256;
+
+/// The unit of a gyroscope recording, for the conversion to rad/s.
+enum class GyroUnit {
+  rad_per_s,  ///< rad/s
+  deg_per_s,  ///< deg/s
+  counts,     ///< raw counts: NoiseUnits::gyro_counts_per_rad_s gives the scale
+};
+
+/// The unit of an accelerometer recording, for the conversion to m/s^2.
+enum class AccelUnit {
+  mps2,    ///< m/s^2
+  g,       ///< standard gravity (9.80665 m/s^2)
+  counts,  ///< raw counts: NoiseUnits::accel_counts_per_mps2 gives the scale
+};
+
+/// The units of the data a gyroscope and an accelerometer NoiseModel were
+/// computed from (an offset of raw counts does not matter for noise, only the scale).
+struct NoiseUnits {
+  GyroUnit gyro = GyroUnit::rad_per_s;   ///< unit of the gyroscope data
+  double gyro_counts_per_rad_s = 0.0;    ///< scale when gyro is counts (> 0)
+  AccelUnit accel = AccelUnit::mps2;     ///< unit of the accelerometer data
+  double accel_counts_per_mps2 = 0.0;    ///< scale when accel is counts (> 0)
+};
+
+/// What kalibr_imu_yaml() does with a rate random walk that was not reached.
+enum class MissingRandomWalk {
+  error,        ///< refuse (the default): a random walk is never written as 0 or guessed
+  upper_bound,  ///< write AxisNoise::rate_random_walk_bound, with a comment saying so
+};
+
+/// Options of kalibr_imu_yaml().
+struct KalibrYamlOptions {
+  NoiseUnits units;                                       ///< units of the two models
+  std::string rostopic = "/imu0";                         ///< the `rostopic:` line (empty: none)
+  MissingRandomWalk missing_random_walk = MissingRandomWalk::error;  ///< see MissingRandomWalk
+};
+
+/// The text of a Kalibr `imu.yaml` (accelerometer_noise_density,
+/// accelerometer_random_walk, gyroscope_noise_density, gyroscope_random_walk,
+/// rostopic, update_rate) from the noise models of a gyroscope and an
+/// accelerometer, in SI units: rad/s/sqrt(Hz), rad/s^2/sqrt(Hz),
+/// m/s^2/sqrt(Hz), m/s^3/sqrt(Hz), Hz.
+///
+/// Kalibr takes one isotropic value per quantity; this writes the largest of
+/// the axes (the conservative choice: a filter that assumes less noise than an
+/// axis has is overconfident on that axis). Kalibr's figures are the
+/// continuous-time densities that the white noise N and the rate random walk
+/// K of NoiseModel are (no inflation is applied: multiply them yourself if
+/// your estimator needs margin). update_rate is the gyroscope model's sample rate.
+/// @return the YAML text, or ErrorCode::degenerate naming the axis whose
+///         white noise or random walk was not reached (its note), or
+///         ErrorCode::invalid_argument for a model without axes or a counts
+///         unit without a positive scale.
+Result<std::string> kalibr_imu_yaml(const NoiseModel& gyro, const NoiseModel& accel,
+                                    const KalibrYamlOptions& options = {});
+
+}  // namespace imucal
