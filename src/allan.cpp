@@ -222,9 +222,10 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
     return make_error(ErrorCode::invalid_argument,
                       "noise model: needs an overlapping Allan deviation");
   if (options.min_terms < 1 || !(options.slope_tolerance > 0.0) ||
-      !(options.slope_tolerance <= 0.5))
+      !(options.slope_tolerance <= 0.5) || !(options.max_rel_error > 0.0))
     return make_error(ErrorCode::invalid_argument,
-                      "noise model: min_terms must be >= 1 and slope_tolerance in (0, 0.5]");
+                      "noise model: min_terms must be >= 1, slope_tolerance in (0, 0.5] and "
+                      "max_rel_error > 0");
   if (!(adev.tau0_s > 0.0) || adev.curves.size() != adev.channels.size() || adev.curves.empty())
     return make_error(ErrorCode::invalid_argument, "noise model: no curve or no sample spacing");
   NoiseModel model;
@@ -241,14 +242,13 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
             " samples) for the white noise, and much longer (typically 1-3 h) to reach the bias "
             "instability and the rate random walk");
   }
-  const double tol = options.slope_tolerance;
-  const double longer = 2.0 * model.duration_s;
+    const double longer = 2.0 * model.duration_s;
   for (std::size_t c = 0; c < adev.curves.size(); ++c) {
     AxisNoise ax;
     ax.channel = adev.channels[c];
     std::vector<AllanPoint> p;
     for (const AllanPoint& q : adev.curves[c])
-      if (q.terms >= options.min_terms && std::isfinite(q.rel_error) && q.adev > 0.0 &&
+      if (q.terms >= options.min_terms && q.rel_error <= options.max_rel_error && q.adev > 0.0 &&
           std::isfinite(q.adev))
         p.push_back(q);
     if (p.size() < 3) {
@@ -262,19 +262,24 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
     std::size_t imin = 0;
     for (std::size_t i = 1; i < p.size(); ++i)
       if (p[i].adev < p[imin].adev) imin = i;
-    std::vector<double> s(last);
-    for (std::size_t i = 0; i < last; ++i)
-      s[i] = std::log(p[i + 1].adev / p[i].adev) / std::log(p[i + 1].tau_s / p[i].tau_s);
+    std::vector<double> s(last), stol(last);
+    for (std::size_t i = 0; i < last; ++i) {
+      const double lt = std::log(p[i + 1].tau_s / p[i].tau_s);
+      s[i] = std::log(p[i + 1].adev / p[i].adev) / lt;
+      // the tolerance, or the 1-sigma error of the slope when that is larger
+      const double sig = std::hypot(p[i].rel_error, p[i + 1].rel_error) / lt;
+      stol[i] = std::max(options.slope_tolerance, sig);
+    }
     const double tau_max = p[last].tau_s;
 
     // -1/2: the first run of matching intervals among those up to the minimum.
     {
       std::size_t b = last, e = last;  // interval indices [b, e)
       for (std::size_t i = 0; i < imin; ++i) {
-        if (std::abs(s[i] + 0.5) <= tol) {
+        if (std::abs(s[i] + 0.5) <= stol[i]) {
           b = i;
           e = i;
-          while (e < imin && std::abs(s[e] + 0.5) <= tol) ++e;
+          while (e < imin && std::abs(s[e] + 0.5) <= stol[e]) ++e;
           break;
         }
       }
@@ -322,10 +327,10 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
       f.tau_s = 3.0;
       std::size_t b = 0, e = 0;
       for (std::size_t i = last; i-- > imin;) {
-        if (std::abs(s[i] - 0.5) <= tol) {
+        if (std::abs(s[i] - 0.5) <= stol[i]) {
           e = i + 1;
           b = i;
-          while (b > imin && std::abs(s[b - 1] - 0.5) <= tol) --b;
+          while (b > imin && std::abs(s[b - 1] - 0.5) <= stol[b - 1]) --b;
           break;
         }
       }
@@ -339,8 +344,8 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
       } else {
         f.needed_duration_s = longer;
         f.note = "not reached: no slope of +1/2 up to tau = " + fmt(tau_max) +
-                 " s (the longest tau with at least " + std::to_string(options.min_terms) +
-                 " terms); record longer than " + fmt(longer) + " s";
+                 " s (the longest tau with an error bar of at most " +
+                 fmt(100.0 * options.max_rel_error) + " %); record longer than " + fmt(longer) + " s";
       }
     }
     ax.rate_random_walk_bound =

@@ -167,11 +167,15 @@ struct AxisNoise {
 ///   slope +1/2, sigma = K sqrt(tau / 3), read at tau = 3 s.
 ///
 /// How the slope regions are found (estimate_noise()): only points with
-/// at least NoiseOptions::min_terms terms (and a finite error bar) are used.
+/// at least NoiseOptions::min_terms terms and an error bar of at most
+/// NoiseOptions::max_rel_error are used (the "usable" points).
 /// The local slope of the log-log curve over the interval between
 /// neighbouring points i, i+1 is
-/// `s_i = ln(sigma_{i+1}/sigma_i) / ln(tau_{i+1}/tau_i)`; an interval
-/// matches slope S when |s_i - S| <= NoiseOptions::slope_tolerance. Let i_min
+/// `s_i = ln(sigma_{i+1}/sigma_i) / ln(tau_{i+1}/tau_i)`, with the 1-sigma
+/// error `e_i = hypot(rel_error_i, rel_error_{i+1}) / ln(tau_{i+1}/tau_i)`;
+/// an interval matches slope S when
+/// |s_i - S| <= max(NoiseOptions::slope_tolerance, e_i) (the tolerance where
+/// the curve is precise, one sigma of the slope at long tau). Let i_min
 /// be the point of the smallest deviation. The -1/2 region is the first run
 /// of consecutive matching intervals (slope -1/2) among the intervals before
 /// i_min; the +1/2 region is the last run of consecutive matching intervals
@@ -193,6 +197,11 @@ struct NoiseModel {
 /// How estimate_noise() reads the figures.
 struct NoiseOptions {
   std::size_t min_terms = 4;      ///< points with fewer terms are not used (>= 1)
+  /// Points with a larger AllanPoint::rel_error are not used (> 0). The
+  /// default 0.3 keeps tau up to about T / 6.6 for a record of T seconds:
+  /// beyond, the estimate has so few degrees of freedom that one hump of a
+  /// random walk makes the curve dip by half and fake a minimum.
+  double max_rel_error = 0.3;
   double slope_tolerance = 0.1;   ///< |local slope - region slope| accepted (0 .. 0.5)
 };
 
@@ -204,12 +213,13 @@ struct NoiseOptions {
 /// @return the model, or an error: ErrorCode::degenerate when the record is
 ///         too short for any figure ("... a noise figure needs at least X s
 ///         (M samples at R Hz)"), ErrorCode::invalid_argument for a
-///         non-overlapping curve, a curve with fewer than 3 points or bad options.
+///         non-overlapping curve or bad options; ErrorCode::degenerate for a
+///         curve with fewer than 3 usable points (a constant channel).
 Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string& unit,
                                   const NoiseOptions& options = {});
 
-/// Fewest samples estimate_noise() accepts: an octave curve then has 7 points
-/// with at least 4 terms (m = 1 .. 64).
+/// Fewest samples estimate_noise() accepts: an octave curve then has 6 usable
+/// points with the default options (m = 1 .. 32).
 inline constexpr std::size_t kNoiseMinSamples = 256;
 
 /// The unit of a gyroscope recording, for the conversion to rad/s.
