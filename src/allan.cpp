@@ -4,9 +4,13 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "imucal/types.hpp"
@@ -43,7 +47,7 @@ std::vector<std::size_t> cluster_sizes(AllanTaus taus, std::size_t max_m) {
   return ms;
 }
 
-// Sum over k = 0, step, 2 step, ... < count of (X[k+2m] - 2 X[k+m] + X[k])^2.
+// Sum over k = 0, step, 2 step, ... (count terms) of (X[k+2m] - 2 X[k+m] + X[k])^2.
 double second_difference_sum(const double* x, std::size_t m, std::size_t count,
                              std::size_t step) {
   if (step == 1) {
@@ -59,6 +63,126 @@ double second_difference_sum(const double* x, std::size_t m, std::size_t count,
     s[j & 3] += d * d;
   }
   return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define IMUCAL_ALLAN_AVX2 1
+// The step-1 sum with AVX2 and FMA (4 accumulators of 4 lanes; chosen at run
+// time when the processor has them). Same terms, another summation order:
+// the results agree with the portable path to rounding (about 1e-15 relative).
+__attribute__((target("avx2,fma"))) double second_difference_sum_avx2(const double* x,
+                                                                       std::size_t m,
+                                                                       std::size_t count) {
+  const __m256d two = _mm256_set1_pd(2.0);
+  __m256d a0 = _mm256_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
+  const double* p1 = x + m;
+  const double* p2 = x + 2 * m;
+  std::size_t k = 0;
+  for (; k + 16 <= count; k += 16) {
+#define IMUCAL_TERM(acc, off)                                                              \
+  {                                                                                        \
+    const __m256d d = _mm256_fnmadd_pd(two, _mm256_loadu_pd(p1 + k + off),                 \
+                                       _mm256_add_pd(_mm256_loadu_pd(p2 + k + off),        \
+                                                     _mm256_loadu_pd(x + k + off)));       \
+    acc = _mm256_fmadd_pd(d, d, acc);                                                      \
+  }
+    IMUCAL_TERM(a0, 0)
+    IMUCAL_TERM(a1, 4)
+    IMUCAL_TERM(a2, 8)
+    IMUCAL_TERM(a3, 12)
+  }
+  for (; k + 4 <= count; k += 4) IMUCAL_TERM(a0, 0)
+#undef IMUCAL_TERM
+  const __m256d t = _mm256_add_pd(_mm256_add_pd(a0, a1), _mm256_add_pd(a2, a3));
+  alignas(32) double lanes[4];
+  _mm256_store_pd(lanes, t);
+  double s = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  for (; k < count; ++k) {
+    const double d = (x[k + 2 * m] + x[k]) - 2.0 * x[k + m];
+    s += d * d;
+  }
+  return s;
+}
+
+bool have_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+#endif
+
+// Overlapping sums of every cluster size at once, sweeping k in blocks so that
+// the stretches of X each cluster size reads (at k, k+m, k+2m) are read while
+// in cache: the octave sizes share them (2m of one is m of the next).
+// sums[j] = sum_{k=0}^{n-2m_j} (X[k+2m_j] - 2 X[k+m_j] + X[k])^2, X of n+1 values.
+void overlapping_sums(const double* x, std::size_t n, const std::vector<std::size_t>& ms,
+                      std::vector<double>& sums) {
+  constexpr std::size_t kBlock = 8192;
+  sums.assign(ms.size(), 0.0);
+#ifdef IMUCAL_ALLAN_AVX2
+  const bool avx2 = have_avx2();
+#endif
+  for (std::size_t k0 = 0; k0 <= n; k0 += kBlock) {
+    for (std::size_t j = 0; j < ms.size(); ++j) {
+      const std::size_t m = ms[j];
+      const std::size_t end = n - 2 * m + 1;  // terms of this size: k < end
+      if (k0 >= end) continue;
+      const std::size_t len = std::min(kBlock, end - k0);
+#ifdef IMUCAL_ALLAN_AVX2
+      if (avx2) {
+        sums[j] += second_difference_sum_avx2(x + k0, m, len);
+        continue;
+      }
+#endif
+      sums[j] += second_difference_sum(x + k0, m, len, 1);
+    }
+  }
+}
+
+// X[0] = 0, X[i+1] = X[i] + (y_i - mean) for i < n; false when X is not
+// finite (a value of y is not). Blocks of 4 x 256 values
+// are summed as 4 independent chains from 0 (small, precise partial sums),
+// joined, and added to the running total kept as a double-double, so that
+// rounding errors do not accumulate over millions of samples (each X is
+// rounded once, to eps |X|).
+bool phase(const double* y, std::size_t stride, std::size_t n, double mean, double* x) {
+  constexpr std::size_t kSub = 256, kBlk = 4 * kSub;
+  double hi = 0.0, lo = 0.0;  // running total X at the block start
+  x[0] = 0.0;
+  double loc[kBlk];
+  for (std::size_t b = 0; b < n; b += kBlk) {
+    const std::size_t len = std::min(kBlk, n - b);
+    const double* yb = y + b * stride;
+    if (len == kBlk) {
+      double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+      for (std::size_t i = 0; i < kSub; ++i) {
+        s0 += yb[i * stride] - mean;
+        s1 += yb[(i + kSub) * stride] - mean;
+        s2 += yb[(i + 2 * kSub) * stride] - mean;
+        s3 += yb[(i + 3 * kSub) * stride] - mean;
+        loc[i] = s0;
+        loc[i + kSub] = s1;
+        loc[i + 2 * kSub] = s2;
+        loc[i + 3 * kSub] = s3;
+      }
+      const double b1 = s0, b2 = b1 + s1, b3 = b2 + s2;
+      for (std::size_t i = 0; i < kSub; ++i) {
+        loc[i + kSub] += b1;
+        loc[i + 2 * kSub] += b2;
+        loc[i + 3 * kSub] += b3;
+      }
+    } else {
+      double s = 0;
+      for (std::size_t i = 0; i < len; ++i) loc[i] = (s += yb[i * stride] - mean);
+    }
+    for (std::size_t i = 0; i < len; ++i) x[b + i + 1] = hi + (lo + loc[i]);
+    // hi + lo += block total (two-sum)
+    const double t = loc[len - 1];
+    const double sum = hi + t;
+    const double bp = sum - hi;
+    lo += (hi - (sum - bp)) + (t - bp);
+    hi = sum;
+  }
+  return std::isfinite(hi) && std::isfinite(lo);
 }
 
 Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::size_t n,
@@ -88,32 +212,36 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
   out.tau0_s = tau0_s;
   out.samples = n;
   out.overlapping = overlapping;
-  std::vector<double> x(n + 1);  // the phase in samples, mean removed; reused per channel
+  // the phase in samples, offset removed; reused per channel (not zeroed: every value is written)
+  std::unique_ptr<double[]> x(new double[n + 1]);
+  std::vector<double> sums;
   for (const AllanChannel& ch : channels) {
-    // The mean first (long double), checking every value.
-    long double mean = 0.0L;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = ch.data[i * ch.stride];
-      if (!std::isfinite(v))
-        return make_error(ErrorCode::invalid_argument,
-                          std::string(what) + ": channel '" + ch.name + "', sample " +
-                              std::to_string(i) + ": value is not finite");
-      mean += v;
+    // The offset taken off: the mean of the first samples (up to 1024). It
+    // only keeps the phase small (an error of it is a constant in y, which
+    // second differences cancel); one pass less than the whole mean.
+    const std::size_t head = std::min<std::size_t>(n, 1024);
+    double acc[4] = {0.0, 0.0, 0.0, 0.0};
+    for (std::size_t i = 0; i < head; ++i) acc[i & 3] += ch.data[i * ch.stride];
+    const double mean = ((acc[0] + acc[1]) + (acc[2] + acc[3])) / static_cast<double>(head);
+    if (!phase(ch.data, ch.stride, n, std::isfinite(mean) ? mean : 0.0, x.get())) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(ch.data[i * ch.stride]))
+          return make_error(ErrorCode::invalid_argument,
+                            std::string(what) + ": channel '" + ch.name + "', sample " +
+                                std::to_string(i) + ": value is not finite");
+      return make_error(ErrorCode::invalid_argument,
+                        std::string(what) + ": channel '" + ch.name +
+                            "': the values are too large (their sum overflows)");
     }
-    mean /= static_cast<long double>(n);
-    long double acc = 0.0L;
-    x[0] = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      acc += static_cast<long double>(ch.data[i * ch.stride]) - mean;
-      x[i + 1] = static_cast<double>(acc);
-    }
+    if (overlapping) overlapping_sums(x.get(), n, ms, sums);
     std::vector<AllanPoint> curve;
     curve.reserve(ms.size());
-    for (std::size_t m : ms) {
+    for (std::size_t j = 0; j < ms.size(); ++j) {
+      const std::size_t m = ms[j];
       // overlapping: k = 0 .. n-2m (n-2m+1 terms); non-overlapping: k = 0, m, .. (M-1 terms)
       const std::size_t terms = overlapping ? n - 2 * m + 1 : n / m - 1;
       if (terms == 0) continue;
-      const double sum = second_difference_sum(x.data(), m, terms, overlapping ? 1 : m);
+      const double sum = overlapping ? sums[j] : second_difference_sum(x.get(), m, terms, m);
       const double md = static_cast<double>(m);
       AllanPoint p;
       p.m = m;
