@@ -7,6 +7,7 @@ Command add_session_command(CLI::App& app);
 Command add_monitor_command(CLI::App& app);
 Command add_placement_command(CLI::App& app);
 Command add_apply_command(CLI::App& app);
+Command add_noise_command(CLI::App& app);
 
 std::vector<Command> add_extra_commands(CLI::App& app) {
   std::vector<Command> out;
@@ -14,6 +15,7 @@ std::vector<Command> add_extra_commands(CLI::App& app) {
   out.push_back(add_monitor_command(app));
   out.push_back(add_placement_command(app));
   out.push_back(add_apply_command(app));
+  out.push_back(add_noise_command(app));
   return out;
 }
 
