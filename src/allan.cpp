@@ -10,7 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <cstdlib>
 #include <memory>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 #include <sstream>
 
 #include "imucal/types.hpp"
@@ -138,6 +142,33 @@ void overlapping_sums(const double* x, std::size_t n, const std::vector<std::siz
   }
 }
 
+// The phase buffer. A large one is aligned to 2 MiB and, on Linux, asks for
+// transparent huge pages: first touching tens of MB of 4 KiB pages costs as
+// much as the whole computation on a virtual machine.
+class PhaseBuffer {
+ public:
+  explicit PhaseBuffer(std::size_t n) {
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    const std::size_t bytes = n * sizeof(double);
+    if (bytes >= kHuge) {
+      const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+      p_ = static_cast<double*>(std::aligned_alloc(kHuge, rounded));
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+      if (p_) ::madvise(p_, rounded, MADV_HUGEPAGE);
+#endif
+    } else {
+      p_ = static_cast<double*>(std::malloc(bytes));
+    }
+  }
+  ~PhaseBuffer() { std::free(p_); }
+  PhaseBuffer(const PhaseBuffer&) = delete;
+  PhaseBuffer& operator=(const PhaseBuffer&) = delete;
+  double* get() const { return p_; }
+
+ private:
+  double* p_ = nullptr;
+};
+
 // X[0] = 0, X[i+1] = X[i] + (y_i - mean) for i < n; false when X is not
 // finite (a value of y is not). Blocks of 4 x 256 values
 // are summed as 4 independent chains from 0 (small, precise partial sums),
@@ -213,7 +244,10 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
   out.samples = n;
   out.overlapping = overlapping;
   // the phase in samples, offset removed; reused per channel (not zeroed: every value is written)
-  std::unique_ptr<double[]> x(new double[n + 1]);
+  PhaseBuffer x(n + 1);
+  if (!x.get())
+    return make_error(ErrorCode::invalid_argument,
+                      std::string(what) + ": no memory for " + std::to_string(n + 1) + " values");
   std::vector<double> sums;
   for (const AllanChannel& ch : channels) {
     // The offset taken off: the mean of the first samples (up to 1024). It
