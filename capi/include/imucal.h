@@ -1322,6 +1322,131 @@ IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
     imucal_stream_applier* applier);
 
 
+/* ======================================================================================== */
+/* Allan deviation and noise model (imucal/allan.hpp). Added with issue 15.                */
+/* ======================================================================================== */
+
+/** Cluster sizes of an Allan deviation. */
+typedef enum imucal_allan_taus {
+  IMUCAL_ALLAN_OCTAVE = 0,  /**< m = 1, 2, 4, ... (the default) */
+  IMUCAL_ALLAN_ALL = 1,     /**< every m (O(N^2): short records only) */
+  IMUCAL_ALLAN_DECADE = 2   /**< m = 1, 10, 100, ... */
+} imucal_allan_taus;
+
+/** Number of points imucal_allan_deviation() writes for these arguments.
+ *  @param n samples (>= 3 overlapping, >= 2 non-overlapping)
+ *  @param taus the cluster sizes @param overlapping nonzero: overlapping estimate
+ *  @param count receives the number of points
+ *  @return IMUCAL_OK, IMUCAL_ERR_NULL_POINTER, IMUCAL_ERR_INVALID_ARGUMENT (too few samples),
+ *          IMUCAL_ERR_OUT_OF_RANGE (unknown taus) */
+IMUCAL_C_API imucal_status imucal_allan_point_count(size_t n, imucal_allan_taus taus,
+                                                    int overlapping, size_t* count);
+
+/** Allan deviation of one channel of equally spaced rate samples data[i * stride],
+ *  i = 0 .. n-1: overlapping (nonzero `overlapping`) or non-overlapping (NBS Monograph 140).
+ *  Point j: tau_s[j] = m tau0_s, adev[j] in the unit of the data, rel_error[j] =
+ *  1/sqrt(2 (n/m - 1)) (its relative 1-sigma error), terms[j] the number of squared
+ *  differences averaged.
+ *  @param data first sample @param stride distance between samples in doubles, >= 1
+ *  @param n samples @param tau0_s sample spacing, seconds, > 0 @param taus cluster sizes
+ *  @param overlapping nonzero for the overlapping estimate
+ *  @param tau_s receives the taus @param adev receives the deviations
+ *  @param rel_error receives the error bars (may be NULL) @param terms receives the term counts
+ *         (may be NULL) @param capacity length of each output array
+ *  @param count receives the number of points written
+ *  @return IMUCAL_OK; IMUCAL_ERR_NULL_POINTER; IMUCAL_ERR_INVALID_ARGUMENT (too few samples,
+ *          bad tau0_s or stride, a non-finite sample: its index); IMUCAL_ERR_OUT_OF_RANGE
+ *          (unknown taus, or capacity below the point count, which the message gives) */
+IMUCAL_C_API imucal_status imucal_allan_deviation(const double* data, size_t stride, size_t n,
+                                                  double tau0_s, imucal_allan_taus taus,
+                                                  int overlapping, double* tau_s, double* adev,
+                                                  double* rel_error, uint64_t* terms,
+                                                  size_t capacity, size_t* count);
+
+/** Whether a noise figure was read. */
+typedef enum imucal_noise_status {
+  IMUCAL_NOISE_OK = 0,          /**< value holds the figure */
+  IMUCAL_NOISE_NOT_REACHED = 1  /**< the slope region is not in the data: value is 0, not a figure */
+} imucal_noise_status;
+
+/** One noise figure (see NoiseFigure in imucal/allan.hpp). Embedded in imucal_noise_axis:
+ *  this struct never grows. */
+typedef struct imucal_noise_figure {
+  imucal_noise_status status; /**< ok or not reached */
+  double value;               /**< the figure when ok; 0 (no figure) when not reached */
+  double rel_error;           /**< relative 1-sigma error when ok */
+  double tau_s;               /**< tau read at: 1 s (N), the minimum's (B), 3 s (K) */
+  double region_begin_s;      /**< shortest tau of the region used (0 when not reached) */
+  double region_end_s;        /**< longest tau of the region used (0 when not reached) */
+  double needed_duration_s;   /**< when not reached: record longer than this, seconds (0: a
+                                   longer record would not help) */
+} imucal_noise_figure;
+
+/** The noise figures of one axis, in the unit u of its data. */
+typedef struct imucal_noise_axis {
+  size_t struct_size;                   /**< sizeof(imucal_noise_axis), set by the caller */
+  imucal_noise_figure white_noise;      /**< N, u/sqrt(Hz), the -1/2 line at tau = 1 s */
+  imucal_noise_figure bias_instability; /**< B, u, minimum / 0.664 */
+  imucal_noise_figure rate_random_walk; /**< K, u/s/sqrt(Hz), the +1/2 line at tau = 3 s */
+  double rate_random_walk_bound;        /**< upper bound of K from the longest usable tau */
+} imucal_noise_axis;
+
+/** The noise model of one channel (octave overlapping Allan deviation, default options of
+ *  estimate_noise()). @param data first sample @param stride distance between samples in
+ *  doubles, >= 1 @param n samples (>= 256) @param tau0_s sample spacing, seconds
+ *  @param out struct_size set by the caller; receives the figures
+ *  @return IMUCAL_OK; IMUCAL_ERR_NULL_POINTER; IMUCAL_ERR_STRUCT_SIZE;
+ *          IMUCAL_ERR_INVALID_ARGUMENT (bad arguments, non-finite sample);
+ *          IMUCAL_ERR_DEGENERATE (too short: the message says how long it must be, or constant) */
+IMUCAL_C_API imucal_status imucal_noise_estimate(const double* data, size_t stride, size_t n,
+                                                 double tau0_s, imucal_noise_axis* out);
+
+/** Unit of gyroscope data. */
+typedef enum imucal_gyro_unit {
+  IMUCAL_GYRO_RAD_PER_S = 0,  /**< rad/s */
+  IMUCAL_GYRO_DEG_PER_S = 1,  /**< deg/s */
+  IMUCAL_GYRO_COUNTS = 2      /**< counts; gyro_counts_per_rad_s gives the scale */
+} imucal_gyro_unit;
+
+/** Unit of accelerometer data. */
+typedef enum imucal_accel_unit {
+  IMUCAL_ACCEL_MPS2 = 0,   /**< m/s^2 */
+  IMUCAL_ACCEL_G = 1,      /**< standard gravity */
+  IMUCAL_ACCEL_COUNTS = 2  /**< counts; accel_counts_per_mps2 gives the scale */
+} imucal_accel_unit;
+
+/** Options of imucal_kalibr_imu_yaml(). Initialise with imucal_kalibr_options_init(). */
+typedef struct imucal_kalibr_options {
+  size_t struct_size;                 /**< sizeof(imucal_kalibr_options) */
+  imucal_gyro_unit gyro_unit;         /**< unit of the gyro data (rad/s) */
+  double gyro_counts_per_rad_s;       /**< scale of counts (0) */
+  imucal_accel_unit accel_unit;       /**< unit of the accel data (m/s^2) */
+  double accel_counts_per_mps2;       /**< scale of counts (0) */
+  int random_walk_upper_bound;        /**< nonzero: write the upper bound of a random walk
+                                           that was not reached, marked; 0: refuse (0) */
+} imucal_kalibr_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL: nothing) */
+IMUCAL_C_API void imucal_kalibr_options_init(imucal_kalibr_options* options);
+
+/** The text of a Kalibr imu.yaml (SI units, the largest axis, rostopic /imu0) from n
+ *  equally spaced gyro and accel samples (x, y, z records, 3 doubles each).
+ *  @param gyro 3 n gyro values @param accel 3 n accel values @param n samples
+ *  @param tau0_s sample spacing, seconds @param options NULL for the defaults
+ *  @param out receives the NUL-terminated text (may be NULL with capacity 0 to ask the length)
+ *  @param capacity bytes of out @param length receives strlen of the text
+ *  @return IMUCAL_OK; IMUCAL_ERR_NULL_POINTER; IMUCAL_ERR_STRUCT_SIZE;
+ *          IMUCAL_ERR_INVALID_ARGUMENT; IMUCAL_ERR_DEGENERATE (too short, or a random walk
+ *          not reached, named); IMUCAL_ERR_OUT_OF_RANGE (capacity <= length: length is still
+ *          written so that the caller can retry) */
+IMUCAL_C_API imucal_status imucal_kalibr_imu_yaml(const double* gyro, const double* accel,
+                                                  size_t n, double tau0_s,
+                                                  const imucal_kalibr_options* options,
+                                                  char* out, size_t capacity, size_t* length);
+
+/* ==================== end of Allan deviation and noise model (issue 15) ================== */
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -852,6 +852,101 @@ int main(int argc, char** argv) {
     imucal_stream_applier_destroy(sa);
   }
 
+  /* ---- Allan deviation and noise model (issue 15) ---- */
+  {
+    double nbs[9] = {892, 809, 823, 798, 671, 644, 883, 903, 677}, taus[16], adevs[16], rels[16];
+    double *ng = (double*)malloc(sizeof(double) * 3 * 1000), *na = (double*)malloc(sizeof(double) * 3 * 1000);
+    uint64_t terms[16];
+    size_t cnt_pts = 0, len = 0, ii;
+    char yaml[2048];
+    imucal_noise_axis ax;
+    BIG(imucal_noise_axis) bigax;
+    imucal_kalibr_options ko;
+    BIG(imucal_kalibr_options) bigko;
+    unsigned int lcg = 1u;
+    for (ii = 0; ii < 3000; ++ii) {
+      lcg = lcg * 1103515245u + 12345u;
+      ng[ii] = (double)(lcg >> 8) / 16777216.0 - 0.5;
+      lcg = lcg * 1103515245u + 12345u;
+      na[ii] = (double)(lcg >> 8) / 16777216.0 - 0.5;
+    }
+    EXPECT_NULL_ARG(imucal_allan_point_count(9, IMUCAL_ALLAN_ALL, 1, NULL), "imucal_allan_point_count", "count");
+    EXPECT_ERR(imucal_allan_point_count(2, IMUCAL_ALLAN_OCTAVE, 1, &cnt_pts), IMUCAL_ERR_INVALID_ARGUMENT, "needs at least 3");
+    EXPECT_ERR(imucal_allan_point_count(9, (imucal_allan_taus)7, 1, &cnt_pts), IMUCAL_ERR_OUT_OF_RANGE, "taus 7");
+    EXPECT_OK(imucal_allan_point_count(9, IMUCAL_ALLAN_ALL, 0, &cnt_pts));
+    CHECK(cnt_pts == 4);
+    EXPECT_NULL_ARG(imucal_allan_deviation(NULL, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts), "imucal_allan_deviation", "data");
+    EXPECT_NULL_ARG(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, NULL, adevs, rels, terms, 16, &cnt_pts), "imucal_allan_deviation", "tau_s");
+    EXPECT_NULL_ARG(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, NULL, rels, terms, 16, &cnt_pts), "imucal_allan_deviation", "adev");
+    EXPECT_NULL_ARG(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, NULL), "imucal_allan_deviation", "count");
+    EXPECT_ERR(imucal_allan_deviation(nbs, 1, 0, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    EXPECT_ERR(imucal_allan_deviation(nbs, 0, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts), IMUCAL_ERR_INVALID_ARGUMENT, "stride is 0");
+    EXPECT_ERR(imucal_allan_deviation(nbs, 1, 9, nan, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts), IMUCAL_ERR_INVALID_ARGUMENT, "sample spacing");
+    EXPECT_ERR(imucal_allan_deviation(nbs, 1, 9, 1.0, (imucal_allan_taus)-1, 0, taus, adevs, rels, terms, 16, &cnt_pts), IMUCAL_ERR_OUT_OF_RANGE, "taus -1");
+    EXPECT_ERR(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 2, &cnt_pts), IMUCAL_ERR_OUT_OF_RANGE, "capacity 2");
+    nbs[4] = nan;
+    EXPECT_ERR(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts), IMUCAL_ERR_INVALID_ARGUMENT, "sample 4");
+    nbs[4] = 671;
+    EXPECT_OK(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 0, taus, adevs, rels, terms, 16, &cnt_pts));
+    CHECK(cnt_pts == 4 && fabs(adevs[0] - 91.22945) < 5e-5 && fabs(adevs[1] - 115.8082) < 5e-4 && terms[1] == 3);
+    EXPECT_OK(imucal_allan_deviation(nbs, 1, 9, 1.0, IMUCAL_ALLAN_ALL, 1, taus, adevs, NULL, NULL, 16, &cnt_pts));
+    CHECK(cnt_pts == 4 && fabs(adevs[1] - 85.95287) < 5e-5 && taus[1] == 2.0);
+
+    ax.struct_size = sizeof ax;
+    EXPECT_NULL_ARG(imucal_noise_estimate(NULL, 3, 1000, 0.01, &ax), "imucal_noise_estimate", "data");
+    EXPECT_NULL_ARG(imucal_noise_estimate(ng, 3, 1000, 0.01, NULL), "imucal_noise_estimate", "out");
+    ax.struct_size = 8;
+    EXPECT_ERR(imucal_noise_estimate(ng, 3, 1000, 0.01, &ax), IMUCAL_ERR_STRUCT_SIZE, "out->struct_size is 8");
+    ax.struct_size = sizeof ax;
+    EXPECT_ERR(imucal_noise_estimate(ng, 0, 1000, 0.01, &ax), IMUCAL_ERR_INVALID_ARGUMENT, "stride is 0");
+    EXPECT_ERR(imucal_noise_estimate(ng, 3, 0, 0.01, &ax), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    EXPECT_ERR(imucal_noise_estimate(ng, 3, 100, 0.01, &ax), IMUCAL_ERR_DEGENERATE, "at least 2.56 s");
+    EXPECT_OK(imucal_noise_estimate(ng, 3, 1000, 0.01, &ax));
+    /* uniform white noise of variance 1/12 per sample: N = sqrt(tau0 / 12) */
+    CHECK(ax.white_noise.status == IMUCAL_NOISE_OK && fabs(ax.white_noise.value / sqrt(0.01 / 12.0) - 1) < 0.1);
+    CHECK(ax.rate_random_walk.status == IMUCAL_NOISE_NOT_REACHED && ax.rate_random_walk.value == 0 &&
+          ax.rate_random_walk.needed_duration_s == 20.0);
+    memset(&bigax, 0x5a, sizeof bigax);
+    bigax.s.struct_size = sizeof bigax;
+    EXPECT_OK(imucal_noise_estimate(ng, 3, 1000, 0.01, &bigax.s));
+    CHECK(bigax.tail[0] == 0 && bigax.tail[23] == 0);
+
+    imucal_kalibr_options_init(NULL);
+    imucal_kalibr_options_init(&ko);
+    CHECK(ko.struct_size == sizeof ko && ko.gyro_unit == IMUCAL_GYRO_RAD_PER_S);
+    EXPECT_NULL_ARG(imucal_kalibr_imu_yaml(NULL, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), "imucal_kalibr_imu_yaml", "gyro");
+    EXPECT_NULL_ARG(imucal_kalibr_imu_yaml(ng, NULL, 1000, 0.01, &ko, yaml, sizeof yaml, &len), "imucal_kalibr_imu_yaml", "accel");
+    EXPECT_NULL_ARG(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, NULL), "imucal_kalibr_imu_yaml", "length");
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, NULL, 10, &len), IMUCAL_ERR_NULL_POINTER, "out is NULL");
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 0, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_INVALID_ARGUMENT, "n is 0");
+    /* white noise only: the random walk is not reached and is refused, never 0 */
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_DEGENERATE, "rate random walk not reached");
+    ko.random_walk_upper_bound = 1;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, NULL, 0, &len), IMUCAL_ERR_OUT_OF_RANGE, "too small");
+    CHECK(len > 100);
+    EXPECT_OK(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len));
+    CHECK(strstr(yaml, "gyroscope_random_walk: ") != NULL && strstr(yaml, "UPPER BOUND") != NULL && strlen(yaml) == len);
+    ko.gyro_unit = IMUCAL_GYRO_COUNTS;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_INVALID_ARGUMENT, "counts per rad/s");
+    ko.gyro_unit = (imucal_gyro_unit)9;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_OUT_OF_RANGE, "gyro_unit 9");
+    ko.gyro_unit = IMUCAL_GYRO_DEG_PER_S;
+    ko.accel_unit = (imucal_accel_unit)9;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_OUT_OF_RANGE, "accel_unit 9");
+    ko.accel_unit = IMUCAL_ACCEL_G;
+    ko.struct_size = 4;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &ko, yaml, sizeof yaml, &len), IMUCAL_ERR_STRUCT_SIZE, "options->struct_size is 4");
+    memset(&bigko, 0, sizeof bigko);
+    imucal_kalibr_options_init(&bigko.s);
+    bigko.s.struct_size = sizeof bigko;
+    bigko.s.random_walk_upper_bound = 1;
+    EXPECT_OK(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &bigko.s, yaml, sizeof yaml, &len));
+    bigko.tail[3] = 1;
+    EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &bigko.s, yaml, sizeof yaml, &len), IMUCAL_ERR_STRUCT_SIZE, "not zero");
+    free(ng);
+    free(na);
+  }
+
   imucal_calibration_destroy(cal);
   imucal_still_detection_destroy(det);
   imucal_six_position_destroy(six);
