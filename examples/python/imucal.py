@@ -1324,3 +1324,100 @@ class StreamApplier(_Handle):
 
     def reset_non_finite_counts(self):
         _check(_lib.imucal_stream_applier_reset_non_finite_counts(self._h))
+
+
+# --------------------------------------------------------------------------- Allan deviation
+# (imucal.h section "Allan deviation and noise model"; added with issue 15)
+
+ALLAN_OCTAVE, ALLAN_ALL, ALLAN_DECADE = 0, 1, 2
+GYRO_RAD_PER_S, GYRO_DEG_PER_S, GYRO_COUNTS = 0, 1, 2
+ACCEL_MPS2, ACCEL_G, ACCEL_COUNTS = 0, 1, 2
+_TAUS = {"octave": ALLAN_OCTAVE, "all": ALLAN_ALL, "decade": ALLAN_DECADE}
+
+
+class _NoiseFigure(ctypes.Structure):
+    _fields_ = [("status", _int), ("value", _d), ("rel_error", _d), ("tau_s", _d),
+                ("region_begin_s", _d), ("region_end_s", _d), ("needed_duration_s", _d)]
+
+    def to_dict(self):
+        """The figure: value None (never 0) when the slope region was not reached."""
+        ok = self.status == 0
+        return {"reached": ok, "value": self.value if ok else None, "rel_error": self.rel_error,
+                "tau_s": self.tau_s, "region_s": (self.region_begin_s, self.region_end_s),
+                "needed_duration_s": self.needed_duration_s}
+
+
+_NoiseAxis = _S("_NoiseAxis", [("white_noise", _NoiseFigure), ("bias_instability", _NoiseFigure),
+                               ("rate_random_walk", _NoiseFigure), ("rate_random_walk_bound", _d)])
+_KalibrOptions = _S("_KalibrOptions", [("gyro_unit", _int), ("gyro_counts_per_rad_s", _d),
+                                       ("accel_unit", _int), ("accel_counts_per_mps2", _d),
+                                       ("random_walk_upper_bound", _int)])
+
+_fn("imucal_allan_point_count", [_sz, _int, _int, ctypes.POINTER(_sz)])
+_fn("imucal_allan_deviation", [_pd, _sz, _sz, _d, _int, _int, _pd, _pd, _pd,
+                               ctypes.POINTER(ctypes.c_uint64), _sz, ctypes.POINTER(_sz)])
+_fn("imucal_noise_estimate", [_pd, _sz, _sz, _d, ctypes.POINTER(_NoiseAxis)])
+_fn("imucal_kalibr_options_init", [ctypes.POINTER(_KalibrOptions)], None)
+_fn("imucal_kalibr_imu_yaml", [_pd, _pd, _sz, _d, ctypes.POINTER(_KalibrOptions), ctypes.c_char_p,
+                               _sz, ctypes.POINTER(_sz)])
+
+
+def _rate_samples(name, data):
+    return _samples(name, data, cols=None)
+
+
+def allan_deviation(data, tau0_s, taus="octave", overlapping=True):
+    """Allan deviation of 1-D rate samples spaced tau0_s seconds: overlapping (default) or
+    non-overlapping (NBS Monograph 140). taus: "octave", "all" or "decade". Returns a dict of
+    arrays tau_s, adev (unit of the data), rel_error (1/sqrt(2 (N/m - 1))) and terms."""
+    y = _rate_samples("data", data)
+    if taus not in _TAUS:
+        raise ValueError("taus must be one of %s, not %r" % (sorted(_TAUS), taus))
+    cnt = _sz()
+    _check(_lib.imucal_allan_point_count(y.shape[0], _TAUS[taus], int(bool(overlapping)),
+                                         ctypes.byref(cnt)))
+    k = max(cnt.value, 1)
+    tau, adev, rel = np.zeros(k), np.zeros(k), np.zeros(k)
+    terms = np.zeros(k, dtype=np.uint64)
+    _check(_lib.imucal_allan_deviation(
+        _ptr(y), 1, y.shape[0], float(tau0_s), _TAUS[taus], int(bool(overlapping)), _ptr(tau),
+        _ptr(adev), _ptr(rel), terms.ctypes.data_as(ctypes.POINTER(ctypes.c_uint64)), k,
+        ctypes.byref(cnt)))
+    n = cnt.value
+    return {"tau_s": tau[:n], "adev": adev[:n], "rel_error": rel[:n], "terms": terms[:n]}
+
+
+def noise_model(data, tau0_s):
+    """Noise figures of 1-D rate samples (unit u): white_noise N (u/sqrt(Hz)),
+    bias_instability B (u), rate_random_walk K (u/s/sqrt(Hz)), each a dict whose value is
+    None when the curve does not reach its slope region; and rate_random_walk_bound."""
+    y = _rate_samples("data", data)
+    out = _NoiseAxis()
+    _check(_lib.imucal_noise_estimate(_ptr(y), 1, y.shape[0], float(tau0_s), ctypes.byref(out)))
+    return {"white_noise": out.white_noise.to_dict(),
+            "bias_instability": out.bias_instability.to_dict(),
+            "rate_random_walk": out.rate_random_walk.to_dict(),
+            "rate_random_walk_bound": out.rate_random_walk_bound}
+
+
+def kalibr_imu_yaml(gyro, accel, tau0_s, gyro_unit=GYRO_RAD_PER_S, gyro_counts_per_rad_s=0.0,
+                    accel_unit=ACCEL_MPS2, accel_counts_per_mps2=0.0,
+                    random_walk_upper_bound=False):
+    """The text of a Kalibr imu.yaml (SI units, largest axis) from gyro and accel samples of
+    shape (n, 3) in the given units. A random walk that is not reached raises ImucalError
+    unless random_walk_upper_bound writes its (marked) upper bound."""
+    g = _samples("gyro", gyro)
+    a = _samples("accel", accel)
+    if g.shape != a.shape:
+        raise ValueError("gyro and accel must have the same shape, not %s and %s"
+                         % (g.shape, a.shape))
+    o = _KalibrOptions()
+    _lib.imucal_kalibr_options_init(ctypes.byref(o))
+    o.gyro_unit, o.gyro_counts_per_rad_s = int(gyro_unit), float(gyro_counts_per_rad_s)
+    o.accel_unit, o.accel_counts_per_mps2 = int(accel_unit), float(accel_counts_per_mps2)
+    o.random_walk_upper_bound = int(bool(random_walk_upper_bound))
+    length = _sz()
+    buf = ctypes.create_string_buffer(4096)
+    _check(_lib.imucal_kalibr_imu_yaml(_ptr(g), _ptr(a), g.shape[0], float(tau0_s),
+                                       ctypes.byref(o), buf, len(buf), ctypes.byref(length)))
+    return buf.value.decode("utf-8")

@@ -702,5 +702,55 @@ class ArrayInputOutputTest(unittest.TestCase):
             self.cal.apply_soa(np.zeros(3, complex), np.zeros(3), np.zeros(3))
 
 
+class AllanTest(unittest.TestCase):
+    """imucal.allan_deviation / noise_model / kalibr_imu_yaml (issue 15)."""
+
+    NBS9 = [892, 809, 823, 798, 671, 644, 883, 903, 677]
+
+    def test_nbs14_nine_points(self):
+        a = imucal.allan_deviation(self.NBS9, 1.0, taus="all", overlapping=False)
+        self.assertEqual("%.7g" % a["adev"][0], "91.22945")
+        self.assertEqual("%.7g" % a["adev"][1], "115.8082")
+        self.assertEqual(list(a["terms"][:2]), [8, 3])
+        o = imucal.allan_deviation(self.NBS9, 1.0, taus="all")
+        self.assertEqual("%.7g" % o["adev"][1], "85.95287")
+        np.testing.assert_array_equal(o["tau_s"], [1.0, 2.0, 3.0, 4.0])
+
+    def test_white_noise_and_random_walk(self):
+        rng = np.random.default_rng(3)
+        tau0, n, N, K = 0.01, 360000, 2e-3, 4e-4
+        y = N / np.sqrt(tau0) * rng.standard_normal(n) + np.cumsum(K * np.sqrt(tau0) * rng.standard_normal(n))
+        m = imucal.noise_model(y, tau0)
+        self.assertTrue(m["white_noise"]["reached"])
+        self.assertAlmostEqual(m["white_noise"]["value"] / N, 1.0, delta=0.03)
+        self.assertTrue(m["rate_random_walk"]["reached"])
+        self.assertAlmostEqual(m["rate_random_walk"]["value"] / K, 1.0, delta=0.3)
+        white = N / np.sqrt(tau0) * rng.standard_normal(20000)
+        w = imucal.noise_model(white, tau0)
+        self.assertFalse(w["rate_random_walk"]["reached"])
+        self.assertIsNone(w["rate_random_walk"]["value"])
+        self.assertEqual(w["rate_random_walk"]["needed_duration_s"], 400.0)
+
+    def test_kalibr_yaml_and_errors(self):
+        rng = np.random.default_rng(4)
+        g = 0.01 / np.sqrt(0.01) * rng.standard_normal((30000, 3))  # deg/s, N = 0.01 deg/s/sqrt(Hz)
+        a = 1e-4 / np.sqrt(0.01) * rng.standard_normal((30000, 3))  # g
+        with self.assertRaisesRegex(imucal.ImucalError, "rate random walk not reached"):
+            imucal.kalibr_imu_yaml(g, a, 0.01, gyro_unit=imucal.GYRO_DEG_PER_S, accel_unit=imucal.ACCEL_G)
+        y = imucal.kalibr_imu_yaml(g, a, 0.01, gyro_unit=imucal.GYRO_DEG_PER_S,
+                                   accel_unit=imucal.ACCEL_G, random_walk_upper_bound=True)
+        v = dict(re.findall(r"^(\w+): *([^ #\n]+)", y, re.M))
+        self.assertAlmostEqual(float(v["gyroscope_noise_density"]) / (0.01 * math.pi / 180), 1.0, delta=0.05)
+        self.assertAlmostEqual(float(v["accelerometer_noise_density"]) / (1e-4 * 9.80665), 1.0, delta=0.05)
+        self.assertEqual(float(v["update_rate"]), 100.0)
+        self.assertIn("UPPER BOUND", y)
+        with self.assertRaisesRegex(imucal.ImucalError, "at least 2.56 s"):
+            imucal.noise_model(np.zeros(100) + rng.standard_normal(100), 0.01)
+        with self.assertRaisesRegex(ValueError, "taus must be one of"):
+            imucal.allan_deviation(self.NBS9, 1.0, taus="weekly")
+        with self.assertRaisesRegex(imucal.ImucalError, "sample 2: value is not finite"):
+            imucal.allan_deviation([1.0, 2.0, float("nan"), 3.0], 1.0)
+
+
 if __name__ == "__main__":
     unittest.main()
