@@ -120,7 +120,7 @@ bool have_avx2() {
 // sums[j] = sum_{k=0}^{n-2m_j} (X[k+2m_j] - 2 X[k+m_j] + X[k])^2, X of n+1 values.
 void overlapping_sums(const double* x, std::size_t n, const std::vector<std::size_t>& ms,
                       std::vector<double>& sums) {
-  constexpr std::size_t kBlock = 8192;
+  constexpr std::size_t kBlock = 4096;
   sums.assign(ms.size(), 0.0);
 #ifdef IMUCAL_ALLAN_AVX2
   const bool avx2 = have_avx2();
