@@ -108,10 +108,6 @@ __attribute__((target("avx2,fma"))) double second_difference_sum_avx2(const doub
   return s;
 }
 
-bool have_avx2() {
-  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return yes;
-}
 #endif
 
 // Overlapping sums of every cluster size at once, sweeping k in blocks so that
@@ -119,11 +115,13 @@ bool have_avx2() {
 // in cache: the octave sizes share them (2m of one is m of the next).
 // sums[j] = sum_{k=0}^{n-2m_j} (X[k+2m_j] - 2 X[k+m_j] + X[k])^2, X of n+1 values.
 void overlapping_sums(const double* x, std::size_t n, const std::vector<std::size_t>& ms,
-                      std::vector<double>& sums) {
+                      std::vector<double>& sums, bool use_avx2) {
   constexpr std::size_t kBlock = 4096;
   sums.assign(ms.size(), 0.0);
 #ifdef IMUCAL_ALLAN_AVX2
-  const bool avx2 = have_avx2();
+  const bool avx2 = use_avx2;
+#else
+  (void)use_avx2;
 #endif
   for (std::size_t k0 = 0; k0 <= n; k0 += kBlock) {
     for (std::size_t j = 0; j < ms.size(); ++j) {
@@ -235,6 +233,19 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
       return make_error(ErrorCode::invalid_argument,
                         std::string(what) + ": channel " + std::to_string(c) + " ('" +
                             channels[c].name + "') has no data or a zero stride");
+  bool use_avx2 = false;
+  if (options.simd != SimdLevel::portable) {
+    const SimdLevel want = options.simd == SimdLevel::automatic ? best_simd_level() : options.simd;
+    if (options.simd != SimdLevel::automatic && !simd_level_supported(want))
+      return make_error(ErrorCode::unsupported,
+                        std::string(what) + ": this processor or build has no " +
+                            to_string(want) + " kernel");
+#ifdef IMUCAL_ALLAN_AVX2
+    // the kernel also needs FMA (every AVX2 processor so far has it)
+    use_avx2 = (want == SimdLevel::avx2 || want == SimdLevel::avx512) &&
+               __builtin_cpu_supports("fma");
+#endif
+  }
   const std::size_t largest = overlapping ? (n - 1) / 2 : n / 2;
   const std::size_t max_m = options.max_m == 0 ? largest : std::min(options.max_m, largest);
   const std::vector<std::size_t> ms = cluster_sizes(options.taus, max_m);
@@ -267,7 +278,7 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
                         std::string(what) + ": channel '" + ch.name +
                             "': the values are too large (their sum overflows)");
     }
-    if (overlapping) overlapping_sums(x.get(), n, ms, sums);
+    if (overlapping) overlapping_sums(x.get(), n, ms, sums, use_avx2);
     std::vector<AllanPoint> curve;
     curve.reserve(ms.size());
     for (std::size_t j = 0; j < ms.size(); ++j) {

@@ -204,6 +204,51 @@ TEST(Allan, PrecisionAtMillionsOfRawCounts) {
   EXPECT_GT(worst_naive, 1e-9) << "the naive sum is as precise: the check is vacuous";
 }
 
+// The AVX2 kernel (when the processor has it) and the portable one give the
+// same curve to rounding; the blocked sweep equals one pass per cluster size.
+TEST(Allan, KernelsAgree) {
+  RateNoiseParams p;
+  p.bias = 3.0;
+  p.white_density = 0.1;
+  p.rate_random_walk = 0.01;
+  const std::size_t n = 100003;  // not a multiple of the block or of the vector width
+  auto y = simulate_rate_noise(p, n, 0.01, 8);
+  ASSERT_TRUE(y.ok());
+  AllanOptions portable;
+  portable.simd = SimdLevel::portable;
+  auto a = overlapping_allan_deviation({{"y", y->data(), 1}}, n, 0.01, portable);
+  auto b = overlapping_allan_deviation({{"y", y->data(), 1}}, n, 0.01);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->curves[0].size(), b->curves[0].size());
+  for (std::size_t i = 0; i < a->curves[0].size(); ++i)
+    EXPECT_NEAR(a->curves[0][i].adev / b->curves[0][i].adev, 1.0, 1e-12) << i;
+  // against a plain per-tau sum of averages (no phase, no blocks), at a few m
+  for (std::size_t m : {1u, 3u, 64u, 4096u, 32768u}) {
+    AllanOptions one;
+    one.taus = AllanTaus::all;
+    one.max_m = m;
+    long double s = 0.0L;
+    std::vector<long double> c(n + 1, 0.0L);
+    for (std::size_t i = 0; i < n; ++i) c[i + 1] = c[i] + ((*y)[i] - 3.0L);
+    for (std::size_t k = 0; k + 2 * m <= n; ++k) {
+      const long double d = (c[k + 2 * m] - 2 * c[k + m] + c[k]) / m;
+      s += d * d;
+    }
+    const double ref = std::sqrt(static_cast<double>(s / (2.0L * (n - 2 * m + 1))));
+    const AllanPoint* q = nullptr;
+    for (const AllanPoint& pt : b->curves[0])
+      if (pt.m == m) q = &pt;
+    if (q == nullptr) {  // not an octave size: compute it alone
+      auto r = overlapping_allan_deviation({{"y", y->data(), 1}}, n, 0.01, one);
+      ASSERT_TRUE(r.ok());
+      EXPECT_NEAR(r->curves[0].back().adev / ref, 1.0, 1e-9) << "m = " << m;
+      EXPECT_EQ(r->curves[0].back().m, m);
+    } else {
+      EXPECT_NEAR(q->adev / ref, 1.0, 1e-9) << "m = " << m;
+    }
+  }
+}
+
 Recording still_recording(std::size_t n, double tau0, std::uint64_t seed) {
   Recording r;
   std::vector<std::vector<double>> g;

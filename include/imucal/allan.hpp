@@ -28,6 +28,7 @@
 
 #include "imucal/recording.hpp"
 #include "imucal/result.hpp"
+#include "imucal/stream_applier.hpp"  // SimdLevel
 
 namespace imucal {
 
@@ -44,6 +45,11 @@ struct AllanOptions {
   /// Largest cluster size; 0: the largest the data allow (floor((N-1)/2)
   /// overlapping, floor(N/2) non-overlapping, i.e. at least one term).
   std::size_t max_m = 0;
+  /// Kernel of the overlapping sums: automatic (AVX2 + FMA when the processor
+  /// has them), portable, or avx2 (avx512 runs the AVX2 kernel). A level the
+  /// processor lacks is an ErrorCode::unsupported error. The kernels sum the
+  /// same terms in another order: results agree to about 1e-15 relative.
+  SimdLevel simd = SimdLevel::automatic;
 };
 
 /// One point of an Allan deviation curve.
