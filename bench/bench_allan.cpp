@@ -6,10 +6,13 @@
 //   adev  - overlapping_allan_deviation() over the 6 channels, octave taus
 //           (m = 1 .. 2^20, 21 cluster sizes)
 // adev reports the counter ratio_to_sum = its time per iteration / the sum's
-// (timed in the same process just before); the goal is <= 10.
+// (timed in the same process just before, best of 5), both as thread CPU time
+// so that a loaded machine's preemption does not enter; the goal is <= 10.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <time.h>
+
+#include <algorithm>
 #include <vector>
 
 #include "imucal/allan.hpp"
@@ -19,6 +22,12 @@
 using namespace imucal;
 
 namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 constexpr std::size_t kSamples = 3600000;
 
@@ -83,18 +92,16 @@ void BM_adev(benchmark::State& state) {
   double out[6];
   double base_s = 1e300;
   for (int r = 0; r < 5; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     benchmark::DoNotOptimize(sum_pass(d, out));
-    const auto t1 = std::chrono::steady_clock::now();
-    base_s = std::min(base_s, std::chrono::duration<double>(t1 - t0).count());
+    base_s = std::min(base_s, thread_cpu_s() - t0);
   }
   double total_s = 0.0;
   std::size_t points = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     auto a = overlapping_allan_deviation(ch, kSamples, 1e-3);
-    const auto t1 = std::chrono::steady_clock::now();
-    total_s += std::chrono::duration<double>(t1 - t0).count();
+    total_s += thread_cpu_s() - t0;
     if (!a.ok()) {
       state.SkipWithError(a.error().message.c_str());
       return;
