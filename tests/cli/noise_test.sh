@@ -95,6 +95,31 @@ assert ax["gz"]["rate_random_walk"]["status"] == "ok"
 assert abs(ax["gz"]["rate_random_walk"]["value"] / 0.012 - 1) < 0.3, ax["gz"]["rate_random_walk"]
 PY
 
+# the same recording as raw unsigned counts (zero at 32768; 4770 counts per rad/s, 414 per
+# m/s^2; rounded to whole counts): the same Kalibr figures within the quantisation
+python3 - <<'PY'
+import math
+rows = open("still.csv").read().splitlines()
+out = [rows[0]]
+for r in rows[1:]:
+    f = r.split(",")
+    a = [round(32768 + float(v) * 9.80665 * 414) for v in f[1:4]]
+    g = [round(32768 + float(v) * math.pi / 180 * 4770) for v in f[4:7]]
+    out.append(",".join([f[0]] + [str(v) for v in a + g]))
+open("counts.csv", "w").write("\n".join(out) + "\n")
+PY
+expect "raw counts with scales" 0 "wrote Kalibr" -- \
+  "$IMUCAL" noise --input counts.csv --gyro-unit counts --gyro-scale 4770 --accel-unit counts \
+  --accel-scale 414 --yaml counts.yaml
+python3 - <<'PY' >> out.txt 2>&1 && ok "counts yaml matches" || bad "counts yaml matches"
+import re, sys
+def kv(p): return dict(re.findall(r"^(\w+): *([^ #\n]+)", open(p).read(), re.M))
+a, b = kv("imu.yaml"), kv("counts.yaml")
+worst = max(abs(float(b[k]) / float(a[k]) - 1) for k in a if k != "rostopic")
+print("worst relative difference", worst)
+sys.exit(0 if worst < 0.02 else 1)
+PY
+
 # only some channels
 expect "channels subset" 0 "gz: N" -- "$IMUCAL" noise --input still.csv --channels gz,ax
 grep -q "gx:" out.txt && bad "channels subset leaves gx out" || ok "channels subset leaves gx out"
