@@ -14,11 +14,15 @@
 ///   `sigma^2(tau) = sum_{j=0}^{M-2} (a_{j+1} - a_j)^2 / (2 (M - 1))` with M - 1 terms.
 ///
 /// The Allan deviation is the square root. Both are computed in O(N) per tau
-/// from one cumulative sum of each channel: the mean of the channel's first
-/// 1024 samples is taken off first and the sum is accumulated in long double and stored in double, so
-/// that the phase stays small (a random walk of the noise, not N times the
-/// offset: raw counts around 32768 lose no digits) and the second differences
-/// keep about 12 significant digits at 3.6e6 samples.
+/// from one cumulative sum (the phase) of each channel: the mean of the
+/// channel's first 1024 samples is taken off first, so that the phase stays
+/// small (a random walk of the noise, not N times the offset: raw counts
+/// around 32768 lose no digits); the sum is formed in blocks of 1024 from
+/// zero and added to a double-double running total, so that each phase value
+/// is rounded once and rounding errors do not accumulate. At 3.6e6 samples the
+/// deviations agree with sums formed directly from the samples to 1e-9
+/// (tests/test_allan.cpp). All octave cluster sizes are summed in one blocked
+/// sweep over the phase (AVX2 + FMA when the processor has them).
 #pragma once
 
 #include <cstddef>
