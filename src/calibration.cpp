@@ -130,4 +130,13 @@ Result<TriadCalibration> from_ferraris(const FerrarisForm& f) {
   return c;
 }
 
+const char* to_string(GyroUnit u) noexcept {
+  switch (u) {
+    case GyroUnit::rad_per_s: return "rad/s";
+    case GyroUnit::deg_per_s: return "deg/s";
+    case GyroUnit::counts: return "counts";
+  }
+  return "?";
+}
+
 }  // namespace imucal

@@ -55,6 +55,9 @@ Status check_options(const FerrarisOptions& o) {
   if (!(std::isfinite(o.rotation_angle_rad) && std::abs(o.rotation_angle_rad) >= kPi / 18.0))
     return invalid("rotation angle must be finite and at least 10 degrees in size, is " +
                    format_double(o.rotation_angle_rad * kDegPerRad) + " deg");
+  if (o.gyro_output_unit != GyroUnit::rad_per_s && o.gyro_output_unit != GyroUnit::deg_per_s)
+    return invalid("the calibrated gyroscope is in rad/s or deg/s, not " +
+                   std::string(to_string(o.gyro_output_unit)));
   if (!(std::isfinite(o.rate_hz) && o.rate_hz >= 0.0))
     return invalid("sample rate must be finite and >= 0, is " + format_double(o.rate_hz));
   if (!(std::isfinite(o.nominal_gyro_sensitivity) && o.nominal_gyro_sensitivity >= 0.0))
@@ -124,10 +127,6 @@ double section_duration(const Recording& rec, const SampleRange& r, double rate_
 
 const char* ferraris_section_name(std::size_t i) noexcept {
   return i < kFerrarisSections ? kSectionNames[i] : "?";
-}
-
-const char* to_string(GyroUnit u) noexcept {
-  return u == GyroUnit::deg_per_s ? "deg/s" : "rad/s";
 }
 
 Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPositionPoses>& acc_stats,

@@ -1324,10 +1324,11 @@ IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
 
 /* ------------------------------------------------------ Ferraris (accelerometer + gyroscope) */
 
-/** Unit of a calibrated gyroscope. */
+/** Unit of gyroscope data (a calibrated gyroscope is in rad/s or deg/s). */
 typedef enum imucal_gyro_unit {
-  IMUCAL_GYRO_RAD_PER_S = 0, /**< radians per second (default) */
-  IMUCAL_GYRO_DEG_PER_S = 1  /**< degrees per second (imucal's output) */
+  IMUCAL_GYRO_RAD_PER_S = 0, /**< radians per second (the default) */
+  IMUCAL_GYRO_DEG_PER_S = 1, /**< degrees per second (imucal's output) */
+  IMUCAL_GYRO_COUNTS = 2     /**< raw counts (noise data: gyro_counts_per_rad_s gives the scale) */
 } imucal_gyro_unit;
 
 /** Options of the Ferraris calibration (imucal::FerrarisOptions; ferraris.hpp).
@@ -1502,12 +1503,7 @@ typedef struct imucal_noise_axis {
 IMUCAL_C_API imucal_status imucal_noise_estimate(const double* data, size_t stride, size_t n,
                                                  double tau0_s, imucal_noise_axis* out);
 
-/** Unit of gyroscope data. */
-typedef enum imucal_gyro_unit {
-  IMUCAL_GYRO_RAD_PER_S = 0,  /**< rad/s */
-  IMUCAL_GYRO_DEG_PER_S = 1,  /**< deg/s */
-  IMUCAL_GYRO_COUNTS = 2      /**< counts; gyro_counts_per_rad_s gives the scale */
-} imucal_gyro_unit;
+/* Unit of gyroscope data: imucal_gyro_unit (with the Ferraris calibration above). */
 
 /** Unit of accelerometer data. */
 typedef enum imucal_accel_unit {

@@ -20,6 +20,10 @@ imucal_status ferraris_options_from(const imucal_ferraris_options* user,
   imucal_ferraris_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, "options"));
   const int unit = enum_value(c.gyro_output_unit);
+  if (unit == IMUCAL_GYRO_COUNTS)
+    return fail(IMUCAL_ERR_INVALID_ARGUMENT,
+                std::string(fn) + ": options->gyro_output_unit: a calibrated gyroscope is in "
+                                  "rad/s or deg/s, not counts");
   if (unit != IMUCAL_GYRO_RAD_PER_S && unit != IMUCAL_GYRO_DEG_PER_S)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->gyro_output_unit " +
                                                  std::to_string(unit) + " is not an imucal_gyro_unit");

@@ -232,20 +232,6 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
 /// points with the default options (m = 1 .. 32).
 inline constexpr std::size_t kNoiseMinSamples = 256;
 
-/// The unit of a gyroscope recording, for the conversion to rad/s.
-enum class GyroUnit {
-  rad_per_s,  ///< rad/s
-  deg_per_s,  ///< deg/s
-  counts,     ///< raw counts: NoiseUnits::gyro_counts_per_rad_s gives the scale
-};
-
-/// The unit of an accelerometer recording, for the conversion to m/s^2.
-enum class AccelUnit {
-  mps2,    ///< m/s^2
-  g,       ///< standard gravity (9.80665 m/s^2)
-  counts,  ///< raw counts: NoiseUnits::accel_counts_per_mps2 gives the scale
-};
-
 /// The units of the data a gyroscope and an accelerometer NoiseModel were
 /// computed from (an offset of raw counts does not matter for noise, only the scale).
 struct NoiseUnits {

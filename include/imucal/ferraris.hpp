@@ -71,17 +71,6 @@ struct FerrarisSections {
   std::array<SampleRange, kFerrarisSections> range{};  ///< [begin, end) per section
 };
 
-/// Unit of the calibrated gyroscope output.
-enum class GyroUnit {
-  rad_per_s,  ///< radians per second (the library's convention)
-  deg_per_s,  ///< degrees per second (imucal's output)
-};
-
-/// Short name of a GyroUnit as written in calibration files: "rad/s" or "deg/s".
-/// @param u the unit
-/// @return the static name
-const char* to_string(GyroUnit u) noexcept;
-
 /// Options of the Ferraris calibration.
 struct FerrarisOptions {
   /// The accelerometer half: gravity (the magnitude of the calibrated
@@ -93,7 +82,7 @@ struct FerrarisOptions {
   /// pointing up). 2 pi by default; 4 pi for a turntable's two turns; imucal's
   /// default is -2 pi (clockwise).
   double rotation_angle_rad = 2.0 * kPi;
-  /// Unit of the calibrated gyroscope output.
+  /// Unit of the calibrated gyroscope output: rad/s or deg/s (not counts).
   GyroUnit gyro_output_unit = GyroUnit::rad_per_s;
   /// > 0: the sample rate, Hz; rotations are integrated as imucal does, as
   /// the sum of the samples divided by the rate. 0: from the timestamps

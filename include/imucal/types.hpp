@@ -20,6 +20,26 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegPerRad = 180.0 / kPi;  ///< degrees per radian
 inline constexpr double kRadPerDeg = kPi / 180.0;  ///< radians per degree
 
+/// The unit of gyroscope data.
+enum class GyroUnit {
+  rad_per_s,  ///< radians per second (the library's convention for calibrated output)
+  deg_per_s,  ///< degrees per second
+  counts,     ///< raw counts (a scale must be given where it matters)
+};
+
+/// Short name of a GyroUnit as written in calibration files and reports:
+/// "rad/s", "deg/s" or "counts".
+/// @param u the unit
+/// @return the static name ("?" outside the enumeration)
+const char* to_string(GyroUnit u) noexcept;
+
+/// The unit of accelerometer data.
+enum class AccelUnit {
+  mps2,    ///< m/s^2
+  g,       ///< standard gravity (9.80665 m/s^2)
+  counts,  ///< raw counts (a scale must be given where it matters)
+};
+
 /// One sample of an inertial sensor. The accelerometer reads specific force:
 /// a still sensor reads +1 g on the axis pointing up.
 struct Sample {
