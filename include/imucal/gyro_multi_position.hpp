@@ -1,0 +1,363 @@
+/// @file gyro_multi_position.hpp
+/// @brief Joint accelerometer + gyroscope multi-position calibration without
+///        a turntable (the imu_tk scheme of Tedaldi, Pretto, Menegatti, ICRA
+///        2014, with a generalised-least-squares cost, a jointly refined gyro
+///        bias, 1-sigma uncertainties and the Cramér–Rao bound of the design).
+///
+/// ## Model
+/// The sensor is held still in poses k = 0..K and rotated by hand between
+/// them. The accelerometer, calibrated first (multi_position.hpp), gives the
+/// unit gravity direction `a_k` of every still interval in its calibrated
+/// (output) frame. The gyroscope model maps raw readings into the SAME frame:
+///
+///     w_rad_s = S_rad (raw - b),    S_rad = S_g / output_per_rad_s,
+///
+/// with the 9 elements of S_g (scale and misalignment relative to the
+/// accelerometer's frame: a full matrix, since that frame is fixed by the
+/// accelerometer) and optionally the 3 of b_g. Between the last still sample
+/// of interval k and the first of interval k+1 the calibrated rate is
+/// integrated into the body rotation R_k (`dR/dt = R [w]x`, a unit
+/// quaternion by RK4 with the rate linear between samples, dt from the
+/// timestamps), which carries the gravity direction into the frame of the
+/// next pose, `v_k = R_k^T a_k`. The residual of transition k is its
+/// component perpendicular to the measured direction,
+///
+///     r_k = E_{k+1}^T R_k^T a_k     (2-vector, radians),
+///
+/// with E_{k+1} an orthonormal basis of the plane perpendicular to a_{k+1}
+/// (the component along a_{k+1} is second order and carries no information).
+///
+/// ## Noise and weights
+/// Three independent sources enter r_k to first order: the direction noise
+/// of the two accelerometer means (`Sigma_a,k`, from the per-axis spread of
+/// the still interval), and the angle random walk of the gyro over the
+/// integration window (`Sigma_d,k = sigma_w^2 sum_i w_i^2 I`, sigma_w the
+/// per-sample rate noise measured in the still intervals, w_i the RK4
+/// trapezoid weights). Consecutive residuals share a_{k+1}, so the stacked
+/// covariance is block tridiagonal:
+///
+///     C_kk     = E^T R^T Sigma_a,k R E + E^T Sigma_a,k+1 E + E^T [a]x Sigma_d,k [a]x^T E,
+///     C_k,k+1  = -E_{k+1}^T Sigma_a,k+1 R_{k+1} E_{k+2}.
+///
+/// The fit minimises `r^T C^-1 r` (whitened by the Cholesky factor of C,
+/// computed at the starting point and once more at the first solution), plus,
+/// when the bias is refined, the still intervals' bias measurement as a prior
+/// `|(b - b_still) / sigma_b|^2` (sigma_b = sigma_raw / sqrt(still samples)).
+/// This is the maximum-likelihood estimate of the linearised model, so its
+/// covariance `s^2 (J^T J)^-1` (J the whitened Jacobian, s^2 the reduced
+/// chi-square, i.e. the noise scaled from the residuals) attains the bound of
+/// crb_gyro_multi_position() with the accelerometer known. The accelerometer
+/// calibration's own uncertainty is propagated into the result when its
+/// covariance is given (GyroMultiPositionOptions::accel_covariance), by the
+/// implicit-function Jacobian of the gyro solution in the accelerometer's
+/// parameters (the accelerometer fit uses the radial component of the pose
+/// noise, the directions the tangential ones: independent to first order).
+///
+/// ## Initialisation (no user guess)
+/// The bias starts at the still intervals' gyro mean. The scale starts from
+/// `S = c I`: c_min = sum_k angle(a_k, a_{k+1}) / sum_k integral |raw - b| dt
+/// (a rotation turns at least as far as the gravity direction does), and c
+/// is searched on a logarithmic grid over [c_min, 30 c_min] for the least
+/// unweighted cost; Levenberg–Marquardt starts from the best grid point. The
+/// start assumes the gyro axes are roughly parallel to the accelerometer's
+/// (same handedness, within some 20 deg), true for one IMU chip; otherwise
+/// give GyroMultiPositionOptions::initial_S.
+///
+/// ## Solver
+/// Eigen's Levenberg–Marquardt (MINPACK lmder) with the Jacobian by forward
+/// automatic differentiation (Eigen::AutoDiffScalar) through the RK4
+/// integration, on S = c P (P near the identity) and b = b_still + beta.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imucal/calibration.hpp"
+#include "imucal/multi_position.hpp"
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+#include "imucal/still.hpp"
+#include "imucal/types.hpp"
+
+namespace imucal {
+
+/// The 12 gyro parameters: the elements of S_g row by row (output units per
+/// raw unit), then b_g (raw units).
+using GyroParameterVector = Eigen::Matrix<double, 12, 1>;
+/// A 12 x 12 matrix over the gyro parameters (covariance, Fisher information).
+using GyroParameterMatrix = Eigen::Matrix<double, 12, 12>;
+
+/// Fewest transitions (rotations between consecutive still intervals) the
+/// gyro fit accepts: 12 parameters need more than 12 residual components.
+inline constexpr std::size_t kGyroMultiPositionMinTransitions = 7;
+
+/// Where the starting (and, without refinement, the final) gyro bias comes from.
+enum class GyroBiasSource {
+  /// The mean over every still interval, weighted by their sample counts.
+  all_stills,
+  /// The first still interval (imu_tk: a long still start).
+  first_still,
+  /// The longest still interval.
+  longest_still,
+};
+
+/// Whether the gyro bias is refined with the scale (12 parameters) or held (9).
+enum class GyroBiasRefinement {
+  /// Refined when the data determine it: always when the still intervals
+  /// give a bias prior (non-zero gyro spread), else only when the rotations
+  /// alone determine it (the 12-parameter Jacobian has full rank).
+  automatic,
+  /// Held at the still estimate (9 parameters).
+  fixed,
+  /// Always refined (12 parameters).
+  joint,
+};
+
+/// Options of the gyroscope multi-position calibration.
+struct GyroMultiPositionOptions {
+  /// Output units per rad/s of the calibrated gyro: 1 = rad/s,
+  /// kDegPerRad = deg/s.
+  double output_per_rad_s = 1.0;
+  /// Source of the starting bias (ignored when `bias` is given).
+  GyroBiasSource bias_source = GyroBiasSource::all_stills;
+  /// A known starting bias, raw units (instead of the still estimate).
+  std::optional<Vec3> bias;
+  /// Joint bias refinement.
+  GyroBiasRefinement bias_refinement = GyroBiasRefinement::automatic;
+  /// A starting S_g (output units per raw unit) instead of the search of the
+  /// file comment; only needed when the gyro axes are far from the
+  /// accelerometer's (another chip mounted turned).
+  std::optional<Mat3> initial_S;
+  /// Covariance of the accelerometer calibration's parameters
+  /// (MultiPositionResult::uncertainty.covariance), propagated into the gyro
+  /// uncertainty; needs an upper-triangular accelerometer S (as the
+  /// multi-position fit gives). Empty = the accelerometer is taken as exact.
+  std::optional<MultiPositionMatrix> accel_covariance;
+  /// A time step longer than this multiple of the median step inside a
+  /// rotation is a gap (lost samples): that rotation is left out with a
+  /// warning naming the sample.
+  double max_gap_factor = 3.0;
+  /// Rotations that turn the gravity direction by less than this, degrees,
+  /// count as small (a warning when most are).
+  double min_rotation_deg = 20.0;
+  /// A scale 1-sigma above this fraction, or an axis direction 1-sigma above
+  /// `max_axis_sigma_deg`, adds a warning naming the axis.
+  double max_scale_sigma = 0.005;
+  /// See max_scale_sigma, degrees.
+  double max_axis_sigma_deg = 0.3;
+  /// Limit of residual evaluations of each Levenberg–Marquardt run.
+  int max_function_evaluations = 400;
+  /// Relative tolerance of the solver (MINPACK ftol and xtol).
+  double tolerance = 1e-10;
+};
+
+/// 1-sigma uncertainty of the gyro parameters (of an estimate or a bound).
+struct GyroMultiPositionUncertainty {
+  /// Covariance of the 12 parameters (GyroParameterVector order); the bias
+  /// rows and columns are zero when the bias was held.
+  GyroParameterMatrix covariance = GyroParameterMatrix::Zero();
+  /// 1-sigma of each element of S_g, output units per raw unit.
+  Mat3 S_sigma = Mat3::Zero();
+  /// 1-sigma of the bias, raw units (zero when held).
+  Vec3 bias_sigma = Vec3::Zero();
+  /// 1-sigma of the bias in output units, `sqrt(diag(S C_bb S^T))`.
+  Vec3 bias_sigma_calibrated = Vec3::Zero();
+  /// 1-sigma of the scale of each gyro axis (the length of row j of S^-1,
+  /// Ferraris k_j), parts per million.
+  Vec3 scale_sigma_ppm = Vec3::Zero();
+  /// 1-sigma of the direction of each gyro axis (row j of S^-1, Ferraris R
+  /// row j) in the output frame: the RMS angle, both tangent components, degrees.
+  Vec3 axis_sigma_deg = Vec3::Zero();
+};
+
+/// One transition (rotation) between two consecutive still intervals.
+struct GyroTransition {
+  /// Still interval it starts from (index into the intervals given); it ends
+  /// at `from_interval + 1`.
+  std::size_t from_interval = 0;
+  /// First sample integrated (the last still sample of the interval before).
+  std::size_t begin = 0;
+  /// Last sample integrated (the first still sample of the next interval).
+  std::size_t end = 0;
+  /// Duration of the integration window, seconds.
+  double duration_s = 0.0;
+  /// Angle between the two measured gravity directions, degrees.
+  double gravity_angle_deg = 0.0;
+  /// Angle of the integrated rotation with the final calibration, degrees.
+  double rotation_deg = 0.0;
+  /// Axis of the integrated rotation, output frame of the starting pose.
+  Vec3 axis = Vec3::Zero();
+  /// Residual: angle between the carried and the measured gravity
+  /// direction, degrees, with the final calibration.
+  double residual_deg = 0.0;
+  /// The same with the starting calibration (S = c I, the still bias).
+  double initial_residual_deg = 0.0;
+  /// False when it was left out (a time gap inside it); `note` says why.
+  bool used = true;
+  /// Why it was left out; empty when used.
+  std::string note;
+};
+
+/// Result of the gyroscope multi-position calibration.
+struct GyroMultiPositionResult {
+  /// `calibrated = S (raw - b)`, output units (options.output_per_rad_s),
+  /// in the accelerometer calibration's output frame.
+  TriadCalibration calibration;
+  /// The same in the Ferraris form (S^-1 = K R: K the sensitivity of each
+  /// axis in raw units per output unit, rows of R the axis directions).
+  FerrarisForm ferraris;
+  /// (S row by row, b).
+  GyroParameterVector parameters = GyroParameterVector::Zero();
+  /// Uncertainty of the estimate (noise scaled from the residuals, plus the
+  /// accelerometer calibration's when its covariance was given).
+  GyroMultiPositionUncertainty uncertainty;
+  /// Whether the bias was refined (12 parameters) or held (9).
+  bool bias_refined = false;
+  /// The still estimate of the bias the fit started from (raw units).
+  Vec3 still_bias = Vec3::Zero();
+  /// Where the bias came from, e.g. "mean of 41 still intervals (12000
+  /// samples)", and whether it was refined.
+  std::string bias_source;
+  /// Per-sample gyro noise measured in the still intervals, raw units per
+  /// axis (pooled standard deviation); zero when the stills have no spread.
+  Vec3 still_noise_raw = Vec3::Zero();
+  /// Whether the noise was known (still spread of both channels non-zero):
+  /// the residuals are then whitened with the noise model of the file comment.
+  bool noise_known = false;
+  /// `r^T C^-1 r / (n - p)` at the solution (about 1 when the residuals are
+  /// the modelled noise); the covariance is scaled by it.
+  double reduced_chi2 = 0.0;
+  /// RMS of the transition residuals, degrees.
+  double rms_residual_deg = 0.0;
+  /// The same with the starting calibration.
+  double initial_rms_residual_deg = 0.0;
+  /// How the start was found, e.g. "scale search: c = 2.1e-4 rad/s per raw unit".
+  std::string initialisation;
+  /// Every transition, used or not, in time order.
+  std::vector<GyroTransition> transitions;
+  /// Transitions used by the fit.
+  std::size_t transitions_used = 0;
+  /// Eigenvalues of the rotation spread `sum_k phi_k phi_k^T / sum_k |phi_k|^2`
+  /// (phi_k the rotation vector of transition k), ascending: all near 1/3
+  /// when the rotations turn about every axis, the first near 0 when they
+  /// turn about a plane's axes, the first two near 0 for a single axis.
+  Vec3 rotation_axis_spread = Vec3::Zero();
+  /// Singular values of the column-normalised whitened Jacobian, descending;
+  /// a tiny last one means a parameter combination the rotations do not determine.
+  Eigen::VectorXd singular_values;
+  /// Levenberg–Marquardt iterations, summed over the runs.
+  int iterations = 0;
+  /// Residual evaluations, summed over the runs.
+  int function_evaluations = 0;
+  /// How the last run stopped.
+  std::string solver_status;
+  /// Few rotations, small rotations, rotations about too few axes, poorly
+  /// determined parameters, left-out transitions, a large chi-square.
+  std::vector<std::string> warnings;
+};
+
+/// Calibrates the gyroscope of a recording held still in several poses and
+/// rotated between them, given the accelerometer calibration (model in the
+/// file comment).
+/// @param recording accelerometer and gyroscope samples with timestamps
+/// @param accel     the accelerometer calibration (e.g. from
+///                  calibrate_multi_position); its output frame is the gyro's
+/// @param still     the still intervals, in time order (detect_still())
+/// @param options   output unit, bias handling and solver settings
+/// @return the calibration, or an error: invalid_argument (no gyroscope or
+///         accelerometer channel, timestamps or samples non-finite or not
+///         increasing inside a rotation, naming the sample; intervals out of
+///         order or out of range; a rotation too short to integrate, naming
+///         its samples; bad options), degenerate (fewer than
+///         kGyroMultiPositionMinTransitions usable rotations, saying how many;
+///         a gravity direction of zero length), not_converged
+Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
+    const Recording& recording, const TriadCalibration& accel,
+    const std::vector<StillInterval>& still, const GyroMultiPositionOptions& options = {});
+
+/// Result of the joint accelerometer + gyroscope multi-position calibration.
+struct ImuMultiPositionResult {
+  StillDetection detection;       ///< the still detection both fits ran on
+  MultiPositionResult accel;      ///< the accelerometer fit (multi_position.hpp)
+  GyroMultiPositionResult gyro;   ///< the gyroscope fit in the accelerometer's frame
+};
+
+/// Runs detect_still(), the accelerometer multi-position fit on the still
+/// means, then calibrate_gyro_multi_position() with that calibration and its
+/// covariance, on one recording. Works on raw counts with any zero offset
+/// (e.g. unsigned 16-bit counts with the zero at 32768) without guesses.
+/// @param recording accelerometer and gyroscope samples with timestamps
+/// @param accel     options of the accelerometer fit
+/// @param gyro      options of the gyroscope fit (accel_covariance is filled in)
+/// @param still     options of the still detection
+/// @return both calibrations, or the first error (prefixed by the stage)
+Result<ImuMultiPositionResult> calibrate_imu_multi_position(
+    const Recording& recording, const MultiPositionOptions& accel = {},
+    const GyroMultiPositionOptions& gyro = {}, const StillOptions& still = {});
+
+/// Options of crb_gyro_multi_position().
+struct GyroCrbOptions {
+  /// Output units per rad/s of the gyro truth (as GyroMultiPositionOptions).
+  double output_per_rad_s = 1.0;
+  /// Magnitude of the calibrated accelerometer output at rest (1 = g).
+  double gravity = 1.0;
+  /// Bias estimated with the scale (with the still intervals' prior) rather
+  /// than known.
+  bool bias_estimated = true;
+  /// Accelerometer parameters estimated from the same still means (the joint
+  /// problem) rather than known.
+  bool accel_estimated = true;
+};
+
+/// Cramér–Rao bound of the gyro parameters for a design.
+///
+/// Unknowns: the 12 gyro parameters (or 9 with a known bias), the 9
+/// accelerometer parameters (unless known) and the true gravity direction of
+/// every still interval (2 each, tangent plane). Measurements, independent
+/// Gaussian: every still interval's accelerometer mean
+/// (`S_a^-1 g u_k + b_a`, covariance `sigma_a^2 / n_k I`), every transition's
+/// gyro-carried direction (`E_{k+1}^T R_k^T u_k = 0` up to the angle random
+/// walk `sigma_g^2 sum_i w_i^2` of the window, the rotation about the
+/// gravity direction being free), and the still intervals' gyro mean
+/// (`b_g`, covariance `sigma_g^2 / N_still I`). The Fisher information
+/// `J^T W J` (J by automatic and central differences at the truth) is
+/// inverted and the gyro block returned with the derived figures.
+/// @param noise_free  the recording simulated without noise (its gyro samples
+///                    define the rotations; its accelerometer means the poses)
+/// @param still       the still intervals (begin, end are used)
+/// @param accel_truth the true accelerometer calibration (reduced to its
+///                    triangular form; the gyro truth is turned into the same frame)
+/// @param gyro_truth  the true gyro calibration into the same frame as
+///                    accel_truth, output units per raw unit
+/// @param accel_sigma_raw per-sample accelerometer noise, raw units (> 0)
+/// @param gyro_sigma_raw  per-sample gyro noise, raw units (> 0)
+/// @param options     units and which parameters are estimated
+/// @return the bound, or an error: invalid_argument (sizes, missing
+///         channels, sigma <= 0, singular truth), degenerate (the design does
+///         not determine the parameters)
+Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
+    const Recording& noise_free, const std::vector<StillInterval>& still,
+    const TriadCalibration& accel_truth, const TriadCalibration& gyro_truth,
+    double accel_sigma_raw, double gyro_sigma_raw, const GyroCrbOptions& options = {});
+
+/// Errors of a gyro calibration against the truth, in the figures of
+/// GyroMultiPositionUncertainty.
+struct GyroAxisErrors {
+  /// Relative error of the scale of each axis (Ferraris k_j), fraction.
+  Vec3 scale = Vec3::Zero();
+  /// Angle between the estimated and the true direction of each axis, radians.
+  Vec3 axis_rad = Vec3::Zero();
+};
+
+/// Scale and axis-direction errors of `estimate` against `truth` (both
+/// output units per raw unit, in one frame). NaN entries when either is singular.
+/// @param estimate the estimated S
+/// @param truth    the true S
+/// @return the errors per axis
+GyroAxisErrors gyro_axis_errors(const Mat3& estimate, const Mat3& truth);
+
+}  // namespace imucal
