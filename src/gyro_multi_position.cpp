@@ -810,16 +810,22 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
     x = x12;
   }
 
-  // ---- run 2: weights at the first solution, final parameter set -----------------
-  {
-    Mat3 P;
-    P << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
+  // ---- runs 2..: weights at the previous solution, final parameter set, until
+  // the weights stop moving the solution (the covariance depends on R_k and S).
+  LmOutcome lo2;
+  for (int run = 0; run < 4; ++run) {
+    Mat3 Pr;
+    Pr << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
     prob.residuals(x, r, nullptr, &R);
-    prob.L = cholesky_lower(residual_covariance(prob.tr, R, sigma_w2_of(c * P), out.noise_known));
+    prob.L = cholesky_lower(residual_covariance(prob.tr, R, sigma_w2_of(c * Pr), out.noise_known));
+    const VecX before = x;
+    lo2 = run_lm(prob, opt, x);
+    out.iterations += lo2.iterations;
+    out.function_evaluations += lo2.evaluations;
+    if (!lo2.converged) break;
+    if ((x - before).head(9).cwiseAbs().maxCoeff() < 1e-9) break;
   }
-  lo = run_lm(prob, opt, x);
-  out.iterations += lo.iterations;
-  out.function_evaluations += lo.evaluations;
+  lo = lo2;
   out.solver_status = lo.status;
   if (!lo.converged)
     return fail(ErrorCode::not_converged,
@@ -873,16 +879,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
   bool clamped = false;
   const MatX N = Jw.transpose() * Jw;
   const MatX Ninv = guarded_inverse(N, &clamped);
-  double s2 = 1.0;
-  if (out.noise_known) {
-    s2 = std::isfinite(out.reduced_chi2) ? std::max(1.0, out.reduced_chi2) : 1.0;
-  } else if (std::isfinite(out.reduced_chi2)) {
-    s2 = out.reduced_chi2;
-  } else {
-    out.warnings.push_back("no degrees of freedom left for the noise: uncertainties unavailable");
-    s2 = kNaN;
-  }
-  MatX Cx = s2 * Ninv;
+  MatX C_accel = MatX::Zero(prob.inputs(), prob.inputs());
+  out.expected_reduced_chi2 = 1.0;
   // Accelerometer calibration uncertainty, carried through the directions.
   if (opt.accel_covariance) {
     if (!upper_triangular(accel.S) || !opt.accel_covariance->allFinite()) {
@@ -916,10 +914,31 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
               prob.L.triangularView<Eigen::Lower>().solve(VecX((rp - rm) / (2.0 * h)));
         }
         const MatX D = -Ninv * (Jw.transpose() * Ja);
-        Cx += D * (*opt.accel_covariance) * D.transpose();
+        C_accel = D * (*opt.accel_covariance) * D.transpose();
+        // The accelerometer's error also inflates the residuals: their
+        // expected chi-square grows by trace(P Ja C_a Ja^T), P the projector
+        // off the Jacobian's range.
+        if (dof > 0) {
+          const MatX Pp = MatX::Identity(f.size(), f.size()) - Jw * Ninv * Jw.transpose();
+          const MatX A = Ja * (*opt.accel_covariance) * Ja.transpose();
+          out.expected_reduced_chi2 = 1.0 + (Pp * A).trace() / dof;
+        }
       }
     }
   }
+  double s2 = 1.0;
+  if (out.noise_known) {
+    // Known noise: scaled up only when the residuals exceed the model.
+    s2 = std::isfinite(out.reduced_chi2)
+             ? std::max(1.0, out.reduced_chi2 / out.expected_reduced_chi2)
+             : 1.0;
+  } else if (std::isfinite(out.reduced_chi2)) {
+    s2 = out.reduced_chi2 / out.expected_reduced_chi2;
+  } else {
+    out.warnings.push_back("no degrees of freedom left for the noise: uncertainties unavailable");
+    s2 = kNaN;
+  }
+  const MatX Cx = s2 * Ninv + C_accel;
   GyroParameterMatrix C12 = GyroParameterMatrix::Zero();
   {
     VecX scale = VecX::Constant(prob.inputs(), 1.0);
@@ -974,7 +993,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
                              " is poorly determined (1-sigma " + num(as, 3) +
                              " deg): rotate about the other axes too");
   }
-  if (out.noise_known && std::isfinite(out.reduced_chi2) && out.reduced_chi2 > 4.0)
+  if (out.noise_known && std::isfinite(out.reduced_chi2) &&
+      out.reduced_chi2 > 4.0 * out.expected_reduced_chi2)
     out.warnings.push_back("the residuals are " + num(std::sqrt(out.reduced_chi2), 3) +
                            " times the noise (reduced chi-square " + num(out.reduced_chi2, 3) +
                            "): motion during the still poses or bias drift; the uncertainties "

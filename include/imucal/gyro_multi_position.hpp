@@ -228,9 +228,15 @@ struct GyroMultiPositionResult {
   /// Whether the noise was known (still spread of both channels non-zero):
   /// the residuals are then whitened with the noise model of the file comment.
   bool noise_known = false;
-  /// `r^T C^-1 r / (n - p)` at the solution (about 1 when the residuals are
-  /// the modelled noise); the covariance is scaled by it.
+  /// `r^T C^-1 r / (n - p)` at the solution (about expected_reduced_chi2
+  /// when the residuals are the modelled noise).
   double reduced_chi2 = 0.0;
+  /// Its expected value: 1, plus the share of the accelerometer
+  /// calibration's error when its covariance was given
+  /// (`trace(P J_a C_a J_a^T) / (n - p)`, P the projector off the
+  /// Jacobian's range). The noise part of the covariance is scaled by
+  /// `reduced_chi2 / expected_reduced_chi2` (known noise: only when above 1).
+  double expected_reduced_chi2 = 1.0;
   /// RMS of the transition residuals, degrees.
   double rms_residual_deg = 0.0;
   /// The same with the starting calibration.
