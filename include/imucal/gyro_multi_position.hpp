@@ -40,13 +40,16 @@
 ///     C_k,k+1  = -E_{k+1}^T Sigma_a,k+1 R_{k+1} E_{k+2}.
 ///
 /// The fit minimises `r^T C^-1 r` (whitened by the Cholesky factor of C,
-/// computed at the starting point and once more at the first solution), plus,
+/// computed at the starting point and again at each solution), plus,
 /// when the bias is refined, the still intervals' bias measurement as a prior
 /// `|(b - b_still) / sigma_b|^2` (sigma_b = sigma_raw / sqrt(still samples)).
-/// This is the maximum-likelihood estimate of the linearised model, so its
-/// covariance `s^2 (J^T J)^-1` (J the whitened Jacobian, s^2 the reduced
-/// chi-square, i.e. the noise scaled from the residuals) attains the bound of
-/// crb_gyro_multi_position() with the accelerometer known. The accelerometer
+/// This is the maximum-likelihood estimate of the linearised model with the
+/// accelerometer known. Its covariance is `s^2 (J^T J)^-1` (J the whitened
+/// Jacobian), the noise scaled from the residuals: s^2 = reduced chi-square
+/// over its expected value (known noise: only when that exceeds 1; the
+/// expected value counts the accelerometer's error, see
+/// GyroMultiPositionResult::expected_reduced_chi2). The weights are
+/// recomputed at each solution until they stop moving it. The accelerometer
 /// calibration's own uncertainty is propagated into the result when its
 /// covariance is given (GyroMultiPositionOptions::accel_covariance), by the
 /// implicit-function Jacobian of the gyro solution in the accelerometer's
