@@ -5,7 +5,7 @@ include(GenerateExportHeader)
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal.h" _abi REGEX "^#define IMUCAL_C_ABI_VERSION ")
 string(REGEX MATCH "[0-9]+" IMUCAL_C_ABI_VERSION "${_abi}")
 
-add_library(imucal_c src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp
+add_library(imucal_c src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp src/gyro_c.cpp
   src/capi_internal.hpp
   include/imucal.h)
 add_library(imucal::capi ALIAS imucal_c)
@@ -69,7 +69,7 @@ endif()
 # (tests/python; ctypes needs a shared object). Not installed; same sources and exports.
 if(NOT BUILD_SHARED_LIBS AND IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZE
    AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(imucal_c_py MODULE src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp)
+  add_library(imucal_c_py MODULE src/imucal_c.cpp src/methods_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp src/gyro_c.cpp)
   target_include_directories(imucal_c_py PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR}/include)
   target_link_libraries(imucal_c_py PRIVATE imucal::imucal)

@@ -1322,6 +1322,132 @@ IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
     imucal_stream_applier* applier);
 
 
+/* =========================================================================================
+ * Gyroscope multi-position calibration (capi/src/gyro_c.cpp; gyro_multi_position.hpp):
+ * the accelerometer multi-position fit, then the gyroscope's scale, misalignment and bias in
+ * the accelerometer's frame from the rotations between the still poses of one recording.
+ * ========================================================================================= */
+
+/** Source of the gyro's starting (and, when held, final) bias. */
+typedef enum imucal_gyro_bias_source {
+  IMUCAL_GYRO_BIAS_ALL_STILLS = 0,    /**< mean of every still interval (default) */
+  IMUCAL_GYRO_BIAS_FIRST_STILL = 1,   /**< the first still interval (imu_tk) */
+  IMUCAL_GYRO_BIAS_LONGEST_STILL = 2  /**< the longest still interval */
+} imucal_gyro_bias_source;
+
+/** Whether the gyro bias is refined with the scale. */
+typedef enum imucal_gyro_bias_refinement {
+  IMUCAL_GYRO_BIAS_AUTOMATIC = 0,  /**< when the data determine it (default) */
+  IMUCAL_GYRO_BIAS_FIXED = 1,      /**< held at the still estimate (9 parameters) */
+  IMUCAL_GYRO_BIAS_JOINT = 2       /**< always refined (12 parameters) */
+} imucal_gyro_bias_refinement;
+
+/** Options of the gyroscope fit (imucal::GyroMultiPositionOptions). Initialise with
+ *  imucal_gyro_multi_position_options_init(). */
+typedef struct imucal_gyro_multi_position_options {
+  size_t struct_size;           /**< sizeof(imucal_gyro_multi_position_options) */
+  double output_per_rad_s;      /**< output units per rad/s: 1 = rad/s (default), 57.29578 = deg/s */
+  int bias_source;              /**< an ::imucal_gyro_bias_source */
+  int bias_refinement;          /**< an ::imucal_gyro_bias_refinement */
+  double max_gap_factor;        /**< a step above this multiple of the median is a gap (3) */
+  double min_rotation_deg;      /**< rotations below this count as small (20) */
+  int max_function_evaluations; /**< per Levenberg-Marquardt run (400) */
+  double tolerance;             /**< relative solver tolerance (1e-10) */
+} imucal_gyro_multi_position_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_gyro_multi_position_options_init(imucal_gyro_multi_position_options* options);
+
+/** A joint accelerometer + gyroscope multi-position result. Opaque. */
+typedef struct imucal_imu_multi_position imucal_imu_multi_position;
+
+/** Figures of the gyroscope fit. Strings are owned by the handle. */
+typedef struct imucal_gyro_multi_position_info {
+  size_t struct_size;               /**< sizeof(imucal_gyro_multi_position_info), set by the caller */
+  double parameters[12];            /**< S row by row (output units per raw unit), then b (raw) */
+  double covariance[144];           /**< 12 x 12 covariance, row-major */
+  double S_sigma[9];                /**< 1-sigma of each element of S, row-major */
+  double bias_sigma[3];             /**< 1-sigma bias, raw units (0 when held) */
+  double bias_sigma_calibrated[3];  /**< 1-sigma bias, output units */
+  double scale_sigma_ppm[3];        /**< 1-sigma scale of each axis, ppm */
+  double axis_sigma_deg[3];         /**< 1-sigma direction of each axis, degrees */
+  double still_bias[3];             /**< the still estimate of the bias, raw units */
+  double still_noise_raw[3];        /**< per-sample gyro noise in the stills, raw units */
+  int bias_refined;                 /**< 1 when the bias was refined */
+  int noise_known;                  /**< 1 when the still noise was known */
+  double reduced_chi2;              /**< weighted residuals' chi-square per degree of freedom */
+  double expected_reduced_chi2;     /**< its expected value (1 + the accelerometer's share) */
+  double rms_residual_deg;          /**< RMS transition residual, degrees */
+  double initial_rms_residual_deg;  /**< the same at the start */
+  double rotation_axis_spread[3];   /**< eigenvalues of the rotation-axis scatter, ascending */
+  size_t transition_count;          /**< transitions, used or not */
+  size_t transitions_used;          /**< transitions used by the fit */
+  size_t still_intervals;           /**< still intervals detected */
+  int iterations;                   /**< Levenberg-Marquardt iterations */
+  int function_evaluations;         /**< residual evaluations */
+  const char* bias_source;          /**< where the bias came from */
+  const char* initialisation;       /**< how the start was found */
+  const char* solver_status;        /**< how the solver stopped */
+} imucal_gyro_multi_position_info;
+
+/** One rotation between consecutive still intervals. */
+typedef struct imucal_gyro_transition {
+  size_t struct_size;           /**< sizeof(imucal_gyro_transition), set by the caller */
+  size_t from_interval;         /**< still interval it starts from */
+  size_t begin;                 /**< first sample integrated */
+  size_t end;                   /**< last sample integrated */
+  double duration_s;            /**< length of the integration window, seconds */
+  double gravity_angle_deg;     /**< angle between the two measured gravity directions */
+  double rotation_deg;          /**< angle of the integrated rotation */
+  double axis[3];               /**< its axis */
+  double residual_deg;          /**< carried vs measured gravity direction, final calibration */
+  double initial_residual_deg;  /**< the same at the start */
+  int used;                     /**< 0 when left out (a time gap; see note) */
+  const char* note;             /**< why it was left out, else "" (owned by the handle) */
+} imucal_gyro_transition;
+
+/** Still detection, the accelerometer multi-position fit and the gyroscope fit on one
+ *  recording (imucal::calibrate_imu_multi_position); needs the gyro channel. Raw counts with
+ *  any zero offset work without guesses.
+ *  @param recording the samples (accel and gyro)
+ *  @param accel NULL for the default accelerometer options
+ *  @param gyro NULL for the default gyroscope options
+ *  @param still NULL for the default still detection
+ *  @param out receives a new result handle
+ *  @return IMUCAL_OK, IMUCAL_ERR_INVALID_ARGUMENT (no gyro, bad timestamps in a rotation,
+ *          naming the sample), IMUCAL_ERR_DEGENERATE (too few poses or rotations), ... */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_run(
+    const imucal_recording_view* recording, const imucal_multi_position_options* accel,
+    const imucal_gyro_multi_position_options* gyro, const imucal_still_options* still,
+    imucal_imu_multi_position** out);
+/** Releases a result; NULL is accepted. @param result the handle */
+IMUCAL_C_API void imucal_imu_multi_position_destroy(imucal_imu_multi_position* result);
+/** The accelerometer or the gyroscope calibration (new handle).
+ *  @param result the handle @param triad IMUCAL_TRIAD_ACCELEROMETER or IMUCAL_TRIAD_GYROSCOPE
+ *  @param out receives it @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE (another triad), ... */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_calibration(
+    const imucal_imu_multi_position* result, imucal_triad triad, imucal_calibration** out);
+/** Figures of the gyroscope fit. @param result the handle
+ *  @param out struct_size set by the caller @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_gyro_info(
+    const imucal_imu_multi_position* result, imucal_gyro_multi_position_info* out);
+/** Transition `index` (0 .. transition_count - 1).
+ *  @param result the handle @param index the transition @param out struct_size set by the caller
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_transition(
+    const imucal_imu_multi_position* result, size_t index, imucal_gyro_transition* out);
+/** Number of warnings (the accelerometer's, then the gyroscope's).
+ *  @param result the handle @param count receives it @return IMUCAL_OK or an error status */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_warning_count(
+    const imucal_imu_multi_position* result, size_t* count);
+/** Warning `index`, owned by the handle ("accelerometer: ..." or "gyroscope: ...").
+ *  @param result the handle @param index 0 .. count - 1 @param text receives the string
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
+IMUCAL_C_API imucal_status imucal_imu_multi_position_warning(
+    const imucal_imu_multi_position* result, size_t index, const char** text);
+/* ============================================ end of the gyroscope multi-position section */
+
+
 #ifdef __cplusplus
 }
 #endif

@@ -35,6 +35,47 @@ static void write_file(const char* path, const char* text) {
   }
 }
 
+/* An IMU (accelerometer in g, gyroscope in rad/s, both ideal but for a little noise) held still
+ * for 2 s in 13 poses and turned between them for 2 s about its x, y, z axes in turn (angles 60 to
+ * 90 deg, rate 2 sin^2 profile). The caller frees t, accel and gyro. */
+static void sim_imu_recording(size_t* n, double** t, double** accel, double** gyro) {
+  const double rate = 100.0;
+  const size_t poses = 13, ns = 200, nm = 200;
+  double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  size_t k, i, idx = 0;
+  *n = poses * ns + (poses - 1) * nm;
+  *t = (double*)malloc(*n * sizeof(double));
+  *accel = (double*)malloc(3 * *n * sizeof(double));
+  *gyro = (double*)malloc(3 * *n * sizeof(double));
+  for (k = 0; k < poses; ++k) {
+    const size_t steps = k + 1 < poses ? ns + nm : ns;
+    const int axis = (int)(k % 3);
+    const double angle = (60.0 + 10.0 * (double)(k % 4)) * TEST_PI / 180.0;
+    for (i = 0; i < steps; ++i, ++idx) {
+      double w = 0.0;
+      int j;
+      if (i >= ns) {
+        const double s = sin(TEST_PI * (double)(i - ns + 1) / (double)(nm + 1));
+        w = 2.0 * s * s * angle / ((double)(nm + 1) / rate);
+      }
+      if (w != 0.0) { /* R = R * Rot_axis(w dt) */
+        const double c = cos(w / rate), sn = sin(w / rate);
+        const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+        for (j = 0; j < 3; ++j) {
+          const double ra = R[3 * j + a], rb = R[3 * j + b];
+          R[3 * j + a] = c * ra + sn * rb;
+          R[3 * j + b] = -sn * ra + c * rb;
+        }
+      }
+      (*t)[idx] = (double)idx / rate;
+      for (j = 0; j < 3; ++j) {
+        (*accel)[3 * idx + j] = R[6 + j] + 0.002 * sim_gauss(); /* R^T (0, 0, 1) */
+        (*gyro)[3 * idx + j] = (j == axis ? w : 0.0) + 0.002 * sim_gauss();
+      }
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   const double nan = NAN;
   double S[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, b[3] = {0, 0, 0}, v3[3] = {0, 0, 1}, out3[3];
@@ -850,6 +891,103 @@ int main(int argc, char** argv) {
     EXPECT_OK(imucal_stream_applier_non_finite_count_sensor(sa, 0, &cnt));
     CHECK(cnt == 0);
     imucal_stream_applier_destroy(sa);
+  }
+
+  /* ------------------------------------------- gyroscope multi-position (gyro_c.cpp) */
+  {
+    imucal_gyro_multi_position_options go;
+    imucal_multi_position_options ao;
+    imucal_gyro_multi_position_info gi;
+    imucal_gyro_transition tr;
+    imucal_imu_multi_position* imu = NULL;
+    imucal_recording_view iv;
+    size_t in = 0;
+    double *it = NULL, *ia = NULL, *ig = NULL;
+    BIG(imucal_gyro_multi_position_options) bigo;
+    sim_imu_recording(&in, &it, &ia, &ig);
+    imucal_recording_view_init(&iv);
+    iv.count = in;
+    iv.t_s = it;
+    iv.accel = ia;
+    iv.gyro = ig;
+    imucal_gyro_multi_position_options_init(NULL);
+    imucal_gyro_multi_position_options_init(&go);
+    imucal_multi_position_options_init(&ao);
+    EXPECT_NULL_ARG(imucal_imu_multi_position_run(NULL, NULL, NULL, NULL, &imu), "imucal_imu_multi_position_run", "recording");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_run(&iv, NULL, NULL, NULL, NULL), "imucal_imu_multi_position_run", "out");
+    EXPECT_ERR(imucal_imu_multi_position_run(&view, NULL, NULL, NULL, &imu), IMUCAL_ERR_INVALID_ARGUMENT, "recording->gyro is NULL");
+    go.bias_source = 3;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, &go, NULL, &imu), IMUCAL_ERR_INVALID_ARGUMENT, "gyro->bias_source 3");
+    imucal_gyro_multi_position_options_init(&go);
+    go.bias_refinement = -1;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, &go, NULL, &imu), IMUCAL_ERR_INVALID_ARGUMENT, "gyro->bias_refinement -1");
+    imucal_gyro_multi_position_options_init(&go);
+    go.output_per_rad_s = nan;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, &go, NULL, &imu), IMUCAL_ERR_INVALID_ARGUMENT, "output_per_rad_s");
+    imucal_gyro_multi_position_options_init(&go);
+    go.struct_size = 3;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, &go, NULL, &imu), IMUCAL_ERR_STRUCT_SIZE, "gyro->struct_size is 3");
+    ao.weighting = 2;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, &ao, NULL, NULL, &imu), IMUCAL_ERR_INVALID_ARGUMENT, "accel->weighting 2");
+    imucal_multi_position_options_init(&ao);
+    memset(&bigo, 0, sizeof bigo);
+    imucal_gyro_multi_position_options_init(&bigo.s);
+    bigo.s.struct_size = sizeof bigo;
+    bigo.tail[5] = 1;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, &bigo.s, NULL, &imu), IMUCAL_ERR_STRUCT_SIZE, "unknown tail is not zero");
+    bigo.tail[5] = 0;
+    EXPECT_OK(imucal_imu_multi_position_run(&iv, &ao, &bigo.s, NULL, &imu));
+    CHECK(imu != NULL);
+    imucal_imu_multi_position_destroy(NULL);
+    EXPECT_NULL_ARG(imucal_imu_multi_position_calibration(NULL, IMUCAL_TRIAD_GYROSCOPE, &tmp), "imucal_imu_multi_position_calibration", "result");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_calibration(imu, IMUCAL_TRIAD_GYROSCOPE, NULL), "imucal_imu_multi_position_calibration", "out");
+    EXPECT_ERR(imucal_imu_multi_position_calibration(imu, IMUCAL_TRIAD_MAGNETOMETER, &tmp), IMUCAL_ERR_OUT_OF_RANGE, "triad 2");
+    EXPECT_ERR(imucal_imu_multi_position_calibration(imu, (imucal_triad)7, &tmp), IMUCAL_ERR_OUT_OF_RANGE, "triad 7");
+    EXPECT_OK(imucal_imu_multi_position_calibration(imu, IMUCAL_TRIAD_GYROSCOPE, &tmp));
+    EXPECT_OK(imucal_calibration_get(tmp, T9, k3));
+    CHECK_NEAR(T9[0], 1.0, 0.01); /* ideal gyro in rad/s */
+    CHECK_NEAR(T9[4], 1.0, 0.01);
+    CHECK_NEAR(T9[8], 1.0, 0.01);
+    imucal_calibration_destroy(tmp);
+    tmp = NULL;
+    EXPECT_OK(imucal_imu_multi_position_calibration(imu, IMUCAL_TRIAD_ACCELEROMETER, &tmp));
+    imucal_calibration_destroy(tmp);
+    tmp = NULL;
+    gi.struct_size = sizeof gi;
+    EXPECT_NULL_ARG(imucal_imu_multi_position_gyro_info(NULL, &gi), "imucal_imu_multi_position_gyro_info", "result");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_gyro_info(imu, NULL), "imucal_imu_multi_position_gyro_info", "out");
+    gi.struct_size = 16;
+    EXPECT_ERR(imucal_imu_multi_position_gyro_info(imu, &gi), IMUCAL_ERR_STRUCT_SIZE, "out->struct_size is 16");
+    gi.struct_size = sizeof gi;
+    EXPECT_OK(imucal_imu_multi_position_gyro_info(imu, &gi));
+    CHECK(gi.transition_count == 12);
+    CHECK(gi.transitions_used == 12);
+    CHECK(gi.still_intervals == 13);
+    CHECK(gi.rms_residual_deg < gi.initial_rms_residual_deg);
+    CHECK(gi.bias_source != NULL && strlen(gi.bias_source) > 0);
+    tr.struct_size = sizeof tr;
+    EXPECT_NULL_ARG(imucal_imu_multi_position_transition(NULL, 0, &tr), "imucal_imu_multi_position_transition", "result");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_transition(imu, 0, NULL), "imucal_imu_multi_position_transition", "out");
+    EXPECT_ERR(imucal_imu_multi_position_transition(imu, 12, &tr), IMUCAL_ERR_OUT_OF_RANGE, "transition 12");
+    tr.struct_size = 8;
+    EXPECT_ERR(imucal_imu_multi_position_transition(imu, 0, &tr), IMUCAL_ERR_STRUCT_SIZE, "out->struct_size is 8");
+    tr.struct_size = sizeof tr;
+    EXPECT_OK(imucal_imu_multi_position_transition(imu, 1, &tr));
+    CHECK(tr.used == 1 && tr.from_interval == 1 && tr.note != NULL);
+    CHECK(tr.rotation_deg > 50.0 && tr.rotation_deg < 100.0);
+    EXPECT_NULL_ARG(imucal_imu_multi_position_warning_count(NULL, &sz), "imucal_imu_multi_position_warning_count", "result");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_warning_count(imu, NULL), "imucal_imu_multi_position_warning_count", "count");
+    EXPECT_OK(imucal_imu_multi_position_warning_count(imu, &sz));
+    EXPECT_NULL_ARG(imucal_imu_multi_position_warning(NULL, 0, &str), "imucal_imu_multi_position_warning", "result");
+    EXPECT_NULL_ARG(imucal_imu_multi_position_warning(imu, 0, NULL), "imucal_imu_multi_position_warning", "text");
+    EXPECT_ERR(imucal_imu_multi_position_warning(imu, sz, &str), IMUCAL_ERR_OUT_OF_RANGE, "warning");
+    imucal_imu_multi_position_destroy(imu);
+    /* too few poses for the gyro: 5 still intervals */
+    iv.count = 5 * 200 + 4 * 200;
+    EXPECT_ERR(imucal_imu_multi_position_run(&iv, NULL, NULL, NULL, &imu), IMUCAL_ERR_DEGENERATE, "imucal_imu_multi_position_run");
+    free(it);
+    free(ia);
+    free(ig);
   }
 
   imucal_calibration_destroy(cal);
