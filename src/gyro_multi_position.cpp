@@ -487,6 +487,26 @@ Status check_window(const Recording& rec, std::size_t k, std::size_t i0, std::si
   return Status();
 }
 
+/// First sample of a run of at least kClipRun samples inside [i0, i1] where a
+/// gyro axis sits at the recording's extreme value of that axis (a clipped,
+/// saturated reading); SIZE_MAX when none. *axis receives the axis.
+constexpr std::size_t kClipRun = 3;
+std::size_t find_clipping(const Recording& rec, std::size_t i0, std::size_t i1, const Vec3& lo,
+                          const Vec3& hi, int* axis) {
+  for (int j = 0; j < 3; ++j) {
+    std::size_t run = 0;
+    for (std::size_t i = i0; i <= i1; ++i) {
+      const double v = rec.gyro[i](j);
+      run = (v == hi(j) || v == lo(j)) ? run + 1 : 0;
+      if (run >= kClipRun) {
+        *axis = j;
+        return i + 1 - run;
+      }
+    }
+  }
+  return static_cast<std::size_t>(-1);
+}
+
 /// Sum of the squared trapezoid weights of the samples [i0, i1], s^2.
 double trapezoid_w2(const Recording& rec, std::size_t i0, std::size_t i1) {
   double s = 0.0;
@@ -645,6 +665,13 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
   Problem prob;
   prob.rec = &rec;
   bool accel_noise_known = true;
+  Vec3 gyro_lo = rec.gyro.front(), gyro_hi = rec.gyro.front();
+  for (const Vec3& g : rec.gyro)
+    if (g.allFinite()) {
+      gyro_lo = gyro_lo.cwiseMin(g);
+      gyro_hi = gyro_hi.cwiseMax(g);
+    }
+  std::size_t left_gap = 0, left_clip = 0;
   for (std::size_t k = 0; k + 1 < still.size(); ++k) {
     GyroTransition gt;
     gt.from_interval = k;
@@ -667,10 +694,21 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
                                              std::to_string(v0.norm() > 0.0 ? k + 1 : k) +
                                              " has zero length or is not finite");
     gt.gravity_angle_deg = angle_between(v0, v1) * kDegPerRad;
+    int clip_axis = 0;
+    const std::size_t clip = find_clipping(rec, gt.begin, gt.end, gyro_lo, gyro_hi, &clip_axis);
     if (gap != static_cast<std::size_t>(-1)) {
-      gt.used = false;
       gt.note = "time gap of " + num(rec.t_s[gap] - rec.t_s[gap - 1]) + " s before sample " +
                 std::to_string(gap) + " (median step " + num(dt_med) + " s): left out";
+      ++left_gap;
+    } else if (clip != static_cast<std::size_t>(-1)) {
+      gt.note = std::string("g") + axis_name(clip_axis) + " saturated from sample " +
+                std::to_string(clip) + " (" + std::to_string(kClipRun) +
+                " or more samples at its extreme " + num(rec.gyro[clip](clip_axis), 8) +
+                "): left out; turn more slowly or use a larger gyro range";
+      ++left_clip;
+    }
+    if (!gt.note.empty()) {
+      gt.used = false;
       out.warnings.push_back("rotation " + std::to_string(k) + ": " + gt.note);
       out.transitions.push_back(gt);
       continue;
@@ -697,8 +735,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
   if (K < kGyroMultiPositionMinTransitions)
     return fail(ErrorCode::degenerate,
                 "only " + std::to_string(K) + " usable rotations between still intervals (" +
-                    std::to_string(out.transitions.size() - K) +
-                    " left out for time gaps), need at least " +
+                    std::to_string(left_gap) + " left out for time gaps, " +
+                    std::to_string(left_clip) + " for a saturated gyro), need at least " +
                     std::to_string(kGyroMultiPositionMinTransitions) +
                     ": hold still in more poses and rotate between them");
   const bool gyro_noise_known = pooled.minCoeff() > 0.0;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -357,6 +358,42 @@ TEST_F(GyroMultiPositionErrors, TimeGapLeavesTheRotationOut) {
   EXPECT_NE(r->transitions[3].note.find("before sample " + std::to_string(first)), std::string::npos)
       << r->transitions[3].note;
   EXPECT_TRUE(has_text(r->warnings, "rotation 3: time gap"));
+}
+
+TEST_F(GyroMultiPositionErrors, SaturatedRotationsAreLeftOut) {
+  // Clip the gyro just below the largest rate of the session: the fastest
+  // rotations saturate and are left out, naming the axis and sample.
+  double peak = 0.0;
+  for (const Vec3& g : sim_.recording.gyro) peak = std::max(peak, g.cwiseAbs().maxCoeff());
+  SimSensor clipped = s_;
+  clipped.gyro_full_scale = 0.85 * peak;
+  SimOptions o;
+  o.seed = 51;
+  auto sim = simulate(clipped, random_poses(12, 151, 3.0, 3.0), o);
+  ASSERT_TRUE(sim.ok());
+  auto r = calibrate_gyro_multi_position(sim->recording, accel_, still_, opt_);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::size_t left = 0;
+  for (const auto& t : r->transitions) {
+    if (t.used) continue;
+    ++left;
+    EXPECT_NE(t.note.find("saturated from sample"), std::string::npos) << t.note;
+  }
+  EXPECT_GE(left, 1u);
+  EXPECT_EQ(r->transitions_used, 11u - left);
+  EXPECT_TRUE(has_text(r->warnings, "turn more slowly or use a larger gyro range"));
+  // The unclipped session uses every rotation.
+  auto all = run(sim_.recording);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->transitions_used, 11u);
+  // Clipped hard, too few rotations remain: the error says why.
+  clipped.gyro_full_scale = 0.2 * peak;
+  auto hard = simulate(clipped, random_poses(12, 151, 3.0, 3.0), o);
+  ASSERT_TRUE(hard.ok());
+  auto e = calibrate_gyro_multi_position(hard->recording, accel_, still_, opt_);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().code, ErrorCode::degenerate);
+  EXPECT_NE(e.error().message.find("for a saturated gyro"), std::string::npos) << e.error().message;
 }
 
 TEST_F(GyroMultiPositionErrors, BadOptionsAndIntervals) {

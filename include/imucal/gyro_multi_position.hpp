@@ -142,7 +142,7 @@ struct GyroMultiPositionOptions {
   std::optional<MultiPositionMatrix> accel_covariance;
   /// A time step longer than this multiple of the median step inside a
   /// rotation is a gap (lost samples): that rotation is left out with a
-  /// warning naming the sample.
+  /// warning naming the sample (so is a rotation in which a gyro axis saturates).
   double max_gap_factor = 3.0;
   /// Rotations that turn the gravity direction by less than this, degrees,
   /// count as small (a warning when most are).
@@ -199,7 +199,9 @@ struct GyroTransition {
   double residual_deg = 0.0;
   /// The same with the starting calibration (S = c I, the still bias).
   double initial_residual_deg = 0.0;
-  /// False when it was left out (a time gap inside it); `note` says why.
+  /// False when it was left out (a time gap inside it, or a gyro axis
+  /// saturated: 3 or more consecutive samples at the recording's extreme
+  /// value of that axis); `note` says why.
   bool used = true;
   /// Why it was left out; empty when used.
   std::string note;
