@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -558,9 +559,92 @@ GyroAxisErrors gyro_axis_errors(const Mat3& estimate, const Mat3& truth) {
   return e;
 }
 
+namespace {
+
+// clip_rec: the raw recording in which saturated gyro samples are looked for
+// (rec itself, or the recording rec was corrected from).
+Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
+                                                   const TriadCalibration& accel,
+                                                   const std::vector<StillInterval>& still,
+                                                   const GyroMultiPositionOptions& opt,
+                                                   const Recording& clip_rec);
+
+}  // namespace
+
 Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
     const Recording& rec, const TriadCalibration& accel, const std::vector<StillInterval>& still,
     const GyroMultiPositionOptions& opt) {
+  if (!opt.estimate_g_sensitivity || !rec.has_gyro() || !rec.has_accel() ||
+      rec.gyro.size() != rec.size() || rec.accel.size() != rec.size() || !accel.is_finite())
+    return calibrate_gyro_core(rec, accel, still, opt, rec);
+  // The still means: gyro_k = b + K_ga a_k, a_k = accel.S (raw accel mean - b_a).
+  std::vector<Vec3> a_mean, g_mean;
+  std::vector<double> weight;
+  for (const StillInterval& iv : still) {
+    if (!(iv.begin < iv.end && iv.end <= rec.size())) return calibrate_gyro_core(rec, accel, still, opt, rec);
+    Vec3 sa = Vec3::Zero(), sg = Vec3::Zero();
+    for (std::size_t i = iv.begin; i < iv.end; ++i) {
+      sa += rec.accel[i];
+      sg += rec.gyro[i];
+    }
+    const double n = static_cast<double>(iv.end - iv.begin);
+    a_mean.push_back(accel.apply(sa / n));
+    g_mean.push_back(sg / n);
+    weight.push_back(n);
+  }
+  const std::size_t m = a_mean.size();
+  std::string why_not;
+  Mat3 K = Mat3::Zero(), K_sigma = Mat3::Zero();
+  if (m < 6) {
+    why_not = "only " + std::to_string(m) + " still intervals (needs 6)";
+  } else {
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(m), 4);
+    Eigen::MatrixXd Y(static_cast<Eigen::Index>(m), 3);
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto r = static_cast<Eigen::Index>(k);
+      const double w = std::sqrt(weight[k]);
+      X(r, 0) = w;
+      X.block<1, 3>(r, 1) = w * a_mean[k].transpose();
+      Y.row(r) = w * g_mean[k].transpose();
+    }
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+    qr.setThreshold(1e-9);
+    if (qr.rank() < 4) {
+      why_not = "the still poses' gravity directions do not span three dimensions";
+    } else {
+      const Eigen::MatrixXd coef = qr.solve(Y);  // 4 x 3: row 0 the bias, rows 1..3 K^T
+      K = coef.bottomRows(3).transpose();
+      const Eigen::MatrixXd resid = Y - X * coef;
+      const Eigen::MatrixXd XtX_inv = (X.transpose() * X).inverse();
+      const double dof = static_cast<double>(m) - 4.0;
+      for (int i = 0; i < 3; ++i) {
+        const double s2 = dof > 0.0 ? resid.col(i).squaredNorm() / dof : 0.0;
+        for (int j = 0; j < 3; ++j) K_sigma(i, j) = std::sqrt(s2 * XtX_inv(j + 1, j + 1));
+      }
+    }
+  }
+  if (!why_not.empty()) {
+    auto r = calibrate_gyro_core(rec, accel, still, opt, rec);
+    if (r) r->warnings.push_back("the gyro's g-sensitivity was not estimated: " + why_not);
+    return r;
+  }
+  Recording corrected = rec;
+  for (std::size_t i = 0; i < corrected.size(); ++i)
+    corrected.gyro[i] -= K * accel.apply(rec.accel[i]);
+  auto r = calibrate_gyro_core(corrected, accel, still, opt, rec);
+  if (!r) return r;
+  r->g_sensitivity = K;
+  r->g_sensitivity_sigma = K_sigma;
+  return r;
+}
+
+namespace {
+
+Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
+                                                   const TriadCalibration& accel,
+                                                   const std::vector<StillInterval>& still,
+                                                   const GyroMultiPositionOptions& opt,
+                                                   const Recording& clip_rec) {
   // ---- arguments ----------------------------------------------------------
   if (!rec.has_gyro())
     return fail(ErrorCode::invalid_argument,
@@ -665,8 +749,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
   Problem prob;
   prob.rec = &rec;
   bool accel_noise_known = true;
-  Vec3 gyro_lo = rec.gyro.front(), gyro_hi = rec.gyro.front();
-  for (const Vec3& g : rec.gyro)
+  Vec3 gyro_lo = clip_rec.gyro.front(), gyro_hi = clip_rec.gyro.front();
+  for (const Vec3& g : clip_rec.gyro)
     if (g.allFinite()) {
       gyro_lo = gyro_lo.cwiseMin(g);
       gyro_hi = gyro_hi.cwiseMax(g);
@@ -695,7 +779,7 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
                                              " has zero length or is not finite");
     gt.gravity_angle_deg = angle_between(v0, v1) * kDegPerRad;
     int clip_axis = 0;
-    const std::size_t clip = find_clipping(rec, gt.begin, gt.end, gyro_lo, gyro_hi, &clip_axis);
+    const std::size_t clip = find_clipping(clip_rec, gt.begin, gt.end, gyro_lo, gyro_hi, &clip_axis);
     if (gap != static_cast<std::size_t>(-1)) {
       gt.note = "time gap of " + num(rec.t_s[gap] - rec.t_s[gap - 1]) + " s before sample " +
                 std::to_string(gap) + " (median step " + num(dt_med) + " s): left out";
@@ -703,7 +787,7 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
     } else if (clip != static_cast<std::size_t>(-1)) {
       gt.note = std::string("g") + axis_name(clip_axis) + " saturated from sample " +
                 std::to_string(clip) + " (" + std::to_string(kClipRun) +
-                " or more samples at its extreme " + num(rec.gyro[clip](clip_axis), 8) +
+                " or more samples at its extreme " + num(clip_rec.gyro[clip](clip_axis), 8) +
                 "): left out; turn more slowly or use a larger gyro range";
       ++left_clip;
     }
@@ -1039,6 +1123,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
                            "are scaled up accordingly");
   return out;
 }
+
+}  // namespace
 
 Result<ImuMultiPositionResult> calibrate_imu_multi_position(const Recording& recording,
                                                             const MultiPositionOptions& accel,

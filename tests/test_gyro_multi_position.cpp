@@ -434,3 +434,49 @@ TEST(GyroMultiPosition, AxisErrorsOfKnownPerturbations) {
 
 }  // namespace
 }  // namespace imucal
+
+namespace imucal {
+namespace {
+
+// A gyro that reads 0.1 deg/s per g of acceleration (the MPU-6050 datasheet's
+// typical linear-acceleration sensitivity): the fit estimates K_ga from the
+// still means; without it the rotations carry a bias that changes with the
+// pose, which shows as residuals far above the noise and a biased S_g.
+TEST(GyroMultiPosition, EstimatesTheGSensitivity) {
+  SimSensor s = test_imu(31);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s.gyro_g_sensitivity(i, j) = 0.1 * 131.0 * u(rng);  // counts per g
+  auto sim = still_and_rotate(s, 30, 31);
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  GyroMultiPositionOptions go;
+  go.output_per_rad_s = kDegPerRad;
+  auto r = calibrate_imu_multi_position(sim->recording, {}, go);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->gyro.g_sensitivity.has_value());
+  // K_ga in the accelerometer's output frame: the simulator's K_ga (per unit
+  // of the sensor-frame force) times Q, the sensor-to-output rotation's inverse.
+  Mat3 Q;
+  ASSERT_TRUE(to_imu_tk(s.accel, &Q).ok());
+  const Mat3 K_truth = s.gyro_g_sensitivity * Q;
+  const Mat3 dK = *r->gyro.g_sensitivity - K_truth;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LT(std::abs(dK(i, j)), 5.0 * r->gyro.g_sensitivity_sigma(i, j) + 1e-9)
+          << i << "," << j << ": " << dK(i, j) << " vs sigma " << r->gyro.g_sensitivity_sigma(i, j);
+  EXPECT_FALSE(has_text(r->gyro.warnings, "times the noise")) << r->gyro.warnings.front();
+  const GyroAxisErrors with = gyro_axis_errors(r->gyro.calibration.S, gyro_truth_in_accel_frame(s));
+
+  go.estimate_g_sensitivity = false;
+  auto w = calibrate_imu_multi_position(sim->recording, {}, go);
+  ASSERT_TRUE(w.ok()) << w.error().message;
+  EXPECT_FALSE(w->gyro.g_sensitivity.has_value());
+  EXPECT_GT(w->gyro.rms_residual_deg, 2.0 * r->gyro.rms_residual_deg);
+  const GyroAxisErrors without = gyro_axis_errors(w->gyro.calibration.S, gyro_truth_in_accel_frame(s));
+  EXPECT_GT(without.scale.cwiseAbs().maxCoeff() + without.axis_rad.maxCoeff(),
+            with.scale.cwiseAbs().maxCoeff() + with.axis_rad.maxCoeff());
+}
+
+}  // namespace
+}  // namespace imucal

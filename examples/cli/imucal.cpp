@@ -692,7 +692,7 @@ int main(int argc, char** argv) {
            {"--sections", {"ferraris"}},
            {"--parts-column", {"ferraris"}},
            {"--rotation-angle-deg", {"ferraris"}},
-           {"--gyro-unit", {"ferraris"}},
+           {"--gyro-unit", {"ferraris", "multi-position"}},
            {"--gyro-sensitivity", {"ferraris"}},
            {"--gyro-full-scale", {"ferraris"}},
            {"--allow-reversed-rotation", {"ferraris"}}});

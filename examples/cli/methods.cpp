@@ -118,7 +118,26 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
   MethodOutcome out;
   out.calibration = f.calibration;
   out.magnitude = a.gravity;
+  out.output_unit = accel_unit_of_gravity(a.gravity);
   const auto& u = f.uncertainty;
+  // The gyroscope too, in the accelerometer's frame, when the recording has one.
+  std::optional<GyroMultiPositionResult> gyro;
+  std::string gyro_error;
+  if (rec.has_gyro()) {
+    GyroMultiPositionOptions go;
+    go.output_per_rad_s = a.gyro_unit == "deg/s" ? kDegPerRad : 1.0;
+    go.accel_covariance = f.uncertainty.covariance;
+    auto g = calibrate_gyro_multi_position(rec, f.calibration, r->detection.intervals, go);
+    if (g) {
+      gyro = std::move(*g);
+      CalibrationBlock gb(gyro->calibration, 1.0, "multi-position");
+      gb.output_unit = a.gyro_unit;
+      gb.g_sensitivity = gyro->g_sensitivity;
+      out.gyro = gb;
+    } else {
+      gyro_error = g.error().message;
+    }
+  }
   out.report = {{"method", "multi-position"},
                 {"matrix", to_json(f.calibration.S)},
                 {"bias", to_json(f.calibration.b)},
@@ -142,6 +161,36 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
                 {"quality", quality_json(f.quality)},
                 {"warnings", f.warnings},
                 {"still_detection", to_json(r->detection)}};
+  if (gyro) {
+    const GyroMultiPositionResult& g = *gyro;
+    json transitions = json::array();
+    for (const GyroTransition& t : g.transitions)
+      transitions.push_back({{"begin", t.begin},
+                             {"end", t.end},
+                             {"duration_s", t.duration_s},
+                             {"gravity_angle_deg", t.gravity_angle_deg},
+                             {"rotation_deg", t.rotation_deg},
+                             {"residual_deg", t.residual_deg},
+                             {"used", t.used},
+                             {"note", t.note}});
+    out.report["gyroscope"] = {{"matrix", to_json(g.calibration.S)},
+                               {"bias", to_json(g.calibration.b)},
+                               {"unit", a.gyro_unit},
+                               {"bias_refined", g.bias_refined},
+                               {"g_sensitivity", g.g_sensitivity ? to_json(*g.g_sensitivity) : json(nullptr)},
+                               {"g_sensitivity_u", g.g_sensitivity ? to_json(g.g_sensitivity_sigma) : json(nullptr)},
+                               {"matrix_u", to_json(g.uncertainty.S_sigma)},
+                               {"bias_u", to_json(g.uncertainty.bias_sigma)},
+                               {"scale_sigma_ppm", to_json(g.uncertainty.scale_sigma_ppm)},
+                               {"axis_sigma_deg", to_json(g.uncertainty.axis_sigma_deg)},
+                               {"rms_residual_deg", g.rms_residual_deg},
+                               {"transitions_used", g.transitions_used},
+                               {"transitions", transitions},
+                               {"solver_status", g.solver_status},
+                               {"warnings", g.warnings}};
+  } else if (rec.has_gyro()) {
+    out.report["gyroscope"] = {{"error", gyro_error}};
+  }
   if (!a.json) {
     print_detection(std::cout, r->detection);
     std::printf("\nmulti-position (Levenberg-Marquardt on sum (|S (a - b)| - g)^2, S = T K upper "
@@ -159,6 +208,28 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
     print_matrix(std::cout, "  S (calibrated = S (raw - b)):", f.calibration.S, 8);
     print_quality(f.quality, a.gravity);
     print_warnings(f.warnings);
+    if (gyro) {
+      const GyroMultiPositionResult& g = *gyro;
+      std::printf("\ngyroscope (%s, in the accelerometer's frame; %zu of %zu rotations used, "
+                  "residual RMS %.3f deg, %s)\n",
+                  a.gyro_unit.c_str(), g.transitions_used, g.transitions.size(), g.rms_residual_deg,
+                  g.solver_status.c_str());
+      print_vec("bias", g.calibration.b);
+      print_vec("bias sigma", g.uncertainty.bias_sigma);
+      print_vec("scale sigma (ppm)", g.uncertainty.scale_sigma_ppm, "%14.1f");
+      print_vec("axis sigma (deg)", g.uncertainty.axis_sigma_deg, "%14.4f");
+      if (g.g_sensitivity) {
+        print_matrix(std::cout, "  S (omega = S (raw - b - K_ga a)):", g.calibration.S, 8);
+        print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", *g.g_sensitivity, 5);
+      } else {
+        print_matrix(std::cout, "  S (omega = S (raw - b)):", g.calibration.S, 8);
+      }
+      print_warnings(g.warnings);
+    } else if (rec.has_gyro()) {
+      std::printf("\nwarning: the gyroscope was not calibrated: %s; only the accelerometer block "
+                  "is written\n",
+                  gyro_error.c_str());
+    }
   }
   return out;
 }

@@ -156,6 +156,14 @@ struct GyroMultiPositionOptions {
   int max_function_evaluations = 400;
   /// Relative tolerance of the solver (MINPACK ftol and xtol).
   double tolerance = 1e-10;
+  /// Estimate the gyro's g-sensitivity K_ga (its reading per unit of
+  /// calibrated acceleration, typically 0.1 deg/s per g for MEMS parts) from
+  /// the still intervals first: per gyro axis, the still means are fitted as
+  /// `b + K_ga a_k` (a_k the calibrated accelerometer mean) by linear least
+  /// squares, and the rotations are then integrated with `raw - K_ga a`
+  /// removed. Needs still means that span three directions (at least 6
+  /// intervals); otherwise K_ga is not estimated, with a warning.
+  bool estimate_g_sensitivity = true;
 };
 
 /// 1-sigma uncertainty of the gyro parameters (of an estimate or a bound).
@@ -220,6 +228,14 @@ struct GyroMultiPositionResult {
   /// Uncertainty of the estimate (noise scaled from the residuals, plus the
   /// accelerometer calibration's when its covariance was given).
   GyroMultiPositionUncertainty uncertainty;
+  /// The g-sensitivity K_ga, raw units per calibrated accelerometer unit,
+  /// when estimated (options.estimate_g_sensitivity): then `calibrated = S
+  /// (raw - b - K_ga a)` with `a` the calibrated accelerometer, and `b` is the
+  /// bias at zero acceleration.
+  std::optional<Mat3> g_sensitivity;
+  /// 1-sigma of each element of g_sensitivity (from the scatter of the still
+  /// means about the fit); zero when not estimated.
+  Mat3 g_sensitivity_sigma = Mat3::Zero();
   /// Whether the bias was refined (12 parameters) or held (9).
   bool bias_refined = false;
   /// The still estimate of the bias the fit started from (raw units).

@@ -1024,6 +1024,8 @@ int main(int argc, char** argv) {
     EXPECT_ERR(imucal_kalibr_imu_yaml(ng, na, 1000, 0.01, &bigko.s, yaml, sizeof yaml, &len), IMUCAL_ERR_STRUCT_SIZE, "not zero");
     free(ng);
     free(na);
+  }
+
   /* ------------------------------------------- gyroscope multi-position (gyro_c.cpp) */
   {
     imucal_gyro_multi_position_options go;
