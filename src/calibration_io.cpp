@@ -127,6 +127,105 @@ class CalibrationJsonReader {
     return std::nullopt;
   }
 
+  static std::vector<PathStep> sub(std::vector<PathStep> p, const char* key) {
+    p.push_back({key});
+    return p;
+  }
+
+  // A finite number at key, or `fallback` when absent; null allowed when nullable (then empty).
+  Result<std::optional<double>> read_number(const json& obj, const std::vector<PathStep>& base,
+                                            const char* key, bool required, bool nullable) const {
+    const auto it = obj.find(key);
+    if (it == obj.end()) {
+      if (required) return fail(base, std::string("missing key \"") + key + "\"");
+      return std::optional<double>();
+    }
+    if (it->is_null() && nullable) return std::optional<double>();
+    if (!it->is_number())
+      return fail(sub(base, key), "expected a number" + std::string(nullable ? " or null" : "") +
+                                      ", found " + type_of(*it));
+    const double x = it->get<double>();
+    if (!std::isfinite(x)) return fail(sub(base, key), "value is not finite");
+    return std::optional<double>(x);
+  }
+
+  Result<NoiseFigure> read_figure(const json& j, const std::vector<PathStep>& p) const {
+    if (!j.is_object()) return fail(p, "expected an object, found " + type_of(j));
+    NoiseFigure f;
+    const auto st = j.find("status");
+    if (st == j.end() || !st->is_string() ||
+        (st->get<std::string>() != "ok" && st->get<std::string>() != "not_reached"))
+      return fail(st == j.end() ? p : sub(p, "status"), "\"status\" must be \"ok\" or \"not_reached\"");
+    f.status = st->get<std::string>() == "ok" ? NoiseFigureStatus::ok : NoiseFigureStatus::not_reached;
+    auto v = read_number(j, p, "value", f.status == NoiseFigureStatus::ok, true);
+    if (!v) return v.error();
+    if (f.status == NoiseFigureStatus::ok && !*v) return fail(sub(p, "value"), "a figure with status \"ok\" needs a value");
+    if (f.status == NoiseFigureStatus::not_reached && *v)
+      return fail(sub(p, "value"), "a figure that was not reached has no value (null)");
+    f.value = *v;
+    for (auto [key, dest] : {std::pair<const char*, double*>{"tau_s", &f.tau_s},
+                             {"rel_error", &f.rel_error},
+                             {"needed_duration_s", &f.needed_duration_s}}) {
+      auto x = read_number(j, p, key, false, false);
+      if (!x) return x.error();
+      if (*x) *dest = **x;
+    }
+    if (const auto r = j.find("region_s"); r != j.end()) {
+      double v2[2];
+      if (auto e = read_numbers(*r, sub(p, "region_s"), 2, v2)) return *e;
+      f.region_begin_s = v2[0];
+      f.region_end_s = v2[1];
+    }
+    if (const auto n = j.find("note"); n != j.end()) {
+      if (!n->is_string()) return fail(sub(p, "note"), "expected a string, found " + type_of(*n));
+      f.note = n->get<std::string>();
+    }
+    return f;
+  }
+
+  Result<NoiseModel> read_noise(const json& j, const std::vector<PathStep>& p) const {
+    if (!j.is_object()) return fail(p, "expected an object, found " + type_of(j));
+    NoiseModel n;
+    if (const auto u = j.find("unit"); u != j.end()) {
+      if (!u->is_string()) return fail(sub(p, "unit"), "expected a string, found " + type_of(*u));
+      n.unit = u->get<std::string>();
+    }
+    for (auto [key, dest] : {std::pair<const char*, double*>{"sample_rate_hz", &n.sample_rate_hz},
+                             {"duration_s", &n.duration_s}}) {
+      auto x = read_number(j, p, key, false, false);
+      if (!x) return x.error();
+      if (*x) *dest = **x;
+    }
+    const auto ax = j.find("axes");
+    if (ax == j.end()) return fail(p, "missing key \"axes\" (one object per channel)");
+    if (!ax->is_array()) return fail(sub(p, "axes"), "expected an array, found " + type_of(*ax));
+    for (std::size_t i = 0; i < ax->size(); ++i) {
+      std::vector<PathStep> ap = sub(p, "axes");
+      ap.push_back({"", static_cast<long>(i)});
+      const json& a = (*ax)[i];
+      if (!a.is_object()) return fail(ap, "expected an object, found " + type_of(a));
+      AxisNoise axis;
+      if (const auto c = a.find("channel"); c != a.end()) {
+        if (!c->is_string()) return fail(sub(ap, "channel"), "expected a string, found " + type_of(*c));
+        axis.channel = c->get<std::string>();
+      }
+      for (auto [key, dest] : {std::pair<const char*, NoiseFigure*>{"white_noise", &axis.white_noise},
+                               {"bias_instability", &axis.bias_instability},
+                               {"rate_random_walk", &axis.rate_random_walk}}) {
+        const auto f = a.find(key);
+        if (f == a.end()) return fail(ap, std::string("missing key \"") + key + "\"");
+        auto fig = read_figure(*f, sub(ap, key));
+        if (!fig) return fig.error();
+        *dest = std::move(*fig);
+      }
+      auto bound = read_number(a, ap, "rate_random_walk_bound", false, false);
+      if (!bound) return bound.error();
+      if (*bound) axis.rate_random_walk_bound = **bound;
+      n.axes.push_back(std::move(axis));
+    }
+    return n;
+  }
+
   Result<CalibrationBlock> read_block(const json& j, const std::string& name) const {
     const std::vector<PathStep> base = {{name}};
     if (!j.is_object()) return fail(base, "expected an object, found " + type_of(j));
@@ -198,6 +297,11 @@ class CalibrationJsonReader {
       }
       b.g_sensitivity = K;
     }
+    if (const auto nz = j.find("noise"); nz != j.end()) {
+      auto n = read_noise(*nz, path("noise"));
+      if (!n) return n.error();
+      b.noise = std::move(*n);
+    }
     if (is_singular(b.cal.S))
       return fail(path("matrix"), "matrix is singular (determinant " +
                                       format_double(b.cal.S.determinant()) + ")");
@@ -220,6 +324,41 @@ std::string json_number(double x) {
 
 std::string json_string(const std::string& s) {
   return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+void append_figure(std::string& out, const char* name, const NoiseFigure& f) {
+  out += "\"";
+  out += name;
+  out += "\": {\"status\": ";
+  out += f.status == NoiseFigureStatus::ok ? "\"ok\"" : "\"not_reached\"";
+  out += ", \"value\": " + (f.value ? json_number(*f.value) : std::string("null"));
+  out += ", \"tau_s\": " + json_number(f.tau_s);
+  if (f.status == NoiseFigureStatus::ok) {
+    out += ", \"rel_error\": " + json_number(f.rel_error) + ", \"region_s\": [" +
+           json_number(f.region_begin_s) + ", " + json_number(f.region_end_s) + "]";
+  } else {
+    out += ", \"note\": " + json_string(f.note);
+    if (f.needed_duration_s > 0.0) out += ", \"needed_duration_s\": " + json_number(f.needed_duration_s);
+  }
+  out += "}";
+}
+
+void append_noise(std::string& out, const NoiseModel& n) {
+  out += ",\n    \"noise\": {\"unit\": " + json_string(n.unit) +
+         ", \"sample_rate_hz\": " + json_number(n.sample_rate_hz) +
+         ", \"duration_s\": " + json_number(n.duration_s) + ",\n      \"axes\": [";
+  for (std::size_t i = 0; i < n.axes.size(); ++i) {
+    const AxisNoise& a = n.axes[i];
+    out += i == 0 ? "\n        {" : ",\n        {";
+    out += "\"channel\": " + json_string(a.channel) + ",\n         ";
+    append_figure(out, "white_noise", a.white_noise);
+    out += ",\n         ";
+    append_figure(out, "bias_instability", a.bias_instability);
+    out += ",\n         ";
+    append_figure(out, "rate_random_walk", a.rate_random_walk);
+    out += ",\n         \"rate_random_walk_bound\": " + json_number(a.rate_random_walk_bound) + "}";
+  }
+  out += n.axes.empty() ? "]}" : "\n      ]}";
 }
 
 void append_block(std::string& out, const char* name, const CalibrationBlock& b) {
@@ -252,6 +391,7 @@ void append_block(std::string& out, const char* name, const CalibrationBlock& b)
       out += std::string(b.input_unit.empty() ? "" : ", ") + "\"output\": " + json_string(b.output_unit);
     out += "}";
   }
+  if (b.noise) append_noise(out, *b.noise);
   out += "\n  }";
 }
 

@@ -927,3 +927,84 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
 
 }  // namespace
 }  // namespace imucal
+
+namespace imucal {
+namespace {
+
+TEST(CalibrationIo, NoiseModelRoundTripsAndIsChecked) {
+  CalibrationFile f;
+  f.gyroscope = CalibrationBlock{TriadCalibration{}, 1.0, "ferraris"};
+  NoiseModel n;
+  n.unit = "rad/s";
+  n.sample_rate_hz = 100.0;
+  n.duration_s = 7200.0;
+  AxisNoise ax;
+  ax.channel = "gx";
+  ax.white_noise.status = NoiseFigureStatus::ok;
+  ax.white_noise.value = 8.7e-5;
+  ax.white_noise.rel_error = 0.004;
+  ax.white_noise.tau_s = 1.0;
+  ax.white_noise.region_begin_s = 0.01;
+  ax.white_noise.region_end_s = 20.48;
+  ax.bias_instability.status = NoiseFigureStatus::ok;
+  ax.bias_instability.value = 1.0 / 3.0;
+  ax.bias_instability.tau_s = 163.84;
+  ax.rate_random_walk.tau_s = 3.0;
+  ax.rate_random_walk.note = "not reached: \"no +1/2 slope\"; record longer than 14400 s";
+  ax.rate_random_walk.needed_duration_s = 14400.0;
+  ax.rate_random_walk_bound = 2.5e-6;
+  n.axes = {ax, ax};
+  n.axes[1].channel = "gy";
+  f.gyroscope->noise = n;
+  const std::string text = to_json(f);
+  auto back = parse_calibration_json(text, "n.json");
+  ASSERT_TRUE(back.ok()) << back.error().message << "\n" << text;
+  ASSERT_TRUE(back->gyroscope->noise.has_value());
+  const NoiseModel& b = *back->gyroscope->noise;
+  EXPECT_EQ(b.unit, "rad/s");
+  ASSERT_EQ(b.axes.size(), 2u);
+  EXPECT_EQ(b.axes[1].channel, "gy");
+  EXPECT_EQ(*b.axes[0].white_noise.value, 8.7e-5);
+  EXPECT_EQ(*b.axes[0].bias_instability.value, 1.0 / 3.0);
+  EXPECT_EQ(b.axes[0].white_noise.region_end_s, 20.48);
+  EXPECT_FALSE(b.axes[0].rate_random_walk.value.has_value());
+  EXPECT_EQ(b.axes[0].rate_random_walk.status, NoiseFigureStatus::not_reached);
+  EXPECT_EQ(b.axes[0].rate_random_walk.note, ax.rate_random_walk.note);
+  EXPECT_EQ(b.axes[0].rate_random_walk.needed_duration_s, 14400.0);
+  EXPECT_EQ(b.axes[0].rate_random_walk_bound, 2.5e-6);
+  EXPECT_EQ(to_json(*back), text);
+
+  const std::string head =
+      R"({"format": "imucal-calibration", "version": 1, "gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], "noise": )";
+  const std::string fig_ok = R"({"status": "ok", "value": 1.0, "tau_s": 1.0})";
+  struct Case {
+    std::string noise, expect;
+  };
+  const Case cases[] = {
+      {"[]", "gyroscope.noise: expected an object"},
+      {R"({"unit": "rad/s"})", "gyroscope.noise: missing key \"axes\""},
+      {R"({"axes": [{"channel": "gx", "white_noise": )" + fig_ok + "}]}",
+       "gyroscope.noise.axes[0]: missing key \"bias_instability\""},
+      {R"({"axes": [{"white_noise": {"status": "fine"}, "bias_instability": )" + fig_ok +
+           R"(, "rate_random_walk": )" + fig_ok + "}]}",
+       "gyroscope.noise.axes[0].white_noise.status: \"status\" must be \"ok\" or \"not_reached\""},
+      {R"({"axes": [{"white_noise": {"status": "ok", "value": null}, "bias_instability": )" + fig_ok +
+           R"(, "rate_random_walk": )" + fig_ok + "}]}",
+       "white_noise.value: a figure with status \"ok\" needs a value"},
+      {R"({"axes": [{"white_noise": {"status": "not_reached", "value": 3}, "bias_instability": )" +
+           fig_ok + R"(, "rate_random_walk": )" + fig_ok + "}]}",
+       "white_noise.value: a figure that was not reached has no value (null)"},
+      {R"({"axes": [{"white_noise": {"status": "ok", "value": "1"}, "bias_instability": )" + fig_ok +
+           R"(, "rate_random_walk": )" + fig_ok + "}]}",
+       "white_noise.value: expected a number or null, found string"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.noise);
+    auto r = parse_calibration_json(head + c.noise + "}}", "n.json");
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+  }
+}
+
+}  // namespace
+}  // namespace imucal

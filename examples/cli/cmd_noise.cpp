@@ -18,6 +18,7 @@
 #include "common.hpp"
 #include "options.hpp"
 #include "imucal/allan.hpp"
+#include "imucal/calibration_io.hpp"
 #include "imucal/detail/output_file.hpp"
 
 namespace imucal::cli {
@@ -27,6 +28,7 @@ struct NoiseArgs {
   InputOptions in;
   std::string channels;  // empty: every gyro and accel channel the input has
   std::string yaml, csv;
+  std::string calibration;  // --calibration: store the noise in its blocks
   std::string gyro_unit, accel_unit;  // empty: not given
   double gyro_scale = 0.0, accel_scale = 0.0;
   std::string taus = "octave";
@@ -114,6 +116,8 @@ int cmd_noise(const NoiseArgs& a) {
         "--yaml writes SI units: give the units of the recording with --gyro-unit (dps, rads or "
         "counts) and --accel-unit (g, mps2 or counts)");
   const int to_stdout = (a.yaml == "-") + (a.csv == "-") + (a.json_out ? 1 : 0);
+  if (a.calibration == "-")
+    return fail_usage("--calibration must name a calibration file (its blocks are updated in place)");
   if (to_stdout > 1)
     return fail_usage("only one of --yaml -, --csv - and --json can write standard output");
 
@@ -225,6 +229,38 @@ int cmd_noise(const NoiseArgs& a) {
     inputs.push_back({path, option});
   }
 
+  // the noise objects of an existing calibration file's blocks
+  std::string saved;
+  if (!a.calibration.empty()) {
+    auto cal = load_calibration(a.calibration);
+    if (!cal)
+      return fail(make_error(cal.error().code,
+                             "--calibration: " + cal.error().message +
+                                 " (the noise is added to the blocks of an existing calibration "
+                                 "file: calibrate first)"));
+    std::vector<std::pair<std::string, CalibrationBlock>> blocks;
+    for (const Sensor& s : sensors) {
+      std::optional<CalibrationBlock>& blk = s.group == 'g'   ? cal->gyroscope
+                                             : s.group == 'a' ? cal->accelerometer
+                                                              : cal->magnetometer;
+      if (!blk) {
+        std::cerr << "imucal: warning: --calibration " << a.calibration << " has no " << s.name
+                  << " block: its noise is not stored (calibrate the " << s.name << " first)\n";
+        continue;
+      }
+      CalibrationBlock b = *blk;
+      b.noise = *s.model;
+      blocks.emplace_back(s.name, std::move(b));
+    }
+    if (blocks.empty())
+      return fail(make_error(ErrorCode::invalid_argument,
+                             "--calibration " + a.calibration +
+                                 " has no block for the measured channels: nothing to store"));
+    auto st = save_calibration_blocks({a.calibration, false, inputs}, blocks);
+    if (!st) return fail(st.error());
+    saved = "noise: " + *st;
+  }
+
   std::ostream& os = (a.yaml == "-" || a.csv == "-") ? std::cerr : std::cout;
   if (a.json_out) {
     nlohmann::json j;
@@ -250,6 +286,7 @@ int cmd_noise(const NoiseArgs& a) {
     j["axes"] = axes;
     if (!a.yaml.empty()) j["yaml"] = a.yaml;
     if (!a.csv.empty()) j["csv"] = a.csv;
+    if (!a.calibration.empty()) j["calibration"] = a.calibration;
     os << j.dump(2) << "\n";
     return 0;
   }
@@ -268,6 +305,7 @@ int cmd_noise(const NoiseArgs& a) {
     }
   if (!a.yaml.empty()) os << "wrote Kalibr noise parameters to " << a.yaml << "\n";
   if (!a.csv.empty()) os << "wrote the Allan deviation curves to " << a.csv << "\n";
+  if (!saved.empty()) os << saved << "\n";
   return 0;
 }
 
@@ -296,6 +334,8 @@ Command add_noise_command(CLI::App& app) {
   c->add_option("--rostopic", args->rostopic, "rostopic of the Kalibr yaml (default /imu0)");
   c->add_flag("--random-walk-bound", args->random_walk_bound,
               "--yaml: write the upper bound of a random walk that was not reached (marked)");
+  c->add_option("--calibration", args->calibration,
+                "Store the noise figures in the blocks of this existing calibration file (JSON)");
   c->add_flag("--json", args->json_out, "Machine-readable report");
   return {c, [args] { return cmd_noise(*args); }};
 }

@@ -18,7 +18,16 @@
 ///   "gyroscope": {
 ///     "matrix": [...], "bias": [...], "gravity": 1.0, "method": "ferraris",
 ///     "g_sensitivity": [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
-///     "units": {"input": "counts", "output": "rad/s"}
+///     "units": {"input": "counts", "output": "rad/s"},
+///     "noise": {"unit": "counts", "sample_rate_hz": 100.0, "duration_s": 7200.0,
+///               "axes": [{"channel": "gx",
+///                         "white_noise": {"status": "ok", "value": 0.65, "tau_s": 1.0,
+///                                         "rel_error": 0.004, "region_s": [0.01, 20.0]},
+///                         "bias_instability": {...},
+///                         "rate_random_walk": {"status": "not_reached", "value": null,
+///                                              "tau_s": 3.0, "note": "not reached: ...",
+///                                              "needed_duration_s": 14400.0},
+///                         "rate_random_walk_bound": 0.002}, ...]}
 ///   },
 ///   "magnetometer": { ... }
 /// }
@@ -31,8 +40,11 @@
 /// K_ga): then `calibrated = matrix * (raw - bias - g_sensitivity * a)` with
 /// `a` the reading calibrated by the accelerometer block, so g_sensitivity is
 /// in input units per accelerometer output unit. At least one block must be
-/// present. Files written before "units" and "g_sensitivity" existed read
-/// as before (no units stated, no g-sensitivity).
+/// present. Any block may hold "noise", the NoiseModel of the triad (white
+/// noise density N in unit/sqrt(Hz), bias instability B in unit, rate random
+/// walk K in unit/s/sqrt(Hz); a figure the record did not reach has "value":
+/// null and a note saying how long to record). Files written before "units",
+/// "g_sensitivity" and "noise" existed read as before.
 ///
 /// CSV (the reference tool's format): four rows of three comma-separated
 /// numbers, the rows of S and then the bias b. Blank lines and lines starting
@@ -48,6 +60,7 @@
 #include <string_view>
 #include <utility>
 
+#include "imucal/allan.hpp"
 #include "imucal/calibration.hpp"
 #include "imucal/result.hpp"
 
@@ -76,6 +89,9 @@ struct CalibrationBlock {
   std::optional<Mat3> g_sensitivity;
   std::string input_unit;   ///< unit of the raw input ("counts", "m/s^2", ...); "" = not stated
   std::string output_unit;  ///< unit of the calibrated output ("g", "rad/s", ...); "" = not stated
+  /// The triad's noise model (Allan deviation figures, allan.hpp), in the
+  /// units NoiseModel::unit states; empty = not measured.
+  std::optional<NoiseModel> noise;
 };
 
 /// The contents of an imucal calibration file: up to one block per triad.

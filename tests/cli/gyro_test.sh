@@ -128,4 +128,53 @@ with open('acc_only.csv', 'w') as f:
 expect "no gyroscope columns" 1 "has no gyroscope columns \(gx, gy, gz\)" -- \
   "$IMUCAL" calibrate --method ferraris --input acc_only.csv
 
+# multi-position on raw unsigned counts (zero 32768, 414 counts per m/s^2, 4770 per rad/s):
+# accelerometer and gyroscope blocks, with no guesses
+expect "simulate a hand-held multi-position session in unsigned counts" 0 "wrote 50200 samples" -- \
+  "$IMUCAL" simulate --procedure multi-position --counts unsigned --seed 6 --output mp.csv --truth mp_truth.json
+expect "multi-position writes both blocks" 0 "saved accelerometer, gyroscope calibration to mp_cal.json" -- \
+  "$IMUCAL" calibrate --method multi-position --input mp.csv -o mp_cal.json
+check "multi-position: the gyro in the accelerometer's frame matches the truth" "
+c, t = cal('mp_cal.json'), cal('mp_truth.json')
+g = c['gyroscope']
+assert g['method'] == 'multi-position' and g['units']['output'] == 'rad/s' and len(g['g_sensitivity']) == 3, g
+def mul(A, B): return [[sum(A[i][k] * B[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+def inv(M):
+    a, b, c_, d, e, f, g_, h, i = [x for r in M for x in r]
+    det = a * (e * i - f * h) - b * (d * i - f * g_) + c_ * (d * h - e * g_)
+    return [[(e * i - f * h) / det, (c_ * h - b * i) / det, (b * f - c_ * e) / det],
+            [(f * g_ - d * i) / det, (a * i - c_ * g_) / det, (c_ * d - a * f) / det],
+            [(d * h - e * g_) / det, (b * g_ - a * h) / det, (a * e - b * d) / det]]
+# both blocks share one output frame: S_est S_true^-1 is the same rotation for both
+Qa = mul(c['accelerometer']['matrix'], inv(t['accelerometer']['matrix']))
+Qg = mul(g['matrix'], inv(t['gyroscope']['matrix']))
+assert max(abs(Qa[i][j] - Qg[i][j]) for i in range(3) for j in range(3)) < 1e-3, (Qa, Qg)
+assert all(abs(g['bias'][i] - t['gyroscope']['bias'][i]) < 0.5 for i in range(3)), (g['bias'], t['gyroscope']['bias'])"
+expect "multi-position --gyro-unit deg/s" 0 "gyroscope \\(deg/s" -- \
+  "$IMUCAL" calibrate --method multi-position --input mp.csv --gyro-unit deg/s
+expect "--gyro-unit does nothing with six-position" 2 "--gyro-unit does nothing with --method six-position" -- \
+  "$IMUCAL" calibrate --method six-position --input f.csv --gyro-unit deg/s
+
+# noise figures stored in the calibration file's blocks (imucal noise --calibration)
+expect "simulate 15 min still" 0 "wrote 90000 samples" -- \
+  "$IMUCAL" simulate --procedure still --duration-s 900 --seed 8 --output still.csv
+cp cal.json cal_noise.json
+expect "noise --calibration updates the gyroscope and accelerometer blocks" 0 "noise: updated gyroscope, accelerometer blocks of cal_noise.json" -- \
+  "$IMUCAL" noise --input still.csv --calibration cal_noise.json --gyro-unit counts --gyro-scale 7505.7 --accel-unit counts --accel-scale 1670.7
+check "the noise objects: N of the simulated 0.005 deg/s/sqrt(Hz) (0.655 counts), K not reached with a note" "
+c = cal('cal_noise.json')
+n = c['gyroscope']['noise']
+assert n['unit'] == 'counts' and n['sample_rate_hz'] == 100.0 and len(n['axes']) == 3, n
+for ax in n['axes']:
+    assert ax['white_noise']['status'] == 'ok' and abs(ax['white_noise']['value'] - 0.655) < 0.03, ax
+    assert ax['rate_random_walk']['value'] is None and 'record longer than' in ax['rate_random_walk']['note'], ax
+assert c['accelerometer']['noise']['axes'][0]['channel'] == 'ax'
+assert c['gyroscope']['matrix'] == cal('cal.json')['gyroscope']['matrix']"
+expect "a calibration file with noise still applies" 0 "applied accelerometer gyroscope calibration" -- \
+  "$IMUCAL" apply --calibration cal_noise.json --input f.csv --output /dev/null
+expect "noise --calibration needs an existing calibration file" 1 "--calibration: .*calibrate first" -- \
+  "$IMUCAL" noise --input still.csv --calibration missing.json --gyro-unit counts --gyro-scale 7505.7
+expect "noise --calibration - is a usage error" 2 "--calibration must name a calibration file" -- \
+  "$IMUCAL" noise --input still.csv --calibration -
+
 cli_test_finish
