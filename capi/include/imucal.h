@@ -1573,6 +1573,7 @@ typedef struct imucal_gyro_multi_position_options {
   double min_rotation_deg;      /**< rotations below this count as small (20) */
   int max_function_evaluations; /**< per Levenberg-Marquardt run (400) */
   double tolerance;             /**< relative solver tolerance (1e-10) */
+  int estimate_g_sensitivity;   /**< non-zero: estimate K_ga from the still means first (1) */
 } imucal_gyro_multi_position_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
@@ -1608,6 +1609,9 @@ typedef struct imucal_gyro_multi_position_info {
   const char* bias_source;          /**< where the bias came from */
   const char* initialisation;       /**< how the start was found */
   const char* solver_status;        /**< how the solver stopped */
+  int has_g_sensitivity;            /**< 1 when K_ga was estimated: omega = S (raw - b - K_ga a) */
+  double g_sensitivity[9];          /**< K_ga, raw units per calibrated accelerometer unit, row-major */
+  double g_sensitivity_sigma[9];    /**< its 1-sigma */
 } imucal_gyro_multi_position_info;
 
 /** One rotation between consecutive still intervals. */

@@ -58,6 +58,7 @@ imucal_status gyro_options_from(const imucal_gyro_multi_position_options* user,
   o.min_rotation_deg = c.min_rotation_deg;
   o.max_function_evaluations = c.max_function_evaluations;
   o.tolerance = c.tolerance;
+  o.estimate_g_sensitivity = c.estimate_g_sensitivity != 0;
   return IMUCAL_OK;
 }
 
@@ -77,6 +78,7 @@ void imucal_gyro_multi_position_options_init(imucal_gyro_multi_position_options*
   o->min_rotation_deg = d.min_rotation_deg;
   o->max_function_evaluations = d.max_function_evaluations;
   o->tolerance = d.tolerance;
+  o->estimate_g_sensitivity = d.estimate_g_sensitivity ? 1 : 0;
 }
 
 imucal_status imucal_imu_multi_position_run(const imucal_recording_view* recording,
@@ -158,6 +160,11 @@ imucal_status imucal_imu_multi_position_gyro_info(const imucal_imu_multi_positio
     r.bias_source = g.bias_source.c_str();
     r.initialisation = g.initialisation.c_str();
     r.solver_status = g.solver_status.c_str();
+    r.has_g_sensitivity = g.g_sensitivity ? 1 : 0;
+    if (g.g_sensitivity) {
+      mat_to(*g.g_sensitivity, r.g_sensitivity);
+      mat_to(g.g_sensitivity_sigma, r.g_sensitivity_sigma);
+    }
     write_out(out, r);
     return IMUCAL_OK;
   });

@@ -35,7 +35,7 @@ __all__ = [
     "TRIAD_ACCELEROMETER", "TRIAD_GYROSCOPE", "TRIAD_MAGNETOMETER", "Session",
     "StreamApplier", "NON_FINITE_PROPAGATE", "NON_FINITE_REPLACE", "SIMD_AUTOMATIC",
     "SIMD_PORTABLE", "SIMD_AVX2", "SIMD_AVX512", "simd_level_name", "simd_level_supported", "simd_level_best",
-    "STREAM_KAPPA",
+    "STREAM_KAPPA", "Ferraris", "FERRARIS_SECTIONS", "load_ferraris_sections", "ImuMultiPosition",
 ]
 
 # --------------------------------------------------------------------------- library
@@ -178,6 +178,25 @@ _FerrarisInfo = _S("_FerrarisInfo", [("gyro_S", _d * 9), ("gyro_bias", _d * 3), 
                                      ("rotation_integral_raw", _d * 9), ("rotation_off_axis_deg", _d * 3),
                                      ("rotation_duration_s", _d * 3), ("has_nominal_angle", _int),
                                      ("rotation_nominal_angle_deg", _d * 3)])
+_GyroMPOptions = _S("_GyroMPOptions", [("output_per_rad_s", _d), ("bias_source", _int), ("bias_refinement", _int),
+                                       ("max_gap_factor", _d), ("min_rotation_deg", _d),
+                                       ("max_function_evaluations", _int), ("tolerance", _d),
+                                       ("estimate_g_sensitivity", _int)])
+_GyroMPInfo = _S("_GyroMPInfo", [("parameters", _d * 12), ("covariance", _d * 144), ("S_sigma", _d * 9),
+                                 ("bias_sigma", _d * 3), ("bias_sigma_calibrated", _d * 3),
+                                 ("scale_sigma_ppm", _d * 3), ("axis_sigma_deg", _d * 3), ("still_bias", _d * 3),
+                                 ("still_noise_raw", _d * 3), ("bias_refined", _int), ("noise_known", _int),
+                                 ("reduced_chi2", _d), ("expected_reduced_chi2", _d), ("rms_residual_deg", _d),
+                                 ("initial_rms_residual_deg", _d), ("rotation_axis_spread", _d * 3),
+                                 ("transition_count", _sz), ("transitions_used", _sz), ("still_intervals", _sz),
+                                 ("iterations", _int), ("function_evaluations", _int),
+                                 ("bias_source", ctypes.c_char_p), ("initialisation", ctypes.c_char_p),
+                                 ("solver_status", ctypes.c_char_p), ("has_g_sensitivity", _int),
+                                 ("g_sensitivity", _d * 9), ("g_sensitivity_sigma", _d * 9)])
+_GyroTransition = _S("_GyroTransition", [("from_interval", _sz), ("begin", _sz), ("end", _sz), ("duration_s", _d),
+                                         ("gravity_angle_deg", _d), ("rotation_deg", _d), ("axis", _d * 3),
+                                         ("residual_deg", _d), ("initial_residual_deg", _d), ("used", _int),
+                                         ("note", ctypes.c_char_p)])
 _MultiOptions = _S("_MultiOptions", [("gravity", _d), ("input_gravity", _d), ("weighting", _int),
                                      ("min_distinct_deg", _d), ("min_coverage", _d),
                                      ("max_function_evaluations", _int), ("tolerance", _d)])
@@ -305,6 +324,14 @@ _fn("imucal_ferraris_apply_gyro", [_vp, _pd, _pd, _pd])
 _fn("imucal_ferraris_warning_count", [_vp, _psz])
 _fn("imucal_ferraris_warning", [_vp, _sz, _pcc])
 _fn("imucal_ferraris_load_sections", [ctypes.c_char_p, _psz])
+_fn("imucal_gyro_multi_position_options_init", [P(_GyroMPOptions)], None)
+_fn("imucal_imu_multi_position_run", [P(_RecordingView), P(_MultiOptions), P(_GyroMPOptions), P(_StillOptions), _VP])
+_fn("imucal_imu_multi_position_destroy", [_vp], None)
+_fn("imucal_imu_multi_position_calibration", [_vp, _int, _VP])
+_fn("imucal_imu_multi_position_gyro_info", [_vp, P(_GyroMPInfo)])
+_fn("imucal_imu_multi_position_transition", [_vp, _sz, P(_GyroTransition)])
+_fn("imucal_imu_multi_position_warning_count", [_vp, _psz])
+_fn("imucal_imu_multi_position_warning", [_vp, _sz, _pcc])
 _fn("imucal_multi_position_options_init", [P(_MultiOptions)], None)
 _fn("imucal_multi_position_calibrate", [_pd, _pd, _psz, _sz, P(_MultiOptions), _VP])
 _fn("imucal_multi_position_run", [P(_RecordingView), P(_MultiOptions), P(_StillOptions), _VP])
@@ -898,6 +925,57 @@ class MultiPosition(_Handle):
     @property
     def warnings(self):
         return self._warnings(_lib.imucal_multi_position_warning_count, _lib.imucal_multi_position_warning)
+
+
+class ImuMultiPosition(_Handle):
+    """Joint accelerometer + gyroscope multi-position calibration of a recording (no table, no
+    turntable; raw counts with any zero offset work). ImuMultiPosition(recording, accel=None,
+    gyro=None, still=None): dicts of the accelerometer (imucal_multi_position_options), gyroscope
+    (imucal_gyro_multi_position_options: output_per_rad_s, bias_source, bias_refinement,
+    estimate_g_sensitivity, ...) and still-detection fields. .accel_calibration(),
+    .gyro_calibration() (the gyroscope in the accelerometer's frame), .info (gyro figures),
+    .transitions (list of dicts), .warnings."""
+
+    _destroy = _lib.imucal_imu_multi_position_destroy
+
+    def __init__(self, recording, accel=None, gyro=None, still=None):
+        ao = MultiPosition._options(accel or {})
+        go = _GyroMPOptions()
+        _lib.imucal_gyro_multi_position_options_init(ctypes.byref(go))
+        _set_fields(go, gyro or {}, "gyro multi-position")
+        so = _still_options(still)
+        super().__init__(_new(_lib.imucal_imu_multi_position_run, ctypes.byref(recording.view),
+                              ctypes.byref(ao), ctypes.byref(go), ctypes.byref(so)))
+
+    def accel_calibration(self):
+        return _calibration_from(_lib.imucal_imu_multi_position_calibration, self._h, TRIAD_ACCELEROMETER)
+
+    def gyro_calibration(self):
+        return _calibration_from(_lib.imucal_imu_multi_position_calibration, self._h, TRIAD_GYROSCOPE)
+
+    @property
+    def info(self):
+        i = _GyroMPInfo()
+        _check(_lib.imucal_imu_multi_position_gyro_info(self._h, ctypes.byref(i)))
+        d = i.to_dict()
+        d["covariance"] = d["covariance"].reshape(12, 12)
+        d["S_sigma"] = d["S_sigma"].reshape(3, 3)
+        d["g_sensitivity"] = d["g_sensitivity"].reshape(3, 3) if i.has_g_sensitivity else None
+        d["g_sensitivity_sigma"] = d["g_sensitivity_sigma"].reshape(3, 3) if i.has_g_sensitivity else None
+        return d
+
+    @property
+    def transitions(self):
+        out = []
+        for k in range(self.info["transition_count"]):
+            t = _GyroTransition()
+            _check(_lib.imucal_imu_multi_position_transition(self._h, k, ctypes.byref(t)))
+            out.append(t.to_dict())
+        return out
+
+    @property
+    def warnings(self):
+        return self._warnings(_lib.imucal_imu_multi_position_warning_count, _lib.imucal_imu_multi_position_warning)
 
 
 class Ellipsoid(_Handle):

@@ -219,6 +219,51 @@ class MethodsTest(unittest.TestCase):
             fh.write('{' + ','.join('"%s": {"start": %d, "end": %d}' % (k, b, e) for k, (b, e) in sections.items()) + '}')
         self.assertEqual(imucal.load_ferraris_sections(path), sections)
 
+    def test_imu_multi_position(self):
+        # An ideal accelerometer (g) and a gyro raw = G omega + bg, held still in 16 poses and
+        # turned between them about x, y, z in turn (sin^2 rate profile).
+        rng = np.random.default_rng(9)
+        G = np.array([[1.03, 0.01, -0.02], [0.0, 0.98, 0.015], [0.01, -0.01, 1.01]]) * 500.0
+        bg = np.array([3.0, -2.0, 1.0])
+        rate, ns, nm = 100.0, 200, 200
+        R = np.eye(3)
+        acc, gyr = [], []
+        for k in range(16):
+            axis = k % 3
+            angle = math.radians(60 + 10 * (k % 4))
+            for i in range(ns + (nm if k < 15 else 0)):
+                w = 0.0
+                if i >= ns:
+                    sn = math.sin(math.pi * (i - ns + 1) / (nm + 1))
+                    w = 2 * sn * sn * angle / ((nm + 1) / rate)
+                    c, s_ = math.cos(w / rate), math.sin(w / rate)
+                    a, b = (axis + 1) % 3, (axis + 2) % 3
+                    Ra, Rb = R[:, a].copy(), R[:, b].copy()
+                    R[:, a], R[:, b] = c * Ra + s_ * Rb, -s_ * Ra + c * Rb
+                acc.append(R[2, :] + 0.002 * rng.standard_normal(3))
+                om = np.zeros(3)
+                om[axis] = w
+                gyr.append(G @ om + bg + 0.5 * rng.standard_normal(3))
+        t = np.arange(len(acc)) / rate
+        rec = imucal.RecordingView(t, np.array(acc), np.array(gyr))
+        with imucal.ImuMultiPosition(rec) as m:
+            info = m.info
+            self.assertEqual(info["transitions_used"], 15)
+            with m.gyro_calibration() as g:
+                S = g.S
+            with m.accel_calibration() as a:
+                Sa = a.S
+            # the gyro in the accelerometer's output frame: Sa (~identity) G^-1
+            want = Sa @ np.linalg.inv(G)
+            self.assertLess(np.abs(S - want).max(), 2e-3 * np.abs(want).max())
+            self.assertIsNotNone(info["g_sensitivity"])
+            self.assertEqual(len(m.transitions), 15)
+            self.assertGreater(m.transitions[0]["rotation_deg"], 50)
+        with self.assertRaisesRegex(TypeError, "unknown gyro multi-position option 'scale'"):
+            imucal.ImuMultiPosition(rec, gyro={"scale": 1})
+        with self.assertRaisesRegex(imucal.ImucalError, "gyro"):
+            imucal.ImuMultiPosition(imucal.RecordingView(t, np.array(acc)))
+
     def test_six_position_means_and_recording(self):
         six = imucal.SixPosition.from_means(np.array([reading(u) for u in SIX]))
         np.testing.assert_allclose(six.calibration().S, np.linalg.inv(F), atol=1e-12)
