@@ -33,17 +33,18 @@ const char* to_string(SessionMethod method) noexcept {
     case SessionMethod::gram_schmidt: return "gram-schmidt";
     case SessionMethod::six_position: return "six-position";
     case SessionMethod::multi_position: return "multi-position";
+    case SessionMethod::ferraris: return "ferraris";
   }
   return "?";
 }
 
 Result<SessionMethod> parse_session_method(const std::string& name) {
   for (SessionMethod m : {SessionMethod::gram_schmidt, SessionMethod::six_position,
-                          SessionMethod::multi_position})
+                          SessionMethod::multi_position, SessionMethod::ferraris})
     if (name == to_string(m)) return m;
   return make_error(ErrorCode::invalid_argument,
                     "unknown session method '" + name +
-                        "' (known: gram-schmidt, six-position, multi-position)");
+                        "' (known: gram-schmidt, six-position, multi-position, ferraris)");
 }
 
 const char* to_string(SessionState state) noexcept {
@@ -78,6 +79,7 @@ const char* to_string(SessionRejectReason reason) noexcept {
     case SessionRejectReason::already_captured: return "pose already captured";
     case SessionRejectReason::too_far: return "too far from the required direction";
     case SessionRejectReason::not_still: return "not still";
+    case SessionRejectReason::bad_turn: return "turn rejected";
   }
   return "?";
 }
@@ -89,6 +91,8 @@ SessionOptions& SessionOptions::set_units(double accel_units_per_g, double gyro_
   gram_schmidt.input_gravity = accel_units_per_g;
   six_position.input_gravity = accel_units_per_g;
   multi_position.input_gravity = accel_units_per_g;
+  ferraris.accel.input_gravity = accel_units_per_g;
+  ferraris.nominal_gyro_sensitivity = gyro_units_per_dps * kDegPerRad;  // raw units per rad/s
   return *this;
 }
 
@@ -96,6 +100,7 @@ SessionOptions& SessionOptions::set_gravity(double g) {
   gram_schmidt.gravity = g;
   six_position.gravity = g;
   multi_position.gravity = g;
+  ferraris.accel.gravity = g;
   return *this;
 }
 
@@ -103,7 +108,7 @@ SessionOptions& SessionOptions::set_gravity(double g) {
 
 Result<CalibrationSession> CalibrationSession::create(const SessionOptions& o) {
   const int m = static_cast<int>(o.method);
-  if (m < 0 || m > 2) return bad("method = " + std::to_string(m) + " is not a SessionMethod");
+  if (m < 0 || m > 3) return bad("method = " + std::to_string(m) + " is not a SessionMethod");
   if (!(std::isfinite(o.still_time_s) && o.still_time_s > 0.0))
     return bad("still_time_s = " + num(o.still_time_s) + " must be finite and > 0");
   if (!(o.tolerance_rad > 0.0 && o.tolerance_rad <= 45.0 * kRadPerDeg))
@@ -141,6 +146,7 @@ CalibrationSession::CalibrationSession(const SessionOptions& o, PoseMonitor m)
     case SessionMethod::gram_schmidt: required_ = 3; break;
     case SessionMethod::six_position: required_ = 6; break;
     case SessionMethod::multi_position: required_ = static_cast<int>(opt_.poses); break;
+    case SessionMethod::ferraris: required_ = 9; break;
   }
   if (opt_.method == SessionMethod::multi_position) {
     captures_.reserve(opt_.poses);
@@ -184,12 +190,16 @@ std::optional<CanonicalPose> CalibrationSession::wanted_pose() const noexcept {
 
 CanonicalPose CalibrationSession::pose_canonical(int k) const noexcept {
   if (opt_.method == SessionMethod::gram_schmidt && k >= 0 && k < 3) return kGramSchmidtPoses[k];
+  if (opt_.method == SessionMethod::ferraris && k >= 6 && k < 9)
+    return static_cast<CanonicalPose>(2 * (k - 6));  // the axis up for its turn
   return static_cast<CanonicalPose>(k);
 }
 
 void CalibrationSession::pose_name(int k, char* buf, std::size_t n) const noexcept {
   if (opt_.method == SessionMethod::multi_position)
     std::snprintf(buf, n, "pose %d", k + 1);
+  else if (opt_.method == SessionMethod::ferraris && k >= 6)
+    std::snprintf(buf, n, "turn about %.2s", to_string(pose_canonical(k)));
   else
     std::snprintf(buf, n, "%s", to_string(pose_canonical(k)));
 }
@@ -206,7 +216,9 @@ std::string CalibrationSession::missing_description() const {
   for (int k = 0; k < required_; ++k) {
     if (captures_[static_cast<std::size_t>(k)].captured) continue;
     if (!out.empty()) out += ", ";
-    out += to_string(pose_canonical(k));
+    char name[40];
+    pose_name(k, name, sizeof name);
+    out += name;
   }
   return out;
 }
@@ -235,7 +247,7 @@ CalibrationSession::Verdict CalibrationSession::classify(const Vec3& up,
   }
   v.angle_rad = detail::angle_between(up, canonical_up(v.actual));
   int idx = -1;
-  if (opt_.method == SessionMethod::six_position) {
+  if (opt_.method == SessionMethod::six_position || opt_.method == SessionMethod::ferraris) {
     idx = static_cast<int>(v.actual);
   } else {
     for (int k = 0; k < 3; ++k)
@@ -315,7 +327,12 @@ void CalibrationSession::set_state(SessionState s, const char* detail_text) noex
   state_ = s;
   SessionEvent e = make_event(SessionEventKind::state_changed);
   char name[32];
-  if (s == SessionState::capturing) {
+  if (s == SessionState::capturing && opt_.method == SessionMethod::ferraris && capture_pose_ >= 6) {
+    char turn[40];
+    pose_name(capture_pose_, turn, sizeof turn);
+    std::snprintf(e.message, sizeof e.message, "state: capturing the %s (turn, then hold still)",
+                  turn);
+  } else if (s == SessionState::capturing) {
     pose_name(capture_pose_, name, sizeof name);
     std::snprintf(e.message, sizeof e.message, "state: capturing %s (hold still %.1f s)", name,
                   opt_.still_time_s);
@@ -337,6 +354,14 @@ void CalibrationSession::announce() noexcept {
                   "wanted: hold still in a new direction at least %.0f deg from the %d captured "
                   "(pose %d of %d)",
                   opt_.min_separation_rad * kDegPerRad, captured_n_, captured_n_ + 1, required_);
+  } else if (e.has_wanted && opt_.method == SessionMethod::ferraris && e.pose >= 6) {
+    const char* up = to_string(e.wanted);
+    std::snprintf(e.message, sizeof e.message,
+                  "wanted: hold %s still, then turn %.0f deg about %.2s (%s seen from above) and "
+                  "hold still again (turn %d of 3; %d of %d captured)",
+                  up, std::abs(opt_.ferraris.rotation_angle_rad) * kDegPerRad, up,
+                  opt_.ferraris.rotation_angle_rad > 0.0 ? "counter-clockwise" : "clockwise",
+                  e.pose - 5, captured_n_, required_);
   } else if (e.has_wanted) {
     std::snprintf(e.message, sizeof e.message, "wanted: %s (pose %d of %d; %d captured)",
                   to_string(e.wanted), e.pose + 1, required_, captured_n_);
@@ -441,10 +466,12 @@ void CalibrationSession::emit_progress(double fraction) noexcept {
   emit(e);
 }
 
-void CalibrationSession::start_run(const Vec3& up, const Vec3& raw) noexcept {
+void CalibrationSession::start_run(const Vec3& up, const Vec3& raw, const Vec3* gyro) noexcept {
   run_active_ = true;
   run_.reset();
   run_.push(raw);
+  run_gyro_.reset();
+  if (gyro != nullptr) run_gyro_.push(*gyro);
   run_t0_ = run_t1_ = t_now_;
   run_up0_ = up;
 }
@@ -469,6 +496,21 @@ SessionState CalibrationSession::push(const Sample& s) {
       state_ == SessionState::cancelled)
     return state_;
 
+  if (opt_.method == SessionMethod::ferraris) {
+    if (!s.gyro) {
+      error_ = make_error(ErrorCode::invalid_argument,
+                          "the Ferraris session needs gyroscope samples; the sample at t = " +
+                              num(s.t_s) + " s has none");
+      capturing_ = false;
+      set_state(SessionState::failed, nullptr);
+      SessionEvent e = make_event(SessionEventKind::failed);
+      std::snprintf(e.message, sizeof e.message, "failed: %s", error_.message.c_str());
+      emit(e);
+      return state_;
+    }
+    if (turns_phase()) return push_turn(s, fb);
+  }
+
   const bool still = fb.still && !fb.abnormal() && fb.valid();
   if (!still) {
     if (capturing_) reject_moved(fb.abnormal() ? "jolt" : "motion", 0.0);
@@ -489,9 +531,10 @@ SessionState CalibrationSession::push(const Sample& s) {
   }
   if (run_active_) {
     run_.push(s.accel);
+    if (s.gyro) run_gyro_.push(*s.gyro);
     run_t1_ = t_now_;
   } else {
-    start_run(up, s.accel);
+    start_run(up, s.accel, s.gyro ? &*s.gyro : nullptr);
   }
   if (awaiting_move_) return state_;
 
@@ -501,7 +544,7 @@ SessionState CalibrationSession::push(const Sample& s) {
                       (opt_.method == SessionMethod::multi_position || v.pose == capture_pose_);
     if (!same) {
       reject_moved("left the pose", detail::angle_between(up, run_up0_));
-      start_run(up, s.accel);
+      start_run(up, s.accel, s.gyro ? &*s.gyro : nullptr);
       return state_;
     }
     capture_frac_ = std::min(1.0, (run_t1_ - run_t0_) / opt_.still_time_s);
@@ -518,7 +561,7 @@ SessionState CalibrationSession::push(const Sample& s) {
     capture_frac_ = 0.0;
     progress_step_ = 0;
     have_last_reject_ = false;
-    start_run(up, s.accel);
+    start_run(up, s.accel, s.gyro ? &*s.gyro : nullptr);
     set_state(SessionState::capturing, nullptr);
   } else if (fb.still_duration_s >= opt_.settle_s) {
     reject(v, up, false);
@@ -545,6 +588,262 @@ std::string CalibrationSession::stillness_hint() const {
          "for counts of a +-2 g part)";
 }
 
+// ------------------------------------------------------------------ ferraris turns
+
+bool CalibrationSession::turns_phase() const noexcept {
+  if (opt_.method != SessionMethod::ferraris) return false;
+  for (std::size_t k = 0; k < kSixPositionPoses; ++k)
+    if (!captures_[k].captured) return false;
+  return captured_n_ < required_;
+}
+
+int CalibrationSession::wanted_turn_axis() const noexcept {
+  for (int j = 0; j < 3; ++j)
+    if (!captures_[static_cast<std::size_t>(6 + j)].captured) return j;
+  return -1;
+}
+
+void CalibrationSession::reset_turn() noexcept {
+  turn_state_ = TurnState::idle;
+  turn_axis_ = -1;
+  turn_cur_ = FerrarisTurn{};
+  turn_prev_ = FerrarisTurn{};
+  turn_pause_t0_ = -1.0;
+  turn_saturated_ = false;
+  have_last_sample_ = false;
+}
+
+void CalibrationSession::reject_turn(const char* message) noexcept {
+  SessionEvent e = make_event(SessionEventKind::rejected);
+  e.reason = SessionRejectReason::bad_turn;
+  e.pose = 6 + turn_axis_;
+  e.has_wanted = true;
+  e.wanted = pose_canonical(6 + turn_axis_);
+  std::snprintf(e.message, sizeof e.message, "%s", message);
+  emit(e);
+  capturing_ = false;
+  capture_frac_ = 0.0;
+  reset_turn();
+  awaiting_move_ = true;  // no other rejection until the sensor moves
+  set_state(SessionState::waiting, "turn again");
+}
+
+SessionState CalibrationSession::push_turn(const Sample& s, const PoseFeedback& fb) {
+  const double dt = have_last_sample_ ? s.t_s - last_sample_t_ : 0.0;
+  have_last_sample_ = true;
+  last_sample_t_ = s.t_s;
+  const bool still = fb.still && !fb.abnormal() && fb.valid();
+  const FerrarisOptions& fo = opt_.ferraris;
+  const double tol = opt_.tolerance_rad;
+  auto add = [&](FerrarisTurn& t) {
+    t.gyro_integral += *s.gyro * dt;
+    t.accel_integral += s.accel * dt;
+    t.duration_s += dt;
+    t.sum_dt2 += dt * dt;
+  };
+
+  if (turn_state_ == TurnState::idle) {
+    if (!still) {
+      have_last_reject_ = false;
+      awaiting_move_ = false;
+      return state_;
+    }
+    const Vec3 up = fb.up();
+    last_up_ = up;
+    const CanonicalPose p = nearest_canonical_pose(up);
+    const double ang = detail::angle_between(up, canonical_up(p));
+    const int pi = static_cast<int>(p);
+    const int axis = pi / 2;
+    const bool axis_up = pi % 2 == 0;
+    const bool open = axis_up && !captures_[static_cast<std::size_t>(6 + axis)].captured &&
+                      (opt_.any_order || axis == wanted_turn_axis());
+    if (ang <= tol && open) {
+      turn_state_ = TurnState::armed;
+      turn_axis_ = axis;
+      turn_cur_ = FerrarisTurn{};
+      turn_prev_ = FerrarisTurn{};
+      turn_chunk_t0_ = s.t_s;
+      turn_saturated_ = false;
+      turn_pause_t0_ = -1.0;
+      // The bias: every gyroscope sample of the six still poses alike.
+      Vec3 sum = Vec3::Zero();
+      double n = 0.0;
+      for (std::size_t k = 0; k < kSixPositionPoses; ++k) {
+        sum += static_cast<double>(captures_[k].gyro.count) * captures_[k].gyro.mean;
+        n += static_cast<double>(captures_[k].gyro.count);
+      }
+      turn_bias_ = n > 0.0 ? Vec3(sum / n) : Vec3::Zero();
+      SessionEvent e = make_event(SessionEventKind::pose_wanted);
+      e.pose = 6 + axis;
+      e.has_wanted = true;
+      e.wanted = p;
+      std::snprintf(e.message, sizeof e.message, "ready: turn %.0f deg about %.2s now",
+                    fo.rotation_angle_rad * kDegPerRad, to_string(p));
+      emit(e);
+      return state_;
+    }
+    if (!awaiting_move_ && fb.still_duration_s >= opt_.settle_s) {
+      Verdict v;
+      v.has_actual = true;
+      v.actual = p;
+      v.angle_rad = ang;
+      if (ang > tol) {
+        v.reason = SessionRejectReason::too_far;
+      } else if (axis_up && captures_[static_cast<std::size_t>(6 + axis)].captured) {
+        v.reason = SessionRejectReason::already_captured;
+        v.pose = 6 + axis;
+      } else {
+        v.reason = SessionRejectReason::wrong_pose;
+      }
+      reject(v, up, false);
+    }
+    return state_;
+  }
+
+  if (turn_state_ == TurnState::armed) {
+    add(turn_cur_);
+    if (still) {
+      last_up_ = fb.up();
+      if (s.t_s - turn_chunk_t0_ >= 2.0) {  // keep the last 2 to 4 s before the motion
+        turn_prev_ = turn_cur_;
+        turn_cur_ = FerrarisTurn{};
+        turn_chunk_t0_ = s.t_s;
+      }
+      return state_;
+    }
+    turn_state_ = TurnState::turning;
+    turn_t0_ = s.t_s;
+    capturing_ = true;
+    capture_pose_ = 6 + turn_axis_;
+    capture_frac_ = 0.0;
+    progress_step_ = 0;
+    have_last_reject_ = false;
+    set_state(SessionState::capturing, nullptr);
+    return state_;
+  }
+
+  // turning
+  add(turn_cur_);
+  if (fb.saturated > 0) turn_saturated_ = true;
+  const int j = turn_axis_;
+  FerrarisTurn total = turn_prev_;
+  total.gyro_integral += turn_cur_.gyro_integral;
+  total.accel_integral += turn_cur_.accel_integral;
+  total.duration_s += turn_cur_.duration_s;
+  total.sum_dt2 += turn_cur_.sum_dt2;
+  const Vec3 w = total.gyro_integral - turn_bias_ * total.duration_s;
+  const double expected_deg = fo.rotation_angle_rad * kDegPerRad;
+  const bool nominal = fo.nominal_gyro_sensitivity > 0.0;
+  const double angle_deg = nominal ? w(j) / fo.nominal_gyro_sensitivity * kDegPerRad : 0.0;
+  if (nominal) {
+    capture_frac_ = std::min(1.0, std::max(0.0, angle_deg / expected_deg));
+    emit_progress(capture_frac_);
+  }
+  if (!still) {
+    turn_pause_t0_ = -1.0;
+    return state_;
+  }
+  const Vec3 up = fb.up();
+  last_up_ = up;
+  char name[40];
+  pose_name(6 + j, name, sizeof name);
+  char msg[kSessionMessageSize];
+  const CanonicalPose up_pose = pose_canonical(6 + j);
+  if (detail::angle_between(up, canonical_up(up_pose)) > tol) {
+    std::snprintf(msg, sizeof msg,
+                  "the %s ended in %s, not %s: keep %s up and turn flat on the table, about the "
+                  "vertical",
+                  name, to_string(nearest_canonical_pose(up)), to_string(up_pose), to_string(up_pose));
+    reject_turn(msg);
+    return state_;
+  }
+  const double off_deg =
+      std::atan2(w.cwiseAbs().cross(Vec3::Unit(j)).norm(), std::abs(w(j))) * kDegPerRad;
+  const bool reversed = (w(j) > 0.0) != (fo.rotation_angle_rad > 0.0);
+  const bool short_turn =
+      nominal && !reversed && std::abs(angle_deg) < std::abs(expected_deg) * (1.0 - fo.angle_tolerance);
+  if (short_turn && !turn_saturated_ && off_deg <= fo.max_off_axis_deg) {
+    // A pause in a turn made in parts: wait for it to go on.
+    if (turn_pause_t0_ < 0.0) {
+      turn_pause_t0_ = s.t_s;
+      SessionEvent e = make_event(SessionEventKind::progress);
+      std::snprintf(e.message, sizeof e.message, "%s: paused at %.0f of %.0f deg; keep turning", name,
+                    angle_deg, expected_deg);
+      emit(e);
+    }
+    if (s.t_s - turn_pause_t0_ < std::max(opt_.repeat_rejection_s, opt_.settle_s)) return state_;
+  }
+  if (turn_saturated_) {
+    std::snprintf(msg, sizeof msg,
+                  "the %s saturated the gyroscope: the angle is lost; turn more slowly", name);
+    reject_turn(msg);
+    return state_;
+  }
+  if (off_deg > fo.max_off_axis_deg) {
+    int dom = 0;
+    w.cwiseAbs().maxCoeff(&dom);
+    std::snprintf(msg, sizeof msg,
+                  "the %s turned about %c, %.1f deg off the %c axis: keep %s up and turn flat on "
+                  "the table",
+                  name, "xyz"[dom], off_deg, "xyz"[j], to_string(up_pose));
+    reject_turn(msg);
+    return state_;
+  }
+  if (reversed && !fo.allow_reversed_rotation) {
+    if (nominal)
+      std::snprintf(msg, sizeof msg, "the %s went the other way (%.1f deg): turn %s seen from above",
+                    name, angle_deg, expected_deg > 0.0 ? "counter-clockwise" : "clockwise");
+    else
+      std::snprintf(msg, sizeof msg, "the %s went the other way: turn %s seen from above", name,
+                    expected_deg > 0.0 ? "counter-clockwise" : "clockwise");
+    reject_turn(msg);
+    return state_;
+  }
+  if (nominal && std::abs(std::abs(angle_deg) / std::abs(expected_deg) - 1.0) > fo.angle_tolerance) {
+    const double diff = std::abs(angle_deg) - std::abs(expected_deg);
+    std::snprintf(msg, sizeof msg, "the %s measured %.1f deg, %.1f deg %s %.0f deg: turn again", name,
+                  angle_deg, std::abs(diff), diff < 0.0 ? "short of" : "more than",
+                  std::abs(expected_deg));
+    reject_turn(msg);
+    return state_;
+  }
+  // Captured.
+  SessionCapture c;
+  c.captured = true;
+  c.pose = 6 + j;
+  c.up = up;
+  c.t_begin_s = turn_t0_;
+  c.t_end_s = s.t_s;
+  c.turn = total;
+  captures_[static_cast<std::size_t>(6 + j)] = c;
+  ++captured_n_;
+  capturing_ = false;
+  capture_frac_ = 0.0;
+  have_last_reject_ = false;
+  awaiting_move_ = true;
+  SessionEvent e = make_event(SessionEventKind::captured);
+  e.pose = 6 + j;
+  e.has_wanted = true;
+  e.wanted = up_pose;
+  e.progress_pct = 100.0;
+  e.angle_rad = off_deg * kRadPerDeg;
+  if (nominal)
+    std::snprintf(e.message, sizeof e.message, "captured the %s: %.1f deg in %.2f s, %.1f deg off the axis",
+                  name, angle_deg, s.t_s - turn_t0_, off_deg);
+  else
+    std::snprintf(e.message, sizeof e.message, "captured the %s: %.2f s, %.1f deg off the axis", name,
+                  s.t_s - turn_t0_, off_deg);
+  emit(e);
+  reset_turn();
+  if (captured_n_ >= required_) {
+    finish();
+  } else {
+    set_state(SessionState::waiting, nullptr);
+    announce();
+  }
+  return state_;
+}
+
 // ------------------------------------------------------------------ captures
 
 void CalibrationSession::store_capture(int pose, bool manual) {
@@ -552,6 +851,8 @@ void CalibrationSession::store_capture(int pose, bool manual) {
   c.captured = true;
   c.pose = pose;
   c.raw = run_.stats();
+  c.has_gyro = run_gyro_.count() > 0;
+  if (c.has_gyro) c.gyro = run_gyro_.stats();
   c.up = last_up_;
   c.t_begin_s = run_t0_;
   c.t_end_s = run_t1_;
@@ -659,6 +960,30 @@ void CalibrationSession::finish() {
       r.six_position = std::move(sp).value();
       break;
     }
+    case SessionMethod::ferraris: {
+      std::array<BlockStats, kSixPositionPoses> acc, gyr;
+      std::array<FerrarisTurn, 3> turns;
+      for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
+        acc[j] = captures_[j].raw;
+        gyr[j] = captures_[j].gyro;
+      }
+      for (std::size_t j = 0; j < 3; ++j) {
+        turns[j] = *captures_[6 + j].turn;
+        turns[j].label = std::string("the turn about ") + to_string(pose_canonical(6 + static_cast<int>(j)));
+      }
+      auto fr = ferraris_calibrate(acc, gyr, turns, opt_.ferraris);
+      if (!fr) {
+        err = fr.error();
+        break;
+      }
+      r.calibration = fr->accel.calibration;
+      r.gravity = opt_.ferraris.accel.gravity;
+      r.quality = fr->accel.quality;
+      r.warnings = fr->warnings;
+      r.warnings.insert(r.warnings.end(), fr->accel.warnings.begin(), fr->accel.warnings.end());
+      r.ferraris = std::move(fr).value();
+      break;
+    }
     case SessionMethod::multi_position: {
       std::vector<BlockStats> st;
       st.reserve(captures_.size());
@@ -708,6 +1033,9 @@ Status CalibrationSession::capture_now() {
       state_ == SessionState::cancelled)
     return make_error(ErrorCode::invalid_argument,
                       std::string("capture now: the session is ") + to_string(state_));
+  if (turns_phase())
+    return make_error(ErrorCode::invalid_argument,
+                      "capture now: a turn is captured when the sensor is still again after it");
   const PoseFeedback& fb = monitor_.feedback();
   const bool still = fb.still && !fb.abnormal() && fb.valid() && run_active_ && run_.count() >= 2;
   if (!still) {
@@ -747,6 +1075,7 @@ Status CalibrationSession::redo(int k) {
     captures_[static_cast<std::size_t>(k)] = blank;
   }
   --captured_n_;
+  reset_turn();
   result_.reset();
   error_ = Error{ErrorCode::ok, ""};
   capturing_ = false;

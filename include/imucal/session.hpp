@@ -14,6 +14,32 @@
 ///  - **multi-position** (N >= 9 poses, default 12): any still direction at
 ///    least `min_separation_rad` (default 30 deg) from every captured one;
 ///    calibrate_multi_position() from the pose statistics.
+///  - **ferraris** (6 poses and 3 turns): the six-position poses (their
+///    accelerometer and gyroscope statistics), then for each axis: still with
+///    that axis up, a turn of `ferraris.rotation_angle_rad` (one full turn,
+///    counter-clockwise seen from above, by default) about it, still again;
+///    ferraris_calibrate() from the statistics and the turns' integrals
+///    (ferraris.hpp). Needs gyroscope samples.
+///
+/// ## Turns (ferraris)
+/// Once the six still poses are in, the session announces the first missing
+/// turn ("hold +x up still, then turn 360 deg about +x ..."). Still within
+/// the tolerance of an axis-up pose whose turn is missing (any of them with
+/// `any_order`) *arms* the turn: from then on the raw gyroscope and
+/// accelerometer are integrated (dt from the timestamps; while still, the
+/// integral restarts every 2 s, keeping the previous 2 s, so that the start of
+/// the motion, which the still window notices late, is always in). The first
+/// moving sample starts the turn (state capturing), progress events give the
+/// angle turned so far when the nominal gyroscope sensitivity is known
+/// (set_units()). When the sensor is still again the turn is judged with the
+/// bias of the six still poses: it is **rejected** (reason bad_turn, the
+/// message saying by how much) when it ends at another pose, turned about
+/// another axis (more than `ferraris.max_off_axis_deg` off), the other way
+/// (unless `ferraris.allow_reversed_rotation`), short or long of the angle
+/// by more than `ferraris.angle_tolerance` (with a nominal sensitivity; a
+/// pause short of the angle is waited out for `repeat_rejection_s` first, so
+/// a turn made in parts with pauses counts), or saturated the gyroscope;
+/// otherwise it is captured. Pose indices 6, 7, 8 are the turns about x, y, z.
 ///
 /// Pose indices are those of the method: gram-schmidt 0..2 = +x, +y, +z up;
 /// six-position 0..5 = +x, -x, +y, -y, +z, -z up (the order of
@@ -85,6 +111,7 @@
 #include <vector>
 
 #include "imucal/calibration.hpp"
+#include "imucal/ferraris.hpp"
 #include "imucal/gram_schmidt.hpp"
 #include "imucal/multi_position.hpp"
 #include "imucal/pose_monitor.hpp"
@@ -102,6 +129,7 @@ enum class SessionMethod : int {
   gram_schmidt = 0,    ///< +x, +y, +z up on a levelled table (3 poses)
   six_position = 1,    ///< +x, -x, +y, -y, +z, -z up (6 poses)
   multi_position = 2,  ///< N >= 9 distinct still directions
+  ferraris = 3,        ///< the six poses, then a turn about each axis (accelerometer and gyroscope)
 };
 
 /// The method's name: "gram-schmidt", "six-position", "multi-position".
@@ -153,10 +181,12 @@ enum class SessionRejectReason : int {
   already_captured = 3,      ///< still in a pose (or direction) already captured
   too_far = 4,               ///< beyond the tolerance of the nearest axis pose (at no axis pose)
   not_still = 5,             ///< capture_now() while the sensor is not still
+  bad_turn = 6,              ///< ferraris: a turn about the wrong axis, the wrong way, short, long or saturated
 };
 
 /// The reason's name: "none", "moved during capture", "wrong pose", "pose
-/// already captured", "too far from the required direction", "not still".
+/// already captured", "too far from the required direction", "not still",
+/// "turn rejected".
 /// @param reason the reason
 /// @return a static string ("?" outside the enumeration)
 const char* to_string(SessionRejectReason reason) noexcept;
@@ -270,15 +300,21 @@ struct SessionOptions {
   SixPositionOptions six_position;
   /// multi-position: options of calibrate_multi_position().
   MultiPositionOptions multi_position;
+  /// ferraris: options of ferraris_calibrate() and of the turn checks
+  /// (rotation_angle_rad, nominal_gyro_sensitivity, angle_tolerance,
+  /// max_off_axis_deg, allow_reversed_rotation, gyro_output_unit; the
+  /// accelerometer half's gravity and limits in `ferraris.accel`).
+  FerrarisOptions ferraris;
 
   /// Sets the units of the raw input for every part: the monitor's
-  /// thresholds (PoseMonitorOptions::set_units()), and the raw gravity
-  /// (`input_gravity`) of the three methods.
+  /// thresholds (PoseMonitorOptions::set_units()), the raw gravity
+  /// (`input_gravity`) of the methods, and the nominal gyroscope sensitivity
+  /// of the Ferraris turn checks.
   /// @param accel_units_per_g raw accelerometer units per g (16384 for counts at +-2 g)
   /// @param gyro_units_per_dps raw gyroscope units per deg/s
   /// @return *this
   SessionOptions& set_units(double accel_units_per_g, double gyro_units_per_dps);
-  /// Sets the magnitude calibrated output has at rest for the three methods
+  /// Sets the magnitude calibrated output has at rest for the methods
   /// (1 = g, kStandardGravity_mps2 = m/s^2).
   /// @param gravity the magnitude, > 0
   /// @return *this
@@ -294,6 +330,13 @@ struct SessionCapture {
   int pose = -1;
   /// Statistics of the raw accelerometer samples of the capture.
   BlockStats raw;
+  /// Statistics of the raw gyroscope samples of the capture (when the
+  /// samples had a gyroscope: has_gyro).
+  BlockStats gyro;
+  /// Whether `gyro` holds statistics.
+  bool has_gyro = false;
+  /// ferraris, poses 6..8: the turn's integrals (empty for a still pose).
+  std::optional<FerrarisTurn> turn;
   /// Unit up direction of the capture (the normalised monitor window mean
   /// when it completed; calibrated when the monitor has a calibration).
   Vec3 up = Vec3::Zero();
@@ -325,6 +368,9 @@ struct SessionResult {
   std::optional<SixPositionResult> six_position;
   /// multi-position: everything the method computed.
   std::optional<MultiPositionResult> multi_position;
+  /// ferraris: everything the method computed (the accelerometer half is
+  /// `calibration`; the gyroscope is ferraris->gyro).
+  std::optional<FerrarisResult> ferraris;
   /// The method's warnings and those of the quality check.
   std::vector<std::string> warnings;
 };
@@ -479,9 +525,15 @@ class CalibrationSession {
   void reject(const Verdict& v, const Vec3& up, bool force) noexcept;
   void reject_moved(const char* what, double angle_rad) noexcept;
   void emit_progress(double fraction) noexcept;
-  void start_run(const Vec3& up, const Vec3& raw) noexcept;
+  void start_run(const Vec3& up, const Vec3& raw, const Vec3* gyro) noexcept;
   void store_capture(int pose, bool manual);
   void finish();
+  // ferraris turns
+  bool turns_phase() const noexcept;
+  int wanted_turn_axis() const noexcept;
+  SessionState push_turn(const Sample& s, const PoseFeedback& fb);
+  void reject_turn(const char* message) noexcept;
+  void reset_turn() noexcept;
 
   SessionOptions opt_;
   PoseMonitor monitor_;
@@ -504,6 +556,21 @@ class CalibrationSession {
   bool awaiting_move_ = false;
   double t_now_ = 0.0;
   SessionStillness stillness_;  // counts of the still detection (stillness())
+
+  // The still run's gyroscope samples (captures of still poses).
+  RunningStats run_gyro_;
+  // ferraris: the turn in progress.
+  enum class TurnState { idle, armed, turning };
+  TurnState turn_state_ = TurnState::idle;
+  int turn_axis_ = -1;
+  FerrarisTurn turn_cur_, turn_prev_;  // integrals: the current chunk and the one before
+  double turn_chunk_t0_ = 0.0;         // start of the current chunk (while armed)
+  double turn_t0_ = 0.0;               // the first moving sample
+  double turn_pause_t0_ = -1.0;        // still again but short of the angle: since when
+  double last_sample_t_ = 0.0;
+  bool have_last_sample_ = false;
+  bool turn_saturated_ = false;
+  Vec3 turn_bias_ = Vec3::Zero();      // the six still poses' gyroscope mean
 
   // Rate limit of rejections.
   bool have_last_reject_ = false;
