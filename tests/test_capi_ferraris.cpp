@@ -8,6 +8,7 @@
 
 #include "imucal.h"
 #include "imucal/ferraris.hpp"
+#include "imucal/session.hpp"
 #include "imucal/sim.hpp"
 #include "test_util.hpp"
 
@@ -107,4 +108,53 @@ TEST(CapiFerraris, GivesWhatTheCppApiGives) {
       R"("z_p":{"start":9,"end":10},"z_a":{"start":11,"end":12},"x_rot":{"start":13,"end":14},"y_rot":{"start":15,"end":16},"z_rot":{"start":17,"end":18}})");
   ASSERT_EQ(imucal_ferraris_load_sections(path.c_str(), sec), IMUCAL_OK) << imucal_last_error_message();
   for (std::size_t k = 0; k < 18; ++k) EXPECT_EQ(sec[k], k + 1);
+}
+
+TEST(CapiFerraris, TheSessionGivesTheGyroscope) {
+  SimSensor s = imucal::test::mpu6050_counts_sensor();
+  s.gyro.S = Mat3::Identity() / 131.0;
+  s.gyro.b = Vec3(30, -20, 10);
+  s.gyro_noise_density = 0.65;
+  SimOptions so;
+  so.seed = 4;
+  auto sim = simulate(s, ferraris_poses(6.0, 2.0, 4.0, 2.0 * kPi), so);
+  ASSERT_TRUE(sim.ok());
+  imucal_pose_monitor_options mo;
+  imucal_pose_monitor_options_init(&mo);
+  imucal_session_options o;
+  imucal_session_options_init(&o);
+  o.method = IMUCAL_SESSION_FERRARIS;
+  o.input_gravity = imucal::test::kMpu6050LsbPerG;
+  o.gyro_units_per_dps = 131.0;
+  o.gyro_output_unit = IMUCAL_GYRO_DEG_PER_S;
+  // the still thresholds in counts, as SessionOptions::set_units() sets them
+  SessionOptions ref;
+  ref.set_units(imucal::test::kMpu6050LsbPerG, 131.0);
+  mo.still_accel_variance = ref.monitor.still.accel_variance;
+  mo.still_gyro_variance = ref.monitor.still.gyro_variance;
+  o.monitor = &mo;
+  imucal_session* ses = nullptr;
+  ASSERT_EQ(imucal_session_create(&o, &ses), IMUCAL_OK) << imucal_last_error_message();
+  for (std::size_t i = 0; i < sim->recording.size(); ++i) {
+    const Vec3& a = sim->recording.accel[i];
+    const Vec3& g = sim->recording.gyro[i];
+    const double av[3] = {a.x(), a.y(), a.z()}, gv[3] = {g.x(), g.y(), g.z()};
+    int state = -1;
+    ASSERT_EQ(imucal_session_push(ses, sim->recording.t_s[i], av, gv, &state), IMUCAL_OK);
+    imucal_session_event ev;
+    ev.struct_size = sizeof ev;
+    int has = 1;
+    while (imucal_session_poll(ses, &ev, &has) == IMUCAL_OK && has) {
+    }
+  }
+  imucal_calibration* gyr = nullptr;
+  double K[9];
+  ASSERT_EQ(imucal_session_gyro_calibration(ses, &gyr, K), IMUCAL_OK) << imucal_last_error_message();
+  double S[9], b[3];
+  ASSERT_EQ(imucal_calibration_get(gyr, S, b), IMUCAL_OK);
+  EXPECT_NEAR(S[0] * 131.0, 1.0, 2e-3);  // deg/s per count
+  EXPECT_NEAR(S[4] * 131.0, 1.0, 2e-3);
+  EXPECT_NEAR(b[0], 30.0, 0.5);
+  imucal_calibration_destroy(gyr);
+  imucal_session_destroy(ses);
 }

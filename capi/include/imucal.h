@@ -982,7 +982,8 @@ IMUCAL_C_API imucal_status imucal_placement_report_list(const imucal_placement* 
 typedef enum imucal_session_method {
   IMUCAL_SESSION_GRAM_SCHMIDT = 0,  /**< +x, +y, +z up on a levelled table (3 poses) */
   IMUCAL_SESSION_SIX_POSITION = 1,  /**< +x, -x, +y, -y, +z, -z up (6 poses) */
-  IMUCAL_SESSION_MULTI_POSITION = 2 /**< N >= 9 distinct still directions */
+  IMUCAL_SESSION_MULTI_POSITION = 2, /**< N >= 9 distinct still directions */
+  IMUCAL_SESSION_FERRARIS = 3        /**< the six poses, then a turn about each axis (needs gyro) */
 } imucal_session_method;
 
 /** Options of a calibration session (imucal::SessionOptions; session.hpp). Initialise with
@@ -1005,6 +1006,12 @@ typedef struct imucal_session_options {
   double input_gravity;      /**< gravity in raw units, every method; 0 = same as gravity */
   int has_gram_schmidt_bias; /**< non-zero: gram_schmidt_bias is used, else the 3-pose rule */
   double gram_schmidt_bias[3]; /**< gram-schmidt: the bias, raw units */
+  double rotation_angle_rad;   /**< ferraris: signed angle of each turn, right-handed (2 pi) */
+  double gyro_units_per_dps;   /**< ferraris: nominal raw gyroscope units per deg/s, for the live
+                                    angle checks; 0 = unknown (the turns are then compared with
+                                    each other at the end) (0) */
+  int gyro_output_unit;        /**< ferraris: an ::imucal_gyro_unit, rad/s or deg/s (rad/s) */
+  int allow_reversed_rotation; /**< ferraris: non-zero accepts a turn made the other way (0) */
 } imucal_session_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
@@ -1031,7 +1038,8 @@ typedef struct imucal_session_event {
   double overall_pct;    /**< progress of the session, percent */
   int captured_count;    /**< poses captured */
   int required_count;    /**< poses the method needs */
-  int reason;            /**< rejected: 1 moved, 2 wrong pose, 3 already captured, 4 too far, 5 not still */
+  int reason;            /**< rejected: 1 moved, 2 wrong pose, 3 already captured, 4 too far, 5 not still,
+                              6 turn rejected (ferraris) */
   double residual_rms;   /**< done: RMS residual of the pose means, calibrated units */
   double residual_max;   /**< done: largest |residual| */
   char message[200];     /**< a sentence for display, zero-terminated */
@@ -1096,6 +1104,15 @@ IMUCAL_C_API imucal_status imucal_session_feedback(const imucal_session* session
  *  @return IMUCAL_OK, or IMUCAL_ERR_OUT_OF_RANGE when the session is not done */
 IMUCAL_C_API imucal_status imucal_session_calibration(const imucal_session* session,
                                                       imucal_calibration** out);
+/** ferraris: the gyroscope's calibration of a done session (new handle: S and b) and its
+ *  g-sensitivity; omega = S (raw - b - K_ga a), a the calibrated accelerometer.
+ *  @param session the handle @param out receives the calibration
+ *  @param g_sensitivity NULL, or receives K_ga (9 doubles, row-major, raw units per calibrated
+ *         accelerometer unit)
+ *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE when the session is not a done Ferraris one */
+IMUCAL_C_API imucal_status imucal_session_gyro_calibration(const imucal_session* session,
+                                                           imucal_calibration** out,
+                                                           double g_sensitivity[9]);
 
 /* ------------------------------------------------------------- stream applier */
 

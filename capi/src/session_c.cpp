@@ -44,6 +44,10 @@ void imucal_session_options_init(imucal_session_options* o) {
   o->gravity = d.six_position.gravity;
   o->input_gravity = d.six_position.input_gravity;
   o->has_gram_schmidt_bias = 0;
+  o->rotation_angle_rad = d.ferraris.rotation_angle_rad;
+  o->gyro_units_per_dps = 0.0;
+  o->gyro_output_unit = IMUCAL_GYRO_RAD_PER_S;
+  o->allow_reversed_rotation = 0;
 }
 
 imucal_status imucal_session_create(const imucal_session_options* options, imucal_session** out) {
@@ -52,9 +56,17 @@ imucal_status imucal_session_create(const imucal_session_options* options, imuca
     imucal_session_options c;
     imucal_session_options_init(&c);
     IMUCAL_TRY(read_struct(options, c, fn, "options"));
-    if (c.method < 0 || c.method > 2)
+    if (c.method < 0 || c.method > 3)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->method " +
-                                                   std::to_string(c.method) + " is not 0, 1 or 2");
+                                                   std::to_string(c.method) + " is not 0, 1, 2 or 3");
+    const int gunit = enum_value(c.gyro_output_unit);
+    if (gunit != IMUCAL_GYRO_RAD_PER_S && gunit != IMUCAL_GYRO_DEG_PER_S)
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT,
+                  std::string(fn) + ": options->gyro_output_unit " + std::to_string(gunit) +
+                      " is not IMUCAL_GYRO_RAD_PER_S or IMUCAL_GYRO_DEG_PER_S");
+    if (!(std::isfinite(c.gyro_units_per_dps) && c.gyro_units_per_dps >= 0.0))
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT,
+                  std::string(fn) + ": options->gyro_units_per_dps must be finite and >= 0");
     if (!(std::isfinite(c.gravity) && c.gravity > 0.0))
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                   std::string(fn) + ": options->gravity " + std::to_string(c.gravity) + " is not finite and > 0");
@@ -75,6 +87,12 @@ imucal_status imucal_session_create(const imucal_session_options* options, imuca
     o.six_position.input_gravity = c.input_gravity;
     o.multi_position.input_gravity = c.input_gravity;
     if (c.has_gram_schmidt_bias) o.gram_schmidt_bias = vec_from(c.gram_schmidt_bias);
+    o.ferraris.accel.input_gravity = c.input_gravity;
+    o.ferraris.rotation_angle_rad = c.rotation_angle_rad;
+    o.ferraris.nominal_gyro_sensitivity = c.gyro_units_per_dps * imucal::kDegPerRad;
+    o.ferraris.gyro_output_unit =
+        gunit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s : imucal::GyroUnit::rad_per_s;
+    o.ferraris.allow_reversed_rotation = c.allow_reversed_rotation != 0;
     auto s = imucal::CalibrationSession::create(o);
     if (!s) return fail(fn, s.error());
     *out = new imucal_session{std::move(*s), {}, {}};
@@ -206,6 +224,22 @@ imucal_status imucal_session_calibration(const imucal_session* session, imucal_c
                   std::string(fn) + ": the session is not done (state " +
                       imucal::to_string(session->s.state()) + "), there is no calibration");
     return new_calibration(r->calibration, out);
+  });
+}
+
+imucal_status imucal_session_gyro_calibration(const imucal_session* session,
+                                              imucal_calibration** out, double g_sensitivity[9]) {
+  return guarded(__func__, [&, fn = __func__] {
+    IMUCAL_REQUIRE(session, fn);
+    IMUCAL_REQUIRE(out, fn);
+    const imucal::SessionResult* r = session->s.result();
+    if (!r || !r->ferraris)
+      return fail(IMUCAL_ERR_OUT_OF_RANGE,
+                  std::string(fn) + ": the session is not a done Ferraris session (method " +
+                      imucal::to_string(session->s.options().method) + ", state " +
+                      imucal::to_string(session->s.state()) + "), there is no gyroscope calibration");
+    if (g_sensitivity) mat_to(r->ferraris->gyro.g_sensitivity, g_sensitivity);
+    return new_calibration(r->ferraris->gyro.triad, out);
   });
 }
 

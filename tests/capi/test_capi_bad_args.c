@@ -725,8 +725,14 @@ int main(int argc, char** argv) {
     imucal_session_options_init(NULL);
     imucal_session_options_init(&o);
     EXPECT_NULL_ARG(imucal_session_create(&o, NULL), "imucal_session_create", "out");
-    o.method = 3;
-    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->method 3");
+    o.method = 4;
+    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->method 4");
+    imucal_session_options_init(&o);
+    o.gyro_output_unit = IMUCAL_GYRO_COUNTS;
+    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->gyro_output_unit 2");
+    imucal_session_options_init(&o);
+    o.gyro_units_per_dps = -1;
+    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "gyro_units_per_dps");
     imucal_session_options_init(&o);
     o.still_time_s = nan;
     EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "still_time_s");
@@ -772,6 +778,10 @@ int main(int argc, char** argv) {
     EXPECT_NULL_ARG(imucal_session_calibration(NULL, &tmp), "imucal_session_calibration", "session");
     EXPECT_NULL_ARG(imucal_session_calibration(ses, NULL), "imucal_session_calibration", "out");
     EXPECT_ERR(imucal_session_calibration(ses, &tmp), IMUCAL_ERR_OUT_OF_RANGE, "not done");
+    EXPECT_NULL_ARG(imucal_session_gyro_calibration(NULL, &tmp, NULL), "imucal_session_gyro_calibration", "session");
+    EXPECT_NULL_ARG(imucal_session_gyro_calibration(ses, NULL, NULL), "imucal_session_gyro_calibration", "out");
+    EXPECT_ERR(imucal_session_gyro_calibration(ses, &tmp, NULL), IMUCAL_ERR_OUT_OF_RANGE,
+               "not a done Ferraris session");
     EXPECT_NULL_ARG(imucal_session_cancel(NULL), "imucal_session_cancel", "session");
     EXPECT_OK(imucal_session_cancel(ses));
     EXPECT_ERR(imucal_session_redo(ses, 0), IMUCAL_ERR_INVALID_ARGUMENT, "imucal_session_redo");
