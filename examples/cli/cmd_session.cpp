@@ -37,6 +37,9 @@ struct SessionArgs {
   std::string output;
   bool replace = false;
   bool json_out = false;
+  double rotation_angle_deg = 360.0;  // ferraris
+  std::string gyro_unit = "rad/s";    // ferraris
+  bool allow_reversed = false;        // ferraris
 };
 
 json event_json(const SessionEvent& e) {
@@ -67,6 +70,10 @@ const char* pose_label(const SessionResult& r, const SessionCapture& c) {
     std::snprintf(buf, sizeof buf, "pose %d", c.pose + 1);
     return buf;
   }
+  if (r.method == SessionMethod::ferraris && c.pose >= 6) {
+    std::snprintf(buf, sizeof buf, "turn %c", "xyz"[c.pose - 6]);
+    return buf;
+  }
   const CanonicalPose p = r.method == SessionMethod::gram_schmidt
                               ? (c.pose == 0   ? CanonicalPose::pos_x
                                  : c.pose == 1 ? CanonicalPose::pos_y
@@ -86,10 +93,28 @@ void print_result(const SessionResult& r) {
   std::printf("residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g\n",
               r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
   std::printf("poses:\n");
-  for (const SessionCapture& c : r.captures)
+  for (const SessionCapture& c : r.captures) {
+    if (c.turn) {
+      std::printf("  %-8s %8.2f .. %8.2f s  turned, raw gyro integral (% .6g, % .6g, % .6g) over %.2f s\n",
+                  pose_label(r, c), c.t_begin_s, c.t_end_s, c.turn->gyro_integral.x(),
+                  c.turn->gyro_integral.y(), c.turn->gyro_integral.z(), c.turn->duration_s);
+      continue;
+    }
     std::printf("  %-8s %8.2f .. %8.2f s  %5zu samples  mean (% .6g, % .6g, % .6g)%s\n",
                 pose_label(r, c), c.t_begin_s, c.t_end_s, c.raw.count, c.raw.mean.x(),
                 c.raw.mean.y(), c.raw.mean.z(), c.manual ? "  manual" : "");
+  }
+  if (r.ferraris) {
+    const GyroCalibration& g = r.ferraris->gyro;
+    std::printf("gyroscope (%s): omega = S (raw - b - K_ga a)\n", to_string(r.ferraris->gyro_output_unit));
+    for (int i = 0; i < 3; ++i)
+      std::printf("  S  [% .8g % .8g % .8g]   K_ga [% .5g % .5g % .5g]\n", g.triad.S(i, 0),
+                  g.triad.S(i, 1), g.triad.S(i, 2), g.g_sensitivity(i, 0), g.g_sensitivity(i, 1),
+                  g.g_sensitivity(i, 2));
+    std::printf("  b  [% .8g % .8g % .8g]  (1 sigma % .3g % .3g % .3g)\n", g.triad.b.x(), g.triad.b.y(),
+                g.triad.b.z(), r.ferraris->gyro_bias_sigma.x(), r.ferraris->gyro_bias_sigma.y(),
+                r.ferraris->gyro_bias_sigma.z());
+  }
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
 }
 
@@ -102,16 +127,24 @@ json result_json(const SessionResult& r) {
                     {"t_end_s", c.t_end_s},
                     {"up", to_json(c.up)},
                     {"raw", to_json(c.raw)}});
-  return json{{"event", "result"},
-              {"method", to_string(r.method)},
-              {"matrix", to_json(r.calibration.S)},
-              {"bias", to_json(r.calibration.b)},
-              {"gravity", r.gravity},
-              {"rms_before", r.quality.rms_before},
-              {"rms_after", r.quality.rms_after},
-              {"max_abs_after", r.quality.max_abs_after},
-              {"captures", caps},
-              {"warnings", r.warnings}};
+  json out{{"event", "result"},
+            {"method", to_string(r.method)},
+            {"matrix", to_json(r.calibration.S)},
+            {"bias", to_json(r.calibration.b)},
+            {"gravity", r.gravity},
+            {"rms_before", r.quality.rms_before},
+            {"rms_after", r.quality.rms_after},
+            {"max_abs_after", r.quality.max_abs_after},
+            {"captures", caps},
+            {"warnings", r.warnings}};
+  if (r.ferraris)
+    out["gyroscope"] = {{"matrix", to_json(r.ferraris->gyro.triad.S)},
+                        {"bias", to_json(r.ferraris->gyro.triad.b)},
+                        {"g_sensitivity", to_json(r.ferraris->gyro.g_sensitivity)},
+                        {"unit", to_string(r.ferraris->gyro_output_unit)},
+                        {"matrix_u", to_json(r.ferraris->gyro_S_sigma)},
+                        {"bias_u", to_json(r.ferraris->gyro_bias_sigma)}};
+  return out;
 }
 
 int run_session(const SessionArgs& a) {
@@ -140,6 +173,13 @@ int run_session(const SessionArgs& a) {
     o.accel_zero = *z;
   }
   o.set_gravity(a.gravity);
+  o.ferraris.rotation_angle_rad = a.rotation_angle_deg * kRadPerDeg;
+  o.ferraris.gyro_output_unit = a.gyro_unit == "deg/s" ? GyroUnit::deg_per_s : GyroUnit::rad_per_s;
+  o.ferraris.allow_reversed_rotation = a.allow_reversed;
+  if (*method == SessionMethod::ferraris && !rec->has_gyro())
+    return fail(make_error(ErrorCode::invalid_argument,
+                           "--method ferraris: --input " + a.in.input +
+                               " has no gyroscope columns (gx, gy, gz); the turns need them"));
   auto created = CalibrationSession::create(o);
   if (!created) return fail(created.error());
   CalibrationSession& ses = *created;
@@ -191,9 +231,18 @@ int run_session(const SessionArgs& a) {
   }
   if (!a.output.empty()) {
     redirect.restore();  // standard output belongs to the calibration now
-    auto st = save_calibration_block(
-        {a.output, a.replace, {{a.in.input, "--input"}}}, "accelerometer",
-        CalibrationBlock{r.calibration, r.gravity, std::string("session ") + to_string(r.method)});
+    const std::string method = std::string("session ") + to_string(r.method);
+    std::vector<std::pair<std::string, CalibrationBlock>> blocks;
+    CalibrationBlock acc{r.calibration, r.gravity, method};
+    acc.output_unit = accel_unit_of_gravity(r.gravity);
+    blocks.emplace_back("accelerometer", acc);
+    if (r.ferraris) {
+      CalibrationBlock g{r.ferraris->gyro.triad, 1.0, method};
+      g.g_sensitivity = r.ferraris->gyro.g_sensitivity;
+      g.output_unit = to_string(r.ferraris->gyro_output_unit);
+      blocks.emplace_back("gyroscope", g);
+    }
+    auto st = save_calibration_blocks({a.output, a.replace, {{a.in.input, "--input"}}}, blocks);
     if (!st) return fail(st.error());
     if (!a.json_out) (a.output == "-" ? std::cerr : std::cout) << *st << "\n";
   }
@@ -207,8 +256,17 @@ Command add_session_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "session", "Replay a recording through the guided calibration session and calibrate");
   add_input_options(c, a->in);
-  c->add_option("--method", a->method, "Procedure: gram-schmidt, six-position, multi-position")
-      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position"}));
+  c->add_option("--method", a->method,
+                "Procedure: gram-schmidt, six-position, multi-position, ferraris (six poses and "
+                "a turn about each axis: accelerometer and gyroscope)")
+      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ferraris"}));
+  c->add_option("--rotation-angle-deg", a->rotation_angle_deg,
+                "ferraris: signed angle of each turn, degrees (360: counter-clockwise seen from above)")
+      ->check(in_range(-1080.0, 1080.0));
+  c->add_option("--gyro-unit", a->gyro_unit, "ferraris: unit of the calibrated gyroscope")
+      ->check(CLI::IsMember({"rad/s", "deg/s"}));
+  c->add_flag("--allow-reversed-rotation", a->allow_reversed,
+              "ferraris: accept a turn made the other way to --rotation-angle-deg");
   c->add_option("--still-s", a->still_s, "Time each pose must be held still, s")
       ->check(positive());
   c->add_option("--tolerance-deg", a->tolerance_deg,
@@ -241,11 +299,15 @@ Command add_session_command(CLI::App& app) {
   c->add_flag("--replace", a->replace, "Rewrite --output whole instead of updating one block");
   c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
   return Command{c, [a, c]() {
-                   const std::vector<std::string> axis{"gram-schmidt", "six-position"};
+                   const std::vector<std::string> axis{"gram-schmidt", "six-position",
+                                                       "ferraris"};
                    const std::string unused = unused_option_error(
                        *c, "--method", a->method,
                        {{"--tolerance-deg", axis},
                         {"--in-order", axis},
+                        {"--rotation-angle-deg", {"ferraris"}},
+                        {"--gyro-unit", {"ferraris"}},
+                        {"--allow-reversed-rotation", {"ferraris"}},
                         {"--separation-deg", {"multi-position"}},
                         {"--poses", {"multi-position"}}});
                    if (!unused.empty()) return fail_usage(unused);

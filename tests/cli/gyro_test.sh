@@ -177,4 +177,19 @@ expect "noise --calibration needs an existing calibration file" 1 "--calibration
 expect "noise --calibration - is a usage error" 2 "--calibration must name a calibration file" -- \
   "$IMUCAL" noise --input still.csv --calibration -
 
+# the guided session, replayed: the Ferraris procedure with live-judged turns
+expect "session --method ferraris captures six poses and three turns" 0 "captured the turn about \\+z: 3[0-9.]+ deg" -- \
+  "$IMUCAL" session --method ferraris --input f.csv --input-gravity 16384 --gyro-units-per-dps 131 --still-s 3 --no-progress -o sess.json
+check "session: accelerometer and gyroscope blocks near the truth" "
+c, t = cal('sess.json'), cal('truth.json')
+S, T = c['gyroscope']['matrix'], t['gyroscope']['matrix']
+assert c['gyroscope']['method'] == 'session ferraris' and len(c['gyroscope']['g_sensitivity']) == 3
+assert max(abs(S[i][j] - T[i][j]) for i in range(3) for j in range(3)) < 2e-3 * max(abs(T[i][i]) for i in range(3)), (S, T)"
+expect "session: a turn the other way is rejected, saying which way to turn" 1 "rejected .*the turn about \\+x went the other way .*counter-clockwise" -- \
+  "$IMUCAL" session --method ferraris --input rev.csv --input-gravity 16384 --gyro-units-per-dps 131 --still-s 3 --no-progress
+expect "session: --rotation-angle-deg with six-position does nothing" 2 "--rotation-angle-deg does nothing with --method six-position" -- \
+  "$IMUCAL" session --method six-position --input f.csv --rotation-angle-deg 360
+expect "session: ferraris without gyro columns" 1 "has no gyroscope columns" -- \
+  "$IMUCAL" session --method ferraris --input acc_only.csv --input-gravity 16384
+
 cli_test_finish
