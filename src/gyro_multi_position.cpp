@@ -17,6 +17,7 @@
 
 #include <unsupported/Eigen/AutoDiff>
 #include <unsupported/Eigen/NonLinearOptimization>
+#include "lm_status.hpp"
 
 namespace imucal {
 
@@ -338,32 +339,7 @@ LmOutcome run_lm(const Problem& p, const GyroMultiPositionOptions& opt, VecX& x)
   LmOutcome out;
   out.iterations = static_cast<int>(lm.njev);
   out.evaluations = static_cast<int>(lm.nfev);
-  namespace LS = Eigen::LevenbergMarquardtSpace;
-  switch (st) {
-    case LS::RelativeReductionTooSmall:
-    case LS::RelativeErrorTooSmall:
-    case LS::RelativeErrorAndReductionTooSmall:
-      out.converged = true;
-      out.status = "converged: relative cost reduction or parameter step below tolerance";
-      break;
-    case LS::CosinusTooSmall:
-    case LS::FtolTooSmall:
-    case LS::XtolTooSmall:
-    case LS::GtolTooSmall:
-      out.converged = true;
-      out.status = "converged: no further progress possible at machine precision";
-      break;
-    case LS::TooManyFunctionEvaluation:
-      out.status = "too many residual evaluations (limit " +
-                   std::to_string(opt.max_function_evaluations) + ")";
-      break;
-    case LS::UserAsked:
-      out.status = "a residual or Jacobian became non-finite";
-      break;
-    default:
-      out.status = "improper solver parameters";
-      break;
-  }
+  out.converged = detail::describe_lm_status(st, opt.max_function_evaluations, out.status);
   if (out.converged) x = y;
   return out;
 }

@@ -10,6 +10,7 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 
 #include "imucal/detail/numeric.hpp"
+#include "lm_status.hpp"
 
 namespace imucal {
 
@@ -140,47 +141,7 @@ LmOutcome run_lm(const std::vector<Vec3>& means, const VecX& w, double g,
   out.iterations = static_cast<int>(lm.njev);
   out.evaluations = static_cast<int>(lm.nfev);
   out.cost = lm.fnorm * lm.fnorm;
-  namespace LS = Eigen::LevenbergMarquardtSpace;
-  switch (st) {
-    case LS::RelativeReductionTooSmall:
-      out.converged = true;
-      out.status = "converged: relative reduction of the cost below tolerance";
-      break;
-    case LS::RelativeErrorTooSmall:
-      out.converged = true;
-      out.status = "converged: relative parameter step below tolerance";
-      break;
-    case LS::RelativeErrorAndReductionTooSmall:
-      out.converged = true;
-      out.status = "converged: relative cost reduction and parameter step below tolerance";
-      break;
-    case LS::CosinusTooSmall:
-      out.converged = true;
-      out.status = "converged: residuals orthogonal to the Jacobian (exact optimum)";
-      break;
-    case LS::FtolTooSmall:
-      out.converged = true;
-      out.status = "converged: no further cost reduction possible at machine precision";
-      break;
-    case LS::XtolTooSmall:
-      out.converged = true;
-      out.status = "converged: no further parameter change possible at machine precision";
-      break;
-    case LS::GtolTooSmall:
-      out.converged = true;
-      out.status = "converged: gradient orthogonal to the residuals at machine precision";
-      break;
-    case LS::TooManyFunctionEvaluation:
-      out.status = "too many residual evaluations (limit " +
-                   std::to_string(opt.max_function_evaluations) + ")";
-      break;
-    case LS::UserAsked:
-      out.status = "a residual or Jacobian became non-finite";
-      break;
-    default:
-      out.status = "improper solver parameters";
-      break;
-  }
+  out.converged = detail::describe_lm_status(st, opt.max_function_evaluations, out.status);
   if (out.converged) th = x;
   return out;
 }

@@ -155,6 +155,12 @@ void write_out(T* user, T value) {
 imucal_status recording_from(const imucal_recording_view* view, imucal::Recording& out,
                              const char* fn);
 
+/// The multi-position options of a caller's struct (NULL = defaults); `what` names the
+/// argument in messages ("options", "accel").
+imucal_status multi_options_from(const imucal_multi_position_options* user,
+                                 imucal::MultiPositionOptions& out, const char* fn,
+                                 const char* what);
+
 /// The still options of a caller's struct (NULL = defaults).
 imucal_status still_options_from(const imucal_still_options* user, imucal::StillOptions& out,
                                  const char* fn);

@@ -11,28 +11,6 @@ struct imucal_imu_multi_position {
 
 namespace {
 
-/// The accelerometer options (as imucal_multi_position_run reads them).
-imucal_status accel_options_from(const imucal_multi_position_options* user,
-                                 imucal::MultiPositionOptions& o, const char* fn) {
-  imucal_multi_position_options c;
-  imucal_multi_position_options_init(&c);
-  IMUCAL_TRY(read_struct(user, c, fn, "accel"));
-  const int weighting = enum_value(c.weighting);
-  if (weighting != IMUCAL_MULTI_POSITION_UNIFORM && weighting != IMUCAL_MULTI_POSITION_EFFICIENT)
-    return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": accel->weighting " +
-                                                 std::to_string(weighting) + " is not 0 or 1");
-  o.gravity = c.gravity;
-  o.input_gravity = c.input_gravity;
-  o.weighting = weighting == IMUCAL_MULTI_POSITION_UNIFORM
-                    ? imucal::MultiPositionWeighting::uniform
-                    : imucal::MultiPositionWeighting::efficient;
-  o.min_distinct_deg = c.min_distinct_deg;
-  o.min_coverage = c.min_coverage;
-  o.max_function_evaluations = c.max_function_evaluations;
-  o.tolerance = c.tolerance;
-  return IMUCAL_OK;
-}
-
 imucal_status gyro_options_from(const imucal_gyro_multi_position_options* user,
                                 imucal::GyroMultiPositionOptions& o, const char* fn) {
   imucal_gyro_multi_position_options c;
@@ -90,7 +68,7 @@ imucal_status imucal_imu_multi_position_run(const imucal_recording_view* recordi
     IMUCAL_REQUIRE(recording, fn);
     IMUCAL_REQUIRE(out, fn);
     imucal::MultiPositionOptions ao;
-    IMUCAL_TRY(accel_options_from(accel, ao, fn));
+    IMUCAL_TRY(multi_options_from(accel, ao, fn, "accel"));
     imucal::GyroMultiPositionOptions go;
     IMUCAL_TRY(gyro_options_from(gyro, go, fn));
     imucal::StillOptions so;

@@ -67,6 +67,27 @@ imucal_status still_options_from(const imucal_still_options* user, imucal::Still
   return IMUCAL_OK;
 }
 
+imucal_status multi_options_from(const imucal_multi_position_options* user,
+                                 imucal::MultiPositionOptions& o, const char* fn, const char* what) {
+  imucal_multi_position_options c;
+  imucal_multi_position_options_init(&c);
+  IMUCAL_TRY(read_struct(user, c, fn, what));
+  const int weighting = enum_value(c.weighting);
+  if (weighting != IMUCAL_MULTI_POSITION_UNIFORM && weighting != IMUCAL_MULTI_POSITION_EFFICIENT)
+    return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": " + what + "->weighting " +
+                                                 std::to_string(weighting) + " is not 0 or 1");
+  o.gravity = c.gravity;
+  o.input_gravity = c.input_gravity;
+  o.weighting = weighting == IMUCAL_MULTI_POSITION_UNIFORM
+                    ? imucal::MultiPositionWeighting::uniform
+                    : imucal::MultiPositionWeighting::efficient;
+  o.min_distinct_deg = c.min_distinct_deg;
+  o.min_coverage = c.min_coverage;
+  o.max_function_evaluations = c.max_function_evaluations;
+  o.tolerance = c.tolerance;
+  return IMUCAL_OK;
+}
+
 }  // namespace imucal_capi
 
 namespace {
@@ -92,27 +113,6 @@ imucal_status six_options_from(const imucal_six_position_options* user,
                     ? imucal::SixPositionBiasRule::mean_of_six
                     : imucal::SixPositionBiasRule::per_axis;
   if (min_pose_s) *min_pose_s = c.min_pose_s;
-  return IMUCAL_OK;
-}
-
-imucal_status multi_options_from(const imucal_multi_position_options* user,
-                                 imucal::MultiPositionOptions& o, const char* fn) {
-  imucal_multi_position_options c;
-  imucal_multi_position_options_init(&c);
-  IMUCAL_TRY(read_struct(user, c, fn, "options"));
-  const int weighting = enum_value(c.weighting);
-  if (weighting != IMUCAL_MULTI_POSITION_UNIFORM && weighting != IMUCAL_MULTI_POSITION_EFFICIENT)
-    return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->weighting " +
-                                                 std::to_string(weighting) + " is not 0 or 1");
-  o.gravity = c.gravity;
-  o.input_gravity = c.input_gravity;
-  o.weighting = weighting == IMUCAL_MULTI_POSITION_UNIFORM
-                    ? imucal::MultiPositionWeighting::uniform
-                    : imucal::MultiPositionWeighting::efficient;
-  o.min_distinct_deg = c.min_distinct_deg;
-  o.min_coverage = c.min_coverage;
-  o.max_function_evaluations = c.max_function_evaluations;
-  o.tolerance = c.tolerance;
   return IMUCAL_OK;
 }
 
@@ -399,7 +399,7 @@ imucal_status imucal_multi_position_calibrate(const double* means, const double*
     IMUCAL_REQUIRE(out, fn);
     IMUCAL_REQUIRE_N(n, fn);
     imucal::MultiPositionOptions o;
-    IMUCAL_TRY(multi_options_from(options, o, fn));
+    IMUCAL_TRY(multi_options_from(options, o, fn, "options"));
     const std::vector<Vec3> m = vecs_from(means, n);
     imucal::Result<imucal::MultiPositionResult> r = imucal::make_error(imucal::ErrorCode::ok, "");
     if (u_a) {
@@ -431,7 +431,7 @@ imucal_status imucal_multi_position_run(const imucal_recording_view* recording,
     IMUCAL_REQUIRE(recording, fn);
     IMUCAL_REQUIRE(out, fn);
     imucal::MultiPositionOptions o;
-    IMUCAL_TRY(multi_options_from(options, o, fn));
+    IMUCAL_TRY(multi_options_from(options, o, fn, "options"));
     imucal::StillOptions so;
     IMUCAL_TRY(still_options_from(still, so, fn));
     imucal::Recording rec;
