@@ -11,6 +11,12 @@ target_compile_definitions(imucal_tests PRIVATE
   IMUCAL_DATA_DIR_DEFAULT="${IMUCAL_DATA_DIR}"
   IMUCAL_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
+if(IMUCAL_SANITIZE)
+  # The gyro Monte Carlo (48 fits through automatic differentiation) takes about half an hour
+  # unoptimised under ASan; its statistics are checked in the optimised build, its code paths by
+  # the other gyro tests in both.
+  set_source_files_properties(test_gyro_accuracy.cpp PROPERTIES COMPILE_DEFINITIONS IMUCAL_TEST_SANITIZED=1)
+endif()
 gtest_discover_tests(imucal_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "IMUCAL_TEST_TMP_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 

@@ -20,6 +20,11 @@ namespace imucal {
 namespace {
 
 TEST(GyroAccuracy, MonteCarloAgainstTheCramerRaoBound) {
+#ifdef IMUCAL_TEST_SANITIZED
+  GTEST_SKIP() << "sanitizer build: the Monte Carlo statistics are checked in the optimised build "
+                  "(48 fits take about half an hour unoptimised under ASan); the fit's code paths "
+                  "run here in the GyroMultiPosition tests";
+#endif
   constexpr int kTrials = 48;
   double mse_scale = 0, crb_scale = 0, mse_axis = 0, crb_axis = 0, crb_known_scale = 0;
   double z2_scale = 0, z2_axis = 0;
