@@ -11,7 +11,7 @@ using namespace imucal_capi;
 
 namespace {
 
-imucal_status taus_from(imucal_allan_taus taus, imucal::AllanTaus& out, const char* fn) {
+imucal_status taus_from(const imucal_allan_taus& taus, imucal::AllanTaus& out, const char* fn) {
   switch (enum_value(taus)) {
     case IMUCAL_ALLAN_OCTAVE: out = imucal::AllanTaus::octave; return IMUCAL_OK;
     case IMUCAL_ALLAN_ALL: out = imucal::AllanTaus::all; return IMUCAL_OK;
