@@ -18,6 +18,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     ${CMAKE_CURRENT_SOURCE_DIR}/stream_applier_avx512.cpp
     PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
+# The gyroscope multi-position fit differentiates through the whole integration with
+# Eigen::AutoDiff: unoptimised (Debug sanitizer builds) one fit takes about 10 s instead of
+# 0.1 s, so that file is optimised there too (it is still instrumented by the sanitizers).
+if(IMUCAL_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/gyro_multi_position.cpp
+    PROPERTIES COMPILE_OPTIONS "-O2")
+endif()
 set_target_properties(imucal PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
