@@ -125,8 +125,10 @@ TEST(CapiFerraris, TheSessionGivesTheGyroscope) {
   imucal_session_options_init(&o);
   o.method = IMUCAL_SESSION_FERRARIS;
   o.input_gravity = imucal::test::kMpu6050LsbPerG;
-  o.gyro_units_per_dps = 131.0;
-  o.gyro_output_unit = IMUCAL_GYRO_DEG_PER_S;
+  imucal_session_turn_options t;
+  imucal_session_turn_options_init(&t);
+  t.gyro_units_per_dps = 131.0;
+  t.gyro_output_unit = IMUCAL_GYRO_DEG_PER_S;
   // the still thresholds in counts, as SessionOptions::set_units() sets them
   SessionOptions ref;
   ref.set_units(imucal::test::kMpu6050LsbPerG, 131.0);
@@ -134,7 +136,7 @@ TEST(CapiFerraris, TheSessionGivesTheGyroscope) {
   mo.still_gyro_variance = ref.monitor.still.gyro_variance;
   o.monitor = &mo;
   imucal_session* ses = nullptr;
-  ASSERT_EQ(imucal_session_create(&o, &ses), IMUCAL_OK) << imucal_last_error_message();
+  ASSERT_EQ(imucal_session_create_with_turns(&o, &t, &ses), IMUCAL_OK) << imucal_last_error_message();
   for (std::size_t i = 0; i < sim->recording.size(); ++i) {
     const Vec3& a = sim->recording.accel[i];
     const Vec3& g = sim->recording.gyro[i];

@@ -1006,12 +1006,6 @@ typedef struct imucal_session_options {
   double input_gravity;      /**< gravity in raw units, every method; 0 = same as gravity */
   int has_gram_schmidt_bias; /**< non-zero: gram_schmidt_bias is used, else the 3-pose rule */
   double gram_schmidt_bias[3]; /**< gram-schmidt: the bias, raw units */
-  double rotation_angle_rad;   /**< ferraris: signed angle of each turn, right-handed (2 pi) */
-  double gyro_units_per_dps;   /**< ferraris: nominal raw gyroscope units per deg/s, for the live
-                                    angle checks; 0 = unknown (the turns are then compared with
-                                    each other at the end) (0) */
-  int gyro_output_unit;        /**< ferraris: an ::imucal_gyro_unit, rad/s or deg/s (rad/s) */
-  int allow_reversed_rotation; /**< ferraris: non-zero accepts a turn made the other way (0) */
 } imucal_session_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
@@ -1065,6 +1059,30 @@ typedef struct imucal_session_status {
  *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT naming the option */
 IMUCAL_C_API imucal_status imucal_session_create(const imucal_session_options* options,
                                                  imucal_session** out);
+
+/** The turns of a Ferraris session (IMUCAL_SESSION_FERRARIS). Initialise with
+ *  imucal_session_turn_options_init(). (A separate struct: imucal_session_options is filled by
+ *  its init function, so it cannot grow without overrunning a caller's older, smaller struct.) */
+typedef struct imucal_session_turn_options {
+  size_t struct_size;          /**< sizeof(imucal_session_turn_options) */
+  double rotation_angle_rad;   /**< signed angle of each turn, right-handed (2 pi) */
+  double gyro_units_per_dps;   /**< nominal raw gyroscope units per deg/s for the live angle
+                                    checks; 0 = unknown: the turns are then compared with each
+                                    other at the end (0) */
+  int gyro_output_unit;        /**< an ::imucal_gyro_unit, rad/s or deg/s (rad/s) */
+  int allow_reversed_rotation; /**< non-zero accepts a turn made the other way (0) */
+} imucal_session_turn_options;
+
+/** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
+IMUCAL_C_API void imucal_session_turn_options_init(imucal_session_turn_options* options);
+
+/** As imucal_session_create(), with the turn options of a Ferraris session.
+ *  @param options NULL for the defaults @param turns NULL for the defaults
+ *  @param out receives the session
+ *  @return IMUCAL_OK, IMUCAL_ERR_INVALID_ARGUMENT naming the option, ... */
+IMUCAL_C_API imucal_status imucal_session_create_with_turns(
+    const imucal_session_options* options, const imucal_session_turn_options* turns,
+    imucal_session** out);
 /** Releases a session; NULL is accepted. @param session the handle */
 IMUCAL_C_API void imucal_session_destroy(imucal_session* session);
 /** Feeds one sample (raw units).

@@ -44,29 +44,45 @@ void imucal_session_options_init(imucal_session_options* o) {
   o->gravity = d.six_position.gravity;
   o->input_gravity = d.six_position.input_gravity;
   o->has_gram_schmidt_bias = 0;
-  o->rotation_angle_rad = d.ferraris.rotation_angle_rad;
+}
+
+void imucal_session_turn_options_init(imucal_session_turn_options* o) {
+  if (!o) return;
+  const imucal::FerrarisOptions d;
+  std::memset(static_cast<void*>(o), 0, sizeof *o);
+  o->struct_size = sizeof *o;
+  o->rotation_angle_rad = d.rotation_angle_rad;
   o->gyro_units_per_dps = 0.0;
   o->gyro_output_unit = IMUCAL_GYRO_RAD_PER_S;
   o->allow_reversed_rotation = 0;
 }
 
-imucal_status imucal_session_create(const imucal_session_options* options, imucal_session** out) {
-  return guarded(__func__, [&, fn = __func__] {
+}  // extern "C"
+
+namespace {
+
+imucal_status create_session(const imucal_session_options* options,
+                             const imucal_session_turn_options* turns, imucal_session** out,
+                             const char* fn) {
+  return guarded(fn, [&] {
     IMUCAL_REQUIRE(out, fn);
     imucal_session_options c;
     imucal_session_options_init(&c);
     IMUCAL_TRY(read_struct(options, c, fn, "options"));
+    imucal_session_turn_options t;
+    imucal_session_turn_options_init(&t);
+    IMUCAL_TRY(read_struct(turns, t, fn, "turns"));
     if (c.method < 0 || c.method > 3)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->method " +
                                                    std::to_string(c.method) + " is not 0, 1, 2 or 3");
-    const int gunit = enum_value(c.gyro_output_unit);
+    const int gunit = enum_value(t.gyro_output_unit);
     if (gunit != IMUCAL_GYRO_RAD_PER_S && gunit != IMUCAL_GYRO_DEG_PER_S)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                  std::string(fn) + ": options->gyro_output_unit " + std::to_string(gunit) +
+                  std::string(fn) + ": turns->gyro_output_unit " + std::to_string(gunit) +
                       " is not IMUCAL_GYRO_RAD_PER_S or IMUCAL_GYRO_DEG_PER_S");
-    if (!(std::isfinite(c.gyro_units_per_dps) && c.gyro_units_per_dps >= 0.0))
+    if (!(std::isfinite(t.gyro_units_per_dps) && t.gyro_units_per_dps >= 0.0))
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                  std::string(fn) + ": options->gyro_units_per_dps must be finite and >= 0");
+                  std::string(fn) + ": turns->gyro_units_per_dps must be finite and >= 0");
     if (!(std::isfinite(c.gravity) && c.gravity > 0.0))
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                   std::string(fn) + ": options->gravity " + std::to_string(c.gravity) + " is not finite and > 0");
@@ -88,16 +104,30 @@ imucal_status imucal_session_create(const imucal_session_options* options, imuca
     o.multi_position.input_gravity = c.input_gravity;
     if (c.has_gram_schmidt_bias) o.gram_schmidt_bias = vec_from(c.gram_schmidt_bias);
     o.ferraris.accel.input_gravity = c.input_gravity;
-    o.ferraris.rotation_angle_rad = c.rotation_angle_rad;
-    o.ferraris.nominal_gyro_sensitivity = c.gyro_units_per_dps * imucal::kDegPerRad;
+    o.ferraris.rotation_angle_rad = t.rotation_angle_rad;
+    o.ferraris.nominal_gyro_sensitivity = t.gyro_units_per_dps * imucal::kDegPerRad;
     o.ferraris.gyro_output_unit =
         gunit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s : imucal::GyroUnit::rad_per_s;
-    o.ferraris.allow_reversed_rotation = c.allow_reversed_rotation != 0;
+    o.ferraris.allow_reversed_rotation = t.allow_reversed_rotation != 0;
     auto s = imucal::CalibrationSession::create(o);
     if (!s) return fail(fn, s.error());
     *out = new imucal_session{std::move(*s), {}, {}};
     return IMUCAL_OK;
   });
+}
+
+}  // namespace
+
+extern "C" {
+
+imucal_status imucal_session_create(const imucal_session_options* options, imucal_session** out) {
+  return create_session(options, nullptr, out, __func__);
+}
+
+imucal_status imucal_session_create_with_turns(const imucal_session_options* options,
+                                               const imucal_session_turn_options* turns,
+                                               imucal_session** out) {
+  return create_session(options, turns, out, __func__);
 }
 
 void imucal_session_destroy(imucal_session* s) { delete s; }

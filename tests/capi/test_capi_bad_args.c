@@ -727,12 +727,21 @@ int main(int argc, char** argv) {
     EXPECT_NULL_ARG(imucal_session_create(&o, NULL), "imucal_session_create", "out");
     o.method = 4;
     EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->method 4");
-    imucal_session_options_init(&o);
-    o.gyro_output_unit = IMUCAL_GYRO_COUNTS;
-    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "options->gyro_output_unit 2");
-    imucal_session_options_init(&o);
-    o.gyro_units_per_dps = -1;
-    EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "gyro_units_per_dps");
+    {
+      imucal_session_turn_options t;
+      imucal_session_turn_options_init(NULL);
+      imucal_session_turn_options_init(&t);
+      EXPECT_NULL_ARG(imucal_session_create_with_turns(NULL, &t, NULL), "imucal_session_create_with_turns", "out");
+      t.gyro_output_unit = IMUCAL_GYRO_COUNTS;
+      EXPECT_ERR(imucal_session_create_with_turns(NULL, &t, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "turns->gyro_output_unit 2");
+      imucal_session_turn_options_init(&t);
+      t.gyro_units_per_dps = -1;
+      EXPECT_ERR(imucal_session_create_with_turns(NULL, &t, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "turns->gyro_units_per_dps");
+      imucal_session_turn_options_init(&t);
+      t.struct_size = 4;
+      EXPECT_ERR(imucal_session_create_with_turns(NULL, &t, &s2), IMUCAL_ERR_STRUCT_SIZE, "turns->struct_size");
+      imucal_session_options_init(&o);
+    }
     imucal_session_options_init(&o);
     o.still_time_s = nan;
     EXPECT_ERR(imucal_session_create(&o, &s2), IMUCAL_ERR_INVALID_ARGUMENT, "still_time_s");
