@@ -319,29 +319,12 @@ struct Functor {
   }
 };
 
-struct LmOutcome {
-  bool converged = false;
-  std::string status;
-  int iterations = 0;
-  int evaluations = 0;
-};
+using LmOutcome = detail::LmRun;
 
 LmOutcome run_lm(const Problem& p, const GyroMultiPositionOptions& opt, VecX& x) {
   Functor fn;
   fn.p = &p;
-  Eigen::LevenbergMarquardt<Functor> lm(fn);
-  lm.parameters.maxfev = opt.max_function_evaluations;
-  lm.parameters.ftol = opt.tolerance;
-  lm.parameters.xtol = opt.tolerance;
-  lm.parameters.gtol = 0.0;
-  VecX y = x;
-  const auto st = lm.minimize(y);
-  LmOutcome out;
-  out.iterations = static_cast<int>(lm.njev);
-  out.evaluations = static_cast<int>(lm.nfev);
-  out.converged = detail::describe_lm_status(st, opt.max_function_evaluations, out.status);
-  if (out.converged) x = y;
-  return out;
+  return detail::run_levenberg_marquardt(fn, opt.max_function_evaluations, opt.tolerance, x);
 }
 
 /// Inverse of a symmetric positive semi-definite matrix after scaling to unit

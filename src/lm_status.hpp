@@ -1,5 +1,6 @@
-// Private to the library: how Eigen's Levenberg–Marquardt stopped, in words,
-// for the fits that report it (multi-position accelerometer and gyroscope).
+// Private to the library: one Eigen Levenberg–Marquardt run with the settings
+// the fits share, and how it stopped, in words (multi-position accelerometer
+// and gyroscope).
 #pragma once
 
 #include <string>
@@ -47,6 +48,42 @@ inline bool describe_lm_status(Eigen::LevenbergMarquardtSpace::Status st,
       text = "improper solver parameters";
       return false;
   }
+}
+
+/// What one Levenberg–Marquardt run did.
+struct LmRun {
+  bool converged = false;  ///< the solution can be used (describe_lm_status())
+  std::string status;      ///< how it stopped, in words
+  int iterations = 0;      ///< Jacobian evaluations
+  int evaluations = 0;     ///< residual evaluations
+  double cost = 0.0;       ///< squared norm of the residuals at the end
+};
+
+/// Minimises `functor` from `x` with relative tolerance `tolerance` (ftol and
+/// xtol; gtol off) and at most `max_function_evaluations` residual
+/// evaluations; `x` becomes the solution only when the run converged.
+/// @param functor an Eigen DenseFunctor (residuals and Jacobian)
+/// @param max_function_evaluations the evaluation limit
+/// @param tolerance the relative tolerance
+/// @param[in,out] x the start, then the solution when converged
+/// @return what the run did
+template <typename Functor, typename Vector>
+LmRun run_levenberg_marquardt(Functor& functor, int max_function_evaluations, double tolerance,
+                              Vector& x) {
+  Eigen::LevenbergMarquardt<Functor> lm(functor);
+  lm.parameters.maxfev = max_function_evaluations;
+  lm.parameters.ftol = tolerance;
+  lm.parameters.xtol = tolerance;
+  lm.parameters.gtol = 0.0;
+  Vector y = x;
+  const auto st = lm.minimize(y);
+  LmRun out;
+  out.iterations = static_cast<int>(lm.njev);
+  out.evaluations = static_cast<int>(lm.nfev);
+  out.cost = lm.fnorm * lm.fnorm;
+  out.converged = describe_lm_status(st, max_function_evaluations, out.status);
+  if (out.converged) x = y;
+  return out;
 }
 
 }  // namespace imucal::detail

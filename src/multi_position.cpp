@@ -116,13 +116,7 @@ struct MagnitudeFunctor {
   }
 };
 
-struct LmOutcome {
-  bool converged = false;
-  std::string status;
-  int iterations = 0;
-  int evaluations = 0;
-  double cost = 0.0;
-};
+using LmOutcome = detail::LmRun;
 
 LmOutcome run_lm(const std::vector<Vec3>& means, const VecX& w, double g,
                  const MultiPositionOptions& opt, MultiPositionVector& th) {
@@ -130,18 +124,9 @@ LmOutcome run_lm(const std::vector<Vec3>& means, const VecX& w, double g,
   fn.means = &means;
   fn.weights = &w;
   fn.g = g;
-  Eigen::LevenbergMarquardt<MagnitudeFunctor> lm(fn);
-  lm.parameters.maxfev = opt.max_function_evaluations;
-  lm.parameters.ftol = opt.tolerance;
-  lm.parameters.xtol = opt.tolerance;
-  lm.parameters.gtol = 0.0;
   VecX x = th;
-  const auto st = lm.minimize(x);
-  LmOutcome out;
-  out.iterations = static_cast<int>(lm.njev);
-  out.evaluations = static_cast<int>(lm.nfev);
-  out.cost = lm.fnorm * lm.fnorm;
-  out.converged = detail::describe_lm_status(st, opt.max_function_evaluations, out.status);
+  const LmOutcome out =
+      detail::run_levenberg_marquardt(fn, opt.max_function_evaluations, opt.tolerance, x);
   if (out.converged) th = x;
   return out;
 }
