@@ -9,7 +9,6 @@ if(DOXYGEN_FOUND)
   # every public declaration is documented (a missing comment is a warning, hence an error)
   set(DOXYGEN_WARN_IF_UNDOCUMENTED YES)
   set(DOXYGEN_GENERATE_LATEX NO)
-  set(DOXYGEN_EXCLUDE_PATTERNS "*/detail/*")
   # zero warnings: any warning fails the build (after all of them are printed)
   set(DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)
   # formulas of the pages in cmake/docs/ and the headers, rendered in the browser

@@ -9,10 +9,10 @@ install(TARGETS imucal imucal_c
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-# Public headers (not detail/, which only the library's sources include).
+# Public headers (the private ones live in src/ and are never installed).
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/imucal"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "detail" EXCLUDE)
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 install(FILES "${PROJECT_SOURCE_DIR}/capi/include/imucal.h"
               "${PROJECT_BINARY_DIR}/capi/include/imucal_c_export.h"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

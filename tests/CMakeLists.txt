@@ -5,7 +5,8 @@ include(GoogleTest)
 file(GLOB IMUCAL_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 add_executable(imucal_tests ${IMUCAL_TEST_SOURCES} alloc_counter.cpp)
 target_link_libraries(imucal_tests PRIVATE imucal::imucal GTest::gtest GTest::gtest_main)
-target_include_directories(imucal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The tests also reach the private headers (src/<layer>/*.hpp: fault injection, file helpers).
+target_include_directories(imucal_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 imucal_target_defaults(imucal_tests)
 target_compile_definitions(imucal_tests PRIVATE
   IMUCAL_DATA_DIR_DEFAULT="${IMUCAL_DATA_DIR}"
@@ -24,6 +25,15 @@ gtest_discover_tests(imucal_tests DISCOVERY_TIMEOUT 60
 if(IMUCAL_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt")
   add_subdirectory(cli)
 endif()
+
+# The layers of src/ include only their own or lower layers (CONTRIBUTING.md, "Layering");
+# the self-test plants one violation of each kind and checks that the checker finds it.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layering.includes
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.py
+          ${PROJECT_SOURCE_DIR})
+add_test(NAME layering.checker_selftest
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.py --self-test)
 
 # The README's C++ example is the compiled examples/usage/readme_example.cpp.
 add_test(NAME readme.example_in_sync

@@ -13,7 +13,8 @@
 #include <random>
 #include <string>
 
-#include "imucal/detail/file_util.hpp"
+#include "io/file_util.hpp"
+#include "io/output_fault.hpp"
 #include "memory_probe.hpp"
 #include "test_util.hpp"
 

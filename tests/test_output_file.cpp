@@ -2,7 +2,8 @@
 // atomically through unique temporary names, links written through, devices
 // and FIFOs written directly, everything else refused, concurrent writers,
 // outputs that are inputs, stale temporary files, signals.
-#include "imucal/detail/output_file.hpp"
+#include "imucal/output_file.hpp"
+#include "io/output_fault.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -48,7 +49,7 @@ std::vector<std::string> temp_files(const std::string& dir) {
 }
 
 void put(const std::string& path, const std::string& text) {
-  ASSERT_TRUE(detail::write_file_atomic(path, text).ok());
+  ASSERT_TRUE(write_file_atomic(path, text).ok());
 }
 
 TEST(OutputFile, RegularFileReplacedAtomicallyKeepsMode) {
@@ -56,9 +57,9 @@ TEST(OutputFile, RegularFileReplacedAtomicallyKeepsMode) {
   const std::string path = dir + "/a.txt";
   put(path, "one");
   ASSERT_EQ(::chmod(path.c_str(), 0640), 0);
-  auto out = detail::OutputFile::open(path);
+  auto out = OutputFile::open(path);
   ASSERT_TRUE(out.ok()) << out.error().message;
-  EXPECT_EQ(out->kind(), detail::OutputKind::regular_file);
+  EXPECT_EQ(out->kind(), OutputKind::regular_file);
   ASSERT_TRUE(out->write("two").ok());
   EXPECT_EQ(read_file(path), "one");  // not visible before commit
   EXPECT_EQ(temp_files(dir).size(), 1U);
@@ -75,7 +76,7 @@ TEST(OutputFile, AbandonedOutputLeavesOldFileAndNoTemporary) {
   const std::string path = dir + "/a.txt";
   put(path, "old");
   {
-    auto out = detail::OutputFile::open(path);
+    auto out = OutputFile::open(path);
     ASSERT_TRUE(out.ok());
     ASSERT_TRUE(out->write("half a fi").ok());
   }  // destroyed without commit
@@ -104,7 +105,7 @@ TEST(OutputFile, SymlinkIsWrittenThroughToItsTarget) {
   // A loop is an error, not a hang.
   fs::create_symlink("loop_b", dir + "/loop_a");
   fs::create_symlink("loop_a", dir + "/loop_b");
-  const Status st = detail::write_file_atomic(dir + "/loop_a", "x");
+  const Status st = write_file_atomic(dir + "/loop_a", "x");
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "symbolic links");
 }
@@ -113,9 +114,9 @@ TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
   struct stat before {};
   ASSERT_EQ(::stat("/dev/null", &before), 0);
   ASSERT_TRUE(S_ISCHR(before.st_mode));
-  auto out = detail::OutputFile::open("/dev/null");
+  auto out = OutputFile::open("/dev/null");
   ASSERT_TRUE(out.ok()) << out.error().message;
-  EXPECT_EQ(out->kind(), detail::OutputKind::stream);
+  EXPECT_EQ(out->kind(), OutputKind::stream);
   ASSERT_TRUE(out->write("discarded").ok());
   ASSERT_TRUE(out->commit().ok());
   struct stat after {};
@@ -125,7 +126,7 @@ TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
   EXPECT_EQ(after.st_rdev, before.st_rdev);
   EXPECT_TRUE(temp_files("/dev").empty());
   // A full device reports the error.
-  auto full = detail::OutputFile::open("/dev/full");
+  auto full = OutputFile::open("/dev/full");
   ASSERT_TRUE(full.ok());
   const Status st = full->write("x");
   ASSERT_FALSE(st.ok());
@@ -144,7 +145,7 @@ TEST(OutputFile, FifoIsWrittenAndStaysAFifo) {
     while ((n = ::read(fd, buf, sizeof buf)) > 0) got.append(buf, static_cast<std::size_t>(n));
     ::close(fd);
   });
-  const Status st = detail::write_file_atomic(fifo, "through the pipe");
+  const Status st = write_file_atomic(fifo, "through the pipe");
   reader.join();
   ASSERT_TRUE(st.ok()) << st.error().message;
   EXPECT_EQ(got, "through the pipe");
@@ -156,14 +157,14 @@ TEST(OutputFile, FifoIsWrittenAndStaysAFifo) {
 
 TEST(OutputFile, DirectoryAndSocketAreRefused) {
   const std::string dir = scratch("refuse");
-  const Status st = detail::write_file_atomic(dir, "x");
+  const Status st = write_file_atomic(dir, "x");
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   EXPECT_HAS(st.error().message, "is a directory");
-  const Status missing = detail::write_file_atomic(dir + "/no/such/dir/f.json", "x");
+  const Status missing = write_file_atomic(dir + "/no/such/dir/f.json", "x");
   ASSERT_FALSE(missing.ok());
   EXPECT_HAS(missing.error().message, "does not exist");
-  EXPECT_EQ(detail::write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
 }
 
 TEST(OutputFile, ConcurrentSavesOfOnePathNeverFailAndNeverTear) {
@@ -208,12 +209,12 @@ TEST(OutputFile, OutputThatIsAnInputIsRefused) {
   fs::create_symlink("rec.csv", dir + "/alias.csv");
   fs::create_hard_link(rec, dir + "/hard.csv");
   for (const std::string& out : {rec, dir + "/alias.csv", dir + "/hard.csv", dir + "/./rec.csv"}) {
-    const Status st = detail::check_output_is_not_input(out, "--output", {{rec, "--input"}});
+    const Status st = check_output_is_not_input(out, "--output", {{rec, "--input"}});
     ASSERT_FALSE(st.ok()) << out;
     EXPECT_HAS(st.error().message, "--output '" + out + "' is the same file as --input");
   }
-  EXPECT_TRUE(detail::check_output_is_not_input(dir + "/other.csv", "--output", {{rec, "--input"}}).ok());
-  EXPECT_TRUE(detail::check_output_is_not_input("/dev/null", "--output", {{"/dev/null", "--input"}}).ok());
+  EXPECT_TRUE(check_output_is_not_input(dir + "/other.csv", "--output", {{rec, "--input"}}).ok());
+  EXPECT_TRUE(check_output_is_not_input("/dev/null", "--output", {{"/dev/null", "--input"}}).ok());
   EXPECT_EQ(read_file(rec), "t,ax,ay,az\n0,0,0,1\n");
 }
 
@@ -231,7 +232,7 @@ TEST(OutputFile, StaleTemporaryOfADeadProcessIsRemoved) {
   const std::string alive = path + ".tmp." + std::to_string(::getppid()) + ".zzz";  // running
   const std::string other = dir + "/other.csv.tmp." + std::to_string(child);       // not ours
   for (const auto& f : {stale, legacy, alive, other}) std::ofstream(f) << "junk";
-  auto removed = detail::remove_stale_temporaries(path);
+  auto removed = remove_stale_temporaries(path);
   std::sort(removed.begin(), removed.end());
   std::vector<std::string> want{legacy, stale};
   std::sort(want.begin(), want.end());
@@ -252,8 +253,8 @@ TEST(OutputFile, SignalRemovesTemporaryAndKillsWithTheSignal) {
     ASSERT_EQ(::pipe(ready), 0);
     const pid_t child = ::fork();
     if (child == 0) {
-      detail::remove_temporaries_on_signal();
-      auto out = detail::OutputFile::open(path);
+      remove_temporaries_on_signal();
+      auto out = OutputFile::open(path);
       if (!out || !out->write("partial").ok()) ::_exit(2);
       (void)!::write(ready[1], "r", 1);
       for (;;) ::pause();
@@ -283,7 +284,7 @@ TEST(OutputFile, InjectedFaultsLeaveOldFile) {
   for (const auto fault : {detail::OutputFault::create_temp, detail::OutputFault::write,
                            detail::OutputFault::rename}) {
     detail::inject_output_fault(fault, EIO);
-    const Status st = detail::write_file_atomic(path, "new");
+    const Status st = write_file_atomic(path, "new");
     ASSERT_FALSE(st.ok());
     EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
     EXPECT_HAS(st.error().message, "Input/output error");

@@ -147,7 +147,7 @@ TEST(PoseCorrection, AlignedOppositeAndErrors) {
 TEST(PoseCorrection, CanonicalPoses) {
   const CanonicalPose all[6] = {CanonicalPose::pos_x, CanonicalPose::neg_x, CanonicalPose::pos_y,
                                 CanonicalPose::neg_y, CanonicalPose::pos_z, CanonicalPose::neg_z};
-  const char* names[6] = {"+x up", "-x up", "+y up", "-y up", "+z up", "-z up"};
+  const char* names[6] = {"+X up", "-X up", "+Y up", "-Y up", "+Z up", "-Z up"};
   for (int i = 0; i < 6; ++i) {
     EXPECT_STREQ(to_string(all[i]), names[i]);
     const Vec3 u = canonical_up(all[i]);
@@ -167,7 +167,7 @@ TEST(PoseCorrection, CanonicalPoses) {
 // ------------------------------------------------------------------ monitor
 
 TEST(PoseMonitor, KnownTiltGivesAngleAndCorrectionAxis) {
-  // Required +z up; the sensor sits in its (flat) housing tilted by 25 deg
+  // Required +Z up; the sensor sits in its (flat) housing tilted by 25 deg
   // about a horizontal axis k. It reads up = M^T z = R(-25 deg, k) z, so the
   // correction is 25 deg about k.
   const Vec3 k = Vec3(1, 2, 0).normalized();
@@ -214,7 +214,7 @@ TEST(PoseMonitor, TiltAgainstAnyRequiredDirection) {
 }
 
 TEST(PoseMonitor, StillAndMovingDetectionAndStillDuration) {
-  // +z up 3 s, turn 90 deg in 1 s, +x up 4 s; MPU-6050-like noise.
+  // +Z up 3 s, turn 90 deg in 1 s, +X up 4 s; MPU-6050-like noise.
   const SimResult s = sim(sensor(Mat3::Identity(), 400e-6, 0.005),
                           {{pose_axis_up(2, +1), 3.0, 1.0}, {pose_axis_up(0, +1), 4.0, 0.0}});
   ASSERT_EQ(s.still.size(), 2u);
@@ -801,8 +801,8 @@ TEST(TableLevel, RejectsASensorThatIsNotFlat) {
   auto t = check_table_level(Vec3(1, 0, 0.1));
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.error().code, ErrorCode::degenerate);
-  EXPECT_NE(t.error().message.find("not lying flat with +z up"), std::string::npos);
-  EXPECT_NE(t.error().message.find("+x up"), std::string::npos);
+  EXPECT_NE(t.error().message.find("not lying flat with +Z up"), std::string::npos);
+  EXPECT_NE(t.error().message.find("+X up"), std::string::npos);
   EXPECT_EQ(check_table_level(Vec3::Zero()).error().code, ErrorCode::invalid_argument);
   TableLevelOptions o;
   o.tolerance_rad = -1;

@@ -15,7 +15,8 @@
 #include <random>
 #include <string>
 
-#include "imucal/detail/file_util.hpp"
+#include "io/file_util.hpp"
+#include "io/output_fault.hpp"
 #include "test_util.hpp"
 
 namespace imucal {
@@ -642,14 +643,14 @@ TEST(RecordingIo, FileUtilReadErrorsAndAtomicWrite) {
 
   const std::string path = dir + "/a.bin";
   const std::string data("bin\0ary\r\n", 9);
-  ASSERT_TRUE(detail::write_file_atomic(path, data).ok());
+  ASSERT_TRUE(write_file_atomic(path, data).ok());
   auto back = detail::read_file_text(path);
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(*back, data);
-  ASSERT_TRUE(detail::write_file_atomic(path, "").ok());
+  ASSERT_TRUE(write_file_atomic(path, "").ok());
   EXPECT_EQ(*detail::read_file_text(path), "");
   EXPECT_FALSE(has_temp_files(dir));
-  EXPECT_EQ(detail::write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
 }
 
 TEST(RecordingIo, FileUtilNumbers) {

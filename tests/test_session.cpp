@@ -182,7 +182,7 @@ TEST(Session, GramSchmidtScriptedRecording) {
   EXPECT_TRUE(rej[0]->has_actual);
   EXPECT_EQ(rej[0]->actual, CanonicalPose::neg_y);
   EXPECT_EQ(rej[0]->wanted, CanonicalPose::pos_y);
-  EXPECT_STREQ(rej[0]->message, "wrong pose: sensor is in -y up, wanted +y up");
+  EXPECT_STREQ(rej[0]->message, "wrong pose: sensor is in -Y up, wanted +Y up");
   EXPECT_EQ(rej[1]->reason, SessionRejectReason::already_captured);
   EXPECT_EQ(rej[1]->pose, 0);
   EXPECT_EQ(rej[1]->actual, CanonicalPose::pos_x);
@@ -246,13 +246,13 @@ TEST(Session, GramSchmidtInOrderRejectsALaterPoseAsWrong) {
   const auto rej = of_kind(ev, SessionEventKind::rejected);
   ASSERT_EQ(rej.size(), 1u);
   EXPECT_EQ(rej[0]->reason, SessionRejectReason::wrong_pose);
-  EXPECT_STREQ(rej[0]->message, "wrong pose: sensor is in +y up, wanted +x up");
+  EXPECT_STREQ(rej[0]->message, "wrong pose: sensor is in +Y up, wanted +X up");
   const auto cap = of_kind(ev, SessionEventKind::captured);
   ASSERT_EQ(cap.size(), 1u);
   EXPECT_EQ(cap[0]->pose, 0);
   EXPECT_EQ(ses.state(), SessionState::waiting);
   EXPECT_EQ(ses.wanted_pose(), CanonicalPose::pos_y);
-  EXPECT_EQ(ses.missing_description(), "+y up, +z up");
+  EXPECT_EQ(ses.missing_description(), "+Y up, +Z up");
 }
 
 // ------------------------------------------------------------------ six-position
@@ -283,7 +283,7 @@ void six_position_scripted(double lsb) {
   ASSERT_EQ(rej.size(), 3u);
   EXPECT_EQ(rej[0]->reason, SessionRejectReason::already_captured);
   EXPECT_EQ(rej[0]->pose, 4);
-  EXPECT_STREQ(rej[0]->message, "pose already captured: +z up; wanted +x up");
+  EXPECT_STREQ(rej[0]->message, "pose already captured: +Z up; wanted +X up");
   EXPECT_EQ(rej[1]->reason, SessionRejectReason::too_far);
   EXPECT_EQ(rej[1]->pose, 2);
   EXPECT_NEAR(rej[1]->angle_rad * kDegPerRad, 20.0, 2.0);
@@ -384,7 +384,7 @@ TEST(Session, ProgressEventsEveryTenPercent) {
 }
 
 TEST(Session, RejectionsAreRepeatedOnlyAfterTheRepeatTime) {
-  // -y up held 16 s in a gram-schmidt session: first after settle_s, then
+  // -Y up held 16 s in a gram-schmidt session: first after settle_s, then
   // every repeat_rejection_s.
   const SimResult sim = make(sensor(), {{pose_axis_up(1, -1), 16.0, 1.0}}, {}, 4);
   SessionOptions o;
@@ -405,7 +405,7 @@ TEST(Session, RejectionsAreRepeatedOnlyAfterTheRepeatTime) {
 
 // Issue 14 item 11: a sensor held 31 or 45 deg from every axis pose, next to
 // a captured one, is at no axis pose; it was reported as "pose already
-// captured: +x up".
+// captured: +X up".
 TEST(Session, TiltedBeyondTheToleranceOfEveryAxisPoseIsNotARepeat) {
   // 45 deg from +x and 60 deg from +y and +z: +x is the nearest pose.
   const double c45 = std::cos(45.0 * kRadPerDeg), s45 = std::sin(45.0 * kRadPerDeg);
@@ -438,7 +438,7 @@ TEST(Session, TiltedBeyondTheToleranceOfEveryAxisPoseIsNotARepeat) {
     EXPECT_NEAR(rej[1]->angle_rad * kDegPerRad, 45.0, 4.0);
     char want[96];
     for (const SessionEvent* e : rej) {
-      std::snprintf(want, sizeof want, "not at an axis pose: %.1f deg from +x up (tolerance 10.0 deg)",
+      std::snprintf(want, sizeof want, "not at an axis pose: %.1f deg from +X up (tolerance 10.0 deg)",
                     e->angle_rad * kDegPerRad);
       EXPECT_NE(std::strstr(e->message, want), nullptr) << e->message;
     }
@@ -677,7 +677,7 @@ TEST(SessionManual, CaptureNowRedoAndCancel) {
   // Again in the same pose: already captured.
   st = ses.capture_now();
   EXPECT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("pose already captured: +x up"), std::string::npos)
+  EXPECT_NE(st.error().message.find("pose already captured: +X up"), std::string::npos)
       << st.error().message;
   // redo of a pose not captured.
   EXPECT_EQ(ses.redo(2).error().code, ErrorCode::out_of_range);
@@ -770,7 +770,7 @@ TEST(SessionManual, MultiPositionRedoRenumbers) {
 
 TEST(SessionAlloc, PushAllocatesNothingUntilTheLastCapture) {
   const SimSensor s = sensor();
-  // -y (wrong pose), +x jolted 2.5 s in, +x captured, then +y up until 4 s.
+  // -y (wrong pose), +x jolted 2.5 s in, +x captured, then +Y up until 4 s.
   const std::vector<SimPose> poses = {{pose_axis_up(1, -1), 6.0, 2.0},
                                       {pose_axis_up(0, 1), 9.0, 2.0},
                                       {pose_axis_up(1, 1), 4.0, 2.0}};

@@ -86,7 +86,7 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
   ASSERT_EQ(cap.size(), 9u);
   EXPECT_EQ(cap[6]->pose, 6);
   EXPECT_NE(std::string(cap[6]->message).find("captured the turn about +x: 3"), std::string::npos);
-  EXPECT_NE(run.text.find("wanted: hold +x up still, then turn 360 deg about +x (counter-clockwise "
+  EXPECT_NE(run.text.find("wanted: hold +X up still, then turn 360 deg about +x (counter-clockwise "
                           "seen from above)"),
             std::string::npos);
   EXPECT_TRUE(of_kind(run, SessionEventKind::rejected).empty());

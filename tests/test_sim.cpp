@@ -144,8 +144,8 @@ TEST(Sim, GyroIntegralOverAMoveEqualsTheRotationAngle) {
   SimSensor s = skewed_sensor();
   s.mounting = tilted_mounting();
   const double rate = 100.0;
-  // +z up -> +x up is a 90-degree tilt about housing -y; with the minimal
-  // rotations of pose_axis_up, +x up -> +y up is 120 degrees.
+  // +Z up -> +X up is a 90-degree tilt about housing -y; with the minimal
+  // rotations of pose_axis_up, +X up -> +Y up is 120 degrees.
   const std::vector<SimPose> poses = {{pose_axis_up(2, +1), 2.0, 1.5},
                                       {pose_axis_up(0, +1), 2.0, 1.5},
                                       {pose_axis_up(1, +1), 2.0, 1.5}};
@@ -309,11 +309,11 @@ TEST(Sim, RawCountsQuantisationAndSaturation) {
       ASSERT_EQ(r.recording.gyro[i][a], std::round(r.recording.gyro[i][a])) << i;
       ASSERT_LE(std::abs(r.recording.accel[i][a]), 16800.0) << i;
     }
-  // +z up: 16384 + 1200 counts clip at 16800.
+  // +Z up: 16384 + 1200 counts clip at 16800.
   const SimInterval& zup = r.still[4];
   for (std::size_t i = zup.begin; i < zup.end; ++i) ASSERT_EQ(r.recording.accel[i].z(), 16800.0);
   EXPECT_NEAR(zup.accel_raw_expected.z(), 17584.0, 1e-9);  // before clipping
-  // -z up is not clipped.
+  // -Z up is not clipped.
   const SimInterval& zdown = r.still[5];
   EXPECT_NEAR(mean_of(r.recording.accel, zdown.begin, zdown.end).z(), 1200.0 - 16384.0, 5.0);
 }

@@ -240,7 +240,7 @@ TEST(Still, RejectsASaturatedPose) {
   s.accel.S = Mat3::Identity() / 16384.0;
   s.accel.b = Vec3(100.0, -100.0, 1200.0);
   s.accel_noise_density = 2.0;   // sigma = 20 counts
-  s.accel_full_scale = 16800.0;  // only +z up (16384 + 1200) clips
+  s.accel_full_scale = 16800.0;  // only +Z up (16384 + 1200) clips
   const SimResult sim = simulate_ok(s, six_position_poses(4.0, 1.5));
   StillOptions o;
   o.full_scale = 16800.0;
@@ -433,7 +433,7 @@ TEST(Still, PoseReferenceZeroIsTheOriginUnlessAZeroOffsetDominates) {
   };
   const Vec3 zero(32890.0, 32680.0, 32930.0);
   const double g = 4065.0;
-  // +x, +y, +z up, +x twice: the zero of the level axes.
+  // +x, +y, +Z up, +x twice: the zero of the level axes.
   std::vector<StillInterval> table = {interval(zero + g * Vec3::UnitX()),
                                       interval(zero + g * Vec3::UnitX() + Vec3(3, -2, 1)),
                                       interval(zero + g * Vec3::UnitY()),

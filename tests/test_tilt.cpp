@@ -51,7 +51,7 @@ TEST(Tilt, InclinationBetweenSensorsInDifferentUnits) {
 }
 
 TEST(Tilt, LegacyAxisAngle) {
-  // Lying +z up but tilted 1 deg about x: the old tool reports acos(a_y/|a|) = 89 deg.
+  // Lying +Z up but tilted 1 deg about x: the old tool reports acos(a_y/|a|) = 89 deg.
   const double r = 1 * kRadPerDeg;
   const Vec3 a(0, std::sin(r), std::cos(r));
   auto l = legacy_axis_angle(a, 2, 1);

@@ -664,15 +664,15 @@ IMUCAL_C_API imucal_status imucal_ellipsoid_warning(const imucal_ellipsoid* resu
 
 /** The six poses with a sensor axis straight up (values of imucal::CanonicalPose). */
 typedef enum imucal_canonical_pose {
-  IMUCAL_POSE_POS_X = 0, /**< +x up */
-  IMUCAL_POSE_NEG_X = 1, /**< -x up */
-  IMUCAL_POSE_POS_Y = 2, /**< +y up */
-  IMUCAL_POSE_NEG_Y = 3, /**< -y up */
-  IMUCAL_POSE_POS_Z = 4, /**< +z up (flat, face up) */
-  IMUCAL_POSE_NEG_Z = 5  /**< -z up (flat, face down) */
+  IMUCAL_POSE_POS_X = 0, /**< +X up */
+  IMUCAL_POSE_NEG_X = 1, /**< -X up */
+  IMUCAL_POSE_POS_Y = 2, /**< +Y up */
+  IMUCAL_POSE_NEG_Y = 3, /**< -Y up */
+  IMUCAL_POSE_POS_Z = 4, /**< +Z up (flat, face up) */
+  IMUCAL_POSE_NEG_Z = 5  /**< -Z up (flat, face down) */
 } imucal_canonical_pose;
 
-/** Static name of a pose ("+x up", ...; "?" for a value outside the enumeration).
+/** Static name of a pose ("+X up", ...; "?" for a value outside the enumeration).
  *  @param pose the pose @return a static string, never NULL */
 IMUCAL_C_API const char* imucal_canonical_pose_name(imucal_canonical_pose pose);
 /** Unit up direction of a canonical pose.
@@ -980,8 +980,8 @@ IMUCAL_C_API imucal_status imucal_placement_report_list(const imucal_placement* 
 
 /** The procedure of a guided calibration session (values of imucal::SessionMethod). */
 typedef enum imucal_session_method {
-  IMUCAL_SESSION_GRAM_SCHMIDT = 0,  /**< +x, +y, +z up on a levelled table (3 poses) */
-  IMUCAL_SESSION_SIX_POSITION = 1,  /**< +x, -x, +y, -y, +z, -z up (6 poses) */
+  IMUCAL_SESSION_GRAM_SCHMIDT = 0,  /**< +x, +y, +Z up on a levelled table (3 poses) */
+  IMUCAL_SESSION_SIX_POSITION = 1,  /**< +x, -x, +y, -y, +z, -Z up (6 poses) */
   IMUCAL_SESSION_MULTI_POSITION = 2, /**< N >= 9 distinct still directions */
   IMUCAL_SESSION_FERRARIS = 3        /**< the six poses, then a turn about each axis (needs gyro) */
 } imucal_session_method;

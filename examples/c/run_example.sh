@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs examples/c/monitor_and_apply on a fixture written here: a sensor with scale errors and a
 # bias (calibration: S = diag(1/1.02, 1/0.98, 1/1.01), b = (0.03, -0.02, 0.05) g) lying 3 deg
-# off +z up for 3 s at 100 Hz with 2 mg noise (deterministic awk generator).
+# off +Z up for 3 s at 100 Hz with 2 mg noise (deterministic awk generator).
 # Usage: run_example.sh MONITOR_AND_APPLY WORK_DIR. Prints "N passed, M failed".
 set -u
 exe="$1"

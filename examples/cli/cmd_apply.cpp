@@ -20,7 +20,7 @@
 #include "common.hpp"
 #include "options.hpp"
 #include "imucal/csv_stream.hpp"
-#include "imucal/detail/output_file.hpp"
+#include "imucal/output_file.hpp"
 #include "imucal/stream_applier.hpp"
 
 namespace imucal::cli {
@@ -40,7 +40,7 @@ struct ApplyArgs {
 // format_recording_csv()).
 class Writer {
  public:
-  explicit Writer(detail::OutputFile& f) : f_(f) { buf_.reserve(kCap + 512); }
+  explicit Writer(OutputFile& f) : f_(f) { buf_.reserve(kCap + 512); }
   void put(double x) {
     char tmp[64];
     const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
@@ -57,7 +57,7 @@ class Writer {
 
  private:
   static constexpr std::size_t kCap = std::size_t(1) << 20;
-  detail::OutputFile& f_;
+  OutputFile& f_;
   std::string buf_;
 };
 
@@ -112,11 +112,11 @@ int cmd_apply(const ApplyArgs& a) {
                                "' has"));
 
   const bool to_stdout = a.output == "-";
-  if (auto st = detail::check_output_is_not_input(
+  if (auto st = check_output_is_not_input(
           a.output, "--output", {{a.in.input, "--input"}, {a.calibration, "--calibration"}});
       !st)
     return fail(st.error());
-  auto out = detail::OutputFile::open(a.output);
+  auto out = OutputFile::open(a.output);
   if (!out) return fail(out.error());
   report_removed_stale(out->removed_stale());
   Writer w(*out);

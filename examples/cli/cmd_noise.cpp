@@ -19,7 +19,7 @@
 #include "options.hpp"
 #include "imucal/allan.hpp"
 #include "imucal/calibration_io.hpp"
-#include "imucal/detail/output_file.hpp"
+#include "imucal/output_file.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -218,14 +218,14 @@ int cmd_noise(const NoiseArgs& a) {
   }
 
   // write the outputs (never over an input)
-  std::vector<detail::NamedPath> inputs = {{a.in.input, "--input"}};
+  std::vector<NamedPath> inputs = {{a.in.input, "--input"}};
   for (const auto& [path, option, text] :
        {std::tuple<const std::string&, const char*, const std::string&>{a.yaml, "--yaml", yaml_text},
         {a.csv, "--csv", csv_text}}) {
     if (path.empty()) continue;
-    if (auto st = detail::check_output_is_not_input(path, option, inputs); !st)
+    if (auto st = check_output_is_not_input(path, option, inputs); !st)
       return fail(st.error());
-    if (auto st = detail::write_file_atomic(path, text); !st) return fail(st.error());
+    if (auto st = write_file_atomic(path, text); !st) return fail(st.error());
     inputs.push_back({path, option});
   }
 

@@ -149,7 +149,7 @@ json result_json(const SessionResult& r) {
 
 int run_session(const SessionArgs& a) {
   if (!a.output.empty())  // before the work, not after it
-    if (auto st = detail::check_output_is_not_input(a.output, "--output", {{a.in.input, "--input"}}); !st)
+    if (auto st = check_output_is_not_input(a.output, "--output", {{a.in.input, "--input"}}); !st)
       return fail(st.error());
   StdoutToStderr redirect(a.output == "-");  // with --output -, the report goes to stderr
   auto method = parse_session_method(a.method);

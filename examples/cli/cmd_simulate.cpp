@@ -15,7 +15,7 @@
 #include "common.hpp"
 #include "options.hpp"
 #include "imucal/calibration_io.hpp"
-#include "imucal/detail/output_file.hpp"
+#include "imucal/output_file.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/sim.hpp"
 
@@ -105,7 +105,7 @@ int run_simulate(const SimulateArgs& a) {
     truth.gyroscope = gyr;
     if (auto st = save_calibration(a.truth, truth); !st) return fail(st.error());
   }
-  if (auto st = detail::check_output_is_not_input(a.output, "--output", {{a.truth, "--truth"}}); !st)
+  if (auto st = check_output_is_not_input(a.output, "--output", {{a.truth, "--truth"}}); !st)
     return fail(st.error());
   if (auto st = write_recording_csv(a.output, sim->recording); !st) return fail(st.error());
   (a.output == "-" ? std::cerr : std::cout)

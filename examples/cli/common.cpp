@@ -199,8 +199,8 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
 Result<std::string> save_calibration_blocks(
     const CalibrationOutput& out, const std::vector<std::pair<std::string, CalibrationBlock>>& blocks) {
   const std::string& path = out.path;
-  if (auto st = detail::check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
-  report_removed_stale(detail::remove_stale_temporaries(path));
+  if (auto st = check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
+  report_removed_stale(remove_stale_temporaries(path));
   CalibrationFile file;
   std::vector<std::string> kept;
   struct stat st {};

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/detail/output_file.hpp"
+#include "imucal/output_file.hpp"
 #include "imucal/imucal.hpp"
 
 namespace imucal::cli {
@@ -87,7 +87,7 @@ class StdoutToStderr {
 struct CalibrationOutput {
   std::string path;                     ///< --output (`-` for standard output)
   bool replace = false;                 ///< --replace: rewrite the file instead of updating a block
-  std::vector<detail::NamedPath> inputs;  ///< the command's inputs, never overwritten
+  std::vector<NamedPath> inputs;  ///< the command's inputs, never overwritten
 };
 
 /// Saves one block ("accelerometer", "gyroscope" or "magnetometer") to a

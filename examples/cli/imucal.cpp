@@ -25,7 +25,6 @@
 
 #include "imucal/imucal.hpp"
 #include "imucal/csv_stream.hpp"
-#include "imucal/detail/numeric.hpp"
 #include "commands.hpp"
 #include "options.hpp"
 #include "common.hpp"
@@ -57,6 +56,14 @@ json temp_json(const BlockStats& st) {
   return {{"mean", st.mean.x()}, {"std", st.std.x()}, {"min", st.min.x()}, {"max", st.max.x()}};
 }
 
+// "(x, y, z)" with 6 significant digits.
+std::string vec_text(const Vec3& v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return os.str();
+}
+
 // Adds a sample to one channel's statistics; an error naming the sample when
 // they overflow (values near the largest double), never a NaN mean.
 Status push_checked(RunningStats& acc, const Vec3& x, const char* channel, std::size_t index,
@@ -65,7 +72,7 @@ Status push_checked(RunningStats& acc, const Vec3& x, const char* channel, std::
   if (acc.finite()) return {};
   return make_error(ErrorCode::invalid_argument,
                     input + ": sample " + std::to_string(index) + ": " + channel + " " +
-                        detail::fmt_vec(x) +
+                        vec_text(x) +
                         ": the mean or the variance overflows a double (values too large to "
                         "average; rescale them)");
 }
@@ -303,7 +310,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
   if (a.output == "-" && a.json_out)
     return fail_usage("--output - and --json both write to standard output; give --output a file name");
   if (!a.output.empty())  // before the work, not after it
-    if (auto st = detail::check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
+    if (auto st = check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
       return fail(st.error());
   InputNeeds needs;  // the accelerometer methods need it and its timestamps
   if (a.method == "ellipsoid") {  // points, not a time series
@@ -416,7 +423,7 @@ int cmd_check_pose(const CheckPoseArgs& a) {
              {"mean", cli::to_json(stats->mean)},
              {"u_a", cli::to_json(stats->u_a)},
              {"up", cli::to_json(tilt->up)},
-             {"nearest_pose", canonical_pose_name(stats->mean)},
+             {"nearest_pose", nearest_pose_name(stats->mean)},
              {"error_deg", err_deg},
              {"tolerance_deg", a.tolerance_deg},
              {"within_tolerance", ok},
@@ -433,7 +440,7 @@ int cmd_check_pose(const CheckPoseArgs& a) {
                 still ? "longest still interval" : "no still interval found: whole recording");
     std::printf("mean reading   (%.5f, %.5f, %.5f)%s, |a| = %.5f\n", stats->mean.x(),
                 stats->mean.y(), stats->mean.z(), cal ? " calibrated" : " raw", tilt->magnitude);
-    std::printf("nearest pose   %s\n", canonical_pose_name(stats->mean).c_str());
+    std::printf("nearest pose   %s\n", nearest_pose_name(stats->mean));
     std::printf("axis to vertical (deg)   x %.3f   y %.3f   z %.3f\n",
                 tilt->axis_to_vertical_rad.x() * kDegPerRad,
                 tilt->axis_to_vertical_rad.y() * kDegPerRad,
@@ -465,7 +472,7 @@ int cmd_demo(const DemoArgs& a) {
   if (a.output == "-" && a.json_out)
     return fail_usage("--output - and --json both write to standard output");
   if (!a.recording.empty()) {
-    if (auto st = detail::check_output_is_not_input(a.recording, "--recording",
+    if (auto st = check_output_is_not_input(a.recording, "--recording",
                                                     {{a.output, "--output"}});
         !st)
       return fail(st.error());
@@ -498,7 +505,7 @@ int cmd_demo(const DemoArgs& a) {
   auto sim = simulate(sensor, gram_schmidt_poses(8.0, 3.0), so);
   if (!sim) return fail(sim.error());
   if (!a.recording.empty()) {
-    report_removed_stale(detail::remove_stale_temporaries(a.recording));
+    report_removed_stale(remove_stale_temporaries(a.recording));
     if (auto st = write_recording_csv(a.recording, sim->recording); !st) return fail(st.error());
   }
 
@@ -670,7 +677,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);  // prints the help, the version or the usage error
     return rc == 0 ? 0 : kExitUsage;
   }
-  detail::remove_temporaries_on_signal();
+  remove_temporaries_on_signal();
   try {
     for (const Command& c : extra)
       if (*c.app) return c.run();

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "imucal/detail/file_util.hpp"
-
 namespace imucal::cli {
 namespace {
 
@@ -23,8 +21,11 @@ double as_number(const std::string& s) {
   while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.pop_back();
   std::size_t i = 0;
   while (i < t.size() && (t[i] == ' ' || t[i] == '\t')) ++i;
-  if (detail::parse_double(std::string_view(t).substr(i), v) != detail::NumberParse::ok)
-    return std::nan("");
+  if (i < t.size() && t[i] == '+') ++i;  // from_chars takes no sign '+'
+  const char* first = t.data() + i;
+  const char* last = t.data() + t.size();
+  const auto [end, ec] = std::from_chars(first, last, v);
+  if (first == last || ec != std::errc() || end != last) return std::nan("");
   return v;
 }
 

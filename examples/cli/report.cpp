@@ -45,7 +45,7 @@ json to_json(const StillDetection& d) {
            {"t_end_s", i.t_end_s},
            {"accel_mean", to_json(i.accel_mean)},
            {"accel_std", to_json(i.accel_std)},
-           {"pose", canonical_pose_name(i.accel_mean)}};
+           {"pose", nearest_pose_name(i.accel_mean)}};
     if (i.gyro_mean) j["gyro_mean"] = to_json(*i.gyro_mean);
     iv.push_back(j);
   }
@@ -196,7 +196,7 @@ void print_detection(std::ostream& os, const StillDetection& d) {
   for (std::size_t i = 0; i < d.intervals.size(); ++i) {
     const auto& iv = d.intervals[i];
     os << "  #" << i + 1 << "  samples " << iv.begin << "-" << iv.end << "  " << num(iv.t_begin_s, 2)
-       << "-" << num(iv.t_end_s, 2) << " s  " << canonical_pose_name(iv.accel_mean)
+       << "-" << num(iv.t_end_s, 2) << " s  " << nearest_pose_name(iv.accel_mean)
        << "  mean (" << num(iv.accel_mean.x(), 4) << ", " << num(iv.accel_mean.y(), 4) << ", "
        << num(iv.accel_mean.z(), 4) << ")\n";
   }

@@ -71,7 +71,7 @@ TRIAD_ACCELEROMETER, TRIAD_GYROSCOPE, TRIAD_MAGNETOMETER = 0, 1, 2
 STATUS_NAMES = {0: "OK", 1: "INVALID_ARGUMENT", 2: "IO", 3: "PARSE", 4: "DEGENERATE",
                 5: "NOT_CONVERGED", 6: "OUT_OF_RANGE", 7: "UNSUPPORTED", 8: "NULL_POINTER",
                 9: "STRUCT_SIZE", 10: "OUT_OF_MEMORY", 11: "INTERNAL"}
-POSE_NAMES = ["+x up", "-x up", "+y up", "-y up", "+z up", "-z up"]
+POSE_NAMES = ["+X up", "-X up", "+Y up", "-Y up", "+Z up", "-Z up"]
 
 
 class ImucalError(RuntimeError):

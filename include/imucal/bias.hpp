@@ -18,7 +18,7 @@ struct BiasEstimate {
 };
 
 /// Bias from one still block whose true reading is known:
-/// `bias = mean - expected` (e.g. expected = (0, 0, 1 g) lying flat, +z up;
+/// `bias = mean - expected` (e.g. expected = (0, 0, 1 g) lying flat, +Z up;
 /// a gyroscope at rest: expected = 0). u = u_A of the block.
 Result<BiasEstimate> bias_from_still(const BlockStats& block, const Vec3& expected);
 

@@ -60,7 +60,7 @@
 #include <string_view>
 #include <utility>
 
-#include "imucal/allan.hpp"
+#include "imucal/noise_model.hpp"
 #include "imucal/calibration.hpp"
 #include "imucal/result.hpp"
 

@@ -5,7 +5,7 @@
 ///        from the same poses, gyroscope scale and misalignment from one
 ///        rotation of known angle about each axis.
 ///
-/// Procedure. Hold the sensor still with +x, -x, +y, -y, +z, -z up (any
+/// Procedure. Hold the sensor still with +x, -x, +y, -y, +z, -Z up (any
 /// order); then, for each axis, hold it still with that axis up, turn it by
 /// the known angle (one full turn by default) about that axis and hold it
 /// still again. The sections are x_p, x_a, y_p, y_a, z_p, z_a (positive and
@@ -43,7 +43,6 @@
 #include <vector>
 
 #include "imucal/calibration.hpp"
-#include "imucal/procedure.hpp"
 #include "imucal/recording.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/result.hpp"

@@ -179,7 +179,7 @@ struct SensorPlacement {
   CanonicalPose nearest_pose = CanonicalPose::pos_z;
   /// One line for display, e.g. "thigh_l: out of tolerance, 12.30 deg from the
   /// required up (tolerance 10.00 deg); correction: tilt about -y (turn the
-  /// sensor about its +y axis (right-hand rule)); it reads +x up nearest".
+  /// sensor about its +y axis (right-hand rule)); it reads +X up nearest".
   std::string message;
 };
 

@@ -23,109 +23,11 @@
 #include <vector>
 
 #include "imucal/calibration.hpp"
+#include "imucal/pose.hpp"
 #include "imucal/result.hpp"
 #include "imucal/types.hpp"
 
 namespace imucal {
-
-// ------------------------------------------------------------------ canonical poses
-
-/// The six poses with a sensor axis pointing straight up.
-enum class CanonicalPose : int {
-  pos_x = 0,  ///< +x up
-  neg_x = 1,  ///< -x up
-  pos_y = 2,  ///< +y up
-  neg_y = 3,  ///< -y up
-  pos_z = 4,  ///< +z up (lying flat, face up)
-  neg_z = 5,  ///< -z up (lying flat, face down)
-};
-
-/// The pose's name: "+x up", "-x up", "+y up", "-y up", "+z up", "-z up".
-/// @param pose the pose
-/// @return a static string ("?" for a value outside the enumeration)
-const char* to_string(CanonicalPose pose) noexcept;
-
-/// The unit up direction of a canonical pose in the sensor frame, e.g.
-/// `canonical_up(CanonicalPose::neg_y) == (0, -1, 0)`. Use it to set
-/// `PoseMonitorOptions::required_up` to ±x/±y/±z.
-/// @param pose the pose
-/// @return the unit vector (zero for a value outside the enumeration)
-Vec3 canonical_up(CanonicalPose pose) noexcept;
-
-/// The canonical pose nearest to an up direction: the axis with the largest
-/// |component|, with its sign (ties go to the lower axis, x before y before z).
-/// @param up an up direction in the sensor frame, any length
-/// @return the nearest pose (pos_z for a zero or non-finite vector)
-CanonicalPose nearest_canonical_pose(const Vec3& up) noexcept;
-
-// ------------------------------------------------------------------ correction
-
-/// The rotation that brings a measured up direction onto a required one.
-///
-/// **Which way it turns.** `axis` and `angle_rad` describe the rotation of
-/// the up *vector* in sensor coordinates: turning `measured_up` by
-/// `angle_rad` about `axis` by the right-hand rule (thumb along `axis`,
-/// fingers curl the positive way) moves it onto `required_up`, i.e.
-/// `rotation() * measured_up == required_up` (for unit inputs). It is the
-/// smallest such rotation: `axis` is perpendicular to both directions
-/// (`axis = measured × required / |measured × required|`).
-///
-/// **What to do with the sensor.** Turning the sensor (its body) turns the
-/// gravity direction seen in its own frame the opposite way. To get the
-/// sensor there physically, turn it by `angle_rad` right-handed about its
-/// own axis `body_axis() == -axis` (equivalently: left-handed about `axis`).
-/// Example: a sensor that must lie flat (+z up) but reads up = (sin 5 deg, 0,
-/// cos 5 deg) has its +x end raised by 5 deg; `axis` is -y ("tilt about -y") and
-/// `body_axis()` is +y: turning the sensor 5 deg right-handed about its +y
-/// axis lowers the +x end.
-struct PoseCorrection {
-  /// Angle between the measured and the required up direction, radians in [0, pi].
-  double angle_rad = 0.0;
-  /// Unit rotation axis in the sensor frame (see above); zero when
-  /// `angle_rad == 0`. For opposite directions (angle pi) any perpendicular
-  /// axis would do; the one perpendicular to the sensor axis nearest to
-  /// `measured_up` is chosen.
-  Vec3 axis = Vec3::Zero();
-  /// The sensor axis (0 = x, 1 = y, 2 = z) of the largest |component| of
-  /// `axis` (ties to the lower axis); -1 when `axis` is zero.
-  int dominant_axis = -1;
-  /// Sign (+1 or -1) of that component; 0 when `axis` is zero.
-  int dominant_sign = 0;
-  /// `axis` in words, naming the dominant axis and sign: "tilt about +x",
-  /// "tilt about -x", ..., "tilt about -z"; "no tilt" when `angle_rad == 0`.
-  /// A static string (no allocation).
-  const char* axis_words = "no tilt";
-  /// The physical action, naming `body_axis()`: "turn the sensor about its
-  /// +y axis (right-hand rule)", ...; "no turn" when `angle_rad == 0`.
-  /// A static string.
-  const char* body_words = "no turn";
-
-  /// The axis to turn the sensor about, right-handed, by `angle_rad`: `-axis`.
-  Vec3 body_axis() const { return -axis; }
-  /// `angle_rad * axis`: the rotation as a rotation vector (small angles:
-  /// its components are the tilts about x, y, z).
-  Vec3 rotation_vector() const { return angle_rad * axis; }
-  /// The rotation matrix R with `R * measured_up = required_up` (unit inputs);
-  /// identity when `angle_rad == 0`.
-  Mat3 rotation() const;
-};
-
-/// The correction from a measured to a required up direction (see
-/// PoseCorrection for the sense of rotation). This is the one function the
-/// pose monitor and the placement check both use.
-/// @param measured_up the measured up direction (e.g. a still accelerometer
-///        mean), sensor frame, any length and units
-/// @param required_up the required up direction, sensor frame, any length
-/// @return the correction, or an ErrorCode::invalid_argument error when a
-///         vector is zero or not finite
-Result<PoseCorrection> pose_correction(const Vec3& measured_up, const Vec3& required_up);
-
-/// A sentence describing a correction, for display, e.g. "12.30 deg off: tilt
-/// about -y (turn the sensor about its +y axis (right-hand rule))" or
-/// "aligned (0.00 deg)".
-/// @param c the correction
-/// @return the text (degrees, two decimals)
-std::string describe(const PoseCorrection& c);
 
 // ------------------------------------------------------------------ options
 
@@ -439,12 +341,12 @@ struct TableLevelOptions {
   double tolerance_rad = 0.2 * kRadPerDeg;
   /// Largest tilt of the reference sensor's +z axis from the vertical that is
   /// accepted as "lying flat"; beyond it the check fails (the sensor is not
-  /// +z up, so "which side to raise" would be meaningless). Radians.
+  /// +Z up, so "which side to raise" would be meaningless). Radians.
   double max_tilt_rad = 30.0 * kRadPerDeg;
 };
 
 /// The tilt of a table measured with a reference sensor lying flat on it
-/// with +z up. The table's axes are the sensor's x and y axes.
+/// with +Z up. The table's axes are the sensor's x and y axes.
 struct TableLevel {
   /// Unit up direction in the table (sensor) frame.
   Vec3 up = Vec3::UnitZ();
@@ -480,12 +382,12 @@ struct TableLevel {
 };
 
 /// Checks the level of a table from the still accelerometer reading of a
-/// reference sensor lying flat on it (+z up). Any units.
+/// reference sensor lying flat on it (+Z up). Any units.
 /// @param accel_mean the still (window mean) reading, sensor frame
 /// @param options tolerance and the flatness limit
 /// @return the table tilt and advice, or ErrorCode::invalid_argument for a
 ///         zero or non-finite reading or bad options, ErrorCode::degenerate
-///         when the sensor is not lying +z up (tilt beyond max_tilt_rad)
+///         when the sensor is not lying +Z up (tilt beyond max_tilt_rad)
 Result<TableLevel> check_table_level(const Vec3& accel_mean, const TableLevelOptions& options = {});
 
 /// check_table_level() of a monitor's window; fails (ErrorCode::degenerate)

@@ -20,9 +20,6 @@
 
 namespace imucal {
 
-/// A half-open range [begin, end) of sample indices.
-using SampleRange = std::pair<std::size_t, std::size_t>;
-
 /// Options of the table procedure (Gram–Schmidt 3-pose) on a recording.
 struct TableProcedureOptions {
   GramSchmidtOptions method;       ///< gravity, units and acceptance limits
@@ -77,10 +74,5 @@ Result<TableProcedureResult> run_table_procedure(const Recording& recording,
 ///         with their poses and sample ranges) and the shared samples
 Status check_segments_disjoint(const std::vector<SampleRange>& segments, const char* what,
                                const char* (*pose_name)(int));
-
-/// Name of the canonical pose nearest to an accelerometer reading
-/// (nearest_canonical_pose() of pose_monitor.hpp), written as the table
-/// procedure's messages write poses: "+X up" ... "-Z up".
-std::string canonical_pose_name(const Vec3& accel);
 
 }  // namespace imucal

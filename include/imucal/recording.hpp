@@ -5,12 +5,16 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "imucal/result.hpp"
 #include "imucal/types.hpp"
 
 namespace imucal {
+
+/// A half-open range [begin, end) of sample indices.
+using SampleRange = std::pair<std::size_t, std::size_t>;
 
 /// A place in a recording where the time step is much longer than usual.
 struct TimeGap {

@@ -6,10 +6,10 @@
 ///        reason, and computes the calibration when all poses are in.
 ///
 /// ## Procedures
-///  - **gram-schmidt** (3 poses): +x, +y, +z up on a levelled table; the
+///  - **gram-schmidt** (3 poses): +x, +y, +Z up on a levelled table; the
 ///    calibration is gram_schmidt_calibrate() with the 3-pose bias rule (or a
 ///    given bias). A still pose with a negative axis up is a wrong pose.
-///  - **six-position** (6 poses): +x, -x, +y, -y, +z, -z up;
+///  - **six-position** (6 poses): +x, -x, +y, -y, +z, -Z up;
 ///    six_position_calibrate() from the pose statistics.
 ///  - **multi-position** (N >= 9 poses, default 12): any still direction at
 ///    least `min_separation_rad` (default 30 deg) from every captured one;
@@ -23,7 +23,7 @@
 ///
 /// ## Turns (ferraris)
 /// Once the six still poses are in, the session announces the first missing
-/// turn ("hold +x up still, then turn 360 deg about +x ..."). Still within
+/// turn ("hold +X up still, then turn 360 deg about +x ..."). Still within
 /// the tolerance of an axis-up pose whose turn is missing (any of them with
 /// `any_order`) *arms* the turn: from then on the raw gyroscope and
 /// accelerometer are integrated (dt from the timestamps; while still, the
@@ -41,8 +41,8 @@
 /// a turn made in parts with pauses counts), or saturated the gyroscope;
 /// otherwise it is captured. Pose indices 6, 7, 8 are the turns about x, y, z.
 ///
-/// Pose indices are those of the method: gram-schmidt 0..2 = +x, +y, +z up;
-/// six-position 0..5 = +x, -x, +y, -y, +z, -z up (the order of
+/// Pose indices are those of the method: gram-schmidt 0..2 = +x, +y, +Z up;
+/// six-position 0..5 = +x, -x, +y, -y, +z, -Z up (the order of
 /// six_position.hpp and of CanonicalPose); multi-position 0..N-1 in capture
 /// order.
 ///
@@ -62,7 +62,7 @@
 ///    (nearest_canonical_pose()). P farther than `tolerance_rad` from its
 ///    axis: the sensor is at no axis pose, reason `too_far` (message "too far
 ///    from the required direction" when P is a pose the session would
-///    capture, else "not at an axis pose: 31.0 deg from +x up (tolerance 10.0
+///    capture, else "not at an axis pose: 31.0 deg from +X up (tolerance 10.0
 ///    deg)"); this comes first, so a tilted sensor is never a repeat or a
 ///    wrong pose. Else P not one of the method's poses, or (with
 ///    `any_order = false`) not the announced one: **wrong pose**. P already
@@ -126,8 +126,8 @@ namespace imucal {
 /// The calibration procedure a session guides. Numbered explicitly, only ever
 /// appended to (the C API mirrors these numbers).
 enum class SessionMethod : int {
-  gram_schmidt = 0,    ///< +x, +y, +z up on a levelled table (3 poses)
-  six_position = 1,    ///< +x, -x, +y, -y, +z, -z up (6 poses)
+  gram_schmidt = 0,    ///< +x, +y, +Z up on a levelled table (3 poses)
+  six_position = 1,    ///< +x, -x, +y, -y, +z, -Z up (6 poses)
   multi_position = 2,  ///< N >= 9 distinct still directions
   ferraris = 3,        ///< the six poses, then a turn about each axis (accelerometer and gyroscope)
 };
@@ -240,7 +240,7 @@ struct SessionEvent {
   double residual_rms = 0.0;
   /// done: largest |residual|, calibrated units.
   double residual_max = 0.0;
-  /// A sentence for display, e.g. "wrong pose: sensor is in -y up, wanted +x
+  /// A sentence for display, e.g. "wrong pose: sensor is in -Y up, wanted +x
   /// up"; zero-terminated, truncated to fit.
   char message[kSessionMessageSize] = {};
 
@@ -489,7 +489,7 @@ class CalibrationSession {
   /// per captured pose in capture order.
   /// @return the captures
   const std::vector<SessionCapture>& captures() const noexcept { return captures_; }
-  /// The missing poses in words, e.g. "-y up, -z up" or "5 more directions
+  /// The missing poses in words, e.g. "-Y up, -Z up" or "5 more directions
   /// (at least 30 deg from the captured ones)"; empty when none is missing.
   /// @return the text
   std::string missing_description() const;

@@ -183,7 +183,7 @@ struct SimResult {
 
 /// A housing-to-world rotation that points housing axis `axis` (0 = x,
 /// 1 = y, 2 = z), with sign `sign` (+1 or -1), up (world +z). It is the
-/// minimal rotation `pose_from_up(sign * e_axis)`; for -z up that is the
+/// minimal rotation `pose_from_up(sign * e_axis)`; for -Z up that is the
 /// 180-degree rotation about the x axis.
 /// @param axis housing axis, 0, 1 or 2
 /// @param sign +1 or -1
@@ -207,9 +207,9 @@ Mat3 pose_from_up(const Vec3& up_in_housing);
 std::vector<SimPose> gram_schmidt_poses(double still_s, double move_s);
 
 /// The Ferraris procedure (Ferraris et al. 1995, as imucal records it): the
-/// six poses of six_position_poses() in the order +x, -x, +y, -y, +z, -z up,
-/// then a spin of `spin_angle_rad` about housing x with +x up, about y with +y
-/// up and about z with +z up, each held still `still_s` before and after.
+/// six poses of six_position_poses() in the order +x, -x, +y, -y, +z, -Z up,
+/// then a spin of `spin_angle_rad` about housing x with +X up, about y with +y
+/// up and about z with +Z up, each held still `still_s` before and after.
 /// @param still_s time still in each pose and around each spin, seconds
 /// @param move_s duration of each move, seconds
 /// @param spin_s duration of each spin, seconds
@@ -218,7 +218,7 @@ std::vector<SimPose> gram_schmidt_poses(double still_s, double move_s);
 std::vector<SimPose> ferraris_poses(double still_s, double move_s, double spin_s,
                                     double spin_angle_rad);
 
-/// The six poses of the classic six-position test: +x, -x, +y, -y, +z, -z up,
+/// The six poses of the classic six-position test: +x, -x, +y, -y, +z, -Z up,
 /// in that order (each `pose_axis_up(axis, sign)`).
 /// @param still_s time still in each pose, seconds
 /// @param move_s duration of each move, seconds

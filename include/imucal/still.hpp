@@ -155,7 +155,7 @@ Result<StillDetection> detect_still(const Recording& recording, const StillOptio
 /// the means: intervals whose means lie within a quarter of the largest
 /// per-axis spread of the means of each other are one pose, and per axis the
 /// zero is the median of the poses' means (the reading of an axis held level,
-/// which most poses of a calibration are for each axis: +x, +y, +z up, the six
+/// which most poses of a calibration are for each axis: +x, +y, +Z up, the six
 /// axis poses, or these with one pose wrong or missing). When that zero lies
 /// farther from the origin than the largest spread, every raw mean points
 /// nearly the same way from the origin (raw unsigned counts with the zero at

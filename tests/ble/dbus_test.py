@@ -178,7 +178,7 @@ try:
     report("link to AA:BB:CC:DD:EE:01 lost; reconnecting in 0.3 s" in err and
            "reconnected to AA:BB:CC:DD:EE:01 after 1 attempt" in err and "reconnects: 1" in out,
            "dropped link: reconnects by itself and says so", err + out)
-    report("tilt [" in out and "nearest +z up" in out and "correction: " in out,
+    report("tilt [" in out and "nearest +Z up" in out and "correction: " in out,
            "live status block printed", out)
     check_csv("ble.csv", good, report, "BLE CSV")
 

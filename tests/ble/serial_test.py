@@ -87,7 +87,7 @@ report("3 samples lost before packet 6 (sequence 12, expected 9)" in err and
 report("lost samples: 6 in 2 gaps" in out and
        "rejected packets: 2 (bad COBS frame 1, CRC mismatch 1)" in out and
        "summary (limit reached)" in out, "summary counts lost samples and rejections", out)
-report("tilt [" in out and "nearest +z up" in out and "correction: " in out,
+report("tilt [" in out and "nearest +Z up" in out and "correction: " in out,
        "live status block printed", out)
 check_csv("serial.csv", good, report, "serial CSV")
 os.close(master)

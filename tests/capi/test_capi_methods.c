@@ -569,7 +569,7 @@ static void test_pose_monitor_and_placement(void) {
     CHECK_NEAR(c.angle_rad, d10, 1e-12);
     CHECK(strcmp(c.body_words, "turn the sensor about its -x axis (right-hand rule)") == 0);
     CHECK(imucal_canonical_up(IMUCAL_POSE_NEG_Y, up) == IMUCAL_OK && up[1] == -1);
-    CHECK(strcmp(imucal_canonical_pose_name(IMUCAL_POSE_NEG_Y), "-y up") == 0);
+    CHECK(strcmp(imucal_canonical_pose_name(IMUCAL_POSE_NEG_Y), "-Y up") == 0);
     CHECK(imucal_canonical_up((imucal_canonical_pose)6, up) == IMUCAL_ERR_OUT_OF_RANGE);
   }
 }
@@ -597,7 +597,7 @@ static void test_session(void) {
   st.struct_size = sizeof st;
   CHECK(imucal_session_get_status(ses, &st) == IMUCAL_OK);
   CHECK(st.state == 0 && st.required_count == 6 && st.captured_count == 0);
-  CHECK(st.missing != NULL && strstr(st.missing, "+x up") != NULL);
+  CHECK(st.missing != NULL && strstr(st.missing, "+X up") != NULL);
   CHECK(imucal_session_calibration(ses, &cal) == IMUCAL_ERR_OUT_OF_RANGE);
   CHECK(strstr(imucal_last_error_message(), "not done") != NULL);
   for (i = 0; i < rec.n; ++i) {

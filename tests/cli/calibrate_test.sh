@@ -192,7 +192,7 @@ expect "an overflowing value is named" 1 "big.csv:3.*overflow" -- \
 # --- issue 14 (methods): raw unsigned counts with the zero at 32768 and ~4065 counts per g
 # (a zero offset of 8 g, the format of imu_tk's sample data), overlapping segments, units in words.
 # gen_raw FILE KIND: KIND multi (41 hand-held poses, the first 10 s), six (the six axis
-# poses), table (+x, +y, +z up); still 3 s, 2 s of hand motion between poses (t,ax,ay,az).
+# poses), table (+x, +y, +Z up); still 3 s, 2 s of hand motion between poses (t,ax,ay,az).
 gen_raw() {
   python3 - "$1" "$2" <<'PY'
 import math, random, sys

@@ -18,7 +18,7 @@ check() {
 
 # gen.py FILE RATE_HZ BIAS_X PHASE...   PHASE = still:SECONDS:TILT_DEG or move:SECONDS
 # A still phase holds the sensor with its +x end raised by TILT_DEG from flat
-# (up = (sin a, 0, cos a), +z up when 0), 2 mg noise per axis; a move phase
+# (up = (sin a, 0, cos a), +Z up when 0), 2 mg noise per axis; a move phase
 # swings it (0.3 g, 60 deg/s). BIAS_X is added to every raw ax.
 cat > gen.py <<'PY'
 import math, random, sys
@@ -107,7 +107,7 @@ assert abs(fin["angle_deg"] - 5.0) < 0.05, fin
 assert fin["correction"]["axis_words"] == "tilt about -y", fin
 assert "its +y axis" in fin["correction"]["body_words"], fin
 assert abs(fin["correction"]["axis"][1] + 1) < 1e-3, fin
-assert fin["nearest_pose"] == "+z up", fin
+assert fin["nearest_pose"] == "+Z up", fin
 assert abs(fin["axis_to_vertical_deg"][2] - 5.0) < 0.05, fin
 assert abs(fin["magnitude_error"]) < 0.01, fin
 keys = {"t_s", "still", "still_for_s", "up", "nearest_pose", "angle_deg", "within_tolerance",

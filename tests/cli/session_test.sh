@@ -11,8 +11,8 @@ WORK="$2"
 cli_test_setup "$WORK"
 
 # --- the generator: gen.py OUT.csv LSB_PER_G POSE... ; a pose is "+x:7" (axis up, seconds
-# still), "tilt+y:20:5" (+y up tilted 20 deg towards +z, 5 s), "dir:X,Y,Z:7" (any
-# direction) or "jolt+y:11:3" (+y up 11 s, knocked 3 s in). Moves take 2 s.
+# still), "tilt+y:20:5" (+Y up tilted 20 deg towards +z, 5 s), "dir:X,Y,Z:7" (any
+# direction) or "jolt+y:11:3" (+Y up 11 s, knocked 3 s in). Moves take 2 s.
 cat > gen.py <<'PY'
 import math, random, sys
 out, lsb, specs = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
@@ -80,11 +80,11 @@ python3 gen.py six.csv 1 +z:7 -x:7 +z:5 tilt+y:20:5 jolt+y:11:3 -y:7 +x:7 -z:7 \
 expect "six-position session completes and saves" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.json" -- \
   "$IMUCAL" session --method six-position --input six.csv --output cal.json
 [ "$(grep -c 'captured  captured' out.txt)" -eq 6 ] && ok "six poses captured" || bad "six poses captured"
-grep -Eq "rejected +pose already captured: \+z up; wanted \+x up" out.txt \
+grep -Eq "rejected +pose already captured: \+Z up; wanted \+X up" out.txt \
   && ok "repeated pose rejected as already captured" || bad "repeated pose rejected as already captured"
-grep -Eq "rejected +too far from the required direction \(2[0-9]\.[0-9] deg\): \+y up" out.txt \
+grep -Eq "rejected +too far from the required direction \(2[0-9]\.[0-9] deg\): \+Y up" out.txt \
   && ok "tilted pose rejected as too far" || bad "tilted pose rejected as too far"
-grep -Eq "rejected +moved during capture of \+y up" out.txt \
+grep -Eq "rejected +moved during capture of \+Y up" out.txt \
   && ok "jolt rejected as moved during capture" || bad "jolt rejected as moved during capture"
 [ "$(grep -c 'rejected ' out.txt)" -eq 3 ] && ok "exactly three rejections" || bad "exactly three rejections"
 grep -Eq "^ +[0-9]+\.[0-9]+ s  done +done: six-position" out.txt && ok "done event with time" \
@@ -130,17 +130,17 @@ expect "six-position in counts with --input-gravity" 0 "done: six-position" -- \
 
 # gram-schmidt: +x, -y (wrong pose), +y, +z
 python3 gen.py gs.csv 1 +x:7 -y:5 +y:7 +z:7
-expect "gram-schmidt names the wrong pose" 0 "wrong pose: sensor is in -y up, wanted \+y up" -- \
+expect "gram-schmidt names the wrong pose" 0 "wrong pose: sensor is in -Y up, wanted \+Y up" -- \
   "$IMUCAL" session --method gram-schmidt --input gs.csv
 grep -q "done: gram-schmidt calibration from 3 poses" out.txt && ok "gram-schmidt completes" \
   || bad "gram-schmidt completes"
 python3 gen.py gs_yx.csv 1 +y:7 +x:7 +z:7
-expect "--in-order rejects +y before +x" 1 "wrong pose: sensor is in \+y up, wanted \+x up" -- \
+expect "--in-order rejects +y before +x" 1 "wrong pose: sensor is in \+Y up, wanted \+X up" -- \
   "$IMUCAL" session --method gram-schmidt --in-order --input gs_yx.csv
 
 # incomplete: the gram-schmidt recording lacks -x and -z, and holds -y too briefly, for six-position
 expect "incomplete session exits 1 naming the missing poses" 1 \
-  "session incomplete: 3 of 6 poses captured .*missing: -x up, -y up, -z up" -- \
+  "session incomplete: 3 of 6 poses captured .*missing: -X up, -Y up, -Z up" -- \
   "$IMUCAL" session --method six-position --input gs.csv
 expect "a longer --still-s than the poses are held captures nothing" 1 "0 of 3 poses captured" -- \
   "$IMUCAL" session --method gram-schmidt --input gs.csv --still-s 30
@@ -164,8 +164,8 @@ expect "unknown method is refused" 2 "method" -- \
 # "not at an axis pose", never a repeat; a gyroscope in raw counts (131 per deg/s, zero at
 # 32768) never looks still with the thresholds in deg/s: said, with the option to give.
 python3 gen.py tilt31.csv 1 +x:7 tilt+x:31:6 +y:7
-expect "a pose 31 deg from +x up after +x is not at an axis pose" 1 \
-  "not at an axis pose: (2[6-9]|3[0-4])\.[0-9] deg from \+x up \(tolerance 10\.0 deg\)" -- \
+expect "a pose 31 deg from +X up after +x is not at an axis pose" 1 \
+  "not at an axis pose: (2[6-9]|3[0-4])\.[0-9] deg from \+X up \(tolerance 10\.0 deg\)" -- \
   "$IMUCAL" session --method six-position --input tilt31.csv --no-progress
 grep -q "already captured" out.txt && bad "the tilted pose is no repeat" || ok "the tilted pose is no repeat"
 python3 - gs.csv gs_rawgyro.csv <<'PY'

@@ -18,15 +18,16 @@ set(IMUCAL_FUZZ_COMPILE_FLAGS -fsanitize=fuzzer-no-link,address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -UNDEBUG)
 set(IMUCAL_FUZZ_LINK_FLAGS -fsanitize=fuzzer,address,undefined)
 
-# The code under test, compiled again here with the instrumentation: every src/*.cpp
+# The code under test, compiled again here with the instrumentation: every src/*/*.cpp
 # but the numerical methods the parsers do not use (they take most of the build time
 # under the sanitizers; a parser that starts to need one fails to link, then take it
 # off this list). The library target imucal itself is left as it is.
-file(GLOB _lib_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
+file(GLOB _lib_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*/*.cpp")
 list(FILTER _lib_sources EXCLUDE REGEX
   "/(stream_applier[a-z0-9_]*|ellipsoid|multi_position|gram_schmidt|six_position|session|procedure|quality|sim|still|statistics|bias)\\.cpp$")
 add_library(imucal_fuzz_lib STATIC ${_lib_sources})
-target_include_directories(imucal_fuzz_lib PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(imucal_fuzz_lib PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(imucal_fuzz_lib PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(imucal_fuzz_lib PRIVATE ${IMUCAL_FUZZ_COMPILE_FLAGS})
 imucal_target_defaults(imucal_fuzz_lib)

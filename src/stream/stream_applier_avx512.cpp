@@ -1,0 +1,638 @@
+// StreamApplier kernels with AVX-512F intrinsics for the AoS, SoA and frames
+// batches (8 doubles or 16 floats per vector); one sample and strided records
+// use the AVX2 kernels, whose per-sample form gains nothing from wider vectors. Per component, every operation rounded, in the order of
+// the other kernels:
+//   y_r = ((S_r0 * x + S_r1 * y) + S_r2 * z) - c_r
+// This file is compiled with -ffp-contract=off (src/CMakeLists.txt): AVX-512F
+// has FMA instructions, and a contracted product and sum would round
+// differently from the portable kernels.
+//
+// AoS is transposed with two-source permutes: a group of W samples (W = 8
+// doubles or 16 floats) is three vectors v0 v1 v2 holding the 3W values in
+// order; component c of sample i sits at position g = 3i + c, i.e. lane
+// g mod W of vector g / W. Each of the x, y, z vectors takes two permutes
+// (from v0:v1, then from v2), and back again.
+#include "stream/stream_applier_kernels.hpp"
+
+#if (defined(__x86_64__) || defined(_M_X64)) && (defined(__GNUC__) || defined(__clang__))
+#define IMUCAL_HAVE_AVX512_KERNELS 1
+#include <immintrin.h>
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+#endif
+
+namespace imucal::detail {
+
+#if defined(IMUCAL_HAVE_AVX512_KERNELS)
+namespace {
+
+#define IMUCAL_AVX512 __attribute__((target("avx512f")))
+#define IMUCAL_AVX512_INLINE __attribute__((target("avx512f"), always_inline)) inline
+
+template <typename T>
+struct Z;
+template <>
+struct Z<double> {
+  using V = __m512d;
+  using I = __m512i;
+  static constexpr int W = 8;
+  IMUCAL_AVX512_INLINE static V load(const double* p) { return _mm512_loadu_pd(p); }
+  IMUCAL_AVX512_INLINE static void store(double* p, V v) { _mm512_storeu_pd(p, v); }
+  IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
+  IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_pd(); }
+  IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
+  IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V set1(double v) { return _mm512_set1_pd(v); }
+  // Non-zero when some lane is not finite.
+  IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
+    return _mm512_cmp_pd_mask(_mm512_sub_pd(acc, acc), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
+  }
+  IMUCAL_AVX512_INLINE static double lane0(V v) { return _mm512_cvtsd_f64(v); }
+  // The first m (0..W) lanes; the loads fill the others with zeros and never
+  // touch their memory (masked-out lanes do not fault).
+  using M = __mmask8;
+  IMUCAL_AVX512_INLINE static M first(std::size_t m) {
+    return static_cast<M>(m >= 8 ? 0xFFu : (1u << m) - 1u);
+  }
+  IMUCAL_AVX512_INLINE static V load(const double* p, M k) { return _mm512_maskz_loadu_pd(k, p); }
+  IMUCAL_AVX512_INLINE static void store(double* p, V v, M k) { _mm512_mask_storeu_pd(p, k, v); }
+};
+template <>
+struct Z<float> {
+  using V = __m512;
+  using I = __m512i;
+  static constexpr int W = 16;
+  IMUCAL_AVX512_INLINE static V load(const float* p) { return _mm512_loadu_ps(p); }
+  IMUCAL_AVX512_INLINE static void store(float* p, V v) { _mm512_storeu_ps(p, v); }
+  IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_ps(a, b); }
+  IMUCAL_AVX512_INLINE static V zero() { return _mm512_setzero_ps(); }
+  IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_ps(a, idx, b); }
+  IMUCAL_AVX512_INLINE static I index(const std::int32_t* p) { return _mm512_loadu_si512(p); }
+  IMUCAL_AVX512_INLINE static V set1(float v) { return _mm512_set1_ps(v); }
+  IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
+    return _mm512_cmp_ps_mask(_mm512_sub_ps(acc, acc), _mm512_setzero_ps(), _CMP_EQ_OQ) == 0xFFFF;
+  }
+  IMUCAL_AVX512_INLINE static float lane0(V v) { return _mm512_cvtss_f32(v); }
+  using M = __mmask16;
+  IMUCAL_AVX512_INLINE static M first(std::size_t m) {
+    return static_cast<M>(m >= 16 ? 0xFFFFu : (1u << m) - 1u);
+  }
+  IMUCAL_AVX512_INLINE static V load(const float* p, M k) { return _mm512_maskz_loadu_ps(k, p); }
+  IMUCAL_AVX512_INLINE static void store(float* p, V v, M k) { _mm512_mask_storeu_ps(p, k, v); }
+};
+
+// ------------------------------------------------------ permute indices
+// For W lanes: gather[c] picks component c of the W samples (step 1 from
+// v0:v1, step 2 keeps those lanes and takes the rest from v2); scatter[v]
+// builds output vector v from the x, y, z vectors (step 1 from x:y, step 2
+// keeps those lanes and takes z's).
+template <int W>
+struct AosIndex {
+  // Lane indices as wide as the lanes (64-bit for doubles, 32-bit for floats).
+  using Idx = std::conditional_t<W == 8, std::int64_t, std::int32_t>;
+  std::array<Idx, W> gather1[3], gather2[3], scatter1[3], scatter2[3];
+  constexpr AosIndex() : gather1{}, gather2{}, scatter1{}, scatter2{} {
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < W; ++i) {
+        const int g = 3 * i + c;  // position of component c of sample i
+        gather1[c][i] = g < 2 * W ? g : 0;
+        gather2[c][i] = g < 2 * W ? i : W + (g - 2 * W);
+      }
+    for (int v = 0; v < 3; ++v)
+      for (int l = 0; l < W; ++l) {
+        const int g = v * W + l, i = g / 3, c = g % 3;  // output lane <- component c of sample i
+        scatter1[v][l] = c == 0 ? i : c == 1 ? W + i : 0;
+        scatter2[v][l] = c == 2 ? W + i : l;
+      }
+  }
+};
+constexpr AosIndex<8> kIndex8{};
+constexpr AosIndex<16> kIndex16{};
+template <typename T>
+constexpr const AosIndex<Z<T>::W>& aos_index() {
+  if constexpr (Z<T>::W == 8)
+    return kIndex8;
+  else
+    return kIndex16;
+}
+
+// ------------------------------------------------------ coefficients
+template <typename T>
+struct Bc {
+  typename Z<T>::V s00, s01, s02, s10, s11, s12, s20, s21, s22, c0, c1, c2;
+};
+// The sequence-lock read of read_slot(), straight into broadcasts.
+template <typename T>
+IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
+  using V = Z<T>;
+  constexpr auto acq = std::memory_order_acquire;
+  const auto* s = SlotArrays<T>::s(sl);
+  const auto* c = SlotArrays<T>::c(sl);
+  for (;;) {
+    const std::uint32_t s1 = seq_begin(sl);
+    const bool present = sl.present.load(acq) != 0;
+    // Plain or atomic loads (IMUCAL_SLOT_PLAIN_READS), as in the inline apply().
+#if IMUCAL_SLOT_PLAIN_READS
+    const T* ps = plain_values<T>(s);
+    const T* pc = plain_values<T>(c);
+    const auto value = [](const T& v) { return v; };
+#else
+    const auto* ps = s;
+    const auto* pc = c;
+    const auto value = [](const std::atomic<typename SlotArrays<T>::Bits>& v) {
+      return SlotArrays<T>::load(v);
+    };
+#endif
+    b.s00 = V::set1(value(ps[0]));
+    b.s10 = V::set1(value(ps[1]));
+    b.s20 = V::set1(value(ps[2]));
+    b.s01 = V::set1(value(ps[4]));
+    b.s11 = V::set1(value(ps[5]));
+    b.s21 = V::set1(value(ps[6]));
+    b.s02 = V::set1(value(ps[8]));
+    b.s12 = V::set1(value(ps[9]));
+    b.s22 = V::set1(value(ps[10]));
+    b.c0 = V::set1(value(pc[0]));
+    b.c1 = V::set1(value(pc[1]));
+    b.c2 = V::set1(value(pc[2]));
+#if IMUCAL_SLOT_PLAIN_READS
+    std::atomic_thread_fence(acq);  // the plain loads above come before the next one
+#endif
+    if (seq_unchanged(sl, s1)) return present;
+  }
+}
+
+template <typename T>
+IMUCAL_AVX512_INLINE void calib_z(const Bc<T>& b, typename Z<T>::V X, typename Z<T>::V Y,
+                                  typename Z<T>::V W, typename Z<T>::V& o0,
+                                  typename Z<T>::V& o1, typename Z<T>::V& o2) {
+  using V = Z<T>;
+  o0 = V::sub(V::add(V::add(V::mul(b.s00, X), V::mul(b.s01, Y)), V::mul(b.s02, W)), b.c0);
+  o1 = V::sub(V::add(V::add(V::mul(b.s10, X), V::mul(b.s11, Y)), V::mul(b.s12, W)), b.c1);
+  o2 = V::sub(V::add(V::add(V::mul(b.s20, X), V::mul(b.s21, Y)), V::mul(b.s22, W)), b.c2);
+}
+
+// One sample with scalar operations in the same order.
+template <typename T>
+IMUCAL_AVX512_INLINE void calib_one(const Bc<T>& b, const T* p, T* q) {
+  using V = Z<T>;
+  const T x = p[0], y = p[1], z = p[2];
+  const T o0 = ((V::lane0(b.s00) * x + V::lane0(b.s01) * y) + V::lane0(b.s02) * z) - V::lane0(b.c0);
+  const T o1 = ((V::lane0(b.s10) * x + V::lane0(b.s11) * y) + V::lane0(b.s12) * z) - V::lane0(b.c1);
+  const T o2 = ((V::lane0(b.s20) * x + V::lane0(b.s21) * y) + V::lane0(b.s22) * z) - V::lane0(b.c2);
+  q[0] = o0;
+  q[1] = o1;
+  q[2] = o2;
+}
+
+// The masks of a last group of m (0..3W) values over its three vectors.
+template <typename T>
+IMUCAL_AVX512_INLINE void first3(std::size_t m, typename Z<T>::M& k0, typename Z<T>::M& k1,
+                                 typename Z<T>::M& k2) {
+  constexpr std::size_t W = Z<T>::W;
+  k0 = Z<T>::first(m);
+  k1 = Z<T>::first(m > W ? m - W : 0);
+  k2 = Z<T>::first(m > 2 * W ? m - 2 * W : 0);
+}
+
+inline KernelStatus status_of(bool finite) {
+  return finite ? KernelStatus::ok : KernelStatus::non_finite;
+}
+
+// ------------------------------------------------------------------- AoS
+// Three vectors from three, output j = perm2(perm2(a, i1[j], b), i2[j], c):
+// the AoS split of W interleaved samples into x, y, z (gather) and the join
+// back (scatter) are both this, with aos_index()'s indices in registers.
+template <typename T>
+struct Permute3 {
+  typename Z<T>::I i1[3], i2[3];
+};
+template <typename T, typename Idx>
+IMUCAL_AVX512_INLINE Permute3<T> permute3_of(const Idx (&first)[3], const Idx (&second)[3]) {
+  using V = Z<T>;
+  return {{V::index(first[0].data()), V::index(first[1].data()), V::index(first[2].data())},
+          {V::index(second[0].data()), V::index(second[1].data()), V::index(second[2].data())}};
+}
+template <typename T>
+IMUCAL_AVX512_INLINE void permute3(const Permute3<T>& p, typename Z<T>::V a, typename Z<T>::V b,
+                                   typename Z<T>::V c, typename Z<T>::V& o0,
+                                   typename Z<T>::V& o1, typename Z<T>::V& o2) {
+  using V = Z<T>;
+  o0 = V::perm2(V::perm2(a, p.i1[0], b), p.i2[0], c);
+  o1 = V::perm2(V::perm2(a, p.i1[1], b), p.i2[1], c);
+  o2 = V::perm2(V::perm2(a, p.i1[2], b), p.i2[2], c);
+}
+template <typename T>
+struct AosPerm {
+  Permute3<T> split, join;  // v0 v1 v2 -> x, y, z and back
+};
+template <typename T>
+IMUCAL_AVX512_INLINE AosPerm<T> aos_perm() {
+  const auto& ix = aos_index<T>();
+  return {permute3_of<T>(ix.gather1, ix.gather2), permute3_of<T>(ix.scatter1, ix.scatter2)};
+}
+// Batches of at least this many bytes align their output to cache lines
+// first; smaller ones (in cache) start at once.
+inline constexpr std::size_t kAlignBatchBytes = 32 * 1024;
+
+template <typename T>
+IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n,
+                               bool /*stream*/) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  Bc<T> b;
+  if (!read_bc(sl, b)) return KernelStatus::absent;
+  T acc1 = 0;
+  if (3 * n <= W) {  // a sample or two (five floats): one by one, cheaper than the permutes
+    for (std::size_t i = 0; i < n; ++i) {
+      T* q = out + 3 * i;
+      calib_one(b, in + 3 * i, q);
+      acc1 += (q[0] + q[1]) + q[2];
+    }
+    return status_of(acc1 - acc1 == T(0));
+  }
+  const AosPerm<T> ix = aos_perm<T>();
+  auto acc = V::zero();
+  std::size_t i = 0;
+  // Large batches: single samples until the output is 64-byte aligned (at
+  // most W - 1 for an output aligned to its element size), so that no vector
+  // store of the groups splits a cache line (out of cache a split costs two
+  // line fills).
+  if (n * 3 * sizeof(T) >= kAlignBatchBytes)
+    for (; i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
+      T* q = out + 3 * i;
+      calib_one(b, in + 3 * i, q);
+      acc1 += (q[0] + q[1]) + q[2];
+    }
+  typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
+  for (; i + W <= n; i += W) {
+    const T* p = in + 3 * i;
+    permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
+    calib_z(b, X, Y, Zc, o0, o1, o2);
+    permute3(ix.join, o0, o1, o2, v0, v1, v2);
+    T* q = out + 3 * i;
+    V::store(q, v0);
+    V::store(q + W, v1);
+    V::store(q + 2 * W, v2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  if (i < n) {  // the last n - i < W samples: one masked group (3 (n - i) values)
+    const std::size_t m = 3 * (n - i);
+    typename V::M k0, k1, k2;
+    first3<T>(m, k0, k1, k2);
+    const T* p = in + 3 * i;
+    permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+    calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
+    permute3(ix.join, o0, o1, o2, v0, v1, v2);
+    T* q = out + 3 * i;
+    V::store(q, v0, k0);
+    V::store(q + W, v1, k1);
+    V::store(q + 2 * W, v2, k2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// ------------------------------------------------------------------- SoA
+// Sample k of a SoA batch, one at a time.
+template <typename T>
+IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const Soa3<T>& out,
+                                  std::size_t k, T& acc1) {
+  const T p[3] = {in.x[k], in.y[k], in.z[k]};
+  T q[3];
+  calib_one(b, p, q);
+  out.x[k] = q[0];
+  out.y[k] = q[1];
+  out.z[k] = q[2];
+  acc1 += (q[0] + q[1]) + q[2];
+}
+
+template <typename T>
+IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
+                               const Soa3<T>& out, std::size_t n, bool /*stream*/) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  Bc<T> b;
+  if (!read_bc(sl, b)) return KernelStatus::absent;
+  const T *x = in.x, *y = in.y, *z = in.z;
+  T *ox = out.x, *oy = out.y, *oz = out.z;
+  T acc1 = 0;
+  if (n <= 2) {  // one or two samples: one by one (no broadcasts)
+    for (std::size_t i = 0; i < n; ++i) soa_one(b, in, out, i, acc1);
+    return status_of(acc1 - acc1 == T(0));
+  }
+  auto acc = V::zero();
+  std::size_t i = 0;
+  // Large batches: single samples until the x output is 64-byte aligned (see aos()).
+  if (n * 3 * sizeof(T) >= kAlignBatchBytes)
+    for (; i < W && (reinterpret_cast<std::uintptr_t>(ox + i) & 63) != 0; ++i)
+      soa_one(b, in, out, i, acc1);
+  typename V::V o0, o1, o2;
+  for (; i + W <= n; i += W) {
+    calib_z(b, V::load(x + i), V::load(y + i), V::load(z + i), o0, o1, o2);
+    V::store(ox + i, o0);
+    V::store(oy + i, o1);
+    V::store(oz + i, o2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  if (i < n) {  // the last n - i < W samples: one masked group
+    const typename V::M k = V::first(n - i);
+    calib_z(b, V::load(x + i, k), V::load(y + i, k), V::load(z + i, k), o0, o1, o2);
+    V::store(ox + i, o0, k);
+    V::store(oy + i, o1, k);
+    V::store(oz + i, o2, k);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// ---------------------------------------------------------------- frames
+// Frames of nk sensors: the sensors go in lane groups of W, each group one
+// AoS group per frame (as in aos()) with per-lane coefficients (lane i of
+// coefficient vector s_rk holds sensor i's S_rk), read from the frame table
+// as whole vectors; a last group of fewer than W sensors is a masked group,
+// or, when all its values fit in one vector, goes sample by sample (cheaper
+// than the twelve permutes of a group). A call of one frame computes
+// straight from the table (one_frame()); more frames work from a copy of the
+// block's coefficients (frames_many()).
+template <typename T>
+struct LaneCoeffs {
+  // Coefficient m (FrameTable order) of the group's sensor i at m[m * W + i].
+  alignas(64) T m[kFrameCoeffs * Z<T>::W];
+};
+
+// Copies the coefficients of lane groups 0..groups-1 (sensors j0 + g W ...)
+// to L under the table's sequence lock. False when some sensor of the table
+// has no calibration.
+template <typename T>
+IMUCAL_AVX512_INLINE bool read_lanes(const FrameTable& t, std::size_t j0, std::size_t groups,
+                                     LaneCoeffs<T>* L) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  const auto* a = frame_values<T>(t);
+  for (;;) {
+    const std::uint32_t s1 = seq_begin(t.seq);
+    if (t.present.load(std::memory_order_acquire) != t.sensors) return false;
+#if IMUCAL_SLOT_PLAIN_READS
+    const T* v = plain_values<T>(a);
+    for (std::size_t g = 0; g < groups; ++g)
+      for (std::size_t m = 0; m < kFrameCoeffs; ++m)
+        _mm512_store_si512(L[g].m + m * W, _mm512_loadu_si512(v + frame_index(m, j0 + g * W)));
+    std::atomic_thread_fence(std::memory_order_acquire);
+#else
+    for (std::size_t g = 0; g < groups; ++g)
+      for (std::size_t m = 0; m < kFrameCoeffs; ++m)
+        for (std::size_t i = 0; i < W; ++i)
+          L[g].m[m * W + i] = SlotArrays<T>::load(a[frame_index(m, j0 + g * W + i)]);
+#endif
+    if (seq_unchanged(t.seq, s1)) return true;
+  }
+}
+
+// One AoS group of W sensors of a frame, to the three output vectors v0..v2;
+// coefficient m of the group's sensors is the vector at c + m * cs (lane i:
+// sensor i), from a LaneCoeffs copy or straight from the frame table. k0..k2
+// select the first values of each of the three input vectors (a last group
+// of fewer than W sensors).
+template <typename T>
+IMUCAL_AVX512_INLINE void frame_compute(const AosPerm<T>& ix, const T* c, std::size_t cs,
+                                       const T* p, typename Z<T>::M k0, typename Z<T>::M k1,
+                                       typename Z<T>::M k2, typename Z<T>::V& v0,
+                                       typename Z<T>::V& v1, typename Z<T>::V& v2,
+                                       typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  typename V::V X, Y, Zc;
+  permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+  // (A lambda cannot carry the target attribute, so the loads are written out.)
+  const auto o0 = V::sub(V::add(V::add(V::mul(V::load(c), X), V::mul(V::load(c + 3 * cs), Y)),
+                                V::mul(V::load(c + 6 * cs), Zc)),
+                         V::load(c + 9 * cs));
+  const auto o1 = V::sub(V::add(V::add(V::mul(V::load(c + cs), X), V::mul(V::load(c + 4 * cs), Y)),
+                                V::mul(V::load(c + 7 * cs), Zc)),
+                         V::load(c + 10 * cs));
+  const auto o2 =
+      V::sub(V::add(V::add(V::mul(V::load(c + 2 * cs), X), V::mul(V::load(c + 5 * cs), Y)),
+                    V::mul(V::load(c + 8 * cs), Zc)),
+             V::load(c + 11 * cs));
+  permute3(ix.join, o0, o1, o2, v0, v1, v2);
+  acc = V::add(acc, V::add(V::add(o0, o1), o2));  // masked-out lanes hold 0 (zero padding)
+}
+// One sensor alone, with scalar operations in the kernels' order: its
+// coefficient m is c[m * cs] (a LaneCoeffs copy: cs = W; the frame table: cs
+// = kFrameBlock). Returns the sum of the three outputs (the finiteness test).
+template <typename T>
+IMUCAL_AVX512_INLINE T lane_one(const T* c, std::size_t cs, const T* p, T* q) {
+  const T x = p[0], y = p[1], z = p[2];
+  const T o0 = ((c[0] * x + c[3 * cs] * y) + c[6 * cs] * z) - c[9 * cs];
+  const T o1 = ((c[cs] * x + c[4 * cs] * y) + c[7 * cs] * z) - c[10 * cs];
+  const T o2 = ((c[2 * cs] * x + c[5 * cs] * y) + c[8 * cs] * z) - c[11 * cs];
+  q[0] = o0;
+  q[1] = o1;
+  q[2] = o2;
+  return (o0 + o1) + o2;
+}
+// The same, stored to q.
+template <typename T>
+IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const T* c, std::size_t cs,
+                                      const T* p, T* q, typename Z<T>::M k0,
+                                      typename Z<T>::M k1, typename Z<T>::M k2,
+                                      typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  typename V::V v0, v1, v2;
+  frame_compute(ix, c, cs, p, k0, k1, k2, v0, v1, v2, acc);
+  V::store(q, v0, k0);
+  V::store(q + W, v1, k1);
+  V::store(q + 2 * W, v2, k2);
+}
+
+#if IMUCAL_SLOT_PLAIN_READS
+// How one_frame() handles the sensors after its full lane groups.
+enum class Last { none, masked, scalar };
+// One frame (the live case: one tick of a suit) of nk sensors: F full lane
+// groups and the rest per L, straight from the frame table without the copy
+// of read_lanes(). With F and L fixed at compile time the results stay in
+// registers until the second sequence load shows that every coefficient
+// came from one moment; only then do they go to out (which may be in).
+template <typename T, std::size_t F, Last L>
+__attribute__((target("avx512f"), noinline)) KernelStatus one_frame(const FrameTable& t,
+                                                                    std::size_t j0,
+                                                                    std::size_t nk, const T* in,
+                                                                    T* out) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  constexpr std::size_t G = F + (L == Last::masked);  // vector groups
+  constexpr std::size_t kScalar = L == Last::scalar ? W / 3 : 1;  // most sensors done one by one
+  const AosPerm<T> ix = aos_perm<T>();
+  const std::size_t rest = nk - F * W, m = 3 * rest;
+  const typename V::M all = V::first(W);
+  typename V::M r0, r1, r2;
+  first3<T>(m, r0, r1, r2);
+  const T* v = plain_values<T>(frame_values<T>(t)) + frame_index(0, j0);
+  constexpr std::size_t cs = kFrameBlock;
+  typename V::V o[G > 0 ? G : 1][3];
+  T os[kScalar][3] = {};  // (zeros: GCC cannot see that only rows < rest are read)
+  typename V::V acc;
+  T acc1;
+  for (;;) {
+    const std::uint32_t s1 = seq_begin(t.seq);
+    if (t.present.load(std::memory_order_acquire) != t.sensors) return KernelStatus::absent;
+    acc = V::zero();
+    acc1 = 0;
+    for (std::size_t g = 0; g < G; ++g) {
+      const bool part = g == F;  // the masked last group
+      frame_compute(ix, v + g * W, cs, in + 3 * W * g, part ? r0 : all, part ? r1 : all,
+                    part ? r2 : all, o[g][0], o[g][1], o[g][2], acc);
+    }
+    if constexpr (L == Last::scalar)
+      for (std::size_t i = 0; i < kScalar; ++i) {
+        if (i == rest) break;
+        const std::size_t j = F * W + i;
+        acc1 += lane_one(v + j, cs, in + 3 * j, os[i]);
+      }
+    std::atomic_thread_fence(std::memory_order_acquire);  // the plain loads come first
+    if (seq_unchanged(t.seq, s1)) break;
+  }
+  for (std::size_t g = 0; g < G; ++g) {
+    T* q = out + 3 * W * g;
+    const bool part = g == F;
+    V::store(q, o[g][0], part ? r0 : all);
+    V::store(q + W, o[g][1], part ? r1 : all);
+    V::store(q + 2 * W, o[g][2], part ? r2 : all);
+  }
+  if constexpr (L == Last::scalar)
+    for (std::size_t i = 0; i < kScalar; ++i) {
+      if (i == rest) break;
+      T* q = out + 3 * (F * W + i);
+      q[0] = os[i][0];
+      q[1] = os[i][1];
+      q[2] = os[i][2];
+    }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+// one_frame() for nk (1..kFrameBlock) sensors: a last group of a few sensors
+// (all in its first vector) goes sample by sample, as in frames_many().
+template <typename T, std::size_t F>
+KernelStatus one_frame_rest(const FrameTable& t, std::size_t j0, std::size_t nk, const T* in,
+                            T* out) {
+  constexpr std::size_t W = Z<T>::W;
+  const std::size_t rest = nk - F * W;
+  if constexpr (F * W < kFrameBlock) {
+    if (rest == 0) return one_frame<T, F, Last::none>(t, j0, nk, in, out);
+    if (3 * rest <= W) return one_frame<T, F, Last::scalar>(t, j0, nk, in, out);
+    return one_frame<T, F, Last::masked>(t, j0, nk, in, out);
+  } else {
+    return one_frame<T, F, Last::none>(t, j0, nk, in, out);
+  }
+}
+template <typename T>
+KernelStatus one_frame(const FrameTable& t, std::size_t j0, std::size_t nk, const T* in, T* out) {
+  constexpr std::size_t W = Z<T>::W;
+  static_assert(kFrameBlock == 4 * 8 && kFrameBlock == 2 * 16, "the cases below");
+  switch (nk / W) {
+    case 0:
+      return one_frame_rest<T, 0>(t, j0, nk, in, out);
+    case 1:
+      return one_frame_rest<T, 1>(t, j0, nk, in, out);
+    case 2:
+      return one_frame_rest<T, 2>(t, j0, nk, in, out);
+    default:
+      break;
+  }
+  if constexpr (W == 8) {
+    if (nk / W == 3) return one_frame_rest<T, 3>(t, j0, nk, in, out);
+    return one_frame_rest<T, 4>(t, j0, nk, in, out);
+  }
+  return KernelStatus::absent;  // not reached: nk <= kFrameBlock
+}
+#endif
+
+// Frames from a copy of the block's coefficients, read once (read_lanes()).
+template <typename T>
+__attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
+    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
+    std::size_t row_step) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
+  LaneCoeffs<T> lanes[kGroups];
+  const std::size_t full = nk / W, rest = nk % W, groups = full + (rest != 0);
+  if (!read_lanes(table, j0, groups, lanes)) return KernelStatus::absent;
+  const AosPerm<T> ix = aos_perm<T>();
+  const typename V::M all = V::first(W);
+  const std::size_t m = 3 * rest;  // values of the last, partial group
+  typename V::M r0, r1, r2;
+  first3<T>(m, r0, r1, r2);
+  // A last group of a few sensors (all in its first vector) goes one sample
+  // at a time: cheaper than the twelve permutes of a masked group.
+  const bool scalar_rest = m <= W;
+  const LaneCoeffs<T>& R = lanes[full];
+  auto acc = V::zero();
+  T acc1 = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const T* row = in + f * row_step;
+    T* orow = out + f * row_step;
+    for (std::size_t g = 0; g < full; ++g)
+      frame_group(ix, lanes[g].m, W, row + 3 * W * g, orow + 3 * W * g, all, all, all, acc);
+    if (rest == 0) continue;
+    if (!scalar_rest) {
+      frame_group(ix, R.m, W, row + 3 * W * full, orow + 3 * W * full, r0, r1, r2, acc);
+      continue;
+    }
+    for (std::size_t i = 0; i < rest; ++i) {
+      const std::size_t o = 3 * (W * full + i);
+      acc1 += lane_one(R.m + i, W, row + o, orow + o);
+    }
+  }
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
+// Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
+template <typename T>
+KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/,
+                    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in,
+                    T* out, std::size_t nf, std::size_t row_step) {
+#if IMUCAL_SLOT_PLAIN_READS
+  if (nf == 1) return one_frame(table, j0, nk, in, out);
+#endif
+  return frames_many(table, j0, nk, in, out, nf, row_step);
+}
+
+StreamKernels make_table() {
+  const StreamKernels* avx2 = stream_kernels_avx2();
+  StreamKernels k = *avx2;  // one sample, strided, frames
+  k.aos_d = aos<double>;
+  k.aos_f = aos<float>;
+  k.soa_d = soa<double>;
+  k.soa_f = soa<float>;
+  k.frames_d = frames<double>;
+  k.frames_f = frames<float>;
+  return k;
+}
+
+}  // namespace
+
+const StreamKernels* stream_kernels_avx512() noexcept {
+  if (stream_kernels_avx2() == nullptr) return nullptr;
+  static const StreamKernels table = make_table();
+  return &table;
+}
+bool cpu_has_avx512() noexcept {
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
+}
+
+#else
+
+const StreamKernels* stream_kernels_avx512() noexcept { return nullptr; }
+bool cpu_has_avx512() noexcept { return false; }
+
+#endif
+
+}  // namespace imucal::detail
