@@ -24,6 +24,9 @@ if(DOXYGEN_FOUND)
     "${CMAKE_CURRENT_LIST_DIR}/docs/model.md"
     "${CMAKE_CURRENT_LIST_DIR}/docs/procedure.md"
     "${CMAKE_CURRENT_LIST_DIR}/docs/methods.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/derivations.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/session.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/performance.md"
     "${PROJECT_SOURCE_DIR}/include"
     "${PROJECT_SOURCE_DIR}/capi/include"
     COMMENT "Generating the libimucal API reference with Doxygen")

@@ -4,25 +4,9 @@
 ///        rate random walk per axis (IEEE Std 952-1997, Annex C), and the
 ///        Kalibr `imu.yaml` text.
 ///
-/// Definitions (rate samples y_0 .. y_{N-1}, spacing tau0_s, cluster size m,
-/// tau = m * tau0_s, phase x_k = tau0_s * (y_0 + ... + y_{k-1})):
-/// - overlapping Allan variance
-///   `sigma^2(tau) = sum_{k=0}^{N-2m} (x_{k+2m} - 2 x_{k+m} + x_k)^2 / (2 tau^2 (N - 2m + 1))`
-///   with N - 2m + 1 terms;
-/// - non-overlapping Allan variance (clusters of m samples, averages a_j,
-///   M = floor(N/m) of them)
-///   `sigma^2(tau) = sum_{j=0}^{M-2} (a_{j+1} - a_j)^2 / (2 (M - 1))` with M - 1 terms.
-///
-/// The Allan deviation is the square root. Both are computed in O(N) per tau
-/// from one cumulative sum (the phase) of each channel: the mean of the
-/// channel's first 1024 samples is taken off first, so that the phase stays
-/// small (a random walk of the noise, not N times the offset: raw counts
-/// around 32768 lose no digits); the sum is formed in blocks of 1024 from
-/// zero and added to a double-double running total, so that each phase value
-/// is rounded once and rounding errors do not accumulate. At 3.6e6 samples the
-/// deviations agree with sums formed directly from the samples to 1e-9
-/// (tests/test_allan.cpp). All octave cluster sizes are summed in one blocked
-/// sweep over the phase (AVX2 + FMA when the processor has them).
+/// Overlapping and non-overlapping Allan deviation, O(N) per tau from one
+/// cumulative sum of each channel (offset removed, double-double accumulation).
+/// @see @ref derivation_allan (the definitions and how they are computed).
 #pragma once
 
 #include <cstddef>
@@ -91,7 +75,7 @@ struct AllanChannel {
 
 /// Overlapping Allan deviation of several channels of `n` equally spaced
 /// samples each, in one call (one cumulative-sum buffer reused for every
-/// channel). See the file comment for the definition.
+/// channel). The definition: @ref derivation_allan.
 /// @param channels the channels (at least one; all of n samples).
 /// @param n samples per channel (at least 3: one term at m = 1).
 /// @param tau0_s sample spacing, seconds (finite, > 0).

@@ -5,52 +5,10 @@
 ///        Griffiths (2004) and the calibration `calibrated = A^-1 (h - b)` that
 ///        maps the ellipsoid onto a sphere.
 ///
-/// The readings h_i are fitted with the quadric
-///
-///     a x^2 + b y^2 + c z^2 + 2f yz + 2g xz + 2h xy + 2p x + 2q y + 2r z + d = 0,
-///
-/// written `h^T M h + 2 n^T h + d = 0` with `M = [[a h g] [h b f] [g f c]]` and
-/// `n = (p, q, r)`, by minimising the algebraic residual `sum_i Q(h_i)^2`
-/// subject to the ellipsoid-specific constraint `4J - I^2 = 1`, where
-/// `I = a + b + c` and `J = ab + bc + ca - f^2 - g^2 - h^2` (Li, Griffiths,
-/// "Least squares ellipsoid specific fitting", Geometric Modeling and
-/// Processing 2004, eq. 8 with k = 4). Every quadric that satisfies
-/// `4J - I^2 > 0` is an ellipsoid, so the fit never returns a hyperboloid.
-/// Not every ellipsoid satisfies the constraint: all whose shortest semi-axis
-/// is at least half the longest do (Li & Griffiths), and so do prolate
-/// spheroids of any ratio, but oblate spheroids flatter than 2:1 do not; such
-/// data give a biased fit and a warning.
-///
-/// From the quadric: the centre `b = -M^-1 n`, the squared "radius"
-/// `r^2 = n^T M^-1 n - d`, the shape matrix `shape = M / r^2` (so that
-/// `(h - b)^T shape (h - b) = 1` on the ellipsoid) and the symmetric
-/// correction `A^-1 = target * shape^(1/2)`, so that `|A^-1 (h - b)| = target`
-/// on the ellipsoid. These are Magneto 1.4's `B` and `Ainv` (with
-/// `target = Hm`) and calibrate3.py's `b` and `A_1` (with `target = F`).
-///
-/// ## Uncertainty
-/// The fitted ellipsoid has 9 degrees of freedom, parametrised as
-///
-///     theta = (b_x, b_y, b_z,  W_xx, W_yy, W_zz, W_yz, W_xz, W_xy),   W = A^-1 (symmetric),
-///
-/// and the points are modelled as `|W (h_i - b)| = target + e_i` with
-/// independent errors e_i of a common variance. Linearising the residuals
-/// `r_i(theta) = |W (h_i - b)| - target` at the solution, with
-/// `d_i = h_i - b`, `u_i = W d_i / |W d_i|`, gives the rows of the N x 9
-/// Jacobian J:
-///
-///     dr_i/db    = -(W u_i)^T,
-///     dr_i/dW_kk = u_k d_k,    dr_i/dW_kl = u_k d_l + u_l d_k   (k != l),
-///
-/// and the first-order covariance `Cov(theta) = s^2 (J^T J)^-1` with the
-/// residual variance `s^2 = sum_i r_i^2 / (N - 9)` of the points used (so
-/// that misfit as well as noise enters it). It is the covariance of the
-/// geometric least-squares fit of this model; the algebraic Li–Griffiths fit
-/// has the same one to first order when the gradient of the quadric has about
-/// the same length all over the ellipsoid (a sensor whose axes differ by a few
-/// per cent), which the tests check by Monte Carlo. The target is taken as
-/// exact: with the default target (the mean |h| of the points) its own
-/// scatter, of relative size about sigma_magnitude / (Hm sqrt(N)), is not included.
+/// The quadric `h^T M h + 2 n^T h + d = 0` under `4J - I^2 = 1` gives the centre
+/// `b = -M^-1 n` and the symmetric `A^-1 = target * (M / r^2)^(1/2)`.
+/// @see @ref derivation_ellipsoid (the constraint, the fit steps and the
+///      first-order uncertainty over theta = (b, the 6 elements of A^-1)).
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -106,14 +64,14 @@ struct SphereCoverage {
 /// @return the coverage figures; all zero when no vector has a direction.
 SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors);
 
-/// Number of parameters of the ellipsoid's uncertainty model (file comment):
+/// Number of parameters of the ellipsoid's uncertainty model (@ref derivation_ellipsoid_uncertainty):
 /// the centre b and the 6 distinct elements of the symmetric A^-1.
 inline constexpr int kEllipsoidParameters = 9;
 
 /// A 9 x 9 matrix over theta = (b_x, b_y, b_z, W_xx, W_yy, W_zz, W_yz, W_xz, W_xy), W = A^-1.
 using EllipsoidParameterMatrix = Eigen::Matrix<double, kEllipsoidParameters, kEllipsoidParameters>;
 
-/// First-order 1-sigma uncertainties of the ellipsoid fit (file comment).
+/// First-order 1-sigma uncertainties of the ellipsoid fit (@ref derivation_ellipsoid_uncertainty).
 struct EllipsoidUncertainty {
   /// `s^2 (J^T J)^-1` over theta = (b_x, b_y, b_z, W_xx, W_yy, W_zz, W_yz, W_xz, W_xy).
   EllipsoidParameterMatrix covariance = EllipsoidParameterMatrix::Zero();
@@ -244,8 +202,8 @@ struct EllipsoidFit {
   /// True when the parameter uncertainties were computed (J^T J invertible);
   /// false only for a degenerate geometry, with a warning.
   bool has_uncertainty = false;
-  /// First-order uncertainties of b and A^-1 from the residuals (file
-  /// comment); zero unless has_uncertainty.
+  /// First-order uncertainties of b and A^-1 from the residuals (@ref
+  /// derivation_ellipsoid_uncertainty); zero unless has_uncertainty.
   EllipsoidUncertainty uncertainty;
   /// Everything that makes the result doubtful (poor coverage or
   /// determinacy, an unconstrained quadric that is not an ellipsoid or lies
@@ -258,23 +216,8 @@ struct EllipsoidFit {
 /// calibration `calibrated = A^-1 (h - b)` that maps it onto a sphere of
 /// radius `target`.
 ///
-/// Steps: outlier rejection by |h| (EllipsoidFitOptions::reject_sigma);
-/// the points used are centred on their centroid and scaled to unit RMS
-/// radius (the fit is invariant under translation, rotation and uniform
-/// scaling, so this changes only the rounding); the design matrix rows
-/// `D_i = (x^2, y^2, z^2, 2yz, 2xz, 2xy, 2x, 2y, 2z, 1)` give `S = D^T D`,
-/// split as `[[S11 S12] [S12^T S22]]` (6 + 4); with the constraint matrix C
-/// (`v1^T C v1 = 4J - I^2`) the quadratic part v1 is the eigenvector of the
-/// largest eigenvalue mu of the symmetric-definite pencil
-/// `C v1 = mu (S11 - S12 S22^-1 S12^T) v1` (Li & Griffiths eq. 15, solved with
-/// Eigen::GeneralizedSelfAdjointEigenSolver; exactly one mu is positive), and
-/// the linear part is `v2 = -S22^-1 S12^T v1` (eq. 13). The reduced matrix is
-/// positive semi-definite and singular when the points lie exactly on a
-/// quadric; its eigenvalues below 1e-12 of the largest (rounding noise) are
-/// raised to that level so that it stays definite, which gives the exact
-/// quadric the largest mu. This is the same problem Magneto 1.4 and
-/// calibrate3.py solve through the eigenvectors of the non-symmetric
-/// `C^-1 (S11 - S12 S22^-1 S12^T)`.
+/// Rejects outliers by |h|, then solves the Li–Griffiths generalised
+/// eigenproblem on the normalised points (@ref derivation_ellipsoid_steps).
 ///
 /// @param points the readings h_i, raw units, in any order.
 /// @param opt the options.

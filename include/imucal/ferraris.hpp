@@ -5,34 +5,9 @@
 ///        from the same poses, gyroscope scale and misalignment from one
 ///        rotation of known angle about each axis.
 ///
-/// Procedure. Hold the sensor still with +x, -x, +y, -y, +z, -z up (any
-/// order); then, for each axis, hold it still with that axis up, turn it by
-/// the known angle (one full turn by default) about that axis and hold it
-/// still again. The sections are x_p, x_a, y_p, y_a, z_p, z_a (positive and
-/// opposite axis up) and x_rot, y_rot, z_rot (imucal's names).
-///
-/// Equations (imucal's, equation numbers of Ferraris et al.):
-///  - accelerometer: six_position_calibrate() with the per-axis bias rule
-///    (Eq. 19-23), giving `a = S_a (raw_a - b_a)`;
-///  - gyroscope bias `b_g`: the mean of every gyroscope sample of the six
-///    still sections (all samples weighted alike);
-///  - g-sensitivity (Eq. 9): `K_ga = (U_g+ - U_g-) / (2 g)`, where column j of
-///    U_g+ (U_g-) is the gyroscope mean with axis j up (down): raw gyroscope
-///    units per unit of calibrated specific force;
-///  - rotations (Eq. 13-15): `W(:, j) = integral over the j rotation of
-///    (raw_g - b_g - K_ga a) dt`; `M = W / theta` (theta the expected angle);
-///    `K_g = diag(|rows of M|)`, `R_g = K_g^-1 M`, so that
-///    `omega = S_g (raw_g - b_g - K_ga a)` with `S_g = M^-1 = R_g^-1 K_g^-1`.
-///    The integral is `sum / rate` with FerrarisOptions::rate_hz (imucal),
-///    otherwise each sample is weighted by half the time between its
-///    neighbours (the same for even sampling; it follows jitter and small
-///    rate errors).
-///
-/// The unit of the calibrated gyroscope is that of the expected angle per
-/// second: FerrarisOptions::gyro_output_unit (rad/s by default, deg/s as
-/// imucal). The model ignores the Earth's rotation (15 deg/h), which biases
-/// b_g by up to that much and each rotation's angle by that rate times its
-/// duration.
+/// Sections x_p, x_a, y_p, y_a, z_p, z_a (still, axis up / down) and x_rot,
+/// y_rot, z_rot (a turn of known angle about each axis), imucal's names.
+/// @see @ref derivation_ferraris (the procedure and the equations).
 #pragma once
 
 #include <array>
@@ -214,7 +189,7 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& recording,
 /// The Ferraris calibration from statistics: the six still poses'
 /// accelerometer and gyroscope statistics (order +X, -X, +Y, -Y, +Z, -Z up)
 /// and the integrals of the three turns (x, y, z). The equations are those of
-/// the file comment with `W(:, j) = gyro_integral - b_g T - K_ga S_a
+/// @ref derivation_ferraris with `W(:, j) = gyro_integral - b_g T - K_ga S_a
 /// (accel_integral - b_a T)`, which equals the integral of
 /// `raw_g - b_g - K_ga a` over the turn. FerrarisRotation::range stays empty.
 /// @param accel accelerometer statistics of the six still poses, raw units

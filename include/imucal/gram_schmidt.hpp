@@ -2,41 +2,10 @@
 /// @brief The reference table method: Gram–Schmidt 3-pose calibration of an
 ///        accelerometer on a levelled table.
 ///
-/// The sensor housing lies on a levelled table three times, with its +X, +Y
-/// and +Z axis pointing up in turn. Let m_j be the bias-free mean reading of
-/// pose j and M = [m_X m_Y m_Z] (column j = pose j, so row i holds sensor axis
-/// i's readings across the poses: the sensor axes as seen from the table).
-/// Orthonormalising the rows of M in the order x, y, z (Gram–Schmidt) factors
-/// M = L Q with L lower triangular (positive diagonal) and Q orthonormal:
-///  - L holds the sensor's intrinsic errors: the scale on its diagonal, the
-///    axis non-orthogonality below it;
-///  - Q is the rotation of the sensor in its housing (the mounting), seen
-///    from the table.
-/// The calibration is S = g L^-1. Calibrated output lives in a right-angled
-/// frame whose x is the sensor's x axis and whose y lies in the sensor's x–y
-/// plane; the calibrated pose means are the columns of g Q.
-///
-/// The method needs the bias from elsewhere (a given value, or the 3-pose rule
-/// of bias.hpp, which is biased by axis skew) and cannot separate bias from
-/// misalignment; six-position and multi-position calibration can.
-///
-/// ## Uncertainty
-/// From block statistics (the overloads taking BlockStats) the standard
-/// uncertainties of every output are propagated to first order from the
-/// type-A uncertainties u_A of the pose means (each component independent)
-/// and, with a given bias, from BiasEstimate::u (independent of the means).
-/// The inputs are x = (m_X, m_Y, m_Z[, b]) (9 or 12 numbers); the outputs
-/// y(x) are computed by exactly the function the method uses (with the
-/// 3-pose rule, b is recomputed from the perturbed means, so the correlation
-/// between the bias and the means is carried through). The Jacobian
-/// J = dy/dx is taken by central differences,
-///
-///     J(:, k) = (y(x + h e_k) - y(x - h e_k)) / (2 h),   h = kGramSchmidtJacobianStep * g_in,
-///
-/// g_in the gravity in raw units (the size of every input), and
-/// u(y_i)^2 = sum_k J(i, k)^2 u(x_k)^2. The truncation error of the step is
-/// of relative order (h / g_in)^2 = 1e-10 and its rounding error of order
-/// eps / (h / g_in) = 2e-11, both far below the precision an uncertainty needs.
+/// The bias-free means of the +X, +Y, +Z up poses, M = [m_X m_Y m_Z], factor as
+/// M = L Q (Gram–Schmidt on the rows) and S = g L^-1; the bias comes from elsewhere.
+/// @see @ref derivation_gram_schmidt (the factorisation, the calibrated frame and
+///      the propagation of the uncertainties).
 #pragma once
 
 #include <array>
@@ -67,11 +36,11 @@ struct GramSchmidtOptions {
 };
 
 /// Relative step of the central-difference Jacobian of the uncertainty
-/// propagation (file comment): h = kGramSchmidtJacobianStep * input gravity.
+/// propagation (@ref derivation_gram_schmidt_uncertainty): h = kGramSchmidtJacobianStep * input gravity.
 inline constexpr double kGramSchmidtJacobianStep = 1e-5;
 
 /// Standard (1-sigma) uncertainties of the Gram–Schmidt outputs, propagated to
-/// first order from the pose means' u_A and the bias's u (file comment).
+/// first order from the pose means' u_A and the bias's u (@ref derivation_gram_schmidt_uncertainty).
 /// Cross-correlations are not reported.
 struct GramSchmidtUncertainty {
   /// u(S(i, j)), calibrated units per raw unit. The elements above the
@@ -134,7 +103,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
 
 /// Gram–Schmidt calibration from block statistics of the three poses and a
 /// given bias, propagating the poses' u_A and the bias's u (independent) into
-/// GramSchmidtResult::uncertainty (file comment). The calibration is the one
+/// GramSchmidtResult::uncertainty (@ref derivation_gram_schmidt_uncertainty). The calibration is the one
 /// the means give (the same as the overload on means).
 /// @param poses statistics of the poses +X, +Y, +Z up, raw units
 /// @param bias the bias and its standard uncertainty, raw units

@@ -4,72 +4,10 @@
 ///        2014, with a generalised-least-squares cost, a jointly refined gyro
 ///        bias, 1-sigma uncertainties and the Cramér–Rao bound of the design).
 ///
-/// ## Model
-/// The sensor is held still in poses k = 0..K and rotated by hand between
-/// them. The accelerometer, calibrated first (multi_position.hpp), gives the
-/// unit gravity direction `a_k` of every still interval in its calibrated
-/// (output) frame. The gyroscope model maps raw readings into the SAME frame:
-///
-///     w_rad_s = S_rad (raw - b),    S_rad = S_g / output_per_rad_s,
-///
-/// with the 9 elements of S_g (scale and misalignment relative to the
-/// accelerometer's frame: a full matrix, since that frame is fixed by the
-/// accelerometer) and optionally the 3 of b_g. Between the last still sample
-/// of interval k and the first of interval k+1 the calibrated rate is
-/// integrated into the body rotation R_k (`dR/dt = R [w]x`, a unit
-/// quaternion by RK4 with the rate linear between samples, dt from the
-/// timestamps), which carries the gravity direction into the frame of the
-/// next pose, `v_k = R_k^T a_k`. The residual of transition k is its
-/// component perpendicular to the measured direction,
-///
-///     r_k = E_{k+1}^T R_k^T a_k     (2-vector, radians),
-///
-/// with E_{k+1} an orthonormal basis of the plane perpendicular to a_{k+1}
-/// (the component along a_{k+1} is second order and carries no information).
-///
-/// ## Noise and weights
-/// Three independent sources enter r_k to first order: the direction noise
-/// of the two accelerometer means (`Sigma_a,k`, from the per-axis spread of
-/// the still interval), and the angle random walk of the gyro over the
-/// integration window (`Sigma_d,k = sigma_w^2 sum_i w_i^2 I`, sigma_w the
-/// per-sample rate noise measured in the still intervals, w_i the RK4
-/// trapezoid weights). Consecutive residuals share a_{k+1}, so the stacked
-/// covariance is block tridiagonal:
-///
-///     C_kk     = E^T R^T Sigma_a,k R E + E^T Sigma_a,k+1 E + E^T [a]x Sigma_d,k [a]x^T E,
-///     C_k,k+1  = -E_{k+1}^T Sigma_a,k+1 R_{k+1} E_{k+2}.
-///
-/// The fit minimises `r^T C^-1 r` (whitened by the Cholesky factor of C,
-/// computed at the starting point and again at each solution), plus,
-/// when the bias is refined, the still intervals' bias measurement as a prior
-/// `|(b - b_still) / sigma_b|^2` (sigma_b = sigma_raw / sqrt(still samples)).
-/// This is the maximum-likelihood estimate of the linearised model with the
-/// accelerometer known. Its covariance is `s^2 (J^T J)^-1` (J the whitened
-/// Jacobian), the noise scaled from the residuals: s^2 = reduced chi-square
-/// over its expected value (known noise: only when that exceeds 1; the
-/// expected value counts the accelerometer's error, see
-/// GyroMultiPositionResult::expected_reduced_chi2). The weights are
-/// recomputed at each solution until they stop moving it. The accelerometer
-/// calibration's own uncertainty is propagated into the result when its
-/// covariance is given (GyroMultiPositionOptions::accel_covariance), by the
-/// implicit-function Jacobian of the gyro solution in the accelerometer's
-/// parameters (the accelerometer fit uses the radial component of the pose
-/// noise, the directions the tangential ones: independent to first order).
-///
-/// ## Initialisation (no user guess)
-/// The bias starts at the still intervals' gyro mean. The scale starts from
-/// `S = c I`: c_min = sum_k angle(a_k, a_{k+1}) / sum_k integral |raw - b| dt
-/// (a rotation turns at least as far as the gravity direction does), and c
-/// is searched on a logarithmic grid over [c_min, 30 c_min] for the least
-/// unweighted cost; Levenberg–Marquardt starts from the best grid point. The
-/// start assumes the gyro axes are roughly parallel to the accelerometer's
-/// (same handedness, within some 20 deg), true for one IMU chip; otherwise
-/// give GyroMultiPositionOptions::initial_S.
-///
-/// ## Solver
-/// Eigen's Levenberg–Marquardt (MINPACK lmder) with the Jacobian by forward
-/// automatic differentiation (Eigen::AutoDiffScalar) through the RK4
-/// integration, on S = c P (P near the identity) and b = b_still + beta.
+/// The gyroscope rate, integrated between still poses, must carry each pose's
+/// gravity direction (from the calibrated accelerometer) onto the next one.
+/// @see @ref derivation_gyro_multi_position (model, noise and weights,
+///      initialisation, solver).
 #pragma once
 
 #include <cstddef>
@@ -132,7 +70,7 @@ struct GyroMultiPositionOptions {
   /// Joint bias refinement.
   GyroBiasRefinement bias_refinement = GyroBiasRefinement::automatic;
   /// A starting S_g (output units per raw unit) instead of the search of the
-  /// file comment; only needed when the gyro axes are far from the
+  /// @ref derivation_gyro_multi_position_initialisation; only needed when the gyro axes are far from the
   /// accelerometer's (another chip mounted turned).
   std::optional<Mat3> initial_S;
   /// Covariance of the accelerometer calibration's parameters
@@ -247,7 +185,7 @@ struct GyroMultiPositionResult {
   /// axis (pooled standard deviation); zero when the stills have no spread.
   Vec3 still_noise_raw = Vec3::Zero();
   /// Whether the noise was known (still spread of both channels non-zero):
-  /// the residuals are then whitened with the noise model of the file comment.
+  /// the residuals are then whitened with the noise model of @ref derivation_gyro_multi_position_noise_and_weights.
   bool noise_known = false;
   /// `r^T C^-1 r / (n - p)` at the solution (about expected_reduced_chi2
   /// when the residuals are the modelled noise).
@@ -288,8 +226,8 @@ struct GyroMultiPositionResult {
 };
 
 /// Calibrates the gyroscope of a recording held still in several poses and
-/// rotated between them, given the accelerometer calibration (model in the
-/// file comment).
+/// rotated between them, given the accelerometer calibration (model in
+/// @ref derivation_gyro_multi_position).
 /// @param recording accelerometer and gyroscope samples with timestamps
 /// @param accel     the accelerometer calibration (e.g. from
 ///                  calibrate_multi_position); its output frame is the gyro's

@@ -3,92 +3,11 @@
 ///        Pretto, Menegatti, ICRA 2014) with a parameter covariance, a pose
 ///        coverage figure and the Cramér–Rao bound of the same model.
 ///
-/// ## Model
-/// In pose i (i = 1..N) the sensor is held still in an unknown orientation.
-/// The specific force in the calibrated (orthonormal) frame is `g u_i` with
-/// `|u_i| = 1`, and the mean raw reading over the n_i samples of the pose is
-///
-///     m_i = S^-1 g u_i + b + e_i,    e_i ~ N(0, Sigma_i),    Sigma_i = sigma_i^2 I,
-///     sigma_i = sigma / sqrt(n_i)    (sigma: per-sample noise, raw units).
-///
-/// Only `|S (m_i - b)|` is observable, which is unchanged by `S -> Q S` for
-/// any rotation Q, so the output-frame rotation of a general `S = Q T K` is
-/// fixed by taking S upper triangular with a positive diagonal: `S = T K`
-/// (imu_tk form, calibration.hpp) with the 9 parameters
-///
-///     theta = (b_x, b_y, b_z,  k_x, k_y, k_z,  t_xy, t_xz, t_yz),
-///     K = diag(k),   T = [[1, t_xy, t_xz], [0, 1, t_yz], [0, 0, 1]].
-///
-/// The calibrated frame has its z axis along the sensor's z axis and its y
-/// axis in the sensor's y–z plane (the rows of S^-1 are the sensor axes).
-///
-/// ## Estimator
-/// Levenberg–Marquardt (MINPACK lmder, Eigen's NonLinearOptimization module,
-/// analytic Jacobian) on the magnitude residuals
-///
-///     r_i(theta) = |T K (m_i - b)| - g,      minimise  sum_i w_i^2 r_i^2,
-///
-/// started from an algebraic ellipsoid fit (no user guess; see
-/// `calibrate_multi_position`). With w_i = 1 this is the imu_tk cost. The
-/// default weights are the efficient ones of the bound below,
-/// `w_i^2 = 1 / v_i` with `v_i = n_i^T Sigma_i n_i`, `n_i = S^T u_i`, i.e. the
-/// first-order variance of r_i; they are computed at the starting point,
-/// the fit is run, and they are recomputed and the fit repeated once.
-///
-/// ## Covariance
-/// First-order propagation through the weighted least-squares solution
-/// (`J` = N x 9 Jacobian of r at the solution, `W = diag(w_i^2)`,
-/// `V = diag(v_i)`):
-///
-///     Cov(theta) = (J^T W J)^-1 (J^T W V W J) (J^T W J)^-1,
-///
-/// which is `(J^T V^-1 J)^-1` for the efficient weights and
-/// `sigma^2 (J^T J)^-1` for uniform weights and equal pose noise. With
-/// BlockStats the v_i are known (`Sigma_i = diag(u_A^2)`, per axis); with
-/// means only (or counts) the pose noise is known only up to a common
-/// factor, `Sigma_i = s^2 I` (or `s^2 I / n_i`), and
-/// `s^2 = sum_i r_i^2 / rho_i / (N - 9)` with `v_i = s^2 rho_i` (needs N > 9).
-///
-/// ## Cramér–Rao bound (derivation)
-/// The unknowns are theta (9) and the pose directions u_1..u_N (2 each: the
-/// yaw about gravity does not enter the data). Each pose gives 3 Gaussian
-/// measurements with Jacobian `[J_theta,i  J_u,i]`, `J_theta,i = dm_i/dtheta`
-/// (3 x 9) and `J_u,i = g S^-1 E_i` (3 x 2, E_i an orthonormal basis of the
-/// tangent plane at u_i). The Fisher information of theta with the nuisance
-/// directions eliminated is the Schur complement
-///
-///     F = sum_i J_theta,i^T P_i J_theta,i,
-///     P_i = Sigma_i^-1 - Sigma_i^-1 J_u,i (J_u,i^T Sigma_i^-1 J_u,i)^-1 J_u,i^T Sigma_i^-1.
-///
-/// P_i has rank 1 and annihilates the columns of J_u,i; with `n_i` spanning
-/// the null space of `J_u,i^T` it is `P_i = n_i n_i^T / (n_i^T Sigma_i n_i)`
-/// (valid for any Sigma_i). Since `(S^-1 t)^T (S^T u_i) = t^T u_i = 0` for
-/// every tangent t, `n_i = S^T u_i`: the normal of the ellipsoid
-/// `{b + g S^-1 u}` at the pose. The magnitude residual r_i vanishes on the
-/// noise-free means and `dr_i/dm = S^T u_i = n_i`, so implicit
-/// differentiation gives `dr_i/dtheta = -n_i^T J_theta,i`, hence
-///
-///     F = sum_i (dr_i/dtheta)^T (dr_i/dtheta) / v_i,
-///     v_i = n_i^T Sigma_i n_i = sigma_i^2 |S^T u_i|^2,      CRB(theta) = F^-1.
-///
-/// The component of m_i along the ellipsoid normal (the magnitude
-/// residual) carries all the information on theta; the two tangential
-/// components only fix the nuisance u_i. Weighted least squares on r_i with
-/// `w_i^2 = 1 / v_i` is therefore efficient in the small-noise limit (the
-/// Schur complement is exactly its normal matrix); uniform weights lose an
-/// amount second order in the spread of v_i over the poses (for a 3 %-scale
-/// sensor with equal pose durations, well under 1 %).
-///
-/// Derived figures, from the 9 x 9 covariance C (of the estimate or the bound):
-///  - bias: `sqrt(C_bb,jj)` in raw units, and `sqrt(diag(S C_bb S^T))` in
-///    calibrated units;
-///  - scale: `sqrt(C_kk,jj) / k_j * 1e6`, ppm;
-///  - non-orthogonality: the angles `90 deg - angle(axis_i, axis_j)` of the
-///    sensor axes (rows of S^-1) for (x,y), (x,z), (y,z), which depend on T
-///    only and are invariant to the output frame; their covariance is
-///    `G C_tt G^T` with G their Jacobian in (t_xy, t_xz, t_yz) (central
-///    differences), in degrees. For small terms the angles are about
-///    `-(t_xy, t_xz, t_yz)` radians.
+/// Fits `S = T K` (upper triangular) and b to still pose means in unknown
+/// orientations by weighted least squares on the magnitude residuals
+/// `|T K (m_i - b)| - g`, over theta = (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz).
+/// @see @ref derivation_multi_position (model, estimator, covariance, the
+///      Cramér–Rao derivation and the derived figures).
 #pragma once
 
 #include <cstddef>
@@ -107,7 +26,7 @@
 
 namespace imucal {
 
-/// A vector of the 9 multi-position parameters, in the order of the file comment:
+/// A vector of the 9 multi-position parameters theta (@ref derivation_multi_position_model):
 /// (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz).
 using MultiPositionVector = Eigen::Matrix<double, 9, 1>;
 /// A 9 x 9 matrix over the multi-position parameters (covariance, Fisher information).
@@ -122,7 +41,7 @@ inline constexpr std::size_t kMultiPositionMinPoses = 9;
 /// under 0.5 %).
 inline constexpr double kMultiPositionMaxRelRms = 0.01;
 
-/// Weighting of the magnitude residuals (see the file comment).
+/// Weighting of the magnitude residuals (@ref derivation_multi_position_estimator).
 enum class MultiPositionWeighting {
   /// `w_i = 1`: the plain imu_tk cost `sum_i (|S (m_i - b)| - g)^2`.
   uniform,
@@ -159,7 +78,7 @@ struct MultiPositionOptions {
 };
 
 /// 1-sigma uncertainty of the multi-position parameters (of an estimate, or
-/// the Cramér–Rao bound), with the derived figures of the file comment.
+/// the Cramér–Rao bound), with the derived figures of @ref derivation_multi_position_figures.
 struct MultiPositionUncertainty {
   /// Covariance of theta; NaN when not available (N = 9 without known noise).
   MultiPositionMatrix covariance = MultiPositionMatrix::Zero();
@@ -183,7 +102,7 @@ struct MultiPositionResult {
   ImuTkForm imu_tk;
   /// The same in the Ferraris form (S^-1 = K R).
   FerrarisForm ferraris;
-  /// theta, in the order of the file comment.
+  /// theta = (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz).
   MultiPositionVector parameters = MultiPositionVector::Zero();
   /// Non-orthogonality angles 90 deg - angle(axis_i, axis_j) of the sensor
   /// axes, (x,y), (x,z), (y,z), degrees.
@@ -239,14 +158,8 @@ struct MultiPositionResult {
 /// unknown and equal for all poses (the covariance is scaled from the
 /// residuals).
 ///
-/// Start: the normalised means `z_i = (m_i - c) / s` (c their mean, s their
-/// RMS spread) are fitted by the quadric `z^T M z + 2 v^T z = 1` (linear
-/// least squares, SVD); its centre `z_c = -M^-1 v` and shape
-/// `M / (1 + z_c^T M z_c) = U^T U` (Cholesky, U upper triangular) give
-/// `b = c + s z_c`, `S = g U / s`. When M is not positive definite (noise
-/// swamps the shape) a sphere fit `|z|^2 = 2 c'^T z + d` is used instead.
-/// Either way the start is in the data's own units, so raw counts, g and
-/// m/s^2 all converge without a guess.
+/// Starts from an algebraic ellipsoid (or sphere) fit in the data's own units,
+/// so raw counts, g and m/s^2 need no guess (@ref derivation_multi_position_start).
 ///
 /// @param means   at least 9 pose means, raw units, in at least 9 distinct directions
 /// @param options gravity, weighting and solver settings
@@ -292,8 +205,8 @@ Result<MultiPositionRecordingResult> calibrate_multi_position(
     const Recording& recording, const MultiPositionOptions& options = {},
     const StillOptions& still = {});
 
-/// Cramér–Rao bound of the multi-position parameters (derivation in the file
-/// comment): `F = sum_i (dr_i/dtheta)^T (dr_i/dtheta) / v_i` with
+/// Cramér–Rao bound of the multi-position parameters (@ref
+/// derivation_multi_position_crb): `F = sum_i (dr_i/dtheta)^T (dr_i/dtheta) / v_i` with
 /// `v_i = sigma_i^2 |S^T u_i|^2`, evaluated at the true parameters.
 ///
 /// @param truth      the true calibration; a general S is reduced to its
@@ -328,22 +241,9 @@ Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& trut
                                                     double gravity);
 
 /// Cramér–Rao bound of the multi-position parameters theta for a design with
-/// KNOWN poses (six-position, Gram–Schmidt on a levelled table): the true
-/// specific force t_j of every pose is known in the calibration's output
-/// frame, and the pose means follow the affine forward model
-///
-///     m_j = S_f t_j + b + e_j,   S_f = S^-1,   e_j ~ N(0, sigma_j^2 I),
-///
-/// with the 12 unknowns (S_f, b), or the 9 of S_f when the bias is known.
-/// The model is linear, so each raw axis i is its own problem with the
-/// Fisher information `F_i = sum_j x_j x_j^T / sigma_j^2`, `x_j = (t_j, 1)`
-/// (or `x_j = t_j` with a known bias), and the bound of (S_f row i, b_i) is
-/// `F_i^-1`. It is carried to theta (b, k, T of the triangular form S = T K,
-/// the output rotation dropped) by the Jacobian of theta(S_f, b) (central
-/// differences), `CRB(theta) = H CRB(S_f, b) H^T`, and reported with the
-/// derived figures of the file comment (the bias figures are zero when the
-/// bias is known). The unweighted least-squares fit of the forward model is
-/// efficient for equal sigma_j, so it attains this bound.
+/// KNOWN poses (six-position, Gram–Schmidt on a levelled table), the pose means
+/// following the affine forward model `m_j = S^-1 t_j + b + e_j`; the unweighted
+/// least-squares fit attains it (@ref derivation_known_poses_crb).
 ///
 /// @param truth       the true calibration in the frame of the poses
 ///                    (`raw = S^-1 t + b`)

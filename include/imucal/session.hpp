@@ -5,101 +5,10 @@
 ///        enough, rejects wrong, repeated, tilted and disturbed poses with a
 ///        reason, and computes the calibration when all poses are in.
 ///
-/// ## Procedures
-///  - **gram-schmidt** (3 poses): +x, +y, +z up on a levelled table; the
-///    calibration is gram_schmidt_calibrate() with the 3-pose bias rule (or a
-///    given bias). A still pose with a negative axis up is a wrong pose.
-///  - **six-position** (6 poses): +x, -x, +y, -y, +z, -z up;
-///    six_position_calibrate() from the pose statistics.
-///  - **multi-position** (N >= 9 poses, default 12): any still direction at
-///    least `min_separation_rad` (default 30 deg) from every captured one;
-///    calibrate_multi_position() from the pose statistics.
-///  - **ferraris** (6 poses and 3 turns): the six-position poses (their
-///    accelerometer and gyroscope statistics), then for each axis: still with
-///    that axis up, a turn of `ferraris.rotation_angle_rad` (one full turn,
-///    counter-clockwise seen from above, by default) about it, still again;
-///    ferraris_calibrate() from the statistics and the turns' integrals
-///    (ferraris.hpp). Needs gyroscope samples.
-///
-/// ## Turns (ferraris)
-/// Once the six still poses are in, the session announces the first missing
-/// turn ("hold +x up still, then turn 360 deg about +x ..."). Still within
-/// the tolerance of an axis-up pose whose turn is missing (any of them with
-/// `any_order`) *arms* the turn: from then on the raw gyroscope and
-/// accelerometer are integrated (dt from the timestamps; while still, the
-/// integral restarts every 2 s, keeping the previous 2 s, so that the start of
-/// the motion, which the still window notices late, is always in). The first
-/// moving sample starts the turn (state capturing), progress events give the
-/// angle turned so far when the nominal gyroscope sensitivity is known
-/// (set_units()). When the sensor is still again the turn is judged with the
-/// bias of the six still poses: it is **rejected** (reason bad_turn, the
-/// message saying by how much) when it ends at another pose, turned about
-/// another axis (more than `ferraris.max_off_axis_deg` off), the other way
-/// (unless `ferraris.allow_reversed_rotation`), short or long of the angle
-/// by more than `ferraris.angle_tolerance` (with a nominal sensitivity; a
-/// pause short of the angle is waited out for `repeat_rejection_s` first, so
-/// a turn made in parts with pauses counts), or saturated the gyroscope;
-/// otherwise it is captured. Pose indices 6, 7, 8 are the turns about x, y, z.
-///
-/// Pose indices are those of the method: gram-schmidt 0..2 = +x, +y, +z up;
-/// six-position 0..5 = +x, -x, +y, -y, +z, -z up (the order of
-/// six_position.hpp and of CanonicalPose); multi-position 0..N-1 in capture
-/// order.
-///
-/// **Order.** The session announces the first missing pose of the method's
-/// order, but by default (`SessionOptions::any_order`) it captures any of the
-/// method's missing canonical poses the sensor is held still in, and then
-/// announces the next missing one. With `any_order = false` only the
-/// announced pose is captured and another missing pose is a wrong pose.
-///
-/// ## How a pose is judged
-/// A PoseMonitor (sliding window, `SessionOptions::monitor`) says whether
-/// the sensor is still; a window holding a spike or a saturated sample
-/// counts as moving. While still, the up direction of the window (its
-/// accelerometer mean, after the monitor's optional calibration) is
-/// classified:
-///  - gram-schmidt / six-position: the nearest canonical pose P
-///    (nearest_canonical_pose()). P farther than `tolerance_rad` from its
-///    axis: the sensor is at no axis pose, reason `too_far` (message "too far
-///    from the required direction" when P is a pose the session would
-///    capture, else "not at an axis pose: 31.0 deg from +x up (tolerance 10.0
-///    deg)"); this comes first, so a tilted sensor is never a repeat or a
-///    wrong pose. Else P not one of the method's poses, or (with
-///    `any_order = false`) not the announced one: **wrong pose**. P already
-///    captured: **pose already captured**. Otherwise P is captured.
-///  - multi-position: closer than `min_separation_rad` to a captured
-///    direction: **pose already captured** (naming the nearest one).
-///    Otherwise the direction is captured.
-///
-/// An acceptable pose starts a capture at once: the raw accelerometer samples
-/// are accumulated (RunningStats) until they span `still_time_s` (from the
-/// first to the last sample), with progress events every 10 %. The capture is
-/// **rejected as moved during capture**, and starts again from zero when the
-/// sensor is still again, if the window stops being still (motion, a jolt),
-/// if its up direction drifts more than `max_drift_rad` from where the
-/// capture began, or if the pose stops being acceptable.
-///
-/// The other rejections are given only after the sensor has been still for
-/// `settle_s` (as PoseFeedback::still_duration_s counts), so that turning
-/// through poses gives none, and the same rejection (reason and pose) is
-/// repeated at most every `repeat_rejection_s` while it persists. After a
-/// capture nothing is rejected until the sensor has moved.
-///
-/// When the last pose is captured the calibration is computed; its
-/// CalibrationQuality comes from compute_quality() on the pose means (the
-/// methods' own for six- and multi-position). A method error ends the
-/// session in the failed state with the message; redo() reopens it.
-///
-/// ## Events
-/// Everything the session does comes out as SessionEvent values, plain data
-/// (trivially copyable, a fixed-size message) kept in a bounded queue that
-/// the consumer empties with poll() or drain(); when it is full the oldest
-/// event is dropped and counted (dropped_events()).
-///
-/// ## Real time
-/// create() allocates everything (the monitor's ring buffer, the event queue,
-/// room for every capture). push() does not allocate, except in the push
-/// that completes the last pose (the calibration is computed there).
+/// Procedures gram-schmidt (3 poses), six-position (6), multi-position (N >= 9)
+/// and ferraris (6 poses and 3 turns); push() never allocates but in the last capture.
+/// @see @ref session (the procedures, the turns, how a pose is judged, the
+///      pose indices, the events and the real-time rules).
 #pragma once
 
 #include <array>
@@ -205,7 +114,7 @@ struct SessionEvent {
   double t_s = 0.0;
   /// The session's state after the event.
   SessionState state = SessionState::waiting;
-  /// Pose index (in the method's order, see the file comment) the event is
+  /// Pose index (in the method's order, see @ref session_pose_indices) the event is
   /// about: the one captured, being captured, rejected as already captured
   /// or too far; otherwise the announced (first missing) pose; -1 when none
   /// (every pose captured). multi-position: the capture index.
@@ -398,7 +307,7 @@ struct SessionStillness {
   double gyro_threshold = 0.0;
 };
 
-/// The guided calibration session (see the file comment).
+/// The guided calibration session (specification: @ref session).
 ///
 /// One session serves one sensor from one thread. It is movable; copying
 /// copies its buffers.

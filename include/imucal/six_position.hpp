@@ -5,39 +5,9 @@
 ///        as a least-squares fit of the 12-parameter forward model, and run
 ///        end to end on a recording.
 ///
-/// The sensor is held still six times, each sensor axis pointing up and then
-/// down; the pose means m_j are taken in the order
-///
-///     j = 0: +X up, 1: -X up, 2: +Y up, 3: -Y up, 4: +Z up, 5: -Z up.
-///
-/// A still accelerometer reads +g on the axis pointing up, so the true
-/// specific force of pose j is t_j = +-g e_axis. The sensor model is affine,
-///
-///     m = S_f t + b          (forward model; S_f = K R in Ferraris' notation)
-///     calibrated = S (m - b) with S = S_f^-1 = R^-1 K^-1   (TriadCalibration).
-///
-/// Closed form (Ferraris Eq. 19-23, imucal). With U_p = [m_X+ m_Y+ m_Z+] and
-/// U_n = [m_X- m_Y- m_Z-] (columns = poses):
-///
-///     U_d = U_p - U_n = 2 g K R          -> S_f = U_d / (2 g),  S = 2 g U_d^-1
-///     k_i = |row i of U_d| / (2 g)       (R has rows of unit length)
-///     R   = K^-1 U_d / (2 g)
-///     b_i = ((U_p + U_n) / 2)_ii = (m_i+(i) + m_i-(i)) / 2     (per axis)
-///
-/// The bias rule is per axis: imucal takes the diagonal of (U_p + U_n) / 2,
-/// i.e. each axis's own readings in its up and down poses, which is
-/// bias_six_position() of bias.hpp. The least-squares fit of the forward
-/// model on the six means instead gives the mean of all six vectors,
-/// b = (1/6) sum_j m_j (its design columns are orthogonal, so its S_f equals
-/// U_d / (2 g) exactly and only the bias differs). The two agree when the
-/// three pair midpoints (m_+ + m_-) / 2 coincide, which an affine sensor in
-/// exact poses guarantees; their spread is reported as a consistency check
-/// (`SixPositionResult::midpoint_spread`) and SixPositionBiasRule selects
-/// which one the closed form returns.
-///
-/// Frame. The calibrated output lives in the frame of the poses (the housing
-/// or fixture), not the chip's: a chip mounted with rotation M in its housing
-/// yields S = M S_chip. The mounting is part of R.
+/// Pose means in the order 0: +X up, 1: -X up, 2: +Y up, 3: -Y up, 4: +Z up,
+/// 5: -Z up; closed form `S = 2 g (U_p - U_n)^-1` with a per-axis bias.
+/// @see @ref derivation_six_position (the closed form, the bias rules and the frame).
 #pragma once
 
 #include <array>
@@ -170,7 +140,7 @@ struct SixPositionResult {
 
 /// Closed-form six-position calibration (Ferraris et al. 1995 Eq. 19-23, as
 /// imucal's FerrarisCalibration) from the six pose means in the order
-/// +X, -X, +Y, -Y, +Z, -Z up (raw units); equations in the file comment.
+/// +X, -X, +Y, -Y, +Z, -Z up (raw units); equations in @ref derivation_six_position.
 ///
 /// Rejected with ErrorCode::degenerate and a message naming the pose when a
 /// mean is not finite; when a reading, seen from the centre (mean) of the six,

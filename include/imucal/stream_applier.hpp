@@ -5,69 +5,10 @@
 ///        or out of place; lock-free calibration replacement; no allocation
 ///        on the apply path.
 ///
-/// **Formula.** For each (sensor, triad) the applier keeps `S` and the
-/// precomputed `c = S * b` (evaluated in long double, rounded once), and
-/// computes `y = S * x - c` per component in the order
-/// `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r`, every product and sum rounded
-/// (no FMA), in every kernel (portable, AVX2 and AVX-512), layout and path. The float
-/// functions use float copies of S and c (`float(S)`, `float(c)`) and compute
-/// in float.
-///
-/// **Accuracy (the bound the tests check).** Let T be float or double, u its
-/// unit roundoff (2^-24, 2^-53), S_T and c_T the coefficients in T and
-/// `M_r = |S_r0 x0| + |S_r1 x1| + |S_r2 x2| + |c_r|`. Every kernel, layout and
-/// path returns, for each component,
-/// `|y_r - (S_T x - c_T)_r| <= kStreamKappa * u * M_r` against the exact value
-/// (kStreamKappa = 4: a 4-term dot product, gamma_4 / u rounded up). Against
-/// the literal `S * (x - b)` in exact arithmetic with the double S and b, add
-/// the rounding of the coefficients: `u_d * |c_r|` for double, and for float
-/// `u_f * (sum_k |S_rk x_k| + |c_r|)` (from rounding S and c to float).
-/// Every kernel, layout, path and call splitting gives the same value for a
-/// sample (equal as numbers): the result of a sample never depends on its
-/// neighbours, the batch size, the layout or the CPU.
-///
-/// **One sample.** apply() of one sample is inline: it reads the slot's
-/// sequence, the coefficients and the sequence again (plain loads inside the
-/// sequence lock, see IMUCAL_SLOT_PLAIN_READS),
-/// computes in the caller's code and falls back to the library for every
-/// unusual case (an error, a writer active, a non-finite result). The
-/// products pass through an empty asm statement on GCC and Clang (x86-64,
-/// AArch64) so that a caller compiled with `-ffp-contract=fast` and FMA
-/// cannot fuse them into the sums; with another compiler, build the caller
-/// without floating-point contraction (MSVC's default /fp:precise).
-///
-/// **Replacing a calibration while applying.** set_calibration() may run on
-/// one thread while others apply. Each slot (sensor, triad) is a sequence
-/// lock: the writer makes the sequence odd, stores the coefficients and makes
-/// it even again; an apply call copies the coefficients it needs and retries
-/// the copy when the sequence changed (no lock, no wait on the writer beyond
-/// its few dozen stores; readers never write shared state on the fast path).
-/// **Which sample first sees a new calibration:** every apply call reads each
-/// calibration it uses exactly once, at its start, so all samples of one call
-/// (one sensor, or one sensor's samples in apply_frames()) use the same
-/// calibration. apply_frames() reads the calibrations of up to 32 sensors
-/// at once from the triad's frame table (one sequence lock over every
-/// sensor's coefficients, kept by set_calibration() and clear_calibration()
-/// with the slots), so all sensors of such a block come from one moment;
-/// every call that starts after set_calibration() has returned
-/// (in the happens-before sense) uses the new one; a call that overlaps it
-/// uses the old or the new one whole, never a mix. The first calibrated
-/// sample is thus the first sample of the first call that starts after the
-/// writer returned.
-///
-/// **Non-finite values.** A sample counts as non-finite when its calibrated
-/// value has a NaN or infinite component, which happens exactly when a raw
-/// component is NaN or infinite (0 * Inf is NaN, so every output component of
-/// such a sample is non-finite), or when finite raw values overflow the range
-/// of T. Kernels detect this with one vector add per output vector (no
-/// branch); only a batch that holds one is scanned again. Such samples are
-/// counted per sensor and triad (non_finite_count()) and, by the policy,
-/// left as computed (NonFinitePolicy::propagate) or replaced by
-/// StreamApplierOptions::replacement in all three components
-/// (NonFinitePolicy::replace).
-///
-/// **Allocation.** Nothing allocates after create() except set_calibration()
-/// (it does not either, today) and the message of a returned error.
+/// Each component is `((S_r0 x0 + S_r1 x1) + S_r2 x2) - c_r` with `c = S b`, no
+/// FMA, the same value in every kernel, layout and batch split.
+/// @see @ref performance (the formula, the accuracy bound, replacing a
+///      calibration while applying, non-finite values, allocation, measurements).
 #pragma once
 
 #include <atomic>
@@ -121,7 +62,7 @@ bool simd_level_supported(SimdLevel s) noexcept;
 SimdLevel best_simd_level() noexcept;
 
 /// The accuracy factor kappa of the documented bound
-/// `|y - (S x - c)| <= kappa * u * M` (see the file comment).
+/// `|y - (S x - c)| <= kappa * u * M` (@ref performance_accuracy).
 inline constexpr double kStreamKappa = 4.0;
 
 /// How a StreamApplier treats its input.
@@ -153,8 +94,8 @@ struct Soa3 {
 };
 
 namespace detail {
-/// One (sensor, triad) calibration behind a sequence lock (internal; see the
-/// file comment). Every shared field is an atomic, so readers and the writer
+/// One (sensor, triad) calibration behind a sequence lock (internal; see
+/// @ref performance_replacing). Every shared field is an atomic, so readers and the writer
 /// never race in the C++ sense (ThreadSanitizer sees nothing). The values are
 /// kept as bit patterns in integer atomics: a load of `std::atomic<double>`
 /// goes through memory in libstdc++, an integer load goes to a register.
@@ -293,7 +234,7 @@ class StreamApplier {
   const StreamApplierOptions& options() const noexcept { return opt_; }
 
   /// Sets or replaces the calibration of one triad of one sensor. Safe while
-  /// other threads apply (see the file comment for which sample first sees
+  /// other threads apply (see @ref performance_replacing for which sample first sees
   /// it); concurrent writers to one slot are serialised.
   /// @param sensor sensor index.
   /// @param triad the triad.
