@@ -47,7 +47,8 @@ struct Z<double> {
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
   IMUCAL_AVX512_INLINE static V set1(double v) { return _mm512_set1_pd(v); }
-  // Non-zero when some lane is not finite.
+  // True when every lane of acc is finite: acc - acc is 0 in a finite lane and
+  // NaN in a NaN or infinite one, and the ordered compare with 0 is false for NaN.
   IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
     return _mm512_cmp_pd_mask(_mm512_sub_pd(acc, acc), _mm512_setzero_pd(), _CMP_EQ_OQ) == 0xFF;
   }
@@ -75,6 +76,7 @@ struct Z<float> {
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_ps(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int32_t* p) { return _mm512_loadu_si512(p); }
   IMUCAL_AVX512_INLINE static V set1(float v) { return _mm512_set1_ps(v); }
+  // True when every lane of acc is finite (as the double version).
   IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
     return _mm512_cmp_ps_mask(_mm512_sub_ps(acc, acc), _mm512_setzero_ps(), _CMP_EQ_OQ) == 0xFFFF;
   }

@@ -84,20 +84,20 @@ struct FerrarisForm {
 /// is first factored as Q * U (U upper triangular with positive diagonal,
 /// Q orthonormal) and the rotation Q, which only fixes the output frame, is
 /// returned in `*frame_rotation` (S = Q * T * K) and dropped from T.
-/// Fails when S is singular or not finite, or when an element of K or T is
-/// too large for a double (ErrorCode::invalid_argument).
+/// Fails when S is singular (ErrorCode::degenerate), not finite, or when an
+/// element of K or T is too large for a double (ErrorCode::invalid_argument).
 Result<ImuTkForm> to_imu_tk(const TriadCalibration& cal, Mat3* frame_rotation = nullptr);
 /// From the imu_tk form: S = T * K (elements too large for a double come out
 /// infinite: check is_finite()).
 TriadCalibration from_imu_tk(const ImuTkForm& f);
 
 /// Converts to the Ferraris form: S^-1 = K * R with the rows of R of unit
-/// length. Fails when S is singular or not finite, or when an element of K is
-/// too large for a double (ErrorCode::invalid_argument).
+/// length. Fails when S is singular (ErrorCode::degenerate), not finite, or
+/// when an element of K is too large for a double (ErrorCode::invalid_argument).
 Result<FerrarisForm> to_ferraris(const TriadCalibration& cal);
-/// From the Ferraris form: S = R^-1 * K^-1. Fails when R or K is singular or
-/// not finite, or when an element of S is too large for a double (a K of
-/// 1e-310; ErrorCode::invalid_argument).
+/// From the Ferraris form: S = R^-1 * K^-1. Fails when R or K is singular
+/// (ErrorCode::degenerate), not finite, or when an element of S is too large
+/// for a double (a K of 1e-310; ErrorCode::invalid_argument).
 Result<TriadCalibration> from_ferraris(const FerrarisForm& f);
 
 }  // namespace imucal

@@ -200,8 +200,8 @@ struct PoseMonitorOptions {
   std::optional<TriadCalibration> gyro_calibration;
   /// The magnitude a still accelerometer should read, in the units after
   /// calibration (1 for g, kStandardGravity_mps2 for m/s^2, counts per g for
-  /// raw counts). Used by PoseFeedback::magnitude_error() and to scale the
-  /// spike floor.
+  /// raw counts). Used by PoseFeedback::magnitude_error() (the spike floor
+  /// scales with the still thresholds instead, see `spike_sigma`).
   double expected_magnitude = 1.0;
   /// A sample is a spike when an axis of the accelerometer (or of the used
   /// gyroscope) lies farther than `spike_sigma` standard deviations of the

@@ -45,9 +45,10 @@ struct CsvReadOptions {
   /// Ignored when there is a time column.
   std::optional<double> sample_rate_hz;
   /// Factor applied to the time column (1e-6 for microseconds). When left at
-  /// 1.0 a unit suffix of the time column's name is applied instead
-  /// (`_us`/`(us)`: 1e-6, `_ms`/`(ms)`: 1e-3, `_ns`: 1e-9, `millis`,
-  /// `micros`, `nanos`), and a first timestamp of 1e17 or more (nanoseconds
+  /// 1.0 a unit of the time column's name is applied instead (a suffix
+  /// `_ms`, `_us`, `_ns` or the unit in parentheses or brackets, `(ms)`,
+  /// `[us]`, `(ns)`: 1e-3, 1e-6, 1e-9; the names `millis`, `micros`,
+  /// `nanos`), and a first timestamp of 1e17 or more (nanoseconds
   /// since 1970) is read as nanoseconds. Ignored unless time_unit is automatic.
   double time_scale = 1.0;
   /// The unit of the time column; anything but automatic overrides

@@ -174,7 +174,7 @@ struct SessionOptions {
   /// multi-position: smallest angle between a new direction and every
   /// captured one, radians (in (0, 90 deg]). Default 30 deg.
   double min_separation_rad = 30.0 * kRadPerDeg;
-  /// multi-position: poses to capture (>= kMultiPositionMinPoses).
+  /// multi-position: poses to capture (kMultiPositionMinPoses to 1000).
   std::size_t poses = 12;
   /// Capture any missing pose of the method (true) or only the announced
   /// one, the first missing in the method's order (false). gram-schmidt and
@@ -188,7 +188,7 @@ struct SessionOptions {
   double repeat_rejection_s = 5.0;
   /// Largest drift of the up direction during a capture, radians (> 0).
   double max_drift_rad = 3.0 * kRadPerDeg;
-  /// Capacity of the event queue (>= 16).
+  /// Capacity of the event queue (16 to 1000000).
   std::size_t event_capacity = 256;
   /// Still detection: window, thresholds (raw units unless a calibration is
   /// set here, which then also applies to the direction checks; captures

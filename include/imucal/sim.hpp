@@ -322,7 +322,7 @@ SimSensor unsigned_counts_sensor(std::mt19937_64& rng, double counts_per_g = kUn
 /// then `n - 1` further poses, each held still for `still_s` and reached by a
 /// hand rotation of `move_s`. The orientations are random_poses(n, seed)
 /// (well spread, consecutive ones far apart). With the defaults, 41 poses over
-/// about 512 s (at 100 Hz, 51 200 samples).
+/// 502 s (50 + 40 x 6 s still, 40 x 5.3 s moving; 50 200 samples at 100 Hz).
 /// @param n number of poses (the first included)
 /// @param seed random seed of the orientations
 /// @param first_still_s time still in the first pose, seconds

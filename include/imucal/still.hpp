@@ -160,7 +160,8 @@ Result<StillDetection> detect_still(const Recording& recording, const StillOptio
 /// farther from the origin than the largest spread, every raw mean points
 /// nearly the same way from the origin (raw unsigned counts with the zero at
 /// 32768, several g), and the estimated zero is returned. The origin also
-/// when the means do not spread beyond their noise (a single pose).
+/// when the means spread by no more than 10 times their noise (a single pose)
+/// or form fewer than 3 poses (two poses do not fix a zero).
 /// @param intervals the still intervals (their accel_mean and accel_std)
 /// @return the point to subtract from a mean before naming its pose
 Vec3 pose_reference_zero(const std::vector<StillInterval>& intervals);
