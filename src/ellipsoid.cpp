@@ -63,7 +63,7 @@ Mat3 quadratic_matrix(const Vec6& v) {
 
 using Vec9 = Eigen::Matrix<double, kEllipsoidParameters, 1>;
 
-/// The first-order uncertainty of the header comment: J^T J and the residuals
+/// The first-order uncertainty of cmake/docs/derivations.md (ellipsoid): J^T J and the residuals
 /// over the points used, solved with the columns of J scaled to unit length
 /// (b is in raw units, W in calibrated per raw units: their columns differ by
 /// the square of the raw magnitude). False when J^T J is singular.

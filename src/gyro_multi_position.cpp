@@ -268,7 +268,7 @@ struct Problem {
   }
 };
 
-/// Residual covariance (2K x 2K) of the file comment at the rotations R.
+/// Residual covariance (2K x 2K) of cmake/docs/derivations.md (gyroscope) at the rotations R.
 MatX residual_covariance(const std::vector<Tr>& tr, const std::vector<Mat3>& R, double sigma_w2,
                          bool noise_known) {
   const std::size_t K = tr.size();
