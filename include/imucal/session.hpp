@@ -6,7 +6,7 @@
 ///        reason, and computes the calibration when all poses are in.
 ///
 /// Procedures gram-schmidt (3 poses), six-position (6), multi-position (N >= 9)
-/// and ferraris (6 poses and 3 turns); push() never allocates but in the last capture.
+/// and ferraris (6 poses and 3 turns); push() allocates only when it completes the last pose.
 /// @see @ref session (the procedures, the turns, how a pose is judged, the
 ///      pose indices, the events and the real-time rules).
 #pragma once

@@ -3,45 +3,9 @@
 ///        during which the sensor was held still, as the static calibration
 ///        methods need.
 ///
-/// Method. The sample rate is estimated from the timestamps
-/// (`Recording::timing()`), and `window_s` becomes a window of
-/// `w = round(window_s * rate)` samples. For every window position the sum
-/// of the three per-axis (unbiased) variances is computed with running sums
-/// in O(N); the sums are restarted every `w` steps around a fresh reference
-/// sample, which removes both the cancellation of large offsets (raw counts,
-/// m/s^2) and the drift of the running sums. Each sample gets the variance of
-/// the window centred on it (the first/last windows at the edges). A sample
-/// is still when its accelerometer variance is below the accelerometer
-/// threshold and, when the recording has a gyroscope and `use_gyro` is set,
-/// its gyroscope variance is below the gyroscope threshold. Runs of still
-/// samples are cut at timestamp gaps longer than 2.5 sample periods (two or
-/// more missing samples; `Recording::timing(2.5)`; bursty timestamps report
-/// no gaps, so nothing is cut there) and kept when
-/// they last at least `min_duration_s`. Since a window that overlaps a move
-/// is not still, detected intervals start and end up to about half a window
-/// inside the true still segment.
-///
-/// Thresholds (each channel separately), in order of precedence:
-///  1. `accel_threshold` / `gyro_threshold` > 0: used as given ("user").
-///  2. `init_still_s` > 0: `k` times the variance (sum over the axes) of the
-///     samples of the first `init_still_s` seconds, as imu_tk does.
-///  3. Automatic, from the noise floor: the 1st percentile of the window
-///     variances seeds the cluster of quiet windows (those at most 10 times
-///     that value), whose median is a first noise floor; the cluster is then
-///     narrowed to the windows at most `spread` times the floor, and the
-///     floor recomputed, until it settles (`spread = 1 + 6 sqrt(2 / (3 (w -
-///     1)))`, the upper end of still-noise window variances: they are about
-///     chi-square with 3(w-1) degrees of freedom). `k` times the floor is the
-///     threshold. The floor is the still noise level whether most of the
-///     recording is still or most of it is moving (it needs more than about
-///     1 % of still windows, and slow motions whose variance is near the
-///     noise drop out of the cluster). When quantisation makes the median 0,
-///     the mean of the cluster is used.
-/// Every rule uses at least the variance `(1e-7 * range)^2` (range = the
-/// largest per-axis max - min of the channel), so that noise-free data,
-/// whose still windows vary only by rounding errors, are still detected.
-/// The default `k` is `max(3, spread)`: 3 for usual windows, more for very
-/// short ones (fewer than 7 samples), where still-noise variances scatter more.
+/// A sliding-window variance of each channel against a threshold (given, from an
+/// initial still period, or from the recording's own noise floor) marks the still samples.
+/// @see @ref still_detection (the method and the threshold rules).
 #pragma once
 
 #include <cstddef>
@@ -139,7 +103,7 @@ struct StillDetection {
   std::vector<RejectedInterval> rejected;
 };
 
-/// Finds the still intervals of a recording (method in the file comment).
+/// Finds the still intervals of a recording (method: @ref still_detection).
 /// @param recording the samples; needs strictly increasing timestamps and at
 ///        least one window of finite samples
 /// @param options window, duration, thresholds and rejection rules
