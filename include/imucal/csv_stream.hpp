@@ -93,7 +93,8 @@ class CsvStreamReader {
   /// Reads up to `max_rows` rows into `chunk` (its vectors are cleared first
   /// and keep their capacity).
   /// @param chunk receives the rows.
-  /// @param max_rows largest number of rows to read (> 0).
+  /// @param max_rows largest number of rows to read; 0 reads nothing and returns 0
+  ///        (which then does not mean the end of the input).
   /// @return the number of rows read (0 at the end of the input), or an
   ///         ErrorCode::parse error "path:line:column: reason" or an
   ///         ErrorCode::io read error.
