@@ -78,8 +78,8 @@ Vec3 three_pose_rule(const std::array<Vec3, 3>& m) {
               0.5 * (m[0].z() + m[1].z()));
 }
 
-/// First-order propagation (cmake/docs/derivations.md, Gram–Schmidt) of u(x) through outputs(); with
-/// `bias_u` null the bias is the 3-pose rule of the perturbed means.
+/// First-order propagation (cmake/docs/derivations.md, Gram–Schmidt) of u(x)
+/// through outputs(); with `bias_u` null the bias is the 3-pose rule of the perturbed means.
 GramSchmidtUncertainty propagate(const std::array<BlockStats, 3>& poses, const Vec3& bias,
                                  const Vec3* bias_u, double gravity, double g_in) {
   const double h = kGramSchmidtJacobianStep * g_in;

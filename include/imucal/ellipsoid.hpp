@@ -64,7 +64,8 @@ struct SphereCoverage {
 /// @return the coverage figures; all zero when no vector has a direction.
 SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors);
 
-/// Number of parameters of the ellipsoid's uncertainty model (@ref derivation_ellipsoid_uncertainty):
+/// Number of parameters of the ellipsoid's uncertainty model
+/// (@ref derivation_ellipsoid_uncertainty):
 /// the centre b and the 6 distinct elements of the symmetric A^-1.
 inline constexpr int kEllipsoidParameters = 9;
 

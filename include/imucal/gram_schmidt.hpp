@@ -36,11 +36,13 @@ struct GramSchmidtOptions {
 };
 
 /// Relative step of the central-difference Jacobian of the uncertainty
-/// propagation (@ref derivation_gram_schmidt_uncertainty): h = kGramSchmidtJacobianStep * input gravity.
+/// propagation (@ref derivation_gram_schmidt_uncertainty):
+/// h = kGramSchmidtJacobianStep * input gravity.
 inline constexpr double kGramSchmidtJacobianStep = 1e-5;
 
 /// Standard (1-sigma) uncertainties of the Gram–Schmidt outputs, propagated to
-/// first order from the pose means' u_A and the bias's u (@ref derivation_gram_schmidt_uncertainty).
+/// first order from the pose means' u_A and the bias's u
+/// (@ref derivation_gram_schmidt_uncertainty).
 /// Cross-correlations are not reported.
 struct GramSchmidtUncertainty {
   /// u(S(i, j)), calibrated units per raw unit. The elements above the
@@ -103,8 +105,8 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
 
 /// Gram–Schmidt calibration from block statistics of the three poses and a
 /// given bias, propagating the poses' u_A and the bias's u (independent) into
-/// GramSchmidtResult::uncertainty (@ref derivation_gram_schmidt_uncertainty). The calibration is the one
-/// the means give (the same as the overload on means).
+/// GramSchmidtResult::uncertainty (@ref derivation_gram_schmidt_uncertainty). The
+/// calibration is the one the means give (the same as the overload on means).
 /// @param poses statistics of the poses +X, +Y, +Z up, raw units
 /// @param bias the bias and its standard uncertainty, raw units
 /// @param options gravity, units and acceptance limits

@@ -69,9 +69,9 @@ struct GyroMultiPositionOptions {
   std::optional<Vec3> bias;
   /// Joint bias refinement.
   GyroBiasRefinement bias_refinement = GyroBiasRefinement::automatic;
-  /// A starting S_g (output units per raw unit) instead of the search of the
-  /// @ref derivation_gyro_multi_position_initialisation; only needed when the gyro axes are far from the
-  /// accelerometer's (another chip mounted turned).
+  /// A starting S_g (output units per raw unit) instead of the scale search
+  /// (@ref derivation_gyro_multi_position_initialisation); only needed when the
+  /// gyro axes are far from the accelerometer's (another chip mounted turned).
   std::optional<Mat3> initial_S;
   /// Covariance of the accelerometer calibration's parameters
   /// (MultiPositionResult::uncertainty.covariance), propagated into the gyro
@@ -185,7 +185,8 @@ struct GyroMultiPositionResult {
   /// axis (pooled standard deviation); zero when the stills have no spread.
   Vec3 still_noise_raw = Vec3::Zero();
   /// Whether the noise was known (still spread of both channels non-zero):
-  /// the residuals are then whitened with the noise model of @ref derivation_gyro_multi_position_noise_and_weights.
+  /// the residuals are then whitened with the noise model of
+  /// @ref derivation_gyro_multi_position_noise_and_weights.
   bool noise_known = false;
   /// `r^T C^-1 r / (n - p)` at the solution (about expected_reduced_chi2
   /// when the residuals are the modelled noise).
