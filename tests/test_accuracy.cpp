@@ -328,23 +328,23 @@ TEST(CrbKnownPoses, RejectsBadInputNamingIt) {
   auto sizes = crb_known_poses(truth, six_truths(1.0), std::vector<double>(5, 1.0));
   ASSERT_FALSE(sizes.ok());
   EXPECT_EQ(sizes.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(sizes.error().message.find("6 poses but 5 sigmas"), std::string::npos);
+  EXPECT_HAS(sizes.error().message, "6 poses but 5 sigmas");
   std::vector<double> sig(6, 1.0);
   sig[4] = 0.0;
   auto zero = crb_known_poses(truth, six_truths(1.0), sig);
   ASSERT_FALSE(zero.ok());
-  EXPECT_NE(zero.error().message.find("pose 4"), std::string::npos);
+  EXPECT_HAS(zero.error().message, "pose 4");
   std::vector<Vec3> t = six_truths(1.0);
   t[2](1) = std::nan("");
   auto nan = crb_known_poses(truth, t, std::vector<double>(6, 1.0));
   ASSERT_FALSE(nan.ok());
-  EXPECT_NE(nan.error().message.find("pose 2"), std::string::npos);
+  EXPECT_HAS(nan.error().message, "pose 2");
   // Three poses determine S_f only when the bias is known.
   const std::vector<Vec3> three{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
   auto few = crb_known_poses(truth, three, std::vector<double>(3, 1.0));
   ASSERT_FALSE(few.ok());
   EXPECT_EQ(few.error().code, ErrorCode::degenerate);
-  EXPECT_NE(few.error().message.find("need at least 4"), std::string::npos);
+  EXPECT_HAS(few.error().message, "need at least 4");
   EXPECT_TRUE(crb_known_poses(truth, three, std::vector<double>(3, 1.0), true).ok());
   // Poses in one plane (here all with z = 0) do not determine the z column.
   const std::vector<Vec3> flat{Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY()};

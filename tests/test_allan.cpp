@@ -14,6 +14,7 @@
 #include "imucal/allan.hpp"
 #include "imucal/sim_noise.hpp"
 #include "imucal/types.hpp"
+#include "test_util.hpp"
 
 namespace imucal {
 namespace {
@@ -287,34 +288,34 @@ TEST(Allan, RecordingErrorsNameTheSampleAndChannel) {
   {
     auto a = overlapping_allan_deviation(r, {"gx", "gq"});
     ASSERT_FALSE(a.ok());
-    EXPECT_NE(a.error().message.find("unknown channel 'gq'"), std::string::npos) << a.error().message;
+    EXPECT_HAS(a.error().message, "unknown channel 'gq'");
   }
   {
     auto a = overlapping_allan_deviation(r, {"ax"});
     ASSERT_FALSE(a.ok());
-    EXPECT_NE(a.error().message.find("no accelerometer"), std::string::npos) << a.error().message;
+    EXPECT_HAS(a.error().message, "no accelerometer");
   }
   {
     Recording bad = r;
     bad.t_s[500] = bad.t_s[499];
     auto a = overlapping_allan_deviation(bad, {"gx"});
     ASSERT_FALSE(a.ok());
-    EXPECT_NE(a.error().message.find("sample 500"), std::string::npos) << a.error().message;
-    EXPECT_NE(a.error().message.find("does not increase"), std::string::npos) << a.error().message;
+    EXPECT_HAS(a.error().message, "sample 500");
+    EXPECT_HAS(a.error().message, "does not increase");
   }
   {
     Recording gap = r;
     for (std::size_t i = 300; i < gap.size(); ++i) gap.t_s[i] += 0.5;
     auto a = overlapping_allan_deviation(gap, {"gx"});
     ASSERT_FALSE(a.ok());
-    EXPECT_NE(a.error().message.find("sample 300: gap"), std::string::npos) << a.error().message;
+    EXPECT_HAS(a.error().message, "sample 300: gap");
   }
   {
     Recording nan = r;
     nan.gyro[42].y() = std::nan("");
     auto a = overlapping_allan_deviation(nan, {"gy"});
     ASSERT_FALSE(a.ok());
-    EXPECT_NE(a.error().message.find("'gy', sample 42"), std::string::npos) << a.error().message;
+    EXPECT_HAS(a.error().message, "'gy', sample 42");
   }
   {
     auto a = overlapping_allan_deviation(r.slice(0, 2), {"gx"});
@@ -333,9 +334,9 @@ TEST(AllanNoise, TooShortSaysHowLongItMustBe) {
   auto m = estimate_noise(*a, "rad/s");
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.error().code, ErrorCode::degenerate);
-  EXPECT_NE(m.error().message.find("1 s (100 samples at 100 Hz)"), std::string::npos)
+  EXPECT_HAS(m.error().message, "1 s (100 samples at 100 Hz)")
       << m.error().message;
-  EXPECT_NE(m.error().message.find("at least 2.56 s (256 samples)"), std::string::npos)
+  EXPECT_HAS(m.error().message, "at least 2.56 s (256 samples)")
       << m.error().message;
   // a constant channel: no usable point
   std::vector<double> flat(1000, 1.0);
@@ -343,7 +344,7 @@ TEST(AllanNoise, TooShortSaysHowLongItMustBe) {
   ASSERT_TRUE(f.ok());
   auto fm = estimate_noise(*f, "rad/s");
   ASSERT_FALSE(fm.ok());
-  EXPECT_NE(fm.error().message.find("'flat'"), std::string::npos) << fm.error().message;
+  EXPECT_HAS(fm.error().message, "'flat'");
 }
 
 // White noise only over 10 min: N is read, the random walk and the bias
@@ -362,20 +363,20 @@ TEST(AllanNoise, NotReachedIsNeverAFigure) {
     EXPECT_NEAR(*ax.white_noise.value / (1e-3 * (k + 1)), 1.0, 0.03);
     EXPECT_EQ(ax.rate_random_walk.status, NoiseFigureStatus::not_reached);
     EXPECT_FALSE(ax.rate_random_walk.value.has_value());
-    EXPECT_NE(ax.rate_random_walk.note.find("record longer than 1200 s"), std::string::npos)
+    EXPECT_HAS(ax.rate_random_walk.note, "record longer than 1200 s")
         << ax.rate_random_walk.note;
     EXPECT_DOUBLE_EQ(ax.rate_random_walk.needed_duration_s, 1200.0);
     EXPECT_GT(ax.rate_random_walk_bound, 0.0);
   }
   auto y = kalibr_imu_yaml(*m, *m);
   ASSERT_FALSE(y.ok());
-  EXPECT_NE(y.error().message.find("rate random walk not reached"), std::string::npos)
+  EXPECT_HAS(y.error().message, "rate random walk not reached")
       << y.error().message;
   KalibrYamlOptions o;
   o.missing_random_walk = MissingRandomWalk::upper_bound;
   auto yb = kalibr_imu_yaml(*m, *m, o);
   ASSERT_TRUE(yb.ok()) << yb.error().message;
-  EXPECT_NE(yb->find("UPPER BOUND"), std::string::npos) << *yb;
+  EXPECT_HAS(*yb, "UPPER BOUND");
 }
 
 double yaml_value(const std::string& y, const std::string& key) {
@@ -423,12 +424,12 @@ TEST(AllanNoise, KalibrYamlInSiUnits) {
               0.25)
       << *y;
   EXPECT_DOUBLE_EQ(yaml_value(*y, "update_rate"), 200.0);
-  EXPECT_NE(y->find("\nrostopic: /imu0\n"), std::string::npos);
+  EXPECT_HAS(*y, "\nrostopic: /imu0\n");
   // counts without a scale are refused
   o.units.gyro = GyroUnit::counts;
   auto bad = kalibr_imu_yaml(*gm, *am, o);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find("counts per rad/s"), std::string::npos);
+  EXPECT_HAS(bad.error().message, "counts per rad/s");
   o.units.gyro_counts_per_rad_s = 4770.0 * kDegPerRad;  // counts per rad/s of data in deg/s
   auto counts = kalibr_imu_yaml(*gm, *am, o);
   ASSERT_TRUE(counts.ok());

@@ -17,7 +17,7 @@ TriadCalibration random_cal(std::mt19937_64& rng, double scale = 1.0) {
   TriadCalibration c;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) c.S(i, j) = (i == j ? scale * (1.0 + 0.1 * u(rng)) : 0.05 * scale * u(rng));
-  c.b = Vec3(u(rng), u(rng), u(rng)) * 100.0;
+  c.b = test::random_vec3(rng) * 100.0;
   return c;
 }
 
@@ -42,10 +42,10 @@ TEST(Calibration, InverseRoundTrips) {
     const TriadCalibration c = random_cal(rng, k % 2 ? 1.0 / 16384.0 : 1.0);
     auto inv = c.inverse();
     ASSERT_TRUE(inv.ok()) << inv.error().message;
-    const Vec3 raw = Vec3::Random() * 20000.0;
+    const Vec3 raw = test::random_vec3(rng) * 20000.0;
     const Vec3 back = inv->apply(c.apply(raw));
     EXPECT_EIGEN_NEAR(back, raw, 1e-9 * raw.norm());
-    const Vec3 y = Vec3::Random();
+    const Vec3 y = test::random_vec3(rng);
     EXPECT_EIGEN_NEAR(c.apply(inv->apply(y)), y, 1e-12);
   }
 }
@@ -56,7 +56,7 @@ TEST(Calibration, InverseOfSingularFails) {
   auto inv = c.inverse();
   ASSERT_FALSE(inv.ok());
   EXPECT_EQ(inv.error().code, ErrorCode::degenerate);
-  EXPECT_NE(inv.error().message.find("singular"), std::string::npos);
+  EXPECT_HAS(inv.error().message, "singular");
 }
 
 TEST(Calibration, InverseOfNonFiniteFails) {
@@ -64,7 +64,7 @@ TEST(Calibration, InverseOfNonFiniteFails) {
   c.b.x() = std::nan("");
   auto inv = c.inverse();
   ASSERT_FALSE(inv.ok());
-  EXPECT_NE(inv.error().message.find("not finite"), std::string::npos);
+  EXPECT_HAS(inv.error().message, "not finite");
 }
 
 TEST(Calibration, ComposeMatchesSequentialApplication) {
@@ -72,7 +72,7 @@ TEST(Calibration, ComposeMatchesSequentialApplication) {
   for (int k = 0; k < 50; ++k) {
     const TriadCalibration a = random_cal(rng), b = random_cal(rng);
     const TriadCalibration ab = b.compose(a);
-    const Vec3 x = Vec3::Random() * 50.0;
+    const Vec3 x = test::random_vec3(rng) * 50.0;
     EXPECT_EIGEN_NEAR(ab.apply(x), b.apply(a.apply(x)), 1e-10);
   }
 }
@@ -151,7 +151,7 @@ TEST(Calibration, FerrarisRejectsZeroScale) {
   f.k = Vec3(1, 0, 1);
   auto c = from_ferraris(f);
   ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.error().message.find("K has a zero"), std::string::npos);
+  EXPECT_HAS(c.error().message, "K has a zero");
 }
 
 TEST(Calibration, ConversionsRejectSingular) {

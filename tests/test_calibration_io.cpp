@@ -25,18 +25,10 @@ namespace imucal {
 namespace {
 
 namespace fs = std::filesystem;
+using test::bits;
 using test::read_file;
 using test::tmp_dir;
 using test::write_tmp;
-
-#define EXPECT_HAS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
-
-std::uint64_t bits(double x) {
-  std::uint64_t u = 0;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
 
 // "L:C" of the n-th (0-based) occurrence of needle in text, counted here
 // independently of the library.
@@ -56,18 +48,10 @@ std::string pos_of(const std::string& text, const std::string& needle, int nth =
   return std::to_string(line) + ":" + std::to_string(col);
 }
 
-std::string scratch(const std::string& name) {
-  const fs::path p = fs::path(tmp_dir()) / ("calio_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+// A fresh scratch folder for one test.
+std::string scratch(const std::string& name) { return test::scratch_dir("calio_" + name); }
 
-bool has_temp_files(const std::string& dir) {
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
-  return false;
-}
+bool has_temp_files(const std::string& dir) { return !test::temp_files(dir).empty(); }
 
 std::string replaced(std::string s, const std::string& from, const std::string& to) {
   const std::size_t at = s.find(from);
@@ -646,25 +630,6 @@ TEST(CalibrationIo, RejectsDuplicateKeys) {
   EXPECT_TRUE(ok.ok()) << ok.error().message;
 }
 
-// 100 000 levels of `[` or `{"a":`, closed when `closed` (a well-formed
-// document of 200 kB or 600 kB) or cut off.
-std::string deep(const std::string& unit, int levels = 100000, bool closed = true) {
-  std::string s;
-  s.reserve((unit.size() + 1) * static_cast<std::size_t>(levels) + 1);
-  for (int i = 0; i < levels; ++i) s += unit;
-  if (!closed) return s;
-  if (unit.back() == ':') s += '1';
-  for (int i = levels - 1; i >= 0; --i) {
-    const std::string& u = unit;
-    // close the unit's brackets in reverse order
-    for (std::size_t k = u.size(); k-- > 0;) {
-      if (u[k] == '[') s += ']';
-      if (u[k] == '{') s += '}';
-    }
-  }
-  return s;
-}
-
 TEST(CalibrationIo, NestingDepthIsCapped) {
   // The 65th '[' is at column 65; the 65th '{' of `{"a":` repeated at 64 * 5 + 1.
   // Each file is read in a child process whose memory is measured and capped
@@ -678,7 +643,7 @@ TEST(CalibrationIo, NestingDepthIsCapped) {
   for (const Case& c : {Case{"[", true, "1:65"}, Case{"[", false, "1:65"},
                         Case{"{\"a\":", true, "1:321"}, Case{"{\"a\":", false, "1:321"}}) {
     const std::string path = dir + "/deep.json";
-    write_tmp("calio_deep/deep.json", deep(c.unit, 100000, c.closed));
+    write_tmp("calio_deep/deep.json", test::deeply_nested(c.unit, 100000, c.closed));
     const test::ChildMemory m = test::run_measuring_memory(
         [&] {
           auto r = load_calibration(path);
@@ -690,11 +655,11 @@ TEST(CalibrationIo, NestingDepthIsCapped) {
         << c.unit;
     EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
   }
-  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + deep("[", 70) + "}").message,
+  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + test::deeply_nested("[", 70) + "}").message,
             "cal.json:2:70: nesting deeper than 64 levels of arrays and objects");
   // 64 levels are within the limit: the error is then about the content.
-  EXPECT_HAS(json_fail(deep("[", 64)).message, "cal.json:1:1: expected a JSON object at the top level");
-  EXPECT_HAS(json_fail(deep("[", 65)).message, "cal.json:1:65: nesting");
+  EXPECT_HAS(json_fail(test::deeply_nested("[", 64)).message, "cal.json:1:1: expected a JSON object at the top level");
+  EXPECT_HAS(json_fail(test::deeply_nested("[", 65)).message, "cal.json:1:65: nesting");
 }
 
 // ------------------------------------------------------------ save_calibration (issue 14: 6, 7)
@@ -868,9 +833,9 @@ TEST(CalibrationIo, GyroscopeGSensitivityAndUnitsRoundTrip) {
   const std::string path = dir + "/g.json";
   ASSERT_TRUE(save_calibration_json(path, f).ok());
   const std::string text = read_file(path);
-  EXPECT_NE(text.find("\"units\": {\"input\": \"counts\", \"output\": \"m/s^2\"}"), std::string::npos)
+  EXPECT_HAS(text, "\"units\": {\"input\": \"counts\", \"output\": \"m/s^2\"}")
       << text;
-  EXPECT_NE(text.find("\"units\": {\"output\": \"deg/s\"}"), std::string::npos) << text;
+  EXPECT_HAS(text, "\"units\": {\"output\": \"deg/s\"}");
   auto back = load_calibration_json(path);
   ASSERT_TRUE(back.ok()) << back.error().message;
   ASSERT_TRUE(back->gyroscope->g_sensitivity.has_value());
@@ -914,7 +879,7 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
     SCOPED_TRACE(c.text);
     auto r = parse_calibration_json(c.text, "c.json");
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    EXPECT_HAS(r.error().message, c.expect);
     EXPECT_EQ(r.error().message.rfind("c.json:1:", 0), 0u) << r.error().message;
   }
   CalibrationFile f;
@@ -922,7 +887,7 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
   f.gyroscope->g_sensitivity = Mat3::Identity();
   const Status st = save_calibration_json(scratch("gsens_bad") + "/x.json", f);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("needs the accelerometer block"), std::string::npos);
+  EXPECT_HAS(st.error().message, "needs the accelerometer block");
 }
 
 }  // namespace
@@ -1002,7 +967,7 @@ TEST(CalibrationIo, NoiseModelRoundTripsAndIsChecked) {
     SCOPED_TRACE(c.noise);
     auto r = parse_calibration_json(head + c.noise + "}}", "n.json");
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    EXPECT_HAS(r.error().message, c.expect);
   }
 }
 

@@ -96,7 +96,7 @@ TEST(CapiFerraris, GivesWhatTheCppApiGives) {
   sec[2 * 7 + 1] = sec[2 * 7] + 2;
   imucal_ferraris* bad = nullptr;
   EXPECT_EQ(imucal_ferraris_calibrate(&view.v, sec, nullptr, nullptr, &bad), IMUCAL_ERR_DEGENERATE);
-  EXPECT_NE(std::string(imucal_last_error_message()).find("y_rot section"), std::string::npos)
+  EXPECT_HAS(std::string(imucal_last_error_message()), "y_rot section")
       << imucal_last_error_message();
   EXPECT_EQ(bad, nullptr);
   imucal_ferraris_destroy(fr);

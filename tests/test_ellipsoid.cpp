@@ -23,9 +23,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using test::contains;
 
 bool any_warning(const EllipsoidFit& f, const std::string& part) {
   for (const auto& w : f.warnings)
@@ -48,17 +46,10 @@ Vec3 random_direction(std::mt19937& rng) {
   return u.normalized();
 }
 
-/// A random rotation (normalised Gaussian quaternion).
-Mat3 random_rotation(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
-  return q.normalized().toRotationMatrix();
-}
-
 /// A random symmetric positive definite matrix with eigenvalues in [lo, hi].
 Mat3 random_spd(std::mt19937& rng, double lo, double hi) {
   std::uniform_real_distribution<double> u(lo, hi);
-  const Mat3 r = random_rotation(rng);
+  const Mat3 r = test::random_rotation(rng);
   return r * Vec3(u(rng), u(rng), u(rng)).asDiagonal() * r.transpose();
 }
 
@@ -202,7 +193,7 @@ TEST(EllipsoidFit, NonSymmetricTrueMatrixIsRecoveredAsItsSymmetricFactor) {
   // and the fit returns the symmetric factor P = (S^T S)^(1/2).
   std::mt19937 rng(21);
   const Mat3 p = random_spd(rng, 0.8, 1.25);
-  const Mat3 r = random_rotation(rng);
+  const Mat3 r = test::random_rotation(rng);
   const Mat3 s = r * p;
   const Vec3 b(3.0, -1.0, 2.0);
   const std::vector<Vec3> pts = simulate(rng, s, b, 9.81, 150);
@@ -242,7 +233,7 @@ TEST(EllipsoidFit, ProlateEllipsoidOfRatio3IsRecoveredExactly) {
   // 4J - I^2 = 4t - t^2 > 0 for eigenvalues (1, 1, t), 0 < t < 4: prolate
   // spheroids of any ratio satisfy the constraint.
   std::mt19937 rng(41);
-  const Mat3 rot = random_rotation(rng);
+  const Mat3 rot = test::random_rotation(rng);
   const Mat3 s = rot * Vec3(1.0, 1.0, 1.0 / 3.0).asDiagonal() * rot.transpose();
   const std::vector<Vec3> pts = simulate(rng, s, Vec3(1, 2, 3), 1.0, 300);
   EllipsoidFitOptions o;
@@ -573,7 +564,7 @@ TEST(EllipsoidFit, CoincidentCollinearAndCoplanarPoints) {
   std::vector<Vec3> line, ring, thin;
   std::mt19937 rng(101);
   std::normal_distribution<double> e(0.0, 1.0);
-  const Mat3 r = random_rotation(rng);
+  const Mat3 r = test::random_rotation(rng);
   for (int i = 0; i < 50; ++i) {
     const double a = 2.0 * kPi * i / 50.0;
     line.push_back(Vec3(1, 2, 3) + i * Vec3(0.3, -0.1, 0.2));

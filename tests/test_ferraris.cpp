@@ -221,7 +221,7 @@ TEST(Ferraris, MergesATurnMadeInFourParts) {
   ASSERT_TRUE(sim.ok()) << sim.error().message;
   auto det = detect_ferraris_sections(sim->recording, deg_options());
   ASSERT_TRUE(det.ok()) << det.error().message;
-  EXPECT_NE(det->report[6].find("4 parts"), std::string::npos) << det->report[6];
+  EXPECT_HAS(det->report[6], "4 parts");
   EXPECT_LE(det->sections.range[6].first, sim->spins[0].begin);
   EXPECT_GE(det->sections.range[6].second, sim->spins[3].end);
   auto r = ferraris_calibrate(sim->recording, det->sections, deg_options());
@@ -238,7 +238,7 @@ TEST(Ferraris, AMissingTurnIsNamed) {
   auto r = ferraris_calibrate(sim->recording, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("no turn about z"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "no turn about z");
 }
 
 TEST(Ferraris, ATurnAboutTheWrongAxisIsNamed) {
@@ -250,12 +250,12 @@ TEST(Ferraris, ATurnAboutTheWrongAxisIsNamed) {
   FerrarisSections sec = truth_sections(*sim);
   auto r = ferraris_calibrate(sim->recording, sec, deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("x_rot section"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("mostly about y"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "x_rot section");
+  EXPECT_HAS(r.error().message, "mostly about y");
   // Without labels there is then no turn about x.
   auto d = ferraris_calibrate(sim->recording, deg_options());
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.error().message.find("no turn about x"), std::string::npos) << d.error().message;
+  EXPECT_HAS(d.error().message, "no turn about x");
 }
 
 TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
@@ -266,14 +266,14 @@ TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
   ASSERT_TRUE(sim.ok());
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("z_rot section"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("measures 27"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "z_rot section");
+  EXPECT_HAS(r.error().message, "measures 27");
   // Without a nominal sensitivity: compared with the other turns.
   FerrarisOptions o = deg_options();
   o.nominal_gyro_sensitivity = 0.0;
   auto q = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
   ASSERT_FALSE(q.ok());
-  EXPECT_NE(q.error().message.find("turns only 7"), std::string::npos) << q.error().message;
+  EXPECT_HAS(q.error().message, "turns only 7");
 }
 
 TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
@@ -282,8 +282,7 @@ TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
   ASSERT_TRUE(sim.ok());
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("opposite way to the expected 360.0 deg"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "opposite way to the expected 360.0 deg");
   FerrarisOptions o = deg_options();
   o.rotation_angle_rad = -2.0 * kPi;  // said how it was turned: fine
   auto ok = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
@@ -308,10 +307,8 @@ TEST(Ferraris, LostSamplesInsideATurnAreAnError) {
   ASSERT_TRUE(sim.ok());
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("y_rot section"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("timestamp gap of 0.210 s before sample " + std::to_string(mid)),
-            std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "y_rot section");
+  EXPECT_HAS(r.error().message, "timestamp gap of 0.210 s before sample " + std::to_string(mid));
 }
 
 TEST(Ferraris, SaturationTooFewSamplesAndBadSectionsAreErrors) {
@@ -323,33 +320,32 @@ TEST(Ferraris, SaturationTooFewSamplesAndBadSectionsAreErrors) {
   o.gyro_full_scale = 131.0 * 100.0;  // the turns peak near 170 deg/s
   auto r = ferraris_calibrate(sim->recording, sec, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("saturated at sample"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "saturated at sample");
 
   FerrarisSections two = sec;
   two.range[7] = {sec.range[7].first, sec.range[7].first + 2};
   r = ferraris_calibrate(sim->recording, two, deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("has 2 sample(s): a turn needs at least 3"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "has 2 sample(s): a turn needs at least 3");
 
   FerrarisSections beyond = sec;
   beyond.range[0] = {0, sim->recording.size() + 1};
   r = ferraris_calibrate(sim->recording, beyond, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("x_p section"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "x_p section");
 
   FerrarisSections empty = sec;
   empty.range[5] = {10, 10};
   r = ferraris_calibrate(sim->recording, empty, deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("z_a section [10, 10) is empty"), std::string::npos);
+  EXPECT_HAS(r.error().message, "z_a section [10, 10) is empty");
 
   Recording no_gyro = sim->recording;
   no_gyro.gyro.clear();
   r = ferraris_calibrate(no_gyro, sec, deg_options());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("no gyroscope"), std::string::npos);
+  EXPECT_HAS(r.error().message, "no gyroscope");
 
   o = deg_options();
   o.rotation_angle_rad = 0.0;
@@ -389,7 +385,7 @@ TEST(Ferraris, SectionListsParseAsImucalWritesThem) {
     SCOPED_TRACE(c.text);
     auto r = parse_ferraris_sections_json(c.text, "list.json");
     ASSERT_FALSE(r.ok());
-    EXPECT_NE(r.error().message.find(c.expect), std::string::npos) << r.error().message;
+    EXPECT_HAS(r.error().message, c.expect);
   }
 }
 
@@ -409,14 +405,11 @@ TEST(Ferraris, LabelRunsGiveTheSections) {
   runs.push_back({"x_p", 900, 950, 903});
   auto split = ferraris_sections_from_labels(runs, "a.csv", "--parts-column");
   ASSERT_FALSE(split.ok());
-  EXPECT_NE(split.error().message.find("a.csv: --parts-column: the label x_p is split"),
-            std::string::npos)
-      << split.error().message;
+  EXPECT_HAS(split.error().message, "a.csv: --parts-column: the label x_p is split");
   runs.erase(runs.begin() + 4, runs.end());
   auto missing = ferraris_sections_from_labels(runs, "a.csv", "--parts-column");
   ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().message.find("no rows labelled y_a, z_p"), std::string::npos)
-      << missing.error().message;
+  EXPECT_HAS(missing.error().message, "no rows labelled y_a, z_p");
 }
 
 TEST(Ferraris, SimulatedSpinsHaveTheirGroundTruth) {
@@ -457,7 +450,5 @@ TEST(Ferraris, TheCsvReaderCollectsLabelRuns) {
   ro.label_column = "section";
   auto bad = parse_recording_csv(text, "l.csv", ro, &info);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find("l.csv:2:1: no column \"section\" for the labels"),
-            std::string::npos)
-      << bad.error().message;
+  EXPECT_HAS(bad.error().message, "l.csv:2:1: no column \"section\" for the labels");
 }

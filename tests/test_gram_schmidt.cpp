@@ -116,10 +116,8 @@ TEST(GramSchmidt, RejectsReadingFarFromGravity) {
   auto r = gram_schmidt_calibrate(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("pose +Y up"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("far from the gravity in the input's units"),
-            std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "pose +Y up");
+  EXPECT_HAS(r.error().message, "far from the gravity in the input's units");
 }
 
 // Issue 14 item 20: raw counts given as g. The message says the units in
@@ -132,14 +130,11 @@ TEST(GramSchmidt, FarFromGravityInCountsSuggestsTheCountsPerG) {
   ASSERT_FALSE(r.ok());
   const std::string& msg = r.error().message;
   EXPECT_EQ(msg.find("input_gravity"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("4065 is near 4096 counts per g (a +-8 g part): give 4096 as the gravity "
-                     "in the input's units"),
-            std::string::npos)
-      << msg;
+  EXPECT_HAS(msg, "4065 is near 4096 counts per g (a +-8 g part): give 4096 as the gravity "
+                     "in the input's units");
   // 16384 counts per g, 3 % off: the +-2 g part; m/s^2; nothing near 700.
-  EXPECT_NE(counts_per_g_hint(16900.0).find("near 16384 counts per g (a +-2 g part)"),
-            std::string::npos);
-  EXPECT_NE(counts_per_g_hint(9.7).find("near 9.80665 m/s^2"), std::string::npos);
+  EXPECT_HAS(counts_per_g_hint(16900.0), "near 16384 counts per g (a +-2 g part)");
+  EXPECT_HAS(counts_per_g_hint(9.7), "near 9.80665 m/s^2");
   EXPECT_EQ(counts_per_g_hint(700.0), "");
   EXPECT_EQ(counts_per_g_hint(std::nan("")), "");
   // The same sensor with its units: calibrated, offset and all.
@@ -154,32 +149,29 @@ TEST(GramSchmidt, RejectsPosesNotDistinct) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0.99, 0.05, 0), Vec3(0, 0, 1)};
   auto r = gram_schmidt_calibrate(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("poses +X up and +Y up are only"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "poses +X up and +Y up are only");
 }
 
 TEST(GramSchmidt, RejectsPoseNotNearItsAxisAndSaysWhereItIs) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -0.7, -0.7)};
   auto r = gram_schmidt_calibrate(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("pose +Z up"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "pose +Z up");
   const std::array<Vec3, 3> m2 = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -0.2, -0.98)};
   auto r2 = gram_schmidt_calibrate(m2, Vec3::Zero());
   ASSERT_FALSE(r2.ok());
-  EXPECT_NE(r2.error().message.find("looks like -Z up"), std::string::npos) << r2.error().message;
+  EXPECT_HAS(r2.error().message, "looks like -Z up");
 }
 
 TEST(GramSchmidt, RejectsBadOptionsAndNonFinite) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   GramSchmidtOptions o;
   o.gravity = 0;
-  EXPECT_NE(gram_schmidt_calibrate(m, Vec3::Zero(), o).error().message.find("gravity must be"),
-            std::string::npos);
+  EXPECT_HAS(gram_schmidt_calibrate(m, Vec3::Zero(), o).error().message, "gravity must be");
   auto bad = m;
   bad[1].z() = std::nan("");
   auto r = gram_schmidt_calibrate(bad, Vec3::Zero());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("pose +Y up: mean reading is not finite"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "pose +Y up: mean reading is not finite");
   EXPECT_FALSE(gram_schmidt_calibrate(m, Vec3(0, std::nan(""), 0)).ok());
 }

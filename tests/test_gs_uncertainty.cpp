@@ -200,17 +200,17 @@ TEST(GramSchmidtUncertainty, RejectsEmptyBlocksAndBadUncertainties) {
   auto r = gram_schmidt_calibrate(poses);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("pose +Y up has no samples"), std::string::npos)
+  EXPECT_HAS(r.error().message, "pose +Y up has no samples")
       << r.error().message;
   poses[1].count = 10;
   poses[2].u_a.y() = -1.0;
   r = gram_schmidt_calibrate(poses);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("pose +Z up: u_A"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "pose +Z up: u_A");
   poses[2].u_a.y() = 0.0;
   r = gram_schmidt_calibrate(poses, BiasEstimate{Vec3::Zero(), Vec3(0, std::nan(""), 0)});
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("bias uncertainty"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "bias uncertainty");
 }
 
 TEST(GramSchmidtUncertainty, MonteCarloThreePoseBiasRule) {

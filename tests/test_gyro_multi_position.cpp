@@ -24,12 +24,6 @@
 namespace imucal {
 namespace {
 
-bool has_text(const std::vector<std::string>& v, const std::string& text) {
-  for (const auto& s : v)
-    if (s.find(text) != std::string::npos) return true;
-  return false;
-}
-
 /// The gyro truth in the frame of the accelerometer's triangular (multi-
 /// position) calibration: that frame is Q^T of the sensor frame, S_a = Q T K.
 Mat3 gyro_truth_in_accel_frame(const SimSensor& s) {
@@ -142,7 +136,7 @@ TEST(GyroMultiPosition, RawUnsignedCountsWithoutGuesses) {
               4.0 * r->gyro.uncertainty.bias_sigma(j));
     EXPECT_LT(std::abs(e.scale(j)), 3e-4);
   }
-  EXPECT_NE(r->gyro.initialisation.find("scale search"), std::string::npos);
+  EXPECT_HAS(r->gyro.initialisation, "scale search");
   // A calibrated still reads zero rate.
   const Vec3 w = r->gyro.calibration.apply(sim->recording.gyro[100]);
   EXPECT_LT(w.norm(), 0.01);
@@ -166,14 +160,14 @@ TEST(GyroMultiPosition, BiasOptions) {
   EXPECT_FALSE(held->bias_refined);
   EXPECT_EIGEN_NEAR(held->calibration.b, held->still_bias, 0.0);
   EXPECT_EQ(held->uncertainty.bias_sigma, Vec3::Zero());
-  EXPECT_NE(held->bias_source.find("held"), std::string::npos);
+  EXPECT_HAS(held->bias_source, "held");
 
   go.bias_refinement = GyroBiasRefinement::joint;
   go.bias_source = GyroBiasSource::first_still;
   auto joint = calibrate_gyro_multi_position(sim->recording, accel, det->intervals, go);
   ASSERT_TRUE(joint.ok()) << joint.error().message;
   EXPECT_TRUE(joint->bias_refined);
-  EXPECT_NE(joint->bias_source.find("first still interval"), std::string::npos);
+  EXPECT_HAS(joint->bias_source, "first still interval");
   EXPECT_GT(joint->uncertainty.bias_sigma.minCoeff(), 0.0);
   for (int j = 0; j < 3; ++j)
     EXPECT_LT(std::abs(joint->calibration.b(j) - s.gyro.b(j)), 4.0 * joint->uncertainty.bias_sigma(j));
@@ -186,7 +180,7 @@ TEST(GyroMultiPosition, BiasOptions) {
   ASSERT_TRUE(off.ok()) << off.error().message;
   EXPECT_EQ(off->bias_source, "given, held");
   EXPECT_GT(off->rms_residual_deg, 5.0 * held->rms_residual_deg);
-  EXPECT_TRUE(has_text(off->warnings, "times the noise"));
+  EXPECT_TRUE(test::any_contains(off->warnings, "times the noise"));
 
   // A given starting S in deg/s per count converges to the same answer.
   go.bias.reset();
@@ -224,9 +218,9 @@ TEST(GyroMultiPosition, RotationsAboutOneAxisWarn) {
   auto r = calibrate_gyro_multi_position(sim->recording, from_imu_tk(*tk), det->intervals, go);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_LT(r->rotation_axis_spread(1), 0.02);
-  EXPECT_TRUE(has_text(r->warnings, "about nearly one axis")) << r->warnings.size();
-  EXPECT_TRUE(has_text(r->warnings, "the scale of gyro axis y is poorly determined"));
-  EXPECT_TRUE(has_text(r->warnings, "only 11 rotations"));
+  EXPECT_TRUE(test::any_contains(r->warnings, "about nearly one axis")) << r->warnings.size();
+  EXPECT_TRUE(test::any_contains(r->warnings, "the scale of gyro axis y is poorly determined"));
+  EXPECT_TRUE(test::any_contains(r->warnings, "only 11 rotations"));
   // The well-spread design of the same size gives no such warnings.
   auto good = still_and_rotate(s, 13, 41);
   ASSERT_TRUE(good.ok());
@@ -234,8 +228,8 @@ TEST(GyroMultiPosition, RotationsAboutOneAxisWarn) {
   ASSERT_TRUE(det2.ok());
   auto r2 = calibrate_gyro_multi_position(good->recording, from_imu_tk(*tk), det2->intervals, go);
   ASSERT_TRUE(r2.ok()) << r2.error().message;
-  EXPECT_FALSE(has_text(r2->warnings, "poorly determined"));
-  EXPECT_FALSE(has_text(r2->warnings, "one axis"));
+  EXPECT_FALSE(test::any_contains(r2->warnings, "poorly determined"));
+  EXPECT_FALSE(test::any_contains(r2->warnings, "one axis"));
   EXPECT_GT(r2->rotation_axis_spread(0), 0.1);
 }
 
@@ -275,10 +269,10 @@ TEST_F(GyroMultiPositionErrors, NoGyroChannel) {
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("no gyroscope channel"), std::string::npos);
+  EXPECT_HAS(r.error().message, "no gyroscope channel");
   auto both = calibrate_imu_multi_position(rec);
   ASSERT_FALSE(both.ok());
-  EXPECT_NE(both.error().message.find("no gyroscope channel"), std::string::npos);
+  EXPECT_HAS(both.error().message, "no gyroscope channel");
 }
 
 TEST_F(GyroMultiPositionErrors, TooFewTransitions) {
@@ -286,11 +280,11 @@ TEST_F(GyroMultiPositionErrors, TooFewTransitions) {
   auto r = calibrate_gyro_multi_position(sim_.recording, accel_, few, opt_);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("only 6 usable rotations"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("need at least 7"), std::string::npos);
+  EXPECT_HAS(r.error().message, "only 6 usable rotations");
+  EXPECT_HAS(r.error().message, "need at least 7");
   auto one = calibrate_gyro_multi_position(sim_.recording, accel_, {still_[0]}, opt_);
   ASSERT_FALSE(one.ok());
-  EXPECT_NE(one.error().message.find("found 1 still intervals"), std::string::npos);
+  EXPECT_HAS(one.error().message, "found 1 still intervals");
 }
 
 TEST_F(GyroMultiPositionErrors, TimestampsNotIncreasingInARotation) {
@@ -300,10 +294,8 @@ TEST_F(GyroMultiPositionErrors, TimestampsNotIncreasingInARotation) {
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("timestamps do not increase at sample " + std::to_string(i)),
-            std::string::npos)
-      << r.error().message;
-  EXPECT_NE(r.error().message.find("inside rotation 4"), std::string::npos);
+  EXPECT_HAS(r.error().message, "timestamps do not increase at sample " + std::to_string(i));
+  EXPECT_HAS(r.error().message, "inside rotation 4");
 }
 
 TEST_F(GyroMultiPositionErrors, TimestampMissingInARotation) {
@@ -312,10 +304,8 @@ TEST_F(GyroMultiPositionErrors, TimestampMissingInARotation) {
   rec.t_s[i] = std::numeric_limits<double>::quiet_NaN();
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("timestamp missing (not a finite number) at sample " +
-                                   std::to_string(i)),
-            std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "timestamp missing (not a finite number) at sample " +
+                                   std::to_string(i));
 }
 
 TEST_F(GyroMultiPositionErrors, NonFiniteGyroInARotation) {
@@ -324,9 +314,7 @@ TEST_F(GyroMultiPositionErrors, NonFiniteGyroInARotation) {
   rec.gyro[i].y() = std::numeric_limits<double>::infinity();
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("gy is not a finite number at sample " + std::to_string(i)),
-            std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "gy is not a finite number at sample " + std::to_string(i));
 }
 
 TEST_F(GyroMultiPositionErrors, RotationTooShortToIntegrate) {
@@ -335,8 +323,8 @@ TEST_F(GyroMultiPositionErrors, RotationTooShortToIntegrate) {
   auto r = calibrate_gyro_multi_position(sim_.recording, accel_, iv, opt_);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("rotation 5"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("too short to integrate"), std::string::npos);
+  EXPECT_HAS(r.error().message, "rotation 5");
+  EXPECT_HAS(r.error().message, "too short to integrate");
 }
 
 TEST_F(GyroMultiPositionErrors, TimeGapLeavesTheRotationOut) {
@@ -354,10 +342,9 @@ TEST_F(GyroMultiPositionErrors, TimeGapLeavesTheRotationOut) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->transitions_used, 10u);
   EXPECT_FALSE(r->transitions[3].used);
-  EXPECT_NE(r->transitions[3].note.find("time gap"), std::string::npos);
-  EXPECT_NE(r->transitions[3].note.find("before sample " + std::to_string(first)), std::string::npos)
-      << r->transitions[3].note;
-  EXPECT_TRUE(has_text(r->warnings, "rotation 3: time gap"));
+  EXPECT_HAS(r->transitions[3].note, "time gap");
+  EXPECT_HAS(r->transitions[3].note, "before sample " + std::to_string(first));
+  EXPECT_TRUE(test::any_contains(r->warnings, "rotation 3: time gap"));
 }
 
 TEST_F(GyroMultiPositionErrors, SaturatedRotationsAreLeftOut) {
@@ -377,11 +364,11 @@ TEST_F(GyroMultiPositionErrors, SaturatedRotationsAreLeftOut) {
   for (const auto& t : r->transitions) {
     if (t.used) continue;
     ++left;
-    EXPECT_NE(t.note.find("saturated from sample"), std::string::npos) << t.note;
+    EXPECT_HAS(t.note, "saturated from sample");
   }
   EXPECT_GE(left, 1u);
   EXPECT_EQ(r->transitions_used, 11u - left);
-  EXPECT_TRUE(has_text(r->warnings, "turn more slowly or use a larger gyro range"));
+  EXPECT_TRUE(test::any_contains(r->warnings, "turn more slowly or use a larger gyro range"));
   // The unclipped session uses every rotation.
   auto all = run(sim_.recording);
   ASSERT_TRUE(all.ok());
@@ -393,7 +380,7 @@ TEST_F(GyroMultiPositionErrors, SaturatedRotationsAreLeftOut) {
   auto e = calibrate_gyro_multi_position(hard->recording, accel_, still_, opt_);
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.error().code, ErrorCode::degenerate);
-  EXPECT_NE(e.error().message.find("for a saturated gyro"), std::string::npos) << e.error().message;
+  EXPECT_HAS(e.error().message, "for a saturated gyro");
 }
 
 TEST_F(GyroMultiPositionErrors, BadOptionsAndIntervals) {
@@ -401,17 +388,17 @@ TEST_F(GyroMultiPositionErrors, BadOptionsAndIntervals) {
   o.output_per_rad_s = 0.0;
   auto r = calibrate_gyro_multi_position(sim_.recording, accel_, still_, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("output_per_rad_s"), std::string::npos);
+  EXPECT_HAS(r.error().message, "output_per_rad_s");
   std::vector<StillInterval> rev = still_;
   std::swap(rev[2], rev[3]);
   r = calibrate_gyro_multi_position(sim_.recording, accel_, rev, opt_);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("time order"), std::string::npos);
+  EXPECT_HAS(r.error().message, "time order");
   TriadCalibration bad = accel_;
   bad.S.setZero();
   r = calibrate_gyro_multi_position(sim_.recording, bad, still_, opt_);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("accelerometer calibration is singular"), std::string::npos);
+  EXPECT_HAS(r.error().message, "accelerometer calibration is singular");
 }
 
 TEST(GyroMultiPosition, AxisErrorsOfKnownPerturbations) {
@@ -465,7 +452,7 @@ TEST(GyroMultiPosition, EstimatesTheGSensitivity) {
     for (int j = 0; j < 3; ++j)
       EXPECT_LT(std::abs(dK(i, j)), 5.0 * r->gyro.g_sensitivity_sigma(i, j) + 1e-9)
           << i << "," << j << ": " << dK(i, j) << " vs sigma " << r->gyro.g_sensitivity_sigma(i, j);
-  EXPECT_FALSE(has_text(r->gyro.warnings, "times the noise")) << r->gyro.warnings.front();
+  EXPECT_FALSE(test::any_contains(r->gyro.warnings, "times the noise")) << r->gyro.warnings.front();
   const GyroAxisErrors with = gyro_axis_errors(r->gyro.calibration.S, gyro_truth_in_accel_frame(s));
 
   go.estimate_g_sensitivity = false;

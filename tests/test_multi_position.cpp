@@ -23,12 +23,6 @@ namespace {
 
 constexpr double kLsbPerG = 16384.0;  // MPU-6050 at +-2 g
 
-Mat3 random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
-  return q.normalized().toRotationMatrix();
-}
-
 /// A sensor with an MPU-6050-like error budget: scale +-3 %, non-orthogonality
 /// +-2 deg, bias +-50 mg; raw = S^-1 f + b with raw in `raw_per_unit` per
 /// calibrated unit. S = R T K with a random output rotation R (so S is not
@@ -42,7 +36,7 @@ TriadCalibration random_truth(std::mt19937_64& rng, double raw_per_unit, double 
   Vec3 k;
   for (int j = 0; j < 3; ++j) k(j) = 1.0 / (raw_per_unit * (1.0 + 0.03 * u(rng)));
   TriadCalibration c;
-  c.S = random_rotation(rng) * T * k.asDiagonal();
+  c.S = test::random_rotation(rng) * T * k.asDiagonal();
   for (int j = 0; j < 3; ++j) c.b(j) = 0.05 * gravity * raw_per_unit * u(rng);
   return c;
 }
@@ -123,7 +117,7 @@ TEST(MultiPosition, ExactlyNinePosesWithoutNoiseHasNoCovariance) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   expect_params_near(r->parameters, *multi_position_parameters(truth), 1e-8);
   EXPECT_TRUE(std::isnan(r->uncertainty.std_dev(0)));
-  EXPECT_NE(r->covariance_source.find("unavailable"), std::string::npos);
+  EXPECT_HAS(r->covariance_source, "unavailable");
   bool warned = false;
   for (const auto& w : r->warnings) warned |= w.find("exactly 9 poses") != std::string::npos;
   EXPECT_TRUE(warned);
@@ -197,7 +191,7 @@ TEST(MultiPosition, NoisyBlockStatsGiveCalibratedUncertainty) {
   auto rm = calibrate_multi_position(means, o);
   ASSERT_TRUE(rm.ok()) << rm.error().message;
   EXPECT_FALSE(rm->noise_known);
-  EXPECT_NE(rm->covariance_source.find("residuals"), std::string::npos);
+  EXPECT_HAS(rm->covariance_source, "residuals");
   EXPECT_TRUE(std::isnan(rm->reduced_chi2));
   auto rc = calibrate_multi_position(means, s.counts, o);
   ASSERT_TRUE(rc.ok()) << rc.error().message;
@@ -217,8 +211,8 @@ TEST(MultiPosition, RejectsTooFewPosesAndNamesCounts) {
   auto r = calibrate_multi_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("got 8 pose means"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("at least 9"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "got 8 pose means");
+  EXPECT_HAS(r.error().message, "at least 9");
 }
 
 TEST(MultiPosition, RejectsRepeatedPosesAndCountsDistinctDirections) {
@@ -230,7 +224,7 @@ TEST(MultiPosition, RejectsRepeatedPosesAndCountsDistinctDirections) {
   auto r = calibrate_multi_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("only 6 distinct directions"), std::string::npos)
+  EXPECT_HAS(r.error().message, "only 6 distinct directions")
       << r.error().message;
 }
 
@@ -282,7 +276,7 @@ TEST(MultiPosition, CalibratesRawUnsignedCountsWithAZeroOffsetOfSeveralG) {
   for (std::size_t i = 0; i < 6; ++i) rep.push_back(m[i] + Vec3(0.5, -0.5, 1.0));
   auto rr = calibrate_multi_position(rep);
   ASSERT_FALSE(rr.ok());
-  EXPECT_NE(rr.error().message.find("only 6 distinct directions"), std::string::npos)
+  EXPECT_HAS(rr.error().message, "only 6 distinct directions")
       << rr.error().message;
 }
 
@@ -295,12 +289,12 @@ TEST(MultiPosition, RejectsNonFiniteAndZeroInputNamingTheIndex) {
   auto r = calibrate_multi_position(bad);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(r.error().message.find("pose 4"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "pose 4");
   bad = m;
   bad[7].setZero();
   r = calibrate_multi_position(bad);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("pose 7"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "pose 7");
 
   MultiPositionOptions o;
   o.gravity = -1.0;
@@ -319,9 +313,9 @@ TEST(MultiPosition, ReportsNonConvergenceWithIterationsAndCost) {
   auto r = calibrate_multi_position(s.stats, o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::not_converged);
-  EXPECT_NE(r.error().message.find("iterations"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("last cost"), std::string::npos) << r.error().message;
-  EXPECT_NE(r.error().message.find("limit 1"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "iterations");
+  EXPECT_HAS(r.error().message, "last cost");
+  EXPECT_HAS(r.error().message, "limit 1");
 }
 
 TEST(MultiPosition, WarnsWhenInputIsAlreadyCalibrated) {
@@ -373,7 +367,7 @@ TEST(MultiPosition, CoverageWarnsOnAHemisphereAndRejectsAPlane) {
   r = calibrate_multi_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r.error().message.find("plane or cone"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "plane or cone");
 }
 
 TEST(MultiPosition, WarnsOnAnOutlyingPoseWithKnownNoise) {
@@ -441,9 +435,9 @@ TEST(MultiPosition, CalibratesASimulatedRecording) {
   auto r6 = calibrate_multi_position(six->recording, o);
   ASSERT_FALSE(r6.ok());
   EXPECT_EQ(r6.error().code, ErrorCode::degenerate);
-  EXPECT_NE(r6.error().message.find("found 6 still intervals"), std::string::npos)
+  EXPECT_HAS(r6.error().message, "found 6 still intervals")
       << r6.error().message;
-  EXPECT_NE(r6.error().message.find("at least 9"), std::string::npos) << r6.error().message;
+  EXPECT_HAS(r6.error().message, "at least 9");
 }
 
 // The bound against the Fisher information of the full measurement model,
@@ -516,7 +510,7 @@ TEST(MultiPosition, CrbMatchesBruteForceFisherWithOrientationNuisance) {
   bad[2] = 0.0;
   auto e = crb_multi_position(truth, m, bad, g);
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find("pose 2"), std::string::npos) << e.error().message;
+  EXPECT_HAS(e.error().message, "pose 2");
   const std::vector<Vec3> few(m.begin(), m.begin() + 8);
   e = crb_multi_position(truth, few, std::vector<double>(8, 1.0), g);
   ASSERT_FALSE(e.ok());

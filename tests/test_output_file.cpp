@@ -28,24 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
+using test::temp_files;
 using test::tmp_dir;
 
-#define EXPECT_HAS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
-
-std::string scratch(const std::string& name) {
-  const fs::path p = fs::path(tmp_dir()) / ("outfile_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
-
-std::vector<std::string> temp_files(const std::string& dir) {
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path());
-  return out;
-}
+std::string scratch(const std::string& name) { return test::scratch_dir("outfile_" + name); }
 
 void put(const std::string& path, const std::string& text) {
   ASSERT_TRUE(detail::write_file_atomic(path, text).ok());

@@ -22,10 +22,6 @@ constexpr double kHundredthDeg = 0.01 * kRadPerDeg;
 
 double angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
-Mat3 rot(double angle_rad, const Vec3& axis) {
-  return Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
-}
-
 /// The source tree, from this file's path (tests/test_placement.cpp).
 std::string source_dir() {
   const std::string f = __FILE__;
@@ -146,7 +142,7 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
   // Syntax error (missing comma).
   const std::string syn = parse_error(small_with("\"version\": 1,", "\"version\": 1"));
   EXPECT_EQ(syn.rfind("m.json:4:", 0), 0u) << syn;
-  EXPECT_NE(syn.find("JSON syntax error"), std::string::npos) << syn;
+  EXPECT_HAS(syn, "JSON syntax error");
   // Missing / wrong format and version.
   EXPECT_EQ(parse_error(small_with("\"format\": \"imucal-placement\",", "")),
             "m.json:1:1: missing key \"format\" (expected \"imucal-placement\"): not an imucal "
@@ -215,25 +211,6 @@ TEST(PlacementModel, DuplicateJointNamesAndKeysInArrays) {
             "m.json:3:35: x[1].k: duplicate key \"k\" (first given at line 3, column 27)");
 }
 
-// 100 000 levels of `[` or `{"a":`, closed when `closed` (a well-formed
-// document of 200 kB or 600 kB) or cut off.
-std::string deep(const std::string& unit, int levels = 100000, bool closed = true) {
-  std::string s;
-  s.reserve((unit.size() + 1) * static_cast<std::size_t>(levels) + 1);
-  for (int i = 0; i < levels; ++i) s += unit;
-  if (!closed) return s;
-  if (unit.back() == ':') s += '1';
-  for (int i = levels - 1; i >= 0; --i) {
-    const std::string& u = unit;
-    // close the unit's brackets in reverse order
-    for (std::size_t k = u.size(); k-- > 0;) {
-      if (u[k] == '[') s += ']';
-      if (u[k] == '{') s += '}';
-    }
-  }
-  return s;
-}
-
 TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
   // 100 000 nested '[' (200 kB) took more than 9.7 GB and a minute: a path
   // string per level, each as long as the depth. Each file is parsed in a
@@ -247,7 +224,7 @@ TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
   for (const Case& c : {Case{"[", true, "1:65"}, Case{"[", false, "1:65"},
                         Case{"{\"a\":", true, "1:321"}, Case{"{\"a\":", false, "1:321"},
                         Case{"[{\"a\":", true, "1:193"}}) {
-    const std::string text = deep(c.unit, 100000, c.closed);
+    const std::string text = test::deeply_nested(c.unit, 100000, c.closed);
     const test::ChildMemory m = test::run_measuring_memory(
         [&] {
           auto r = parse_placement_model(text, "m.json");
@@ -259,11 +236,11 @@ TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
         << c.unit;
     EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
   }
-  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 64) + ",")),
+  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + test::deeply_nested("[", 64) + ",")),
             "m.json:3:85: nesting deeper than 64 levels of arrays and objects");
   // 63 levels below the root object are within the limit.
   auto ok = parse_placement_model(
-      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + deep("[", 63) + ","), "m.json");
+      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + test::deeply_nested("[", 63) + ","), "m.json");
   EXPECT_TRUE(ok.ok()) << ok.error().message;
 }
 
@@ -278,16 +255,16 @@ TEST(PlacementModel, ValidateModelsBuiltInCode) {
 
   PlacementModel dup = m;
   dup.sensors[1].name = "a";
-  EXPECT_NE(dup.validate().error().message.find("duplicate sensor name"), std::string::npos);
+  EXPECT_HAS(dup.validate().error().message, "duplicate sensor name");
   PlacementModel unknown = m;
   unknown.joints[0].sensor_b = "c";
-  EXPECT_NE(unknown.validate().error().message.find("unknown sensor \"c\""), std::string::npos);
+  EXPECT_HAS(unknown.validate().error().message, "unknown sensor \"c\"");
   PlacementModel zero = m;
   zero.sensors[0].required_up = Vec3::Zero();
-  EXPECT_NE(zero.validate().error().message.find("is zero or not finite"), std::string::npos);
+  EXPECT_HAS(zero.validate().error().message, "is zero or not finite");
   PlacementModel unsat = m;
   unsat.joints[0].inclination_rad = 10 * kDeg;
-  EXPECT_NE(unsat.validate().error().message.find("cannot be met"), std::string::npos);
+  EXPECT_HAS(unsat.validate().error().message, "cannot be met");
   auto failed = PlacementCheck::create(unsat);
   ASSERT_FALSE(failed.ok());
   EXPECT_EQ(failed.error().code, ErrorCode::invalid_argument);
@@ -326,7 +303,7 @@ TEST(PlacementCheck, ReportsTheKnownMisplacementOfEachSimulatedSensor) {
     // The housing (the ideal sensor frame) is in the reference posture: its
     // required up is world up. The chip sits turned by the misplacement.
     SimSensor sen;
-    sen.mounting = rot(mp.angle_rad, mp.axis);
+    sen.mounting = test::rotation_about(mp.angle_rad, mp.axis);
     // Low noise: the axis of a small misplacement is only as good as noise / angle.
     sen.accel_noise_density = 2e-6;
     sen.gyro_noise_density = 0.005;
@@ -370,7 +347,7 @@ TEST(PlacementCheck, ReportsTheKnownMisplacementOfEachSimulatedSensor) {
     EXPECT_EQ(sp.message.rfind(sp.name + (in ? ": ok, " : ": out of tolerance, "), 0), 0u)
         << sp.message;
     if (!in) {
-      EXPECT_NE(sp.message.find(sp.correction.axis_words), std::string::npos) << sp.message;
+      EXPECT_HAS(sp.message, sp.correction.axis_words);
     }
   }
   EXPECT_STREQ(rep.sensor("thigh_l")->correction.axis_words, "tilt about +z");
@@ -393,9 +370,7 @@ TEST(PlacementCheck, ReportsTheKnownMisplacementOfEachSimulatedSensor) {
   EXPECT_EQ(rep.joint("knee_l")->status, JointPlacementStatus::out_of_tolerance);
   const std::string text = rep.summary();
   EXPECT_EQ(text.rfind("FAIL: 4 of 7 sensors ok, ", 0), 0u) << text;
-  EXPECT_NE(text.find("  thigh_l: out of tolerance, 12.00 deg from the required up"),
-            std::string::npos)
-      << text;
+  EXPECT_HAS(text, "  thigh_l: out of tolerance, 12.00 deg from the required up");
 }
 
 TEST(PlacementCheck, ReportsUnknownMissingMovingAndInvalidSensors) {
@@ -442,10 +417,10 @@ TEST(PlacementCheck, ReportsUnknownMissingMovingAndInvalidSensors) {
             "ankle_r (shank_r-foot_r): not checked: foot_r is missing");
   EXPECT_EQ(rep.joint("hip_l")->status, JointPlacementStatus::ok);
   const std::string text = rep.summary();
-  EXPECT_NE(text.find("  unknown sensors (not in the model): wrist_r\n"), std::string::npos);
-  EXPECT_NE(text.find("  missing sensors (no reading): foot_r\n"), std::string::npos);
-  EXPECT_NE(text.find("  moving sensors: shank_l\n"), std::string::npos);
-  EXPECT_NE(text.find("  sensors with an invalid reading: thigh_r\n"), std::string::npos);
+  EXPECT_HAS(text, "  unknown sensors (not in the model): wrist_r\n");
+  EXPECT_HAS(text, "  missing sensors (no reading): foot_r\n");
+  EXPECT_HAS(text, "  moving sensors: shank_l\n");
+  EXPECT_HAS(text, "  sensors with an invalid reading: thigh_r\n");
 
   // An unknown sensor alone fails, unless allowed.
   std::map<std::string, SensorReading> extra = perfect;

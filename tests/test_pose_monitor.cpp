@@ -27,10 +27,6 @@ constexpr double kHundredthDeg = 0.01 * kRadPerDeg;
 /// Angle between two vectors, radians (atan2 form, accurate near 0).
 double detail_angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
-Mat3 rot(double angle_rad, const Vec3& axis) {
-  return Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
-}
-
 /// A g / deg/s sensor with the given noise densities and mounting.
 SimSensor sensor(const Mat3& mounting = Mat3::Identity(), double accel_nd = 0.0,
                  double gyro_nd = 0.0) {
@@ -91,7 +87,7 @@ TEST(PoseCorrection, SenseOfRotationAndWords) {
   EXPECT_EIGEN_NEAR(c->rotation() * up, Vec3::UnitZ(), 1e-15);
   // ... and physically turning the sensor right-handed about body_axis() does
   // the same: the world up seen in the turned sensor frame is Q^T up.
-  const Mat3 Q = rot(c->angle_rad, c->body_axis());
+  const Mat3 Q = test::rotation_about(c->angle_rad, c->body_axis());
   EXPECT_EIGEN_NEAR(Q.transpose() * up, Vec3::UnitZ(), 1e-15);
   EXPECT_EQ(describe(*c), "5.00 deg off: tilt about -y (turn the sensor about its +y axis "
                           "(right-hand rule))");
@@ -138,10 +134,10 @@ TEST(PoseCorrection, AlignedOppositeAndErrors) {
   auto zero = pose_correction(Vec3::Zero(), Vec3::UnitZ());
   ASSERT_FALSE(zero.ok());
   EXPECT_EQ(zero.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(zero.error().message.find("measured up"), std::string::npos);
+  EXPECT_HAS(zero.error().message, "measured up");
   auto nan = pose_correction(Vec3::UnitZ(), Vec3(std::nan(""), 0, 1));
   ASSERT_FALSE(nan.ok());
-  EXPECT_NE(nan.error().message.find("required up"), std::string::npos);
+  EXPECT_HAS(nan.error().message, "required up");
 }
 
 TEST(PoseCorrection, CanonicalPoses) {
@@ -155,7 +151,7 @@ TEST(PoseCorrection, CanonicalPoses) {
     EXPECT_EQ(nearest_canonical_pose(u * 3), all[i]);
     // 40 deg off is still nearest to the same pose.
     const Vec3 other = Vec3::Unit((i / 2 + 1) % 3);
-    EXPECT_EQ(nearest_canonical_pose(rot(40 * kDeg, u.cross(other)) * u), all[i]);
+    EXPECT_EQ(nearest_canonical_pose(test::rotation_about(40 * kDeg, u.cross(other)) * u), all[i]);
   }
   EXPECT_EQ(nearest_canonical_pose(Vec3(1, 1, 0)), CanonicalPose::pos_x);  // ties: lower axis
   EXPECT_EQ(nearest_canonical_pose(Vec3(0.1, -0.9, 0.3)), CanonicalPose::neg_y);
@@ -172,7 +168,7 @@ TEST(PoseMonitor, KnownTiltGivesAngleAndCorrectionAxis) {
   // correction is 25 deg about k.
   const Vec3 k = Vec3(1, 2, 0).normalized();
   const double angle = 25 * kDeg;
-  const SimResult s = sim(sensor(rot(angle, k), 2e-5, 0.005), {{Mat3::Identity(), 5.0, 0.0}});
+  const SimResult s = sim(sensor(test::rotation_about(angle, k), 2e-5, 0.005), {{Mat3::Identity(), 5.0, 0.0}});
   PoseMonitor m = monitor(fixed_rate(2.0));
   const PoseFeedback fb = feed(m, s.recording);
   ASSERT_TRUE(fb.still);
@@ -185,7 +181,7 @@ TEST(PoseMonitor, KnownTiltGivesAngleAndCorrectionAxis) {
   EXPECT_EIGEN_NEAR(c.rotation() * fb.up(), Vec3::UnitZ(), 1e-3 * kDeg);
   EXPECT_FALSE(fb.within_tolerance());  // default tolerance 5 deg
   // Each axis's angle to the vertical: the columns of M^T in the world.
-  const Vec3 up_true = rot(angle, k).transpose() * Vec3::UnitZ();
+  const Vec3 up_true = test::rotation_about(angle, k).transpose() * Vec3::UnitZ();
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(fb.axis_to_vertical_rad()(i), std::acos(up_true(i)), kHundredthDeg);
   EXPECT_NEAR(fb.magnitude_error(), 0.0, 1e-4);
@@ -196,7 +192,7 @@ TEST(PoseMonitor, KnownTiltGivesAngleAndCorrectionAxis) {
 TEST(PoseMonitor, TiltAgainstAnyRequiredDirection) {
   // A thigh-like sensor: +x must point up; it is tilted 12 deg about its z axis.
   const double angle = 12 * kDeg;
-  const Mat3 M = rot(angle, Vec3::UnitZ());
+  const Mat3 M = test::rotation_about(angle, Vec3::UnitZ());
   const SimResult s = sim(sensor(M, 2e-5), {{pose_axis_up(0, +1), 4.0, 0.0}});
   PoseMonitorOptions o = fixed_rate(2.0);
   o.require(CanonicalPose::pos_x);
@@ -349,7 +345,7 @@ TEST(PoseMonitor, ToleranceBoundary) {
   // Noise-free: the angle is exact, so 1e-7 rad on either side of 5 deg decides.
   for (const double d : {-1e-7, 1e-7}) {
     const double angle = 5 * kDeg + d;
-    const SimResult s = sim(sensor(rot(angle, Vec3::UnitX())), {{Mat3::Identity(), 1.0, 0.0}});
+    const SimResult s = sim(sensor(test::rotation_about(angle, Vec3::UnitX())), {{Mat3::Identity(), 1.0, 0.0}});
     PoseMonitorOptions o = fixed_rate(0.5);
     o.tolerance_rad = 5 * kDeg;
     PoseMonitor m = monitor(o);
@@ -363,7 +359,7 @@ TEST(PoseMonitor, ToleranceBoundary) {
 }
 
 TEST(PoseMonitor, CalibrationIsAppliedToRawInput) {
-  SimSensor sen = sensor(rot(20 * kDeg, Vec3::UnitX()));
+  SimSensor sen = sensor(test::rotation_about(20 * kDeg, Vec3::UnitX()));
   sen.accel.S << 1.02, 0.01, -0.005,  //
       0.0, 0.98, 0.003,               //
       0.0, 0.0, 1.01;
@@ -661,7 +657,7 @@ TEST(PoseMonitor, CreateRejectsBadOptions) {
     auto m = PoseMonitor::create(o);
     ASSERT_FALSE(m.ok()) << what;
     EXPECT_EQ(m.error().code, ErrorCode::invalid_argument);
-    EXPECT_NE(m.error().message.find(what), std::string::npos) << m.error().message;
+    EXPECT_HAS(m.error().message, what);
   };
   PoseMonitorOptions o;
   o.required_up = Vec3::Zero();
@@ -714,7 +710,7 @@ TEST(PoseMonitorAlloc, NoAllocationAfterConstruction) {
   so.rate_hz = 100.0;
   so.timestamp_jitter_s = 0.001;
   so.drop_ranges = {{900, 1000}};
-  auto r = simulate(sensor(rot(7 * kDeg, Vec3::UnitY()), 400e-6, 0.005),
+  auto r = simulate(sensor(test::rotation_about(7 * kDeg, Vec3::UnitY()), 400e-6, 0.005),
                     {{Mat3::Identity(), 6.0, 1.0}, {pose_axis_up(0, 1), 6.0, 0.0}}, so);
   ASSERT_TRUE(r.ok());
   std::vector<Sample> x;
@@ -801,8 +797,8 @@ TEST(TableLevel, RejectsASensorThatIsNotFlat) {
   auto t = check_table_level(Vec3(1, 0, 0.1));
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.error().code, ErrorCode::degenerate);
-  EXPECT_NE(t.error().message.find("not lying flat with +z up"), std::string::npos);
-  EXPECT_NE(t.error().message.find("+x up"), std::string::npos);
+  EXPECT_HAS(t.error().message, "not lying flat with +z up");
+  EXPECT_HAS(t.error().message, "+x up");
   EXPECT_EQ(check_table_level(Vec3::Zero()).error().code, ErrorCode::invalid_argument);
   TableLevelOptions o;
   o.tolerance_rad = -1;
@@ -822,7 +818,7 @@ TEST(TableLevel, FromASimulatedReferenceSensor) {
   auto early = check_table_level(fb);
   ASSERT_FALSE(early.ok());
   EXPECT_EQ(early.error().code, ErrorCode::degenerate);
-  EXPECT_NE(early.error().message.find("not still"), std::string::npos);
+  EXPECT_HAS(early.error().message, "not still");
   fb = feed(m, s.recording, 50, s.recording.size());
   auto t = check_table_level(fb);
   ASSERT_TRUE(t.ok()) << t.error().message;
@@ -838,7 +834,7 @@ TEST(TableLevel, ReversalSeparatesTableAndSensorTilt) {
   // reversal finds the level table and the sensor's offset.
   const Mat3 T = pose_from_up(up_from_slopes(0.1 * kDeg, 0.05 * kDeg));
   const Mat3 E = pose_from_up(up_from_slopes(0.3 * kDeg, -0.2 * kDeg));
-  const Mat3 Rz = rot(kPi, Vec3::UnitZ());
+  const Mat3 Rz = test::rotation_about(kPi, Vec3::UnitZ());
   const Vec3 first = (T * E).transpose() * Vec3::UnitZ();
   const Vec3 turned = (T * Rz * E).transpose() * Vec3::UnitZ();
   auto single = check_table_level(first);
@@ -851,9 +847,7 @@ TEST(TableLevel, ReversalSeparatesTableAndSensorTilt) {
   EXPECT_NEAR(t->sensor_x_offset_rad, 0.3 * kDeg, 0.001 * kDeg);
   EXPECT_NEAR(t->sensor_y_offset_rad, -0.2 * kDeg, 0.001 * kDeg);
   EXPECT_TRUE(t->level);
-  EXPECT_NE(t->advice.find("the reference sensor itself reads x +0.30 deg, y -0.20 deg"),
-            std::string::npos)
-      << t->advice;
+  EXPECT_HAS(t->advice, "the reference sensor itself reads x +0.30 deg, y -0.20 deg");
 }
 
 }  // namespace

@@ -132,8 +132,7 @@ TEST(TableProcedure, ExplicitSegmentsAndShortPoseWarning) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_FALSE(r->detection.has_value());
   ASSERT_EQ(r->warnings.size(), 3u);
-  EXPECT_NE(r->warnings[0].find("pose +X up was held still for only"), std::string::npos)
-      << r->warnings[0];
+  EXPECT_HAS(r->warnings[0], "pose +X up was held still for only");
 }
 
 TEST(TableProcedure, WrongPoseOrderNamesWhatWasFound) {
@@ -146,7 +145,7 @@ TEST(TableProcedure, WrongPoseOrderNamesWhatWasFound) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   const std::string& m = r.error().message;
-  EXPECT_NE(m.find("found 3 still interval(s) in 3 pose(s): +Y up"), std::string::npos) << m;
+  EXPECT_HAS(m, "found 3 still interval(s) in 3 pose(s): +Y up");
 }
 
 TEST(TableProcedure, TooFewPosesSaysHowManyWereFound) {
@@ -157,8 +156,7 @@ TEST(TableProcedure, TooFewPosesSaysHowManyWereFound) {
   ASSERT_TRUE(sim.ok());
   auto r = run_table_procedure(sim->recording);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("found 2 still interval(s)"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "found 2 still interval(s)");
 }
 
 TEST(TableProcedure, BadSegmentsAreRejected) {
@@ -167,13 +165,11 @@ TEST(TableProcedure, BadSegmentsAreRejected) {
   ASSERT_TRUE(sim.ok());
   TableProcedureOptions o;
   o.segments = {{0, 10}, {20, 30}};
-  EXPECT_NE(run_table_procedure(sim->recording, o).error().message.find("need 3 segments"),
-            std::string::npos);
+  EXPECT_HAS(run_table_procedure(sim->recording, o).error().message, "need 3 segments");
   o.segments = {{0, 10}, {20, 30}, {40, 1000000}};
   auto r = run_table_procedure(sim->recording, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("segment 3 [40, 1000000)"), std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "segment 3 [40, 1000000)");
 }
 
 TEST(TableProcedure, RejectsNonFiniteRecording) {
@@ -183,7 +179,7 @@ TEST(TableProcedure, RejectsNonFiniteRecording) {
   sim->recording.accel[123].z() = std::nan("");
   auto r = run_table_procedure(sim->recording);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("sample 123"), std::string::npos) << r.error().message;
+  EXPECT_HAS(r.error().message, "sample 123");
 }
 
 TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
@@ -245,19 +241,18 @@ TEST(TableProcedure, RawUnsignedCountsWithAZeroOffsetOfSeveralG) {
   auto w = run_table_procedure(wrong->recording, o);
   ASSERT_FALSE(w.ok());
   const std::string& m = w.error().message;
-  EXPECT_NE(m.find("in 3 pose(s): +X up ("), std::string::npos) << m;
-  EXPECT_NE(m.find(", -Y up ("), std::string::npos) << m;
-  EXPECT_NE(m.find(", +Z up ("), std::string::npos) << m;
-  EXPECT_NE(m.find("zero offset of several g"), std::string::npos) << m;
+  EXPECT_HAS(m, "in 3 pose(s): +X up (");
+  EXPECT_HAS(m, ", -Y up (");
+  EXPECT_HAS(m, ", +Z up (");
+  EXPECT_HAS(m, "zero offset of several g");
   // Two wrong poses (-X, -Y, +Z up): still named right.
   poses[0].housing_to_world = pose_axis_up(0, -1);
   auto two = simulate(sensor, poses, so);
   ASSERT_TRUE(two.ok());
   auto w2 = run_table_procedure(two->recording, o);
   ASSERT_FALSE(w2.ok());
-  EXPECT_NE(w2.error().message.find("in 3 pose(s): -X up ("), std::string::npos)
-      << w2.error().message;
-  EXPECT_NE(w2.error().message.find(", -Y up ("), std::string::npos) << w2.error().message;
+  EXPECT_HAS(w2.error().message, "in 3 pose(s): -X up (");
+  EXPECT_HAS(w2.error().message, ", -Y up (");
 }
 
 // Issue 14 item 20: segments that share samples were reported as a magnitude
@@ -272,18 +267,14 @@ TEST(TableProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   const std::string& m = r.error().message;
-  EXPECT_NE(m.find("segment 1 (+X up) [100, 500) and segment 2 (+Y up) [100, 500) are identical"),
-            std::string::npos)
-      << m;
+  EXPECT_HAS(m, "segment 1 (+X up) [100, 500) and segment 2 (+Y up) [100, 500) are identical");
   EXPECT_EQ(m.find("magnitude"), std::string::npos) << m;
 
   o.segments = {{100, 500}, {sim->still[1].begin, sim->still[1].end}, {300, 700}};
   r = run_table_procedure(sim->recording, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("segment 1 (+X up) [100, 500) and segment 3 (+Z up) [300, "
-                                   "700) overlap in samples [300, 500)"),
-            std::string::npos)
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "segment 1 (+X up) [100, 500) and segment 3 (+Z up) [300, "
+                                   "700) overlap in samples [300, 500)");
 
   // Adjacent segments share no sample: accepted (they fail later, on the poses).
   o.segments = {{100, 300}, {300, 500}, {sim->still[2].begin, sim->still[2].end}};

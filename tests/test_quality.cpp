@@ -23,6 +23,6 @@ TEST(Quality, WarnsWhenInputIsAlreadyCalibrated) {
   const std::vector<Vec3> r = {Vec3(1.001, 0, 0), Vec3(0, 0.999, 0), Vec3(0, 0, 1)};
   const CalibrationQuality q = compute_quality(r, TriadCalibration::identity(), 1.0, 1.0);
   ASSERT_EQ(q.warnings.size(), 1u);
-  EXPECT_NE(q.warnings[0].find("input already calibrated"), std::string::npos);
+  EXPECT_HAS(q.warnings[0], "input already calibrated");
   EXPECT_TRUE(compute_quality({}, TriadCalibration::identity(), 1.0, 1.0).warnings.empty());
 }

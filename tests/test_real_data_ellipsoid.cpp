@@ -128,7 +128,7 @@ void check_magneto(const MagnetoCase& c) {
   // have |H| of about 100 where the radius is 330).
   ASSERT_EQ(fit->warnings.size(), c.far_centre ? 1u : 0u);
   if (c.far_centre) {
-    EXPECT_NE(fit->warnings[0].find("rejected by their raw magnitude"), std::string::npos);
+    EXPECT_HAS(fit->warnings[0], "rejected by their raw magnitude");
   }
 }
 

@@ -93,8 +93,8 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   strict.allow_reversed_rotation = false;
   auto s = ferraris_calibrate(*rec, *sections, strict);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().message.find("x_rot section (samples "), std::string::npos) << s.error().message;
-  EXPECT_NE(s.error().message.find("opposite way"), std::string::npos) << s.error().message;
+  EXPECT_HAS(s.error().message, "x_rot section (samples ");
+  EXPECT_HAS(s.error().message, "opposite way");
   // And with the sense it was turned (+360 deg) the calibration is imucal's
   // with the signs of R_g's rows flipped.
   strict.rotation_angle_rad = 2.0 * kPi;

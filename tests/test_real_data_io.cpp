@@ -168,9 +168,7 @@ TEST(RealDataIo, Mpu9250SixPositionTestData) {
   bare.skip_lines = 1;
   auto bad = read_recording_csv(path, bare);
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find(path + ":2:1: no sensor columns: none of accelerometer (ax, ay, az)"),
-            std::string::npos)
-      << bad.error().message;
+  EXPECT_HAS(bad.error().message, path + ":2:1: no sensor columns: none of accelerometer (ax, ay, az)");
 }
 
 TEST(RealDataIo, Icm20948HeaderlessCounts) {

@@ -40,13 +40,12 @@ TEST(Recording, PushRejectsChannelMismatch) {
   s.t_s = 1.0;
   auto st = r.push_back(s);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("sample 2 lacks channel 'gyro'"), std::string::npos)
-      << st.error().message;
+  EXPECT_HAS(st.error().message, "sample 2 lacks channel 'gyro'");
   s.gyro = Vec3::Zero();
   s.mag = Vec3::Zero();
   st = r.push_back(s);
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("carries channel 'mag'"), std::string::npos);
+  EXPECT_HAS(st.error().message, "carries channel 'mag'");
   EXPECT_EQ(r.size(), 2u);  // nothing half-appended
   EXPECT_TRUE(r.validate().ok());
 }
@@ -89,12 +88,12 @@ TEST(Recording, BurstyTimestampsUseTheMeanStep) {
 
 TEST(Recording, TimingNeedsTwoIncreasingSamples) {
   Recording r = regular(1, 100);
-  EXPECT_NE(r.timing().error().message.find("at least 2 samples"), std::string::npos);
+  EXPECT_HAS(r.timing().error().message, "at least 2 samples");
   r = regular(5, 100);
   r.t_s[3] = r.t_s[2];
   auto t = r.timing();
   ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.error().message.find("sample 3: timestamp"), std::string::npos) << t.error().message;
+  EXPECT_HAS(t.error().message, "sample 3: timestamp");
 }
 
 TEST(Recording, ValidateNamesSampleAndChannel) {
@@ -102,11 +101,10 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   r.gyro[4].x() = std::numeric_limits<double>::infinity();
   auto st = r.validate();
   ASSERT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("sample 4: channel 'gyro' is not finite"), std::string::npos)
-      << st.error().message;
+  EXPECT_HAS(st.error().message, "sample 4: channel 'gyro' is not finite");
   r = regular(5, 100);
   r.accel.pop_back();
-  EXPECT_NE(r.validate().error().message.find("'accel' has 4 samples"), std::string::npos);
+  EXPECT_HAS(r.validate().error().message, "'accel' has 4 samples");
   // No accelerometer is fine when another triad is there (a magnetometer
   // log), but a recording needs one triad.
   r = regular(5, 100);
@@ -116,13 +114,10 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   r.gyro.clear();
   r.mag.clear();
   ASSERT_FALSE(r.validate().ok());
-  EXPECT_NE(r.validate().error().message.find("no sensor channel"), std::string::npos)
-      << r.validate().error().message;
+  EXPECT_HAS(r.validate().error().message, "no sensor channel");
   r = regular(5, 100);
   r.t_s[2] = 0.0;
-  EXPECT_NE(r.validate().error().message.find("sample 2: timestamp 0 s does not increase"),
-            std::string::npos)
-      << r.validate().error().message;
+  EXPECT_HAS(r.validate().error().message, "sample 2: timestamp 0 s does not increase");
 }
 
 TEST(Recording, Slice) {

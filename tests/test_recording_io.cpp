@@ -22,15 +22,10 @@ namespace imucal {
 namespace {
 
 namespace fs = std::filesystem;
+using test::bits;
 using test::read_file;
 using test::tmp_dir;
 using test::write_tmp;
-
-std::uint64_t bits(double x) {
-  std::uint64_t u = 0;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
 
 // Parses text that must fail; returns the error.
 Error parse_fail(const std::string& text, const CsvReadOptions& opt = {},
@@ -40,22 +35,10 @@ Error parse_fail(const std::string& text, const CsvReadOptions& opt = {},
   return r.ok() ? Error{} : r.error();
 }
 
-#define EXPECT_HAS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
-
 // A fresh scratch folder for one test.
-std::string scratch(const std::string& name) {
-  const fs::path p = fs::path(tmp_dir()) / ("recio_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+std::string scratch(const std::string& name) { return test::scratch_dir("recio_" + name); }
 
-bool has_temp_files(const std::string& dir) {
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
-  return false;
-}
+bool has_temp_files(const std::string& dir) { return !test::temp_files(dir).empty(); }
 
 // ------------------------------------------------------------ column names
 

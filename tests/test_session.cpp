@@ -466,8 +466,8 @@ TEST(Session, RawGyroCountsNeverStillSaysWhyAndNamesTheUnits) {
   EXPECT_GT(k.gyro_only_moving, 1000u);
   EXPECT_GT(k.min_gyro_variance_accel_quiet, k.gyro_threshold);
   const std::string hint = ses.stillness_hint();
-  EXPECT_NE(hint.find("gyroscope never looked still"), std::string::npos) << hint;
-  EXPECT_NE(hint.find("gyroscope units per deg/s (131"), std::string::npos) << hint;
+  EXPECT_HAS(hint, "gyroscope never looked still");
+  EXPECT_HAS(hint, "gyroscope units per deg/s (131");
 
   // With the gyroscope's units the same recording completes, and no hint.
   o.set_units(1.0, 131.0);
@@ -482,9 +482,9 @@ TEST(Session, RawGyroCountsNeverStillSaysWhyAndNamesTheUnits) {
   CalibrationSession acc = session(SessionOptions{});
   feed(acc, raw.recording);
   EXPECT_EQ(acc.captured_count(), 0);
-  EXPECT_NE(acc.stillness_hint().find("accelerometer never looked still"), std::string::npos)
+  EXPECT_HAS(acc.stillness_hint(), "accelerometer never looked still")
       << acc.stillness_hint();
-  EXPECT_NE(acc.stillness_hint().find("gravity in the input's units"), std::string::npos);
+  EXPECT_HAS(acc.stillness_hint(), "gravity in the input's units");
 }
 
 // Issue 14 item 9: raw unsigned counts (zero at 32768, 4065 counts per g).
@@ -586,7 +586,7 @@ TEST(Session, OptionsOutOfDomainAreNamed) {
     auto s = CalibrationSession::create(o);
     ASSERT_FALSE(s.ok()) << name;
     EXPECT_EQ(s.error().code, ErrorCode::invalid_argument);
-    EXPECT_NE(s.error().message.find(name), std::string::npos) << s.error().message;
+    EXPECT_HAS(s.error().message, name);
   };
   SessionOptions o;
   o.still_time_s = 0.0;
@@ -677,7 +677,7 @@ TEST(SessionManual, CaptureNowRedoAndCancel) {
   // Again in the same pose: already captured.
   st = ses.capture_now();
   EXPECT_FALSE(st.ok());
-  EXPECT_NE(st.error().message.find("pose already captured: +x up"), std::string::npos)
+  EXPECT_HAS(st.error().message, "pose already captured: +x up")
       << st.error().message;
   // redo of a pose not captured.
   EXPECT_EQ(ses.redo(2).error().code, ErrorCode::out_of_range);

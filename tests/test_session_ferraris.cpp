@@ -85,10 +85,9 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
   const auto cap = of_kind(run, SessionEventKind::captured);
   ASSERT_EQ(cap.size(), 9u);
   EXPECT_EQ(cap[6]->pose, 6);
-  EXPECT_NE(std::string(cap[6]->message).find("captured the turn about +x: 3"), std::string::npos);
-  EXPECT_NE(run.text.find("wanted: hold +x up still, then turn 360 deg about +x (counter-clockwise "
-                          "seen from above)"),
-            std::string::npos);
+  EXPECT_HAS(std::string(cap[6]->message), "captured the turn about +x: 3");
+  EXPECT_HAS(run.text, "wanted: hold +x up still, then turn 360 deg about +x (counter-clockwise "
+                          "seen from above)");
   EXPECT_TRUE(of_kind(run, SessionEventKind::rejected).empty());
   // Progress of a turn in degrees turned.
   int turn_progress = 0;
@@ -139,12 +138,11 @@ TEST(SessionFerraris, RejectsBadTurnsAndSaysWhy) {
     if (e->reason == SessionRejectReason::bad_turn) rej.push_back(e);
   ASSERT_EQ(rej.size(), 3u);
   for (const SessionEvent* e : rej) EXPECT_EQ(e->pose, 6);
-  EXPECT_NE(std::string(rej[0]->message).find("the turn about +x went the other way (-3"),
-            std::string::npos);
-  EXPECT_NE(std::string(rej[0]->message).find("turn counter-clockwise seen from above"), std::string::npos);
-  EXPECT_NE(std::string(rej[1]->message).find("the turn about +x measured 2"), std::string::npos);
-  EXPECT_NE(std::string(rej[1]->message).find("deg short of 360 deg: turn again"), std::string::npos);
-  EXPECT_NE(std::string(rej[2]->message).find("the turn about +x turned about y"), std::string::npos);
+  EXPECT_HAS(std::string(rej[0]->message), "the turn about +x went the other way (-3");
+  EXPECT_HAS(std::string(rej[0]->message), "turn counter-clockwise seen from above");
+  EXPECT_HAS(std::string(rej[1]->message), "the turn about +x measured 2");
+  EXPECT_HAS(std::string(rej[1]->message), "deg short of 360 deg: turn again");
+  EXPECT_HAS(std::string(rej[2]->message), "the turn about +x turned about y");
   EXPECT_TRUE(ses->is_captured(6));
   EXPECT_FALSE(ses->is_captured(7));
   EXPECT_EQ(ses->missing_description(), "turn about +y, turn about +z");
@@ -176,7 +174,7 @@ TEST(SessionFerraris, ATurnInPartsWithPausesCounts) {
   const Fed run = feed(*ses, sim->recording);
   SCOPED_TRACE(run.text);
   ASSERT_EQ(ses->state(), SessionState::done) << ses->error().message;
-  EXPECT_NE(run.text.find("turn about +x: paused at 9"), std::string::npos);
+  EXPECT_HAS(run.text, "turn about +x: paused at 9");
   EXPECT_TRUE(of_kind(run, SessionEventKind::rejected).empty());
   EXPECT_LT((ses->result()->ferraris->gyro.triad.S - s.gyro.S).cwiseAbs().maxCoeff(),
             2e-3 * s.gyro.S.cwiseAbs().maxCoeff());
@@ -194,7 +192,7 @@ TEST(SessionFerraris, NeedsGyroscopeSamplesAndNamesTheMethod) {
   smp.t_s = 0.0;
   smp.accel = Vec3(0, 0, test::kMpu6050LsbPerG);
   EXPECT_EQ(ses->push(smp), SessionState::failed);
-  EXPECT_NE(ses->error().message.find("needs gyroscope samples"), std::string::npos);
+  EXPECT_HAS(ses->error().message, "needs gyroscope samples");
 }
 
 }  // namespace

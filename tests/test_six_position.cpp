@@ -37,15 +37,8 @@ std::array<Vec3, 6> means_of(const Mat3& A, const Vec3& b, double g) {
   return m;
 }
 
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
-
-bool any_contains(const std::vector<std::string>& v, const std::string& part) {
-  for (const auto& s : v)
-    if (contains(s, part)) return true;
-  return false;
-}
+using test::any_contains;
+using test::contains;
 
 std::array<BlockStats, 6> blocks_of(const std::array<Vec3, 6>& m, const std::array<Vec3, 6>& u) {
   std::array<BlockStats, 6> p;

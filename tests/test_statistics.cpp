@@ -111,15 +111,15 @@ TEST(Statistics, RejectsEmptyOutOfRangeAndNonFinite) {
   std::vector<Vec3> v = {{1, 2, 3}, {1, 2, 3}, {1, 2, 3}};
   auto e = block_stats(v, 2, 2);
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find("empty block [2, 2)"), std::string::npos) << e.error().message;
+  EXPECT_HAS(e.error().message, "empty block [2, 2)");
   auto o = block_stats(v, 0, 5);
   ASSERT_FALSE(o.ok());
   EXPECT_EQ(o.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(o.error().message.find("past the 3 samples"), std::string::npos);
+  EXPECT_HAS(o.error().message, "past the 3 samples");
   v[1].y() = std::numeric_limits<double>::infinity();
   auto n = block_stats(v);
   ASSERT_FALSE(n.ok());
-  EXPECT_NE(n.error().message.find("sample 1 is not finite"), std::string::npos)
+  EXPECT_HAS(n.error().message, "sample 1 is not finite")
       << n.error().message;
 }
 
@@ -186,11 +186,11 @@ TEST(Bias, RejectsNonFiniteNamingThePose) {
   m[3].x() = std::nan("");
   auto e = bias_six_position(m);
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find("-Y up"), std::string::npos) << e.error().message;
+  EXPECT_HAS(e.error().message, "-Y up");
   std::array<BlockStats, 3> empty{};
   auto t = bias_three_pose(empty);
   ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.error().message.find("pose +X up has no samples"), std::string::npos)
+  EXPECT_HAS(t.error().message, "pose +X up has no samples")
       << t.error().message;
 }
 
@@ -200,8 +200,8 @@ TEST(Statistics, OverflowIsAnErrorNamingTheSample) {
   auto s = block_stats(v);
   ASSERT_FALSE(s.ok()) << "mean " << s->mean.transpose();
   EXPECT_EQ(s.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(s.error().message.find("sample 1 "), std::string::npos) << s.error().message;
-  EXPECT_NE(s.error().message.find("overflows"), std::string::npos) << s.error().message;
+  EXPECT_HAS(s.error().message, "sample 1 ");
+  EXPECT_HAS(s.error().message, "overflows");
   // The accumulator itself says so, and from which sample.
   RunningStats acc;
   for (const Vec3& x : v) acc.push(x);

@@ -66,9 +66,7 @@ std::string detect_error(const Recording& rec, const StillOptions& o = {}) {
   return d.error().message;
 }
 
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
-}
+using test::contains;
 
 /// Expects exactly the true still segments, each boundary within one window
 /// (and the detected interval inside the true one widened by a window).

@@ -587,11 +587,10 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
   double in[3] = {1, 2, 3}, out[3] = {7, 7, 7};
   auto st = a.apply(17, Triad::accelerometer, in, out);
   EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(st.error().message.find("sensor index 17"), std::string::npos) << st.error().message;
+  EXPECT_HAS(st.error().message, "sensor index 17");
   st = a.apply_aos(3, Triad::gyroscope, in, out, 1);
   EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(st.error().message.find("sensor 3 has no gyroscope calibration"), std::string::npos)
-      << st.error().message;
+  EXPECT_HAS(st.error().message, "sensor 3 has no gyroscope calibration");
   EXPECT_EQ(out[0], 7.0);
   st = a.apply_frames(Triad::accelerometer, in, out, 1);  // sensors 0..15 have none
   EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
@@ -607,7 +606,7 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
   nanc.S(1, 2) = std::nan("");
   st = a.set_calibration(2, Triad::magnetometer, nanc);
   EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(st.error().message.find("sensor 2 magnetometer"), std::string::npos);
+  EXPECT_HAS(st.error().message, "sensor 2 magnetometer");
   EXPECT_EQ(a.set_calibration(99, Triad::magnetometer, cal).error().code, ErrorCode::out_of_range);
   // Round trip and clearing.
   auto back = a.calibration(16, Triad::accelerometer);
@@ -627,10 +626,8 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
     float fi[3] = {1, 2, 3}, of[3] = {7, 7, 7};
     st = a.apply(sensor, Triad::accelerometer, in, od);
     EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
-    EXPECT_NE(st.error().message.find("sensor " + std::to_string(sensor) +
-                                      " has no accelerometer calibration"),
-              std::string::npos)
-        << st.error().message;
+    EXPECT_HAS(st.error().message, "sensor " + std::to_string(sensor) +
+                                      " has no accelerometer calibration");
     EXPECT_EQ(a.apply(sensor, Triad::accelerometer, fi, of).error().code, ErrorCode::out_of_range);
     EXPECT_EQ(od[0], 7.0);
     EXPECT_EQ(of[2], 7.0f);
@@ -681,8 +678,7 @@ TEST(StreamApplier, FramesFollowSetReplaceAndClear) {
     std::vector<double> untouched(3 * n, 7.0);
     Status st = a.apply_frames(Triad::gyroscope, in.data(), untouched.data(), 1);
     ASSERT_FALSE(st.ok());
-    EXPECT_NE(st.error().message.find("sensor 9 has no gyroscope"), std::string::npos)
-        << st.error().message;
+    EXPECT_HAS(st.error().message, "sensor 9 has no gyroscope");
     EXPECT_EQ(untouched, std::vector<double>(3 * n, 7.0));
     ASSERT_TRUE(a.set_calibration(9, Triad::gyroscope, B).ok());
     ASSERT_TRUE(a.apply_frames(Triad::gyroscope, in.data(), out.data(), 1).ok());

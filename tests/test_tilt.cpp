@@ -63,18 +63,18 @@ TEST(Tilt, LegacyAxisAngle) {
 TEST(Tilt, RejectsBadInput) {
   auto z = tilt_from_accel(Vec3::Zero());
   ASSERT_FALSE(z.ok());
-  EXPECT_NE(z.error().message.find("reading is zero"), std::string::npos);
+  EXPECT_HAS(z.error().message, "reading is zero");
   auto n = tilt_from_accel(Vec3(0, std::nan(""), 1));
   ASSERT_FALSE(n.ok());
-  EXPECT_NE(n.error().message.find("not finite"), std::string::npos);
+  EXPECT_HAS(n.error().message, "not finite");
   auto ax = axis_angle_to_vertical(Vec3(0, 0, 1), 3);
   ASSERT_FALSE(ax.ok());
   EXPECT_EQ(ax.error().code, ErrorCode::out_of_range);
-  EXPECT_NE(ax.error().message.find("axis 3 is not 0 (x), 1 (y) or 2 (z)"), std::string::npos);
+  EXPECT_HAS(ax.error().message, "axis 3 is not 0 (x), 1 (y) or 2 (z)");
   EXPECT_FALSE(legacy_axis_angle(Vec3(0, 0, 1), 2, 2).ok());
   auto ib = inclination_between(Vec3(0, 0, 1), Vec3::Zero());
   ASSERT_FALSE(ib.ok());
-  EXPECT_NE(ib.error().message.find("sensor b"), std::string::npos);
+  EXPECT_HAS(ib.error().message, "sensor b");
 }
 
 // Issue 14 item 15: the norm of (1e300, 1e300, 1e300) overflowed, and
@@ -118,9 +118,9 @@ TEST(Tilt, MagnitudeOverflowIsAnError) {
   auto t = tilt_from_accel(Vec3(big, big, big));
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
-  EXPECT_NE(t.error().message.find("is too large for a double (overflow)"), std::string::npos)
+  EXPECT_HAS(t.error().message, "is too large for a double (overflow)")
       << t.error().message;
-  EXPECT_NE(t.error().message.find("1.7e+308"), std::string::npos) << t.error().message;
+  EXPECT_HAS(t.error().message, "1.7e+308");
   // The angles need no magnitude and stay defined.
   EXPECT_NEAR(*axis_angle_to_vertical(Vec3(big, big, big), 0), std::acos(1 / std::sqrt(3.0)), 1e-15);
   EXPECT_NEAR(*inclination_between(Vec3(big, big, big), Vec3(0, 0, -big)),

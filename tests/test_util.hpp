@@ -4,14 +4,19 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
-#include <vector>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "imucal/sim.hpp"
 
@@ -37,6 +42,71 @@ template <typename A, typename B>
 #define EXPECT_EIGEN_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::imucal::test::eigen_near, a, b, tol)
 #define ASSERT_EIGEN_NEAR(a, b, tol) ASSERT_PRED_FORMAT3(::imucal::test::eigen_near, a, b, tol)
 
+/// Expects `needle` in the string `haystack` (an error message, a report),
+/// showing the whole haystack when it is missing.
+#define EXPECT_HAS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
+
+/// Whether `text` contains `part`.
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+/// Whether one of the strings (warnings, notes) contains `part`.
+inline bool any_contains(const std::vector<std::string>& texts, const std::string& part) {
+  return std::any_of(texts.begin(), texts.end(),
+                     [&](const std::string& t) { return contains(t, part); });
+}
+
+/// The 64 bits of a double, to compare values bit for bit (NaN payloads, -0).
+inline std::uint64_t bits(double x) {
+  std::uint64_t u = 0;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+/// A vector uniform in [-1, 1]^3 (as Eigen's Random(), but from a seeded
+/// generator and drawn x, y, z in that order): tests never read the global
+/// rand() state, so they give the same numbers in any order.
+template <typename Rng>
+Vec3 random_vec3(Rng& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double x = u(rng), y = u(rng), z = u(rng);
+  return Vec3(x, y, z);
+}
+
+/// A random rotation (a normalised Gaussian quaternion).
+template <typename Rng>
+Mat3 random_rotation(Rng& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
+  return q.normalized().toRotationMatrix();
+}
+
+/// The rotation by `angle_rad` about `axis` (need not be unit).
+inline Mat3 rotation_about(double angle_rad, const Vec3& axis) {
+  return Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
+}
+
+/// `levels` repetitions of `unit` (`[` or `{"a":`), closed when `closed` (a
+/// well-formed document: 100 000 levels make 200 kB or 600 kB) or cut off:
+/// the input of the nesting-depth tests of the JSON readers.
+inline std::string deeply_nested(const std::string& unit, int levels = 100000, bool closed = true) {
+  std::string s;
+  s.reserve((unit.size() + 1) * static_cast<std::size_t>(levels) + 1);
+  for (int i = 0; i < levels; ++i) s += unit;
+  if (!closed) return s;
+  if (unit.back() == ':') s += '1';
+  for (int i = levels - 1; i >= 0; --i) {
+    // close the unit's brackets in reverse order
+    for (std::size_t k = unit.size(); k-- > 0;) {
+      if (unit[k] == '[') s += ']';
+      if (unit[k] == '{') s += '}';
+    }
+  }
+  return s;
+}
+
 /// The real-data folder (shared/data): $IMUCAL_DATA_DIR, else the CMake
 /// option IMUCAL_DATA_DIR; empty when neither is set.
 inline std::string data_dir() {
@@ -58,6 +128,23 @@ inline std::string tmp_dir() {
   return IMUCAL_TEST_TMP_DIR;
 }
 
+/// A fresh, empty folder `name` in tmp_dir() for one test; returns its path.
+inline std::string scratch_dir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(tmp_dir()) / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+/// The temporary files (`*.tmp.*`) the atomic writers left in `dir`.
+inline std::vector<std::string> temp_files(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos)
+      out.push_back(e.path().string());
+  return out;
+}
+
 /// Writes text to a file in tmp_dir() and returns its path.
 inline std::string write_tmp(const std::string& name, const std::string& text) {
   const std::string path = tmp_dir() + "/" + name;
@@ -65,6 +152,7 @@ inline std::string write_tmp(const std::string& name, const std::string& text) {
   return path;
 }
 
+/// The whole content of a file (empty when it cannot be read).
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
