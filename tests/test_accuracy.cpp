@@ -334,11 +334,13 @@ TEST(CrbKnownPoses, RejectsBadInputNamingIt) {
   auto zero = crb_known_poses(truth, six_truths(1.0), sig);
   ASSERT_FALSE(zero.ok());
   EXPECT_HAS(zero.error().message, "pose 4");
+  EXPECT_EQ(zero.error().code, ErrorCode::invalid_argument);
   std::vector<Vec3> t = six_truths(1.0);
   t[2](1) = std::nan("");
   auto nan = crb_known_poses(truth, t, std::vector<double>(6, 1.0));
   ASSERT_FALSE(nan.ok());
   EXPECT_HAS(nan.error().message, "pose 2");
+  EXPECT_EQ(nan.error().code, ErrorCode::invalid_argument);
   // Three poses determine S_f only when the bias is known.
   const std::vector<Vec3> three{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
   auto few = crb_known_poses(truth, three, std::vector<double>(3, 1.0));

@@ -289,11 +289,13 @@ TEST(Allan, RecordingErrorsNameTheSampleAndChannel) {
     auto a = overlapping_allan_deviation(r, {"gx", "gq"});
     ASSERT_FALSE(a.ok());
     EXPECT_HAS(a.error().message, "unknown channel 'gq'");
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
   }
   {
     auto a = overlapping_allan_deviation(r, {"ax"});
     ASSERT_FALSE(a.ok());
     EXPECT_HAS(a.error().message, "no accelerometer");
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
   }
   {
     Recording bad = r;
@@ -301,6 +303,7 @@ TEST(Allan, RecordingErrorsNameTheSampleAndChannel) {
     auto a = overlapping_allan_deviation(bad, {"gx"});
     ASSERT_FALSE(a.ok());
     EXPECT_HAS(a.error().message, "sample 500");
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
     EXPECT_HAS(a.error().message, "does not increase");
   }
   {
@@ -309,6 +312,7 @@ TEST(Allan, RecordingErrorsNameTheSampleAndChannel) {
     auto a = overlapping_allan_deviation(gap, {"gx"});
     ASSERT_FALSE(a.ok());
     EXPECT_HAS(a.error().message, "sample 300: gap");
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
   }
   {
     Recording nan = r;
@@ -316,6 +320,7 @@ TEST(Allan, RecordingErrorsNameTheSampleAndChannel) {
     auto a = overlapping_allan_deviation(nan, {"gy"});
     ASSERT_FALSE(a.ok());
     EXPECT_HAS(a.error().message, "'gy', sample 42");
+    EXPECT_EQ(a.error().code, ErrorCode::invalid_argument);
   }
   {
     auto a = overlapping_allan_deviation(r.slice(0, 2), {"gx"});
@@ -345,6 +350,7 @@ TEST(AllanNoise, TooShortSaysHowLongItMustBe) {
   auto fm = estimate_noise(*f, "rad/s");
   ASSERT_FALSE(fm.ok());
   EXPECT_HAS(fm.error().message, "'flat'");
+  EXPECT_EQ(fm.error().code, ErrorCode::degenerate);
 }
 
 // White noise only over 10 min: N is read, the random walk and the bias
@@ -372,6 +378,7 @@ TEST(AllanNoise, NotReachedIsNeverAFigure) {
   ASSERT_FALSE(y.ok());
   EXPECT_HAS(y.error().message, "rate random walk not reached")
       << y.error().message;
+  EXPECT_EQ(y.error().code, ErrorCode::degenerate);
   KalibrYamlOptions o;
   o.missing_random_walk = MissingRandomWalk::upper_bound;
   auto yb = kalibr_imu_yaml(*m, *m, o);
@@ -430,6 +437,7 @@ TEST(AllanNoise, KalibrYamlInSiUnits) {
   auto bad = kalibr_imu_yaml(*gm, *am, o);
   ASSERT_FALSE(bad.ok());
   EXPECT_HAS(bad.error().message, "counts per rad/s");
+  EXPECT_EQ(bad.error().code, ErrorCode::invalid_argument);
   o.units.gyro_counts_per_rad_s = 4770.0 * kDegPerRad;  // counts per rad/s of data in deg/s
   auto counts = kalibr_imu_yaml(*gm, *am, o);
   ASSERT_TRUE(counts.ok());

@@ -65,6 +65,7 @@ TEST(Calibration, InverseOfNonFiniteFails) {
   auto inv = c.inverse();
   ASSERT_FALSE(inv.ok());
   EXPECT_HAS(inv.error().message, "not finite");
+  EXPECT_EQ(inv.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(Calibration, ComposeMatchesSequentialApplication) {
@@ -152,6 +153,7 @@ TEST(Calibration, FerrarisRejectsZeroScale) {
   auto c = from_ferraris(f);
   ASSERT_FALSE(c.ok());
   EXPECT_HAS(c.error().message, "K has a zero");
+  EXPECT_EQ(c.error().code, ErrorCode::degenerate);
 }
 
 TEST(Calibration, ConversionsRejectSingular) {
@@ -224,12 +226,14 @@ TEST(Calibration, ResultsTooLargeForADoubleAreErrors) {
   ASSERT_FALSE(fe.ok());
   EXPECT_EQ(fe.error().message,
             "to_ferraris: an element of K is too large for a double (overflow)");
+  EXPECT_EQ(fe.error().code, ErrorCode::invalid_argument);
   // -S*b overflows.
   TriadCalibration big{Mat3::Identity() * 1e200, Vec3(1e200, 0, 0)};
   auto ib = big.inverse();
   ASSERT_FALSE(ib.ok());
   EXPECT_EQ(ib.error().message, "calibration: an element of the inverse's bias -S*b is too large "
                                 "for a double (overflow)");
+  EXPECT_EQ(ib.error().code, ErrorCode::invalid_argument);
   // K of 1e-310: S = R^-1 K^-1 is 1e310.
   FerrarisForm f;
   f.k = Vec3(1, 1e-310, 1);

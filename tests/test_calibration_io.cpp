@@ -579,7 +579,7 @@ TEST(CalibrationIo, LoadCalibrationChoosesTheFormat) {
   EXPECT_HAS(w.error().message, "the file holds JSON text, but a .csv file is read as the "
                                 "reference CSV: name it .json");
   const std::string wrong_upper = write_tmp("calio_choose/wrong.CSV", json);
-  EXPECT_HAS(load_calibration(wrong_upper).error().message, "name it .json");
+  EXPECT_ERROR(load_calibration(wrong_upper), ErrorCode::parse, "name it .json");
   auto missing = load_calibration(dir + "/none.json");
   EXPECT_EQ(missing.error().code, ErrorCode::io);
   EXPECT_HAS(missing.error().message, "No such file or directory");
@@ -590,10 +590,12 @@ TEST(CalibrationIo, LoadErrorsNameTheFile) {
   auto r = load_calibration_json(path);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, path + ":1:1: missing key \"version\"");
+  EXPECT_EQ(r.error().code, ErrorCode::parse);
   const std::string csv = write_tmp("calio_named.csv", "1,2\n");
   auto c = load_calibration_csv(csv);
   ASSERT_FALSE(c.ok());
   EXPECT_HAS(c.error().message, csv + ":1:3: expected 3 fields");
+  EXPECT_EQ(c.error().code, ErrorCode::parse);
 }
 
 // ------------------------------------------------------------ duplicate keys, nesting (issue 14: 8, 13)
@@ -743,7 +745,7 @@ TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
     ASSERT_FALSE(st.ok()) << name;
     EXPECT_EQ(st.error().message, "cannot write '" + name + "': the calibration has no block");
   }
-  EXPECT_HAS(save_calibration(dir + "/calibration", CalibrationFile{}).error().message,
+  EXPECT_ERROR(save_calibration(dir + "/calibration", CalibrationFile{}), ErrorCode::invalid_argument,
              "no extension");
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
@@ -880,6 +882,7 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
     auto r = parse_calibration_json(c.text, "c.json");
     ASSERT_FALSE(r.ok());
     EXPECT_HAS(r.error().message, c.expect);
+    EXPECT_EQ(r.error().code, ErrorCode::parse);
     EXPECT_EQ(r.error().message.rfind("c.json:1:", 0), 0u) << r.error().message;
   }
   CalibrationFile f;
@@ -888,6 +891,7 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
   const Status st = save_calibration_json(scratch("gsens_bad") + "/x.json", f);
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "needs the accelerometer block");
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
 }
 
 }  // namespace
@@ -968,6 +972,7 @@ TEST(CalibrationIo, NoiseModelRoundTripsAndIsChecked) {
     auto r = parse_calibration_json(head + c.noise + "}}", "n.json");
     ASSERT_FALSE(r.ok());
     EXPECT_HAS(r.error().message, c.expect);
+    EXPECT_EQ(r.error().code, ErrorCode::parse);
   }
 }
 

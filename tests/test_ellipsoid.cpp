@@ -505,6 +505,7 @@ TEST(EllipsoidFit, TooFewPoints) {
   auto empty = fit_ellipsoid({});
   ASSERT_FALSE(empty.ok());
   EXPECT_TRUE(contains(empty.error().message, "got 0")) << empty.error().message;
+  EXPECT_EQ(empty.error().code, ErrorCode::degenerate);
 }
 
 TEST(EllipsoidFit, NonFinitePointIsNamed) {
@@ -519,6 +520,7 @@ TEST(EllipsoidFit, NonFinitePointIsNamed) {
   auto fit2 = fit_ellipsoid(pts);
   ASSERT_FALSE(fit2.ok());
   EXPECT_TRUE(contains(fit2.error().message, "point 23 is not finite")) << fit2.error().message;
+  EXPECT_EQ(fit2.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(EllipsoidFit, BadOptions) {

@@ -251,11 +251,13 @@ TEST(Ferraris, ATurnAboutTheWrongAxisIsNamed) {
   auto r = ferraris_calibrate(sim->recording, sec, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "x_rot section");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "mostly about y");
   // Without labels there is then no turn about x.
   auto d = ferraris_calibrate(sim->recording, deg_options());
   ASSERT_FALSE(d.ok());
   EXPECT_HAS(d.error().message, "no turn about x");
+  EXPECT_EQ(d.error().code, ErrorCode::degenerate);
 }
 
 TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
@@ -267,6 +269,7 @@ TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "z_rot section");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "measures 27");
   // Without a nominal sensitivity: compared with the other turns.
   FerrarisOptions o = deg_options();
@@ -274,6 +277,7 @@ TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
   auto q = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
   ASSERT_FALSE(q.ok());
   EXPECT_HAS(q.error().message, "turns only 7");
+  EXPECT_EQ(q.error().code, ErrorCode::degenerate);
 }
 
 TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
@@ -283,6 +287,7 @@ TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "opposite way to the expected 360.0 deg");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   FerrarisOptions o = deg_options();
   o.rotation_angle_rad = -2.0 * kPi;  // said how it was turned: fine
   auto ok = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
@@ -308,6 +313,7 @@ TEST(Ferraris, LostSamplesInsideATurnAreAnError) {
   auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "y_rot section");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "timestamp gap of 0.210 s before sample " + std::to_string(mid));
 }
 
@@ -386,6 +392,7 @@ TEST(Ferraris, SectionListsParseAsImucalWritesThem) {
     auto r = parse_ferraris_sections_json(c.text, "list.json");
     ASSERT_FALSE(r.ok());
     EXPECT_HAS(r.error().message, c.expect);
+    EXPECT_EQ(r.error().code, ErrorCode::parse);
   }
 }
 
@@ -406,10 +413,12 @@ TEST(Ferraris, LabelRunsGiveTheSections) {
   auto split = ferraris_sections_from_labels(runs, "a.csv", "--parts-column");
   ASSERT_FALSE(split.ok());
   EXPECT_HAS(split.error().message, "a.csv: --parts-column: the label x_p is split");
+  EXPECT_EQ(split.error().code, ErrorCode::invalid_argument);
   runs.erase(runs.begin() + 4, runs.end());
   auto missing = ferraris_sections_from_labels(runs, "a.csv", "--parts-column");
   ASSERT_FALSE(missing.ok());
   EXPECT_HAS(missing.error().message, "no rows labelled y_a, z_p");
+  EXPECT_EQ(missing.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(Ferraris, SimulatedSpinsHaveTheirGroundTruth) {
@@ -451,4 +460,5 @@ TEST(Ferraris, TheCsvReaderCollectsLabelRuns) {
   auto bad = parse_recording_csv(text, "l.csv", ro, &info);
   ASSERT_FALSE(bad.ok());
   EXPECT_HAS(bad.error().message, "l.csv:2:1: no column \"section\" for the labels");
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
 }

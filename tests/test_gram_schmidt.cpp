@@ -150,6 +150,7 @@ TEST(GramSchmidt, RejectsPosesNotDistinct) {
   auto r = gram_schmidt_calibrate(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "poses +X up and +Y up are only");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
 }
 
 TEST(GramSchmidt, RejectsPoseNotNearItsAxisAndSaysWhereItIs) {
@@ -157,21 +158,24 @@ TEST(GramSchmidt, RejectsPoseNotNearItsAxisAndSaysWhereItIs) {
   auto r = gram_schmidt_calibrate(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "pose +Z up");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   const std::array<Vec3, 3> m2 = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -0.2, -0.98)};
   auto r2 = gram_schmidt_calibrate(m2, Vec3::Zero());
   ASSERT_FALSE(r2.ok());
   EXPECT_HAS(r2.error().message, "looks like -Z up");
+  EXPECT_EQ(r2.error().code, ErrorCode::degenerate);
 }
 
 TEST(GramSchmidt, RejectsBadOptionsAndNonFinite) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   GramSchmidtOptions o;
   o.gravity = 0;
-  EXPECT_HAS(gram_schmidt_calibrate(m, Vec3::Zero(), o).error().message, "gravity must be");
+  EXPECT_ERROR(gram_schmidt_calibrate(m, Vec3::Zero(), o), ErrorCode::invalid_argument, "gravity must be");
   auto bad = m;
   bad[1].z() = std::nan("");
   auto r = gram_schmidt_calibrate(bad, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "pose +Y up: mean reading is not finite");
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   EXPECT_FALSE(gram_schmidt_calibrate(m, Vec3(0, std::nan(""), 0)).ok());
 }

@@ -273,6 +273,7 @@ TEST_F(GyroMultiPositionErrors, NoGyroChannel) {
   auto both = calibrate_imu_multi_position(rec);
   ASSERT_FALSE(both.ok());
   EXPECT_HAS(both.error().message, "no gyroscope channel");
+  EXPECT_EQ(both.error().code, ErrorCode::invalid_argument);
 }
 
 TEST_F(GyroMultiPositionErrors, TooFewTransitions) {
@@ -285,6 +286,7 @@ TEST_F(GyroMultiPositionErrors, TooFewTransitions) {
   auto one = calibrate_gyro_multi_position(sim_.recording, accel_, {still_[0]}, opt_);
   ASSERT_FALSE(one.ok());
   EXPECT_HAS(one.error().message, "found 1 still intervals");
+  EXPECT_EQ(one.error().code, ErrorCode::degenerate);
 }
 
 TEST_F(GyroMultiPositionErrors, TimestampsNotIncreasingInARotation) {
@@ -306,6 +308,7 @@ TEST_F(GyroMultiPositionErrors, TimestampMissingInARotation) {
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "timestamp missing (not a finite number) at sample " +
                                    std::to_string(i));
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }
 
 TEST_F(GyroMultiPositionErrors, NonFiniteGyroInARotation) {
@@ -315,6 +318,7 @@ TEST_F(GyroMultiPositionErrors, NonFiniteGyroInARotation) {
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "gy is not a finite number at sample " + std::to_string(i));
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }
 
 TEST_F(GyroMultiPositionErrors, RotationTooShortToIntegrate) {
@@ -389,16 +393,19 @@ TEST_F(GyroMultiPositionErrors, BadOptionsAndIntervals) {
   auto r = calibrate_gyro_multi_position(sim_.recording, accel_, still_, o);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "output_per_rad_s");
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   std::vector<StillInterval> rev = still_;
   std::swap(rev[2], rev[3]);
   r = calibrate_gyro_multi_position(sim_.recording, accel_, rev, opt_);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "time order");
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   TriadCalibration bad = accel_;
   bad.S.setZero();
   r = calibrate_gyro_multi_position(sim_.recording, bad, still_, opt_);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "accelerometer calibration is singular");
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(GyroMultiPosition, AxisErrorsOfKnownPerturbations) {

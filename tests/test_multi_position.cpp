@@ -276,8 +276,8 @@ TEST(MultiPosition, CalibratesRawUnsignedCountsWithAZeroOffsetOfSeveralG) {
   for (std::size_t i = 0; i < 6; ++i) rep.push_back(m[i] + Vec3(0.5, -0.5, 1.0));
   auto rr = calibrate_multi_position(rep);
   ASSERT_FALSE(rr.ok());
-  EXPECT_HAS(rr.error().message, "only 6 distinct directions")
-      << rr.error().message;
+  EXPECT_HAS(rr.error().message, "only 6 distinct directions");
+  EXPECT_EQ(rr.error().code, ErrorCode::degenerate);
 }
 
 TEST(MultiPosition, RejectsNonFiniteAndZeroInputNamingTheIndex) {

@@ -93,6 +93,7 @@ TEST(OutputFile, SymlinkIsWrittenThroughToItsTarget) {
   const Status st = detail::write_file_atomic(dir + "/loop_a", "x");
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "symbolic links");
+  EXPECT_EQ(st.error().code, ErrorCode::io);
 }
 
 TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
@@ -116,6 +117,7 @@ TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
   const Status st = full->write("x");
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "No space left on device");
+  EXPECT_EQ(st.error().code, ErrorCode::io);
 }
 
 TEST(OutputFile, FifoIsWrittenAndStaysAFifo) {
@@ -149,6 +151,7 @@ TEST(OutputFile, DirectoryAndSocketAreRefused) {
   const Status missing = detail::write_file_atomic(dir + "/no/such/dir/f.json", "x");
   ASSERT_FALSE(missing.ok());
   EXPECT_HAS(missing.error().message, "does not exist");
+  EXPECT_EQ(missing.error().code, ErrorCode::io);
   EXPECT_EQ(detail::write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
 }
 
@@ -197,6 +200,7 @@ TEST(OutputFile, OutputThatIsAnInputIsRefused) {
     const Status st = detail::check_output_is_not_input(out, "--output", {{rec, "--input"}});
     ASSERT_FALSE(st.ok()) << out;
     EXPECT_HAS(st.error().message, "--output '" + out + "' is the same file as --input");
+    EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   }
   EXPECT_TRUE(detail::check_output_is_not_input(dir + "/other.csv", "--output", {{rec, "--input"}}).ok());
   EXPECT_TRUE(detail::check_output_is_not_input("/dev/null", "--output", {{"/dev/null", "--input"}}).ok());
@@ -272,6 +276,7 @@ TEST(OutputFile, InjectedFaultsLeaveOldFile) {
     const Status st = detail::write_file_atomic(path, "new");
     ASSERT_FALSE(st.ok());
     EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
+    EXPECT_EQ(st.error().code, ErrorCode::io);
     EXPECT_HAS(st.error().message, "Input/output error");
     EXPECT_EQ(read_file(path), "old");
     EXPECT_TRUE(temp_files(dir).empty());

@@ -198,6 +198,7 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message.rfind(path + ":5:23: sensors.thigh_l.up:", 0), 0u)
       << bad.error().message;
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
 }
 
 TEST(PlacementModel, DuplicateJointNamesAndKeysInArrays) {
@@ -255,16 +256,16 @@ TEST(PlacementModel, ValidateModelsBuiltInCode) {
 
   PlacementModel dup = m;
   dup.sensors[1].name = "a";
-  EXPECT_HAS(dup.validate().error().message, "duplicate sensor name");
+  EXPECT_ERROR(dup.validate(), ErrorCode::invalid_argument, "duplicate sensor name");
   PlacementModel unknown = m;
   unknown.joints[0].sensor_b = "c";
-  EXPECT_HAS(unknown.validate().error().message, "unknown sensor \"c\"");
+  EXPECT_ERROR(unknown.validate(), ErrorCode::invalid_argument, "unknown sensor \"c\"");
   PlacementModel zero = m;
   zero.sensors[0].required_up = Vec3::Zero();
-  EXPECT_HAS(zero.validate().error().message, "is zero or not finite");
+  EXPECT_ERROR(zero.validate(), ErrorCode::invalid_argument, "is zero or not finite");
   PlacementModel unsat = m;
   unsat.joints[0].inclination_rad = 10 * kDeg;
-  EXPECT_HAS(unsat.validate().error().message, "cannot be met");
+  EXPECT_ERROR(unsat.validate(), ErrorCode::invalid_argument, "cannot be met");
   auto failed = PlacementCheck::create(unsat);
   ASSERT_FALSE(failed.ok());
   EXPECT_EQ(failed.error().code, ErrorCode::invalid_argument);

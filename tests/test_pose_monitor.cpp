@@ -138,6 +138,7 @@ TEST(PoseCorrection, AlignedOppositeAndErrors) {
   auto nan = pose_correction(Vec3::UnitZ(), Vec3(std::nan(""), 0, 1));
   ASSERT_FALSE(nan.ok());
   EXPECT_HAS(nan.error().message, "required up");
+  EXPECT_EQ(nan.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(PoseCorrection, CanonicalPoses) {

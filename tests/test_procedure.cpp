@@ -157,6 +157,7 @@ TEST(TableProcedure, TooFewPosesSaysHowManyWereFound) {
   auto r = run_table_procedure(sim->recording);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "found 2 still interval(s)");
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
 }
 
 TEST(TableProcedure, BadSegmentsAreRejected) {
@@ -165,11 +166,12 @@ TEST(TableProcedure, BadSegmentsAreRejected) {
   ASSERT_TRUE(sim.ok());
   TableProcedureOptions o;
   o.segments = {{0, 10}, {20, 30}};
-  EXPECT_HAS(run_table_procedure(sim->recording, o).error().message, "need 3 segments");
+  EXPECT_ERROR(run_table_procedure(sim->recording, o), ErrorCode::invalid_argument, "need 3 segments");
   o.segments = {{0, 10}, {20, 30}, {40, 1000000}};
   auto r = run_table_procedure(sim->recording, o);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "segment 3 [40, 1000000)");
+  EXPECT_EQ(r.error().code, ErrorCode::out_of_range);
 }
 
 TEST(TableProcedure, RejectsNonFiniteRecording) {
@@ -180,6 +182,7 @@ TEST(TableProcedure, RejectsNonFiniteRecording) {
   auto r = run_table_procedure(sim->recording);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "sample 123");
+  EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
@@ -252,6 +255,7 @@ TEST(TableProcedure, RawUnsignedCountsWithAZeroOffsetOfSeveralG) {
   auto w2 = run_table_procedure(two->recording, o);
   ASSERT_FALSE(w2.ok());
   EXPECT_HAS(w2.error().message, "in 3 pose(s): -X up (");
+  EXPECT_EQ(w2.error().code, ErrorCode::degenerate);
   EXPECT_HAS(w2.error().message, ", -Y up (");
 }
 

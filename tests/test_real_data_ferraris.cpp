@@ -94,6 +94,7 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   auto s = ferraris_calibrate(*rec, *sections, strict);
   ASSERT_FALSE(s.ok());
   EXPECT_HAS(s.error().message, "x_rot section (samples ");
+  EXPECT_EQ(s.error().code, ErrorCode::degenerate);
   EXPECT_HAS(s.error().message, "opposite way");
   // And with the sense it was turned (+360 deg) the calibration is imucal's
   // with the signs of R_g's rows flipped.

@@ -169,6 +169,7 @@ TEST(RealDataIo, Mpu9250SixPositionTestData) {
   auto bad = read_recording_csv(path, bare);
   ASSERT_FALSE(bad.ok());
   EXPECT_HAS(bad.error().message, path + ":2:1: no sensor columns: none of accelerometer (ax, ay, az)");
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
 }
 
 TEST(RealDataIo, Icm20948HeaderlessCounts) {

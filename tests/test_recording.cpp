@@ -41,11 +41,13 @@ TEST(Recording, PushRejectsChannelMismatch) {
   auto st = r.push_back(s);
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "sample 2 lacks channel 'gyro'");
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   s.gyro = Vec3::Zero();
   s.mag = Vec3::Zero();
   st = r.push_back(s);
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "carries channel 'mag'");
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   EXPECT_EQ(r.size(), 2u);  // nothing half-appended
   EXPECT_TRUE(r.validate().ok());
 }
@@ -88,12 +90,13 @@ TEST(Recording, BurstyTimestampsUseTheMeanStep) {
 
 TEST(Recording, TimingNeedsTwoIncreasingSamples) {
   Recording r = regular(1, 100);
-  EXPECT_HAS(r.timing().error().message, "at least 2 samples");
+  EXPECT_ERROR(r.timing(), ErrorCode::invalid_argument, "at least 2 samples");
   r = regular(5, 100);
   r.t_s[3] = r.t_s[2];
   auto t = r.timing();
   ASSERT_FALSE(t.ok());
   EXPECT_HAS(t.error().message, "sample 3: timestamp");
+  EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(Recording, ValidateNamesSampleAndChannel) {
@@ -102,9 +105,10 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   auto st = r.validate();
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "sample 4: channel 'gyro' is not finite");
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   r = regular(5, 100);
   r.accel.pop_back();
-  EXPECT_HAS(r.validate().error().message, "'accel' has 4 samples");
+  EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument, "'accel' has 4 samples");
   // No accelerometer is fine when another triad is there (a magnetometer
   // log), but a recording needs one triad.
   r = regular(5, 100);
@@ -114,10 +118,10 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   r.gyro.clear();
   r.mag.clear();
   ASSERT_FALSE(r.validate().ok());
-  EXPECT_HAS(r.validate().error().message, "no sensor channel");
+  EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument, "no sensor channel");
   r = regular(5, 100);
   r.t_s[2] = 0.0;
-  EXPECT_HAS(r.validate().error().message, "sample 2: timestamp 0 s does not increase");
+  EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument, "sample 2: timestamp 0 s does not increase");
 }
 
 TEST(Recording, Slice) {

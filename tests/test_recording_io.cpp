@@ -27,12 +27,15 @@ using test::read_file;
 using test::tmp_dir;
 using test::write_tmp;
 
-// Parses text that must fail; returns the error.
+// Parses text that must fail with `code` (a parse error unless said);
+// returns the error.
 Error parse_fail(const std::string& text, const CsvReadOptions& opt = {},
-                 const std::string& src = "rec.csv") {
+                 const std::string& src = "rec.csv", ErrorCode code = ErrorCode::parse) {
   auto r = parse_recording_csv(text, src, opt);
   EXPECT_FALSE(r.ok()) << "parsed unexpectedly:\n" << text;
-  return r.ok() ? Error{} : r.error();
+  if (r.ok()) return Error{};
+  EXPECT_EQ(r.error().code, code) << r.error().message;
+  return r.error();
 }
 
 // A fresh scratch folder for one test.
@@ -273,7 +276,6 @@ TEST(RecordingIo, ReadsFileAndReportsMissingFile) {
 
 TEST(RecordingIo, RejectsNonNumericField) {
   const Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,1,abc,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:3:3:");
   EXPECT_HAS(e.message, "non-numeric value \"abc\"");
   EXPECT_HAS(e.message, "column 3 \"ay\"");
@@ -281,7 +283,6 @@ TEST(RecordingIo, RejectsNonNumericField) {
 
 TEST(RecordingIo, RejectsEmptyField) {
   const Error e = parse_fail("t,ax_g,ay_g,az_g\n0,1,,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:2:3:");
   EXPECT_HAS(e.message, "empty field");
   EXPECT_HAS(e.message, "\"ay_g\"");
@@ -289,7 +290,6 @@ TEST(RecordingIo, RejectsEmptyField) {
 
 TEST(RecordingIo, RejectsRaggedRows) {
   Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,1,2,3,4\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:3:5:");
   EXPECT_HAS(e.message, "expected 4 fields, found 5");
   e = parse_fail("t,ax,ay,az\n0,1,2\n");
@@ -302,7 +302,6 @@ TEST(RecordingIo, RejectsRaggedRows) {
 
 TEST(RecordingIo, RejectsNanAndInf) {
   Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n1,NaN,2,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:3:2:");
   EXPECT_HAS(e.message, "is NaN");
   EXPECT_HAS(e.message, "\"ax\"");
@@ -325,7 +324,6 @@ TEST(RecordingIo, RejectsNanAndInf) {
 
 TEST(RecordingIo, RejectsNonMonotonicTime) {
   Error e = parse_fail("t,ax,ay,az\n0.5,1,2,3\n# c\n0.5,1,2,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:4:1:");
   EXPECT_HAS(e.message, "timestamp 0.5 is not greater than the previous one, 0.5 (line 2)");
   e = parse_fail("ax,ay,az,time_us\n1,2,3,100\n1,2,3,200\n1,2,3,150\n");
@@ -336,7 +334,6 @@ TEST(RecordingIo, RejectsNonMonotonicTime) {
 
 TEST(RecordingIo, RejectsEmptyFileAndNoDataRows) {
   Error e = parse_fail("");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1: empty file");
   e = parse_fail("# only a comment\n\n");
   EXPECT_HAS(e.message, "rec.csv:3:1:");
@@ -353,7 +350,6 @@ TEST(RecordingIo, RejectsEmptyFileAndNoDataRows) {
 
 TEST(RecordingIo, RejectsIncompleteAccelColumns) {
   const Error e = parse_fail("t,ax,gx,gy,gz,temp\n0,1,2,3,4,5\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1:");
   EXPECT_HAS(e.message, "incomplete accelerometer columns: found ax but not ay, az");
   EXPECT_HAS(e.message, "columns found: t, ax, gx, gy, gz, temp");
@@ -361,7 +357,6 @@ TEST(RecordingIo, RejectsIncompleteAccelColumns) {
 
 TEST(RecordingIo, RejectsPartialChannelGroups) {
   Error e = parse_fail("t,ax,ay,az,gyr_x,gyr_y\n0,1,2,3,4,5\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1:");
   EXPECT_HAS(e.message, "incomplete gyroscope columns: found gx, gy but not gz");
   e = parse_fail("t,ax,ay,az,mag_z\n0,1,2,3,4\n");
@@ -370,7 +365,6 @@ TEST(RecordingIo, RejectsPartialChannelGroups) {
 
 TEST(RecordingIo, RejectsMissingTimeWithoutRate) {
   const Error e = parse_fail("n_samples,acc_x,acc_y,acc_z\n0,1,2,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:1:");
   EXPECT_HAS(e.message, "no time column");
   EXPECT_HAS(e.message, "no sample rate given (--rate HZ)");
@@ -379,7 +373,6 @@ TEST(RecordingIo, RejectsMissingTimeWithoutRate) {
 
 TEST(RecordingIo, RejectsHeaderlessWithoutColumns) {
   const Error e = parse_fail("\n0,1,2,3\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:2:1:");
   EXPECT_HAS(e.message, "no header row");
   EXPECT_HAS(e.message, "(--columns, e.g. t,ax,ay,az)");
@@ -387,37 +380,31 @@ TEST(RecordingIo, RejectsHeaderlessWithoutColumns) {
 
 TEST(RecordingIo, RejectsDuplicateColumns) {
   const Error e = parse_fail("t,ax,ay,az,acc_x\n0,1,2,3,4\n");
-  EXPECT_EQ(e.code, ErrorCode::parse);
   EXPECT_HAS(e.message, "rec.csv:1:5:");
   EXPECT_HAS(e.message, "both map to 'ax'");
   CsvReadOptions opt;
   opt.columns = {"ax", "ay", "az", "a_z"};
   opt.sample_rate_hz = 1.0;
-  const Error o = parse_fail("1,2,3,4\n", opt);
-  EXPECT_EQ(o.code, ErrorCode::invalid_argument);
+  const Error o = parse_fail("1,2,3,4\n", opt, "rec.csv", ErrorCode::invalid_argument);
   EXPECT_HAS(o.message, "both map to 'az'");
 }
 
 TEST(RecordingIo, RejectsBadOptions) {
   CsvReadOptions opt;
   opt.sample_rate_hz = 0.0;
-  Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
-  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  Error e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt, "rec.csv", ErrorCode::invalid_argument);
   EXPECT_HAS(e.message, "rec.csv: the sample rate (--rate) must be finite and positive");
   opt = {};
   opt.time_scale = -1.0;
-  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
-  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt, "rec.csv", ErrorCode::invalid_argument);
   EXPECT_HAS(e.message, "time_scale");
   opt = {};
   opt.columns = {"t", "axx", "ay", "az"};
-  e = parse_fail("0,1,2,3\n", opt);
-  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  e = parse_fail("0,1,2,3\n", opt, "rec.csv", ErrorCode::invalid_argument);
   EXPECT_HAS(e.message, "--columns: name 2 \"axx\" is not a known column name");
   opt = {};
   opt.delimiter = '.';
-  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt);
-  EXPECT_EQ(e.code, ErrorCode::invalid_argument);
+  e = parse_fail("t,ax,ay,az\n0,1,2,3\n", opt, "rec.csv", ErrorCode::invalid_argument);
   EXPECT_HAS(e.message, "delimiter");
 }
 
@@ -606,6 +593,7 @@ TEST(RecordingIo, WriteOverDirectoryIsRefused) {
   const Status st = write_recording_csv(target, random_recording(4, false, false, false, 5));
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "is a directory");
+  EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   EXPECT_FALSE(has_temp_files(dir));
   EXPECT_EQ(read_file(target + "/inside.txt"), "x");
 }
@@ -770,6 +758,7 @@ TEST(RecordingIoIssue14, PointsWithoutTime) {
   auto no = read_both("points_notime.csv", text);
   ASSERT_FALSE(no.ok());
   EXPECT_HAS(no.error().message, "no time column");
+  EXPECT_EQ(no.error().code, ErrorCode::parse);
   EXPECT_HAS(no.error().message, "--rate");
   CsvReadOptions opt;
   opt.allow_no_time = true;
@@ -786,6 +775,7 @@ TEST(RecordingIoIssue14, RejectsFileWithoutSensorColumns) {
   auto r = read_both("nosensor.csv", "t,temp,x\n0,25,1\n1,25,2\n");
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, ":1:1: no sensor columns");
+  EXPECT_EQ(r.error().code, ErrorCode::parse);
   EXPECT_HAS(r.error().message, "columns found: t, temp, x");
 }
 
@@ -807,6 +797,7 @@ TEST(RecordingIoIssue14, LongLineIsAnErrorWithItsNumber) {
   auto z = read_both("zeros.csv", zeros);
   ASSERT_FALSE(z.ok());
   EXPECT_HAS(z.error().message, "zeros.csv:1:1: line 1 is longer than 1048576 bytes");
+  EXPECT_EQ(z.error().code, ErrorCode::parse);
   opt.max_line_bytes = 0;
   EXPECT_FALSE(read_both("longline.csv", text, opt).ok());
 }
@@ -821,6 +812,7 @@ TEST(RecordingIoIssue14, CarriageReturnOnlyLineEnds) {
   auto bad = read_both("mac_bad.csv", "t,ax,ay,az\r0,1,2,3\r0.5,4,x,6\r");
   ASSERT_FALSE(bad.ok());
   EXPECT_HAS(bad.error().message, "mac_bad.csv:3:3:");
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
   // Mixed LF, CRLF and CR.
   auto mixed = read_both("mixed.csv", "t,ax,ay,az\n0,1,2,3\r\n1,4,5,6\r2,7,8,9\n3,1,1,1");
   ASSERT_TRUE(mixed.ok()) << mixed.error().message;
@@ -846,6 +838,7 @@ TEST(RecordingIoIssue14, LineEndsAcrossTheReadBlocks) {
     ASSERT_FALSE(r.ok());
     const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     EXPECT_HAS(r.error().message, "blocks.csv:" + std::to_string(lines) + ":3:");
+    EXPECT_EQ(r.error().code, ErrorCode::parse);
   }
 }
 
@@ -864,6 +857,7 @@ TEST(RecordingIoIssue14, MessagesEscapeBinaryAndCutLongFields) {
   ASSERT_FALSE(b.ok());
   EXPECT_LT(b.error().message.size(), 300u) << b.error().message.substr(0, 300);
   EXPECT_HAS(b.error().message, "\"" + std::string(40, 'q') + "\xE2\x80\xA6\"");
+  EXPECT_EQ(b.error().code, ErrorCode::parse);
 }
 
 TEST(RecordingIoIssue14, TimeUnitsFromNamesOptionsAndEpochStamps) {
@@ -959,6 +953,7 @@ TEST(RecordingIoIssue14, BootBannerBeforeTheHeaderIsSkippedWithAHint) {
   auto bad = read_both("nobanner.csv", "hello world\nfoo bar\n");
   ASSERT_FALSE(bad.ok());
   EXPECT_HAS(bad.error().message, "nobanner.csv:1:1: no sensor columns");
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
 }
 
 TEST(RecordingIoIssue14, ReadersAgreeOnEveryError) {

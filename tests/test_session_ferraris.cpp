@@ -193,6 +193,7 @@ TEST(SessionFerraris, NeedsGyroscopeSamplesAndNamesTheMethod) {
   smp.accel = Vec3(0, 0, test::kMpu6050LsbPerG);
   EXPECT_EQ(ses->push(smp), SessionState::failed);
   EXPECT_HAS(ses->error().message, "needs gyroscope samples");
+  EXPECT_EQ(ses->error().code, ErrorCode::invalid_argument);
 }
 
 }  // namespace

@@ -326,6 +326,7 @@ TEST(SixPosition, RejectsPoseFarFromItsAxisNamingIt) {
   ASSERT_FALSE(ls.ok());
   EXPECT_TRUE(contains(ls.error().message, "six_position_least_squares: pose +X up"))
       << ls.error().message;
+  EXPECT_EQ(ls.error().code, ErrorCode::degenerate);
 
   // -Z up taken as +Z up again: blamed on -Z up, not on the poses whose
   // bias-free readings the spoilt z bias would tilt.

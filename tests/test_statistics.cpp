@@ -112,6 +112,7 @@ TEST(Statistics, RejectsEmptyOutOfRangeAndNonFinite) {
   auto e = block_stats(v, 2, 2);
   ASSERT_FALSE(e.ok());
   EXPECT_HAS(e.error().message, "empty block [2, 2)");
+  EXPECT_EQ(e.error().code, ErrorCode::invalid_argument);
   auto o = block_stats(v, 0, 5);
   ASSERT_FALSE(o.ok());
   EXPECT_EQ(o.error().code, ErrorCode::out_of_range);
@@ -121,6 +122,7 @@ TEST(Statistics, RejectsEmptyOutOfRangeAndNonFinite) {
   ASSERT_FALSE(n.ok());
   EXPECT_HAS(n.error().message, "sample 1 is not finite")
       << n.error().message;
+  EXPECT_EQ(n.error().code, ErrorCode::invalid_argument);
 }
 
 TEST(Bias, FromStillBlock) {
@@ -187,11 +189,13 @@ TEST(Bias, RejectsNonFiniteNamingThePose) {
   auto e = bias_six_position(m);
   ASSERT_FALSE(e.ok());
   EXPECT_HAS(e.error().message, "-Y up");
+  EXPECT_EQ(e.error().code, ErrorCode::invalid_argument);
   std::array<BlockStats, 3> empty{};
   auto t = bias_three_pose(empty);
   ASSERT_FALSE(t.ok());
   EXPECT_HAS(t.error().message, "pose +X up has no samples")
       << t.error().message;
+  EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
 }
 
 // Issue 14 item 15: +-1e308 gave a mean of -nan and success.

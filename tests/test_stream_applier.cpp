@@ -679,6 +679,7 @@ TEST(StreamApplier, FramesFollowSetReplaceAndClear) {
     Status st = a.apply_frames(Triad::gyroscope, in.data(), untouched.data(), 1);
     ASSERT_FALSE(st.ok());
     EXPECT_HAS(st.error().message, "sensor 9 has no gyroscope");
+    EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
     EXPECT_EQ(untouched, std::vector<double>(3 * n, 7.0));
     ASSERT_TRUE(a.set_calibration(9, Triad::gyroscope, B).ok());
     ASSERT_TRUE(a.apply_frames(Triad::gyroscope, in.data(), out.data(), 1).ok());

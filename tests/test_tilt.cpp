@@ -64,9 +64,11 @@ TEST(Tilt, RejectsBadInput) {
   auto z = tilt_from_accel(Vec3::Zero());
   ASSERT_FALSE(z.ok());
   EXPECT_HAS(z.error().message, "reading is zero");
+  EXPECT_EQ(z.error().code, ErrorCode::invalid_argument);
   auto n = tilt_from_accel(Vec3(0, std::nan(""), 1));
   ASSERT_FALSE(n.ok());
   EXPECT_HAS(n.error().message, "not finite");
+  EXPECT_EQ(n.error().code, ErrorCode::invalid_argument);
   auto ax = axis_angle_to_vertical(Vec3(0, 0, 1), 3);
   ASSERT_FALSE(ax.ok());
   EXPECT_EQ(ax.error().code, ErrorCode::out_of_range);
@@ -75,6 +77,7 @@ TEST(Tilt, RejectsBadInput) {
   auto ib = inclination_between(Vec3(0, 0, 1), Vec3::Zero());
   ASSERT_FALSE(ib.ok());
   EXPECT_HAS(ib.error().message, "sensor b");
+  EXPECT_EQ(ib.error().code, ErrorCode::invalid_argument);
 }
 
 // Issue 14 item 15: the norm of (1e300, 1e300, 1e300) overflowed, and

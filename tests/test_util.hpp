@@ -47,6 +47,25 @@ template <typename A, typename B>
 #define EXPECT_HAS(haystack, needle) \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
 
+/// Whether `result` (a Result<T> or a Status) failed with `code` and a
+/// message containing `needle`; for EXPECT_ERROR.
+template <typename R>
+::testing::AssertionResult fails_with(const char* er, const char*, const char*, const R& result,
+                                      ErrorCode code, const std::string& needle) {
+  if (result.ok()) return ::testing::AssertionFailure() << er << " succeeded";
+  const Error& e = result.error();
+  if (e.code == code && e.message.find(needle) != std::string::npos)
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << er << " failed with " << to_string(e.code) << " (want " << to_string(code)
+         << ") and message\n  " << e.message << "\n(want it to contain \"" << needle << "\")";
+}
+
+/// Expects `result` (a Result<T> or Status) to be an error of ErrorCode `code`
+/// whose message contains `needle`.
+#define EXPECT_ERROR(result, code, needle) \
+  EXPECT_PRED_FORMAT3(::imucal::test::fails_with, result, code, needle)
+
 /// Whether `text` contains `part`.
 inline bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -213,3 +232,8 @@ inline SimSensor mpu6050_counts_sensor() {
 }
 
 }  // namespace imucal::test
+
+namespace imucal {
+/// Prints an ErrorCode by its name in gtest's failure messages.
+inline void PrintTo(ErrorCode code, std::ostream* os) { *os << to_string(code); }
+}  // namespace imucal
