@@ -6,10 +6,12 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -31,12 +33,68 @@ struct SimulateArgs {
   std::size_t poses = 41;
   double duration_s = 600.0;
   double turn_deg = 360.0;
+  std::vector<std::string> pose_specs;  // --pose, for --procedure sequence
+  std::string sensor = "mpu6050";
 };
 
 // Raw unsigned counts of the example logger: 414 counts per m/s^2,
 // 4770 counts per rad/s, the zero at 32768.
 constexpr double kUnsignedCountsPerMps2 = 414.0;
 constexpr double kUnsignedCountsPerRadps = 4770.0;
+
+/// The ideal sensor of `--sensor ideal`: accelerometer in g and gyroscope in
+/// deg/s, no scale error, misalignment, bias or g-sensitivity; white noise of
+/// 200 ug/sqrt(Hz) and 0.005 deg/s/sqrt(Hz) (2 mg and 0.05 deg/s per sample at
+/// 100 Hz), no quantisation. Tilts and angles of its recordings are known
+/// exactly, the fixture of the monitor, placement and session tests.
+SimSensor ideal_sensor() {
+  SimSensor s;
+  s.accel_noise_density = 2e-4;
+  s.gyro_noise_density = 0.005;
+  return s;
+}
+
+/// One `--pose UP:STILL_S[:MOVE_S]` of `--procedure sequence`: UP is the
+/// housing direction that points up (+x, -y, z, ... or x,y,z), STILL_S the
+/// time held still, MOVE_S the duration of the move to the next pose
+/// (2 s when not given).
+Result<SimPose> parse_pose_spec(const std::string& spec) {
+  const auto bad = [&](const std::string& why) {
+    return make_error(ErrorCode::invalid_argument,
+                      "--pose: '" + spec + "': " + why +
+                          " (expected UP:STILL_S[:MOVE_S], UP one of +x, -x, +y, -y, +z, -z "
+                          "or a direction x,y,z)");
+  };
+  std::vector<std::string> f;
+  for (std::size_t b = 0;;) {
+    const std::size_t e = spec.find(':', b);
+    f.push_back(spec.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  if (f.size() < 2 || f.size() > 3) return bad("wrong number of fields");
+  Vec3 up;
+  if (auto axis = parse_axis_target(f[0])) {
+    up = *axis;
+  } else if (auto v = parse_vec3(f[0], "--pose"); v && v->norm() > 0.0) {
+    up = *v;
+  } else {
+    return bad("'" + f[0] + "' is not an axis or a nonzero direction");
+  }
+  double t[2] = {0.0, 2.0};
+  for (std::size_t k = 1; k < f.size(); ++k) {
+    char* end = nullptr;
+    t[k - 1] = std::strtod(f[k].c_str(), &end);
+    if (f[k].empty() || *end != '\0' || !std::isfinite(t[k - 1]) || t[k - 1] < 0.0 ||
+        t[k - 1] > 86400.0)
+      return bad("'" + f[k] + "' is not a number of seconds from 0 to 86400");
+  }
+  SimPose p;
+  p.housing_to_world = pose_from_up(up);
+  p.still_s = t[0];
+  p.move_s = t[1];
+  return p;
+}
 
 /// A sensor of the chosen output format, with gyroscope scale errors of up
 /// to 3 %, axes up to 2 deg off and a g-sensitivity of up to 0.05 deg/s per g.
@@ -71,10 +129,22 @@ SimSensor make_sensor(const SimulateArgs& a, std::mt19937_64& rng) {
 int run_simulate(const SimulateArgs& a) {
   if (a.output == "-" && a.truth == "-")
     return fail_usage("--output - and --truth - both write to standard output");
+  if (a.procedure == "sequence" && a.pose_specs.empty())
+    return fail_usage("--procedure sequence needs its poses: --pose UP:STILL_S[:MOVE_S] ...");
+  if (a.procedure != "sequence" && !a.pose_specs.empty())
+    return fail_usage("--pose goes with --procedure sequence");
+  if (a.sensor == "ideal" && a.counts != "signed")
+    return fail_usage("--sensor ideal writes g and deg/s, not counts: leave out --counts");
   std::mt19937_64 rng(a.seed);
-  const SimSensor sensor = make_sensor(a, rng);
+  const SimSensor sensor = a.sensor == "ideal" ? ideal_sensor() : make_sensor(a, rng);
   std::vector<SimPose> poses;
-  if (a.procedure == "ferraris") {
+  if (a.procedure == "sequence") {
+    for (const std::string& spec : a.pose_specs) {
+      auto p = parse_pose_spec(spec);
+      if (!p) return fail(p.error());
+      poses.push_back(*p);
+    }
+  } else if (a.procedure == "ferraris") {
     poses = ferraris_poses(5.0, 2.0, 4.0 * std::max(1.0, std::abs(a.turn_deg) / 360.0),
                            a.turn_deg * kRadPerDeg);
   } else if (a.procedure == "six-position") {
@@ -92,15 +162,16 @@ int run_simulate(const SimulateArgs& a) {
 
   if (!a.truth.empty()) {
     CalibrationFile truth;
+    const bool counts = a.sensor != "ideal";
     CalibrationBlock acc(sensor.accel, 1.0, "truth (imucal simulate)");
-    acc.input_unit = "counts";
+    acc.input_unit = counts ? "counts" : "g";
     acc.output_unit = "g";
     truth.accelerometer = acc;
     TriadCalibration g = sensor.gyro;
     g.S *= kRadPerDeg;  // the simulator's deg/s to rad/s
     CalibrationBlock gyr(g, 1.0, "truth (imucal simulate)");
     gyr.g_sensitivity = sensor.gyro_g_sensitivity;  // per g of specific force
-    gyr.input_unit = "counts";
+    gyr.input_unit = counts ? "counts" : "deg/s";
     gyr.output_unit = "rad/s";
     truth.gyroscope = gyr;
     if (auto st = save_calibration(a.truth, truth); !st) return fail(st.error());
@@ -110,7 +181,8 @@ int run_simulate(const SimulateArgs& a) {
   if (auto st = write_recording_csv(a.output, sim->recording); !st) return fail(st.error());
   (a.output == "-" ? std::cerr : std::cout)
       << "wrote " << sim->recording.size() << " samples (" << a.procedure << ", "
-      << a.counts << " counts, " << a.rate_hz << " Hz) to "
+      << (a.sensor == "ideal" ? std::string("ideal sensor, g and deg/s") : a.counts + " counts")
+      << ", " << a.rate_hz << " Hz) to "
       << (a.output == "-" ? std::string("standard output") : a.output) << "\n";
   return 0;
 }
@@ -123,8 +195,8 @@ Command add_simulate_command(CLI::App& app) {
       "simulate", "Write a recording of a simulated sensor in a calibration procedure");
   c->add_option("--procedure", args->procedure,
                 "ferraris (six poses and three turns), six-position, multi-position (hand-held, "
-                "--poses), still (--duration-s, for noise)")
-      ->check(CLI::IsMember({"ferraris", "six-position", "multi-position", "still"}));
+                "--poses), still (--duration-s, for noise), sequence (the poses given by --pose)")
+      ->check(CLI::IsMember({"ferraris", "six-position", "multi-position", "still", "sequence"}));
   c->add_option("--counts", args->counts,
                 "signed (MPU-6050: 16384 per g, 131 per deg/s) or unsigned (zero at 32768, 414 "
                 "per m/s^2, 4770 per rad/s)")
@@ -141,6 +213,14 @@ Command add_simulate_command(CLI::App& app) {
       ->check(in_range(1.0, 86400.0));
   c->add_option("--turn-deg", args->turn_deg, "ferraris: signed angle of each turn, degrees")
       ->check(in_range(-1080.0, 1080.0));
+  c->add_option("--pose", args->pose_specs,
+                "sequence: one pose UP:STILL_S[:MOVE_S] per value, in order: UP the housing "
+                "direction pointing up (+x, -y, ... or x,y,z), held still STILL_S seconds, then "
+                "moved to the next pose in MOVE_S seconds (default 2)");
+  c->add_option("--sensor", args->sensor,
+                "mpu6050 (a random sensor of the --counts format) or ideal (g and deg/s, no "
+                "error, 2 mg and 0.05 deg/s of noise per sample at 100 Hz)")
+      ->check(CLI::IsMember({"mpu6050", "ideal"}));
   return {c, [args] { return run_simulate(*args); }};
 }
 

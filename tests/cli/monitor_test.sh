@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end checks of `imucal monitor` on recordings generated here (python3,
-# standard library only): a still sensor tilted by a known angle, moving
+# End-to-end checks of `imucal monitor` on recordings of the simulator
+# (`imucal simulate`): a still sensor tilted by a known angle, moving
 # phases, a calibration to apply, pacing of the replay.
 # Usage: monitor_test.sh /path/to/imucal WORKDIR
 set -u
@@ -9,51 +9,32 @@ WORK="$2"
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cli_test_setup "$WORK"
 
-# check NAME -- python3 script args...: passes when the script exits 0
+# check NAME -- command args...: passes when the command exits 0
 check() {
   local name="$1"
   shift 2
   if "$@" >> out.txt 2>&1; then ok "$name"; else bad "$name"; fi
 }
 
-# gen.py FILE RATE_HZ BIAS_X PHASE...   PHASE = still:SECONDS:TILT_DEG or move:SECONDS
-# A still phase holds the sensor with its +x end raised by TILT_DEG from flat
-# (up = (sin a, 0, cos a), +z up when 0), 2 mg noise per axis; a move phase
-# swings it (0.3 g, 60 deg/s). BIAS_X is added to every raw ax.
-cat > gen.py <<'PY'
-import math, random, sys
-path, rate, bias_x = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-rnd = random.Random(42)
-rows, t = [], 0.0
-for phase in sys.argv[4:]:
-    p = phase.split(":")
-    n = int(round(float(p[1]) * rate))
-    for i in range(n):
-        if p[0] == "still":
-            a = math.radians(float(p[2]))
-            acc = [math.sin(a), 0.0, math.cos(a)]
-            gyr = [0.0, 0.0, 0.0]
-        else:
-            w = math.sin(2 * math.pi * 1.5 * i / rate)
-            acc = [0.3 * w, 0.2 * w, 1.0 - 0.1 * w]
-            gyr = [60.0 * w, -40.0 * w, 10.0 * w]
-        acc = [v + rnd.gauss(0, 0.002) for v in acc]
-        gyr = [v + rnd.gauss(0, 0.05) for v in gyr]
-        acc[0] += bias_x
-        rows.append((t, acc, gyr))
-        t += 1.0 / rate
-with open(path, "w") as f:
-    f.write("t,ax,ay,az,gx,gy,gz\n")
-    for t, a, g in rows:
-        f.write("%.5f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f\n" % (t, a[0], a[1], a[2], g[0], g[1], g[2]))
-PY
-
-python3 gen.py tilt.csv 100 0 still:3:5 move:2 still:3:5 || exit 1
-python3 gen.py flat_end.csv 100 0 still:3:5 move:2 still:3:0.5 || exit 1
-python3 gen.py ends_moving.csv 100 0 still:3:1 move:2 || exit 1
-python3 gen.py moving.csv 100 0 move:4 || exit 1
-python3 gen.py biased.csv 100 0.05 still:3:5 || exit 1
-python3 gen.py short.csv 100 0 still:2:0 || exit 1
+# The recordings come from the project's simulator (`imucal simulate --procedure
+# sequence --sensor ideal`: accelerometer in g, gyroscope in deg/s, 2 mg and
+# 0.05 deg/s of noise per sample, no calibration error), so every tilt below is
+# known exactly. up DEG: the housing direction that points up when the sensor
+# lies with its +x end raised by DEG from flat, (sin a, 0, cos a).
+up() { awk -v d="$1" 'BEGIN { a = d * atan2(0, -1) / 180; printf "%.9f,0,%.9f", sin(a), cos(a) }'; }
+# sim FILE --pose UP:STILL_S[:MOVE_S]...: a move to +x and back makes a moving phase
+sim() {
+  local out="$1"
+  shift
+  "$IMUCAL" simulate --procedure sequence --sensor ideal -o "$out" "$@" > /dev/null || exit 1
+}
+sim tilt.csv --pose "$(up 5)":3:1 --pose +x:0:1 --pose "$(up 5)":3
+sim flat_end.csv --pose "$(up 5)":3:1 --pose +x:0:1 --pose "$(up 0.5)":3
+sim ends_moving.csv --pose "$(up 1)":3:1 --pose +x:0:1 --pose -z:0
+sim moving.csv --pose +z:0:1 --pose +x:0:1 --pose -z:0:1 --pose +y:0:1 --pose +z:0
+sim short.csv --pose +z:2
+# 0.05 g of bias on ax (awk: the simulator's sensor has none)
+awk -F, -v OFS=, -v CONVFMT=%.17g 'NR > 1 { $2 += 0.05 } 1' tilt.csv | head -301 > biased.csv
 cat > cal.json <<'JS'
 {"format": "imucal-calibration", "version": 1,
  "accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0.05, 0, 0],
@@ -63,9 +44,9 @@ JS
 # --- a still sensor 5 deg off the target: angle, correction words, exit 3
 expect "5 deg tilt is out of a 2 deg tolerance (exit 3)" 3 "OUT OF TOLERANCE" -- \
   "$IMUCAL" monitor --input tilt.csv --target +z --as-fast-as-possible
-grep -Eq "final still window .*: 5\.0[0-9] deg from the target" out.txt \
+grep -Eq "final still window .*: (4\.9[5-9]|5\.0[0-5]) deg from the target" out.txt \
   && ok "summary reports the 5.0 deg tilt" || bad "summary reports the 5.0 deg tilt"
-grep -q "correction: 5.0[0-9] deg off: tilt about -y (turn the sensor about its +y axis (right-hand rule))" out.txt \
+grep -Eq "correction: (4\.9[5-9]|5\.0[0-5]) deg off: tilt about -y \(turn the sensor about its \+y axis \(right-hand rule\)\)" out.txt \
   && ok "correction names tilt about -y / turn about +y" || bad "correction names tilt about -y / turn about +y"
 grep -Eq "^t +[0-9.]+ s +STILL" out.txt && grep -Eq "^t +[0-9.]+ s +MOVING" out.txt \
   && ok "plain lines show STILL and MOVING" || bad "plain lines show STILL and MOVING"
@@ -83,13 +64,13 @@ expect "never still: no verdict, exit 3" 3 "never still" -- \
 expect "--target-vector along the tilt reads 0 deg" 0 "final still window .*: 0\.[0-9]+ deg" -- \
   "$IMUCAL" monitor --input tilt.csv --target-vector 0.0871557,0,0.9961947 --tolerance-deg 0.2 \
   --as-fast-as-possible
-expect "another axis: +x target is 85 deg away" 3 ": 85\.0[0-9] deg from the target" -- \
+expect "another axis: +x target is 85 deg away" 3 ": (84\.9[5-9]|85\.0[0-5]) deg from the target" -- \
   "$IMUCAL" monitor --input tilt.csv --target +x --as-fast-as-possible
 
 # --- the calibration's accelerometer block is applied
 expect "raw biased data reads about 7.9 deg" 3 ": 7\.[89][0-9] deg from the target" -- \
   "$IMUCAL" monitor --input biased.csv --as-fast-as-possible
-expect "with --calibration the bias is removed (5.0 deg)" 3 ": 5\.0[0-9] deg from the target" -- \
+expect "with --calibration the bias is removed (5.0 deg)" 3 ": (4\.9[5-9]|5\.0[0-5]) deg from the target" -- \
   "$IMUCAL" monitor --input biased.csv --calibration cal.json --as-fast-as-possible
 
 # --- JSON: one object per update, every line parses, changes are reported
@@ -134,7 +115,7 @@ if command -v script > /dev/null 2>&1; then
   else
     bad "terminal: the block is redrawn with cursor-up and clear-line"
   fi
-  grep -q "correction: 5.0[0-9] deg off: tilt about -y" out.txt && grep -q "STILL for" out.txt \
+  grep -Eq "correction: (4\.9[5-9]|5\.0[0-5]) deg off: tilt about -y" out.txt && grep -q "STILL for" out.txt \
     && ok "terminal: the block shows the state and the correction hint" \
     || bad "terminal: the block shows the state and the correction hint"
 else
@@ -146,11 +127,8 @@ start=$(date +%s.%N)
 "$IMUCAL" monitor --input short.csv --speed 4 > out.txt 2>&1
 rc=$?
 end=$(date +%s.%N)
-check "--speed 4 replays 2 s in about 0.5 s (exit $rc)" -- python3 -c "
-import sys
-el = $end - $start
-print('elapsed %.3f s' % el)
-sys.exit(0 if $rc == 0 and 0.45 <= el <= 3.0 else 1)"
+check "--speed 4 replays 2 s in about 0.5 s (exit $rc)" -- awk -v el="$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')" -v rc=$rc \
+  'BEGIN { printf "elapsed %.3f s\n", el; exit !(rc == 0 && el >= 0.45 && el <= 3.0) }'
 
 # --- errors
 expect "bad --target is named" 1 "--target: '\+w' is not one of" -- \
@@ -173,12 +151,8 @@ expect "a calibration file without accelerometer block is refused" 1 "'gyro_cal.
 # --- issue 14 item 21: a timestamp gap in real-time replay is not slept through
 # 1 s of still data, a 1e7 s (115 days) gap, 1 s more. The old replay slept
 # the whole gap; `timeout` only guards against that hang.
-python3 - <<'PY'
-with open("gap.csv", "w") as f:
-    f.write("t,ax,ay,az,gx,gy,gz\n")
-    for i in range(100): f.write("%.2f,0,0,1,0,0,0\n" % (i * 0.01))
-    for i in range(100): f.write("%.2f,0,0,1,0,0,0\n" % (1e7 + i * 0.01))
-PY
+sim still2.csv --pose +z:2
+awk -F, -v OFS=, -v CONVFMT=%.17g 'NR > 101 { $1 += 1e7 } 1' still2.csv > gap.csv
 expect "a 1e7 s timestamp gap is capped, with one warning naming it" 0 \
   "warning: --input gap.csv: the timestamps jump by 1e\+07 s before sample 100.*pauses 1 s" -- \
   timeout 60 "$IMUCAL" monitor --input gap.csv --window-s 0.5 --tolerance-deg 5
