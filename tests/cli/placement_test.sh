@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # End-to-end checks of `imucal placement` with examples/placement/lower_body.json
-# and recordings generated here (python3, standard library only): every
+# and recordings of the simulator (`imucal simulate`): every
 # sensor placed right, then one sensor misplaced by a known angle, a joint off
 # while its sensors are each within tolerance, a missing sensor, an unknown
 # name and a sensor that never rests.
@@ -12,68 +12,52 @@ MODEL="$3"
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cli_test_setup "$WORK"
 
-# check NAME -- python3 script args...: passes when the script exits 0
+# check NAME -- command args...: passes when the command exits 0
 check() {
   local name="$1"
   shift 2
   if "$@" >> out.txt 2>&1; then ok "$name"; else bad "$name"; fi
 }
 
-# gen.py FILE PHASE...   PHASE = still:SECONDS:UX,UY,UZ[:AXIS:DEG] or move:SECONDS
-# A still phase reads gravity-up along (UX, UY, UZ) (normalised), rotated by
-# DEG about the sensor axis AXIS (x, y or z), 1 mg noise; a move phase swings
-# the sensor (0.3 g, 60 deg/s). 100 Hz, columns t,ax,ay,az,gx,gy,gz in g, deg/s.
-cat > gen.py <<'PY'
-import math, random, sys
-path = sys.argv[1]
-rnd = random.Random(sum(path.encode()))
-rows, t = [], 0.0
-def rot(v, axis, deg):
-    a = math.radians(deg); c, s = math.cos(a), math.sin(a)
-    x, y, z = v
-    if axis == "x": return [x, c * y - s * z, s * y + c * z]
-    if axis == "y": return [c * x + s * z, y, -s * x + c * z]
-    return [c * x - s * y, s * x + c * y, z]
-for phase in sys.argv[2:]:
-    p = phase.split(":")
-    n = int(round(float(p[1]) * 100))
-    if p[0] == "still":
-        u = [float(v) for v in p[2].split(",")]
-        norm = math.sqrt(sum(v * v for v in u)); u = [v / norm for v in u]
-        if len(p) > 3: u = rot(u, p[3], float(p[4]))
-    for i in range(n):
-        if p[0] == "still":
-            acc, gyr = list(u), [0.0, 0.0, 0.0]
-        else:
-            w = math.sin(2 * math.pi * 1.5 * i / 100)
-            acc, gyr = [0.3 * w, 0.2 * w, 1.0 - 0.1 * w], [60 * w, -40 * w, 10 * w]
-        acc = [v + rnd.gauss(0, 0.001) for v in acc]
-        gyr = [v + rnd.gauss(0, 0.05) for v in gyr]
-        rows.append((t, acc, gyr)); t += 0.01
-with open(path, "w") as f:
-    f.write("t,ax,ay,az,gx,gy,gz\n")
-    for t, a, g in rows:
-        f.write("%.3f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f\n" % (t, a[0], a[1], a[2], g[0], g[1], g[2]))
-PY
+# The recordings come from the project's simulator (`imucal simulate --procedure
+# sequence --sensor ideal`: accelerometer in g, gyroscope in deg/s, 2 mg of
+# noise per sample, no calibration error, 100 Hz), so every angle is known.
+# dir UX,UY,UZ [AXIS DEG]: the direction (UX, UY, UZ), normalised, rotated by
+# DEG about the sensor axis AXIS (x, y or z): the up the sensor reads when still.
+dir() {
+  awk -v u="$1" -v ax="${2:-x}" -v d="${3:-0}" 'BEGIN {
+    split(u, v, ","); n = sqrt(v[1] ^ 2 + v[2] ^ 2 + v[3] ^ 2); x = v[1] / n; y = v[2] / n; z = v[3] / n
+    a = d * atan2(0, -1) / 180; c = cos(a); s = sin(a)
+    if (ax == "x") { X = x; Y = c * y - s * z; Z = s * y + c * z }
+    else if (ax == "y") { X = c * x + s * z; Y = y; Z = -s * x + c * z }
+    else { X = c * x - s * y; Y = s * x + c * y; Z = z }
+    printf "%.9f,%.9f,%.9f", X, Y, Z }'
+}
+# sim FILE --pose UP:STILL_S[:MOVE_S]...
+sim() {
+  local out="$1"
+  shift
+  "$IMUCAL" simulate --procedure sequence --sensor ideal -o "$out" "$@" > /dev/null || exit 1
+}
 PELVIS=0.966,0,-0.259
 LIMB=1,0,0
 FOOT=-0.342,0,0.940
-gen() { python3 gen.py "$@" || exit 1; }
 # All placed right.
-gen pelvis.csv still:3:$PELVIS
-gen thigh_l.csv still:3:$LIMB
-gen shank_l.csv still:3:$LIMB:y:3
-gen foot_l.csv still:3:$FOOT
-gen thigh_r.csv still:3:$LIMB:y:-2
-gen shank_r.csv still:3:$LIMB
-gen foot_r.csv still:3:$FOOT
-# thigh_l: right at first, then moved and left 15 deg off about its z axis.
-gen thigh_l_bad.csv still:2:$LIMB move:1 still:3:$LIMB:z:15
+sim pelvis.csv --pose "$(dir $PELVIS)":3
+sim thigh_l.csv --pose "$(dir $LIMB)":3
+sim shank_l.csv --pose "$(dir $LIMB y 3)":3
+sim foot_l.csv --pose "$(dir $FOOT)":3
+sim thigh_r.csv --pose "$(dir $LIMB y -2)":3
+sim shank_r.csv --pose "$(dir $LIMB)":3
+sim foot_r.csv --pose "$(dir $FOOT)":3
+# thigh_l: right at first, then moved (1 s) and left 15 deg off about its z axis.
+sim thigh_l_bad.csv --pose "$(dir $LIMB)":2:1 --pose "$(dir $LIMB z 15)":3
 # thigh_r +6 deg and shank_r -6 deg about z: each within tolerance, the knee 12 deg bent.
-gen thigh_r_6.csv still:3:$LIMB:z:6
-gen shank_r_6.csv still:3:$LIMB:z:-6
-gen wrist.csv still:3:0,0,1
-gen shank_l_moving.csv move:3
+sim thigh_r_6.csv --pose "$(dir $LIMB z 6)":3
+sim shank_r_6.csv --pose "$(dir $LIMB z -6)":3
+sim wrist.csv --pose +z:3
+# never at rest: three moves of 1 s each
+sim shank_l_moving.csv --pose +z:0:1 --pose +x:0:1 --pose -z:0:1 --pose +y:0
 
 ALL_OK=(--input pelvis=pelvis.csv --input thigh_l=thigh_l.csv --input shank_l=shank_l.csv
         --input foot_l=foot_l.csv --input thigh_r=thigh_r.csv --input shank_r=shank_r.csv
@@ -85,7 +69,7 @@ expect "all seven sensors placed right: PASS (exit 0)" 0 "^PASS: 7 of 7 sensors 
 grep -Eq "thigh_l +thigh_l.csv: 300 samples, last still window ends at t 2.99 s" out.txt \
   && ok "the report names each recording and its still window" \
   || bad "the report names each recording and its still window"
-grep -Eq "shank_l: ok, 3\.0[0-9] deg from the required up \(tolerance 8\.00 deg\)" out.txt \
+grep -Eq "shank_l: ok, (2\.9[5-9]|3\.0[0-5]) deg from the required up \(tolerance 8\.00 deg\)" out.txt \
   && ok "a sensor 3 deg off within 8 deg is ok, with its angle" \
   || bad "a sensor 3 deg off within 8 deg is ok, with its angle"
 grep -Eq "ankle_l \(shank_l-foot_l\): ok, 11[23]\.[0-9]+ deg" out.txt \
@@ -101,7 +85,7 @@ expect "misplaced, bent, missing and unknown: FAIL (exit 3)" 3 "^FAIL: 5 of 7 se
 grep -Eq "thigh_l: out of tolerance, 1(4\.9[5-9]|5\.0[0-5]) deg from the required up \(tolerance 10\.00 deg\); correction: tilt about -z \(turn the sensor about its \+z axis \(right-hand rule\)\)" out.txt \
   && ok "thigh_l: 15 deg off, corrected about its +z axis (its last still window)" \
   || bad "thigh_l: 15 deg off, corrected about its +z axis (its last still window)"
-grep -Eq "thigh_r: ok, 6\.0[0-9] deg" out.txt && grep -Eq "shank_r: ok, (5\.9[5-9]|6\.0[0-5]) deg" out.txt \
+grep -Eq "thigh_r: ok, (5\.9[5-9]|6\.0[0-5]) deg" out.txt && grep -Eq "shank_r: ok, (5\.9[5-9]|6\.0[0-5]) deg" out.txt \
   && ok "thigh_r and shank_r are each within tolerance" || bad "thigh_r and shank_r are each within tolerance"
 grep -Eq "knee_r \(thigh_r-shank_r\): out of tolerance, 1(1\.9[5-9]|2\.0[0-5]) deg \(expected 0\.00 \+/- 5\.00 deg\)" out.txt \
   && ok "knee_r: 12 deg relative inclination, out of 0 +/- 5 deg" \
@@ -158,14 +142,8 @@ grep -q "knee_l (thigh_l-shank_l): not checked: shank_l is moving" out.txt \
   && ok "its joints are not checked" || bad "its joints are not checked"
 
 # --- per-sensor calibration
-python3 - <<'PY' || exit 1
 # thigh_l read through a bias of (0, 0.2, 0) g: raw data 11 deg off, calibrated right.
-rows = open("thigh_l.csv").read().splitlines()
-out = [rows[0]]
-for r in rows[1:]:
-    v = r.split(","); v[2] = "%.6f" % (float(v[2]) + 0.2); out.append(",".join(v))
-open("thigh_l_biased.csv", "w").write("\n".join(out) + "\n")
-PY
+awk -F, -v OFS=, -v CONVFMT=%.17g 'NR > 1 { $3 += 0.2 } 1' thigh_l.csv > thigh_l_biased.csv
 cat > thigh_cal.json <<'JS'
 {"format": "imucal-calibration", "version": 1,
  "accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0.2, 0],
