@@ -20,6 +20,7 @@
 #include "imucal/detail/output_file.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/sim.hpp"
+#include "imucal/sim_noise.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -35,6 +36,7 @@ struct SimulateArgs {
   double turn_deg = 360.0;
   std::vector<std::string> pose_specs;  // --pose, for --procedure sequence
   std::string sensor = "mpu6050";
+  std::vector<std::string> noise_specs;  // --noise CH:N:K[:BIAS]
 };
 
 // Raw unsigned counts of the example logger: 414 counts per m/s^2,
@@ -94,6 +96,50 @@ Result<SimPose> parse_pose_spec(const std::string& spec) {
   p.still_s = t[0];
   p.move_s = t[1];
   return p;
+}
+
+/// Applies one `--noise CH:N:K[:BIAS]`: channel CH (ax ... gz) of the
+/// recording becomes BIAS + white noise of density N (unit sqrt(s)) + a rate
+/// random walk K (unit / sqrt(s)), drawn by simulate_rate_noise() with the
+/// seed `seed` + the channel's index, so that its Allan deviation is known.
+Status apply_noise_spec(const std::string& spec, std::uint64_t seed, double rate_hz,
+                        Recording& rec) {
+  const auto bad = [&](const std::string& why) {
+    return make_error(ErrorCode::invalid_argument,
+                      "--noise: '" + spec + "': " + why +
+                          " (expected CHANNEL:N:K[:BIAS], CHANNEL one of ax, ay, az, gx, gy, gz)");
+  };
+  std::vector<std::string> f;
+  for (std::size_t b = 0;;) {
+    const std::size_t e = spec.find(':', b);
+    f.push_back(spec.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  if (f.size() < 3 || f.size() > 4) return bad("wrong number of fields");
+  static const char* const kChannels[] = {"ax", "ay", "az", "gx", "gy", "gz"};
+  int ch = -1;
+  for (int i = 0; i < 6; ++i)
+    if (f[0] == kChannels[i]) ch = i;
+  if (ch < 0) return bad("unknown channel '" + f[0] + "'");
+  double v[3] = {0.0, 0.0, 0.0};
+  for (std::size_t k = 1; k < f.size(); ++k) {
+    char* end = nullptr;
+    v[k - 1] = std::strtod(f[k].c_str(), &end);
+    if (f[k].empty() || *end != '\0' || !std::isfinite(v[k - 1]) || (k < 3 && v[k - 1] < 0.0))
+      return bad("'" + f[k] + "' is not a " + (k < 3 ? "density >= 0" : "finite bias"));
+  }
+  std::vector<Vec3>& triad = ch < 3 ? rec.accel : rec.gyro;
+  if (triad.empty()) return bad("the recording has no such channel");
+  RateNoiseParams p;
+  p.white_density = v[0];
+  p.rate_random_walk = v[1];
+  p.bias = v[2];
+  auto x = simulate_rate_noise(p, triad.size(), 1.0 / rate_hz,
+                               seed + static_cast<std::uint64_t>(ch));
+  if (!x) return x.error();
+  for (std::size_t i = 0; i < triad.size(); ++i) triad[i](ch % 3) = (*x)[i];
+  return {};
 }
 
 /// A sensor of the chosen output format, with gyroscope scale errors of up
@@ -159,6 +205,8 @@ int run_simulate(const SimulateArgs& a) {
   so.seed = a.seed;
   auto sim = simulate(sensor, poses, so);
   if (!sim) return fail(sim.error());
+  for (const std::string& spec : a.noise_specs)
+    if (auto st = apply_noise_spec(spec, a.seed, a.rate_hz, sim->recording); !st) return fail(st.error());
 
   if (!a.truth.empty()) {
     CalibrationFile truth;
@@ -221,6 +269,10 @@ Command add_simulate_command(CLI::App& app) {
                 "mpu6050 (a random sensor of the --counts format) or ideal (g and deg/s, no "
                 "error, 2 mg and 0.05 deg/s of noise per sample at 100 Hz)")
       ->check(CLI::IsMember({"mpu6050", "ideal"}));
+  c->add_option("--noise", args->noise_specs,
+                "CHANNEL:N:K[:BIAS]: channel ax ... gz becomes BIAS + white noise of density N + "
+                "a rate random walk K (its units, per sqrt(Hz) and per sqrt(s)), for the Allan "
+                "deviation");
   return {c, [args] { return run_simulate(*args); }};
 }
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end checks of `imucal noise` on still recordings generated here
-# (python3, standard library only): white noise + rate random walk of known
+# End-to-end checks of `imucal noise` on still recordings of the simulator
+# (`imucal simulate --procedure still --noise`): white noise + rate random walk of known
 # density on every axis; the Kalibr yaml keys and values (SI units), the CSV
 # curves, the JSON report; bad input: too short, time not increasing, an
 # unknown channel, missing units for --yaml, a random walk not reached.
@@ -11,31 +11,22 @@ WORK="$2"
 . "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cli_test_setup "$WORK"
 
-# gen.py FILE SECONDS RATE [K_SCALE]: columns t,ax,ay,az,gx,gy,gz in g and deg/s.
-# Gyro axis i: N = 0.01*(i+1) deg/s/sqrt(Hz), K = 0.004*(i+1)*K_SCALE deg/s/sqrt(s);
-# accel axis i: N = 1e-4*(i+1) g/sqrt(Hz), K = 4e-5*(i+1)*K_SCALE g/sqrt(s);
-# az reads +1 g.
-cat > gen.py <<'PY'
-import math, random, sys
-path, secs, rate = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-ks = float(sys.argv[4]) if len(sys.argv) > 4 else 1.0
-rnd = random.Random(7)
-n = int(round(secs * rate)); dt = 1.0 / rate
-nd = [1e-4, 2e-4, 3e-4, 0.01, 0.02, 0.03]
-kd = [4e-5 * ks, 8e-5 * ks, 1.2e-4 * ks, 0.004 * ks, 0.008 * ks, 0.012 * ks]
-off = [0.0, 0.0, 1.0, 0.1, -0.2, 0.05]
-w = [x / math.sqrt(dt) for x in nd]
-k = [x * math.sqrt(dt) for x in kd]
-walk = [0.0] * 6
-g = rnd.gauss
-with open(path, "w") as f:
-    f.write("t,ax,ay,az,gx,gy,gz\n")
-    for i in range(n):
-        v = [off[c] + walk[c] + w[c] * g(0, 1) for c in range(6)]
-        f.write("%.5f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n" % ((i * dt,) + tuple(v)))
-        for c in range(6): walk[c] += k[c] * g(0, 1)
-PY
-python3 gen.py still.csv 1200 100 || { bad "generate"; cli_test_finish; exit; }
+# still FILE SECONDS [K_SCALE]: `imucal simulate --procedure still --sensor ideal`,
+# columns t,ax,ay,az,gx,gy,gz in g and deg/s at 100 Hz, each channel replaced by
+# the library's noise simulator (--noise CH:N:K:BIAS): gyro axis i: N = 0.01*(i+1)
+# deg/s/sqrt(Hz), K = 0.004*(i+1)*K_SCALE deg/s/sqrt(s); accel axis i: N = 1e-4*(i+1)
+# g/sqrt(Hz), K = 4e-5*(i+1)*K_SCALE g/sqrt(s); az reads +1 g.
+still() {
+  local k="${3:-1}"
+  "$IMUCAL" simulate --procedure still --sensor ideal --duration-s "$2" -o "$1" \
+    --noise ax:1e-4:$(awk -v k="$k" 'BEGIN { print 4e-5 * k }'):0 \
+    --noise ay:2e-4:$(awk -v k="$k" 'BEGIN { print 8e-5 * k }'):0 \
+    --noise az:3e-4:$(awk -v k="$k" 'BEGIN { print 1.2e-4 * k }'):1 \
+    --noise gx:0.01:$(awk -v k="$k" 'BEGIN { print 0.004 * k }'):0.1 \
+    --noise gy:0.02:$(awk -v k="$k" 'BEGIN { print 0.008 * k }'):-0.2 \
+    --noise gz:0.03:$(awk -v k="$k" 'BEGIN { print 0.012 * k }'):0.05 > /dev/null
+}
+still still.csv 1200 || { bad "generate"; cli_test_finish; exit; }
 
 expect "report names every axis and figure" 0 "gz: N = " -- \
   "$IMUCAL" noise --input still.csv
@@ -97,17 +88,10 @@ PY
 
 # the same recording as raw unsigned counts (zero at 32768; 4770 counts per rad/s, 414 per
 # m/s^2; rounded to whole counts): the same Kalibr figures within the quantisation
-python3 - <<'PY'
-import math
-rows = open("still.csv").read().splitlines()
-out = [rows[0]]
-for r in rows[1:]:
-    f = r.split(",")
-    a = [round(32768 + float(v) * 9.80665 * 414) for v in f[1:4]]
-    g = [round(32768 + float(v) * math.pi / 180 * 4770) for v in f[4:7]]
-    out.append(",".join([f[0]] + [str(v) for v in a + g]))
-open("counts.csv", "w").write("\n".join(out) + "\n")
-PY
+awk -F, -v OFS=, 'function r(x) { return x < 0 ? -int(0.5 - x) : int(x + 0.5) }
+  NR > 1 { for (i = 2; i <= 4; ++i) $i = r(32768 + $i * 9.80665 * 414)
+           for (i = 5; i <= 7; ++i) $i = r(32768 + $i * atan2(0, -1) / 180 * 4770) } 1' \
+  still.csv > counts.csv
 expect "raw counts with scales" 0 "wrote Kalibr" -- \
   "$IMUCAL" noise --input counts.csv --gyro-unit counts --gyro-scale 4770 --accel-unit counts \
   --accel-scale 414 --yaml counts.yaml
@@ -127,14 +111,11 @@ grep -q "gx:" out.txt && bad "channels subset leaves gx out" || ok "channels sub
 # bad input
 expect "unknown channel" 1 "--channels: unknown channel 'gq'" -- \
   "$IMUCAL" noise --input still.csv --channels gx,gq
-python3 gen.py short.csv 1 100
+still short.csv 1
 expect "too short says how long" 1 "too short .*1 s \(100 samples at 100 Hz\).*at least 2.56 s" -- \
   "$IMUCAL" noise --input short.csv
-python3 - <<'PY'
-lines = open("short.csv").read().splitlines()
-lines[51] = lines[50]  # data row 50 repeats the time stamp of row 49
-open("repeat.csv", "w").write("\n".join(lines) + "\n")
-PY
+# data row 50 repeats the time stamp of row 49
+awk -F, -v OFS=, 'NR == 51 { t = $1 } NR == 52 { $1 = t } 1' short.csv > repeat.csv
 expect "time not increasing" 1 "repeat.csv:52.*(increase|not after)" -- \
   "$IMUCAL" noise --input repeat.csv
 expect "yaml needs units" 2 "--gyro-unit" -- "$IMUCAL" noise --input still.csv --yaml x.yaml
@@ -147,7 +128,7 @@ expect "output is the input" 1 "same file" -- \
 head -c 100 still.csv | grep -q "^t,ax" && ok "input kept" || bad "input kept"
 
 # white noise only (K_SCALE 0) over 10 min: the random walk is not reached
-python3 gen.py white.csv 600 100 0
+still white.csv 600 0
 expect "not reached is said" 0 "K not reached: .*record longer than 1200 s" -- \
   "$IMUCAL" noise --input white.csv --channels gx
 expect "yaml refuses a random walk not reached" 1 "rate random walk not reached.*--random-walk-bound" -- \
