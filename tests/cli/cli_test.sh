@@ -66,22 +66,13 @@ expect "malformed calibration is refused" 1 "badcal.json" -- \
 [ ! -e x.csv ] && ok "nothing written after a refused calibration" || bad "nothing written after a refused calibration"
 
 # --- recordings and readers (issue 14 items 10, 14, 15, 20, 21)
-# A magnetometer-only log, no time column: points on an ellipsoid (python3, stdlib only).
-python3 - <<'PY'
-import math, random
-rnd = random.Random(7)
-with open("magonly.csv", "w") as f:
-    f.write("mx,my,mz\n")
-    for i in range(400):
-        u, v = rnd.uniform(-1, 1), rnd.uniform(0, 2 * math.pi)
-        s = math.sqrt(1 - u * u)
-        x, y, z = s * math.cos(v), s * math.sin(v), u
-        f.write("%.4f,%.4f,%.4f\n" % (40 * 1.1 * x + 12, 40 * 0.9 * y - 7, 40 * z + 3))
-with open("magonly_t.csv", "w") as f:
-    f.write("t,mx,my,mz\n")
-    for i in range(200):
-        f.write("%.3f,%.3f,%.3f,%.3f\n" % (i * 0.01, 20 + 0.01 * i, -5.0, 40.0))
-PY
+# A magnetometer-only log, no time column: points on an ellipsoid, the directions of a
+# simulated hand-held session (`imucal simulate`) scaled and offset by awk.
+"$IMUCAL" simulate --procedure multi-position --sensor ideal --poses 41 -o mp_ideal.csv > /dev/null \
+  || { bad "simulate the magnetometer directions"; }
+awk -F, -v OFS=, 'NR == 1 { print "mx,my,mz"; next } NR % 20 == 0 {
+  printf "%.4f,%.4f,%.4f\n", 40 * 1.1 * $2 + 12, 40 * 0.9 * $3 - 7, 40 * $4 + 3 }' mp_ideal.csv > magonly.csv
+awk 'BEGIN { print "t,mx,my,mz"; for (i = 0; i < 200; ++i) printf "%.3f,%.3f,%.3f,%.3f\n", i * 0.01, 20 + 0.01 * i, -5.0, 40.0 }' > magonly_t.csv
 expect "ellipsoid --channel mag on a magnetometer-only log without time or --rate" 0 "saved magnetometer calibration to mag.json" -- \
   "$IMUCAL" calibrate --method ellipsoid --channel mag --input magonly.csv --output mag.json
 expect "stats of a magnetometer-only log" 0 "channels: mag" -- "$IMUCAL" stats --input magonly_t.csv
@@ -144,15 +135,13 @@ printf 't,ax,ay,az\n0,0,0,1\n0.01,0,\001\033[2J,1\n' > binary.csv
 expect "binary bytes in a message are escaped" 1 'non-numeric value "\\x01\\x1b\[2J"' -- \
   "$IMUCAL" stats --input binary.csv
 LC_ALL=C grep -q "$(printf '\033')" out.txt && bad "no raw escape byte on the terminal" || ok "no raw escape byte on the terminal"
-python3 -c "print('t,ax,ay,az'); print('0,0,0,1'); print('0.01,0,' + 'x' * 1000000 + ',1')" > bigfield.csv
+{ printf 't,ax,ay,az\n0,0,0,1\n0.01,0,'; head -c 1000000 /dev/zero | tr '\0' x; printf ',1\n'; } > bigfield.csv
 expect "a 1 MB field is cut in the message" 1 "bigfield.csv:3:3: non-numeric value \"x{40}…\"" -- \
   "$IMUCAL" stats --input bigfield.csv
 [ "$(wc -c < out.txt)" -lt 400 ] && ok "the message of a 1 MB field is short" || bad "the message of a 1 MB field is short"
 
 # Time units: ms under a column called t is warned of; --time-scale and names fix it.
-python3 -c "
-print('t,ax,ay,az')
-for i in range(300): print('%d,0,0,1' % (i * 10))" > ms_as_t.csv
+awk 'BEGIN { print "t,ax,ay,az"; for (i = 0; i < 300; ++i) printf "%d,0,0,1\n", i * 10 }' > ms_as_t.csv
 expect "milliseconds under 't' are warned of and --time-scale is named" 0 \
   "warning: .*gives a sample rate of 0.1 Hz.*--time-scale" -- "$IMUCAL" stats --input ms_as_t.csv
 expect "--time-scale ms reads them at 100 Hz without a warning" 0 "sample rate: 100(\.0+)? Hz" -- \
@@ -160,9 +149,7 @@ expect "--time-scale ms reads them at 100 Hz without a warning" 0 "sample rate: 
 grep -q "warning" out.txt && bad "no warning with --time-scale ms" || ok "no warning with --time-scale ms"
 sed '1s/^t,/t_ms,/' ms_as_t.csv > t_ms.csv
 expect "a t_ms column is read as milliseconds" 0 "sample rate: 100(\.0+)? Hz" -- "$IMUCAL" stats --input t_ms.csv
-python3 -c "
-print('timestamp,ax,ay,az')
-for i in range(300): print('%d,0,0,1' % (1765000000000000000 + i * 10000000))" > epoch_ns.csv
+awk 'BEGIN { print "timestamp,ax,ay,az"; for (i = 0; i < 300; ++i) printf "1765%015.0f,0,0,1\n", i * 10000000 }' > epoch_ns.csv
 expect "nanosecond epoch stamps are read as ns" 0 "sample rate: 100(\.0+)? Hz" -- "$IMUCAL" stats --input epoch_ns.csv
 "$IMUCAL" stats --input t_ms.csv --time-scale minutes > out.txt 2>&1
 rc=$?  # a usage error: CLI11's 105, or 2 once usage errors exit 2
