@@ -14,17 +14,14 @@ cli_test_setup "$WORK"
 cp demo.csv demo.orig && cp cal.json cal.orig
 printf 't,ax,ay,az\n0,0,0,1\n0.01,0,abc,1\n' > badnum.csv
 printf 't,ax,ay,az\n0,1e308,1e308,1e308\n0.01,-1e308,-1e308,-1e308\n0.02,1e308,1e308,1e308\n' > huge.csv
-python3 - <<'PY'
-open("longline.csv", "w").write("t,ax,ay,az\n0,0,0,1\n" + "1" * 2000000 + "\n")
-open("binary.csv", "wb").write(b"t,ax,ay,az\n0,0,0,1\n0.01,\x01\x02\x1bzz,0,1\n")
-open("longfield.csv", "w").write("t,ax,ay,az\n0,0,0,1\n0.01," + "a" * 1000000 + ",0,1\n")
-open("dupkey.json", "w").write('{"format": "imucal-calibration", "version": 1, "accelerometer": '
-    '{"matrix": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0,0,0], "bias": [1,1,1]}}\n')
-open("deep.json", "w").write("[" * 100000 + "]" * 100000)
-open("gyro_only.csv", "w").write("t,gx,gy,gz\n0,0,0,1\n0.01,0,0,1\n")
-open("cal_as.txt", "w").write(open("cal.json").read())
-open("ms_as_t.csv", "w").write("t,ax,ay,az\n" + "".join("%d,0,0,1\n" % (i * 10) for i in range(300)))
-PY
+{ printf 't,ax,ay,az\n0,0,0,1\n'; head -c 2000000 /dev/zero | tr '\0' 1; printf '\n'; } > longline.csv
+printf 't,ax,ay,az\n0,0,0,1\n0.01,\001\002\033zz,0,1\n' > binary.csv
+{ printf 't,ax,ay,az\n0,0,0,1\n0.01,'; head -c 1000000 /dev/zero | tr '\0' a; printf ',0,1\n'; } > longfield.csv
+printf '%s\n' '{"format": "imucal-calibration", "version": 1, "accelerometer": {"matrix": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0,0,0], "bias": [1,1,1]}}' > dupkey.json
+{ head -c 100000 /dev/zero | tr '\0' '['; head -c 100000 /dev/zero | tr '\0' ']'; } > deep.json
+printf 't,gx,gy,gz\n0,0,0,1\n0.01,0,0,1\n' > gyro_only.csv
+cp cal.json cal_as.txt
+awk 'BEGIN { print "t,ax,ay,az"; for (i = 0; i < 300; ++i) printf "%d,0,0,1\n", i * 10 }' > ms_as_t.csv
 
 # exit ~ regex ~ arguments (shell words)
 while IFS='~' read -r code regex args; do

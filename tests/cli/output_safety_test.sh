@@ -88,17 +88,13 @@ expect "demo --recording onto --output is refused" 2 "same file" -- \
   "$IMUCAL" demo --recording same.json --output same.json
 
 # --- 3. one block updated, the others kept
-python3 - <<'PY'
-import math, random
-random.seed(7)
-with open("magrec.csv", "w") as f:
-    f.write("t,ax,ay,az,mx,my,mz\n")
-    for i in range(600):
-        z = random.uniform(-1, 1); p = random.uniform(0, 2 * math.pi); r = math.sqrt(1 - z * z)
-        u = (r * math.cos(p), r * math.sin(p), z)
-        m = (40 * 1.05 * u[0] + 12, 40 * 0.97 * u[1] - 7, 40 * 1.01 * u[2] + 30)
-        f.write("%.3f,0,0,1,%.6f,%.6f,%.6f\n" % (i * 0.01, *m))
-PY
+# magnetometer points on an ellipsoid: 600 directions of a simulated hand-held session
+# (`imucal simulate`), scaled and offset by awk
+"$IMUCAL" simulate --procedure multi-position --sensor ideal --poses 41 -o mp_ideal.csv > /dev/null \
+  || bad "simulate the magnetometer directions"
+awk -F, 'NR == 1 { print "t,ax,ay,az,mx,my,mz"; next } NR % 80 == 0 && n < 600 {
+  printf "%.3f,0,0,1,%.6f,%.6f,%.6f\n", n++ * 0.01, 40 * 1.05 * $2 + 12, 40 * 0.97 * $3 - 7, 40 * 1.01 * $4 + 30 }' \
+  mp_ideal.csv > magrec.csv
 cp cal_keep.json both.json
 expect "a magnetometer block is added to an accelerometer file" 0 \
   "updated magnetometer block of both.json; kept accelerometer" -- \
@@ -126,12 +122,8 @@ expect "an unknown extension is refused on write" 1 "unknown extension" -- \
 # The feeder writes more than the reader's buffer, then holds the FIFO open:
 # apply has calibrated and written part of it and waits for more. Job control
 # (set -m) so that a background job does not start with SIGINT ignored.
-python3 - <<'PY'
-with open("long.csv", "w") as f:
-    f.write("t,ax,ay,az\n")
-    for i in range(200000):
-        f.write("%.2f,%d,%d,%d\n" % (i * 0.01, 573 + i % 7, -344, 16384 + 770))
-PY
+awk 'BEGIN { print "t,ax,ay,az"
+  for (i = 0; i < 200000; ++i) printf "%.2f,%d,%d,%d\n", i * 0.01, 573 + i % 7, -344, 16384 + 770 }' > long.csv
 echo "previous output" > big.csv
 mkfifo in.fifo
 set -m
