@@ -145,22 +145,11 @@ assert all(50 < x < 500 for x in u['sensitivity_ppm']) and all(0.002 < x < 0.03 
 q = d['quality']
 assert q['count'] == 3 and q['rms_before'] > 100 and q['rms_after'] < 1e-9, q"
 
-# --- ellipsoid: a slow tumble over the whole sphere (spherical spiral, 3000 samples)
-python3 - tumble.csv <<'PY'
-import math, random, sys
-random.seed(11)
-lsb = 16384.0
-b = (500.0, -300.0, 700.0)
-A = ((1.02, 0.01, -0.005), (0.0, 0.98, 0.015), (0.0, 0.0, 1.01))
-n = 3000
-with open(sys.argv[1], "w") as f:
-    f.write("t,ax,ay,az\n")
-    for k in range(n):
-        th, ph = math.pi * (k + 0.5) / n, 40 * math.pi * k / n
-        u = (math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph), math.cos(th))
-        m = [lsb * sum(A[i][j] * u[j] for j in range(3)) + b[i] + random.gauss(0, 65) for i in range(3)]
-        f.write("%.2f,%.1f,%.1f,%.1f\n" % ((k / 100.0,) + tuple(m)))
-PY
+# --- ellipsoid: a simulated hand-held session over the whole sphere (`imucal simulate`,
+# 41 poses, raw counts, 65 counts of noise per axis), every 10th sample (5020 points)
+"$IMUCAL" simulate --procedure multi-position --seed 11 -o tumble_full.csv --truth tumble_truth.json \
+  > /dev/null || bad "simulate the tumble"
+awk -F, -v OFS=, 'NR == 1 || NR % 10 == 2 { print $1, $2, $3, $4 }' tumble_full.csv > tumble.csv
 expect "ellipsoid prints the centre sigma, u(A^-1) and the scale sigma" 0 "u\(A\^-1\) \(1 sigma\)" -- \
   "$IMUCAL" calibrate --method ellipsoid --input tumble.csv
 grep -q "centre sigma" out.txt && grep -q "scale sigma (ppm)" out.txt && grep -q "RMS before" out.txt \
@@ -170,11 +159,12 @@ grep -q "centre sigma" out.txt && grep -q "scale sigma (ppm)" out.txt && grep -q
 check "ellipsoid --json: centre within its sigma of the truth, u(A^-1), scale ppm, residual sigma" ell.json "
 u = d['uncertainty']
 assert u['bias'] == d['bias_u'] and u['matrix'] == d['matrix_u']
-# 65 counts of noise per axis, 3000 points: about 65 / sqrt(3000 / 3) = 2 counts
+# 65 counts of noise per axis, 5020 points: about 65 / sqrt(5020 / 3) = 1.6 counts
 assert all(0.5 < s < 10 for s in u['bias']), u['bias']
-assert all(abs(x - y) < 5 * s for x, y, s in zip(d['bias'], (500, -300, 700), u['bias'])), (d['bias'], u['bias'])
+truth = json.load(open('tumble_truth.json'))['accelerometer']['bias']
+assert all(abs(x - y) < 5 * s for x, y, s in zip(d['bias'], truth, u['bias'])), (d['bias'], truth, u['bias'])
 assert all(0 < s < 1e-6 for row in u['matrix'] for s in row), u['matrix']
-assert all(20 < s < 2000 for s in u['scale_ppm']) and u['dof'] == 3000 - 9
+assert all(20 < s < 2000 for s in u['scale_ppm']) and u['dof'] == 5020 - 9
 assert abs(u['residual_sigma'] - 65 / 16384) < 0.5e-3, u['residual_sigma']
 assert d['quality']['rms_after'] < 5e-3"
 
