@@ -6,7 +6,6 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -67,13 +66,7 @@ Result<SimPose> parse_pose_spec(const std::string& spec) {
                           " (expected UP:STILL_S[:MOVE_S], UP one of +x, -x, +y, -y, +z, -z "
                           "or a direction x,y,z)");
   };
-  std::vector<std::string> f;
-  for (std::size_t b = 0;;) {
-    const std::size_t e = spec.find(':', b);
-    f.push_back(spec.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
+  const std::vector<std::string> f = split(spec, ':');
   if (f.size() < 2 || f.size() > 3) return bad("wrong number of fields");
   Vec3 up;
   if (auto axis = parse_axis_target(f[0])) {
@@ -85,11 +78,10 @@ Result<SimPose> parse_pose_spec(const std::string& spec) {
   }
   double t[2] = {0.0, 2.0};
   for (std::size_t k = 1; k < f.size(); ++k) {
-    char* end = nullptr;
-    t[k - 1] = std::strtod(f[k].c_str(), &end);
-    if (f[k].empty() || *end != '\0' || !std::isfinite(t[k - 1]) || t[k - 1] < 0.0 ||
-        t[k - 1] > 86400.0)
+    auto n = parse_number(f[k], "--pose");
+    if (!n || *n < 0.0 || *n > 86400.0)
       return bad("'" + f[k] + "' is not a number of seconds from 0 to 86400");
+    t[k - 1] = *n;
   }
   SimPose p;
   p.housing_to_world = pose_from_up(up);
@@ -109,13 +101,7 @@ Status apply_noise_spec(const std::string& spec, std::uint64_t seed, double rate
                       "--noise: '" + spec + "': " + why +
                           " (expected CHANNEL:N:K[:BIAS], CHANNEL one of ax, ay, az, gx, gy, gz)");
   };
-  std::vector<std::string> f;
-  for (std::size_t b = 0;;) {
-    const std::size_t e = spec.find(':', b);
-    f.push_back(spec.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
+  const std::vector<std::string> f = split(spec, ':');
   if (f.size() < 3 || f.size() > 4) return bad("wrong number of fields");
   static const char* const kChannels[] = {"ax", "ay", "az", "gx", "gy", "gz"};
   int ch = -1;
@@ -124,10 +110,10 @@ Status apply_noise_spec(const std::string& spec, std::uint64_t seed, double rate
   if (ch < 0) return bad("unknown channel '" + f[0] + "'");
   double v[3] = {0.0, 0.0, 0.0};
   for (std::size_t k = 1; k < f.size(); ++k) {
-    char* end = nullptr;
-    v[k - 1] = std::strtod(f[k].c_str(), &end);
-    if (f[k].empty() || *end != '\0' || !std::isfinite(v[k - 1]) || (k < 3 && v[k - 1] < 0.0))
+    auto n = parse_number(f[k], "--noise");
+    if (!n || (k < 3 && *n < 0.0))
       return bad("'" + f[k] + "' is not a " + (k < 3 ? "density >= 0" : "finite bias"));
+    v[k - 1] = *n;
   }
   std::vector<Vec3>& triad = ch < 3 ? rec.accel : rec.gyro;
   if (triad.empty()) return bad("the recording has no such channel");

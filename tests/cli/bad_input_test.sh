@@ -33,6 +33,9 @@ while IFS='~' read -r code regex args; do
   expect "imucal $args" "$code" "$regex" -- "$IMUCAL" "$@"
 done <<'TABLE'
 # --- usage errors exit 2 (item 18: options that do nothing are refused)
+2 ~ --pose goes with --procedure sequence ~ simulate --procedure six-position --pose +z:3 -o sim.csv
+2 ~ --procedure sequence needs its poses ~ simulate --procedure sequence -o sim.csv
+2 ~ --sensor ideal writes g and deg/s, not counts ~ simulate --sensor ideal --counts unsigned -o sim.csv
 2 ~ --bias does nothing with --method six-position \(only gram-schmidt uses it\) ~ calibrate --method six-position --input demo.csv --input-gravity 16384 --bias 1,2,3
 2 ~ --segments does nothing with --method multi-position ~ calibrate --method multi-position --input demo.csv --segments 5:1
 2 ~ --channel does nothing with --method gram-schmidt ~ calibrate --input demo.csv --input-gravity 16384 --channel mag
@@ -80,6 +83,10 @@ done <<'TABLE'
 1 ~ nesting deeper than 64 ~ placement --model deep.json --input pelvis=demo.csv
 1 ~ larger than 64 MiB ~ apply --input demo.csv --calibration /dev/zero --output o.csv
 0 ~ applied accelerometer calibration ~ apply --input demo.csv --calibration cal_as.txt --output o2.csv
+# --- imucal simulate: a bad --pose or --noise names the value and the expected form
+1 ~ --pose: '\+q:3': '\+q' is not an axis or a nonzero direction \(expected UP:STILL_S ~ simulate --procedure sequence --pose +q:3 -o sim.csv
+1 ~ --pose: '\+z:3:-1': '-1' is not a number of seconds from 0 to 86400 ~ simulate --procedure sequence --pose +z:3:-1 -o sim.csv
+1 ~ --noise: 'qx:1:1': unknown channel 'qx' \(expected CHANNEL:N:K ~ simulate --procedure still --duration-s 2 --noise qx:1:1 -o sim.csv
 TABLE
 
 # A block device (a disk) is never written.
