@@ -29,24 +29,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
+using test::temp_files;
 using test::tmp_dir;
 
-#define EXPECT_HAS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << (haystack)
-
-std::string scratch(const std::string& name) {
-  const fs::path p = fs::path(tmp_dir()) / ("outfile_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
-
-std::vector<std::string> temp_files(const std::string& dir) {
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path());
-  return out;
-}
+std::string scratch(const std::string& name) { return test::scratch_dir("outfile_" + name); }
 
 void put(const std::string& path, const std::string& text) {
   ASSERT_TRUE(write_file_atomic(path, text).ok());
@@ -108,6 +94,7 @@ TEST(OutputFile, SymlinkIsWrittenThroughToItsTarget) {
   const Status st = write_file_atomic(dir + "/loop_a", "x");
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "symbolic links");
+  EXPECT_EQ(st.error().code, ErrorCode::io);
 }
 
 TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
@@ -131,6 +118,7 @@ TEST(OutputFile, CharacterDeviceIsWrittenNotReplaced) {
   const Status st = full->write("x");
   ASSERT_FALSE(st.ok());
   EXPECT_HAS(st.error().message, "No space left on device");
+  EXPECT_EQ(st.error().code, ErrorCode::io);
 }
 
 TEST(OutputFile, FifoIsWrittenAndStaysAFifo) {
@@ -164,6 +152,7 @@ TEST(OutputFile, DirectoryAndSocketAreRefused) {
   const Status missing = write_file_atomic(dir + "/no/such/dir/f.json", "x");
   ASSERT_FALSE(missing.ok());
   EXPECT_HAS(missing.error().message, "does not exist");
+  EXPECT_EQ(missing.error().code, ErrorCode::io);
   EXPECT_EQ(write_file_atomic("", "x").error().code, ErrorCode::invalid_argument);
 }
 
@@ -212,6 +201,7 @@ TEST(OutputFile, OutputThatIsAnInputIsRefused) {
     const Status st = check_output_is_not_input(out, "--output", {{rec, "--input"}});
     ASSERT_FALSE(st.ok()) << out;
     EXPECT_HAS(st.error().message, "--output '" + out + "' is the same file as --input");
+    EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
   }
   EXPECT_TRUE(check_output_is_not_input(dir + "/other.csv", "--output", {{rec, "--input"}}).ok());
   EXPECT_TRUE(check_output_is_not_input("/dev/null", "--output", {{"/dev/null", "--input"}}).ok());
@@ -287,6 +277,7 @@ TEST(OutputFile, InjectedFaultsLeaveOldFile) {
     const Status st = write_file_atomic(path, "new");
     ASSERT_FALSE(st.ok());
     EXPECT_HAS(st.error().message, "cannot write '" + path + "'");
+    EXPECT_EQ(st.error().code, ErrorCode::io);
     EXPECT_HAS(st.error().message, "Input/output error");
     EXPECT_EQ(read_file(path), "old");
     EXPECT_TRUE(temp_files(dir).empty());

@@ -32,9 +32,9 @@ TEST(Pose, ParserTakesWhatUsersWrite) {
   EXPECT_EQ(*parse_pose("+x"), CanonicalPose::pos_x);
   EXPECT_EQ(*parse_pose("-Y"), CanonicalPose::neg_y);
   EXPECT_EQ(*parse_pose("z"), CanonicalPose::pos_z);
-  EXPECT_EQ(*parse_pose("  -z up "), CanonicalPose::neg_z);
+  EXPECT_EQ(*parse_pose("  -Z up "), CanonicalPose::neg_z);
   EXPECT_EQ(*parse_pose("+y UP"), CanonicalPose::pos_y);
-  for (const char* bad : {"", "+", "w", "+xy", "x down", "--x", "1", "+x upp"}) {
+  for (const char* bad : {"", "+", "w", "+xy", "x down", "--x", "1", "+X upp"}) {
     auto r = parse_pose(bad);
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);

@@ -14,17 +14,14 @@ cli_test_setup "$WORK"
 cp demo.csv demo.orig && cp cal.json cal.orig
 printf 't,ax,ay,az\n0,0,0,1\n0.01,0,abc,1\n' > badnum.csv
 printf 't,ax,ay,az\n0,1e308,1e308,1e308\n0.01,-1e308,-1e308,-1e308\n0.02,1e308,1e308,1e308\n' > huge.csv
-python3 - <<'PY'
-open("longline.csv", "w").write("t,ax,ay,az\n0,0,0,1\n" + "1" * 2000000 + "\n")
-open("binary.csv", "wb").write(b"t,ax,ay,az\n0,0,0,1\n0.01,\x01\x02\x1bzz,0,1\n")
-open("longfield.csv", "w").write("t,ax,ay,az\n0,0,0,1\n0.01," + "a" * 1000000 + ",0,1\n")
-open("dupkey.json", "w").write('{"format": "imucal-calibration", "version": 1, "accelerometer": '
-    '{"matrix": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0,0,0], "bias": [1,1,1]}}\n')
-open("deep.json", "w").write("[" * 100000 + "]" * 100000)
-open("gyro_only.csv", "w").write("t,gx,gy,gz\n0,0,0,1\n0.01,0,0,1\n")
-open("cal_as.txt", "w").write(open("cal.json").read())
-open("ms_as_t.csv", "w").write("t,ax,ay,az\n" + "".join("%d,0,0,1\n" % (i * 10) for i in range(300)))
-PY
+{ printf 't,ax,ay,az\n0,0,0,1\n'; head -c 2000000 /dev/zero | tr '\0' 1; printf '\n'; } > longline.csv
+printf 't,ax,ay,az\n0,0,0,1\n0.01,\001\002\033zz,0,1\n' > binary.csv
+{ printf 't,ax,ay,az\n0,0,0,1\n0.01,'; head -c 1000000 /dev/zero | tr '\0' a; printf ',0,1\n'; } > longfield.csv
+printf '%s\n' '{"format": "imucal-calibration", "version": 1, "accelerometer": {"matrix": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0,0,0], "bias": [1,1,1]}}' > dupkey.json
+{ head -c 100000 /dev/zero | tr '\0' '['; head -c 100000 /dev/zero | tr '\0' ']'; } > deep.json
+printf 't,gx,gy,gz\n0,0,0,1\n0.01,0,0,1\n' > gyro_only.csv
+cp cal.json cal_as.txt
+awk 'BEGIN { print "t,ax,ay,az"; for (i = 0; i < 300; ++i) printf "%d,0,0,1\n", i * 10 }' > ms_as_t.csv
 
 # exit ~ regex ~ arguments (shell words)
 while IFS='~' read -r code regex args; do
@@ -36,6 +33,9 @@ while IFS='~' read -r code regex args; do
   expect "imucal $args" "$code" "$regex" -- "$IMUCAL" "$@"
 done <<'TABLE'
 # --- usage errors exit 2 (item 18: options that do nothing are refused)
+2 ~ --pose goes with --procedure sequence ~ simulate --procedure six-position --pose +z:3 -o sim.csv
+2 ~ --procedure sequence needs its poses ~ simulate --procedure sequence -o sim.csv
+2 ~ --sensor ideal writes g and deg/s, not counts ~ simulate --sensor ideal --counts unsigned -o sim.csv
 2 ~ --bias does nothing with --method six-position \(only gram-schmidt uses it\) ~ calibrate --method six-position --input demo.csv --input-gravity 16384 --bias 1,2,3
 2 ~ --segments does nothing with --method multi-position ~ calibrate --method multi-position --input demo.csv --segments 5:1
 2 ~ --channel does nothing with --method gram-schmidt ~ calibrate --input demo.csv --input-gravity 16384 --channel mag
@@ -83,6 +83,10 @@ done <<'TABLE'
 1 ~ nesting deeper than 64 ~ placement --model deep.json --input pelvis=demo.csv
 1 ~ larger than 64 MiB ~ apply --input demo.csv --calibration /dev/zero --output o.csv
 0 ~ applied accelerometer calibration ~ apply --input demo.csv --calibration cal_as.txt --output o2.csv
+# --- imucal simulate: a bad --pose or --noise names the value and the expected form
+1 ~ --pose: '\+q:3': '\+q' is not an axis or a nonzero direction \(expected UP:STILL_S ~ simulate --procedure sequence --pose +q:3 -o sim.csv
+1 ~ --pose: '\+z:3:-1': '-1' is not a number of seconds from 0 to 86400 ~ simulate --procedure sequence --pose +z:3:-1 -o sim.csv
+1 ~ --noise: 'qx:1:1': unknown channel 'qx' \(expected CHANNEL:N:K ~ simulate --procedure still --duration-s 2 --noise qx:1:1 -o sim.csv
 TABLE
 
 # A block device (a disk) is never written.
