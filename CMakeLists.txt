@@ -27,9 +27,23 @@ option(IMUCAL_BUILD_BENCH "Build the Google Benchmark programs" ${IMUCAL_MASTER_
 option(IMUCAL_BUILD_EXAMPLES "Build the imucal command-line tool and examples" ${IMUCAL_MASTER_PROJECT})
 option(IMUCAL_BUILD_DOCS "Add the 'docs' target (Doxygen)" ${IMUCAL_MASTER_PROJECT})
 option(IMUCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IMUCAL_TSAN "Build with ThreadSanitizer (not with IMUCAL_SANITIZE)" OFF)
 option(IMUCAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only, own build dir)" OFF)
 set(IMUCAL_DATA_DIR "$ENV{IMUCAL_DATA_DIR}" CACHE PATH
     "Folder of the real reference recordings (shared/data); tests needing it skip when empty")
+
+if(IMUCAL_SANITIZE AND IMUCAL_TSAN)
+  message(FATAL_ERROR "IMUCAL_SANITIZE=ON (AddressSanitizer + UBSan) and IMUCAL_TSAN=ON "
+                      "(ThreadSanitizer) cannot be combined in one build: configure a build "
+                      "directory for each (cmake --preset asan, cmake --preset tsan)")
+endif()
+
+# Testing is on before any subdirectory adds a test (tests/, tests/fuzz, examples/ble).
+# CTEST_TARGETS_ADDED keeps CTest's dashboard targets (Experimental, Nightly, ...) out.
+if(IMUCAL_BUILD_TESTS OR IMUCAL_FUZZ)
+  set_property(GLOBAL PROPERTY CTEST_TARGETS_ADDED 1)
+  include(CTest)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -44,6 +58,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ImucalWarnings)
+include(ImucalCProgram)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -57,13 +72,11 @@ if(IMUCAL_BUILD_EXAMPLES)
 endif()
 
 if(IMUCAL_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 
 # The fuzz targets and their corpus replay tests (tests/fuzz/README.md).
 if(IMUCAL_FUZZ)
-  enable_testing()
   add_subdirectory(tests/fuzz)
 endif()
 

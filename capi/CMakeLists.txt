@@ -5,7 +5,11 @@ include(GenerateExportHeader)
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal.h" _abi REGEX "^#define IMUCAL_C_ABI_VERSION ")
 string(REGEX MATCH "[0-9]+" IMUCAL_C_ABI_VERSION "${_abi}")
 
-add_library(imucal_c src/imucal_c.cpp src/methods_c.cpp src/ferraris_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp src/allan_c.cpp src/gyro_c.cpp
+# The sources of libimucal_c (and of its shared copy imucal_c_py below).
+set(IMUCAL_C_SOURCES
+  src/imucal_c.cpp src/methods_c.cpp src/ferraris_c.cpp src/monitor_c.cpp src/session_c.cpp
+  src/stream_c.cpp src/allan_c.cpp src/gyro_c.cpp)
+add_library(imucal_c ${IMUCAL_C_SOURCES}
   src/capi_internal.hpp
   include/imucal.h)
 add_library(imucal::capi ALIAS imucal_c)
@@ -67,9 +71,9 @@ endif()
 
 # A shared copy of the C library for the Python ctypes binding's test in static builds
 # (tests/python; ctypes needs a shared object). Not installed; same sources and exports.
-if(NOT BUILD_SHARED_LIBS AND IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZE
+if(NOT BUILD_SHARED_LIBS AND IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZED
    AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(imucal_c_py MODULE src/imucal_c.cpp src/methods_c.cpp src/ferraris_c.cpp src/monitor_c.cpp src/session_c.cpp src/stream_c.cpp src/allan_c.cpp src/gyro_c.cpp)
+  add_library(imucal_c_py MODULE ${IMUCAL_C_SOURCES})
   target_include_directories(imucal_c_py PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR}/include)
   target_link_libraries(imucal_c_py PRIVATE imucal::imucal)

@@ -31,45 +31,20 @@ add_test(NAME readme.example_in_sync
           -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/usage/readme_example.cpp
           -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_sync.cmake)
 
-# The C API from C99 (tests/capi/test_capi_c.c), compiled as C.
-add_executable(imucal_capi_c_test capi/test_capi_c.c)
-set_target_properties(imucal_capi_c_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_link_libraries(imucal_capi_c_test PRIVATE imucal::capi m)
-imucal_target_defaults(imucal_capi_c_test)
-if(IMUCAL_SANITIZE)
-  # The C test links the C++ library: the sanitizer runtimes need the C++ linker.
-  set_target_properties(imucal_capi_c_test PROPERTIES LINKER_LANGUAGE CXX)
-endif()
+# The C API from C99, each test compiled as C (cmake/ImucalCProgram.cmake): the basic calls
+# (test_capi_c.c); the methods, pose monitor and placement check on data simulated in C
+# (capi_test_util.h); the bad-argument sweep over every function; the stream applier.
+imucal_add_c_program(imucal_capi_c_test capi/test_capi_c.c)
+imucal_add_c_program(imucal_capi_methods_test capi/test_capi_methods.c capi/capi_test_util.h)
+imucal_add_c_program(imucal_capi_bad_args_test capi/test_capi_bad_args.c capi/capi_test_util.h)
+imucal_add_c_program(imucal_capi_stream_test capi/test_capi_stream.c capi/capi_test_util.h)
 add_test(NAME capi.c99 COMMAND imucal_capi_c_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-
-# The C API of the methods, pose monitor and placement check on data simulated in C
-# (tests/capi/capi_test_util.h), and the bad-argument sweep over every function.
-foreach(_capi_test methods bad_args)
-  add_executable(imucal_capi_${_capi_test}_test capi/test_capi_${_capi_test}.c capi/capi_test_util.h)
-  set_target_properties(imucal_capi_${_capi_test}_test PROPERTIES
-    C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-  target_link_libraries(imucal_capi_${_capi_test}_test PRIVATE imucal::capi m)
-  imucal_target_defaults(imucal_capi_${_capi_test}_test)
-  if(IMUCAL_SANITIZE)
-    set_target_properties(imucal_capi_${_capi_test}_test PROPERTIES LINKER_LANGUAGE CXX)
-  endif()
-endforeach()
 add_test(NAME capi.methods COMMAND imucal_capi_methods_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 add_test(NAME capi.bad_arguments COMMAND imucal_capi_bad_args_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # The sweep calls every function imucal.h declares.
 add_test(NAME capi.bad_arguments_cover_every_function
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/capi/sweep_covers_api.sh
           ${PROJECT_SOURCE_DIR}/capi/include/imucal.h ${CMAKE_CURRENT_SOURCE_DIR}/capi/test_capi_bad_args.c)
-
-# The stream applier through the C API (tests/capi/test_capi_stream.c), compiled as C99.
-add_executable(imucal_capi_stream_test capi/test_capi_stream.c capi/capi_test_util.h)
-set_target_properties(imucal_capi_stream_test PROPERTIES
-  C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_link_libraries(imucal_capi_stream_test PRIVATE imucal::capi m)
-imucal_target_defaults(imucal_capi_stream_test)
-if(IMUCAL_SANITIZE)
-  set_target_properties(imucal_capi_stream_test PROPERTIES LINKER_LANGUAGE CXX)
-endif()
 add_test(NAME capi.stream COMMAND imucal_capi_stream_test ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # tests/test_capi_no_alloc.cpp (zero allocations of the C API's hot paths) calls the C API.
 target_link_libraries(imucal_tests PRIVATE imucal::capi)
@@ -133,7 +108,7 @@ if(BUILD_SHARED_LIBS)
 endif()
 
 # Packaging: install into a staging prefix, build and run consumer projects against it.
-if(NOT IMUCAL_SANITIZE)
+if(NOT IMUCAL_SANITIZED)
   add_test(NAME packaging.consumers
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/consumers)

@@ -28,10 +28,7 @@ else()
 endif()
 imucal_target_defaults(imucal_ble)
 
-# Tests (tests/ble): the targets are made there; the top-level CMakeLists.txt
-# calls enable_testing() only after adding examples/, so the tests are
-# registered by a call deferred to the end of the top-level directory.
+# Tests (tests/ble): the wire format's unit tests and the reader end to end.
 if(IMUCAL_BUILD_TESTS)
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/ble ${CMAKE_CURRENT_BINARY_DIR}/tests)
-  cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}" CALL imucal_ble_register_tests)
 endif()

@@ -15,22 +15,19 @@ target_compile_definitions(imucal_ble_tests PRIVATE
 imucal_target_defaults(imucal_ble_tests)
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
-# Registers the tests with ctest; called (deferred) in the top-level directory.
-function(imucal_ble_register_tests)
-  include(GoogleTest)
-  gtest_discover_tests(imucal_ble_tests TEST_PREFIX "ble." DISCOVERY_TIMEOUT 60
-                       DISCOVERY_MODE PRE_TEST)
-  set(_dir "${PROJECT_SOURCE_DIR}/tests/ble")
-  set(_work "${PROJECT_BINARY_DIR}/tests/ble-work")
-  # The serial reader through a pseudo-terminal pair.
-  add_test(NAME ble.serial_pty
-    COMMAND python3 ${_dir}/serial_test.py $<TARGET_FILE:imucal_ble> ${_work}/serial)
-  set_tests_properties(ble.serial_pty PROPERTIES TIMEOUT 120)
-  # scan and stream against a fake BlueZ on a private dbus-daemon.
-  get_property(_have_sdbus GLOBAL PROPERTY IMUCAL_BLE_HAVE_SDBUS)
-  if(_have_sdbus)
-    add_test(NAME ble.dbus_fake_bluez
-      COMMAND python3 ${_dir}/dbus_test.py $<TARGET_FILE:imucal_ble> ${_work}/dbus)
-    set_tests_properties(ble.dbus_fake_bluez PROPERTIES TIMEOUT 180)
-  endif()
-endfunction()
+# The tests (testing is enabled by the top-level include(CTest) before examples/ is added).
+gtest_discover_tests(imucal_ble_tests TEST_PREFIX "ble." DISCOVERY_TIMEOUT 60
+                     DISCOVERY_MODE PRE_TEST)
+set(_dir "${PROJECT_SOURCE_DIR}/tests/ble")
+set(_work "${PROJECT_BINARY_DIR}/tests/ble-work")
+# The serial reader through a pseudo-terminal pair.
+add_test(NAME ble.serial_pty
+  COMMAND python3 ${_dir}/serial_test.py $<TARGET_FILE:imucal_ble> ${_work}/serial)
+set_tests_properties(ble.serial_pty PROPERTIES TIMEOUT 120)
+# scan and stream against a fake BlueZ on a private dbus-daemon.
+get_property(_have_sdbus GLOBAL PROPERTY IMUCAL_BLE_HAVE_SDBUS)
+if(_have_sdbus)
+  add_test(NAME ble.dbus_fake_bluez
+    COMMAND python3 ${_dir}/dbus_test.py $<TARGET_FILE:imucal_ble> ${_work}/dbus)
+  set_tests_properties(ble.dbus_fake_bluez PROPERTIES TIMEOUT 180)
+endif()
