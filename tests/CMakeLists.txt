@@ -113,6 +113,15 @@ if(NOT IMUCAL_SANITIZED)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/consumers)
   set_tests_properties(packaging.consumers PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
+  # A consumer asking for C++14: a CMake one is raised to C++17 by imucal::imucal, a
+  # pkg-config one gets the "needs C++17" error of include/imucal/result.hpp first.
+  foreach(_mode cxx14_cmake cxx14_guard)
+    add_test(NAME packaging.${_mode}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
+              ${CMAKE_CURRENT_BINARY_DIR}/consumers_${_mode} ${_mode})
+    set_tests_properties(packaging.${_mode} PROPERTIES TIMEOUT 300
+      ENVIRONMENT "CXX=${CMAKE_CXX_COMPILER}")
+  endforeach()
 endif()
 
 # bench/bench_table.py (the README's benchmark table) on synthetic JSON with known ratios.

@@ -7,10 +7,22 @@
 #   3. a C program with pkg-config --cflags --libs (what a Makefile writes): a static-only
 #      install lists the C++ runtime in Libs;
 #   4. the same with pkg-config --static --libs.
-# Usage: run_consumers.sh BUILD_DIR WORK_DIR
+# With a third argument, one consumer that asks for C++14 instead (ctest packaging.cxx14_*):
+#   cxx14_cmake: a CMake project with CMAKE_CXX_STANDARD 14 linking imucal::imucal builds,
+#                compiled as C++17 (imucal::imucal requires cxx_std_17), and runs;
+#   cxx14_guard: c++ -std=c++14 $(pkg-config --cflags imucal) on a file including
+#                <imucal/imucal.hpp> fails, and its first error is the library's "needs C++17"
+#                message (include/imucal/result.hpp), not one from <variant> or <optional>
+#                (the C++ compiler: $CXX, else c++).
+# Usage: run_consumers.sh BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard]
 set -euo pipefail
 build="$1"
 work="$2"
+mode="${3:-all}"
+case "$mode" in
+  all | cxx14_cmake | cxx14_guard) ;;
+  *) echo "usage: $0 BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard]" >&2; exit 2 ;;
+esac
 here="$(cd "$(dirname "$0")" && pwd)"
 rm -rf "$work" && mkdir -p "$work"
 stage="$work/stage"
@@ -18,6 +30,7 @@ cmake --install "$build" --prefix "$stage" > "$work/install.log"
 if ls "$stage"/lib*/libimucal_c.so* > /dev/null 2>&1; then kind=shared; else kind=static; fi
 echo "installed: $kind libimucal_c in $stage"
 export LD_LIBRARY_PATH="$stage/lib:${LD_LIBRARY_PATH:-}"
+export PKG_CONFIG_PATH="$stage/lib/pkgconfig"
 passed=0
 
 # Runs a step; on failure prints its log and stops.
@@ -30,6 +43,41 @@ step() {
     exit 1
   fi
 }
+
+if [ "$mode" = cxx14_cmake ]; then
+  echo "--- find_package consumer asking for C++14 (CMAKE_CXX_STANDARD 14)"
+  step "$work/fp14.log" cmake -S "$here/find_package_cxx14" -B "$work/fp14" \
+    -DCMAKE_PREFIX_PATH="$stage" -DCMAKE_BUILD_TYPE=Release
+  step "$work/fp14.log" cmake --build "$work/fp14" -j2 --verbose
+  # The compile line of main.cpp: raised to C++17 by imucal::imucal.
+  line="$(grep -E -e '-c [^ ]*find_package/main\.cpp' "$work/fp14.log" || true)"
+  if ! grep -qE -e '-std=(c|gnu)\+\+17' <<< "$line"; then
+    echo "FAILED: main.cpp is not compiled as C++17; its compile line: ${line:-<not found>}" >&2
+    exit 1
+  fi
+  echo "compiled as: $(grep -oE -e '-std=[a-z+0-9]+' <<< "$line")"
+  "$work/fp14/consumer_cxx14"
+  exit 0
+fi
+
+if [ "$mode" = cxx14_guard ]; then
+  echo "--- pkg-config consumer (C++): c++ -std=c++14 \$(pkg-config --cflags imucal)"
+  printf '#include <imucal/imucal.hpp>\nint main() { return 0; }\n' > "$work/main14.cpp"
+  # shellcheck disable=SC2046
+  if "${CXX:-c++}" -std=c++14 -fsyntax-only $(pkg-config --cflags imucal) "$work/main14.cpp" \
+       > "$work/guard.log" 2>&1; then
+    echo "FAILED: <imucal/imucal.hpp> compiles with -std=c++14" >&2
+    exit 1
+  fi
+  first="$(grep -m1 'error:' "$work/guard.log" || true)"
+  echo "first error: $first"
+  if ! grep -q 'libimucal needs C++17 or later' <<< "$first"; then
+    echo "FAILED: the first error of a -std=c++14 build is not the library's message:" >&2
+    head -20 "$work/guard.log" >&2
+    exit 1
+  fi
+  exit 0
+fi
 
 echo "--- find_package consumer (C and C++)"
 step "$work/fp.log" cmake -S "$here/find_package" -B "$work/fp" -DCMAKE_PREFIX_PATH="$stage" \
@@ -47,7 +95,6 @@ step "$work/fpc.log" cmake --build "$work/fpc" -j2 --verbose
 passed=$((passed + 1))
 
 echo "--- pkg-config consumer (C): cc \$(pkg-config --cflags --libs imucal)"
-export PKG_CONFIG_PATH="$stage/lib/pkgconfig"
 pkg-config --exists imucal
 echo "pkg-config --libs imucal: $(pkg-config --libs imucal)"
 step "$work/pc.log" cc -std=c99 -Wall -Wextra -o "$work/pc_consumer" "$here/pkgconfig/main.c" \
