@@ -9,8 +9,9 @@
 
 // imucal/imucal.hpp and the public headers that return a Result include this header before
 // any C++17 code: a C++14 build gets this one clear message first instead of errors from
-// <variant> and <optional> (MSVC keeps __cplusplus at 199711L unless /Zc:__cplusplus;
-// _MSVC_LANG holds the standard in use).
+// <variant> and <optional>. MSVC keeps __cplusplus at 199711L unless /Zc:__cplusplus;
+// _MSVC_LANG holds the standard in use there. CMake consumers of imucal::imucal get C++17
+// from its compile feature cxx_std_17 and never see this.
 #if (defined(_MSVC_LANG) && _MSVC_LANG < 201703L) || (!defined(_MSVC_LANG) && __cplusplus < 201703L)
 #error "libimucal needs C++17 or later (-std=c++17, /std:c++17; CMake: link imucal::imucal)"
 #endif
