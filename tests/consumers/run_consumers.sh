@@ -8,8 +8,8 @@
 #      install lists the C++ runtime in Libs;
 #   4. the same with pkg-config --static --libs.
 # With a third argument, one consumer that asks for C++14 instead (ctest packaging.cxx14_*):
-#   cxx14_cmake: a CMake project with CMAKE_CXX_STANDARD 14 linking imucal::imucal builds,
-#                compiled as C++17 (imucal::imucal requires cxx_std_17), and runs;
+#   cxx14_cmake: a CMake project with CMAKE_CXX_STANDARD 14 linking imucal::imucal builds
+#                (imucal::imucal requires cxx_std_17, which raises it to C++17) and runs;
 #   cxx14_guard: c++ -std=c++14 $(pkg-config --cflags imucal) on a file including
 #                <imucal/imucal.hpp> fails, and its first error is the library's "needs C++17"
 #                message (include/imucal/result.hpp), not one from <variant> or <optional>
@@ -49,13 +49,10 @@ if [ "$mode" = cxx14_cmake ]; then
   step "$work/fp14.log" cmake -S "$here/find_package_cxx14" -B "$work/fp14" \
     -DCMAKE_PREFIX_PATH="$stage" -DCMAKE_BUILD_TYPE=Release
   step "$work/fp14.log" cmake --build "$work/fp14" -j2 --verbose
-  # The compile line of main.cpp: raised to C++17 by imucal::imucal.
+  # It compiled, so as C++17 or later (in C++14 result.hpp stops with #error): -std=c++17 or
+  # gnu++17 on its compile line, or none where that is the compiler's default (CMP0128).
   line="$(grep -E -e '-c [^ ]*find_package/main\.cpp' "$work/fp14.log" || true)"
-  if ! grep -qE -e '-std=(c|gnu)\+\+17' <<< "$line"; then
-    echo "FAILED: main.cpp is not compiled as C++17; its compile line: ${line:-<not found>}" >&2
-    exit 1
-  fi
-  echo "compiled as: $(grep -oE -e '-std=[a-z+0-9]+' <<< "$line")"
+  echo "main.cpp compiled with: $(grep -oE -e '-std=[a-z+0-9]+' <<< "$line" || echo "the compiler's default standard")"
   "$work/fp14/consumer_cxx14"
   exit 0
 fi
