@@ -4,6 +4,8 @@
 ///        (estimate_noise() in allan.hpp) and stored in calibration files.
 #pragma once
 
+#include "imucal/result.hpp"  // first: its C++17 check gives a C++14 build one clear message
+
 #include <optional>
 #include <string>
 #include <vector>

@@ -2,6 +2,8 @@
 /// @brief Basic value types: 3-vectors and one timestamped sample.
 #pragma once
 
+#include "imucal/result.hpp"  // first: its C++17 check gives a C++14 build one clear message
+
 #include <Eigen/Core>
 #include <optional>
 
