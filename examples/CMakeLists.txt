@@ -1,3 +1,5 @@
+# What the CLI and imucal-ble share (gauge, axis parser, calibration loading, exit codes).
+add_subdirectory(common)
 add_subdirectory(cli)
 add_subdirectory(c)
 

@@ -17,7 +17,7 @@ if(TARGET SDBusCpp::sdbus-c++)
 endif()
 add_executable(imucal_ble ${IMUCAL_BLE_SOURCES})
 set_target_properties(imucal_ble PROPERTIES OUTPUT_NAME imucal-ble)
-target_link_libraries(imucal_ble PRIVATE imucal_ble_protocol imucal::imucal CLI11::CLI11
+target_link_libraries(imucal_ble PRIVATE imucal_ble_protocol imucal_examples_common imucal::imucal CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 if(TARGET SDBusCpp::sdbus-c++)
   target_link_libraries(imucal_ble PRIVATE SDBusCpp::sdbus-c++)

@@ -30,22 +30,7 @@ std::string vec(const Vec3& v, const char* f = "%+.4f") {
 }  // namespace
 
 Result<Vec3> parse_target(const std::string& s) {
-  std::string t = s;
-  double sign = 1.0;
-  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
-    sign = t[0] == '-' ? -1.0 : 1.0;
-    t = t.substr(1);
-  }
-  if (t.size() == 1) {
-    const char c = static_cast<char>(t[0] | 0x20);
-    if (c >= 'x' && c <= 'z') {
-      Vec3 v = Vec3::Zero();
-      v[c - 'x'] = sign;
-      return v;
-    }
-  }
-  return make_error(ErrorCode::invalid_argument,
-                    "--target: '" + s + "' is not an axis (expected +x, -x, +y, -y, +z or -z)");
+  return examples::parse_axis(s, "--target", "an axis (expected +x, -x, +y, -y, +z or -z)");
 }
 
 Session::Session(const SessionOptions& o, std::ostream& out, std::ostream& err)
@@ -79,7 +64,9 @@ Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::o
                                                        "' (expected g or counts)");
   s->cal_on_counts_ = o.calibration_input == "counts";
   if (!o.calibration_path.empty()) {
-    auto file = load_calibration(o.calibration_path);
+    auto file =
+        examples::load_calibration_checked(o.calibration_path,
+                                           examples::NeededBlocks::accelerometer_or_gyroscope);
     if (!file) return file.error();
     auto applier = StreamApplier::create(1);
     if (!applier) return applier.error();
@@ -95,9 +82,6 @@ Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::o
     if (auto st = set(file->gyroscope, Triad::gyroscope); !st) return st.error();
     s->accel_cal_ = file->accelerometer.has_value();
     s->gyro_cal_ = file->gyroscope.has_value();
-    if (!s->accel_cal_ && !s->gyro_cal_)
-      return make_error(ErrorCode::invalid_argument,
-                        o.calibration_path + ": no accelerometer or gyroscope calibration");
     s->applier_.emplace(std::move(*applier));
   }
   auto up = parse_target(o.target);
@@ -156,10 +140,11 @@ void Session::report_error(const Status& st, ble::DecodeErrorKind kind) {
   ++shown_[k];
 }
 
-void Session::on_packet(const std::uint8_t* data, std::size_t size) {
+template <class Decode>
+void Session::decode_and_handle(Decode&& decode) {
   if (done()) return;
   const auto before = decoder_.stats().errors;
-  Status st = decoder_.decode(data, size, packet_);
+  Status st = decode();
   if (!st.ok()) {
     for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
       if (decoder_.stats().errors[k] != before[k])
@@ -169,18 +154,13 @@ void Session::on_packet(const std::uint8_t* data, std::size_t size) {
   handle(packet_);
 }
 
+void Session::on_packet(const std::uint8_t* data, std::size_t size) {
+  decode_and_handle([&] { return decoder_.decode(data, size, packet_); });
+}
+
 void Session::on_serial_bytes(const std::uint8_t* data, std::size_t size) {
   splitter_.feed(data, size, [this](const std::uint8_t* f, std::size_t n) {
-    if (done()) return;
-    const auto before = decoder_.stats().errors;
-    Status st = decoder_.decode_serial_frame(f, n, packet_);
-    if (!st.ok()) {
-      for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
-        if (decoder_.stats().errors[k] != before[k])
-          report_error(st, static_cast<ble::DecodeErrorKind>(k));
-      return;
-    }
-    handle(packet_);
+    decode_and_handle([&] { return decoder_.decode_serial_frame(f, n, packet_); });
   });
 }
 
@@ -252,20 +232,6 @@ void Session::tick() {
   print_status();
 }
 
-// "[########|----]": the angle against the tolerance, as `imucal monitor` draws it
-// (the bar spans 0 to twice the tolerance, at least 1 deg; '|' marks the tolerance).
-static std::string gauge(double angle_deg, double tolerance_deg) {
-  constexpr int kWidth = 40;
-  const double full = std::max(2.0 * tolerance_deg, 1.0);
-  const int mark = static_cast<int>(std::lround(kWidth * tolerance_deg / full));
-  const int fill = std::isfinite(angle_deg)
-                       ? static_cast<int>(std::lround(kWidth * std::min(angle_deg, full) / full))
-                       : 0;
-  std::string g = "[";
-  for (int i = 0; i < kWidth; ++i) g += i == mark ? '|' : (i < fill ? '#' : '-');
-  return g + (std::isfinite(angle_deg) && angle_deg > full ? ">" : "]");
-}
-
 // The status block of `imucal monitor` (its four lines), preceded by the
 // stream's counters.
 void Session::print_status() {
@@ -287,7 +253,7 @@ void Session::print_status() {
   if (fb.still) out_ << fmt(" for %.1f s", fb.still_duration_s);
   const double a = fb.angle_rad() * kDegPerRad, tol = fb.tolerance_rad * kDegPerRad;
   std::snprintf(line, sizeof line, "\ntilt %s %6.2f deg (tolerance %.2f deg) %s\n",
-                gauge(a, tol).c_str(), a, tol,
+                examples::tilt_gauge(a, tol).c_str(), a, tol,
                 fb.within_tolerance() ? "within tolerance" : "OUT of tolerance");
   out_ << line;
   const Vec3 up = fb.up();

@@ -17,11 +17,12 @@
 #include "imucal/result.hpp"
 #include "imucal_ble/cobs.hpp"
 #include "imucal_ble/protocol.hpp"
+#include "imucal_examples/common.hpp"
 
 namespace imucal::ble_app {
 
-/// Exit status of an error (message on stderr).
-constexpr int kExitError = 1;
+/// Exit status of an error (message on stderr), as the imucal tool's.
+using examples::kExitError;
 
 /// Options shared by the stream and serial commands.
 struct SessionOptions {
@@ -36,7 +37,8 @@ struct SessionOptions {
   bool json = false;                   ///< summary as one JSON object on stdout, no status blocks
 };
 
-/// The unit up vector of "+x", "-y", "z", ...; an error naming --target otherwise.
+/// The unit up vector of "+x", "-y", "z", ... (examples::parse_axis()); an error
+/// "--target: 'w' is not an axis (expected +x, -x, +y, -y, +z or -z)" otherwise.
 Result<Vec3> parse_target(const std::string& s);
 
 /// One sensor's stream: decoder, calibration, pose monitor, CSV recorder.
@@ -71,6 +73,10 @@ class Session {
 
  private:
   Session(const SessionOptions& o, std::ostream& out, std::ostream& err);
+  /// Runs `decode` (filling packet_) unless a limit is reached; reports its error per
+  /// kind, or handles the packet.
+  template <class Decode>
+  void decode_and_handle(Decode&& decode);
   void handle(const ble::DecodedPacket& p);
   void report_error(const Status& st, ble::DecodeErrorKind kind);
   void print_status();

@@ -2,8 +2,8 @@
 // through a StreamApplier in chunks (constant memory for any file size).
 // --input - reads standard input, --output - writes standard output; a file
 // output is written under a unique temporary name and renamed when complete
-// (a device or FIFO is written directly; see detail/output_file.hpp). An
-// error or a signal leaves an existing output untouched.
+// (a device or FIFO is written directly): OutputFile, imucal/output_file.hpp.
+// An error or a signal leaves an existing output untouched.
 #include <unistd.h>
 
 #include <charconv>

@@ -65,20 +65,6 @@ json update_json(const PoseFeedback& fb) {
               {"saturated", fb.saturated}};
 }
 
-// "[########|----]": the angle against the tolerance; the bar spans 0 to
-// twice the tolerance (at least 1 deg), '|' marks the tolerance.
-std::string gauge(double angle_deg, double tolerance_deg) {
-  constexpr int kWidth = 40;
-  const double full = std::max(2.0 * tolerance_deg, 1.0);
-  const int mark = static_cast<int>(std::lround(kWidth * tolerance_deg / full));
-  const int fill = std::isfinite(angle_deg)
-                       ? static_cast<int>(std::lround(kWidth * std::min(angle_deg, full) / full))
-                       : 0;
-  std::string s = "[";
-  for (int i = 0; i < kWidth; ++i) s += i == mark ? '|' : (i < fill ? '#' : '-');
-  return s + (std::isfinite(angle_deg) && angle_deg > full ? ">" : "]");
-}
-
 const char* state_word(const PoseFeedback& fb) {
   if (!fb.window_full) return "FILLING";
   return fb.still ? "STILL" : "MOVING";
@@ -108,7 +94,7 @@ void draw_block(const PoseFeedback& fb, double tolerance_deg, bool first) {
   std::printf("\x1b[2K\rt %.2f s   %s", fb.t_s, state_word(fb));
   if (fb.still) std::printf(" for %.1f s", fb.still_duration_s);
   std::printf("\n\x1b[2K\rtilt %s %6.2f deg (tolerance %.2f deg) %s\n",
-              gauge(a, tolerance_deg).c_str(), a, tolerance_deg, tolerance_word(fb).c_str());
+              tilt_gauge(a, tolerance_deg).c_str(), a, tolerance_deg, tolerance_word(fb).c_str());
   const Vec3 up = fb.up();
   std::printf("\x1b[2K\rup (%.3f, %.3f, %.3f)  nearest %s  |a| - expected %+.4f  spikes %zu  "
               "saturated %zu\n",
@@ -142,13 +128,10 @@ int run_monitor(const MonitorArgs& a) {
   o.tolerance_rad = a.tolerance_deg * kRadPerDeg;
   double units_per_g = a.input_gravity;
   if (!a.calibration.empty()) {
-    auto c = load_calibration(a.calibration);
+    auto c = load_accelerometer_calibration(a.calibration);
     if (!c) return fail(c.error());
-    if (!c->accelerometer)
-      return fail(make_error(ErrorCode::invalid_argument,
-                             "'" + a.calibration + "' has no accelerometer calibration"));
-    o.accel_calibration = c->accelerometer->cal;
-    units_per_g = c->accelerometer->gravity;
+    o.accel_calibration = c->cal;
+    units_per_g = c->gravity;
   }
   o.set_units(units_per_g, a.gyro_units_per_dps);
   // Size the ring for the recording's rate (twice its mean rate, at least 1 kHz).

@@ -72,13 +72,10 @@ Result<SensorInput> read_sensor(const PlacementArgs& a, const std::string& file,
   o.window_s = a.window_s;
   double units_per_g = a.input_gravity;
   if (!cal_path.empty()) {
-    auto c = load_calibration(cal_path);
+    auto c = load_accelerometer_calibration(cal_path);
     if (!c) return c.error();
-    if (!c->accelerometer)
-      return make_error(ErrorCode::invalid_argument,
-                        "'" + cal_path + "' has no accelerometer calibration");
-    o.accel_calibration = c->accelerometer->cal;
-    units_per_g = c->accelerometer->gravity;
+    o.accel_calibration = c->cal;
+    units_per_g = c->gravity;
   }
   o.set_units(units_per_g, a.gyro_units_per_dps);
   const double span_s = rec->t_s.back() - rec->t_s.front();

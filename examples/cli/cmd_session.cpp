@@ -11,7 +11,7 @@
 #include "imucal/session.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "methods.hpp"
+#include "calibrate_methods.hpp"
 #include "options.hpp"
 #include "report.hpp"
 

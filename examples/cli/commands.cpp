@@ -1,17 +1,25 @@
-// The list of commands defined in their own source files (see commands.hpp).
+// The commands of the imucal tool, one source file each (see commands.hpp).
 #include "commands.hpp"
 
 namespace imucal::cli {
 
-Command add_session_command(CLI::App& app);
-Command add_monitor_command(CLI::App& app);
-Command add_placement_command(CLI::App& app);
-Command add_apply_command(CLI::App& app);
-Command add_simulate_command(CLI::App& app);
-Command add_noise_command(CLI::App& app);
+Command add_stats_command(CLI::App& app);       // cmd_stats.cpp
+Command add_calibrate_command(CLI::App& app);   // cmd_calibrate.cpp
+Command add_check_pose_command(CLI::App& app);  // cmd_check_pose.cpp
+Command add_demo_command(CLI::App& app);        // cmd_demo.cpp
+Command add_session_command(CLI::App& app);     // cmd_session.cpp
+Command add_monitor_command(CLI::App& app);     // cmd_monitor.cpp
+Command add_placement_command(CLI::App& app);   // cmd_placement.cpp
+Command add_apply_command(CLI::App& app);       // cmd_apply.cpp
+Command add_simulate_command(CLI::App& app);    // cmd_simulate.cpp
+Command add_noise_command(CLI::App& app);       // cmd_noise.cpp
 
-std::vector<Command> add_extra_commands(CLI::App& app) {
+std::vector<Command> add_commands(CLI::App& app) {
   std::vector<Command> out;
+  out.push_back(add_stats_command(app));
+  out.push_back(add_calibrate_command(app));
+  out.push_back(add_check_pose_command(app));
+  out.push_back(add_demo_command(app));
   out.push_back(add_session_command(app));
   out.push_back(add_monitor_command(app));
   out.push_back(add_placement_command(app));

@@ -1,5 +1,5 @@
-// Registration of the commands that live in their own source files. Each
-// add_*_command() adds its subcommand to the app and returns the function
+// Registration of the commands, one source file each (cmd_<name>.cpp). Each
+// add_<name>_command() adds its subcommand to the app and returns the function
 // that runs it once the command line is parsed (the arguments it binds live
 // as long as that function).
 #pragma once
@@ -16,8 +16,8 @@ struct Command {
   std::function<int()> run;
 };
 
-/// The commands defined outside imucal.cpp, in the order they are listed in
-/// --help. Each source file adds its own line to commands.cpp.
-std::vector<Command> add_extra_commands(CLI::App& app);
+/// Adds every command to the app, in the order --help lists them. Each
+/// cmd_<name>.cpp adds its own line to commands.cpp.
+std::vector<Command> add_commands(CLI::App& app);
 
 }  // namespace imucal::cli

@@ -5,7 +5,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -113,22 +112,6 @@ Result<std::vector<SampleRange>> parse_segments(const std::string& s) {
     }
   }
   return out;
-}
-
-/// "+x" / "-Z" / "z" -> unit vector.
-Result<Vec3> parse_axis_target(const std::string& s) {
-  std::string t = s;
-  double sign = 1.0;
-  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
-    sign = t[0] == '-' ? -1.0 : 1.0;
-    t = t.substr(1);
-  }
-  if (t.size() == 1) {
-    const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(t[0])));
-    if (c >= 'x' && c <= 'z') return Vec3(sign * Vec3::Unit(c - 'x'));
-  }
-  return make_error(ErrorCode::invalid_argument,
-                    "--target: '" + s + "' is not one of +x, -x, +y, -y, +z, -z");
 }
 
 Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs, CsvReadInfo* info_out) {

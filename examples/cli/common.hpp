@@ -8,12 +8,17 @@
 
 #include "imucal/output_file.hpp"
 #include "imucal/imucal.hpp"
+#include "imucal_examples/common.hpp"
 
 namespace imucal::cli {
 
-constexpr int kExitError = 1;           ///< any error (message on stderr)
-constexpr int kExitUsage = 2;           ///< the command line is wrong (unknown option, bad value)
-constexpr int kExitOutOfTolerance = 3;  ///< a check ran and failed (check-pose, placement)
+// The exit codes, the tilt gauge, the axis parser and the calibration loading
+// shared with imucal-ble (examples/common).
+using examples::kExitError;
+using examples::kExitOutOfTolerance;
+using examples::kExitUsage;
+using examples::load_accelerometer_calibration;
+using examples::tilt_gauge;
 
 /// Options shared by the commands that read a recording.
 struct InputOptions {
@@ -51,8 +56,11 @@ Result<double> parse_number(const std::string& s, const std::string& what);
 Result<Vec3> parse_vec3(const std::string& s, const std::string& what);
 /// "b:e[,b:e...]" -> sample ranges.
 Result<std::vector<SampleRange>> parse_segments(const std::string& s);
-/// "+x" / "-Z" / "z" -> unit vector; an error naming --target otherwise.
-Result<Vec3> parse_axis_target(const std::string& s);
+/// "+x" / "-Z" / "z" -> unit vector; an error naming --target otherwise
+/// ("--target: 'w' is not one of +x, -x, +y, -y, +z, -z").
+inline Result<Vec3> parse_axis_target(const std::string& s) {
+  return examples::parse_axis(s, "--target");
+}
 /// Reads the recording the input options name (whole, into memory), prints
 /// the reader's warnings and checks that it has what the command needs (by
 /// default the accelerometer and timestamps).

@@ -1,4 +1,4 @@
-#include "methods.hpp"
+#include "calibrate_methods.hpp"
 
 #include <cstdio>
 #include <iostream>
