@@ -9,10 +9,10 @@
 #include <utility>
 #include <vector>
 
+#include "calibrate_methods.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "imucal/imucal.hpp"
-#include "calibrate_methods.hpp"
 #include "options.hpp"
 #include "report.hpp"
 
@@ -39,9 +39,7 @@ struct CalibrateArgs {
   double rotation_angle_deg = 360.0, gyro_counts_per_dps = 0.0, gyro_full_scale = 0.0;
   bool allow_reversed = false;
 
-  CalibrationOutput output_target() const {
-    return {output, replace, {{in.input, "--input"}}};
-  }
+  CalibrationOutput output_target() const { return {output, replace, {{in.input, "--input"}}}; }
 };
 
 int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
@@ -97,11 +95,12 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
 
 int cmd_calibrate(const CalibrateArgs& a) {
   if (a.output == "-" && a.json_out)
-    return fail_usage("--output - and --json both write to standard output; give --output a file name");
+    return fail_usage(
+        "--output - and --json both write to standard output; give --output a file name");
   if (!a.output.empty())  // before the work, not after it
     if (auto st = check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
       return fail(st.error());
-  InputNeeds needs;  // the accelerometer methods need it and its timestamps
+  InputNeeds needs;               // the accelerometer methods need it and its timestamps
   if (a.method == "ellipsoid") {  // points, not a time series
     needs.time = false;
     needs.accel = a.channel != "mag";
@@ -161,85 +160,90 @@ int cmd_calibrate(const CalibrateArgs& a) {
 
 Command add_calibrate_command(CLI::App& app) {
   auto a = std::make_shared<CalibrateArgs>();
-  CLI::App* c = app.add_subcommand("calibrate", "Calibrate the accelerometer (and with ferraris the gyroscope) from a recording");
+  CLI::App* c = app.add_subcommand(
+      "calibrate",
+      "Calibrate the accelerometer (and with ferraris the gyroscope) from a recording");
   add_input_options(c, a->in);
   c->add_option("--method", a->method, "Calibration method")
-      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
+      ->check(CLI::IsMember(
+          {"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
   auto* o_sections = c->add_option(
       "--sections", a->sections,
       "ferraris: imucal section list (JSON: x_p, x_a, ..., z_rot with start/end sample indices)");
   c->add_option("--parts-column", a->parts_column,
-                    "ferraris: the column labelling the sections (x_p, ..., z_rot), e.g. part")
+                "ferraris: the column labelling the sections (x_p, ..., z_rot), e.g. part")
       ->excludes(o_sections);
   c->add_option("--rotation-angle-deg", a->rotation_angle_deg,
-                    "ferraris: the signed angle of each turn, degrees (360: one turn "
-                    "counter-clockwise seen from above; -360 as imucal; 720 for a turntable)");
+                "ferraris: the signed angle of each turn, degrees (360: one turn "
+                "counter-clockwise seen from above; -360 as imucal; 720 for a turntable)");
   c->add_option("--gyro-unit", a->gyro_unit, "ferraris: unit of the calibrated gyroscope")
       ->check(CLI::IsMember({"rad/s", "deg/s"}));
   c->add_option("--gyro-sensitivity", a->gyro_counts_per_dps,
-                    "ferraris: nominal gyroscope sensitivity, raw units per deg/s (131 for an "
-                    "MPU-6050 at +-250 deg/s, 1 for input in deg/s): checks each turn's angle")
+                "ferraris: nominal gyroscope sensitivity, raw units per deg/s (131 for an "
+                "MPU-6050 at +-250 deg/s, 1 for input in deg/s): checks each turn's angle")
       ->check(non_negative());
   c->add_option("--gyro-full-scale", a->gyro_full_scale,
-                    "ferraris: raw gyroscope |value| that means saturated (0 = no check)")
+                "ferraris: raw gyroscope |value| that means saturated (0 = no check)")
       ->check(non_negative());
   c->add_flag("--allow-reversed-rotation", a->allow_reversed,
-                  "ferraris: accept turns made the opposite way to --rotation-angle-deg (imucal does)");
+              "ferraris: accept turns made the opposite way to --rotation-angle-deg (imucal does)");
   c->add_option("--input-unit", a->input_unit,
-                    "Unit of the raw input, written to the calibration file (default: raw)");
+                "Unit of the raw input, written to the calibration file (default: raw)");
   c->add_option("--channel", a->channel, "ellipsoid: the triad to fit, accel or mag")
       ->check(CLI::IsMember({"accel", "mag"}));
   c->add_option("--target", a->target,
-                    "ellipsoid: calibrated magnitude, or 'mean' (mean |h|, as Magneto); "
-                    "default: --gravity for accel, mean for mag");
+                "ellipsoid: calibrated magnitude, or 'mean' (mean |h|, as Magneto); "
+                "default: --gravity for accel, mean for mag");
   c->add_option("--reject-sigma", a->reject_sigma,
-                    "ellipsoid: drop points whose |h| is more than k sigma from the mean (0 = off)")
+                "ellipsoid: drop points whose |h| is more than k sigma from the mean (0 = off)")
       ->check(non_negative());
   c->add_option("--output,-o", a->output,
-                    "Calibration file to write (.json or .csv; - for standard output); an existing "
-                    "calibration file keeps its other blocks");
+                "Calibration file to write (.json or .csv; - for standard output); an existing "
+                "calibration file keeps its other blocks");
   c->add_flag("--replace", a->replace,
-                  "Rewrite --output whole instead of updating one block of it");
+              "Rewrite --output whole instead of updating one block of it");
   c->add_option("--bias", a->bias, "auto (3-pose rule) or x,y,z in raw units");
   c->add_option("--segments", a->segments, "The three pose ranges begin:end,begin:end,begin:end");
   c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")
       ->check(positive());
   c->add_option("--input-gravity", a->input_gravity,
-                    "Gravity in raw units (16384 for counts at +-2 g); default = --gravity")
+                "Gravity in raw units (16384 for counts at +-2 g); default = --gravity")
       ->check(non_negative());
   c->add_option("--window-s", a->window_s, "Still detection window, s")->check(positive());
   c->add_option("--min-still-s", a->min_still_s, "Shortest still interval, s")->check(positive());
-  c->add_option("--threshold", a->threshold, "Accel variance threshold (raw units^2), 0 = automatic")
+  c->add_option("--threshold", a->threshold,
+                "Accel variance threshold (raw units^2), 0 = automatic")
       ->check(non_negative());
   c->add_flag("--json", a->json_out, "Machine-readable output");
-  return Command{c, [a, c]() {
-    const std::vector<std::string> still_methods{"gram-schmidt", "six-position", "multi-position",
-                                                 "ferraris"};
-    const std::string unused = unused_option_error(
-        *c, "--method", a->method,
-        {{"--bias", {"gram-schmidt"}},
-         {"--segments", {"gram-schmidt"}},
-         {"--channel", {"ellipsoid"}},
-         {"--target", {"ellipsoid"}},
-         {"--reject-sigma", {"ellipsoid"}},
-         {"--input-gravity", still_methods},
-         {"--window-s", still_methods},
-         {"--min-still-s", still_methods},
-         {"--threshold", still_methods},
-         {"--sections", {"ferraris"}},
-         {"--parts-column", {"ferraris"}},
-         {"--rotation-angle-deg", {"ferraris"}},
-         {"--gyro-unit", {"ferraris", "multi-position"}},
-         {"--gyro-sensitivity", {"ferraris"}},
-         {"--gyro-full-scale", {"ferraris"}},
-         {"--allow-reversed-rotation", {"ferraris"}}});
-    if (!unused.empty()) return fail_usage(unused);
-    if (a->method == "ellipsoid" && a->channel == "mag" && c->count("--gravity") > 0)
-      return fail_usage(
-          "--gravity does nothing with --channel mag (the field magnitude is --target); "
-          "leave it out");
-    return cmd_calibrate(*a);
-  }};
+  return Command{
+      c, [a, c]() {
+        const std::vector<std::string> still_methods{"gram-schmidt", "six-position",
+                                                     "multi-position", "ferraris"};
+        const std::string unused =
+            unused_option_error(*c, "--method", a->method,
+                                {{"--bias", {"gram-schmidt"}},
+                                 {"--segments", {"gram-schmidt"}},
+                                 {"--channel", {"ellipsoid"}},
+                                 {"--target", {"ellipsoid"}},
+                                 {"--reject-sigma", {"ellipsoid"}},
+                                 {"--input-gravity", still_methods},
+                                 {"--window-s", still_methods},
+                                 {"--min-still-s", still_methods},
+                                 {"--threshold", still_methods},
+                                 {"--sections", {"ferraris"}},
+                                 {"--parts-column", {"ferraris"}},
+                                 {"--rotation-angle-deg", {"ferraris"}},
+                                 {"--gyro-unit", {"ferraris", "multi-position"}},
+                                 {"--gyro-sensitivity", {"ferraris"}},
+                                 {"--gyro-full-scale", {"ferraris"}},
+                                 {"--allow-reversed-rotation", {"ferraris"}}});
+        if (!unused.empty()) return fail_usage(unused);
+        if (a->method == "ellipsoid" && a->channel == "mag" && c->count("--gravity") > 0)
+          return fail_usage(
+              "--gravity does nothing with --channel mag (the field magnitude is --target); "
+              "leave it out");
+        return cmd_calibrate(*a);
+      }};
 }
 
 }  // namespace imucal::cli

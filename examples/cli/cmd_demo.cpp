@@ -37,8 +37,7 @@ int cmd_demo(const DemoArgs& a) {
   if (a.output == "-" && a.json_out)
     return fail_usage("--output - and --json both write to standard output");
   if (!a.recording.empty()) {
-    if (auto st = check_output_is_not_input(a.recording, "--recording",
-                                                    {{a.output, "--output"}});
+    if (auto st = check_output_is_not_input(a.recording, "--recording", {{a.output, "--output"}});
         !st)
       return fail(st.error());
     if (a.recording == a.output)
@@ -49,8 +48,8 @@ int cmd_demo(const DemoArgs& a) {
   SimSensor sensor;
   Mat3 A;  // raw counts = A * f_g + b: lower triangular = the method's frame
   const double lsb = 16384.0;
-  A << 1.021 * lsb, 0, 0,                                             //
-      std::sin(0.5 * kRadPerDeg) * 0.987 * lsb, 0.987 * lsb, 0,        //
+  A << 1.021 * lsb, 0, 0,                                        //
+      std::sin(0.5 * kRadPerDeg) * 0.987 * lsb, 0.987 * lsb, 0,  //
       std::sin(-0.3 * kRadPerDeg) * 1.013 * lsb, std::sin(0.6 * kRadPerDeg) * 1.013 * lsb,
       1.013 * lsb;
   sensor.accel.S = A.inverse();
@@ -63,7 +62,8 @@ int cmd_demo(const DemoArgs& a) {
   sensor.gyro_noise_density = 0.005 * 131.0;
   sensor.gyro_lsb = 1.0;
   sensor.with_temp = true;
-  sensor.mounting = Eigen::AngleAxisd(0.4 * kRadPerDeg, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  sensor.mounting =
+      Eigen::AngleAxisd(0.4 * kRadPerDeg, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   SimOptions so;
   so.rate_hz = 100.0;
   so.seed = a.seed;
@@ -125,15 +125,16 @@ int cmd_demo(const DemoArgs& a) {
   cli::print_matrix(std::cout, "  recovered S:", S_rec, 9);
   std::printf("  max |S error| / max|S| = %.2e with the 3-pose bias, %.2e with the true bias\n",
               s_err, s_err_true_bias);
-  std::printf("  true bias      (%.2f, %.2f, %.2f) counts\n", sensor.accel.b.x(), sensor.accel.b.y(),
-              sensor.accel.b.z());
+  std::printf("  true bias      (%.2f, %.2f, %.2f) counts\n", sensor.accel.b.x(),
+              sensor.accel.b.y(), sensor.accel.b.z());
   std::printf("  recovered bias (%.2f, %.2f, %.2f) counts  [%s]\n", r->result.calibration.b.x(),
               r->result.calibration.b.y(), r->result.calibration.b.z(), r->bias_source.c_str());
   std::printf("  bias error     (%.2f, %.2f, %.2f) counts = (%.2f, %.2f, %.2f) mg\n", b_err.x(),
               b_err.y(), b_err.z(), b_err.x() / lsb * 1e3, b_err.y() / lsb * 1e3,
               b_err.z() / lsb * 1e3);
-  std::printf("  (the 3-pose bias rule carries g*sin(e)/2 for every axis tilted by e toward the\n"
-              "   up direction, by skew or mounting; six opposite poses remove it)\n");
+  std::printf(
+      "  (the 3-pose bias rule carries g*sin(e)/2 for every axis tilted by e toward the\n"
+      "   up direction, by skew or mounting; six opposite poses remove it)\n");
   std::cout << "\n" << saved << "\n";
   if (!a.recording.empty()) std::cout << "recording: " << a.recording << "\n";
   return 0;
@@ -143,7 +144,8 @@ int cmd_demo(const DemoArgs& a) {
 
 Command add_demo_command(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
-  CLI::App* c = app.add_subcommand("demo", "Simulate a sensor, calibrate it, compare with the truth");
+  CLI::App* c =
+      app.add_subcommand("demo", "Simulate a sensor, calibrate it, compare with the truth");
   c->add_option("--output,-o", a->output, "Calibration file to write");
   c->add_option("--recording", a->recording, "Also write the simulated recording (CSV)");
   c->add_option("--seed", a->seed, "Random seed of the simulation");

@@ -142,13 +142,17 @@ int cmd_stats(const StatsArgs& a) {
             return Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
           };
           if (has_accel)
-            if (auto st = push_checked(b.accel, v3(chunk.accel, i), "accelerometer", row, a.in.input); !st)
+            if (auto st =
+                    push_checked(b.accel, v3(chunk.accel, i), "accelerometer", row, a.in.input);
+                !st)
               return fail(st.error());
           if (has_gyro)
-            if (auto st = push_checked(b.gyro, v3(chunk.gyro, i), "gyroscope", row, a.in.input); !st)
+            if (auto st = push_checked(b.gyro, v3(chunk.gyro, i), "gyroscope", row, a.in.input);
+                !st)
               return fail(st.error());
           if (has_mag)
-            if (auto st = push_checked(b.mag, v3(chunk.mag, i), "magnetometer", row, a.in.input); !st)
+            if (auto st = push_checked(b.mag, v3(chunk.mag, i), "magnetometer", row, a.in.input);
+                !st)
               return fail(st.error());
           if (has_temp)
             if (auto st = push_checked(b.temp, Vec3::Constant(chunk.temp_C[i]), "temperature", row,
@@ -162,17 +166,19 @@ int cmd_stats(const StatsArgs& a) {
     if (a.segments.empty()) blocks.front().end = row;
     for (const BlockAcc& b : blocks)
       if (b.end > row)
-        return fail(make_error(ErrorCode::out_of_range,
-                               "--segments: range " + std::to_string(b.begin) + ":" +
-                                   std::to_string(b.end) + " is past the " + std::to_string(row) +
-                                   " samples"));
+        return fail(
+            make_error(ErrorCode::out_of_range, "--segments: range " + std::to_string(b.begin) +
+                                                    ":" + std::to_string(b.end) + " is past the " +
+                                                    std::to_string(row) + " samples"));
   }
   auto timing = timeline.timing();
   if (!timing) return fail(timing.error());
 
   std::string channels;
   for (auto [has, name] : {std::pair<bool, const char*>{has_accel, "accel"},
-                           {has_gyro, "gyro"}, {has_mag, "mag"}, {has_temp, "temp"}})
+                           {has_gyro, "gyro"},
+                           {has_mag, "mag"},
+                           {has_temp, "temp"}})
     if (has) channels += (channels.empty() ? "" : ", ") + std::string(name);
   const std::vector<double>& t_s = timeline.t_s;
   json jblocks = json::array();
@@ -204,7 +210,9 @@ int cmd_stats(const StatsArgs& a) {
     jblocks.push_back(jb);
   }
   if (a.json_out) {
-    json out{{"input", a.in.input}, {"samples", t_s.size()}, {"timing", cli::to_json(*timing)},
+    json out{{"input", a.in.input},
+             {"samples", t_s.size()},
+             {"timing", cli::to_json(*timing)},
              {"blocks", jblocks}};
     if (det) out["still_detection"] = cli::to_json(*det);
     std::cout << out.dump(2) << "\n";
@@ -222,8 +230,9 @@ Command add_stats_command(CLI::App& app) {
   add_input_options(c, a->in);
   c->add_option("--segments", a->segments, "Sample ranges begin:end[,begin:end...]");
   auto* still_flag =
-      c->add_flag("--still", a->still, "Statistics of each detected still interval (reads the whole recording "
-                        "into memory; otherwise stats streams it, keeping one timestamp per sample)");
+      c->add_flag("--still", a->still,
+                  "Statistics of each detected still interval (reads the whole recording "
+                  "into memory; otherwise stats streams it, keeping one timestamp per sample)");
   still_flag->excludes("--segments");
   c->add_option("--window-s", a->window_s, "Still detection window, s (with --still)")
       ->check(positive())

@@ -24,8 +24,7 @@ Result<Vec3> parse_axis(const std::string& text, const std::string& option,
                         const std::string& expected) {
   auto pose = parse_pose(text);
   if (!pose)
-    return make_error(ErrorCode::invalid_argument,
-                      option + ": '" + text + "' is not " + expected);
+    return make_error(ErrorCode::invalid_argument, option + ": '" + text + "' is not " + expected);
   return canonical_up(*pose);
 }
 
