@@ -72,3 +72,17 @@ add_test(NAME cli.noise
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/noise_test.sh $<TARGET_FILE:imucal_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/work-noise)
 set_tests_properties(cli.noise PROPERTIES TIMEOUT 300)
+
+# Unit tests of examples/common (the gauge, the axis parser, calibration loading the
+# imucal tool and imucal-ble share).
+add_executable(imucal_examples_common_tests test_examples_common.cpp)
+target_link_libraries(imucal_examples_common_tests PRIVATE imucal_examples_common imucal::imucal
+                      GTest::gtest GTest::gtest_main)
+target_include_directories(imucal_examples_common_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(imucal_examples_common_tests PRIVATE
+  IMUCAL_DATA_DIR_DEFAULT="${IMUCAL_DATA_DIR}"
+  IMUCAL_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+imucal_target_defaults(imucal_examples_common_tests)
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
+include(GoogleTest)
+gtest_discover_tests(imucal_examples_common_tests TEST_PREFIX "cli.common." DISCOVERY_TIMEOUT 60)
