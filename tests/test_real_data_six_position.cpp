@@ -26,6 +26,7 @@
 #include <map>
 #include <sstream>
 
+#include "imucal/procedure.hpp"
 #include "imucal/six_position.hpp"
 #include "test_util.hpp"
 

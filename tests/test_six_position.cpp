@@ -11,6 +11,7 @@
 
 #include "imucal/pose_monitor.hpp"
 #include "imucal/sim.hpp"
+#include "imucal/procedure.hpp"
 #include "imucal/six_position.hpp"
 #include "test_util.hpp"
 

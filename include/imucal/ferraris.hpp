@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "imucal/calibration.hpp"
-#include "imucal/procedure.hpp"
 #include "imucal/recording.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/result.hpp"

@@ -1,6 +1,7 @@
 /// @file procedure.hpp
 /// @brief Calibration procedures run end to end on a recording: find the still
-///        poses, take their statistics, pick the bias, run the method.
+///        poses, take their statistics, pick the bias, run the method: the
+///        table (Gram–Schmidt 3-pose) and the six-position procedures.
 #pragma once
 
 #include <array>
@@ -15,6 +16,7 @@
 #include "imucal/quality.hpp"
 #include "imucal/recording.hpp"
 #include "imucal/result.hpp"
+#include "imucal/six_position.hpp"
 #include "imucal/statistics.hpp"
 #include "imucal/still.hpp"
 
@@ -74,5 +76,55 @@ Result<TableProcedureResult> run_table_procedure(const Recording& recording,
 ///         with their poses and sample ranges) and the shared samples
 Status check_segments_disjoint(const std::vector<SampleRange>& segments, const char* what,
                                const char* (*pose_name)(int));
+
+/// Options of the six-position procedure on a recording.
+struct SixPositionProcedureOptions {
+  /// Gravity, limits and bias rule of the calibration.
+  SixPositionOptions method;
+  /// Still detection (ignored with explicit segments).
+  StillOptions still;
+  /// The six pose segments as sample ranges in the order +X, -X, +Y, -Y,
+  /// +Z, -Z up; empty = detect them.
+  std::vector<SampleRange> segments;
+  /// A pose held still for less than this is reported in `warnings`, seconds.
+  double min_pose_s = 5.0;
+};
+
+/// Result of the six-position procedure.
+struct SixPositionProcedureResult {
+  /// The closed-form calibration from the pose statistics (with uncertainties).
+  SixPositionResult result;
+  /// The least-squares fit on the same pose statistics.
+  SixPositionLsResult least_squares;
+  /// The samples used for each pose, order +X, -X, +Y, -Y, +Z, -Z up.
+  std::array<SampleRange, kSixPositionPoses> segments{};
+  /// Raw accelerometer statistics of each pose.
+  std::array<BlockStats, kSixPositionPoses> raw_stats{};
+  /// Calibrated (result.calibration) accelerometer statistics of each pose.
+  std::array<BlockStats, kSixPositionPoses> calibrated_stats{};
+  /// Still intervals assigned to each pose (1 with explicit segments).
+  std::array<std::size_t, kSixPositionPoses> intervals_per_pose{};
+  /// The still detection, when it ran.
+  std::optional<StillDetection> detection;
+  /// Short poses, poses seen more than once, and the like (the calibration's
+  /// own warnings are in result.warnings).
+  std::vector<std::string> warnings;
+};
+
+/// Runs the six-position calibration on a recording. Still intervals are
+/// found with detect_still() (or taken from options.segments, in pose
+/// order); each detected interval is assigned to the canonical pose nearest
+/// to its raw accelerometer mean (nearest_six_position_pose(), so the raw
+/// bias must be well below g / 2), in any order, and the longest interval of
+/// each pose is used. Then six_position_calibrate() and
+/// six_position_least_squares() run on the pose statistics.
+/// @param recording the samples; must pass Recording::validate()
+/// @param options calibration, detection and segment options
+/// @return the result; an ErrorCode::degenerate error naming the poses found
+///         and missing and the number of intervals found vs needed when a
+///         pose has no still interval; ErrorCode::invalid_argument /
+///         out_of_range for bad segments; or the calibration's error
+Result<SixPositionProcedureResult> run_six_position_procedure(
+    const Recording& recording, const SixPositionProcedureOptions& options = {});
 
 }  // namespace imucal

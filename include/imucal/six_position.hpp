@@ -2,8 +2,12 @@
 /// @brief Six-position accelerometer calibration: the accelerometer half of
 ///        Ferraris, Grimaldi and Parvis (Sensors and Materials, 1995),
 ///        in closed form exactly as imucal's FerrarisCalibration computes it,
-///        as a least-squares fit of the 12-parameter forward model, and run
-///        end to end on a recording.
+///        and as a least-squares fit of the 12-parameter forward model.
+///
+/// The recording pipeline (run_six_position_procedure(), its options and result)
+/// is in procedure.hpp (the procedures layer, above the methods): include
+/// <imucal/procedure.hpp> or <imucal/imucal.hpp> for it; this header alone has
+/// only the method.
 ///
 /// Pose means in the order 0: +X up, 1: -X up, 2: +Y up, 3: -Y up, 4: +Z up,
 /// 5: -Z up; closed form `S = 2 g (U_p - U_n)^-1` with a per-axis bias.
@@ -17,12 +21,10 @@
 #include <vector>
 
 #include "imucal/calibration.hpp"
-#include "imucal/procedure.hpp"
 #include "imucal/quality.hpp"
 #include "imucal/recording.hpp"
 #include "imucal/result.hpp"
 #include "imucal/statistics.hpp"
-#include "imucal/still.hpp"
 #include "imucal/types.hpp"
 
 namespace imucal {
@@ -261,55 +263,5 @@ Vec3 six_position_pose_direction(std::size_t j) noexcept;
 /// @param accel a reading (raw or calibrated)
 /// @return the pose index 0..5 (4, +Z up, for a zero or non-finite reading)
 std::size_t nearest_six_position_pose(const Vec3& accel) noexcept;
-
-/// Options of the six-position procedure on a recording.
-struct SixPositionProcedureOptions {
-  /// Gravity, limits and bias rule of the calibration.
-  SixPositionOptions method;
-  /// Still detection (ignored with explicit segments).
-  StillOptions still;
-  /// The six pose segments as sample ranges in the order +X, -X, +Y, -Y,
-  /// +Z, -Z up; empty = detect them.
-  std::vector<SampleRange> segments;
-  /// A pose held still for less than this is reported in `warnings`, seconds.
-  double min_pose_s = 5.0;
-};
-
-/// Result of the six-position procedure.
-struct SixPositionProcedureResult {
-  /// The closed-form calibration from the pose statistics (with uncertainties).
-  SixPositionResult result;
-  /// The least-squares fit on the same pose statistics.
-  SixPositionLsResult least_squares;
-  /// The samples used for each pose, order +X, -X, +Y, -Y, +Z, -Z up.
-  std::array<SampleRange, kSixPositionPoses> segments{};
-  /// Raw accelerometer statistics of each pose.
-  std::array<BlockStats, kSixPositionPoses> raw_stats{};
-  /// Calibrated (result.calibration) accelerometer statistics of each pose.
-  std::array<BlockStats, kSixPositionPoses> calibrated_stats{};
-  /// Still intervals assigned to each pose (1 with explicit segments).
-  std::array<std::size_t, kSixPositionPoses> intervals_per_pose{};
-  /// The still detection, when it ran.
-  std::optional<StillDetection> detection;
-  /// Short poses, poses seen more than once, and the like (the calibration's
-  /// own warnings are in result.warnings).
-  std::vector<std::string> warnings;
-};
-
-/// Runs the six-position calibration on a recording. Still intervals are
-/// found with detect_still() (or taken from options.segments, in pose
-/// order); each detected interval is assigned to the canonical pose nearest
-/// to its raw accelerometer mean (nearest_six_position_pose(), so the raw
-/// bias must be well below g / 2), in any order, and the longest interval of
-/// each pose is used. Then six_position_calibrate() and
-/// six_position_least_squares() run on the pose statistics.
-/// @param recording the samples; must pass Recording::validate()
-/// @param options calibration, detection and segment options
-/// @return the result; an ErrorCode::degenerate error naming the poses found
-///         and missing and the number of intervals found vs needed when a
-///         pose has no still interval; ErrorCode::invalid_argument /
-///         out_of_range for bad segments; or the calibration's error
-Result<SixPositionProcedureResult> run_six_position_procedure(
-    const Recording& recording, const SixPositionProcedureOptions& options = {});
 
 }  // namespace imucal

@@ -13,6 +13,7 @@
 
 #include "io/file_util.hpp"
 #include "io/json_util.hpp"
+#include "imucal/pose.hpp"
 #include "imucal/statistics.hpp"
 
 namespace imucal {
@@ -24,8 +25,10 @@ using detail::format_double;
 
 constexpr const char* kSectionNames[kFerrarisSections] = {
     "x_p", "x_a", "y_p", "y_a", "z_p", "z_a", "x_rot", "y_rot", "z_rot"};
-constexpr const char* kAxisNames[3] = {"x", "y", "z"};
-constexpr const char* kUpNames[3] = {"+X up", "+Y up", "+Z up"};
+/// Axis j's letter ("x" of axis_name() "+x").
+const char* axis_letter(int j) { return axis_name(static_cast<CanonicalPose>(2 * j)) + 1; }
+/// The pose with axis j up, "+X up" (pose.hpp's one name).
+const char* up_name(int j) { return to_string(static_cast<CanonicalPose>(2 * j)); }
 
 std::string fmt(double v, int digits = 1) {
   char buf[64];
@@ -154,7 +157,7 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
     const FerrarisTurn& t = turns[static_cast<std::size_t>(j)];
     if (!(std::isfinite(t.duration_s) && t.duration_s > 0.0 && std::isfinite(t.sum_dt2) &&
           t.sum_dt2 >= 0.0 && t.gyro_integral.allFinite() && t.accel_integral.allFinite()))
-      return invalid((t.label.empty() ? std::string("the turn about ") + kAxisNames[j] : t.label) +
+      return invalid((t.label.empty() ? std::string("the turn about ") + axis_letter(j) : t.label) +
                      ": its integrals or duration are not finite, or the duration is not > 0");
   }
 
@@ -199,7 +202,7 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
   for (int j = 0; j < 3; ++j) {
     const FerrarisTurn& t = turns[static_cast<std::size_t>(j)];
     label[static_cast<std::size_t>(j)] =
-        t.label.empty() ? std::string("the turn about ") + kAxisNames[j] : t.label;
+        t.label.empty() ? std::string("the turn about ") + axis_letter(j) : t.label;
     const std::string& what = label[static_cast<std::size_t>(j)];
     FerrarisRotation& rot = out.rotations[static_cast<std::size_t>(j)];
     rot.axis = j;
@@ -232,21 +235,21 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
       int dom = 0;
       integral.cwiseAbs().maxCoeff(&dom);
       return degenerate(what + ": the turn is " + fmt(rot.off_axis_deg) + " deg away from the " +
-                        kAxisNames[j] + " axis" +
-                        (dom != j ? std::string(", mostly about ") + kAxisNames[dom] : "") +
+                        axis_letter(j) + " axis" +
+                        (dom != j ? std::string(", mostly about ") + axis_letter(dom) : "") +
                         " (at most " + fmt(o.max_off_axis_deg) + " deg): turn about " +
-                        kAxisNames[j] + " with " + kUpNames[j]);
+                        axis_letter(j) + " with " + up_name(j));
     }
     const bool reversed = (along > 0.0) != (o.rotation_angle_rad > 0.0);
     if (reversed) {
       const std::string w = what + " turned the opposite way to the expected " +
                             fmt(o.rotation_angle_rad * kDegPerRad) + " deg" + measured;
       if (!o.allow_reversed_rotation)
-        return degenerate(w + ": the calibrated " + kAxisNames[j] +
+        return degenerate(w + ": the calibrated " + axis_letter(j) +
                           " axis would be reversed. Turn counter-clockwise seen from above for a "
-                          "positive angle (the right-hand rule about " + kUpNames[j] +
+                          "positive angle (the right-hand rule about " + up_name(j) +
                           "), or give the angle you turned with its sign");
-      out.warnings.push_back(w + ": the calibrated " + kAxisNames[j] +
+      out.warnings.push_back(w + ": the calibrated " + axis_letter(j) +
                              " axis is reversed against the raw one (R_g(" + std::to_string(j) +
                              "," + std::to_string(j) + ") < 0)");
     }
@@ -273,7 +276,7 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
       const double frac = std::abs(W(j, j)) / largest;
       if (frac < 1.0 - 2.0 * o.angle_tolerance)
         return degenerate(label[static_cast<std::size_t>(j)] + " turns only " +
-                          fmt(100.0 * frac, 0) + " % as far as the " + kAxisNames[big] +
+                          fmt(100.0 * frac, 0) + " % as far as the " + axis_letter(static_cast<int>(big)) +
                           " rotation (in raw units; the axes' sensitivities differ by a few "
                           "percent): turn each axis the same expected " +
                           fmt(o.rotation_angle_rad * kDegPerRad) + " deg");
@@ -368,7 +371,7 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
         int ax = 0;
         raw.cwiseAbs().maxCoeff(&ax);
         return degenerate(t.label + ": the gyroscope is saturated at sample " + std::to_string(i) +
-                          " (g" + kAxisNames[ax] + " = " + format_double(raw(ax)) +
+                          " (g" + axis_letter(static_cast<int>(ax)) + " = " + format_double(raw(ax)) +
                           "): the turn was too fast for the range; turn more slowly");
       }
       const double dt = wt[i - r.first];
@@ -490,7 +493,7 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   std::string missing_rot;
   for (int a = 0; a < 3; ++a)
     if (rot[static_cast<std::size_t>(a)] < 0)
-      missing_rot += std::string(missing_rot.empty() ? "" : ", ") + kAxisNames[a];
+      missing_rot += std::string(missing_rot.empty() ? "" : ", ") + axis_letter(static_cast<int>(a));
   if (!missing.empty() || !missing_rot.empty()) {
     std::string found;
     for (std::size_t k = 0; k < n; ++k) {
@@ -524,7 +527,7 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
     out.sections.range[6 + static_cast<std::size_t>(a)] = c.range;
     std::string line = std::string(kSectionNames[6 + a]) + ": " + samples_text(c.range) + " (" +
                        fmt(rec.t_s[c.range.second - 1] - rec.t_s[c.range.first], 1) +
-                       " s), a turn about " + (c.integral(a) >= 0.0 ? "+" : "-") + kAxisNames[a] +
+                       " s), a turn about " + (c.integral(a) >= 0.0 ? "+" : "-") + axis_letter(static_cast<int>(a)) +
                        " between two " + six_position_pose_name(static_cast<std::size_t>(c.up_pose)) +
                        " stills";
     if (c.parts > 1) line += " (" + std::to_string(c.parts) + " parts with pauses, merged)";

@@ -16,7 +16,6 @@ namespace {
 using detail::angle_between;
 using detail::fmt_num;
 
-const char* const kPoseNames[3] = {"+X up", "+Y up", "+Z up"};
 
 Vec3 row_angles(const Mat3& m) {
   return Vec3(angle_between(m.row(0).transpose(), m.row(1).transpose()),
@@ -125,10 +124,10 @@ Status check_poses(const std::array<BlockStats, 3>& poses) {
   for (int j = 0; j < 3; ++j) {
     if (poses[j].count == 0)
       return make_error(ErrorCode::invalid_argument,
-                        std::string("gram_schmidt: pose ") + kPoseNames[j] + " has no samples");
+                        std::string("gram_schmidt: pose ") + gram_schmidt_pose_name(j) + " has no samples");
     if (!poses[j].u_a.allFinite() || (poses[j].u_a.array() < 0.0).any())
       return make_error(ErrorCode::invalid_argument,
-                        std::string("gram_schmidt: pose ") + kPoseNames[j] +
+                        std::string("gram_schmidt: pose ") + gram_schmidt_pose_name(j) +
                             ": u_A is not finite and >= 0 " + detail::fmt_vec(poses[j].u_a));
   }
   return {};
@@ -137,7 +136,8 @@ Status check_poses(const std::array<BlockStats, 3>& poses) {
 }  // namespace
 
 const char* gram_schmidt_pose_name(int j) noexcept {
-  return (j >= 0 && j < 3) ? kPoseNames[j] : "?";
+  // Pose j is axis j up: CanonicalPose 2 j (+X, +Y, +Z up).
+  return (j >= 0 && j < 3) ? to_string(static_cast<CanonicalPose>(2 * j)) : "?";
 }
 
 Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
@@ -160,7 +160,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
   GramSchmidtResult r;
   for (int j = 0; j < 3; ++j) {
     if (!pose_means[j].allFinite())
-      return make_error(ErrorCode::invalid_argument, std::string(fn) + "pose " + kPoseNames[j] +
+      return make_error(ErrorCode::invalid_argument, std::string(fn) + "pose " + gram_schmidt_pose_name(j) +
                                                          ": mean reading is not finite " +
                                                          detail::fmt_vec(pose_means[j]));
     r.M.col(j) = pose_means[j] - bias;
@@ -172,7 +172,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
     if (std::abs(mag - g_in) > opt.magnitude_tolerance * g_in)
       return make_error(
           ErrorCode::degenerate,
-          std::string(fn) + "pose " + kPoseNames[j] + ": bias-free reading magnitude " +
+          std::string(fn) + "pose " + gram_schmidt_pose_name(j) + ": bias-free reading magnitude " +
               fmt_num(mag) + " is far from the gravity in the input's units " + fmt_num(g_in) +
               " (allowed +-" + fmt_num(100.0 * opt.magnitude_tolerance) +
               " %): was the sensor still, are the units right?" + counts_per_g_hint(mag));
@@ -183,7 +183,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
       const double a = angle_between(r.M.col(j), r.M.col(k)) * kDegPerRad;
       if (a < opt.min_pose_separation_deg)
         return make_error(ErrorCode::degenerate,
-                          std::string(fn) + "poses " + kPoseNames[j] + " and " + kPoseNames[k] +
+                          std::string(fn) + "poses " + gram_schmidt_pose_name(j) + " and " + gram_schmidt_pose_name(k) +
                               " are only " + fmt_num(a, 3) + " deg apart (need >= " +
                               fmt_num(opt.min_pose_separation_deg, 3) +
                               " deg): the sensor was not turned between them");
@@ -195,8 +195,8 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
     r.pose_error_before_rad(j) = a * kRadPerDeg;
     if (a > opt.max_pose_error_deg)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "pose " + kPoseNames[j] + ": the reading is " +
-                            fmt_num(a, 3) + " deg from the " + std::string(kPoseNames[j], 2) +
+                        std::string(fn) + "pose " + gram_schmidt_pose_name(j) + ": the reading is " +
+                            fmt_num(a, 3) + " deg from the " + std::string(gram_schmidt_pose_name(j), 2) +
                             " axis (limit " + fmt_num(opt.max_pose_error_deg, 3) +
                             " deg); the sensor looks like " + nearest_pose_name(r.M.col(j)));
   }

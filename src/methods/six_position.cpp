@@ -19,15 +19,9 @@ using detail::fmt_vec;
 
 constexpr std::size_t kN = kSixPositionPoses;
 
-const char* const kPoseNames[kN] = {"+X up", "-X up", "+Y up", "-Y up", "+Z up", "-Z up"};
-
-/// Pose j's name, for check_segments_disjoint().
-const char* pose_name_of(int j) {
-  return j >= 0 && static_cast<std::size_t>(j) < kN ? kPoseNames[j] : "?";
-}
 
 /// "+X" of "+X up".
-std::string axis_label(std::size_t j) { return std::string(kPoseNames[j], 2); }
+std::string axis_label(std::size_t j) { return std::string(six_position_pose_name(j), 2); }
 
 Status check_options(const SixPositionOptions& o, const char* fn) {
   const auto bad = [&](const char* what, double v, const char* need) {
@@ -72,7 +66,7 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
   if (auto st = check_options(o, fn); !st) return st.error();
   for (std::size_t j = 0; j < kN; ++j)
     if (!m[j].allFinite())
-      return make_error(ErrorCode::degenerate, std::string(fn) + "pose " + kPoseNames[j] +
+      return make_error(ErrorCode::degenerate, std::string(fn) + "pose " + six_position_pose_name(j) +
                                                    ": mean reading is not finite " +
                                                    fmt_vec(m[j]));
   PoseCheck c;
@@ -97,8 +91,8 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     const std::size_t seen = nearest_six_position_pose(m[j] - c.bias_mean_of_six);
     if (seen != j)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "pose " + kPoseNames[j] + ": the reading " +
-                            fmt_vec(m[j]) + " looks like " + kPoseNames[seen] +
+                        std::string(fn) + "pose " + six_position_pose_name(j) + ": the reading " +
+                            fmt_vec(m[j]) + " looks like " + six_position_pose_name(seen) +
                             " (seen from the centre " + fmt_vec(c.bias_mean_of_six) +
                             " of the six readings): the sensor was turned the wrong way or the "
                             "poses are out of order (expected +X, -X, +Y, -Y, +Z, -Z up)");
@@ -110,7 +104,7 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     c.pose_error_rad[j] = e;
     if (e * kDegPerRad > o.max_pose_error_deg)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "pose " + kPoseNames[j] + ": the bias-free reading " +
+                        std::string(fn) + "pose " + six_position_pose_name(j) + ": the bias-free reading " +
                             fmt_vec(d) + " is " + fmt_num(e * kDegPerRad, 3) + " deg from the " +
                             axis_label(j) + " axis (limit " + fmt_num(o.max_pose_error_deg, 3) +
                             " deg): the fixture was tilted or the sensor moved");
@@ -123,8 +117,8 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     c.pair_error_rad(a) = e;
     if (e * kDegPerRad > o.max_pair_error_deg)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "poses " + kPoseNames[2 * a] + " and " +
-                            kPoseNames[2 * a + 1] + " are not opposite: their bias-free readings " +
+                        std::string(fn) + "poses " + six_position_pose_name(2 * a) + " and " +
+                            six_position_pose_name(2 * a + 1) + " are not opposite: their bias-free readings " +
                             fmt_vec(dp) + " and " + fmt_vec(dn) + " are " +
                             fmt_num(180.0 - e * kDegPerRad, 4) + " deg apart, " +
                             fmt_num(e * kDegPerRad, 3) + " deg from antiparallel (limit " +
@@ -136,7 +130,7 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
       const double mag = (m[j] - c.bias_per_axis).norm();
       if (std::abs(mag - o.input_gravity) > o.magnitude_tolerance * o.input_gravity)
         return make_error(ErrorCode::degenerate,
-                          std::string(fn) + "pose " + kPoseNames[j] +
+                          std::string(fn) + "pose " + six_position_pose_name(j) +
                               ": bias-free reading magnitude " + fmt_num(mag) +
                               " is far from the gravity in the input's units " +
                               fmt_num(o.input_gravity) + " (allowed +-" +
@@ -157,7 +151,7 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
   for (std::size_t j = 0; j < kN; ++j) {
     const double e = c.pose_error_rad[j] * kDegPerRad;
     if (e > o.warn_pose_error_deg)
-      c.warnings.push_back(std::string("pose ") + kPoseNames[j] + " is " + fmt_num(e, 3) +
+      c.warnings.push_back(std::string("pose ") + six_position_pose_name(j) + " is " + fmt_num(e, 3) +
                            " deg from the " + axis_label(j) +
                            " axis: the fixture was tilted or the sensor sits askew in it; the "
                            "calibration absorbs this into R (output in the fixture frame)");
@@ -179,7 +173,7 @@ void quality_warnings(const CalibrationQuality& q, const SixPositionOptions& o,
   for (std::size_t j = 0; j < q.residuals_after.size() && j < kN; ++j) {
     const double r = q.residuals_after[j];
     if (std::abs(r) > o.warn_residual * o.gravity)
-      out.push_back(std::string("pose ") + kPoseNames[j] + ": |S (m - b)| misses gravity by " +
+      out.push_back(std::string("pose ") + six_position_pose_name(j) + ": |S (m - b)| misses gravity by " +
                     fmt_num(r, 4) + " (" + fmt_num(100.0 * r / o.gravity, 3) +
                     " %): the six poses are not consistent with one affine model");
   }
@@ -194,7 +188,7 @@ Status check_blocks(const std::array<BlockStats, kN>& p, const char* fn) {
   for (std::size_t j = 0; j < kN; ++j)
     if (p[j].count == 0)
       return make_error(ErrorCode::invalid_argument,
-                        std::string(fn) + "pose " + kPoseNames[j] + " has no samples");
+                        std::string(fn) + "pose " + six_position_pose_name(j) + " has no samples");
   return {};
 }
 
@@ -288,7 +282,10 @@ SixPositionLsResult ls_result(ForwardModelFit fit, PoseCheck&& check,
 
 }  // namespace
 
-const char* six_position_pose_name(std::size_t j) noexcept { return j < kN ? kPoseNames[j] : "?"; }
+const char* six_position_pose_name(std::size_t j) noexcept {
+  // The pose order +X, -X, +Y, -Y, +Z, -Z is CanonicalPose's.
+  return j < kN ? to_string(static_cast<CanonicalPose>(j)) : "?";
+}
 
 Vec3 six_position_pose_direction(std::size_t j) noexcept {
   if (j >= kN) return Vec3::Zero();
@@ -435,117 +432,6 @@ Result<SixPositionLsResult> six_position_least_squares(const std::array<BlockSta
                                std::vector<BlockStats>(p.begin(), p.end()));
   if (!fit) return make_error(fit.error().code, std::string(fn) + fit.error().message);
   return ls_result(std::move(fit).value(), std::move(chk).value(), m, o);
-}
-
-Result<SixPositionProcedureResult> run_six_position_procedure(
-    const Recording& rec, const SixPositionProcedureOptions& opt) {
-  const char* fn = "six-position procedure: ";
-  if (auto st = rec.validate(); !st) return st.error();
-  if (!(opt.min_pose_s >= 0.0) || !std::isfinite(opt.min_pose_s))
-    return make_error(ErrorCode::invalid_argument,
-                      std::string(fn) + "min_pose_s must be >= 0, got " + fmt_num(opt.min_pose_s));
-  SixPositionProcedureResult out;
-
-  if (!opt.segments.empty()) {
-    if (opt.segments.size() != kN)
-      return make_error(ErrorCode::invalid_argument,
-                        std::string(fn) + "need 6 segments (+X, -X, +Y, -Y, +Z, -Z up), got " +
-                            std::to_string(opt.segments.size()));
-    for (std::size_t j = 0; j < kN; ++j) {
-      const auto [b, e] = opt.segments[j];
-      if (b >= e || e > rec.size())
-        return make_error(ErrorCode::out_of_range,
-                          std::string(fn) + "segment of pose " + kPoseNames[j] + " [" +
-                              std::to_string(b) + ", " + std::to_string(e) +
-                              ") is empty or past the " + std::to_string(rec.size()) + " samples");
-      out.segments[j] = opt.segments[j];
-      out.intervals_per_pose[j] = 1;
-    }
-    if (auto st = check_segments_disjoint(opt.segments, "six-position procedure", pose_name_of);
-        !st)
-      return st.error();
-  } else {
-    auto det = detect_still(rec, opt.still);
-    if (!det) return det.error();
-    std::array<std::optional<SampleRange>, kN> longest;
-    // Poses are named from the sensor's zero, not the raw origin, when a zero
-    // offset of several g dominates the readings (raw unsigned counts).
-    const Vec3 zero = pose_reference_zero(det->intervals);
-    for (const auto& iv : det->intervals) {
-      const std::size_t j = nearest_six_position_pose(iv.accel_mean - zero);
-      ++out.intervals_per_pose[j];
-      const SampleRange r{iv.begin, iv.end};
-      if (!longest[j] || r.second - r.first > longest[j]->second - longest[j]->first)
-        longest[j] = r;
-    }
-    std::vector<std::size_t> missing;
-    for (std::size_t j = 0; j < kN; ++j)
-      if (!longest[j]) missing.push_back(j);
-    if (!missing.empty()) {
-      std::ostringstream os;
-      os << fn << "need a still interval in each of the 6 poses (+X, -X, +Y, -Y, +Z, -Z up); found "
-         << det->intervals.size() << " still interval(s), need at least " << kN
-         << " (one per pose), covering " << (kN - missing.size()) << " pose(s)";
-      bool first = true;
-      for (std::size_t j = 0; j < kN; ++j) {
-        if (!longest[j]) continue;
-        os << (first ? ": " : ", ") << kPoseNames[j] << " (" << out.intervals_per_pose[j] << ")";
-        first = false;
-      }
-      os << "; missing:";
-      for (std::size_t k = 0; k < missing.size(); ++k)
-        os << (k ? ", " : " ") << kPoseNames[missing[k]];
-      if (!det->rejected.empty())
-        os << "; rejected " << det->rejected.size()
-           << " interval(s), the first: " << det->rejected[0].reason;
-      os << " (accel threshold " << fmt_num(det->accel_threshold, 3) << ", "
-         << det->threshold_source << ")";
-      if (zero.norm() > 0.0)
-        os << "; the poses are named as seen from " << fmt_vec(zero)
-           << ", the zero estimated from the readings, not from the raw origin: the readings carry a "
-              "zero offset of several g (raw unsigned counts?)";
-      return make_error(ErrorCode::degenerate, os.str());
-    }
-    for (std::size_t j = 0; j < kN; ++j) {
-      out.segments[j] = *longest[j];
-      if (out.intervals_per_pose[j] > 1) {
-        const auto [b, e] = out.segments[j];
-        out.warnings.push_back(std::string("pose ") + kPoseNames[j] + ": " +
-                               std::to_string(out.intervals_per_pose[j]) +
-                               " still intervals; the longest (" +
-                               fmt_num(rec.t_s[e - 1] - rec.t_s[b], 4) + " s from t = " +
-                               fmt_num(rec.t_s[b], 6) + " s) is used");
-      }
-    }
-    out.detection = std::move(det).value();
-  }
-
-  for (std::size_t j = 0; j < kN; ++j) {
-    const auto [b, e] = out.segments[j];
-    auto s = block_stats(rec.accel, b, e);
-    if (!s) return s.error();
-    out.raw_stats[j] = *s;
-    const double dur = rec.t_s[e - 1] - rec.t_s[b];
-    if (dur < opt.min_pose_s)
-      out.warnings.push_back(std::string("pose ") + kPoseNames[j] + " was held still for only " +
-                             fmt_num(dur, 3) + " s (recommended >= " + fmt_num(opt.min_pose_s, 3) +
-                             " s)");
-  }
-
-  auto r = six_position_calibrate(out.raw_stats, opt.method);
-  if (!r) return r.error();
-  out.result = std::move(r).value();
-  auto ls = six_position_least_squares(out.raw_stats, opt.method);
-  if (!ls) return ls.error();
-  out.least_squares = std::move(ls).value();
-
-  for (std::size_t j = 0; j < kN; ++j) {
-    RunningStats acc;
-    for (std::size_t i = out.segments[j].first; i < out.segments[j].second; ++i)
-      acc.push(out.result.calibration.apply(rec.accel[i]));
-    out.calibrated_stats[j] = acc.stats();
-  }
-  return out;
 }
 
 }  // namespace imucal
