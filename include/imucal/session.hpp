@@ -437,6 +437,13 @@ class CalibrationSession {
   void start_run(const Vec3& up, const Vec3& raw, const Vec3* gyro) noexcept;
   void store_capture(int pose, bool manual);
   void finish();
+  // finish()'s steps: each method's calibration from the captures, into the result
+  Status finish_gram_schmidt(SessionResult& r) const;
+  Status finish_six_position(SessionResult& r) const;
+  Status finish_ferraris(SessionResult& r) const;
+  Status finish_multi_position(SessionResult& r) const;
+  void report_failed(const Error& err);
+  void report_done(SessionResult r);
   // ferraris turns
   bool turns_phase() const noexcept;
   int wanted_turn_axis() const noexcept;

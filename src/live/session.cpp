@@ -906,111 +906,95 @@ void CalibrationSession::store_capture(int pose, bool manual) {
   }
 }
 
-void CalibrationSession::finish() {
-  SessionResult r;
-  r.method = opt_.method;
+// ------------------------------------------------------------------ finish
+
+Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
+  const GramSchmidtOptions& go = opt_.gram_schmidt;
+  const std::array<Vec3, 3> m{captures_[0].raw.mean, captures_[1].raw.mean,
+                              captures_[2].raw.mean};
+  const std::array<BlockStats, 3> st{captures_[0].raw, captures_[1].raw, captures_[2].raw};
+  BiasEstimate bias;
+  if (opt_.gram_schmidt_bias) {
+    bias.bias = *opt_.gram_schmidt_bias;
+  } else {
+    auto b = bias_three_pose(st);
+    if (!b) return b.error();
+    bias = *b;
+  }
+  auto g = gram_schmidt_calibrate(m, bias.bias, go);
+  if (!g) return g.error();
+  r.calibration = g->calibration;
+  r.gravity = go.gravity;
   std::vector<Vec3> means;
-  means.reserve(captures_.size());
   for (const SessionCapture& c : captures_) means.push_back(c.raw.mean);
-  r.captures = captures_;
-  Error err{ErrorCode::ok, ""};
+  const double raw_target = go.input_gravity > 0.0 ? go.input_gravity : go.gravity;
+  r.quality = compute_quality(means, r.calibration, go.gravity, raw_target);
+  r.warnings = r.quality.warnings;
+  r.gram_schmidt = std::move(g).value();
+  r.gram_schmidt_bias = bias;
+  return {};
+}
 
-  switch (opt_.method) {
-    case SessionMethod::gram_schmidt: {
-      const GramSchmidtOptions& go = opt_.gram_schmidt;
-      const std::array<Vec3, 3> m{means[0], means[1], means[2]};
-      const std::array<BlockStats, 3> st{captures_[0].raw, captures_[1].raw, captures_[2].raw};
-      BiasEstimate bias;
-      if (opt_.gram_schmidt_bias) {
-        bias.bias = *opt_.gram_schmidt_bias;
-      } else {
-        auto b = bias_three_pose(st);
-        if (!b) {
-          err = b.error();
-          break;
-        }
-        bias = *b;
-      }
-      auto g = gram_schmidt_calibrate(m, bias.bias, go);
-      if (!g) {
-        err = g.error();
-        break;
-      }
-      r.calibration = g->calibration;
-      r.gravity = go.gravity;
-      const double raw_target = go.input_gravity > 0.0 ? go.input_gravity : go.gravity;
-      r.quality = compute_quality(means, r.calibration, go.gravity, raw_target);
-      r.warnings = r.quality.warnings;
-      r.gram_schmidt = std::move(g).value();
-      r.gram_schmidt_bias = bias;
-      break;
-    }
-    case SessionMethod::six_position: {
-      std::array<BlockStats, kSixPositionPoses> st;
-      for (std::size_t j = 0; j < kSixPositionPoses; ++j) st[j] = captures_[j].raw;
-      auto sp = six_position_calibrate(st, opt_.six_position);
-      if (!sp) {
-        err = sp.error();
-        break;
-      }
-      r.calibration = sp->calibration;
-      r.gravity = opt_.six_position.gravity;
-      r.quality = sp->quality;
-      r.warnings = sp->warnings;
-      r.six_position = std::move(sp).value();
-      break;
-    }
-    case SessionMethod::ferraris: {
-      std::array<BlockStats, kSixPositionPoses> acc, gyr;
-      std::array<FerrarisTurn, 3> turns;
-      for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
-        acc[j] = captures_[j].raw;
-        gyr[j] = captures_[j].gyro;
-      }
-      for (std::size_t j = 0; j < 3; ++j) {
-        turns[j] = *captures_[6 + j].turn;
-        turns[j].label = std::string("the turn about ") + to_string(pose_canonical(6 + static_cast<int>(j)));
-      }
-      auto fr = ferraris_calibrate(acc, gyr, turns, opt_.ferraris);
-      if (!fr) {
-        err = fr.error();
-        break;
-      }
-      r.calibration = fr->accel.calibration;
-      r.gravity = opt_.ferraris.accel.gravity;
-      r.quality = fr->accel.quality;
-      r.warnings = fr->warnings;
-      r.warnings.insert(r.warnings.end(), fr->accel.warnings.begin(), fr->accel.warnings.end());
-      r.ferraris = std::move(fr).value();
-      break;
-    }
-    case SessionMethod::multi_position: {
-      std::vector<BlockStats> st;
-      st.reserve(captures_.size());
-      for (const SessionCapture& c : captures_) st.push_back(c.raw);
-      auto mp = calibrate_multi_position(st, opt_.multi_position);
-      if (!mp) {
-        err = mp.error();
-        break;
-      }
-      r.calibration = mp->calibration;
-      r.gravity = opt_.multi_position.gravity;
-      r.quality = mp->quality;
-      r.warnings = mp->warnings;
-      r.multi_position = std::move(mp).value();
-      break;
-    }
-  }
+Status CalibrationSession::finish_six_position(SessionResult& r) const {
+  std::array<BlockStats, kSixPositionPoses> st;
+  for (std::size_t j = 0; j < kSixPositionPoses; ++j) st[j] = captures_[j].raw;
+  auto sp = six_position_calibrate(st, opt_.six_position);
+  if (!sp) return sp.error();
+  r.calibration = sp->calibration;
+  r.gravity = opt_.six_position.gravity;
+  r.quality = sp->quality;
+  r.warnings = sp->warnings;
+  r.six_position = std::move(sp).value();
+  return {};
+}
 
-  if (err.code != ErrorCode::ok) {
-    error_ = err;
-    result_.reset();
-    set_state(SessionState::failed, nullptr);
-    SessionEvent e = make_event(SessionEventKind::failed);
-    std::snprintf(e.message, sizeof e.message, "calibration failed: %s", err.message.c_str());
-    emit(e);
-    return;
+Status CalibrationSession::finish_ferraris(SessionResult& r) const {
+  std::array<BlockStats, kSixPositionPoses> acc, gyr;
+  std::array<FerrarisTurn, 3> turns;
+  for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
+    acc[j] = captures_[j].raw;
+    gyr[j] = captures_[j].gyro;
   }
+  for (std::size_t j = 0; j < 3; ++j) {
+    turns[j] = *captures_[6 + j].turn;
+    turns[j].label =
+        std::string("the turn about ") + to_string(pose_canonical(6 + static_cast<int>(j)));
+  }
+  auto fr = ferraris_calibrate(acc, gyr, turns, opt_.ferraris);
+  if (!fr) return fr.error();
+  r.calibration = fr->accel.calibration;
+  r.gravity = opt_.ferraris.accel.gravity;
+  r.quality = fr->accel.quality;
+  r.warnings = fr->warnings;
+  r.warnings.insert(r.warnings.end(), fr->accel.warnings.begin(), fr->accel.warnings.end());
+  r.ferraris = std::move(fr).value();
+  return {};
+}
+
+Status CalibrationSession::finish_multi_position(SessionResult& r) const {
+  std::vector<BlockStats> st;
+  st.reserve(captures_.size());
+  for (const SessionCapture& c : captures_) st.push_back(c.raw);
+  auto mp = calibrate_multi_position(st, opt_.multi_position);
+  if (!mp) return mp.error();
+  r.calibration = mp->calibration;
+  r.gravity = opt_.multi_position.gravity;
+  r.quality = mp->quality;
+  r.warnings = mp->warnings;
+  r.multi_position = std::move(mp).value();
+  return {};
+}
+
+void CalibrationSession::report_failed(const Error& err) {
+  error_ = err;
+  result_.reset();
+  set_state(SessionState::failed, nullptr);
+  SessionEvent e = make_event(SessionEventKind::failed);
+  std::snprintf(e.message, sizeof e.message, "calibration failed: %s", err.message.c_str());
+  emit(e);
+}
+
+void CalibrationSession::report_done(SessionResult r) {
   error_ = Error{ErrorCode::ok, ""};
   result_ = std::move(r);
   set_state(SessionState::done, nullptr);
@@ -1024,6 +1008,23 @@ void CalibrationSession::finish() {
                 to_string(opt_.method), required_, e.residual_rms, e.residual_max,
                 result_->warnings.empty() ? "" : "; see the warnings");
   emit(e);
+}
+
+void CalibrationSession::finish() {
+  SessionResult r;
+  r.method = opt_.method;
+  r.captures = captures_;
+  Status st;
+  switch (opt_.method) {
+    case SessionMethod::gram_schmidt: st = finish_gram_schmidt(r); break;
+    case SessionMethod::six_position: st = finish_six_position(r); break;
+    case SessionMethod::ferraris: st = finish_ferraris(r); break;
+    case SessionMethod::multi_position: st = finish_multi_position(r); break;
+  }
+  if (!st)
+    report_failed(st.error());
+  else
+    report_done(std::move(r));
 }
 
 // ------------------------------------------------------------------ manual control

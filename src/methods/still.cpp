@@ -8,12 +8,16 @@
 #include <tuple>
 #include <utility>
 
+#include "core/error.hpp"
+
 namespace imucal {
 
 namespace {
 
+constexpr const char* kFn = "detect_still";
+
 Error bad(const std::string& what) {
-  return make_error(ErrorCode::invalid_argument, "detect_still: " + what);
+  return make_error(ErrorCode::invalid_argument, std::string(kFn) + ": " + what);
 }
 
 std::string num(double v, int precision = 6) {
@@ -229,28 +233,27 @@ std::string find_spike(const std::vector<Vec3>& x, const Vec3& mean, const Vec3&
   return {};
 }
 
-}  // namespace
+// ------------------------------------------------------------------ detect_still's steps
 
-Result<StillDetection> detect_still(const Recording& rec, const StillOptions& opt) {
-  // ---- options ----------------------------------------------------------
+/// Step 1: the options' domains.
+Status check_still_options(const StillOptions& opt) {
   if (!std::isfinite(opt.window_s) || opt.window_s <= 0.0)
-    return bad("window_s = " + num(opt.window_s) + " must be finite and > 0");
-  if (!nonneg(opt.min_duration_s))
-    return bad("min_duration_s = " + num(opt.min_duration_s) + " must be finite and >= 0");
-  if (!nonneg(opt.accel_threshold))
-    return bad("accel_threshold = " + num(opt.accel_threshold) + " must be finite and >= 0");
-  if (!nonneg(opt.gyro_threshold))
-    return bad("gyro_threshold = " + num(opt.gyro_threshold) + " must be finite and >= 0");
-  if (!nonneg(opt.init_still_s))
-    return bad("init_still_s = " + num(opt.init_still_s) + " must be finite and >= 0");
-  if (!nonneg(opt.threshold_factor))
-    return bad("threshold_factor = " + num(opt.threshold_factor) + " must be finite and >= 0");
-  if (!nonneg(opt.full_scale))
-    return bad("full_scale = " + num(opt.full_scale) + " must be finite and >= 0");
-  if (!nonneg(opt.spike_sigma))
-    return bad("spike_sigma = " + num(opt.spike_sigma) + " must be finite and >= 0");
+    return detail::fail(ErrorCode::invalid_argument, kFn, "window_s = %g must be finite and > 0",
+                        opt.window_s);
+  const std::pair<const char*, double> nonneg_options[] = {
+      {"min_duration_s", opt.min_duration_s},     {"accel_threshold", opt.accel_threshold},
+      {"gyro_threshold", opt.gyro_threshold},     {"init_still_s", opt.init_still_s},
+      {"threshold_factor", opt.threshold_factor}, {"full_scale", opt.full_scale},
+      {"spike_sigma", opt.spike_sigma}};
+  for (const auto& [name, v] : nonneg_options)
+    if (!nonneg(v))
+      return detail::fail(ErrorCode::invalid_argument, kFn, "%s = %g must be finite and >= 0",
+                          name, v);
+  return {};
+}
 
-  // ---- recording --------------------------------------------------------
+/// Step 2: the recording (lengths, finite values, Recording::validate()).
+Status check_still_recording(const Recording& rec) {
   const std::size_t N = rec.size();
   if (N < 2)
     return bad("the recording has " + std::to_string(N) + " sample(s); need at least 2");
@@ -266,12 +269,32 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
   if (auto p = nonfinite(rec.accel, "accel"); !p.empty()) return bad(p);
   if (auto p = nonfinite(rec.gyro, "gyro"); !p.empty()) return bad(p);
   if (Status st = rec.validate(); !st.ok()) return bad(st.error().message);
+  return {};
+}
 
+/// What the window steps work with: rate, window, gaps, threshold factor and
+/// the initial still period.
+struct StillWindows {
+  double rate = 0.0;           ///< sample rate, Hz
+  std::size_t w = 0;           ///< window length, samples
+  double spread = 1.0;         ///< upper bound of still window variances over their mean
+  double k = 3.0;              ///< threshold factor
+  std::size_t n_init = 0;      ///< samples of the initial still period (0 = none)
+  std::string init_kind;       ///< its description, as a threshold kind
+  std::vector<char> gap_before;  ///< 1 where a gap precedes the sample
+};
+
+/// Step 3: the sample rate and gaps, the window length, the threshold factor and
+/// the initial still period.
+Result<StillWindows> plan_still_windows(const Recording& rec, const StillOptions& opt) {
+  const std::size_t N = rec.size();
+  StillWindows p;
   // Gaps longer than 2.5 periods (two or more missing samples) cut
   // intervals; shorter steps are timestamp jitter or a single lost sample.
   auto timing = rec.timing(kGapFactor);
   if (!timing.ok()) return bad(timing.error().message);
-  const double rate = timing->sample_rate_hz;
+  p.rate = timing->sample_rate_hz;
+  const double rate = p.rate;
   if (!std::isfinite(rate) || rate <= 0.0)
     return bad("cannot estimate the sample rate from the timestamps (" + num(rate) + " Hz)");
 
@@ -283,31 +306,96 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
     return bad("the recording is too short: " + std::to_string(N) + " samples (" +
                num(static_cast<double>(N) / rate) + " s) is shorter than one window of " +
                num(w_d) + " samples (window_s = " + num(opt.window_s) + " s)");
-  const auto w = static_cast<std::size_t>(w_d);
+  p.w = static_cast<std::size_t>(w_d);
 
-  const bool use_gyro = opt.use_gyro && rec.has_gyro();
   // Still noise: the window variance (sum of 3 axes) is about chi-square
   // with 3(w-1) degrees of freedom over its mean; `spread` bounds it from
   // above (6 standard deviations).
-  const double spread = 1.0 + 6.0 * std::sqrt(2.0 / (3.0 * (w_d - 1.0)));
-  const double k = opt.threshold_factor > 0.0 ? opt.threshold_factor : std::max(3.0, spread);
+  p.spread = 1.0 + 6.0 * std::sqrt(2.0 / (3.0 * (w_d - 1.0)));
+  p.k = opt.threshold_factor > 0.0 ? opt.threshold_factor : std::max(3.0, p.spread);
 
   // Initial still period: the samples within init_still_s of the first one.
-  std::size_t n_init = 0;
-  std::string init_kind;
   if (opt.init_still_s > 0.0) {
     const double span_s = rec.t_s.back() - rec.t_s.front() + 1.0 / rate;
     if (opt.init_still_s > span_s)
       return bad("init_still_s = " + num(opt.init_still_s) + " s is longer than the recording (" +
                  num(span_s) + " s)");
     const double t_end = rec.t_s.front() + opt.init_still_s;
-    while (n_init < N && rec.t_s[n_init] < t_end) ++n_init;
-    if (n_init < w)
+    while (p.n_init < N && rec.t_s[p.n_init] < t_end) ++p.n_init;
+    if (p.n_init < p.w)
       return bad("init_still_s = " + num(opt.init_still_s) + " s holds " +
-                 std::to_string(n_init) + " samples, fewer than one window (" +
-                 std::to_string(w) + " samples)");
-    init_kind = "initial still period 0\u2013" + num(opt.init_still_s) + " s";
+                 std::to_string(p.n_init) + " samples, fewer than one window (" +
+                 std::to_string(p.w) + " samples)");
+    p.init_kind = "initial still period 0\u2013" + num(opt.init_still_s) + " s";
   }
+
+  p.gap_before.assign(N, 0);
+  for (const TimeGap& g : timing->gaps)
+    if (g.index < N) p.gap_before[g.index] = 1;
+  return p;
+}
+
+/// Step 4's description of the thresholds, for StillDetection::threshold_source.
+std::string threshold_source(const Threshold& ta, const Threshold& tg, bool use_gyro) {
+  if (!use_gyro) return describe(ta);
+  if (ta.kind == tg.kind)
+    return ta.detail.empty() && tg.detail.empty()
+               ? ta.kind
+               : ta.kind + " (accel " + ta.detail + "; gyro " + tg.detail + ")";
+  return "accel: " + describe(ta) + "; gyro: " + describe(tg);
+}
+
+/// Step 5, per still run [b, e): the interval with its statistics, rejected when it
+/// saturates or holds a spike; runs shorter than `min_n` samples are dropped.
+void add_still_run(const Recording& rec, const StillOptions& opt, bool use_gyro, double min_n,
+                   std::size_t b, std::size_t e, StillDetection& det) {
+  if (static_cast<double>(e - b) < min_n) return;
+  std::string reason;
+  if (opt.full_scale > 0.0) {
+    for (std::size_t j = b; j < e && reason.empty(); ++j)
+      for (int a = 0; a < 3; ++a)
+        if (std::abs(rec.accel[j][a]) >= opt.full_scale) {
+          reason = "saturated at sample " + std::to_string(j) + " (a" +
+                   static_cast<char>('x' + a) + " = " + num(rec.accel[j][a]) + ")";
+          break;
+        }
+  }
+  StillInterval iv;
+  iv.begin = b;
+  iv.end = e;
+  iv.t_begin_s = rec.t_s[b];
+  iv.t_end_s = rec.t_s[e - 1];
+  std::tie(iv.accel_mean, iv.accel_std) = mean_std(rec.accel, b, e);
+  if (rec.has_gyro()) {
+    auto [gm, gs] = mean_std(rec.gyro, b, e);
+    iv.gyro_mean = gm;
+    iv.gyro_std = gs;
+  }
+  if (reason.empty() && opt.spike_sigma > 0.0) {
+    for (std::size_t j = b; j < e && reason.empty(); ++j) {
+      reason = find_spike(rec.accel, iv.accel_mean, iv.accel_std, j, opt.spike_sigma, 'a');
+      if (reason.empty() && use_gyro)
+        reason = find_spike(rec.gyro, *iv.gyro_mean, *iv.gyro_std, j, opt.spike_sigma, 'g');
+    }
+  }
+  if (reason.empty())
+    det.intervals.push_back(std::move(iv));
+  else
+    det.rejected.push_back({b, e, std::move(reason)});
+}
+
+}  // namespace
+
+Result<StillDetection> detect_still(const Recording& rec, const StillOptions& opt) {
+  // ---- options, recording -----------------------------------------------
+  if (auto st = check_still_options(opt); !st) return st.error();
+  if (auto st = check_still_recording(rec); !st) return st.error();
+  auto plan = plan_still_windows(rec, opt);
+  if (!plan) return plan.error();
+  const StillWindows& p = *plan;
+  const std::size_t N = rec.size();
+  const std::size_t w = p.w;
+  const bool use_gyro = opt.use_gyro && rec.has_gyro();
 
   // ---- window variances and thresholds ----------------------------------
   const std::vector<double> va = window_variance(rec.accel, w);
@@ -315,31 +403,19 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
   if (use_gyro) vg = window_variance(rec.gyro, w);
 
   const Threshold ta =
-      choose_threshold(opt.accel_threshold, n_init, init_kind, va, rec.accel, k, spread);
+      choose_threshold(opt.accel_threshold, p.n_init, p.init_kind, va, rec.accel, p.k, p.spread);
   Threshold tg;
   if (use_gyro)
-    tg = choose_threshold(opt.gyro_threshold, n_init, init_kind, vg, rec.gyro, k, spread);
+    tg = choose_threshold(opt.gyro_threshold, p.n_init, p.init_kind, vg, rec.gyro, p.k, p.spread);
 
   StillDetection det;
-  det.sample_rate_hz = rate;
+  det.sample_rate_hz = p.rate;
   det.window_samples = w;
   det.accel_threshold = ta.value;
   det.gyro_threshold = use_gyro ? tg.value : 0.0;
-  if (!use_gyro) {
-    det.threshold_source = describe(ta);
-  } else if (ta.kind == tg.kind) {
-    det.threshold_source = ta.detail.empty() && tg.detail.empty()
-                               ? ta.kind
-                               : ta.kind + " (accel " + ta.detail + "; gyro " + tg.detail + ")";
-  } else {
-    det.threshold_source = "accel: " + describe(ta) + "; gyro: " + describe(tg);
-  }
+  det.threshold_source = threshold_source(ta, tg, use_gyro);
 
   // ---- still samples, runs, intervals -----------------------------------
-  std::vector<char> gap_before(N, 0);
-  for (const TimeGap& g : timing->gaps)
-    if (g.index < N) gap_before[g.index] = 1;
-
   const std::size_t m = va.size();  // window positions
   const std::size_t half = (w - 1) / 2;
   auto window_of = [&](std::size_t i) { return i < half ? 0 : std::min(i - half, m - 1); };
@@ -348,49 +424,13 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
     return va[s] < ta.value && (!use_gyro || vg[s] < tg.value);
   };
 
-  const double min_n_d = std::max(1.0, std::round(opt.min_duration_s * rate));
-  auto finish_run = [&](std::size_t b, std::size_t e) {
-    if (static_cast<double>(e - b) < min_n_d) return;
-    std::string reason;
-    if (opt.full_scale > 0.0) {
-      for (std::size_t j = b; j < e && reason.empty(); ++j)
-        for (int a = 0; a < 3; ++a)
-          if (std::abs(rec.accel[j][a]) >= opt.full_scale) {
-            reason = "saturated at sample " + std::to_string(j) + " (a" +
-                     static_cast<char>('x' + a) + " = " + num(rec.accel[j][a]) + ")";
-            break;
-          }
-    }
-    StillInterval iv;
-    iv.begin = b;
-    iv.end = e;
-    iv.t_begin_s = rec.t_s[b];
-    iv.t_end_s = rec.t_s[e - 1];
-    std::tie(iv.accel_mean, iv.accel_std) = mean_std(rec.accel, b, e);
-    if (rec.has_gyro()) {
-      auto [gm, gs] = mean_std(rec.gyro, b, e);
-      iv.gyro_mean = gm;
-      iv.gyro_std = gs;
-    }
-    if (reason.empty() && opt.spike_sigma > 0.0) {
-      for (std::size_t j = b; j < e && reason.empty(); ++j) {
-        reason = find_spike(rec.accel, iv.accel_mean, iv.accel_std, j, opt.spike_sigma, 'a');
-        if (reason.empty() && use_gyro)
-          reason = find_spike(rec.gyro, *iv.gyro_mean, *iv.gyro_std, j, opt.spike_sigma, 'g');
-      }
-    }
-    if (reason.empty())
-      det.intervals.push_back(std::move(iv));
-    else
-      det.rejected.push_back({b, e, std::move(reason)});
-  };
-
+  const double min_n_d = std::max(1.0, std::round(opt.min_duration_s * p.rate));
   bool in_run = false;
   std::size_t run_begin = 0;
   for (std::size_t i = 0; i < N; ++i) {
     const bool still = is_still(i);
-    if (in_run && (!still || gap_before[i])) {
-      finish_run(run_begin, i);
+    if (in_run && (!still || p.gap_before[i])) {
+      add_still_run(rec, opt, use_gyro, min_n_d, run_begin, i, det);
       in_run = false;
     }
     if (still && !in_run) {
@@ -398,7 +438,7 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
       run_begin = i;
     }
   }
-  if (in_run) finish_run(run_begin, N);
+  if (in_run) add_still_run(rec, opt, use_gyro, min_n_d, run_begin, N, det);
 
   return Result<StillDetection>(std::move(det));
 }
