@@ -908,6 +908,19 @@ void CalibrationSession::store_capture(int pose, bool manual) {
 
 // ------------------------------------------------------------------ finish
 
+namespace {
+
+/// The fields every method's result gives the session's result.
+template <class MethodResult>
+void take_result(SessionResult& r, const MethodResult& m, double gravity) {
+  r.calibration = m.calibration;
+  r.gravity = gravity;
+  r.quality = m.quality;
+  r.warnings = m.warnings;
+}
+
+}  // namespace
+
 Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
   const GramSchmidtOptions& go = opt_.gram_schmidt;
   const std::array<Vec3, 3> m{captures_[0].raw.mean, captures_[1].raw.mean,
@@ -940,10 +953,7 @@ Status CalibrationSession::finish_six_position(SessionResult& r) const {
   for (std::size_t j = 0; j < kSixPositionPoses; ++j) st[j] = captures_[j].raw;
   auto sp = six_position_calibrate(st, opt_.six_position);
   if (!sp) return sp.error();
-  r.calibration = sp->calibration;
-  r.gravity = opt_.six_position.gravity;
-  r.quality = sp->quality;
-  r.warnings = sp->warnings;
+  take_result(r, *sp, opt_.six_position.gravity);
   r.six_position = std::move(sp).value();
   return {};
 }
@@ -962,9 +972,7 @@ Status CalibrationSession::finish_ferraris(SessionResult& r) const {
   }
   auto fr = ferraris_calibrate(acc, gyr, turns, opt_.ferraris);
   if (!fr) return fr.error();
-  r.calibration = fr->accel.calibration;
-  r.gravity = opt_.ferraris.accel.gravity;
-  r.quality = fr->accel.quality;
+  take_result(r, fr->accel, opt_.ferraris.accel.gravity);
   r.warnings = fr->warnings;
   r.warnings.insert(r.warnings.end(), fr->accel.warnings.begin(), fr->accel.warnings.end());
   r.ferraris = std::move(fr).value();
@@ -977,10 +985,7 @@ Status CalibrationSession::finish_multi_position(SessionResult& r) const {
   for (const SessionCapture& c : captures_) st.push_back(c.raw);
   auto mp = calibrate_multi_position(st, opt_.multi_position);
   if (!mp) return mp.error();
-  r.calibration = mp->calibration;
-  r.gravity = opt_.multi_position.gravity;
-  r.quality = mp->quality;
-  r.warnings = mp->warnings;
+  take_result(r, *mp, opt_.multi_position.gravity);
   r.multi_position = std::move(mp).value();
   return {};
 }

@@ -77,6 +77,25 @@ Result<NamedDetection> detect_named_intervals(const Recording& rec, const StillO
   return out;
 }
 
+Result<PoseSegments> pose_segments(const Recording& rec, const std::vector<SampleRange>& given,
+                                   const StillOptions& still,
+                                   const std::vector<CanonicalPose>& poses, const char* what,
+                                   SegmentLabel label, const SegmentPicker& pick) {
+  PoseSegments out;
+  if (!given.empty()) {
+    if (auto st = check_given_segments(rec, given, poses, what, label); !st) return st.error();
+    out.segments = given;
+    return out;
+  }
+  auto nd = detect_named_intervals(rec, still);
+  if (!nd) return nd.error();
+  auto picked = pick(*nd);
+  if (!picked) return picked.error();
+  out.segments = std::move(picked).value();
+  out.detection = std::move(nd->detection);
+  return out;
+}
+
 void append_rejected(std::ostream& os, const StillDetection& det, const char* sep) {
   if (!det.rejected.empty())
     os << "; rejected " << det.rejected.size() << " interval(s)" << sep << det.rejected[0].reason;

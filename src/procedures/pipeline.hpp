@@ -11,6 +11,8 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,6 +78,32 @@ struct NamedDetection {
 /// @param still the detection options
 /// @return the named detection, or detect_still()'s error
 Result<NamedDetection> detect_named_intervals(const Recording& rec, const StillOptions& still);
+
+/// A pipeline's rule picking each pose's samples from the named still intervals
+/// (one segment per pose, in the pipeline's order), or the error naming what was found.
+using SegmentPicker = std::function<Result<std::vector<SampleRange>>(const NamedDetection&)>;
+
+/// The samples of each pose and the detection they came from.
+struct PoseSegments {
+  std::vector<SampleRange> segments;        ///< one per pose, in the pipeline's order
+  std::optional<StillDetection> detection;  ///< the still detection, when it ran
+};
+
+/// The first step of every pipeline: the segments given by hand
+/// (check_given_segments()), or else detect_named_intervals() and the pipeline's
+/// picker.
+/// @param rec the recording
+/// @param given the segments given by hand; empty = detect
+/// @param still the detection options
+/// @param poses the pipeline's poses
+/// @param what the pipeline, for the messages
+/// @param label how a given segment is named in the range message
+/// @param pick the pipeline's rule for detected intervals
+/// @return the segments, or the first error
+Result<PoseSegments> pose_segments(const Recording& rec, const std::vector<SampleRange>& given,
+                                   const StillOptions& still,
+                                   const std::vector<CanonicalPose>& poses, const char* what,
+                                   SegmentLabel label, const SegmentPicker& pick);
 
 /// Appends to a "pose not found" message what the detection rejected: "; rejected
 /// N interval(s)<sep><the first reason>", nothing when none was rejected.

@@ -72,21 +72,11 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
   TableProcedureResult out;
   const auto& poses = table_poses();
 
-  std::vector<SampleRange> segments;
-  if (!opt.segments.empty()) {
-    if (auto st = detail::check_given_segments(rec, opt.segments, poses, kTable,
-                                               detail::SegmentLabel::number);
-        !st)
-      return st.error();
-    segments = opt.segments;
-  } else {
-    auto nd = detail::detect_named_intervals(rec, opt.still);
-    if (!nd) return nd.error();
-    auto picked = pick_table_segments(*nd);
-    if (!picked) return picked.error();
-    segments = std::move(picked).value();
-    out.detection = std::move(nd->detection);
-  }
+  auto ps = detail::pose_segments(rec, opt.segments, opt.still, poses, kTable,
+                                  detail::SegmentLabel::number, pick_table_segments);
+  if (!ps) return ps.error();
+  const std::vector<SampleRange>& segments = ps->segments;
+  out.detection = std::move(ps->detection);
   for (std::size_t j = 0; j < 3; ++j) out.segments[j] = segments[j];
 
   auto raw = detail::pose_raw_stats(rec, segments, poses, opt.min_pose_s, out.warnings);

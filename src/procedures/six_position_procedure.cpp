@@ -90,22 +90,13 @@ Result<SixPositionProcedureResult> run_six_position_procedure(
   SixPositionProcedureResult out;
   const auto& poses = six_poses();
 
-  std::vector<SampleRange> segments;
-  if (!opt.segments.empty()) {
-    if (auto st = detail::check_given_segments(rec, opt.segments, poses, kSix,
-                                               detail::SegmentLabel::pose);
-        !st)
-      return st.error();
-    segments = opt.segments;
-    out.intervals_per_pose.fill(1);
-  } else {
-    auto nd = detail::detect_named_intervals(rec, opt.still);
-    if (!nd) return nd.error();
-    auto picked = pick_six_segments(rec, *nd, out);
-    if (!picked) return picked.error();
-    segments = std::move(picked).value();
-    out.detection = std::move(nd->detection);
-  }
+  auto ps = detail::pose_segments(
+      rec, opt.segments, opt.still, poses, kSix, detail::SegmentLabel::pose,
+      [&](const detail::NamedDetection& nd) { return pick_six_segments(rec, nd, out); });
+  if (!ps) return ps.error();
+  const std::vector<SampleRange>& segments = ps->segments;
+  out.detection = std::move(ps->detection);
+  if (!out.detection) out.intervals_per_pose.fill(1);  // one given segment per pose
   for (std::size_t j = 0; j < kN; ++j) out.segments[j] = segments[j];
 
   auto raw = detail::pose_raw_stats(rec, segments, poses, opt.min_pose_s, out.warnings);
