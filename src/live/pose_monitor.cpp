@@ -579,11 +579,15 @@ double slope(const Vec3& u, int i) {
   return std::atan2(u(i), std::hypot(u(j), u(k)));
 }
 
-std::string axis_advice(double slope_rad, double tol, char axis) {
+/// What to do about axis i's slope; the sides are named by axis_name() ("+x", "-y").
+std::string axis_advice(double slope_rad, double tol, int i) {
   const double deg = slope_rad * kDegPerRad;
-  if (std::abs(slope_rad) <= tol) return std::string(1, axis) + " is level (" + fmt("%+.2f", deg) + " deg)";
-  const char raise = slope_rad > 0.0 ? '-' : '+';
-  return std::string("raise the ") + raise + axis + " side by " + fmt("%.2f", std::abs(deg)) +
+  const char* letter = axis_name(static_cast<CanonicalPose>(2 * i)) + 1;  // "x" of "+x"
+  if (std::abs(slope_rad) <= tol)
+    return std::string(letter) + " is level (" + fmt("%+.2f", deg) + " deg)";
+  // The low side is raised: -x when +x points up (positive slope), +x otherwise.
+  const char* side = axis_name(static_cast<CanonicalPose>(2 * i + (slope_rad > 0.0 ? 1 : 0)));
+  return std::string("raise the ") + side + " side by " + fmt("%.2f", std::abs(deg)) +
          " deg (" + fmt("%.1f", std::tan(std::abs(slope_rad)) * 1000.0) + " mm per m)";
 }
 
@@ -606,8 +610,8 @@ TableLevel table_from_up(const Vec3& u, const TableLevelOptions& o) {
                fmt("%+.2f", t.x_slope_rad * kDegPerRad) + " deg, y " +
                fmt("%+.2f", t.y_slope_rad * kDegPerRad) + " deg)";
   } else {
-    t.advice = axis_advice(t.x_slope_rad, o.tolerance_rad, 'x') + "; " +
-               axis_advice(t.y_slope_rad, o.tolerance_rad, 'y');
+    t.advice = axis_advice(t.x_slope_rad, o.tolerance_rad, 0) + "; " +
+               axis_advice(t.y_slope_rad, o.tolerance_rad, 1);
   }
   return t;
 }
