@@ -286,3 +286,48 @@ TEST(TableProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().message.find("overlap"), std::string::npos) << r.error().message;
 }
+
+// Issue 16: the table procedure's steps moved into the shared pipeline skeleton
+// (procedures/pipeline.hpp); its messages stay byte for byte.
+TEST(TableProcedure, GivenSegmentMessagesAreExact) {
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  auto sim = simulate(sensor, gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok());
+  const std::string n = std::to_string(sim->recording.size());
+  TableProcedureOptions o;
+  o.segments = {{0, 10}, {20, 30}};
+  auto r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "table procedure: need 3 segments (+X, +Y, +Z up), got 2");
+  o.segments = {{0, 10}, {20, 30}, {40, 1000000}};
+  r = run_table_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message,
+            "table procedure: segment 3 [40, 1000000) is empty or past the " + n + " samples");
+}
+
+TEST(TableProcedure, WrongPosesMessageNamesIntervalsAndThreshold) {
+  // Six poses where three are needed: every interval named, then the threshold.
+  const SimSensor sensor = realistic_sensor(Mat3::Identity());
+  auto sim = simulate(sensor, six_position_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  auto det = detect_still(sim->recording);
+  ASSERT_TRUE(det.ok());
+  ASSERT_EQ(det->intervals.size(), 6u);
+  auto r = run_table_procedure(sim->recording);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::degenerate);
+  const std::string& m = r.error().message;
+  EXPECT_EQ(m.rfind("table procedure: need the 3 poses +X up, +Y up, +Z up in that order; found "
+                    "6 still interval(s) in 6 pose(s): +X up (",
+                    0),
+            0u)
+      << m;
+  EXPECT_HAS(m, " s), -X up (");
+  std::ostringstream thr;
+  thr.precision(3);
+  thr << det->accel_threshold;
+  const std::string tail = " s) (threshold " + thr.str() + ", " + det->threshold_source + ")";
+  ASSERT_GE(m.size(), tail.size());
+  EXPECT_EQ(m.substr(m.size() - tail.size()), tail) << m;
+}

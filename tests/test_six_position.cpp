@@ -665,3 +665,27 @@ TEST(SixPosition, WrongMagnitudeNamesTheUnitsInWordsAndSuggestsCounts) {
   EXPECT_FALSE(contains(msg, "input_gravity")) << msg;
   EXPECT_TRUE(contains(msg, "4065 is near 4096 counts per g (a +-8 g part)")) << msg;
 }
+
+// Issue 16: the six-position procedure's steps moved into the shared pipeline
+// skeleton (procedures/pipeline.hpp); its messages stay byte for byte.
+TEST(SixPositionProcedure, GivenSegmentMessagesAreExact) {
+  auto sim = simulate(counts_sensor(), six_position_poses(6.0, 2.0), SimOptions{});
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  const std::size_t n = sim->recording.size();
+  SixPositionProcedureOptions o;
+  for (std::size_t j = 0; j < 5; ++j) o.segments.push_back({100 * j, 100 * j + 50});
+  auto r = run_six_position_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message,
+            "six-position procedure: need 6 segments (+X, -X, +Y, -Y, +Z, -Z up), got 5");
+  o.segments.push_back({10, n + 1});
+  r = run_six_position_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "six-position procedure: segment of pose -Z up [10, " +
+                                   std::to_string(n + 1) + ") is empty or past the " +
+                                   std::to_string(n) + " samples");
+  o.min_pose_s = -1.0;
+  r = run_six_position_procedure(sim->recording, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "six-position procedure: min_pose_s must be >= 0, got -1");
+}
