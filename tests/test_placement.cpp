@@ -451,3 +451,26 @@ TEST(PlacementCheck, FeedbackWithAbnormalValuesIsNotStill) {
 
 }  // namespace
 }  // namespace imucal
+
+namespace imucal {
+
+// Issue 16: a sensor's "up" may name a canonical pose as text, read by pose.hpp's
+// parse_pose() (before, a string was "expected an array of 3 numbers").
+TEST(PlacementModel, UpMayBeACanonicalPoseAsText) {
+  auto m = parse_placement_model(
+      R"({"format": "imucal-placement", "version": 1,
+          "sensors": {"a": {"up": "-Y", "tolerance_deg": 5}, "b": {"up": "+x up", "tolerance_deg": 5}}})",
+      "m.json");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->find_sensor("a")->required_up, Vec3(0, -1, 0));
+  EXPECT_EQ(m->find_sensor("b")->required_up, Vec3(1, 0, 0));
+  auto bad = parse_placement_model(
+      R"({"format": "imucal-placement", "version": 1,
+          "sensors": {"a": {"up": "w", "tolerance_deg": 5}}})",
+      "m.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, ErrorCode::parse);
+  EXPECT_HAS(bad.error().message, "sensors.a.up: pose 'w' is not a pose: expected an axis");
+}
+
+}  // namespace imucal

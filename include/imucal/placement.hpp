@@ -25,7 +25,8 @@
 ///   optional strings. Unknown keys are ignored.
 /// - "sensors" (required, at least one): by name, each sensor's required
 ///   gravity-up direction "up" in its own frame in the reference posture
-///   (three finite numbers, not all zero; normalised on reading) and its
+///   (three finite numbers, not all zero; normalised on reading; or a
+///   canonical pose as text, "+x", "-Y", "z up", read by parse_pose()) and its
 ///   "tolerance_deg" in [0, 180].
 /// - "joints" (optional): by name, a pair of distinct known "sensors", the
 ///   expected relative inclination "inclination_deg" in [0, 180] (the angle

@@ -10,6 +10,7 @@
 #include <set>
 #include <utility>
 
+#include "imucal/pose.hpp"
 #include "io/file_util.hpp"
 #include "io/json_util.hpp"
 #include "core/numeric.hpp"
@@ -146,9 +147,16 @@ class ModelReader {
       if (up == js.end())
         return fail(path, "missing key \"up\" (the gravity-up direction in the sensor frame, "
                           "3 numbers)");
-      double v[3];
-      if (auto e = numbers3(*up, join_key(path, "up"), v)) return *e;
-      s.required_up = Vec3(v[0], v[1], v[2]);
+      if (up->is_string()) {
+        // A canonical pose as written in text ("+x", "-Y", "z up"): pose.hpp's parser.
+        auto pose = parse_pose(up->get<std::string>());
+        if (!pose) return fail(join_key(path, "up"), pose.error().message);
+        s.required_up = canonical_up(*pose);
+      } else {
+        double v[3];
+        if (auto e = numbers3(*up, join_key(path, "up"), v)) return *e;
+        s.required_up = Vec3(v[0], v[1], v[2]);
+      }
       if (!nonzero_finite(s.required_up))
         return fail(join_key(path, "up"), "direction " + dump(*up) +
                                               " is zero: it must be a non-zero vector");
