@@ -14,13 +14,32 @@ imucal_status fail(imucal_status s, std::string message) {
   return s;
 }
 
-imucal_status fail(const imucal::Error& e) {
-  // imucal::ErrorCode and imucal_status share their numbers 0..7.
-  return fail(static_cast<imucal_status>(static_cast<int>(e.code)), e.message);
+// imucal::ErrorCode and imucal_status share their numbers 0..7: the conversion below is a
+// cast, pinned here enumerator by enumerator (a renumbering on either side fails to compile).
+static_assert(static_cast<int>(imucal::ErrorCode::ok) == IMUCAL_OK, "ErrorCode::ok");
+static_assert(static_cast<int>(imucal::ErrorCode::invalid_argument) == IMUCAL_ERR_INVALID_ARGUMENT,
+              "ErrorCode::invalid_argument");
+static_assert(static_cast<int>(imucal::ErrorCode::io) == IMUCAL_ERR_IO, "ErrorCode::io");
+static_assert(static_cast<int>(imucal::ErrorCode::parse) == IMUCAL_ERR_PARSE, "ErrorCode::parse");
+static_assert(static_cast<int>(imucal::ErrorCode::degenerate) == IMUCAL_ERR_DEGENERATE,
+              "ErrorCode::degenerate");
+static_assert(static_cast<int>(imucal::ErrorCode::not_converged) == IMUCAL_ERR_NOT_CONVERGED,
+              "ErrorCode::not_converged");
+static_assert(static_cast<int>(imucal::ErrorCode::out_of_range) == IMUCAL_ERR_OUT_OF_RANGE,
+              "ErrorCode::out_of_range");
+static_assert(static_cast<int>(imucal::ErrorCode::unsupported) == IMUCAL_ERR_UNSUPPORTED,
+              "ErrorCode::unsupported");
+
+namespace {
+imucal_status to_status(imucal::ErrorCode code) {
+  return static_cast<imucal_status>(static_cast<int>(code));
 }
+}  // namespace
+
+imucal_status fail(const imucal::Error& e) { return fail(to_status(e.code), e.message); }
 
 imucal_status fail(const char* fn, const imucal::Error& e) {
-  return fail(static_cast<imucal_status>(static_cast<int>(e.code)), std::string(fn) + ": " + e.message);
+  return fail(to_status(e.code), std::string(fn) + ": " + e.message);
 }
 
 imucal_status check_struct_size(std::size_t struct_size, std::size_t min_size, const char* fn,
