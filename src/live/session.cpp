@@ -9,6 +9,7 @@
 
 #include "imucal/bias.hpp"
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 
 namespace imucal {
 namespace {
@@ -938,7 +939,7 @@ void CalibrationSession::finish() {
       }
       r.calibration = g->calibration;
       r.gravity = go.gravity;
-      const double raw_target = go.input_gravity > 0.0 ? go.input_gravity : go.gravity;
+      const double raw_target = detail::raw_gravity(go);
       r.quality = compute_quality(means, r.calibration, go.gravity, raw_target);
       r.warnings = r.quality.warnings;
       r.gram_schmidt = std::move(g).value();

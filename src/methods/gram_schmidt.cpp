@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 #include "imucal/pose.hpp"
 #include "imucal/quality.hpp"
 
@@ -155,7 +156,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
   if (!bias.allFinite())
     return make_error(ErrorCode::invalid_argument,
                       std::string(fn) + "bias is not finite " + detail::fmt_vec(bias));
-  const double g_in = opt.input_gravity > 0.0 ? opt.input_gravity : opt.gravity;
+  const double g_in = detail::raw_gravity(opt);
 
   GramSchmidtResult r;
   for (int j = 0; j < 3; ++j) {
@@ -244,7 +245,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>
   const std::array<Vec3, 3> means{poses[0].mean, poses[1].mean, poses[2].mean};
   auto r = gram_schmidt_calibrate(means, bias.bias, options);
   if (!r) return r;
-  const double g_in = options.input_gravity > 0.0 ? options.input_gravity : options.gravity;
+  const double g_in = detail::raw_gravity(options);
   r->uncertainty = propagate(poses, bias.bias, &bias.u, options.gravity, g_in);
   r->has_uncertainty = true;
   return r;
@@ -258,7 +259,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>
   const std::array<Vec3, 3> means{poses[0].mean, poses[1].mean, poses[2].mean};
   auto r = gram_schmidt_calibrate(means, bias->bias, options);
   if (!r) return r;
-  const double g_in = options.input_gravity > 0.0 ? options.input_gravity : options.gravity;
+  const double g_in = detail::raw_gravity(options);
   r->uncertainty = propagate(poses, bias->bias, nullptr, options.gravity, g_in);
   r->has_uncertainty = true;
   return r;

@@ -10,6 +10,7 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 #include "methods/lm_status.hpp"
 
 namespace imucal {
@@ -536,7 +537,7 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
                          "over the whole sphere");
   }
 
-  const double raw_target = opt.input_gravity > 0.0 ? opt.input_gravity : opt.gravity;
+  const double raw_target = detail::raw_gravity(opt);
   res.quality = compute_quality(m, res.calibration, g, raw_target);
   if (res.quality.rms_after > kMultiPositionMaxRelRms * g)
     warnings.push_back("the fit leaves an RMS residual of " +

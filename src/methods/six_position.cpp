@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 #include "imucal/pose.hpp"
 
 namespace imucal {
@@ -186,10 +187,6 @@ void quality_warnings(const CalibrationQuality& q, const SixPositionOptions& o,
   out.insert(out.end(), q.warnings.begin(), q.warnings.end());
 }
 
-double raw_target(const SixPositionOptions& o) {
-  return o.input_gravity > 0.0 ? o.input_gravity : o.gravity;
-}
-
 Status check_blocks(const std::array<BlockStats, kN>& p, const char* fn) {
   for (std::size_t j = 0; j < kN; ++j)
     if (p[j].count == 0)
@@ -280,7 +277,7 @@ SixPositionLsResult ls_result(ForwardModelFit fit, PoseCheck&& check,
   auto fe = to_ferraris(r.fit.calibration);  // S_f is non-singular here
   if (fe) r.ferraris = *fe;
   r.quality = compute_quality(std::vector<Vec3>(means.begin(), means.end()), r.fit.calibration,
-                              o.gravity, raw_target(o));
+                              o.gravity, detail::raw_gravity(o));
   r.warnings = std::move(check.warnings);
   quality_warnings(r.quality, o, r.warnings);
   return r;
@@ -337,7 +334,7 @@ Result<SixPositionResult> six_position_calibrate(const std::array<Vec3, kN>& m,
         angle_between(r.calibrated_pose_means[j], six_position_pose_direction(j));
   }
   r.quality = compute_quality(std::vector<Vec3>(m.begin(), m.end()), r.calibration, g,
-                              raw_target(o));
+                              detail::raw_gravity(o));
   r.warnings = std::move(c.warnings);
   quality_warnings(r.quality, o, r.warnings);
   return r;

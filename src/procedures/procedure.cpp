@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 #include "imucal/pose.hpp"
 
 namespace imucal {
@@ -143,8 +144,7 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
     out.bias_source = "3-pose rule";
   }
 
-  out.input_gravity =
-      opt.method.input_gravity > 0.0 ? opt.method.input_gravity : opt.method.gravity;
+  out.input_gravity = detail::raw_gravity(opt.method);
   auto r = opt.bias ? gram_schmidt_calibrate(out.raw_stats, out.bias, opt.method)
                     : gram_schmidt_calibrate(out.raw_stats, opt.method);
   if (!r) return r.error();
