@@ -171,6 +171,12 @@ TEST(GramSchmidt, RejectsBadOptionsAndNonFinite) {
   GramSchmidtOptions o;
   o.gravity = 0;
   EXPECT_ERROR(gram_schmidt_calibrate(m, Vec3::Zero(), o), ErrorCode::invalid_argument, "gravity must be");
+  // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
+  GramSchmidtOptions zero_input;
+  zero_input.input_gravity = 0.0;
+  EXPECT_ERROR(gram_schmidt_calibrate(m, Vec3::Zero(), zero_input), ErrorCode::invalid_argument,
+               "input_gravity must be > 0 when set, got 0");
+  EXPECT_TRUE(gram_schmidt_calibrate(m, Vec3::Zero(), GramSchmidtOptions{}).ok());
   auto bad = m;
   bad[1].z() = std::nan("");
   auto r = gram_schmidt_calibrate(bad, Vec3::Zero());

@@ -301,6 +301,11 @@ TEST(MultiPosition, RejectsNonFiniteAndZeroInputNamingTheIndex) {
   r = calibrate_multi_position(m, o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
+  // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
+  MultiPositionOptions zero_input;
+  zero_input.input_gravity = 0.0;
+  EXPECT_ERROR(calibrate_multi_position(m, zero_input), ErrorCode::invalid_argument,
+               "input_gravity must be > 0 when set, got 0");
   r = calibrate_multi_position(m, std::vector<std::size_t>(3, 100));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);

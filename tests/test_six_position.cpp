@@ -405,6 +405,13 @@ TEST(SixPosition, RejectsWrongMagnitudeAndBadOptions) {
   SixPositionOptions bad;
   bad.max_pose_error_deg = 120.0;
   EXPECT_EQ(six_position_calibrate(m, bad).error().code, ErrorCode::invalid_argument);
+  // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
+  for (double g : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    SixPositionOptions unset_is_not_zero;
+    unset_is_not_zero.input_gravity = g;
+    EXPECT_ERROR(six_position_calibrate(m, unset_is_not_zero), ErrorCode::invalid_argument,
+                 "input_gravity must be > 0 when set");
+  }
 }
 
 TEST(SixPosition, GenericFitRejectsBadInput) {

@@ -241,7 +241,7 @@ TEST(Still, RejectsASaturatedPose) {
   s.accel_full_scale = 16800.0;  // only +Z up (16384 + 1200) clips
   const SimResult sim = simulate_ok(s, six_position_poses(4.0, 1.5));
   StillOptions o;
-  o.full_scale = 16800.0;
+  o.accel_full_scale = 16800.0;
   const StillDetection det = detect_ok(sim.recording, o);
   ASSERT_EQ(det.intervals.size(), 5u);
   ASSERT_EQ(det.rejected.size(), 1u);
@@ -265,7 +265,7 @@ TEST(Still, RejectsASingleSaturatedSampleAtItsIndex) {
   const double fs = sim.still[0].accel_raw_expected.x() + 8.0 * 40.0;
   sim.recording.accel[j].x() = std::round(fs);
   StillOptions o;
-  o.full_scale = std::round(fs);
+  o.accel_full_scale = std::round(fs);
   const StillDetection det = detect_ok(sim.recording, o);
   ASSERT_EQ(det.intervals.size(), 2u);
   ASSERT_EQ(det.rejected.size(), 1u);
@@ -408,7 +408,7 @@ TEST(Still, RejectsBadInput) {
   o.threshold_factor = -2.0;
   EXPECT_TRUE(contains(detect_error(sim.recording, o), "threshold_factor"));
   o = {};
-  o.full_scale = -1.0;
+  o.accel_full_scale = -1.0;
   EXPECT_TRUE(contains(detect_error(sim.recording, o), "full_scale"));
   o = {};
   o.spike_sigma = NAN;

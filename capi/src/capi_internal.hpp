@@ -6,6 +6,7 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,13 @@ struct imucal_calibration {
 };
 
 namespace imucal_capi {
+
+/// A C option whose 0 means "not set" as the C++ std::optional (the C structs keep 0).
+/// @param v the C field
+/// @return unset for 0, otherwise v
+inline std::optional<double> unset_if_zero(double v) noexcept {
+  return v == 0.0 ? std::nullopt : std::optional<double>(v);
+}
 
 /// The integer value of an enum that came from C. A C caller may pass any int where the
 /// header declares an enum; in C++ a value outside the enumerators' range must not be read

@@ -399,7 +399,7 @@ void imucal_gram_schmidt_options_init(imucal_gram_schmidt_options* o) {
   const imucal::GramSchmidtOptions d;
   o->struct_size = sizeof(*o);
   o->gravity = d.gravity;
-  o->input_gravity = d.input_gravity;
+  o->input_gravity = d.input_gravity.value_or(0.0);
   o->magnitude_tolerance = d.magnitude_tolerance;
   o->max_pose_error_deg = d.max_pose_error_deg;
   o->min_pose_separation_deg = d.min_pose_separation_deg;
@@ -419,7 +419,7 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
       IMUCAL_TRY(check_out(info, fn, "info"));
     imucal::GramSchmidtOptions go;
     go.gravity = o.gravity;
-    go.input_gravity = o.input_gravity;
+    go.input_gravity = unset_if_zero(o.input_gravity);
     go.magnitude_tolerance = o.magnitude_tolerance;
     go.max_pose_error_deg = o.max_pose_error_deg;
     go.min_pose_separation_deg = o.min_pose_separation_deg;

@@ -62,7 +62,7 @@ imucal_status still_options_from(const imucal_still_options* user, imucal::Still
   o.use_gyro = c.use_gyro != 0;
   o.init_still_s = c.init_still_s;
   o.threshold_factor = c.threshold_factor;
-  o.full_scale = c.full_scale;
+  o.accel_full_scale = c.full_scale;
   o.spike_sigma = c.spike_sigma;
   return IMUCAL_OK;
 }
@@ -77,7 +77,7 @@ imucal_status multi_options_from(const imucal_multi_position_options* user,
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": " + what + "->weighting " +
                                                  std::to_string(weighting) + " is not 0 or 1");
   o.gravity = c.gravity;
-  o.input_gravity = c.input_gravity;
+  o.input_gravity = unset_if_zero(c.input_gravity);
   o.weighting = weighting == IMUCAL_MULTI_POSITION_UNIFORM
                     ? imucal::MultiPositionWeighting::uniform
                     : imucal::MultiPositionWeighting::efficient;
@@ -102,7 +102,7 @@ imucal_status six_options_from(const imucal_six_position_options* user,
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->bias_rule " +
                                                  std::to_string(bias_rule) + " is not 0 or 1");
   o.gravity = c.gravity;
-  o.input_gravity = c.input_gravity;
+  o.input_gravity = unset_if_zero(c.input_gravity);
   o.magnitude_tolerance = c.magnitude_tolerance;
   o.max_pose_error_deg = c.max_pose_error_deg;
   o.max_pair_error_deg = c.max_pair_error_deg;
@@ -158,7 +158,7 @@ void imucal_still_options_init(imucal_still_options* o) {
   o->use_gyro = d.use_gyro ? 1 : 0;
   o->init_still_s = d.init_still_s;
   o->threshold_factor = d.threshold_factor;
-  o->full_scale = d.full_scale;
+  o->full_scale = d.accel_full_scale;
   o->spike_sigma = d.spike_sigma;
 }
 
@@ -244,7 +244,7 @@ void imucal_six_position_options_init(imucal_six_position_options* o) {
   std::memset(static_cast<void*>(o), 0, sizeof *o);
   o->struct_size = sizeof *o;
   o->gravity = d.gravity;
-  o->input_gravity = d.input_gravity;
+  o->input_gravity = d.input_gravity.value_or(0.0);
   o->magnitude_tolerance = d.magnitude_tolerance;
   o->max_pose_error_deg = d.max_pose_error_deg;
   o->max_pair_error_deg = d.max_pair_error_deg;
@@ -380,7 +380,7 @@ void imucal_multi_position_options_init(imucal_multi_position_options* o) {
   std::memset(static_cast<void*>(o), 0, sizeof *o);
   o->struct_size = sizeof *o;
   o->gravity = d.gravity;
-  o->input_gravity = d.input_gravity;
+  o->input_gravity = d.input_gravity.value_or(0.0);
   o->weighting = d.weighting == imucal::MultiPositionWeighting::uniform
                      ? IMUCAL_MULTI_POSITION_UNIFORM
                      : IMUCAL_MULTI_POSITION_EFFICIENT;

@@ -42,7 +42,7 @@ void imucal_session_options_init(imucal_session_options* o) {
   o->event_capacity = d.event_capacity;
   o->monitor = nullptr;
   o->gravity = d.six_position.gravity;
-  o->input_gravity = d.six_position.input_gravity;
+  o->input_gravity = d.six_position.input_gravity.value_or(0.0);
   o->has_gram_schmidt_bias = 0;
 }
 
@@ -99,11 +99,11 @@ imucal_status create_session(const imucal_session_options* options,
     o.event_capacity = c.event_capacity;
     if (c.monitor) IMUCAL_TRY(monitor_options_from(c.monitor, o.monitor, fn));
     o.set_gravity(c.gravity);
-    o.gram_schmidt.input_gravity = c.input_gravity;
-    o.six_position.input_gravity = c.input_gravity;
-    o.multi_position.input_gravity = c.input_gravity;
+    o.gram_schmidt.input_gravity = unset_if_zero(c.input_gravity);
+    o.six_position.input_gravity = unset_if_zero(c.input_gravity);
+    o.multi_position.input_gravity = unset_if_zero(c.input_gravity);
     if (c.has_gram_schmidt_bias) o.gram_schmidt_bias = vec_from(c.gram_schmidt_bias);
-    o.ferraris.accel.input_gravity = c.input_gravity;
+    o.ferraris.accel.input_gravity = unset_if_zero(c.input_gravity);
     o.ferraris.rotation_angle_rad = t.rotation_angle_rad;
     o.ferraris.nominal_gyro_sensitivity = t.gyro_units_per_dps * imucal::kDegPerRad;
     o.ferraris.gyro_output_unit =

@@ -330,7 +330,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
   if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec, info.label_runs);
   TableProcedureOptions o;
   o.method.gravity = a.gravity;
-  o.method.input_gravity = a.input_gravity;
+  if (a.input_gravity > 0.0) o.method.input_gravity = a.input_gravity;  // 0: unset
   o.still.window_s = a.window_s;
   o.still.min_duration_s = a.min_still_s;
   o.still.accel_threshold = a.threshold;

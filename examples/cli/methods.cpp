@@ -49,7 +49,7 @@ Error with_input_gravity_option(const Error& e) {
 Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a) {
   SixPositionProcedureOptions o;
   o.method.gravity = a.gravity;
-  o.method.input_gravity = a.input_gravity;
+  if (a.input_gravity > 0.0) o.method.input_gravity = a.input_gravity;  // 0: unset
   o.still = a.still;
   auto r = run_six_position_procedure(rec, o);
   if (!r) return with_input_gravity_option(r.error());
@@ -111,7 +111,7 @@ Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a
 Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a) {
   MultiPositionOptions o;
   o.gravity = a.gravity;
-  o.input_gravity = a.input_gravity;
+  if (a.input_gravity > 0.0) o.input_gravity = a.input_gravity;  // 0: unset
   auto r = calibrate_multi_position(rec, o, a.still);
   if (!r) return r.error();
   const MultiPositionResult& f = r->fit;
@@ -329,7 +329,7 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
                           " has no gyroscope columns (gx, gy, gz); the Ferraris turns need them");
   FerrarisOptions o;
   o.accel.gravity = a.gravity;
-  o.accel.input_gravity = a.input_gravity;
+  if (a.input_gravity > 0.0) o.accel.input_gravity = a.input_gravity;  // 0: unset
   o.rotation_angle_rad = a.rotation_angle_deg * kRadPerDeg;
   o.gyro_output_unit = a.gyro_unit == "deg/s" ? GyroUnit::deg_per_s : GyroUnit::rad_per_s;
   o.nominal_gyro_sensitivity = a.gyro_counts_per_dps * kDegPerRad;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 #include "imucal/bias.hpp"
 #include "imucal/calibration.hpp"
@@ -24,8 +25,8 @@ struct GramSchmidtOptions {
   /// 9.80665 = output in m/s^2.
   double gravity = 1.0;
   /// Magnitude of gravity in the raw input's units (16384 for counts at
-  /// +-2 g); 0 = the same as `gravity` (the input is already in g or m/s^2).
-  double input_gravity = 0.0;
+  /// +-2 g), > 0; unset = the same as `gravity` (the input is already in g or m/s^2).
+  std::optional<double> input_gravity;
   /// A pose whose bias-free reading differs from input_gravity by more than
   /// this fraction is rejected.
   double magnitude_tolerance = 0.25;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,9 +58,9 @@ struct MultiPositionOptions {
   /// 9.80665 = output in m/s^2.
   double gravity = 1.0;
   /// Magnitude of gravity in the raw units (16384 for counts at +-2 g);
-  /// 0 = the same as `gravity`. Only used by the "already calibrated" check
+  /// > 0; unset = the same as `gravity`. Only used by the "already calibrated" check
   /// of compute_quality(); the fit needs no guess of the raw units.
-  double input_gravity = 0.0;
+  std::optional<double> input_gravity;
   /// Residual weighting.
   MultiPositionWeighting weighting = MultiPositionWeighting::efficient;
   /// Two poses whose directions are closer than this count as one

@@ -264,7 +264,7 @@ struct Mpu6050Population {
   /// Quantisation step of the raw output, counts (0 = none).
   double lsb = 1.0;
   /// Clipping of the raw output, counts (0 = none).
-  double full_scale = 32767.0;
+  double accel_full_scale = 32767.0;
   /// When true the gyroscope is drawn as well (after the accelerometer, from
   /// the same generator): gyro_lsb_per_dps, a bias uniform in
   /// +-max_gyro_bias_dps, gyro_noise_density_dps of noise, the same

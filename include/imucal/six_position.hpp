@@ -52,10 +52,10 @@ struct SixPositionOptions {
   double gravity = 1.0;
   /// Magnitude of gravity in raw units (e.g. 16384 counts at +-2 g), used for
   /// the magnitude check and the "already calibrated" test of
-  /// compute_quality(); 0 = unknown: no magnitude check, and `gravity` is
+  /// compute_quality(), > 0; unset = unknown: no magnitude check, and `gravity` is
   /// used as the raw target of compute_quality().
-  double input_gravity = 0.0;
-  /// With input_gravity > 0: a pose whose bias-free reading |m_j - b| differs
+  std::optional<double> input_gravity;
+  /// With input_gravity set: a pose whose bias-free reading |m_j - b| differs
   /// from input_gravity by more than this fraction is rejected.
   double magnitude_tolerance = 0.25;
   /// A pose whose bias-free reading m_j - b (b = the per-axis bias) is

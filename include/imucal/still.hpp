@@ -42,7 +42,7 @@ struct StillOptions {
   double threshold_factor = 0.0;
   /// Raw accelerometer |value| at or above which a sample is saturated; an
   /// interval holding a saturated sample is rejected. 0 = off.
-  double full_scale = 0.0;
+  double accel_full_scale = 0.0;
   /// Rejects an interval in which a sample lies farther than `spike_sigma`
   /// standard deviations (of the interval, per axis, accelerometer and the
   /// gyroscope when used) from the interval mean. 0 = off; use >= 5, since

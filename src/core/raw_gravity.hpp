@@ -12,7 +12,7 @@ namespace imucal::detail {
 /// @return the gravity in raw units
 template <typename Options>
 double raw_gravity(const Options& o) {
-  return o.input_gravity > 0.0 ? o.input_gravity : o.gravity;
+  return o.input_gravity.value_or(o.gravity);
 }
 
 }  // namespace imucal::detail

@@ -296,9 +296,9 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
   if (!finite_pos(opt.gravity))
     return fail(ErrorCode::invalid_argument,
                 "gravity must be a positive number, got " + fmt_num(opt.gravity));
-  if (!(opt.input_gravity >= 0.0) || !std::isfinite(opt.input_gravity))
+  if (opt.input_gravity && !(*opt.input_gravity > 0.0 && std::isfinite(*opt.input_gravity)))
     return fail(ErrorCode::invalid_argument,
-                "input_gravity must be >= 0, got " + fmt_num(opt.input_gravity));
+                "input_gravity must be > 0 when set, got " + fmt_num(*opt.input_gravity));
   if (!(opt.min_distinct_deg >= 0.0 && opt.min_distinct_deg < 90.0))
     return fail(ErrorCode::invalid_argument,
                 "min_distinct_deg must be in [0, 90), got " + fmt_num(opt.min_distinct_deg));

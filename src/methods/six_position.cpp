@@ -36,8 +36,8 @@ Status check_options(const SixPositionOptions& o, const char* fn) {
                                                               need + ", got " + fmt_num(v)));
   };
   if (!(o.gravity > 0.0) || !std::isfinite(o.gravity)) return bad("gravity", o.gravity, "> 0");
-  if (!(o.input_gravity >= 0.0) || !std::isfinite(o.input_gravity))
-    return bad("input_gravity", o.input_gravity, ">= 0");
+  if (o.input_gravity && !(*o.input_gravity > 0.0 && std::isfinite(*o.input_gravity)))
+    return bad("input_gravity", *o.input_gravity, "> 0 when set");
   if (!(o.magnitude_tolerance > 0.0) || !std::isfinite(o.magnitude_tolerance))
     return bad("magnitude_tolerance", o.magnitude_tolerance, "> 0");
   if (!(o.max_pose_error_deg > 0.0 && o.max_pose_error_deg <= 90.0))
@@ -132,15 +132,16 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
                             fmt_num(o.max_pair_error_deg, 3) + " deg)");
   }
   // 4. Magnitudes, when the raw gravity is known.
-  if (o.input_gravity > 0.0) {
+  if (o.input_gravity) {
+    const double g_raw = *o.input_gravity;
     for (std::size_t j = 0; j < kN; ++j) {
       const double mag = (m[j] - c.bias_per_axis).norm();
-      if (std::abs(mag - o.input_gravity) > o.magnitude_tolerance * o.input_gravity)
+      if (std::abs(mag - g_raw) > o.magnitude_tolerance * g_raw)
         return make_error(ErrorCode::degenerate,
                           std::string(fn) + "pose " + kPoseNames[j] +
                               ": bias-free reading magnitude " + fmt_num(mag) +
                               " is far from the gravity in the input's units " +
-                              fmt_num(o.input_gravity) + " (allowed +-" +
+                              fmt_num(g_raw) + " (allowed +-" +
                               fmt_num(100.0 * o.magnitude_tolerance) +
                               " %): was the sensor still, are the units right?" +
                               counts_per_g_hint(mag));

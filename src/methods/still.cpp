@@ -245,8 +245,8 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
     return bad("init_still_s = " + num(opt.init_still_s) + " must be finite and >= 0");
   if (!nonneg(opt.threshold_factor))
     return bad("threshold_factor = " + num(opt.threshold_factor) + " must be finite and >= 0");
-  if (!nonneg(opt.full_scale))
-    return bad("full_scale = " + num(opt.full_scale) + " must be finite and >= 0");
+  if (!nonneg(opt.accel_full_scale))
+    return bad("accel_full_scale = " + num(opt.accel_full_scale) + " must be finite and >= 0");
   if (!nonneg(opt.spike_sigma))
     return bad("spike_sigma = " + num(opt.spike_sigma) + " must be finite and >= 0");
 
@@ -352,10 +352,10 @@ Result<StillDetection> detect_still(const Recording& rec, const StillOptions& op
   auto finish_run = [&](std::size_t b, std::size_t e) {
     if (static_cast<double>(e - b) < min_n_d) return;
     std::string reason;
-    if (opt.full_scale > 0.0) {
+    if (opt.accel_full_scale > 0.0) {
       for (std::size_t j = b; j < e && reason.empty(); ++j)
         for (int a = 0; a < 3; ++a)
-          if (std::abs(rec.accel[j][a]) >= opt.full_scale) {
+          if (std::abs(rec.accel[j][a]) >= opt.accel_full_scale) {
             reason = "saturated at sample " + std::to_string(j) + " (a" +
                      static_cast<char>('x' + a) + " = " + num(rec.accel[j][a]) + ")";
             break;

@@ -453,13 +453,13 @@ SimSensor random_mpu6050(std::mt19937_64& rng, const Mpu6050Population& p) {
   for (int j = 0; j < 3; ++j) s.accel.b(j) = p.max_bias_g * p.lsb_per_g * u(rng);
   s.accel_noise_density = p.noise_density_g * p.lsb_per_g;
   s.accel_lsb = p.lsb;
-  s.accel_full_scale = p.full_scale;
+  s.accel_full_scale = p.accel_full_scale;
   if (p.with_gyro) {
     s.gyro.S = Mat3::Identity() / p.gyro_lsb_per_dps;
     for (int j = 0; j < 3; ++j) s.gyro.b(j) = p.max_gyro_bias_dps * p.gyro_lsb_per_dps * u(rng);
     s.gyro_noise_density = p.gyro_noise_density_dps * p.gyro_lsb_per_dps;
     s.gyro_lsb = p.lsb;
-    s.gyro_full_scale = p.full_scale;
+    s.gyro_full_scale = p.accel_full_scale;
   }
   return s;
 }
@@ -468,7 +468,7 @@ SimSensor unsigned_counts_sensor(std::mt19937_64& rng, double counts_per_g, doub
                                  double gyro_counts_per_dps) {
   Mpu6050Population p;
   p.lsb_per_g = counts_per_g;
-  p.full_scale = 0.0;  // the unsigned range [0, 65535] is not reached by a still sensor
+  p.accel_full_scale = 0.0;  // the unsigned range [0, 65535] is not reached by a still sensor
   p.with_gyro = true;
   p.gyro_lsb_per_dps = gyro_counts_per_dps;
   SimSensor s = random_mpu6050(rng, p);
