@@ -114,40 +114,8 @@ bool ellipsoid_uncertainty(const std::vector<Vec3>& used, const Mat3& w, const V
   return out.covariance.allFinite();
 }
 
-}  // namespace
-
-SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors) {
-  SphereCoverage cov;
-  std::vector<bool> hit(static_cast<std::size_t>(kCoverageBands * kCoverageSectors), false);
-  Mat3 scatter = Mat3::Zero();
-  for (const Vec3& v : vectors) {
-    if (!v.allFinite()) continue;
-    const double len = v.norm();
-    if (!(len > 0.0)) continue;
-    const Vec3 u = v / len;
-    ++cov.directions;
-    scatter += u * u.transpose();
-    const int band = std::clamp(static_cast<int>(std::floor((u.z() + 1.0) * 0.5 * kCoverageBands)),
-                                0, kCoverageBands - 1);
-    const int sector = std::clamp(static_cast<int>(std::floor((std::atan2(u.y(), u.x()) + kPi) /
-                                                              (2.0 * kPi) * kCoverageSectors)),
-                                  0, kCoverageSectors - 1);
-    hit[static_cast<std::size_t>(band * kCoverageSectors + sector)] = true;
-  }
-  if (cov.directions == 0) return cov;
-  cov.cells_hit = static_cast<std::size_t>(std::count(hit.begin(), hit.end(), true));
-  cov.cell_fraction = static_cast<double>(cov.cells_hit) / static_cast<double>(cov.cells_total);
-  scatter /= static_cast<double>(cov.directions);
-  Eigen::SelfAdjointEigenSolver<Mat3> es(scatter, Eigen::EigenvaluesOnly);
-  cov.scatter_eigenvalues = es.eigenvalues().cwiseMax(0.0);
-  const double top = cov.scatter_eigenvalues(2);
-  cov.scatter_ratio = top > 0.0 ? cov.scatter_eigenvalues(0) / top : 0.0;
-  return cov;
-}
-
-Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
-                                   const EllipsoidFitOptions& opt) {
-  // ---- options and input ----------------------------------------------------
+/// Checks the options and the points (enough of them, all finite).
+Status check_input(const std::vector<Vec3>& points, const EllipsoidFitOptions& opt) {
   if (opt.target && !(std::isfinite(*opt.target) && *opt.target > 0.0))
     return make_error(ErrorCode::invalid_argument,
                       std::string(kFn) + "target magnitude must be finite and positive, got " +
@@ -183,9 +151,15 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
                                                          std::to_string(i) + " is not finite " +
                                                          detail::fmt_vec(points[i]));
 
-  EllipsoidFit fit;
+  return {};
+}
 
-  // ---- magnitude statistics over all points and outlier rejection ------------
+/// Magnitude statistics over all points (fit.mean_magnitude, sigma_magnitude,
+/// target) and the rejection of outliers by |h| (fit.rejected, fit.used).
+/// @return the points kept
+Result<std::vector<Vec3>> reject_outliers(const std::vector<Vec3>& points,
+                                          const EllipsoidFitOptions& opt, EllipsoidFit& fit) {
+  const std::size_t n_all = points.size();
   std::vector<double> mag(n_all);
   double sum = 0.0;
   for (std::size_t i = 0; i < n_all; ++i) sum += (mag[i] = points[i].norm());
@@ -222,9 +196,20 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
                           " | >= " + detail::fmt_num(opt.reject_sigma) +
                           " sigma (sigma = " + detail::fmt_num(fit.sigma_magnitude) +
                           "); at least " + std::to_string(kEllipsoidMinPoints) + " are needed");
-  const double n = static_cast<double>(fit.used);
+  return used;
+}
 
-  // ---- normalisation and coplanarity ------------------------------------------
+/// The centroid and RMS spread the design is normalised by: x_n = (h - c0) / s0.
+struct Normalisation {
+  Vec3 c0 = Vec3::Zero();  ///< centroid of the points used
+  double s0 = 1.0;         ///< RMS distance from the centroid
+};
+
+/// The normalisation of the points used; fails when they coincide or are
+/// (nearly) coplanar or collinear.
+Result<Normalisation> normalise(const std::vector<Vec3>& used, const EllipsoidFitOptions& opt,
+                                const EllipsoidFit& fit) {
+  const double n = static_cast<double>(fit.used);
   Vec3 c0 = Vec3::Zero();
   for (const Vec3& p : used) c0 += p;
   c0 /= n;
@@ -251,8 +236,20 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
                             "): an ellipsoid is not determined; turn the sensor about more axes");
     }
   }
-  const double s0 = std::sqrt(spread2);
+  return Normalisation{c0, std::sqrt(spread2)};
+}
 
+/// The scatter matrix of the design rows reduced to the quadratic part:
+/// S11 - S12 S22^-1 S21, and T = S22^-1 S12^T (the linear part is v2 = -T v1).
+struct ReducedScatter {
+  Mat6 reduced = Mat6::Zero();                                  ///< S11 - S12 S22^-1 S21
+  Eigen::Matrix<double, 4, 6> t = Eigen::Matrix<double, 4, 6>::Zero();  ///< S22^-1 S12^T
+};
+
+/// The reduced scatter matrix of the normalised points.
+Result<ReducedScatter> reduced_scatter(const std::vector<Vec3>& used, const Normalisation& nz) {
+  const Vec3& c0 = nz.c0;
+  const double s0 = nz.s0;
   // ---- scatter matrix of the design rows (x^2, y^2, z^2, 2yz, 2xz, 2xy, 2x, 2y, 2z, 1)
   Mat10 lower = Mat10::Zero();
   for (const Vec3& p : used) {
@@ -274,7 +271,21 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
   const Eigen::Matrix<double, 4, 6> t = s22_llt.solve(s12.transpose());  // S22^-1 S12^T
   Mat6 reduced = s11 - s12 * t;
   reduced = (0.5 * (reduced + reduced.transpose())).eval();
+  return ReducedScatter{reduced, t};
+}
 
+/// The constrained quadric (v1 the quadratic part, v2 = -T v1 the linear
+/// part, normalised coordinates) and the unconstrained least-squares quadric's
+/// quadratic part (the smallest eigenvector of the reduced matrix).
+struct Quadric {
+  Vec6 v1 = Vec6::Zero();                           ///< quadratic part (a, b, c, f, g, h)
+  Eigen::Vector4d v2 = Eigen::Vector4d::Zero();     ///< linear part (p, q, r, d)
+  Vec6 unconstrained = Vec6::Zero();                ///< quadratic part without the constraint
+};
+
+/// Solves the generalised eigenproblem of Li & Griffiths; sets fit.determinacy.
+Result<Quadric> solve_quadric(const ReducedScatter& rs, EllipsoidFit& fit) {
+  const Mat6& reduced = rs.reduced;
   // ---- the generalised eigenproblem C v1 = mu (S11 - S12 S22^-1 S21) v1 --------
   // The reduced matrix is positive semi-definite; it is singular when the
   // points lie exactly on a quadric. Its eigenvalues at rounding level are
@@ -311,8 +322,16 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
   Vec6 v1 = gen.eigenvectors().col(5);
   v1.normalize();
   if (v1(0) + v1(1) + v1(2) < 0.0) v1 = -v1;
-  const Eigen::Vector4d v2 = -t * v1;
+  return Quadric{v1, -rs.t * v1, red_es.eigenvectors().col(0)};
+}
 
+/// The ellipsoid of the quadric, back in raw units: coefficients, centre,
+/// shape, radii and axes, constraint margin and the calibration.
+Status ellipsoid_from_quadric(const Quadric& q, const Normalisation& nz, EllipsoidFit& fit) {
+  const Vec6& v1 = q.v1;
+  const Eigen::Vector4d& v2 = q.v2;
+  const Vec3& c0 = nz.c0;
+  const double s0 = nz.s0;
   // ---- the ellipsoid in normalised coordinates -----------------------------------
   const Mat3 m_n = quadratic_matrix(v1);
   const Vec3 n_n = v2.head<3>();
@@ -369,7 +388,13 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
                       std::string(kFn) + "the fitted ellipsoid is not finite");
   fit.calibration.S = fit.a_inv;
   fit.calibration.b = fit.center;
+  return {};
+}
 
+/// Quality, coverage, uncertainty and the warnings of a fitted ellipsoid;
+/// fails when the points do not lie on an ellipsoid at all.
+Status assess(const std::vector<Vec3>& used, const EllipsoidFitOptions& opt, const Quadric& q,
+              EllipsoidFit& fit) {
   // ---- quality, coverage, warnings ------------------------------------------------
   fit.quality = compute_quality(used, fit.calibration, fit.target, fit.mean_magnitude);
   std::vector<Vec3> calibrated;
@@ -399,7 +424,7 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
   // matrix): what the points say without the ellipsoid-specific constraint.
   const double rms_rel = fit.quality.rms_after / fit.target;
   {
-    const Mat3 m_u = quadratic_matrix(red_es.eigenvectors().col(0));
+    const Mat3 m_u = quadratic_matrix(q.unconstrained);
     Vec3 e_u = Eigen::SelfAdjointEigenSolver<Mat3>(m_u, Eigen::EigenvaluesOnly).eigenvalues();
     if (e_u.sum() < 0.0) e_u = (-e_u).reverse().eval();
     const double scale = e_u.cwiseAbs().maxCoeff();
@@ -453,6 +478,54 @@ Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
         "(the points do not determine all 9 parameters)");
   }
   for (const std::string& w : fit.quality.warnings) fit.warnings.push_back(w);
+  return {};
+}
+
+}  // namespace
+
+SphereCoverage sphere_coverage(const std::vector<Vec3>& vectors) {
+  SphereCoverage cov;
+  std::vector<bool> hit(static_cast<std::size_t>(kCoverageBands * kCoverageSectors), false);
+  Mat3 scatter = Mat3::Zero();
+  for (const Vec3& v : vectors) {
+    if (!v.allFinite()) continue;
+    const double len = v.norm();
+    if (!(len > 0.0)) continue;
+    const Vec3 u = v / len;
+    ++cov.directions;
+    scatter += u * u.transpose();
+    const int band = std::clamp(static_cast<int>(std::floor((u.z() + 1.0) * 0.5 * kCoverageBands)),
+                                0, kCoverageBands - 1);
+    const int sector = std::clamp(static_cast<int>(std::floor((std::atan2(u.y(), u.x()) + kPi) /
+                                                              (2.0 * kPi) * kCoverageSectors)),
+                                  0, kCoverageSectors - 1);
+    hit[static_cast<std::size_t>(band * kCoverageSectors + sector)] = true;
+  }
+  if (cov.directions == 0) return cov;
+  cov.cells_hit = static_cast<std::size_t>(std::count(hit.begin(), hit.end(), true));
+  cov.cell_fraction = static_cast<double>(cov.cells_hit) / static_cast<double>(cov.cells_total);
+  scatter /= static_cast<double>(cov.directions);
+  Eigen::SelfAdjointEigenSolver<Mat3> es(scatter, Eigen::EigenvaluesOnly);
+  cov.scatter_eigenvalues = es.eigenvalues().cwiseMax(0.0);
+  const double top = cov.scatter_eigenvalues(2);
+  cov.scatter_ratio = top > 0.0 ? cov.scatter_eigenvalues(0) / top : 0.0;
+  return cov;
+}
+
+Result<EllipsoidFit> fit_ellipsoid(const std::vector<Vec3>& points,
+                                   const EllipsoidFitOptions& opt) {
+  if (auto st = check_input(points, opt); !st) return st.error();
+  EllipsoidFit fit;
+  auto used = reject_outliers(points, opt, fit);
+  if (!used) return used.error();
+  auto nz = normalise(*used, opt, fit);
+  if (!nz) return nz.error();
+  auto rs = reduced_scatter(*used, *nz);
+  if (!rs) return rs.error();
+  auto q = solve_quadric(*rs, fit);
+  if (!q) return q.error();
+  if (auto st = ellipsoid_from_quadric(*q, *nz, fit); !st) return st.error();
+  if (auto st = assess(*used, opt, *q, fit); !st) return st.error();
   return fit;
 }
 

@@ -285,14 +285,67 @@ std::size_t count_distinct(const std::vector<Vec3>& m, double min_deg) {
 
 bool finite_pos(double x) { return std::isfinite(x) && x > 0.0; }
 
-/// The fit. var: per-axis variance of each mean (absolute when known,
-/// relative otherwise).
-/// `noise_name` names the noise scale s of the relative variances when the
-/// noise is unknown ("noise of a mean", "per-sample noise").
-Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Vec3>& var,
-                                bool known, const char* noise_name,
-                                const MultiPositionOptions& opt,
-                                std::vector<std::string> warnings) {
+/// The weighted least-squares problem of the fit: the pose means, their
+/// per-axis variances (absolute when `known`, relative otherwise), gravity and
+/// the options.
+struct FitProblem {
+  const std::vector<Vec3>& m;     ///< pose means
+  const std::vector<Vec3>& var;   ///< per-axis variance of each mean
+  bool known;                     ///< whether var is absolute
+  double g;                       ///< gravity of the calibrated output
+  const MultiPositionOptions& opt;  ///< the options
+
+  std::size_t size() const { return m.size(); }
+
+  /// Weights w_i (see the header): 1, or 1/sqrt(v_i) (known noise), or
+  /// sqrt(mean(rho)/rho_i) (noise known up to a common factor).
+  VecX weights_at(const MultiPositionVector& t) const {
+    const std::size_t N = size();
+    VecX w = VecX::Ones(static_cast<Eigen::Index>(N));
+    if (opt.weighting == MultiPositionWeighting::uniform) return w;
+    VecX v(static_cast<Eigen::Index>(N));
+    for (std::size_t i = 0; i < N; ++i)
+      v(static_cast<Eigen::Index>(i)) = residual_variance(t, m[i], g, var[i]);
+    if (!(v.array() > 0.0).all() || !v.allFinite()) return w;
+    if (known) return VecX(v.cwiseSqrt().cwiseInverse());
+    return VecX((v.mean() * v.cwiseInverse()).cwiseSqrt());
+  }
+
+  /// The weighted cost at t.
+  double cost_at(const MultiPositionVector& t, const VecX& w) const {
+    double c = 0.0;
+    for (std::size_t i = 0; i < size(); ++i) {
+      const double r = w(static_cast<Eigen::Index>(i)) * residual(t, m[i], g, nullptr, nullptr);
+      c += r * r;
+    }
+    return c;
+  }
+
+  /// Inverse of the normal matrix J^T W J at t; false when it is singular
+  /// (rc: its reciprocal condition number after scaling to unit diagonal).
+  bool normal_inverse(const MultiPositionVector& t, const VecX& wt, MultiPositionMatrix* inv,
+                      double* rc) const {
+    MultiPositionMatrix A = MultiPositionMatrix::Zero();
+    Row9 row;
+    for (std::size_t i = 0; i < size(); ++i) {
+      residual(t, m[i], g, &row, nullptr);
+      const double w2 = wt(static_cast<Eigen::Index>(i)) * wt(static_cast<Eigen::Index>(i));
+      A += w2 * row.transpose() * row;
+    }
+    return scaled_inverse(A, inv, rc);
+  }
+
+  /// The error of a normal matrix with reciprocal condition number rc.
+  static Error degenerate_error(double rc) {
+    return fail(ErrorCode::degenerate,
+                "the poses do not determine all 9 parameters (reciprocal condition number of "
+                "the normal matrix " +
+                    fmt_num(rc, 3) + "): spread the poses over the whole sphere");
+  }
+};
+
+/// Checks the options and the pose means (enough of them, finite, non-zero).
+Status check_fit_input(const std::vector<Vec3>& m, const MultiPositionOptions& opt) {
   if (!finite_pos(opt.gravity))
     return fail(ErrorCode::invalid_argument,
                 "gravity must be a positive number, got " + fmt_num(opt.gravity));
@@ -324,8 +377,12 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
     if (m[i].squaredNorm() == 0.0)
       return fail(ErrorCode::invalid_argument, "pose " + std::to_string(i) + ": mean is zero");
   }
-  const double g = opt.gravity;
-  auto start = algebraic_start(m, g);
+  return {};
+}
+
+/// The pose directions used to count distinct poses, seen from the sensor's zero.
+std::vector<Vec3> pose_directions(const std::vector<Vec3>& m, const Result<Start>& start) {
+  const std::size_t N = m.size();
   // The pose directions are those of the readings seen from the sensor's
   // zero, not from the origin of the raw units: a raw zero offset of several
   // g (unsigned counts, zero at 32768) makes every raw reading point nearly
@@ -343,71 +400,27 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
     c /= static_cast<double>(N);
     for (std::size_t i = 0; i < N; ++i) dirs[i] = m[i] - c;
   }
-  const std::size_t distinct = count_distinct(dirs, opt.min_distinct_deg);
-  if (distinct < kMultiPositionMinPoses)
-    return fail(ErrorCode::degenerate,
-                "the " + std::to_string(N) + " poses point in only " + std::to_string(distinct) +
-                    " distinct directions (closer than " + fmt_num(opt.min_distinct_deg, 3) +
-                    " deg count as one, seen from the " +
-                    (start ? "fitted zero of the sensor" : "centre of the pose means") +
-                    "), need at least " + std::to_string(kMultiPositionMinPoses) +
-                    ": turn the sensor to more orientations");
-  if (!start) return start.error();
-  MultiPositionVector th = start->theta;
+  return dirs;
+}
 
-  // Weights w_i (see the header): 1, or 1/sqrt(v_i) (known noise), or
-  // sqrt(mean(rho)/rho_i) (noise known up to a common factor).
-  auto weights_at = [&](const MultiPositionVector& t) {
-    VecX w = VecX::Ones(static_cast<Eigen::Index>(N));
-    if (opt.weighting == MultiPositionWeighting::uniform) return w;
-    VecX v(static_cast<Eigen::Index>(N));
-    for (std::size_t i = 0; i < N; ++i)
-      v(static_cast<Eigen::Index>(i)) = residual_variance(t, m[i], g, var[i]);
-    if (!(v.array() > 0.0).all() || !v.allFinite()) return w;
-    if (known) return VecX(v.cwiseSqrt().cwiseInverse());
-    return VecX((v.mean() * v.cwiseInverse()).cwiseSqrt());
-  };
-  auto cost_at = [&](const MultiPositionVector& t, const VecX& w) {
-    double c = 0.0;
-    for (std::size_t i = 0; i < N; ++i) {
-      const double r = w(static_cast<Eigen::Index>(i)) * residual(t, m[i], g, nullptr, nullptr);
-      c += r * r;
-    }
-    return c;
-  };
-
-  // Inverse of the normal matrix J^T W J at t; false when it is singular
-  // (rc: its reciprocal condition number after scaling to unit diagonal).
-  auto normal_inverse = [&](const MultiPositionVector& t, const VecX& wt,
-                            MultiPositionMatrix* inv, double* rc) {
-    MultiPositionMatrix A = MultiPositionMatrix::Zero();
-    Row9 row;
-    for (std::size_t i = 0; i < N; ++i) {
-      residual(t, m[i], g, &row, nullptr);
-      const double w2 = wt(static_cast<Eigen::Index>(i)) * wt(static_cast<Eigen::Index>(i));
-      A += w2 * row.transpose() * row;
-    }
-    return scaled_inverse(A, inv, rc);
-  };
-  auto degenerate_error = [&](double rc) {
-    return fail(ErrorCode::degenerate,
-                "the poses do not determine all 9 parameters (reciprocal condition number of "
-                "the normal matrix " +
-                    fmt_num(rc, 3) + "): spread the poses over the whole sphere");
-  };
-
-  MultiPositionResult res;
-  res.initialisation = start->kind;
-  VecX w = weights_at(th);
+/// Solves from the start th (replaced by the solution): the normal matrix must be
+/// regular at the start, then one Levenberg-Marquardt run (uniform weights) or two
+/// (the weights re-evaluated at the first solution). Sets the solver figures of res
+/// and returns the final weights.
+Result<VecX> solve(const FitProblem& pb, MultiPositionVector& th, MultiPositionResult& res) {
+  const std::vector<Vec3>& m = pb.m;
+  const MultiPositionOptions& opt = pb.opt;
+  const double g = pb.g;
+  VecX w = pb.weights_at(th);
   // The poses must determine the 9 parameters at the start already (else the
   // solver would wander along the flat directions and report non-convergence).
   MultiPositionMatrix Ainv;
   double rc = 0.0;
-  if (!normal_inverse(th, w, &Ainv, &rc)) return degenerate_error(rc);
-  res.initial_cost = cost_at(th, w);
+  if (!pb.normal_inverse(th, w, &Ainv, &rc)) return FitProblem::degenerate_error(rc);
+  res.initial_cost = pb.cost_at(th, w);
   const int runs = opt.weighting == MultiPositionWeighting::uniform ? 1 : 2;
   for (int run = 0; run < runs; ++run) {
-    if (run > 0) w = weights_at(th);
+    if (run > 0) w = pb.weights_at(th);
     const LmOutcome lm = run_lm(m, w, g, opt, th);
     res.iterations += lm.iterations;
     res.function_evaluations += lm.evaluations;
@@ -424,7 +437,12 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
                       "); the means may not lie on an ellipsoid: check that every pose was "
                       "still and the data are accelerometer readings");
   }
+  return w;
+}
 
+/// The canonical form of the solution th (positive diagonal of S) and the
+/// calibration in its three forms.
+Status canonical_form(MultiPositionVector& th, MultiPositionResult& res) {
   // Canonical form: positive diagonal (the cost is unchanged by the sign flip
   // of a row of S; to_imu_tk() flips it by its QR step).
   {
@@ -446,9 +464,21 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
     res.ferraris = *fe;
   }
   res.nonorthogonality_deg = kDegPerRad * nonortho_rad_of_t(th(6), th(7), th(8));
-  res.pose_count = N;
-  res.distinct_directions = distinct;
+  return {};
+}
 
+/// The covariance of the parameters at the solution th with weights w: the noise
+/// scale known or from the residuals, and the chi-square and outlier warnings.
+Status covariance(const FitProblem& pb, const MultiPositionVector& th, const VecX& w,
+                  const char* noise_name, MultiPositionResult& res,
+                  std::vector<std::string>& warnings) {
+  const std::vector<Vec3>& m = pb.m;
+  const std::vector<Vec3>& var = pb.var;
+  const bool known = pb.known;
+  const double g = pb.g;
+  const std::size_t N = pb.size();
+  MultiPositionMatrix Ainv;
+  double rc = 0.0;
   // Residuals, Jacobian and per-pose variances at the solution.
   MultiPositionMatrix B = MultiPositionMatrix::Zero();
   VecX r(static_cast<Eigen::Index>(N)), rho(static_cast<Eigen::Index>(N));
@@ -458,7 +488,7 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
     r(ii) = residual(th, m[i], g, &rows[i], nullptr);
     rho(ii) = residual_variance(th, m[i], g, var[i]);
   }
-  if (!normal_inverse(th, w, &Ainv, &rc)) return degenerate_error(rc);
+  if (!pb.normal_inverse(th, w, &Ainv, &rc)) return FitProblem::degenerate_error(rc);
   // Noise scale: known, or s^2 from the residuals.
   double s2 = 1.0;
   const std::size_t dof = N - kMultiPositionMinPoses;
@@ -512,7 +542,14 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
         "(NaN); add poses or pass BlockStats");
   }
 
-  // Coverage: 3 lambda_min of the covariance of the unit calibrated directions.
+  return {};
+}
+
+/// Coverage: 3 lambda_min of the covariance of the unit calibrated directions,
+/// the octants visited and the low-coverage warning.
+void coverage(const std::vector<Vec3>& m, const MultiPositionOptions& opt,
+              MultiPositionResult& res, std::vector<std::string>& warnings) {
+  const std::size_t N = m.size();
   {
     Vec3 mean = Vec3::Zero();
     std::vector<Vec3> u(N);
@@ -536,6 +573,43 @@ Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Ve
                          " of 8 octants): bias and scale are poorly separated; spread the poses "
                          "over the whole sphere");
   }
+}
+
+/// The fit. var: per-axis variance of each mean (absolute when known,
+/// relative otherwise).
+/// `noise_name` names the noise scale s of the relative variances when the
+/// noise is unknown ("noise of a mean", "per-sample noise").
+Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Vec3>& var,
+                                bool known, const char* noise_name,
+                                const MultiPositionOptions& opt,
+                                std::vector<std::string> warnings) {
+  if (auto st = check_fit_input(m, opt); !st) return st.error();
+  const std::size_t N = m.size();
+  const double g = opt.gravity;
+  auto start = algebraic_start(m, g);
+  const std::vector<Vec3> dirs = pose_directions(m, start);
+  const std::size_t distinct = count_distinct(dirs, opt.min_distinct_deg);
+  if (distinct < kMultiPositionMinPoses)
+    return fail(ErrorCode::degenerate,
+                "the " + std::to_string(N) + " poses point in only " + std::to_string(distinct) +
+                    " distinct directions (closer than " + fmt_num(opt.min_distinct_deg, 3) +
+                    " deg count as one, seen from the " +
+                    (start ? "fitted zero of the sensor" : "centre of the pose means") +
+                    "), need at least " + std::to_string(kMultiPositionMinPoses) +
+                    ": turn the sensor to more orientations");
+  if (!start) return start.error();
+  MultiPositionVector th = start->theta;
+
+  MultiPositionResult res;
+  res.initialisation = start->kind;
+  const FitProblem pb{m, var, known, g, opt};
+  auto w = solve(pb, th, res);
+  if (!w) return w.error();
+  if (auto st = canonical_form(th, res); !st) return st.error();
+  res.pose_count = N;
+  res.distinct_directions = distinct;
+  if (auto st = covariance(pb, th, *w, noise_name, res, warnings); !st) return st.error();
+  coverage(m, opt, res, warnings);
 
   const double raw_target = detail::raw_gravity(opt);
   res.quality = compute_quality(m, res.calibration, g, raw_target);

@@ -194,9 +194,12 @@ std::vector<SimPose> random_poses(std::size_t n, std::uint64_t seed, double stil
   return poses;
 }
 
-Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& poses,
-                           const SimOptions& options) {
-  // ---- validation -------------------------------------------------------
+namespace {
+
+/// Checks the options and the sensor; sets the inverse sensitivities of the
+/// accelerometer (and of the gyroscope with options.with_gyro).
+Status check_sensor_and_options(const SimSensor& sensor, const SimOptions& options,
+                                Mat3& accel_S_inv, Mat3& gyro_S_inv) {
   const double rate = options.rate_hz;
   if (!std::isfinite(rate) || rate <= 0.0)
     return bad("options.rate_hz = " + num(rate) + " must be finite and > 0");
@@ -208,7 +211,6 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
     return bad("options.move_accel_rms = " + num(options.move_accel_rms) +
                " must be finite and >= 0");
 
-  Mat3 accel_S_inv, gyro_S_inv;
   if (auto p = calibration_problem(sensor.accel, &accel_S_inv); !p.empty())
     return bad("sensor.accel." + p);
   if (options.with_gyro) {
@@ -237,9 +239,26 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
     return bad("sensor.gyro_lsb = " + num(sensor.gyro_lsb) + " must be finite and >= 0");
   if (sensor.with_temp && !std::isfinite(sensor.temp_C)) return bad("sensor.temp_C is not finite");
 
+  return {};
+}
+
+/// The sample counts of each pose's phases and the samples kept after
+/// options.drop_ranges.
+struct Schedule {
+  std::vector<std::size_t> n_still, n_move, n_spin, n_still_after;  ///< samples per phase
+  std::vector<char> keep;                 ///< whether each simulated sample is kept
+  std::vector<std::size_t> kept_before;   ///< kept samples before index i (size total + 1)
+};
+
+/// Checks the poses and options.drop_ranges and counts the samples.
+Result<Schedule> schedule(const std::vector<SimPose>& poses, const SimOptions& options) {
+  const double rate = options.rate_hz;
   if (poses.empty()) return bad("no poses");
-  std::vector<std::size_t> n_still(poses.size()), n_move(poses.size(), 0),
-      n_spin(poses.size(), 0), n_still_after(poses.size(), 0);
+  Schedule sc;
+  sc.n_still.assign(poses.size(), 0);
+  sc.n_move.assign(poses.size(), 0);
+  sc.n_spin.assign(poses.size(), 0);
+  sc.n_still_after.assign(poses.size(), 0);
   double total_d = 0.0;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const SimPose& p = poses[k];
@@ -269,15 +288,16 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
     total_d += ns + nm + nsp + ns2;
     if (!(total_d <= kMaxSamples))
       return bad(where + "the recording would exceed " + num(kMaxSamples) + " samples");
-    n_still[k] = static_cast<std::size_t>(ns);
-    n_move[k] = static_cast<std::size_t>(nm);
-    n_spin[k] = static_cast<std::size_t>(nsp);
-    n_still_after[k] = static_cast<std::size_t>(ns2);
+    sc.n_still[k] = static_cast<std::size_t>(ns);
+    sc.n_move[k] = static_cast<std::size_t>(nm);
+    sc.n_spin[k] = static_cast<std::size_t>(nsp);
+    sc.n_still_after[k] = static_cast<std::size_t>(ns2);
   }
   const auto total = static_cast<std::size_t>(total_d);
   if (total == 0) return bad("no samples: every still_s and move_s rounds to 0 samples");
 
-  std::vector<char> keep(total, 1);
+  sc.keep.assign(total, 1);
+  std::vector<char>& keep = sc.keep;
   for (std::size_t r = 0; r < options.drop_ranges.size(); ++r) {
     const auto [first, second] = options.drop_ranges[r];
     const std::string where = "options.drop_ranges[" + std::to_string(r) + "] = [" +
@@ -289,18 +309,29 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
               keep.begin() + static_cast<std::ptrdiff_t>(second), 0);
   }
   // kept_before[i] = number of kept samples with index < i.
-  std::vector<std::size_t> kept_before(total + 1, 0);
+  sc.kept_before.assign(total + 1, 0);
+  std::vector<std::size_t>& kept_before = sc.kept_before;
   for (std::size_t i = 0; i < total; ++i) kept_before[i + 1] = kept_before[i] + (keep[i] ? 1 : 0);
   const std::size_t n_kept = kept_before[total];
   if (n_kept == 0) return bad("options.drop_ranges remove every sample");
+  return sc;
+}
 
-  // ---- generation -------------------------------------------------------
+/// Generates the samples of the schedule and the ground truth (still intervals,
+/// moves and spins).
+SimResult generate(const SimSensor& sensor, const std::vector<SimPose>& poses,
+                   const SimOptions& options, const Schedule& sc, const Mat3& accel_S_inv,
+                   const Mat3& gyro_S_inv) {
   std::uint64_t state = options.seed;
   Rng accel_rng(splitmix64(state));
   Rng gyro_rng(splitmix64(state));
   Rng jitter_rng(splitmix64(state));
   Rng motion_rng(splitmix64(state));
 
+  const double rate = options.rate_hz;
+  const std::size_t n_kept = sc.kept_before.back();
+  const std::vector<char>& keep = sc.keep;
+  const std::vector<std::size_t>& kept_before = sc.kept_before;
   const double accel_sigma = sensor.accel_noise_density * std::sqrt(rate);
   const double gyro_sigma = sensor.gyro_noise_density * std::sqrt(rate);
   const Mat3& M = sensor.mounting;
@@ -360,12 +391,12 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
 
   for (std::size_t k = 0; k < poses.size(); ++k) {
     Mat3 R_k = poses[k].housing_to_world;
-    hold(R_k, n_still[k], k);
+    hold(R_k, sc.n_still[k], k);
     if (poses[k].spin_angle_rad != 0.0) {
       // Spin about the housing-fixed axis: R(t) = R_k * exp(theta(t) [axis]x).
       const Vec3 axis_h = poses[k].spin_axis_housing.normalized();
       const double angle = poses[k].spin_angle_rad;
-      const std::size_t n = n_spin[k];
+      const std::size_t n = sc.n_spin[k];
       const double duration_s = static_cast<double>(n + 1) / rate;
       const std::size_t spin_begin = i;
       for (std::size_t j = 0; j < n; ++j) {
@@ -385,7 +416,7 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
         out.spins.push_back(sp);
       }
       R_k = R_k * Eigen::AngleAxisd(angle, axis_h).toRotationMatrix();
-      hold(R_k, n_still_after[k], k);
+      hold(R_k, sc.n_still_after[k], k);
     }
     if (k + 1 == poses.size()) break;
 
@@ -394,7 +425,7 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
     const Eigen::AngleAxisd rel(R_k.transpose() * poses[k + 1].housing_to_world);
     const double angle = rel.angle();
     const Vec3 axis_h = rel.axis();
-    const std::size_t n = n_move[k];
+    const std::size_t n = sc.n_move[k];
     const double duration_s = static_cast<double>(n + 1) / rate;
     Vec3 disturbance = Vec3::Zero();
     if (options.move_accel_rms > 0.0) disturbance = options.move_accel_rms * motion_rng.normal3();
@@ -420,12 +451,32 @@ Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& 
     }
   }
 
-  for (std::size_t s = 1; s < rec.t_s.size(); ++s) {
-    if (!(rec.t_s[s] > rec.t_s[s - 1]))
+  return out;
+}
+
+/// Checks that the timestamps increase (t0_s large against the rate loses them).
+Status check_timestamps(const std::vector<double>& t_s, const SimOptions& options) {
+  const double rate = options.rate_hz;
+  for (std::size_t s = 1; s < t_s.size(); ++s) {
+    if (!(t_s[s] > t_s[s - 1]))
       return bad("timestamps do not increase at sample " + std::to_string(s) +
                  " (options.t0_s = " + num(options.t0_s) + " is too large for rate_hz = " +
                  num(rate) + ")");
   }
+  return {};
+}
+
+}  // namespace
+
+Result<SimResult> simulate(const SimSensor& sensor, const std::vector<SimPose>& poses,
+                           const SimOptions& options) {
+  Mat3 accel_S_inv, gyro_S_inv;
+  if (auto st = check_sensor_and_options(sensor, options, accel_S_inv, gyro_S_inv); !st)
+    return st.error();
+  auto sc = schedule(poses, options);
+  if (!sc) return sc.error();
+  SimResult out = generate(sensor, poses, options, *sc, accel_S_inv, gyro_S_inv);
+  if (auto st = check_timestamps(out.recording.t_s, options); !st) return st.error();
   return Result<SimResult>(std::move(out));
 }
 
