@@ -7,9 +7,9 @@
 #include <limits>
 #include <utility>
 
-#include "imucal/bias.hpp"
 #include "core/numeric.hpp"
 #include "core/raw_gravity.hpp"
+#include "imucal/bias.hpp"
 
 namespace imucal {
 namespace {

@@ -242,7 +242,7 @@ Result<Normalisation> normalise(const std::vector<Vec3>& used, const EllipsoidFi
 /// The scatter matrix of the design rows reduced to the quadratic part:
 /// S11 - S12 S22^-1 S21, and T = S22^-1 S12^T (the linear part is v2 = -T v1).
 struct ReducedScatter {
-  Mat6 reduced = Mat6::Zero();                                  ///< S11 - S12 S22^-1 S21
+  Mat6 reduced = Mat6::Zero();                                          ///< S11 - S12 S22^-1 S21
   Eigen::Matrix<double, 4, 6> t = Eigen::Matrix<double, 4, 6>::Zero();  ///< S22^-1 S12^T
 };
 
@@ -278,9 +278,9 @@ Result<ReducedScatter> reduced_scatter(const std::vector<Vec3>& used, const Norm
 /// part, normalised coordinates) and the unconstrained least-squares quadric's
 /// quadratic part (the smallest eigenvector of the reduced matrix).
 struct Quadric {
-  Vec6 v1 = Vec6::Zero();                           ///< quadratic part (a, b, c, f, g, h)
-  Eigen::Vector4d v2 = Eigen::Vector4d::Zero();     ///< linear part (p, q, r, d)
-  Vec6 unconstrained = Vec6::Zero();                ///< quadratic part without the constraint
+  Vec6 v1 = Vec6::Zero();                        ///< quadratic part (a, b, c, f, g, h)
+  Eigen::Vector4d v2 = Eigen::Vector4d::Zero();  ///< linear part (p, q, r, d)
+  Vec6 unconstrained = Vec6::Zero();             ///< quadratic part without the constraint
 };
 
 /// Solves the generalised eigenproblem of Li & Griffiths; sets fit.determinacy.

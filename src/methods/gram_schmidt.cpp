@@ -150,9 +150,9 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
                       std::string(fn) + "gravity must be a positive number, got " +
                           fmt_num(opt.gravity));
   if (opt.input_gravity && !(*opt.input_gravity > 0.0 && std::isfinite(*opt.input_gravity)))
-    return make_error(ErrorCode::invalid_argument,
-                      std::string(fn) + "input_gravity must be > 0 when set, got " +
-                          fmt_num(*opt.input_gravity));
+    return make_error(
+        ErrorCode::invalid_argument,
+        std::string(fn) + "input_gravity must be > 0 when set, got " + fmt_num(*opt.input_gravity));
   if (!bias.allFinite())
     return make_error(ErrorCode::invalid_argument,
                       std::string(fn) + "bias is not finite " + detail::fmt_vec(bias));

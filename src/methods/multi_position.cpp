@@ -289,10 +289,10 @@ bool finite_pos(double x) { return std::isfinite(x) && x > 0.0; }
 /// per-axis variances (absolute when `known`, relative otherwise), gravity and
 /// the options.
 struct FitProblem {
-  const std::vector<Vec3>& m;     ///< pose means
-  const std::vector<Vec3>& var;   ///< per-axis variance of each mean
-  bool known;                     ///< whether var is absolute
-  double g;                       ///< gravity of the calibrated output
+  const std::vector<Vec3>& m;       ///< pose means
+  const std::vector<Vec3>& var;     ///< per-axis variance of each mean
+  bool known;                       ///< whether var is absolute
+  double g;                         ///< gravity of the calibrated output
   const MultiPositionOptions& opt;  ///< the options
 
   std::size_t size() const { return m.size(); }
@@ -547,8 +547,8 @@ Status covariance(const FitProblem& pb, const MultiPositionVector& th, const Vec
 
 /// Coverage: 3 lambda_min of the covariance of the unit calibrated directions,
 /// the octants visited and the low-coverage warning.
-void coverage(const std::vector<Vec3>& m, const MultiPositionOptions& opt,
-              MultiPositionResult& res, std::vector<std::string>& warnings) {
+void coverage(const std::vector<Vec3>& m, const MultiPositionOptions& opt, MultiPositionResult& res,
+              std::vector<std::string>& warnings) {
   const std::size_t N = m.size();
   {
     Vec3 mean = Vec3::Zero();
@@ -580,8 +580,7 @@ void coverage(const std::vector<Vec3>& m, const MultiPositionOptions& opt,
 /// `noise_name` names the noise scale s of the relative variances when the
 /// noise is unknown ("noise of a mean", "per-sample noise").
 Result<MultiPositionResult> fit(const std::vector<Vec3>& m, const std::vector<Vec3>& var,
-                                bool known, const char* noise_name,
-                                const MultiPositionOptions& opt,
+                                bool known, const char* noise_name, const MultiPositionOptions& opt,
                                 std::vector<std::string> warnings) {
   if (auto st = check_fit_input(m, opt); !st) return st.error();
   const std::size_t N = m.size();

@@ -137,14 +137,12 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     for (std::size_t j = 0; j < kN; ++j) {
       const double mag = (m[j] - c.bias_per_axis).norm();
       if (std::abs(mag - g_raw) > o.magnitude_tolerance * g_raw)
-        return make_error(ErrorCode::degenerate,
-                          std::string(fn) + "pose " + kPoseNames[j] +
-                              ": bias-free reading magnitude " + fmt_num(mag) +
-                              " is far from the gravity in the input's units " +
-                              fmt_num(g_raw) + " (allowed +-" +
-                              fmt_num(100.0 * o.magnitude_tolerance) +
-                              " %): was the sensor still, are the units right?" +
-                              counts_per_g_hint(mag));
+        return make_error(
+            ErrorCode::degenerate,
+            std::string(fn) + "pose " + kPoseNames[j] + ": bias-free reading magnitude " +
+                fmt_num(mag) + " is far from the gravity in the input's units " + fmt_num(g_raw) +
+                " (allowed +-" + fmt_num(100.0 * o.magnitude_tolerance) +
+                " %): was the sensor still, are the units right?" + counts_per_g_hint(mag));
     }
   }
   const Mat3 Ud = c.Up - c.Un;

@@ -246,8 +246,8 @@ Status check_sensor_and_options(const SimSensor& sensor, const SimOptions& optio
 /// options.drop_ranges.
 struct Schedule {
   std::vector<std::size_t> n_still, n_move, n_spin, n_still_after;  ///< samples per phase
-  std::vector<char> keep;                 ///< whether each simulated sample is kept
-  std::vector<std::size_t> kept_before;   ///< kept samples before index i (size total + 1)
+  std::vector<char> keep;                ///< whether each simulated sample is kept
+  std::vector<std::size_t> kept_before;  ///< kept samples before index i (size total + 1)
 };
 
 /// Checks the poses and options.drop_ranges and counts the samples.
