@@ -9,6 +9,7 @@
 
 #include "imucal/bias.hpp"
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 
 namespace imucal {
 namespace {
@@ -940,7 +941,7 @@ Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
   r.gravity = go.gravity;
   std::vector<Vec3> means;
   for (const SessionCapture& c : captures_) means.push_back(c.raw.mean);
-  const double raw_target = go.input_gravity > 0.0 ? go.input_gravity : go.gravity;
+  const double raw_target = detail::raw_gravity(go);
   r.quality = compute_quality(means, r.calibration, go.gravity, raw_target);
   r.warnings = r.quality.warnings;
   r.gram_schmidt = std::move(g).value();

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/numeric.hpp"
+#include "core/raw_gravity.hpp"
 #include "imucal/pose.hpp"
 
 namespace imucal {
@@ -29,8 +30,8 @@ Status check_options(const SixPositionOptions& o, const char* fn) {
                                                               need + ", got " + fmt_num(v)));
   };
   if (!(o.gravity > 0.0) || !std::isfinite(o.gravity)) return bad("gravity", o.gravity, "> 0");
-  if (!(o.input_gravity >= 0.0) || !std::isfinite(o.input_gravity))
-    return bad("input_gravity", o.input_gravity, ">= 0");
+  if (o.input_gravity && !(*o.input_gravity > 0.0 && std::isfinite(*o.input_gravity)))
+    return bad("input_gravity", *o.input_gravity, "> 0 when set");
   if (!(o.magnitude_tolerance > 0.0) || !std::isfinite(o.magnitude_tolerance))
     return bad("magnitude_tolerance", o.magnitude_tolerance, "> 0");
   if (!(o.max_pose_error_deg > 0.0 && o.max_pose_error_deg <= 90.0))
@@ -125,15 +126,16 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
                             fmt_num(o.max_pair_error_deg, 3) + " deg)");
   }
   // 4. Magnitudes, when the raw gravity is known.
-  if (o.input_gravity > 0.0) {
+  if (o.input_gravity) {
+    const double g_raw = *o.input_gravity;
     for (std::size_t j = 0; j < kN; ++j) {
       const double mag = (m[j] - c.bias_per_axis).norm();
-      if (std::abs(mag - o.input_gravity) > o.magnitude_tolerance * o.input_gravity)
+      if (std::abs(mag - g_raw) > o.magnitude_tolerance * g_raw)
         return make_error(ErrorCode::degenerate,
                           std::string(fn) + "pose " + six_position_pose_name(j) +
                               ": bias-free reading magnitude " + fmt_num(mag) +
                               " is far from the gravity in the input's units " +
-                              fmt_num(o.input_gravity) + " (allowed +-" +
+                              fmt_num(g_raw) + " (allowed +-" +
                               fmt_num(100.0 * o.magnitude_tolerance) +
                               " %): was the sensor still, are the units right?" +
                               counts_per_g_hint(mag));
@@ -180,9 +182,6 @@ void quality_warnings(const CalibrationQuality& q, const SixPositionOptions& o,
   out.insert(out.end(), q.warnings.begin(), q.warnings.end());
 }
 
-double raw_target(const SixPositionOptions& o) {
-  return o.input_gravity > 0.0 ? o.input_gravity : o.gravity;
-}
 
 Status check_blocks(const std::array<BlockStats, kN>& p, const char* fn) {
   for (std::size_t j = 0; j < kN; ++j)
@@ -274,7 +273,7 @@ SixPositionLsResult ls_result(ForwardModelFit fit, PoseCheck&& check,
   auto fe = to_ferraris(r.fit.calibration);  // S_f is non-singular here
   if (fe) r.ferraris = *fe;
   r.quality = compute_quality(std::vector<Vec3>(means.begin(), means.end()), r.fit.calibration,
-                              o.gravity, raw_target(o));
+                              o.gravity, detail::raw_gravity(o));
   r.warnings = std::move(check.warnings);
   quality_warnings(r.quality, o, r.warnings);
   return r;
@@ -334,7 +333,7 @@ Result<SixPositionResult> six_position_calibrate(const std::array<Vec3, kN>& m,
         angle_between(r.calibrated_pose_means[j], six_position_pose_direction(j));
   }
   r.quality = compute_quality(std::vector<Vec3>(m.begin(), m.end()), r.calibration, g,
-                              raw_target(o));
+                              detail::raw_gravity(o));
   r.warnings = std::move(c.warnings);
   quality_warnings(r.quality, o, r.warnings);
   return r;

@@ -243,7 +243,7 @@ Status check_still_options(const StillOptions& opt) {
   const std::pair<const char*, double> nonneg_options[] = {
       {"min_duration_s", opt.min_duration_s},     {"accel_threshold", opt.accel_threshold},
       {"gyro_threshold", opt.gyro_threshold},     {"init_still_s", opt.init_still_s},
-      {"threshold_factor", opt.threshold_factor}, {"full_scale", opt.full_scale},
+      {"threshold_factor", opt.threshold_factor}, {"accel_full_scale", opt.accel_full_scale},
       {"spike_sigma", opt.spike_sigma}};
   for (const auto& [name, v] : nonneg_options)
     if (!nonneg(v))
@@ -351,10 +351,10 @@ void add_still_run(const Recording& rec, const StillOptions& opt, bool use_gyro,
                    std::size_t b, std::size_t e, StillDetection& det) {
   if (static_cast<double>(e - b) < min_n) return;
   std::string reason;
-  if (opt.full_scale > 0.0) {
+  if (opt.accel_full_scale > 0.0) {
     for (std::size_t j = b; j < e && reason.empty(); ++j)
       for (int a = 0; a < 3; ++a)
-        if (std::abs(rec.accel[j][a]) >= opt.full_scale) {
+        if (std::abs(rec.accel[j][a]) >= opt.accel_full_scale) {
           reason = "saturated at sample " + std::to_string(j) + " (a" +
                    static_cast<char>('x' + a) + " = " + num(rec.accel[j][a]) + ")";
           break;
