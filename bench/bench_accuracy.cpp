@@ -218,8 +218,8 @@ std::optional<ParamErrors> gs_rule_noise_sd(const std::array<Vec3, 3>& expected,
     std::array<Vec3, 3> p = expected, m = expected;
     p[c / 3](c % 3) += h;
     m[c / 3](c % 3) -= h;
-    auto rp = gram_schmidt_calibrate(p, gs_options());
-    auto rm = gram_schmidt_calibrate(m, gs_options());
+    auto rp = calibrate_gram_schmidt(p, gs_options());
+    auto rm = calibrate_gram_schmidt(m, gs_options());
     if (!rp || !rm) return std::nullopt;
     auto ep = errors_of(rp->calibration, truth), em = errors_of(rm->calibration, truth);
     if (!ep || !em) return std::nullopt;
@@ -287,10 +287,10 @@ AccuracyMc run_accuracy_mc(int trials) {
       const SimResult sim = simulate_or_die(s, six_position_poses(5.0, 2.0), seed + 100000);
       const Poses p = poses_of(sim, s);
       auto crb = crb_known_poses(truth, p.truth, p.sigma_mean);
-      auto cf = six_position_calibrate(to_array<6>(p.means), six_options());
-      auto cf0 = six_position_calibrate(to_array<6>(p.expected), six_options());
-      auto ls = six_position_least_squares(to_array<6>(p.means), six_options());
-      auto ls0 = six_position_least_squares(to_array<6>(p.expected), six_options());
+      auto cf = calibrate_six_position(to_array<6>(p.means), six_options());
+      auto cf0 = calibrate_six_position(to_array<6>(p.expected), six_options());
+      auto ls = calibrate_six_position_least_squares(to_array<6>(p.means), six_options());
+      auto ls0 = calibrate_six_position_least_squares(to_array<6>(p.expected), six_options());
       if (cf && cf0 && crb)
         a.six_cf.add(*errors_of(cf->calibration, truth), &*crb, *errors_of(cf0->calibration, truth));
       else
@@ -307,14 +307,14 @@ AccuracyMc run_accuracy_mc(int trials) {
       const Poses p = poses_of(sim, s);
       const auto m = to_array<3>(p.means), m0 = to_array<3>(p.expected);
       auto crb = crb_known_poses(truth, p.truth, p.sigma_mean, /*bias_known=*/true);
-      auto gk = gram_schmidt_calibrate(m, truth.b, gs_options());
-      auto gk0 = gram_schmidt_calibrate(m0, truth.b, gs_options());
+      auto gk = calibrate_gram_schmidt(m, truth.b, gs_options());
+      auto gk0 = calibrate_gram_schmidt(m0, truth.b, gs_options());
       if (gk && gk0 && crb)
         a.gs_known.add(*errors_of(gk->calibration, truth), &*crb, *errors_of(gk0->calibration, truth));
       else
         a.gs_known.fail(!gk ? gk.error().message : !crb ? crb.error().message : gk0.error().message);
-      auto gr = gram_schmidt_calibrate(m, gs_options());
-      auto gr0 = gram_schmidt_calibrate(m0, gs_options());
+      auto gr = calibrate_gram_schmidt(m, gs_options());
+      auto gr0 = calibrate_gram_schmidt(m0, gs_options());
       auto sd = gs_rule_noise_sd(m0, p.sigma_mean, truth);
       if (gr && gr0 && sd) {
         const ParamErrors e = *errors_of(gr->calibration, truth);
@@ -438,13 +438,13 @@ std::vector<Compare> run_comparison(int sensors) {
       if (r) cal[i] = get(*r);
       else why[i] = r.error().message;
     };
-    take(0, gram_schmidt_calibrate(to_array<3>(gs.means), gs_options()),
+    take(0, calibrate_gram_schmidt(to_array<3>(gs.means), gs_options()),
          [](const GramSchmidtResult& r) { return r.calibration; });
-    take(1, gram_schmidt_calibrate(to_array<3>(gs.means), s.accel.b, gs_options()),
+    take(1, calibrate_gram_schmidt(to_array<3>(gs.means), s.accel.b, gs_options()),
          [](const GramSchmidtResult& r) { return r.calibration; });
-    take(2, six_position_calibrate(to_array<6>(six.means), six_options()),
+    take(2, calibrate_six_position(to_array<6>(six.means), six_options()),
          [](const SixPositionResult& r) { return r.calibration; });
-    take(3, six_position_least_squares(to_array<6>(six.means), six_options()),
+    take(3, calibrate_six_position_least_squares(to_array<6>(six.means), six_options()),
          [](const SixPositionLsResult& r) { return r.fit.calibration; });
     MultiPositionOptions mo;
     mo.input_gravity = kLsbPerG;
@@ -565,11 +565,11 @@ void six_pose_session(std::vector<RealRow>& out, const std::string& name, const 
   SixPositionOptions so;
   so.gravity = g_out;
   so.input_gravity = lsb_per_g;
-  if (auto r = six_position_calibrate(means, so))
+  if (auto r = calibrate_six_position(means, so))
     out.push_back(real_row(name, "six-position, closed form", on, eval, r->calibration, lsb_per_g, g_out));
   else
     out.push_back(not_applicable(name, "six-position, closed form", r.error().message));
-  if (auto r = six_position_least_squares(means, so))
+  if (auto r = calibrate_six_position_least_squares(means, so))
     out.push_back(real_row(name, "six-position, least squares", on, eval, r->fit.calibration,
                            lsb_per_g, g_out));
   else
@@ -578,7 +578,7 @@ void six_pose_session(std::vector<RealRow>& out, const std::string& name, const 
   go.gravity = g_out;
   go.input_gravity = lsb_per_g;
   const std::array<Vec3, 3> gs{means[0], means[2], means[4]};
-  if (auto r = gram_schmidt_calibrate(gs, go))
+  if (auto r = calibrate_gram_schmidt(gs, go))
     out.push_back(real_row(name, "Gram–Schmidt, 3-pose rule (+X, +Y, +Z)", on, eval,
                            r->calibration, lsb_per_g, g_out));
   else
@@ -689,11 +689,11 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
     std::vector<std::pair<std::string, std::optional<TriadCalibration>>> cals;
     SixPositionOptions so;
     so.input_gravity = 1.0;
-    auto cf = six_position_calibrate(means, so);
-    auto ls = six_position_least_squares(means, so);
+    auto cf = calibrate_six_position(means, so);
+    auto ls = calibrate_six_position_least_squares(means, so);
     GramSchmidtOptions go;
     go.input_gravity = 1.0;
-    auto gs = gram_schmidt_calibrate({means[0], means[2], means[4]}, go);
+    auto gs = calibrate_gram_schmidt({means[0], means[2], means[4]}, go);
     cals.push_back({"six-position, closed form", cf ? std::optional(cf->calibration) : std::nullopt});
     cals.push_back({"six-position, least squares", ls ? std::optional(ls->fit.calibration) : std::nullopt});
     cals.push_back({"Gram–Schmidt, 3-pose rule (+X, +Y, +Z)", gs ? std::optional(gs->calibration) : std::nullopt});

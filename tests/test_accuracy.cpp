@@ -151,9 +151,9 @@ const Mc& monte_carlo() {
         const SimResult sim = sim_of(s, six_position_poses(5.0, 2.0), seed + 100000);
         const Pose p = poses_of(sim, s);
         auto crb = crb_known_poses(truth, p.truth, p.sigma);
-        auto cf = six_position_calibrate(arr<6>(p.means), so);
-        auto cf0 = six_position_calibrate(arr<6>(p.expected), so);
-        auto ls = six_position_least_squares(arr<6>(p.means), so);
+        auto cf = calibrate_six_position(arr<6>(p.means), so);
+        auto cf0 = calibrate_six_position(arr<6>(p.expected), so);
+        auto ls = calibrate_six_position_least_squares(arr<6>(p.means), so);
         EXPECT_TRUE(crb.ok() && cf.ok() && cf0.ok() && ls.ok());
         if (!crb || !cf || !cf0 || !ls) continue;
         const Err9 ecf = errors_of(cf->calibration, truth), els = errors_of(ls->fit.calibration, truth);
@@ -167,9 +167,9 @@ const Mc& monte_carlo() {
         const SimResult sim = sim_of(s, gram_schmidt_poses(5.0, 2.0), seed + 200000);
         const Pose p = poses_of(sim, s);
         auto crb = crb_known_poses(truth, p.truth, p.sigma, true);
-        auto gk = gram_schmidt_calibrate(arr<3>(p.means), truth.b, go);
-        auto gr = gram_schmidt_calibrate(arr<3>(p.means), go);
-        auto gr0 = gram_schmidt_calibrate(arr<3>(p.expected), go);
+        auto gk = calibrate_gram_schmidt(arr<3>(p.means), truth.b, go);
+        auto gr = calibrate_gram_schmidt(arr<3>(p.means), go);
+        auto gr0 = calibrate_gram_schmidt(arr<3>(p.expected), go);
         EXPECT_TRUE(crb.ok() && gk.ok() && gr.ok() && gr0.ok());
         if (!crb || !gk || !gr || !gr0) continue;
         m.gs_known.add(errors_of(gk->calibration, truth), sigma_of(*crb));
@@ -183,8 +183,8 @@ const Mc& monte_carlo() {
           auto mp = m0, mm = m0;
           mp[c / 3](c % 3) += 0.05;
           mm[c / 3](c % 3) -= 0.05;
-          J.col(c) = (errors_of(gram_schmidt_calibrate(mp, go)->calibration, truth) -
-                      errors_of(gram_schmidt_calibrate(mm, go)->calibration, truth)) /
+          J.col(c) = (errors_of(calibrate_gram_schmidt(mp, go)->calibration, truth) -
+                      errors_of(calibrate_gram_schmidt(mm, go)->calibration, truth)) /
                      0.1 * p.sigma[static_cast<std::size_t>(c / 3)];
         }
         m.gs_rule_random.add(e - e0, (J * J.transpose()).diagonal().cwiseSqrt());

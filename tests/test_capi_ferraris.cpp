@@ -45,7 +45,7 @@ TEST(CapiFerraris, GivesWhatTheCppApiGives) {
   s.gyro_noise_density = 2.0;
   auto sim = simulate(s, ferraris_poses(4.0, 2.0, 4.0, 2.0 * kPi));
   ASSERT_TRUE(sim.ok());
-  auto cpp = ferraris_calibrate(sim->recording);
+  auto cpp = calibrate_ferraris(sim->recording);
   ASSERT_TRUE(cpp.ok()) << cpp.error().message;
 
   View view(sim->recording);

@@ -77,7 +77,7 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
     const SimSensor s = gyro_sensor(trial);
     auto sim = session(s, trial);
     ASSERT_TRUE(sim.ok()) << sim.error().message;
-    auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
+    auto r = calibrate_ferraris(sim->recording, truth_sections(*sim), deg_options());
     ASSERT_TRUE(r.ok()) << r.error().message;
     for (int i = 0; i < 3; ++i) {
       z2_b += std::pow((r->gyro.triad.b(i) - s.gyro.b(i)) / r->gyro_bias_sigma(i), 2);
@@ -128,14 +128,14 @@ TEST(Ferraris, TimestampsAndRateIntegrateAlikeOnEvenSampling) {
   auto sim = session(s, 7);
   ASSERT_TRUE(sim.ok());
   FerrarisOptions o = deg_options();
-  auto a = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto a = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   o.rate_hz = 100.0;
-  auto b = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto b = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EIGEN_NEAR(a->gyro.triad.S, b->gyro.triad.S, 1e-12);
   // With timestamps the jitter of a real clock is followed; a wrong --rate is not.
   o.rate_hz = 102.4;
-  auto c = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto c = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(c.ok());
   EXPECT_NEAR(c->gyro.triad.S(0, 0) / a->gyro.triad.S(0, 0), 102.4 / 100.0, 1e-9);
 }
@@ -145,7 +145,7 @@ TEST(Ferraris, RadiansPerSecondIsTheDefaultOutput) {
   auto sim = session(s, 3);
   ASSERT_TRUE(sim.ok());
   FerrarisOptions o;
-  auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto r = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->gyro_output_unit, GyroUnit::rad_per_s);
   EXPECT_LT(((r->gyro.triad.S - s.gyro.S * kRadPerDeg).cwiseAbs().maxCoeff()) /
@@ -159,7 +159,7 @@ TEST(Ferraris, FindsTheSectionsWithoutLabels) {
   const SimSensor s = gyro_sensor(11);
   auto sim = session(s, 11);
   ASSERT_TRUE(sim.ok());
-  auto r = ferraris_calibrate(sim->recording, deg_options());
+  auto r = calibrate_ferraris(sim->recording, deg_options());
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(r->sections_detected);
   for (std::size_t k = 0; k < 3; ++k) {
@@ -183,7 +183,7 @@ TEST(Ferraris, FindsTheSectionsOfARawUnsignedCountSession) {
   auto sim = session(s, 5);
   ASSERT_TRUE(sim.ok());
   FerrarisOptions o = deg_options();
-  auto r = ferraris_calibrate(sim->recording, o);
+  auto r = calibrate_ferraris(sim->recording, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_LT(((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff())
                 .maxCoeff(),
@@ -224,7 +224,7 @@ TEST(Ferraris, MergesATurnMadeInFourParts) {
   EXPECT_HAS(det->report[6], "4 parts");
   EXPECT_LE(det->sections.range[6].first, sim->spins[0].begin);
   EXPECT_GE(det->sections.range[6].second, sim->spins[3].end);
-  auto r = ferraris_calibrate(sim->recording, det->sections, deg_options());
+  auto r = calibrate_ferraris(sim->recording, det->sections, deg_options());
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_NEAR(*r->rotations[0].nominal_angle_deg, 360.0, 12.0);
 }
@@ -235,7 +235,7 @@ TEST(Ferraris, AMissingTurnIsNamed) {
   poses.back().spin_angle_rad = 0.0;  // no z turn
   auto sim = simulate(s, poses);
   ASSERT_TRUE(sim.ok());
-  auto r = ferraris_calibrate(sim->recording, deg_options());
+  auto r = calibrate_ferraris(sim->recording, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "no turn about z");
@@ -248,13 +248,13 @@ TEST(Ferraris, ATurnAboutTheWrongAxisIsNamed) {
   auto sim = simulate(s, poses);
   ASSERT_TRUE(sim.ok());
   FerrarisSections sec = truth_sections(*sim);
-  auto r = ferraris_calibrate(sim->recording, sec, deg_options());
+  auto r = calibrate_ferraris(sim->recording, sec, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "x_rot section");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "mostly about y");
   // Without labels there is then no turn about x.
-  auto d = ferraris_calibrate(sim->recording, deg_options());
+  auto d = calibrate_ferraris(sim->recording, deg_options());
   ASSERT_FALSE(d.ok());
   EXPECT_HAS(d.error().message, "no turn about x");
   EXPECT_EQ(d.error().code, ErrorCode::degenerate);
@@ -266,7 +266,7 @@ TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
   poses[8].spin_angle_rad = 1.5 * kPi;  // z turned 270 deg
   auto sim = simulate(s, poses);
   ASSERT_TRUE(sim.ok());
-  auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
+  auto r = calibrate_ferraris(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "z_rot section");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
@@ -274,7 +274,7 @@ TEST(Ferraris, ATurnShortOfTheAngleSaysHowFarItTurned) {
   // Without a nominal sensitivity: compared with the other turns.
   FerrarisOptions o = deg_options();
   o.nominal_gyro_sensitivity = 0.0;
-  auto q = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto q = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_FALSE(q.ok());
   EXPECT_HAS(q.error().message, "turns only 7");
   EXPECT_EQ(q.error().code, ErrorCode::degenerate);
@@ -284,18 +284,18 @@ TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
   const SimSensor s = gyro_sensor(29);
   auto sim = session(s, 29, -2.0 * kPi);
   ASSERT_TRUE(sim.ok());
-  auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
+  auto r = calibrate_ferraris(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "opposite way to the expected 360.0 deg");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   FerrarisOptions o = deg_options();
   o.rotation_angle_rad = -2.0 * kPi;  // said how it was turned: fine
-  auto ok = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto ok = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(ok.ok()) << ok.error().message;
   EXPECT_LT((ok->gyro.triad.S - s.gyro.S).cwiseAbs().maxCoeff(), 1e-3 * s.gyro.S.cwiseAbs().maxCoeff());
   o = deg_options();
   o.allow_reversed_rotation = true;
-  auto rev = ferraris_calibrate(sim->recording, truth_sections(*sim), o);
+  auto rev = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(rev.ok());
   EXPECT_EQ(rev->warnings.size(), 3u);
   EXPECT_LT(rev->gyro_ferraris.R(0, 0), 0.0);
@@ -310,7 +310,7 @@ TEST(Ferraris, LostSamplesInsideATurnAreAnError) {
   so.drop_ranges = {{mid, mid + 20}};
   auto sim = session(s, 31, 2.0 * kPi, so);
   ASSERT_TRUE(sim.ok());
-  auto r = ferraris_calibrate(sim->recording, truth_sections(*sim), deg_options());
+  auto r = calibrate_ferraris(sim->recording, truth_sections(*sim), deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "y_rot section");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
@@ -324,38 +324,38 @@ TEST(Ferraris, SaturationTooFewSamplesAndBadSectionsAreErrors) {
   FerrarisSections sec = truth_sections(*sim);
   FerrarisOptions o = deg_options();
   o.gyro_full_scale = 131.0 * 100.0;  // the turns peak near 170 deg/s
-  auto r = ferraris_calibrate(sim->recording, sec, o);
+  auto r = calibrate_ferraris(sim->recording, sec, o);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "saturated at sample");
 
   FerrarisSections two = sec;
   two.range[7] = {sec.range[7].first, sec.range[7].first + 2};
-  r = ferraris_calibrate(sim->recording, two, deg_options());
+  r = calibrate_ferraris(sim->recording, two, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "has 2 sample(s): a turn needs at least 3");
 
   FerrarisSections beyond = sec;
   beyond.range[0] = {0, sim->recording.size() + 1};
-  r = ferraris_calibrate(sim->recording, beyond, deg_options());
+  r = calibrate_ferraris(sim->recording, beyond, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   EXPECT_HAS(r.error().message, "x_p section");
 
   FerrarisSections empty = sec;
   empty.range[5] = {10, 10};
-  r = ferraris_calibrate(sim->recording, empty, deg_options());
+  r = calibrate_ferraris(sim->recording, empty, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "z_a section [10, 10) is empty");
 
   Recording no_gyro = sim->recording;
   no_gyro.gyro.clear();
-  r = ferraris_calibrate(no_gyro, sec, deg_options());
+  r = calibrate_ferraris(no_gyro, sec, deg_options());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "no gyroscope");
 
   o = deg_options();
   o.rotation_angle_rad = 0.0;
-  r = ferraris_calibrate(sim->recording, sec, o);
+  r = calibrate_ferraris(sim->recording, sec, o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }

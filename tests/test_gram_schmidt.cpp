@@ -38,7 +38,7 @@ std::array<Vec3, 3> pose_means(const Mat3& S, const Vec3& b, const Mat3& U, doub
 
 TEST(GramSchmidt, IdealSensorGivesIdentity) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
-  auto r = gram_schmidt_calibrate(m, Vec3::Zero());
+  auto r = calibrate_gram_schmidt(m, Vec3::Zero());
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->calibration.S, Mat3::Identity(), 1e-15);
   EXPECT_EIGEN_NEAR(r->Q, Mat3::Identity(), 1e-15);
@@ -50,7 +50,7 @@ TEST(GramSchmidt, RecoversScaleSkewAndMountingExactly) {
   const Mat3 S = lower_S(1.02, 0.97, 1.05, 0.01, -0.004, 0.007);
   const Vec3 b(0.03, -0.05, 0.08);
   const Mat3 U = rot(0.02, -0.03, 0.05);
-  auto r = gram_schmidt_calibrate(pose_means(S, b, U, 1.0), b);
+  auto r = calibrate_gram_schmidt(pose_means(S, b, U, 1.0), b);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->calibration.S, S, 1e-13);
   EXPECT_EIGEN_NEAR(r->Q, U, 1e-13);
@@ -76,7 +76,7 @@ TEST(GramSchmidt, RawCountsAndGravityInMps2) {
   o.gravity = kStandardGravity_mps2;
   o.input_gravity = 16384;
   // S here maps raw counts to g; the output must be in m/s^2.
-  auto r = gram_schmidt_calibrate(pose_means(S, b, Mat3::Identity(), 1.0), b, o);
+  auto r = calibrate_gram_schmidt(pose_means(S, b, Mat3::Identity(), 1.0), b, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->calibration.S, Mat3(S * kStandardGravity_mps2), 1e-15);
   EXPECT_NEAR(r->calibrated_pose_means[2].z(), kStandardGravity_mps2, 1e-12);
@@ -93,7 +93,7 @@ TEST(GramSchmidt, NoiseGivesAxisAnglesWithinTolerance) {
   for (int trial = 0; trial < 20; ++trial) {
     auto m = pose_means(S, b, U, 1.0);
     for (auto& v : m) v += Vec3(n(rng), n(rng), n(rng));
-    auto r = gram_schmidt_calibrate(m, b);
+    auto r = calibrate_gram_schmidt(m, b);
     ASSERT_TRUE(r.ok());
     const Mat3 A = S.inverse();
     const double true_xy = std::acos(A.row(0).normalized().dot(A.row(1).normalized()));
@@ -105,7 +105,7 @@ TEST(GramSchmidt, NoiseGivesAxisAnglesWithinTolerance) {
 TEST(GramSchmidt, ThreePoseBiasOverload) {
   const Vec3 b(0.03, -0.05, 0.08);
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0) + b, Vec3(0, 1, 0) + b, Vec3(0, 0, 1) + b};
-  auto r = gram_schmidt_calibrate(m);
+  auto r = calibrate_gram_schmidt(m);
   ASSERT_TRUE(r.ok());
   EXPECT_EIGEN_NEAR(r->calibration.b, b, 1e-15);
   EXPECT_EIGEN_NEAR(r->calibration.S, Mat3::Identity(), 1e-14);
@@ -113,7 +113,7 @@ TEST(GramSchmidt, ThreePoseBiasOverload) {
 
 TEST(GramSchmidt, RejectsReadingFarFromGravity) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 0.4, 0), Vec3(0, 0, 1)};
-  auto r = gram_schmidt_calibrate(m, Vec3::Zero());
+  auto r = calibrate_gram_schmidt(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_HAS(r.error().message, "pose +Y up");
@@ -126,7 +126,7 @@ TEST(GramSchmidt, FarFromGravityInCountsSuggestsTheCountsPerG) {
   const Vec3 b = Vec3::Constant(32768.0);
   const std::array<Vec3, 3> m = {Vec3(4065, 0, 0) + b, Vec3(0, 4065, 0) + b,
                                  Vec3(0, 0, 4065) + b};
-  auto r = gram_schmidt_calibrate(m);  // input_gravity unset: g
+  auto r = calibrate_gram_schmidt(m);  // input_gravity unset: g
   ASSERT_FALSE(r.ok());
   const std::string& msg = r.error().message;
   EXPECT_EQ(msg.find("input_gravity"), std::string::npos) << msg;
@@ -140,14 +140,14 @@ TEST(GramSchmidt, FarFromGravityInCountsSuggestsTheCountsPerG) {
   // The same sensor with its units: calibrated, offset and all.
   GramSchmidtOptions o;
   o.input_gravity = 4065.0;
-  auto ok = gram_schmidt_calibrate(m, o);
+  auto ok = calibrate_gram_schmidt(m, o);
   ASSERT_TRUE(ok.ok()) << ok.error().message;
   EXPECT_EIGEN_NEAR(ok->calibration.b, b, 1e-9);
 }
 
 TEST(GramSchmidt, RejectsPosesNotDistinct) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0.99, 0.05, 0), Vec3(0, 0, 1)};
-  auto r = gram_schmidt_calibrate(m, Vec3::Zero());
+  auto r = calibrate_gram_schmidt(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "poses +X up and +Y up are only");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
@@ -155,12 +155,12 @@ TEST(GramSchmidt, RejectsPosesNotDistinct) {
 
 TEST(GramSchmidt, RejectsPoseNotNearItsAxisAndSaysWhereItIs) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -0.7, -0.7)};
-  auto r = gram_schmidt_calibrate(m, Vec3::Zero());
+  auto r = calibrate_gram_schmidt(m, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "pose +Z up");
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   const std::array<Vec3, 3> m2 = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -0.2, -0.98)};
-  auto r2 = gram_schmidt_calibrate(m2, Vec3::Zero());
+  auto r2 = calibrate_gram_schmidt(m2, Vec3::Zero());
   ASSERT_FALSE(r2.ok());
   EXPECT_HAS(r2.error().message, "looks like -Z up");
   EXPECT_EQ(r2.error().code, ErrorCode::degenerate);
@@ -170,18 +170,18 @@ TEST(GramSchmidt, RejectsBadOptionsAndNonFinite) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   GramSchmidtOptions o;
   o.gravity = 0;
-  EXPECT_ERROR(gram_schmidt_calibrate(m, Vec3::Zero(), o), ErrorCode::invalid_argument, "gravity must be");
+  EXPECT_ERROR(calibrate_gram_schmidt(m, Vec3::Zero(), o), ErrorCode::invalid_argument, "gravity must be");
   // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
   GramSchmidtOptions zero_input;
   zero_input.input_gravity = 0.0;
-  EXPECT_ERROR(gram_schmidt_calibrate(m, Vec3::Zero(), zero_input), ErrorCode::invalid_argument,
+  EXPECT_ERROR(calibrate_gram_schmidt(m, Vec3::Zero(), zero_input), ErrorCode::invalid_argument,
                "input_gravity must be > 0 when set, got 0");
-  EXPECT_TRUE(gram_schmidt_calibrate(m, Vec3::Zero(), GramSchmidtOptions{}).ok());
+  EXPECT_TRUE(calibrate_gram_schmidt(m, Vec3::Zero(), GramSchmidtOptions{}).ok());
   auto bad = m;
   bad[1].z() = std::nan("");
-  auto r = gram_schmidt_calibrate(bad, Vec3::Zero());
+  auto r = calibrate_gram_schmidt(bad, Vec3::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "pose +Y up: mean reading is not finite");
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_FALSE(gram_schmidt_calibrate(m, Vec3(0, std::nan(""), 0)).ok());
+  EXPECT_FALSE(calibrate_gram_schmidt(m, Vec3(0, std::nan(""), 0)).ok());
 }

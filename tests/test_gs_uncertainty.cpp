@@ -138,7 +138,7 @@ TEST(GramSchmidtUncertainty, IdealSensorMatchesTheAnalyticFirstOrderResult) {
     poses[j].mean = Vec3::Unit(j);
     poses[j].u_a = u_m.col(j);
   }
-  auto r = gram_schmidt_calibrate(poses, BiasEstimate{Vec3::Zero(), Vec3::Zero()});
+  auto r = calibrate_gram_schmidt(poses, BiasEstimate{Vec3::Zero(), Vec3::Zero()});
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_TRUE(r->has_uncertainty);
   Mat3 want = Mat3::Zero();
@@ -154,7 +154,7 @@ TEST(GramSchmidtUncertainty, IdealSensorMatchesTheAnalyticFirstOrderResult) {
   // A given bias with u: dM_ij = dm_j(i) - db_i, so u(S_ii)^2 gains u(b_i)^2 and,
   // from dL_ij = dM_ij + dM_ji, u(S_ij)^2 gains u(b_i)^2 + u(b_j)^2.
   const Vec3 ub(3e-4, 1e-4, 2e-4);
-  auto rb = gram_schmidt_calibrate(poses, BiasEstimate{Vec3::Zero(), ub});
+  auto rb = calibrate_gram_schmidt(poses, BiasEstimate{Vec3::Zero(), ub});
   ASSERT_TRUE(rb.ok());
   Mat3 want_b = Mat3::Zero();
   for (int i = 0; i < 3; ++i) {
@@ -173,7 +173,7 @@ TEST(GramSchmidtUncertainty, SameCalibrationAsTheMeansAndThreePoseBiasU) {
   for (int j = 0; j < 3; ++j) means[j] = r.raw_stats[j].mean;
   GramSchmidtOptions o;
   o.input_gravity = kLsbPerG;
-  auto plain = gram_schmidt_calibrate(means, o);
+  auto plain = calibrate_gram_schmidt(means, o);
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->has_uncertainty);
   EXPECT_EIGEN_NEAR(plain->uncertainty.S, Mat3::Zero(), 0.0);
@@ -184,7 +184,7 @@ TEST(GramSchmidtUncertainty, SameCalibrationAsTheMeansAndThreePoseBiasU) {
   // Zero u_A: zero uncertainty.
   std::array<BlockStats, 3> exact = r.raw_stats;
   for (auto& p : exact) p.u_a.setZero();
-  auto z = gram_schmidt_calibrate(exact, o);
+  auto z = calibrate_gram_schmidt(exact, o);
   ASSERT_TRUE(z.ok());
   EXPECT_TRUE(z->has_uncertainty);
   EXPECT_EIGEN_NEAR(z->uncertainty.S, Mat3::Zero(), 0.0);
@@ -197,18 +197,18 @@ TEST(GramSchmidtUncertainty, RejectsEmptyBlocksAndBadUncertainties) {
     poses[j].mean = Vec3::Unit(j);
   }
   poses[1].count = 0;
-  auto r = gram_schmidt_calibrate(poses);
+  auto r = calibrate_gram_schmidt(poses);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
   EXPECT_HAS(r.error().message, "pose +Y up has no samples")
       << r.error().message;
   poses[1].count = 10;
   poses[2].u_a.y() = -1.0;
-  r = gram_schmidt_calibrate(poses);
+  r = calibrate_gram_schmidt(poses);
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "pose +Z up: u_A");
   poses[2].u_a.y() = 0.0;
-  r = gram_schmidt_calibrate(poses, BiasEstimate{Vec3::Zero(), Vec3(0, std::nan(""), 0)});
+  r = calibrate_gram_schmidt(poses, BiasEstimate{Vec3::Zero(), Vec3(0, std::nan(""), 0)});
   ASSERT_FALSE(r.ok());
   EXPECT_HAS(r.error().message, "bias uncertainty");
 }

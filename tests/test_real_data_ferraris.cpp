@@ -61,7 +61,7 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   auto sections = ferraris_sections_from_labels(info.label_runs, dir + "annotated_session.csv",
                                                 "--parts-column");
   ASSERT_TRUE(sections.ok()) << sections.error().message;
-  auto r = ferraris_calibrate(*rec, *sections, imucal_options(204.8));
+  auto r = calibrate_ferraris(*rec, *sections, imucal_options(204.8));
   ASSERT_TRUE(r.ok()) << r.error().message;
 
   const std::string json = imucal::test::read_file(dir + "example_cal.json");
@@ -91,7 +91,7 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   // With the sense checked (the library's default), the reversed turns are an error.
   FerrarisOptions strict = imucal_options(204.8);
   strict.allow_reversed_rotation = false;
-  auto s = ferraris_calibrate(*rec, *sections, strict);
+  auto s = calibrate_ferraris(*rec, *sections, strict);
   ASSERT_FALSE(s.ok());
   EXPECT_HAS(s.error().message, "x_rot section (samples ");
   EXPECT_EQ(s.error().code, ErrorCode::degenerate);
@@ -99,7 +99,7 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   // And with the sense it was turned (+360 deg) the calibration is imucal's
   // with the signs of R_g's rows flipped.
   strict.rotation_angle_rad = 2.0 * kPi;
-  auto p = ferraris_calibrate(*rec, *sections, strict);
+  auto p = calibrate_ferraris(*rec, *sections, strict);
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_LT(max_rel_diff(p->gyro_ferraris.R, Mat3(-R_ref)), 1e-9);
   // The 1-sigma figures are small against the values themselves.
@@ -121,7 +121,7 @@ TEST(RealDataFerraris, ReproducesImucalBasicFerrarisCalibratedOutput) {
   ASSERT_EQ(rec->size(), 10376u);
   auto sections = load_ferraris_sections(dir + "example_ferraris_session_list.json");
   ASSERT_TRUE(sections.ok()) << sections.error().message;
-  auto r = ferraris_calibrate(*rec, *sections, imucal_options(kRate));
+  auto r = calibrate_ferraris(*rec, *sections, imucal_options(kRate));
   ASSERT_TRUE(r.ok()) << r.error().message;
 
   ro.sample_rate_hz = 1.0;
@@ -166,9 +166,9 @@ TEST(RealDataFerraris, FindsTheSectionsOfTheExampleSessionWithoutLabels) {
     const auto& l = labelled->range[s];
     EXPECT_LT(std::max(d.first, l.first), std::min(d.second, l.second));
   }
-  auto r = ferraris_calibrate(*rec, det->sections, o);
+  auto r = calibrate_ferraris(*rec, det->sections, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
-  auto ref = ferraris_calibrate(*rec, *labelled, o);
+  auto ref = calibrate_ferraris(*rec, *labelled, o);
   ASSERT_TRUE(ref.ok());
   const Mat3 dS = r->gyro.triad.S - ref->gyro.triad.S;
   std::printf("  detected vs labelled sections: max |dS_g| %.3g (|S_g| ~ %.3g), angles %.1f %.1f %.1f deg\n",

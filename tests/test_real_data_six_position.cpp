@@ -141,7 +141,7 @@ TEST(RealDataSixPosition, ReproducesImucalFerrarisExampleCalibration) {
 
   SixPositionOptions o;
   o.gravity = kImucalFerrarisGravity_mps2;  // imucal: FerrarisCalibration(grav=9.81)
-  auto r = six_position_calibrate(means, o);
+  auto r = calibrate_six_position(means, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
 
   const std::string json = imucal::test::read_file(dir + "example_cal.json");
@@ -281,7 +281,7 @@ TEST(RealDataSixPosition, ReproducesMpu9250PublishedLeastSquaresFits) {
     S_ref << p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11];
 
     SixPositionOptions o;  // gravity 1: the truths are +-1 g
-    auto ls = six_position_least_squares(t.means, o);
+    auto ls = calibrate_six_position_least_squares(t.means, o);
     ASSERT_TRUE(ls.ok()) << ls.error().message;
     const double dS = (ls->fit.S_f - S_ref).cwiseAbs().maxCoeff();
     const double db = (ls->fit.b - b_ref).cwiseAbs().maxCoeff();
@@ -297,7 +297,7 @@ TEST(RealDataSixPosition, ReproducesMpu9250PublishedLeastSquaresFits) {
     EXPECT_EIGEN_NEAR(g->b, ls->fit.b, 1e-12);
 
     // The closed form: the same S_f, the per-axis bias instead of the mean of six.
-    auto cf = six_position_calibrate(t.means, o);
+    auto cf = calibrate_six_position(t.means, o);
     ASSERT_TRUE(cf.ok()) << cf.error().message;
     EXPECT_EIGEN_NEAR(cf->forward, S_ref, 1e-9);
     EXPECT_EIGEN_NEAR(cf->bias_mean_of_six, b_ref, 1e-9);

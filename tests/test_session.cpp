@@ -223,7 +223,7 @@ TEST(Session, GramSchmidtScriptedRecording) {
   const std::array<Vec3, 3> truth{still_of(sim, 0).accel_raw_expected,
                                   still_of(sim, 4).accel_raw_expected,
                                   still_of(sim, 5).accel_raw_expected};
-  auto want = gram_schmidt_calibrate(truth);
+  auto want = calibrate_gram_schmidt(truth);
   ASSERT_TRUE(want.ok()) << want.error().message;
   ASSERT_TRUE(r.gram_schmidt.has_value());
   EXPECT_EIGEN_NEAR(r.calibration.S, want->calibration.S, 1e-3);
@@ -717,7 +717,7 @@ TEST(SessionManual, CaptureNowRedoAndCancel) {
 TEST(SessionManual, MethodErrorFailsTheSessionAndRedoReopensIt) {
   const SimSensor s = sensor();
   // +x, +y, then +z tilted 35 deg (captured by hand: no tolerance check, but
-  // gram_schmidt_calibrate refuses a pose 30 deg or more off its axis), then +z.
+  // calibrate_gram_schmidt refuses a pose 30 deg or more off its axis), then +z.
   const std::vector<SimPose> poses = {{pose_axis_up(0, 1), 7.0, 2.0},
                                       {pose_axis_up(1, 1), 7.0, 2.0},
                                       {tilted(2, 1, 35.0), 4.0, 2.0},

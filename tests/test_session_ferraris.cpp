@@ -1,6 +1,6 @@
 // The guided Ferraris session: six still poses, then a turn about each axis,
 // each judged live (wrong axis, the other way, short, in parts with pauses),
-// and the calibration equal to ferraris_calibrate() of the same data.
+// and the calibration equal to calibrate_ferraris() of the same data.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -102,7 +102,7 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
   EXPECT_LT((r.ferraris->gyro.triad.b - s.gyro.b).cwiseAbs().maxCoeff(), 0.5);
   EXPECT_LT((r.ferraris->gyro.g_sensitivity - s.gyro_g_sensitivity).cwiseAbs().maxCoeff(), 1.0);
   EXPECT_EIGEN_NEAR(Mat3(r.calibration.S * s.accel.S.inverse()), Mat3::Identity(), 1e-3);
-  // The same statistics through ferraris_calibrate() give the same result.
+  // The same statistics through calibrate_ferraris() give the same result.
   std::array<BlockStats, 6> acc, gyr;
   std::array<FerrarisTurn, 3> turns;
   for (std::size_t j = 0; j < 6; ++j) {
@@ -110,7 +110,7 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
     gyr[j] = r.captures[j].gyro;
   }
   for (std::size_t j = 0; j < 3; ++j) turns[j] = *r.captures[6 + j].turn;
-  auto direct = ferraris_calibrate(acc, gyr, turns, ferraris_options().ferraris);
+  auto direct = calibrate_ferraris(acc, gyr, turns, ferraris_options().ferraris);
   ASSERT_TRUE(direct.ok()) << direct.error().message;
   EXPECT_EIGEN_NEAR(direct->gyro.triad.S, S, 0.0);
 }

@@ -90,7 +90,7 @@ TEST(SixPosition, ClosedFormRecoversKnownCalibrationExactly) {
     SixPositionOptions o;
     o.gravity = g;
     o.input_gravity = 2048.0;
-    auto r = six_position_calibrate(means_of(Ag, kBias, g), o);
+    auto r = calibrate_six_position(means_of(Ag, kBias, g), o);
     ASSERT_TRUE(r.ok()) << r.error().message;
     const Mat3 S_true = Ag.inverse();
     EXPECT_EIGEN_NEAR(r->calibration.S, S_true, 1e-15 * g);
@@ -134,14 +134,14 @@ TEST(SixPosition, ClosedFormMatchesImucalSimulationFixtures) {
   for (std::size_t j = 0; j < 6; ++j) m[j] = scale(j / 2) * g * six_position_pose_direction(j);
   SixPositionOptions o;
   o.gravity = g;
-  auto r = six_position_calibrate(m, o);
+  auto r = calibrate_six_position(m, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->ferraris.k, scale, 1e-15);
   EXPECT_EIGEN_NEAR(r->ferraris.R, Mat3::Identity(), 1e-15);
   EXPECT_EIGEN_NEAR(r->ferraris.b, Vec3::Zero(), 0.0);
 
   for (std::size_t j = 0; j < 6; ++j) m[j] = g * six_position_pose_direction(j) + Vec3(1, 3, 5);
-  r = six_position_calibrate(m, o);
+  r = calibrate_six_position(m, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->ferraris.b, Vec3(1, 3, 5), 1e-15);
   EXPECT_EIGEN_NEAR(r->ferraris.k, Vec3::Ones(), 1e-15);
@@ -150,7 +150,7 @@ TEST(SixPosition, ClosedFormMatchesImucalSimulationFixtures) {
 
   // Readings that are already exactly +-9.81 e_axis: compute_quality() says so.
   for (std::size_t j = 0; j < 6; ++j) m[j] = g * six_position_pose_direction(j);
-  r = six_position_calibrate(m, o);
+  r = calibrate_six_position(m, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->calibration.S, Mat3::Identity(), 1e-15);
   EXPECT_TRUE(any_contains(r->warnings, "already calibrated"))
@@ -160,7 +160,7 @@ TEST(SixPosition, ClosedFormMatchesImucalSimulationFixtures) {
 TEST(SixPosition, LeastSquaresRecoversKnownForwardModelExactly) {
   const Mat3 A = some_forward();
   const auto m = means_of(A, kBias, 1.0);
-  auto r = six_position_least_squares(m);
+  auto r = calibrate_six_position_least_squares(m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->fit.S_f, A, 1e-9);
   EXPECT_EIGEN_NEAR(r->fit.b, kBias, 1e-9);
@@ -201,7 +201,7 @@ TEST(SixPosition, PerAxisAndMeanOfSixBiasDifferWhenPairMidpointsDisagree) {
   // nonlinearity): the per-axis rule ignores it, the mean of six does not.
   m[2] += Vec3(4, 0, 2);
   m[3] += Vec3(4, 0, 2);
-  auto r = six_position_calibrate(m);
+  auto r = calibrate_six_position(m);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EIGEN_NEAR(r->bias_per_axis, kBias, 1e-10);
   EXPECT_EIGEN_NEAR(r->bias_mean_of_six, Vec3(kBias + Vec3(8, 0, 4) / 6.0), 1e-10);
@@ -213,14 +213,14 @@ TEST(SixPosition, PerAxisAndMeanOfSixBiasDifferWhenPairMidpointsDisagree) {
 
   SixPositionOptions o;
   o.bias_rule = SixPositionBiasRule::mean_of_six;
-  auto r6 = six_position_calibrate(m, o);
+  auto r6 = calibrate_six_position(m, o);
   ASSERT_TRUE(r6.ok());
   EXPECT_EIGEN_NEAR(r6->calibration.b, r->bias_mean_of_six, 0.0);
   EXPECT_EIGEN_NEAR(r6->ferraris.b, r->bias_mean_of_six, 0.0);
   EXPECT_EIGEN_NEAR(r6->calibration.S, r->calibration.S, 0.0);
 
   // Least squares: the same S_f, the mean-of-six bias, non-zero residuals.
-  auto ls = six_position_least_squares(m);
+  auto ls = calibrate_six_position_least_squares(m);
   ASSERT_TRUE(ls.ok());
   EXPECT_EIGEN_NEAR(ls->fit.S_f, r->forward, 1e-10);
   EXPECT_EIGEN_NEAR(ls->fit.b, r->bias_mean_of_six, 1e-10);
@@ -230,7 +230,7 @@ TEST(SixPosition, PerAxisAndMeanOfSixBiasDifferWhenPairMidpointsDisagree) {
   // A spread above 3 % of the raw gravity is reported.
   m[2] += Vec3(80, 0, 0);
   m[3] += Vec3(80, 0, 0);
-  r = six_position_calibrate(m);
+  r = calibrate_six_position(m);
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(any_contains(r->warnings, "pair midpoints")) << ::testing::PrintToString(r->warnings);
 }
@@ -247,10 +247,10 @@ TEST(SixPosition, UncertaintiesMatchFiniteDifferencePropagation) {
     SixPositionOptions o;
     o.gravity = g;
     o.bias_rule = rule;
-    auto r = six_position_calibrate(p, o);
+    auto r = calibrate_six_position(p, o);
     ASSERT_TRUE(r.ok()) << r.error().message;
     ASSERT_TRUE(r->has_uncertainty);
-    auto ls = six_position_least_squares(p, o);
+    auto ls = calibrate_six_position_least_squares(p, o);
     ASSERT_TRUE(ls.ok()) << ls.error().message;
     ASSERT_TRUE(ls->fit.has_uncertainty);
 
@@ -264,8 +264,8 @@ TEST(SixPosition, UncertaintiesMatchFiniteDifferencePropagation) {
         auto mp = m, mm = m;
         mp[j](i) += h;
         mm[j](i) -= h;
-        auto rp = six_position_calibrate(mp, o), rm = six_position_calibrate(mm, o);
-        auto lp = six_position_least_squares(mp, o), lm = six_position_least_squares(mm, o);
+        auto rp = calibrate_six_position(mp, o), rm = calibrate_six_position(mm, o);
+        auto lp = calibrate_six_position_least_squares(mp, o), lm = calibrate_six_position_least_squares(mm, o);
         ASSERT_TRUE(rp.ok() && rm.ok() && lp.ok() && lm.ok());
         const double s = u[j](i) / (2.0 * h);
         var_b += ((rp->calibration.b - rm->calibration.b) * s).cwiseAbs2();
@@ -289,14 +289,14 @@ TEST(SixPosition, UncertaintiesMatchFiniteDifferencePropagation) {
     EXPECT_EIGEN_NEAR(ls->fit.u_S_f, U.forward, 1e-12);
   }
   // Explicit values of the per-axis rule.
-  auto r = six_position_calibrate(p, SixPositionOptions{});
+  auto r = calibrate_six_position(p, SixPositionOptions{});
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r->uncertainty.bias.y(), 0.5 * std::hypot(u[2].y(), u[3].y()), 1e-15);
   EXPECT_NEAR(r->uncertainty.forward(0, 2), std::hypot(u[4].x(), u[5].x()) / 2.0, 1e-15);
 
   auto empty = p;
   empty[3].count = 0;
-  auto e = six_position_calibrate(empty);
+  auto e = calibrate_six_position(empty);
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.error().code, ErrorCode::invalid_argument);
   EXPECT_TRUE(contains(e.error().message, "-Y up")) << e.error().message;
@@ -306,8 +306,8 @@ TEST(SixPosition, RejectsNonFiniteMeansNamingThePose) {
   auto m = means_of(some_forward(), kBias, 1.0);
   m[3].y() = std::numeric_limits<double>::quiet_NaN();
   for (int method = 0; method < 2; ++method) {
-    const Error e = method == 0 ? six_position_calibrate(m).error()
-                                : six_position_least_squares(m).error();
+    const Error e = method == 0 ? calibrate_six_position(m).error()
+                                : calibrate_six_position_least_squares(m).error();
     EXPECT_EQ(e.code, ErrorCode::degenerate);
     EXPECT_TRUE(contains(e.message, "pose -Y up")) << e.message;
     EXPECT_TRUE(contains(e.message, "not finite")) << e.message;
@@ -317,15 +317,15 @@ TEST(SixPosition, RejectsNonFiniteMeansNamingThePose) {
 TEST(SixPosition, RejectsPoseFarFromItsAxisNamingIt) {
   auto m = means_of(some_forward(), kBias, 1.0);
   m[0] = m[2];  // "+X up" was really taken with +Y up
-  auto r = six_position_calibrate(m);
+  auto r = calibrate_six_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "six_position: pose +X up: the reading"))
       << r.error().message;
   EXPECT_TRUE(contains(r.error().message, "looks like +Y up")) << r.error().message;
-  auto ls = six_position_least_squares(m);
+  auto ls = calibrate_six_position_least_squares(m);
   ASSERT_FALSE(ls.ok());
-  EXPECT_TRUE(contains(ls.error().message, "six_position_least_squares: pose +X up"))
+  EXPECT_TRUE(contains(ls.error().message, "calibrate_six_position_least_squares: pose +X up"))
       << ls.error().message;
   EXPECT_EQ(ls.error().code, ErrorCode::degenerate);
 
@@ -333,7 +333,7 @@ TEST(SixPosition, RejectsPoseFarFromItsAxisNamingIt) {
   // bias-free readings the spoilt z bias would tilt.
   m = means_of(some_forward(), kBias, 1.0);
   m[5] = m[4] + Vec3(3, -2, 1);
-  r = six_position_calibrate(m);
+  r = calibrate_six_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "pose -Z up: the reading")) << r.error().message;
@@ -341,14 +341,14 @@ TEST(SixPosition, RejectsPoseFarFromItsAxisNamingIt) {
 
   // A huge raw offset (unsigned ADC output) does not confuse the pose check.
   m = means_of(some_forward(), Vec3(32768, 32768, 32768), 1.0);
-  EXPECT_TRUE(six_position_calibrate(m).ok());
+  EXPECT_TRUE(calibrate_six_position(m).ok());
 
   // +X up tilted 40 deg toward +Y: still nearest +X, but 36 deg off its axis
   // once the (shifted) per-axis bias is removed.
   m = means_of(Mat3::Identity(), Vec3::Zero(), 1.0);
   const double a = 40.0 * kRadPerDeg;
   m[0] = Vec3(std::cos(a), std::sin(a), 0.0);
-  r = six_position_calibrate(m);
+  r = calibrate_six_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "pose +X up: the bias-free reading"))
@@ -367,7 +367,7 @@ TEST(SixPosition, RejectsPairThatIsNotOpposite) {
   m[1] = Vec3(-std::cos(a), std::sin(a), 0);
   // The per-axis biases stay 0 (the Y and Z pairs are exact), so the X poses
   // stay 25 deg off.
-  auto r = six_position_calibrate(m);
+  auto r = calibrate_six_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "poses +X up and -X up are not opposite"))
@@ -377,7 +377,7 @@ TEST(SixPosition, RejectsPairThatIsNotOpposite) {
   // Identical readings of a pair.
   m = means_of(some_forward(), kBias, 1.0);
   m[3] = m[2];
-  r = six_position_calibrate(m);
+  r = calibrate_six_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(contains(r.error().message, "pose -Y up: the reading")) << r.error().message;
   EXPECT_TRUE(contains(r.error().message, "looks like +Y up")) << r.error().message;
@@ -387,30 +387,30 @@ TEST(SixPosition, RejectsWrongMagnitudeAndBadOptions) {
   const auto m = means_of(some_forward(), kBias, 1.0);
   SixPositionOptions o;
   o.input_gravity = 4096.0;  // the data are at 2048 counts per g
-  auto r = six_position_calibrate(m, o);
+  auto r = calibrate_six_position(m, o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "pose +X up: bias-free reading magnitude"))
       << r.error().message;
   o.input_gravity = 2048.0;
-  EXPECT_TRUE(six_position_calibrate(m, o).ok());
+  EXPECT_TRUE(calibrate_six_position(m, o).ok());
 
   for (double g : {0.0, -1.0, std::numeric_limits<double>::infinity()}) {
     SixPositionOptions bad;
     bad.gravity = g;
-    auto e = six_position_calibrate(m, bad);
+    auto e = calibrate_six_position(m, bad);
     ASSERT_FALSE(e.ok());
     EXPECT_EQ(e.error().code, ErrorCode::invalid_argument);
     EXPECT_TRUE(contains(e.error().message, "gravity")) << e.error().message;
   }
   SixPositionOptions bad;
   bad.max_pose_error_deg = 120.0;
-  EXPECT_EQ(six_position_calibrate(m, bad).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(calibrate_six_position(m, bad).error().code, ErrorCode::invalid_argument);
   // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
   for (double g : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
     SixPositionOptions unset_is_not_zero;
     unset_is_not_zero.input_gravity = g;
-    EXPECT_ERROR(six_position_calibrate(m, unset_is_not_zero), ErrorCode::invalid_argument,
+    EXPECT_ERROR(calibrate_six_position(m, unset_is_not_zero), ErrorCode::invalid_argument,
                  "input_gravity must be > 0 when set");
   }
 }
@@ -447,7 +447,7 @@ TEST(SixPosition, WarnsAboutTiltedPoses) {
   // A 15 deg mounting tilt about y: the poses are 15 deg off their axes.
   const Mat3 M = Eigen::AngleAxisd(15.0 * kRadPerDeg, Vec3::UnitY()).toRotationMatrix();
   const Mat3 A = some_forward() * M.transpose();
-  auto r = six_position_calibrate(means_of(A, kBias, 1.0));
+  auto r = calibrate_six_position(means_of(A, kBias, 1.0));
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_TRUE(any_contains(r->warnings, "pose +X up is 1")) << ::testing::PrintToString(r->warnings);
   EXPECT_FALSE(any_contains(r->warnings, "pose +Y up is"));
@@ -665,7 +665,7 @@ TEST(SixPosition, WrongMagnitudeNamesTheUnitsInWordsAndSuggestsCounts) {
   const auto m = means_of(Mat3::Identity() * 4065.0, Vec3::Constant(32768.0), 1.0);
   SixPositionOptions o;
   o.input_gravity = 1.0;
-  auto r = six_position_calibrate(m, o);
+  auto r = calibrate_six_position(m, o);
   ASSERT_FALSE(r.ok());
   const std::string& msg = r.error().message;
   EXPECT_TRUE(contains(msg, "far from the gravity in the input's units 1")) << msg;

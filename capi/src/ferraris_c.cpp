@@ -78,11 +78,11 @@ imucal_status imucal_ferraris_calibrate(const imucal_recording_view* recording,
     imucal::Recording rec;
     IMUCAL_TRY(recording_from(recording, rec, fn));
     auto r = [&]() -> imucal::Result<imucal::FerrarisResult> {
-      if (!sections) return imucal::ferraris_calibrate(rec, o);
+      if (!sections) return imucal::calibrate_ferraris(rec, o);
       imucal::FerrarisSections s;
       for (std::size_t i = 0; i < imucal::kFerrarisSections; ++i)
         s.range[i] = {sections[2 * i], sections[2 * i + 1]};
-      return imucal::ferraris_calibrate(rec, s, o);
+      return imucal::calibrate_ferraris(rec, s, o);
     }();
     if (!r) return fail(fn, r.error());
     auto h = std::make_unique<imucal_ferraris>();

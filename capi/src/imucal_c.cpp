@@ -424,8 +424,8 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
     go.max_pose_error_deg = o.max_pose_error_deg;
     go.min_pose_separation_deg = o.min_pose_separation_deg;
     const std::array<Vec3, 3> means{vec_from(m), vec_from(m + 3), vec_from(m + 6)};
-    auto r = bias ? imucal::gram_schmidt_calibrate(means, vec_from(bias), go)
-                  : imucal::gram_schmidt_calibrate(means, go);
+    auto r = bias ? imucal::calibrate_gram_schmidt(means, vec_from(bias), go)
+                  : imucal::calibrate_gram_schmidt(means, go);
     if (!r) return fail(fn, r.error());
     if (info) {
       imucal_gram_schmidt_info gi{};

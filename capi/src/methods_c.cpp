@@ -267,9 +267,9 @@ imucal_status imucal_six_position_calibrate(const double pose_means[18],
     IMUCAL_TRY(six_options_from(options, o, nullptr, fn));
     std::array<Vec3, imucal::kSixPositionPoses> m;
     for (std::size_t j = 0; j < m.size(); ++j) m[j] = vec_from(pose_means + 3 * j);
-    auto r = imucal::six_position_calibrate(m, o);
+    auto r = imucal::calibrate_six_position(m, o);
     if (!r) return fail(fn, r.error());
-    auto ls = imucal::six_position_least_squares(m, o);
+    auto ls = imucal::calibrate_six_position_least_squares(m, o);
     if (!ls) return fail(fn, ls.error());
     auto h = std::make_unique<imucal_six_position>();
     h->closed = std::move(*r);

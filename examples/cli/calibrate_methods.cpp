@@ -354,7 +354,7 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
     sections_used = det->sections;
     detected = true;
   }
-  auto r = ferraris_calibrate(rec, sections_used, o);
+  auto r = calibrate_ferraris(rec, sections_used, o);
   if (r) r->sections_detected = detected;
   if (!r) {
     std::string m = r.error().message;

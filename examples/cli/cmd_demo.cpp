@@ -100,7 +100,7 @@ int cmd_demo(const DemoArgs& a) {
   // The method itself, fed the true bias: what remains is noise.
   std::array<Vec3, 3> means;
   for (int j = 0; j < 3; ++j) means[j] = r->raw_stats[j].mean;
-  auto exact = gram_schmidt_calibrate(means, sensor.accel.b, o.method);
+  auto exact = calibrate_gram_schmidt(means, sensor.accel.b, o.method);
   if (!exact) return fail(exact.error());
   const double s_err_true_bias = rel_err(exact->calibration.S);
   if (a.json_out) {

@@ -181,7 +181,7 @@ struct FerrarisResult {
 ///         saturated sample, a rotation about the wrong axis, a reversed
 ///         rotation, an angle far from the expected one (each naming the
 ///         section, its samples and the integrated angle), or singular W
-Result<FerrarisResult> ferraris_calibrate(const Recording& recording,
+Result<FerrarisResult> calibrate_ferraris(const Recording& recording,
                                           const FerrarisSections& sections,
                                           const FerrarisOptions& options = {});
 
@@ -199,18 +199,18 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& recording,
 /// @return the calibration, or the errors of the recording version that do
 ///         not concern samples (six-position, wrong axis, reversed, angle,
 ///         singular), naming the turn by its label
-Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPositionPoses>& accel,
+Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPositionPoses>& accel,
                                           const std::array<BlockStats, kSixPositionPoses>& gyro,
                                           const std::array<FerrarisTurn, 3>& turns,
                                           const FerrarisOptions& options = {});
 
 /// Finds the nine sections of a Ferraris session without labels, then
-/// calibrates (ferraris_calibrate()). See detect_ferraris_sections().
+/// calibrates (calibrate_ferraris()). See detect_ferraris_sections().
 /// @param recording accelerometer and gyroscope samples, raw units
 /// @param options as above; options.still drives the still detection
 /// @return the calibration with FerrarisResult::sections_detected set, or the
-///         error of detect_ferraris_sections() or of ferraris_calibrate()
-Result<FerrarisResult> ferraris_calibrate(const Recording& recording,
+///         error of detect_ferraris_sections() or of calibrate_ferraris()
+Result<FerrarisResult> calibrate_ferraris(const Recording& recording,
                                           const FerrarisOptions& options = {});
 
 /// What detect_ferraris_sections() found, for reports.

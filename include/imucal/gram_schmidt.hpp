@@ -96,12 +96,12 @@ struct GramSchmidtResult {
 /// Rejected with ErrorCode::degenerate and a message naming the pose when a
 /// reading is far from gravity, two poses point nearly the same way, a pose is
 /// not near its axis, or the poses form a left-handed set.
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose_means,
                                                  const Vec3& bias,
                                                  const GramSchmidtOptions& options = {});
 
 /// As above with the bias from the 3-pose rule (bias_three_pose()).
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose_means,
                                                  const GramSchmidtOptions& options = {});
 
 /// Gram–Schmidt calibration from block statistics of the three poses and a
@@ -114,7 +114,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
 /// @return the calibration with uncertainties; ErrorCode::invalid_argument for
 ///         a block without samples, a non-finite or negative uncertainty, or
 ///         the errors of the overload on means
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<BlockStats, 3>& poses,
                                                  const BiasEstimate& bias,
                                                  const GramSchmidtOptions& options = {});
 
@@ -124,7 +124,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>
 /// @param poses statistics of the poses +X, +Y, +Z up, raw units
 /// @param options gravity, units and acceptance limits
 /// @return the calibration with uncertainties, or the errors as above
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<BlockStats, 3>& poses,
                                                  const GramSchmidtOptions& options = {});
 
 /// Name of pose j of the method: "+X up", "+Y up", "+Z up".

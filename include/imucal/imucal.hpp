@@ -33,3 +33,4 @@
 #include "imucal/csv_stream.hpp"
 #include "imucal/allan.hpp"
 #include "imucal/sim_noise.hpp"
+#include "imucal/deprecated_names.hpp"

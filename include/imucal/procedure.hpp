@@ -116,8 +116,8 @@ struct SixPositionProcedureResult {
 /// order); each detected interval is assigned to the canonical pose nearest
 /// to its raw accelerometer mean (nearest_six_position_pose(), so the raw
 /// bias must be well below g / 2), in any order, and the longest interval of
-/// each pose is used. Then six_position_calibrate() and
-/// six_position_least_squares() run on the pose statistics.
+/// each pose is used. Then calibrate_six_position() and
+/// calibrate_six_position_least_squares() run on the pose statistics.
 /// @param recording the samples; must pass Recording::validate()
 /// @param options calibration, detection and segment options
 /// @return the result; an ErrorCode::degenerate error naming the poses found

@@ -201,15 +201,15 @@ struct SessionOptions {
   /// along about (1, 1, 1) from the origin. Used only when `monitor` has no
   /// accelerometer calibration (which then sets the directions); none = 0.
   std::optional<Vec3> accel_zero;
-  /// gram-schmidt: gravity, raw gravity and limits of gram_schmidt_calibrate().
+  /// gram-schmidt: gravity, raw gravity and limits of calibrate_gram_schmidt().
   GramSchmidtOptions gram_schmidt;
   /// gram-schmidt: the bias, raw units; none = the 3-pose rule (bias_three_pose()).
   std::optional<Vec3> gram_schmidt_bias;
-  /// six-position: options of six_position_calibrate().
+  /// six-position: options of calibrate_six_position().
   SixPositionOptions six_position;
   /// multi-position: options of calibrate_multi_position().
   MultiPositionOptions multi_position;
-  /// ferraris: options of ferraris_calibrate() and of the turn checks
+  /// ferraris: options of calibrate_ferraris() and of the turn checks
   /// (rotation_angle_rad, nominal_gyro_sensitivity, angle_tolerance,
   /// max_off_axis_deg, allow_reversed_rotation, gyro_output_unit; the
   /// accelerometer half's gravity and limits in `ferraris.accel`).

@@ -79,7 +79,7 @@ struct SixPositionOptions {
   /// A warning is given when a calibrated pose mean misses g by more than
   /// this fraction (| |S (m_j - b)| - g | > warn_residual * g).
   double warn_residual = 0.01;
-  /// Bias returned by six_position_calibrate().
+  /// Bias returned by calibrate_six_position().
   SixPositionBiasRule bias_rule = SixPositionBiasRule::per_axis;
 };
 
@@ -155,7 +155,7 @@ struct SixPositionResult {
 /// @param pose_means the six still means, raw units
 /// @param options gravity, limits and the bias rule
 /// @return the calibration and its figures, or the error
-Result<SixPositionResult> six_position_calibrate(
+Result<SixPositionResult> calibrate_six_position(
     const std::array<Vec3, kSixPositionPoses>& pose_means, const SixPositionOptions& options = {});
 
 /// As above from block statistics, also propagating their type-A
@@ -164,7 +164,7 @@ Result<SixPositionResult> six_position_calibrate(
 /// @param poses statistics of the six poses, order +X, -X, +Y, -Y, +Z, -Z up
 /// @param options gravity, limits and the bias rule
 /// @return the calibration with uncertainties, or the error
-Result<SixPositionResult> six_position_calibrate(
+Result<SixPositionResult> calibrate_six_position(
     const std::array<BlockStats, kSixPositionPoses>& poses, const SixPositionOptions& options = {});
 
 /// An unweighted linear least-squares fit of the affine forward model
@@ -231,19 +231,19 @@ struct SixPositionLsResult {
 
 /// Least-squares six-position calibration: fit_forward_model() with the true
 /// values t_j = +-g e_axis of the canonical poses, after the same pose checks
-/// as six_position_calibrate() (so a wrong pose is named). Its S_f equals the
+/// as calibrate_six_position() (so a wrong pose is named). Its S_f equals the
 /// closed form's U_d / (2 g); its bias is the mean of the six means.
 /// @param pose_means the six still means, order +X, -X, +Y, -Y, +Z, -Z up, raw units
 /// @param options gravity and limits (bias_rule is ignored)
-/// @return the fit, or an error as for six_position_calibrate()
-Result<SixPositionLsResult> six_position_least_squares(
+/// @return the fit, or an error as for calibrate_six_position()
+Result<SixPositionLsResult> calibrate_six_position_least_squares(
     const std::array<Vec3, kSixPositionPoses>& pose_means, const SixPositionOptions& options = {});
 
 /// As above from block statistics, propagating u_A into fit.u_S_f and fit.u_b.
 /// @param poses statistics of the six poses, order +X, -X, +Y, -Y, +Z, -Z up
 /// @param options gravity and limits (bias_rule is ignored)
 /// @return the fit with uncertainties, or the error
-Result<SixPositionLsResult> six_position_least_squares(
+Result<SixPositionLsResult> calibrate_six_position_least_squares(
     const std::array<BlockStats, kSixPositionPoses>& poses, const SixPositionOptions& options = {});
 
 /// Name of pose j: "+X up", "-X up", "+Y up", "-Y up", "+Z up", "-Z up"; "?" out of range.

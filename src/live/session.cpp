@@ -935,7 +935,7 @@ Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
     if (!b) return b.error();
     bias = *b;
   }
-  auto g = gram_schmidt_calibrate(m, bias.bias, go);
+  auto g = calibrate_gram_schmidt(m, bias.bias, go);
   if (!g) return g.error();
   r.calibration = g->calibration;
   r.gravity = go.gravity;
@@ -952,7 +952,7 @@ Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
 Status CalibrationSession::finish_six_position(SessionResult& r) const {
   std::array<BlockStats, kSixPositionPoses> st;
   for (std::size_t j = 0; j < kSixPositionPoses; ++j) st[j] = captures_[j].raw;
-  auto sp = six_position_calibrate(st, opt_.six_position);
+  auto sp = calibrate_six_position(st, opt_.six_position);
   if (!sp) return sp.error();
   take_result(r, *sp, opt_.six_position.gravity);
   r.six_position = std::move(sp).value();
@@ -971,7 +971,7 @@ Status CalibrationSession::finish_ferraris(SessionResult& r) const {
     turns[j].label =
         std::string("the turn about ") + to_string(pose_canonical(6 + static_cast<int>(j)));
   }
-  auto fr = ferraris_calibrate(acc, gyr, turns, opt_.ferraris);
+  auto fr = calibrate_ferraris(acc, gyr, turns, opt_.ferraris);
   if (!fr) return fr.error();
   take_result(r, fr->accel, opt_.ferraris.accel.gravity);
   r.warnings = fr->warnings;

@@ -132,7 +132,7 @@ const char* ferraris_section_name(std::size_t i) noexcept {
   return i < kFerrarisSections ? kSectionNames[i] : "?";
 }
 
-Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPositionPoses>& acc_stats,
+Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPositionPoses>& acc_stats,
                                           const std::array<BlockStats, kSixPositionPoses>& gyr_stats,
                                           const std::array<FerrarisTurn, 3>& turns,
                                           const FerrarisOptions& o) {
@@ -162,7 +162,7 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
   }
 
   // ---- accelerometer: the six still poses
-  auto acc = six_position_calibrate(acc_stats, o.accel);
+  auto acc = calibrate_six_position(acc_stats, o.accel);
   if (!acc) return acc.error();
   out.accel = std::move(*acc);
   const TriadCalibration& acal = out.accel.calibration;
@@ -318,7 +318,7 @@ Result<FerrarisResult> ferraris_calibrate(const std::array<BlockStats, kSixPosit
   return out;
 }
 
-Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSections& sections,
+Result<FerrarisResult> calibrate_ferraris(const Recording& rec, const FerrarisSections& sections,
                                           const FerrarisOptions& o) {
   if (auto st = check_options(o); !st) return st.error();
   if (!rec.has_accel()) return invalid("the recording has no accelerometer");
@@ -381,7 +381,7 @@ Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisSe
       t.sum_dt2 += dt * dt;
     }
   }
-  auto out = ferraris_calibrate(acc_stats, gyr_stats, turns, o);
+  auto out = calibrate_ferraris(acc_stats, gyr_stats, turns, o);
   if (!out) return out.error();
   out->sections = sections;
   for (int j = 0; j < 3; ++j)
@@ -537,10 +537,10 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   return out;
 }
 
-Result<FerrarisResult> ferraris_calibrate(const Recording& rec, const FerrarisOptions& o) {
+Result<FerrarisResult> calibrate_ferraris(const Recording& rec, const FerrarisOptions& o) {
   auto det = detect_ferraris_sections(rec, o);
   if (!det) return det.error();
-  auto r = ferraris_calibrate(rec, det->sections, o);
+  auto r = calibrate_ferraris(rec, det->sections, o);
   if (!r) return r.error();
   r->sections_detected = true;
   return r;

@@ -56,7 +56,7 @@ constexpr int kOutputs = 21;
 using OutputVec = Eigen::Matrix<double, kOutputs, 1>;
 
 /// The method's map from pose means and bias to the outputs (the same
-/// computation as gram_schmidt_calibrate(), without its checks).
+/// computation as calibrate_gram_schmidt(), without its checks).
 OutputVec outputs(const std::array<Vec3, 3>& means, const Vec3& bias, double gravity) {
   Mat3 M;
   for (int j = 0; j < 3; ++j) M.col(j) = means[j] - bias;
@@ -141,7 +141,7 @@ const char* gram_schmidt_pose_name(int j) noexcept {
   return (j >= 0 && j < 3) ? to_string(static_cast<CanonicalPose>(2 * j)) : "?";
 }
 
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose_means,
                                                  const Vec3& bias,
                                                  const GramSchmidtOptions& opt) {
   const char* fn = "gram_schmidt: ";
@@ -227,14 +227,14 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose
   return r;
 }
 
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<Vec3, 3>& pose_means,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose_means,
                                                  const GramSchmidtOptions& options) {
   auto bias = bias_three_pose(pose_means);
   if (!bias) return bias.error();
-  return gram_schmidt_calibrate(pose_means, bias->bias, options);
+  return calibrate_gram_schmidt(pose_means, bias->bias, options);
 }
 
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<BlockStats, 3>& poses,
                                                  const BiasEstimate& bias,
                                                  const GramSchmidtOptions& options) {
   if (auto st = check_poses(poses); !st) return st.error();
@@ -243,7 +243,7 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>
                       "gram_schmidt: the bias uncertainty is not finite and >= 0 " +
                           detail::fmt_vec(bias.u));
   const std::array<Vec3, 3> means{poses[0].mean, poses[1].mean, poses[2].mean};
-  auto r = gram_schmidt_calibrate(means, bias.bias, options);
+  auto r = calibrate_gram_schmidt(means, bias.bias, options);
   if (!r) return r;
   const double g_in = detail::raw_gravity(options);
   r->uncertainty = propagate(poses, bias.bias, &bias.u, options.gravity, g_in);
@@ -251,13 +251,13 @@ Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>
   return r;
 }
 
-Result<GramSchmidtResult> gram_schmidt_calibrate(const std::array<BlockStats, 3>& poses,
+Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<BlockStats, 3>& poses,
                                                  const GramSchmidtOptions& options) {
   if (auto st = check_poses(poses); !st) return st.error();
   auto bias = bias_three_pose(poses);
   if (!bias) return bias.error();
   const std::array<Vec3, 3> means{poses[0].mean, poses[1].mean, poses[2].mean};
-  auto r = gram_schmidt_calibrate(means, bias->bias, options);
+  auto r = calibrate_gram_schmidt(means, bias->bias, options);
   if (!r) return r;
   const double g_in = detail::raw_gravity(options);
   r->uncertainty = propagate(poses, bias->bias, nullptr, options.gravity, g_in);

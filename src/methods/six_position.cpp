@@ -296,7 +296,7 @@ std::size_t nearest_six_position_pose(const Vec3& a) noexcept {
   return static_cast<std::size_t>(nearest_canonical_pose(a));
 }
 
-Result<SixPositionResult> six_position_calibrate(const std::array<Vec3, kN>& m,
+Result<SixPositionResult> calibrate_six_position(const std::array<Vec3, kN>& m,
                                                  const SixPositionOptions& o) {
   const char* fn = "six_position: ";
   auto chk = check_poses(m, o, fn);
@@ -339,10 +339,10 @@ Result<SixPositionResult> six_position_calibrate(const std::array<Vec3, kN>& m,
   return r;
 }
 
-Result<SixPositionResult> six_position_calibrate(const std::array<BlockStats, kN>& p,
+Result<SixPositionResult> calibrate_six_position(const std::array<BlockStats, kN>& p,
                                                  const SixPositionOptions& o) {
   if (auto st = check_blocks(p, "six_position: "); !st) return st.error();
-  auto res = six_position_calibrate(means_of(p), o);
+  auto res = calibrate_six_position(means_of(p), o);
   if (!res) return res;
   SixPositionResult& r = *res;
   SixPositionUncertainty& u = r.uncertainty;
@@ -410,9 +410,9 @@ Result<ForwardModelFit> fit_forward_model(const std::vector<Vec3>& truth,
   return f;
 }
 
-Result<SixPositionLsResult> six_position_least_squares(const std::array<Vec3, kN>& m,
+Result<SixPositionLsResult> calibrate_six_position_least_squares(const std::array<Vec3, kN>& m,
                                                        const SixPositionOptions& o) {
-  const char* fn = "six_position_least_squares: ";
+  const char* fn = "calibrate_six_position_least_squares: ";
   auto chk = check_poses(m, o, fn);
   if (!chk) return chk.error();
   auto fit = fit_forward_model(canonical_truths(o.gravity), std::vector<Vec3>(m.begin(), m.end()));
@@ -420,9 +420,9 @@ Result<SixPositionLsResult> six_position_least_squares(const std::array<Vec3, kN
   return ls_result(std::move(fit).value(), std::move(chk).value(), m, o);
 }
 
-Result<SixPositionLsResult> six_position_least_squares(const std::array<BlockStats, kN>& p,
+Result<SixPositionLsResult> calibrate_six_position_least_squares(const std::array<BlockStats, kN>& p,
                                                        const SixPositionOptions& o) {
-  const char* fn = "six_position_least_squares: ";
+  const char* fn = "calibrate_six_position_least_squares: ";
   if (auto st = check_blocks(p, fn); !st) return st.error();
   const auto m = means_of(p);
   auto chk = check_poses(m, o, fn);

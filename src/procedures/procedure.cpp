@@ -100,8 +100,8 @@ Result<TableProcedureResult> run_table_procedure(const Recording& rec,
   }
 
   out.input_gravity = detail::raw_gravity(opt.method);
-  auto r = opt.bias ? gram_schmidt_calibrate(out.raw_stats, out.bias, opt.method)
-                    : gram_schmidt_calibrate(out.raw_stats, opt.method);
+  auto r = opt.bias ? calibrate_gram_schmidt(out.raw_stats, out.bias, opt.method)
+                    : calibrate_gram_schmidt(out.raw_stats, opt.method);
   if (!r) return r.error();
   out.result = std::move(r).value();
   out.quality =

@@ -103,10 +103,10 @@ Result<SixPositionProcedureResult> run_six_position_procedure(
   if (!raw) return raw.error();
   for (std::size_t j = 0; j < kN; ++j) out.raw_stats[j] = (*raw)[j];
 
-  auto r = six_position_calibrate(out.raw_stats, opt.method);
+  auto r = calibrate_six_position(out.raw_stats, opt.method);
   if (!r) return r.error();
   out.result = std::move(r).value();
-  auto ls = six_position_least_squares(out.raw_stats, opt.method);
+  auto ls = calibrate_six_position_least_squares(out.raw_stats, opt.method);
   if (!ls) return ls.error();
   out.least_squares = std::move(ls).value();
 

@@ -21,7 +21,7 @@ import tempfile
 
 RANK = {"core": 0, "io": 1, "stream": 1, "methods": 2, "procedures": 3, "live": 4, "sim": 5}
 HEADER_ONLY_CORE = {"types.hpp", "version.hpp", "version.h", "noise_model.hpp"}
-UMBRELLA = {"imucal.hpp"}
+UMBRELLA = {"imucal.hpp", "deprecated_names.hpp"}  # include across layers, belong to none
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 
 

@@ -5,7 +5,7 @@
 int main() {
   const std::array<imucal::Vec3, 3> poses = {imucal::Vec3(1.02, 0, 0), imucal::Vec3(0, 0.98, 0),
                                              imucal::Vec3(0, 0, 1.01)};
-  auto r = imucal::gram_schmidt_calibrate(poses, imucal::Vec3::Zero());
+  auto r = imucal::calibrate_gram_schmidt(poses, imucal::Vec3::Zero());
   if (!r) {
     std::cerr << r.error().message << "\n";
     return 1;
