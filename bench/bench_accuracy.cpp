@@ -83,7 +83,8 @@ SimSensor mpu6050(std::mt19937_64& rng) { return random_mpu6050(rng); }
 
 double sample_sigma(const SimSensor& s) { return s.accel_noise_density * std::sqrt(kRate); }
 
-SimResult simulate_or_die(const SimSensor& s, const std::vector<SimPose>& poses, std::uint64_t seed) {
+SimResult simulate_or_die(const SimSensor& s, const std::vector<SimPose>& poses,
+                          std::uint64_t seed) {
   SimOptions so;
   so.rate_hz = kRate;
   so.seed = seed;
@@ -127,7 +128,10 @@ struct Group {
   bool has_base = true;
   void add(const Vec3& err, const Vec3& base, const Vec3& sys) {
     err2 += err.squaredNorm();
-    if (base.allFinite()) base2 += base.squaredNorm(); else has_base = false;
+    if (base.allFinite())
+      base2 += base.squaredNorm();
+    else
+      has_base = false;
     sys2 += sys.squaredNorm();
     n += 3;
   }
@@ -165,7 +169,8 @@ struct Poses {
   std::vector<double> sigma_mean;
 };
 
-Poses poses_of(const SimResult& sim, const SimSensor& s, const std::vector<std::size_t>& which = {}) {
+Poses poses_of(const SimResult& sim, const SimSensor& s,
+               const std::vector<std::size_t>& which = {}) {
   Poses p;
   const double sig = sample_sigma(s);
   const std::size_t n = which.empty() ? sim.still.size() : which.size();
@@ -223,7 +228,8 @@ std::optional<ParamErrors> gs_rule_noise_sd(const std::array<Vec3, 3>& expected,
     if (!rp || !rm) return std::nullopt;
     auto ep = errors_of(rp->calibration, truth), em = errors_of(rm->calibration, truth);
     if (!ep || !em) return std::nullopt;
-    J.col(c) = (ep->stacked() - em->stacked()) / (2.0 * h) * sigma_mean[static_cast<std::size_t>(c / 3)];
+    J.col(c) =
+        (ep->stacked() - em->stacked()) / (2.0 * h) * sigma_mean[static_cast<std::size_t>(c / 3)];
   }
   const Eigen::Matrix<double, 9, 1> sd = (J * J.transpose()).diagonal().cwiseSqrt();
   ParamErrors e;
@@ -240,12 +246,15 @@ struct AccuracyMc {
 
 AccuracyMc run_accuracy_mc(int trials) {
   AccuracyMc a;
-  a.mp = {"multi-position (efficient weights)", "12–18 random poses x 3 s", "√CRB, directions unknown"};
+  a.mp = {"multi-position (efficient weights)", "12–18 random poses x 3 s",
+          "√CRB, directions unknown"};
   a.ell = {"ellipsoid (Li & Griffiths), target 1 g", "all still samples of the same poses",
            "√CRB, directions unknown"};
-  a.six_cf = {"six-position, closed form (per-axis bias)", "±X, ±Y, ±Z up x 5 s", "√CRB, poses known"};
+  a.six_cf = {"six-position, closed form (per-axis bias)", "±X, ±Y, ±Z up x 5 s",
+              "√CRB, poses known"};
   a.six_ls = {"six-position, least squares", "±X, ±Y, ±Z up x 5 s", "√CRB, poses known"};
-  a.gs_known = {"Gram–Schmidt, true bias given", "+X, +Y, +Z up x 5 s", "√CRB, poses and bias known"};
+  a.gs_known = {"Gram–Schmidt, true bias given", "+X, +Y, +Z up x 5 s",
+                "√CRB, poses and bias known"};
   a.gs_known.bias_estimated = false;
   a.gs_rule = {"Gram–Schmidt, 3-pose bias rule", "+X, +Y, +Z up x 5 s",
                "none (bias not identifiable)"};
@@ -292,7 +301,8 @@ AccuracyMc run_accuracy_mc(int trials) {
       auto ls = calibrate_six_position_least_squares(to_array<6>(p.means), six_options());
       auto ls0 = calibrate_six_position_least_squares(to_array<6>(p.expected), six_options());
       if (cf && cf0 && crb)
-        a.six_cf.add(*errors_of(cf->calibration, truth), &*crb, *errors_of(cf0->calibration, truth));
+        a.six_cf.add(*errors_of(cf->calibration, truth), &*crb,
+                     *errors_of(cf0->calibration, truth));
       else
         a.six_cf.fail(!cf ? cf.error().message : !crb ? crb.error().message : cf0.error().message);
       if (ls && ls0 && crb)
@@ -310,9 +320,12 @@ AccuracyMc run_accuracy_mc(int trials) {
       auto gk = calibrate_gram_schmidt(m, truth.b, gs_options());
       auto gk0 = calibrate_gram_schmidt(m0, truth.b, gs_options());
       if (gk && gk0 && crb)
-        a.gs_known.add(*errors_of(gk->calibration, truth), &*crb, *errors_of(gk0->calibration, truth));
+        a.gs_known.add(*errors_of(gk->calibration, truth), &*crb,
+                       *errors_of(gk0->calibration, truth));
       else
-        a.gs_known.fail(!gk ? gk.error().message : !crb ? crb.error().message : gk0.error().message);
+        a.gs_known.fail(!gk    ? gk.error().message
+                        : !crb ? crb.error().message
+                               : gk0.error().message);
       auto gr = calibrate_gram_schmidt(m, gs_options());
       auto gr0 = calibrate_gram_schmidt(m0, gs_options());
       auto sd = gs_rule_noise_sd(m0, p.sigma_mean, truth);
@@ -345,15 +358,17 @@ std::string fmt(double v, const char* f) {
 }
 
 void print_accuracy_table(const AccuracyMc& a) {
-  std::printf("\n### Accuracy per method: %d trials, simulated MPU-6050 (400 ug/sqrt(Hz), 100 Hz, "
-              "bias <= 50 mg, scale <= 3 %%, non-orthogonality <= 2 deg, mounting <= 1 deg)\n\n",
-              a.mp.trials + a.mp.failures);
-  std::printf("| method | data | baseline | bias RMS (mg) | baseline | ratio | scale RMS (ppm) | "
-              "baseline | ratio | non-orth. RMS (deg) | baseline | ratio | noise-free error "
-              "(mg / ppm / deg) |\n");
+  std::printf(
+      "\n### Accuracy per method: %d trials, simulated MPU-6050 (400 ug/sqrt(Hz), 100 Hz, "
+      "bias <= 50 mg, scale <= 3 %%, non-orthogonality <= 2 deg, mounting <= 1 deg)\n\n",
+      a.mp.trials + a.mp.failures);
+  std::printf(
+      "| method | data | baseline | bias RMS (mg) | baseline | ratio | scale RMS (ppm) | "
+      "baseline | ratio | non-orth. RMS (deg) | baseline | ratio | noise-free error "
+      "(mg / ppm / deg) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const MethodStats* m : {&a.mp, &a.ell, &a.six_cf, &a.six_ls, &a.gs_known, &a.gs_rule,
-                               &a.gs_rule_random}) {
+  for (const MethodStats* m :
+       {&a.mp, &a.ell, &a.six_cf, &a.six_ls, &a.gs_known, &a.gs_rule, &a.gs_rule_random}) {
     const bool b = m->bias_estimated;
     std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s / %s |\n",
                 m->name.c_str(), m->data.c_str(), m->baseline.c_str(),
@@ -390,7 +405,8 @@ void BM_Accuracy_AllMethods(benchmark::State& st) {
   st.counters["gs_rule_bias_rms_mg"] = a.gs_rule.bias.rms();
   st.counters["gs_rule_bias_sys_mg"] = a.gs_rule.bias.sys();
   const double worst_mp = std::max({a.mp.bias.ratio(), a.mp.scale.ratio(), a.mp.nonortho.ratio()});
-  if (!(worst_mp <= 1.2)) std::printf("GOAL MISSED: multi-position worst ratio %.3f > 1.2\n", worst_mp);
+  if (!(worst_mp <= 1.2))
+    std::printf("GOAL MISSED: multi-position worst ratio %.3f > 1.2\n", worst_mp);
 }
 
 // ------------------------------------------------------------------ (b) same simulated data
@@ -435,8 +451,10 @@ std::vector<Compare> run_comparison(int sensors) {
     std::vector<std::optional<TriadCalibration>> cal(rows.size());
     std::vector<std::string> why(rows.size());
     auto take = [&](std::size_t i, const auto& r, auto get) {
-      if (r) cal[i] = get(*r);
-      else why[i] = r.error().message;
+      if (r)
+        cal[i] = get(*r);
+      else
+        why[i] = r.error().message;
     };
     take(0, calibrate_gram_schmidt(to_array<3>(gs.means), gs_options()),
          [](const GramSchmidtResult& r) { return r.calibration; });
@@ -452,7 +470,8 @@ std::vector<Compare> run_comparison(int sensors) {
          [](const MultiPositionResult& r) { return r.calibration; });
     EllipsoidFitOptions eo;
     eo.target = 1.0;
-    take(5, fit_ellipsoid(still_samples(sim), eo), [](const EllipsoidFit& r) { return r.calibration; });
+    take(5, fit_ellipsoid(still_samples(sim), eo),
+         [](const EllipsoidFit& r) { return r.calibration; });
     for (std::size_t i = 0; i < rows.size(); ++i) {
       Compare& c = rows[i];
       if (!cal[i]) {
@@ -474,13 +493,17 @@ std::vector<Compare> run_comparison(int sensors) {
 }
 
 void print_comparison(const std::vector<Compare>& rows, int sensors) {
-  std::printf("\n### All methods on the same simulated recordings (%d MPU-6050 sensors; each "
-              "recording: ±X, ±Y, ±Z up for 5 s, then 12 random poses for 3 s)\n\n", sensors);
-  std::printf("Residual |a| - g: RMS over all 18 pose means of each recording (before: raw / "
-              "16384 LSB/g), then RMS over the sensors. Parameter errors: RMS over sensors and "
-              "axes.\n\n");
-  std::printf("| method | poses used | residual before (mg) | residual after (mg) | bias error "
-              "(mg) | scale error (ppm) | non-orth. error (deg) |\n");
+  std::printf(
+      "\n### All methods on the same simulated recordings (%d MPU-6050 sensors; each "
+      "recording: ±X, ±Y, ±Z up for 5 s, then 12 random poses for 3 s)\n\n",
+      sensors);
+  std::printf(
+      "Residual |a| - g: RMS over all 18 pose means of each recording (before: raw / "
+      "16384 LSB/g), then RMS over the sensors. Parameter errors: RMS over sensors and "
+      "axes.\n\n");
+  std::printf(
+      "| method | poses used | residual before (mg) | residual after (mg) | bias error "
+      "(mg) | scale error (ppm) | non-orth. error (deg) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const Compare& c : rows) {
     const double n = c.n;
@@ -566,7 +589,8 @@ void six_pose_session(std::vector<RealRow>& out, const std::string& name, const 
   so.gravity = g_out;
   so.input_gravity = lsb_per_g;
   if (auto r = calibrate_six_position(means, so))
-    out.push_back(real_row(name, "six-position, closed form", on, eval, r->calibration, lsb_per_g, g_out));
+    out.push_back(
+        real_row(name, "six-position, closed form", on, eval, r->calibration, lsb_per_g, g_out));
   else
     out.push_back(not_applicable(name, "six-position, closed form", r.error().message));
   if (auto r = calibrate_six_position_least_squares(means, so))
@@ -579,8 +603,8 @@ void six_pose_session(std::vector<RealRow>& out, const std::string& name, const 
   go.input_gravity = lsb_per_g;
   const std::array<Vec3, 3> gs{means[0], means[2], means[4]};
   if (auto r = calibrate_gram_schmidt(gs, go))
-    out.push_back(real_row(name, "Gram–Schmidt, 3-pose rule (+X, +Y, +Z)", on, eval,
-                           r->calibration, lsb_per_g, g_out));
+    out.push_back(real_row(name, "Gram–Schmidt, 3-pose rule (+X, +Y, +Z)", on, eval, r->calibration,
+                           lsb_per_g, g_out));
   else
     out.push_back(not_applicable(name, "Gram–Schmidt", r.error().message));
   MultiPositionOptions mo;
@@ -594,7 +618,8 @@ void six_pose_session(std::vector<RealRow>& out, const std::string& name, const 
   EllipsoidFitOptions eo;
   eo.target = g_out;
   if (auto r = fit_ellipsoid(rec.accel, eo)) {
-    out.push_back(real_row(name, "ellipsoid (all samples)", on, eval, r->calibration, lsb_per_g, g_out));
+    out.push_back(
+        real_row(name, "ellipsoid (all samples)", on, eval, r->calibration, lsb_per_g, g_out));
     RealRow all = real_row(name, "ellipsoid (all samples)",
                            "all " + std::to_string(rec.size()) + " samples (poses and moves)",
                            rec.accel, r->calibration, lsb_per_g, g_out);
@@ -612,12 +637,17 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
     std::ifstream in(p);
     std::string line;
     std::getline(in, line);
-    struct R { long s; std::string part; Vec3 a; };
+    struct R {
+      long s;
+      std::string part;
+      Vec3 a;
+    };
     std::vector<R> rows;
     while (std::getline(in, line)) {
       const auto f = split(line, ',');
       if (f.size() < 5) continue;
-      rows.push_back({std::stol(f[1]), f[0], Vec3(std::stod(f[2]), std::stod(f[3]), std::stod(f[4]))});
+      rows.push_back(
+          {std::stol(f[1]), f[0], Vec3(std::stod(f[2]), std::stod(f[3]), std::stod(f[4]))});
     }
     std::sort(rows.begin(), rows.end(), [](const R& a, const R& b) { return a.s < b.s; });
     Recording rec;
@@ -628,8 +658,10 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
       smp.accel = rows[i].a;
       (void)rec.push_back(smp);
       auto it = part.find(rows[i].part);
-      if (it == part.end()) part[rows[i].part] = {i, i + 1};
-      else it->second.second = i + 1;
+      if (it == part.end())
+        part[rows[i].part] = {i, i + 1};
+      else
+        it->second.second = i + 1;
     }
     const std::array<SampleRange, 6> seg{part["x_p"], part["x_a"], part["y_p"],
                                          part["y_a"], part["z_p"], part["z_a"]};
@@ -663,7 +695,8 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
   }
   // MPU-9250 six-position trials (six means in g) and their held-out 60 s z-up recordings.
   for (int trial = 1; trial <= 3; ++trial) {
-    const std::string p = dir + "/mpu9250_six_position/six_position_data_" + std::to_string(trial) + ".csv";
+    const std::string p =
+        dir + "/mpu9250_six_position/six_position_data_" + std::to_string(trial) + ".csv";
     const std::string z = dir + "/mpu9250_six_position/six_position_test_data_" +
                           std::to_string(trial) + "_zup_60s.csv";
     if (!fs::exists(p)) continue;
@@ -694,9 +727,12 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
     GramSchmidtOptions go;
     go.input_gravity = 1.0;
     auto gs = calibrate_gram_schmidt({means[0], means[2], means[4]}, go);
-    cals.push_back({"six-position, closed form", cf ? std::optional(cf->calibration) : std::nullopt});
-    cals.push_back({"six-position, least squares", ls ? std::optional(ls->fit.calibration) : std::nullopt});
-    cals.push_back({"Gram–Schmidt, 3-pose rule (+X, +Y, +Z)", gs ? std::optional(gs->calibration) : std::nullopt});
+    cals.push_back(
+        {"six-position, closed form", cf ? std::optional(cf->calibration) : std::nullopt});
+    cals.push_back(
+        {"six-position, least squares", ls ? std::optional(ls->fit.calibration) : std::nullopt});
+    cals.push_back({"Gram–Schmidt, 3-pose rule (+X, +Y, +Z)",
+                    gs ? std::optional(gs->calibration) : std::nullopt});
     for (const auto& [m, c] : cals) {
       if (!c) {
         out.push_back(not_applicable(name, m, "failed"));
@@ -704,7 +740,8 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
       }
       out.push_back(real_row(name, m, "the 6 pose means", eval, *c, 1.0, 1.0));
       if (!held.empty())
-        out.push_back(real_row(name, m, "held-out 60 s z-up recording (its mean)", held, *c, 1.0, 1.0));
+        out.push_back(
+            real_row(name, m, "held-out 60 s z-up recording (its mean)", held, *c, 1.0, 1.0));
     }
     out.push_back(not_applicable(name, "multi-position, ellipsoid",
                                  "6 pose means only (need >= 9 poses / 10 points)"));
@@ -721,7 +758,8 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
       EllipsoidFitOptions eo;
       eo.target = 1.0;
       if (auto f = fit_ellipsoid(rec->accel, eo))
-        out.push_back(real_row(name, "ellipsoid, target 1 g", on, rec->accel, f->calibration, kLsbPerG, 1.0));
+        out.push_back(
+            real_row(name, "ellipsoid, target 1 g", on, rec->accel, f->calibration, kLsbPerG, 1.0));
       else
         out.push_back(not_applicable(name, "ellipsoid", f.error().message));
       MultiPositionOptions mo;
@@ -741,8 +779,8 @@ std::vector<RealRow> real_data_rows(const std::string& dir) {
     if (!fs::exists(p)) continue;
     auto rec = read_recording_csv(p);
     if (!rec) continue;
-    RealRow r = real_row(std::string("MPU-6050 static, ") + f, "none applies",
-                         "its mean", {block_stats(rec->accel)->mean}, TriadCalibration{}, 1.0, 1.0);
+    RealRow r = real_row(std::string("MPU-6050 static, ") + f, "none applies", "its mean",
+                         {block_stats(rec->accel)->mean}, TriadCalibration{}, 1.0, 1.0);
     r.after_mg = kNaN;
     r.note = "one orientation per file (every method needs >= 3 poses)";
     out.push_back(r);

@@ -111,8 +111,7 @@ void BM_adev(benchmark::State& state) {
   }
   state.counters["taus"] = static_cast<double>(points);
   state.counters["sum_ms"] = base_s * 1e3;
-  state.counters["ratio_to_sum"] =
-      total_s / static_cast<double>(state.iterations()) / base_s;
+  state.counters["ratio_to_sum"] = total_s / static_cast<double>(state.iterations()) / base_s;
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kSamples * 6));
 }
 

@@ -99,7 +99,8 @@ void BM_Baseline_ReadOnce(benchmark::State& st) {
   const SimResult sim = table_session(static_cast<double>(st.range(0)));
   for (auto _ : st) {
     Vec3 s = Vec3::Zero();
-    for (std::size_t i = 0; i < sim.recording.size(); ++i) s += sim.recording.accel[i] + sim.recording.gyro[i];
+    for (std::size_t i = 0; i < sim.recording.size(); ++i)
+      s += sim.recording.accel[i] + sim.recording.gyro[i];
     benchmark::DoNotOptimize(s);
   }
   st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(sim.recording.size()));

@@ -139,12 +139,14 @@ void BM_GyroAccuracy_MonteCarlo(benchmark::State& state) {
     for (std::size_t d = 0; d < designs.size(); ++d)
       for (int t = 0; t < trials; ++t) trial(designs[d], t, sums[d]);
   }
-  std::printf("\nGyroscope multi-position, %d trials per design (RMS error (sqrt CRB, ratio); "
-              "sqrt CRB with the accelerometer known; stated 1-sigma RMS / actual RMS)\n\n",
-              trials);
-  std::printf("| design | scale RMS ppm (√CRB, ratio) | axis RMS ° (√CRB, ratio) | bias RMS °/s "
-              "(√CRB, ratio) | √CRB, accel. known: scale ppm / axis ° | stated / actual: scale / "
-              "axis |\n");
+  std::printf(
+      "\nGyroscope multi-position, %d trials per design (RMS error (sqrt CRB, ratio); "
+      "sqrt CRB with the accelerometer known; stated 1-sigma RMS / actual RMS)\n\n",
+      trials);
+  std::printf(
+      "| design | scale RMS ppm (√CRB, ratio) | axis RMS ° (√CRB, ratio) | bias RMS °/s "
+      "(√CRB, ratio) | √CRB, accel. known: scale ppm / axis ° | stated / actual: scale / "
+      "axis |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (std::size_t d = 0; d < designs.size(); ++d) {
     const Sums& s = sums[d];
@@ -154,15 +156,15 @@ void BM_GyroAccuracy_MonteCarlo(benchmark::State& state) {
       continue;
     }
     const double n = s.n;
-    std::printf("| %s | %.0f (%.0f, %.2f) | %.4f (%.4f, %.2f) | %.5f (%.5f, %.2f) | %.0f / %.4f | "
-                "%.2f / %.2f |\n",
-                designs[d].name.c_str(), std::sqrt(s.scale / n) * 1e6,
-                std::sqrt(s.scale_crb / n) * 1e6, std::sqrt(s.scale / s.scale_crb),
-                std::sqrt(s.axis / n) * kDegPerRad, std::sqrt(s.axis_crb / n) * kDegPerRad,
-                std::sqrt(s.axis / s.axis_crb), std::sqrt(s.bias / n), std::sqrt(s.bias_crb / n),
-                std::sqrt(s.bias / s.bias_crb), std::sqrt(s.scale_known / n) * 1e6,
-                std::sqrt(s.axis_known / n) * kDegPerRad, std::sqrt(s.scale_stated / s.scale),
-                std::sqrt(s.axis_stated / s.axis));
+    std::printf(
+        "| %s | %.0f (%.0f, %.2f) | %.4f (%.4f, %.2f) | %.5f (%.5f, %.2f) | %.0f / %.4f | "
+        "%.2f / %.2f |\n",
+        designs[d].name.c_str(), std::sqrt(s.scale / n) * 1e6, std::sqrt(s.scale_crb / n) * 1e6,
+        std::sqrt(s.scale / s.scale_crb), std::sqrt(s.axis / n) * kDegPerRad,
+        std::sqrt(s.axis_crb / n) * kDegPerRad, std::sqrt(s.axis / s.axis_crb),
+        std::sqrt(s.bias / n), std::sqrt(s.bias_crb / n), std::sqrt(s.bias / s.bias_crb),
+        std::sqrt(s.scale_known / n) * 1e6, std::sqrt(s.axis_known / n) * kDegPerRad,
+        std::sqrt(s.scale_stated / s.scale), std::sqrt(s.axis_stated / s.axis));
     if (s.failures > 0)
       std::printf("|   %d trial(s) failed, the first: %s |||||\n", s.failures,
                   s.first_failure.c_str());
@@ -172,8 +174,8 @@ void BM_GyroAccuracy_MonteCarlo(benchmark::State& state) {
 
 void BM_GyroMultiPosition_HandHeldSession(benchmark::State& state) {
   std::mt19937_64 rng(5);
-  SimSensor sensor = unsigned_counts_sensor(rng, 414.0 * kStandardGravity_mps2,
-                                            kUnsignedZeroCounts, 4770.0 * kRadPerDeg);
+  SimSensor sensor = unsigned_counts_sensor(rng, 414.0 * kStandardGravity_mps2, kUnsignedZeroCounts,
+                                            4770.0 * kRadPerDeg);
   GyroPopulation gp;
   gp.counts_per_dps = 4770.0 * kRadPerDeg;
   gp.zero_counts = kUnsignedZeroCounts;

@@ -33,7 +33,7 @@ using namespace imucal;
 
 namespace {
 
-constexpr double kLsbPerG = 16384.0;     // MPU-6050 accelerometer at +-2 g
+constexpr double kLsbPerG = 16384.0;      // MPU-6050 accelerometer at +-2 g
 constexpr double kGyroLsbPerDps = 131.0;  // MPU-6050 gyroscope at +-250 deg/s
 
 int mc_trials() {
@@ -183,19 +183,22 @@ void report(benchmark::State& st, const McResult& mc, const char* title) {
 
 void BM_MonteCarlo_Efficient(benchmark::State& st) {
   McResult mc;
-  for (auto _ : st) mc = monte_carlo(mc_trials(), MultiPositionWeighting::efficient, Source::true_segments);
+  for (auto _ : st)
+    mc = monte_carlo(mc_trials(), MultiPositionWeighting::efficient, Source::true_segments);
   report(st, mc, "Monte Carlo, efficient weights, true still segments");
 }
 
 void BM_MonteCarlo_Uniform(benchmark::State& st) {
   McResult mc;
-  for (auto _ : st) mc = monte_carlo(mc_trials(), MultiPositionWeighting::uniform, Source::true_segments);
+  for (auto _ : st)
+    mc = monte_carlo(mc_trials(), MultiPositionWeighting::uniform, Source::true_segments);
   report(st, mc, "Monte Carlo, uniform weights (imu_tk cost), true still segments");
 }
 
 void BM_MonteCarlo_DetectStill(benchmark::State& st) {
   McResult mc;
-  for (auto _ : st) mc = monte_carlo(mc_trials(), MultiPositionWeighting::efficient, Source::detect_still);
+  for (auto _ : st)
+    mc = monte_carlo(mc_trials(), MultiPositionWeighting::efficient, Source::detect_still);
   report(st, mc, "Monte Carlo, efficient weights, intervals from detect_still()");
 }
 
@@ -266,7 +269,8 @@ void BM_MultiPositionFitOnly_100Poses(benchmark::State& st) {
   auto det = detect_still(sim.recording);
   if (!det) std::abort();
   std::vector<BlockStats> stats;
-  for (const auto& d : det->intervals) stats.push_back(*block_stats(sim.recording.accel, d.begin, d.end));
+  for (const auto& d : det->intervals)
+    stats.push_back(*block_stats(sim.recording.accel, d.begin, d.end));
   MultiPositionOptions o;
   o.input_gravity = kLsbPerG;
   for (auto _ : st) {

@@ -69,7 +69,9 @@ __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in,
 enum class Layout { aos, soa, frames };
 enum class Variant { memcpy_, scalar, peer, applier, applier_nt };
 
-const char* name(Layout l) { return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames"; }
+const char* name(Layout l) {
+  return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames";
+}
 const char* name(Variant v) {
   switch (v) {
     case Variant::memcpy_: return "memcpy";
@@ -136,9 +138,7 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   const T* i = in.data();
   for (auto _ : st) {
     switch (variant) {
-      case Variant::memcpy_:
-        std::memcpy(o, i, sizeof(T) * 3 * n);
-        break;
+      case Variant::memcpy_: std::memcpy(o, i, sizeof(T) * 3 * n); break;
       case Variant::scalar:
         if (layout == Layout::soa) {
           const PlainCal<T> c = cals[0];
@@ -153,7 +153,8 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
           for (std::size_t k = 0; k < n; ++k) plain_apply(c, i + 3 * k, o + 3 * k);
         } else {
           for (std::size_t f = 0, k = 0; f < frames; ++f)
-            for (std::size_t s = 0; s < sensors; ++s, ++k) plain_apply(cals[s], i + 3 * k, o + 3 * k);
+            for (std::size_t s = 0; s < sensors; ++s, ++k)
+              plain_apply(cals[s], i + 3 * k, o + 3 * k);
         }
         break;
       case Variant::peer:
@@ -167,7 +168,8 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
           }
         } else {
           for (std::size_t f = 0, k = 0; f < frames; ++f)
-            for (std::size_t s = 0; s < sensors; ++s, ++k) peer_calibrate(cals + s, i + 3 * k, o + 3 * k);
+            for (std::size_t s = 0; s < sensors; ++s, ++k)
+              peer_calibrate(cals + s, i + 3 * k, o + 3 * k);
         }
         break;
       case Variant::applier:
@@ -222,7 +224,8 @@ void run_one(benchmark::State& st, Variant variant) {
     benchmark::ClobberMemory();
   }
   if (failed) st.SkipWithError("StreamApplier::apply failed");
-  const auto calls = static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(kOneCalls);
+  const auto calls =
+      static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(kOneCalls);
   st.SetItemsProcessed(calls);
   st.SetBytesProcessed(calls * static_cast<std::int64_t>(3 * sizeof(T)));
   st.counters["calls_per_iteration"] = static_cast<double>(kOneCalls);
@@ -240,9 +243,8 @@ void register_all(const char* prec) {
         const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
                                std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
                                std::to_string(n) + "/" + name(v);
-        auto* b = benchmark::RegisterBenchmark(nm.c_str(), [l, v, n](benchmark::State& st) {
-          run<T>(st, l, v, n);
-        });
+        auto* b = benchmark::RegisterBenchmark(
+            nm.c_str(), [l, v, n](benchmark::State& st) { run<T>(st, l, v, n); });
         if (n >= 1000000) b->Unit(benchmark::kMillisecond)->MinTime(1.0);
       }
   for (Variant v : {Variant::peer, Variant::applier})

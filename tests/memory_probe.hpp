@@ -36,8 +36,7 @@ inline long proc_status_kb(const char* key) {
 /// growth. Outside the sanitizer builds the child's address space is also
 /// capped at its size at the fork plus `cap_extra_mb`, so that a regression
 /// fails quickly with std::bad_alloc instead of taking the machine's memory.
-inline ChildMemory run_measuring_memory(const std::function<std::string()>& fn,
-                                        long cap_extra_mb) {
+inline ChildMemory run_measuring_memory(const std::function<std::string()>& fn, long cap_extra_mb) {
   ChildMemory r;
   int fds[2];
   if (pipe(fds) != 0) {
@@ -66,8 +65,7 @@ inline ChildMemory run_measuring_memory(const std::function<std::string()>& fn,
       const long vm_kb = proc_status_kb("VmSize");
       if (vm_kb > 0) {
         rlimit lim{};
-        lim.rlim_cur = lim.rlim_max =
-            static_cast<rlim_t>(vm_kb + cap_extra_mb * 1024) * 1024;
+        lim.rlim_cur = lim.rlim_max = static_cast<rlim_t>(vm_kb + cap_extra_mb * 1024) * 1024;
         setrlimit(RLIMIT_AS, &lim);
       }
     }

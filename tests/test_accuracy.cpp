@@ -130,7 +130,8 @@ const Mc& monte_carlo() {
       const SimSensor s = mpu6050(rng);
       const TriadCalibration& truth = s.accel;
       {
-        const SimResult sim = sim_of(s, random_poses(12 + static_cast<std::size_t>(t % 7), seed, 3.0, 2.0), seed);
+        const SimResult sim =
+            sim_of(s, random_poses(12 + static_cast<std::size_t>(t % 7), seed, 3.0, 2.0), seed);
         const Pose p = poses_of(sim, s);
         auto crb = crb_multi_position(truth, p.expected, p.sigma, 1.0);
         MultiPositionOptions o;
@@ -156,12 +157,13 @@ const Mc& monte_carlo() {
         auto ls = calibrate_six_position_least_squares(arr<6>(p.means), so);
         EXPECT_TRUE(crb.ok() && cf.ok() && cf0.ok() && ls.ok());
         if (!crb || !cf || !cf0 || !ls) continue;
-        const Err9 ecf = errors_of(cf->calibration, truth), els = errors_of(ls->fit.calibration, truth);
+        const Err9 ecf = errors_of(cf->calibration, truth),
+                   els = errors_of(ls->fit.calibration, truth);
         m.six_cf.add(ecf, sigma_of(*crb));
         m.six_ls.add(els, sigma_of(*crb));
         m.six_cf_bias_sys2 += errors_of(cf0->calibration, truth).head<3>().squaredNorm();
-        m.cf_ls_scale_diff = std::max(m.cf_ls_scale_diff,
-                                      (ecf.segment<6>(3) - els.segment<6>(3)).cwiseAbs().maxCoeff());
+        m.cf_ls_scale_diff = std::max(
+            m.cf_ls_scale_diff, (ecf.segment<6>(3) - els.segment<6>(3)).cwiseAbs().maxCoeff());
       }
       {
         const SimResult sim = sim_of(s, gram_schmidt_poses(5.0, 2.0), seed + 200000);
@@ -248,7 +250,8 @@ TEST(Accuracy, GramSchmidtThreePoseRuleErrorIsItsSystematicErrorPlusNoise) {
   ASSERT_EQ(m.gs_rule_random.n, kTrials);
   const double total = std::sqrt(m.gs_rule_total2 / (3.0 * kTrials));
   const double sys = std::sqrt(m.gs_rule_sys2 / (3.0 * kTrials));
-  std::printf("Gram-Schmidt, 3-pose rule: bias error RMS %.3f mg, systematic %.3f mg\n", total, sys);
+  std::printf("Gram-Schmidt, 3-pose rule: bias error RMS %.3f mg, systematic %.3f mg\n", total,
+              sys);
   print("  error minus systematic error", m.gs_rule_random);
   // Misalignment of up to 2 + 1 deg leaks g sin(e) / 2 into the bias: several mg,
   // far above the noise (about 0.1 mg).
@@ -278,7 +281,8 @@ TEST(Accuracy, EllipsoidFitAtTheSameBoundAsMultiPosition) {
 
 std::vector<Vec3> six_truths(double g) {
   std::vector<Vec3> t;
-  for (std::size_t j = 0; j < kSixPositionPoses; ++j) t.push_back(g * six_position_pose_direction(j));
+  for (std::size_t j = 0; j < kSixPositionPoses; ++j)
+    t.push_back(g * six_position_pose_direction(j));
   return t;
 }
 

@@ -88,7 +88,6 @@ TEST(Allan, Nbs14ThousandPoints) {
   EXPECT_NEAR(at_m(*b, 100)->rel_error, 1.0 / std::sqrt(2.0 * (10.0 - 1.0)), 1e-15);
 }
 
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t h = v.size() / 2;
@@ -339,10 +338,8 @@ TEST(AllanNoise, TooShortSaysHowLongItMustBe) {
   auto m = estimate_noise(*a, "rad/s");
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.error().code, ErrorCode::degenerate);
-  EXPECT_HAS(m.error().message, "1 s (100 samples at 100 Hz)")
-      << m.error().message;
-  EXPECT_HAS(m.error().message, "at least 2.56 s (256 samples)")
-      << m.error().message;
+  EXPECT_HAS(m.error().message, "1 s (100 samples at 100 Hz)") << m.error().message;
+  EXPECT_HAS(m.error().message, "at least 2.56 s (256 samples)") << m.error().message;
   // a constant channel: no usable point
   std::vector<double> flat(1000, 1.0);
   auto f = overlapping_allan_deviation({{"flat", flat.data(), 1}}, flat.size(), 0.01);
@@ -369,15 +366,13 @@ TEST(AllanNoise, NotReachedIsNeverAFigure) {
     EXPECT_NEAR(*ax.white_noise.value / (1e-3 * (k + 1)), 1.0, 0.03);
     EXPECT_EQ(ax.rate_random_walk.status, NoiseFigureStatus::not_reached);
     EXPECT_FALSE(ax.rate_random_walk.value.has_value());
-    EXPECT_HAS(ax.rate_random_walk.note, "record longer than 1200 s")
-        << ax.rate_random_walk.note;
+    EXPECT_HAS(ax.rate_random_walk.note, "record longer than 1200 s") << ax.rate_random_walk.note;
     EXPECT_DOUBLE_EQ(ax.rate_random_walk.needed_duration_s, 1200.0);
     EXPECT_GT(ax.rate_random_walk_bound, 0.0);
   }
   auto y = kalibr_imu_yaml(*m, *m);
   ASSERT_FALSE(y.ok());
-  EXPECT_HAS(y.error().message, "rate random walk not reached")
-      << y.error().message;
+  EXPECT_HAS(y.error().message, "rate random walk not reached") << y.error().message;
   EXPECT_EQ(y.error().code, ErrorCode::degenerate);
   KalibrYamlOptions o;
   o.missing_random_walk = MissingRandomWalk::upper_bound;
@@ -398,8 +393,8 @@ TEST(AllanNoise, KalibrYamlInSiUnits) {
   const double tau0 = 0.005;  // 200 Hz
   const std::size_t n = 200 * 1800;
   std::vector<std::vector<double>> g, acc;
-  const double Ng[3] = {0.01, 0.012, 0.008}, Kg[3] = {4e-3, 3e-3, 5e-3};      // deg/s based
-  const double Na[3] = {8e-5, 9e-5, 1e-4}, Ka[3] = {2e-4, 1.5e-4, 1e-4};     // g based
+  const double Ng[3] = {0.01, 0.012, 0.008}, Kg[3] = {4e-3, 3e-3, 5e-3};  // deg/s based
+  const double Na[3] = {8e-5, 9e-5, 1e-4}, Ka[3] = {2e-4, 1.5e-4, 1e-4};  // g based
   for (int k = 0; k < 3; ++k) {
     RateNoiseParams p;
     p.white_density = Ng[k];

@@ -16,7 +16,8 @@ TriadCalibration random_cal(std::mt19937_64& rng, double scale = 1.0) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   TriadCalibration c;
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) c.S(i, j) = (i == j ? scale * (1.0 + 0.1 * u(rng)) : 0.05 * scale * u(rng));
+    for (int j = 0; j < 3; ++j)
+      c.S(i, j) = (i == j ? scale * (1.0 + 0.1 * u(rng)) : 0.05 * scale * u(rng));
   c.b = test::random_vec3(rng) * 100.0;
   return c;
 }
@@ -231,8 +232,9 @@ TEST(Calibration, ResultsTooLargeForADoubleAreErrors) {
   TriadCalibration big{Mat3::Identity() * 1e200, Vec3(1e200, 0, 0)};
   auto ib = big.inverse();
   ASSERT_FALSE(ib.ok());
-  EXPECT_EQ(ib.error().message, "calibration: an element of the inverse's bias -S*b is too large "
-                                "for a double (overflow)");
+  EXPECT_EQ(ib.error().message,
+            "calibration: an element of the inverse's bias -S*b is too large "
+            "for a double (overflow)");
   EXPECT_EQ(ib.error().code, ErrorCode::invalid_argument);
   // K of 1e-310: S = R^-1 K^-1 is 1e310.
   FerrarisForm f;

@@ -195,7 +195,8 @@ TEST(CalibrationIo, JsonRoundTripIsBitExact) {
     f.accelerometer = CalibrationBlock{random_triad(rng), 1.0 / 3.0, "gram-schmidt"};
     if (trial % 2 == 0) f.gyroscope = CalibrationBlock{random_triad(rng), 1.0, "bias only"};
     if (trial % 3 == 0)
-      f.magnetometer = CalibrationBlock{random_triad(rng), 48.123456789012345, "\xC2\xB5T \\ \"q\""};
+      f.magnetometer =
+          CalibrationBlock{random_triad(rng), 48.123456789012345, "\xC2\xB5T \\ \"q\""};
     const std::string path = dir + "/c" + std::to_string(trial) + ".json";
     const Status st = save_calibration_json(path, f);
     ASSERT_TRUE(st.ok()) << st.error().message;
@@ -226,7 +227,8 @@ TEST(CalibrationIo, LoadJsonMissingFile) {
 }
 
 TEST(CalibrationIo, RejectsJsonSyntaxErrors) {
-  std::string text = replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03],", "\"bias\": [0.01, -0.02, 0.03]");
+  std::string text =
+      replaced(kGoodJson, "\"bias\": [0.01, -0.02, 0.03],", "\"bias\": [0.01, -0.02, 0.03]");
   Error e = json_fail(text);
   // The error is found at the next key, "gravity", where a ',' or '}' was due:
   // the position is that of the last character read, its closing quote.
@@ -291,7 +293,9 @@ TEST(CalibrationIo, RejectsJsonWrongFormatOrVersion) {
 
   text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 2,");
   e = json_fail(text, ErrorCode::unsupported);
-  EXPECT_HAS(e.message, "cal.json:3:14: version: 2 is newer than this library supports (it reads versions up to 1)");
+  EXPECT_HAS(
+      e.message,
+      "cal.json:3:14: version: 2 is newer than this library supports (it reads versions up to 1)");
 }
 
 TEST(CalibrationIo, RejectsJsonWithoutBlocks) {
@@ -302,11 +306,13 @@ TEST(CalibrationIo, RejectsJsonWithoutBlocks) {
 
 TEST(CalibrationIo, RejectsBadBlocks) {
   std::string text =
-      replaced(kGoodJson, "\"gyroscope\": {\n    \"matrix\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],\n"
-                          "    \"bias\": [0.5, -0.25, 0.125]\n  }",
+      replaced(kGoodJson,
+               "\"gyroscope\": {\n    \"matrix\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],\n"
+               "    \"bias\": [0.5, -0.25, 0.125]\n  }",
                "\"gyroscope\": [1, 2]");
   Error e = json_fail(text);
-  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[1, 2]", 1) + ": gyroscope: expected an object, found array");
+  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[1, 2]", 1) +
+                            ": gyroscope: expected an object, found array");
 
   text = replaced(kGoodJson, "\"bias\": [0.5, -0.25, 0.125]", "\"bias\": [0.5, -0.25]");
   e = json_fail(text);
@@ -358,11 +364,14 @@ TEST(CalibrationIo, RejectsBadMatrices) {
   EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "{\n    \"bias\": [0.5") +
                             ": gyroscope: missing key \"matrix\"");
 
-  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[1, 2, 3], [2, 4, 6], [0, 0, 1]]");
+  text =
+      replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[1, 2, 3], [2, 4, 6], [0, 0, 1]]");
   e = json_fail(text);
-  EXPECT_HAS(e.message, "cal.json:" + pos_of(text, "[[1, 2, 3]") + ": gyroscope.matrix: matrix is singular");
+  EXPECT_HAS(e.message,
+             "cal.json:" + pos_of(text, "[[1, 2, 3]") + ": gyroscope.matrix: matrix is singular");
 
-  text = replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]");
+  text =
+      replaced(kGoodJson, "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]");
   e = json_fail(text);
   EXPECT_HAS(e.message, "gyroscope.matrix: matrix is singular");
 }
@@ -465,7 +474,8 @@ TEST(CalibrationIo, ToCsvKnownAnswer) {
 
 TEST(CalibrationIo, ParseCsvKnownAnswer) {
   const std::string text =
-      "\xEF\xBB\xBF# S rows then b\r\n1.00847, 0.00470, -0.00428\r\n\r\n0.00470,1.00846,-0.00328\r\n"
+      "\xEF\xBB\xBF# S rows then b\r\n1.00847, 0.00470, "
+      "-0.00428\r\n\r\n0.00470,1.00846,-0.00328\r\n"
       "-0.00428,-0.00328,0.99559\r\n79.60,-18.56,383.31\r\n\r\n";
   auto r = parse_calibration_csv(text, "m.csv");
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -496,7 +506,8 @@ TEST(CalibrationIo, CsvRoundTripIsBitExact) {
 
 TEST(CalibrationIo, RejectsCsvRowCounts) {
   Error e = csv_fail("1,0,0\n0,1,0\n0,0,1\n");
-  EXPECT_HAS(e.message, "cal.csv:4:1: expected 4 rows (three rows of the matrix S, then the bias b), found 3");
+  EXPECT_HAS(e.message,
+             "cal.csv:4:1: expected 4 rows (three rows of the matrix S, then the bias b), found 3");
   e = csv_fail("1,0,0\n0,1,0\n0,0,1\n0,0,0\n\n# c\n1,2,3\n");
   EXPECT_HAS(e.message, "cal.csv:7:1: unexpected row 5");
   e = csv_fail("");
@@ -577,8 +588,9 @@ TEST(CalibrationIo, LoadCalibrationChoosesTheFormat) {
   ASSERT_FALSE(w.ok());
   EXPECT_EQ(w.error().code, ErrorCode::parse);
   EXPECT_HAS(w.error().message, wrong + ":1:");
-  EXPECT_HAS(w.error().message, "the file holds JSON text, but a .csv file is read as the "
-                                "reference CSV: name it .json");
+  EXPECT_HAS(w.error().message,
+             "the file holds JSON text, but a .csv file is read as the "
+             "reference CSV: name it .json");
   const std::string wrong_upper = write_tmp("calio_choose/wrong.CSV", json);
   EXPECT_ERROR(load_calibration(wrong_upper), ErrorCode::parse, "name it .json");
   auto missing = load_calibration(dir + "/none.json");
@@ -599,7 +611,8 @@ TEST(CalibrationIo, LoadErrorsNameTheFile) {
   EXPECT_EQ(c.error().code, ErrorCode::parse);
 }
 
-// ------------------------------------------------------------ duplicate keys, nesting (issue 14: 8, 13)
+// ------------------------------------------------------------ duplicate keys, nesting (issue 14:
+// 8, 13)
 
 TEST(CalibrationIo, RejectsDuplicateKeys) {
   // A key given twice in one object was accepted, the last one winning.
@@ -620,8 +633,9 @@ TEST(CalibrationIo, RejectsDuplicateKeys) {
   // The same key spelled with an escape, in an ignored object too.
   text = replaced(kGoodJson, "\"version\": 1,", "\"version\": 1, \"vers\\u0069on\": 1,");
   e = json_fail(text);
-  EXPECT_HAS(e.message, "cal.json:3:17: version: duplicate key \"version\" (first given at line "
-                        "3, column 3)");
+  EXPECT_HAS(e.message,
+             "cal.json:3:17: version: duplicate key \"version\" (first given at line "
+             "3, column 3)");
   text = replaced(kGoodJson, "{\"a\": [1, 2],", "{\"a\": [1, 2], \"a\": 3,");
   e = json_fail(text);
   EXPECT_HAS(e.message, "accelerometer.future.a: duplicate key \"a\"");
@@ -654,14 +668,18 @@ TEST(CalibrationIo, NestingDepthIsCapped) {
         },
         1024);
     ASSERT_TRUE(m.ran) << c.unit << ": " << m.failure;
-    EXPECT_EQ(m.result, path + ":" + c.where + ": nesting deeper than 64 levels of arrays and objects")
+    EXPECT_EQ(m.result,
+              path + ":" + c.where + ": nesting deeper than 64 levels of arrays and objects")
         << c.unit;
     EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
   }
-  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " + test::deeply_nested("[", 70) + "}").message,
+  EXPECT_EQ(json_fail("{\"format\": \"imucal-calibration\",\n \"x\": " +
+                      test::deeply_nested("[", 70) + "}")
+                .message,
             "cal.json:2:70: nesting deeper than 64 levels of arrays and objects");
   // 64 levels are within the limit: the error is then about the content.
-  EXPECT_HAS(json_fail(test::deeply_nested("[", 64)).message, "cal.json:1:1: expected a JSON object at the top level");
+  EXPECT_HAS(json_fail(test::deeply_nested("[", 64)).message,
+             "cal.json:1:1: expected a JSON object at the top level");
   EXPECT_HAS(json_fail(test::deeply_nested("[", 65)).message, "cal.json:1:65: nesting");
 }
 
@@ -740,14 +758,14 @@ TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
   // Devices, FIFOs and the standard streams by name are JSON. Seen here
   // without writing to the machine's devices or the test's output: an empty
   // calibration gets past the name to the JSON writer's check.
-  for (const std::string name : {"-", "/dev/null", "/dev/stdout", "/dev/stderr", "/dev/fd/1",
-                                 "/proc/self/fd/2"}) {
+  for (const std::string name :
+       {"-", "/dev/null", "/dev/stdout", "/dev/stderr", "/dev/fd/1", "/proc/self/fd/2"}) {
     const Status st = save_calibration(name, CalibrationFile{});
     ASSERT_FALSE(st.ok()) << name;
     EXPECT_EQ(st.error().message, "cannot write '" + name + "': the calibration has no block");
   }
-  EXPECT_ERROR(save_calibration(dir + "/calibration", CalibrationFile{}), ErrorCode::invalid_argument,
-             "no extension");
+  EXPECT_ERROR(save_calibration(dir + "/calibration", CalibrationFile{}),
+               ErrorCode::invalid_argument, "no extension");
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, 1u);  // only "existing": nothing was written
@@ -755,12 +773,14 @@ TEST(CalibrationIo, SaveCalibrationRefusesOtherNames) {
   // The format functions refuse a name that load_calibration() reads as the other format.
   const Status j = save_calibration_json(dir + "/x.CSV", acc);
   EXPECT_EQ(j.error().code, ErrorCode::invalid_argument);
-  EXPECT_HAS(j.error().message, "x.CSV' as JSON: a .csv calibration file is read as the "
-                                "reference CSV; name it .json");
+  EXPECT_HAS(j.error().message,
+             "x.CSV' as JSON: a .csv calibration file is read as the "
+             "reference CSV; name it .json");
   const Status c = save_calibration_csv(dir + "/x.json", acc.accelerometer->cal);
   EXPECT_EQ(c.error().code, ErrorCode::invalid_argument);
-  EXPECT_HAS(c.error().message, "x.json' as the reference CSV: a .json calibration file is read "
-                                "as JSON; name it .csv");
+  EXPECT_HAS(c.error().message,
+             "x.json' as the reference CSV: a .json calibration file is read "
+             "as JSON; name it .csv");
 }
 
 TEST(CalibrationIo, SaveCalibrationToAFifoWithoutExtensionWritesJson) {
@@ -775,7 +795,8 @@ TEST(CalibrationIo, SaveCalibrationToAFifoWithoutExtensionWritesJson) {
   ASSERT_TRUE(st.ok()) << st.error().message;
   std::string got;
   char buf[4096];
-  for (ssize_t n; (n = read(rd, buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = read(rd, buf, sizeof buf)) > 0;)
+    got.append(buf, static_cast<std::size_t>(n));
   close(rd);
   // (a writer that replaces the FIFO by a file leaves the text there instead)
   if (got.empty()) got = read_file(fifo);
@@ -804,8 +825,9 @@ TEST(CalibrationIo, SaveCalibrationCsvHoldsAnAccelerometerOnly) {
   // The CSV holds no gravity: one other than 1 would not read back.
   st = save_calibration(path, one_block("accelerometer", 9.80665));
   EXPECT_EQ(st.error().code, ErrorCode::invalid_argument);
-  EXPECT_HAS(st.error().message, "the reference CSV format holds no gravity, and this "
-                                 "accelerometer calibration is to gravity 9.80665");
+  EXPECT_HAS(st.error().message,
+             "the reference CSV format holds no gravity, and this "
+             "accelerometer calibration is to gravity 9.80665");
   EXPECT_HAS(st.error().message, "save it as .json");
   EXPECT_EQ(save_calibration(path, CalibrationFile{}).error().code, ErrorCode::invalid_argument);
   EXPECT_TRUE(fs::is_empty(dir));
@@ -836,8 +858,7 @@ TEST(CalibrationIo, GyroscopeGSensitivityAndUnitsRoundTrip) {
   const std::string path = dir + "/g.json";
   ASSERT_TRUE(save_calibration_json(path, f).ok());
   const std::string text = read_file(path);
-  EXPECT_HAS(text, "\"units\": {\"input\": \"counts\", \"output\": \"m/s^2\"}")
-      << text;
+  EXPECT_HAS(text, "\"units\": {\"input\": \"counts\", \"output\": \"m/s^2\"}") << text;
   EXPECT_HAS(text, "\"units\": {\"output\": \"deg/s\"}");
   auto back = load_calibration_json(path);
   ASSERT_TRUE(back.ok()) << back.error().message;
@@ -861,8 +882,10 @@ TEST(CalibrationIo, GyroscopeGSensitivityAndUnitsRoundTrip) {
 
 TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
   const std::string head = R"({"format": "imucal-calibration", "version": 1, )";
-  const std::string acc = R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0]})";
-  const std::string gyro = R"("gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], )";
+  const std::string acc =
+      R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0]})";
+  const std::string gyro =
+      R"("gyroscope": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], )";
   struct Case {
     std::string text, expect;
   };
@@ -873,7 +896,8 @@ TEST(CalibrationIo, RejectsBadGSensitivityAndUnits) {
        "gyroscope.g_sensitivity[2][1]: expected a number, found string"},
       {head + gyro + R"("g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})",
        "gyroscope.g_sensitivity: needs the accelerometer block"},
-      {head + R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], "g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})",
+      {head +
+           R"("accelerometer": {"matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "bias": [0, 0, 0], "g_sensitivity": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}})",
        "accelerometer.g_sensitivity: only the gyroscope block has a g-sensitivity"},
       {head + gyro + R"("units": "rad/s"}})", "gyroscope.units: expected an object"},
       {head + gyro + R"("units": {"output": 1}}})", "gyroscope.units.output: expected a string"},
@@ -958,14 +982,14 @@ TEST(CalibrationIo, NoiseModelRoundTripsAndIsChecked) {
       {R"({"axes": [{"white_noise": {"status": "fine"}, "bias_instability": )" + fig_ok +
            R"(, "rate_random_walk": )" + fig_ok + "}]}",
        "gyroscope.noise.axes[0].white_noise.status: \"status\" must be \"ok\" or \"not_reached\""},
-      {R"({"axes": [{"white_noise": {"status": "ok", "value": null}, "bias_instability": )" + fig_ok +
-           R"(, "rate_random_walk": )" + fig_ok + "}]}",
+      {R"({"axes": [{"white_noise": {"status": "ok", "value": null}, "bias_instability": )" +
+           fig_ok + R"(, "rate_random_walk": )" + fig_ok + "}]}",
        "white_noise.value: a figure with status \"ok\" needs a value"},
       {R"({"axes": [{"white_noise": {"status": "not_reached", "value": 3}, "bias_instability": )" +
            fig_ok + R"(, "rate_random_walk": )" + fig_ok + "}]}",
        "white_noise.value: a figure that was not reached has no value (null)"},
-      {R"({"axes": [{"white_noise": {"status": "ok", "value": "1"}, "bias_instability": )" + fig_ok +
-           R"(, "rate_random_walk": )" + fig_ok + "}]}",
+      {R"({"axes": [{"white_noise": {"status": "ok", "value": "1"}, "bias_instability": )" +
+           fig_ok + R"(, "rate_random_walk": )" + fig_ok + "}]}",
        "white_noise.value: expected a number or null, found string"},
   };
   for (const auto& c : cases) {

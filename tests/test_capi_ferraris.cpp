@@ -82,7 +82,8 @@ TEST(CapiFerraris, GivesWhatTheCppApiGives) {
   }
   ASSERT_EQ(imucal_calibration_apply(acc, raw_a, cal_a), IMUCAL_OK);
   ASSERT_EQ(imucal_ferraris_apply_gyro(fr, raw_g, cal_a, w), IMUCAL_OK);
-  const Vec3 want = cpp->gyro.apply(sim->recording.gyro[i], cpp->accel.calibration.apply(sim->recording.accel[i]));
+  const Vec3 want = cpp->gyro.apply(sim->recording.gyro[i],
+                                    cpp->accel.calibration.apply(sim->recording.accel[i]));
   for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(w[k], want(k));
   size_t n = 99;
   ASSERT_EQ(imucal_ferraris_warning_count(fr, &n), IMUCAL_OK);
@@ -106,7 +107,8 @@ TEST(CapiFerraris, GivesWhatTheCppApiGives) {
       "capi_sections.json",
       R"({"x_p":{"start":1,"end":2},"x_a":{"start":3,"end":4},"y_p":{"start":5,"end":6},"y_a":{"start":7,"end":8},)"
       R"("z_p":{"start":9,"end":10},"z_a":{"start":11,"end":12},"x_rot":{"start":13,"end":14},"y_rot":{"start":15,"end":16},"z_rot":{"start":17,"end":18}})");
-  ASSERT_EQ(imucal_ferraris_load_sections(path.c_str(), sec), IMUCAL_OK) << imucal_last_error_message();
+  ASSERT_EQ(imucal_ferraris_load_sections(path.c_str(), sec), IMUCAL_OK)
+      << imucal_last_error_message();
   for (std::size_t k = 0; k < 18; ++k) EXPECT_EQ(sec[k], k + 1);
 }
 
@@ -136,7 +138,8 @@ TEST(CapiFerraris, TheSessionGivesTheGyroscope) {
   mo.still_gyro_variance = ref.monitor.still.gyro_variance;
   o.monitor = &mo;
   imucal_session* ses = nullptr;
-  ASSERT_EQ(imucal_session_create_with_turns(&o, &t, &ses), IMUCAL_OK) << imucal_last_error_message();
+  ASSERT_EQ(imucal_session_create_with_turns(&o, &t, &ses), IMUCAL_OK)
+      << imucal_last_error_message();
   for (std::size_t i = 0; i < sim->recording.size(); ++i) {
     const Vec3& a = sim->recording.accel[i];
     const Vec3& g = sim->recording.gyro[i];
@@ -151,7 +154,8 @@ TEST(CapiFerraris, TheSessionGivesTheGyroscope) {
   }
   imucal_calibration* gyr = nullptr;
   double K[9];
-  ASSERT_EQ(imucal_session_gyro_calibration(ses, &gyr, K), IMUCAL_OK) << imucal_last_error_message();
+  ASSERT_EQ(imucal_session_gyro_calibration(ses, &gyr, K), IMUCAL_OK)
+      << imucal_last_error_message();
   double S[9], b[3];
   ASSERT_EQ(imucal_calibration_get(gyr, S, b), IMUCAL_OK);
   EXPECT_NEAR(S[0] * 131.0, 1.0, 2e-3);  // deg/s per count

@@ -50,7 +50,8 @@ void expect_no_allocation(imucal_simd_level level, imucal_non_finite_policy poli
   Cal cal;
   ASSERT_EQ(imucal_calibration_create(S, b, &cal.h), IMUCAL_OK);
   for (std::size_t j = 0; j < kSensors; ++j)
-    for (imucal_triad t : {IMUCAL_TRIAD_ACCELEROMETER, IMUCAL_TRIAD_GYROSCOPE, IMUCAL_TRIAD_MAGNETOMETER})
+    for (imucal_triad t :
+         {IMUCAL_TRIAD_ACCELEROMETER, IMUCAL_TRIAD_GYROSCOPE, IMUCAL_TRIAD_MAGNETOMETER})
       ASSERT_EQ(imucal_stream_applier_set_calibration(a.h, j, t, cal.h), IMUCAL_OK);
 
   std::vector<double> d(3 * kN * kSensors), od(d.size());
@@ -80,8 +81,8 @@ void expect_no_allocation(imucal_simd_level level, imucal_non_finite_policy poli
                                               &od[kN], &od[2 * kN], kN) == IMUCAL_OK;
     ok += imucal_stream_applier_apply_soa_f32(a.h, 4, acc, &f[0], &f[kN], &f[2 * kN], &of[0],
                                               &of[kN], &of[2 * kN], kN) == IMUCAL_OK;
-    ok += imucal_stream_applier_apply_strided_f64(a.h, 5, acc, &rec[1], 5 * sizeof(double),
-                                                  &rec[1], 5 * sizeof(double), kN) == IMUCAL_OK;
+    ok += imucal_stream_applier_apply_strided_f64(a.h, 5, acc, &rec[1], 5 * sizeof(double), &rec[1],
+                                                  5 * sizeof(double), kN) == IMUCAL_OK;
     ok += imucal_stream_applier_apply_strided_f32(a.h, 5, acc, &recf[1], 5 * sizeof(float),
                                                   &recf[1], 5 * sizeof(float), kN) == IMUCAL_OK;
     ok += imucal_stream_applier_apply_frames_f64(a.h, acc, d.data(), od.data(), kN) == IMUCAL_OK;
@@ -172,8 +173,10 @@ TEST(CapiNoAlloc, PoseMonitorPushBatchFeedback) {
       ok += imucal_pose_monitor_push(m.h, t[i] + 3.0, &acc[3 * i], &gyro[3 * i], &fb) == IMUCAL_OK;
       ok += imucal_pose_monitor_push(m.h, t[i] + 3.0, &acc[3 * i], nullptr, nullptr) == IMUCAL_OK;
     }
-    ok += imucal_pose_monitor_push_batch(m.h, t.data(), acc.data(), gyro.data(), n, &fb) == IMUCAL_OK;
-    ok += imucal_pose_monitor_push_batch(m.h, nullptr, acc.data(), nullptr, n, nullptr) == IMUCAL_OK;
+    ok += imucal_pose_monitor_push_batch(m.h, t.data(), acc.data(), gyro.data(), n, &fb) ==
+          IMUCAL_OK;
+    ok += imucal_pose_monitor_push_batch(m.h, nullptr, acc.data(), nullptr, n, nullptr) ==
+          IMUCAL_OK;
     ok += imucal_pose_monitor_feedback(m.h, &fb) == IMUCAL_OK;
     EXPECT_EQ(count.count(), 0u);
     EXPECT_EQ(ok, static_cast<int>(2 * n + 3));

@@ -168,8 +168,8 @@ void check_real(const std::string& name, const EllipsoidFitOptions& o, std::size
               name.c_str(), f->used, u.residual_sigma, f->target,
               100.0 * u.residual_sigma / f->target, u.dof);
   std::printf("[%s] B = (%.3f, %.3f, %.3f) +- (%.3f, %.3f, %.3f) raw\n", name.c_str(),
-              f->center.x(), f->center.y(), f->center.z(), u.center_sigma.x(),
-              u.center_sigma.y(), u.center_sigma.z());
+              f->center.x(), f->center.y(), f->center.z(), u.center_sigma.x(), u.center_sigma.y(),
+              u.center_sigma.z());
   for (int r = 0; r < 3; ++r)
     std::printf("[%s] Ainv %s [%.6f %.6f %.6f] +- [%.6f %.6f %.6f]\n", name.c_str(),
                 r == 0 ? "=" : " ", f->a_inv(r, 0), f->a_inv(r, 1), f->a_inv(r, 2),

@@ -9,8 +9,8 @@ namespace imucal {
 namespace {
 
 TEST(ErrorBuilder, PrefixesTheOriginAndFormatsTheValues) {
-  const Error e = detail::fail(ErrorCode::degenerate, "fit_ellipsoid", "%zu samples, at least %d needed (%.2f)",
-                               std::size_t{7}, 9, 0.125);
+  const Error e = detail::fail(ErrorCode::degenerate, "fit_ellipsoid",
+                               "%zu samples, at least %d needed (%.2f)", std::size_t{7}, 9, 0.125);
   EXPECT_EQ(e.code, ErrorCode::degenerate);
   EXPECT_EQ(e.message, "fit_ellipsoid: 7 samples, at least 9 needed (0.12)");
 }

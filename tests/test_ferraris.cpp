@@ -4,8 +4,8 @@
 // with a turn made in four parts), and every error a session can have.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <random>
 
 #include "imucal/ferraris.hpp"
@@ -49,7 +49,7 @@ FerrarisSections truth_sections(const SimResult& sim) {
 
 FerrarisOptions deg_options() {
   FerrarisOptions o;
-  o.gyro_output_unit = GyroUnit::deg_per_s;  // the simulator's calibrated unit
+  o.gyro_output_unit = GyroUnit::deg_per_s;         // the simulator's calibrated unit
   o.nominal_gyro_sensitivity = 131.0 * kDegPerRad;  // counts per rad/s
   return o;
 }
@@ -90,7 +90,8 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
         ++nS;
         ++nK;
         const double d = s.gyro.S(j, j);
-        const double e = (r->gyro.triad.S(i, j) - s.gyro.S(i, j)) / d, u = r->gyro_S_sigma(i, j) / d;
+        const double e = (r->gyro.triad.S(i, j) - s.gyro.S(i, j)) / d,
+                     u = r->gyro_S_sigma(i, j) / d;
         if (i == j) {
           e2_scale += e * e * 1e12;
           s2_scale += u * u * 1e12;
@@ -104,17 +105,20 @@ TEST(Ferraris, RecoversAKnownGyroscopeWithinItsStatedSigma) {
     }
     if (trial == 1) {
       // One sensor in detail: S_g to a few 1e-4 relative.
-      EXPECT_LT(((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() /
-                 s.gyro.S.cwiseAbs().maxCoeff()).maxCoeff(), 1e-3);
+      EXPECT_LT(((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff())
+                    .maxCoeff(),
+                1e-3);
       EXPECT_TRUE(r->warnings.empty()) << r->warnings.front();
     }
   }
   const double zS = std::sqrt(z2_S / nS), zb = std::sqrt(z2_b / nb), zK = std::sqrt(z2_K / nK);
-  std::printf("Ferraris gyroscope, 40 sensors: RMS z of S_g %.2f, b_g %.2f, K_ga %.2f\n", zS, zb, zK);
-  std::printf("  scale: RMS error %.1f ppm, RMS stated 1-sigma %.1f ppm; cross-axis: RMS error %.5f deg, "
-              "stated %.5f deg\n",
-              std::sqrt(e2_scale / n_scale), std::sqrt(s2_scale / n_scale),
-              std::sqrt(e2_cross / n_cross), std::sqrt(s2_cross / n_cross));
+  std::printf("Ferraris gyroscope, 40 sensors: RMS z of S_g %.2f, b_g %.2f, K_ga %.2f\n", zS, zb,
+              zK);
+  std::printf(
+      "  scale: RMS error %.1f ppm, RMS stated 1-sigma %.1f ppm; cross-axis: RMS error %.5f deg, "
+      "stated %.5f deg\n",
+      std::sqrt(e2_scale / n_scale), std::sqrt(s2_scale / n_scale), std::sqrt(e2_cross / n_cross),
+      std::sqrt(s2_cross / n_cross));
   EXPECT_GT(zS, 0.6);
   EXPECT_LT(zS, 1.4);
   EXPECT_GT(zb, 0.7);
@@ -170,9 +174,9 @@ TEST(Ferraris, FindsTheSectionsWithoutLabels) {
     ASSERT_TRUE(r->rotations[k].nominal_angle_deg.has_value());
     EXPECT_NEAR(*r->rotations[k].nominal_angle_deg, 360.0, 12.0);
   }
-  EXPECT_LT(((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff())
-                .maxCoeff(),
-            2e-3);
+  EXPECT_LT(
+      ((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff()).maxCoeff(),
+      2e-3);
 }
 
 TEST(Ferraris, FindsTheSectionsOfARawUnsignedCountSession) {
@@ -185,9 +189,9 @@ TEST(Ferraris, FindsTheSectionsOfARawUnsignedCountSession) {
   FerrarisOptions o = deg_options();
   auto r = calibrate_ferraris(sim->recording, o);
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_LT(((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff())
-                .maxCoeff(),
-            2e-3);
+  EXPECT_LT(
+      ((r->gyro.triad.S - s.gyro.S).cwiseAbs().array() / s.gyro.S.cwiseAbs().maxCoeff()).maxCoeff(),
+      2e-3);
   EXPECT_LT((r->accel.calibration.b - s.accel.b).cwiseAbs().maxCoeff(), 5.0);  // counts
 }
 
@@ -292,7 +296,8 @@ TEST(Ferraris, AReversedTurnIsAnErrorUnlessAllowed) {
   o.rotation_angle_rad = -2.0 * kPi;  // said how it was turned: fine
   auto ok = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
   ASSERT_TRUE(ok.ok()) << ok.error().message;
-  EXPECT_LT((ok->gyro.triad.S - s.gyro.S).cwiseAbs().maxCoeff(), 1e-3 * s.gyro.S.cwiseAbs().maxCoeff());
+  EXPECT_LT((ok->gyro.triad.S - s.gyro.S).cwiseAbs().maxCoeff(),
+            1e-3 * s.gyro.S.cwiseAbs().maxCoeff());
   o = deg_options();
   o.allow_reversed_rotation = true;
   auto rev = calibrate_ferraris(sim->recording, truth_sections(*sim), o);
@@ -441,7 +446,9 @@ TEST(Ferraris, SimulatedSpinsHaveTheirGroundTruth) {
 
 TEST(Ferraris, TheCsvReaderCollectsLabelRuns) {
   const std::string text =
-      "# boot\npart,t,ax,ay,az\n\"x_p\",0,1,0,0\nx_p,0.01,1,0,0\n\nx_a,0.02,-1,0,0\nX_P,0.03,1,0,0\nx_a,0.04";
+      "# "
+      "boot\npart,t,ax,ay,az\n\"x_p\",0,1,0,0\nx_p,0.01,1,0,0\n\nx_a,0.02,-1,0,0\nX_P,0.03,1,0,"
+      "0\nx_a,0.04";
   CsvReadOptions ro;
   ro.label_column = " PART ";
   CsvReadInfo info;

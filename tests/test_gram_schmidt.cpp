@@ -23,7 +23,8 @@ Mat3 rot(double roll, double pitch, double yaw) {
 Mat3 lower_S(double sx, double sy, double sz, double skew_yx, double skew_zx, double skew_zy) {
   Mat3 A;  // raw = A * true: sensitivities with non-orthogonal axes
   A << sx, 0, 0, sy * std::sin(skew_yx), sy * std::cos(skew_yx), 0, sz * std::sin(skew_zx),
-      sz * std::sin(skew_zy), sz * std::sqrt(1 - std::pow(std::sin(skew_zx), 2) - std::pow(std::sin(skew_zy), 2));
+      sz * std::sin(skew_zy),
+      sz * std::sqrt(1 - std::pow(std::sin(skew_zx), 2) - std::pow(std::sin(skew_zy), 2));
   return A.inverse();
 }
 
@@ -124,14 +125,14 @@ TEST(GramSchmidt, RejectsReadingFarFromGravity) {
 // words (not a field name) and suggests the count value per g it is near.
 TEST(GramSchmidt, FarFromGravityInCountsSuggestsTheCountsPerG) {
   const Vec3 b = Vec3::Constant(32768.0);
-  const std::array<Vec3, 3> m = {Vec3(4065, 0, 0) + b, Vec3(0, 4065, 0) + b,
-                                 Vec3(0, 0, 4065) + b};
+  const std::array<Vec3, 3> m = {Vec3(4065, 0, 0) + b, Vec3(0, 4065, 0) + b, Vec3(0, 0, 4065) + b};
   auto r = calibrate_gram_schmidt(m);  // input_gravity unset: g
   ASSERT_FALSE(r.ok());
   const std::string& msg = r.error().message;
   EXPECT_EQ(msg.find("input_gravity"), std::string::npos) << msg;
-  EXPECT_HAS(msg, "4065 is near 4096 counts per g (a +-8 g part): give 4096 as the gravity "
-                     "in the input's units");
+  EXPECT_HAS(msg,
+             "4065 is near 4096 counts per g (a +-8 g part): give 4096 as the gravity "
+             "in the input's units");
   // 16384 counts per g, 3 % off: the +-2 g part; m/s^2; nothing near 700.
   EXPECT_HAS(counts_per_g_hint(16900.0), "near 16384 counts per g (a +-2 g part)");
   EXPECT_HAS(counts_per_g_hint(9.7), "near 9.80665 m/s^2");
@@ -170,7 +171,8 @@ TEST(GramSchmidt, RejectsBadOptionsAndNonFinite) {
   const std::array<Vec3, 3> m = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   GramSchmidtOptions o;
   o.gravity = 0;
-  EXPECT_ERROR(calibrate_gram_schmidt(m, Vec3::Zero(), o), ErrorCode::invalid_argument, "gravity must be");
+  EXPECT_ERROR(calibrate_gram_schmidt(m, Vec3::Zero(), o), ErrorCode::invalid_argument,
+               "gravity must be");
   // Issue 16: "not set" is an empty optional, not 0; a set input_gravity must be > 0.
   GramSchmidtOptions zero_input;
   zero_input.input_gravity = 0.0;

@@ -200,8 +200,7 @@ TEST(GramSchmidtUncertainty, RejectsEmptyBlocksAndBadUncertainties) {
   auto r = calibrate_gram_schmidt(poses);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
-  EXPECT_HAS(r.error().message, "pose +Y up has no samples")
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "pose +Y up has no samples") << r.error().message;
   poses[1].count = 10;
   poses[2].u_a.y() = -1.0;
   r = calibrate_gram_schmidt(poses);
@@ -214,7 +213,8 @@ TEST(GramSchmidtUncertainty, RejectsEmptyBlocksAndBadUncertainties) {
 }
 
 TEST(GramSchmidtUncertainty, MonteCarloThreePoseBiasRule) {
-  monte_carlo("3-pose rule", 300, [] { return std::optional<Vec3>(); }, Vec3::Zero());
+  monte_carlo(
+      "3-pose rule", 300, [] { return std::optional<Vec3>(); }, Vec3::Zero());
 }
 
 TEST(GramSchmidtUncertainty, MonteCarloGivenBiasWithItsUncertainty) {

@@ -83,11 +83,12 @@ TEST(GyroAccuracy, MonteCarloAgainstTheCramerRaoBound) {
   }
   const double ratio_scale = std::sqrt(mse_scale / crb_scale);
   const double ratio_axis = std::sqrt(mse_axis / crb_axis);
-  std::printf("gyro scale RMS %.1f ppm, sqrt(CRB) %.1f ppm (ratio %.3f); axis RMS %.4f deg, "
-              "sqrt(CRB) %.4f deg (ratio %.3f); stated-sigma z^2 scale %.2f, axis %.2f\n",
-              std::sqrt(mse_scale / n) * 1e6, std::sqrt(crb_scale / n) * 1e6, ratio_scale,
-              std::sqrt(mse_axis / n) * kDegPerRad, std::sqrt(crb_axis / n) * kDegPerRad,
-              ratio_axis, z2_scale / n, z2_axis / n);
+  std::printf(
+      "gyro scale RMS %.1f ppm, sqrt(CRB) %.1f ppm (ratio %.3f); axis RMS %.4f deg, "
+      "sqrt(CRB) %.4f deg (ratio %.3f); stated-sigma z^2 scale %.2f, axis %.2f\n",
+      std::sqrt(mse_scale / n) * 1e6, std::sqrt(crb_scale / n) * 1e6, ratio_scale,
+      std::sqrt(mse_axis / n) * kDegPerRad, std::sqrt(crb_axis / n) * kDegPerRad, ratio_axis,
+      z2_scale / n, z2_axis / n);
   // Within 1.3 of the bound (and not below it by more than the Monte Carlo
   // spread of 144 squared errors allows).
   EXPECT_LE(ratio_scale, 1.3);

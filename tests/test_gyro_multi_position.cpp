@@ -118,7 +118,7 @@ TEST(GyroMultiPosition, RawUnsignedCountsWithoutGuesses) {
   EXPECT_GT(sim->recording.accel.front().minCoeff(), 20000.0);
 
   MultiPositionOptions ao;
-  ao.gravity = kStandardGravity_mps2;  // accelerometer out in m/s^2
+  ao.gravity = kStandardGravity_mps2;                         // accelerometer out in m/s^2
   auto r = calibrate_imu_multi_position(sim->recording, ao);  // gyro out in rad/s
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->detection.intervals.size(), 41u);
@@ -170,7 +170,8 @@ TEST(GyroMultiPosition, BiasOptions) {
   EXPECT_HAS(joint->bias_source, "first still interval");
   EXPECT_GT(joint->uncertainty.bias_sigma.minCoeff(), 0.0);
   for (int j = 0; j < 3; ++j)
-    EXPECT_LT(std::abs(joint->calibration.b(j) - s.gyro.b(j)), 4.0 * joint->uncertainty.bias_sigma(j));
+    EXPECT_LT(std::abs(joint->calibration.b(j) - s.gyro.b(j)),
+              4.0 * joint->uncertainty.bias_sigma(j));
 
   // A given bias far off (5 deg/s) is held: the scale fit absorbs what it can
   // and the residuals show it.
@@ -253,7 +254,9 @@ class GyroMultiPositionErrors : public ::testing::Test {
     return calibrate_gyro_multi_position(rec, accel_, still_, opt_);
   }
   /// A sample in the middle of the rotation after still interval k.
-  std::size_t mid_rotation(std::size_t k) const { return (still_[k].end + still_[k + 1].begin) / 2; }
+  std::size_t mid_rotation(std::size_t k) const {
+    return (still_[k].end + still_[k + 1].begin) / 2;
+  }
   SimSensor s_;
   SimResult sim_;
   std::vector<StillInterval> still_;
@@ -306,8 +309,8 @@ TEST_F(GyroMultiPositionErrors, TimestampMissingInARotation) {
   rec.t_s[i] = std::numeric_limits<double>::quiet_NaN();
   auto r = run(rec);
   ASSERT_FALSE(r.ok());
-  EXPECT_HAS(r.error().message, "timestamp missing (not a finite number) at sample " +
-                                   std::to_string(i));
+  EXPECT_HAS(r.error().message,
+             "timestamp missing (not a finite number) at sample " + std::to_string(i));
   EXPECT_EQ(r.error().code, ErrorCode::invalid_argument);
 }
 
@@ -419,7 +422,8 @@ TEST(GyroMultiPosition, AxisErrorsOfKnownPerturbations) {
   EXPECT_NEAR(e.axis_rad.norm(), 0.0, 1e-12);
   // The y axis turned by 0.5 deg toward z.
   Mat3 Sinv = truth.inverse();
-  Sinv.row(1) = (Eigen::AngleAxisd(0.5 * kRadPerDeg, Vec3::UnitX()) * Vec3(Sinv.row(1).transpose())).transpose();
+  Sinv.row(1) = (Eigen::AngleAxisd(0.5 * kRadPerDeg, Vec3::UnitX()) * Vec3(Sinv.row(1).transpose()))
+                    .transpose();
   e = gyro_axis_errors(Sinv.inverse(), truth);
   EXPECT_NEAR(e.axis_rad(1), 0.5 * kRadPerDeg, 1e-12);
   EXPECT_NEAR(e.scale(1), 0.0, 1e-12);
@@ -467,7 +471,8 @@ TEST(GyroMultiPosition, EstimatesTheGSensitivity) {
   ASSERT_TRUE(w.ok()) << w.error().message;
   EXPECT_FALSE(w->gyro.g_sensitivity.has_value());
   EXPECT_GT(w->gyro.rms_residual_deg, 2.0 * r->gyro.rms_residual_deg);
-  const GyroAxisErrors without = gyro_axis_errors(w->gyro.calibration.S, gyro_truth_in_accel_frame(s));
+  const GyroAxisErrors without =
+      gyro_axis_errors(w->gyro.calibration.S, gyro_truth_in_accel_frame(s));
   EXPECT_GT(without.scale.cwiseAbs().maxCoeff() + without.axis_rad.maxCoeff(),
             with.scale.cwiseAbs().maxCoeff() + with.axis_rad.maxCoeff());
 }

@@ -55,7 +55,8 @@ std::vector<Vec3> raw_means(const TriadCalibration& truth, const std::vector<Sim
 
 void expect_params_near(const MultiPositionVector& est, const MultiPositionVector& truth,
                         double rel) {
-  for (int j = 0; j < 3; ++j) EXPECT_NEAR(est(j), truth(j), rel * truth.segment<3>(3).cwiseInverse().maxCoeff()) << j;
+  for (int j = 0; j < 3; ++j)
+    EXPECT_NEAR(est(j), truth(j), rel * truth.segment<3>(3).cwiseInverse().maxCoeff()) << j;
   for (int j = 3; j < 6; ++j) EXPECT_NEAR(est(j) / truth(j), 1.0, rel) << j;
   for (int j = 6; j < 9; ++j) EXPECT_NEAR(est(j), truth(j), rel) << j;
 }
@@ -67,9 +68,8 @@ struct Units {
 };
 
 TEST(MultiPosition, RecoversNoiseFreeTruthInCountsGAndMps2WithoutGuess) {
-  const Units units[] = {{"g", 1.0, 1.0},
-                         {"m/s^2", kStandardGravity_mps2, 1.0},
-                         {"counts -> g", 1.0, kLsbPerG}};
+  const Units units[] = {
+      {"g", 1.0, 1.0}, {"m/s^2", kStandardGravity_mps2, 1.0}, {"counts -> g", 1.0, kLsbPerG}};
   std::mt19937_64 rng(7);
   for (const auto& un : units) {
     SCOPED_TRACE(un.name);
@@ -103,8 +103,8 @@ TEST(MultiPosition, RecoversNoiseFreeTruthInCountsGAndMps2WithoutGuess) {
       EXPECT_EIGEN_NEAR(fe->S * un.raw_per_unit, r->calibration.S * un.raw_per_unit, 1e-12);
       // The inter-axis angles are frame invariant.
       EXPECT_EIGEN_NEAR(r->nonorthogonality_deg, sensor_axis_nonorthogonality_deg(truth.S), 1e-7);
-      EXPECT_EIGEN_NEAR(r->nonorthogonality_deg,
-                        sensor_axis_nonorthogonality_deg(r->calibration.S), 1e-9);
+      EXPECT_EIGEN_NEAR(r->nonorthogonality_deg, sensor_axis_nonorthogonality_deg(r->calibration.S),
+                        1e-9);
     }
   }
 }
@@ -224,8 +224,7 @@ TEST(MultiPosition, RejectsRepeatedPosesAndCountsDistinctDirections) {
   auto r = calibrate_multi_position(m);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
-  EXPECT_HAS(r.error().message, "only 6 distinct directions")
-      << r.error().message;
+  EXPECT_HAS(r.error().message, "only 6 distinct directions") << r.error().message;
 }
 
 // Issue 14 item 9: raw unsigned counts with the zero at 32768 (8 g at 4065
@@ -405,7 +404,8 @@ TEST(MultiPosition, FallsBackToASphereStartWhenTheQuadricIsNotAnEllipsoid) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->initialisation, "sphere");
   bool warned = false;
-  for (const auto& w : r->warnings) warned |= w.find("do not lie on an ellipsoid") != std::string::npos;
+  for (const auto& w : r->warnings)
+    warned |= w.find("do not lie on an ellipsoid") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 
@@ -440,8 +440,7 @@ TEST(MultiPosition, CalibratesASimulatedRecording) {
   auto r6 = calibrate_multi_position(six->recording, o);
   ASSERT_FALSE(r6.ok());
   EXPECT_EQ(r6.error().code, ErrorCode::degenerate);
-  EXPECT_HAS(r6.error().message, "found 6 still intervals")
-      << r6.error().message;
+  EXPECT_HAS(r6.error().message, "found 6 still intervals") << r6.error().message;
   EXPECT_HAS(r6.error().message, "at least 9");
 }
 
@@ -505,8 +504,7 @@ TEST(MultiPosition, CrbMatchesBruteForceFisherWithOrientationNuisance) {
   ASSERT_TRUE(crb.ok()) << crb.error().message;
   for (int a = 0; a < 9; ++a)
     for (int b = 0; b < 9; ++b)
-      EXPECT_NEAR(crb->covariance(a, b), Cov(a, b),
-                  1e-5 * std::sqrt(Cov(a, a) * Cov(b, b)))
+      EXPECT_NEAR(crb->covariance(a, b), Cov(a, b), 1e-5 * std::sqrt(Cov(a, a) * Cov(b, b)))
           << a << "," << b;
 
   // Errors.
@@ -530,8 +528,8 @@ TEST(MultiPosition, MonteCarloErrorsAreAtTheCramerRaoBound) {
   double z2 = 0.0;
   int nz = 0;
   for (int t = 0; t < trials; ++t) {
-    const NoisySession s = noisy_session(1000 + static_cast<std::uint64_t>(t),
-                                         12 + static_cast<std::size_t>(t % 7));
+    const NoisySession s =
+        noisy_session(1000 + static_cast<std::uint64_t>(t), 12 + static_cast<std::size_t>(t % 7));
     MultiPositionOptions o;
     o.input_gravity = kLsbPerG;
     auto r = calibrate_multi_position(s.stats, o);
@@ -541,7 +539,8 @@ TEST(MultiPosition, MonteCarloErrorsAreAtTheCramerRaoBound) {
     const MultiPositionVector th = *multi_position_parameters(s.truth);
     const Mat3 S_true = from_imu_tk(*to_imu_tk(s.truth)).S;
     const Vec3 eb = S_true * (r->parameters.head<3>() - th.head<3>());
-    const Vec3 ek = (r->parameters.segment<3>(3) - th.segment<3>(3)).cwiseQuotient(th.segment<3>(3)) * 1e6;
+    const Vec3 ek =
+        (r->parameters.segment<3>(3) - th.segment<3>(3)).cwiseQuotient(th.segment<3>(3)) * 1e6;
     const Vec3 ea = r->nonorthogonality_deg - sensor_axis_nonorthogonality_deg(s.truth.S);
     e2[0] += eb.squaredNorm();
     c2[0] += crb->bias_sigma_calibrated.squaredNorm();

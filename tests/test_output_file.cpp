@@ -75,7 +75,7 @@ TEST(OutputFile, SymlinkIsWrittenThroughToItsTarget) {
   fs::create_directories(dir + "/real");
   const std::string target = dir + "/real/cal.json";
   put(target, "old");
-  fs::create_symlink("real/cal.json", dir + "/link.json");  // relative link
+  fs::create_symlink("real/cal.json", dir + "/link.json");      // relative link
   fs::create_symlink(dir + "/link.json", dir + "/link2.json");  // link to a link
   put(dir + "/link2.json", "new");
   EXPECT_TRUE(fs::is_symlink(dir + "/link.json"));
@@ -162,8 +162,8 @@ TEST(OutputFile, ConcurrentSavesOfOnePathNeverFailAndNeverTear) {
   // Two contents of different lengths: a torn read would mix or cut them.
   CalibrationFile a, b;
   a.accelerometer = CalibrationBlock{TriadCalibration{}, 1.0, "a"};
-  b.accelerometer = CalibrationBlock{TriadCalibration{Mat3::Identity() * 0.5, Vec3(1, 2, 3)}, 9.80665,
-                                     "a longer method name"};
+  b.accelerometer = CalibrationBlock{TriadCalibration{Mat3::Identity() * 0.5, Vec3(1, 2, 3)},
+                                     9.80665, "a longer method name"};
   b.magnetometer = CalibrationBlock{TriadCalibration{}, 0.5, "mag"};
   const std::string ta = to_json(a), tb = to_json(b);
   put(path, ta);
@@ -218,9 +218,9 @@ TEST(OutputFile, StaleTemporaryOfADeadProcessIsRemoved) {
   ASSERT_GT(child, 0);
   ::waitpid(child, nullptr, 0);
   const std::string stale = path + ".tmp." + std::to_string(child) + ".abc12345";
-  const std::string legacy = path + ".tmp." + std::to_string(child);  // older naming
+  const std::string legacy = path + ".tmp." + std::to_string(child);                // older naming
   const std::string alive = path + ".tmp." + std::to_string(::getppid()) + ".zzz";  // running
-  const std::string other = dir + "/other.csv.tmp." + std::to_string(child);       // not ours
+  const std::string other = dir + "/other.csv.tmp." + std::to_string(child);        // not ours
   for (const auto& f : {stale, legacy, alive, other}) std::ofstream(f) << "junk";
   auto removed = remove_stale_temporaries(path);
   std::sort(removed.begin(), removed.end());

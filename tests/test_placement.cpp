@@ -154,8 +154,9 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
             "m.json:3:14: version: 2 is newer than this library supports (it reads versions up "
             "to 1)");
   // Bad values.
-  EXPECT_EQ(parse_error(small_with("[1, 0, 0], \"tolerance_deg\": 10", "[1, 0], \"tolerance_deg\": 10")),
-            "m.json:5:23: sensors.thigh_l.up: expected 3 numbers, found 2 elements");
+  EXPECT_EQ(
+      parse_error(small_with("[1, 0, 0], \"tolerance_deg\": 10", "[1, 0], \"tolerance_deg\": 10")),
+      "m.json:5:23: sensors.thigh_l.up: expected 3 numbers, found 2 elements");
   EXPECT_EQ(parse_error(small_with("[1, 0, 0], \"tolerance_deg\": 10",
                                    "[1, \"0\", 0], \"tolerance_deg\": 10")),
             "m.json:5:27: sensors.thigh_l.up[1]: expected a number, found string");
@@ -185,8 +186,10 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
   EXPECT_EQ(parse_error(""), "m.json:1:1: JSON syntax error: empty file: expected a JSON object");
   EXPECT_EQ(parse_error(R"({"format": "imucal-placement", "version": 1, "sensors": {}})"),
             "m.json:1:57: sensors: no sensor: the model needs at least one");
-  EXPECT_EQ(parse_error(R"({"format": "imucal-placement", "version": 1, "sensors": {"a": {"up": [0,0,1], "tolerance_deg": 1}}, "joints": []})"),
-            "m.json:1:111: joints: expected an object of joints by name, found array");
+  EXPECT_EQ(
+      parse_error(
+          R"({"format": "imucal-placement", "version": 1, "sensors": {"a": {"up": [0,0,1], "tolerance_deg": 1}}, "joints": []})"),
+      "m.json:1:111: joints: expected an object of joints by name, found array");
   // Files.
   auto missing = load_placement_model(imucal::test::tmp_dir() + "/no_such_model.json");
   ASSERT_FALSE(missing.ok());
@@ -202,13 +205,15 @@ TEST(PlacementModel, ErrorsNameFileLineColumnAndPath) {
 }
 
 TEST(PlacementModel, DuplicateJointNamesAndKeysInArrays) {
-  const std::string knee = "\"knee_l\": {\"sensors\": [\"thigh_l\", \"shank_l\"], \"inclination_deg\": 0, "
-                           "\"tolerance_deg\": 5}";
+  const std::string knee =
+      "\"knee_l\": {\"sensors\": [\"thigh_l\", \"shank_l\"], \"inclination_deg\": 0, "
+      "\"tolerance_deg\": 5}";
   EXPECT_EQ(parse_error(small_with(knee, knee + ",\n    " + knee)),
             "m.json:10:5: joints.knee_l: duplicate joint name \"knee_l\" (first given at line 9, "
             "column 5)");
   // A duplicate inside an object inside an array names the element.
-  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": [0, {\"k\": 1, \"k\": 2}],")),
+  EXPECT_EQ(parse_error(
+                small_with("\"version\": 1,", "\"version\": 1, \"x\": [0, {\"k\": 1, \"k\": 2}],")),
             "m.json:3:35: x[1].k: duplicate key \"k\" (first given at line 3, column 27)");
 }
 
@@ -222,9 +227,9 @@ TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
     bool closed;
     std::string where;  // of the bracket that opens level 65
   };
-  for (const Case& c : {Case{"[", true, "1:65"}, Case{"[", false, "1:65"},
-                        Case{"{\"a\":", true, "1:321"}, Case{"{\"a\":", false, "1:321"},
-                        Case{"[{\"a\":", true, "1:193"}}) {
+  for (const Case& c :
+       {Case{"[", true, "1:65"}, Case{"[", false, "1:65"}, Case{"{\"a\":", true, "1:321"},
+        Case{"{\"a\":", false, "1:321"}, Case{"[{\"a\":", true, "1:193"}}) {
     const std::string text = test::deeply_nested(c.unit, 100000, c.closed);
     const test::ChildMemory m = test::run_measuring_memory(
         [&] {
@@ -233,15 +238,18 @@ TEST(PlacementModel, NestingDepthIsCappedAndMemoryBounded) {
         },
         1024);
     ASSERT_TRUE(m.ran) << c.unit << ": " << m.failure;
-    EXPECT_EQ(m.result, "m.json:" + c.where + ": nesting deeper than 64 levels of arrays and objects")
+    EXPECT_EQ(m.result,
+              "m.json:" + c.where + ": nesting deeper than 64 levels of arrays and objects")
         << c.unit;
     EXPECT_LT(m.peak_growth_kb, 100 * 1024) << c.unit;
   }
-  EXPECT_EQ(parse_error(small_with("\"version\": 1,", "\"version\": 1, \"x\": " + test::deeply_nested("[", 64) + ",")),
+  EXPECT_EQ(parse_error(small_with("\"version\": 1,",
+                                   "\"version\": 1, \"x\": " + test::deeply_nested("[", 64) + ",")),
             "m.json:3:85: nesting deeper than 64 levels of arrays and objects");
   // 63 levels below the root object are within the limit.
   auto ok = parse_placement_model(
-      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + test::deeply_nested("[", 63) + ","), "m.json");
+      small_with("\"version\": 1,", "\"version\": 1, \"x\": " + test::deeply_nested("[", 63) + ","),
+      "m.json");
   EXPECT_TRUE(ok.ok()) << ok.error().message;
 }
 
@@ -287,13 +295,13 @@ TEST(PlacementCheck, ReportsTheKnownMisplacementOfEachSimulatedSensor) {
   ASSERT_TRUE(check.ok());
   const Vec3 foot_side = Vec3(0.940, 0, 0.342).normalized();  // perpendicular to the foot's up
   const std::map<std::string, Misplacement> mis = {
-      {"pelvis", {6 * kDeg, Vec3::UnitY()}},     // ok (15)
-      {"thigh_l", {12 * kDeg, Vec3::UnitZ()}},   // out (10)
-      {"shank_l", {3 * kDeg, Vec3::UnitY()}},    // ok (8)
-      {"foot_l", {14 * kDeg, Vec3::UnitY()}},    // out (10)
+      {"pelvis", {6 * kDeg, Vec3::UnitY()}},                // ok (15)
+      {"thigh_l", {12 * kDeg, Vec3::UnitZ()}},              // out (10)
+      {"shank_l", {3 * kDeg, Vec3::UnitY()}},               // ok (8)
+      {"foot_l", {14 * kDeg, Vec3::UnitY()}},               // out (10)
       {"thigh_r", {4 * kDeg, Vec3(0, 1, 1).normalized()}},  // ok (10)
-      {"shank_r", {9 * kDeg, Vec3::UnitZ()}},    // out (8)
-      {"foot_r", {2 * kDeg, foot_side}},         // ok (10)
+      {"shank_r", {9 * kDeg, Vec3::UnitZ()}},               // out (8)
+      {"foot_r", {2 * kDeg, foot_side}},                    // ok (10)
   };
   std::map<std::string, PoseFeedback> feedback;
   std::map<std::string, Vec3> true_up;

@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "imucal/pose_monitor.hpp"
 #include "imucal/sim.hpp"
-#include "alloc_counter.hpp"
 #include "test_util.hpp"
 
 namespace imucal {
@@ -23,9 +23,10 @@ constexpr double kDeg = kRadPerDeg;
 /// 0.01 deg, the accuracy asked of the tilt and correction tests.
 constexpr double kHundredthDeg = 0.01 * kRadPerDeg;
 
-
 /// Angle between two vectors, radians (atan2 form, accurate near 0).
-double detail_angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+double detail_angle(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 /// A g / deg/s sensor with the given noise densities and mounting.
 SimSensor sensor(const Mat3& mounting = Mat3::Identity(), double accel_nd = 0.0,
@@ -89,8 +90,9 @@ TEST(PoseCorrection, SenseOfRotationAndWords) {
   // the same: the world up seen in the turned sensor frame is Q^T up.
   const Mat3 Q = test::rotation_about(c->angle_rad, c->body_axis());
   EXPECT_EIGEN_NEAR(Q.transpose() * up, Vec3::UnitZ(), 1e-15);
-  EXPECT_EQ(describe(*c), "5.00 deg off: tilt about -y (turn the sensor about its +y axis "
-                          "(right-hand rule))");
+  EXPECT_EQ(describe(*c),
+            "5.00 deg off: tilt about -y (turn the sensor about its +y axis "
+            "(right-hand rule))");
   EXPECT_EIGEN_NEAR(c->rotation_vector(), Vec3(0, -a, 0), 1e-15);
 }
 
@@ -169,7 +171,8 @@ TEST(PoseMonitor, KnownTiltGivesAngleAndCorrectionAxis) {
   // correction is 25 deg about k.
   const Vec3 k = Vec3(1, 2, 0).normalized();
   const double angle = 25 * kDeg;
-  const SimResult s = sim(sensor(test::rotation_about(angle, k), 2e-5, 0.005), {{Mat3::Identity(), 5.0, 0.0}});
+  const SimResult s =
+      sim(sensor(test::rotation_about(angle, k), 2e-5, 0.005), {{Mat3::Identity(), 5.0, 0.0}});
   PoseMonitor m = monitor(fixed_rate(2.0));
   const PoseFeedback fb = feed(m, s.recording);
   ASSERT_TRUE(fb.still);
@@ -325,8 +328,9 @@ TEST(PoseMonitor, MaxGyroRateSeesASteadyRotation) {
 TEST(PoseMonitor, CanonicalPoseNamingOfSixPositions) {
   const SimResult s = sim(sensor(Mat3::Identity(), 400e-6, 0.005), six_position_poses(2.0, 1.0));
   ASSERT_EQ(s.still.size(), 6u);
-  const CanonicalPose expect[6] = {CanonicalPose::pos_x, CanonicalPose::neg_x, CanonicalPose::pos_y,
-                                   CanonicalPose::neg_y, CanonicalPose::pos_z, CanonicalPose::neg_z};
+  const CanonicalPose expect[6] = {CanonicalPose::pos_x, CanonicalPose::neg_x,
+                                   CanonicalPose::pos_y, CanonicalPose::neg_y,
+                                   CanonicalPose::pos_z, CanonicalPose::neg_z};
   PoseMonitor m = monitor(fixed_rate(0.5));
   std::size_t next = 0;
   for (std::size_t k = 0; k < 6; ++k) {
@@ -346,7 +350,8 @@ TEST(PoseMonitor, ToleranceBoundary) {
   // Noise-free: the angle is exact, so 1e-7 rad on either side of 5 deg decides.
   for (const double d : {-1e-7, 1e-7}) {
     const double angle = 5 * kDeg + d;
-    const SimResult s = sim(sensor(test::rotation_about(angle, Vec3::UnitX())), {{Mat3::Identity(), 1.0, 0.0}});
+    const SimResult s =
+        sim(sensor(test::rotation_about(angle, Vec3::UnitX())), {{Mat3::Identity(), 1.0, 0.0}});
     PoseMonitorOptions o = fixed_rate(0.5);
     o.tolerance_rad = 5 * kDeg;
     PoseMonitor m = monitor(o);
@@ -394,10 +399,10 @@ TEST(PoseMonitor, OtherUnitsViaSetUnits) {
   const SimResult s = sim(sen, {{pose_axis_up(1, -1), 3.0, 0.0}});
   PoseMonitorOptions o = fixed_rate(1.0);
   o.set_units(kStandardGravity_mps2, 1.0);
-  EXPECT_NEAR(o.still.accel_variance,
-              StillThresholds::kDefaultAccelVariance_g2 * kStandardGravity_mps2 *
-                  kStandardGravity_mps2,
-              1e-15);
+  EXPECT_NEAR(
+      o.still.accel_variance,
+      StillThresholds::kDefaultAccelVariance_g2 * kStandardGravity_mps2 * kStandardGravity_mps2,
+      1e-15);
   EXPECT_EQ(o.expected_magnitude, kStandardGravity_mps2);
   o.require(CanonicalPose::neg_y);
   PoseMonitor m = monitor(o);
@@ -417,7 +422,7 @@ TEST(PoseMonitor, SpikesAndSaturationAreCounted) {
   const SimResult s = sim(sensor(Mat3::Identity(), 100e-6, 0.005), {{Mat3::Identity(), 8.0, 0.0}});
   std::vector<Sample> x;
   for (std::size_t i = 0; i < s.recording.size(); ++i) x.push_back(s.recording.sample(i));
-  x[200].accel.x() += 0.2;   // 200 sigma
+  x[200].accel.x() += 0.2;  // 200 sigma
   x[230].accel.y() -= 0.2;
   x[400].accel.z() = 1.5;    // at full scale: saturated (and a spike)
   x[450].gyro->x() = 250.0;  // gyroscope at full scale
@@ -516,8 +521,8 @@ struct TwoPassReference {
   }
   Eigen::Array<double, 6, 1> value(std::size_t i) const {
     Eigen::Array<double, 6, 1> v;
-    v << all[i].accel.x(), all[i].accel.y(), all[i].accel.z(), all[i].gyro->x(),
-        all[i].gyro->y(), all[i].gyro->z();
+    v << all[i].accel.x(), all[i].accel.y(), all[i].accel.z(), all[i].gyro->x(), all[i].gyro->y(),
+        all[i].gyro->z();
     return v;
   }
   double time(std::size_t i) const {
@@ -716,9 +721,9 @@ TEST(PoseMonitorAlloc, NoAllocationAfterConstruction) {
   ASSERT_TRUE(r.ok());
   std::vector<Sample> x;
   for (std::size_t i = 0; i < r->recording.size(); ++i) x.push_back(r->recording.sample(i));
-  x[100].accel.x() += 0.5;                       // spike
-  x[200].accel.y() = std::nan("");               // rejected
-  x[300].t_s -= 1.0;                             // time going back: restart
+  x[100].accel.x() += 0.5;          // spike
+  x[200].accel.y() = std::nan("");  // rejected
+  x[300].t_s -= 1.0;                // time going back: restart
   PoseMonitorOptions o;
   o.window_s = 0.5;
   o.accel_calibration = TriadCalibration::identity();

@@ -19,8 +19,8 @@ namespace {
 SimSensor realistic_sensor(const Mat3& mounting) {
   Mat3 A;
   const double d = kRadPerDeg;
-  A << 1.021, 0, 0,                                                      //
-      0.987 * std::sin(0.5 * d), 0.987 * std::cos(0.5 * d), 0,           //
+  A << 1.021, 0, 0,                                             //
+      0.987 * std::sin(0.5 * d), 0.987 * std::cos(0.5 * d), 0,  //
       1.013 * std::sin(-0.3 * d), 1.013 * std::sin(0.6 * d), 1.013;
   SimSensor s;
   s.accel.S = A.inverse();
@@ -64,8 +64,8 @@ TEST(TableProcedure, RecoversScaleSkewAndMountingFromSimulatedRecording) {
     EXPECT_EIGEN_NEAR(g.calibration.S, sensor.accel.S, 1.5e-3);
     // Inter-axis angles of the raw sensor to 0.05 deg.
     const Vec3 true_angles = row_angles(sensor.accel.S.inverse());
-    EXPECT_EIGEN_NEAR(Vec3(g.axis_angles_before_rad * kDegPerRad),
-                      Vec3(true_angles * kDegPerRad), 0.05);
+    EXPECT_EIGEN_NEAR(Vec3(g.axis_angles_before_rad * kDegPerRad), Vec3(true_angles * kDegPerRad),
+                      0.05);
     // Mounting: Q is the up directions in the sensor frame = mounting^T.
     const double mount_err =
         Eigen::AngleAxisd(g.Q * sensor.mounting).angle() * kDegPerRad;  // Q * mounting ~ I
@@ -166,7 +166,8 @@ TEST(TableProcedure, BadSegmentsAreRejected) {
   ASSERT_TRUE(sim.ok());
   TableProcedureOptions o;
   o.segments = {{0, 10}, {20, 30}};
-  EXPECT_ERROR(run_table_procedure(sim->recording, o), ErrorCode::invalid_argument, "need 3 segments");
+  EXPECT_ERROR(run_table_procedure(sim->recording, o), ErrorCode::invalid_argument,
+               "need 3 segments");
   o.segments = {{0, 10}, {20, 30}, {40, 1000000}};
   auto r = run_table_procedure(sim->recording, o);
   ASSERT_FALSE(r.ok());
@@ -187,7 +188,8 @@ TEST(TableProcedure, RejectsNonFiniteRecording) {
 
 TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
   // A realistic sensor: residuals before are percent-level, after ~noise; no note.
-  auto sim = simulate(realistic_sensor(some_mounting()), gram_schmidt_poses(6.0, 2.0), SimOptions{});
+  auto sim =
+      simulate(realistic_sensor(some_mounting()), gram_schmidt_poses(6.0, 2.0), SimOptions{});
   ASSERT_TRUE(sim.ok());
   auto r = run_table_procedure(sim->recording);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -206,7 +208,8 @@ TEST(TableProcedure, ReportsResidualsAndSaysWhenInputIsAlreadyCalibrated) {
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_LT(c->quality.rms_before, 1e-3);
   bool noted = false;
-  for (const auto& w : c->warnings) noted = noted || w.find("input already calibrated") != std::string::npos;
+  for (const auto& w : c->warnings)
+    noted = noted || w.find("input already calibrated") != std::string::npos;
   EXPECT_TRUE(noted) << "no 'already calibrated' warning";
   EXPECT_EIGEN_NEAR(c->result.calibration.S, Mat3::Identity(), 2e-3);
 }
@@ -262,8 +265,8 @@ TEST(TableProcedure, RawUnsignedCountsWithAZeroOffsetOfSeveralG) {
 // Issue 14 item 20: segments that share samples were reported as a magnitude
 // problem; they are named, with the shared samples.
 TEST(TableProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
-  auto sim = simulate(realistic_sensor(Mat3::Identity()), gram_schmidt_poses(6.0, 2.0),
-                      SimOptions{});
+  auto sim =
+      simulate(realistic_sensor(Mat3::Identity()), gram_schmidt_poses(6.0, 2.0), SimOptions{});
   ASSERT_TRUE(sim.ok());
   TableProcedureOptions o;
   o.segments = {{100, 500}, {100, 500}, {sim->still[2].begin, sim->still[2].end}};
@@ -277,8 +280,9 @@ TEST(TableProcedure, OverlappingOrIdenticalSegmentsAreNamed) {
   o.segments = {{100, 500}, {sim->still[1].begin, sim->still[1].end}, {300, 700}};
   r = run_table_procedure(sim->recording, o);
   ASSERT_FALSE(r.ok());
-  EXPECT_HAS(r.error().message, "segment 1 (+X up) [100, 500) and segment 3 (+Z up) [300, "
-                                   "700) overlap in samples [300, 500)");
+  EXPECT_HAS(r.error().message,
+             "segment 1 (+X up) [100, 500) and segment 3 (+Z up) [300, "
+             "700) overlap in samples [300, 500)");
 
   // Adjacent segments share no sample: accepted (they fail later, on the poses).
   o.segments = {{100, 300}, {300, 500}, {sim->still[2].begin, sim->still[2].end}};

@@ -65,7 +65,8 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   ASSERT_TRUE(r.ok()) << r.error().message;
 
   const std::string json = imucal::test::read_file(dir + "example_cal.json");
-  const Mat3 K_ref = mat_of(json_numbers(json, "K_g", 9)), R_ref = mat_of(json_numbers(json, "R_g", 9)),
+  const Mat3 K_ref = mat_of(json_numbers(json, "K_g", 9)),
+             R_ref = mat_of(json_numbers(json, "R_g", 9)),
              Kga_ref = mat_of(json_numbers(json, "K_ga", 9));
   const auto bv = json_numbers(json, "b_g", 3);
   ASSERT_EQ(bv.size(), 3u);
@@ -74,16 +75,18 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   const double dR = max_rel_diff(r->gyro_ferraris.R, R_ref);
   const double db = max_rel_diff(r->gyro_ferraris.b, b_ref);
   const double dKga = max_rel_diff(r->gyro.g_sensitivity, Kga_ref);
-  std::printf("imucal example_cal.json gyroscope: max rel diff K_g %.3g, R_g %.3g, b_g %.3g, K_ga %.3g\n",
-              dK, dR, db, dKga);
+  std::printf(
+      "imucal example_cal.json gyroscope: max rel diff K_g %.3g, R_g %.3g, b_g %.3g, K_ga %.3g\n",
+      dK, dR, db, dKga);
   EXPECT_LT(dK, 1e-9);
   EXPECT_LT(dR, 1e-9);
   EXPECT_LT(db, 1e-9);
   EXPECT_LT(dKga, 1e-9);
   // The accelerometer half is the six-position closed form (its own test
   // checks it against K_a, R_a, b_a as well).
-  EXPECT_LT(max_rel_diff(Mat3(r->accel.ferraris.k.asDiagonal()), mat_of(json_numbers(json, "K_a", 9))),
-            1e-9);
+  EXPECT_LT(
+      max_rel_diff(Mat3(r->accel.ferraris.k.asDiagonal()), mat_of(json_numbers(json, "K_a", 9))),
+      1e-9);
   // The session's turns were counter-clockwise while imucal expects -360:
   // all three calibrated axes come out reversed, which is reported.
   EXPECT_EQ(r->warnings.size(), 3u);
@@ -104,7 +107,8 @@ TEST(RealDataFerraris, ReproducesImucalExampleCalibrationGyroscope) {
   EXPECT_LT(max_rel_diff(p->gyro_ferraris.R, Mat3(-R_ref)), 1e-9);
   // The 1-sigma figures are small against the values themselves.
   EXPECT_GT(r->gyro_S_sigma.maxCoeff(), 0.0);
-  EXPECT_LT((r->gyro_S_sigma.array() / r->gyro.triad.S.cwiseAbs().array().max(1e-3)).maxCoeff(), 0.05);
+  EXPECT_LT((r->gyro_S_sigma.array() / r->gyro.triad.S.cwiseAbs().array().max(1e-3)).maxCoeff(),
+            0.05);
 }
 
 TEST(RealDataFerraris, ReproducesImucalBasicFerrarisCalibratedOutput) {
@@ -133,8 +137,10 @@ TEST(RealDataFerraris, ReproducesImucalBasicFerrarisCalibratedOutput) {
     const Vec3 a = r->accel.calibration.apply(rec->accel[i]);
     const Vec3 w = r->gyro.apply(rec->gyro[i], a);
     for (int k = 0; k < 3; ++k) {
-      worst_a = std::max(worst_a, std::abs(a(k) - want->accel[i](k)) / std::max(1.0, std::abs(want->accel[i](k))));
-      worst_g = std::max(worst_g, std::abs(w(k) - want->gyro[i](k)) / std::max(1.0, std::abs(want->gyro[i](k))));
+      worst_a = std::max(
+          worst_a, std::abs(a(k) - want->accel[i](k)) / std::max(1.0, std::abs(want->accel[i](k))));
+      worst_g = std::max(
+          worst_g, std::abs(w(k) - want->gyro[i](k)) / std::max(1.0, std::abs(want->gyro[i](k))));
     }
   }
   std::printf("imucal ferraris_example.csv, 50 rows: max diff accel %.3g m/s^2, gyro %.3g deg/s\n",
@@ -171,9 +177,11 @@ TEST(RealDataFerraris, FindsTheSectionsOfTheExampleSessionWithoutLabels) {
   auto ref = calibrate_ferraris(*rec, *labelled, o);
   ASSERT_TRUE(ref.ok());
   const Mat3 dS = r->gyro.triad.S - ref->gyro.triad.S;
-  std::printf("  detected vs labelled sections: max |dS_g| %.3g (|S_g| ~ %.3g), angles %.1f %.1f %.1f deg\n",
-              dS.cwiseAbs().maxCoeff(), ref->gyro.triad.S.cwiseAbs().maxCoeff(),
-              *r->rotations[0].nominal_angle_deg, *r->rotations[1].nominal_angle_deg,
-              *r->rotations[2].nominal_angle_deg);
+  std::printf(
+      "  detected vs labelled sections: max |dS_g| %.3g (|S_g| ~ %.3g), angles %.1f %.1f %.1f "
+      "deg\n",
+      dS.cwiseAbs().maxCoeff(), ref->gyro.triad.S.cwiseAbs().maxCoeff(),
+      *r->rotations[0].nominal_angle_deg, *r->rotations[1].nominal_angle_deg,
+      *r->rotations[2].nominal_angle_deg);
   EXPECT_LT(dS.cwiseAbs().maxCoeff(), 0.01 * ref->gyro.triad.S.cwiseAbs().maxCoeff());
 }

@@ -20,10 +20,10 @@ void report_timing(const std::string& name, const TimingReport& t) {
   std::size_t missing = 0;
   for (const auto& g : t.gaps) missing += g.missing;
   std::cout << "[ timing   ] " << name << ": " << t.sample_rate_hz << " Hz (median step "
-            << t.median_dt_s << " s, mean " << t.mean_dt_s << " s, " << (t.bursty ? "bursty" : "regular")
-            << "), steps " << t.min_dt_s << " .. " << t.max_dt_s << " s, " << t.gaps.size()
-            << " gaps, ~" << missing << " samples missing, max clock deviation "
-            << t.max_clock_deviation_s << " s\n";
+            << t.median_dt_s << " s, mean " << t.mean_dt_s << " s, "
+            << (t.bursty ? "bursty" : "regular") << "), steps " << t.min_dt_s << " .. "
+            << t.max_dt_s << " s, " << t.gaps.size() << " gaps, ~" << missing
+            << " samples missing, max clock deviation " << t.max_clock_deviation_s << " s\n";
   for (std::size_t i = 0; i < t.gaps.size() && i < 3; ++i)
     std::cout << "[ timing   ]   gap before sample " << t.gaps[i].index << ": "
               << t.gaps[i].t_before_s << " -> " << t.gaps[i].t_after_s << " s ("
@@ -32,8 +32,7 @@ void report_timing(const std::string& name, const TimingReport& t) {
 
 TEST(RealDataIo, Mpu6050StaticXUp) {
   IMUCAL_REQUIRE_DATA();
-  const std::string path =
-      data_file("mpu6050_static/mpu6050_static_z-pointing-front-and-x-up.csv");
+  const std::string path = data_file("mpu6050_static/mpu6050_static_z-pointing-front-and-x-up.csv");
   CsvReadInfo info;
   auto r = read_recording_csv(path, {}, &info);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -55,7 +54,8 @@ TEST(RealDataIo, Mpu6050StaticXUp) {
   EXPECT_EQ(rec.accel[0], Vec3(-0.996826172, 0.0261230469, 0.00805664062));
   EXPECT_EQ(rec.gyro[0], Vec3(4.51908397, 0.0839694656, 1.28244275));
   EXPECT_EQ(rec.temp_C[0], 25.0005882);
-  // Last row: 132.44727,-0.991210938,0.0244140625,0.00366210938,4.59541985,-0.152671756,1,24.9064706
+  // Last row:
+  // 132.44727,-0.991210938,0.0244140625,0.00366210938,4.59541985,-0.152671756,1,24.9064706
   EXPECT_EQ(rec.t_s.back(), 132.44727);
   EXPECT_EQ(rec.accel.back(), Vec3(-0.991210938, 0.0244140625, 0.00366210938));
   EXPECT_EQ(rec.gyro.back(), Vec3(4.59541985, -0.152671756, 1.0));
@@ -168,7 +168,8 @@ TEST(RealDataIo, Mpu9250SixPositionTestData) {
   bare.skip_lines = 1;
   auto bad = read_recording_csv(path, bare);
   ASSERT_FALSE(bad.ok());
-  EXPECT_HAS(bad.error().message, path + ":2:1: no sensor columns: none of accelerometer (ax, ay, az)");
+  EXPECT_HAS(bad.error().message,
+             path + ":2:1: no sensor columns: none of accelerometer (ax, ay, az)");
   EXPECT_EQ(bad.error().code, ErrorCode::parse);
 }
 
@@ -201,7 +202,8 @@ TEST(RealDataIo, ImucalFerrarisSession) {
   CsvReadOptions opt;
   opt.sample_rate_hz = 102.4;
   CsvReadInfo info;
-  auto r = read_recording_csv(data_file("imucal_ferraris/example_ferraris_session.csv"), opt, &info);
+  auto r =
+      read_recording_csv(data_file("imucal_ferraris/example_ferraris_session.csv"), opt, &info);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const Recording& rec = *r;
   ASSERT_EQ(rec.size(), 10376u);  // samples 0 .. 10375
@@ -211,7 +213,8 @@ TEST(RealDataIo, ImucalFerrarisSession) {
   EXPECT_EQ(info.columns[0].canonical, "");
   EXPECT_EQ(info.columns[1].canonical, "gx");
   EXPECT_EQ(info.columns[4].canonical, "ax");
-  // First row: 0,-0.6103515625,-0.30517578125,0.06103515625,10.332114257812501,-0.5795947265625,0.51732421875
+  // First row:
+  // 0,-0.6103515625,-0.30517578125,0.06103515625,10.332114257812501,-0.5795947265625,0.51732421875
   EXPECT_EQ(rec.gyro[0], Vec3(-0.6103515625, -0.30517578125, 0.06103515625));
   EXPECT_EQ(rec.accel[0], Vec3(10.332114257812501, -0.5795947265625, 0.51732421875));
   EXPECT_EQ(rec.accel.back(), Vec3(0.45984375, -0.5700146484375, 10.432705078125));

@@ -83,8 +83,8 @@ std::vector<Row> read_annotated_session(const std::string& path) {
     Row r;
     r.part = f[col["part"]];
     r.sample = std::lround(to_double(f[col["samples"]]));
-    r.acc = Vec3(to_double(f[col["acc_x"]]), to_double(f[col["acc_y"]]),
-                 to_double(f[col["acc_z"]]));
+    r.acc =
+        Vec3(to_double(f[col["acc_x"]]), to_double(f[col["acc_y"]]), to_double(f[col["acc_z"]]));
     rows.push_back(r);
   }
   return rows;
@@ -188,8 +188,8 @@ TEST(RealDataSixPosition, ReproducesImucalFerrarisExampleCalibration) {
   SixPositionProcedureOptions po;
   po.method = o;
   for (std::size_t j = 0; j < 6; ++j)
-    po.segments.push_back({static_cast<std::size_t>(kFirst[j]),
-                           static_cast<std::size_t>(kLast[j] + 1)});
+    po.segments.push_back(
+        {static_cast<std::size_t>(kFirst[j]), static_cast<std::size_t>(kLast[j] + 1)});
   auto pr = run_six_position_procedure(rec, po);
   ASSERT_TRUE(pr.ok()) << pr.error().message;
   EXPECT_LT(max_rel_diff(Mat3(pr->result.ferraris.k.asDiagonal()), K_ref), 1e-9);
@@ -209,8 +209,9 @@ TEST(RealDataSixPosition, ReproducesImucalFerrarisExampleCalibration) {
   const double dKd = max_rel_diff(Mat3(dr->result.ferraris.k.asDiagonal()), K_ref);
   const double dRd = (dr->result.ferraris.R - R_ref).cwiseAbs().maxCoeff();
   const double dbd = (dr->result.ferraris.b - b_ref).cwiseAbs().maxCoeff();
-  std::printf("  detected still intervals (%zu): rel diff K_a %.3g, abs diff R_a %.3g, b_a %.3g a.u.\n",
-              dr->detection->intervals.size(), dKd, dRd, dbd);
+  std::printf(
+      "  detected still intervals (%zu): rel diff K_a %.3g, abs diff R_a %.3g, b_a %.3g a.u.\n",
+      dr->detection->intervals.size(), dKd, dRd, dbd);
   EXPECT_LT(dKd, 5e-3);
   EXPECT_LT(dRd, 5e-3);
   EXPECT_LT(dbd, 2.0);
@@ -305,8 +306,8 @@ TEST(RealDataSixPosition, ReproducesMpu9250PublishedLeastSquaresFits) {
     std::printf(
         "MPU-9250 trial %d: LS |diff| S %.3g, b %.3g; closed form S_f |diff| %.3g, per-axis b - "
         "published b = (%.6f, %.6f, %.6f) g, midpoint spread %.4f g, residuals after rms %.2e g\n",
-        trial, dS, db, (cf->forward - S_ref).cwiseAbs().maxCoeff(), bdiff.x(), bdiff.y(),
-        bdiff.z(), cf->midpoint_spread, cf->quality.rms_after);
+        trial, dS, db, (cf->forward - S_ref).cwiseAbs().maxCoeff(), bdiff.x(), bdiff.y(), bdiff.z(),
+        cf->midpoint_spread, cf->quality.rms_after);
     // Close: the biases differ by the spread of the pair midpoints (< 1 %).
     EXPECT_LT(bdiff.cwiseAbs().maxCoeff(), 0.01);
     EXPECT_LT(cf->quality.rms_after, ls->quality.rms_after + 0.01);

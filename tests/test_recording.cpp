@@ -121,7 +121,8 @@ TEST(Recording, ValidateNamesSampleAndChannel) {
   EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument, "no sensor channel");
   r = regular(5, 100);
   r.t_s[2] = 0.0;
-  EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument, "sample 2: timestamp 0 s does not increase");
+  EXPECT_ERROR(r.validate(), ErrorCode::invalid_argument,
+               "sample 2: timestamp 0 s does not increase");
 }
 
 TEST(Recording, Slice) {

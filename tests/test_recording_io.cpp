@@ -47,17 +47,46 @@ bool has_temp_files(const std::string& dir) { return !test::temp_files(dir).empt
 // ------------------------------------------------------------ column names
 
 TEST(RecordingIo, CanonicalColumnNames) {
-  const std::pair<const char*, const char*> cases[] = {
-      {"t", "t"},           {"Time", "t"},         {" timestamp ", "t"},   {"t_s", "t"},
-      {"time_s", "t"},      {"time (s)", "t"},     {"\"t\"", "t"},         {"ax", "ax"},
-      {"acc_x", "ax"},      {"AccX", "ax"},        {"accel_y", "ay"},      {"a_z", "az"},
-      {"acc_x_g", "ax"},    {"ax_g", "ax"},        {"acc_z_mps2", "az"},   {"acc_x_m/s^2", "ax"},
-      {"acc x (g)", "ax"},  {"acc_y [m/s^2]", "ay"}, {"gx", "gx"},         {"gyr_x", "gx"},
-      {"gyro_y", "gy"},     {"gyrz", "gz"},        {"g_x", "gx"},          {"gx_dps", "gx"},
-      {"gyr_y_rads", "gy"}, {"mx", "mx"},          {"mag_x", "mx"},        {"magy", "my"},
-      {"m_z", "mz"},        {"mx_ut", "mx"},       {"temp", "temp"},       {"temperature", "temp"},
-      {"temp_C", "temp"},   {"t_c", "temp"},       {"part", ""},           {"n_samples", ""},
-      {"x (g)", ""},        {"samples", ""},       {"", ""},               {"time (s)x (g)", ""}};
+  const std::pair<const char*, const char*> cases[] = {{"t", "t"},
+                                                       {"Time", "t"},
+                                                       {" timestamp ", "t"},
+                                                       {"t_s", "t"},
+                                                       {"time_s", "t"},
+                                                       {"time (s)", "t"},
+                                                       {"\"t\"", "t"},
+                                                       {"ax", "ax"},
+                                                       {"acc_x", "ax"},
+                                                       {"AccX", "ax"},
+                                                       {"accel_y", "ay"},
+                                                       {"a_z", "az"},
+                                                       {"acc_x_g", "ax"},
+                                                       {"ax_g", "ax"},
+                                                       {"acc_z_mps2", "az"},
+                                                       {"acc_x_m/s^2", "ax"},
+                                                       {"acc x (g)", "ax"},
+                                                       {"acc_y [m/s^2]", "ay"},
+                                                       {"gx", "gx"},
+                                                       {"gyr_x", "gx"},
+                                                       {"gyro_y", "gy"},
+                                                       {"gyrz", "gz"},
+                                                       {"g_x", "gx"},
+                                                       {"gx_dps", "gx"},
+                                                       {"gyr_y_rads", "gy"},
+                                                       {"mx", "mx"},
+                                                       {"mag_x", "mx"},
+                                                       {"magy", "my"},
+                                                       {"m_z", "mz"},
+                                                       {"mx_ut", "mx"},
+                                                       {"temp", "temp"},
+                                                       {"temperature", "temp"},
+                                                       {"temp_C", "temp"},
+                                                       {"t_c", "temp"},
+                                                       {"part", ""},
+                                                       {"n_samples", ""},
+                                                       {"x (g)", ""},
+                                                       {"samples", ""},
+                                                       {"", ""},
+                                                       {"time (s)x (g)", ""}};
   for (const auto& [name, want] : cases) EXPECT_EQ(canonical_csv_column(name), want) << name;
 
   double scale = 0.0;
@@ -135,16 +164,17 @@ TEST(RecordingIo, ColumnOrderIsFree) {
 }
 
 TEST(RecordingIo, UnknownColumnsAreNotParsed) {
-  auto r = parse_recording_csv("part,t,ax,ay,az,note\nx_a,0,1,2,3,hello\nz_rot,1,4,5,6,\n", "u.csv");
+  auto r =
+      parse_recording_csv("part,t,ax,ay,az,note\nx_a,0,1,2,3,hello\nz_rot,1,4,5,6,\n", "u.csv");
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->size(), 2u);
   EXPECT_EQ(r->accel[1], Vec3(4, 5, 6));
 }
 
 TEST(RecordingIo, Delimiters) {
-  const char* texts[] = {"t;ax;ay;az\n0;1;2;3\n1;4;5;6\n", "t\tax\tay\taz\n0\t1\t2\t3\n1\t4\t5\t6\n",
-                         "t ax  ay az\n  0 1   2\t3  \n1 4 5 6\n",
-                         "t, ax, ay, az\n0, 1, 2, 3\n1 , 4 ,5 , 6\n"};
+  const char* texts[] = {
+      "t;ax;ay;az\n0;1;2;3\n1;4;5;6\n", "t\tax\tay\taz\n0\t1\t2\t3\n1\t4\t5\t6\n",
+      "t ax  ay az\n  0 1   2\t3  \n1 4 5 6\n", "t, ax, ay, az\n0, 1, 2, 3\n1 , 4 ,5 , 6\n"};
   const char want_delim[] = {';', '\t', ' ', ','};
   for (int k = 0; k < 4; ++k) {
     CsvReadInfo info;
@@ -164,7 +194,8 @@ TEST(RecordingIo, Delimiters) {
 
 TEST(RecordingIo, CrlfBomCommentsAndBlankLines) {
   const std::string text =
-      "\xEF\xBB\xBF# logged by foo\r\n\r\nt,ax,ay,az\r\n# a comment\r\n0,1,2,3\r\n\r\n   \r\n1,4,5,6\r\n";
+      "\xEF\xBB\xBF# logged by foo\r\n\r\nt,ax,ay,az\r\n# a comment\r\n0,1,2,3\r\n\r\n   "
+      "\r\n1,4,5,6\r\n";
   CsvReadInfo info;
   auto r = parse_recording_csv(text, "crlf.csv", {}, &info);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -212,7 +243,8 @@ TEST(RecordingIo, ColumnsOverrideABadHeader) {
 TEST(RecordingIo, SkipLines) {
   CsvReadOptions opt;
   opt.skip_lines = 2;
-  auto r = parse_recording_csv("Title line, with comma\n1 2 3 4 5\nt,ax,ay,az\n0,1,2,3\n", "s.csv", opt);
+  auto r =
+      parse_recording_csv("Title line, with comma\n1 2 3 4 5\nt,ax,ay,az\n0,1,2,3\n", "s.csv", opt);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(r->size(), 1u);
   EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
@@ -231,7 +263,8 @@ TEST(RecordingIo, SampleRateIgnoredWithTimeColumn) {
 
 TEST(RecordingIo, TimeUnits) {
   CsvReadInfo info;
-  auto us = parse_recording_csv("time_us,ax,ay,az\n1000000,1,2,3\n1500000,1,2,3\n", "us.csv", {}, &info);
+  auto us =
+      parse_recording_csv("time_us,ax,ay,az\n1000000,1,2,3\n1500000,1,2,3\n", "us.csv", {}, &info);
   ASSERT_TRUE(us.ok()) << us.error().message;
   EXPECT_EQ(us->t_s[0], 1.0);
   EXPECT_EQ(us->t_s[1], 1.5);
@@ -422,8 +455,9 @@ TEST(RecordingIo, FormatKnownAnswer) {
   rec.temp_C = {25.0, 25.5};
   t = format_recording_csv(rec);
   ASSERT_TRUE(t.ok());
-  EXPECT_EQ(*t, "t,ax,ay,az,gx,gy,gz,temp\n0,1,0.5,-2,1,2,3,25\n"
-                "0.01,0.1,0.3333333333333333,1e-300,4,5,6,25.5\n");
+  EXPECT_EQ(*t,
+            "t,ax,ay,az,gx,gy,gz,temp\n0,1,0.5,-2,1,2,3,25\n"
+            "0.01,0.1,0.3333333333333333,1e-300,4,5,6,25.5\n");
   rec.mag = {Vec3(7, 8, 9), Vec3(10, 11, 12)};
   rec.temp_C.clear();
   t = format_recording_csv(rec);
@@ -435,13 +469,19 @@ Recording random_recording(std::size_t n, bool gyro, bool mag, bool temp, unsign
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::uniform_int_distribution<int> ex(-320, 280);
-  const double specials[] = {1.0 / 3.0, -2.0 / 3.0, 0.1, -0.0, 0.0,
+  const double specials[] = {1.0 / 3.0,
+                             -2.0 / 3.0,
+                             0.1,
+                             -0.0,
+                             0.0,
                              std::numeric_limits<double>::denorm_min(),
                              std::numeric_limits<double>::min(),
                              -std::numeric_limits<double>::min() / 7.0,
                              std::numeric_limits<double>::max(),
                              std::numeric_limits<double>::lowest(),
-                             std::numeric_limits<double>::epsilon(), 9.80665, 123456789.123456789};
+                             std::numeric_limits<double>::epsilon(),
+                             9.80665,
+                             123456789.123456789};
   auto value = [&](std::size_t i) {
     if (i % 5 == 0) return specials[(i / 5) % (sizeof specials / sizeof specials[0])];
     return std::ldexp(u(rng), ex(rng) % 60) * (i % 7 == 0 ? std::pow(10.0, ex(rng)) : 1.0);
@@ -606,7 +646,8 @@ TEST(RecordingIo, FileUtilReadErrorsAndAtomicWrite) {
   auto missing = detail::read_file_text(dir + "/nope.txt");
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.error().code, ErrorCode::io);
-  EXPECT_EQ(missing.error().message, "cannot open '" + dir + "/nope.txt': No such file or directory");
+  EXPECT_EQ(missing.error().message,
+            "cannot open '" + dir + "/nope.txt': No such file or directory");
   auto isdir = detail::read_file_text(dir);
   ASSERT_FALSE(isdir.ok());
   EXPECT_EQ(isdir.error().code, ErrorCode::io);
@@ -652,7 +693,6 @@ TEST(RecordingIo, FileUtilNumbers) {
   EXPECT_EQ(p.column, 2u);
 }
 
-
 // ------------------------------------------- both readers, side by side (issue 14)
 
 // A recording as the stream reader delivers it, chunk by chunk.
@@ -671,8 +711,10 @@ Result<Recording> read_streaming(const std::string& path, const CsvReadOptions& 
     EXPECT_TRUE(c.accel.empty() || c.accel.size() == 3 * c.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
       rec.t_s.push_back(c.t_s[i]);
-      if (!c.accel.empty()) rec.accel.emplace_back(c.accel[3 * i], c.accel[3 * i + 1], c.accel[3 * i + 2]);
-      if (!c.gyro.empty()) rec.gyro.emplace_back(c.gyro[3 * i], c.gyro[3 * i + 1], c.gyro[3 * i + 2]);
+      if (!c.accel.empty())
+        rec.accel.emplace_back(c.accel[3 * i], c.accel[3 * i + 1], c.accel[3 * i + 2]);
+      if (!c.gyro.empty())
+        rec.gyro.emplace_back(c.gyro[3 * i], c.gyro[3 * i + 1], c.gyro[3 * i + 2]);
       if (!c.mag.empty()) rec.mag.emplace_back(c.mag[3 * i], c.mag[3 * i + 1], c.mag[3 * i + 2]);
       if (!c.temp_C.empty()) rec.temp_C.push_back(c.temp_C[i]);
     }
@@ -704,7 +746,8 @@ Result<Recording> read_both(const std::string& name, const std::string& text,
   for (std::size_t rows : {std::size_t(1), std::size_t(3), std::size_t(4096)})
     others.emplace_back("stream " + std::to_string(rows), read_streaming(path, opt, rows));
   for (auto& [what, r] : others) {
-    EXPECT_EQ(whole.ok(), r.ok()) << what << ": " << (r.ok() ? whole.error().message : r.error().message);
+    EXPECT_EQ(whole.ok(), r.ok()) << what << ": "
+                                  << (r.ok() ? whole.error().message : r.error().message);
     if (!whole.ok() || !r.ok()) {
       if (!whole.ok() && !r.ok()) {
         EXPECT_EQ(whole.error().message, r.error().message) << what;
@@ -714,7 +757,8 @@ Result<Recording> read_both(const std::string& name, const std::string& text,
     }
     EXPECT_EQ(whole->size(), r->size()) << what;
     bool t_same = whole->t_s.size() == r->t_s.size();
-    for (std::size_t k = 0; t_same && k < r->t_s.size(); ++k) t_same = bits(whole->t_s[k]) == bits(r->t_s[k]);
+    for (std::size_t k = 0; t_same && k < r->t_s.size(); ++k)
+      t_same = bits(whole->t_s[k]) == bits(r->t_s[k]);
     EXPECT_TRUE(t_same) << what;
     EXPECT_TRUE(same_bits(whole->accel, r->accel)) << what;
     EXPECT_TRUE(same_bits(whole->gyro, r->gyro)) << what;
@@ -844,13 +888,16 @@ TEST(RecordingIoIssue14, LineEndsAcrossTheReadBlocks) {
 }
 
 TEST(RecordingIoIssue14, MessagesEscapeBinaryAndCutLongFields) {
-  auto r = read_both("binary.csv", std::string("t,ax,ay,az\n0,1,\x01\x02\x7f" "ab\xff,3\n"));
+  auto r = read_both("binary.csv", std::string("t,ax,ay,az\n0,1,\x01\x02\x7f"
+                                               "ab\xff,3\n"));
   ASSERT_FALSE(r.ok());
   const std::string& m = r.error().message;
   EXPECT_HAS(m, "\"\\x01\\x02\\x7fab\\xff\"");
   for (char c : m) EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20) << m;
   // A valid UTF-8 name is shown as it is.
-  auto u = read_both("utf8.csv", "t,ax,ay,az,\xC2\xB5" "x\n0,1,2,3,4\n");
+  auto u = read_both("utf8.csv",
+                     "t,ax,ay,az,\xC2\xB5"
+                     "x\n0,1,2,3,4\n");
   EXPECT_TRUE(u.ok());
   // A 1 MB field is cut to 40 characters and an ellipsis.
   const std::string big(1000000, 'q');
@@ -866,9 +913,9 @@ TEST(RecordingIoIssue14, TimeUnitsFromNamesOptionsAndEpochStamps) {
     const char* name;
     double scale;
   };
-  for (const Case& c : {Case{"t_ms", 1e-3}, Case{"time_us", 1e-6}, Case{"timestamp_ns", 1e-9},
-                        Case{"millis", 1e-3}, Case{"micros", 1e-6}, Case{"nanos", 1e-9},
-                        Case{"time (ms)", 1e-3}}) {
+  for (const Case& c :
+       {Case{"t_ms", 1e-3}, Case{"time_us", 1e-6}, Case{"timestamp_ns", 1e-9}, Case{"millis", 1e-3},
+        Case{"micros", 1e-6}, Case{"nanos", 1e-9}, Case{"time (ms)", 1e-3}}) {
     CsvReadInfo info;
     const std::string text = std::string(c.name) + ",ax,ay,az\n0,1,2,3\n10,1,2,3\n20,1,2,3\n";
     auto r = read_both("unit.csv", text, {}, &info);
@@ -878,7 +925,8 @@ TEST(RecordingIoIssue14, TimeUnitsFromNamesOptionsAndEpochStamps) {
   }
   // Nanoseconds since 1970 under a bare name: 100 Hz.
   std::string text = "t,ax,ay,az\n";
-  for (int i = 0; i < 5; ++i) text += std::to_string(1765000000000000000LL + i * 10000000LL) + ",0,0,1\n";
+  for (int i = 0; i < 5; ++i)
+    text += std::to_string(1765000000000000000LL + i * 10000000LL) + ",0,0,1\n";
   CsvReadInfo info;
   auto r = read_both("epoch.csv", text, {}, &info);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -906,8 +954,9 @@ TEST(RecordingIoIssue14, WarnsOfAnImplausibleRate) {
   auto r = read_both("ms_as_s.csv", text, {}, &info);
   ASSERT_TRUE(r.ok()) << r.error().message;
   ASSERT_EQ(info.warnings.size(), 1u);
-  EXPECT_HAS(info.warnings[0], "ms_as_s.csv: the time column \"t\", read as seconds, gives a "
-                               "sample rate of 0.1 Hz");
+  EXPECT_HAS(info.warnings[0],
+             "ms_as_s.csv: the time column \"t\", read as seconds, gives a "
+             "sample rate of 0.1 Hz");
   EXPECT_HAS(info.warnings[0], "--time-scale");
   // A short file is checked at its end; seconds at 100 Hz are not warned of.
   auto few = read_both("few.csv", "t,ax,ay,az\n0,0,0,1\n10,0,0,1\n", {}, &info);

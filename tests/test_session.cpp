@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "alloc_counter.hpp"
 #include "imucal/session.hpp"
 #include "imucal/sim.hpp"
-#include "alloc_counter.hpp"
 #include "test_util.hpp"
 
 namespace imucal {
@@ -112,15 +112,15 @@ std::vector<SessionEvent> feed(CalibrationSession& s, const Recording& r) {
   return feed(s, r, 0, r.size());
 }
 
-std::vector<const SessionEvent*> of_kind(const std::vector<SessionEvent>& ev,
-                                         SessionEventKind k) {
+std::vector<const SessionEvent*> of_kind(const std::vector<SessionEvent>& ev, SessionEventKind k) {
   std::vector<const SessionEvent*> out;
   for (const SessionEvent& e : ev)
     if (e.kind == k) out.push_back(&e);
   return out;
 }
 // The pointers point into `ev`: a temporary would leave them dangling.
-std::vector<const SessionEvent*> of_kind(std::vector<SessionEvent>&& ev, SessionEventKind k) = delete;
+std::vector<const SessionEvent*> of_kind(std::vector<SessionEvent>&& ev,
+                                         SessionEventKind k) = delete;
 
 std::string dump(const std::vector<SessionEvent>& ev) {
   std::string s;
@@ -155,10 +155,9 @@ void expect_capture_in(const SessionCapture& c, const SimResult& sim, std::size_
 TEST(Session, GramSchmidtScriptedRecording) {
   const SimSensor s = sensor();
   // 0 +x | 1 -y (wrong) | 2 +x again | 3 +y 15 deg off | 4 +y, jolted 3 s in | 5 +z
-  std::vector<SimPose> poses = {
-      {pose_axis_up(0, 1), 7.0, 2.0},   {pose_axis_up(1, -1), 5.0, 2.0},
-      {pose_axis_up(0, 1), 5.0, 2.0},   {tilted(1, 1, 15.0), 5.0, 2.0},
-      {pose_axis_up(1, 1), 11.0, 2.0},  {pose_axis_up(2, 1), 7.0, 2.0}};
+  std::vector<SimPose> poses = {{pose_axis_up(0, 1), 7.0, 2.0},  {pose_axis_up(1, -1), 5.0, 2.0},
+                                {pose_axis_up(0, 1), 5.0, 2.0},  {tilted(1, 1, 15.0), 5.0, 2.0},
+                                {pose_axis_up(1, 1), 11.0, 2.0}, {pose_axis_up(2, 1), 7.0, 2.0}};
   const SimResult sim = make(s, poses, {Jolt{4, 3.0}}, 21);
 
   SessionOptions o;
@@ -260,11 +259,10 @@ TEST(Session, GramSchmidtInOrderRejectsALaterPoseAsWrong) {
 void six_position_scripted(double lsb) {
   const SimSensor s = sensor(lsb);
   // Any order: +z, -x, +z again, +y 20 deg off, +y jolted, -y, +x, -z.
-  std::vector<SimPose> poses = {
-      {pose_axis_up(2, 1), 7.0, 2.0},  {pose_axis_up(0, -1), 7.0, 2.0},
-      {pose_axis_up(2, 1), 5.0, 2.0},  {tilted(1, 1, 20.0), 5.0, 2.0},
-      {pose_axis_up(1, 1), 11.0, 2.0}, {pose_axis_up(1, -1), 7.0, 2.0},
-      {pose_axis_up(0, 1), 7.0, 2.0},  {pose_axis_up(2, -1), 7.0, 2.0}};
+  std::vector<SimPose> poses = {{pose_axis_up(2, 1), 7.0, 2.0},  {pose_axis_up(0, -1), 7.0, 2.0},
+                                {pose_axis_up(2, 1), 5.0, 2.0},  {tilted(1, 1, 20.0), 5.0, 2.0},
+                                {pose_axis_up(1, 1), 11.0, 2.0}, {pose_axis_up(1, -1), 7.0, 2.0},
+                                {pose_axis_up(0, 1), 7.0, 2.0},  {pose_axis_up(2, -1), 7.0, 2.0}};
   const SimResult sim = make(s, poses, {Jolt{4, 2.5}}, 5, lsb);
 
   SessionOptions o;
@@ -410,10 +408,9 @@ TEST(Session, TiltedBeyondTheToleranceOfEveryAxisPoseIsNotARepeat) {
   // 45 deg from +x and 60 deg from +y and +z: +x is the nearest pose.
   const double c45 = std::cos(45.0 * kRadPerDeg), s45 = std::sin(45.0 * kRadPerDeg);
   const Mat3 diag45 = pose_from_up(Vec3(c45, s45 / std::sqrt(2.0), s45 / std::sqrt(2.0)));
-  const SimResult sim = make(sensor(), {{pose_axis_up(0, 1), 7.0, 2.0},
-                                        {tilted(0, 1, 31.0), 6.0, 2.0},
-                                        {diag45, 6.0, 2.0}},
-                             {}, 21);
+  const SimResult sim = make(
+      sensor(),
+      {{pose_axis_up(0, 1), 7.0, 2.0}, {tilted(0, 1, 31.0), 6.0, 2.0}, {diag45, 6.0, 2.0}}, {}, 21);
   for (SessionMethod m : {SessionMethod::six_position, SessionMethod::gram_schmidt}) {
     SessionOptions o;
     o.method = m;
@@ -438,7 +435,8 @@ TEST(Session, TiltedBeyondTheToleranceOfEveryAxisPoseIsNotARepeat) {
     EXPECT_NEAR(rej[1]->angle_rad * kDegPerRad, 45.0, 4.0);
     char want[96];
     for (const SessionEvent* e : rej) {
-      std::snprintf(want, sizeof want, "not at an axis pose: %.1f deg from +X up (tolerance 10.0 deg)",
+      std::snprintf(want, sizeof want,
+                    "not at an axis pose: %.1f deg from +X up (tolerance 10.0 deg)",
                     e->angle_rad * kDegPerRad);
       EXPECT_NE(std::strstr(e->message, want), nullptr) << e->message;
     }
@@ -482,8 +480,7 @@ TEST(Session, RawGyroCountsNeverStillSaysWhyAndNamesTheUnits) {
   CalibrationSession acc = session(SessionOptions{});
   feed(acc, raw.recording);
   EXPECT_EQ(acc.captured_count(), 0);
-  EXPECT_HAS(acc.stillness_hint(), "accelerometer never looked still")
-      << acc.stillness_hint();
+  EXPECT_HAS(acc.stillness_hint(), "accelerometer never looked still") << acc.stillness_hint();
   EXPECT_HAS(acc.stillness_hint(), "gravity in the input's units");
 }
 
@@ -677,8 +674,7 @@ TEST(SessionManual, CaptureNowRedoAndCancel) {
   // Again in the same pose: already captured.
   st = ses.capture_now();
   EXPECT_FALSE(st.ok());
-  EXPECT_HAS(st.error().message, "pose already captured: +X up")
-      << st.error().message;
+  EXPECT_HAS(st.error().message, "pose already captured: +X up") << st.error().message;
   // redo of a pose not captured.
   EXPECT_EQ(ses.redo(2).error().code, ErrorCode::out_of_range);
   EXPECT_EQ(ses.redo(3).error().code, ErrorCode::out_of_range);
@@ -762,7 +758,8 @@ TEST(SessionManual, MultiPositionRedoRenumbers) {
   ASSERT_EQ(ses.captures().size(), 2u);
   EXPECT_EQ(ses.captures()[1].pose, 1);
   EXPECT_EIGEN_NEAR(ses.captures()[1].up, up2, 0.0);
-  EXPECT_EQ(ses.missing_description(), "7 more directions (at least 30 deg from the captured ones)");
+  EXPECT_EQ(ses.missing_description(),
+            "7 more directions (at least 30 deg from the captured ones)");
   EXPECT_EQ(ses.redo(2).error().code, ErrorCode::out_of_range);
 }
 

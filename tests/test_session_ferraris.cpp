@@ -50,7 +50,8 @@ Fed feed(CalibrationSession& s, const Recording& r) {
     while (s.poll(e)) out.events.push_back(e);
   }
   for (const SessionEvent& ev : out.events)
-    if (ev.kind != SessionEventKind::progress || std::string(ev.message).find("paused") != std::string::npos)
+    if (ev.kind != SessionEventKind::progress ||
+        std::string(ev.message).find("paused") != std::string::npos)
       out.text += std::string(to_string(ev.kind)) + ": " + ev.message + "\n";
   return out;
 }
@@ -86,8 +87,9 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
   ASSERT_EQ(cap.size(), 9u);
   EXPECT_EQ(cap[6]->pose, 6);
   EXPECT_HAS(std::string(cap[6]->message), "captured the turn about +x: 3");
-  EXPECT_HAS(run.text, "wanted: hold +X up still, then turn 360 deg about +x (counter-clockwise "
-                          "seen from above)");
+  EXPECT_HAS(run.text,
+             "wanted: hold +X up still, then turn 360 deg about +x (counter-clockwise "
+             "seen from above)");
   EXPECT_TRUE(of_kind(run, SessionEventKind::rejected).empty());
   // Progress of a turn in degrees turned.
   int turn_progress = 0;
@@ -118,13 +120,13 @@ TEST(SessionFerraris, GuidesThroughSixPosesAndThreeTurns) {
 TEST(SessionFerraris, RejectsBadTurnsAndSaysWhy) {
   const SimSensor s = counts_imu();
   std::vector<SimPose> poses = six_position_poses(6.0, 2.0);
-  poses.push_back(turn_pose(0, -2.0 * kPi));        // x: the other way
-  poses.push_back(turn_pose(0, 1.5 * kPi));         // x: 270 deg, then still beyond the pause wait
+  poses.push_back(turn_pose(0, -2.0 * kPi));  // x: the other way
+  poses.push_back(turn_pose(0, 1.5 * kPi));   // x: 270 deg, then still beyond the pause wait
   poses.back().still_after_spin_s = 8.0;
-  SimPose wrong = turn_pose(0, 2.0 * kPi);          // x up, turned about y
+  SimPose wrong = turn_pose(0, 2.0 * kPi);  // x up, turned about y
   wrong.spin_axis_housing = Vec3::UnitY();
   poses.push_back(wrong);
-  poses.push_back(turn_pose(0, 2.0 * kPi));         // x: fine
+  poses.push_back(turn_pose(0, 2.0 * kPi));  // x: fine
   SimOptions so;
   so.seed = 5;
   auto sim = simulate(s, poses, so);

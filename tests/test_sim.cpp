@@ -347,16 +347,16 @@ TEST(Sim, UnsignedCountsSensorAndHandHeldPoses) {
   for (const SimInterval& iv : sim->still) {
     const Vec3 m = mean_of(rec.accel, iv.begin, iv.end);
     // Within 1.1 g (and 50 mg of bias) of 32768 on every axis, |m - zero| near 4065.
-    EXPECT_LT((m - Vec3::Constant(kUnsignedZeroCounts)).cwiseAbs().maxCoeff(), 1.1 * 4065.0 + 300.0);
+    EXPECT_LT((m - Vec3::Constant(kUnsignedZeroCounts)).cwiseAbs().maxCoeff(),
+              1.1 * 4065.0 + 300.0);
     EXPECT_NEAR((m - s.accel.b).norm() / kUnsignedCountsPerG, 1.0, 0.05);
     EXPECT_EIGEN_NEAR(m, iv.accel_raw_expected, 5.0);
   }
   // The still gyroscope reads its zero: 32768 counts plus a bias of at most 2 deg/s.
   const SimInterval& first = sim->still.front();
-  EXPECT_LT((mean_of(rec.gyro, first.begin, first.end) - Vec3::Constant(32768.0))
-                .cwiseAbs()
-                .maxCoeff(),
-            2.0 * 131.0 + 1.0);
+  EXPECT_LT(
+      (mean_of(rec.gyro, first.begin, first.end) - Vec3::Constant(32768.0)).cwiseAbs().maxCoeff(),
+      2.0 * 131.0 + 1.0);
 }
 
 TEST(Sim, TimestampsJitterAndDroppedSamples) {

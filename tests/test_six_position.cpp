@@ -10,8 +10,8 @@
 #include <random>
 
 #include "imucal/pose_monitor.hpp"
-#include "imucal/sim.hpp"
 #include "imucal/procedure.hpp"
+#include "imucal/sim.hpp"
 #include "imucal/six_position.hpp"
 #include "test_util.hpp"
 
@@ -63,17 +63,18 @@ TEST(SixPosition, PoseHelpers) {
   EXPECT_EIGEN_NEAR(six_position_pose_direction(4), Vec3(0, 0, 1), 0.0);
   EXPECT_EIGEN_NEAR(six_position_pose_direction(9), Vec3::Zero(), 0.0);
   for (std::size_t j = 0; j < 6; ++j) {
-    EXPECT_EQ(nearest_six_position_pose(2048.0 * six_position_pose_direction(j) + Vec3(300, -200, 100)),
-              j);
+    EXPECT_EQ(
+        nearest_six_position_pose(2048.0 * six_position_pose_direction(j) + Vec3(300, -200, 100)),
+        j);
   }
 }
 
 TEST(SixPosition, NearestPoseIsTheSharedCanonicalPoseFunction) {
   // One rule for the whole library (pose_monitor.hpp): largest |component|,
   // ties to the lower axis, -0 counts as +.
-  const std::vector<Vec3> cases = {Vec3(1, 1, 1),     Vec3(-1, 1, 0),   Vec3(0, -2, 2),
-                                   Vec3(-0.0, 0, 0),  Vec3(0.3, -0.31, 0.1), Vec3(0, 0, -5),
-                                   Vec3::Zero(),      Vec3(std::nan(""), 1, 0)};
+  const std::vector<Vec3> cases = {Vec3(1, 1, 1),    Vec3(-1, 1, 0),          Vec3(0, -2, 2),
+                                   Vec3(-0.0, 0, 0), Vec3(0.3, -0.31, 0.1),   Vec3(0, 0, -5),
+                                   Vec3::Zero(),     Vec3(std::nan(""), 1, 0)};
   for (const Vec3& v : cases)
     EXPECT_EQ(nearest_six_position_pose(v), static_cast<std::size_t>(nearest_canonical_pose(v)))
         << v.transpose();
@@ -256,8 +257,7 @@ TEST(SixPosition, UncertaintiesMatchFiniteDifferencePropagation) {
 
     // Linear propagation by central differences over every mean component.
     Vec3 var_b = Vec3::Zero(), var_k = Vec3::Zero(), var_lsb = Vec3::Zero();
-    Mat3 var_S = Mat3::Zero(), var_R = Mat3::Zero(), var_f = Mat3::Zero(),
-         var_lsf = Mat3::Zero();
+    Mat3 var_S = Mat3::Zero(), var_R = Mat3::Zero(), var_f = Mat3::Zero(), var_lsf = Mat3::Zero();
     for (std::size_t j = 0; j < 6; ++j) {
       for (int i = 0; i < 3; ++i) {
         const double h = 1e-3 * u[j](i);
@@ -265,7 +265,8 @@ TEST(SixPosition, UncertaintiesMatchFiniteDifferencePropagation) {
         mp[j](i) += h;
         mm[j](i) -= h;
         auto rp = calibrate_six_position(mp, o), rm = calibrate_six_position(mm, o);
-        auto lp = calibrate_six_position_least_squares(mp, o), lm = calibrate_six_position_least_squares(mm, o);
+        auto lp = calibrate_six_position_least_squares(mp, o),
+             lm = calibrate_six_position_least_squares(mm, o);
         ASSERT_TRUE(rp.ok() && rm.ok() && lp.ok() && lm.ok());
         const double s = u[j](i) / (2.0 * h);
         var_b += ((rp->calibration.b - rm->calibration.b) * s).cwiseAbs2();
@@ -353,8 +354,7 @@ TEST(SixPosition, RejectsPoseFarFromItsAxisNamingIt) {
   EXPECT_EQ(r.error().code, ErrorCode::degenerate);
   EXPECT_TRUE(contains(r.error().message, "pose +X up: the bias-free reading"))
       << r.error().message;
-  EXPECT_TRUE(contains(r.error().message, "from the +X axis (limit 30 deg)"))
-      << r.error().message;
+  EXPECT_TRUE(contains(r.error().message, "from the +X axis (limit 30 deg)")) << r.error().message;
 }
 
 TEST(SixPosition, RejectsPairThatIsNotOpposite) {
@@ -449,7 +449,8 @@ TEST(SixPosition, WarnsAboutTiltedPoses) {
   const Mat3 A = some_forward() * M.transpose();
   auto r = calibrate_six_position(means_of(A, kBias, 1.0));
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_TRUE(any_contains(r->warnings, "pose +X up is 1")) << ::testing::PrintToString(r->warnings);
+  EXPECT_TRUE(any_contains(r->warnings, "pose +X up is 1"))
+      << ::testing::PrintToString(r->warnings);
   EXPECT_FALSE(any_contains(r->warnings, "pose +Y up is"));
   EXPECT_EIGEN_NEAR(r->calibration.S, A.inverse(), 1e-15);
 }
@@ -474,8 +475,8 @@ SimSensor counts_sensor(const Mat3& mounting = Mat3::Identity()) {
 }  // namespace
 
 TEST(SixPositionProcedure, RecoversCalibrationFromSimulatedRecording) {
-  const Mat3 mount = Eigen::AngleAxisd(1.5 * kRadPerDeg, Vec3(1, 2, -1).normalized())
-                         .toRotationMatrix();
+  const Mat3 mount =
+      Eigen::AngleAxisd(1.5 * kRadPerDeg, Vec3(1, 2, -1).normalized()).toRotationMatrix();
   for (const Mat3& M : {Mat3(Mat3::Identity()), mount}) {
     const SimSensor sensor = counts_sensor(M);
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -503,8 +504,7 @@ TEST(SixPositionProcedure, RecoversCalibrationFromSimulatedRecording) {
       }
       // Output in the housing frame: S = M S_true. Mean noise ~0.4 counts.
       const Mat3 S_want = M * sensor.accel.S;
-      EXPECT_EIGEN_NEAR(Mat3(r->result.calibration.S * S_want.inverse()), Mat3::Identity(),
-                        1e-3);
+      EXPECT_EIGEN_NEAR(Mat3(r->result.calibration.S * S_want.inverse()), Mat3::Identity(), 1e-3);
       EXPECT_EIGEN_NEAR(r->result.calibration.b, sensor.accel.b, 1.0);
       EXPECT_EIGEN_NEAR(Mat3(r->least_squares.fit.calibration.S * S_want.inverse()),
                         Mat3::Identity(), 1e-3);
@@ -593,7 +593,8 @@ TEST(SixPositionProcedure, WarnsAboutShortPoses) {
   ASSERT_TRUE(sim.ok()) << sim.error().message;
   auto r = run_six_position_procedure(sim->recording);
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_TRUE(any_contains(r->warnings, "held still for only")) << ::testing::PrintToString(r->warnings);
+  EXPECT_TRUE(any_contains(r->warnings, "held still for only"))
+      << ::testing::PrintToString(r->warnings);
 }
 
 // Issue 14 item 9: raw unsigned counts with the zero at 32768 (8 g at 4065

@@ -120,8 +120,7 @@ TEST(Statistics, RejectsEmptyOutOfRangeAndNonFinite) {
   v[1].y() = std::numeric_limits<double>::infinity();
   auto n = block_stats(v);
   ASSERT_FALSE(n.ok());
-  EXPECT_HAS(n.error().message, "sample 1 is not finite")
-      << n.error().message;
+  EXPECT_HAS(n.error().message, "sample 1 is not finite") << n.error().message;
   EXPECT_EQ(n.error().code, ErrorCode::invalid_argument);
 }
 
@@ -193,8 +192,7 @@ TEST(Bias, RejectsNonFiniteNamingThePose) {
   std::array<BlockStats, 3> empty{};
   auto t = bias_three_pose(empty);
   ASSERT_FALSE(t.ok());
-  EXPECT_HAS(t.error().message, "pose +X up has no samples")
-      << t.error().message;
+  EXPECT_HAS(t.error().message, "pose +X up has no samples") << t.error().message;
   EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
 }
 

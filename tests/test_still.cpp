@@ -45,8 +45,7 @@ SimSensor mpu_sensor(Units units) {
   return s;
 }
 
-SimResult simulate_ok(const SimSensor& s, const std::vector<SimPose>& p,
-                      const SimOptions& o = {}) {
+SimResult simulate_ok(const SimSensor& s, const std::vector<SimPose>& p, const SimOptions& o = {}) {
   auto r = simulate(s, p, o);
   EXPECT_TRUE(r.ok()) << r.error().message;
   return r.ok() ? *r : SimResult{};
@@ -271,8 +270,8 @@ TEST(Still, RejectsASingleSaturatedSampleAtItsIndex) {
   ASSERT_EQ(det.rejected.size(), 1u);
   EXPECT_LE(det.rejected[0].begin, j);
   EXPECT_GT(det.rejected[0].end, j);
-  EXPECT_TRUE(contains(det.rejected[0].reason, "saturated at sample " + std::to_string(j) +
-                                                   " (ax = "))
+  EXPECT_TRUE(
+      contains(det.rejected[0].reason, "saturated at sample " + std::to_string(j) + " (ax = "))
       << det.rejected[0].reason;
 }
 
@@ -285,8 +284,7 @@ TEST(Still, RejectsASpikeAtItsIndex) {
   const StillDetection det = detect_ok(sim.recording, o);
   ASSERT_EQ(det.rejected.size(), 1u);
   EXPECT_EQ(det.intervals.size(), 5u);
-  EXPECT_EQ(det.rejected[0].reason.rfind("spike at sample " + std::to_string(j) + " (ax = ", 0),
-            0u)
+  EXPECT_EQ(det.rejected[0].reason.rfind("spike at sample " + std::to_string(j) + " (ax = ", 0), 0u)
       << det.rejected[0].reason;
   EXPECT_TRUE(contains(det.rejected[0].reason, "sigma from the interval mean"));
 
@@ -296,13 +294,11 @@ TEST(Still, RejectsASpikeAtItsIndex) {
   simg.recording.gyro[jg].z() -= 10.0 * 0.05;
   const StillDetection dg = detect_ok(simg.recording, o);
   ASSERT_EQ(dg.rejected.size(), 1u);
-  EXPECT_EQ(dg.rejected[0].reason.rfind("spike at sample " + std::to_string(jg) + " (gz = ", 0),
-            0u)
+  EXPECT_EQ(dg.rejected[0].reason.rfind("spike at sample " + std::to_string(jg) + " (gz = ", 0), 0u)
       << dg.rejected[0].reason;
   // No spikes in clean data.
-  const StillDetection clean = detect_ok(simulate_ok(mpu_sensor(Units::g),
-                                                     six_position_poses(5.0, 2.0)).recording,
-                                         o);
+  const StillDetection clean =
+      detect_ok(simulate_ok(mpu_sensor(Units::g), six_position_poses(5.0, 2.0)).recording, o);
   EXPECT_TRUE(clean.rejected.empty());
 }
 
@@ -432,10 +428,9 @@ TEST(Still, PoseReferenceZeroIsTheOriginUnlessAZeroOffsetDominates) {
   const Vec3 zero(32890.0, 32680.0, 32930.0);
   const double g = 4065.0;
   // +x, +y, +Z up, +x twice: the zero of the level axes.
-  std::vector<StillInterval> table = {interval(zero + g * Vec3::UnitX()),
-                                      interval(zero + g * Vec3::UnitX() + Vec3(3, -2, 1)),
-                                      interval(zero + g * Vec3::UnitY()),
-                                      interval(zero + g * Vec3::UnitZ())};
+  std::vector<StillInterval> table = {
+      interval(zero + g * Vec3::UnitX()), interval(zero + g * Vec3::UnitX() + Vec3(3, -2, 1)),
+      interval(zero + g * Vec3::UnitY()), interval(zero + g * Vec3::UnitZ())};
   EXPECT_EIGEN_NEAR(pose_reference_zero(table), zero, 2.0);
   // The six axis poses, and four of them.
   std::vector<StillInterval> six;
@@ -449,9 +444,9 @@ TEST(Still, PoseReferenceZeroIsTheOriginUnlessAZeroOffsetDominates) {
   EXPECT_EQ(pose_reference_zero(table), Vec3::Zero());
   // One pose, or two: nothing to estimate.
   EXPECT_EQ(pose_reference_zero({interval(zero), interval(zero + Vec3(5, 5, 5))}), Vec3::Zero());
-  EXPECT_EQ(pose_reference_zero({interval(zero + g * Vec3::UnitX()),
-                                 interval(zero + g * Vec3::UnitY())}),
-            Vec3::Zero());
+  EXPECT_EQ(
+      pose_reference_zero({interval(zero + g * Vec3::UnitX()), interval(zero + g * Vec3::UnitY())}),
+      Vec3::Zero());
   EXPECT_EQ(pose_reference_zero({}), Vec3::Zero());
 }
 

@@ -124,8 +124,8 @@ void check_all_paths(SimdLevel level, std::size_t n, std::uint64_t seed, bool fo
       const Vec3 lit = cals[sensor].apply(x);
       for (int r = 0; r < 3; ++r) {
         const double m = (cals[sensor].S.row(r).cwiseAbs() * x.cwiseAbs()).value() +
-                         std::fabs(ref.c[r]) + (cals[sensor].S.row(r).cwiseAbs() *
-                                                cals[sensor].b.cwiseAbs()).value();
+                         std::fabs(ref.c[r]) +
+                         (cals[sensor].S.row(r).cwiseAbs() * cals[sensor].b.cwiseAbs()).value();
         EXPECT_LE(std::fabs(lit[r] - static_cast<double>(one[3 * i + r])),
                   (kStreamKappa + 4.0) * 0x1p-53 * m)
             << "sample " << i << " component " << r;
@@ -237,7 +237,8 @@ void check_all_paths(SimdLevel level, std::size_t n, std::uint64_t seed, bool fo
     }
   std::vector<T> fi = fr;
   ASSERT_TRUE(a.apply_frames(Triad::gyroscope, fi.data(), fi.data(), n).ok());
-  for (std::size_t i = 0; i < fi.size(); ++i) ASSERT_EQ(fi[i], fo[i]) << "frames in place, value " << i;
+  for (std::size_t i = 0; i < fi.size(); ++i)
+    ASSERT_EQ(fi[i], fo[i]) << "frames in place, value " << i;
   for (std::size_t s = 0; s < sensors; ++s) EXPECT_EQ(a.non_finite_count(s), 0u);
 }
 
@@ -346,8 +347,12 @@ void check_kernels_identical(SimdLevel level) {
         z[i] = in[3 * i + 2];
       }
       const Soa3<const T> si{x.data(), y.data(), z.data()};
-      ASSERT_TRUE(p.apply_soa(0, Triad::magnetometer, si, Soa3<T>{px.data(), py.data(), pz.data()}, n).ok());
-      ASSERT_TRUE(v.apply_soa(0, Triad::magnetometer, si, Soa3<T>{vx.data(), vy.data(), vz.data()}, n).ok());
+      ASSERT_TRUE(
+          p.apply_soa(0, Triad::magnetometer, si, Soa3<T>{px.data(), py.data(), pz.data()}, n)
+              .ok());
+      ASSERT_TRUE(
+          v.apply_soa(0, Triad::magnetometer, si, Soa3<T>{vx.data(), vy.data(), vz.data()}, n)
+              .ok());
       for (std::size_t i = 0; i < n; ++i) {
         ASSERT_EQ(px[i], vx[i]);
         ASSERT_EQ(py[i], vy[i]);
@@ -356,7 +361,9 @@ void check_kernels_identical(SimdLevel level) {
       }
       for (std::size_t shift = 1; shift < 16; shift += 5) {  // unaligned x output
         std::vector<T> sx(n + 16), sy(n), sz(n);
-        ASSERT_TRUE(v.apply_soa(0, Triad::magnetometer, si, Soa3<T>{sx.data() + shift, sy.data(), sz.data()}, n).ok());
+        ASSERT_TRUE(v.apply_soa(0, Triad::magnetometer, si,
+                                Soa3<T>{sx.data() + shift, sy.data(), sz.data()}, n)
+                        .ok());
         for (std::size_t i = 0; i < n; ++i) {
           ASSERT_EQ(sx[shift + i], px[i]) << "SoA shift " << shift;
           ASSERT_EQ(sy[i], py[i]);
@@ -467,8 +474,8 @@ void check_non_finite(SimdLevel level, NonFinitePolicy policy) {
   ASSERT_TRUE(a.apply_aos(0, Triad::accelerometer, in.data(), clean.data(), n).ok());
   // One bad component in samples 0, 17, 18, 150 and n-1.
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
-  const std::vector<std::pair<std::size_t, T>> bad = {{0, nan}, {17, inf}, {18, -inf},
-                                                      {150, nan}, {n - 1, inf}};
+  const std::vector<std::pair<std::size_t, T>> bad = {
+      {0, nan}, {17, inf}, {18, -inf}, {150, nan}, {n - 1, inf}};
   std::vector<bool> is_bad(n, false);
   for (auto [i, v] : bad) {
     in[3 * i + i % 3] = v;
@@ -597,9 +604,11 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
   EXPECT_EQ(out[0], 7.0);
   EXPECT_EQ(a.apply_aos(16, Triad::accelerometer, nullptr, out, 1).error().code,
             ErrorCode::invalid_argument);
-  EXPECT_TRUE(a.apply_aos(16, Triad::accelerometer, static_cast<const double*>(nullptr), nullptr, 0).ok());
-  EXPECT_EQ(a.apply_strided(16, Triad::accelerometer, in, 2 * sizeof(double), out, 24, 1).error().code,
-            ErrorCode::invalid_argument);
+  EXPECT_TRUE(
+      a.apply_aos(16, Triad::accelerometer, static_cast<const double*>(nullptr), nullptr, 0).ok());
+  EXPECT_EQ(
+      a.apply_strided(16, Triad::accelerometer, in, 2 * sizeof(double), out, 24, 1).error().code,
+      ErrorCode::invalid_argument);
   EXPECT_EQ(a.apply_strided(16, Triad::accelerometer, in, 25, out, 24, 1).error().code,
             ErrorCode::invalid_argument);
   TriadCalibration nanc;
@@ -626,8 +635,8 @@ TEST(StreamApplier, ErrorsNameWhatIsWrongAndLeaveTheOutputAlone) {
     float fi[3] = {1, 2, 3}, of[3] = {7, 7, 7};
     st = a.apply(sensor, Triad::accelerometer, in, od);
     EXPECT_EQ(st.error().code, ErrorCode::out_of_range);
-    EXPECT_HAS(st.error().message, "sensor " + std::to_string(sensor) +
-                                      " has no accelerometer calibration");
+    EXPECT_HAS(st.error().message,
+               "sensor " + std::to_string(sensor) + " has no accelerometer calibration");
     EXPECT_EQ(a.apply(sensor, Triad::accelerometer, fi, of).error().code, ErrorCode::out_of_range);
     EXPECT_EQ(od[0], 7.0);
     EXPECT_EQ(of[2], 7.0f);
@@ -800,7 +809,8 @@ TEST(StreamApplierConcurrency, SwapsNeverTearABatch) {
           y[i] = inf[6 * i + 4];
           z[i] = inf[6 * i + 5];
         }
-        if (!a.apply_soa(1, Triad::accelerometer, Soa3<const float>{x, y, z}, Soa3<float>{x, y, z}, n)
+        if (!a.apply_soa(1, Triad::accelerometer, Soa3<const float>{x, y, z}, Soa3<float>{x, y, z},
+                         n)
                  .ok())
           ++failures;
         std::vector<float> got(3 * n);

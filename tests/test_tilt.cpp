@@ -121,11 +121,11 @@ TEST(Tilt, MagnitudeOverflowIsAnError) {
   auto t = tilt_from_accel(Vec3(big, big, big));
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.error().code, ErrorCode::invalid_argument);
-  EXPECT_HAS(t.error().message, "is too large for a double (overflow)")
-      << t.error().message;
+  EXPECT_HAS(t.error().message, "is too large for a double (overflow)") << t.error().message;
   EXPECT_HAS(t.error().message, "1.7e+308");
   // The angles need no magnitude and stay defined.
-  EXPECT_NEAR(*axis_angle_to_vertical(Vec3(big, big, big), 0), std::acos(1 / std::sqrt(3.0)), 1e-15);
+  EXPECT_NEAR(*axis_angle_to_vertical(Vec3(big, big, big), 0), std::acos(1 / std::sqrt(3.0)),
+              1e-15);
   EXPECT_NEAR(*inclination_between(Vec3(big, big, big), Vec3(0, 0, -big)),
               kPi - std::acos(1 / std::sqrt(3.0)), 1e-15);
   // The largest finite reading along an axis still has a magnitude.

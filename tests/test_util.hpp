@@ -31,12 +31,12 @@ template <typename A, typename B>
   const double d = (a - b).cwiseAbs().maxCoeff();
   if (d <= tol) return ::testing::AssertionSuccess();
   Eigen::IOFormat fmt(Eigen::FullPrecision, 0, ", ", "\n", "[", "]");
-  return ::testing::AssertionFailure() << "max |" << ea << " - " << eb << "| = " << d << " > "
-                                       << tol << "\n"
-                                       << ea << " =\n"
-                                       << a.format(fmt) << "\n"
-                                       << eb << " =\n"
-                                       << b.format(fmt);
+  return ::testing::AssertionFailure()
+         << "max |" << ea << " - " << eb << "| = " << d << " > " << tol << "\n"
+         << ea << " =\n"
+         << a.format(fmt) << "\n"
+         << eb << " =\n"
+         << b.format(fmt);
 }
 
 #define EXPECT_EIGEN_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::imucal::test::eigen_near, a, b, tol)
@@ -134,11 +134,11 @@ inline std::string data_dir() {
 }
 
 /// Skips the current test with a clear message when the real data are absent.
-#define IMUCAL_REQUIRE_DATA()                                                           \
-  do {                                                                                  \
-    if (::imucal::test::data_dir().empty())                                             \
-      GTEST_SKIP() << "real-data test skipped: set IMUCAL_DATA_DIR (or the CMake "      \
-                      "option IMUCAL_DATA_DIR) to the shared/data folder";              \
+#define IMUCAL_REQUIRE_DATA()                                                      \
+  do {                                                                             \
+    if (::imucal::test::data_dir().empty())                                        \
+      GTEST_SKIP() << "real-data test skipped: set IMUCAL_DATA_DIR (or the CMake " \
+                      "option IMUCAL_DATA_DIR) to the shared/data folder";         \
   } while (0)
 
 /// A scratch folder for files the tests write.
@@ -182,7 +182,7 @@ inline std::string read_file(const std::string& path) {
 /// The first `count` numbers after `"key"` in a JSON text (nested arrays are
 /// flattened row by row). Enough for the flat calibration files used here.
 inline std::vector<double> json_numbers(const std::string& text, const std::string& key,
-                                 std::size_t count) {
+                                        std::size_t count) {
   std::vector<double> out;
   std::size_t pos = text.find("\"" + key + "\"");
   if (pos == std::string::npos) return out;
@@ -220,7 +220,7 @@ inline constexpr double kMpu6050LsbPerG = 16384.0;
 /// 400 ug/sqrt(Hz) of noise (65.5 counts per sample at 100 Hz), no
 /// quantisation, no mounting rotation.
 inline SimSensor mpu6050_counts_sensor() {
-  Mat3 A;  // raw counts = A f + b, in units of kMpu6050LsbPerG
+  Mat3 A;                     // raw counts = A f + b, in units of kMpu6050LsbPerG
   A << 1.021, 0.004, -0.002,  //
       0.009, 0.987, 0.006,    //
       -0.005, 0.013, 1.013;

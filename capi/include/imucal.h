@@ -57,18 +57,18 @@ IMUCAL_C_API const char* imucal_version_string(void);
 
 /** Status of every fallible call. Numbered explicitly; values are only ever appended. */
 typedef enum imucal_status {
-  IMUCAL_OK = 0,                    /**< success */
-  IMUCAL_ERR_INVALID_ARGUMENT = 1,  /**< an argument is out of its domain (NaN, zero length, ...) */
-  IMUCAL_ERR_IO = 2,                /**< a file could not be read or written */
-  IMUCAL_ERR_PARSE = 3,             /**< a file is malformed (file:line:column in the message) */
-  IMUCAL_ERR_DEGENERATE = 4,        /**< the data do not determine the result */
-  IMUCAL_ERR_NOT_CONVERGED = 5,     /**< an iterative solver did not converge */
-  IMUCAL_ERR_OUT_OF_RANGE = 6,      /**< an index or identifier is unknown */
-  IMUCAL_ERR_UNSUPPORTED = 7,       /**< valid but not supported by this version */
-  IMUCAL_ERR_NULL_POINTER = 8,      /**< a required pointer argument is NULL */
-  IMUCAL_ERR_STRUCT_SIZE = 9,       /**< struct_size is 0 or smaller than the first version */
-  IMUCAL_ERR_OUT_OF_MEMORY = 10,    /**< an allocation failed */
-  IMUCAL_ERR_INTERNAL = 11          /**< a bug in libimucal: please report the message */
+  IMUCAL_OK = 0,                   /**< success */
+  IMUCAL_ERR_INVALID_ARGUMENT = 1, /**< an argument is out of its domain (NaN, zero length, ...) */
+  IMUCAL_ERR_IO = 2,               /**< a file could not be read or written */
+  IMUCAL_ERR_PARSE = 3,            /**< a file is malformed (file:line:column in the message) */
+  IMUCAL_ERR_DEGENERATE = 4,       /**< the data do not determine the result */
+  IMUCAL_ERR_NOT_CONVERGED = 5,    /**< an iterative solver did not converge */
+  IMUCAL_ERR_OUT_OF_RANGE = 6,     /**< an index or identifier is unknown */
+  IMUCAL_ERR_UNSUPPORTED = 7,      /**< valid but not supported by this version */
+  IMUCAL_ERR_NULL_POINTER = 8,     /**< a required pointer argument is NULL */
+  IMUCAL_ERR_STRUCT_SIZE = 9,      /**< struct_size is 0 or smaller than the first version */
+  IMUCAL_ERR_OUT_OF_MEMORY = 10,   /**< an allocation failed */
+  IMUCAL_ERR_INTERNAL = 11         /**< a bug in libimucal: please report the message */
 } imucal_status;
 
 /** Static, human-readable name of a status ("invalid argument", ...). Never NULL. */
@@ -121,9 +121,9 @@ IMUCAL_C_API imucal_status imucal_calibration_save_csv(const imucal_calibration*
  *  IMUCAL_ERR_INVALID_ARGUMENT with a message naming the path and the accepted extensions.
  *  gravity: magnitude of the calibrated output at rest (> 0); method: free text such as
  *  "gram-schmidt" (NULL = ""). */
-IMUCAL_C_API imucal_status imucal_calibration_save(const imucal_calibration* cal,
-                                                   const char* path, imucal_triad triad,
-                                                   double gravity, const char* method);
+IMUCAL_C_API imucal_status imucal_calibration_save(const imucal_calibration* cal, const char* path,
+                                                   imucal_triad triad, double gravity,
+                                                   const char* method);
 /** Applies to one sample: out = S (in - b). in and out may alias. */
 IMUCAL_C_API imucal_status imucal_calibration_apply(const imucal_calibration* cal,
                                                     const double in[3], double out[3]);
@@ -140,8 +140,7 @@ IMUCAL_C_API imucal_status imucal_calibration_apply_aos_f32(const imucal_calibra
 IMUCAL_C_API imucal_status imucal_calibration_apply_soa_f64(const imucal_calibration* cal,
                                                             const double* x, const double* y,
                                                             const double* z, double* out_x,
-                                                            double* out_y, double* out_z,
-                                                            size_t n);
+                                                            double* out_y, double* out_z, size_t n);
 /** As imucal_calibration_apply_soa_f64() for float samples. */
 IMUCAL_C_API imucal_status imucal_calibration_apply_soa_f32(const imucal_calibration* cal,
                                                             const float* x, const float* y,
@@ -153,8 +152,8 @@ IMUCAL_C_API imucal_status imucal_calibration_inverse(const imucal_calibration* 
 /** imu_tk form: S = Q T K with T upper triangular (unit diagonal), K = diag(k); Q (the
  *  output-frame rotation, identity when S is upper triangular) is written to
  *  frame_rotation when not NULL. */
-IMUCAL_C_API imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal,
-                                                        double T[9], double k[3], double b[3],
+IMUCAL_C_API imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal, double T[9],
+                                                        double k[3], double b[3],
                                                         double frame_rotation[9]);
 /** Ferraris form: calibrated = R^-1 K^-1 (raw - b), rows of R of unit length. */
 IMUCAL_C_API imucal_status imucal_calibration_to_ferraris(const imucal_calibration* cal,
@@ -174,7 +173,7 @@ typedef struct imucal_block_stats {
   double min[3];      /**< smallest value */
   double max[3];      /**< largest value */
   double std[3];      /**< sample standard deviation (n - 1) */
-  double u_a[3];      /**< type-A uncertainty of the mean, std / sqrt(n); 2u_A and 3u_A are multiples */
+  double u_a[3]; /**< type-A uncertainty of the mean, std / sqrt(n); 2u_A and 3u_A are multiples */
 } imucal_block_stats;
 
 /** Statistics of n interleaved samples (x0 y0 z0 x1 ...). Fails on n == 0 or a
@@ -192,7 +191,8 @@ IMUCAL_C_API imucal_status imucal_bias_six_position(const double pose_means[18],
 
 /* ----------------------------------------------------------- gram-schmidt method */
 
-/** Options of the Gram-Schmidt 3-pose method. Initialise with imucal_gram_schmidt_options_init(). */
+/** Options of the Gram-Schmidt 3-pose method. Initialise with imucal_gram_schmidt_options_init().
+ */
 typedef struct imucal_gram_schmidt_options {
   size_t struct_size;             /**< sizeof(imucal_gram_schmidt_options) */
   double gravity;                 /**< magnitude of calibrated output at rest (default 1 = g) */
@@ -207,33 +207,35 @@ IMUCAL_C_API void imucal_gram_schmidt_options_init(imucal_gram_schmidt_options* 
 
 /** Figures of a Gram-Schmidt calibration. */
 typedef struct imucal_gram_schmidt_info {
-  size_t struct_size;                /**< sizeof(imucal_gram_schmidt_info), set by the caller */
-  double bias[3];                    /**< the bias used */
-  double mounting_rotation[9];       /**< Q, row-major */
-  double mounting_rpy_rad[3];        /**< Q as roll, pitch, yaw (Z-Y-X) */
-  double mounting_angle_rad;         /**< rotation angle of Q */
-  double axis_angles_before_rad[3];  /**< angles (x,y), (x,z), (y,z) of the raw axes */
-  double axis_angles_after_rad[3];   /**< the same after calibration */
-  double pose_error_before_rad[3];   /**< angle of each raw pose reading from its axis */
+  size_t struct_size;               /**< sizeof(imucal_gram_schmidt_info), set by the caller */
+  double bias[3];                   /**< the bias used */
+  double mounting_rotation[9];      /**< Q, row-major */
+  double mounting_rpy_rad[3];       /**< Q as roll, pitch, yaw (Z-Y-X) */
+  double mounting_angle_rad;        /**< rotation angle of Q */
+  double axis_angles_before_rad[3]; /**< angles (x,y), (x,z), (y,z) of the raw axes */
+  double axis_angles_after_rad[3];  /**< the same after calibration */
+  double pose_error_before_rad[3];  /**< angle of each raw pose reading from its axis */
 } imucal_gram_schmidt_info;
 
 /** Gram-Schmidt 3-pose calibration from the pose means of +X, +Y, +Z up (9 doubles).
  *  bias: 3 doubles, or NULL for the 3-pose rule. options: NULL for the defaults.
  *  info: NULL, or a struct with struct_size set, to receive the figures. */
-IMUCAL_C_API imucal_status imucal_gram_schmidt_calibrate(
-    const double pose_means[9], const double bias[3], const imucal_gram_schmidt_options* options,
-    imucal_calibration** out, imucal_gram_schmidt_info* info);
+IMUCAL_C_API imucal_status imucal_gram_schmidt_calibrate(const double pose_means[9],
+                                                         const double bias[3],
+                                                         const imucal_gram_schmidt_options* options,
+                                                         imucal_calibration** out,
+                                                         imucal_gram_schmidt_info* info);
 
 /* ------------------------------------------------------------------------- tilt */
 
 /** Tilt of a still sensor from its accelerometer reading (any units). */
 typedef struct imucal_tilt {
-  size_t struct_size;              /**< sizeof(imucal_tilt), set by the caller */
-  double up[3];                    /**< unit vector pointing up, sensor frame */
-  double magnitude;                /**< |reading| */
-  double axis_to_vertical_rad[3];  /**< angle of +x, +y, +z to the upward vertical */
-  double roll_rad;                 /**< atan2(a_y, a_z) */
-  double pitch_rad;                /**< atan2(-a_x, sqrt(a_y^2 + a_z^2)) */
+  size_t struct_size;             /**< sizeof(imucal_tilt), set by the caller */
+  double up[3];                   /**< unit vector pointing up, sensor frame */
+  double magnitude;               /**< |reading| */
+  double axis_to_vertical_rad[3]; /**< angle of +x, +y, +z to the upward vertical */
+  double roll_rad;                /**< atan2(a_y, a_z) */
+  double pitch_rad;               /**< atan2(-a_x, sqrt(a_y^2 + a_z^2)) */
 } imucal_tilt;
 
 /** Tilt from one reading. Fails on a zero or non-finite reading. */
@@ -268,13 +270,13 @@ IMUCAL_C_API void imucal_recording_view_init(imucal_recording_view* view);
 /** Options of still-interval detection (imucal::StillOptions; see still.hpp for the method).
  *  Initialise with imucal_still_options_init(). */
 typedef struct imucal_still_options {
-  size_t struct_size;      /**< sizeof(imucal_still_options) */
-  double window_s;         /**< sliding variance window, seconds (default 0.5) */
-  double min_duration_s;   /**< shortest interval kept, seconds (default 1) */
-  double accel_threshold;  /**< accelerometer window variance threshold; 0 = automatic */
-  double gyro_threshold;   /**< gyroscope window variance threshold; 0 = automatic */
-  int use_gyro;            /**< non-zero: the gyroscope (when present) must be still too (default 1) */
-  double init_still_s;     /**< > 0: the first seconds are still and set the thresholds (default 0) */
+  size_t struct_size;     /**< sizeof(imucal_still_options) */
+  double window_s;        /**< sliding variance window, seconds (default 0.5) */
+  double min_duration_s;  /**< shortest interval kept, seconds (default 1) */
+  double accel_threshold; /**< accelerometer window variance threshold; 0 = automatic */
+  double gyro_threshold;  /**< gyroscope window variance threshold; 0 = automatic */
+  int use_gyro;        /**< non-zero: the gyroscope (when present) must be still too (default 1) */
+  double init_still_s; /**< > 0: the first seconds are still and set the thresholds (default 0) */
   double threshold_factor; /**< factor k of the threshold rules; 0 = default */
   double full_scale;       /**< raw |accel| counted as saturated; 0 = off */
   double spike_sigma;      /**< reject intervals with a sample this many sigma off; 0 = off */
@@ -289,13 +291,13 @@ typedef struct imucal_still_detection imucal_still_detection;
 
 /** Figures of a still detection. */
 typedef struct imucal_still_summary {
-  size_t struct_size;          /**< sizeof(imucal_still_summary), set by the caller */
-  double sample_rate_hz;       /**< sample rate estimated from the timestamps */
-  size_t window_samples;       /**< window length used, samples */
-  double accel_threshold;      /**< accelerometer threshold used */
-  double gyro_threshold;       /**< gyroscope threshold used (0 when not used) */
-  size_t interval_count;       /**< accepted intervals */
-  size_t rejected_count;       /**< rejected intervals (saturation, spikes) */
+  size_t struct_size;           /**< sizeof(imucal_still_summary), set by the caller */
+  double sample_rate_hz;        /**< sample rate estimated from the timestamps */
+  size_t window_samples;        /**< window length used, samples */
+  double accel_threshold;       /**< accelerometer threshold used */
+  double gyro_threshold;        /**< gyroscope threshold used (0 when not used) */
+  size_t interval_count;        /**< accepted intervals */
+  size_t rejected_count;        /**< rejected intervals (saturation, spikes) */
   const char* threshold_source; /**< where the thresholds came from; owned by the handle */
 } imucal_still_summary;
 
@@ -336,7 +338,8 @@ IMUCAL_C_API imucal_status imucal_still_detection_summary(const imucal_still_det
  *  @param out struct_size set by the caller
  *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE for a bad index, or another status */
 IMUCAL_C_API imucal_status imucal_still_detection_interval(const imucal_still_detection* detection,
-                                                           size_t index, imucal_still_interval* out);
+                                                           size_t index,
+                                                           imucal_still_interval* out);
 /** Rejected interval `index` (0 .. rejected_count - 1).
  *  @param detection the handle
  *  @param index the rejected interval
@@ -345,14 +348,14 @@ IMUCAL_C_API imucal_status imucal_still_detection_interval(const imucal_still_de
  *  @param reason receives why, naming the sample (owned by the handle; may be NULL)
  *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or another status */
 IMUCAL_C_API imucal_status imucal_still_detection_rejected(const imucal_still_detection* detection,
-                                                           size_t index, size_t* begin,
-                                                           size_t* end, const char** reason);
+                                                           size_t index, size_t* begin, size_t* end,
+                                                           const char** reason);
 
 /* -------------------------------------------------------- six-position method */
 
 /** Which bias the closed-form six-position calibration returns. */
 typedef enum imucal_six_position_bias_rule {
-  IMUCAL_SIX_POSITION_BIAS_PER_AXIS = 0,  /**< (m_i+(i) + m_i-(i)) / 2, Ferraris / imucal */
+  IMUCAL_SIX_POSITION_BIAS_PER_AXIS = 0,   /**< (m_i+(i) + m_i-(i)) / 2, Ferraris / imucal */
   IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX = 1 /**< mean of the six pose means (least squares) */
 } imucal_six_position_bias_rule;
 
@@ -370,7 +373,7 @@ typedef struct imucal_six_position_options {
   double warn_residual;        /**< warning above this relative residual (0.01) */
   int bias_rule;               /**< an ::imucal_six_position_bias_rule (default per axis) */
   /* procedure on a recording only: */
-  double min_pose_s;           /**< a shorter pose gets a warning, seconds (5) */
+  double min_pose_s; /**< a shorter pose gets a warning, seconds (5) */
 } imucal_six_position_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
@@ -401,8 +404,8 @@ typedef struct imucal_six_position_info {
   double ls_bias[3];               /**< least squares: b */
   double ls_rms_residual[3];       /**< least squares: per-axis RMS residual, raw units */
   int from_recording;              /**< non-zero: segments and intervals_per_pose are filled */
-  size_t segments[12];             /**< from a recording: [begin, end) of each pose, pose after pose */
-  size_t intervals_per_pose[6];    /**< from a recording: still intervals seen per pose */
+  size_t segments[12];          /**< from a recording: [begin, end) of each pose, pose after pose */
+  size_t intervals_per_pose[6]; /**< from a recording: still intervals seen per pose */
 } imucal_six_position_info;
 
 /** Closed-form (Ferraris et al. 1995) and least-squares six-position calibration from the
@@ -454,8 +457,8 @@ IMUCAL_C_API imucal_status imucal_six_position_warning(const imucal_six_position
 
 /** Residual weighting of the multi-position fit. */
 typedef enum imucal_multi_position_weighting {
-  IMUCAL_MULTI_POSITION_UNIFORM = 0,   /**< the plain imu_tk cost */
-  IMUCAL_MULTI_POSITION_EFFICIENT = 1  /**< the weights that attain the Cramer-Rao bound (default) */
+  IMUCAL_MULTI_POSITION_UNIFORM = 0,  /**< the plain imu_tk cost */
+  IMUCAL_MULTI_POSITION_EFFICIENT = 1 /**< the weights that attain the Cramer-Rao bound (default) */
 } imucal_multi_position_weighting;
 
 /** Options of the multi-position method (imucal::MultiPositionOptions; multi_position.hpp).
@@ -479,35 +482,35 @@ typedef struct imucal_multi_position imucal_multi_position;
 
 /** Figures of a multi-position result. Strings are owned by the handle. */
 typedef struct imucal_multi_position_info {
-  size_t struct_size;               /**< sizeof(imucal_multi_position_info), set by the caller */
-  double parameters[9];             /**< (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz) */
-  double covariance[81];            /**< 9 x 9 covariance, row-major (NaN when unavailable) */
-  double std_dev[9];                /**< sqrt of its diagonal */
-  double bias_sigma[3];             /**< 1-sigma bias, raw units */
-  double bias_sigma_calibrated[3];  /**< 1-sigma bias, calibrated units */
-  double scale_sigma_ppm[3];        /**< 1-sigma scale, ppm */
+  size_t struct_size;              /**< sizeof(imucal_multi_position_info), set by the caller */
+  double parameters[9];            /**< (b_x, b_y, b_z, k_x, k_y, k_z, t_xy, t_xz, t_yz) */
+  double covariance[81];           /**< 9 x 9 covariance, row-major (NaN when unavailable) */
+  double std_dev[9];               /**< sqrt of its diagonal */
+  double bias_sigma[3];            /**< 1-sigma bias, raw units */
+  double bias_sigma_calibrated[3]; /**< 1-sigma bias, calibrated units */
+  double scale_sigma_ppm[3];       /**< 1-sigma scale, ppm */
   double nonorthogonality_sigma_deg[3]; /**< 1-sigma non-orthogonality, degrees */
-  double nonorthogonality_deg[3];   /**< 90 deg - angle between sensor axes (x,y), (x,z), (y,z) */
-  double imu_tk_T[9];               /**< imu_tk T (unit upper triangular) */
-  double imu_tk_k[3];               /**< imu_tk k */
-  int noise_known;                  /**< the pose noise was known (statistics) */
-  double reduced_chi2;              /**< with known noise and N > 9; NaN otherwise */
-  int iterations;                   /**< Levenberg-Marquardt iterations */
-  int function_evaluations;         /**< residual evaluations */
-  int solver_runs;                  /**< 1 (uniform) or 2 (efficient) */
-  double final_cost;                /**< minimised cost */
-  double initial_cost;              /**< cost at the algebraic start */
-  size_t pose_count;                /**< poses used */
-  size_t distinct_directions;       /**< distinct raw directions */
-  double coverage;                  /**< 3 lambda_min of the direction scatter (1 = even) */
-  int octants_covered;              /**< 0 .. 8 */
-  double rms_before;                /**< RMS |m_i| - raw target, raw units */
-  double rms_after;                 /**< RMS |S (m_i - b)| - g */
-  double max_abs_after;             /**< largest |residual| after */
-  const char* covariance_source;    /**< how the covariance was scaled */
-  const char* solver_status;        /**< how the solver stopped */
-  const char* initialisation;       /**< "ellipsoid" or "sphere" */
-  size_t still_intervals;           /**< from a recording: accepted still intervals; else 0 */
+  double nonorthogonality_deg[3]; /**< 90 deg - angle between sensor axes (x,y), (x,z), (y,z) */
+  double imu_tk_T[9];             /**< imu_tk T (unit upper triangular) */
+  double imu_tk_k[3];             /**< imu_tk k */
+  int noise_known;                /**< the pose noise was known (statistics) */
+  double reduced_chi2;            /**< with known noise and N > 9; NaN otherwise */
+  int iterations;                 /**< Levenberg-Marquardt iterations */
+  int function_evaluations;       /**< residual evaluations */
+  int solver_runs;                /**< 1 (uniform) or 2 (efficient) */
+  double final_cost;              /**< minimised cost */
+  double initial_cost;            /**< cost at the algebraic start */
+  size_t pose_count;              /**< poses used */
+  size_t distinct_directions;     /**< distinct raw directions */
+  double coverage;                /**< 3 lambda_min of the direction scatter (1 = even) */
+  int octants_covered;            /**< 0 .. 8 */
+  double rms_before;              /**< RMS |m_i| - raw target, raw units */
+  double rms_after;               /**< RMS |S (m_i - b)| - g */
+  double max_abs_after;           /**< largest |residual| after */
+  const char* covariance_source;  /**< how the covariance was scaled */
+  const char* solver_status;      /**< how the solver stopped */
+  const char* initialisation;     /**< "ellipsoid" or "sphere" */
+  size_t still_intervals;         /**< from a recording: accepted still intervals; else 0 */
 } imucal_multi_position_info;
 
 /** Multi-position calibration from at least 9 still pose means.
@@ -518,11 +521,11 @@ typedef struct imucal_multi_position_info {
  *  @param n number of poses
  *  @param options NULL for the defaults
  *  @param out receives a new result handle
- *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE (too few poses or directions), IMUCAL_ERR_NOT_CONVERGED, ... */
-IMUCAL_C_API imucal_status imucal_multi_position_calibrate(const double* means, const double* u_a,
-                                                           const size_t* counts, size_t n,
-                                                           const imucal_multi_position_options* options,
-                                                           imucal_multi_position** out);
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE (too few poses or directions),
+ * IMUCAL_ERR_NOT_CONVERGED, ... */
+IMUCAL_C_API imucal_status imucal_multi_position_calibrate(
+    const double* means, const double* u_a, const size_t* counts, size_t n,
+    const imucal_multi_position_options* options, imucal_multi_position** out);
 /** Multi-position calibration of a recording from every still interval it holds.
  *  @param recording the samples
  *  @param options NULL for the defaults
@@ -583,13 +586,13 @@ IMUCAL_C_API void imucal_ellipsoid_options_calibrate3(imucal_ellipsoid_options* 
 
 /** Coverage of a set of directions (imucal::SphereCoverage). */
 typedef struct imucal_sphere_coverage {
-  size_t struct_size;             /**< sizeof(imucal_sphere_coverage), set by the caller */
-  size_t directions;              /**< non-zero finite vectors counted */
-  size_t cells_hit;               /**< cells of the equal-area grid visited */
-  size_t cells_total;             /**< cells of the grid */
-  double cell_fraction;           /**< cells_hit / cells_total */
-  double scatter_eigenvalues[3];  /**< eigenvalues of the direction scatter, ascending */
-  double scatter_ratio;           /**< smallest / largest eigenvalue */
+  size_t struct_size;            /**< sizeof(imucal_sphere_coverage), set by the caller */
+  size_t directions;             /**< non-zero finite vectors counted */
+  size_t cells_hit;              /**< cells of the equal-area grid visited */
+  size_t cells_total;            /**< cells of the grid */
+  double cell_fraction;          /**< cells_hit / cells_total */
+  double scatter_eigenvalues[3]; /**< eigenvalues of the direction scatter, ascending */
+  double scatter_ratio;          /**< smallest / largest eigenvalue */
 } imucal_sphere_coverage;
 
 /** Coverage of the directions of n vectors (zero and non-finite ones are skipped).
@@ -603,25 +606,26 @@ typedef struct imucal_ellipsoid imucal_ellipsoid;
 
 /** Figures of an ellipsoid fit. */
 typedef struct imucal_ellipsoid_info {
-  size_t struct_size;           /**< sizeof(imucal_ellipsoid_info), set by the caller */
-  double coefficients[10];      /**< quadric (a, b, c, f, g, h, p, q, r, d), normalised */
-  double center[3];             /**< centre b (hard iron / bias; Magneto's B) */
-  double shape[9];              /**< shape matrix, row-major */
-  double a_inv[9];              /**< A^-1 (soft iron; Magneto's Ainv), row-major */
-  double radii[3];              /**< semi-axes, ascending */
-  double axes[9];               /**< unit axis directions as columns, row-major */
-  double constraint_margin;     /**< (4J - I^2) / I^2 */
-  double determinacy;           /**< how well the points determine the quadric */
-  double target;                /**< calibrated magnitude */
-  double mean_magnitude;        /**< mean |h| of all points */
-  double sigma_magnitude;       /**< population std of |h| */
-  size_t used;                  /**< points used */
-  size_t rejected_count;        /**< points rejected as outliers */
-  double rms_before;            /**< RMS |h| - mean |h| */
-  double rms_after;             /**< RMS |A^-1 (h - b)| - target */
-  double max_abs_after;         /**< largest |residual| after */
-  imucal_sphere_coverage coverage; /**< coverage of the calibrated directions (its struct_size is set) */
-  int poor_coverage;            /**< a coverage figure is below its threshold */
+  size_t struct_size;       /**< sizeof(imucal_ellipsoid_info), set by the caller */
+  double coefficients[10];  /**< quadric (a, b, c, f, g, h, p, q, r, d), normalised */
+  double center[3];         /**< centre b (hard iron / bias; Magneto's B) */
+  double shape[9];          /**< shape matrix, row-major */
+  double a_inv[9];          /**< A^-1 (soft iron; Magneto's Ainv), row-major */
+  double radii[3];          /**< semi-axes, ascending */
+  double axes[9];           /**< unit axis directions as columns, row-major */
+  double constraint_margin; /**< (4J - I^2) / I^2 */
+  double determinacy;       /**< how well the points determine the quadric */
+  double target;            /**< calibrated magnitude */
+  double mean_magnitude;    /**< mean |h| of all points */
+  double sigma_magnitude;   /**< population std of |h| */
+  size_t used;              /**< points used */
+  size_t rejected_count;    /**< points rejected as outliers */
+  double rms_before;        /**< RMS |h| - mean |h| */
+  double rms_after;         /**< RMS |A^-1 (h - b)| - target */
+  double max_abs_after;     /**< largest |residual| after */
+  imucal_sphere_coverage
+      coverage;      /**< coverage of the calibrated directions (its struct_size is set) */
+  int poor_coverage; /**< a coverage figure is below its threshold */
 } imucal_ellipsoid_info;
 
 /** Ellipsoid fit (Li & Griffiths 2004) of n readings that should share one magnitude: an
@@ -720,10 +724,10 @@ typedef struct imucal_pose_monitor_options {
   double tolerance_rad;        /**< largest accepted angle to required_up (5 deg) */
   const imucal_calibration* accel_calibration; /**< NULL or applied to raw accelerometer (copied) */
   const imucal_calibration* gyro_calibration;  /**< NULL or applied to raw gyroscope (copied) */
-  double expected_magnitude;   /**< still magnitude after calibration (1) */
-  double spike_sigma;          /**< spike test in window sigmas; 0 = off (6) */
-  double accel_full_scale;     /**< raw |accel| counted as saturated; 0 = off */
-  double gyro_full_scale;      /**< raw |gyro| counted as saturated; 0 = off */
+  double expected_magnitude;                   /**< still magnitude after calibration (1) */
+  double spike_sigma;                          /**< spike test in window sigmas; 0 = off (6) */
+  double accel_full_scale;                     /**< raw |accel| counted as saturated; 0 = off */
+  double gyro_full_scale;                      /**< raw |gyro| counted as saturated; 0 = off */
 } imucal_pose_monitor_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
@@ -733,9 +737,8 @@ IMUCAL_C_API void imucal_pose_monitor_options_init(imucal_pose_monitor_options* 
  *  @param accel_units_per_g accelerometer units per g (9.80665 for m/s^2)
  *  @param gyro_units_per_dps gyroscope units per deg/s (pi/180 for rad/s)
  *  @return IMUCAL_OK or IMUCAL_ERR_INVALID_ARGUMENT for a factor not finite and > 0 */
-IMUCAL_C_API imucal_status imucal_pose_monitor_options_set_units(imucal_pose_monitor_options* options,
-                                                                 double accel_units_per_g,
-                                                                 double gyro_units_per_dps);
+IMUCAL_C_API imucal_status imucal_pose_monitor_options_set_units(
+    imucal_pose_monitor_options* options, double accel_units_per_g, double gyro_units_per_dps);
 
 /** A sliding-window pose monitor of one sensor. Opaque; one thread at a time. */
 typedef struct imucal_pose_monitor imucal_pose_monitor;
@@ -743,35 +746,35 @@ typedef struct imucal_pose_monitor imucal_pose_monitor;
 /** The state of a pose monitor after a push (imucal::PoseFeedback with its derived values).
  *  Derived geometry is NaN when `valid` is 0. */
 typedef struct imucal_pose_feedback {
-  size_t struct_size;         /**< sizeof(imucal_pose_feedback), set by the caller */
-  double t_s;                 /**< timestamp of the newest sample */
-  size_t window_samples;      /**< samples in the window */
-  int window_full;            /**< the window spans window_s */
-  double sample_rate_hz;      /**< fixed or estimated rate (0 while unknown) */
-  int still;                  /**< full window below the still thresholds */
-  double still_duration_s;    /**< how long still, seconds */
-  double accel_mean[3];       /**< window mean of the accelerometer (points up when still) */
-  double accel_variance;      /**< summed per-axis variance */
-  int has_gyro;               /**< gyroscope figures are filled */
-  double gyro_mean[3];        /**< window mean of the gyroscope */
-  double gyro_variance;       /**< summed per-axis variance of the gyroscope */
-  size_t spikes;              /**< spike samples in the window */
-  size_t saturated;           /**< saturated samples in the window */
-  uint64_t rejected_samples;  /**< non-finite samples rejected since creation or reset */
-  int last_rejected;          /**< the last push was rejected */
-  double required_up[3];      /**< the required up direction (unit) */
-  double tolerance_rad;       /**< the tolerance */
-  int valid;                  /**< there is a direction: window not empty, mean finite, non-zero */
-  double up[3];               /**< unit up direction (normalised window mean) */
-  double magnitude;           /**< |accel_mean| */
-  double magnitude_error;     /**< |accel_mean| - expected magnitude */
-  int nearest_pose;           /**< ::imucal_canonical_pose nearest to up */
-  double nearest_pose_angle_rad; /**< angle from up to that pose */
-  double angle_rad;           /**< angle between up and required_up */
-  int within_tolerance;       /**< angle_rad <= tolerance_rad */
-  int abnormal;               /**< spikes or saturated samples in the window */
-  int placed_ok;              /**< still, not abnormal, within tolerance */
-  double axis_to_vertical_rad[3]; /**< angle of +x, +y, +z to the upward vertical */
+  size_t struct_size;        /**< sizeof(imucal_pose_feedback), set by the caller */
+  double t_s;                /**< timestamp of the newest sample */
+  size_t window_samples;     /**< samples in the window */
+  int window_full;           /**< the window spans window_s */
+  double sample_rate_hz;     /**< fixed or estimated rate (0 while unknown) */
+  int still;                 /**< full window below the still thresholds */
+  double still_duration_s;   /**< how long still, seconds */
+  double accel_mean[3];      /**< window mean of the accelerometer (points up when still) */
+  double accel_variance;     /**< summed per-axis variance */
+  int has_gyro;              /**< gyroscope figures are filled */
+  double gyro_mean[3];       /**< window mean of the gyroscope */
+  double gyro_variance;      /**< summed per-axis variance of the gyroscope */
+  size_t spikes;             /**< spike samples in the window */
+  size_t saturated;          /**< saturated samples in the window */
+  uint64_t rejected_samples; /**< non-finite samples rejected since creation or reset */
+  int last_rejected;         /**< the last push was rejected */
+  double required_up[3];     /**< the required up direction (unit) */
+  double tolerance_rad;      /**< the tolerance */
+  int valid;                 /**< there is a direction: window not empty, mean finite, non-zero */
+  double up[3];              /**< unit up direction (normalised window mean) */
+  double magnitude;          /**< |accel_mean| */
+  double magnitude_error;    /**< |accel_mean| - expected magnitude */
+  int nearest_pose;          /**< ::imucal_canonical_pose nearest to up */
+  double nearest_pose_angle_rad;     /**< angle from up to that pose */
+  double angle_rad;                  /**< angle between up and required_up */
+  int within_tolerance;              /**< angle_rad <= tolerance_rad */
+  int abnormal;                      /**< spikes or saturated samples in the window */
+  int placed_ok;                     /**< still, not abnormal, within tolerance */
+  double axis_to_vertical_rad[3];    /**< angle of +x, +y, +z to the upward vertical */
   imucal_pose_correction correction; /**< the rotation onto required_up (its struct_size is set) */
 } imucal_pose_feedback;
 
@@ -920,17 +923,17 @@ typedef struct imucal_placement_summary {
 
 /** The result for one sensor. Strings valid until the next check or destroy. */
 typedef struct imucal_sensor_placement {
-  size_t struct_size;     /**< sizeof(imucal_sensor_placement), set by the caller */
-  const char* name;       /**< the sensor */
-  int status;             /**< an ::imucal_sensor_status */
-  int pass;               /**< status == IMUCAL_SENSOR_OK */
-  double measured_up[3];  /**< measured unit up; NaN when missing or invalid */
-  double required_up[3];  /**< from the model */
-  double error_rad;       /**< angle to required up; NaN when missing or invalid */
-  double tolerance_rad;   /**< from the model */
-  int nearest_pose;       /**< ::imucal_canonical_pose nearest to measured_up */
+  size_t struct_size;                /**< sizeof(imucal_sensor_placement), set by the caller */
+  const char* name;                  /**< the sensor */
+  int status;                        /**< an ::imucal_sensor_status */
+  int pass;                          /**< status == IMUCAL_SENSOR_OK */
+  double measured_up[3];             /**< measured unit up; NaN when missing or invalid */
+  double required_up[3];             /**< from the model */
+  double error_rad;                  /**< angle to required up; NaN when missing or invalid */
+  double tolerance_rad;              /**< from the model */
+  int nearest_pose;                  /**< ::imucal_canonical_pose nearest to measured_up */
   imucal_pose_correction correction; /**< rotation onto required_up (its struct_size is set) */
-  const char* message;    /**< one line for display */
+  const char* message;               /**< one line for display */
 } imucal_sensor_placement;
 
 /** The result for one joint. Strings valid until the next check or destroy. */
@@ -961,7 +964,8 @@ IMUCAL_C_API imucal_status imucal_placement_report_summary(const imucal_placemen
  *  @param placement the handle @param index 0 .. sensor_count - 1
  *  @param out struct_size set by the caller @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, ... */
 IMUCAL_C_API imucal_status imucal_placement_report_sensor(const imucal_placement* placement,
-                                                          size_t index, imucal_sensor_placement* out);
+                                                          size_t index,
+                                                          imucal_sensor_placement* out);
 /** Joint result `index` (model order) of the last report.
  *  @param placement the handle @param index 0 .. joint_count - 1
  *  @param out struct_size set by the caller @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, ... */
@@ -975,13 +979,12 @@ IMUCAL_C_API imucal_status imucal_placement_report_list(const imucal_placement* 
                                                         imucal_placement_list list, size_t index,
                                                         const char** name);
 
-
 /* -------------------------------------------------------- calibration session */
 
 /** The procedure of a guided calibration session (values of imucal::SessionMethod). */
 typedef enum imucal_session_method {
-  IMUCAL_SESSION_GRAM_SCHMIDT = 0,  /**< +x, +y, +Z up on a levelled table (3 poses) */
-  IMUCAL_SESSION_SIX_POSITION = 1,  /**< +x, -x, +y, -y, +z, -Z up (6 poses) */
+  IMUCAL_SESSION_GRAM_SCHMIDT = 0,   /**< +x, +y, +Z up on a levelled table (3 poses) */
+  IMUCAL_SESSION_SIX_POSITION = 1,   /**< +x, -x, +y, -y, +z, -Z up (6 poses) */
   IMUCAL_SESSION_MULTI_POSITION = 2, /**< N >= 9 distinct still directions */
   IMUCAL_SESSION_FERRARIS = 3        /**< the six poses, then a turn about each axis (needs gyro) */
 } imucal_session_method;
@@ -989,22 +992,24 @@ typedef enum imucal_session_method {
 /** Options of a calibration session (imucal::SessionOptions; session.hpp). Initialise with
  *  imucal_session_options_init(). */
 typedef struct imucal_session_options {
-  size_t struct_size;        /**< sizeof(imucal_session_options) */
-  int method;                /**< an ::imucal_session_method (six-position) */
-  double still_time_s;       /**< time a pose must be held still to be captured (5) */
-  double tolerance_rad;      /**< gram-schmidt / six-position: largest angle to the pose's axis (10 deg) */
-  double min_separation_rad; /**< multi-position: smallest angle to every captured direction (30 deg) */
+  size_t struct_size;  /**< sizeof(imucal_session_options) */
+  int method;          /**< an ::imucal_session_method (six-position) */
+  double still_time_s; /**< time a pose must be held still to be captured (5) */
+  double
+      tolerance_rad; /**< gram-schmidt / six-position: largest angle to the pose's axis (10 deg) */
+  double min_separation_rad; /**< multi-position: smallest angle to every captured direction (30
+                                deg) */
   size_t poses;              /**< multi-position: poses to capture (12) */
-  int any_order;             /**< non-zero: capture any missing pose, else only the announced one (1) */
-  double settle_s;           /**< still this long before a pose is rejected (2) */
+  int any_order;   /**< non-zero: capture any missing pose, else only the announced one (1) */
+  double settle_s; /**< still this long before a pose is rejected (2) */
   double repeat_rejection_s; /**< repeat a persisting rejection at most this often; 0 = once (5) */
   double max_drift_rad;      /**< largest drift of the up direction during a capture (3 deg) */
   size_t event_capacity;     /**< capacity of the event queue, >= 16 (256) */
   const imucal_pose_monitor_options* monitor; /**< NULL, or the still detection (copied; its
                                                    required_up and tolerance are not used) */
-  double gravity;            /**< magnitude of calibrated output at rest, every method (1) */
-  double input_gravity;      /**< gravity in raw units, every method; 0 = same as gravity */
-  int has_gram_schmidt_bias; /**< non-zero: gram_schmidt_bias is used, else the 3-pose rule */
+  double gravity;              /**< magnitude of calibrated output at rest, every method (1) */
+  double input_gravity;        /**< gravity in raw units, every method; 0 = same as gravity */
+  int has_gram_schmidt_bias;   /**< non-zero: gram_schmidt_bias is used, else the 3-pose rule */
   double gram_schmidt_bias[3]; /**< gram-schmidt: the bias, raw units */
 } imucal_session_options;
 
@@ -1017,41 +1022,42 @@ typedef struct imucal_session imucal_session;
 /** One event of a session (imucal::SessionEvent), read with imucal_session_poll(). Plain
  *  data: it owns its message. */
 typedef struct imucal_session_event {
-  size_t struct_size;    /**< sizeof(imucal_session_event), set by the caller */
-  int kind;              /**< 0 state changed, 1 pose wanted, 2 progress, 3 captured, 4 rejected, 5 done, 6 failed */
-  double t_s;            /**< time of the sample that caused it */
-  int state;             /**< state after the event: 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
-  int pose;              /**< pose index (method order) the event is about; -1 none */
-  int has_wanted;        /**< `wanted` holds a canonical pose */
-  int wanted;            /**< ::imucal_canonical_pose wanted */
-  int has_actual;        /**< `actual` holds a canonical pose */
-  int actual;            /**< ::imucal_canonical_pose the sensor is in */
-  double up[3];          /**< measured unit up direction; zero when unknown */
-  double angle_rad;      /**< the angle the event reports (see session.hpp) */
-  double progress_pct;   /**< progress of the current capture, percent */
-  double overall_pct;    /**< progress of the session, percent */
-  int captured_count;    /**< poses captured */
-  int required_count;    /**< poses the method needs */
-  int reason;            /**< rejected: 1 moved, 2 wrong pose, 3 already captured, 4 too far, 5 not still,
-                              6 turn rejected (ferraris) */
-  double residual_rms;   /**< done: RMS residual of the pose means, calibrated units */
-  double residual_max;   /**< done: largest |residual| */
-  char message[200];     /**< a sentence for display, zero-terminated */
+  size_t struct_size; /**< sizeof(imucal_session_event), set by the caller */
+  int kind;   /**< 0 state changed, 1 pose wanted, 2 progress, 3 captured, 4 rejected, 5 done, 6
+                 failed */
+  double t_s; /**< time of the sample that caused it */
+  int state;  /**< state after the event: 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
+  int pose;   /**< pose index (method order) the event is about; -1 none */
+  int has_wanted;      /**< `wanted` holds a canonical pose */
+  int wanted;          /**< ::imucal_canonical_pose wanted */
+  int has_actual;      /**< `actual` holds a canonical pose */
+  int actual;          /**< ::imucal_canonical_pose the sensor is in */
+  double up[3];        /**< measured unit up direction; zero when unknown */
+  double angle_rad;    /**< the angle the event reports (see session.hpp) */
+  double progress_pct; /**< progress of the current capture, percent */
+  double overall_pct;  /**< progress of the session, percent */
+  int captured_count;  /**< poses captured */
+  int required_count;  /**< poses the method needs */
+  int reason; /**< rejected: 1 moved, 2 wrong pose, 3 already captured, 4 too far, 5 not still,
+                   6 turn rejected (ferraris) */
+  double residual_rms; /**< done: RMS residual of the pose means, calibrated units */
+  double residual_max; /**< done: largest |residual| */
+  char message[200];   /**< a sentence for display, zero-terminated */
 } imucal_session_event;
 
 /** The state of a session. */
 typedef struct imucal_session_status {
-  size_t struct_size;          /**< sizeof(imucal_session_status), set by the caller */
-  int state;                   /**< 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
-  int required_count;          /**< poses the method needs */
-  int captured_count;          /**< poses captured */
-  int has_wanted;              /**< `wanted` holds the canonical pose wanted next */
-  int wanted;                  /**< ::imucal_canonical_pose wanted next */
-  size_t pending_events;       /**< events waiting in the queue */
-  uint64_t dropped_events;     /**< events dropped because the queue was full */
-  const char* missing;         /**< the missing poses in words; owned by the handle, valid until
-                                    the next call on it */
-  const char* error;           /**< state failed: why; owned by the handle, as `missing` */
+  size_t struct_size;      /**< sizeof(imucal_session_status), set by the caller */
+  int state;               /**< 0 waiting, 1 capturing, 2 done, 3 failed, 4 cancelled */
+  int required_count;      /**< poses the method needs */
+  int captured_count;      /**< poses captured */
+  int has_wanted;          /**< `wanted` holds the canonical pose wanted next */
+  int wanted;              /**< ::imucal_canonical_pose wanted next */
+  size_t pending_events;   /**< events waiting in the queue */
+  uint64_t dropped_events; /**< events dropped because the queue was full */
+  const char* missing;     /**< the missing poses in words; owned by the handle, valid until
+                                the next call on it */
+  const char* error;       /**< state failed: why; owned by the handle, as `missing` */
 } imucal_session_status;
 
 /** Creates a session (allocates its monitor, queue and captures).
@@ -1080,9 +1086,9 @@ IMUCAL_C_API void imucal_session_turn_options_init(imucal_session_turn_options* 
  *  @param options NULL for the defaults @param turns NULL for the defaults
  *  @param out receives the session
  *  @return IMUCAL_OK, IMUCAL_ERR_INVALID_ARGUMENT naming the option, ... */
-IMUCAL_C_API imucal_status imucal_session_create_with_turns(
-    const imucal_session_options* options, const imucal_session_turn_options* turns,
-    imucal_session** out);
+IMUCAL_C_API imucal_status
+imucal_session_create_with_turns(const imucal_session_options* options,
+                                 const imucal_session_turn_options* turns, imucal_session** out);
 /** Releases a session; NULL is accepted. @param session the handle */
 IMUCAL_C_API void imucal_session_destroy(imucal_session* session);
 /** Feeds one sample (raw units).
@@ -1100,7 +1106,8 @@ IMUCAL_C_API imucal_status imucal_session_poll(imucal_session* session, imucal_s
                                                int* has_event);
 /** Captures the pose the sensor is still in now (see CalibrationSession::capture_now()).
  *  @param session the handle
- *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE with the reason, IMUCAL_ERR_INVALID_ARGUMENT after done */
+ *  @return IMUCAL_OK, IMUCAL_ERR_DEGENERATE with the reason, IMUCAL_ERR_INVALID_ARGUMENT after done
+ */
 IMUCAL_C_API imucal_status imucal_session_capture_now(imucal_session* session);
 /** Discards pose k so that it is captured again (reopens a done or failed session).
  *  @param session the handle @param pose the pose index
@@ -1173,11 +1180,11 @@ typedef enum imucal_simd_level {
   IMUCAL_SIMD_AUTOMATIC = 0, /**< the best this CPU supports (chosen at create) */
   IMUCAL_SIMD_PORTABLE = 1,  /**< plain loops; runs everywhere */
   IMUCAL_SIMD_AVX2 = 2,      /**< x86-64 AVX2 intrinsics */
-  IMUCAL_SIMD_AVX512 = 3     /**< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest */
+  IMUCAL_SIMD_AVX512 = 3 /**< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest */
 } imucal_simd_level;
 
-/** Static name of a SIMD level ("automatic", "portable", "avx2", "avx512"; "?" for a value outside the
- *  enumeration). @param level the level @return a static string, never NULL */
+/** Static name of a SIMD level ("automatic", "portable", "avx2", "avx512"; "?" for a value outside
+ * the enumeration). @param level the level @return a static string, never NULL */
 IMUCAL_C_API const char* imucal_simd_level_name(imucal_simd_level level);
 /** Whether this build and CPU can run a level (automatic and portable always can).
  *  @param level the level @return 1 when imucal_stream_applier_create() accepts it, else 0 */
@@ -1211,9 +1218,8 @@ typedef struct imucal_stream_applier imucal_stream_applier;
  *  @param out receives a new handle (caller owns it)
  *  @return IMUCAL_OK; IMUCAL_ERR_INVALID_ARGUMENT naming the option or sensor_count;
  *          IMUCAL_ERR_UNSUPPORTED when the kernel asked for cannot run here */
-IMUCAL_C_API imucal_status imucal_stream_applier_create(size_t sensor_count,
-                                                        const imucal_stream_applier_options* options,
-                                                        imucal_stream_applier** out);
+IMUCAL_C_API imucal_status imucal_stream_applier_create(
+    size_t sensor_count, const imucal_stream_applier_options* options, imucal_stream_applier** out);
 /** Releases an applier; NULL is accepted. @param applier the handle */
 IMUCAL_C_API void imucal_stream_applier_destroy(imucal_stream_applier* applier);
 /** Number of sensors. @param applier the handle @param count receives it
@@ -1243,14 +1249,15 @@ IMUCAL_C_API imucal_status imucal_stream_applier_set_calibration(imucal_stream_a
  *  @param applier the handle @param sensor sensor index @param triad the triad
  *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, IMUCAL_ERR_NULL_POINTER */
 IMUCAL_C_API imucal_status imucal_stream_applier_clear_calibration(imucal_stream_applier* applier,
-                                                                   size_t sensor, imucal_triad triad);
+                                                                   size_t sensor,
+                                                                   imucal_triad triad);
 /** The calibration of one triad as last set, as a new handle.
  *  @param applier the handle @param sensor sensor index @param triad the triad
  *  @param out receives a new calibration (caller destroys it)
  *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE (bad index, or no calibration set), ... */
-IMUCAL_C_API imucal_status imucal_stream_applier_get_calibration(
-    const imucal_stream_applier* applier, size_t sensor, imucal_triad triad,
-    imucal_calibration** out);
+IMUCAL_C_API imucal_status
+imucal_stream_applier_get_calibration(const imucal_stream_applier* applier, size_t sensor,
+                                      imucal_triad triad, imucal_calibration** out);
 
 /** Calibrates one sample. @param applier the handle @param sensor sensor index
  *  @param triad the triad @param in three raw values @param out receives three calibrated
@@ -1328,17 +1335,17 @@ IMUCAL_C_API imucal_status imucal_stream_applier_apply_strided_f32(
  *  @param in 3 * sensor_count * frames raw values
  *  @param out receives as many calibrated values (may equal in)
  *  @param frames number of frames, > 0 @return IMUCAL_OK or an error status */
-IMUCAL_C_API imucal_status imucal_stream_applier_apply_frames_f64(
-    const imucal_stream_applier* applier, imucal_triad triad, const double* in, double* out,
-    size_t frames);
+IMUCAL_C_API imucal_status
+imucal_stream_applier_apply_frames_f64(const imucal_stream_applier* applier, imucal_triad triad,
+                                       const double* in, double* out, size_t frames);
 /** Float version of imucal_stream_applier_apply_frames_f64().
  *  @param applier the handle @param triad the triad
  *  @param in 3 * sensor_count * frames raw values
  *  @param out receives as many calibrated values (may equal in)
  *  @param frames number of frames, > 0 @return IMUCAL_OK or an error status */
-IMUCAL_C_API imucal_status imucal_stream_applier_apply_frames_f32(
-    const imucal_stream_applier* applier, imucal_triad triad, const float* in, float* out,
-    size_t frames);
+IMUCAL_C_API imucal_status
+imucal_stream_applier_apply_frames_f32(const imucal_stream_applier* applier, imucal_triad triad,
+                                       const float* in, float* out, size_t frames);
 
 /** Non-finite samples seen for one triad of one sensor since create or the last reset.
  *  @param applier the handle @param sensor sensor index @param triad the triad
@@ -1353,9 +1360,8 @@ IMUCAL_C_API imucal_status imucal_stream_applier_non_finite_count_sensor(
     const imucal_stream_applier* applier, size_t sensor, uint64_t* count);
 /** Sets every non-finite count to zero. @param applier the handle
  *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
-IMUCAL_C_API imucal_status imucal_stream_applier_reset_non_finite_counts(
-    imucal_stream_applier* applier);
-
+IMUCAL_C_API imucal_status
+imucal_stream_applier_reset_non_finite_counts(imucal_stream_applier* applier);
 
 /* ------------------------------------------------------ Ferraris (accelerometer + gyroscope) */
 
@@ -1390,22 +1396,22 @@ typedef struct imucal_ferraris imucal_ferraris;
 
 /** Figures of a Ferraris result. Row-major matrices. */
 typedef struct imucal_ferraris_info {
-  size_t struct_size;                /**< sizeof(imucal_ferraris_info), set by the caller */
-  double gyro_S[9];                  /**< omega = S (raw - b - K_ga a) */
-  double gyro_bias[3];               /**< b_g, raw units */
-  double g_sensitivity[9];           /**< K_ga, raw units per calibrated accelerometer unit */
-  double gyro_ferraris_R[9];         /**< imucal's R_g (rows of unit length) */
-  double gyro_ferraris_k[3];         /**< imucal's K_g diagonal */
-  double u_gyro_S[9];                /**< 1-sigma of gyro_S (noise only) */
-  double u_gyro_bias[3];             /**< 1-sigma of gyro_bias */
-  double u_g_sensitivity[9];         /**< 1-sigma of g_sensitivity */
-  int gyro_output_unit;              /**< an ::imucal_gyro_unit */
-  int sections_detected;             /**< non-zero when the sections were found */
-  size_t sections[18];               /**< [begin, end) of x_p, x_a, y_p, y_a, z_p, z_a, x_rot, y_rot, z_rot */
-  double rotation_integral_raw[9];   /**< per turn (x, y, z), the integral, raw units * s */
-  double rotation_off_axis_deg[3];   /**< per turn, angle from its axis */
-  double rotation_duration_s[3];     /**< per turn, duration */
-  int has_nominal_angle;             /**< non-zero with a nominal sensitivity */
+  size_t struct_size;        /**< sizeof(imucal_ferraris_info), set by the caller */
+  double gyro_S[9];          /**< omega = S (raw - b - K_ga a) */
+  double gyro_bias[3];       /**< b_g, raw units */
+  double g_sensitivity[9];   /**< K_ga, raw units per calibrated accelerometer unit */
+  double gyro_ferraris_R[9]; /**< imucal's R_g (rows of unit length) */
+  double gyro_ferraris_k[3]; /**< imucal's K_g diagonal */
+  double u_gyro_S[9];        /**< 1-sigma of gyro_S (noise only) */
+  double u_gyro_bias[3];     /**< 1-sigma of gyro_bias */
+  double u_g_sensitivity[9]; /**< 1-sigma of g_sensitivity */
+  int gyro_output_unit;      /**< an ::imucal_gyro_unit */
+  int sections_detected;     /**< non-zero when the sections were found */
+  size_t sections[18]; /**< [begin, end) of x_p, x_a, y_p, y_a, z_p, z_a, x_rot, y_rot, z_rot */
+  double rotation_integral_raw[9];      /**< per turn (x, y, z), the integral, raw units * s */
+  double rotation_off_axis_deg[3];      /**< per turn, angle from its axis */
+  double rotation_duration_s[3];        /**< per turn, duration */
+  int has_nominal_angle;                /**< non-zero with a nominal sensitivity */
   double rotation_nominal_angle_deg[3]; /**< per turn, the angle with the nominal sensitivity */
 } imucal_ferraris_info;
 
@@ -1465,9 +1471,9 @@ IMUCAL_C_API imucal_status imucal_ferraris_load_sections(const char* path, size_
 
 /** Cluster sizes of an Allan deviation. */
 typedef enum imucal_allan_taus {
-  IMUCAL_ALLAN_OCTAVE = 0,  /**< m = 1, 2, 4, ... (the default) */
-  IMUCAL_ALLAN_ALL = 1,     /**< every m (O(N^2): short records only) */
-  IMUCAL_ALLAN_DECADE = 2   /**< m = 1, 10, 100, ... */
+  IMUCAL_ALLAN_OCTAVE = 0, /**< m = 1, 2, 4, ... (the default) */
+  IMUCAL_ALLAN_ALL = 1,    /**< every m (O(N^2): short records only) */
+  IMUCAL_ALLAN_DECADE = 2  /**< m = 1, 10, 100, ... */
 } imucal_allan_taus;
 
 /** Number of points imucal_allan_deviation() writes for these arguments.
@@ -1502,8 +1508,8 @@ IMUCAL_C_API imucal_status imucal_allan_deviation(const double* data, size_t str
 
 /** Whether a noise figure was read. */
 typedef enum imucal_noise_status {
-  IMUCAL_NOISE_OK = 0,          /**< value holds the figure */
-  IMUCAL_NOISE_NOT_REACHED = 1  /**< the slope region is not in the data: value is 0, not a figure */
+  IMUCAL_NOISE_OK = 0,         /**< value holds the figure */
+  IMUCAL_NOISE_NOT_REACHED = 1 /**< the slope region is not in the data: value is 0, not a figure */
 } imucal_noise_status;
 
 /** One noise figure (see NoiseFigure in imucal/allan.hpp). Embedded in imucal_noise_axis:
@@ -1542,20 +1548,20 @@ IMUCAL_C_API imucal_status imucal_noise_estimate(const double* data, size_t stri
 
 /** Unit of accelerometer data. */
 typedef enum imucal_accel_unit {
-  IMUCAL_ACCEL_MPS2 = 0,   /**< m/s^2 */
-  IMUCAL_ACCEL_G = 1,      /**< standard gravity */
-  IMUCAL_ACCEL_COUNTS = 2  /**< counts; accel_counts_per_mps2 gives the scale */
+  IMUCAL_ACCEL_MPS2 = 0,  /**< m/s^2 */
+  IMUCAL_ACCEL_G = 1,     /**< standard gravity */
+  IMUCAL_ACCEL_COUNTS = 2 /**< counts; accel_counts_per_mps2 gives the scale */
 } imucal_accel_unit;
 
 /** Options of imucal_kalibr_imu_yaml(). Initialise with imucal_kalibr_options_init(). */
 typedef struct imucal_kalibr_options {
-  size_t struct_size;                 /**< sizeof(imucal_kalibr_options) */
-  imucal_gyro_unit gyro_unit;         /**< unit of the gyro data (rad/s) */
-  double gyro_counts_per_rad_s;       /**< scale of counts (0) */
-  imucal_accel_unit accel_unit;       /**< unit of the accel data (m/s^2) */
-  double accel_counts_per_mps2;       /**< scale of counts (0) */
-  int random_walk_upper_bound;        /**< nonzero: write the upper bound of a random walk
-                                           that was not reached, marked; 0: refuse (0) */
+  size_t struct_size;           /**< sizeof(imucal_kalibr_options) */
+  imucal_gyro_unit gyro_unit;   /**< unit of the gyro data (rad/s) */
+  double gyro_counts_per_rad_s; /**< scale of counts (0) */
+  imucal_accel_unit accel_unit; /**< unit of the accel data (m/s^2) */
+  double accel_counts_per_mps2; /**< scale of counts (0) */
+  int random_walk_upper_bound;  /**< nonzero: write the upper bound of a random walk
+                                     that was not reached, marked; 0: refuse (0) */
 } imucal_kalibr_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL: nothing) */
@@ -1571,10 +1577,10 @@ IMUCAL_C_API void imucal_kalibr_options_init(imucal_kalibr_options* options);
  *          IMUCAL_ERR_INVALID_ARGUMENT; IMUCAL_ERR_DEGENERATE (too short, or a random walk
  *          not reached, named); IMUCAL_ERR_OUT_OF_RANGE (capacity <= length: length is still
  *          written so that the caller can retry) */
-IMUCAL_C_API imucal_status imucal_kalibr_imu_yaml(const double* gyro, const double* accel,
-                                                  size_t n, double tau0_s,
-                                                  const imucal_kalibr_options* options,
-                                                  char* out, size_t capacity, size_t* length);
+IMUCAL_C_API imucal_status imucal_kalibr_imu_yaml(const double* gyro, const double* accel, size_t n,
+                                                  double tau0_s,
+                                                  const imucal_kalibr_options* options, char* out,
+                                                  size_t capacity, size_t* length);
 
 /* ==================== end of Allan deviation and noise model (issue 15) ================== */
 /* =========================================================================================
@@ -1585,84 +1591,85 @@ IMUCAL_C_API imucal_status imucal_kalibr_imu_yaml(const double* gyro, const doub
 
 /** Source of the gyro's starting (and, when held, final) bias. */
 typedef enum imucal_gyro_bias_source {
-  IMUCAL_GYRO_BIAS_ALL_STILLS = 0,    /**< mean of every still interval (default) */
-  IMUCAL_GYRO_BIAS_FIRST_STILL = 1,   /**< the first still interval (imu_tk) */
-  IMUCAL_GYRO_BIAS_LONGEST_STILL = 2  /**< the longest still interval */
+  IMUCAL_GYRO_BIAS_ALL_STILLS = 0,   /**< mean of every still interval (default) */
+  IMUCAL_GYRO_BIAS_FIRST_STILL = 1,  /**< the first still interval (imu_tk) */
+  IMUCAL_GYRO_BIAS_LONGEST_STILL = 2 /**< the longest still interval */
 } imucal_gyro_bias_source;
 
 /** Whether the gyro bias is refined with the scale. */
 typedef enum imucal_gyro_bias_refinement {
-  IMUCAL_GYRO_BIAS_AUTOMATIC = 0,  /**< when the data determine it (default) */
-  IMUCAL_GYRO_BIAS_FIXED = 1,      /**< held at the still estimate (9 parameters) */
-  IMUCAL_GYRO_BIAS_JOINT = 2       /**< always refined (12 parameters) */
+  IMUCAL_GYRO_BIAS_AUTOMATIC = 0, /**< when the data determine it (default) */
+  IMUCAL_GYRO_BIAS_FIXED = 1,     /**< held at the still estimate (9 parameters) */
+  IMUCAL_GYRO_BIAS_JOINT = 2      /**< always refined (12 parameters) */
 } imucal_gyro_bias_refinement;
 
 /** Options of the gyroscope fit (imucal::GyroMultiPositionOptions). Initialise with
  *  imucal_gyro_multi_position_options_init(). */
 typedef struct imucal_gyro_multi_position_options {
-  size_t struct_size;           /**< sizeof(imucal_gyro_multi_position_options) */
-  double output_per_rad_s;      /**< output units per rad/s: 1 = rad/s (default), 57.29578 = deg/s */
-  int bias_source;              /**< an ::imucal_gyro_bias_source */
-  int bias_refinement;          /**< an ::imucal_gyro_bias_refinement */
-  double max_gap_factor;        /**< a step above this multiple of the median is a gap (3) */
-  double min_rotation_deg;      /**< rotations below this count as small (20) */
+  size_t struct_size;      /**< sizeof(imucal_gyro_multi_position_options) */
+  double output_per_rad_s; /**< output units per rad/s: 1 = rad/s (default), 57.29578 = deg/s */
+  int bias_source;         /**< an ::imucal_gyro_bias_source */
+  int bias_refinement;     /**< an ::imucal_gyro_bias_refinement */
+  double max_gap_factor;   /**< a step above this multiple of the median is a gap (3) */
+  double min_rotation_deg; /**< rotations below this count as small (20) */
   int max_function_evaluations; /**< per Levenberg-Marquardt run (400) */
   double tolerance;             /**< relative solver tolerance (1e-10) */
   int estimate_g_sensitivity;   /**< non-zero: estimate K_ga from the still means first (1) */
 } imucal_gyro_multi_position_options;
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
-IMUCAL_C_API void imucal_gyro_multi_position_options_init(imucal_gyro_multi_position_options* options);
+IMUCAL_C_API void imucal_gyro_multi_position_options_init(
+    imucal_gyro_multi_position_options* options);
 
 /** A joint accelerometer + gyroscope multi-position result. Opaque. */
 typedef struct imucal_imu_multi_position imucal_imu_multi_position;
 
 /** Figures of the gyroscope fit. Strings are owned by the handle. */
 typedef struct imucal_gyro_multi_position_info {
-  size_t struct_size;               /**< sizeof(imucal_gyro_multi_position_info), set by the caller */
-  double parameters[12];            /**< S row by row (output units per raw unit), then b (raw) */
-  double covariance[144];           /**< 12 x 12 covariance, row-major */
-  double S_sigma[9];                /**< 1-sigma of each element of S, row-major */
-  double bias_sigma[3];             /**< 1-sigma bias, raw units (0 when held) */
-  double bias_sigma_calibrated[3];  /**< 1-sigma bias, output units */
-  double scale_sigma_ppm[3];        /**< 1-sigma scale of each axis, ppm */
-  double axis_sigma_deg[3];         /**< 1-sigma direction of each axis, degrees */
-  double still_bias[3];             /**< the still estimate of the bias, raw units */
-  double still_noise_raw[3];        /**< per-sample gyro noise in the stills, raw units */
-  int bias_refined;                 /**< 1 when the bias was refined */
-  int noise_known;                  /**< 1 when the still noise was known */
-  double reduced_chi2;              /**< weighted residuals' chi-square per degree of freedom */
-  double expected_reduced_chi2;     /**< its expected value (1 + the accelerometer's share) */
-  double rms_residual_deg;          /**< RMS transition residual, degrees */
-  double initial_rms_residual_deg;  /**< the same at the start */
-  double rotation_axis_spread[3];   /**< eigenvalues of the rotation-axis scatter, ascending */
-  size_t transition_count;          /**< transitions, used or not */
-  size_t transitions_used;          /**< transitions used by the fit */
-  size_t still_intervals;           /**< still intervals detected */
-  int iterations;                   /**< Levenberg-Marquardt iterations */
-  int function_evaluations;         /**< residual evaluations */
-  const char* bias_source;          /**< where the bias came from */
-  const char* initialisation;       /**< how the start was found */
-  const char* solver_status;        /**< how the solver stopped */
-  int has_g_sensitivity;            /**< 1 when K_ga was estimated: omega = S (raw - b - K_ga a) */
-  double g_sensitivity[9];          /**< K_ga, raw units per calibrated accelerometer unit, row-major */
-  double g_sensitivity_sigma[9];    /**< its 1-sigma */
+  size_t struct_size;     /**< sizeof(imucal_gyro_multi_position_info), set by the caller */
+  double parameters[12];  /**< S row by row (output units per raw unit), then b (raw) */
+  double covariance[144]; /**< 12 x 12 covariance, row-major */
+  double S_sigma[9];      /**< 1-sigma of each element of S, row-major */
+  double bias_sigma[3];   /**< 1-sigma bias, raw units (0 when held) */
+  double bias_sigma_calibrated[3]; /**< 1-sigma bias, output units */
+  double scale_sigma_ppm[3];       /**< 1-sigma scale of each axis, ppm */
+  double axis_sigma_deg[3];        /**< 1-sigma direction of each axis, degrees */
+  double still_bias[3];            /**< the still estimate of the bias, raw units */
+  double still_noise_raw[3];       /**< per-sample gyro noise in the stills, raw units */
+  int bias_refined;                /**< 1 when the bias was refined */
+  int noise_known;                 /**< 1 when the still noise was known */
+  double reduced_chi2;             /**< weighted residuals' chi-square per degree of freedom */
+  double expected_reduced_chi2;    /**< its expected value (1 + the accelerometer's share) */
+  double rms_residual_deg;         /**< RMS transition residual, degrees */
+  double initial_rms_residual_deg; /**< the same at the start */
+  double rotation_axis_spread[3];  /**< eigenvalues of the rotation-axis scatter, ascending */
+  size_t transition_count;         /**< transitions, used or not */
+  size_t transitions_used;         /**< transitions used by the fit */
+  size_t still_intervals;          /**< still intervals detected */
+  int iterations;                  /**< Levenberg-Marquardt iterations */
+  int function_evaluations;        /**< residual evaluations */
+  const char* bias_source;         /**< where the bias came from */
+  const char* initialisation;      /**< how the start was found */
+  const char* solver_status;       /**< how the solver stopped */
+  int has_g_sensitivity;           /**< 1 when K_ga was estimated: omega = S (raw - b - K_ga a) */
+  double g_sensitivity[9]; /**< K_ga, raw units per calibrated accelerometer unit, row-major */
+  double g_sensitivity_sigma[9]; /**< its 1-sigma */
 } imucal_gyro_multi_position_info;
 
 /** One rotation between consecutive still intervals. */
 typedef struct imucal_gyro_transition {
-  size_t struct_size;           /**< sizeof(imucal_gyro_transition), set by the caller */
-  size_t from_interval;         /**< still interval it starts from */
-  size_t begin;                 /**< first sample integrated */
-  size_t end;                   /**< last sample integrated */
-  double duration_s;            /**< length of the integration window, seconds */
-  double gravity_angle_deg;     /**< angle between the two measured gravity directions */
-  double rotation_deg;          /**< angle of the integrated rotation */
-  double axis[3];               /**< its axis */
-  double residual_deg;          /**< carried vs measured gravity direction, final calibration */
-  double initial_residual_deg;  /**< the same at the start */
-  int used;                     /**< 0 when left out (a time gap; see note) */
-  const char* note;             /**< why it was left out, else "" (owned by the handle) */
+  size_t struct_size;          /**< sizeof(imucal_gyro_transition), set by the caller */
+  size_t from_interval;        /**< still interval it starts from */
+  size_t begin;                /**< first sample integrated */
+  size_t end;                  /**< last sample integrated */
+  double duration_s;           /**< length of the integration window, seconds */
+  double gravity_angle_deg;    /**< angle between the two measured gravity directions */
+  double rotation_deg;         /**< angle of the integrated rotation */
+  double axis[3];              /**< its axis */
+  double residual_deg;         /**< carried vs measured gravity direction, final calibration */
+  double initial_residual_deg; /**< the same at the start */
+  int used;                    /**< 0 when left out (a time gap; see note) */
+  const char* note;            /**< why it was left out, else "" (owned by the handle) */
 } imucal_gyro_transition;
 
 /** Still detection, the accelerometer multi-position fit and the gyroscope fit on one
@@ -1697,15 +1704,14 @@ IMUCAL_C_API imucal_status imucal_imu_multi_position_transition(
     const imucal_imu_multi_position* result, size_t index, imucal_gyro_transition* out);
 /** Number of warnings (the accelerometer's, then the gyroscope's).
  *  @param result the handle @param count receives it @return IMUCAL_OK or an error status */
-IMUCAL_C_API imucal_status imucal_imu_multi_position_warning_count(
-    const imucal_imu_multi_position* result, size_t* count);
+IMUCAL_C_API imucal_status
+imucal_imu_multi_position_warning_count(const imucal_imu_multi_position* result, size_t* count);
 /** Warning `index`, owned by the handle ("accelerometer: ..." or "gyroscope: ...").
  *  @param result the handle @param index 0 .. count - 1 @param text receives the string
  *  @return IMUCAL_OK, IMUCAL_ERR_OUT_OF_RANGE, or an error status */
 IMUCAL_C_API imucal_status imucal_imu_multi_position_warning(
     const imucal_imu_multi_position* result, size_t index, const char** text);
 /* ============================================ end of the gyroscope multi-position section */
-
 
 #ifdef __cplusplus
 }

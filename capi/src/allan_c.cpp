@@ -130,15 +130,15 @@ void imucal_kalibr_options_init(imucal_kalibr_options* options) {
 }
 
 imucal_status imucal_kalibr_imu_yaml(const double* gyro, const double* accel, size_t n,
-                                     double tau0_s, const imucal_kalibr_options* options,
-                                     char* out, size_t capacity, size_t* length) {
+                                     double tau0_s, const imucal_kalibr_options* options, char* out,
+                                     size_t capacity, size_t* length) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(gyro, fn);
     IMUCAL_REQUIRE(accel, fn);
     IMUCAL_REQUIRE(length, fn);
     if (out == nullptr && capacity > 0)
-      return fail(IMUCAL_ERR_NULL_POINTER, std::string(fn) + ": out is NULL with capacity " +
-                                               std::to_string(capacity));
+      return fail(IMUCAL_ERR_NULL_POINTER,
+                  std::string(fn) + ": out is NULL with capacity " + std::to_string(capacity));
     IMUCAL_REQUIRE_N(n, fn);
     imucal_kalibr_options o{};
     imucal_kalibr_options_init(&o);

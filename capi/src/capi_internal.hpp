@@ -40,7 +40,6 @@ inline int enum_value(const E& e) noexcept {
   return v;
 }
 
-
 using imucal::Mat3;
 using imucal::Vec3;
 
@@ -65,24 +64,22 @@ imucal_status guarded(const char* fn, F&& f) noexcept {
   }
 }
 
-#define IMUCAL_REQUIRE(ptr, fn)                                                      \
-  do {                                                                               \
-    if ((ptr) == nullptr)                                                            \
-      return ::imucal_capi::fail(IMUCAL_ERR_NULL_POINTER,                            \
-                                 std::string(fn) + ": " #ptr " is NULL");            \
+#define IMUCAL_REQUIRE(ptr, fn)                                                                    \
+  do {                                                                                             \
+    if ((ptr) == nullptr)                                                                          \
+      return ::imucal_capi::fail(IMUCAL_ERR_NULL_POINTER, std::string(fn) + ": " #ptr " is NULL"); \
   } while (0)
 
-#define IMUCAL_REQUIRE_N(n, fn)                                                      \
-  do {                                                                               \
-    if ((n) == 0)                                                                    \
-      return ::imucal_capi::fail(IMUCAL_ERR_INVALID_ARGUMENT,                        \
-                                 std::string(fn) + ": " #n " is 0");                 \
+#define IMUCAL_REQUIRE_N(n, fn)                                                                   \
+  do {                                                                                            \
+    if ((n) == 0)                                                                                 \
+      return ::imucal_capi::fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": " #n " is 0"); \
   } while (0)
 
-#define IMUCAL_TRY(expr)                                \
-  do {                                                  \
-    const imucal_status imucal_s_ = (expr);             \
-    if (imucal_s_ != IMUCAL_OK) return imucal_s_;       \
+#define IMUCAL_TRY(expr)                          \
+  do {                                            \
+    const imucal_status imucal_s_ = (expr);       \
+    if (imucal_s_ != IMUCAL_OK) return imucal_s_; \
   } while (0)
 
 inline Mat3 mat_from(const double m[9]) {
@@ -156,7 +153,8 @@ void write_out(T* user, T value) {
   const std::size_t n = size < sizeof(T) ? size : sizeof(T);
   value.struct_size = size;
   std::memcpy(static_cast<void*>(user), &value, n);
-  if (size > sizeof(T)) std::memset(reinterpret_cast<unsigned char*>(user) + sizeof(T), 0, size - sizeof(T));
+  if (size > sizeof(T))
+    std::memset(reinterpret_cast<unsigned char*>(user) + sizeof(T), 0, size - sizeof(T));
 }
 
 /// A recording built from a caller's view (copies; validated).

@@ -14,26 +14,28 @@ struct imucal_ferraris {
 
 namespace {
 
-imucal_status ferraris_options_from(const imucal_ferraris_options* user,
-                                    imucal::FerrarisOptions& o, const char* fn) {
+imucal_status ferraris_options_from(const imucal_ferraris_options* user, imucal::FerrarisOptions& o,
+                                    const char* fn) {
   imucal_ferraris_options c;
   imucal_ferraris_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, "options"));
   const int unit = enum_value(c.gyro_output_unit);
   if (unit == IMUCAL_GYRO_COUNTS)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                std::string(fn) + ": options->gyro_output_unit: a calibrated gyroscope is in "
-                                  "rad/s or deg/s, not counts");
+                std::string(fn) +
+                    ": options->gyro_output_unit: a calibrated gyroscope is in "
+                    "rad/s or deg/s, not counts");
   if (unit != IMUCAL_GYRO_RAD_PER_S && unit != IMUCAL_GYRO_DEG_PER_S)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->gyro_output_unit " +
-                                                 std::to_string(unit) + " is not an imucal_gyro_unit");
+                                                 std::to_string(unit) +
+                                                 " is not an imucal_gyro_unit");
   if (!(std::isfinite(c.gravity) && c.gravity > 0.0))
     return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                 std::string(fn) + ": options->gravity must be finite and > 0");
   o.accel.gravity = c.gravity;
   o.rotation_angle_rad = c.rotation_angle_rad;
-  o.gyro_output_unit =
-      unit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s : imucal::GyroUnit::rad_per_s;
+  o.gyro_output_unit = unit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s
+                                                     : imucal::GyroUnit::rad_per_s;
   o.rate_hz = c.rate_hz;
   o.allow_reversed_rotation = c.allow_reversed_rotation != 0;
   o.nominal_gyro_sensitivity = c.nominal_gyro_sensitivity;

@@ -55,9 +55,9 @@ imucal_status check_struct_size(std::size_t struct_size, std::size_t min_size, c
 
 imucal_status check_index(std::size_t index, std::size_t size, const char* fn, const char* what) {
   if (index >= size)
-    return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": " + what + " " +
-                                             std::to_string(index) + " is out of range (there are " +
-                                             std::to_string(size) + ")");
+    return fail(IMUCAL_ERR_OUT_OF_RANGE,
+                std::string(fn) + ": " + what + " " + std::to_string(index) +
+                    " is out of range (there are " + std::to_string(size) + ")");
   return IMUCAL_OK;
 }
 
@@ -101,9 +101,9 @@ imucal_status apply_soa(const imucal_calibration* cal, const T* x, const T* y, c
   const Mat3& S = cal->cal.S;
   const Vec3& b = cal->cal.b;
   for (size_t i = 0; i < n; ++i) {
-    const Vec3 v = S * (Vec3(static_cast<double>(x[i]), static_cast<double>(y[i]),
-                             static_cast<double>(z[i])) -
-                        b);
+    const Vec3 v =
+        S *
+        (Vec3(static_cast<double>(x[i]), static_cast<double>(y[i]), static_cast<double>(z[i])) - b);
     ox[i] = static_cast<T>(v.x());
     oy[i] = static_cast<T>(v.y());
     oz[i] = static_cast<T>(v.z());
@@ -178,9 +178,18 @@ imucal_status imucal_calibration_load(const char* path, imucal_triad triad,
     const std::optional<imucal::CalibrationBlock>* blk = nullptr;
     const char* name = "";
     switch (enum_value(triad)) {
-      case IMUCAL_TRIAD_ACCELEROMETER: blk = &f->accelerometer; name = "accelerometer"; break;
-      case IMUCAL_TRIAD_GYROSCOPE: blk = &f->gyroscope; name = "gyroscope"; break;
-      case IMUCAL_TRIAD_MAGNETOMETER: blk = &f->magnetometer; name = "magnetometer"; break;
+      case IMUCAL_TRIAD_ACCELEROMETER:
+        blk = &f->accelerometer;
+        name = "accelerometer";
+        break;
+      case IMUCAL_TRIAD_GYROSCOPE:
+        blk = &f->gyroscope;
+        name = "gyroscope";
+        break;
+      case IMUCAL_TRIAD_MAGNETOMETER:
+        blk = &f->magnetometer;
+        name = "magnetometer";
+        break;
       default:
         return fail(IMUCAL_ERR_OUT_OF_RANGE,
                     std::string(fn) + ": triad " + std::to_string(enum_value(triad)) +
@@ -202,17 +211,18 @@ imucal_status one_block_file(const char* fn, const imucal_calibration* cal,
                              const imucal_triad& triad, double gravity, const char* method,
                              imucal::CalibrationFile& f) {
   if (!(std::isfinite(gravity) && gravity > 0.0))
-    return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": gravity " +
-                                                 std::to_string(gravity) + " is not finite and > 0");
+    return fail(
+        IMUCAL_ERR_INVALID_ARGUMENT,
+        std::string(fn) + ": gravity " + std::to_string(gravity) + " is not finite and > 0");
   imucal::CalibrationBlock blk{cal->cal, gravity, method ? method : ""};
   switch (enum_value(triad)) {
     case IMUCAL_TRIAD_ACCELEROMETER: f.accelerometer = blk; break;
     case IMUCAL_TRIAD_GYROSCOPE: f.gyroscope = blk; break;
     case IMUCAL_TRIAD_MAGNETOMETER: f.magnetometer = blk; break;
     default:
-      return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": triad " +
-                                               std::to_string(enum_value(triad)) +
-                                               " is not 0, 1 or 2");
+      return fail(
+          IMUCAL_ERR_OUT_OF_RANGE,
+          std::string(fn) + ": triad " + std::to_string(enum_value(triad)) + " is not 0, 1 or 2");
   }
   return IMUCAL_OK;
 }
@@ -237,8 +247,7 @@ imucal_status save_one_block(const char* fn, const imucal_calibration* cal, cons
 }  // namespace
 
 imucal_status imucal_calibration_save_json(const imucal_calibration* cal, const char* path,
-                                           imucal_triad triad, double gravity,
-                                           const char* method) {
+                                           imucal_triad triad, double gravity, const char* method) {
   return save_one_block(__func__, cal, path, triad, gravity, method, imucal::save_calibration_json);
 }
 
@@ -278,12 +287,14 @@ imucal_status imucal_calibration_apply_aos_f32(const imucal_calibration* cal, co
 imucal_status imucal_calibration_apply_soa_f64(const imucal_calibration* cal, const double* x,
                                                const double* y, const double* z, double* ox,
                                                double* oy, double* oz, size_t n) {
-  return guarded(__func__, [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
 }
 imucal_status imucal_calibration_apply_soa_f32(const imucal_calibration* cal, const float* x,
-                                               const float* y, const float* z, float* ox,
-                                               float* oy, float* oz, size_t n) {
-  return guarded(__func__, [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
+                                               const float* y, const float* z, float* ox, float* oy,
+                                               float* oz, size_t n) {
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_soa(cal, x, y, z, ox, oy, oz, n, fn); });
 }
 
 imucal_status imucal_calibration_inverse(const imucal_calibration* cal, imucal_calibration** out) {
@@ -296,8 +307,8 @@ imucal_status imucal_calibration_inverse(const imucal_calibration* cal, imucal_c
   });
 }
 
-imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal, double T[9],
-                                           double k[3], double b[3], double frame_rotation[9]) {
+imucal_status imucal_calibration_to_imu_tk(const imucal_calibration* cal, double T[9], double k[3],
+                                           double b[3], double frame_rotation[9]) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(cal, fn);
     IMUCAL_REQUIRE(T, fn);
@@ -374,7 +385,8 @@ imucal_status imucal_bias_three_pose(const double m[9], double bias[3]) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(m, fn);
     IMUCAL_REQUIRE(bias, fn);
-    auto b = imucal::bias_three_pose(std::array<Vec3, 3>{vec_from(m), vec_from(m + 3), vec_from(m + 6)});
+    auto b =
+        imucal::bias_three_pose(std::array<Vec3, 3>{vec_from(m), vec_from(m + 3), vec_from(m + 6)});
     if (!b) return fail(fn, b.error());
     vec_to(b->bias, bias);
     return IMUCAL_OK;
@@ -415,8 +427,7 @@ imucal_status imucal_gram_schmidt_calibrate(const double m[9], const double bias
     imucal_gram_schmidt_options o;
     imucal_gram_schmidt_options_init(&o);
     IMUCAL_TRY(read_struct(options, o, fn, "options"));
-    if (info)
-      IMUCAL_TRY(check_out(info, fn, "info"));
+    if (info) IMUCAL_TRY(check_out(info, fn, "info"));
     imucal::GramSchmidtOptions go;
     go.gravity = o.gravity;
     go.input_gravity = unset_if_zero(o.input_gravity);

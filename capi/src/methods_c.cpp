@@ -68,7 +68,8 @@ imucal_status still_options_from(const imucal_still_options* user, imucal::Still
 }
 
 imucal_status multi_options_from(const imucal_multi_position_options* user,
-                                 imucal::MultiPositionOptions& o, const char* fn, const char* what) {
+                                 imucal::MultiPositionOptions& o, const char* fn,
+                                 const char* what) {
   imucal_multi_position_options c;
   imucal_multi_position_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, what));
@@ -98,7 +99,8 @@ imucal_status six_options_from(const imucal_six_position_options* user,
   imucal_six_position_options_init(&c);
   IMUCAL_TRY(read_struct(user, c, fn, "options"));
   const int bias_rule = enum_value(c.bias_rule);
-  if (bias_rule != IMUCAL_SIX_POSITION_BIAS_PER_AXIS && bias_rule != IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX)
+  if (bias_rule != IMUCAL_SIX_POSITION_BIAS_PER_AXIS &&
+      bias_rule != IMUCAL_SIX_POSITION_BIAS_MEAN_OF_SIX)
     return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->bias_rule " +
                                                  std::to_string(bias_rule) + " is not 0 or 1");
   o.gravity = c.gravity;

@@ -242,9 +242,9 @@ imucal_status imucal_pose_monitor_push_batch(imucal_pose_monitor* monitor, const
     IMUCAL_REQUIRE(accel, fn);
     IMUCAL_REQUIRE_N(n, fn);
     if (!t_s && !(monitor->m.options().sample_rate_hz > 0.0))
-      return fail(IMUCAL_ERR_NULL_POINTER,
-                  std::string(fn) + ": t_s is NULL and the monitor takes its times from "
-                                          "the timestamps (sample_rate_hz is 0)");
+      return fail(IMUCAL_ERR_NULL_POINTER, std::string(fn) +
+                                               ": t_s is NULL and the monitor takes its times from "
+                                               "the timestamps (sample_rate_hz is 0)");
     if (feedback) IMUCAL_TRY(check_out(feedback, fn, "feedback"));
     for (size_t i = 0; i < n; ++i) {
       const double t = t_s ? t_s[i] : 0.0;
@@ -309,8 +309,9 @@ imucal_status imucal_placement_parse(const char* json, const char* source_name,
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(json, fn);
     IMUCAL_REQUIRE(out, fn);
-    return placement_new(imucal::parse_placement_model(json, source_name ? source_name : "<string>"),
-                         options, out, fn);
+    return placement_new(
+        imucal::parse_placement_model(json, source_name ? source_name : "<string>"), options, out,
+        fn);
   });
 }
 
@@ -480,9 +481,9 @@ imucal_status imucal_placement_report_list(const imucal_placement* placement,
       case IMUCAL_PLACEMENT_MOVING: v = &rep.moving_sensors; break;
       case IMUCAL_PLACEMENT_INVALID: v = &rep.invalid_sensors; break;
       default:
-        return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": list " +
-                                                 std::to_string(enum_value(list)) +
-                                                 " is not 0 .. 3");
+        return fail(
+            IMUCAL_ERR_OUT_OF_RANGE,
+            std::string(fn) + ": list " + std::to_string(enum_value(list)) + " is not 0 .. 3");
     }
     IMUCAL_TRY(check_index(index, v->size(), fn, "entry"));
     *name = (*v)[index].c_str();

@@ -6,7 +6,6 @@
 
 using namespace imucal_capi;
 
-
 struct imucal_session {
   imucal::CalibrationSession s;
   std::string missing;  // imucal_session_status::missing
@@ -74,7 +73,8 @@ imucal_status create_session(const imucal_session_options* options,
     IMUCAL_TRY(read_struct(turns, t, fn, "turns"));
     if (c.method < 0 || c.method > 3)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->method " +
-                                                   std::to_string(c.method) + " is not 0, 1, 2 or 3");
+                                                   std::to_string(c.method) +
+                                                   " is not 0, 1, 2 or 3");
     const int gunit = enum_value(t.gyro_output_unit);
     if (gunit != IMUCAL_GYRO_RAD_PER_S && gunit != IMUCAL_GYRO_DEG_PER_S)
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
@@ -84,8 +84,9 @@ imucal_status create_session(const imucal_session_options* options,
       return fail(IMUCAL_ERR_INVALID_ARGUMENT,
                   std::string(fn) + ": turns->gyro_units_per_dps must be finite and >= 0");
     if (!(std::isfinite(c.gravity) && c.gravity > 0.0))
-      return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                  std::string(fn) + ": options->gravity " + std::to_string(c.gravity) + " is not finite and > 0");
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": options->gravity " +
+                                                   std::to_string(c.gravity) +
+                                                   " is not finite and > 0");
     imucal::SessionOptions o;
     o.method = static_cast<imucal::SessionMethod>(c.method);
     o.still_time_s = c.still_time_s;
@@ -106,8 +107,8 @@ imucal_status create_session(const imucal_session_options* options,
     o.ferraris.accel.input_gravity = unset_if_zero(c.input_gravity);
     o.ferraris.rotation_angle_rad = t.rotation_angle_rad;
     o.ferraris.nominal_gyro_sensitivity = t.gyro_units_per_dps * imucal::kDegPerRad;
-    o.ferraris.gyro_output_unit =
-        gunit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s : imucal::GyroUnit::rad_per_s;
+    o.ferraris.gyro_output_unit = gunit == IMUCAL_GYRO_DEG_PER_S ? imucal::GyroUnit::deg_per_s
+                                                                 : imucal::GyroUnit::rad_per_s;
     o.ferraris.allow_reversed_rotation = t.allow_reversed_rotation != 0;
     auto s = imucal::CalibrationSession::create(o);
     if (!s) return fail(fn, s.error());
@@ -144,9 +145,9 @@ imucal_status imucal_session_push(imucal_session* session, double t_s, const dou
     const imucal::SessionState st = session->s.push(smp);
     if (state) *state = static_cast<int>(st);
     if (session->s.feedback().last_rejected)
-      return fail(IMUCAL_ERR_INVALID_ARGUMENT,
-                  std::string(fn) + ": the sample at t_s " + std::to_string(t_s) +
-                      " has a non-finite value; ignored");
+      return fail(IMUCAL_ERR_INVALID_ARGUMENT, std::string(fn) + ": the sample at t_s " +
+                                                   std::to_string(t_s) +
+                                                   " has a non-finite value; ignored");
     return IMUCAL_OK;
   });
 }
@@ -235,7 +236,8 @@ imucal_status imucal_session_get_status(imucal_session* session, imucal_session_
   });
 }
 
-imucal_status imucal_session_feedback(const imucal_session* session, imucal_pose_feedback* feedback) {
+imucal_status imucal_session_feedback(const imucal_session* session,
+                                      imucal_pose_feedback* feedback) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(session, fn);
     IMUCAL_TRY(check_out(feedback, fn, "feedback"));
@@ -250,9 +252,9 @@ imucal_status imucal_session_calibration(const imucal_session* session, imucal_c
     IMUCAL_REQUIRE(out, fn);
     const imucal::SessionResult* r = session->s.result();
     if (!r)
-      return fail(IMUCAL_ERR_OUT_OF_RANGE,
-                  std::string(fn) + ": the session is not done (state " +
-                      imucal::to_string(session->s.state()) + "), there is no calibration");
+      return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": the session is not done (state " +
+                                               imucal::to_string(session->s.state()) +
+                                               "), there is no calibration");
     return new_calibration(r->calibration, out);
   });
 }
@@ -267,7 +269,8 @@ imucal_status imucal_session_gyro_calibration(const imucal_session* session,
       return fail(IMUCAL_ERR_OUT_OF_RANGE,
                   std::string(fn) + ": the session is not a done Ferraris session (method " +
                       imucal::to_string(session->s.options().method) + ", state " +
-                      imucal::to_string(session->s.state()) + "), there is no gyroscope calibration");
+                      imucal::to_string(session->s.state()) +
+                      "), there is no gyroscope calibration");
     if (g_sensitivity) mat_to(r->ferraris->gyro.g_sensitivity, g_sensitivity);
     return new_calibration(r->ferraris->gyro.triad, out);
   });

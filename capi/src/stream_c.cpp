@@ -29,9 +29,9 @@ imucal_status sensor_in_range(const imucal_stream_applier* applier, std::size_t 
   const std::size_t n = applier->a.sensor_count();
   if (sensor >= n)
     return fail(IMUCAL_ERR_OUT_OF_RANGE, std::string(fn) + ": sensor index " +
-                                             std::to_string(sensor) + " is unknown (the applier holds " +
-                                             std::to_string(n) + " sensors, indices 0.." +
-                                             std::to_string(n - 1) + ")");
+                                             std::to_string(sensor) +
+                                             " is unknown (the applier holds " + std::to_string(n) +
+                                             " sensors, indices 0.." + std::to_string(n - 1) + ")");
   return IMUCAL_OK;
 }
 
@@ -40,8 +40,8 @@ inline imucal_status status_of(const imucal::Status& st, const char* fn) {
 }
 
 template <typename T>
-imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
-                        const T* in, T* out, const char* fn) {
+imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor,
+                        const imucal_triad& triad, const T* in, T* out, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
   IMUCAL_REQUIRE(out, fn);
@@ -51,8 +51,9 @@ imucal_status apply_one(const imucal_stream_applier* applier, std::size_t sensor
 }
 
 template <typename T>
-imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
-                        const T* in, T* out, std::size_t n, const char* fn) {
+imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor,
+                        const imucal_triad& triad, const T* in, T* out, std::size_t n,
+                        const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
   IMUCAL_REQUIRE(out, fn);
@@ -63,9 +64,9 @@ imucal_status apply_aos(const imucal_stream_applier* applier, std::size_t sensor
 }
 
 template <typename T>
-imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor, const imucal_triad& triad,
-                        const T* x, const T* y, const T* z, T* out_x, T* out_y, T* out_z,
-                        std::size_t n, const char* fn) {
+imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor,
+                        const imucal_triad& triad, const T* x, const T* y, const T* z, T* out_x,
+                        T* out_y, T* out_z, std::size_t n, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(x, fn);
   IMUCAL_REQUIRE(y, fn);
@@ -77,7 +78,7 @@ imucal_status apply_soa(const imucal_stream_applier* applier, std::size_t sensor
   imucal::Triad t;
   IMUCAL_TRY(triad_from(triad, fn, t));
   return status_of(applier->a.apply_soa(sensor, t, imucal::Soa3<const T>{x, y, z},
-                                  imucal::Soa3<T>{out_x, out_y, out_z}, n),
+                                        imucal::Soa3<T>{out_x, out_y, out_z}, n),
                    fn);
 }
 
@@ -95,8 +96,8 @@ imucal_status apply_strided(const imucal_stream_applier* applier, std::size_t se
 }
 
 template <typename T>
-imucal_status apply_frames(const imucal_stream_applier* applier, const imucal_triad& triad, const T* in,
-                           T* out, std::size_t frames, const char* fn) {
+imucal_status apply_frames(const imucal_stream_applier* applier, const imucal_triad& triad,
+                           const T* in, T* out, std::size_t frames, const char* fn) {
   IMUCAL_REQUIRE(applier, fn);
   IMUCAL_REQUIRE(in, fn);
   IMUCAL_REQUIRE(out, fn);
@@ -112,13 +113,16 @@ extern "C" {
 
 const char* imucal_simd_level_name(imucal_simd_level level) {
   const int l = enum_value(level);
-  return l >= 0 && l <= IMUCAL_SIMD_AVX512 ? imucal::to_string(static_cast<imucal::SimdLevel>(l)) : "?";
+  return l >= 0 && l <= IMUCAL_SIMD_AVX512 ? imucal::to_string(static_cast<imucal::SimdLevel>(l))
+                                           : "?";
 }
 
 int imucal_simd_level_supported(imucal_simd_level level) {
   const int l = enum_value(level);
-  return l >= 0 && l <= IMUCAL_SIMD_AVX512 && imucal::simd_level_supported(static_cast<imucal::SimdLevel>(l)) ? 1
-                                                                                              : 0;
+  return l >= 0 && l <= IMUCAL_SIMD_AVX512 &&
+                 imucal::simd_level_supported(static_cast<imucal::SimdLevel>(l))
+             ? 1
+             : 0;
 }
 
 imucal_simd_level imucal_simd_level_best(void) {
@@ -220,8 +224,8 @@ imucal_status imucal_stream_applier_set_calibration(imucal_stream_applier* appli
   });
 }
 
-imucal_status imucal_stream_applier_clear_calibration(imucal_stream_applier* applier,
-                                                      size_t sensor, imucal_triad triad) {
+imucal_status imucal_stream_applier_clear_calibration(imucal_stream_applier* applier, size_t sensor,
+                                                      imucal_triad triad) {
   return guarded(__func__, [&, fn = __func__] {
     IMUCAL_REQUIRE(applier, fn);
     imucal::Triad t;
@@ -247,50 +251,44 @@ imucal_status imucal_stream_applier_get_calibration(const imucal_stream_applier*
 imucal_status imucal_stream_applier_apply_f64(const imucal_stream_applier* applier, size_t sensor,
                                               imucal_triad triad, const double in[3],
                                               double out[3]) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_one(applier, sensor, triad, in, out, fn);
-  });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_one(applier, sensor, triad, in, out, fn); });
 }
 
 imucal_status imucal_stream_applier_apply_f32(const imucal_stream_applier* applier, size_t sensor,
-                                              imucal_triad triad, const float in[3],
-                                              float out[3]) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_one(applier, sensor, triad, in, out, fn);
-  });
+                                              imucal_triad triad, const float in[3], float out[3]) {
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_one(applier, sensor, triad, in, out, fn); });
 }
 
 imucal_status imucal_stream_applier_apply_aos_f64(const imucal_stream_applier* applier,
                                                   size_t sensor, imucal_triad triad,
                                                   const double* in, double* out, size_t n) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_aos(applier, sensor, triad, in, out, n, fn);
-  });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_aos(applier, sensor, triad, in, out, n, fn); });
 }
 
 imucal_status imucal_stream_applier_apply_aos_f32(const imucal_stream_applier* applier,
                                                   size_t sensor, imucal_triad triad,
                                                   const float* in, float* out, size_t n) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_aos(applier, sensor, triad, in, out, n, fn);
-  });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_aos(applier, sensor, triad, in, out, n, fn); });
 }
 
 imucal_status imucal_stream_applier_apply_soa_f64(const imucal_stream_applier* applier,
                                                   size_t sensor, imucal_triad triad,
-                                                  const double* x, const double* y,
-                                                  const double* z, double* out_x, double* out_y,
-                                                  double* out_z, size_t n) {
+                                                  const double* x, const double* y, const double* z,
+                                                  double* out_x, double* out_y, double* out_z,
+                                                  size_t n) {
   return guarded(__func__, [&, fn = __func__] {
     return apply_soa(applier, sensor, triad, x, y, z, out_x, out_y, out_z, n, fn);
   });
 }
 
 imucal_status imucal_stream_applier_apply_soa_f32(const imucal_stream_applier* applier,
-                                                  size_t sensor, imucal_triad triad,
-                                                  const float* x, const float* y, const float* z,
-                                                  float* out_x, float* out_y, float* out_z,
-                                                  size_t n) {
+                                                  size_t sensor, imucal_triad triad, const float* x,
+                                                  const float* y, const float* z, float* out_x,
+                                                  float* out_y, float* out_z, size_t n) {
   return guarded(__func__, [&, fn = __func__] {
     return apply_soa(applier, sensor, triad, x, y, z, out_x, out_y, out_z, n, fn);
   });
@@ -302,8 +300,7 @@ imucal_status imucal_stream_applier_apply_strided_f64(const imucal_stream_applie
                                                       double* out, size_t out_stride_bytes,
                                                       size_t n) {
   return guarded(__func__, [&, fn = __func__] {
-    return apply_strided(applier, sensor, triad, in, in_stride_bytes, out, out_stride_bytes, n,
-                         fn);
+    return apply_strided(applier, sensor, triad, in, in_stride_bytes, out, out_stride_bytes, n, fn);
   });
 }
 
@@ -313,25 +310,22 @@ imucal_status imucal_stream_applier_apply_strided_f32(const imucal_stream_applie
                                                       float* out, size_t out_stride_bytes,
                                                       size_t n) {
   return guarded(__func__, [&, fn = __func__] {
-    return apply_strided(applier, sensor, triad, in, in_stride_bytes, out, out_stride_bytes, n,
-                         fn);
+    return apply_strided(applier, sensor, triad, in, in_stride_bytes, out, out_stride_bytes, n, fn);
   });
 }
 
 imucal_status imucal_stream_applier_apply_frames_f64(const imucal_stream_applier* applier,
                                                      imucal_triad triad, const double* in,
                                                      double* out, size_t frames) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_frames(applier, triad, in, out, frames, fn);
-  });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_frames(applier, triad, in, out, frames, fn); });
 }
 
 imucal_status imucal_stream_applier_apply_frames_f32(const imucal_stream_applier* applier,
                                                      imucal_triad triad, const float* in,
                                                      float* out, size_t frames) {
-  return guarded(__func__, [&, fn = __func__] {
-    return apply_frames(applier, triad, in, out, frames, fn);
-  });
+  return guarded(__func__,
+                 [&, fn = __func__] { return apply_frames(applier, triad, in, out, frames, fn); });
 }
 
 imucal_status imucal_stream_applier_non_finite_count(const imucal_stream_applier* applier,

@@ -4,6 +4,7 @@
 // this thread.
 #include <poll.h>
 
+#include <sdbus-c++/sdbus-c++.h>
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -15,7 +16,6 @@
 #include <memory>
 #include <optional>
 #include <sstream>
-#include <sdbus-c++/sdbus-c++.h>
 #include <string>
 #include <vector>
 
@@ -85,8 +85,7 @@ std::unique_ptr<sdbus::IConnection> connect_bus() {
   try {
     return sdbus::createSystemBusConnection();
   } catch (const sdbus::Error& e) {
-    throw Fatal{"cannot connect to the D-Bus system bus at " + bus_address() + ": " +
-                dbus_text(e)};
+    throw Fatal{"cannot connect to the D-Bus system bus at " + bus_address() + ": " + dbus_text(e)};
   }
 }
 
@@ -98,9 +97,8 @@ Objects managed_objects(sdbus::IConnection& c) {
   } catch (const sdbus::Error& e) {
     if (e.getName() == "org.freedesktop.DBus.Error.ServiceUnknown" ||
         e.getName() == "org.freedesktop.DBus.Error.NameHasNoOwner")
-      throw Fatal{"BlueZ is not running: " + std::string(kBluez) +
-                  " is not on the system bus at " + bus_address() +
-                  " (start it: systemctl start bluetooth)"};
+      throw Fatal{"BlueZ is not running: " + std::string(kBluez) + " is not on the system bus at " +
+                  bus_address() + " (start it: systemctl start bluetooth)"};
     throw Fatal{"cannot list BlueZ objects: " + dbus_text(e)};
   }
   return objs;
@@ -133,7 +131,8 @@ DeviceInfo device_info(const std::string& path, const Props& d) {
   i.address = prop<std::string>(d, "Address").value_or("?");
   i.name = prop<std::string>(d, "Name").value_or(prop<std::string>(d, "Alias").value_or(""));
   i.rssi = prop<std::int16_t>(d, "RSSI");
-  for (const std::string& u : prop<std::vector<std::string>>(d, "UUIDs").value_or(std::vector<std::string>{}))
+  for (const std::string& u :
+       prop<std::vector<std::string>>(d, "UUIDs").value_or(std::vector<std::string>{}))
     if (lower(u) == ble::kServiceUuid) i.sensor = true;
   return i;
 }
@@ -157,8 +156,7 @@ void start_discovery(sdbus::IConnection& c, const std::string& adapter) {
   } catch (const sdbus::Error& e) {
     if (e.getName() == "org.bluez.Error.InProgress") return;  // someone else scans: fine
     if (e.getName() == "org.bluez.Error.NotReady")
-      throw Fatal{"Bluetooth adapter " + adapter + " is not ready (powered off?): " +
-                  dbus_text(e)};
+      throw Fatal{"Bluetooth adapter " + adapter + " is not ready (powered off?): " + dbus_text(e)};
     throw Fatal{"cannot start discovery on " + adapter + ": " + dbus_text(e)};
   }
 }
@@ -225,9 +223,8 @@ class Link {
         });
     dev_->finishRegistration();
     try {
-      dev_->callMethod("Connect")
-          .onInterface(kDeviceIf)
-          .withTimeout(to_duration(o_.connect_timeout_s));
+      dev_->callMethod("Connect").onInterface(kDeviceIf).withTimeout(
+          to_duration(o_.connect_timeout_s));
     } catch (const sdbus::Error& e) {
       const std::string m = lower(e.getMessage());
       const bool refused = m.find("refused") != std::string::npos ||
@@ -279,8 +276,8 @@ class Link {
       flags = prop<std::vector<std::string>>(*ch, "Flags").value_or(std::vector<std::string>{});
     }
     if (characteristic.empty())
-      throw Fatal{"the imucal sensor service of " + address_ +
-                  " has no sample characteristic " + ble::kSampleCharacteristicUuid};
+      throw Fatal{"the imucal sensor service of " + address_ + " has no sample characteristic " +
+                  ble::kSampleCharacteristicUuid};
     if (std::find(flags.begin(), flags.end(), "notify") == flags.end())
       throw Fatal{"the sample characteristic of " + address_ + " (" + characteristic +
                   ") does not notify"};
@@ -405,7 +402,8 @@ int run_scan(const ScanOptions& o) {
       return a.rssi.value_or(-32768) > b.rssi.value_or(-32768);
     });
     std::size_t sensors = 0;
-    std::cout << std::left << std::setw(19) << "address" << std::setw(6) << "RSSI" << "name\n";
+    std::cout << std::left << std::setw(19) << "address" << std::setw(6) << "RSSI"
+              << "name\n";
     for (const DeviceInfo& d : devs) {
       std::cout << std::setw(19) << d.address << std::setw(6)
                 << (d.rssi ? std::to_string(*d.rssi) : std::string("-")) << std::setw(24)

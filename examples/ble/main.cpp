@@ -64,8 +64,9 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
 
 int main(int argc, char** argv) {
   using namespace imucal::ble_app;
-  CLI::App app{"imucal-ble: live calibration and pose feedback from an MPU-6050 sensor board "
-               "(wire format: examples/ble/PROTOCOL.md)"};
+  CLI::App app{
+      "imucal-ble: live calibration and pose feedback from an MPU-6050 sensor board "
+      "(wire format: examples/ble/PROTOCOL.md)"};
   app.require_subcommand(1);
 
   SessionOptions serial_session;
@@ -86,17 +87,21 @@ int main(int argc, char** argv) {
       app.add_subcommand("stream", "connect to a sensor board and stream its samples");
   cmd_stream->add_option("--address", stream.address, "Bluetooth address AA:BB:CC:DD:EE:FF")
       ->required();
-  cmd_stream->add_option("--scan-seconds", stream.scan_seconds,
-                         "discovery time when BlueZ does not know the device yet")
+  cmd_stream
+      ->add_option("--scan-seconds", stream.scan_seconds,
+                   "discovery time when BlueZ does not know the device yet")
       ->capture_default_str();
-  cmd_stream->add_option("--connect-timeout", stream.connect_timeout_s,
-                         "seconds allowed for connecting and resolving the services")
+  cmd_stream
+      ->add_option("--connect-timeout", stream.connect_timeout_s,
+                   "seconds allowed for connecting and resolving the services")
       ->capture_default_str();
-  cmd_stream->add_option("--max-reconnects", stream.max_reconnects,
-                         "failed reconnection attempts in a row before giving up (-1: never)")
+  cmd_stream
+      ->add_option("--max-reconnects", stream.max_reconnects,
+                   "failed reconnection attempts in a row before giving up (-1: never)")
       ->capture_default_str();
-  cmd_stream->add_option("--backoff", stream.backoff_initial_s,
-                         "first wait before reconnecting, seconds (doubles per failure)")
+  cmd_stream
+      ->add_option("--backoff", stream.backoff_initial_s,
+                   "first wait before reconnecting, seconds (doubles per failure)")
       ->capture_default_str();
   cmd_stream->add_option("--backoff-max", stream.backoff_max_s, "longest wait, seconds")
       ->capture_default_str();

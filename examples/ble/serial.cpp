@@ -19,10 +19,10 @@ bool baud_constant(int baud, speed_t& out) {
     int baud;
     speed_t code;
   };
-  static constexpr Entry kTable[] = {
-      {9600, B9600},     {19200, B19200},   {38400, B38400},     {57600, B57600},
-      {115200, B115200}, {230400, B230400}, {460800, B460800},   {500000, B500000},
-      {921600, B921600}, {1000000, B1000000}, {2000000, B2000000}};
+  static constexpr Entry kTable[] = {{9600, B9600},       {19200, B19200},    {38400, B38400},
+                                     {57600, B57600},     {115200, B115200},  {230400, B230400},
+                                     {460800, B460800},   {500000, B500000},  {921600, B921600},
+                                     {1000000, B1000000}, {2000000, B2000000}};
   for (const Entry& e : kTable)
     if (e.baud == baud) {
       out = e.code;
@@ -49,8 +49,8 @@ int run_serial(const SerialOptions& o, Session& s) {
   }
   termios tio{};
   if (::tcgetattr(fd, &tio) != 0) {
-    std::cerr << "imucal-ble: error: " << o.device << " is not a serial device: "
-              << std::strerror(errno) << "\n";
+    std::cerr << "imucal-ble: error: " << o.device
+              << " is not a serial device: " << std::strerror(errno) << "\n";
     ::close(fd);
     return kExitError;
   }
@@ -62,8 +62,8 @@ int run_serial(const SerialOptions& o, Session& s) {
   ::cfsetospeed(&tio, speed);
   // TCSANOW: bytes already waiting in the input queue are kept.
   if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
-    std::cerr << "imucal-ble: error: cannot set raw mode at " << o.baud << " baud on "
-              << o.device << ": " << std::strerror(errno) << "\n";
+    std::cerr << "imucal-ble: error: cannot set raw mode at " << o.baud << " baud on " << o.device
+              << ": " << std::strerror(errno) << "\n";
     ::close(fd);
     return kExitError;
   }

@@ -45,10 +45,10 @@ Session::~Session() {
 
 static Status check_seconds_option(const char* option, double value, const char* zero_means) {
   if (std::isfinite(value) && value >= 0.0) return Status::success();
-  return make_error(ErrorCode::invalid_argument,
-                    std::string(option) + ": " + fmt("%g", value) +
-                        " is not a duration: expected 0 (" + zero_means +
-                        ") or a positive, finite number of seconds");
+  return make_error(ErrorCode::invalid_argument, std::string(option) + ": " + fmt("%g", value) +
+                                                     " is not a duration: expected 0 (" +
+                                                     zero_means +
+                                                     ") or a positive, finite number of seconds");
 }
 
 Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::ostream& out,
@@ -60,13 +60,12 @@ Result<std::unique_ptr<Session>> Session::create(const SessionOptions& o, std::o
     return st.error();
   std::unique_ptr<Session> s(new Session(o, out, err));
   if (o.calibration_input != "g" && o.calibration_input != "counts")
-    return make_error(ErrorCode::invalid_argument, "--calibration-input: '" + o.calibration_input +
-                                                       "' (expected g or counts)");
+    return make_error(ErrorCode::invalid_argument,
+                      "--calibration-input: '" + o.calibration_input + "' (expected g or counts)");
   s->cal_on_counts_ = o.calibration_input == "counts";
   if (!o.calibration_path.empty()) {
-    auto file =
-        examples::load_calibration_checked(o.calibration_path,
-                                           examples::NeededBlocks::accelerometer_or_gyroscope);
+    auto file = examples::load_calibration_checked(
+        o.calibration_path, examples::NeededBlocks::accelerometer_or_gyroscope);
     if (!file) return file.error();
     auto applier = StreamApplier::create(1);
     if (!applier) return applier.error();
@@ -210,8 +209,7 @@ void Session::handle(const ble::DecodedPacket& p) {
     last_temp_C_ = *d.sample.temp_C;
     have_last_ = true;
     if (csv_) {
-      std::fprintf(csv_,
-                   "%.6f,%llu,%d,%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.4f\n",
+      std::fprintf(csv_, "%.6f,%llu,%d,%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.4f\n",
                    static_cast<double>(d.t_us) * 1e-6, static_cast<unsigned long long>(d.index),
                    d.raw.accel[0], d.raw.accel[1], d.raw.accel[2], d.raw.gyro[0], d.raw.gyro[1],
                    d.raw.gyro[2], d.raw.temp, a.x(), a.y(), a.z(), g.x(), g.y(), g.z(),
@@ -285,8 +283,7 @@ void Session::print_summary(const std::string& reason) {
   out_ << "  lost samples: " << st.lost_samples << " in " << st.gaps << " gaps\n";
   out_ << "  counter faults: " << st.counter_faults;
   if (st.counter_faults > 0)
-    out_ << " (sequence jumps the device clock contradicts, claiming "
-         << st.counter_claimed_lost
+    out_ << " (sequence jumps the device clock contradicts, claiming " << st.counter_claimed_lost
          << " lost samples; not counted as lost, the clock's count is used)";
   out_ << "\n";
   out_ << "  rejected packets: " << st.rejected();
@@ -294,8 +291,7 @@ void Session::print_summary(const std::string& reason) {
     std::string sep = " (";
     for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
       if (st.errors[k] > 0) {
-        out_ << sep << ble::to_string(static_cast<ble::DecodeErrorKind>(k)) << " "
-             << st.errors[k];
+        out_ << sep << ble::to_string(static_cast<ble::DecodeErrorKind>(k)) << " " << st.errors[k];
         sep = ", ";
       }
     out_ << ")";

@@ -12,9 +12,9 @@
 #include <string>
 
 #include "imucal/calibration.hpp"
-#include "imucal/stream_applier.hpp"
 #include "imucal/pose_monitor.hpp"
 #include "imucal/result.hpp"
+#include "imucal/stream_applier.hpp"
 #include "imucal_ble/cobs.hpp"
 #include "imucal_ble/protocol.hpp"
 #include "imucal_examples/common.hpp"
@@ -26,15 +26,16 @@ using examples::kExitError;
 
 /// Options shared by the stream and serial commands.
 struct SessionOptions {
-  std::string calibration_path;        ///< imucal calibration file (JSON or reference CSV); empty = none
-  std::string calibration_input = "g"; ///< what the calibration expects: "g" (decoded units) or "counts"
-  std::string target = "+z";           ///< required up axis of the pose monitor
-  double tolerance_deg = 5.0;          ///< pose tolerance
-  std::string record_path;             ///< CSV to record to; empty = none
-  std::uint64_t max_samples = 0;       ///< stop after this many good samples (0 = no limit)
-  double max_seconds = 0.0;            ///< stop after this long (0 = no limit)
-  double status_interval_s = 1.0;      ///< period of the live status block (0 = never)
-  bool json = false;                   ///< summary as one JSON object on stdout, no status blocks
+  std::string calibration_path;  ///< imucal calibration file (JSON or reference CSV); empty = none
+  std::string calibration_input =
+      "g";                        ///< what the calibration expects: "g" (decoded units) or "counts"
+  std::string target = "+z";      ///< required up axis of the pose monitor
+  double tolerance_deg = 5.0;     ///< pose tolerance
+  std::string record_path;        ///< CSV to record to; empty = none
+  std::uint64_t max_samples = 0;  ///< stop after this many good samples (0 = no limit)
+  double max_seconds = 0.0;       ///< stop after this long (0 = no limit)
+  double status_interval_s = 1.0;  ///< period of the live status block (0 = never)
+  bool json = false;               ///< summary as one JSON object on stdout, no status blocks
 };
 
 /// The unit up vector of "+x", "-y", "z", ... (examples::parse_axis()); an error

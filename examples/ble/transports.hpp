@@ -34,10 +34,10 @@ int run_scan(const ScanOptions& o);
 
 /// Options of `imucal-ble stream` that concern the link.
 struct StreamOptions {
-  std::string address;             ///< AA:BB:CC:DD:EE:FF (checked by run_stream)
-  double scan_seconds = 5.0;       ///< discovery time when BlueZ does not know the device yet
-  double connect_timeout_s = 20.0; ///< for Connect() and the service resolution
-  int max_reconnects = -1;         ///< give up after this many failed attempts in a row (-1 = never)
+  std::string address;              ///< AA:BB:CC:DD:EE:FF (checked by run_stream)
+  double scan_seconds = 5.0;        ///< discovery time when BlueZ does not know the device yet
+  double connect_timeout_s = 20.0;  ///< for Connect() and the service resolution
+  int max_reconnects = -1;  ///< give up after this many failed attempts in a row (-1 = never)
   double backoff_initial_s = 0.5;  ///< first wait before reconnecting
   double backoff_max_s = 8.0;      ///< longest wait (the wait doubles per failed attempt)
 };

@@ -21,7 +21,8 @@ static int fail(const char* what, imucal_status st) {
   return 1;
 }
 
-/* Reads "t,ax,ay,az,..." CSV into malloc'ed arrays; returns the sample count or 0 (message printed). */
+/* Reads "t,ax,ay,az,..." CSV into malloc'ed arrays; returns the sample count or 0 (message
+ * printed). */
 static size_t read_csv(const char* path, double** t_out, double** accel_out) {
   FILE* f = fopen(path, "r");
   char line[4096];
@@ -38,7 +39,8 @@ static size_t read_csv(const char* path, double** t_out, double** accel_out) {
     fclose(f);
     return 0;
   }
-  for (tok = strtok(line, ",\r\n"); tok && ncol < MAX_COLUMNS; tok = strtok(NULL, ",\r\n"), ++ncol) {
+  for (tok = strtok(line, ",\r\n"); tok && ncol < MAX_COLUMNS;
+       tok = strtok(NULL, ",\r\n"), ++ncol) {
     while (*tok == ' ') ++tok;
     if (strcmp(tok, "t") == 0 || strcmp(tok, "time") == 0 || strcmp(tok, "t_s") == 0) col_t = ncol;
     if (strcmp(tok, "ax") == 0) col_a[0] = ncol;
@@ -62,7 +64,8 @@ static size_t read_csv(const char* path, double** t_out, double** accel_out) {
       char* end;
       v[c] = strtod(p, &end);
       if (end == p) {
-        fprintf(stderr, "monitor_and_apply: %s:%d: column %d is not a number\n", path, lineno, c + 1);
+        fprintf(stderr, "monitor_and_apply: %s:%d: column %d is not a number\n", path, lineno,
+                c + 1);
         free(t);
         free(a);
         fclose(f);
@@ -109,8 +112,8 @@ static void print_feedback(const imucal_pose_feedback* fb) {
   const double deg = 180.0 / 3.14159265358979323846;
   printf("t=%7.2f s  %-6s", fb->t_s, fb->still ? "still" : "moving");
   if (fb->valid)
-    printf("  up=(%+.3f %+.3f %+.3f)  %6.2f deg from required, %s  %s",
-           fb->up[0], fb->up[1], fb->up[2], fb->angle_rad * deg,
+    printf("  up=(%+.3f %+.3f %+.3f)  %6.2f deg from required, %s  %s", fb->up[0], fb->up[1],
+           fb->up[2], fb->angle_rad * deg,
            fb->within_tolerance ? "within tolerance" : "OUT OF TOLERANCE",
            fb->correction.axis_words);
   printf("\n");
@@ -129,7 +132,9 @@ int main(int argc, char** argv) {
   int rc = 1;
 
   if (argc < 3) {
-    fprintf(stderr, "usage: monitor_and_apply CAL.json REC.csv [+x|-x|+y|-y|+z|-z] [TOLERANCE_DEG] [OUT.csv]\n");
+    fprintf(stderr,
+            "usage: monitor_and_apply CAL.json REC.csv [+x|-x|+y|-y|+z|-z] [TOLERANCE_DEG] "
+            "[OUT.csv]\n");
     return 1;
   }
   cal_path = argv[1];
@@ -150,7 +155,8 @@ int main(int argc, char** argv) {
     for (p = 0; p < 6 && strcmp(argv[3], names[p]) != 0; ++p) {
     }
     if (p == 6) {
-      fprintf(stderr, "monitor_and_apply: required up '%s' is not one of +x -x +y -y +z -z\n", argv[3]);
+      fprintf(stderr, "monitor_and_apply: required up '%s' is not one of +x -x +y -y +z -z\n",
+              argv[3]);
       goto done;
     }
     st = imucal_canonical_up((imucal_canonical_pose)p, opt.required_up);
@@ -199,8 +205,9 @@ int main(int argc, char** argv) {
     goto done;
   }
   for (i = 0; i < n; ++i)
-    mean_mag += sqrt(calibrated[3 * i] * calibrated[3 * i] + calibrated[3 * i + 1] * calibrated[3 * i + 1] +
-                     calibrated[3 * i + 2] * calibrated[3 * i + 2]);
+    mean_mag +=
+        sqrt(calibrated[3 * i] * calibrated[3 * i] + calibrated[3 * i + 1] * calibrated[3 * i + 1] +
+             calibrated[3 * i + 2] * calibrated[3 * i + 2]);
   printf("calibrated %lu samples, mean |a| = %.4f\n", (unsigned long)n, mean_mag / (double)n);
   if (out_path) {
     FILE* f = fopen(out_path, "w");
@@ -210,7 +217,8 @@ int main(int argc, char** argv) {
     }
     fprintf(f, "t,ax,ay,az\n");
     for (i = 0; i < n; ++i)
-      fprintf(f, "%.6f,%.9g,%.9g,%.9g\n", t[i], calibrated[3 * i], calibrated[3 * i + 1], calibrated[3 * i + 2]);
+      fprintf(f, "%.6f,%.9g,%.9g,%.9g\n", t[i], calibrated[3 * i], calibrated[3 * i + 1],
+              calibrated[3 * i + 2]);
     fclose(f);
   }
   rc = fb.placed_ok ? 0 : 3;

@@ -19,9 +19,10 @@ json quality_json(const CalibrationQuality& q) {
 }
 
 void print_quality(const CalibrationQuality& q, double target) {
-  std::printf("residual |a| - target over %zu readings: RMS before %.6g (raw units), after %.6g "
-              "(target %.6g), max |residual| after %.6g\n",
-              q.count, q.rms_before, q.rms_after, target, q.max_abs_after);
+  std::printf(
+      "residual |a| - target over %zu readings: RMS before %.6g (raw units), after %.6g "
+      "(target %.6g), max |residual| after %.6g\n",
+      q.count, q.rms_before, q.rms_after, target, q.max_abs_after);
 }
 
 void print_vec(const char* label, const Vec3& v, const char* fmt = "%14.7g") {
@@ -90,9 +91,10 @@ Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a
     for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
       const Vec3& m = r->raw_stats[j].mean;
       const Vec3& c = r->calibrated_stats[j].mean;
-      std::printf("  %-6s samples %6zu-%-6zu raw (%.6g, %.6g, %.6g)  calibrated (%.5f, %.5f, %.5f)\n",
-                  six_position_pose_name(j), r->segments[j].first, r->segments[j].second, m.x(),
-                  m.y(), m.z(), c.x(), c.y(), c.z());
+      std::printf(
+          "  %-6s samples %6zu-%-6zu raw (%.6g, %.6g, %.6g)  calibrated (%.5f, %.5f, %.5f)\n",
+          six_position_pose_name(j), r->segments[j].first, r->segments[j].second, m.x(), m.y(),
+          m.z(), c.x(), c.y(), c.z());
     }
     print_vec("bias", s.calibration.b);
     if (s.has_uncertainty) print_vec("bias u (1 sigma)", s.uncertainty.bias);
@@ -100,9 +102,10 @@ Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a
     print_matrix(std::cout, "  S (calibrated = S (raw - b)):", s.calibration.S, 8);
     if (s.has_uncertainty) print_matrix(std::cout, "  u(S) (1 sigma):", s.uncertainty.S, 3);
     print_quality(s.quality, a.gravity);
-    std::printf("least squares on the six means: bias (%.7g, %.7g, %.7g), residual RMS after %.6g\n",
-                r->least_squares.fit.b.x(), r->least_squares.fit.b.y(), r->least_squares.fit.b.z(),
-                r->least_squares.quality.rms_after);
+    std::printf(
+        "least squares on the six means: bias (%.7g, %.7g, %.7g), residual RMS after %.6g\n",
+        r->least_squares.fit.b.x(), r->least_squares.fit.b.y(), r->least_squares.fit.b.z(),
+        r->least_squares.quality.rms_after);
     print_warnings(warnings);
   }
   return out;
@@ -173,32 +176,35 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
                              {"residual_deg", t.residual_deg},
                              {"used", t.used},
                              {"note", t.note}});
-    out.report["gyroscope"] = {{"matrix", to_json(g.calibration.S)},
-                               {"bias", to_json(g.calibration.b)},
-                               {"unit", a.gyro_unit},
-                               {"bias_refined", g.bias_refined},
-                               {"g_sensitivity", g.g_sensitivity ? to_json(*g.g_sensitivity) : json(nullptr)},
-                               {"g_sensitivity_u", g.g_sensitivity ? to_json(g.g_sensitivity_sigma) : json(nullptr)},
-                               {"matrix_u", to_json(g.uncertainty.S_sigma)},
-                               {"bias_u", to_json(g.uncertainty.bias_sigma)},
-                               {"scale_sigma_ppm", to_json(g.uncertainty.scale_sigma_ppm)},
-                               {"axis_sigma_deg", to_json(g.uncertainty.axis_sigma_deg)},
-                               {"rms_residual_deg", g.rms_residual_deg},
-                               {"transitions_used", g.transitions_used},
-                               {"transitions", transitions},
-                               {"solver_status", g.solver_status},
-                               {"warnings", g.warnings}};
+    out.report["gyroscope"] = {
+        {"matrix", to_json(g.calibration.S)},
+        {"bias", to_json(g.calibration.b)},
+        {"unit", a.gyro_unit},
+        {"bias_refined", g.bias_refined},
+        {"g_sensitivity", g.g_sensitivity ? to_json(*g.g_sensitivity) : json(nullptr)},
+        {"g_sensitivity_u", g.g_sensitivity ? to_json(g.g_sensitivity_sigma) : json(nullptr)},
+        {"matrix_u", to_json(g.uncertainty.S_sigma)},
+        {"bias_u", to_json(g.uncertainty.bias_sigma)},
+        {"scale_sigma_ppm", to_json(g.uncertainty.scale_sigma_ppm)},
+        {"axis_sigma_deg", to_json(g.uncertainty.axis_sigma_deg)},
+        {"rms_residual_deg", g.rms_residual_deg},
+        {"transitions_used", g.transitions_used},
+        {"transitions", transitions},
+        {"solver_status", g.solver_status},
+        {"warnings", g.warnings}};
   } else if (rec.has_gyro()) {
     out.report["gyroscope"] = {{"error", gyro_error}};
   }
   if (!a.json) {
     print_detection(std::cout, r->detection);
-    std::printf("\nmulti-position (Levenberg-Marquardt on sum (|S (a - b)| - g)^2, S = T K upper "
-                "triangular)\n");
-    std::printf("  %zu poses, %zu distinct directions, coverage %.2f, %d of 8 octants; %d iterations, "
-                "cost %.4g -> %.4g (%s)\n",
-                f.pose_count, f.distinct_directions, f.coverage, f.octants_covered, f.iterations,
-                f.initial_cost, f.final_cost, f.solver_status.c_str());
+    std::printf(
+        "\nmulti-position (Levenberg-Marquardt on sum (|S (a - b)| - g)^2, S = T K upper "
+        "triangular)\n");
+    std::printf(
+        "  %zu poses, %zu distinct directions, coverage %.2f, %d of 8 octants; %d iterations, "
+        "cost %.4g -> %.4g (%s)\n",
+        f.pose_count, f.distinct_directions, f.coverage, f.octants_covered, f.iterations,
+        f.initial_cost, f.final_cost, f.solver_status.c_str());
     print_vec("bias", f.calibration.b);
     print_vec("bias sigma", u.bias_sigma);
     print_vec("scale K", f.imu_tk.k);
@@ -210,25 +216,28 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
     print_warnings(f.warnings);
     if (gyro) {
       const GyroMultiPositionResult& g = *gyro;
-      std::printf("\ngyroscope (%s, in the accelerometer's frame; %zu of %zu rotations used, "
-                  "residual RMS %.3f deg, %s)\n",
-                  a.gyro_unit.c_str(), g.transitions_used, g.transitions.size(), g.rms_residual_deg,
-                  g.solver_status.c_str());
+      std::printf(
+          "\ngyroscope (%s, in the accelerometer's frame; %zu of %zu rotations used, "
+          "residual RMS %.3f deg, %s)\n",
+          a.gyro_unit.c_str(), g.transitions_used, g.transitions.size(), g.rms_residual_deg,
+          g.solver_status.c_str());
       print_vec("bias", g.calibration.b);
       print_vec("bias sigma", g.uncertainty.bias_sigma);
       print_vec("scale sigma (ppm)", g.uncertainty.scale_sigma_ppm, "%14.1f");
       print_vec("axis sigma (deg)", g.uncertainty.axis_sigma_deg, "%14.4f");
       if (g.g_sensitivity) {
         print_matrix(std::cout, "  S (omega = S (raw - b - K_ga a)):", g.calibration.S, 8);
-        print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", *g.g_sensitivity, 5);
+        print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", *g.g_sensitivity,
+                     5);
       } else {
         print_matrix(std::cout, "  S (omega = S (raw - b)):", g.calibration.S, 8);
       }
       print_warnings(g.warnings);
     } else if (rec.has_gyro()) {
-      std::printf("\nwarning: the gyroscope was not calibrated: %s; only the accelerometer block "
-                  "is written\n",
-                  gyro_error.c_str());
+      std::printf(
+          "\nwarning: the gyroscope was not calibrated: %s; only the accelerometer block "
+          "is written\n",
+          gyro_error.c_str());
     }
   }
   return out;
@@ -286,15 +295,17 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                 {"bias_u", unc.is_null() ? json(nullptr) : unc["bias"]},
                 {"matrix_u", unc.is_null() ? json(nullptr) : unc["matrix"]},
                 {"uncertainty", unc},
-                {"coverage", {{"cell_fraction", f->coverage.cell_fraction},
-                              {"scatter_ratio", f->coverage.scatter_ratio}}},
+                {"coverage",
+                 {{"cell_fraction", f->coverage.cell_fraction},
+                  {"scatter_ratio", f->coverage.scatter_ratio}}},
                 {"quality", quality_json(f->quality)},
                 {"warnings", f->warnings}};
   if (!a.json) {
-    std::printf("ellipsoid fit (Li & Griffiths 2004) of %zu %s points: %zu used, %zu rejected "
-                "(|h| beyond %.3g sigma)\n",
-                points.size(), mag ? "magnetometer" : "accelerometer", f->used, f->rejected.size(),
-                a.reject_sigma);
+    std::printf(
+        "ellipsoid fit (Li & Griffiths 2004) of %zu %s points: %zu used, %zu rejected "
+        "(|h| beyond %.3g sigma)\n",
+        points.size(), mag ? "magnetometer" : "accelerometer", f->used, f->rejected.size(),
+        a.reject_sigma);
     print_vec("centre b", f->calibration.b);
     if (f->has_uncertainty) {
       print_vec("centre sigma", f->uncertainty.center_sigma);
@@ -344,7 +355,8 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
     if (!sec) return make_error(sec.error().code, "--sections: " + sec.error().message);
     sections_used = *sec;
   } else if (!a.parts_column.empty()) {
-    auto sec = ferraris_sections_from_labels(a.label_runs, a.input, "--parts-column " + a.parts_column);
+    auto sec =
+        ferraris_sections_from_labels(a.label_runs, a.input, "--parts-column " + a.parts_column);
     if (!sec) return sec.error();
     sections_used = *sec;
   } else {
@@ -388,43 +400,46 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
                         {"end", f.sections.range[i].second}});
   json rotations = json::array();
   for (const FerrarisRotation& t : f.rotations)
-    rotations.push_back({{"axis", std::string(1, "xyz"[t.axis])},
-                         {"begin", t.range.first},
-                         {"end", t.range.second},
-                         {"duration_s", t.duration_s},
-                         {"integral_raw", to_json(t.integral_raw)},
-                         {"off_axis_deg", t.off_axis_deg},
-                         {"nominal_angle_deg", t.nominal_angle_deg ? json(*t.nominal_angle_deg) : json(nullptr)}});
+    rotations.push_back(
+        {{"axis", std::string(1, "xyz"[t.axis])},
+         {"begin", t.range.first},
+         {"end", t.range.second},
+         {"duration_s", t.duration_s},
+         {"integral_raw", to_json(t.integral_raw)},
+         {"off_axis_deg", t.off_axis_deg},
+         {"nominal_angle_deg", t.nominal_angle_deg ? json(*t.nominal_angle_deg) : json(nullptr)}});
   std::vector<std::string> warnings = f.warnings;
   warnings.insert(warnings.end(), s.warnings.begin(), s.warnings.end());
-  out.report = {{"method", "ferraris"},
-                {"accelerometer",
-                 {{"matrix", to_json(s.calibration.S)},
-                  {"bias", to_json(s.calibration.b)},
-                  {"gravity", a.gravity},
-                  {"ferraris", {{"K", to_json(Vec3(s.ferraris.k))}, {"R", to_json(s.ferraris.R)}}},
-                  {"bias_u", s.has_uncertainty ? to_json(s.uncertainty.bias) : json(nullptr)},
-                  {"matrix_u", s.has_uncertainty ? to_json(s.uncertainty.S) : json(nullptr)},
-                  {"quality", quality_json(s.quality)}}},
-                {"gyroscope",
-                 {{"matrix", to_json(f.gyro.triad.S)},
-                  {"bias", to_json(f.gyro.triad.b)},
-                  {"g_sensitivity", to_json(f.gyro.g_sensitivity)},
-                  {"unit", to_string(f.gyro_output_unit)},
-                  {"ferraris", {{"K", to_json(Vec3(f.gyro_ferraris.k))}, {"R", to_json(f.gyro_ferraris.R)}}},
-                  {"bias_u", to_json(f.gyro_bias_sigma)},
-                  {"matrix_u", to_json(f.gyro_S_sigma)},
-                  {"g_sensitivity_u", to_json(f.g_sensitivity_sigma)},
-                  {"rotations", rotations}}},
-                {"sections", sections},
-                {"sections_detected", f.sections_detected},
-                {"sections_report", report_lines},
-                {"warnings", warnings}};
+  out.report = {
+      {"method", "ferraris"},
+      {"accelerometer",
+       {{"matrix", to_json(s.calibration.S)},
+        {"bias", to_json(s.calibration.b)},
+        {"gravity", a.gravity},
+        {"ferraris", {{"K", to_json(Vec3(s.ferraris.k))}, {"R", to_json(s.ferraris.R)}}},
+        {"bias_u", s.has_uncertainty ? to_json(s.uncertainty.bias) : json(nullptr)},
+        {"matrix_u", s.has_uncertainty ? to_json(s.uncertainty.S) : json(nullptr)},
+        {"quality", quality_json(s.quality)}}},
+      {"gyroscope",
+       {{"matrix", to_json(f.gyro.triad.S)},
+        {"bias", to_json(f.gyro.triad.b)},
+        {"g_sensitivity", to_json(f.gyro.g_sensitivity)},
+        {"unit", to_string(f.gyro_output_unit)},
+        {"ferraris", {{"K", to_json(Vec3(f.gyro_ferraris.k))}, {"R", to_json(f.gyro_ferraris.R)}}},
+        {"bias_u", to_json(f.gyro_bias_sigma)},
+        {"matrix_u", to_json(f.gyro_S_sigma)},
+        {"g_sensitivity_u", to_json(f.g_sensitivity_sigma)},
+        {"rotations", rotations}}},
+      {"sections", sections},
+      {"sections_detected", f.sections_detected},
+      {"sections_report", report_lines},
+      {"warnings", warnings}};
   if (!a.json) {
     std::printf("Ferraris calibration (%s)\n",
                 f.sections_detected ? "sections found in the recording"
-                : !a.sections.empty() ? ("sections from " + a.sections).c_str()
-                                      : ("sections from the " + a.parts_column + " column").c_str());
+                : !a.sections.empty()
+                    ? ("sections from " + a.sections).c_str()
+                    : ("sections from the " + a.parts_column + " column").c_str());
     for (const auto& line : report_lines) std::printf("  %s\n", line.c_str());
     if (report_lines.empty())
       for (std::size_t i = 0; i < kFerrarisSections; ++i)
@@ -440,11 +455,13 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
     print_vec("bias u (1 sigma)", f.gyro_bias_sigma);
     print_matrix(std::cout, "  S:", f.gyro.triad.S, 8);
     print_matrix(std::cout, "  u(S) (1 sigma, noise only):", f.gyro_S_sigma, 3);
-    print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", f.gyro.g_sensitivity, 5);
+    print_matrix(std::cout, "  K_ga (raw per calibrated accelerometer unit):", f.gyro.g_sensitivity,
+                 5);
     for (const FerrarisRotation& t : f.rotations) {
       std::printf("  turn about %c: samples %zu-%zu, %.2f s, %.1f deg off the axis", "xyz"[t.axis],
                   t.range.first, t.range.second - 1, t.duration_s, t.off_axis_deg);
-      if (t.nominal_angle_deg) std::printf(", %.1f deg with the nominal sensitivity", *t.nominal_angle_deg);
+      if (t.nominal_angle_deg)
+        std::printf(", %.1f deg with the nominal sensitivity", *t.nominal_angle_deg);
       std::printf("\n");
     }
     print_warnings(warnings);

@@ -14,18 +14,18 @@ namespace imucal::cli {
 
 /// Settings of `imucal calibrate` shared by every method.
 struct MethodArgs {
-  double gravity = 1.0;        ///< magnitude of calibrated output at rest
-  double input_gravity = 0.0;  ///< gravity in raw units (0 = same as gravity)
-  StillOptions still;          ///< still detection
+  double gravity = 1.0;           ///< magnitude of calibrated output at rest
+  double input_gravity = 0.0;     ///< gravity in raw units (0 = same as gravity)
+  StillOptions still;             ///< still detection
   std::string channel = "accel";  ///< ellipsoid: accel or mag
-  std::string target;          ///< ellipsoid: magnitude, or "mean" (Magneto's Hm)
-  double reject_sigma = 0.0;   ///< ellipsoid: outlier rejection k (0 = off)
+  std::string target;             ///< ellipsoid: magnitude, or "mean" (Magneto's Hm)
+  double reject_sigma = 0.0;      ///< ellipsoid: outlier rejection k (0 = off)
   bool json = false;
   // ferraris
-  std::string sections;        ///< --sections: imucal section list (JSON); empty = not given
-  std::string parts_column;    ///< --parts-column: the label column; empty = not given
-  std::vector<LabelRun> label_runs;  ///< the labels read from --parts-column
-  std::string input;           ///< --input, for messages
+  std::string sections;               ///< --sections: imucal section list (JSON); empty = not given
+  std::string parts_column;           ///< --parts-column: the label column; empty = not given
+  std::vector<LabelRun> label_runs;   ///< the labels read from --parts-column
+  std::string input;                  ///< --input, for messages
   double rotation_angle_deg = 360.0;  ///< --rotation-angle-deg, signed
   std::string gyro_unit = "rad/s";    ///< --gyro-unit: rad/s or deg/s
   double gyro_counts_per_dps = 0.0;   ///< --gyro-sensitivity, 0 = unknown
@@ -36,11 +36,11 @@ struct MethodArgs {
 /// The calibration a method produced, for saving.
 struct MethodOutcome {
   TriadCalibration calibration;
-  double magnitude = 1.0;        ///< the gravity / field magnitude it is scaled to
-  std::string block = "accelerometer";  ///< accelerometer or magnetometer
-  std::string output_unit;       ///< unit of the calibrated block ("" = not known)
+  double magnitude = 1.0;                ///< the gravity / field magnitude it is scaled to
+  std::string block = "accelerometer";   ///< accelerometer or magnetometer
+  std::string output_unit;               ///< unit of the calibrated block ("" = not known)
   std::optional<CalibrationBlock> gyro;  ///< a gyroscope block too (ferraris)
-  nlohmann::json report;         ///< the machine-readable report (printed with --json)
+  nlohmann::json report;                 ///< the machine-readable report (printed with --json)
 };
 
 /// The error with the CLI option named where the library says "the gravity

@@ -18,10 +18,10 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "options.hpp"
 #include "imucal/csv_stream.hpp"
 #include "imucal/output_file.hpp"
 #include "imucal/stream_applier.hpp"
+#include "options.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -82,7 +82,8 @@ int cmd_apply(const ApplyArgs& a) {
     bool on;
   };
   std::vector<Channel> channels = {
-      {Triad::accelerometer, "accelerometer", cal->accelerometer.has_value() && reader->has_accel()},
+      {Triad::accelerometer, "accelerometer",
+       cal->accelerometer.has_value() && reader->has_accel()},
       {Triad::gyroscope, "gyroscope", cal->gyroscope.has_value() && reader->has_gyro()},
       {Triad::magnetometer, "magnetometer", cal->magnetometer.has_value() && reader->has_mag()}};
   std::vector<std::string> applied;
@@ -107,9 +108,9 @@ int cmd_apply(const ApplyArgs& a) {
                 << ": the gyroscope is calibrated without it\n";
   }
   if (applied.empty())
-    return fail(make_error(ErrorCode::invalid_argument,
-                           "'" + a.calibration + "' calibrates no channel that '" + a.in.input +
-                               "' has"));
+    return fail(
+        make_error(ErrorCode::invalid_argument,
+                   "'" + a.calibration + "' calibrates no channel that '" + a.in.input + "' has"));
 
   const bool to_stdout = a.output == "-";
   if (auto st = check_output_is_not_input(
@@ -228,8 +229,9 @@ int cmd_apply(const ApplyArgs& a) {
     std::snprintf(line, sizeof line,
                   "summary: %llu samples, 1 sensor, %llu non-finite (%s), %.2f s, %.1f MB/s, %.0f "
                   "samples/s\n",
-                  static_cast<unsigned long long>(rows), static_cast<unsigned long long>(non_finite),
-                  a.non_finite.c_str(), secs, mbps, secs > 0 ? static_cast<double>(rows) / secs : 0.0);
+                  static_cast<unsigned long long>(rows),
+                  static_cast<unsigned long long>(non_finite), a.non_finite.c_str(), secs, mbps,
+                  secs > 0 ? static_cast<double>(rows) / secs : 0.0);
     os << line;
   }
   return 0;
@@ -241,7 +243,8 @@ Command add_apply_command(CLI::App& app) {
   auto args = std::make_shared<ApplyArgs>();
   CLI::App* c = app.add_subcommand("apply", "Apply a calibration file to a recording (streamed)");
   add_input_options(c, args->in);
-  c->add_option("--calibration,-c", args->calibration, "Calibration file (.json or .csv)")->required();
+  c->add_option("--calibration,-c", args->calibration, "Calibration file (.json or .csv)")
+      ->required();
   c->add_option("--output,-o", args->output, "Calibrated recording (CSV; - for standard output)")
       ->required();
   c->add_option("--non-finite", args->non_finite,

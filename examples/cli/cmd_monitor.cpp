@@ -78,8 +78,10 @@ std::string tolerance_word(const PoseFeedback& fb) {
 // One plain line per update.
 void print_line(const PoseFeedback& fb) {
   std::printf("t %8.2f s  %-7s", fb.t_s, state_word(fb));
-  if (fb.still) std::printf(" %6.1f s", fb.still_duration_s);
-  else std::printf("         ");
+  if (fb.still)
+    std::printf(" %6.1f s", fb.still_duration_s);
+  else
+    std::printf("         ");
   std::printf("  angle %7.2f deg  %s  %s", deg(fb.angle_rad()), tolerance_word(fb).c_str(),
               describe(fb.correction()).c_str());
   if (fb.abnormal()) std::printf("  [spikes %zu, saturated %zu]", fb.spikes, fb.saturated);
@@ -96,10 +98,11 @@ void draw_block(const PoseFeedback& fb, double tolerance_deg, bool first) {
   std::printf("\n\x1b[2K\rtilt %s %6.2f deg (tolerance %.2f deg) %s\n",
               tilt_gauge(a, tolerance_deg).c_str(), a, tolerance_deg, tolerance_word(fb).c_str());
   const Vec3 up = fb.up();
-  std::printf("\x1b[2K\rup (%.3f, %.3f, %.3f)  nearest %s  |a| - expected %+.4f  spikes %zu  "
-              "saturated %zu\n",
-              up.x(), up.y(), up.z(), fb.valid() ? to_string(fb.nearest_pose()) : "-",
-              fb.magnitude_error(), fb.spikes, fb.saturated);
+  std::printf(
+      "\x1b[2K\rup (%.3f, %.3f, %.3f)  nearest %s  |a| - expected %+.4f  spikes %zu  "
+      "saturated %zu\n",
+      up.x(), up.y(), up.z(), fb.valid() ? to_string(fb.nearest_pose()) : "-", fb.magnitude_error(),
+      fb.spikes, fb.saturated);
   std::printf("\x1b[2K\rcorrection: %s\n", describe(fb.correction()).c_str());
 }
 
@@ -137,8 +140,7 @@ int run_monitor(const MonitorArgs& a) {
   // Size the ring for the recording's rate (twice its mean rate, at least 1 kHz).
   const double span_s = rec->t_s.back() - rec->t_s.front();
   if (rec->size() > 1 && span_s > 0.0)
-    o.max_sample_rate_hz =
-        std::max(1000.0, 2.0 * static_cast<double>(rec->size() - 1) / span_s);
+    o.max_sample_rate_hz = std::max(1000.0, 2.0 * static_cast<double>(rec->size() - 1) / span_s);
   auto created = PoseMonitor::create(o);
   if (!created) return fail(created.error());
   PoseMonitor& m = *created;
@@ -214,9 +216,7 @@ int run_monitor(const MonitorArgs& a) {
 
   const PoseFeedback& last = m.feedback();
   const bool ok = final_still && final_still->within_tolerance();
-  const char* verdict = !final_still ? "never still"
-                        : ok         ? "within tolerance"
-                                     : "out of tolerance";
+  const char* verdict = !final_still ? "never still" : ok ? "within tolerance" : "out of tolerance";
   if (a.json_out) {
     json j{{"event", "summary"},
            {"input", a.in.input},
@@ -232,14 +232,16 @@ int run_monitor(const MonitorArgs& a) {
     j["final_still"] = final_still ? update_json(*final_still) : json(nullptr);
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("summary: %zu samples (%zu accepted) over %.2f s; still %.2f s, within tolerance "
-                "%.2f s\n",
-                rec->size(), accepted, span_s, still_s, within_s);
+    std::printf(
+        "summary: %zu samples (%zu accepted) over %.2f s; still %.2f s, within tolerance "
+        "%.2f s\n",
+        rec->size(), accepted, span_s, still_s, within_s);
     if (final_still) {
-      std::printf("final still window (t %.2f s, still for %.1f s): %.2f deg from the target "
-                  "(tolerance %.2f deg): %s\n",
-                  final_still->t_s, final_still->still_duration_s, deg(final_still->angle_rad()),
-                  a.tolerance_deg, ok ? "OK" : "OUT OF TOLERANCE");
+      std::printf(
+          "final still window (t %.2f s, still for %.1f s): %.2f deg from the target "
+          "(tolerance %.2f deg): %s\n",
+          final_still->t_s, final_still->still_duration_s, deg(final_still->angle_rad()),
+          a.tolerance_deg, ok ? "OK" : "OUT OF TOLERANCE");
       std::printf("correction: %s\n", describe(final_still->correction()).c_str());
     } else {
       std::printf("the sensor was never still (window %.2f s): no verdict, hold it still\n",

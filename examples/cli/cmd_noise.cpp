@@ -16,10 +16,10 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "options.hpp"
 #include "imucal/allan.hpp"
 #include "imucal/calibration_io.hpp"
 #include "imucal/output_file.hpp"
+#include "options.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -28,7 +28,7 @@ struct NoiseArgs {
   InputOptions in;
   std::string channels;  // empty: every gyro and accel channel the input has
   std::string yaml, csv;
-  std::string calibration;  // --calibration: store the noise in its blocks
+  std::string calibration;            // --calibration: store the noise in its blocks
   std::string gyro_unit, accel_unit;  // empty: not given
   double gyro_scale = 0.0, accel_scale = 0.0;
   std::string taus = "octave";
@@ -95,9 +95,9 @@ std::string figure_text(const char* name, const NoiseFigure& f, const std::strin
                         const char* at) {
   if (f.status != NoiseFigureStatus::ok) return std::string(name) + " " + f.note;
   char b[256];
-  std::snprintf(b, sizeof b, "%s = %s %s %s (+-%.1f %%, tau %s-%s s)", name,
-                sci(*f.value).c_str(), unit.c_str(), at, 100.0 * f.rel_error,
-                num(f.region_begin_s).c_str(), num(f.region_end_s).c_str());
+  std::snprintf(b, sizeof b, "%s = %s %s %s (+-%.1f %%, tau %s-%s s)", name, sci(*f.value).c_str(),
+                unit.c_str(), at, 100.0 * f.rel_error, num(f.region_begin_s).c_str(),
+                num(f.region_end_s).c_str());
   return b;
 }
 
@@ -117,7 +117,8 @@ int cmd_noise(const NoiseArgs& a) {
         "counts) and --accel-unit (g, mps2 or counts)");
   const int to_stdout = (a.yaml == "-") + (a.csv == "-") + (a.json_out ? 1 : 0);
   if (a.calibration == "-")
-    return fail_usage("--calibration must name a calibration file (its blocks are updated in place)");
+    return fail_usage(
+        "--calibration must name a calibration file (its blocks are updated in place)");
   if (to_stdout > 1)
     return fail_usage("only one of --yaml -, --csv - and --json can write standard output");
 
@@ -140,8 +141,9 @@ int cmd_noise(const NoiseArgs& a) {
       if (n.empty()) return fail_usage("--channels: empty channel name in '" + a.channels + "'");
   }
   AllanOptions ao;
-  ao.taus = a.taus == "all" ? AllanTaus::all : a.taus == "decade" ? AllanTaus::decade
-                                                                  : AllanTaus::octave;
+  ao.taus = a.taus == "all"      ? AllanTaus::all
+            : a.taus == "decade" ? AllanTaus::decade
+                                 : AllanTaus::octave;
   auto adev = overlapping_allan_deviation(*rec, names, ao);
   if (!adev) {
     const std::string& m = adev.error().message;
@@ -158,13 +160,15 @@ int cmd_noise(const NoiseArgs& a) {
     bool present = false;
   };
   std::vector<Sensor> sensors;
-  for (auto [g, nm] : {std::pair<char, const char*>{'g', "gyroscope"}, {'a', "accelerometer"},
+  for (auto [g, nm] : {std::pair<char, const char*>{'g', "gyroscope"},
+                       {'a', "accelerometer"},
                        {'m', "magnetometer"}}) {
     AllanDeviation part = select(*adev, g);
     if (part.channels.empty()) continue;
     Sensor s{g, nm, estimate_noise(part, unit_of(g, a)), true};
-    if (!s.model) return fail(make_error(s.model.error().code, "--input " + a.in.input + ": " +
-                                                                   s.model.error().message));
+    if (!s.model)
+      return fail(make_error(s.model.error().code,
+                             "--input " + a.in.input + ": " + s.model.error().message));
     sensors.push_back(std::move(s));
   }
 
@@ -177,8 +181,9 @@ int cmd_noise(const NoiseArgs& a) {
       if (s.group == 'a' && s.model->axes.size() == 3) am = &*s.model;
     }
     if (gm == nullptr || am == nullptr)
-      return fail_usage("--yaml needs the three gyroscope and three accelerometer channels "
-                        "(--channels gx,gy,gz,ax,ay,az)");
+      return fail_usage(
+          "--yaml needs the three gyroscope and three accelerometer channels "
+          "(--channels gx,gy,gz,ax,ay,az)");
     KalibrYamlOptions ko;
     ko.units.gyro = a.gyro_unit == "dps"    ? GyroUnit::deg_per_s
                     : a.gyro_unit == "rads" ? GyroUnit::rad_per_s
@@ -189,8 +194,8 @@ int cmd_noise(const NoiseArgs& a) {
                                               : AccelUnit::counts;
     ko.units.accel_counts_per_mps2 = a.accel_scale;
     ko.rostopic = a.rostopic;
-    ko.missing_random_walk =
-        a.random_walk_bound ? MissingRandomWalk::upper_bound : MissingRandomWalk::error;
+    ko.missing_random_walk = a.random_walk_bound ? MissingRandomWalk::upper_bound
+                                                 : MissingRandomWalk::error;
     auto y = kalibr_imu_yaml(*gm, *am, ko);
     if (!y) {
       std::string m = y.error().message;
@@ -220,11 +225,11 @@ int cmd_noise(const NoiseArgs& a) {
   // write the outputs (never over an input)
   std::vector<NamedPath> inputs = {{a.in.input, "--input"}};
   for (const auto& [path, option, text] :
-       {std::tuple<const std::string&, const char*, const std::string&>{a.yaml, "--yaml", yaml_text},
+       {std::tuple<const std::string&, const char*, const std::string&>{a.yaml, "--yaml",
+                                                                        yaml_text},
         {a.csv, "--csv", csv_text}}) {
     if (path.empty()) continue;
-    if (auto st = check_output_is_not_input(path, option, inputs); !st)
-      return fail(st.error());
+    if (auto st = check_output_is_not_input(path, option, inputs); !st) return fail(st.error());
     if (auto st = write_file_atomic(path, text); !st) return fail(st.error());
     inputs.push_back({path, option});
   }
@@ -291,8 +296,9 @@ int cmd_noise(const NoiseArgs& a) {
     return 0;
   }
   char head[256];
-  std::snprintf(head, sizeof head, "%zu samples at %s Hz (%s s); %zu cluster sizes up to tau = %s s\n",
-                adev->samples, num(1.0 / adev->tau0_s).c_str(),
+  std::snprintf(head, sizeof head,
+                "%zu samples at %s Hz (%s s); %zu cluster sizes up to tau = %s s\n", adev->samples,
+                num(1.0 / adev->tau0_s).c_str(),
                 num(static_cast<double>(adev->samples) * adev->tau0_s).c_str(),
                 adev->curves[0].size(), num(adev->curves[0].back().tau_s).c_str());
   os << head;
@@ -319,7 +325,8 @@ Command add_noise_command(CLI::App& app) {
   c->add_option("--channels", args->channels,
                 "Channels, e.g. gx,gy,gz,ax,ay,az (default: every gyro and accel channel)");
   c->add_option("--yaml", args->yaml, "Write a Kalibr imu.yaml (SI units; - for standard output)");
-  c->add_option("--csv", args->csv, "Write the Allan deviation curves as CSV (- for standard output)");
+  c->add_option("--csv", args->csv,
+                "Write the Allan deviation curves as CSV (- for standard output)");
   c->add_option("--gyro-unit", args->gyro_unit, "Unit of the gyro columns: dps, rads or counts")
       ->check(CLI::IsMember({"dps", "rads", "counts"}));
   c->add_option("--gyro-scale", args->gyro_scale, "Gyro counts per rad/s (with --gyro-unit counts)")

@@ -43,8 +43,8 @@ struct PlacementArgs {
 Result<std::pair<std::string, std::string>> split_named(const std::string& s, const char* option) {
   const auto eq = s.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == s.size())
-    return make_error(ErrorCode::invalid_argument, std::string(option) + ": expected NAME=FILE, got '" +
-                                                       s + "'");
+    return make_error(ErrorCode::invalid_argument,
+                      std::string(option) + ": expected NAME=FILE, got '" + s + "'");
   return std::make_pair(s.substr(0, eq), s.substr(eq + 1));
 }
 
@@ -116,13 +116,14 @@ json report_json(const PlacementReport& r, const PlacementModel& model,
              {"body_words", s.correction.body_words},
              {"angle_deg", nan_null(s.correction.angle_rad * kDegPerRad)}}},
            {"message", s.message}};
-    j["nearest_pose"] = std::isfinite(s.error_rad) ? json(to_string(s.nearest_pose)) : json(nullptr);
+    j["nearest_pose"] = std::isfinite(s.error_rad) ? json(to_string(s.nearest_pose))
+                                                   : json(nullptr);
     const auto it = inputs.find(s.name);
     if (it != inputs.end()) {
       j["input"] = it->second.file;
       j["samples"] = it->second.samples;
-      j["still_window_t_s"] =
-          it->second.last_still ? json(it->second.last_still->t_s) : json(nullptr);
+      j["still_window_t_s"] = it->second.last_still ? json(it->second.last_still->t_s)
+                                                    : json(nullptr);
     }
     sensors.push_back(j);
   }
@@ -213,9 +214,10 @@ int run_placement(const PlacementArgs& a) {
 
 Command add_placement_command(CLI::App& app) {
   auto a = std::make_shared<PlacementArgs>();
-  CLI::App* c = app.add_subcommand(
-      "placement", "Check the placement of worn sensors against a placement model");
-  c->add_option("--model,-m", a->model, "Placement model (JSON, e.g. examples/placement/lower_body.json)")
+  CLI::App* c = app.add_subcommand("placement",
+                                   "Check the placement of worn sensors against a placement model");
+  c->add_option("--model,-m", a->model,
+                "Placement model (JSON, e.g. examples/placement/lower_body.json)")
       ->required();
   c->add_option("--input,-i", a->inputs, "NAME=recording.csv, one per sensor (repeat the option)")
       ->required();

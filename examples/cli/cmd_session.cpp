@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "imucal/session.hpp"
+#include "calibrate_methods.hpp"
 #include "commands.hpp"
 #include "common.hpp"
-#include "calibrate_methods.hpp"
+#include "imucal/session.hpp"
 #include "options.hpp"
 #include "report.hpp"
 
@@ -90,14 +90,16 @@ void print_result(const SessionResult& r) {
                 r.calibration.S(i, 2));
   std::printf("  b  [% .8g % .8g % .8g]\n", r.calibration.b.x(), r.calibration.b.y(),
               r.calibration.b.z());
-  std::printf("residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g\n",
-              r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
+  std::printf(
+      "residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g\n",
+      r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
   std::printf("poses:\n");
   for (const SessionCapture& c : r.captures) {
     if (c.turn) {
-      std::printf("  %-8s %8.2f .. %8.2f s  turned, raw gyro integral (% .6g, % .6g, % .6g) over %.2f s\n",
-                  pose_label(r, c), c.t_begin_s, c.t_end_s, c.turn->gyro_integral.x(),
-                  c.turn->gyro_integral.y(), c.turn->gyro_integral.z(), c.turn->duration_s);
+      std::printf(
+          "  %-8s %8.2f .. %8.2f s  turned, raw gyro integral (% .6g, % .6g, % .6g) over %.2f s\n",
+          pose_label(r, c), c.t_begin_s, c.t_end_s, c.turn->gyro_integral.x(),
+          c.turn->gyro_integral.y(), c.turn->gyro_integral.z(), c.turn->duration_s);
       continue;
     }
     std::printf("  %-8s %8.2f .. %8.2f s  %5zu samples  mean (% .6g, % .6g, % .6g)%s\n",
@@ -106,14 +108,15 @@ void print_result(const SessionResult& r) {
   }
   if (r.ferraris) {
     const GyroCalibration& g = r.ferraris->gyro;
-    std::printf("gyroscope (%s): omega = S (raw - b - K_ga a)\n", to_string(r.ferraris->gyro_output_unit));
+    std::printf("gyroscope (%s): omega = S (raw - b - K_ga a)\n",
+                to_string(r.ferraris->gyro_output_unit));
     for (int i = 0; i < 3; ++i)
       std::printf("  S  [% .8g % .8g % .8g]   K_ga [% .5g % .5g % .5g]\n", g.triad.S(i, 0),
                   g.triad.S(i, 1), g.triad.S(i, 2), g.g_sensitivity(i, 0), g.g_sensitivity(i, 1),
                   g.g_sensitivity(i, 2));
-    std::printf("  b  [% .8g % .8g % .8g]  (1 sigma % .3g % .3g % .3g)\n", g.triad.b.x(), g.triad.b.y(),
-                g.triad.b.z(), r.ferraris->gyro_bias_sigma.x(), r.ferraris->gyro_bias_sigma.y(),
-                r.ferraris->gyro_bias_sigma.z());
+    std::printf("  b  [% .8g % .8g % .8g]  (1 sigma % .3g % .3g % .3g)\n", g.triad.b.x(),
+                g.triad.b.y(), g.triad.b.z(), r.ferraris->gyro_bias_sigma.x(),
+                r.ferraris->gyro_bias_sigma.y(), r.ferraris->gyro_bias_sigma.z());
   }
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
 }
@@ -128,15 +131,15 @@ json result_json(const SessionResult& r) {
                     {"up", to_json(c.up)},
                     {"raw", to_json(c.raw)}});
   json out{{"event", "result"},
-            {"method", to_string(r.method)},
-            {"matrix", to_json(r.calibration.S)},
-            {"bias", to_json(r.calibration.b)},
-            {"gravity", r.gravity},
-            {"rms_before", r.quality.rms_before},
-            {"rms_after", r.quality.rms_after},
-            {"max_abs_after", r.quality.max_abs_after},
-            {"captures", caps},
-            {"warnings", r.warnings}};
+           {"method", to_string(r.method)},
+           {"matrix", to_json(r.calibration.S)},
+           {"bias", to_json(r.calibration.b)},
+           {"gravity", r.gravity},
+           {"rms_before", r.quality.rms_before},
+           {"rms_after", r.quality.rms_after},
+           {"max_abs_after", r.quality.max_abs_after},
+           {"captures", caps},
+           {"warnings", r.warnings}};
   if (r.ferraris)
     out["gyroscope"] = {{"matrix", to_json(r.ferraris->gyro.triad.S)},
                         {"bias", to_json(r.ferraris->gyro.triad.b)},
@@ -213,12 +216,11 @@ int run_session(const SessionArgs& a) {
       why = "; " + why +
             (k.gyro_only_moving > 0 ? " (--gyro-units-per-dps 131)" : " (--input-gravity)");
     }
-    return fail(make_error(
-        ErrorCode::degenerate,
-        "session incomplete: " + std::to_string(ses.captured_count()) + " of " +
-            std::to_string(ses.required_count()) + " poses captured in " +
-            std::to_string(rec->size()) + " samples of " + a.in.input +
-            "; missing: " + ses.missing_description() + why));
+    return fail(make_error(ErrorCode::degenerate,
+                           "session incomplete: " + std::to_string(ses.captured_count()) + " of " +
+                               std::to_string(ses.required_count()) + " poses captured in " +
+                               std::to_string(rec->size()) + " samples of " + a.in.input +
+                               "; missing: " + ses.missing_description() + why));
   }
   const SessionResult& r = *ses.result();
   if (a.json_out) {
@@ -260,15 +262,15 @@ Command add_session_command(CLI::App& app) {
                 "Procedure: gram-schmidt, six-position, multi-position, ferraris (six poses and "
                 "a turn about each axis: accelerometer and gyroscope)")
       ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ferraris"}));
-  c->add_option("--rotation-angle-deg", a->rotation_angle_deg,
-                "ferraris: signed angle of each turn, degrees (360: counter-clockwise seen from above)")
+  c->add_option(
+       "--rotation-angle-deg", a->rotation_angle_deg,
+       "ferraris: signed angle of each turn, degrees (360: counter-clockwise seen from above)")
       ->check(in_range(-1080.0, 1080.0));
   c->add_option("--gyro-unit", a->gyro_unit, "ferraris: unit of the calibrated gyroscope")
       ->check(CLI::IsMember({"rad/s", "deg/s"}));
   c->add_flag("--allow-reversed-rotation", a->allow_reversed,
               "ferraris: accept a turn made the other way to --rotation-angle-deg");
-  c->add_option("--still-s", a->still_s, "Time each pose must be held still, s")
-      ->check(positive());
+  c->add_option("--still-s", a->still_s, "Time each pose must be held still, s")->check(positive());
   c->add_option("--tolerance-deg", a->tolerance_deg,
                 "gram-schmidt, six-position: largest angle from the pose's axis, degrees")
       ->check(in_range(0.01, 45.0));
@@ -299,17 +301,16 @@ Command add_session_command(CLI::App& app) {
   c->add_flag("--replace", a->replace, "Rewrite --output whole instead of updating one block");
   c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
   return Command{c, [a, c]() {
-                   const std::vector<std::string> axis{"gram-schmidt", "six-position",
-                                                       "ferraris"};
-                   const std::string unused = unused_option_error(
-                       *c, "--method", a->method,
-                       {{"--tolerance-deg", axis},
-                        {"--in-order", axis},
-                        {"--rotation-angle-deg", {"ferraris"}},
-                        {"--gyro-unit", {"ferraris"}},
-                        {"--allow-reversed-rotation", {"ferraris"}},
-                        {"--separation-deg", {"multi-position"}},
-                        {"--poses", {"multi-position"}}});
+                   const std::vector<std::string> axis{"gram-schmidt", "six-position", "ferraris"};
+                   const std::string unused =
+                       unused_option_error(*c, "--method", a->method,
+                                           {{"--tolerance-deg", axis},
+                                            {"--in-order", axis},
+                                            {"--rotation-angle-deg", {"ferraris"}},
+                                            {"--gyro-unit", {"ferraris"}},
+                                            {"--allow-reversed-rotation", {"ferraris"}},
+                                            {"--separation-deg", {"multi-position"}},
+                                            {"--poses", {"multi-position"}}});
                    if (!unused.empty()) return fail_usage(unused);
                    return run_session(*a);
                  }};

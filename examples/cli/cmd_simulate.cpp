@@ -14,12 +14,12 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "options.hpp"
 #include "imucal/calibration_io.hpp"
 #include "imucal/output_file.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/sim.hpp"
 #include "imucal/sim_noise.hpp"
+#include "options.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -121,8 +121,8 @@ Status apply_noise_spec(const std::string& spec, std::uint64_t seed, double rate
   p.white_density = v[0];
   p.rate_random_walk = v[1];
   p.bias = v[2];
-  auto x = simulate_rate_noise(p, triad.size(), 1.0 / rate_hz,
-                               seed + static_cast<std::uint64_t>(ch));
+  auto x =
+      simulate_rate_noise(p, triad.size(), 1.0 / rate_hz, seed + static_cast<std::uint64_t>(ch));
   if (!x) return x.error();
   for (std::size_t i = 0; i < triad.size(); ++i) triad[i](ch % 3) = (*x)[i];
   return {};
@@ -192,7 +192,8 @@ int run_simulate(const SimulateArgs& a) {
   auto sim = simulate(sensor, poses, so);
   if (!sim) return fail(sim.error());
   for (const std::string& spec : a.noise_specs)
-    if (auto st = apply_noise_spec(spec, a.seed, a.rate_hz, sim->recording); !st) return fail(st.error());
+    if (auto st = apply_noise_spec(spec, a.seed, a.rate_hz, sim->recording); !st)
+      return fail(st.error());
 
   if (!a.truth.empty()) {
     CalibrationFile truth;
@@ -237,8 +238,9 @@ Command add_simulate_command(CLI::App& app) {
       ->check(CLI::IsMember({"signed", "unsigned"}));
   c->add_option("--output,-o", args->output, "The recording (CSV; - for standard output)")
       ->required();
-  c->add_option("--truth", args->truth,
-                "Also write the sensor's true calibration (JSON; accelerometer in g, gyroscope in rad/s)");
+  c->add_option(
+      "--truth", args->truth,
+      "Also write the sensor's true calibration (JSON; accelerometer in g, gyroscope in rad/s)");
   c->add_option("--seed", args->seed, "Random seed (sensor and noise)");
   c->add_option("--rate", args->rate_hz, "Sample rate, Hz")->check(in_range(1.0, 100000.0));
   c->add_option("--poses", args->poses, "multi-position: number of poses")

@@ -51,9 +51,9 @@ void print_read_warnings(const CsvReadInfo& info) {
 Status check_input_channels(const InputOptions& o, const InputNeeds& needs, bool has_accel,
                             bool has_mag) {
   const auto lacks = [&](const char* what, const char* cols) {
-    return make_error(ErrorCode::invalid_argument,
-                      "--input " + o.input + " has no " + what + " columns (" + cols +
-                          "); this command needs them");
+    return make_error(ErrorCode::invalid_argument, "--input " + o.input + " has no " + what +
+                                                       " columns (" + cols +
+                                                       "); this command needs them");
   };
   if (needs.accel && !has_accel) return lacks("accelerometer", "ax, ay, az");
   if (needs.mag && !has_mag) return lacks("magnetometer", "mx, my, mz");
@@ -98,9 +98,9 @@ Result<std::vector<SampleRange>> parse_segments(const std::string& s) {
   for (const auto& part : split(s, ',')) {
     const auto ab = split(part, ':');
     if (ab.size() != 2)
-      return make_error(ErrorCode::invalid_argument,
-                        "--segments: expected begin:end sample ranges separated by commas, got '" +
-                            part + "'");
+      return make_error(
+          ErrorCode::invalid_argument,
+          "--segments: expected begin:end sample ranges separated by commas, got '" + part + "'");
     try {
       std::size_t u1 = 0, u2 = 0;
       const unsigned long long b = std::stoull(ab[0], &u1), e = std::stoull(ab[1], &u2);
@@ -114,7 +114,8 @@ Result<std::vector<SampleRange>> parse_segments(const std::string& s) {
   return out;
 }
 
-Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs, CsvReadInfo* info_out) {
+Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs,
+                             CsvReadInfo* info_out) {
   CsvReadInfo info;
   auto rec = read_recording_csv(o.input, read_options(o, needs), &info);
   if (!rec) return rec.error();
@@ -131,7 +132,8 @@ int fail(const Error& e) {
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 int fail_usage(const std::string& message) {
@@ -180,7 +182,8 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
 }
 
 Result<std::string> save_calibration_blocks(
-    const CalibrationOutput& out, const std::vector<std::pair<std::string, CalibrationBlock>>& blocks) {
+    const CalibrationOutput& out,
+    const std::vector<std::pair<std::string, CalibrationBlock>>& blocks) {
   const std::string& path = out.path;
   if (auto st = check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
   report_removed_stale(remove_stale_temporaries(path));

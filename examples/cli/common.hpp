@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "imucal/output_file.hpp"
 #include "imucal/imucal.hpp"
+#include "imucal/output_file.hpp"
 #include "imucal_examples/common.hpp"
 
 namespace imucal::cli {
@@ -25,9 +25,9 @@ struct InputOptions {
   std::string input;
   std::string columns;
   std::size_t skip_lines = 0;
-  double rate_hz = 0.0;            ///< 0: not given
+  double rate_hz = 0.0;             ///< 0: not given
   std::string time_scale = "auto";  ///< s, ms, us, ns or auto
-  std::string label_column;        ///< a label column to collect (calibrate --parts-column); empty = none
+  std::string label_column;  ///< a label column to collect (calibrate --parts-column); empty = none
 };
 
 /// What a command needs from the recording it reads.
@@ -93,8 +93,8 @@ class StdoutToStderr {
 
 /// Where a command saves a calibration.
 struct CalibrationOutput {
-  std::string path;                     ///< --output (`-` for standard output)
-  bool replace = false;                 ///< --replace: rewrite the file instead of updating a block
+  std::string path;               ///< --output (`-` for standard output)
+  bool replace = false;           ///< --replace: rewrite the file instead of updating a block
   std::vector<NamedPath> inputs;  ///< the command's inputs, never overwritten
 };
 
@@ -113,6 +113,7 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
 /// @return "saved accelerometer, gyroscope calibration to cal.json" or
 ///         "updated accelerometer, gyroscope blocks of cal.json; kept magnetometer"
 Result<std::string> save_calibration_blocks(
-    const CalibrationOutput& out, const std::vector<std::pair<std::string, CalibrationBlock>>& blocks);
+    const CalibrationOutput& out,
+    const std::vector<std::pair<std::string, CalibrationBlock>>& blocks);
 
 }  // namespace imucal::cli

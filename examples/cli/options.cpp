@@ -44,16 +44,15 @@ CLI::Validator finite_where(const std::string& words, double lo, double hi, bool
 
 CLI::Validator positive() { return finite_where("a finite number > 0", 0.0, HUGE_VAL, true); }
 
-CLI::Validator non_negative() {
-  return finite_where("a finite number >= 0", 0.0, HUGE_VAL, false);
-}
+CLI::Validator non_negative() { return finite_where("a finite number >= 0", 0.0, HUGE_VAL, false); }
 
 CLI::Validator in_range(double lo, double hi) {
   return finite_where("a number from " + num(lo) + " to " + num(hi), lo, hi, false);
 }
 
 CLI::Validator count_in_range(unsigned long long lo, unsigned long long hi) {
-  const std::string words = "a whole number from " + std::to_string(lo) + " to " + std::to_string(hi);
+  const std::string words =
+      "a whole number from " + std::to_string(lo) + " to " + std::to_string(hi);
   return CLI::Validator(
       [=](std::string& in) -> std::string {
         unsigned long long v = 0;

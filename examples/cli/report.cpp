@@ -16,8 +16,8 @@ json to_json(const Mat3& m) {
 }
 
 json to_json(const BlockStats& s) {
-  return json{{"count", s.count},        {"mean", to_json(s.mean)}, {"min", to_json(s.min)},
-              {"max", to_json(s.max)},   {"std", to_json(s.std)},   {"u_a", to_json(s.u_a)},
+  return json{{"count", s.count},          {"mean", to_json(s.mean)},  {"min", to_json(s.min)},
+              {"max", to_json(s.max)},     {"std", to_json(s.std)},    {"u_a", to_json(s.u_a)},
               {"u_a2", to_json(s.u_a2())}, {"u_a3", to_json(s.u_a3())}};
 }
 
@@ -29,11 +29,16 @@ json to_json(const TimingReport& t) {
                     {"t_after_s", g.t_after_s},
                     {"duration_s", g.duration_s},
                     {"missing", g.missing}});
-  return json{{"sample_rate_hz", t.sample_rate_hz}, {"nominal_dt_s", t.nominal_dt_s},
-              {"median_dt_s", t.median_dt_s}, {"mean_dt_s", t.mean_dt_s}, {"bursty", t.bursty},
+  return json{{"sample_rate_hz", t.sample_rate_hz},
+              {"nominal_dt_s", t.nominal_dt_s},
+              {"median_dt_s", t.median_dt_s},
+              {"mean_dt_s", t.mean_dt_s},
+              {"bursty", t.bursty},
               {"max_clock_deviation_s", t.max_clock_deviation_s},
-              {"min_dt_s", t.min_dt_s},             {"max_dt_s", t.max_dt_s},
-              {"duration_s", t.duration_s},         {"gaps", gaps}};
+              {"min_dt_s", t.min_dt_s},
+              {"max_dt_s", t.max_dt_s},
+              {"duration_s", t.duration_s},
+              {"gaps", gaps}};
 }
 
 json to_json(const StillDetection& d) {
@@ -102,8 +107,9 @@ json to_json(const TableProcedureResult& r, double gravity) {
                           {"sensitivity_ppm", to_json(u.sensitivity_ppm)},
                           {"axis_angles_deg", to_json(Vec3(u.axis_angles_rad * kDegPerRad))},
                           {"mounting_rpy_deg", to_json(Vec3(u.mounting_rpy_rad * kDegPerRad))},
-                          {"source", "first-order propagation of the pose means' u_A and the "
-                                     "bias's u"}};
+                          {"source",
+                           "first-order propagation of the pose means' u_A and the "
+                           "bias's u"}};
   } else {
     out["uncertainty"] = nullptr;
   }
@@ -127,7 +133,8 @@ void row(std::ostream& os, const std::string& label, const Vec3& v, int precisio
 
 void header(std::ostream& os, const std::string& title) {
   os << "  " << std::left << std::setw(28) << title << std::right << std::setw(14) << "x"
-     << std::setw(14) << "y" << std::setw(14) << "z" << "\n";
+     << std::setw(14) << "y" << std::setw(14) << "z"
+     << "\n";
 }
 
 /// Per axis: the old tool's "angle between axes" for the non-up axes
@@ -146,7 +153,9 @@ Vec3 legacy_angles_deg(const Vec3& mean, int up_axis) {
 void print_timing(std::ostream& os, const Recording& rec, const TimingReport& t) {
   std::string ch;
   for (auto [has, name] : {std::pair<bool, const char*>{rec.has_accel(), "accel"},
-                           {rec.has_gyro(), "gyro"}, {rec.has_mag(), "mag"}, {rec.has_temp(), "temp"}})
+                           {rec.has_gyro(), "gyro"},
+                           {rec.has_mag(), "mag"},
+                           {rec.has_temp(), "temp"}})
     if (has) ch += (ch.empty() ? "" : ", ") + std::string(name);
   print_timing(os, rec.size(), ch, t);
 }
@@ -154,10 +163,11 @@ void print_timing(std::ostream& os, const Recording& rec, const TimingReport& t)
 void print_timing(std::ostream& os, std::size_t samples, const std::string& channels,
                   const TimingReport& t) {
   os << "samples: " << samples << "   channels: " << channels << "\n";
-  os << "sample rate: " << num(t.sample_rate_hz, 3) << " Hz" << (t.bursty ? " (timestamps come in bursts: rate from the mean step)" : "")
-     << " (median step " << num(t.median_dt_s * 1e3, 3)
-     << " ms, min " << num(t.min_dt_s * 1e3, 3) << " ms, max " << num(t.max_dt_s * 1e3, 3)
-     << " ms)   duration: " << num(t.duration_s, 3) << " s\n";
+  os << "sample rate: " << num(t.sample_rate_hz, 3) << " Hz"
+     << (t.bursty ? " (timestamps come in bursts: rate from the mean step)" : "")
+     << " (median step " << num(t.median_dt_s * 1e3, 3) << " ms, min " << num(t.min_dt_s * 1e3, 3)
+     << " ms, max " << num(t.max_dt_s * 1e3, 3) << " ms)   duration: " << num(t.duration_s, 3)
+     << " s\n";
   if (t.bursty) {
     os << "gaps: not detectable from bursty timestamps (they stray up to "
        << num(t.max_clock_deviation_s * 1e3, 1) << " ms from a uniform clock)\n";
@@ -195,10 +205,10 @@ void print_detection(std::ostream& os, const StillDetection& d) {
   os << "; " << d.threshold_source << ")\n";
   for (std::size_t i = 0; i < d.intervals.size(); ++i) {
     const auto& iv = d.intervals[i];
-    os << "  #" << i + 1 << "  samples " << iv.begin << "-" << iv.end << "  " << num(iv.t_begin_s, 2)
-       << "-" << num(iv.t_end_s, 2) << " s  " << nearest_pose_name(iv.accel_mean)
-       << "  mean (" << num(iv.accel_mean.x(), 4) << ", " << num(iv.accel_mean.y(), 4) << ", "
-       << num(iv.accel_mean.z(), 4) << ")\n";
+    os << "  #" << i + 1 << "  samples " << iv.begin << "-" << iv.end << "  "
+       << num(iv.t_begin_s, 2) << "-" << num(iv.t_end_s, 2) << " s  "
+       << nearest_pose_name(iv.accel_mean) << "  mean (" << num(iv.accel_mean.x(), 4) << ", "
+       << num(iv.accel_mean.y(), 4) << ", " << num(iv.accel_mean.z(), 4) << ")\n";
   }
   for (const auto& r : d.rejected)
     os << "  rejected samples " << r.begin << "-" << r.end << ": " << r.reason << "\n";
@@ -255,11 +265,12 @@ void print_table_procedure(std::ostream& os, const TableProcedureResult& r, doub
   header(os, "sensitivity (raw per g)");
   row(os, "|row of M| / g", g.sensitivity, 6);
   if (g.has_uncertainty) row(os, "u (1 sigma, ppm)", g.uncertainty.sensitivity_ppm, 1);
-  os << "pose error before calibration (deg):  +X " << num(g.pose_error_before_rad(0) * kDegPerRad, 3)
-     << "  +Y " << num(g.pose_error_before_rad(1) * kDegPerRad, 3) << "  +Z "
+  os << "pose error before calibration (deg):  +X "
+     << num(g.pose_error_before_rad(0) * kDegPerRad, 3) << "  +Y "
+     << num(g.pose_error_before_rad(1) * kDegPerRad, 3) << "  +Z "
      << num(g.pose_error_before_rad(2) * kDegPerRad, 3) << "\n";
-  os << "mounting rotation: " << num(g.mounting_angle_rad * kDegPerRad, 3)
-     << " deg (roll " << num(g.mounting_rpy_rad(0) * kDegPerRad, 3) << ", pitch "
+  os << "mounting rotation: " << num(g.mounting_angle_rad * kDegPerRad, 3) << " deg (roll "
+     << num(g.mounting_rpy_rad(0) * kDegPerRad, 3) << ", pitch "
      << num(g.mounting_rpy_rad(1) * kDegPerRad, 3) << ", yaw "
      << num(g.mounting_rpy_rad(2) * kDegPerRad, 3) << ")\n";
   if (g.has_uncertainty)

@@ -2,10 +2,16 @@
 #include <iostream>
 
 int main() {
-  auto rec = imucal::read_recording_csv("table.csv");         // t,ax,ay,az[,gx,...] in g
-  if (!rec) { std::cerr << rec.error().message << "\n"; return 1; }
-  auto r = imucal::run_table_procedure(*rec);                 // finds +X, +Y, +Z up itself
-  if (!r) { std::cerr << r.error().message << "\n"; return 1; }
+  auto rec = imucal::read_recording_csv("table.csv");  // t,ax,ay,az[,gx,...] in g
+  if (!rec) {
+    std::cerr << rec.error().message << "\n";
+    return 1;
+  }
+  auto r = imucal::run_table_procedure(*rec);  // finds +X, +Y, +Z up itself
+  if (!r) {
+    std::cerr << r.error().message << "\n";
+    return 1;
+  }
   const imucal::TriadCalibration& cal = r->result.calibration;  // calibrated = S (raw - b)
   imucal::CalibrationFile file;
   file.accelerometer = imucal::CalibrationBlock{cal, 1.0, "gram-schmidt"};

@@ -69,9 +69,9 @@ struct AllanDeviation {
 /// One channel of equally spaced rate samples: `data[i * stride]` for
 /// i = 0 .. n-1 (stride 3 reads one axis of an array of Vec3).
 struct AllanChannel {
-  std::string name;             ///< channel name (carried into the result)
-  const double* data = nullptr; ///< first sample
-  std::size_t stride = 1;       ///< distance between samples, in doubles (>= 1)
+  std::string name;              ///< channel name (carried into the result)
+  const double* data = nullptr;  ///< first sample
+  std::size_t stride = 1;        ///< distance between samples, in doubles (>= 1)
 };
 
 /// Overlapping Allan deviation of several channels of `n` equally spaced
@@ -112,13 +112,13 @@ Result<AllanDeviation> overlapping_allan_deviation(const Recording& recording,
 
 /// How estimate_noise() reads the figures.
 struct NoiseOptions {
-  std::size_t min_terms = 4;      ///< points with fewer terms are not used (>= 1)
+  std::size_t min_terms = 4;  ///< points with fewer terms are not used (>= 1)
   /// Points with a larger AllanPoint::rel_error are not used (> 0). The
   /// default 0.3 keeps tau up to about T / 6.6 for a record of T seconds:
   /// beyond, the estimate has so few degrees of freedom that one hump of a
   /// random walk makes the curve dip by half and fake a minimum.
   double max_rel_error = 0.3;
-  double slope_tolerance = 0.1;   ///< |local slope - region slope| accepted (0 .. 0.5)
+  double slope_tolerance = 0.1;  ///< |local slope - region slope| accepted (0 .. 0.5)
 };
 
 /// Reads the noise model from overlapping Allan deviation curves (octave or
@@ -141,10 +141,10 @@ inline constexpr std::size_t kNoiseMinSamples = 256;
 /// The units of the data a gyroscope and an accelerometer NoiseModel were
 /// computed from (an offset of raw counts does not matter for noise, only the scale).
 struct NoiseUnits {
-  GyroUnit gyro = GyroUnit::rad_per_s;   ///< unit of the gyroscope data
-  double gyro_counts_per_rad_s = 0.0;    ///< scale when gyro is counts (> 0)
-  AccelUnit accel = AccelUnit::mps2;     ///< unit of the accelerometer data
-  double accel_counts_per_mps2 = 0.0;    ///< scale when accel is counts (> 0)
+  GyroUnit gyro = GyroUnit::rad_per_s;  ///< unit of the gyroscope data
+  double gyro_counts_per_rad_s = 0.0;   ///< scale when gyro is counts (> 0)
+  AccelUnit accel = AccelUnit::mps2;    ///< unit of the accelerometer data
+  double accel_counts_per_mps2 = 0.0;   ///< scale when accel is counts (> 0)
 };
 
 /// What kalibr_imu_yaml() does with a rate random walk that was not reached.
@@ -155,8 +155,8 @@ enum class MissingRandomWalk {
 
 /// Options of kalibr_imu_yaml().
 struct KalibrYamlOptions {
-  NoiseUnits units;                                       ///< units of the two models
-  std::string rostopic = "/imu0";                         ///< the `rostopic:` line (empty: none)
+  NoiseUnits units;                ///< units of the two models
+  std::string rostopic = "/imu0";  ///< the `rostopic:` line (empty: none)
   MissingRandomWalk missing_random_walk = MissingRandomWalk::error;  ///< see MissingRandomWalk
 };
 

@@ -15,8 +15,8 @@ namespace imucal {
 /// (its diagonal holds the inverse sensitivities, its off-diagonal terms the
 /// axis misalignment).
 struct TriadCalibration {
-  Mat3 S = Mat3::Identity();   ///< scale and misalignment
-  Vec3 b = Vec3::Zero();       ///< bias, raw units
+  Mat3 S = Mat3::Identity();  ///< scale and misalignment
+  Vec3 b = Vec3::Zero();      ///< bias, raw units
 
   /// The calibration that changes nothing.
   static TriadCalibration identity() { return TriadCalibration{}; }
@@ -51,8 +51,8 @@ struct TriadCalibration {
 /// calibrated accelerometer (per m/s^2 when the accelerometer is calibrated
 /// to m/s^2); zero = none, then this is `triad.apply(raw)`.
 struct GyroCalibration {
-  TriadCalibration triad;                  ///< scale, misalignment and bias
-  Mat3 g_sensitivity = Mat3::Zero();       ///< K_ga, raw units per calibrated accelerometer unit
+  TriadCalibration triad;             ///< scale, misalignment and bias
+  Mat3 g_sensitivity = Mat3::Zero();  ///< K_ga, raw units per calibrated accelerometer unit
 
   /// `triad.S * (raw - triad.b - g_sensitivity * accel_calibrated)`. No check
   /// (see TriadCalibration::apply()).
@@ -65,9 +65,9 @@ struct GyroCalibration {
 /// upper-triangular misalignment (unit diagonal), K the diagonal scale.
 /// (Tedaldi, Pretto, Menegatti, ICRA 2014, Eq. 3-6.)
 struct ImuTkForm {
-  Mat3 T = Mat3::Identity();   ///< misalignment, upper triangular, unit diagonal
-  Vec3 k = Vec3::Ones();       ///< diagonal of K
-  Vec3 b = Vec3::Zero();       ///< bias, raw units
+  Mat3 T = Mat3::Identity();  ///< misalignment, upper triangular, unit diagonal
+  Vec3 k = Vec3::Ones();      ///< diagonal of K
+  Vec3 b = Vec3::Zero();      ///< bias, raw units
 };
 
 /// The Ferraris parametrisation: `calibrated = R^-1 * K^-1 * (raw - b)` with
@@ -75,9 +75,9 @@ struct ImuTkForm {
 /// vectors. (Ferraris, Grimaldi, Parvis, Sensors and Materials 1995; as in
 /// imucal's FerrarisCalibrationInfo.)
 struct FerrarisForm {
-  Mat3 R = Mat3::Identity();   ///< misalignment, rows of unit length
-  Vec3 k = Vec3::Ones();       ///< diagonal of K (sensitivity, raw units per calibrated unit)
-  Vec3 b = Vec3::Zero();       ///< bias, raw units
+  Mat3 R = Mat3::Identity();  ///< misalignment, rows of unit length
+  Vec3 k = Vec3::Ones();      ///< diagonal of K (sensitivity, raw units per calibrated unit)
+  Vec3 b = Vec3::Zero();      ///< bias, raw units
 };
 
 /// Converts to the imu_tk form. Exact when S is upper triangular; otherwise S

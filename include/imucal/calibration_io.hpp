@@ -60,8 +60,8 @@
 #include <string_view>
 #include <utility>
 
-#include "imucal/noise_model.hpp"
 #include "imucal/calibration.hpp"
+#include "imucal/noise_model.hpp"
 #include "imucal/result.hpp"
 
 namespace imucal {
@@ -83,7 +83,7 @@ struct CalibrationBlock {
   /// 9.80665 for m/s^2); for the magnetometer the field strength; usually 1
   /// for the gyroscope. Finite and positive.
   double gravity = 1.0;
-  std::string method;    ///< how the calibration was obtained ("gram-schmidt", "ferraris", ...)
+  std::string method;  ///< how the calibration was obtained ("gram-schmidt", "ferraris", ...)
   /// Gyroscope only: the g-sensitivity K_ga (input units per unit of the
   /// accelerometer block's output); empty = none.
   std::optional<Mat3> g_sensitivity;

@@ -117,16 +117,16 @@ class CsvStreamReader {
   CsvStreamOptions opt_;
   CsvReadInfo info_;
   std::vector<char> buf_;
-  const char* data_ = nullptr;   // buf_.data(), or the text of open_text()
+  const char* data_ = nullptr;  // buf_.data(), or the text of open_text()
   std::size_t buf_pos_ = 0, buf_end_ = 0;
   bool eof_ = false;
   bool return_before_wait_ = false;  // set by read(): hand over rows instead of waiting on a pipe
-  bool skip_lf_ = false;         // a CR ended the last block: drop a LF that starts the next
-  bool last_terminated_ = true;  // the last line read had a line end
-  std::size_t last_len_ = 0;     // length of the last line read
-  std::string carry_;            // a line split across buffer refills
-  Error line_error_;             // why next_line() returned -1
-  std::size_t line_no_ = 0;      // lines consumed
+  bool skip_lf_ = false;             // a CR ended the last block: drop a LF that starts the next
+  bool last_terminated_ = true;      // the last line read had a line end
+  std::size_t last_len_ = 0;         // length of the last line read
+  std::string carry_;                // a line split across buffer refills
+  Error line_error_;                 // why next_line() returned -1
+  std::size_t line_no_ = 0;          // lines consumed
   std::uint64_t bytes_read_ = 0, total_bytes_ = 0;
   std::vector<int> slot_of_field_;  // per field: 0..10 (t, ax.. temp) or -1 unused
   std::size_t ncols_ = 0, t_field_ = 0;
@@ -138,7 +138,7 @@ class CsvStreamReader {
   std::uint64_t rows_ = 0;
   std::vector<double> first_steps_;  // the first time steps, for check_rate()
   bool rate_checked_ = false;
-  CsvChunk pending_;             // rows parsed while reading the header
+  CsvChunk pending_;  // rows parsed while reading the header
   std::vector<std::string_view> fields_;
 };
 

@@ -18,11 +18,11 @@
 namespace imucal {
 
 /// @cond IMUCAL_DEPRECATED
-#define IMUCAL_FORWARD_DEPRECATED(old_name, new_name)                                        \
-  template <class... Args>                                                                   \
-  [[deprecated("renamed " #new_name "() (removed in 1.0)")]] auto old_name(Args&&... args)   \
-      ->decltype(new_name(std::forward<Args>(args)...)) {                                    \
-    return new_name(std::forward<Args>(args)...);                                            \
+#define IMUCAL_FORWARD_DEPRECATED(old_name, new_name)                                      \
+  template <class... Args>                                                                 \
+  [[deprecated("renamed " #new_name "() (removed in 1.0)")]] auto old_name(Args&&... args) \
+      ->decltype(new_name(std::forward<Args>(args)...)) {                                  \
+    return new_name(std::forward<Args>(args)...);                                          \
   }
 
 IMUCAL_FORWARD_DEPRECATED(gram_schmidt_calibrate, calibrate_gram_schmidt)

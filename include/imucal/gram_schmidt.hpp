@@ -63,10 +63,10 @@ struct GramSchmidtUncertainty {
 
 /// Everything the method computes.
 struct GramSchmidtResult {
-  TriadCalibration calibration;   ///< S = g L^-1 and the bias used
-  Mat3 M = Mat3::Zero();          ///< bias-free pose means, column j = pose j
-  Mat3 L = Mat3::Zero();          ///< lower-triangular factor, M = L Q
-  Mat3 Q = Mat3::Identity();      ///< mounting rotation, orthonormal, det +1
+  TriadCalibration calibration;  ///< S = g L^-1 and the bias used
+  Mat3 M = Mat3::Zero();         ///< bias-free pose means, column j = pose j
+  Mat3 L = Mat3::Zero();         ///< lower-triangular factor, M = L Q
+  Mat3 Q = Mat3::Identity();     ///< mounting rotation, orthonormal, det +1
   /// Q as Z-Y-X Euler angles (roll about x, pitch about y, yaw about z), radians:
   /// Q = Rz(yaw) Ry(pitch) Rx(roll).
   Vec3 mounting_rpy_rad = Vec3::Zero();

@@ -247,9 +247,9 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
 
 /// Result of the joint accelerometer + gyroscope multi-position calibration.
 struct ImuMultiPositionResult {
-  StillDetection detection;       ///< the still detection both fits ran on
-  MultiPositionResult accel;      ///< the accelerometer fit (multi_position.hpp)
-  GyroMultiPositionResult gyro;   ///< the gyroscope fit in the accelerometer's frame
+  StillDetection detection;      ///< the still detection both fits ran on
+  MultiPositionResult accel;     ///< the accelerometer fit (multi_position.hpp)
+  GyroMultiPositionResult gyro;  ///< the gyroscope fit in the accelerometer's frame
 };
 
 /// Runs detect_still(), the accelerometer multi-position fit on the still
@@ -307,8 +307,8 @@ struct GyroCrbOptions {
 ///         not determine the parameters)
 Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
     const Recording& noise_free, const std::vector<StillInterval>& still,
-    const TriadCalibration& accel_truth, const TriadCalibration& gyro_truth,
-    double accel_sigma_raw, double gyro_sigma_raw, const GyroCrbOptions& options = {});
+    const TriadCalibration& accel_truth, const TriadCalibration& gyro_truth, double accel_sigma_raw,
+    double gyro_sigma_raw, const GyroCrbOptions& options = {});
 
 /// Errors of a gyro calibration against the truth, in the figures of
 /// GyroMultiPositionUncertainty.

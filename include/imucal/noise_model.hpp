@@ -85,10 +85,10 @@ struct AxisNoise {
 /// nor the last usable point (otherwise the curve still falls, or rises from
 /// the start, and has no minimum).
 struct NoiseModel {
-  std::string unit;              ///< unit of the data the figures refer to ("rad/s", "m/s^2", ...)
-  double sample_rate_hz = 0.0;   ///< 1 / tau0_s
-  double duration_s = 0.0;       ///< N * tau0_s, the record length used
-  std::vector<AxisNoise> axes;   ///< one entry per channel, in the curves' order
+  std::string unit;             ///< unit of the data the figures refer to ("rad/s", "m/s^2", ...)
+  double sample_rate_hz = 0.0;  ///< 1 / tau0_s
+  double duration_s = 0.0;      ///< N * tau0_s, the record length used
+  std::vector<AxisNoise> axes;  ///< one entry per channel, in the curves' order
 };
 
 }  // namespace imucal

@@ -66,26 +66,27 @@ inline constexpr int kPlacementFormatVersion = 1;
 
 /// One sensor of a placement model.
 struct PlacementSensor {
-  std::string name;                  ///< unique name, e.g. "thigh_l"
-  Vec3 required_up = Vec3::UnitZ();  ///< unit gravity-up direction in the sensor frame, reference posture
-  double tolerance_rad = 0.0;        ///< largest accepted angle to `required_up`, radians
-  std::string description;           ///< where and how it is worn (free text, may be empty)
+  std::string name;  ///< unique name, e.g. "thigh_l"
+  Vec3 required_up =
+      Vec3::UnitZ();           ///< unit gravity-up direction in the sensor frame, reference posture
+  double tolerance_rad = 0.0;  ///< largest accepted angle to `required_up`, radians
+  std::string description;     ///< where and how it is worn (free text, may be empty)
 };
 
 /// A pair of sensors whose relative inclination is checked.
 struct PlacementJoint {
-  std::string name;            ///< unique name, e.g. "knee_l"
-  std::string sensor_a;        ///< first sensor (a PlacementSensor name)
-  std::string sensor_b;        ///< second sensor, different from sensor_a
+  std::string name;              ///< unique name, e.g. "knee_l"
+  std::string sensor_a;          ///< first sensor (a PlacementSensor name)
+  std::string sensor_b;          ///< second sensor, different from sensor_a
   double inclination_rad = 0.0;  ///< expected angle between the two gravity directions, [0, pi]
   double tolerance_rad = 0.0;    ///< largest accepted |measured - expected|, radians
-  std::string description;     ///< free text, may be empty
+  std::string description;       ///< free text, may be empty
 };
 
 /// A placement model: the sensors of a system and the joints between them.
 struct PlacementModel {
-  std::string name;                     ///< free text, may be empty
-  std::string posture;                  ///< the reference posture, free text
+  std::string name;                      ///< free text, may be empty
+  std::string posture;                   ///< the reference posture, free text
   std::vector<PlacementSensor> sensors;  ///< in file order
   std::vector<PlacementJoint> joints;    ///< in file order
 
@@ -112,8 +113,7 @@ struct PlacementModel {
 /// @return the model (directions normalised, angles in radians), an
 ///         ErrorCode::parse error "source:line:column: json.path: reason",
 ///         or ErrorCode::unsupported for a newer version
-Result<PlacementModel> parse_placement_model(std::string_view text,
-                                             const std::string& source_name);
+Result<PlacementModel> parse_placement_model(std::string_view text, const std::string& source_name);
 
 /// Reads and parses a placement model file.
 /// @param path the file
@@ -164,9 +164,9 @@ const char* to_string(JointPlacementStatus s) noexcept;
 
 /// The result for one sensor.
 struct SensorPlacement {
-  std::string name;  ///< the sensor
+  std::string name;                                               ///< the sensor
   SensorPlacementStatus status = SensorPlacementStatus::missing;  ///< the verdict
-  bool pass = false;  ///< status == ok
+  bool pass = false;                                              ///< status == ok
   /// Measured unit up direction; NaN when missing or invalid.
   Vec3 measured_up = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   Vec3 required_up = Vec3::UnitZ();  ///< from the model (unit)
@@ -186,15 +186,15 @@ struct SensorPlacement {
 
 /// The result for one joint.
 struct JointPlacement {
-  std::string name;      ///< the joint
-  std::string sensor_a;  ///< its first sensor
-  std::string sensor_b;  ///< its second sensor
+  std::string name;                                                 ///< the joint
+  std::string sensor_a;                                             ///< its first sensor
+  std::string sensor_b;                                             ///< its second sensor
   JointPlacementStatus status = JointPlacementStatus::not_checked;  ///< the verdict
-  bool pass = false;     ///< status == ok
+  bool pass = false;                                                ///< status == ok
   /// Measured relative inclination (inclination_between()), radians; computed
   /// whenever both readings are valid (also when one is moving); else NaN.
   double inclination_rad = std::numeric_limits<double>::quiet_NaN();
-  double expected_rad = 0.0;   ///< from the model
+  double expected_rad = 0.0;  ///< from the model
   /// Measured minus expected inclination, radians (signed); NaN when not measured.
   double error_rad = std::numeric_limits<double>::quiet_NaN();
   double tolerance_rad = 0.0;  ///< from the model
@@ -208,8 +208,8 @@ struct PlacementReport {
   /// Every sensor is ok, every joint is ok, and (unless allowed) no reading
   /// names an unknown sensor.
   bool pass = false;
-  std::vector<SensorPlacement> sensors;  ///< one per model sensor, in model order
-  std::vector<JointPlacement> joints;    ///< one per model joint, in model order
+  std::vector<SensorPlacement> sensors;      ///< one per model sensor, in model order
+  std::vector<JointPlacement> joints;        ///< one per model joint, in model order
   std::vector<std::string> unknown_sensors;  ///< readings whose name is not in the model (sorted)
   std::vector<std::string> missing_sensors;  ///< model sensors without a reading (model order)
   std::vector<std::string> moving_sensors;   ///< model sensors that are not still (model order)

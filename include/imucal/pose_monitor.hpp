@@ -73,10 +73,10 @@ struct PoseMonitorOptions {
   /// Length of the sliding window, seconds (it must hold at least 2 samples).
   double window_s = 1.0;
   /// Sample rate, Hz. When > 0 the window holds `round(window_s *
-  /// sample_rate_hz)` samples (create() fails below 2) and the timestamps of the samples are ignored
-  /// (times are `i / sample_rate_hz`, i counting pushes since the last
-  /// reset). When 0 the timestamps are used: the window holds the samples of
-  /// the last `window_s` seconds and the rate is estimated over the window.
+  /// sample_rate_hz)` samples (create() fails below 2) and the timestamps of the samples are
+  /// ignored (times are `i / sample_rate_hz`, i counting pushes since the last reset). When 0 the
+  /// timestamps are used: the window holds the samples of the last `window_s` seconds and the rate
+  /// is estimated over the window.
   double sample_rate_hz = 0.0;
   /// Only when `sample_rate_hz == 0`: the highest rate to expect, Hz; it sizes
   /// the ring buffer (`ceil(window_s * max_sample_rate_hz) + 1` samples).
@@ -304,28 +304,28 @@ class PoseMonitor {
   void evict_oldest() noexcept;
 
   // Hot state first (one or two cache lines per array group).
-  Sums a_;                     // sums over the window
-  Sums b_;                     // fresh sums over the newest b_n_ samples
-  alignas(16) double mean_[kCh] = {};  // window mean after the last push
-  alignas(16) double lim_[kCh] = {};  // spike limits k^2 max(var, floor) after the last push
+  Sums a_;                              // sums over the window
+  Sums b_;                              // fresh sums over the newest b_n_ samples
+  alignas(16) double mean_[kCh] = {};   // window mean after the last push
+  alignas(16) double lim_[kCh] = {};    // spike limits k^2 max(var, floor) after the last push
   alignas(16) double floor_[kCh] = {};  // per-channel variance floors of the spike test
-  std::size_t b_n_ = 0;        // samples in b_ (the newest ones; <= n_)
-  std::size_t cap_ = 0;        // ring capacity
-  std::size_t fixed_n_ = 0;    // window length in fixed-rate mode, else 0
-  std::size_t head_ = 0;       // index of the oldest slot
-  std::size_t n_ = 0;          // samples in the window
-  std::uint64_t pushes_ = 0;   // accepted pushes since reset (fixed-rate time base)
+  std::size_t b_n_ = 0;                 // samples in b_ (the newest ones; <= n_)
+  std::size_t cap_ = 0;                 // ring capacity
+  std::size_t fixed_n_ = 0;             // window length in fixed-rate mode, else 0
+  std::size_t head_ = 0;                // index of the oldest slot
+  std::size_t n_ = 0;                   // samples in the window
+  std::uint64_t pushes_ = 0;            // accepted pushes since reset (fixed-rate time base)
   std::size_t spikes_ = 0, saturated_ = 0, gyro_count_ = 0;
   std::size_t inv_for_n_ = 0;  // window length of the cached reciprocals
   double inv_n_ = 0.0, inv_nm1_ = 0.0;
-  double dt_ = 0.0;            // 1 / sample_rate_hz in fixed-rate mode
-  double spike_k2_ = 0.0;      // spike_sigma^2
+  double dt_ = 0.0;        // 1 / sample_rate_hz in fixed-rate mode
+  double spike_k2_ = 0.0;  // spike_sigma^2
   double still_since_s_ = 0.0;
   double t_last_ = 0.0;
   bool full_ = false;
   bool still_ = false;
-  bool spike_ready_ = false;   // the window is long enough for the spike test
-  bool spike_gyro_ = false;    // ... and its gyroscope channels count
+  bool spike_ready_ = false;  // the window is long enough for the spike test
+  bool spike_gyro_ = false;   // ... and its gyroscope channels count
   std::uint64_t rejected_ = 0;
   std::vector<Slot> ring_;
   PoseMonitorOptions opt_;

@@ -24,8 +24,8 @@ namespace imucal {
 
 /// Options of the table procedure (Gram–Schmidt 3-pose) on a recording.
 struct TableProcedureOptions {
-  GramSchmidtOptions method;       ///< gravity, units and acceptance limits
-  StillOptions still;              ///< still detection (ignored with explicit segments)
+  GramSchmidtOptions method;  ///< gravity, units and acceptance limits
+  StillOptions still;         ///< still detection (ignored with explicit segments)
   /// Bias in raw units; empty = the 3-pose rule (bias_three_pose()).
   std::optional<Vec3> bias;
   /// Standard uncertainty of a given `bias`, raw units (propagated into the
@@ -42,18 +42,18 @@ struct TableProcedureResult {
   /// The calibration and its figures, with the uncertainties propagated from
   /// the poses' u_A and the bias's u (has_uncertainty is true).
   GramSchmidtResult result;
-  BiasEstimate bias;                        ///< the bias used and its uncertainty
-  std::string bias_source;                  ///< "given" or "3-pose rule"
-  double input_gravity = 1.0;               ///< gravity in raw units used by the checks
-  std::array<SampleRange, 3> segments{};    ///< the samples of each pose
-  std::array<BlockStats, 3> raw_stats{};    ///< raw accelerometer statistics per pose
+  BiasEstimate bias;                             ///< the bias used and its uncertainty
+  std::string bias_source;                       ///< "given" or "3-pose rule"
+  double input_gravity = 1.0;                    ///< gravity in raw units used by the checks
+  std::array<SampleRange, 3> segments{};         ///< the samples of each pose
+  std::array<BlockStats, 3> raw_stats{};         ///< raw accelerometer statistics per pose
   std::array<BlockStats, 3> calibrated_stats{};  ///< calibrated statistics per pose
-  std::optional<StillDetection> detection;  ///< the still detection, when it ran
+  std::optional<StillDetection> detection;       ///< the still detection, when it ran
   /// Residuals |S (m_j - b)| - gravity of the three pose means, and before
   /// calibration |m_j| - input_gravity (compute_quality()); its warnings
   /// (input already calibrated) are repeated in `warnings`.
   CalibrationQuality quality;
-  std::vector<std::string> warnings;        ///< short poses, input already calibrated and the like
+  std::vector<std::string> warnings;  ///< short poses, input already calibrated and the like
 };
 
 /// Runs the Gram–Schmidt table procedure on a recording holding the poses

@@ -16,10 +16,10 @@ namespace imucal {
 /// means or samples). The residual of reading a is |S (a - b)| - target;
 /// "before" uses the raw readings as they are, |a| - raw_target.
 struct CalibrationQuality {
-  std::size_t count = 0;            ///< readings used
-  double rms_before = 0.0;          ///< RMS of |a| - raw_target, raw units
-  double rms_after = 0.0;           ///< RMS of |S (a - b)| - target, calibrated units
-  double max_abs_after = 0.0;       ///< largest |residual| after, calibrated units
+  std::size_t count = 0;                ///< readings used
+  double rms_before = 0.0;              ///< RMS of |a| - raw_target, raw units
+  double rms_after = 0.0;               ///< RMS of |S (a - b)| - target, calibrated units
+  double max_abs_after = 0.0;           ///< largest |residual| after, calibrated units
   std::vector<double> residuals_after;  ///< per reading, calibrated units
   std::vector<std::string> warnings;    ///< e.g. "input already calibrated ..."
 };

@@ -87,16 +87,16 @@ struct LabelRun {
 
 /// What the reader found in a CSV file: the column mapping and the layout.
 struct CsvReadInfo {
-  std::vector<CsvColumn> columns;   ///< one entry per field of a data row
-  bool has_header = false;          ///< a header row was found (and used or overridden)
-  std::size_t header_line = 0;      ///< 1-based line of the header row; 0 when none
-  std::size_t first_data_line = 0;  ///< 1-based line of the first data row
-  std::size_t data_rows = 0;        ///< number of data rows read
-  char delimiter = ',';             ///< the delimiter used; ' ' means runs of blanks
-  double time_scale = 1.0;          ///< factor applied to the time column
+  std::vector<CsvColumn> columns;      ///< one entry per field of a data row
+  bool has_header = false;             ///< a header row was found (and used or overridden)
+  std::size_t header_line = 0;         ///< 1-based line of the header row; 0 when none
+  std::size_t first_data_line = 0;     ///< 1-based line of the first data row
+  std::size_t data_rows = 0;           ///< number of data rows read
+  char delimiter = ',';                ///< the delimiter used; ' ' means runs of blanks
+  double time_scale = 1.0;             ///< factor applied to the time column
   bool time_from_sample_rate = false;  ///< timestamps were made from sample_rate_hz
-  bool time_from_index = false;     ///< no time and no rate: timestamps are the sample indices
-  bool has_accel = false;           ///< the file has accelerometer columns
+  bool time_from_index = false;        ///< no time and no rate: timestamps are the sample indices
+  bool has_accel = false;              ///< the file has accelerometer columns
   /// With CsvReadOptions::label_column: the labels of the data rows as runs
   /// of equal labels, in row order (memory: one entry per change of label).
   std::vector<LabelRun> label_runs;

@@ -43,7 +43,7 @@ const char* to_string(ErrorCode code) noexcept;
 /// An error: a code and a message that names what is wrong and where.
 struct Error {
   ErrorCode code = ErrorCode::invalid_argument;  ///< what went wrong, coarsely
-  std::string message;                          ///< what is wrong and where
+  std::string message;                           ///< what is wrong and where
 };
 
 /// Thrown by `Result::value()` when the result holds an error.
@@ -59,9 +59,9 @@ template <typename T>
 class [[nodiscard]] Result {
  public:
   /// A result holding a value. @param value the value
-  Result(T value) : v_(std::move(value)) {}         // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
   /// A result holding an error. @param error the error
-  Result(Error error) : v_(std::move(error)) {}     // NOLINT: implicit by design
+  Result(Error error) : v_(std::move(error)) {}  // NOLINT: implicit by design
 
   /// @return true when the result holds a value
   bool ok() const noexcept { return v_.index() == 0; }
@@ -83,10 +83,10 @@ class [[nodiscard]] Result {
     if (!ok()) throw BadResultAccess(std::get<1>(v_));
     return std::get<0>(std::move(v_));
   }
-  const T& operator*() const& { return value(); }  ///< value()
-  T& operator*() & { return value(); }             ///< value()
-  const T* operator->() const { return &value(); } ///< &value()
-  T* operator->() { return &value(); }             ///< &value()
+  const T& operator*() const& { return value(); }   ///< value()
+  T& operator*() & { return value(); }              ///< value()
+  const T* operator->() const { return &value(); }  ///< &value()
+  T* operator->() { return &value(); }              ///< &value()
 
   /// The error; only meaningful when `!ok()`.
   const Error& error() const {

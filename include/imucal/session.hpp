@@ -90,7 +90,7 @@ enum class SessionRejectReason : int {
   already_captured = 3,      ///< still in a pose (or direction) already captured
   too_far = 4,               ///< beyond the tolerance of the nearest axis pose (at no axis pose)
   not_still = 5,             ///< capture_now() while the sensor is not still
-  bad_turn = 6,              ///< ferraris: a turn about the wrong axis, the wrong way, short, long or saturated
+  bad_turn = 6,  ///< ferraris: a turn about the wrong axis, the wrong way, short, long or saturated
 };
 
 /// The reason's name: "none", "moved during capture", "wrong pose", "pose
@@ -416,7 +416,7 @@ class CalibrationSession {
   /// Verdict on a still up direction.
   struct Verdict {
     SessionRejectReason reason = SessionRejectReason::none;  // none = acceptable
-    int pose = -1;          // the pose it would be / is already
+    int pose = -1;                                           // the pose it would be / is already
     CanonicalPose actual = CanonicalPose::pos_z;
     bool has_actual = false;
     double angle_rad = 0.0;
@@ -467,8 +467,8 @@ class CalibrationSession {
   Vec3 last_up_ = Vec3::Zero();
   bool capturing_ = false;
   int capture_pose_ = -1;
-  int progress_step_ = 0;     // tenths of the capture reported so far
-  double capture_frac_ = 0.0; // fraction of still_time_s captured so far
+  int progress_step_ = 0;      // tenths of the capture reported so far
+  double capture_frac_ = 0.0;  // fraction of still_time_s captured so far
   bool awaiting_move_ = false;
   double t_now_ = 0.0;
   SessionStillness stillness_;  // counts of the still detection (stillness())
@@ -486,7 +486,7 @@ class CalibrationSession {
   double last_sample_t_ = 0.0;
   bool have_last_sample_ = false;
   bool turn_saturated_ = false;
-  Vec3 turn_bias_ = Vec3::Zero();      // the six still poses' gyroscope mean
+  Vec3 turn_bias_ = Vec3::Zero();  // the six still poses' gyroscope mean
 
   // Rate limit of rejections.
   bool have_last_reject_ = false;

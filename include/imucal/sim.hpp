@@ -234,8 +234,7 @@ std::vector<SimPose> six_position_poses(double still_s, double move_s);
 /// @param still_s time still in each pose, seconds
 /// @param move_s duration of each move, seconds
 /// @return the poses
-std::vector<SimPose> random_poses(std::size_t n, std::uint64_t seed, double still_s,
-                                  double move_s);
+std::vector<SimPose> random_poses(std::size_t n, std::uint64_t seed, double still_s, double move_s);
 
 /// The error budget of a population of MPU-6050 class sensors, for
 /// random_mpu6050(). The defaults are the population of the accuracy tests and

@@ -23,7 +23,7 @@ struct GaussMarkovNoise {
 
 /// The noise of one simulated axis (units: those of the data, e.g. rad/s).
 struct RateNoiseParams {
-  double bias = 0.0;                ///< constant offset, unit
+  double bias = 0.0;  ///< constant offset, unit
   /// White noise density N, unit * sqrt(s): each sample gets N / sqrt(tau0)
   /// of white noise, so that the Allan deviation is N / sqrt(tau).
   double white_density = 0.0;

@@ -42,7 +42,7 @@ class RunningStats {
   /// Forgets all samples.
   void reset() noexcept { *this = RunningStats(); }
 
-  std::size_t count() const noexcept { return n_; }         ///< samples pushed
+  std::size_t count() const noexcept { return n_; }  ///< samples pushed
   /// @return whether mean and variance are finite numbers; false from the
   ///         sample on that overflowed them (or was not finite).
   bool finite() const noexcept { return first_bad_ == 0; }
@@ -50,7 +50,7 @@ class RunningStats {
   ///         after which the statistics stopped being finite; count() when
   ///         they are finite.
   std::size_t first_non_finite() const noexcept { return first_bad_ == 0 ? n_ : first_bad_ - 1; }
-  const Vec3& mean() const noexcept { return mean_; }       ///< mean so far
+  const Vec3& mean() const noexcept { return mean_; }  ///< mean so far
   /// Sample variance (n - 1); zero for fewer than 2 samples.
   Vec3 variance() const noexcept;
   /// The statistics so far (std and u_A are 0 for fewer than 2 samples).

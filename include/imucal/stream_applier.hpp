@@ -46,7 +46,8 @@ enum class SimdLevel : std::uint8_t {
   automatic = 0,  ///< the best this CPU supports (runtime dispatch at create())
   portable = 1,   ///< plain C++ loops (the compiler's baseline vectorisation)
   avx2 = 2,       ///< x86-64 AVX2 intrinsics (same results as portable)
-  avx512 = 3,     ///< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest (same results)
+  avx512 =
+      3,  ///< x86-64 AVX-512F for AoS, SoA and frames batches, AVX2 for the rest (same results)
 };
 /// Name of a SIMD level ("automatic", "portable", "avx2", "avx512").
 /// @param s the level.
@@ -402,11 +403,14 @@ class StreamApplier {
     const T x = in[0], y = in[1], z = in[2];
     using detail::no_contract;
     const T o0 = ((no_contract(value(s[0]) * x) + no_contract(value(s[4]) * y)) +
-                  no_contract(value(s[8]) * z)) - value(c[0]);
+                  no_contract(value(s[8]) * z)) -
+                 value(c[0]);
     const T o1 = ((no_contract(value(s[1]) * x) + no_contract(value(s[5]) * y)) +
-                  no_contract(value(s[9]) * z)) - value(c[1]);
+                  no_contract(value(s[9]) * z)) -
+                 value(c[1]);
     const T o2 = ((no_contract(value(s[2]) * x) + no_contract(value(s[6]) * y)) +
-                  no_contract(value(s[10]) * z)) - value(c[2]);
+                  no_contract(value(s[10]) * z)) -
+                 value(c[2]);
 #if IMUCAL_SLOT_PLAIN_READS
     std::atomic_thread_fence(acq);  // the plain loads above come before the next one
 #endif
@@ -423,8 +427,8 @@ class StreamApplier {
   Status argument_error(std::size_t sensor, Triad triad, const char* fn, const char* what) const;
   Status frames_absent(Triad triad, std::size_t j0, std::size_t nb) const;
   template <typename Run, typename Fix>
-  Status run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn,
-                    const char* what, Run&& run, Fix&& fix) const;
+  Status run_kernel(std::size_t sensor, Triad triad, bool args_ok, const char* fn, const char* what,
+                    Run&& run, Fix&& fix) const;
   template <typename T>
   void fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z, std::size_t step,
                       std::size_t n) const;
@@ -445,8 +449,8 @@ class StreamApplier {
   SimdLevel level_ = SimdLevel::portable;
   StreamApplierOptions opt_;
   const detail::StreamKernels* kernels_ = nullptr;
-  std::unique_ptr<detail::StreamSlot[]> slots_;                // sensors_ * kTriadCount
-  std::unique_ptr<detail::FrameTable[]> frame_tables_;         // kTriadCount
+  std::unique_ptr<detail::StreamSlot[]> slots_;               // sensors_ * kTriadCount
+  std::unique_ptr<detail::FrameTable[]> frame_tables_;        // kTriadCount
   std::unique_ptr<std::atomic<std::uint64_t>[]> non_finite_;  // sensors_ * kTriadCount
 };
 

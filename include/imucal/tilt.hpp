@@ -16,8 +16,8 @@ namespace imucal {
 
 /// Tilt of one sensor.
 struct Tilt {
-  Vec3 up = Vec3::UnitZ();           ///< unit vector pointing up, in the sensor frame
-  double magnitude = 0.0;            ///< |reading|, input units
+  Vec3 up = Vec3::UnitZ();  ///< unit vector pointing up, in the sensor frame
+  double magnitude = 0.0;   ///< |reading|, input units
   /// Angle between each sensor axis (+x, +y, +z) and the upward vertical, radians
   /// (0 = the axis points straight up, pi/2 = horizontal, pi = straight down).
   Vec3 axis_to_vertical_rad = Vec3::Zero();

@@ -45,11 +45,11 @@ enum class AccelUnit {
 /// One sample of an inertial sensor. The accelerometer reads specific force:
 /// a still sensor reads +1 g on the axis pointing up.
 struct Sample {
-  double t_s = 0.0;                 ///< timestamp, seconds
-  Vec3 accel = Vec3::Zero();        ///< accelerometer, in the recording's units (g, m/s^2 or counts)
-  std::optional<Vec3> gyro;         ///< gyroscope, in the recording's units (deg/s, rad/s or counts)
-  std::optional<Vec3> mag;          ///< magnetometer, in the recording's units
-  std::optional<double> temp_C;     ///< die temperature, degrees Celsius
+  double t_s = 0.0;              ///< timestamp, seconds
+  Vec3 accel = Vec3::Zero();     ///< accelerometer, in the recording's units (g, m/s^2 or counts)
+  std::optional<Vec3> gyro;      ///< gyroscope, in the recording's units (deg/s, rad/s or counts)
+  std::optional<Vec3> mag;       ///< magnetometer, in the recording's units
+  std::optional<double> temp_C;  ///< die temperature, degrees Celsius
 };
 
 }  // namespace imucal

@@ -68,8 +68,7 @@ bool TriadCalibration::is_finite() const { return S.allFinite() && b.allFinite()
 Result<ImuTkForm> to_imu_tk(const TriadCalibration& cal, Mat3* frame_rotation) {
   if (!cal.is_finite())
     return make_error(ErrorCode::invalid_argument, "to_imu_tk: S or b is not finite");
-  if (is_singular(cal.S))
-    return make_error(ErrorCode::degenerate, "to_imu_tk: S is singular");
+  if (is_singular(cal.S)) return make_error(ErrorCode::degenerate, "to_imu_tk: S is singular");
   const int e = exponent_of(cal.S);
   Eigen::HouseholderQR<Mat3> qr(scaled(cal.S, -e));
   Mat3 Q = qr.householderQ();
@@ -83,7 +82,7 @@ Result<ImuTkForm> to_imu_tk(const TriadCalibration& cal, Mat3* frame_rotation) {
   }
   ImuTkForm f;
   f.T = U * U.diagonal().cwiseInverse().asDiagonal();  // the same for U and U * 2^e
-  f.T.diagonal().setOnes();  // exact unit diagonal
+  f.T.diagonal().setOnes();                            // exact unit diagonal
   f.k = scaled(Vec3(U.diagonal()), e);
   f.b = cal.b;
   if (!f.k.allFinite()) return overflow("to_imu_tk: an element of K");
@@ -102,8 +101,7 @@ TriadCalibration from_imu_tk(const ImuTkForm& f) {
 Result<FerrarisForm> to_ferraris(const TriadCalibration& cal) {
   if (!cal.is_finite())
     return make_error(ErrorCode::invalid_argument, "to_ferraris: S or b is not finite");
-  if (is_singular(cal.S))
-    return make_error(ErrorCode::degenerate, "to_ferraris: S is singular");
+  if (is_singular(cal.S)) return make_error(ErrorCode::degenerate, "to_ferraris: S is singular");
   const int e = exponent_of(cal.S);
   const Mat3 Sinv = scaled(cal.S, -e).inverse();  // = K R * 2^e
   const Vec3 k = Sinv.rowwise().norm();
@@ -119,8 +117,7 @@ Result<FerrarisForm> to_ferraris(const TriadCalibration& cal) {
 Result<TriadCalibration> from_ferraris(const FerrarisForm& f) {
   if (!f.R.allFinite() || !f.k.allFinite() || !f.b.allFinite())
     return make_error(ErrorCode::invalid_argument, "from_ferraris: R, K or b is not finite");
-  if (is_singular(f.R))
-    return make_error(ErrorCode::degenerate, "from_ferraris: R is singular");
+  if (is_singular(f.R)) return make_error(ErrorCode::degenerate, "from_ferraris: R is singular");
   if ((f.k.array() == 0.0).any())
     return make_error(ErrorCode::degenerate, "from_ferraris: K has a zero on its diagonal");
   TriadCalibration c;

@@ -19,13 +19,12 @@ constexpr const char* kAxisWords[3][2] = {{"tilt about -x", "tilt about +x"},
                                           {"tilt about -y", "tilt about +y"},
                                           {"tilt about -z", "tilt about +z"}};
 // Indexed by the sign of `axis`; the body axis is -axis, hence the swap.
-constexpr const char* kBodyWords[3][2] = {
-    {"turn the sensor about its +x axis (right-hand rule)",
-     "turn the sensor about its -x axis (right-hand rule)"},
-    {"turn the sensor about its +y axis (right-hand rule)",
-     "turn the sensor about its -y axis (right-hand rule)"},
-    {"turn the sensor about its +z axis (right-hand rule)",
-     "turn the sensor about its -z axis (right-hand rule)"}};
+constexpr const char* kBodyWords[3][2] = {{"turn the sensor about its +x axis (right-hand rule)",
+                                           "turn the sensor about its -x axis (right-hand rule)"},
+                                          {"turn the sensor about its +y axis (right-hand rule)",
+                                           "turn the sensor about its -y axis (right-hand rule)"},
+                                          {"turn the sensor about its +z axis (right-hand rule)",
+                                           "turn the sensor about its -z axis (right-hand rule)"}};
 
 std::string fmt(const char* format, double v) {
   char buf[64];
@@ -170,13 +169,13 @@ Mat3 PoseCorrection::rotation() const {
 
 Result<PoseCorrection> pose_correction(const Vec3& measured_up, const Vec3& required_up) {
   if (!detail::nonzero_finite(measured_up))
-    return make_error(ErrorCode::invalid_argument,
-                      "pose_correction: the measured up direction " +
-                          detail::fmt_vec(measured_up) + " is zero or not finite");
+    return make_error(ErrorCode::invalid_argument, "pose_correction: the measured up direction " +
+                                                       detail::fmt_vec(measured_up) +
+                                                       " is zero or not finite");
   if (!detail::nonzero_finite(required_up))
-    return make_error(ErrorCode::invalid_argument,
-                      "pose_correction: the required up direction " +
-                          detail::fmt_vec(required_up) + " is zero or not finite");
+    return make_error(ErrorCode::invalid_argument, "pose_correction: the required up direction " +
+                                                       detail::fmt_vec(required_up) +
+                                                       " is zero or not finite");
   return detail::correction_of(measured_up, required_up);
 }
 

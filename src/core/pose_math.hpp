@@ -11,9 +11,7 @@
 namespace imucal::detail {
 
 /// True when `v` is finite and not zero.
-inline bool nonzero_finite(const Vec3& v) {
-  return v.allFinite() && v.cwiseAbs().maxCoeff() > 0.0;
-}
+inline bool nonzero_finite(const Vec3& v) { return v.allFinite() && v.cwiseAbs().maxCoeff() > 0.0; }
 
 /// v / |v|, scaled first so that tiny or huge vectors normalise safely; v non-zero, finite.
 inline Vec3 unit_vector(const Vec3& v) {

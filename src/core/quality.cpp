@@ -46,8 +46,8 @@ std::string counts_per_g_hint(double magnitude) {
                                 {kStandardGravity_mps2, "m/s^2"}};
   for (const Unit& u : kUnits) {
     if (std::abs(magnitude / u.per_g - 1.0) <= 0.10)
-      return " " + detail::fmt_num(magnitude, 6) + " is near " + detail::fmt_num(u.per_g, 6) +
-             " " + u.what + ": give " + detail::fmt_num(u.per_g, 6) +
+      return " " + detail::fmt_num(magnitude, 6) + " is near " + detail::fmt_num(u.per_g, 6) + " " +
+             u.what + ": give " + detail::fmt_num(u.per_g, 6) +
              " as the gravity in the input's units.";
   }
   return {};

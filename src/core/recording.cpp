@@ -18,10 +18,10 @@ std::string vec_str(const Vec3& v) {
 Status check_column(const std::vector<Vec3>& col, const char* name, std::size_t n) {
   if (col.empty()) return {};
   if (col.size() != n)
-    return make_error(ErrorCode::invalid_argument,
-                      std::string("recording: channel '") + name + "' has " +
-                          std::to_string(col.size()) + " samples, timestamps have " +
-                          std::to_string(n));
+    return make_error(ErrorCode::invalid_argument, std::string("recording: channel '") + name +
+                                                       "' has " + std::to_string(col.size()) +
+                                                       " samples, timestamps have " +
+                                                       std::to_string(n));
   for (std::size_t i = 0; i < n; ++i)
     if (!col[i].allFinite())
       return make_error(ErrorCode::invalid_argument, std::string("recording: sample ") +
@@ -104,8 +104,9 @@ Recording Recording::slice(std::size_t begin, std::size_t end) const {
   begin = std::min(begin, end);
   Recording r;
   const auto cut = [&](const auto& col, auto& out) {
-    if (!col.empty()) out.assign(col.begin() + static_cast<std::ptrdiff_t>(begin),
-                                 col.begin() + static_cast<std::ptrdiff_t>(end));
+    if (!col.empty())
+      out.assign(col.begin() + static_cast<std::ptrdiff_t>(begin),
+                 col.begin() + static_cast<std::ptrdiff_t>(end));
   };
   cut(t_s, r.t_s);
   cut(accel, r.accel);
@@ -138,8 +139,8 @@ Result<TimingReport> Recording::timing(double gap_factor) const {
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid), sorted.end());
   double median = sorted[mid];
   if (sorted.size() % 2 == 0) {
-    const double lower = *std::max_element(sorted.begin(),
-                                           sorted.begin() + static_cast<std::ptrdiff_t>(mid));
+    const double lower =
+        *std::max_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid));
     median = 0.5 * (median + lower);
   }
   rep.median_dt_s = median;

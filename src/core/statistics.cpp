@@ -58,19 +58,19 @@ BlockStats RunningStats::stats() const noexcept {
 Result<BlockStats> block_stats(const std::vector<Vec3>& samples, std::size_t begin,
                                std::size_t end) {
   if (begin >= end)
-    return make_error(ErrorCode::invalid_argument,
-                      "block_stats: empty block [" + std::to_string(begin) + ", " +
-                          std::to_string(end) + ")");
+    return make_error(
+        ErrorCode::invalid_argument,
+        "block_stats: empty block [" + std::to_string(begin) + ", " + std::to_string(end) + ")");
   if (end > samples.size())
-    return make_error(ErrorCode::out_of_range,
-                      "block_stats: block end " + std::to_string(end) + " is past the " +
-                          std::to_string(samples.size()) + " samples");
+    return make_error(ErrorCode::out_of_range, "block_stats: block end " + std::to_string(end) +
+                                                   " is past the " +
+                                                   std::to_string(samples.size()) + " samples");
   RunningStats acc;
   for (std::size_t i = begin; i < end; ++i) {
     if (!samples[i].allFinite())
-      return make_error(ErrorCode::invalid_argument,
-                        "block_stats: sample " + std::to_string(i) + " is not finite " +
-                            detail::fmt_vec(samples[i]));
+      return make_error(ErrorCode::invalid_argument, "block_stats: sample " + std::to_string(i) +
+                                                         " is not finite " +
+                                                         detail::fmt_vec(samples[i]));
     acc.push(samples[i]);
     if (!acc.finite())
       return make_error(ErrorCode::invalid_argument,

@@ -53,8 +53,7 @@ Result<Tilt> tilt_from_accel(const Vec3& accel) {
                       "tilt_from_accel: the magnitude of the reading " + detail::fmt_vec(accel) +
                           " is too large for a double (overflow)");
   t.up = a / norm;
-  for (int i = 0; i < 3; ++i)
-    t.axis_to_vertical_rad(i) = detail::angle_between(Vec3::Unit(i), a);
+  for (int i = 0; i < 3; ++i) t.axis_to_vertical_rad(i) = detail::angle_between(Vec3::Unit(i), a);
   t.roll_rad = std::atan2(a.y(), a.z());
   t.pitch_rad = std::atan2(-a.x(), std::hypot(a.y(), a.z()));
   return t;

@@ -1,10 +1,10 @@
 // Reading and writing calibration files (imucal JSON, reference-tool CSV).
 #include "imucal/calibration_io.hpp"
 
+#include <sys/stat.h>
 #include <Eigen/LU>
 #include <cmath>
 #include <cstdint>
-#include <sys/stat.h>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <utility>
@@ -16,11 +16,11 @@
 namespace imucal {
 namespace {
 
-using nlohmann::json;
 using detail::format_double;
 using detail::NumberParse;
 using detail::parse_double;
 using detail::position_of_offset;
+using nlohmann::json;
 
 constexpr const char* kBlockNames[3] = {"accelerometer", "gyroscope", "magnetometer"};
 
@@ -31,7 +31,6 @@ bool is_singular(const Mat3& S) {
   const double n = S.norm();
   return !(std::abs(S.determinant()) > kSingularRelDet * n * n * n);
 }
-
 
 // ------------------------------------------------------------------ JSON paths
 
@@ -49,8 +48,9 @@ class CalibrationJsonReader {
       : text_(text), source_(source), loc_(text) {}
 
   Result<CalibrationFile> read(const json& root) {
-    if (!root.is_object()) return fail({}, "expected a JSON object at the top level, found " +
-                                               std::string(root.type_name()));
+    if (!root.is_object())
+      return fail(
+          {}, "expected a JSON object at the top level, found " + std::string(root.type_name()));
     const auto fmt = root.find("format");
     if (fmt == root.end())
       return fail({}, "missing key \"format\" (expected \"" + std::string(kCalibrationFormatName) +
@@ -91,8 +91,9 @@ class CalibrationJsonReader {
                   "needs the accelerometer block: the g-sensitivity multiplies the calibrated "
                   "accelerometer reading");
     if (!any)
-      return fail({}, "no calibration block: the file needs at least one of \"accelerometer\", "
-                      "\"gyroscope\", \"magnetometer\"");
+      return fail({},
+                  "no calibration block: the file needs at least one of \"accelerometer\", "
+                  "\"gyroscope\", \"magnetometer\"");
     return file;
   }
 
@@ -110,8 +111,8 @@ class CalibrationJsonReader {
   std::optional<Error> read_numbers(const json& j, std::vector<PathStep> path, int n,
                                     double* out) const {
     if (!j.is_array())
-      return fail(path, "expected an array of " + std::to_string(n) + " numbers, found " +
-                            type_of(j));
+      return fail(path,
+                  "expected an array of " + std::to_string(n) + " numbers, found " + type_of(j));
     if (j.size() != static_cast<std::size_t>(n))
       return fail(path, "expected " + std::to_string(n) + " numbers, found " +
                             std::to_string(j.size()) + " elements");
@@ -155,11 +156,14 @@ class CalibrationJsonReader {
     const auto st = j.find("status");
     if (st == j.end() || !st->is_string() ||
         (st->get<std::string>() != "ok" && st->get<std::string>() != "not_reached"))
-      return fail(st == j.end() ? p : sub(p, "status"), "\"status\" must be \"ok\" or \"not_reached\"");
-    f.status = st->get<std::string>() == "ok" ? NoiseFigureStatus::ok : NoiseFigureStatus::not_reached;
+      return fail(st == j.end() ? p : sub(p, "status"),
+                  "\"status\" must be \"ok\" or \"not_reached\"");
+    f.status = st->get<std::string>() == "ok" ? NoiseFigureStatus::ok
+                                              : NoiseFigureStatus::not_reached;
     auto v = read_number(j, p, "value", f.status == NoiseFigureStatus::ok, true);
     if (!v) return v.error();
-    if (f.status == NoiseFigureStatus::ok && !*v) return fail(sub(p, "value"), "a figure with status \"ok\" needs a value");
+    if (f.status == NoiseFigureStatus::ok && !*v)
+      return fail(sub(p, "value"), "a figure with status \"ok\" needs a value");
     if (f.status == NoiseFigureStatus::not_reached && *v)
       return fail(sub(p, "value"), "a figure that was not reached has no value (null)");
     f.value = *v;
@@ -206,12 +210,14 @@ class CalibrationJsonReader {
       if (!a.is_object()) return fail(ap, "expected an object, found " + type_of(a));
       AxisNoise axis;
       if (const auto c = a.find("channel"); c != a.end()) {
-        if (!c->is_string()) return fail(sub(ap, "channel"), "expected a string, found " + type_of(*c));
+        if (!c->is_string())
+          return fail(sub(ap, "channel"), "expected a string, found " + type_of(*c));
         axis.channel = c->get<std::string>();
       }
-      for (auto [key, dest] : {std::pair<const char*, NoiseFigure*>{"white_noise", &axis.white_noise},
-                               {"bias_instability", &axis.bias_instability},
-                               {"rate_random_walk", &axis.rate_random_walk}}) {
+      for (auto [key, dest] :
+           {std::pair<const char*, NoiseFigure*>{"white_noise", &axis.white_noise},
+            {"bias_instability", &axis.bias_instability},
+            {"rate_random_walk", &axis.rate_random_walk}}) {
         const auto f = a.find(key);
         if (f == a.end()) return fail(ap, std::string("missing key \"") + key + "\"");
         auto fig = read_figure(*f, sub(ap, key));
@@ -241,8 +247,7 @@ class CalibrationJsonReader {
     if (!m->is_array())
       return fail(path("matrix"), "expected a 3x3 array of numbers, found " + type_of(*m));
     if (m->size() != 3)
-      return fail(path("matrix"),
-                  "expected 3 rows, found " + std::to_string(m->size()));
+      return fail(path("matrix"), "expected 3 rows, found " + std::to_string(m->size()));
     for (int r = 0; r < 3; ++r) {
       std::vector<PathStep> p = path("matrix");
       p.push_back({"", r});
@@ -269,8 +274,9 @@ class CalibrationJsonReader {
     }
     if (const auto u = j.find("units"); u != j.end()) {
       if (!u->is_object())
-        return fail(path("units"), "expected an object {\"input\": \"...\", \"output\": \"...\"}, found " +
-                                       type_of(*u));
+        return fail(
+            path("units"),
+            "expected an object {\"input\": \"...\", \"output\": \"...\"}, found " + type_of(*u));
       for (auto [key, dest] : {std::pair<const char*, std::string*>{"input", &b.input_unit},
                                std::pair<const char*, std::string*>{"output", &b.output_unit}}) {
         const auto v = u->find(key);
@@ -303,8 +309,8 @@ class CalibrationJsonReader {
       b.noise = std::move(*n);
     }
     if (is_singular(b.cal.S))
-      return fail(path("matrix"), "matrix is singular (determinant " +
-                                      format_double(b.cal.S.determinant()) + ")");
+      return fail(path("matrix"),
+                  "matrix is singular (determinant " + format_double(b.cal.S.determinant()) + ")");
     return b;
   }
 
@@ -338,7 +344,8 @@ void append_figure(std::string& out, const char* name, const NoiseFigure& f) {
            json_number(f.region_begin_s) + ", " + json_number(f.region_end_s) + "]";
   } else {
     out += ", \"note\": " + json_string(f.note);
-    if (f.needed_duration_s > 0.0) out += ", \"needed_duration_s\": " + json_number(f.needed_duration_s);
+    if (f.needed_duration_s > 0.0)
+      out += ", \"needed_duration_s\": " + json_number(f.needed_duration_s);
   }
   out += "}";
 }
@@ -388,7 +395,8 @@ void append_block(std::string& out, const char* name, const CalibrationBlock& b)
     out += ",\n    \"units\": {";
     if (!b.input_unit.empty()) out += "\"input\": " + json_string(b.input_unit);
     if (!b.output_unit.empty())
-      out += std::string(b.input_unit.empty() ? "" : ", ") + "\"output\": " + json_string(b.output_unit);
+      out += std::string(b.input_unit.empty() ? "" : ", ") +
+             "\"output\": " + json_string(b.output_unit);
     out += "}";
   }
   if (b.noise) append_noise(out, *b.noise);
@@ -408,7 +416,8 @@ std::optional<Error> check_triad(const TriadCalibration& cal, const std::string&
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
     s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -437,7 +446,8 @@ void split_csv_row(std::string_view line, std::vector<std::string_view>& out) {
 }
 
 std::string row_label(int row) {
-  return row < 3 ? "row " + std::to_string(row + 1) + " of the matrix" : std::string("the bias row");
+  return row < 3 ? "row " + std::to_string(row + 1) + " of the matrix"
+                 : std::string("the bias row");
 }
 
 std::string lower_extension(const std::string& path) {
@@ -449,7 +459,6 @@ std::string lower_extension(const std::string& path) {
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
   return e;
 }
-
 
 // The two formats of a calibration file.
 enum class CalFormat { json, csv };
@@ -470,9 +479,9 @@ Result<CalFormat> format_for_writing(const std::string& path) {
   if (ext == ".json") return CalFormat::json;
   if (ext == ".csv") return CalFormat::csv;
   if (!ext.empty())
-    return make_error(ErrorCode::invalid_argument, "cannot write '" + path +
-                                                       "': unknown extension \"" + ext + "\"; " +
-                                                       kAcceptedExtensions);
+    return make_error(
+        ErrorCode::invalid_argument,
+        "cannot write '" + path + "': unknown extension \"" + ext + "\"; " + kAcceptedExtensions);
   // The standard streams by name are JSON whatever stdout is (a terminal, a
   // pipe, or a regular file it was redirected to).
   const bool stream_name = path == "-" || path == "/dev/stdout" || path == "/dev/stderr" ||
@@ -521,8 +530,9 @@ Result<CalibrationFile> parse_calibration_json(std::string_view text,
 Status save_calibration_json(const std::string& path, const CalibrationFile& file) {
   if (lower_extension(path) == ".csv")
     return make_error(ErrorCode::invalid_argument,
-                      "cannot write '" + path + "' as JSON: a .csv calibration file is read as "
-                      "the reference CSV; name it .json");
+                      "cannot write '" + path +
+                          "' as JSON: a .csv calibration file is read as "
+                          "the reference CSV; name it .json");
   const std::optional<CalibrationBlock>* blocks[3] = {&file.accelerometer, &file.gyroscope,
                                                       &file.magnetometer};
   bool any = false;
@@ -542,9 +552,11 @@ Status save_calibration_json(const std::string& path, const CalibrationFile& fil
     return make_error(ErrorCode::invalid_argument,
                       "cannot write '" + path + "': the calibration has no block");
   if (file.gyroscope && file.gyroscope->g_sensitivity && !file.accelerometer)
-    return make_error(ErrorCode::invalid_argument,
-                      "cannot write '" + path + "': the gyroscope's g-sensitivity needs the "
-                      "accelerometer block (it multiplies the calibrated accelerometer reading)");
+    return make_error(
+        ErrorCode::invalid_argument,
+        "cannot write '" + path +
+            "': the gyroscope's g-sensitivity needs the "
+            "accelerometer block (it multiplies the calibrated accelerometer reading)");
   return write_file_atomic(path, to_json(file));
 }
 
@@ -586,13 +598,14 @@ Result<TriadCalibration> parse_calibration_csv(std::string_view text,
     if (t.empty() || t.front() == '#') continue;
     if (rows == 4)
       return make_error(ErrorCode::parse,
-                        at(line_no, 1) + "unexpected row 5: expected 4 rows (three rows of the "
-                                         "matrix S, then the bias b)");
+                        at(line_no, 1) +
+                            "unexpected row 5: expected 4 rows (three rows of the "
+                            "matrix S, then the bias b)");
     split_csv_row(t, fields);
     if (fields.size() != 3)
-      return make_error(ErrorCode::parse,
-                        at(line_no, (fields.size() < 3 ? fields.size() : 3) + 1) + "expected 3 fields in " +
-                            row_label(rows) + ", found " + std::to_string(fields.size()));
+      return make_error(ErrorCode::parse, at(line_no, (fields.size() < 3 ? fields.size() : 3) + 1) +
+                                              "expected 3 fields in " + row_label(rows) +
+                                              ", found " + std::to_string(fields.size()));
     for (int c = 0; c < 3; ++c) {
       const std::string_view f = fields[static_cast<std::size_t>(c)];
       double x = 0.0;
@@ -622,12 +635,14 @@ Result<TriadCalibration> parse_calibration_csv(std::string_view text,
   if (rows < 4) {
     const detail::TextPosition eof = position_of_offset(text, text.size());
     return make_error(ErrorCode::parse,
-                      at(eof.line, eof.column) + (rows == 0 ? std::string("empty file: ") : std::string()) +
+                      at(eof.line, eof.column) +
+                          (rows == 0 ? std::string("empty file: ") : std::string()) +
                           "expected 4 rows (three rows of the matrix S, then the bias b), found " +
                           std::to_string(rows));
   }
   if (is_singular(cal.S))
-    return make_error(ErrorCode::parse, at(first_row_line, 1) + "the matrix is singular (determinant " +
+    return make_error(ErrorCode::parse, at(first_row_line, 1) +
+                                            "the matrix is singular (determinant " +
                                             format_double(cal.S.determinant()) + ")");
   return cal;
 }
@@ -635,8 +650,9 @@ Result<TriadCalibration> parse_calibration_csv(std::string_view text,
 Status save_calibration_csv(const std::string& path, const TriadCalibration& cal) {
   if (lower_extension(path) == ".json")
     return make_error(ErrorCode::invalid_argument,
-                      "cannot write '" + path + "' as the reference CSV: a .json calibration file "
-                      "is read as JSON; name it .csv");
+                      "cannot write '" + path +
+                          "' as the reference CSV: a .json calibration file "
+                          "is read as JSON; name it .csv");
   if (auto e = check_triad(cal, "cannot write '" + path + "'")) return *e;
   return write_file_atomic(path, to_csv(cal));
 }
@@ -658,8 +674,9 @@ Result<CalibrationFile> load_calibration(const std::string& path) {
   if (!cal) {
     if (!looks_json) return cal.error();
     Error e = cal.error();
-    e.message += " (the file holds JSON text, but a .csv file is read as the reference CSV: "
-                 "name it .json)";
+    e.message +=
+        " (the file holds JSON text, but a .csv file is read as the reference CSV: "
+        "name it .json)";
     return e;
   }
   CalibrationFile file;
@@ -678,16 +695,18 @@ Status save_calibration(const std::string& path, const CalibrationFile& file) {
     return make_error(ErrorCode::invalid_argument,
                       "cannot write '" + path +
                           "': the reference CSV format holds an accelerometer calibration only; "
-                          "save the " + others + " block" +
-                          (file.gyroscope && file.magnetometer ? "s" : "") + " as .json");
+                          "save the " +
+                          others + " block" + (file.gyroscope && file.magnetometer ? "s" : "") +
+                          " as .json");
   if (!file.accelerometer)
     return make_error(ErrorCode::invalid_argument,
                       "cannot write '" + path + "': the calibration has no block");
   const CalibrationBlock& acc = *file.accelerometer;
   if (acc.gravity != 1.0)
     return make_error(ErrorCode::invalid_argument,
-                      "cannot write '" + path + "': the reference CSV format holds no gravity, "
-                      "and this accelerometer calibration is to gravity " +
+                      "cannot write '" + path +
+                          "': the reference CSV format holds no gravity, "
+                          "and this accelerometer calibration is to gravity " +
                           format_double(acc.gravity) +
                           " (it would read back as 1); save it as .json");
   return save_calibration_csv(path, acc.cal);

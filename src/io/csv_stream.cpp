@@ -5,14 +5,14 @@
 // readers accept the same files with the same values and the same messages.
 #include "imucal/csv_stream.hpp"
 
-#include <algorithm>
-#include <array>
-#include <cerrno>
-#include <cctype>
-#include <cmath>
-#include <cstring>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "io/csv_fields.hpp"
@@ -29,7 +29,7 @@ using detail::split_fields;
 using detail::trim;
 
 enum Slot : int { kT, kAx, kAy, kAz, kGx, kGy, kGz, kMx, kMy, kMz, kTemp, kSlotCount };
-constexpr std::array<const char*, kSlotCount> kSlotNames = {"t",  "ax", "ay", "az", "gx", "gy",
+constexpr std::array<const char*, kSlotCount> kSlotNames = {"t",  "ax", "ay", "az", "gx",  "gy",
                                                             "gz", "mx", "my", "mz", "temp"};
 
 int slot_of(std::string_view canonical) {
@@ -174,7 +174,8 @@ int CsvStreamReader::next_line(std::string_view& line) {
     if (got < 0) {
       buf_end_ = 0;
       eof_ = true;
-      line_error_ = make_error(ErrorCode::io, "cannot read '" + path_ + "': " + std::strerror(errno));
+      line_error_ =
+          make_error(ErrorCode::io, "cannot read '" + path_ + "': " + std::strerror(errno));
       return -1;
     }
     buf_end_ = static_cast<std::size_t>(got);
@@ -193,7 +194,8 @@ Error CsvStreamReader::eof_error(const std::string& what) const {
   return parse_error_at(path_, line_no_, last_len_ + 1, what);
 }
 
-Result<CsvStreamReader> CsvStreamReader::open(const std::string& path, const CsvStreamOptions& opt) {
+Result<CsvStreamReader> CsvStreamReader::open(const std::string& path,
+                                              const CsvStreamOptions& opt) {
   CsvStreamReader r;
   r.path_ = path == "-" ? std::string("<stdin>") : path;
   r.opt_ = opt;
@@ -242,13 +244,12 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
   if (o.max_line_bytes == 0)
     return make_error(ErrorCode::invalid_argument,
                       source + ": the longest line accepted (max_line_bytes) must be positive");
-  if (o.delimiter != 0 &&
-      ((o.delimiter >= '0' && o.delimiter <= '9') || o.delimiter == '.' || o.delimiter == '-' ||
-       o.delimiter == '+' || o.delimiter == '#' || o.delimiter == '"' || o.delimiter == '\n' ||
-       o.delimiter == '\r'))
-    return make_error(ErrorCode::invalid_argument,
-                      source + ": the delimiter '" + std::string(1, o.delimiter) +
-                          "' cannot separate numbers");
+  if (o.delimiter != 0 && ((o.delimiter >= '0' && o.delimiter <= '9') || o.delimiter == '.' ||
+                           o.delimiter == '-' || o.delimiter == '+' || o.delimiter == '#' ||
+                           o.delimiter == '"' || o.delimiter == '\n' || o.delimiter == '\r'))
+    return make_error(
+        ErrorCode::invalid_argument,
+        source + ": the delimiter '" + std::string(1, o.delimiter) + "' cannot separate numbers");
 
   std::string_view line;
   for (std::size_t i = 0; i < o.skip_lines; ++i) {
@@ -267,7 +268,8 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
     }
   }
   if (!have_first)
-    return r.eof_error(r.line_no_ == 0 || (r.line_no_ == 1 && r.last_len_ == 0 && !r.last_terminated_)
+    return r.eof_error(r.line_no_ == 0 ||
+                               (r.line_no_ == 1 && r.last_len_ == 0 && !r.last_terminated_)
                            ? "empty file"
                            : "no header and no data rows (only blank, comment or skipped lines)");
   const std::string first(line);  // the line buffer is reused by the next read
@@ -311,9 +313,8 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
             r.path_ + ":" + std::to_string(r.line_no_) + ": the header is on line " +
             std::to_string(r.line_no_) + "; the " + std::to_string(r.line_no_ - 1) +
             " lines before it (from line " + std::to_string(first_no) + ", " +
-            detail::quote_for_message(first) +
-            ": a boot banner?) were skipped (--skip-lines " + std::to_string(r.line_no_ - 1) +
-            " says so)");
+            detail::quote_for_message(first) + ": a boot banner?) were skipped (--skip-lines " +
+            std::to_string(r.line_no_ - 1) + " says so)");
         const std::string header_line(line);
         if (Status st = r.layout(header_line, r.line_no_, true); !st) return st.error();
         return r;
@@ -386,7 +387,8 @@ Status CsvStreamReader::layout(std::string_view first, std::size_t names_line, b
                                quoted(inf.columns[i].name) + " and column " +
                                std::to_string(firsti + 1) + " " + quoted(inf.columns[firsti].name) +
                                " both map to '" + inf.columns[i].canonical + "'";
-      if (explicit_columns) return make_error(ErrorCode::invalid_argument, source + ": --columns: " + what);
+      if (explicit_columns)
+        return make_error(ErrorCode::invalid_argument, source + ": --columns: " + what);
       return parse_error_at(source, names_line, i + 1, what);
     }
     field_of[static_cast<std::size_t>(s)] = static_cast<int>(i);
@@ -457,9 +459,9 @@ Status CsvStreamReader::layout(std::string_view first, std::size_t names_line, b
     for (std::size_t i = 0; i < ncols_ && label_field_ < 0; ++i)
       if (lower(inf.columns[i].name) == want) label_field_ = static_cast<std::ptrdiff_t>(i);
     if (label_field_ < 0)
-      return parse_error_at(source, names_line, 1,
-                            "no column " + quoted(o.label_column) + " for the labels" +
-                                columns_found());
+      return parse_error_at(
+          source, names_line, 1,
+          "no column " + quoted(o.label_column) + " for the labels" + columns_found());
   }
   slot_of_field_.assign(ncols_, -1);
   for (std::size_t i = 0; i < ncols_; ++i) slot_of_field_[i] = slot_of(inf.columns[i].canonical);
@@ -482,7 +484,8 @@ void CsvStreamReader::check_rate() {
   const double rate = 1.0 / d[d.size() / 2];
   if (rate >= kMinImuRateHz && rate <= kMaxImuRateHz) return;
   const char* unit = unit_name(info_.time_scale);
-  std::string read_as = unit != nullptr ? std::string(unit) : "a factor of " + format_double(info_.time_scale);
+  std::string read_as = unit != nullptr ? std::string(unit)
+                                        : "a factor of " + format_double(info_.time_scale);
   std::string w = path_ + ": the time column " + quoted(info_.columns[t_field_].name) +
                   ", read as " + read_as + ", gives a sample rate of " + format_double(rate) +
                   " Hz over its first " + std::to_string(first_steps_.size() + 1) +
@@ -518,9 +521,9 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
     else if (!std::isfinite(x) && (slot == kT || !opt_.allow_non_finite))
       reason = "value " + quoted(f) + " is " + (std::isnan(x) ? "NaN" : x > 0 ? "+Inf" : "-Inf");
     if (!reason.empty())
-      return parse_error_at(path_, line_no_, fi + 1,
-                            reason + " in column " + std::to_string(fi + 1) + " " +
-                                quoted(info_.columns[fi].name));
+      return parse_error_at(
+          path_, line_no_, fi + 1,
+          reason + " in column " + std::to_string(fi + 1) + " " + quoted(info_.columns[fi].name));
     v[static_cast<std::size_t>(slot)] = x;
   }
   double t = 0.0;
@@ -532,14 +535,12 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
     }
     t = raw * info_.time_scale;
     if (rows_ > 0 && !(t > prev_t_)) {
-      return parse_error_at(path_, line_no_, t_field_ + 1,
-                            "timestamp " + format_double(raw) +
-                                " is not greater than the previous one, " +
-                                format_double(prev_t_raw_) + " (line " +
-                                std::to_string(prev_t_line_) + "), in column " +
-                                std::to_string(t_field_ + 1) + " " +
-                                quoted(info_.columns[t_field_].name) +
-                                " (timestamps must strictly increase)");
+      return parse_error_at(
+          path_, line_no_, t_field_ + 1,
+          "timestamp " + format_double(raw) + " is not greater than the previous one, " +
+              format_double(prev_t_raw_) + " (line " + std::to_string(prev_t_line_) +
+              "), in column " + std::to_string(t_field_ + 1) + " " +
+              quoted(info_.columns[t_field_].name) + " (timestamps must strictly increase)");
     }
     if (rows_ > 0 && !rate_checked_) {
       first_steps_.push_back(t - prev_t_);

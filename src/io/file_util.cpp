@@ -16,9 +16,9 @@ std::string errno_text(int err) { return std::generic_category().message(err); }
 long leading_decimal_exponent(std::string_view s) {
   std::size_t i = 0;
   if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
-  long int_digits = 0;       // mantissa digits before the decimal point
-  long first_nonzero = -1;   // index of the first non-zero mantissa digit
-  long pos = 0;              // index of the current mantissa digit
+  long int_digits = 0;      // mantissa digits before the decimal point
+  long first_nonzero = -1;  // index of the first non-zero mantissa digit
+  long pos = 0;             // index of the current mantissa digit
   bool in_fraction = false;
   for (; i < s.size(); ++i) {
     const char c = s[i];

@@ -22,8 +22,8 @@
 #include <utility>
 #include <vector>
 
-#include "io/file_util.hpp"
 #include "imucal/result.hpp"
+#include "io/file_util.hpp"
 
 namespace imucal::detail {
 
@@ -136,9 +136,9 @@ template <typename Object, typename = void>
 struct appends_members : std::false_type {};
 /// (see above)
 template <typename Object>
-struct appends_members<Object, std::void_t<decltype(std::declval<Object&>().emplace_back(
-                                   std::declval<std::string>(),
-                                   std::declval<typename Object::mapped_type>()))>>
+struct appends_members<
+    Object, std::void_t<decltype(std::declval<Object&>().emplace_back(
+                std::declval<std::string>(), std::declval<typename Object::mapped_type>()))>>
     : std::true_type {};
 
 /// Names a duplicated key for the error message: gets the path of the object
@@ -227,8 +227,8 @@ class JsonDocumentBuilder final : public nlohmann::json_sax<Json> {
  private:
   struct Frame {
     Json* value = nullptr;
-    std::size_t count = 0;  // array: elements started so far
-    std::string key;        // object: the key of the member being read
+    std::size_t count = 0;                              // array: elements started so far
+    std::string key;                                    // object: the key of the member being read
     std::unordered_map<std::string, std::size_t> keys;  // object: key -> offset of its quote
   };
 
@@ -330,8 +330,7 @@ Result<Json> parse_json_document(std::string_view text, const std::string& sourc
   }
   using Stop = typename JsonDocumentBuilder<Json>::Stop;
   switch (b.stop) {
-    case Stop::none:
-      return std::move(b.root);
+    case Stop::none: return std::move(b.root);
     case Stop::too_deep:
       return make_error(ErrorCode::parse, source_location(source_name, text, b.byte) +
                                               "nesting deeper than " + std::to_string(max_depth) +
@@ -341,14 +340,12 @@ Result<Json> parse_json_document(std::string_view text, const std::string& sourc
       const JsonPath member = json_path_key(b.duplicate_object, b.duplicate_key);
       const std::string what = namer ? namer(b.duplicate_object, b.duplicate_key)
                                      : "duplicate key \"" + b.duplicate_key + "\"";
-      return make_error(ErrorCode::parse, source_location(source_name, text, b.byte) +
-                                              json_path_string(member) + ": " + what +
-                                              " (first given at line " +
-                                              std::to_string(first.line) + ", column " +
-                                              std::to_string(first.column) + ")");
+      return make_error(ErrorCode::parse,
+                        source_location(source_name, text, b.byte) + json_path_string(member) +
+                            ": " + what + " (first given at line " + std::to_string(first.line) +
+                            ", column " + std::to_string(first.column) + ")");
     }
-    case Stop::syntax:
-      break;
+    case Stop::syntax: break;
   }
   // Syntax errors report the number of bytes read: point at the last one
   // read (or at the end of the text); out_of_range (a number too large for
@@ -457,9 +454,12 @@ class JsonLocator {
     for (std::size_t k = i; k < i + 4 && k < t_.size(); ++k) {
       const char c = t_[k];
       v <<= 4;
-      if (c >= '0' && c <= '9') v |= static_cast<std::uint32_t>(c - '0');
-      else if (c >= 'a' && c <= 'f') v |= static_cast<std::uint32_t>(c - 'a' + 10);
-      else if (c >= 'A' && c <= 'F') v |= static_cast<std::uint32_t>(c - 'A' + 10);
+      if (c >= '0' && c <= '9')
+        v |= static_cast<std::uint32_t>(c - '0');
+      else if (c >= 'a' && c <= 'f')
+        v |= static_cast<std::uint32_t>(c - 'a' + 10);
+      else if (c >= 'A' && c <= 'F')
+        v |= static_cast<std::uint32_t>(c - 'A' + 10);
     }
     return v;
   }
@@ -498,8 +498,7 @@ class JsonLocator {
         case 'u': {
           std::uint32_t cp = hex4(i + 1);
           i += 4;
-          if (cp >= 0xD800 && cp <= 0xDBFF && i + 6 < e && t_[i + 1] == '\\' &&
-              t_[i + 2] == 'u') {
+          if (cp >= 0xD800 && cp <= 0xDBFF && i + 6 < e && t_[i + 1] == '\\' && t_[i + 2] == 'u') {
             const std::uint32_t lo = hex4(i + 3);
             cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
             i += 6;

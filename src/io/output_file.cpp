@@ -134,7 +134,8 @@ Result<std::string> follow_links(const std::string& path, struct stat& st, bool&
     }
     std::string link(4096, '\0');
     const ssize_t n = ::readlink(p.c_str(), link.data(), link.size());
-    if (n < 0) return io_error(path, "cannot read the symbolic link '" + p + "': " + errno_text(errno));
+    if (n < 0)
+      return io_error(path, "cannot read the symbolic link '" + p + "': " + errno_text(errno));
     link.resize(static_cast<std::size_t>(n));
     p = (!link.empty() && link[0] == '/') ? link : dir_of(p) + "/" + link;
   }
@@ -170,7 +171,8 @@ std::vector<std::string> remove_stale(const std::string& dir, const std::string&
     if (pid < 0 || pid == static_cast<long>(::getpid()) || !process_gone(pid)) continue;
     const std::string full = dir == "." ? name : dir + "/" + name;
     struct stat st {};
-    if (::lstat(full.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    if (::lstat(full.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_uid != ::geteuid())
+      continue;
     if (::unlink(full.c_str()) == 0) removed.push_back(full);
   }
   ::closedir(d);
@@ -233,9 +235,8 @@ Result<OutputFile> OutputFile::open(const std::string& path) {
     return out;
   }
   if (exists && !S_ISREG(st.st_mode))
-    return make_error(ErrorCode::invalid_argument,
-                      "cannot write '" + path + "': '" + out.target_ + "'" + via + " is " +
-                          kind_name(st.st_mode));
+    return make_error(ErrorCode::invalid_argument, "cannot write '" + path + "': '" + out.target_ +
+                                                       "'" + via + " is " + kind_name(st.st_mode));
   if (exists && ::access(out.target_.c_str(), W_OK) != 0)
     return io_error(path, "'" + out.target_ + "'" + via + " is read-only: " + errno_text(errno));
   out.kind_ = OutputKind::regular_file;
@@ -243,10 +244,12 @@ Result<OutputFile> OutputFile::open(const std::string& path) {
 
   const std::string dir = dir_of(out.target_), base = base_of(out.target_);
   out.removed_stale_ = remove_stale(dir, base);
-  const std::string stem = out.target_ + ".tmp." + std::to_string(static_cast<long>(::getpid())) + ".";
+  const std::string stem =
+      out.target_ + ".tmp." + std::to_string(static_cast<long>(::getpid())) + ".";
   for (int attempt = 0; attempt < 100; ++attempt) {
     out.temp_ = stem + unique_suffix();
-    out.slot_ = register_temp(out.temp_);  // before the file exists: a signal in between is harmless
+    out.slot_ =
+        register_temp(out.temp_);  // before the file exists: a signal in between is harmless
     int err = take_fault(OutputFault::create_temp);
     int fd = -1;
     if (err == 0) {
@@ -319,7 +322,8 @@ void OutputFile::release() noexcept {
 Status OutputFile::write(std::string_view data) {
   if (done_ || fd_ < 0)
     return make_error(ErrorCode::io, "cannot write '" + path_ + "': the output is already closed");
-  if (const int err = take_fault(OutputFault::write); err != 0) return io_error(path_, errno_text(err));
+  if (const int err = take_fault(OutputFault::write); err != 0)
+    return io_error(path_, errno_text(err));
   const char* p = data.data();
   std::size_t left = data.size();
   while (left > 0) {
@@ -335,7 +339,8 @@ Status OutputFile::write(std::string_view data) {
 }
 
 Status OutputFile::commit() {
-  if (done_) return make_error(ErrorCode::io, "cannot write '" + path_ + "': the output is already closed");
+  if (done_)
+    return make_error(ErrorCode::io, "cannot write '" + path_ + "': the output is already closed");
   if (kind_ == OutputKind::standard_output) {
     done_ = true;
     fd_ = -1;

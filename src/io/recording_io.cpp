@@ -42,8 +42,8 @@ std::string alias_lookup(std::string_view n) {
   if (axis != 'x' && axis != 'y' && axis != 'z') return {};
   std::string_view prefix = n.substr(0, n.size() - 1);
   if (!prefix.empty() && prefix.back() == '_') prefix.remove_suffix(1);
-  static constexpr std::string_view acc[] = {"a",     "acc",          "accel",
-                                              "accl",  "acceleration", "accelerometer"};
+  static constexpr std::string_view acc[] = {"a",    "acc",          "accel",
+                                             "accl", "acceleration", "accelerometer"};
   static constexpr std::string_view gyr[] = {"g", "gyr", "gyro", "gyroscope", "gyrometer"};
   static constexpr std::string_view mag[] = {"m", "mag", "magn", "magnetometer", "magnetic"};
   for (auto p : acc)
@@ -162,7 +162,8 @@ Result<std::string> format_recording_csv(const Recording& rec) {
   if (mag) out += ",mx,my,mz";
   if (temp) out += ",temp";
   out += '\n';
-  out.reserve(out.size() + n * (16 + (accel ? 3 * 24 : 0) + (gyro ? 3 * 24 : 0) + (mag ? 3 * 24 : 0)));
+  out.reserve(out.size() +
+              n * (16 + (accel ? 3 * 24 : 0) + (gyro ? 3 * 24 : 0) + (mag ? 3 * 24 : 0)));
   auto put3 = [&out](const Vec3& x) {
     for (int k = 0; k < 3; ++k) {
       out += ',';

@@ -10,11 +10,11 @@
 #include <set>
 #include <utility>
 
+#include "core/numeric.hpp"
 #include "imucal/pose.hpp"
+#include "imucal/tilt.hpp"
 #include "io/file_util.hpp"
 #include "io/json_util.hpp"
-#include "core/numeric.hpp"
-#include "imucal/tilt.hpp"
 
 namespace imucal {
 namespace {
@@ -45,8 +45,7 @@ std::optional<std::string> bad_name(const std::string& name) {
   for (const char c : name) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                     c == '_' || c == '-';
-    if (!ok)
-      return "name \"" + name + "\" may contain only letters, digits, '_' and '-'";
+    if (!ok) return "name \"" + name + "\" may contain only letters, digits, '_' and '-'";
   }
   return std::nullopt;
 }
@@ -60,10 +59,12 @@ std::optional<std::string> unsatisfiable(const PlacementJoint& j, const Placemen
   const double nominal = detail::angle_between(a.required_up, b.required_up);
   const double slack = a.tolerance_rad + b.tolerance_rad + j.tolerance_rad;
   if (std::abs(j.inclination_rad - nominal) <= slack + 1e-12) return std::nullopt;
-  return "expected inclination " + deg(j.inclination_rad) + " cannot be met: the required up "
-         "directions of " + a.name + " and " + b.name + " are " + deg(nominal) +
-         " apart, and the tolerances (" + deg(a.tolerance_rad) + " + " + deg(b.tolerance_rad) +
-         " + " + deg(j.tolerance_rad) + ") allow only " + deg(slack) + " of difference";
+  return "expected inclination " + deg(j.inclination_rad) +
+         " cannot be met: the required up "
+         "directions of " +
+         a.name + " and " + b.name + " are " + deg(nominal) + " apart, and the tolerances (" +
+         deg(a.tolerance_rad) + " + " + deg(b.tolerance_rad) + " + " + deg(j.tolerance_rad) +
+         ") allow only " + deg(slack) + " of difference";
 }
 
 // ------------------------------------------------------------------ JSON paths
@@ -145,8 +146,9 @@ class ModelReader {
       s.name = name;
       const auto up = js.find("up");
       if (up == js.end())
-        return fail(path, "missing key \"up\" (the gravity-up direction in the sensor frame, "
-                          "3 numbers)");
+        return fail(path,
+                    "missing key \"up\" (the gravity-up direction in the sensor frame, "
+                    "3 numbers)");
       if (up->is_string()) {
         // A canonical pose as written in text ("+x", "-Y", "z up"): pose.hpp's parser.
         auto pose = parse_pose(up->get<std::string>());
@@ -158,8 +160,8 @@ class ModelReader {
         s.required_up = Vec3(v[0], v[1], v[2]);
       }
       if (!nonzero_finite(s.required_up))
-        return fail(join_key(path, "up"), "direction " + dump(*up) +
-                                              " is zero: it must be a non-zero vector");
+        return fail(join_key(path, "up"),
+                    "direction " + dump(*up) + " is zero: it must be a non-zero vector");
       s.required_up = unit(s.required_up);
       if (auto e = tolerance(js, path, default_tol, s.tolerance_rad)) return *e;
       if (auto e = opt_string(js, path, "description", s.description)) return *e;
@@ -180,9 +182,9 @@ class ModelReader {
         if (ss == jj.end())
           return fail(path, "missing key \"sensors\" (the names of its two sensors)");
         if (!ss->is_array() || ss->size() != 2)
-          return fail(spath, "expected an array of 2 sensor names, found " +
-                                 (ss->is_array() ? std::to_string(ss->size()) + " elements"
-                                                 : type(*ss)));
+          return fail(spath,
+                      "expected an array of 2 sensor names, found " +
+                          (ss->is_array() ? std::to_string(ss->size()) + " elements" : type(*ss)));
         std::string* ends[2] = {&j.sensor_a, &j.sensor_b};
         for (std::size_t k = 0; k < 2; ++k) {
           const json& e = (*ss)[k];
@@ -190,8 +192,8 @@ class ModelReader {
           if (!e.is_string()) return fail(epath, "expected a sensor name, found " + type(e));
           *ends[k] = e.get<std::string>();
           if (!m.find_sensor(*ends[k]))
-            return fail(epath, "unknown sensor \"" + *ends[k] + "\" (the model's sensors: " +
-                                   sensor_list(m) + ")");
+            return fail(epath, "unknown sensor \"" + *ends[k] +
+                                   "\" (the model's sensors: " + sensor_list(m) + ")");
         }
         if (j.sensor_a == j.sensor_b)
           return fail(join_index(spath, 1),
@@ -240,21 +242,18 @@ class ModelReader {
                                   std::string& out) const {
     const auto it = obj.find(key);
     if (it == obj.end()) return std::nullopt;
-    if (!it->is_string())
-      return fail(join_key(base, key), "expected a string, found " + type(*it));
+    if (!it->is_string()) return fail(join_key(base, key), "expected a string, found " + type(*it));
     out = it->get<std::string>();
     return std::nullopt;
   }
 
   std::optional<Error> numbers3(const json& j, const JsonPath& path, double* out) const {
-    if (!j.is_array())
-      return fail(path, "expected an array of 3 numbers, found " + type(j));
+    if (!j.is_array()) return fail(path, "expected an array of 3 numbers, found " + type(j));
     if (j.size() != 3)
       return fail(path, "expected 3 numbers, found " + std::to_string(j.size()) + " elements");
     for (std::size_t i = 0; i < 3; ++i) {
       const json& e = j[i];
-      if (!e.is_number())
-        return fail(join_index(path, i), "expected a number, found " + type(e));
+      if (!e.is_number()) return fail(join_index(path, i), "expected a number, found " + type(e));
       out[i] = e.get<double>();
       if (!std::isfinite(out[i])) return fail(join_index(path, i), "value is not finite");
     }
@@ -279,8 +278,9 @@ class ModelReader {
         out = *default_rad;
         return std::nullopt;
       }
-      return fail(path, "missing key \"tolerance_deg\" (or give \"default_tolerance_deg\" at "
-                        "the top level)");
+      return fail(path,
+                  "missing key \"tolerance_deg\" (or give \"default_tolerance_deg\" at "
+                  "the top level)");
     }
     return angle_deg(*it, join_key(path, "tolerance_deg"), out);
   }
@@ -467,8 +467,8 @@ PlacementReport PlacementCheck::check(const std::map<std::string, SensorReading>
       r.correction = pose_correction(a, ms.required_up).value();  // inputs checked above
       r.error_rad = r.correction.angle_rad;
       r.nearest_pose = nearest_canonical_pose(a);
-      const std::string off = deg(r.error_rad) + " from the required up (tolerance " +
-                              deg(ms.tolerance_rad) + ")";
+      const std::string off =
+          deg(r.error_rad) + " from the required up (tolerance " + deg(ms.tolerance_rad) + ")";
       if (!it->second.still) {
         r.status = SensorPlacementStatus::moving;
         r.message = ms.name + ": moving (" + off + "; wait until it is still)";
@@ -478,9 +478,9 @@ PlacementReport PlacementCheck::check(const std::map<std::string, SensorReading>
         r.message = ms.name + ": ok, " + off;
       } else {
         r.status = SensorPlacementStatus::out_of_tolerance;
-        r.message = ms.name + ": out of tolerance, " + off + "; correction: " +
-                    r.correction.axis_words + " (" + r.correction.body_words + "); it reads " +
-                    to_string(r.nearest_pose) + " nearest";
+        r.message = ms.name + ": out of tolerance, " + off +
+                    "; correction: " + r.correction.axis_words + " (" + r.correction.body_words +
+                    "); it reads " + to_string(r.nearest_pose) + " nearest";
       }
     }
     r.pass = r.status == SensorPlacementStatus::ok;
@@ -516,10 +516,12 @@ PlacementReport PlacementCheck::check(const std::map<std::string, SensorReading>
                                          deg(mj.tolerance_rad) + ")";
     std::string why;
     for (const SensorPlacement* s : {sa, sb}) {
-      if (s->status == SensorPlacementStatus::missing) why += (why.empty() ? "" : ", ") + s->name + " is missing";
+      if (s->status == SensorPlacementStatus::missing)
+        why += (why.empty() ? "" : ", ") + s->name + " is missing";
       if (s->status == SensorPlacementStatus::invalid_reading)
         why += (why.empty() ? "" : ", ") + s->name + " has an invalid reading";
-      if (s->status == SensorPlacementStatus::moving) why += (why.empty() ? "" : ", ") + s->name + " is moving";
+      if (s->status == SensorPlacementStatus::moving)
+        why += (why.empty() ? "" : ", ") + s->name + " is moving";
     }
     if (!why.empty()) {
       r.status = JointPlacementStatus::not_checked;

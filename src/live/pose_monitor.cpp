@@ -38,9 +38,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Largest ring buffer create() accepts, samples.
 constexpr double kMaxCapacity = 1e6;
 
-
-
-
 std::string fmt(const char* format, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, format, v);
@@ -57,7 +54,6 @@ bool nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
 }  // namespace
 
-
 // ------------------------------------------------------------------ options
 
 StillThresholds StillThresholds::for_units(double accel_units_per_g, double gyro_units_per_dps) {
@@ -65,7 +61,8 @@ StillThresholds StillThresholds::for_units(double accel_units_per_g, double gyro
   const bool a_ok = std::isfinite(accel_units_per_g) && accel_units_per_g > 0.0;
   const bool g_ok = std::isfinite(gyro_units_per_dps) && gyro_units_per_dps > 0.0;
   t.accel_variance = a_ok ? kDefaultAccelVariance_g2 * accel_units_per_g * accel_units_per_g : kNaN;
-  t.gyro_variance = g_ok ? kDefaultGyroVariance_dps2 * gyro_units_per_dps * gyro_units_per_dps : kNaN;
+  t.gyro_variance = g_ok ? kDefaultGyroVariance_dps2 * gyro_units_per_dps * gyro_units_per_dps
+                         : kNaN;
   t.max_gyro_rate = g_ok ? 0.0 : kNaN;
   return t;
 }
@@ -83,17 +80,13 @@ bool PoseFeedback::valid() const noexcept {
   return window_samples > 0 && nonzero_finite(accel_mean);
 }
 
-Vec3 PoseFeedback::up() const noexcept {
-  return valid() ? unit(accel_mean) : Vec3::Constant(kNaN);
-}
+Vec3 PoseFeedback::up() const noexcept { return valid() ? unit(accel_mean) : Vec3::Constant(kNaN); }
 
 double PoseFeedback::magnitude() const noexcept {
   return window_samples > 0 ? accel_mean.norm() : kNaN;
 }
 
-double PoseFeedback::magnitude_error() const noexcept {
-  return magnitude() - expected_magnitude;
-}
+double PoseFeedback::magnitude_error() const noexcept { return magnitude() - expected_magnitude; }
 
 CanonicalPose PoseFeedback::nearest_pose() const noexcept {
   return nearest_canonical_pose(accel_mean);
@@ -183,7 +176,8 @@ Result<PoseMonitor> PoseMonitor::create(const PoseMonitorOptions& options) {
   if (!nonneg(o.spike_sigma))
     return bad("spike_sigma = " + num(o.spike_sigma) + " must be finite and >= 0 (0: off)");
   if (!nonneg(o.accel_full_scale))
-    return bad("accel_full_scale = " + num(o.accel_full_scale) + " must be finite and >= 0 (0: off)");
+    return bad("accel_full_scale = " + num(o.accel_full_scale) +
+               " must be finite and >= 0 (0: off)");
   if (!nonneg(o.gyro_full_scale))
     return bad("gyro_full_scale = " + num(o.gyro_full_scale) + " must be finite and >= 0 (0: off)");
 
@@ -545,29 +539,29 @@ namespace {
 
 Status check_table_options(const TableLevelOptions& o) {
   if (!nonneg(o.tolerance_rad))
-    return make_error(ErrorCode::invalid_argument,
-                      "check_table_level: tolerance_rad = " + num(o.tolerance_rad) +
-                          " must be finite and >= 0");
+    return make_error(
+        ErrorCode::invalid_argument,
+        "check_table_level: tolerance_rad = " + num(o.tolerance_rad) + " must be finite and >= 0");
   if (!(std::isfinite(o.max_tilt_rad) && o.max_tilt_rad > 0.0 && o.max_tilt_rad <= kPi))
-    return make_error(ErrorCode::invalid_argument,
-                      "check_table_level: max_tilt_rad = " + num(o.max_tilt_rad) +
-                          " must be in (0, pi]");
+    return make_error(ErrorCode::invalid_argument, "check_table_level: max_tilt_rad = " +
+                                                       num(o.max_tilt_rad) + " must be in (0, pi]");
   return {};
 }
 
 // Unit reading of a reference sensor that must lie flat, +Z up.
 Result<Vec3> flat_reading(const Vec3& accel, const TableLevelOptions& o, const char* what) {
   if (!nonzero_finite(accel))
-    return make_error(ErrorCode::invalid_argument, std::string("check_table_level: ") + what +
-                                                       " " + detail::fmt_vec(accel) +
+    return make_error(ErrorCode::invalid_argument, std::string("check_table_level: ") + what + " " +
+                                                       detail::fmt_vec(accel) +
                                                        " is zero or not finite");
   const Vec3 u = unit(accel);
   const double tilt = axis_angle(u, 2);
   if (tilt > o.max_tilt_rad)
     return make_error(ErrorCode::degenerate,
-                      std::string("check_table_level: ") + what + ": the reference sensor is not "
-                          "lying flat with +Z up: its +z axis is " + fmt("%.1f", tilt * kDegPerRad) +
-                          " deg from the vertical (limit " +
+                      std::string("check_table_level: ") + what +
+                          ": the reference sensor is not "
+                          "lying flat with +Z up: its +z axis is " +
+                          fmt("%.1f", tilt * kDegPerRad) + " deg from the vertical (limit " +
                           fmt("%.1f", o.max_tilt_rad * kDegPerRad) + " deg; it looks " +
                           to_string(nearest_canonical_pose(u)) + ")");
   return u;
@@ -587,8 +581,8 @@ std::string axis_advice(double slope_rad, double tol, int i) {
     return std::string(letter) + " is level (" + fmt("%+.2f", deg) + " deg)";
   // The low side is raised: -x when +x points up (positive slope), +x otherwise.
   const char* side = axis_name(static_cast<CanonicalPose>(2 * i + (slope_rad > 0.0 ? 1 : 0)));
-  return std::string("raise the ") + side + " side by " + fmt("%.2f", std::abs(deg)) +
-         " deg (" + fmt("%.1f", std::tan(std::abs(slope_rad)) * 1000.0) + " mm per m)";
+  return std::string("raise the ") + side + " side by " + fmt("%.2f", std::abs(deg)) + " deg (" +
+         fmt("%.1f", std::tan(std::abs(slope_rad)) * 1000.0) + " mm per m)";
 }
 
 TableLevel table_from_up(const Vec3& u, const TableLevelOptions& o) {
@@ -631,11 +625,13 @@ Result<TableLevel> check_table_level(const PoseFeedback& reference,
     return make_error(ErrorCode::invalid_argument,
                       "check_table_level: the reference sensor's window has no reading");
   if (!reference.still)
-    return make_error(ErrorCode::degenerate,
-                      "check_table_level: the reference sensor is not still (accelerometer "
-                      "variance " + num(reference.accel_variance) +
-                          (reference.window_full ? std::string() : std::string(", window not full")) +
-                          "): wait until it rests");
+    return make_error(
+        ErrorCode::degenerate,
+        "check_table_level: the reference sensor is not still (accelerometer "
+        "variance " +
+            num(reference.accel_variance) +
+            (reference.window_full ? std::string() : std::string(", window not full")) +
+            "): wait until it rests");
   if (reference.abnormal())
     return make_error(ErrorCode::degenerate,
                       "check_table_level: the reference sensor's window holds " +

@@ -7,9 +7,9 @@
 #include <limits>
 #include <utility>
 
-#include "imucal/bias.hpp"
 #include "core/numeric.hpp"
 #include "core/raw_gravity.hpp"
+#include "imucal/bias.hpp"
 
 namespace imucal {
 namespace {
@@ -133,7 +133,8 @@ Result<CalibrationSession> CalibrationSession::create(const SessionOptions& o) {
   PoseMonitorOptions mo = o.monitor;
   if (o.accel_zero) {
     if (!o.accel_zero->allFinite()) return bad("accel_zero is not finite");
-    if (!mo.accel_calibration) mo.accel_calibration = TriadCalibration{Mat3::Identity(), *o.accel_zero};
+    if (!mo.accel_calibration)
+      mo.accel_calibration = TriadCalibration{Mat3::Identity(), *o.accel_zero};
   }
   auto mon = PoseMonitor::create(mo);
   if (!mon) return bad("monitor: " + mon.error().message);
@@ -328,7 +329,8 @@ void CalibrationSession::set_state(SessionState s, const char* detail_text) noex
   state_ = s;
   SessionEvent e = make_event(SessionEventKind::state_changed);
   char name[32];
-  if (s == SessionState::capturing && opt_.method == SessionMethod::ferraris && capture_pose_ >= 6) {
+  if (s == SessionState::capturing && opt_.method == SessionMethod::ferraris &&
+      capture_pose_ >= 6) {
     char turn[40];
     pose_name(capture_pose_, turn, sizeof turn);
     std::snprintf(e.message, sizeof e.message, "state: capturing the %s (turn, then hold still)",
@@ -408,9 +410,9 @@ void CalibrationSession::reject(const Verdict& v, const Vec3& /*up*/, bool force
       // Near a pose the session would capture: how far from it. Otherwise
       // (nearest pose captured, not one of the method's, or not the one
       // wanted): at no axis pose, naming the nearest.
-      const bool capturable =
-          v.pose >= 0 && !captures_[static_cast<std::size_t>(v.pose)].captured &&
-          (opt_.any_order || v.pose == wanted_index());
+      const bool capturable = v.pose >= 0 &&
+                              !captures_[static_cast<std::size_t>(v.pose)].captured &&
+                              (opt_.any_order || v.pose == wanted_index());
       if (capturable) {
         e.pose = v.pose;
         e.has_wanted = true;
@@ -429,9 +431,7 @@ void CalibrationSession::reject(const Verdict& v, const Vec3& /*up*/, bool force
       std::snprintf(e.message, sizeof e.message,
                     "not still: cannot capture now (hold the sensor still)");
       break;
-    default:
-      std::snprintf(e.message, sizeof e.message, "%s", to_string(v.reason));
-      break;
+    default: std::snprintf(e.message, sizeof e.message, "%s", to_string(v.reason)); break;
   }
   emit(e);
 }
@@ -754,22 +754,23 @@ SessionState CalibrationSession::push_turn(const Sample& s, const PoseFeedback& 
     std::snprintf(msg, sizeof msg,
                   "the %s ended in %s, not %s: keep %s up and turn flat on the table, about the "
                   "vertical",
-                  name, to_string(nearest_canonical_pose(up)), to_string(up_pose), to_string(up_pose));
+                  name, to_string(nearest_canonical_pose(up)), to_string(up_pose),
+                  to_string(up_pose));
     reject_turn(msg);
     return state_;
   }
   const double off_deg =
       std::atan2(w.cwiseAbs().cross(Vec3::Unit(j)).norm(), std::abs(w(j))) * kDegPerRad;
   const bool reversed = (w(j) > 0.0) != (fo.rotation_angle_rad > 0.0);
-  const bool short_turn =
-      nominal && !reversed && std::abs(angle_deg) < std::abs(expected_deg) * (1.0 - fo.angle_tolerance);
+  const bool short_turn = nominal && !reversed &&
+                          std::abs(angle_deg) < std::abs(expected_deg) * (1.0 - fo.angle_tolerance);
   if (short_turn && !turn_saturated_ && off_deg <= fo.max_off_axis_deg) {
     // A pause in a turn made in parts: wait for it to go on.
     if (turn_pause_t0_ < 0.0) {
       turn_pause_t0_ = s.t_s;
       SessionEvent e = make_event(SessionEventKind::progress);
-      std::snprintf(e.message, sizeof e.message, "%s: paused at %.0f of %.0f deg; keep turning", name,
-                    angle_deg, expected_deg);
+      std::snprintf(e.message, sizeof e.message, "%s: paused at %.0f of %.0f deg; keep turning",
+                    name, angle_deg, expected_deg);
       emit(e);
     }
     if (s.t_s - turn_pause_t0_ < std::max(opt_.repeat_rejection_s, opt_.settle_s)) return state_;
@@ -792,18 +793,20 @@ SessionState CalibrationSession::push_turn(const Sample& s, const PoseFeedback& 
   }
   if (reversed && !fo.allow_reversed_rotation) {
     if (nominal)
-      std::snprintf(msg, sizeof msg, "the %s went the other way (%.1f deg): turn %s seen from above",
-                    name, angle_deg, expected_deg > 0.0 ? "counter-clockwise" : "clockwise");
+      std::snprintf(msg, sizeof msg,
+                    "the %s went the other way (%.1f deg): turn %s seen from above", name,
+                    angle_deg, expected_deg > 0.0 ? "counter-clockwise" : "clockwise");
     else
       std::snprintf(msg, sizeof msg, "the %s went the other way: turn %s seen from above", name,
                     expected_deg > 0.0 ? "counter-clockwise" : "clockwise");
     reject_turn(msg);
     return state_;
   }
-  if (nominal && std::abs(std::abs(angle_deg) / std::abs(expected_deg) - 1.0) > fo.angle_tolerance) {
+  if (nominal &&
+      std::abs(std::abs(angle_deg) / std::abs(expected_deg) - 1.0) > fo.angle_tolerance) {
     const double diff = std::abs(angle_deg) - std::abs(expected_deg);
-    std::snprintf(msg, sizeof msg, "the %s measured %.1f deg, %.1f deg %s %.0f deg: turn again", name,
-                  angle_deg, std::abs(diff), diff < 0.0 ? "short of" : "more than",
+    std::snprintf(msg, sizeof msg, "the %s measured %.1f deg, %.1f deg %s %.0f deg: turn again",
+                  name, angle_deg, std::abs(diff), diff < 0.0 ? "short of" : "more than",
                   std::abs(expected_deg));
     reject_turn(msg);
     return state_;
@@ -829,11 +832,12 @@ SessionState CalibrationSession::push_turn(const Sample& s, const PoseFeedback& 
   e.progress_pct = 100.0;
   e.angle_rad = off_deg * kRadPerDeg;
   if (nominal)
-    std::snprintf(e.message, sizeof e.message, "captured the %s: %.1f deg in %.2f s, %.1f deg off the axis",
-                  name, angle_deg, s.t_s - turn_t0_, off_deg);
-  else
-    std::snprintf(e.message, sizeof e.message, "captured the %s: %.2f s, %.1f deg off the axis", name,
+    std::snprintf(e.message, sizeof e.message,
+                  "captured the %s: %.1f deg in %.2f s, %.1f deg off the axis", name, angle_deg,
                   s.t_s - turn_t0_, off_deg);
+  else
+    std::snprintf(e.message, sizeof e.message, "captured the %s: %.2f s, %.1f deg off the axis",
+                  name, s.t_s - turn_t0_, off_deg);
   emit(e);
   reset_turn();
   if (captured_n_ >= required_) {
@@ -887,15 +891,15 @@ void CalibrationSession::store_capture(int pose, bool manual) {
     std::snprintf(e.message, sizeof e.message,
                   "captured %s of %d%s: %.2f s, %zu samples, up (%.3f, %.3f, %.3f), %.1f deg from "
                   "the nearest captured",
-                  name, required_, manual ? " (manual)" : "", c.t_end_s - c.t_begin_s,
-                  c.raw.count, c.up.x(), c.up.y(), c.up.z(), angle * kDegPerRad);
+                  name, required_, manual ? " (manual)" : "", c.t_end_s - c.t_begin_s, c.raw.count,
+                  c.up.x(), c.up.y(), c.up.z(), angle * kDegPerRad);
   } else {
     e.has_wanted = true;
     e.wanted = pose_canonical(c.pose);
     std::snprintf(e.message, sizeof e.message,
                   "captured %s (pose %d of %d)%s: %.2f s, %zu samples, %.2f deg from the axis",
-                  name, c.pose + 1, required_, manual ? " (manual)" : "",
-                  c.t_end_s - c.t_begin_s, c.raw.count, angle * kDegPerRad);
+                  name, c.pose + 1, required_, manual ? " (manual)" : "", c.t_end_s - c.t_begin_s,
+                  c.raw.count, angle * kDegPerRad);
   }
   emit(e);
 
@@ -924,8 +928,7 @@ void take_result(SessionResult& r, const MethodResult& m, double gravity) {
 
 Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
   const GramSchmidtOptions& go = opt_.gram_schmidt;
-  const std::array<Vec3, 3> m{captures_[0].raw.mean, captures_[1].raw.mean,
-                              captures_[2].raw.mean};
+  const std::array<Vec3, 3> m{captures_[0].raw.mean, captures_[1].raw.mean, captures_[2].raw.mean};
   const std::array<BlockStats, 3> st{captures_[0].raw, captures_[1].raw, captures_[2].raw};
   BiasEstimate bias;
   if (opt_.gram_schmidt_bias) {
@@ -1058,8 +1061,8 @@ Status CalibrationSession::capture_now() {
   if (v.reason != SessionRejectReason::none) {
     reject(v, last_up_, true);
     return make_error(ErrorCode::degenerate,
-                      std::string("capture now: ") + queue_[(queue_head_ + queue_n_ - 1) %
-                                                            queue_.size()].message);
+                      std::string("capture now: ") +
+                          queue_[(queue_head_ + queue_n_ - 1) % queue_.size()].message);
   }
   store_capture(opt_.method == SessionMethod::multi_position ? captured_n_ : v.pose, true);
   return Status::success();
@@ -1069,10 +1072,10 @@ Status CalibrationSession::redo(int k) {
   if (state_ == SessionState::cancelled)
     return make_error(ErrorCode::invalid_argument, "redo: the session is cancelled");
   if (!is_captured(k))
-    return make_error(ErrorCode::out_of_range,
-                      "redo: pose " + std::to_string(k) + " is not captured (" +
-                          std::to_string(captured_n_) + " of " + std::to_string(required_) +
-                          " captured)");
+    return make_error(ErrorCode::out_of_range, "redo: pose " + std::to_string(k) +
+                                                   " is not captured (" +
+                                                   std::to_string(captured_n_) + " of " +
+                                                   std::to_string(required_) + " captured)");
   if (opt_.method == SessionMethod::multi_position) {
     captures_.erase(captures_.begin() + k);
     for (std::size_t j = 0; j < captures_.size(); ++j) captures_[j].pose = static_cast<int>(j);

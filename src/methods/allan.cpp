@@ -9,8 +9,8 @@
 #endif
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -52,8 +52,7 @@ std::vector<std::size_t> cluster_sizes(AllanTaus taus, std::size_t max_m) {
 }
 
 // Sum over k = 0, step, 2 step, ... (count terms) of (X[k+2m] - 2 X[k+m] + X[k])^2.
-double second_difference_sum(const double* x, std::size_t m, std::size_t count,
-                             std::size_t step) {
+double second_difference_sum(const double* x, std::size_t m, std::size_t count, std::size_t step) {
   if (step == 1) {
     using Map = Eigen::Map<const Eigen::ArrayXd>;
     const auto len = static_cast<Eigen::Index>(count);
@@ -75,20 +74,20 @@ double second_difference_sum(const double* x, std::size_t m, std::size_t count,
 // time when the processor has them). Same terms, another summation order:
 // the results agree with the portable path to rounding (about 1e-15 relative).
 __attribute__((target("avx2,fma"))) double second_difference_sum_avx2(const double* x,
-                                                                       std::size_t m,
-                                                                       std::size_t count) {
+                                                                      std::size_t m,
+                                                                      std::size_t count) {
   const __m256d two = _mm256_set1_pd(2.0);
   __m256d a0 = _mm256_setzero_pd(), a1 = a0, a2 = a0, a3 = a0;
   const double* p1 = x + m;
   const double* p2 = x + 2 * m;
   std::size_t k = 0;
   for (; k + 16 <= count; k += 16) {
-#define IMUCAL_TERM(acc, off)                                                              \
-  {                                                                                        \
-    const __m256d d = _mm256_fnmadd_pd(two, _mm256_loadu_pd(p1 + k + off),                 \
-                                       _mm256_add_pd(_mm256_loadu_pd(p2 + k + off),        \
-                                                     _mm256_loadu_pd(x + k + off)));       \
-    acc = _mm256_fmadd_pd(d, d, acc);                                                      \
+#define IMUCAL_TERM(acc, off)                                                        \
+  {                                                                                  \
+    const __m256d d = _mm256_fnmadd_pd(                                              \
+        two, _mm256_loadu_pd(p1 + k + off),                                          \
+        _mm256_add_pd(_mm256_loadu_pd(p2 + k + off), _mm256_loadu_pd(x + k + off))); \
+    acc = _mm256_fmadd_pd(d, d, acc);                                                \
   }
     IMUCAL_TERM(a0, 0)
     IMUCAL_TERM(a1, 4)
@@ -221,13 +220,13 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
     return make_error(ErrorCode::invalid_argument, std::string(what) + ": no channel given");
   if (!std::isfinite(tau0_s) || !(tau0_s > 0.0))
     return make_error(ErrorCode::invalid_argument,
-                      std::string(what) + ": the sample spacing must be a finite number > 0 s, got " +
-                          fmt(tau0_s));
+                      std::string(what) +
+                          ": the sample spacing must be a finite number > 0 s, got " + fmt(tau0_s));
   const std::size_t min_n = overlapping ? 3 : 2;
   if (n < min_n)
-    return make_error(ErrorCode::invalid_argument,
-                      std::string(what) + " needs at least " + std::to_string(min_n) +
-                          " samples, got " + std::to_string(n));
+    return make_error(ErrorCode::invalid_argument, std::string(what) + " needs at least " +
+                                                       std::to_string(min_n) + " samples, got " +
+                                                       std::to_string(n));
   for (std::size_t c = 0; c < channels.size(); ++c)
     if (channels[c].data == nullptr || channels[c].stride == 0)
       return make_error(ErrorCode::invalid_argument,
@@ -237,9 +236,9 @@ Result<AllanDeviation> compute(const std::vector<AllanChannel>& channels, std::s
   if (options.simd != SimdLevel::portable) {
     const SimdLevel want = options.simd == SimdLevel::automatic ? best_simd_level() : options.simd;
     if (options.simd != SimdLevel::automatic && !simd_level_supported(want))
-      return make_error(ErrorCode::unsupported,
-                        std::string(what) + ": this processor or build has no " +
-                            to_string(want) + " kernel");
+      return make_error(
+          ErrorCode::unsupported,
+          std::string(what) + ": this processor or build has no " + to_string(want) + " kernel");
 #ifdef IMUCAL_ALLAN_AVX2
     // the kernel also needs FMA (every AVX2 processor so far has it)
     use_avx2 = (want == SimdLevel::avx2 || want == SimdLevel::avx512) &&
@@ -354,26 +353,26 @@ Result<AllanDeviation> overlapping_allan_deviation(const Recording& rec,
     for (const ChannelRef& r : kChannels)
       if (name == r.name) ref = &r;
     if (ref == nullptr)
-      return make_error(ErrorCode::invalid_argument,
-                        "unknown channel '" + name +
-                            "' (known: gx, gy, gz, ax, ay, az, mx, my, mz)");
+      return make_error(
+          ErrorCode::invalid_argument,
+          "unknown channel '" + name + "' (known: gx, gy, gz, ax, ay, az, mx, my, mz)");
     const std::vector<Vec3>& v = ref->group == 0 ? rec.accel : ref->group == 1 ? rec.gyro : rec.mag;
     if (v.empty()) {
       static const char* const groups[] = {"accelerometer", "gyroscope", "magnetometer"};
-      return make_error(ErrorCode::invalid_argument,
-                        "channel '" + name + "': the recording has no " + groups[ref->group] +
-                            " columns");
+      return make_error(
+          ErrorCode::invalid_argument,
+          "channel '" + name + "': the recording has no " + groups[ref->group] + " columns");
     }
     if (v.size() != rec.size())
       return make_error(ErrorCode::invalid_argument,
-                        "channel '" + name + "': " + std::to_string(v.size()) +
-                            " values for " + std::to_string(rec.size()) + " time stamps");
+                        "channel '" + name + "': " + std::to_string(v.size()) + " values for " +
+                            std::to_string(rec.size()) + " time stamps");
     chans.push_back({name, v.front().data() + ref->axis, 3});
   }
   if (rec.size() < 3)
-    return make_error(ErrorCode::invalid_argument,
-                      "overlapping Allan deviation needs at least 3 samples, got " +
-                          std::to_string(rec.size()));
+    return make_error(
+        ErrorCode::invalid_argument,
+        "overlapping Allan deviation needs at least 3 samples, got " + std::to_string(rec.size()));
   auto timing = rec.timing();
   if (!timing) return timing.error();  // names the sample whose time stamp does not increase
   if (!timing->gaps.empty()) {
@@ -415,7 +414,7 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
             " samples) for the white noise, and much longer (typically 1-3 h) to reach the bias "
             "instability and the rate random walk");
   }
-    const double longer = 2.0 * model.duration_s;
+  const double longer = 2.0 * model.duration_s;
   for (std::size_t c = 0; c < adev.curves.size(); ++c) {
     AxisNoise ax;
     ax.channel = adev.channels[c];
@@ -518,7 +517,8 @@ Result<NoiseModel> estimate_noise(const AllanDeviation& adev, const std::string&
         f.needed_duration_s = longer;
         f.note = "not reached: no slope of +1/2 up to tau = " + fmt(tau_max) +
                  " s (the longest tau with an error bar of at most " +
-                 fmt(100.0 * options.max_rel_error) + " %); record longer than " + fmt(longer) + " s";
+                 fmt(100.0 * options.max_rel_error) + " %); record longer than " + fmt(longer) +
+                 " s";
       }
     }
     ax.rate_random_walk_bound =
@@ -580,10 +580,10 @@ Result<Worst> worst_axes(const NoiseModel& m, const char* sensor, double factor,
       w.walk = std::max(w.walk, a.rate_random_walk_bound * factor);
       w.walk_is_bound = true;
     } else {
-      return make_error(ErrorCode::degenerate,
-                        std::string("Kalibr imu.yaml: ") + sensor + " axis '" + a.channel +
-                            "': rate random walk " + a.rate_random_walk.note +
-                            " (or write its upper bound explicitly)");
+      return make_error(ErrorCode::degenerate, std::string("Kalibr imu.yaml: ") + sensor +
+                                                   " axis '" + a.channel + "': rate random walk " +
+                                                   a.rate_random_walk.note +
+                                                   " (or write its upper bound explicitly)");
     }
   }
   return w;

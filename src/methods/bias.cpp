@@ -16,9 +16,9 @@ Status check_finite(const std::array<Vec3, N>& means, const char* const (&names)
                     const char* fn) {
   for (std::size_t j = 0; j < N; ++j)
     if (!means[j].allFinite())
-      return make_error(ErrorCode::invalid_argument,
-                        std::string(fn) + ": mean of pose " + names[j] + " is not finite " +
-                            detail::fmt_vec(means[j]));
+      return make_error(ErrorCode::invalid_argument, std::string(fn) + ": mean of pose " +
+                                                         names[j] + " is not finite " +
+                                                         detail::fmt_vec(means[j]));
   return {};
 }
 

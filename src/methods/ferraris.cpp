@@ -3,18 +3,18 @@
 // the readers of imucal's section lists and label columns.
 #include "imucal/ferraris.hpp"
 
-#include <algorithm>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <utility>
 
-#include "io/file_util.hpp"
-#include "io/json_util.hpp"
 #include "imucal/pose.hpp"
 #include "imucal/statistics.hpp"
+#include "io/file_util.hpp"
+#include "io/json_util.hpp"
 
 namespace imucal {
 
@@ -23,8 +23,8 @@ namespace {
 using json = nlohmann::json;
 using detail::format_double;
 
-constexpr const char* kSectionNames[kFerrarisSections] = {
-    "x_p", "x_a", "y_p", "y_a", "z_p", "z_a", "x_rot", "y_rot", "z_rot"};
+constexpr const char* kSectionNames[kFerrarisSections] = {"x_p", "x_a",   "y_p",   "y_a",  "z_p",
+                                                          "z_a", "x_rot", "y_rot", "z_rot"};
 /// Axis j's letter ("x" of axis_name() "+x").
 const char* axis_letter(int j) { return axis_name(static_cast<CanonicalPose>(2 * j)) + 1; }
 /// The pose with axis j up, "+X up" (pose.hpp's one name).
@@ -37,7 +37,8 @@ std::string fmt(double v, int digits = 1) {
 }
 
 std::string samples_text(const SampleRange& r) {
-  return "samples " + std::to_string(r.first) + "-" + std::to_string(r.second > 0 ? r.second - 1 : 0);
+  return "samples " + std::to_string(r.first) + "-" +
+         std::to_string(r.second > 0 ? r.second - 1 : 0);
 }
 
 std::string section_text(std::size_t i, const SampleRange& r) {
@@ -132,10 +133,10 @@ const char* ferraris_section_name(std::size_t i) noexcept {
   return i < kFerrarisSections ? kSectionNames[i] : "?";
 }
 
-Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPositionPoses>& acc_stats,
-                                          const std::array<BlockStats, kSixPositionPoses>& gyr_stats,
-                                          const std::array<FerrarisTurn, 3>& turns,
-                                          const FerrarisOptions& o) {
+Result<FerrarisResult> calibrate_ferraris(
+    const std::array<BlockStats, kSixPositionPoses>& acc_stats,
+    const std::array<BlockStats, kSixPositionPoses>& gyr_stats,
+    const std::array<FerrarisTurn, 3>& turns, const FerrarisOptions& o) {
   if (auto st = check_options(o); !st) return st.error();
   FerrarisResult out;
   out.gyro_output_unit = o.gyro_output_unit;
@@ -179,8 +180,8 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
     }
   }
   const Vec3 b_g = sum / static_cast<double>(n_still);
-  const Vec3 sigma_g =
-      pooled_dof > 0 ? Vec3((pooled / static_cast<double>(pooled_dof)).cwiseSqrt()) : Vec3::Zero();
+  const Vec3 sigma_g = pooled_dof > 0 ? Vec3((pooled / static_cast<double>(pooled_dof)).cwiseSqrt())
+                                      : Vec3::Zero();
   out.gyro_bias_sigma = sigma_g / std::sqrt(static_cast<double>(n_still));
 
   // ---- g-sensitivity (Eq. 9): column j from the +j and -j up poses
@@ -189,11 +190,10 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
     const auto p = static_cast<std::size_t>(2 * j), m = p + 1;
     K_ga.col(j) = (gyr_stats[p].mean - gyr_stats[m].mean) / (2.0 * g);
     for (int i = 0; i < 3; ++i)
-      out.g_sensitivity_sigma(i, j) =
-          sigma_g(i) *
-          std::sqrt(1.0 / static_cast<double>(gyr_stats[p].count) +
-                    1.0 / static_cast<double>(gyr_stats[m].count)) /
-          (2.0 * g);
+      out.g_sensitivity_sigma(i, j) = sigma_g(i) *
+                                      std::sqrt(1.0 / static_cast<double>(gyr_stats[p].count) +
+                                                1.0 / static_cast<double>(gyr_stats[m].count)) /
+                                      (2.0 * g);
   }
 
   // ---- rotations (Eq. 13-15)
@@ -228,9 +228,9 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
     if (o.nominal_gyro_sensitivity > 0.0)
       rot.nominal_angle_deg = along / o.nominal_gyro_sensitivity * kDegPerRad;
     const std::string measured =
-        rot.nominal_angle_deg ? " (it measures " + fmt(*rot.nominal_angle_deg) +
-                                    " deg with the nominal sensitivity)"
-                              : "";
+        rot.nominal_angle_deg
+            ? " (it measures " + fmt(*rot.nominal_angle_deg) + " deg with the nominal sensitivity)"
+            : "";
     if (rot.off_axis_deg > o.max_off_axis_deg) {
       int dom = 0;
       integral.cwiseAbs().maxCoeff(&dom);
@@ -247,8 +247,8 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
       if (!o.allow_reversed_rotation)
         return degenerate(w + ": the calibrated " + axis_letter(j) +
                           " axis would be reversed. Turn counter-clockwise seen from above for a "
-                          "positive angle (the right-hand rule about " + up_name(j) +
-                          "), or give the angle you turned with its sign");
+                          "positive angle (the right-hand rule about " +
+                          up_name(j) + "), or give the angle you turned with its sign");
       out.warnings.push_back(w + ": the calibrated " + axis_letter(j) +
                              " axis is reversed against the raw one (R_g(" + std::to_string(j) +
                              "," + std::to_string(j) + ") < 0)");
@@ -276,7 +276,8 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
       const double frac = std::abs(W(j, j)) / largest;
       if (frac < 1.0 - 2.0 * o.angle_tolerance)
         return degenerate(label[static_cast<std::size_t>(j)] + " turns only " +
-                          fmt(100.0 * frac, 0) + " % as far as the " + axis_letter(static_cast<int>(big)) +
+                          fmt(100.0 * frac, 0) + " % as far as the " +
+                          axis_letter(static_cast<int>(big)) +
                           " rotation (in raw units; the axes' sensitivities differ by a few "
                           "percent): turn each axis the same expected " +
                           fmt(o.rotation_angle_rad * kDegPerRad) + " deg");
@@ -287,8 +288,9 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
   const Mat3 M = W / theta;  // imucal: W_s @ inv(expected_angle * I)
   Eigen::FullPivLU<Mat3> lu(M);
   if (!lu.isInvertible())
-    return degenerate("the three rotations' integrals are linearly dependent: the turns were "
-                      "not about three different axes");
+    return degenerate(
+        "the three rotations' integrals are linearly dependent: the turns were "
+        "not about three different axes");
   const Mat3 S_g = lu.inverse();
   Vec3 k;
   for (int i = 0; i < 3; ++i) k(i) = M.row(i).norm();
@@ -313,8 +315,9 @@ Result<FerrarisResult> calibrate_ferraris(const std::array<BlockStats, kSixPosit
       out.gyro_S_sigma(a, c) = std::sqrt(v);
     }
   if (!(S_g.allFinite() && out.gyro_S_sigma.allFinite()))
-    return degenerate("the gyroscope calibration is not finite (the rotation integrals are too "
-                      "small or too large for a double)");
+    return degenerate(
+        "the gyroscope calibration is not finite (the rotation integrals are too "
+        "small or too large for a double)");
   return out;
 }
 
@@ -363,15 +366,15 @@ Result<FerrarisResult> calibrate_ferraris(const Recording& rec, const FerrarisSe
     if (r.second - r.first < 3)
       return degenerate(t.label + " has " + std::to_string(r.second - r.first) +
                         " sample(s): a turn needs at least 3 to be integrated");
-    if (auto st = integration_weights(rec, r, s, o.rate_hz, nominal_dt, wt); !st)
-      return st.error();
+    if (auto st = integration_weights(rec, r, s, o.rate_hz, nominal_dt, wt); !st) return st.error();
     for (std::size_t i = r.first; i < r.second; ++i) {
       const Vec3& raw = rec.gyro[i];
       if (o.gyro_full_scale > 0.0 && raw.cwiseAbs().maxCoeff() >= o.gyro_full_scale) {
         int ax = 0;
         raw.cwiseAbs().maxCoeff(&ax);
         return degenerate(t.label + ": the gyroscope is saturated at sample " + std::to_string(i) +
-                          " (g" + axis_letter(static_cast<int>(ax)) + " = " + format_double(raw(ax)) +
+                          " (g" + axis_letter(static_cast<int>(ax)) + " = " +
+                          format_double(raw(ax)) +
                           "): the turn was too fast for the range; turn more slowly");
       }
       const double dt = wt[i - r.first];
@@ -385,7 +388,8 @@ Result<FerrarisResult> calibrate_ferraris(const Recording& rec, const FerrarisSe
   if (!out) return out.error();
   out->sections = sections;
   for (int j = 0; j < 3; ++j)
-    out->rotations[static_cast<std::size_t>(j)].range = sections.range[6 + static_cast<std::size_t>(j)];
+    out->rotations[static_cast<std::size_t>(j)].range =
+        sections.range[6 + static_cast<std::size_t>(j)];
   warnings.insert(warnings.end(), out->warnings.begin(), out->warnings.end());
   out->warnings = std::move(warnings);
   return out;
@@ -393,8 +397,7 @@ Result<FerrarisResult> calibrate_ferraris(const Recording& rec, const FerrarisSe
 
 // ------------------------------------------------------------------ detection
 
-Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
-                                                   const FerrarisOptions& o) {
+Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec, const FerrarisOptions& o) {
   if (auto st = check_options(o); !st) return st.error();
   if (!rec.has_accel()) return invalid("the recording has no accelerometer");
   if (!rec.has_gyro())
@@ -432,7 +435,8 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   std::vector<Vec3> motion(n - 1, Vec3::Zero());
   for (std::size_t k = 0; k + 1 < n; ++k)
     for (std::size_t i = iv[k].end; i < iv[k + 1].begin; ++i) {
-      const double dt = i + 1 < rec.size() ? rec.t_s[i + 1] - rec.t_s[i] : rec.t_s[i] - rec.t_s[i - 1];
+      const double dt = i + 1 < rec.size() ? rec.t_s[i + 1] - rec.t_s[i]
+                                           : rec.t_s[i] - rec.t_s[i - 1];
       motion[k] += (rec.gyro[i] - bias) * dt;
     }
 
@@ -474,13 +478,14 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   for (std::size_t k = 0; k < n; ++k) {
     if (pose[k] < 0) continue;
     auto& b = best[static_cast<std::size_t>(pose[k])];
-    if (b < 0 || iv[k].end - iv[k].begin > iv[static_cast<std::size_t>(b)].end -
-                                               iv[static_cast<std::size_t>(b)].begin)
+    if (b < 0 || iv[k].end - iv[k].begin >
+                     iv[static_cast<std::size_t>(b)].end - iv[static_cast<std::size_t>(b)].begin)
       b = static_cast<std::ptrdiff_t>(k);
   }
   std::string missing;
   for (std::size_t j = 0; j < kSixPositionPoses; ++j)
-    if (best[j] < 0) missing += std::string(missing.empty() ? "" : ", ") + six_position_pose_name(j);
+    if (best[j] < 0)
+      missing += std::string(missing.empty() ? "" : ", ") + six_position_pose_name(j);
   // Rotation per axis: the candidate with the largest turn about it.
   std::array<std::ptrdiff_t, 3> rot{};
   rot.fill(-1);
@@ -493,7 +498,8 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   std::string missing_rot;
   for (int a = 0; a < 3; ++a)
     if (rot[static_cast<std::size_t>(a)] < 0)
-      missing_rot += std::string(missing_rot.empty() ? "" : ", ") + axis_letter(static_cast<int>(a));
+      missing_rot +=
+          std::string(missing_rot.empty() ? "" : ", ") + axis_letter(static_cast<int>(a));
   if (!missing.empty() || !missing_rot.empty()) {
     std::string found;
     for (std::size_t k = 0; k < n; ++k) {
@@ -518,18 +524,18 @@ Result<FerrarisDetection> detect_ferraris_sections(const Recording& rec,
   for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
     const auto& s = iv[static_cast<std::size_t>(best[j])];
     out.sections.range[j] = {s.begin, s.end};
-    out.report.push_back(std::string(kSectionNames[j]) + ": " + samples_text(out.sections.range[j]) +
-                         " (" + fmt(s.t_end_s - s.t_begin_s, 1) + " s still, " +
-                         six_position_pose_name(j) + ")");
+    out.report.push_back(
+        std::string(kSectionNames[j]) + ": " + samples_text(out.sections.range[j]) + " (" +
+        fmt(s.t_end_s - s.t_begin_s, 1) + " s still, " + six_position_pose_name(j) + ")");
   }
   for (int a = 0; a < 3; ++a) {
     const Candidate& c = cand[static_cast<std::size_t>(rot[static_cast<std::size_t>(a)])];
     out.sections.range[6 + static_cast<std::size_t>(a)] = c.range;
     std::string line = std::string(kSectionNames[6 + a]) + ": " + samples_text(c.range) + " (" +
                        fmt(rec.t_s[c.range.second - 1] - rec.t_s[c.range.first], 1) +
-                       " s), a turn about " + (c.integral(a) >= 0.0 ? "+" : "-") + axis_letter(static_cast<int>(a)) +
-                       " between two " + six_position_pose_name(static_cast<std::size_t>(c.up_pose)) +
-                       " stills";
+                       " s), a turn about " + (c.integral(a) >= 0.0 ? "+" : "-") +
+                       axis_letter(static_cast<int>(a)) + " between two " +
+                       six_position_pose_name(static_cast<std::size_t>(c.up_pose)) + " stills";
     if (c.parts > 1) line += " (" + std::to_string(c.parts) + " parts with pauses, merged)";
     out.report.push_back(line);
   }
@@ -569,7 +575,8 @@ Result<FerrarisSections> parse_ferraris_sections_json(std::string_view text,
   };
   if (!root->is_object())
     return fail({}, std::string("expected an object of the nine sections (x_p, x_a, y_p, y_a, z_p, "
-                                "z_a, x_rot, y_rot, z_rot), found ") + root->type_name());
+                                "z_a, x_rot, y_rot, z_rot), found ") +
+                        root->type_name());
   FerrarisSections out;
   for (auto it = root->begin(); it != root->end(); ++it) {
     const std::size_t idx = static_cast<std::size_t>(
@@ -577,8 +584,9 @@ Result<FerrarisSections> parse_ferraris_sections_json(std::string_view text,
         std::begin(kSectionNames));
     const detail::JsonPath at = detail::json_path_key({}, it.key());
     if (idx >= kFerrarisSections)
-      return fail(at, "unknown section (the sections are x_p, x_a, y_p, y_a, z_p, z_a, x_rot, "
-                      "y_rot, z_rot)");
+      return fail(at,
+                  "unknown section (the sections are x_p, x_a, y_p, y_a, z_p, z_a, x_rot, "
+                  "y_rot, z_rot)");
     if (!it->is_object())
       return fail(at, std::string("expected {\"start\": i, \"end\": j}, found ") + it->type_name());
     std::size_t v[2] = {0, 0};
@@ -598,7 +606,8 @@ Result<FerrarisSections> parse_ferraris_sections_json(std::string_view text,
   }
   std::string missing;
   for (std::size_t s = 0; s < kFerrarisSections; ++s)
-    if (out.range[s].second == 0) missing += std::string(missing.empty() ? "" : ", ") + kSectionNames[s];
+    if (out.range[s].second == 0)
+      missing += std::string(missing.empty() ? "" : ", ") + kSectionNames[s];
   if (!missing.empty()) return fail({}, "missing section(s) " + missing);
   return out;
 }

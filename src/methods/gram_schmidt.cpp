@@ -1,8 +1,8 @@
 #include "imucal/gram_schmidt.hpp"
 
 #include <Eigen/LU>
-#include <algorithm>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 
 #include "core/numeric.hpp"
@@ -16,7 +16,6 @@ namespace {
 
 using detail::angle_between;
 using detail::fmt_num;
-
 
 Vec3 row_angles(const Mat3& m) {
   return Vec3(angle_between(m.row(0).transpose(), m.row(1).transpose()),
@@ -46,9 +45,7 @@ Vec3 rpy_of(const Mat3& Q) {
               std::atan2(Q(1, 0), Q(0, 0)));
 }
 
-Vec3 row_norms(const Mat3& m) {
-  return Vec3(m.row(0).norm(), m.row(1).norm(), m.row(2).norm());
-}
+Vec3 row_norms(const Mat3& m) { return Vec3(m.row(0).norm(), m.row(1).norm(), m.row(2).norm()); }
 
 /// The outputs whose uncertainty is propagated: S (9, column-major), b (3),
 /// sensitivity (3), axis angles (3), mounting roll/pitch/yaw (3).
@@ -124,8 +121,9 @@ GramSchmidtUncertainty propagate(const std::array<BlockStats, 3>& poses, const V
 Status check_poses(const std::array<BlockStats, 3>& poses) {
   for (int j = 0; j < 3; ++j) {
     if (poses[j].count == 0)
-      return make_error(ErrorCode::invalid_argument,
-                        std::string("gram_schmidt: pose ") + gram_schmidt_pose_name(j) + " has no samples");
+      return make_error(
+          ErrorCode::invalid_argument,
+          std::string("gram_schmidt: pose ") + gram_schmidt_pose_name(j) + " has no samples");
     if (!poses[j].u_a.allFinite() || (poses[j].u_a.array() < 0.0).any())
       return make_error(ErrorCode::invalid_argument,
                         std::string("gram_schmidt: pose ") + gram_schmidt_pose_name(j) +
@@ -142,13 +140,12 @@ const char* gram_schmidt_pose_name(int j) noexcept {
 }
 
 Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose_means,
-                                                 const Vec3& bias,
-                                                 const GramSchmidtOptions& opt) {
+                                                 const Vec3& bias, const GramSchmidtOptions& opt) {
   const char* fn = "gram_schmidt: ";
   if (!(opt.gravity > 0.0) || !std::isfinite(opt.gravity))
-    return make_error(ErrorCode::invalid_argument,
-                      std::string(fn) + "gravity must be a positive number, got " +
-                          fmt_num(opt.gravity));
+    return make_error(
+        ErrorCode::invalid_argument,
+        std::string(fn) + "gravity must be a positive number, got " + fmt_num(opt.gravity));
   if (opt.input_gravity && !(*opt.input_gravity > 0.0 && std::isfinite(*opt.input_gravity)))
     return make_error(
         ErrorCode::invalid_argument,
@@ -161,9 +158,9 @@ Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose
   GramSchmidtResult r;
   for (int j = 0; j < 3; ++j) {
     if (!pose_means[j].allFinite())
-      return make_error(ErrorCode::invalid_argument, std::string(fn) + "pose " + gram_schmidt_pose_name(j) +
-                                                         ": mean reading is not finite " +
-                                                         detail::fmt_vec(pose_means[j]));
+      return make_error(ErrorCode::invalid_argument,
+                        std::string(fn) + "pose " + gram_schmidt_pose_name(j) +
+                            ": mean reading is not finite " + detail::fmt_vec(pose_means[j]));
     r.M.col(j) = pose_means[j] - bias;
   }
 
@@ -184,9 +181,9 @@ Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose
       const double a = angle_between(r.M.col(j), r.M.col(k)) * kDegPerRad;
       if (a < opt.min_pose_separation_deg)
         return make_error(ErrorCode::degenerate,
-                          std::string(fn) + "poses " + gram_schmidt_pose_name(j) + " and " + gram_schmidt_pose_name(k) +
-                              " are only " + fmt_num(a, 3) + " deg apart (need >= " +
-                              fmt_num(opt.min_pose_separation_deg, 3) +
+                          std::string(fn) + "poses " + gram_schmidt_pose_name(j) + " and " +
+                              gram_schmidt_pose_name(k) + " are only " + fmt_num(a, 3) +
+                              " deg apart (need >= " + fmt_num(opt.min_pose_separation_deg, 3) +
                               " deg): the sensor was not turned between them");
     }
   }
@@ -196,10 +193,11 @@ Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<Vec3, 3>& pose
     r.pose_error_before_rad(j) = a * kRadPerDeg;
     if (a > opt.max_pose_error_deg)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "pose " + gram_schmidt_pose_name(j) + ": the reading is " +
-                            fmt_num(a, 3) + " deg from the " + std::string(gram_schmidt_pose_name(j), 2) +
-                            " axis (limit " + fmt_num(opt.max_pose_error_deg, 3) +
-                            " deg); the sensor looks like " + nearest_pose_name(r.M.col(j)));
+                        std::string(fn) + "pose " + gram_schmidt_pose_name(j) +
+                            ": the reading is " + fmt_num(a, 3) + " deg from the " +
+                            std::string(gram_schmidt_pose_name(j), 2) + " axis (limit " +
+                            fmt_num(opt.max_pose_error_deg, 3) + " deg); the sensor looks like " +
+                            nearest_pose_name(r.M.col(j)));
   }
   // 4. M = L Q from the QR factorisation of M^T.
   factor_lq(r.M, r.L, r.Q);
@@ -239,9 +237,9 @@ Result<GramSchmidtResult> calibrate_gram_schmidt(const std::array<BlockStats, 3>
                                                  const GramSchmidtOptions& options) {
   if (auto st = check_poses(poses); !st) return st.error();
   if (!bias.u.allFinite() || (bias.u.array() < 0.0).any())
-    return make_error(ErrorCode::invalid_argument,
-                      "gram_schmidt: the bias uncertainty is not finite and >= 0 " +
-                          detail::fmt_vec(bias.u));
+    return make_error(
+        ErrorCode::invalid_argument,
+        "gram_schmidt: the bias uncertainty is not finite and >= 0 " + detail::fmt_vec(bias.u));
   const std::array<Vec3, 3> means{poses[0].mean, poses[1].mean, poses[2].mean};
   auto r = calibrate_gram_schmidt(means, bias.bias, options);
   if (!r) return r;

@@ -87,8 +87,7 @@ Eigen::Matrix<T, 3, 3> rotation_of(const Quat<T>& q) {
 /// [i0, i1] with RK4 (rate linear between samples); returns R.
 template <typename T>
 Eigen::Matrix<T, 3, 3> integrate(const Recording& rec, std::size_t i0, std::size_t i1,
-                                 const Eigen::Matrix<T, 3, 3>& S,
-                                 const Eigen::Matrix<T, 3, 1>& b) {
+                                 const Eigen::Matrix<T, 3, 3>& S, const Eigen::Matrix<T, 3, 1>& b) {
   using std::sqrt;
   Quat<T> q{T(1), T(0), T(0), T(0)};
   Eigen::Matrix<T, 3, 1> w0 = S * (rec.gyro[i0].template cast<T>() - b);
@@ -166,8 +165,8 @@ struct Tr {
   std::size_t report = 0;  ///< index into the reported transitions
   std::size_t from = 0;    ///< interval it starts from
   std::size_t i0 = 0, i1 = 0;
-  Vec3 a0 = Vec3::Zero(), a1 = Vec3::Zero();  ///< measured unit gravity directions
-  Mat32 E1 = Mat32::Zero();                   ///< tangent basis at a1
+  Vec3 a0 = Vec3::Zero(), a1 = Vec3::Zero();          ///< measured unit gravity directions
+  Mat32 E1 = Mat32::Zero();                           ///< tangent basis at a1
   Mat3 cov_a0 = Mat3::Zero(), cov_a1 = Mat3::Zero();  ///< direction covariances
   double w2 = 0.0;  ///< sum of the squared RK4 trapezoid weights, s^2
 };
@@ -212,7 +211,8 @@ struct Problem {
       const Vec3 b = refine_bias ? Vec3(b0 + x.segment<3>(9)) : b0;
       for (std::size_t k = 0; k < K; ++k) {
         const Mat3 Rk = integrate<double>(*rec, tr[k].i0, tr[k].i1, S, b);
-        r.segment<2>(static_cast<Eigen::Index>(2 * k)) = tr[k].E1.transpose() * (Rk.transpose() * tr[k].a0);
+        r.segment<2>(static_cast<Eigen::Index>(2 * k)) =
+            tr[k].E1.transpose() * (Rk.transpose() * tr[k].a0);
         if (R) (*R)[k] = Rk;
       }
       return;
@@ -344,7 +344,8 @@ MatX guarded_inverse(const MatX& A, bool* clamped) {
       ev(i) = floor;
       *clamped = true;
     }
-  const MatX Binv = es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  const MatX Binv =
+      es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   return d.asDiagonal() * Binv * d.asDiagonal();
 }
 
@@ -437,10 +438,10 @@ Status check_window(const Recording& rec, std::size_t k, std::size_t i0, std::si
     if (i > i0) {
       const double dt = rec.t_s[i] - rec.t_s[i - 1];
       if (!(dt > 0.0))
-        return fail(ErrorCode::invalid_argument,
-                    "timestamps do not increase at sample " + std::to_string(i) + " (t = " +
-                        num(rec.t_s[i], 10) + " s after " + num(rec.t_s[i - 1], 10) + " s)" +
-                        where);
+        return fail(ErrorCode::invalid_argument, "timestamps do not increase at sample " +
+                                                     std::to_string(i) +
+                                                     " (t = " + num(rec.t_s[i], 10) + " s after " +
+                                                     num(rec.t_s[i - 1], 10) + " s)" + where);
       if (dt > max_step && *gap == static_cast<std::size_t>(-1)) *gap = i;
     }
   }
@@ -491,7 +492,9 @@ double median_step(const Recording& rec) {
   return d[d.size() / 2];
 }
 
-double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+double angle_between(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 /// Rotation vector of a rotation matrix.
 Vec3 rotation_vector(const Mat3& R) {
@@ -523,10 +526,10 @@ namespace {
 // clip_rec: the raw recording in which saturated gyro samples are looked for
 // (rec itself, or the recording rec was corrected from).
 Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
-                                                   const TriadCalibration& accel,
-                                                   const std::vector<StillInterval>& still,
-                                                   const GyroMultiPositionOptions& opt,
-                                                   const Recording& clip_rec);
+                                                    const TriadCalibration& accel,
+                                                    const std::vector<StillInterval>& still,
+                                                    const GyroMultiPositionOptions& opt,
+                                                    const Recording& clip_rec);
 
 }  // namespace
 
@@ -540,7 +543,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
   std::vector<Vec3> a_mean, g_mean;
   std::vector<double> weight;
   for (const StillInterval& iv : still) {
-    if (!(iv.begin < iv.end && iv.end <= rec.size())) return calibrate_gyro_core(rec, accel, still, opt, rec);
+    if (!(iv.begin < iv.end && iv.end <= rec.size()))
+      return calibrate_gyro_core(rec, accel, still, opt, rec);
     Vec3 sa = Vec3::Zero(), sg = Vec3::Zero();
     for (std::size_t i = iv.begin; i < iv.end; ++i) {
       sa += rec.accel[i];
@@ -600,10 +604,10 @@ Result<GyroMultiPositionResult> calibrate_gyro_multi_position(
 namespace {
 
 Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
-                                                   const TriadCalibration& accel,
-                                                   const std::vector<StillInterval>& still,
-                                                   const GyroMultiPositionOptions& opt,
-                                                   const Recording& clip_rec) {
+                                                    const TriadCalibration& accel,
+                                                    const std::vector<StillInterval>& still,
+                                                    const GyroMultiPositionOptions& opt,
+                                                    const Recording& clip_rec) {
   // ---- arguments ----------------------------------------------------------
   if (!rec.has_gyro())
     return fail(ErrorCode::invalid_argument,
@@ -614,8 +618,9 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
   if (rec.gyro.size() != rec.size() || rec.accel.size() != rec.size())
     return fail(ErrorCode::invalid_argument, "the recording's channels differ in length");
   if (!(std::isfinite(opt.output_per_rad_s) && opt.output_per_rad_s > 0.0))
-    return fail(ErrorCode::invalid_argument, "output_per_rad_s = " + num(opt.output_per_rad_s) +
-                                                 " must be finite and > 0 (1 = rad/s, 57.2958 = deg/s)");
+    return fail(ErrorCode::invalid_argument,
+                "output_per_rad_s = " + num(opt.output_per_rad_s) +
+                    " must be finite and > 0 (1 = rad/s, 57.2958 = deg/s)");
   if (!(std::isfinite(opt.max_gap_factor) && opt.max_gap_factor > 1.0))
     return fail(ErrorCode::invalid_argument,
                 "max_gap_factor = " + num(opt.max_gap_factor) + " must be finite and > 1");
@@ -630,21 +635,20 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
                 "the accelerometer calibration is singular or not finite");
   if (opt.bias && !opt.bias->allFinite())
     return fail(ErrorCode::invalid_argument, "the given gyro bias is not finite");
-  if (opt.initial_S && (!opt.initial_S->allFinite() ||
-                        !Eigen::FullPivLU<Mat3>(*opt.initial_S).isInvertible()))
+  if (opt.initial_S &&
+      (!opt.initial_S->allFinite() || !Eigen::FullPivLU<Mat3>(*opt.initial_S).isInvertible()))
     return fail(ErrorCode::invalid_argument, "initial_S is singular or not finite");
   if (still.size() < 2)
-    return fail(ErrorCode::degenerate,
-                "found " + std::to_string(still.size()) +
-                    " still intervals: need at least " +
-                    std::to_string(kGyroMultiPositionMinTransitions + 1) +
-                    " (still poses with a rotation between each two)");
+    return fail(ErrorCode::degenerate, "found " + std::to_string(still.size()) +
+                                           " still intervals: need at least " +
+                                           std::to_string(kGyroMultiPositionMinTransitions + 1) +
+                                           " (still poses with a rotation between each two)");
   for (std::size_t k = 0; k < still.size(); ++k) {
     const auto& iv = still[k];
     if (!(iv.begin < iv.end && iv.end <= rec.size()))
       return fail(ErrorCode::invalid_argument,
-                  "still interval " + std::to_string(k) + " = [" + std::to_string(iv.begin) +
-                      ", " + std::to_string(iv.end) + ") is empty or beyond the " +
+                  "still interval " + std::to_string(k) + " = [" + std::to_string(iv.begin) + ", " +
+                      std::to_string(iv.end) + ") is empty or beyond the " +
                       std::to_string(rec.size()) + " samples");
     if (k > 0 && iv.begin < still[k - 1].end)
       return fail(ErrorCode::invalid_argument,
@@ -661,10 +665,10 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
   for (std::size_t k = 0; k < still.size(); ++k) {
     st[k] = interval_stats(rec, still[k].begin, still[k].end);
     if (!st[k].accel_mean.allFinite() || !st[k].gyro_mean.allFinite())
-      return fail(ErrorCode::invalid_argument,
-                  "still interval " + std::to_string(k) + " (samples " +
-                      std::to_string(still[k].begin) + "–" + std::to_string(still[k].end - 1) +
-                      ") holds a non-finite sample");
+      return fail(ErrorCode::invalid_argument, "still interval " + std::to_string(k) +
+                                                   " (samples " + std::to_string(still[k].begin) +
+                                                   "–" + std::to_string(still[k].end - 1) +
+                                                   ") holds a non-finite sample");
   }
   Vec3 pooled = Vec3::Zero();
   double pooled_dof = 0.0;
@@ -695,9 +699,10 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
         if (st[k].n > st[pick].n) pick = k;
     b_still = st[pick].gyro_mean;
     bias_samples = st[pick].n;
-    out.bias_source = std::string(opt.bias_source == GyroBiasSource::first_still ? "first" : "longest") +
-                      " still interval (" + std::to_string(pick) + ", " +
-                      std::to_string(bias_samples) + " samples)";
+    out.bias_source =
+        std::string(opt.bias_source == GyroBiasSource::first_still ? "first" : "longest") +
+        " still interval (" + std::to_string(pick) + ", " + std::to_string(bias_samples) +
+        " samples)";
   }
   out.still_bias = b_still;
 
@@ -738,7 +743,8 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
                                              " has zero length or is not finite");
     gt.gravity_angle_deg = angle_between(v0, v1) * kDegPerRad;
     int clip_axis = 0;
-    const std::size_t clip = find_clipping(clip_rec, gt.begin, gt.end, gyro_lo, gyro_hi, &clip_axis);
+    const std::size_t clip =
+        find_clipping(clip_rec, gt.begin, gt.end, gyro_lo, gyro_hi, &clip_axis);
     if (gap != static_cast<std::size_t>(-1)) {
       gt.note = "time gap of " + num(rec.t_s[gap] - rec.t_s[gap - 1]) + " s before sample " +
                 std::to_string(gap) + " (median step " + num(dt_med) + " s): left out";
@@ -909,9 +915,9 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
   lo = lo2;
   out.solver_status = lo.status;
   if (!lo.converged)
-    return fail(ErrorCode::not_converged,
-                "the " + std::string(refine ? "scale and bias" : "scale") + " fit did not converge (" +
-                    lo.status + ")");
+    return fail(ErrorCode::not_converged, "the " +
+                                              std::string(refine ? "scale and bias" : "scale") +
+                                              " fit did not converge (" + lo.status + ")");
 
   // ---- solution ---------------------------------------------------------------
   Mat3 P;
@@ -1035,10 +1041,12 @@ Result<GyroMultiPositionResult> calibrate_gyro_core(const Recording& rec,
       if (norms(i) > 0) Jn.col(i) /= norms(i);
     Eigen::JacobiSVD<MatX> svd(Jn);
     out.singular_values = svd.singularValues();
-    if (clamped || out.singular_values(out.singular_values.size() - 1) < 1e-6 * out.singular_values(0))
+    if (clamped ||
+        out.singular_values(out.singular_values.size() - 1) < 1e-6 * out.singular_values(0))
       out.warnings.push_back(
           "the rotations do not determine every gyro parameter (smallest normalised singular "
-          "value " + num(out.singular_values(out.singular_values.size() - 1) / out.singular_values(0), 3) +
+          "value " +
+          num(out.singular_values(out.singular_values.size() - 1) / out.singular_values(0), 3) +
           "): rotate about all three axes, each by 90 deg or more");
   }
 
@@ -1107,11 +1115,12 @@ Result<ImuMultiPositionResult> calibrate_imu_multi_position(const Recording& rec
 
 Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
     const Recording& rec, const std::vector<StillInterval>& still,
-    const TriadCalibration& accel_truth, const TriadCalibration& gyro_truth,
-    double accel_sigma_raw, double gyro_sigma_raw, const GyroCrbOptions& opt) {
+    const TriadCalibration& accel_truth, const TriadCalibration& gyro_truth, double accel_sigma_raw,
+    double gyro_sigma_raw, const GyroCrbOptions& opt) {
   const std::string fn = "Cramér–Rao bound: ";
   if (!rec.has_gyro() || !rec.has_accel())
-    return fail(ErrorCode::invalid_argument, fn + "the recording needs accelerometer and gyroscope");
+    return fail(ErrorCode::invalid_argument,
+                fn + "the recording needs accelerometer and gyroscope");
   if (!(accel_sigma_raw > 0.0) || !(gyro_sigma_raw > 0.0) || !std::isfinite(accel_sigma_raw) ||
       !std::isfinite(gyro_sigma_raw))
     return fail(ErrorCode::invalid_argument, fn + "the noise sigmas must be finite and > 0");
@@ -1125,7 +1134,8 @@ Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
                                                    " is empty, out of range or out of order");
   Mat3 Q;
   auto tk = to_imu_tk(accel_truth, &Q);
-  if (!tk) return fail(ErrorCode::invalid_argument, fn + "accelerometer truth: " + tk.error().message);
+  if (!tk)
+    return fail(ErrorCode::invalid_argument, fn + "accelerometer truth: " + tk.error().message);
   auto th_a = multi_position_parameters(accel_truth);
   if (!th_a) return fail(ErrorCode::invalid_argument, fn + th_a.error().message);
   if (!gyro_truth.is_finite() || !Eigen::FullPivLU<Mat3>(gyro_truth.S).isInvertible())
@@ -1176,7 +1186,8 @@ Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
   VecX r;
   MatX Jg;
   prob.residuals(x, r, &Jg, nullptr);
-  const double sigma_w2 = (Sg_rad * Sg_rad.transpose()).trace() / 3.0 * gyro_sigma_raw * gyro_sigma_raw;
+  const double sigma_w2 =
+      (Sg_rad * Sg_rad.transpose()).trace() / 3.0 * gyro_sigma_raw * gyro_sigma_raw;
   // Rows: accelerometer means 0..3M-1, transitions 3M.., bias prior last.
   const int row_tr = static_cast<int>(3 * M);
   J.block(row_tr, 0, static_cast<Eigen::Index>(2 * K), pg) = Jg;
@@ -1198,7 +1209,8 @@ Result<GyroMultiPositionUncertainty> crb_gyro_multi_position(
       const Vec3 up = perturbed_u(k, comp, hu), um = perturbed_u(k, comp, -hu);
       const Mat32 E1 = prob.tr[k].E1;
       J.block<2, 1>(row, pg + pa + static_cast<int>(2 * k) + comp) =
-          (E1.transpose() * (R[k].transpose() * up) - E1.transpose() * (R[k].transpose() * um)) / (2 * hu);
+          (E1.transpose() * (R[k].transpose() * up) - E1.transpose() * (R[k].transpose() * um)) /
+          (2 * hu);
       // d r_k / d u_{k+1}
       const Vec3 vp = perturbed_u(k + 1, comp, hu), vm = perturbed_u(k + 1, comp, -hu);
       const Vec3 v = R[k].transpose() * u[k];

@@ -39,14 +39,11 @@ inline bool describe_lm_status(Eigen::LevenbergMarquardtSpace::Status st,
       text = "converged: gradient orthogonal to the residuals at machine precision";
       return true;
     case LS::TooManyFunctionEvaluation:
-      text = "too many residual evaluations (limit " + std::to_string(max_function_evaluations) + ")";
+      text =
+          "too many residual evaluations (limit " + std::to_string(max_function_evaluations) + ")";
       return false;
-    case LS::UserAsked:
-      text = "a residual or Jacobian became non-finite";
-      return false;
-    default:
-      text = "improper solver parameters";
-      return false;
+    case LS::UserAsked: text = "a residual or Jacobian became non-finite"; return false;
+    default: text = "improper solver parameters"; return false;
   }
 }
 

@@ -38,9 +38,7 @@ Mat3 t_of(const MultiPositionVector& th) {
   return T;
 }
 
-Mat3 s_of(const MultiPositionVector& th) {
-  return t_of(th) * th.segment<3>(3).asDiagonal();
-}
+Mat3 s_of(const MultiPositionVector& th) { return t_of(th) * th.segment<3>(3).asDiagonal(); }
 
 /// theta of an upper-triangular S with a non-zero diagonal.
 MultiPositionVector theta_of_triangular(const Mat3& S, const Vec3& b) {
@@ -101,7 +99,7 @@ struct MagnitudeFunctor {
     const MultiPositionVector th = x;
     f.resize(values());
     for (int i = 0; i < values(); ++i)
-      f(i) = (*weights)(i) * residual(th, (*means)[static_cast<std::size_t>(i)], g, nullptr, nullptr);
+      f(i) = (*weights)(i)*residual(th, (*means)[static_cast<std::size_t>(i)], g, nullptr, nullptr);
     return f.allFinite() ? 0 : -1;
   }
 
@@ -111,7 +109,7 @@ struct MagnitudeFunctor {
     Row9 row;
     for (int i = 0; i < values(); ++i) {
       residual(th, (*means)[static_cast<std::size_t>(i)], g, &row, nullptr);
-      J.row(i) = (*weights)(i) * row;
+      J.row(i) = (*weights)(i)*row;
     }
     return J.allFinite() ? 0 : -1;
   }
@@ -366,10 +364,10 @@ Status check_fit_input(const std::vector<Vec3>& m, const MultiPositionOptions& o
 
   const std::size_t N = m.size();
   if (N < kMultiPositionMinPoses)
-    return fail(ErrorCode::degenerate,
-                "got " + std::to_string(N) + " pose means, need at least " +
-                    std::to_string(kMultiPositionMinPoses) + " (one per parameter: 3 biases, 3 " +
-                    "scales, 3 non-orthogonality terms)");
+    return fail(ErrorCode::degenerate, "got " + std::to_string(N) + " pose means, need at least " +
+                                           std::to_string(kMultiPositionMinPoses) +
+                                           " (one per parameter: 3 biases, 3 " +
+                                           "scales, 3 non-orthogonality terms)");
   for (std::size_t i = 0; i < N; ++i) {
     if (!m[i].allFinite())
       return fail(ErrorCode::invalid_argument,
@@ -432,8 +430,8 @@ Result<VecX> solve(const FitProblem& pb, MultiPositionVector& th, MultiPositionR
                   "Levenberg-Marquardt did not converge (run " + std::to_string(run + 1) +
                       "): " + lm.status + " after " + std::to_string(res.iterations) +
                       " iterations and " + std::to_string(res.function_evaluations) +
-                      " residual evaluations; last cost " + fmt_num(lm.cost) +
-                      " (initial cost " + fmt_num(res.initial_cost) +
+                      " residual evaluations; last cost " + fmt_num(lm.cost) + " (initial cost " +
+                      fmt_num(res.initial_cost) +
                       "); the means may not lie on an ellipsoid: check that every pose was "
                       "still and the data are accelerometer readings");
   }
@@ -528,13 +526,13 @@ Status covariance(const FitProblem& pb, const MultiPositionVector& th, const Vec
     for (Eigen::Index i = 0; i < r.size(); ++i) {
       const double z = std::abs(r(i)) / std::sqrt(rho(i));
       if (z > 6.0)
-        warnings.push_back("pose " + std::to_string(i) + ": residual " + fmt_num(r(i), 3) +
-                           " is " + fmt_num(z, 3) + " sigma of its noise (outlier?)");
+        warnings.push_back("pose " + std::to_string(i) + ": residual " + fmt_num(r(i), 3) + " is " +
+                           fmt_num(z, 3) + " sigma of its noise (outlier?)");
     }
   } else if (dof > 0) {
-    res.covariance_source = std::string("residuals (") + noise_name + " s = " +
-                            fmt_num(std::sqrt(s2), 3) + " raw units, N - 9 = " +
-                            std::to_string(dof) + " dof)";
+    res.covariance_source = std::string("residuals (") + noise_name +
+                            " s = " + fmt_num(std::sqrt(s2), 3) +
+                            " raw units, N - 9 = " + std::to_string(dof) + " dof)";
   } else {
     res.covariance_source = "unavailable (9 poses without known noise: no residual dof)";
     warnings.push_back(
@@ -568,8 +566,7 @@ void coverage(const std::vector<Vec3>& m, const MultiPositionOptions& opt, Multi
     res.octants_covered = static_cast<int>(std::count(std::begin(oct), std::end(oct), true));
     if (res.coverage < opt.min_coverage)
       warnings.push_back("low pose coverage " + fmt_num(res.coverage, 3) + " (< " +
-                         fmt_num(opt.min_coverage, 3) + "; " +
-                         std::to_string(res.octants_covered) +
+                         fmt_num(opt.min_coverage, 3) + "; " + std::to_string(res.octants_covered) +
                          " of 8 octants): bias and scale are poorly separated; spread the poses "
                          "over the whole sphere");
   }
@@ -656,9 +653,8 @@ Result<MultiPositionResult> calibrate_multi_position(const std::vector<Vec3>& me
                                                      const std::vector<std::size_t>& counts,
                                                      const MultiPositionOptions& options) {
   if (counts.size() != means.size())
-    return fail(ErrorCode::invalid_argument, "got " + std::to_string(means.size()) +
-                                                 " means but " + std::to_string(counts.size()) +
-                                                 " counts");
+    return fail(ErrorCode::invalid_argument, "got " + std::to_string(means.size()) + " means but " +
+                                                 std::to_string(counts.size()) + " counts");
   std::vector<Vec3> var(means.size());
   for (std::size_t i = 0; i < counts.size(); ++i) {
     if (counts[i] == 0)
@@ -739,8 +735,7 @@ Result<MultiPositionUncertainty> crb_multi_position(const TriadCalibration& trut
                       fn + "got " + std::to_string(raw_means.size()) + " means but " +
                           std::to_string(sigma_mean.size()) + " sigmas");
   auto thr = multi_position_parameters(truth);
-  if (!thr)
-    return make_error(thr.error().code, fn + "truth: " + thr.error().message);
+  if (!thr) return make_error(thr.error().code, fn + "truth: " + thr.error().message);
   const MultiPositionVector th = *thr;
   const Mat3 S = s_of(th);
   const Mat3 Sinv = S.inverse();
@@ -787,9 +782,9 @@ Result<MultiPositionUncertainty> crb_known_poses(const TriadCalibration& truth,
     return make_error(ErrorCode::invalid_argument, fn + "truth: S is singular or not finite");
   const std::size_t need = bias_known ? 3 : 4;
   if (true_values.size() < need)
-    return make_error(ErrorCode::degenerate,
-                      fn + "got " + std::to_string(true_values.size()) + " poses, need at least " +
-                          std::to_string(need) + (bias_known ? " (bias known)" : ""));
+    return make_error(ErrorCode::degenerate, fn + "got " + std::to_string(true_values.size()) +
+                                                 " poses, need at least " + std::to_string(need) +
+                                                 (bias_known ? " (bias known)" : ""));
   // Per raw axis: F = sum_j x_j x_j^T / sigma_j^2 (the same for every axis).
   const int P = bias_known ? 3 : 4;
   Eigen::Matrix4d F = Eigen::Matrix4d::Zero();
@@ -813,8 +808,8 @@ Result<MultiPositionUncertainty> crb_known_poses(const TriadCalibration& truth,
                       fn + "the " + std::to_string(true_values.size()) +
                           " poses do not determine the forward model (they lie in one plane" +
                           (bias_known ? " through the origin" : "") + ")");
-  const Eigen::MatrixXd Cp = es.eigenvectors() * ev.cwiseInverse().asDiagonal() *
-                             es.eigenvectors().transpose();
+  const Eigen::MatrixXd Cp =
+      es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
 
   auto thr = multi_position_parameters(truth);
   if (!thr) return make_error(thr.error().code, fn + "truth: " + thr.error().message);

@@ -20,14 +20,13 @@ using detail::fmt_vec;
 
 constexpr std::size_t kN = kSixPositionPoses;
 
-
 /// "+X" of "+X up".
 std::string axis_label(std::size_t j) { return std::string(six_position_pose_name(j), 2); }
 
 Status check_options(const SixPositionOptions& o, const char* fn) {
   const auto bad = [&](const char* what, double v, const char* need) {
-    return Status(make_error(ErrorCode::invalid_argument, std::string(fn) + what + " must be " +
-                                                              need + ", got " + fmt_num(v)));
+    return Status(make_error(ErrorCode::invalid_argument,
+                             std::string(fn) + what + " must be " + need + ", got " + fmt_num(v)));
   };
   if (!(o.gravity > 0.0) || !std::isfinite(o.gravity)) return bad("gravity", o.gravity, "> 0");
   if (o.input_gravity && !(*o.input_gravity > 0.0 && std::isfinite(*o.input_gravity)))
@@ -49,8 +48,8 @@ Status check_options(const SixPositionOptions& o, const char* fn) {
 
 /// What the pose checks find; shared by the closed form and the LS fit.
 struct PoseCheck {
-  Mat3 Up = Mat3::Zero();   ///< columns m_X+, m_Y+, m_Z+
-  Mat3 Un = Mat3::Zero();   ///< columns m_X-, m_Y-, m_Z-
+  Mat3 Up = Mat3::Zero();  ///< columns m_X+, m_Y+, m_Z+
+  Mat3 Un = Mat3::Zero();  ///< columns m_X-, m_Y-, m_Z-
   Vec3 bias_per_axis = Vec3::Zero();
   Vec3 bias_mean_of_six = Vec3::Zero();
   std::array<Vec3, 3> midpoints{};
@@ -67,9 +66,9 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
   if (auto st = check_options(o, fn); !st) return st.error();
   for (std::size_t j = 0; j < kN; ++j)
     if (!m[j].allFinite())
-      return make_error(ErrorCode::degenerate, std::string(fn) + "pose " + six_position_pose_name(j) +
-                                                   ": mean reading is not finite " +
-                                                   fmt_vec(m[j]));
+      return make_error(ErrorCode::degenerate, std::string(fn) + "pose " +
+                                                   six_position_pose_name(j) +
+                                                   ": mean reading is not finite " + fmt_vec(m[j]));
   PoseCheck c;
   for (int a = 0; a < 3; ++a) {
     c.Up.col(a) = m[2 * a];
@@ -105,9 +104,10 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     c.pose_error_rad[j] = e;
     if (e * kDegPerRad > o.max_pose_error_deg)
       return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "pose " + six_position_pose_name(j) + ": the bias-free reading " +
-                            fmt_vec(d) + " is " + fmt_num(e * kDegPerRad, 3) + " deg from the " +
-                            axis_label(j) + " axis (limit " + fmt_num(o.max_pose_error_deg, 3) +
+                        std::string(fn) + "pose " + six_position_pose_name(j) +
+                            ": the bias-free reading " + fmt_vec(d) + " is " +
+                            fmt_num(e * kDegPerRad, 3) + " deg from the " + axis_label(j) +
+                            " axis (limit " + fmt_num(o.max_pose_error_deg, 3) +
                             " deg): the fixture was tilted or the sensor moved");
   }
   // 3. The two poses of a pair must be opposite.
@@ -117,13 +117,13 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
     const double e = angle_between(dp, -dn);
     c.pair_error_rad(a) = e;
     if (e * kDegPerRad > o.max_pair_error_deg)
-      return make_error(ErrorCode::degenerate,
-                        std::string(fn) + "poses " + six_position_pose_name(2 * a) + " and " +
-                            six_position_pose_name(2 * a + 1) + " are not opposite: their bias-free readings " +
-                            fmt_vec(dp) + " and " + fmt_vec(dn) + " are " +
-                            fmt_num(180.0 - e * kDegPerRad, 4) + " deg apart, " +
-                            fmt_num(e * kDegPerRad, 3) + " deg from antiparallel (limit " +
-                            fmt_num(o.max_pair_error_deg, 3) + " deg)");
+      return make_error(
+          ErrorCode::degenerate,
+          std::string(fn) + "poses " + six_position_pose_name(2 * a) + " and " +
+              six_position_pose_name(2 * a + 1) + " are not opposite: their bias-free readings " +
+              fmt_vec(dp) + " and " + fmt_vec(dn) + " are " + fmt_num(180.0 - e * kDegPerRad, 4) +
+              " deg apart, " + fmt_num(e * kDegPerRad, 3) + " deg from antiparallel (limit " +
+              fmt_num(o.max_pair_error_deg, 3) + " deg)");
   }
   // 4. Magnitudes, when the raw gravity is known.
   if (o.input_gravity) {
@@ -134,9 +134,8 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
         return make_error(ErrorCode::degenerate,
                           std::string(fn) + "pose " + six_position_pose_name(j) +
                               ": bias-free reading magnitude " + fmt_num(mag) +
-                              " is far from the gravity in the input's units " +
-                              fmt_num(g_raw) + " (allowed +-" +
-                              fmt_num(100.0 * o.magnitude_tolerance) +
+                              " is far from the gravity in the input's units " + fmt_num(g_raw) +
+                              " (allowed +-" + fmt_num(100.0 * o.magnitude_tolerance) +
                               " %): was the sensor still, are the units right?" +
                               counts_per_g_hint(mag));
     }
@@ -144,8 +143,9 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
   const Mat3 Ud = c.Up - c.Un;
   if (detail::is_singular(Ud))
     return make_error(ErrorCode::degenerate,
-                      std::string(fn) + "the pair differences U_p - U_n are linearly dependent "
-                                        "(reciprocal condition number " +
+                      std::string(fn) +
+                          "the pair differences U_p - U_n are linearly dependent "
+                          "(reciprocal condition number " +
                           fmt_num(detail::rcond(Ud), 3) + ")");
   c.raw_gravity = Ud.colwise().norm().mean() / 2.0;
 
@@ -153,8 +153,8 @@ Result<PoseCheck> check_poses(const std::array<Vec3, kN>& m, const SixPositionOp
   for (std::size_t j = 0; j < kN; ++j) {
     const double e = c.pose_error_rad[j] * kDegPerRad;
     if (e > o.warn_pose_error_deg)
-      c.warnings.push_back(std::string("pose ") + six_position_pose_name(j) + " is " + fmt_num(e, 3) +
-                           " deg from the " + axis_label(j) +
+      c.warnings.push_back(std::string("pose ") + six_position_pose_name(j) + " is " +
+                           fmt_num(e, 3) + " deg from the " + axis_label(j) +
                            " axis: the fixture was tilted or the sensor sits askew in it; the "
                            "calibration absorbs this into R (output in the fixture frame)");
   }
@@ -175,13 +175,13 @@ void quality_warnings(const CalibrationQuality& q, const SixPositionOptions& o,
   for (std::size_t j = 0; j < q.residuals_after.size() && j < kN; ++j) {
     const double r = q.residuals_after[j];
     if (std::abs(r) > o.warn_residual * o.gravity)
-      out.push_back(std::string("pose ") + six_position_pose_name(j) + ": |S (m - b)| misses gravity by " +
-                    fmt_num(r, 4) + " (" + fmt_num(100.0 * r / o.gravity, 3) +
+      out.push_back(std::string("pose ") + six_position_pose_name(j) +
+                    ": |S (m - b)| misses gravity by " + fmt_num(r, 4) + " (" +
+                    fmt_num(100.0 * r / o.gravity, 3) +
                     " %): the six poses are not consistent with one affine model");
   }
   out.insert(out.end(), q.warnings.begin(), q.warnings.end());
 }
-
 
 Status check_blocks(const std::array<BlockStats, kN>& p, const char* fn) {
   for (std::size_t j = 0; j < kN; ++j)
@@ -215,14 +215,14 @@ Result<ForwardModelFit> fit_core(const std::vector<Vec3>& truth, const std::vect
   const std::size_t n = truth.size();
   if (n < 4)
     return make_error(ErrorCode::degenerate,
-                      std::string(fn) + "need at least 4 readings for the 12 parameters (4 per "
-                                        "axis), got " +
+                      std::string(fn) +
+                          "need at least 4 readings for the 12 parameters (4 per "
+                          "axis), got " +
                           std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
     if (!truth[i].allFinite())
-      return make_error(ErrorCode::degenerate, std::string(fn) + "true value " +
-                                                   std::to_string(i) + " is not finite " +
-                                                   fmt_vec(truth[i]));
+      return make_error(ErrorCode::degenerate, std::string(fn) + "true value " + std::to_string(i) +
+                                                   " is not finite " + fmt_vec(truth[i]));
     if (!meas[i].allFinite())
       return make_error(ErrorCode::degenerate, std::string(fn) + "measurement " +
                                                    std::to_string(i) + " is not finite " +
@@ -241,10 +241,10 @@ Result<ForwardModelFit> fit_core(const std::vector<Vec3>& truth, const std::vect
   qr.setThreshold(1e-10);
   if (qr.rank() < 4)
     return make_error(ErrorCode::degenerate,
-                      std::string(fn) + "the true values do not determine the model (design "
-                                        "rank " +
-                          std::to_string(qr.rank()) +
-                          " < 4): they must not all lie in one plane");
+                      std::string(fn) +
+                          "the true values do not determine the model (design "
+                          "rank " +
+                          std::to_string(qr.rank()) + " < 4): they must not all lie in one plane");
   const Eigen::MatrixXd X = qr.solve(Y);  // 4 x 3: column i = [S_f(i, 0..2) b_i]
   ForwardModelFit f;
   f.S_f = X.topRows<3>().transpose();
@@ -310,8 +310,8 @@ Result<SixPositionResult> calibrate_six_position(const std::array<Vec3, kN>& m,
   r.midpoint_spread = c.midpoint_spread;
   r.pose_error_before_rad = c.pose_error_rad;
   r.pair_error_rad = c.pair_error_rad;
-  const Vec3 b =
-      o.bias_rule == SixPositionBiasRule::per_axis ? c.bias_per_axis : c.bias_mean_of_six;
+  const Vec3 b = o.bias_rule == SixPositionBiasRule::per_axis ? c.bias_per_axis
+                                                              : c.bias_mean_of_six;
 
   // Ferraris Eq. 21-23 in imucal's order of operations:
   // U_d = U_p - U_n, k^2 = diag(U_d U_d^T) / (4 g^2), R = (K^-1 U_d) / (2 g).
@@ -390,8 +390,8 @@ Result<ForwardModelFit> fit_forward_model(const std::vector<Vec3>& truth,
   std::vector<Vec3> m(measured.size());
   for (std::size_t i = 0; i < measured.size(); ++i) {
     if (measured[i].count == 0)
-      return make_error(ErrorCode::invalid_argument, "fit_forward_model: measurement " +
-                                                         std::to_string(i) + " has no samples");
+      return make_error(ErrorCode::invalid_argument,
+                        "fit_forward_model: measurement " + std::to_string(i) + " has no samples");
     m[i] = measured[i].mean;
   }
   Eigen::MatrixXd P;
@@ -411,7 +411,7 @@ Result<ForwardModelFit> fit_forward_model(const std::vector<Vec3>& truth,
 }
 
 Result<SixPositionLsResult> calibrate_six_position_least_squares(const std::array<Vec3, kN>& m,
-                                                       const SixPositionOptions& o) {
+                                                                 const SixPositionOptions& o) {
   const char* fn = "calibrate_six_position_least_squares: ";
   auto chk = check_poses(m, o, fn);
   if (!chk) return chk.error();
@@ -420,15 +420,15 @@ Result<SixPositionLsResult> calibrate_six_position_least_squares(const std::arra
   return ls_result(std::move(fit).value(), std::move(chk).value(), m, o);
 }
 
-Result<SixPositionLsResult> calibrate_six_position_least_squares(const std::array<BlockStats, kN>& p,
-                                                       const SixPositionOptions& o) {
+Result<SixPositionLsResult> calibrate_six_position_least_squares(
+    const std::array<BlockStats, kN>& p, const SixPositionOptions& o) {
   const char* fn = "calibrate_six_position_least_squares: ";
   if (auto st = check_blocks(p, fn); !st) return st.error();
   const auto m = means_of(p);
   auto chk = check_poses(m, o, fn);
   if (!chk) return chk.error();
-  auto fit = fit_forward_model(canonical_truths(o.gravity),
-                               std::vector<BlockStats>(p.begin(), p.end()));
+  auto fit =
+      fit_forward_model(canonical_truths(o.gravity), std::vector<BlockStats>(p.begin(), p.end()));
   if (!fit) return make_error(fit.error().code, std::string(fn) + fit.error().message);
   return ls_result(std::move(fit).value(), std::move(chk).value(), m, o);
 }

@@ -38,8 +38,8 @@ std::string nonfinite(const std::vector<Vec3>& x, const char* name) {
   for (std::size_t i = 0; i < x.size(); ++i)
     for (int a = 0; a < 3; ++a)
       if (!std::isfinite(x[i][a]))
-        return std::string(name) + "[" + std::to_string(i) + "]." + axes[a] +
-               " is not finite (" + num(x[i][a]) + ")";
+        return std::string(name) + "[" + std::to_string(i) + "]." + axes[a] + " is not finite (" +
+               num(x[i][a]) + ")";
   return {};
 }
 
@@ -145,8 +145,8 @@ double cluster_level(const std::vector<double>& v, double bound, std::vector<dou
 /// `spread` times the current floor until the floor settles (slowly moving
 /// windows, just above the noise, drop out; still windows stay in, as their
 /// variance rarely exceeds `spread` times its median).
-Threshold noise_floor_threshold(const std::vector<double>& v, const std::vector<Vec3>& x,
-                                double k, double spread) {
+Threshold noise_floor_threshold(const std::vector<double>& v, const std::vector<Vec3>& x, double k,
+                                double spread) {
   std::vector<double> scratch = v;
   const std::size_t m = scratch.size();
   const std::size_t i1 = (m - 1) / 100;
@@ -203,8 +203,8 @@ Threshold choose_threshold(double user, std::size_t n_init, const std::string& i
     const double min_floor = absolute_floor(x);
     if (var > min_floor) {
       t.value = k * var;
-      t.detail = num(k, 4) + " x variance " + num(var, 4) + " of " + std::to_string(n_init) +
-                 " samples";
+      t.detail =
+          num(k, 4) + " x variance " + num(var, 4) + " of " + std::to_string(n_init) + " samples";
     } else {
       t.value = k * min_floor;
       t.detail = "noise-free period: " + num(k, 4) + " x (1e-7 x range)^2";
@@ -220,8 +220,8 @@ std::string describe(const Threshold& t) {
 
 /// First sample of [begin, end) farther than `sigmas` standard deviations
 /// from the mean on some axis; "" when none.
-std::string find_spike(const std::vector<Vec3>& x, const Vec3& mean, const Vec3& sd,
-                       std::size_t j, double sigmas, char prefix) {
+std::string find_spike(const std::vector<Vec3>& x, const Vec3& mean, const Vec3& sd, std::size_t j,
+                       double sigmas, char prefix) {
   for (int a = 0; a < 3; ++a) {
     if (!(sd[a] > 0.0)) continue;
     const double dev = std::abs(x[j][a] - mean[a]) / sd[a];
@@ -241,22 +241,24 @@ Status check_still_options(const StillOptions& opt) {
     return detail::fail(ErrorCode::invalid_argument, kFn, "window_s = %g must be finite and > 0",
                         opt.window_s);
   const std::pair<const char*, double> nonneg_options[] = {
-      {"min_duration_s", opt.min_duration_s},     {"accel_threshold", opt.accel_threshold},
-      {"gyro_threshold", opt.gyro_threshold},     {"init_still_s", opt.init_still_s},
-      {"threshold_factor", opt.threshold_factor}, {"accel_full_scale", opt.accel_full_scale},
+      {"min_duration_s", opt.min_duration_s},
+      {"accel_threshold", opt.accel_threshold},
+      {"gyro_threshold", opt.gyro_threshold},
+      {"init_still_s", opt.init_still_s},
+      {"threshold_factor", opt.threshold_factor},
+      {"accel_full_scale", opt.accel_full_scale},
       {"spike_sigma", opt.spike_sigma}};
   for (const auto& [name, v] : nonneg_options)
     if (!nonneg(v))
-      return detail::fail(ErrorCode::invalid_argument, kFn, "%s = %g must be finite and >= 0",
-                          name, v);
+      return detail::fail(ErrorCode::invalid_argument, kFn, "%s = %g must be finite and >= 0", name,
+                          v);
   return {};
 }
 
 /// Step 2: the recording (lengths, finite values, Recording::validate()).
 Status check_still_recording(const Recording& rec) {
   const std::size_t N = rec.size();
-  if (N < 2)
-    return bad("the recording has " + std::to_string(N) + " sample(s); need at least 2");
+  if (N < 2) return bad("the recording has " + std::to_string(N) + " sample(s); need at least 2");
   if (rec.accel.size() != N)
     return bad("accel has " + std::to_string(rec.accel.size()) + " samples, t_s has " +
                std::to_string(N));
@@ -275,12 +277,12 @@ Status check_still_recording(const Recording& rec) {
 /// What the window steps work with: rate, window, gaps, threshold factor and
 /// the initial still period.
 struct StillWindows {
-  double rate = 0.0;           ///< sample rate, Hz
-  std::size_t w = 0;           ///< window length, samples
-  double spread = 1.0;         ///< upper bound of still window variances over their mean
-  double k = 3.0;              ///< threshold factor
-  std::size_t n_init = 0;      ///< samples of the initial still period (0 = none)
-  std::string init_kind;       ///< its description, as a threshold kind
+  double rate = 0.0;             ///< sample rate, Hz
+  std::size_t w = 0;             ///< window length, samples
+  double spread = 1.0;           ///< upper bound of still window variances over their mean
+  double k = 3.0;                ///< threshold factor
+  std::size_t n_init = 0;        ///< samples of the initial still period (0 = none)
+  std::string init_kind;         ///< its description, as a threshold kind
   std::vector<char> gap_before;  ///< 1 where a gap precedes the sample
 };
 
@@ -355,8 +357,8 @@ void add_still_run(const Recording& rec, const StillOptions& opt, bool use_gyro,
     for (std::size_t j = b; j < e && reason.empty(); ++j)
       for (int a = 0; a < 3; ++a)
         if (std::abs(rec.accel[j][a]) >= opt.accel_full_scale) {
-          reason = "saturated at sample " + std::to_string(j) + " (a" +
-                   static_cast<char>('x' + a) + " = " + num(rec.accel[j][a]) + ")";
+          reason = "saturated at sample " + std::to_string(j) + " (a" + static_cast<char>('x' + a) +
+                   " = " + num(rec.accel[j][a]) + ")";
           break;
         }
   }

@@ -49,8 +49,8 @@ Status check_given_segments(const Recording& rec, const std::vector<SampleRange>
                             const std::vector<CanonicalPose>& poses, const char* what,
                             SegmentLabel label) {
   if (segments.size() != poses.size())
-    return fail(ErrorCode::invalid_argument, what, "need %zu segments (%s), got %zu",
-                poses.size(), pose_list(poses).c_str(), segments.size());
+    return fail(ErrorCode::invalid_argument, what, "need %zu segments (%s), got %zu", poses.size(),
+                pose_list(poses).c_str(), segments.size());
   for (std::size_t j = 0; j < segments.size(); ++j) {
     const auto [b, e] = segments[j];
     if (b >= e || e > rec.size()) {
@@ -127,8 +127,7 @@ Result<std::vector<BlockStats>> pose_raw_stats(const Recording& rec,
     const double dur = rec.t_s[e - 1] - rec.t_s[b];
     if (dur < min_pose_s)
       warnings.push_back(std::string("pose ") + to_string(poses[j]) + " was held still for only " +
-                         fmt_num(dur, 3) + " s (recommended >= " + fmt_num(min_pose_s, 3) +
-                         " s)");
+                         fmt_num(dur, 3) + " s (recommended >= " + fmt_num(min_pose_s, 3) + " s)");
   }
   return out;
 }

@@ -66,8 +66,8 @@ struct NamedInterval {
 
 /// The still detection of a pipeline and the pose of each interval.
 struct NamedDetection {
-  StillDetection detection;            ///< what detect_still() found
-  Vec3 zero = Vec3::Zero();            ///< pose_reference_zero() of the intervals
+  StillDetection detection;              ///< what detect_still() found
+  Vec3 zero = Vec3::Zero();              ///< pose_reference_zero() of the intervals
   std::vector<NamedInterval> intervals;  ///< in time order, one per detected interval
 };
 

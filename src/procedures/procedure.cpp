@@ -63,7 +63,8 @@ Status check_segments_disjoint(const std::vector<SampleRange>& segments, const c
                                const char* (*pose_name)(int)) {
   std::vector<const char*> names;
   if (pose_name)
-    for (std::size_t i = 0; i < segments.size(); ++i) names.push_back(pose_name(static_cast<int>(i)));
+    for (std::size_t i = 0; i < segments.size(); ++i)
+      names.push_back(pose_name(static_cast<int>(i)));
   return detail::check_disjoint_named(segments, what, names);
 }
 

@@ -52,8 +52,8 @@ Result<std::vector<SampleRange>> pick_six_segments(const Recording& rec,
     bool first = true;
     for (std::size_t j = 0; j < kN; ++j) {
       if (!longest[j]) continue;
-      os << (first ? ": " : ", ") << six_position_pose_name(j) << " ("
-         << out.intervals_per_pose[j] << ")";
+      os << (first ? ": " : ", ") << six_position_pose_name(j) << " (" << out.intervals_per_pose[j]
+         << ")";
       first = false;
     }
     os << "; missing:";
@@ -72,8 +72,8 @@ Result<std::vector<SampleRange>> pick_six_segments(const Recording& rec,
       out.warnings.push_back(std::string("pose ") + six_position_pose_name(j) + ": " +
                              std::to_string(out.intervals_per_pose[j]) +
                              " still intervals; the longest (" +
-                             detail::fmt_num(rec.t_s[e - 1] - rec.t_s[b], 4) + " s from t = " +
-                             detail::fmt_num(rec.t_s[b], 6) + " s) is used");
+                             detail::fmt_num(rec.t_s[e - 1] - rec.t_s[b], 4) +
+                             " s from t = " + detail::fmt_num(rec.t_s[b], 6) + " s) is used");
     }
   }
   return segments;

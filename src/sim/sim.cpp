@@ -175,10 +175,9 @@ std::vector<SimPose> random_poses(std::size_t n, std::uint64_t seed, double stil
   Rng rng(splitmix64(state));
   // One uniformly random rotation of the whole point set (Shoemake 1992).
   const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
-  const Eigen::Quaterniond q(std::sqrt(u1) * std::cos(2.0 * kPi * u3),
-                             std::sqrt(1.0 - u1) * std::sin(2.0 * kPi * u2),
-                             std::sqrt(1.0 - u1) * std::cos(2.0 * kPi * u2),
-                             std::sqrt(u1) * std::sin(2.0 * kPi * u3));
+  const Eigen::Quaterniond q(
+      std::sqrt(u1) * std::cos(2.0 * kPi * u3), std::sqrt(1.0 - u1) * std::sin(2.0 * kPi * u2),
+      std::sqrt(1.0 - u1) * std::cos(2.0 * kPi * u2), std::sqrt(u1) * std::sin(2.0 * kPi * u3));
   const Mat3 Q = q.normalized().toRotationMatrix();
   const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
   poses.reserve(n);
@@ -269,8 +268,7 @@ Result<Schedule> schedule(const std::vector<SimPose>& poses, const SimOptions& o
       return bad(where + "still_s = " + num(p.still_s) + " must be finite and >= 0");
     if (!nonneg(p.move_s))
       return bad(where + "move_s = " + num(p.move_s) + " must be finite and >= 0");
-    if (!std::isfinite(p.spin_angle_rad))
-      return bad(where + "spin_angle_rad is not finite");
+    if (!std::isfinite(p.spin_angle_rad)) return bad(where + "spin_angle_rad is not finite");
     double nsp = 0.0, ns2 = 0.0;
     if (p.spin_angle_rad != 0.0) {
       if (!(p.spin_axis_housing.allFinite() && p.spin_axis_housing.norm() > 0.0))
@@ -382,9 +380,9 @@ SimResult generate(const SimSensor& sensor, const std::vector<SimPose>& poses,
       iv.pose = k;
       iv.specific_force = f_still;
       iv.accel_raw_expected = accel_S_inv * f_still + sensor.accel.b;
-      iv.gyro_raw_expected =
-          options.with_gyro ? Vec3(sensor.gyro.b + sensor.gyro_g_sensitivity * f_still)
-                            : Vec3::Zero();
+      iv.gyro_raw_expected = options.with_gyro
+                                 ? Vec3(sensor.gyro.b + sensor.gyro_g_sensitivity * f_still)
+                                 : Vec3::Zero();
       out.still.push_back(iv);
     }
   };
@@ -459,9 +457,8 @@ Status check_timestamps(const std::vector<double>& t_s, const SimOptions& option
   const double rate = options.rate_hz;
   for (std::size_t s = 1; s < t_s.size(); ++s) {
     if (!(t_s[s] > t_s[s - 1]))
-      return bad("timestamps do not increase at sample " + std::to_string(s) +
-                 " (options.t0_s = " + num(options.t0_s) + " is too large for rate_hz = " +
-                 num(rate) + ")");
+      return bad("timestamps do not increase at sample " + std::to_string(s) + " (options.t0_s = " +
+                 num(options.t0_s) + " is too large for rate_hz = " + num(rate) + ")");
   }
   return {};
 }

@@ -31,7 +31,9 @@ class Xoshiro {
     return r;
   }
   // Uniform in (-1, 1).
-  double symmetric() { return static_cast<double>(static_cast<std::int64_t>(next()) >> 11) * 0x1.0p-52; }
+  double symmetric() {
+    return static_cast<double>(static_cast<std::int64_t>(next()) >> 11) * 0x1.0p-52;
+  }
   // Standard normal (polar Box-Muller, the second value kept).
   double normal() {
     if (have_) {

@@ -304,11 +304,11 @@ Status StreamApplier::check_slot(std::size_t sensor, Triad triad) const {
 }
 
 template <typename T>
-IMUCAL_COLD void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y,
-                                               T* z, std::size_t step, std::size_t n) const {
-  const std::uint64_t bad =
-      scan_non_finite(x, y, z, step, n, opt_.non_finite == NonFinitePolicy::replace,
-                      static_cast<T>(opt_.replacement));
+IMUCAL_COLD void StreamApplier::fix_non_finite(std::size_t sensor, Triad triad, T* x, T* y, T* z,
+                                               std::size_t step, std::size_t n) const {
+  const std::uint64_t bad = scan_non_finite(x, y, z, step, n,
+                                            opt_.non_finite == NonFinitePolicy::replace,
+                                            static_cast<T>(opt_.replacement));
   if (bad)
     non_finite_[sensor * kTriadCount + static_cast<std::size_t>(triad)].fetch_add(
         bad, std::memory_order_relaxed);
@@ -329,8 +329,9 @@ Status StreamApplier::apply_one_t(std::size_t sensor, Triad triad, const T* in, 
 Status StreamApplier::one_error(std::size_t sensor, Triad triad, const void* in,
                                 const void* /*out*/) const {
   if (Status st = check_slot(sensor, triad); !st) return st;
-  if (std::uint32_t present = slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)]
-                                  .present.load(std::memory_order_acquire);
+  if (std::uint32_t present =
+          slots_[sensor * kTriadCount + static_cast<std::size_t>(triad)].present.load(
+              std::memory_order_acquire);
       !present)
     return no_calibration(sensor, triad);
   return null_pointer("apply", in ? "out" : "in");
@@ -446,8 +447,7 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
 
 // The error for the first of sensors j0..j0+nb-1 without a calibration of
 // the triad; success when every one has one (a writer set it meanwhile).
-IMUCAL_COLD Status StreamApplier::frames_absent(Triad triad, std::size_t j0,
-                                                std::size_t nb) const {
+IMUCAL_COLD Status StreamApplier::frames_absent(Triad triad, std::size_t j0, std::size_t nb) const {
   for (std::size_t j = j0; j < j0 + nb; ++j)
     if (!slots_[j * kTriadCount + static_cast<std::size_t>(triad)].present.load(
             std::memory_order_acquire))
@@ -458,8 +458,7 @@ IMUCAL_COLD Status StreamApplier::frames_absent(Triad triad, std::size_t j0,
 // The out-of-line half of the inline apply() (stream_applier.hpp).
 template Status StreamApplier::apply_one_t<double>(std::size_t, Triad, const double*,
                                                    double*) const;
-template Status StreamApplier::apply_one_t<float>(std::size_t, Triad, const float*,
-                                                  float*) const;
+template Status StreamApplier::apply_one_t<float>(std::size_t, Triad, const float*, float*) const;
 Status StreamApplier::apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
                                 std::size_t n) const {
   return apply_aos_t(sensor, triad, in, out, n);
@@ -502,8 +501,8 @@ std::uint64_t StreamApplier::non_finite_count(std::size_t sensor, Triad triad) c
 }
 
 std::uint64_t StreamApplier::non_finite_count(std::size_t sensor) const noexcept {
-  return non_finite_count(sensor, Triad::accelerometer) + non_finite_count(sensor, Triad::gyroscope) +
-         non_finite_count(sensor, Triad::magnetometer);
+  return non_finite_count(sensor, Triad::accelerometer) +
+         non_finite_count(sensor, Triad::gyroscope) + non_finite_count(sensor, Triad::magnetometer);
 }
 
 void StreamApplier::reset_non_finite_counts() noexcept {

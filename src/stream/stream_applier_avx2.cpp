@@ -50,9 +50,8 @@ struct ColsOf<float> {
 };
 // A column (a, b, e, 0) from bit patterns, assembled in registers.
 IMUCAL_AVX2_INLINE __m256d col(std::uint64_t a, std::uint64_t b, std::uint64_t e) {
-  return _mm256_castsi256_pd(_mm256_set_epi64x(0, static_cast<long long>(e),
-                                               static_cast<long long>(b),
-                                               static_cast<long long>(a)));
+  return _mm256_castsi256_pd(_mm256_set_epi64x(
+      0, static_cast<long long>(e), static_cast<long long>(b), static_cast<long long>(a)));
 }
 IMUCAL_AVX2_INLINE __m128 col(std::uint32_t a, std::uint32_t b, std::uint32_t e) {
   return _mm_castsi128_ps(
@@ -339,8 +338,9 @@ IMUCAL_AVX2_INLINE void aos_run(const Bcast<T>& b, const T* in, T* out, std::siz
 // is 32-byte aligned, then chunks computed into an L1 buffer and streamed out
 // with non-temporal stores (no read-for-ownership of the output).
 template <typename T>
-__attribute__((target("avx2"), noinline)) void aos_stream(const Bcast<T>& b, const T* in, T* out, std::size_t n,
-                                                          typename Wide<T>::V& acc, T& acc1) {
+__attribute__((target("avx2"), noinline)) void aos_stream(const Bcast<T>& b, const T* in, T* out,
+                                                          std::size_t n, typename Wide<T>::V& acc,
+                                                          T& acc1) {
   std::size_t i = 0;
   while (i < n && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 31) != 0 && i < 8) ++i;
   aos_run<T>(b, in, out, i, acc, acc1);
@@ -372,8 +372,9 @@ IMUCAL_AVX2 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::siz
 // Samples [0, n) of arrays x, y, z -> ox, oy, oz; the accumulators collect
 // every output.
 template <typename T>
-IMUCAL_AVX2_INLINE void soa_block(const Bcast<T>& b, const T* x, const T* y, const T* z, T* ox, T* oy, T* oz, std::size_t n,
-                           typename Wide<T>::V& acc_io, T& acc1) {
+IMUCAL_AVX2_INLINE void soa_block(const Bcast<T>& b, const T* x, const T* y, const T* z, T* ox,
+                                  T* oy, T* oz, std::size_t n, typename Wide<T>::V& acc_io,
+                                  T& acc1) {
   using V = Wide<T>;
   auto acc = acc_io;  // in a register through the loop
   std::size_t i = 0;
@@ -399,9 +400,10 @@ IMUCAL_AVX2_INLINE void soa_block(const Bcast<T>& b, const T* x, const T* y, con
 
 // As aos_stream(), for three arrays.
 template <typename T>
-__attribute__((target("avx2"), noinline)) void soa_stream(const Bcast<T>& b, const Soa3<const T>& in, const Soa3<T>& out,
-                                                          std::size_t n, typename Wide<T>::V& acc,
-                                                          T& acc1) {
+__attribute__((target("avx2"), noinline)) void soa_stream(const Bcast<T>& b,
+                                                          const Soa3<const T>& in,
+                                                          const Soa3<T>& out, std::size_t n,
+                                                          typename Wide<T>::V& acc, T& acc1) {
   alignas(32) T buf[3][kChunk];
   std::size_t i = 0;
   for (; i + kChunk <= n; i += kChunk) {
@@ -411,8 +413,7 @@ __attribute__((target("avx2"), noinline)) void soa_stream(const Bcast<T>& b, con
     nt_copy(out.z + i, buf[2], sizeof(T) * kChunk);
   }
   _mm_sfence();
-  soa_block<T>(b, in.x + i, in.y + i, in.z + i, out.x + i, out.y + i, out.z + i, n - i, acc,
-               acc1);
+  soa_block<T>(b, in.x + i, in.y + i, in.z + i, out.x + i, out.y + i, out.z + i, n - i, acc, acc1);
 }
 
 template <typename T>
@@ -481,16 +482,14 @@ IMUCAL_AVX2 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step,
 }
 
 const StreamKernels kAvx2 = {
-    one<double>,     one<float>,     aos<double>,    aos<float>,    soa<double>,
-    soa<float>,      strided<double>, strided<float>, frames<double>, frames<float>,
+    one<double>, one<float>,      aos<double>,    aos<float>,     soa<double>,
+    soa<float>,  strided<double>, strided<float>, frames<double>, frames<float>,
 };
 
 }  // namespace
 
 const StreamKernels* stream_kernels_avx2() noexcept { return &kAvx2; }
-bool cpu_has_avx2() noexcept {
-  return __builtin_cpu_supports("avx2");
-}
+bool cpu_has_avx2() noexcept { return __builtin_cpu_supports("avx2"); }
 
 #else
 

@@ -1,7 +1,7 @@
 // StreamApplier kernels with AVX-512F intrinsics for the AoS, SoA and frames
 // batches (8 doubles or 16 floats per vector); one sample and strided records
-// use the AVX2 kernels, whose per-sample form gains nothing from wider vectors. Per component, every operation rounded, in the order of
-// the other kernels:
+// use the AVX2 kernels, whose per-sample form gains nothing from wider vectors. Per component,
+// every operation rounded, in the order of the other kernels:
 //   y_r = ((S_r0 * x + S_r1 * y) + S_r2 * z) - c_r
 // This file is compiled with -ffp-contract=off (src/CMakeLists.txt): AVX-512F
 // has FMA instructions, and a contracted product and sum would round
@@ -172,8 +172,8 @@ IMUCAL_AVX512_INLINE bool read_bc(const StreamSlot& sl, Bc<T>& b) {
 
 template <typename T>
 IMUCAL_AVX512_INLINE void calib_z(const Bc<T>& b, typename Z<T>::V X, typename Z<T>::V Y,
-                                  typename Z<T>::V W, typename Z<T>::V& o0,
-                                  typename Z<T>::V& o1, typename Z<T>::V& o2) {
+                                  typename Z<T>::V W, typename Z<T>::V& o0, typename Z<T>::V& o1,
+                                  typename Z<T>::V& o2) {
   using V = Z<T>;
   o0 = V::sub(V::add(V::add(V::mul(b.s00, X), V::mul(b.s01, Y)), V::mul(b.s02, W)), b.c0);
   o1 = V::sub(V::add(V::add(V::mul(b.s10, X), V::mul(b.s11, Y)), V::mul(b.s12, W)), b.c1);
@@ -223,8 +223,8 @@ IMUCAL_AVX512_INLINE Permute3<T> permute3_of(const Idx (&first)[3], const Idx (&
 }
 template <typename T>
 IMUCAL_AVX512_INLINE void permute3(const Permute3<T>& p, typename Z<T>::V a, typename Z<T>::V b,
-                                   typename Z<T>::V c, typename Z<T>::V& o0,
-                                   typename Z<T>::V& o1, typename Z<T>::V& o2) {
+                                   typename Z<T>::V c, typename Z<T>::V& o0, typename Z<T>::V& o1,
+                                   typename Z<T>::V& o2) {
   using V = Z<T>;
   o0 = V::perm2(V::perm2(a, p.i1[0], b), p.i2[0], c);
   o1 = V::perm2(V::perm2(a, p.i1[1], b), p.i2[1], c);
@@ -316,8 +316,8 @@ IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const
 }
 
 template <typename T>
-IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in,
-                               const Soa3<T>& out, std::size_t n, bool /*stream*/) {
+IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out,
+                               std::size_t n, bool /*stream*/) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   Bc<T> b;
@@ -404,10 +404,10 @@ IMUCAL_AVX512_INLINE bool read_lanes(const FrameTable& t, std::size_t j0, std::s
 // of fewer than W sensors).
 template <typename T>
 IMUCAL_AVX512_INLINE void frame_compute(const AosPerm<T>& ix, const T* c, std::size_t cs,
-                                       const T* p, typename Z<T>::M k0, typename Z<T>::M k1,
-                                       typename Z<T>::M k2, typename Z<T>::V& v0,
-                                       typename Z<T>::V& v1, typename Z<T>::V& v2,
-                                       typename Z<T>::V& acc) {
+                                        const T* p, typename Z<T>::M k0, typename Z<T>::M k1,
+                                        typename Z<T>::M k2, typename Z<T>::V& v0,
+                                        typename Z<T>::V& v1, typename Z<T>::V& v2,
+                                        typename Z<T>::V& acc) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   typename V::V X, Y, Zc;
@@ -442,10 +442,9 @@ IMUCAL_AVX512_INLINE T lane_one(const T* c, std::size_t cs, const T* p, T* q) {
 }
 // The same, stored to q.
 template <typename T>
-IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const T* c, std::size_t cs,
-                                      const T* p, T* q, typename Z<T>::M k0,
-                                      typename Z<T>::M k1, typename Z<T>::M k2,
-                                      typename Z<T>::V& acc) {
+IMUCAL_AVX512_INLINE void frame_group(const AosPerm<T>& ix, const T* c, std::size_t cs, const T* p,
+                                      T* q, typename Z<T>::M k0, typename Z<T>::M k1,
+                                      typename Z<T>::M k2, typename Z<T>::V& acc) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   typename V::V v0, v1, v2;
@@ -465,12 +464,11 @@ enum class Last { none, masked, scalar };
 // came from one moment; only then do they go to out (which may be in).
 template <typename T, std::size_t F, Last L>
 __attribute__((target("avx512f"), noinline)) KernelStatus one_frame(const FrameTable& t,
-                                                                    std::size_t j0,
-                                                                    std::size_t nk, const T* in,
-                                                                    T* out) {
+                                                                    std::size_t j0, std::size_t nk,
+                                                                    const T* in, T* out) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
-  constexpr std::size_t G = F + (L == Last::masked);  // vector groups
+  constexpr std::size_t G = F + (L == Last::masked);              // vector groups
   constexpr std::size_t kScalar = L == Last::scalar ? W / 3 : 1;  // most sensors done one by one
   const AosPerm<T> ix = aos_perm<T>();
   const std::size_t rest = nk - F * W, m = 3 * rest;
@@ -539,14 +537,10 @@ KernelStatus one_frame(const FrameTable& t, std::size_t j0, std::size_t nk, cons
   constexpr std::size_t W = Z<T>::W;
   static_assert(kFrameBlock == 4 * 8 && kFrameBlock == 2 * 16, "the cases below");
   switch (nk / W) {
-    case 0:
-      return one_frame_rest<T, 0>(t, j0, nk, in, out);
-    case 1:
-      return one_frame_rest<T, 1>(t, j0, nk, in, out);
-    case 2:
-      return one_frame_rest<T, 2>(t, j0, nk, in, out);
-    default:
-      break;
+    case 0: return one_frame_rest<T, 0>(t, j0, nk, in, out);
+    case 1: return one_frame_rest<T, 1>(t, j0, nk, in, out);
+    case 2: return one_frame_rest<T, 2>(t, j0, nk, in, out);
+    default: break;
   }
   if constexpr (W == 8) {
     if (nk / W == 3) return one_frame_rest<T, 3>(t, j0, nk, in, out);
@@ -558,9 +552,11 @@ KernelStatus one_frame(const FrameTable& t, std::size_t j0, std::size_t nk, cons
 
 // Frames from a copy of the block's coefficients, read once (read_lanes()).
 template <typename T>
-__attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
-    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
-    std::size_t row_step) {
+__attribute__((target("avx512f"), noinline)) KernelStatus frames_many(const FrameTable& table,
+                                                                      std::size_t j0,
+                                                                      std::size_t nk, const T* in,
+                                                                      T* out, std::size_t nf,
+                                                                      std::size_t row_step) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
@@ -598,9 +594,9 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(
 
 // Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
 template <typename T>
-KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/,
-                    const FrameTable& table, std::size_t j0, std::size_t nk, const T* in,
-                    T* out, std::size_t nf, std::size_t row_step) {
+KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, const FrameTable& table,
+                    std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
+                    std::size_t row_step) {
 #if IMUCAL_SLOT_PLAIN_READS
   if (nf == 1) return one_frame(table, j0, nk, in, out);
 #endif

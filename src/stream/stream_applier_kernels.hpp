@@ -137,28 +137,26 @@ struct StreamKernels {
                         bool stream);
   // SoA arrays by reference: kernel and caller read the same pointers (a copy
   // of a by-value Soa3 can stall on store forwarding).
-  KernelStatus (*soa_d)(const StreamSlot& sl, const Soa3<const double>& in,
-                        const Soa3<double>& out, std::size_t n, bool stream);
-  KernelStatus (*soa_f)(const StreamSlot& sl, const Soa3<const float>& in,
-                        const Soa3<float>& out, std::size_t n, bool stream);
+  KernelStatus (*soa_d)(const StreamSlot& sl, const Soa3<const double>& in, const Soa3<double>& out,
+                        std::size_t n, bool stream);
+  KernelStatus (*soa_f)(const StreamSlot& sl, const Soa3<const float>& in, const Soa3<float>& out,
+                        std::size_t n, bool stream);
   // Steps in elements between consecutive records.
   KernelStatus (*strided_d)(const StreamSlot& sl, const double* in, std::size_t in_step,
                             double* out, std::size_t out_step, std::size_t n);
-  KernelStatus (*strided_f)(const StreamSlot& sl, const float* in, std::size_t in_step,
-                            float* out, std::size_t out_step, std::size_t n);
+  KernelStatus (*strided_f)(const StreamSlot& sl, const float* in, std::size_t in_step, float* out,
+                            std::size_t out_step, std::size_t n);
   // Frames: `frames` rows of `nk` (<= kFrameBlock) AoS samples, row r starting
   // at in + r * row_step; sample j of a row is sensor j0 + j, calibrated with
   // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or sensor
   // j0 + j (j0 a multiple of kFrameBlock) of `table` (AVX-512). Reads every
   // coefficient before writing anything.
-  KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step,
-                           const FrameTable& table, std::size_t j0, std::size_t nk,
-                           const double* in, double* out, std::size_t frames,
-                           std::size_t row_step);
-  KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step,
-                           const FrameTable& table, std::size_t j0, std::size_t nk,
-                           const float* in, float* out, std::size_t frames,
-                           std::size_t row_step);
+  KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step, const FrameTable& table,
+                           std::size_t j0, std::size_t nk, const double* in, double* out,
+                           std::size_t frames, std::size_t row_step);
+  KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step, const FrameTable& table,
+                           std::size_t j0, std::size_t nk, const float* in, float* out,
+                           std::size_t frames, std::size_t row_step);
 };
 
 // Plain C++ kernels (always available).

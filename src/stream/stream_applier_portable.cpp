@@ -50,8 +50,8 @@ KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n, bool 
 }
 
 template <typename T>
-KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out,
-                 std::size_t n, bool /*stream*/) {
+KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out, std::size_t n,
+                 bool /*stream*/) {
   Coeffs<T> k;
   if (!read_slot(sl, k)) return KernelStatus::absent;
   const T* x = in.x;
@@ -115,8 +115,8 @@ KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, const FrameT
 }
 
 const StreamKernels kPortable = {
-    one<double>,     one<float>,     aos<double>,    aos<float>,    soa<double>,
-    soa<float>,      strided<double>, strided<float>, frames<double>, frames<float>,
+    one<double>, one<float>,      aos<double>,    aos<float>,     soa<double>,
+    soa<float>,  strided<double>, strided<float>, frames<double>, frames<float>,
 };
 
 }  // namespace

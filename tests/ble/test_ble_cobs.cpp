@@ -65,7 +65,8 @@ TEST(BleCobs, RoundTripsRandomDataOfEveryLength) {
   for (std::size_t n = 0; n <= 1100; ++n) {
     Bytes in(n);
     const int zero_every = 1 + static_cast<int>(n % 7) * 40;  // from many zeros to almost none
-    for (auto& b : in) b = (rng() % zero_every == 0) ? 0 : static_cast<std::uint8_t>(1 + rng() % 255);
+    for (auto& b : in)
+      b = (rng() % zero_every == 0) ? 0 : static_cast<std::uint8_t>(1 + rng() % 255);
     const Bytes enc = cobs_encode(in);
     ASSERT_LE(enc.size(), cobs_max_encoded_size(n));
     for (auto b : enc) ASSERT_NE(b, 0);
@@ -97,9 +98,10 @@ TEST(BleCobs, SplitterDeliversFramesAcrossFeedsAndDropsOverlongOnes) {
   FrameSplitter split(8);
   std::vector<Bytes> got;
   auto sink = [&](const std::uint8_t* f, std::size_t n) { got.emplace_back(f, f + n); };
-  const Bytes stream = {0x00, 0x00, 0x02, 0x11, 0x00,                          // leading zeros, frame
-                        1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 0x00,                  // overlong: dropped
-                        0x03, 0x22, 0x33, 0x00, 0x00, 0x02, 0x44};            // frame, empty, partial
+  const Bytes stream = {0x00, 0x00, 0x02, 0x11, 0x00,  // leading zeros, frame
+                        1,    2,    3,    4,    5,    6,    7,
+                        8,    9,    10,   0x00,                     // overlong: dropped
+                        0x03, 0x22, 0x33, 0x00, 0x00, 0x02, 0x44};  // frame, empty, partial
   // feed one byte at a time, then everything at once: same frames
   for (auto b : stream) split.feed(&b, 1, sink);
   ASSERT_EQ(got.size(), 2u);

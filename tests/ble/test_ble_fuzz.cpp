@@ -56,7 +56,8 @@ void mutate(std::mt19937_64& rng, Bytes& p) {
         p.push_back(static_cast<std::uint8_t>(rng()));
       break;
     case 3:  // overwrite a header byte
-      if (!p.empty()) p[rng() % std::min<std::size_t>(p.size(), kHeaderSize)] = static_cast<std::uint8_t>(rng());
+      if (!p.empty())
+        p[rng() % std::min<std::size_t>(p.size(), kHeaderSize)] = static_cast<std::uint8_t>(rng());
       break;
     case 4:  // pure noise
       p.assign(rng() % 300, 0);
@@ -104,8 +105,9 @@ TEST(BleFuzz, MutatedPacketsAreAcceptedConsistentlyOrCountedAsRejected) {
     }
     for (std::size_t i = 0; i < p.count; ++i) {
       const std::uint8_t* b = pk.data() + kHeaderSize + i * kSampleSize;
-      ASSERT_EQ(p.samples[i].raw.t_us, static_cast<std::uint32_t>(b[0] | b[1] << 8 | b[2] << 16 |
-                                                                  static_cast<std::uint32_t>(b[3]) << 24));
+      ASSERT_EQ(p.samples[i].raw.t_us,
+                static_cast<std::uint32_t>(b[0] | b[1] << 8 | b[2] << 16 |
+                                           static_cast<std::uint32_t>(b[3]) << 24));
       ASSERT_EQ(p.samples[i].raw.temp, static_cast<std::int16_t>(b[16] | b[17] << 8));
     }
     next_index = p.samples[p.count - 1].index + 1;
@@ -122,7 +124,8 @@ TEST(BleFuzz, MutatedPacketsAreAcceptedConsistentlyOrCountedAsRejected) {
   EXPECT_EQ(s.lost_samples, lost);
   // the mutations hit every kind a packet can have (serial-only kinds aside)
   for (int k = 0; k <= static_cast<int>(DecodeErrorKind::out_of_order); ++k)
-    EXPECT_GT(s.count(static_cast<DecodeErrorKind>(k)), 0u) << to_string(static_cast<DecodeErrorKind>(k));
+    EXPECT_GT(s.count(static_cast<DecodeErrorKind>(k)), 0u)
+        << to_string(static_cast<DecodeErrorKind>(k));
   EXPECT_GT(ok, n / 10);
 }
 

@@ -16,26 +16,26 @@
 #include "imucal.h"
 
 static int passed = 0, failed = 0;
-#define CHECK(cond)                                                                        \
-  do {                                                                                     \
-    if (cond) {                                                                            \
-      ++passed;                                                                            \
-    } else {                                                                               \
-      ++failed;                                                                            \
-      printf("FAIL %s:%d: %s (last error: %s)\n", __FILE__, __LINE__, #cond,               \
-             imucal_last_error_message());                                                 \
-    }                                                                                      \
+#define CHECK(cond)                                                          \
+  do {                                                                       \
+    if (cond) {                                                              \
+      ++passed;                                                              \
+    } else {                                                                 \
+      ++failed;                                                              \
+      printf("FAIL %s:%d: %s (last error: %s)\n", __FILE__, __LINE__, #cond, \
+             imucal_last_error_message());                                   \
+    }                                                                        \
   } while (0)
-#define CHECK_NEAR(a, b, tol)                                                              \
-  do {                                                                                     \
-    double check_a_ = (a), check_b_ = (b);                                                 \
-    if (fabs(check_a_ - check_b_) <= (tol)) {                                              \
-      ++passed;                                                                            \
-    } else {                                                                               \
-      ++failed;                                                                            \
-      printf("FAIL %s:%d: %s = %.12g vs %s = %.12g (tol %g)\n", __FILE__, __LINE__, #a,    \
-             check_a_, #b, check_b_, (double)(tol));                                       \
-    }                                                                                      \
+#define CHECK_NEAR(a, b, tol)                                                           \
+  do {                                                                                  \
+    double check_a_ = (a), check_b_ = (b);                                              \
+    if (fabs(check_a_ - check_b_) <= (tol)) {                                           \
+      ++passed;                                                                         \
+    } else {                                                                            \
+      ++failed;                                                                         \
+      printf("FAIL %s:%d: %s = %.12g vs %s = %.12g (tol %g)\n", __FILE__, __LINE__, #a, \
+             check_a_, #b, check_b_, (double)(tol));                                    \
+    }                                                                                   \
   } while (0)
 
 #define TEST_PI 3.14159265358979323846
@@ -160,8 +160,7 @@ static void sim_free_recording(sim_recording* rec) {
 }
 
 /* The six canonical poses in the order +X, -X, +Y, -Y, +Z, -Z up. */
-static const double kSixUps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
-                                     {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+static const double kSixUps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
 
 static int finish(void) {
   printf("%d passed, %d failed\n", passed, failed);

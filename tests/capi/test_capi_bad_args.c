@@ -6,24 +6,28 @@
 #include "capi_test_util.h"
 
 /* call returns status st and the message contains every given fragment */
-#define EXPECT_ERR(call, st, frag)                                                         \
-  do {                                                                                     \
-    const imucal_status got_ = (call);                                                     \
-    const char* msg_ = imucal_last_error_message();                                        \
+#define EXPECT_ERR(call, st, frag)                                                          \
+  do {                                                                                      \
+    const imucal_status got_ = (call);                                                      \
+    const char* msg_ = imucal_last_error_message();                                         \
     if (got_ == (st) && msg_ != NULL && strlen(msg_) > 0 && strstr(msg_, (frag)) != NULL) { \
-      ++passed;                                                                            \
-    } else {                                                                               \
-      ++failed;                                                                            \
-      printf("FAIL %s:%d: %s -> %d (%s), want %d with \"%s\"; message: %s\n", __FILE__,    \
-             __LINE__, #call, (int)got_, imucal_status_string(got_), (int)(st), (frag),    \
-             msg_ ? msg_ : "(null)");                                                      \
-    }                                                                                      \
+      ++passed;                                                                             \
+    } else {                                                                                \
+      ++failed;                                                                             \
+      printf("FAIL %s:%d: %s -> %d (%s), want %d with \"%s\"; message: %s\n", __FILE__,     \
+             __LINE__, #call, (int)got_, imucal_status_string(got_), (int)(st), (frag),     \
+             msg_ ? msg_ : "(null)");                                                       \
+    }                                                                                       \
   } while (0)
 #define EXPECT_NULL_ARG(call, fn, arg) EXPECT_ERR(call, IMUCAL_ERR_NULL_POINTER, fn ": " arg " is NULL")
 #define EXPECT_OK(call) CHECK((call) == IMUCAL_OK)
 
 /* An options/result struct followed by a tail, to pose as a newer, larger version. */
-#define BIG(T) struct { T s; unsigned char tail[24]; }
+#define BIG(T)              \
+  struct {                  \
+    T s;                    \
+    unsigned char tail[24]; \
+  }
 
 static const char* tmp_dir = ".";
 
@@ -139,9 +143,10 @@ int main(int argc, char** argv) {
   EXPECT_OK(imucal_multi_position_calibrate(mp_means, NULL, NULL, 14, NULL, &mp));
   EXPECT_OK(imucal_ellipsoid_fit(pts, 40, NULL, &ell));
   EXPECT_OK(imucal_pose_monitor_create(NULL, &mon));
-  EXPECT_OK(imucal_placement_parse("{\"format\": \"imucal-placement\", \"version\": 1, "
-                                   "\"sensors\": {\"a\": {\"up\": [0, 0, 1], \"tolerance_deg\": 5}}}",
-                                   NULL, NULL, &pl));
+  EXPECT_OK(imucal_placement_parse(
+      "{\"format\": \"imucal-placement\", \"version\": 1, "
+      "\"sensors\": {\"a\": {\"up\": [0, 0, 1], \"tolerance_deg\": 5}}}",
+      NULL, NULL, &pl));
 
   /* ------------------------------------------------ version, status, last error */
   CHECK(imucal_version_number() == IMUCAL_VERSION_NUMBER);
@@ -231,7 +236,8 @@ int main(int argc, char** argv) {
   /* ------------------------------------------------------------- statistics, bias */
   {
     imucal_block_stats st;
-    BIG(imucal_block_stats) big;
+    BIG(imucal_block_stats)
+    big;
     double bad[6] = {1, 2, 3, 4, nan, 6};
     st.struct_size = sizeof st;
     EXPECT_NULL_ARG(imucal_block_stats_compute(NULL, 2, &st), "imucal_block_stats_compute", "xyz");
@@ -261,7 +267,8 @@ int main(int argc, char** argv) {
   {
     imucal_gram_schmidt_options o;
     imucal_gram_schmidt_info info;
-    BIG(imucal_gram_schmidt_options) big;
+    BIG(imucal_gram_schmidt_options)
+    big;
     imucal_gram_schmidt_options_init(NULL);
     imucal_gram_schmidt_options_init(&o);
     info.struct_size = sizeof info;
@@ -306,7 +313,8 @@ int main(int argc, char** argv) {
   imucal_recording_view_init(NULL);
   {
     imucal_recording_view v = view;
-    BIG(imucal_recording_view) big;
+    BIG(imucal_recording_view)
+    big;
     double tbad[4] = {0, 0.01, 0.01, 0.03};
     EXPECT_NULL_ARG(imucal_still_detect(NULL, NULL, &det), "imucal_still_detect", "recording");
     EXPECT_NULL_ARG(imucal_still_detect(&view, NULL, NULL), "imucal_still_detect", "out");
@@ -557,8 +565,10 @@ int main(int argc, char** argv) {
     imucal_pose_correction c;
     imucal_pose_monitor_options o;
     imucal_pose_feedback fb;
-    BIG(imucal_pose_feedback) bigfb;
-    BIG(imucal_pose_monitor_options) bigo;
+    BIG(imucal_pose_feedback)
+    bigfb;
+    BIG(imucal_pose_monitor_options)
+    bigo;
     imucal_pose_monitor* m2 = NULL;
     const double zero[3] = {0, 0, 0}, nv[3] = {nan, 0, 1};
     double up[3];
@@ -800,7 +810,8 @@ int main(int argc, char** argv) {
   /* ------------------------------------------------------------- stream applier */
   {
     imucal_stream_applier_options o, got;
-    BIG(imucal_stream_applier_options) big;
+    BIG(imucal_stream_applier_options)
+    big;
     imucal_stream_applier* sa = NULL;
     imucal_stream_applier* s2 = NULL;
     imucal_simd_level lvl = IMUCAL_SIMD_AUTOMATIC;
@@ -958,9 +969,11 @@ int main(int argc, char** argv) {
     size_t cnt_pts = 0, len = 0, ii;
     char yaml[2048];
     imucal_noise_axis ax;
-    BIG(imucal_noise_axis) bigax;
+    BIG(imucal_noise_axis)
+    bigax;
     imucal_kalibr_options ko;
-    BIG(imucal_kalibr_options) bigko;
+    BIG(imucal_kalibr_options)
+    bigko;
     unsigned int lcg = 1u;
     for (ii = 0; ii < 3000; ++ii) {
       lcg = lcg * 1103515245u + 12345u;
@@ -1055,7 +1068,8 @@ int main(int argc, char** argv) {
     imucal_recording_view iv;
     size_t in = 0;
     double *it = NULL, *ia = NULL, *ig = NULL;
-    BIG(imucal_gyro_multi_position_options) bigo;
+    BIG(imucal_gyro_multi_position_options)
+    bigo;
     sim_imu_recording(&in, &it, &ia, &ig);
     imucal_recording_view_init(&iv);
     iv.count = in;

@@ -6,15 +6,15 @@
 #include "imucal.h"
 
 static int passed = 0, failed = 0;
-#define CHECK(cond)                                                  \
-  do {                                                               \
-    if (cond) {                                                      \
-      ++passed;                                                      \
-    } else {                                                         \
-      ++failed;                                                      \
-      printf("FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, #cond,     \
-             imucal_last_error_message());                           \
-    }                                                                \
+#define CHECK(cond)                                              \
+  do {                                                           \
+    if (cond) {                                                  \
+      ++passed;                                                  \
+    } else {                                                     \
+      ++failed;                                                  \
+      printf("FAIL %s:%d: %s (%s)\n", __FILE__, __LINE__, #cond, \
+             imucal_last_error_message());                       \
+    }                                                            \
   } while (0)
 
 int main(int argc, char** argv) {

@@ -12,7 +12,7 @@
 #include "capi_test_util.h"
 
 #define SENSORS 17
-#define N 37 /* samples per sensor: not a multiple of any vector width */
+#define N 37  /* samples per sensor: not a multiple of any vector width */
 #define REC 5 /* strided records: t, x, y, z, temperature */
 
 static const double kU64 = DBL_EPSILON / 2; /* 2^-53 */

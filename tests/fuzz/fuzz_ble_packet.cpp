@@ -76,9 +76,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int k = 0; k < 3; ++k) {
         IMUCAL_FUZZ_CHECK(s.raw.accel[k] == i16(b + 4 + 2 * k), "raw accel");
         IMUCAL_FUZZ_CHECK(s.raw.gyro[k] == i16(b + 10 + 2 * k), "raw gyro");
-        IMUCAL_FUZZ_CHECK(std::isfinite(s.sample.accel[k]) && s.sample.gyro &&
-                              std::isfinite((*s.sample.gyro)[k]),
-                          "physical sample not finite");
+        IMUCAL_FUZZ_CHECK(
+            std::isfinite(s.sample.accel[k]) && s.sample.gyro && std::isfinite((*s.sample.gyro)[k]),
+            "physical sample not finite");
       }
       IMUCAL_FUZZ_CHECK(s.raw.temp == i16(b + 16), "raw temperature");
       if (i > 0) {

@@ -29,14 +29,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                       "error without file:line:column: " + e.message);
     return 0;
   }
-  for (int i = 0; i < 9; ++i) IMUCAL_FUZZ_CHECK(std::isfinite(cal->S.data()[i]), "matrix not finite");
+  for (int i = 0; i < 9; ++i)
+    IMUCAL_FUZZ_CHECK(std::isfinite(cal->S.data()[i]), "matrix not finite");
   for (int i = 0; i < 3; ++i) IMUCAL_FUZZ_CHECK(std::isfinite(cal->b[i]), "bias not finite");
   IMUCAL_FUZZ_CHECK(cal->S.determinant() != 0.0, "singular matrix accepted");
   const std::string out = to_csv(*cal);
   auto again = parse_calibration_csv(out, "roundtrip.csv");
   if (!again) fail("to_csv() output does not read back: " + again.error().message + "\n" + out);
   for (int i = 0; i < 9; ++i)
-    if (!imucal_fuzz::same_bits(cal->S.data()[i], again->S.data()[i])) fail("round trip: matrix differs");
+    if (!imucal_fuzz::same_bits(cal->S.data()[i], again->S.data()[i]))
+      fail("round trip: matrix differs");
   for (int i = 0; i < 3; ++i)
     if (!imucal_fuzz::same_bits(cal->b[i], again->b[i])) fail("round trip: bias differs");
   return 0;

@@ -28,7 +28,8 @@ void check_block(const std::optional<CalibrationBlock>& b, const char* name) {
   for (int i = 0; i < 3; ++i)
     IMUCAL_FUZZ_CHECK(std::isfinite(b->cal.b[i]), std::string(name) + ": bias not finite");
   IMUCAL_FUZZ_CHECK(std::isfinite(b->gravity) && b->gravity > 0, std::string(name) + ": gravity");
-  IMUCAL_FUZZ_CHECK(b->cal.S.determinant() != 0.0, std::string(name) + ": singular matrix accepted");
+  IMUCAL_FUZZ_CHECK(b->cal.S.determinant() != 0.0,
+                    std::string(name) + ": singular matrix accepted");
 }
 
 std::string block_diff(const std::optional<CalibrationBlock>& a,
@@ -60,7 +61,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const CalibrationFile& f = *cal;
-  IMUCAL_FUZZ_CHECK(f.accelerometer || f.gyroscope || f.magnetometer, "accepted a file without blocks");
+  IMUCAL_FUZZ_CHECK(f.accelerometer || f.gyroscope || f.magnetometer,
+                    "accepted a file without blocks");
   check_block(f.accelerometer, "accelerometer");
   check_block(f.gyroscope, "gyroscope");
   check_block(f.magnetometer, "magnetometer");

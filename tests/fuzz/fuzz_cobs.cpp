@@ -49,9 +49,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const std::vector<std::uint8_t> re = cobs_encode(out);
       std::vector<std::uint8_t> out2(out.size() + 1);
       auto m2 = cobs_decode(re.data(), re.size(), out2.data(), out2.size());
-      IMUCAL_FUZZ_CHECK(m2.ok() && *m2 == out.size() &&
-                            std::equal(out.begin(), out.end(), out2.begin()),
-                        "decode(encode(decode(x))) != decode(x)");
+      IMUCAL_FUZZ_CHECK(
+          m2.ok() && *m2 == out.size() && std::equal(out.begin(), out.end(), out2.begin()),
+          "decode(encode(decode(x))) != decode(x)");
       if (*m > 0) {  // one byte short of room: an error, no overrun
         std::vector<std::uint8_t> small(*m - 1);
         auto m3 = cobs_decode(frame.data(), frame.size(), small.data(), small.size());

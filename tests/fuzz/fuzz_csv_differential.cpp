@@ -143,10 +143,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const imucal_fuzz::StreamRead s = imucal_fuzz::read_stream(big_file.path(), {}, 5);
     if (whole.ok() != s.ok)
       fail("after 1 MiB of comments: " +
-           (whole.ok() ? "whole-file reader accepts, stream reader rejects: " +
-                             printable(s.error.message)
-                       : "stream reader accepts, whole-file reader rejects: " +
-                             printable(whole.error().message)));
+           (whole.ok()
+                ? "whole-file reader accepts, stream reader rejects: " + printable(s.error.message)
+                : "stream reader accepts, whole-file reader rejects: " +
+                      printable(whole.error().message)));
     if (s.ok) {
       const std::string d = imucal_fuzz::recording_diff(*whole, s.rec);
       if (!d.empty()) fail("after 1 MiB of comments: samples differ at " + d);

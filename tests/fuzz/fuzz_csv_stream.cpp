@@ -20,8 +20,8 @@
 using namespace imucal;
 
 namespace {
-void check(const imucal_fuzz::MemFile& file, const std::vector<CsvReadOptions>& sets,
-           std::size_t k, bool allow_non_finite, std::size_t chunk_rows);
+void check(const imucal_fuzz::MemFile& file, const std::vector<CsvReadOptions>& sets, std::size_t k,
+           bool allow_non_finite, std::size_t chunk_rows);
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -48,8 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
 namespace {
 
-void check(const imucal_fuzz::MemFile& file, const std::vector<CsvReadOptions>& sets,
-           std::size_t k, bool allow_non_finite, std::size_t chunk_rows) {
+void check(const imucal_fuzz::MemFile& file, const std::vector<CsvReadOptions>& sets, std::size_t k,
+           bool allow_non_finite, std::size_t chunk_rows) {
   if (!imucal_fuzz::csv_set_enabled(k)) return;
   CsvStreamOptions opt;
   opt.csv = sets[k];

@@ -38,8 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::set<std::string> names;
   for (const PlacementSensor& s : m.sensors) {
     IMUCAL_FUZZ_CHECK(!s.name.empty() && names.insert(s.name).second, "sensor name " + s.name);
-    IMUCAL_FUZZ_CHECK(std::isfinite(s.required_up.norm()) && std::abs(s.required_up.norm() - 1.0) < 1e-12,
-                      "sensor " + s.name + ": up is not a unit vector");
+    IMUCAL_FUZZ_CHECK(
+        std::isfinite(s.required_up.norm()) && std::abs(s.required_up.norm() - 1.0) < 1e-12,
+        "sensor " + s.name + ": up is not a unit vector");
     IMUCAL_FUZZ_CHECK(s.tolerance_rad >= 0 && s.tolerance_rad <= kPi + 1e-12,
                       "sensor " + s.name + ": tolerance out of [0, pi]");
     IMUCAL_FUZZ_CHECK(m.find_sensor(s.name) == &s, "find_sensor(" + s.name + ")");
@@ -47,9 +48,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::set<std::string> joints;
   for (const PlacementJoint& j : m.joints) {
     IMUCAL_FUZZ_CHECK(!j.name.empty() && joints.insert(j.name).second, "joint name " + j.name);
-    IMUCAL_FUZZ_CHECK(m.find_sensor(j.sensor_a) && m.find_sensor(j.sensor_b) &&
-                          j.sensor_a != j.sensor_b,
-                      "joint " + j.name + ": sensors");
+    IMUCAL_FUZZ_CHECK(
+        m.find_sensor(j.sensor_a) && m.find_sensor(j.sensor_b) && j.sensor_a != j.sensor_b,
+        "joint " + j.name + ": sensors");
     IMUCAL_FUZZ_CHECK(j.inclination_rad >= 0 && j.inclination_rad <= kPi + 1e-12,
                       "joint " + j.name + ": inclination out of [0, pi]");
     IMUCAL_FUZZ_CHECK(j.tolerance_rad >= 0 && j.tolerance_rad <= kPi + 1e-12,

@@ -36,8 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const Recording& r = *rec;
     if (Status st = r.validate(); !st)
-      fail("option set " + std::to_string(k) + ": accepted recording fails validate(): " +
-           st.error().message);
+      fail("option set " + std::to_string(k) +
+           ": accepted recording fails validate(): " + st.error().message);
     IMUCAL_FUZZ_CHECK(r.size() > 0, "accepted an empty recording");
     IMUCAL_FUZZ_CHECK(info.data_rows == r.size(), "info.data_rows");
     IMUCAL_FUZZ_CHECK(r.size() <= size, "more rows than bytes");

@@ -32,8 +32,8 @@ namespace imucal_fuzz {
 }
 
 /// Checks a property; fails with the message when it does not hold.
-#define IMUCAL_FUZZ_CHECK(cond, msg)                                               \
-  do {                                                                             \
+#define IMUCAL_FUZZ_CHECK(cond, msg)                                                  \
+  do {                                                                                \
     if (!(cond)) ::imucal_fuzz::fail(std::string(#cond) + " -- " + std::string(msg)); \
   } while (0)
 
@@ -200,12 +200,13 @@ inline StreamRead read_stream(const std::string& path, const imucal::CsvStreamOp
     for (std::size_t i = 0; i < *n; ++i) {
       const double t = chunk.t_s[i];
       IMUCAL_FUZZ_CHECK(std::isfinite(t), "timestamp not finite");
-      IMUCAL_FUZZ_CHECK(out.rec.t_s.empty() || t > out.rec.t_s.back(),
-                        "timestamps not strictly increasing at row " +
-                            std::to_string(out.rec.t_s.size()));
+      IMUCAL_FUZZ_CHECK(
+          out.rec.t_s.empty() || t > out.rec.t_s.back(),
+          "timestamps not strictly increasing at row " + std::to_string(out.rec.t_s.size()));
       out.rec.t_s.push_back(t);
       if (out.accel)
-        out.rec.accel.emplace_back(chunk.accel[3 * i], chunk.accel[3 * i + 1], chunk.accel[3 * i + 2]);
+        out.rec.accel.emplace_back(chunk.accel[3 * i], chunk.accel[3 * i + 1],
+                                   chunk.accel[3 * i + 2]);
       if (out.gyro)
         out.rec.gyro.emplace_back(chunk.gyro[3 * i], chunk.gyro[3 * i + 1], chunk.gyro[3 * i + 2]);
       if (out.mag)

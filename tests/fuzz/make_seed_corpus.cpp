@@ -125,13 +125,20 @@ std::string table(const Recording& r, const std::vector<Col>& cols, const std::s
     for (std::size_t i = 0; i < cols.size(); ++i) {
       const int c = cols[i].ch;
       double v = 0.0;
-      if (c == 0) v = r.t_s[k] / time_unit;
-      else if (c <= 3) v = r.accel[k][c - 1];
-      else if (c <= 6) v = r.has_gyro() ? r.gyro[k][c - 4] : 0.0;
-      else if (c <= 9) v = 30.0 * r.accel[k][c - 7] / (r.accel[k].norm() + 1e-300) + 5.0 * (c - 7);
-      else v = r.has_temp() ? r.temp_C[k] : 25.0;
-      if (c == 0 && time_unit < 1.0) os << (i ? delim : "") << static_cast<long long>(v + 0.5);
-      else os << (i ? delim : "") << num(v);
+      if (c == 0)
+        v = r.t_s[k] / time_unit;
+      else if (c <= 3)
+        v = r.accel[k][c - 1];
+      else if (c <= 6)
+        v = r.has_gyro() ? r.gyro[k][c - 4] : 0.0;
+      else if (c <= 9)
+        v = 30.0 * r.accel[k][c - 7] / (r.accel[k].norm() + 1e-300) + 5.0 * (c - 7);
+      else
+        v = r.has_temp() ? r.temp_C[k] : 25.0;
+      if (c == 0 && time_unit < 1.0)
+        os << (i ? delim : "") << static_cast<long long>(v + 0.5);
+      else
+        os << (i ? delim : "") << num(v);
     }
     os << eol;
   }
@@ -161,41 +168,61 @@ int main(int argc, char** argv) {
   }
   // Arduino sketch: millis() and raw unsigned counts, truncated last line (power cut).
   {
-    std::string s = table(counts, {{"t_ms", 0}, {"ax", 1}, {"ay", 2}, {"az", 3}, {"gx", 4},
-                                   {"gy", 5}, {"gz", 6}},
-                          ",", "\n", 1e-3);
+    std::string s = table(
+        counts, {{"t_ms", 0}, {"ax", 1}, {"ay", 2}, {"az", 3}, {"gx", 4}, {"gy", 5}, {"gz", 6}},
+        ",", "\n", 1e-3);
     s += "3700,328";  // the last line, cut
     write_csv("arduino_counts_ms_truncated.csv", s);
   }
   // The same without a header (read with explicit column names t_ms,ax..gz), a boot banner.
   write_csv("arduino_headerless.csv",
             "MPU6050 connection successful\n" +
-                table(counts, {{"", 0}, {"", 1}, {"", 2}, {"", 3}, {"", 4}, {"", 5}, {"", 6}},
-                      ",", "\n", 1e-3, false, 8));
+                table(counts, {{"", 0}, {"", 1}, {"", 2}, {"", 3}, {"", 4}, {"", 5}, {"", 6}}, ",",
+                      "\n", 1e-3, false, 8));
   // ROS `rostopic echo -p /imu` style (names the reader does not know: rejected).
-  write_csv("ros_rostopic_echo.csv",
-            table(g, {{"%time", 0}, {"field.header.seq", 10}, {"field.linear_acceleration.x", 1},
-                      {"field.linear_acceleration.y", 2}, {"field.linear_acceleration.z", 3},
-                      {"field.angular_velocity.x", 4}, {"field.angular_velocity.y", 5},
-                      {"field.angular_velocity.z", 6}},
-                  ",", "\n", 1e-9, true, 6));
+  write_csv("ros_rostopic_echo.csv", table(g,
+                                           {{"%time", 0},
+                                            {"field.header.seq", 10},
+                                            {"field.linear_acceleration.x", 1},
+                                            {"field.linear_acceleration.y", 2},
+                                            {"field.linear_acceleration.z", 3},
+                                            {"field.angular_velocity.x", 4},
+                                            {"field.angular_velocity.y", 5},
+                                            {"field.angular_velocity.z", 6}},
+                                           ",", "\n", 1e-9, true, 6));
   // ROS bag export with known aliases, time in nanoseconds.
-  write_csv("ros_bag_export_ns.csv",
-            table(g, {{"timestamp_ns", 0}, {"accel_x", 1}, {"accel_y", 2}, {"accel_z", 3},
-                      {"gyro_x", 4}, {"gyro_y", 5}, {"gyro_z", 6}},
-                  ",", "\n", 1e-9, true, 8));
+  write_csv("ros_bag_export_ns.csv", table(g,
+                                           {{"timestamp_ns", 0},
+                                            {"accel_x", 1},
+                                            {"accel_y", 2},
+                                            {"accel_z", 3},
+                                            {"gyro_x", 4},
+                                            {"gyro_y", 5},
+                                            {"gyro_z", 6}},
+                                           ",", "\n", 1e-9, true, 8));
   // Windows logger: BOM, CRLF, comment lines, ';' and units in brackets.
   write_csv("bom_crlf_semicolon_units.csv",
-            "\xEF\xBB\xBF# logger v2.1\r\n# sensor 3\r\n" +
-                table(g, {{"Time (s)", 0}, {"Acc X [g]", 1}, {"Acc Y [g]", 2}, {"Acc Z [g]", 3},
-                          {"Temperature (C)", 10}},
-                      ";", "\r\n", 1.0, true, 10));
+            "\xEF\xBB\xBF# logger v2.1\r\n# sensor 3\r\n" + table(g,
+                                                                  {{"Time (s)", 0},
+                                                                   {"Acc X [g]", 1},
+                                                                   {"Acc Y [g]", 2},
+                                                                   {"Acc Z [g]", 3},
+                                                                   {"Temperature (C)", 10}},
+                                                                  ";", "\r\n", 1.0, true, 10));
   // Everything: gyroscope, magnetometer, temperature, time in microseconds.
-  write_csv("full_us.csv",
-            table(g, {{"t_us", 0}, {"acc_x_g", 1}, {"acc_y_g", 2}, {"acc_z_g", 3},
-                      {"gyr_x_dps", 4}, {"gyr_y_dps", 5}, {"gyr_z_dps", 6}, {"mag_x_ut", 7},
-                      {"mag_y_ut", 8}, {"mag_z_ut", 9}, {"temp_c", 10}},
-                  ",", "\n", 1e-6, true, 10));
+  write_csv("full_us.csv", table(g,
+                                 {{"t_us", 0},
+                                  {"acc_x_g", 1},
+                                  {"acc_y_g", 2},
+                                  {"acc_z_g", 3},
+                                  {"gyr_x_dps", 4},
+                                  {"gyr_y_dps", 5},
+                                  {"gyr_z_dps", 6},
+                                  {"mag_x_ut", 7},
+                                  {"mag_y_ut", 8},
+                                  {"mag_z_ut", 9},
+                                  {"temp_c", 10}},
+                                 ",", "\n", 1e-6, true, 10));
   // A magnetometer-only log (issue 14 item 10).
   write_csv("mag_only.csv", table(g, {{"mx", 7}, {"my", 8}, {"mz", 9}}, ",", "\n", 1.0, true, 8));
   // Tab delimited, quoted names and values, an ignored column, no time column (needs a rate).

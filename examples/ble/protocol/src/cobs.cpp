@@ -38,13 +38,14 @@ Result<std::size_t> cobs_decode(const std::uint8_t* data, std::size_t size, std:
   if (size == 0) return make_error(ErrorCode::parse, "COBS: empty frame");
   std::size_t i = 0, o = 0;
   auto too_long = [&] {
-    return make_error(ErrorCode::parse, "COBS: frame decodes to more than " +
-                                            std::to_string(capacity) + " bytes");
+    return make_error(ErrorCode::parse,
+                      "COBS: frame decodes to more than " + std::to_string(capacity) + " bytes");
   };
   while (i < size) {
     const std::uint8_t code = data[i];
     if (code == 0)
-      return make_error(ErrorCode::parse, "COBS: 0x00 inside the frame at byte " + std::to_string(i));
+      return make_error(ErrorCode::parse,
+                        "COBS: 0x00 inside the frame at byte " + std::to_string(i));
     if (i + code > size)
       return make_error(ErrorCode::parse, "COBS: code byte " + std::to_string(code) + " at byte " +
                                               std::to_string(i) + " points past the end of the " +

@@ -82,19 +82,19 @@ double temperature_C(std::int16_t raw) noexcept;
 
 /// One sample as the MPU-6050 registers hold it, with the device time.
 struct RawSample {
-  std::uint32_t t_us = 0;                  ///< device time, µs (wraps after 2^32 µs = 71.6 min)
-  std::array<std::int16_t, 3> accel{};     ///< ACCEL_XOUT..ZOUT, counts
-  std::array<std::int16_t, 3> gyro{};      ///< GYRO_XOUT..ZOUT, counts
-  std::int16_t temp = 0;                   ///< TEMP_OUT, counts
+  std::uint32_t t_us = 0;               ///< device time, µs (wraps after 2^32 µs = 71.6 min)
+  std::array<std::int16_t, 3> accel{};  ///< ACCEL_XOUT..ZOUT, counts
+  std::array<std::int16_t, 3> gyro{};   ///< GYRO_XOUT..ZOUT, counts
+  std::int16_t temp = 0;                ///< TEMP_OUT, counts
 };
 
 /// The header fields of a packet the encoder writes (the version is always
 /// kProtocolVersion and the sample count that of the samples given).
 struct PacketHeader {
-  std::uint8_t flags = 0;                  ///< flag bits (kFlagStreamStart)
-  std::uint16_t seq = 0;                   ///< sequence number of the first sample (mod 2^16)
-  AccelRange accel_range = AccelRange::g2; ///< accelerometer full scale
-  GyroRange gyro_range = GyroRange::dps250;///< gyroscope full scale
+  std::uint8_t flags = 0;                    ///< flag bits (kFlagStreamStart)
+  std::uint16_t seq = 0;                     ///< sequence number of the first sample (mod 2^16)
+  AccelRange accel_range = AccelRange::g2;   ///< accelerometer full scale
+  GyroRange gyro_range = GyroRange::dps250;  ///< gyroscope full scale
 };
 
 /// Writes one packet (the host-side twin of the firmware's encoder).
@@ -146,10 +146,10 @@ struct DecodedSample {
 
 /// One decoded packet. Fixed size: decoding allocates nothing.
 struct DecodedPacket {
-  std::uint8_t flags = 0;                   ///< the header's flags
-  std::uint16_t seq = 0;                    ///< the header's sequence number
-  AccelRange accel_range = AccelRange::g2;  ///< the header's accelerometer range
-  GyroRange gyro_range = GyroRange::dps250; ///< the header's gyroscope range
+  std::uint8_t flags = 0;                    ///< the header's flags
+  std::uint16_t seq = 0;                     ///< the header's sequence number
+  AccelRange accel_range = AccelRange::g2;   ///< the header's accelerometer range
+  GyroRange gyro_range = GyroRange::dps250;  ///< the header's gyroscope range
   /// Samples lost between the previous accepted packet and this one (from
   /// the sequence gap, or from the device clock on a counter fault; 0 for
   /// the first packet and after a stream start).
@@ -168,33 +168,35 @@ struct DecodedPacket {
   /// The device restarted its stream (kFlagStreamStart on a packet that is
   /// not the first).
   bool restarted = false;
-  std::size_t count = 0;                    ///< number of samples
+  std::size_t count = 0;                                      ///< number of samples
   std::array<DecodedSample, kMaxSamplesPerPacket> samples{};  ///< the first `count` are valid
 };
 
 /// What a PacketDecoder has seen.
 struct DecoderStats {
-  std::uint64_t received = 0;       ///< packets given to the decoder (accepted or not)
-  std::uint64_t accepted = 0;       ///< packets decoded
-  std::uint64_t samples = 0;        ///< samples decoded
+  std::uint64_t received = 0;  ///< packets given to the decoder (accepted or not)
+  std::uint64_t accepted = 0;  ///< packets decoded
+  std::uint64_t samples = 0;   ///< samples decoded
   /// Samples missing from sequence gaps (the device clock's count where it
   /// contradicts the sequence number: see counter_faults).
   std::uint64_t lost_samples = 0;
-  std::uint64_t gaps = 0;           ///< sequence gaps (packets with lost_before > 0)
+  std::uint64_t gaps = 0;  ///< sequence gaps (packets with lost_before > 0)
   /// Sequence jumps the device clock contradicts (packets with counter_fault);
   /// their claimed samples are not in lost_samples.
   std::uint64_t counter_faults = 0;
   /// Samples the counter faults claimed lost, summed (what lost_samples would
   /// have been increased by on the sequence number alone).
   std::uint64_t counter_claimed_lost = 0;
-  std::uint64_t restarts = 0;       ///< stream restarts after the first packet
-  std::uint64_t timestamp_wraps = 0;///< wrap-arounds of the 32-bit device clock
+  std::uint64_t restarts = 0;         ///< stream restarts after the first packet
+  std::uint64_t timestamp_wraps = 0;  ///< wrap-arounds of the 32-bit device clock
   /// Rejected packets by kind, indexed by DecodeErrorKind.
   std::array<std::uint64_t, kDecodeErrorKinds> errors{};
   /// Count of one kind of rejection.
   /// @param k the kind
   /// @return packets rejected for that reason
-  std::uint64_t count(DecodeErrorKind k) const noexcept { return errors[static_cast<std::size_t>(k)]; }
+  std::uint64_t count(DecodeErrorKind k) const noexcept {
+    return errors[static_cast<std::size_t>(k)];
+  }
   /// All rejected packets.
   /// @return the sum over the kinds
   std::uint64_t rejected() const noexcept;
@@ -273,12 +275,12 @@ class PacketDecoder {
 
   DecoderStats stats_;
   bool started_ = false;
-  std::uint16_t next_seq_ = 0;   // expected sequence number of the next packet
-  std::uint64_t next_index_ = 0; // unwrapped index of the next sample
-  std::uint32_t last_t32_ = 0;   // device time of the last accepted sample
-  std::int64_t last_t64_ = 0;    // its unwrapped time
-  double period_us_ = 0.0;       // smoothed sample period
-  int out_of_order_run_ = 0;     // consecutive out-of-order packets
+  std::uint16_t next_seq_ = 0;    // expected sequence number of the next packet
+  std::uint64_t next_index_ = 0;  // unwrapped index of the next sample
+  std::uint32_t last_t32_ = 0;    // device time of the last accepted sample
+  std::int64_t last_t64_ = 0;     // its unwrapped time
+  double period_us_ = 0.0;        // smoothed sample period
+  int out_of_order_run_ = 0;      // consecutive out-of-order packets
 };
 
 /// CRC-16/CCITT-FALSE (polynomial 0x1021, initial value 0xFFFF, no
