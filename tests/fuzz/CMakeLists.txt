@@ -83,7 +83,8 @@ endforeach()
 # writes the simulator-made CSV and calibration seeds into a folder. Built on the
 # instrumented code (the coverage hooks are the sanitizer runtime's no-ops here).
 add_executable(imucal_fuzz_make_seed_corpus EXCLUDE_FROM_ALL make_seed_corpus.cpp
-  ${PROJECT_SOURCE_DIR}/src/sim.cpp)
+  ${PROJECT_SOURCE_DIR}/src/sim/sim.cpp)
+target_include_directories(imucal_fuzz_make_seed_corpus PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(imucal_fuzz_make_seed_corpus PRIVATE imucal_fuzz_lib)
 target_compile_options(imucal_fuzz_make_seed_corpus PRIVATE ${IMUCAL_FUZZ_COMPILE_FLAGS})
 target_link_options(imucal_fuzz_make_seed_corpus PRIVATE -fsanitize=address,undefined)

@@ -1,5 +1,5 @@
 // libFuzzer target: the reference tool's calibration CSV reader,
-// parse_calibration_csv() (src/calibration_io.cpp).
+// parse_calibration_csv() (src/io/calibration_io.cpp).
 //
 // Properties: it never crashes, leaks or hits UB; a rejection is a parse error
 // "source:line:column: ..."; an accepted calibration is finite with a

@@ -1,5 +1,5 @@
 // libFuzzer target: the calibration file reader, parse_calibration_json()
-// (src/calibration_io.cpp).
+// (src/io/calibration_io.cpp).
 //
 // Properties: it never crashes, leaks or hits UB; a rejection is a parse error
 // "source:line:column: ..." or an unsupported (newer version) error; an

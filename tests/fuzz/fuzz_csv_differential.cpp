@@ -3,7 +3,7 @@
 // length (each stream open allocates 1 MiB: two opens keep the fuzzer fast; with
 // IMUCAL_FUZZ_ALL_SETS=1, as in the replay ctests, every set), the
 // whole-file parse_recording_csv()
-// (src/recording_io.cpp) and the streaming CsvStreamReader (src/csv_stream.cpp,
+// (src/io/recording_io.cpp) and the streaming CsvStreamReader (src/csv_stream.cpp,
 // allow_non_finite off, chunks of 1 to 64 rows) must both accept or both
 // reject the input, with the same error code; on acceptance they must deliver
 // the same samples bit for bit and the same layout (columns, header line,

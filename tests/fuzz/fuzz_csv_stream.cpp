@@ -1,5 +1,5 @@
 // libFuzzer target: the streaming CSV recording reader, CsvStreamReader
-// (src/csv_stream.cpp), opened on the input as an in-memory file, under one
+// (src/io/csv_stream.cpp), opened on the input as an in-memory file, under one
 // option set of csv_option_sets() chosen by the input's length (each open
 // allocates a 1 MiB buffer: opening once per input keeps the fuzzer fast), in
 // chunks of 1 to 64 rows, with or without CsvStreamOptions::allow_non_finite

@@ -1,5 +1,5 @@
 // libFuzzer target: the placement model reader, parse_placement_model()
-// (src/placement.cpp).
+// (src/live/placement.cpp).
 //
 // Properties: it never crashes, leaks or hits UB; a rejection is a parse error
 // "source:line:column: ..." or an unsupported (newer version) error; an

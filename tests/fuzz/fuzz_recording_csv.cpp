@@ -1,5 +1,5 @@
 // libFuzzer target: the whole-file CSV recording reader, parse_recording_csv()
-// (src/recording_io.cpp), under every option set of csv_option_sets().
+// (src/io/recording_io.cpp), under every option set of csv_option_sets().
 //
 // Properties: it never crashes, leaks or hits UB; a rejection is a parse error
 // "source:line:column: ..." (or invalid_argument for the options); an accepted
