@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/error.hpp"
 #include "core/numeric.hpp"
 #include "core/pose_math.hpp"
 
@@ -25,12 +26,6 @@ constexpr const char* kBodyWords[3][2] = {{"turn the sensor about its +x axis (r
                                            "turn the sensor about its -y axis (right-hand rule)"},
                                           {"turn the sensor about its +z axis (right-hand rule)",
                                            "turn the sensor about its -z axis (right-hand rule)"}};
-
-std::string fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
 
 }  // namespace
 
@@ -182,8 +177,8 @@ Result<PoseCorrection> pose_correction(const Vec3& measured_up, const Vec3& requ
 std::string describe(const PoseCorrection& c) {
   if (std::isnan(c.angle_rad)) return "no reading";
   const double deg = c.angle_rad * kDegPerRad;
-  if (c.dominant_axis < 0) return fmt("aligned (%.2f deg)", deg);
-  return fmt("%.2f deg off: ", deg) + c.axis_words + " (" + c.body_words + ")";
+  if (c.dominant_axis < 0) return detail::format("aligned (%.2f deg)", deg);
+  return detail::format("%.2f deg off: ", deg) + c.axis_words + " (" + c.body_words + ")";
 }
 
 }  // namespace imucal

@@ -31,8 +31,7 @@ using detail::axis_angle;
 using detail::correction_of;
 using detail::nan_correction;
 using detail::nonzero_finite;
-
-Vec3 unit(const Vec3& v) { return detail::unit_vector(v); }
+using detail::unit_vector;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Largest ring buffer create() accepts, samples.
@@ -80,7 +79,9 @@ bool PoseFeedback::valid() const noexcept {
   return window_samples > 0 && nonzero_finite(accel_mean);
 }
 
-Vec3 PoseFeedback::up() const noexcept { return valid() ? unit(accel_mean) : Vec3::Constant(kNaN); }
+Vec3 PoseFeedback::up() const noexcept {
+  return valid() ? unit_vector(accel_mean) : Vec3::Constant(kNaN);
+}
 
 double PoseFeedback::magnitude() const noexcept {
   return window_samples > 0 ? accel_mean.norm() : kNaN;
@@ -99,7 +100,7 @@ double PoseFeedback::nearest_pose_angle_rad() const noexcept {
 
 double PoseFeedback::angle_rad() const noexcept {
   if (!valid()) return kNaN;
-  return detail::angle_between(unit(accel_mean), required_up);
+  return detail::angle_between(unit_vector(accel_mean), required_up);
 }
 
 bool PoseFeedback::within_tolerance() const noexcept {
@@ -113,7 +114,7 @@ PoseCorrection PoseFeedback::correction() const noexcept {
 
 Vec3 PoseFeedback::axis_to_vertical_rad() const noexcept {
   if (!valid()) return Vec3::Constant(kNaN);
-  const Vec3 u = unit(accel_mean);
+  const Vec3 u = unit_vector(accel_mean);
   return Vec3(axis_angle(u, 0), axis_angle(u, 1), axis_angle(u, 2));
 }
 
@@ -160,7 +161,7 @@ Result<PoseMonitor> PoseMonitor::create(const PoseMonitorOptions& options) {
   if (!nonzero_finite(o.required_up))
     return bad("required_up " + detail::fmt_vec(o.required_up) +
                " is zero or not finite: it must be a direction");
-  o.required_up = unit(o.required_up);
+  o.required_up = unit_vector(o.required_up);
   if (!(std::isfinite(o.tolerance_rad) && o.tolerance_rad >= 0.0 && o.tolerance_rad <= kPi))
     return bad("tolerance_rad = " + num(o.tolerance_rad) + " must be in [0, pi]");
   const std::optional<TriadCalibration>* cals[2] = {&o.accel_calibration, &o.gyro_calibration};
@@ -554,7 +555,7 @@ Result<Vec3> flat_reading(const Vec3& accel, const TableLevelOptions& o, const c
     return make_error(ErrorCode::invalid_argument, std::string("check_table_level: ") + what + " " +
                                                        detail::fmt_vec(accel) +
                                                        " is zero or not finite");
-  const Vec3 u = unit(accel);
+  const Vec3 u = unit_vector(accel);
   const double tilt = axis_angle(u, 2);
   if (tilt > o.max_tilt_rad)
     return make_error(ErrorCode::degenerate,
@@ -655,7 +656,7 @@ Result<TableLevel> check_table_level_reversal(const Vec3& accel_first, const Vec
   const double oy = 0.5 * (slope(*ua, 1) + slope(*ub, 1));
   const double sx = std::sin(tx), sy = std::sin(ty);
   const Vec3 u(sx, sy, std::sqrt(std::max(0.0, 1.0 - sx * sx - sy * sy)));
-  TableLevel t = table_from_up(unit(u), options);
+  TableLevel t = table_from_up(unit_vector(u), options);
   t.sensor_x_offset_rad = ox;
   t.sensor_y_offset_rad = oy;
   t.advice += "; the reference sensor itself reads x " + fmt("%+.2f", ox * kDegPerRad) +
