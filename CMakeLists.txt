@@ -29,6 +29,10 @@ option(IMUCAL_BUILD_DOCS "Add the 'docs' target (Doxygen)" ${IMUCAL_MASTER_PROJE
 option(IMUCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IMUCAL_TSAN "Build with ThreadSanitizer (not with IMUCAL_SANITIZE)" OFF)
 option(IMUCAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only, own build dir)" OFF)
+option(IMUCAL_INSTALL "Add the install rules (cmake --install)" ${IMUCAL_MASTER_PROJECT})
+option(IMUCAL_BUILD_SHARED_C
+       "Static builds: also build and install a shared libimucal_c (imucal::capi_shared)"
+       ${IMUCAL_MASTER_PROJECT})
 set(IMUCAL_DATA_DIR "$ENV{IMUCAL_DATA_DIR}" CACHE PATH
     "Folder of the real reference recordings (shared/data); tests needing it skip when empty")
 
@@ -45,7 +49,8 @@ if(IMUCAL_BUILD_TESTS OR IMUCAL_FUZZ)
   include(CTest)
 endif()
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Release by default, but only as the top-level project: a parent project's build type is its own.
+if(IMUCAL_MASTER_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -89,4 +94,6 @@ if(IMUCAL_BUILD_DOCS)
   include(ImucalDocs)
 endif()
 
-include(ImucalInstall)
+if(IMUCAL_INSTALL)
+  include(ImucalInstall)
+endif()

@@ -5,7 +5,7 @@ include(GenerateExportHeader)
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/imucal.h" _abi REGEX "^#define IMUCAL_C_ABI_VERSION ")
 string(REGEX MATCH "[0-9]+" IMUCAL_C_ABI_VERSION "${_abi}")
 
-# The sources of libimucal_c (and of its shared copy imucal_c_py below).
+# The sources of libimucal_c (and of its shared copy imucal_c_shared below).
 set(IMUCAL_C_SOURCES
   src/imucal_c.cpp src/methods_c.cpp src/ferraris_c.cpp src/monitor_c.cpp src/session_c.cpp
   src/stream_c.cpp src/allan_c.cpp src/gyro_c.cpp)
@@ -69,17 +69,30 @@ if(BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(imucal_c PRIVATE -g)
 endif()
 
-# A shared copy of the C library for the Python ctypes binding's test in static builds
-# (tests/python; ctypes needs a shared object). Not installed; same sources and exports.
-if(NOT BUILD_SHARED_LIBS AND IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZED
-   AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  add_library(imucal_c_py MODULE ${IMUCAL_C_SOURCES})
-  target_include_directories(imucal_c_py PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include ${PROJECT_SOURCE_DIR}/include)
-  target_link_libraries(imucal_c_py PRIVATE imucal::imucal)
-  imucal_target_defaults(imucal_c_py)
-  # The export header of a static build defines IMUCAL_C_API empty, so this copy keeps the
-  # default visibility and lets the version script alone pick the exported imucal_* symbols.
-  target_link_options(imucal_c_py PRIVATE
+# A shared libimucal_c beside the static libraries (static builds only; in shared builds imucal_c
+# is that library): installed with IMUCAL_BUILD_SHARED_C (target imucal::capi_shared), and built
+# for the Python ctypes binding's test in any static test build (ctypes needs a shared object).
+# Same sources, exports (version script) and file name as a shared imucal_c; its objects keep
+# the default visibility, as the export header of a static build defines IMUCAL_C_API empty,
+# and the version script alone picks the exported imucal_* symbols.
+if(NOT BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang"
+   AND (IMUCAL_BUILD_SHARED_C OR (IMUCAL_BUILD_TESTS AND NOT IMUCAL_SANITIZED)))
+  add_library(imucal_c_shared SHARED ${IMUCAL_C_SOURCES})
+  target_include_directories(imucal_c_shared PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_link_libraries(imucal_c_shared PRIVATE imucal::imucal)
+  imucal_target_defaults(imucal_c_shared)
+  set_target_properties(imucal_c_shared PROPERTIES
+    OUTPUT_NAME imucal_c
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${IMUCAL_C_ABI_VERSION}
+    EXPORT_NAME capi_shared)
+  target_link_options(imucal_c_shared PRIVATE
     "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imucal_c.map" "LINKER:--exclude-libs,ALL")
+  set_property(TARGET imucal_c_shared APPEND PROPERTY LINK_DEPENDS
+    "${CMAKE_CURRENT_SOURCE_DIR}/imucal_c.map")
+  add_library(imucal::capi_shared ALIAS imucal_c_shared)
 endif()

@@ -13,6 +13,20 @@ if(DOXYGEN_FOUND)
   set(DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)
   # formulas of the pages in cmake/docs/ and the headers, rendered in the browser
   set(DOXYGEN_USE_MATHJAX YES)
+  # MathJax from Debian's libjs-mathjax, so the formulas render offline: the pages load it from
+  # html/mathjax, a link to /usr/share/javascript/mathjax made after Doxygen ran (as Debian's
+  # own documentation packages do). Without the package the pages fall back to the CDN.
+  set(IMUCAL_MATHJAX_DIR "/usr/share/javascript/mathjax" CACHE PATH
+      "Local MathJax 2 (Debian libjs-mathjax) the API reference uses")
+  if(EXISTS "${IMUCAL_MATHJAX_DIR}/MathJax.js")
+    set(DOXYGEN_MATHJAX_RELPATH "mathjax")
+    set(_imucal_mathjax_link COMMAND ${CMAKE_COMMAND} -E create_symlink "${IMUCAL_MATHJAX_DIR}"
+                             "${PROJECT_BINARY_DIR}/docs/html/mathjax")
+  else()
+    message(STATUS "docs: no local MathJax at ${IMUCAL_MATHJAX_DIR} (install libjs-mathjax): "
+                   "the formulas load MathJax from the network")
+    set(_imucal_mathjax_link "")
+  endif()
   # imucal.h's export macro (generated header) is not part of the documented API
   set(DOXYGEN_ENABLE_PREPROCESSING YES)
   set(DOXYGEN_MACRO_EXPANSION YES)
@@ -29,6 +43,12 @@ if(DOXYGEN_FOUND)
     "${PROJECT_SOURCE_DIR}/include"
     "${PROJECT_SOURCE_DIR}/capi/include"
     COMMENT "Generating the libimucal API reference with Doxygen")
+  if(_imucal_mathjax_link)
+    add_custom_command(TARGET docs POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E rm -f "${PROJECT_BINARY_DIR}/docs/html/mathjax"
+      ${_imucal_mathjax_link}
+      COMMENT "Linking the API reference to the local MathJax (${IMUCAL_MATHJAX_DIR})")
+  endif()
 else()
   add_custom_target(docs
     COMMAND ${CMAKE_COMMAND} -E echo "doxygen not found: run cmake/install-deps.sh"

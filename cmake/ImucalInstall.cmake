@@ -8,6 +8,25 @@ install(TARGETS imucal imucal_c
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The shared libimucal_c beside the static libraries (IMUCAL_BUILD_SHARED_C, static builds).
+if(IMUCAL_BUILD_SHARED_C AND TARGET imucal_c_shared)
+  install(TARGETS imucal_c_shared
+    EXPORT imucalTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# The tools: the imucal command-line tool and imucal-ble (when they are built).
+foreach(_tool imucal_cli imucal_ble)
+  if(TARGET ${_tool})
+    install(TARGETS ${_tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+
+# The licence, the README and the API reference (when `docs` was built before installing).
+install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" "${PROJECT_SOURCE_DIR}/README.md"
+  DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY "${PROJECT_BINARY_DIR}/docs/html" DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
 
 # Public headers (the private ones live in src/ and are never installed).
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/imucal"

@@ -17,6 +17,7 @@ packages=(
   nlohmann-json3-dev
   libcli11-dev
   doxygen
+  libjs-mathjax        # the API reference renders its formulas offline (cmake/ImucalDocs.cmake)
   clang-format         # .ci/format-check (Debian 12: clang-format 14)
   python3
   python3-numpy        # the ctypes binding's test (examples/python)

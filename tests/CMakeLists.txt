@@ -72,10 +72,10 @@ if(BUILD_SHARED_LIBS AND IMUCAL_ABIDW AND IMUCAL_ABIDIFF)
 endif()
 
 # The Python ctypes binding (examples/python/imucal.py) on the shared C library: imucal_c in
-# shared builds, its shared copy imucal_c_py (capi/CMakeLists.txt) in static ones. Needs a
+# shared builds, its shared copy imucal_c_shared (capi/CMakeLists.txt) in static ones. Needs a
 # python3 with numpy (Debian's python3-numpy); skipped (code 77) without one. Not run under
 # the sanitizers (the interpreter is not instrumented).
-if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_py))
+if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_shared))
   find_package(Python3 COMPONENTS Interpreter QUIET)
   set(IMUCAL_PYTHON_NUMPY "")
   foreach(_py ${Python3_EXECUTABLE} /usr/bin/python3)
@@ -89,7 +89,7 @@ if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_py))
   if(BUILD_SHARED_LIBS)
     set(_imucal_py_lib $<TARGET_FILE:imucal_c>)
   else()
-    set(_imucal_py_lib $<TARGET_FILE:imucal_c_py>)
+    set(_imucal_py_lib $<TARGET_FILE:imucal_c_shared>)
   endif()
   if(IMUCAL_PYTHON_NUMPY)
     add_test(NAME python.binding
@@ -132,6 +132,31 @@ if(NOT IMUCAL_SANITIZED)
     set_tests_properties(packaging.${_mode} PROPERTIES TIMEOUT 300
       ENVIRONMENT "CXX=${CMAKE_CXX_COMPILER}")
   endforeach()
+  # libimucal built inside a consumer: add_subdirectory and FetchContent (static builds only:
+  # the consumer builds libimucal's own way, whatever this build's options).
+  if(NOT BUILD_SHARED_LIBS)
+    foreach(_mode add_subdirectory fetchcontent)
+      add_test(NAME packaging.${_mode}
+        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
+                ${CMAKE_CURRENT_BINARY_DIR}/consumers_${_mode} ${_mode})
+      set_tests_properties(packaging.${_mode} PROPERTIES TIMEOUT 900)
+    endforeach()
+  endif()
+endif()
+
+# The API reference renders its formulas offline (local MathJax, cmake/ImucalDocs.cmake): builds
+# the docs target and loads its pages in headless Chromium (Debian's chromium; skipped without).
+if(IMUCAL_BUILD_DOCS)
+  find_program(IMUCAL_CHROMIUM NAMES chromium chromium-browser)
+  if(IMUCAL_CHROMIUM)
+    add_test(NAME docs.mathjax_offline
+      COMMAND bash -c "'${CMAKE_COMMAND}' --build '${PROJECT_BINARY_DIR}' --target docs > '${CMAKE_CURRENT_BINARY_DIR}/docs_build.log' 2>&1 || { cat '${CMAKE_CURRENT_BINARY_DIR}/docs_build.log'; exit 1; }; bash '${CMAKE_CURRENT_SOURCE_DIR}/docs/check_mathjax.sh' '${PROJECT_BINARY_DIR}/docs/html' '${CMAKE_CURRENT_BINARY_DIR}/mathjax_offline' '${IMUCAL_CHROMIUM}'")
+    set_tests_properties(docs.mathjax_offline PROPERTIES TIMEOUT 600)
+  else()
+    add_test(NAME docs.mathjax_offline COMMAND ${CMAKE_COMMAND} -E echo
+      "skipped: no chromium found (Debian package chromium)")
+    set_tests_properties(docs.mathjax_offline PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+  endif()
 endif()
 
 # bench/bench_table.py (the README's benchmark table) on synthetic JSON with known ratios.

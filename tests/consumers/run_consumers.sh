@@ -14,20 +14,68 @@
 #                <imucal/imucal.hpp> fails, and its first error is the library's "needs C++17"
 #                message (include/imucal/result.hpp), not one from <variant> or <optional>
 #                (the C++ compiler: $CXX, else c++).
-# Usage: run_consumers.sh BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard]
+# With the third argument add_subdirectory or fetchcontent, libimucal is built inside a consumer
+# (tests/consumers/subproject; BUILD_DIR is then not used): from the source tree, or from an
+# archive of its git-tracked files (what a release tarball or a git URL gives FetchContent).
+# The consumer sets no build type and checks that libimucal leaves it unset and adds no
+# targets or install rules of its own.
+# Usage: run_consumers.sh BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|add_subdirectory|fetchcontent]
 set -euo pipefail
 build="$1"
 work="$2"
 mode="${3:-all}"
 case "$mode" in
-  all | cxx14_cmake | cxx14_guard) ;;
-  *) echo "usage: $0 BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard]" >&2; exit 2 ;;
+  all | cxx14_cmake | cxx14_guard | add_subdirectory | fetchcontent) ;;
+  *)
+    echo "usage: $0 BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|add_subdirectory|fetchcontent]" >&2
+    exit 2
+    ;;
 esac
 here="$(cd "$(dirname "$0")" && pwd)"
 rm -rf "$work" && mkdir -p "$work"
+
+if [ "$mode" = add_subdirectory ] || [ "$mode" = fetchcontent ]; then
+  src="$(cd "$here/../.." && pwd)"
+  if [ "$mode" = fetchcontent ]; then
+    # the tracked files (a clean clone's tree), else the tree without build folders
+    if git -C "$src" rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+      (cd "$src" && git ls-files -z --cached --others --exclude-standard |
+        while IFS= read -r -d '' f; do if [ -e "$f" ]; then printf '%s\0' "$f"; fi; done |
+        tar --null -T - -czf "$work/libimucal.tar.gz" --transform 's,^,libimucal/,')
+    else
+      tar -C "$(dirname "$src")" --exclude='build*' -czf "$work/libimucal.tar.gz" "$(basename "$src")"
+    fi
+    source_arg="-DIMUCAL_FETCH_URL=$work/libimucal.tar.gz"
+  else
+    source_arg="-DIMUCAL_SOURCE_DIR=$src"
+  fi
+  echo "--- $mode consumer (no build type set by the consumer)"
+  step() {
+    local log="$1"
+    shift
+    if ! "$@" >> "$log" 2>&1; then
+      echo "FAILED: $*" >&2
+      cat "$log" >&2
+      exit 1
+    fi
+  }
+  step "$work/sub.log" cmake -S "$here/subproject" -B "$work/sub" "$source_arg"
+  step "$work/sub.log" cmake --build "$work/sub" -j2
+  "$work/sub/consumer_cpp"
+  "$work/sub/consumer_c"
+  # the consumer's install holds its own programs and nothing of libimucal
+  step "$work/sub.log" cmake --install "$work/sub" --prefix "$work/sub-stage"
+  if [ -e "$work/sub-stage/include/imucal" ] || ls "$work"/sub-stage/lib*/libimucal* > /dev/null 2>&1; then
+    echo "FAILED: installing the consumer installed libimucal (IMUCAL_INSTALL defaults to OFF in a subproject)" >&2
+    find "$work/sub-stage" >&2
+    exit 1
+  fi
+  echo "$mode consumer: built, ran, installs only its own programs"
+  exit 0
+fi
 stage="$work/stage"
 cmake --install "$build" --prefix "$stage" > "$work/install.log"
-if ls "$stage"/lib*/libimucal_c.so* > /dev/null 2>&1; then kind=shared; else kind=static; fi
+if ls "$stage"/lib*/libimucal.so* > /dev/null 2>&1; then kind=shared; else kind=static; fi
 echo "installed: $kind libimucal_c in $stage"
 export LD_LIBRARY_PATH="$stage/lib:${LD_LIBRARY_PATH:-}"
 export PKG_CONFIG_PATH="$stage/lib/pkgconfig"
@@ -104,5 +152,42 @@ step "$work/pcs.log" cc -std=c99 -Wall -Wextra -o "$work/pc_static_consumer" \
   "$here/pkgconfig/main.c" $(pkg-config --cflags imucal) $(pkg-config --static --libs imucal)
 "$work/pc_static_consumer"
 passed=$((passed + 1))
+
+echo "--- the installed tools, licence and README"
+for tool in imucal imucal-ble; do
+  if [ ! -x "$stage/bin/$tool" ]; then
+    echo "FAILED: $stage/bin/$tool is not installed" >&2
+    exit 1
+  fi
+  "$stage/bin/$tool" --help > "$work/$tool-help.txt"
+done
+"$stage/bin/imucal" --version
+for f in LICENSE README.md; do
+  if [ ! -s "$stage/share/doc/imucal/$f" ]; then
+    echo "FAILED: $stage/share/doc/imucal/$f is not installed" >&2
+    exit 1
+  fi
+done
+passed=$((passed + 1))
+
+if ls "$stage"/lib*/libimucal_c.a > /dev/null 2>&1; then
+  echo "--- the shared libimucal_c beside the static one (imucal::capi_shared)"
+  if ! ls "$stage"/lib*/libimucal_c.so.* > /dev/null 2>&1; then
+    echo "FAILED: a static install without the shared libimucal_c (IMUCAL_BUILD_SHARED_C)" >&2
+    exit 1
+  fi
+  step "$work/fps.log" cmake -S "$here/find_package_shared_c" -B "$work/fps" \
+    -DCMAKE_PREFIX_PATH="$stage" -DCMAKE_BUILD_TYPE=Release
+  step "$work/fps.log" cmake --build "$work/fps" -j2
+  # it runs against the installed shared library (not a static copy)
+  ldd "$work/fps/consumer_shared_c" > "$work/fps/ldd.txt"
+  if ! grep -q "libimucal_c\.so.* => $stage/" "$work/fps/ldd.txt"; then
+    echo "FAILED: consumer_shared_c does not load the installed libimucal_c.so" >&2
+    cat "$work/fps/ldd.txt" >&2
+    exit 1
+  fi
+  "$work/fps/consumer_shared_c"
+  passed=$((passed + 1))
+fi
 
 echo "consumers ($kind install): $passed passed, 0 failed"
