@@ -229,6 +229,19 @@ TEST(Session, GramSchmidtScriptedRecording) {
   EXPECT_EIGEN_NEAR(r.calibration.b, want->calibration.b, 1e-3);
   EXPECT_LT(r.quality.rms_after, 1e-3);
   EXPECT_EQ(r.quality.count, 3u);
+  // With the uncertainty propagated from the captures' u_A: the calibration is
+  // within 4 of its 1-sigma of the noise-free one, element by element.
+  ASSERT_TRUE(r.gram_schmidt->has_uncertainty);
+  const GramSchmidtUncertainty& u = r.gram_schmidt->uncertainty;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(u.bias(i), 0.0);
+    EXPECT_LE(std::abs(r.calibration.b(i) - want->calibration.b(i)), 4.0 * u.bias(i)) << i;
+    for (int j = 0; j <= i; ++j) {
+      EXPECT_GT(u.S(i, j), 0.0);
+      EXPECT_LE(std::abs(r.calibration.S(i, j) - want->calibration.S(i, j)), 4.0 * u.S(i, j))
+          << i << "," << j;
+    }
+  }
 }
 
 TEST(Session, GramSchmidtInOrderRejectsALaterPoseAsWrong) {
@@ -764,6 +777,60 @@ TEST(SessionManual, MultiPositionRedoRenumbers) {
 }
 
 // ------------------------------------------------------------------ allocation
+
+TEST(SessionManual, RestartCaptureAbandonsTheCaptureAndCapturesThePoseAgain) {
+  const SimSensor s = sensor();
+  // +x 11 s, +y 7 s, +z 7 s: the +x capture is interrupted 2 s in (samples lost),
+  // then captured again from the rest of the still +x pose without moving.
+  const std::vector<SimPose> poses = {{pose_axis_up(0, 1), 11.0, 2.0},
+                                      {pose_axis_up(1, 1), 7.0, 2.0},
+                                      {pose_axis_up(2, 1), 7.0, 2.0}};
+  const SimResult sim = make(s, poses, {}, 23);
+  const Recording& rec = sim.recording;
+  SessionOptions o;
+  o.method = SessionMethod::gram_schmidt;
+  CalibrationSession ses = session(o);
+
+  // Not capturing yet (moving to +x): nothing to abandon, no event.
+  feed(ses, rec, 0, 20);
+  EXPECT_FALSE(ses.restart_capture("12 samples lost"));
+  EXPECT_EQ(ses.pending(), 0u);
+
+  const SimInterval& x = still_of(sim, 0);
+  auto ev = feed(ses, rec, 20, x.begin + 300);  // 3 s into +x: capturing for about 2 s
+  ASSERT_EQ(ses.state(), SessionState::capturing) << dump(ev);
+  EXPECT_TRUE(ses.restart_capture("12 samples lost"));
+  ev = ses.drain();
+  auto rej = of_kind(ev, SessionEventKind::rejected);
+  ASSERT_EQ(rej.size(), 1u) << dump(ev);
+  EXPECT_EQ(rej[0]->reason, SessionRejectReason::interrupted);
+  EXPECT_STREQ(to_string(rej[0]->reason), "capture interrupted");
+  EXPECT_EQ(rej[0]->pose, 0);
+  EXPECT_HAS(std::string(rej[0]->message), "capture interrupted: +X up after ");
+  EXPECT_HAS(std::string(rej[0]->message), "(12 samples lost)");
+  EXPECT_EQ(ses.state(), SessionState::waiting);
+  EXPECT_FALSE(ses.is_captured(0));
+  // The monitor's window starts again: the next feedback is not still yet.
+  const std::size_t resume = x.begin + 310;  // 10 samples are lost
+  ses.push(rec.sample(resume));
+  EXPECT_FALSE(ses.feedback().window_full);
+
+  // The rest of +x: captured again (5 s from the samples after the gap only), then +y, +z.
+  ev = feed(ses, rec, resume + 1, rec.size());
+  ASSERT_EQ(ses.state(), SessionState::done) << dump(ev);
+  EXPECT_TRUE(of_kind(ev, SessionEventKind::rejected).empty()) << dump(ev);
+  const SessionCapture& c = ses.captures()[0];
+  EXPECT_GT(c.t_begin_s, rec.t_s[resume]);
+  EXPECT_LE(c.t_end_s, rec.t_s[x.end - 1]);
+  EXPECT_NEAR(c.t_end_s - c.t_begin_s, 5.0, 0.5 / kRate);
+  // The calibration from the restarted capture matches the truth as the others do.
+  EXPECT_EIGEN_NEAR(ses.result()->calibration.S, s.accel.S, 2e-2);
+
+  // After done: no effect.
+  EXPECT_FALSE(ses.restart_capture("link lost"));
+  EXPECT_EQ(ses.state(), SessionState::done);
+  EXPECT_EQ(ses.pending(), 0u);
+}
 
 TEST(SessionAlloc, PushAllocatesNothingUntilTheLastCapture) {
   const SimSensor s = sensor();

@@ -11,13 +11,20 @@ imucal_target_defaults(imucal_ble_protocol)
 # The reader, imucal-ble: the serial transport always, the BLE transport (scan,
 # stream) when sdbus-c++ is found.
 find_package(sdbus-c++ QUIET)
-set(IMUCAL_BLE_SOURCES main.cpp session.cpp serial.cpp)
+# What imucal-ble does with the packets (stream / serial sessions and the live
+# calibration), without a transport: a static library its tests drive directly.
+add_library(imucal_ble_app STATIC session.cpp calibrate.cpp)
+target_include_directories(imucal_ble_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(imucal_ble_app PUBLIC imucal_ble_protocol imucal_examples_common
+                      imucal::imucal PRIVATE nlohmann_json::nlohmann_json)
+imucal_target_defaults(imucal_ble_app)
+set(IMUCAL_BLE_SOURCES main.cpp serial.cpp)
 if(TARGET SDBusCpp::sdbus-c++)
   list(APPEND IMUCAL_BLE_SOURCES bluez.cpp)
 endif()
 add_executable(imucal_ble ${IMUCAL_BLE_SOURCES})
 set_target_properties(imucal_ble PROPERTIES OUTPUT_NAME imucal-ble)
-target_link_libraries(imucal_ble PRIVATE imucal_ble_protocol imucal_examples_common imucal::imucal CLI11::CLI11
+target_link_libraries(imucal_ble PRIVATE imucal_ble_app imucal_ble_protocol imucal_examples_common imucal::imucal CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 if(TARGET SDBusCpp::sdbus-c++)
   target_link_libraries(imucal_ble PRIVATE SDBusCpp::sdbus-c++)

@@ -179,7 +179,7 @@ std::string upper(std::string s) {
 
 class Link {
  public:
-  Link(sdbus::IConnection& c, Session& s, const StreamOptions& o, std::string adapter)
+  Link(sdbus::IConnection& c, StreamSink& s, const StreamOptions& o, std::string adapter)
       : c_(c), s_(s), o_(o), adapter_(std::move(adapter)), address_(upper(o.address)) {}
 
   // The device's object path; discovers it when BlueZ does not know it yet.
@@ -363,7 +363,7 @@ class Link {
 
  private:
   sdbus::IConnection& c_;
-  Session& s_;
+  StreamSink& s_;
   const StreamOptions& o_;
   std::string adapter_, address_, device_, characteristic_;
   std::unique_ptr<sdbus::IProxy> dev_, chr_;
@@ -422,7 +422,7 @@ int run_scan(const ScanOptions& o) {
   return kExitError;
 }
 
-int run_stream(const StreamOptions& o, Session& s) {
+int run_stream(const StreamOptions& o, StreamSink& s) {
   std::unique_ptr<sdbus::IConnection> c;  // outlives the link's proxies
   std::unique_ptr<Link> link;
   std::string reason = "stopped";
@@ -447,6 +447,7 @@ int run_stream(const StreamOptions& o, Session& s) {
       double wait = o.backoff_initial_s;
       int attempt = 0;
       s.note("link to " + link->address() + " lost; reconnecting in " + Link::seconds(wait));
+      s.on_link_lost();
       bool back = false;
       while (!back) {
         if (!link->wait(wait)) break;
@@ -464,7 +465,7 @@ int run_stream(const StreamOptions& o, Session& s) {
         }
       }
       if (!back) break;
-      s.count_reconnect();
+      s.on_link_restored();
       s.note("reconnected to " + link->address() + " after " + std::to_string(attempt) +
              " attempt" + (attempt == 1 ? "" : "s"));
     }

@@ -5,6 +5,9 @@
 #include <iostream>
 #include <memory>
 
+#include <unistd.h>
+
+#include "calibrate.hpp"
 #include "transports.hpp"
 
 namespace imucal::ble_app {
@@ -22,6 +25,7 @@ void install_signal_handlers() {
   sa.sa_flags = 0;  // no SA_RESTART: a blocking poll returns EINTR
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 }
 
@@ -57,6 +61,61 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
     return nullptr;
   }
   return std::move(*s);
+}
+
+void add_link_options(CLI::App* cmd, StreamOptions& stream) {
+  cmd->add_option("--scan-seconds", stream.scan_seconds,
+                  "discovery time when BlueZ does not know the device yet")
+      ->capture_default_str();
+  cmd->add_option("--connect-timeout", stream.connect_timeout_s,
+                  "seconds allowed for connecting and resolving the services")
+      ->capture_default_str();
+  cmd->add_option("--max-reconnects", stream.max_reconnects,
+                  "failed reconnection attempts in a row before giving up (-1: never)")
+      ->capture_default_str();
+  cmd->add_option("--backoff", stream.backoff_initial_s,
+                  "first wait before reconnecting, seconds (doubles per failure)")
+      ->capture_default_str();
+  cmd->add_option("--backoff-max", stream.backoff_max_s, "longest wait, seconds")
+      ->capture_default_str();
+}
+
+void add_calibrate_options(CLI::App* cmd, CalibrateOptions& o) {
+  cmd->add_option("--method", o.method,
+                  "procedure: gram-schmidt (+x, +y, +z up), six-position, multi-position "
+                  "(--poses directions), ferraris (six poses and a turn about each axis)")
+      ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ferraris"}))
+      ->capture_default_str();
+  cmd->add_option("--output,-o", o.output,
+                  "calibration file to write (.json or .csv); an existing calibration file keeps "
+                  "its other blocks")
+      ->required();
+  cmd->add_flag("--replace", o.replace, "rewrite --output whole instead of updating its blocks");
+  cmd->add_option("--record", o.record_path, "CSV file receiving every good sample");
+  cmd->add_option("--still-s", o.still_s, "time each pose must be held still, seconds")
+      ->capture_default_str();
+  cmd->add_option("--tolerance-deg", o.tolerance_deg,
+                  "largest angle between the sensor's up axis and the pose's, degrees")
+      ->capture_default_str();
+  cmd->add_option("--separation-deg", o.separation_deg,
+                  "multi-position: smallest angle between two captured directions, degrees")
+      ->capture_default_str();
+  cmd->add_option("--poses", o.poses, "multi-position: directions to capture (9 to 1000)")
+      ->capture_default_str();
+  cmd->add_option("--rotation-angle-deg", o.rotation_angle_deg,
+                  "ferraris: signed angle of each turn, degrees (360: counter-clockwise seen "
+                  "from above)")
+      ->capture_default_str();
+  cmd->add_option("--input-units", o.input_units,
+                  "what the calibration is fitted on and applies to: g (decoded values, g and "
+                  "deg/s) or counts (register values)")
+      ->check(CLI::IsMember({"g", "counts"}))
+      ->capture_default_str();
+  cmd->add_option("--status-interval", o.status_interval_s,
+                  "when standard output is not a terminal: seconds between status blocks (0: "
+                  "events only)")
+      ->capture_default_str();
+  cmd->add_option("--max-seconds", o.max_seconds, "give up after this many seconds (0: no limit)");
 }
 
 }  // namespace
@@ -108,8 +167,67 @@ int main(int argc, char** argv) {
   add_session_options(cmd_stream, stream_session);
 #endif
 
+  CalibrateOptions calibrate;
+  StreamOptions calibrate_link;
+  SerialOptions calibrate_serial;
+  auto* cmd_calibrate = app.add_subcommand(
+      "calibrate",
+      "guided calibration on the live stream (BLE --address or serial --device): status block, "
+      "keys space/r/c/q, then the parameter table and the saved calibration");
+  auto* opt_address = cmd_calibrate->add_option(
+      "--address", calibrate_link.address, "Bluetooth address AA:BB:CC:DD:EE:FF of the sensor");
+  auto* opt_device = cmd_calibrate->add_option(
+      "--device", calibrate_serial.device, "serial device instead of Bluetooth, e.g. /dev/ttyUSB0");
+  opt_address->excludes(opt_device);
+  cmd_calibrate->add_option("--baud", calibrate_serial.baud, "--device: line speed")
+      ->capture_default_str();
+  add_link_options(cmd_calibrate, calibrate_link);
+  add_calibrate_options(cmd_calibrate, calibrate);
+
   CLI11_PARSE(app, argc, argv);
   install_signal_handlers();
+
+  if (cmd_calibrate->parsed()) {
+    if (calibrate_link.address.empty() && calibrate_serial.device.empty()) {
+      std::cerr << "imucal-ble: error: calibrate: give the sensor: --address AA:BB:CC:DD:EE:FF "
+                   "(Bluetooth) or --device /dev/ttyUSB0 (serial)\n";
+      return kExitError;
+    }
+    const bool ble = !calibrate_link.address.empty();
+#ifdef IMUCAL_BLE_HAVE_SDBUS
+    if (ble && !valid_address(calibrate_link.address)) {
+      std::cerr << "imucal-ble: error: --address: '" << calibrate_link.address
+                << "' is not a Bluetooth address (expected six hex pairs like "
+                   "AA:BB:CC:DD:EE:FF)\n";
+      return kExitError;
+    }
+#else
+    if (ble) {
+      std::cerr << "imucal-ble: error: --address: this imucal-ble was built without Bluetooth "
+                   "(sdbus-c++ not found); use --device\n";
+      return kExitError;
+    }
+#endif
+    if (!ble && calibrate_serial.device == calibrate.output) {
+      std::cerr << "imucal-ble: error: --output '" << calibrate.output
+                << "' is the serial --device: refusing to write a calibration there\n";
+      return kExitError;
+    }
+    calibrate.redraw = ::isatty(STDOUT_FILENO) == 1;
+    RawTerminal terminal;  // restores the terminal on every way out
+    calibrate.keys = terminal.active();
+    auto s = LiveCalibration::create(calibrate, std::cout, std::cerr);
+    if (!s) {
+      std::cerr << "imucal-ble: error: " << s.error().message << "\n";
+      return kExitError;
+    }
+    int rc = kExitError;
+#ifdef IMUCAL_BLE_HAVE_SDBUS
+    if (ble) rc = run_stream(calibrate_link, **s);
+#endif
+    if (!ble) rc = run_serial(calibrate_serial, **s);
+    return (*s)->exit_status(rc);
+  }
 
   if (cmd_serial->parsed()) {
     auto s = make_session(serial_session);

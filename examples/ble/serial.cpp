@@ -33,7 +33,7 @@ bool baud_constant(int baud, speed_t& out) {
 
 }  // namespace
 
-int run_serial(const SerialOptions& o, Session& s) {
+int run_serial(const SerialOptions& o, StreamSink& s) {
   speed_t speed = B115200;
   if (!baud_constant(o.baud, speed)) {
     std::cerr << "imucal-ble: error: --baud " << o.baud

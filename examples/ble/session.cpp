@@ -33,11 +33,48 @@ Result<Vec3> parse_target(const std::string& s) {
   return examples::parse_axis(s, "--target", "an axis (expected +x, -x, +y, -y, +z or -z)");
 }
 
+StreamSink::StreamSink(std::ostream& out, std::ostream& err)
+    : out_(out), err_(err), splitter_(ble::cobs_max_encoded_size(ble::kMaxPacketSize + 2)) {}
+
+void StreamSink::note(const std::string& text) { err_ << "imucal-ble: " << text << std::endl; }
+
+void StreamSink::report_error(const Status& st, ble::DecodeErrorKind kind) {
+  const auto k = static_cast<std::size_t>(kind);
+  if (shown_[k] < kMaxShownPerKind) {
+    note(st.error().message);
+  } else if (shown_[k] == kMaxShownPerKind) {
+    note(std::string("further '") + ble::to_string(kind) +
+         "' packets are counted in the summary, not shown");
+  }
+  ++shown_[k];
+}
+
+template <class Decode>
+void StreamSink::decode_and_handle(Decode&& decode) {
+  if (!accepting()) return;
+  const auto before = decoder_.stats().errors;
+  Status st = decode();
+  if (!st.ok()) {
+    for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
+      if (decoder_.stats().errors[k] != before[k])
+        report_error(st, static_cast<ble::DecodeErrorKind>(k));
+    return;
+  }
+  handle(packet_);
+}
+
+void StreamSink::on_packet(const std::uint8_t* data, std::size_t size) {
+  decode_and_handle([&] { return decoder_.decode(data, size, packet_); });
+}
+
+void StreamSink::on_serial_bytes(const std::uint8_t* data, std::size_t size) {
+  splitter_.feed(data, size, [this](const std::uint8_t* f, std::size_t n) {
+    decode_and_handle([&] { return decoder_.decode_serial_frame(f, n, packet_); });
+  });
+}
+
 Session::Session(const SessionOptions& o, std::ostream& out, std::ostream& err)
-    : opt_(o),
-      out_(out),
-      err_(err),
-      splitter_(ble::cobs_max_encoded_size(ble::kMaxPacketSize + 2)) {}
+    : StreamSink(out, err), opt_(o) {}
 
 Session::~Session() {
   if (csv_) std::fclose(csv_);
@@ -124,43 +161,6 @@ bool Session::done() const {
 double Session::seconds_left() const {
   if (opt_.max_seconds <= 0.0) return std::numeric_limits<double>::max();
   return std::max(0.0, opt_.max_seconds - elapsed_s());
-}
-
-void Session::note(const std::string& text) { err_ << "imucal-ble: " << text << std::endl; }
-
-void Session::report_error(const Status& st, ble::DecodeErrorKind kind) {
-  const auto k = static_cast<std::size_t>(kind);
-  if (shown_[k] < kMaxShownPerKind) {
-    note(st.error().message);
-  } else if (shown_[k] == kMaxShownPerKind) {
-    note(std::string("further '") + ble::to_string(kind) +
-         "' packets are counted in the summary, not shown");
-  }
-  ++shown_[k];
-}
-
-template <class Decode>
-void Session::decode_and_handle(Decode&& decode) {
-  if (done()) return;
-  const auto before = decoder_.stats().errors;
-  Status st = decode();
-  if (!st.ok()) {
-    for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
-      if (decoder_.stats().errors[k] != before[k])
-        report_error(st, static_cast<ble::DecodeErrorKind>(k));
-    return;
-  }
-  handle(packet_);
-}
-
-void Session::on_packet(const std::uint8_t* data, std::size_t size) {
-  decode_and_handle([&] { return decoder_.decode(data, size, packet_); });
-}
-
-void Session::on_serial_bytes(const std::uint8_t* data, std::size_t size) {
-  splitter_.feed(data, size, [this](const std::uint8_t* f, std::size_t n) {
-    decode_and_handle([&] { return decoder_.decode_serial_frame(f, n, packet_); });
-  });
 }
 
 void Session::handle(const ble::DecodedPacket& p) {

@@ -42,54 +42,89 @@ struct SessionOptions {
 /// "--target: 'w' is not an axis (expected +x, -x, +y, -y, +z or -z)" otherwise.
 Result<Vec3> parse_target(const std::string& s);
 
-/// One sensor's stream: decoder, calibration, pose monitor, CSV recorder.
-class Session {
+/// What the transports feed: the packets of one sensor (decoded here, handled by
+/// the derived class), periodic ticks, notes and the link's state. Implemented by
+/// Session (`stream`, `serial`) and LiveCalibration (`calibrate`).
+class StreamSink {
  public:
-  /// Checks the options (an error naming the option and its range in words), loads the
-  /// calibration, creates the pose monitor and the CSV file.
-  static Result<std::unique_ptr<Session>> create(const SessionOptions& o, std::ostream& out,
-                                                 std::ostream& err);
-  ~Session();
-  Session(const Session&) = delete;
-  Session& operator=(const Session&) = delete;
+  virtual ~StreamSink() = default;
+  StreamSink(const StreamSink&) = delete;
+  StreamSink& operator=(const StreamSink&) = delete;
 
   /// One BLE notification (one packet).
   void on_packet(const std::uint8_t* data, std::size_t size);
   /// Bytes from a serial line (COBS frames delimited by 0x00).
   void on_serial_bytes(const std::uint8_t* data, std::size_t size);
-  /// Periodic work (status block); call at least a few times per second.
-  void tick();
-  /// A limit (--max-samples, --max-seconds) is reached.
-  bool done() const;
-  /// Seconds until --max-seconds ends the session (a large number when unlimited).
-  double seconds_left() const;
+  /// Periodic work (status block, keys); call at least a few times per second.
+  virtual void tick() = 0;
+  /// The command has what it came for (a limit, a finished calibration, a quit key).
+  virtual bool done() const = 0;
+  /// Seconds until a time limit ends the command (a large number when unlimited).
+  virtual double seconds_left() const = 0;
   /// Prints an informational line "imucal-ble: <text>" on stderr.
-  void note(const std::string& text);
-  /// Counts a reconnection of the transport (for the summary).
-  void count_reconnect() { ++reconnects_; }
-  /// Prints the summary block on stdout and flushes the CSV.
-  void print_summary(const std::string& reason);
-  /// Good samples handled (recorded) so far.
-  std::uint64_t samples() const { return rows_; }
+  virtual void note(const std::string& text);
+  /// The link dropped (BLE): the transport reconnects.
+  virtual void on_link_lost() {}
+  /// The link is back after on_link_lost().
+  virtual void on_link_restored() { ++reconnects_; }
+  /// Prints the summary (the final state) on stdout; `reason` says why the stream ended.
+  virtual void print_summary(const std::string& reason) = 0;
+  /// Good samples handled so far.
+  virtual std::uint64_t samples() const = 0;
+  /// The exit status of the command, given the transport's (0 or kExitError).
+  virtual int exit_status(int transport_status) const { return transport_status; }
 
- private:
-  Session(const SessionOptions& o, std::ostream& out, std::ostream& err);
-  /// Runs `decode` (filling packet_) unless a limit is reached; reports its error per
-  /// kind, or handles the packet.
-  template <class Decode>
-  void decode_and_handle(Decode&& decode);
-  void handle(const ble::DecodedPacket& p);
-  void report_error(const Status& st, ble::DecodeErrorKind kind);
-  void print_status();
-  void print_json_summary(const std::string& reason);
-  double elapsed_s() const;
+ protected:
+  StreamSink(std::ostream& out, std::ostream& err);
+  /// One decoded packet.
+  virtual void handle(const ble::DecodedPacket& p) = 0;
+  /// Whether packets are still wanted (false once done()).
+  virtual bool accepting() const { return !done(); }
 
-  SessionOptions opt_;
   std::ostream& out_;
   std::ostream& err_;
   ble::PacketDecoder decoder_;
   ble::DecodedPacket packet_;
   ble::FrameSplitter splitter_;
+  std::uint64_t reconnects_ = 0;
+
+ private:
+  /// Runs `decode` (filling packet_) unless done; reports its error per kind,
+  /// or handles the packet.
+  template <class Decode>
+  void decode_and_handle(Decode&& decode);
+  void report_error(const Status& st, ble::DecodeErrorKind kind);
+  std::uint64_t shown_[ble::kDecodeErrorKinds] = {};
+};
+
+/// One sensor's stream: decoder, calibration, pose monitor, CSV recorder.
+class Session : public StreamSink {
+ public:
+  /// Checks the options (an error naming the option and its range in words), loads the
+  /// calibration, creates the pose monitor and the CSV file.
+  static Result<std::unique_ptr<Session>> create(const SessionOptions& o, std::ostream& out,
+                                                 std::ostream& err);
+  ~Session() override;
+
+  /// Periodic work (status block); call at least a few times per second.
+  void tick() override;
+  /// A limit (--max-samples, --max-seconds) is reached.
+  bool done() const override;
+  /// Seconds until --max-seconds ends the session (a large number when unlimited).
+  double seconds_left() const override;
+  /// Prints the summary block on stdout and flushes the CSV.
+  void print_summary(const std::string& reason) override;
+  /// Good samples handled (recorded) so far.
+  std::uint64_t samples() const override { return rows_; }
+
+ private:
+  Session(const SessionOptions& o, std::ostream& out, std::ostream& err);
+  void handle(const ble::DecodedPacket& p) override;
+  void print_status();
+  void print_json_summary(const std::string& reason);
+  double elapsed_s() const;
+
+  SessionOptions opt_;
   // The calibrations (scaled to g and deg/s) live in a one-sensor StreamApplier, applied to a
   // whole packet at a time; in_/out_ hold a packet's accelerometer or gyroscope triads.
   std::optional<StreamApplier> applier_;
@@ -101,8 +136,6 @@ class Session {
   std::optional<PoseMonitor> monitor_;
   std::FILE* csv_ = nullptr;
   std::uint64_t rows_ = 0;
-  std::uint64_t reconnects_ = 0;
-  std::uint64_t shown_[ble::kDecodeErrorKinds] = {};
   std::chrono::steady_clock::time_point start_, last_status_;
   bool have_last_ = false;
   Vec3 last_accel_ = Vec3::Zero(), last_gyro_ = Vec3::Zero();

@@ -20,7 +20,7 @@ struct SerialOptions {
 
 /// Reads COBS frames from a serial device in raw mode into the session until
 /// a limit, Ctrl-C or the device closes. Returns the exit status.
-int run_serial(const SerialOptions& o, Session& s);
+int run_serial(const SerialOptions& o, StreamSink& s);
 
 #ifdef IMUCAL_BLE_HAVE_SDBUS
 /// Options of `imucal-ble scan`.
@@ -44,7 +44,7 @@ struct StreamOptions {
 
 /// Connects to the sensor, subscribes to its notifications and feeds the
 /// session, reconnecting after a dropped link. Returns the exit status.
-int run_stream(const StreamOptions& o, Session& s);
+int run_stream(const StreamOptions& o, StreamSink& s);
 
 /// Whether `a` is a Bluetooth address "AA:BB:CC:DD:EE:FF" (hex, either case).
 bool valid_address(const std::string& a);

@@ -2,7 +2,7 @@
 # gauge, the axis parser over imucal::parse_pose(), loading a calibration file
 # and checking its blocks. A small static library; public headers only of
 # libimucal.
-add_library(imucal_examples_common STATIC src/common.cpp)
+add_library(imucal_examples_common STATIC src/common.cpp src/pose_table.cpp)
 target_include_directories(imucal_examples_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imucal_examples_common PUBLIC imucal::imucal)
 imucal_target_defaults(imucal_examples_common)

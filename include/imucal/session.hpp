@@ -91,11 +91,15 @@ enum class SessionRejectReason : int {
   too_far = 4,               ///< beyond the tolerance of the nearest axis pose (at no axis pose)
   not_still = 5,             ///< capture_now() while the sensor is not still
   bad_turn = 6,  ///< ferraris: a turn about the wrong axis, the wrong way, short, long or saturated
+  /// restart_capture(): samples were lost (a sequence gap, a dropped link) or the
+  /// user abandoned the capture; the pose is captured again from the next still run.
+  /// C++ only: the C API never calls restart_capture(), so never reports it.
+  interrupted = 7,
 };
 
 /// The reason's name: "none", "moved during capture", "wrong pose", "pose
 /// already captured", "too far from the required direction", "not still",
-/// "turn rejected".
+/// "turn rejected", "capture interrupted".
 /// @param reason the reason
 /// @return a static string ("?" outside the enumeration)
 const char* to_string(SessionRejectReason reason) noexcept;
@@ -372,6 +376,19 @@ class CalibrationSession {
   Status redo(int k);
   /// Ends the session: state cancelled, further samples are ignored.
   void cancel();
+  /// Abandons what the samples so far were building: the still run, the
+  /// capture or Ferraris turn in progress, and the monitor's window (its
+  /// stillness spans the samples before). For a stream that lost samples (a
+  /// sequence gap, a dropped link), whose capture must not bridge the gap, or
+  /// for a user who abandons a capture. A capture (or turn) in progress ends
+  /// with a Rejected event, reason interrupted, whose message names the pose,
+  /// how far it had got and `why` (e.g. "12 samples lost"); the session then
+  /// waits (state waiting) and captures the pose again from the next still
+  /// run (no need to move first). Allocates nothing. No effect after done,
+  /// failed or cancel() (but the monitor's window is still reset).
+  /// @param why the cause, for the message (may be nullptr)
+  /// @return true when a capture or turn was in progress (and was abandoned)
+  bool restart_capture(const char* why) noexcept;
 
   /// The current state.
   /// @return the state

@@ -81,6 +81,7 @@ const char* to_string(SessionRejectReason reason) noexcept {
     case SessionRejectReason::too_far: return "too far from the required direction";
     case SessionRejectReason::not_still: return "not still";
     case SessionRejectReason::bad_turn: return "turn rejected";
+    case SessionRejectReason::interrupted: return "capture interrupted";
   }
   return "?";
 }
@@ -928,7 +929,6 @@ void take_result(SessionResult& r, const MethodResult& m, double gravity) {
 
 Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
   const GramSchmidtOptions& go = opt_.gram_schmidt;
-  const std::array<Vec3, 3> m{captures_[0].raw.mean, captures_[1].raw.mean, captures_[2].raw.mean};
   const std::array<BlockStats, 3> st{captures_[0].raw, captures_[1].raw, captures_[2].raw};
   BiasEstimate bias;
   if (opt_.gram_schmidt_bias) {
@@ -938,7 +938,11 @@ Status CalibrationSession::finish_gram_schmidt(SessionResult& r) const {
     if (!b) return b.error();
     bias = *b;
   }
-  auto g = calibrate_gram_schmidt(m, bias.bias, go);
+  // From the poses' statistics: the calibration the means give, with the
+  // uncertainty propagated from their u_A (the 3-pose rule's bias recomputed
+  // inside the propagation; a given bias counts as exact).
+  auto g = opt_.gram_schmidt_bias ? calibrate_gram_schmidt(st, bias, go)
+                                  : calibrate_gram_schmidt(st, go);
   if (!g) return g.error();
   r.calibration = g->calibration;
   r.gravity = go.gravity;
@@ -1106,6 +1110,40 @@ Status CalibrationSession::redo(int k) {
   }
   announce();
   return Status::success();
+}
+
+bool CalibrationSession::restart_capture(const char* why) noexcept {
+  monitor_.reset();
+  if (state_ == SessionState::done || state_ == SessionState::failed ||
+      state_ == SessionState::cancelled)
+    return false;
+  const bool was_capturing = capturing_;
+  if (was_capturing) {
+    SessionEvent e = make_event(SessionEventKind::rejected);
+    e.reason = SessionRejectReason::interrupted;
+    char name[40];
+    pose_name(capture_pose_, name, sizeof name);
+    const char* because = why != nullptr && why[0] != '\0' ? why : "restarted";
+    if (turns_phase())
+      std::snprintf(e.message, sizeof e.message,
+                    "capture interrupted: the %s (%s): hold %s still and turn again", name, because,
+                    to_string(pose_canonical(capture_pose_)));
+    else
+      std::snprintf(e.message, sizeof e.message,
+                    "capture interrupted: %s after %.2f of %.2f s (%s): capturing it again once "
+                    "still",
+                    name, run_active_ ? run_t1_ - run_t0_ : 0.0, opt_.still_time_s, because);
+    emit(e);
+  }
+  capturing_ = false;
+  capture_frac_ = 0.0;
+  progress_step_ = 0;
+  run_active_ = false;
+  awaiting_move_ = false;
+  have_last_reject_ = false;
+  if (turn_state_ != TurnState::idle) reset_turn();
+  if (was_capturing) set_state(SessionState::waiting, "capture interrupted");
+  return was_capturing;
 }
 
 void CalibrationSession::cancel() {

@@ -6,7 +6,12 @@ sequence (tests/ble/imucal_packets.py) with a gap, malformed packets and a
 dropped link. Prints "ready" when it owns org.bluez.
 
 Usage: fake_bluez.py MODE    MODE: normal | endless | no-adapter | adapter-off |
-                                   refuse | no-service | no-char"""
+                                   refuse | no-service | no-char | script
+
+MODE script plays the JSON file IMUCAL_FAKE_SCRIPT instead: a list of
+["packet", HEX], ["disconnect"] and ["pause", FILE] (the notifications stop until
+FILE exists: the test's hand-shake with its keystrokes), one event every
+IMUCAL_FAKE_PERIOD_MS (default 15)."""
 import os
 import sys
 
@@ -24,7 +29,17 @@ PROPS = "org.freedesktop.DBus.Properties"
 ADAPTER = "/org/bluez/hci0"
 SENSOR = "AA:BB:CC:DD:EE:01"
 OTHER = "AA:BB:CC:DD:EE:02"
-PERIOD_MS = 15
+PERIOD_MS = int(os.environ.get("IMUCAL_FAKE_PERIOD_MS", "15"))
+
+
+def load_script():
+    if MODE != "script":
+        return ble_script()[0]
+    import json
+    out = []
+    for ev in json.load(open(os.environ["IMUCAL_FAKE_SCRIPT"])):
+        out.append(("packet", bytes.fromhex(ev[1])) if ev[0] == "packet" else tuple(ev))
+    return out
 
 
 class Failed(dbus.DBusException):
@@ -178,7 +193,7 @@ class Characteristic(Obj):
             "Notifying": dbus.Boolean(False), "Value": dbus.Array([], signature="y")})
         self.timer = None
         if Characteristic.script is None:
-            Characteristic.script = ble_script()[0]
+            Characteristic.script = load_script()
 
     @dbus.service.method("org.bluez.GattCharacteristic1")
     def StartNotify(self):
@@ -209,6 +224,11 @@ class Characteristic(Obj):
         if Characteristic.pos >= len(script):
             return True  # the script is over: stay connected, send nothing
         ev = script[Characteristic.pos]
+        if ev[0] == "pause":
+            if not os.path.exists(ev[1]):
+                return True  # wait for the test
+            Characteristic.pos += 1
+            return True
         Characteristic.pos += 1
         if ev[0] == "packet":
             self.notify(ev[1])
