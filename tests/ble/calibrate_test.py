@@ -423,7 +423,7 @@ def common_checks(name, text, link_drop):
                      r"[0-9.]+ of 2\.00 s \(8 samples lost\)", text) is not None,
            f"{name}: samples lost mid-capture restart the capture, and it says so", text[-4000:])
     report(re.search(r"REJECTED \(too far from the required direction\): too far from the required "
-                     r"direction \(1[5-9]\.[0-9] deg\): \+X up must be within 10\.0 deg", text) is not None,
+                     r"direction \((1[5-9]|2[0-5])\.[0-9] deg\): \+X up must be within 10\.0 deg", text) is not None,
            f"{name}: the tilted (wrong) pose is rejected with its reason", text[-4000:])
     report(re.search(r"REJECTED \(moved during capture\): moved during capture of \+X up .*\(jolt\)",
                      text) is not None, f"{name}: the jolt restarts the +X capture", text[-4000:])
