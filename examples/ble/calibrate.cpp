@@ -640,7 +640,7 @@ void LiveCalibration::print_block(std::ostream& os) {
        << "\n";
   const auto& st = decoder_.stats();
   os << "stream: " << st.samples << " samples, lost " << st.lost_samples << " in " << st.gaps
-     << " gaps (captures restarted for them: " << restarts_for_gaps_ << "), reconnects "
+     << " gaps; captures restarted for lost samples: " << restarts_for_gaps_ << "; reconnects "
      << reconnects_ << "\n";
   os << "keys: space capture now  r redo the last pose  c cancel the capture  q quit\n";
 }

@@ -60,9 +60,9 @@ def report(ok, name, detail=""):
 
 # ------------------------------------------------------------------ the session script
 
-def simulate(name, poses, seed):
+def simulate(name, poses, seed, procedure="sequence"):
     """Runs the simulator; returns the rows (t, (ax, ay, az), (gx, gy, gz)) in counts and the truth."""
-    args = [imucal, "simulate", "--procedure", "sequence", "--seed", str(seed), "--rate", str(RATE),
+    args = [imucal, "simulate", "--procedure", procedure, "--seed", str(seed), "--rate", str(RATE),
             "--output", name + ".csv", "--truth", name + "-truth.json"]
     for p in poses:
         args += ["--pose", p]
@@ -277,16 +277,20 @@ def parse_result(text):
     return S, uS, b, ub
 
 
-def check_truth(name, text, path, want_S, want_b):
+def check_truth(name, text, path, want_S, want_b, block="accelerometer"):
+    if block == "gyroscope":
+        text = text[text.index("gyroscope (rad/s)"):] if "gyroscope (rad/s)" in text else ""
+        text = re.sub(r"b  \(([^,]+), ([^,]+), ([^)]+)\)   u\(b\) 1-sigma \(([^,]+), ([^,]+), ([^)]+)\)",
+                      r"b  [\1 \2 \3]   u(b) 1-sigma [\4 \5 \6]", text).replace("[ ", "[")
     S, uS, b, ub = parse_result(text)
     if len(S) != 3 or b is None:
         report(False, f"{name}: the result block with u(S) and u(b) is printed", text[-3000:])
         return
-    cal = json.load(open(path))["accelerometer"]
+    cal = json.load(open(path))[block]
     saved_ok = all(abs(cal["matrix"][i][j] - S[i][j]) <= 1e-8 * max(1.0, abs(S[i][j])) * 10
                    for i in range(3) for j in range(3)) and \
         all(abs(cal["bias"][i] - b[i]) <= 1e-6 * max(1.0, abs(b[i])) for i in range(3))
-    report(saved_ok, f"{name}: the file holds the printed calibration", json.dumps(cal))
+    report(saved_ok, f"{name}: the file holds the printed {block} calibration", json.dumps(cal))
     worst, where = 0.0, ""
     for i in range(3):
         for j in range(3):
@@ -299,7 +303,7 @@ def check_truth(name, text, path, want_S, want_b):
         z = abs(cal["bias"][i] - want_b[i]) / max(ub[i], 1e-15)
         if z > worst:
             worst, where = z, f"b[{i}] {cal['bias'][i]:.9g} vs {want_b[i]:.9g} (u {ub[i]:.3g})"
-    report(worst <= 3.0, f"{name}: saved calibration within 3 sigma of the truth "
+    report(worst <= 3.0, f"{name}: saved {block} calibration within 3 sigma of the truth "
                          f"(worst {worst:.2f} sigma: {where})", json.dumps(cal))
 
 
@@ -488,19 +492,23 @@ def run_six_position_ble(bus, py):
 
 
 def run_gram_schmidt_ble(bus, py):
-    name = "BLE gram-schmidt (counts)"
+    """Without a terminal (pipes): plain lines, no cursor movement, no keys read."""
+    name = "BLE gram-schmidt (counts, no terminal)"
     poses = ["+x:4:2", "+y:4:2", "+z:4:2"]
     rows, truth = simulate("gs", poses, 5)
     bus.play(build_events(rows, {}), py)
-    term = Terminal(["calibrate", "--address", SENSOR, "--method", "gram-schmidt", "--still-s",
-                     "2", "--input-units", "counts", "--output", "gs.json", "--scan-seconds", "2"],
-                    env=bus.env)
-    rc = term.finish(60)
-    text = term.text()
+    r = subprocess.run([exe, "calibrate", "--address", SENSOR, "--method", "gram-schmidt",
+                        "--still-s", "2", "--input-units", "counts", "--output", "gs.json",
+                        "--scan-seconds", "2", "--status-interval", "0.2"], env=bus.env,
+                       stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60)
+    text = r.stdout + r.stderr
     open("gs-output.txt", "w").write(text)
-    report(rc == 0 and "saved accelerometer calibration to gs.json" in text and
+    report(r.returncode == 0 and "saved accelerometer calibration to gs.json" in text and
            "BEFORE calibration (raw, counts)" in text and "AFTER calibration (g, gram-schmidt)" in text,
-           f"{name}: done, table printed, saved", f"exit {rc}\n" + text[-3000:])
+           f"{name}: done, table printed, saved", f"exit {r.returncode}\n" + text[-3000:])
+    report("\x1b[" not in text and text.count("keys: space capture now") >= 2 and
+           "captured +Y up (pose 2 of 3)" in text,
+           f"{name}: plain status blocks and event lines, no escape sequences", text[-3000:])
     if os.path.exists("gs.json"):
         cal = json.load(open("gs.json"))["accelerometer"]
         report(cal.get("units") == {"input": "counts", "output": "g"},
@@ -508,7 +516,6 @@ def run_gram_schmidt_ble(bus, py):
         S, b = truth_in(truth, "counts")
         want_S, want_b = gram_schmidt_expected(S, b)
         check_truth(name, text, "gs.json", want_S, want_b)
-    term.close()
 
 
 def run_quit_ble(bus, py):
@@ -533,6 +540,21 @@ def run_quit_ble(bus, py):
     report(term.restored(), f"{name}: the terminal is restored after q")
     term.close()
     open("go-q", "w").close()
+    # SIGTERM in the middle: the terminal is restored, nothing saved.
+    bus.play(build_events(rows, {still_start(poses, 0) + 250: ("pause", "go-q2")}), py)
+    term = Terminal(["calibrate", "--address", SENSOR, "--method", "six-position", "--still-s", "5",
+                     "--output", "quit-new.json", "--scan-seconds", "2"], env=bus.env)
+    ok = term.wait_for(r"state: capturing \+Z up", 30)
+    raw_mode = not term.restored()
+    term.proc.send_signal(signal.SIGTERM)
+    rc = term.finish(20)
+    text = term.text()
+    report(ok and raw_mode and rc == 1 and "session incomplete (interrupted): 0 of 6 poses captured"
+           in text and not os.path.exists("quit-new.json") and term.restored(),
+           "BLE SIGTERM: raw keys while running; stops, nothing saved, terminal restored",
+           f"exit {rc}, raw while running {raw_mode}\n" + text[-2000:])
+    term.close()
+    open("go-q2", "w").close()
     # The output over the recording, a device or a link is refused before anything is read.
     for args, text_ in (
             (["--output", "same.json", "--record", "same.json"], "is the same file as --record"),
@@ -578,9 +600,50 @@ def run_six_position_serial():
     term.close()
 
 
+def run_procedure_serial(name, procedure, method, extra, seed):
+    """A whole simulated procedure (`imucal simulate --procedure P`) over serial, no keys."""
+    rows, truth = simulate(name, [], seed, procedure)
+    player = SerialPlayer(build_events(rows, {}, 13))
+    term = Terminal(["calibrate", "--device", player.device, "--method", method, "--output",
+                     name + ".json", *extra])
+    player.start()
+    rc = term.finish(120)
+    player.stop = True
+    text = term.text()
+    open(name + "-output.txt", "w").write(text)
+    report(rc == 0 and f"calibration to {name}.json" in text and
+           f"AFTER calibration (g, {method})" in text,
+           f"serial {method}: the simulated procedure completes, table printed, saved",
+           f"exit {rc}\n" + text[-4000:])
+    term.close()
+    return text, truth
+
+
 try:
     if which in ("serial", "all"):
         run_six_position_serial()
+        # Ferraris: both triads against the truth (the gyroscope's in deg/s: S 131 S_t, b_t / 131).
+        text, truth = run_procedure_serial("fer", "ferraris", "ferraris", ["--still-s", "4"], 4)
+        if os.path.exists("fer.json"):
+            check_truth("serial ferraris", text, "fer.json", *truth_in(truth, "g"))
+            g = truth["gyroscope"]
+            check_truth("serial ferraris", text, "fer.json",
+                        [[v * 131.0 for v in r] for r in g["matrix"]], [v / 131.0 for v in g["bias"]],
+                        "gyroscope")
+        # Multi-position (hand-held poses, counts): its S is upper triangular (another frame
+        # than the truth's), its bias is not: within 3 of its 1-sigma of the truth's.
+        text, truth = run_procedure_serial("mp", "multi-position", "multi-position",
+                                           ["--still-s", "2", "--poses", "12", "--input-units",
+                                            "counts"], 6)
+        m = re.search(r"u\(b\) 1-sigma \(([-0-9.e]+), ([-0-9.e]+), ([-0-9.e]+)\) \(counts\)", text)
+        if os.path.exists("mp.json") and m:
+            ub = [float(m.group(k)) for k in (1, 2, 3)]
+            b = json.load(open("mp.json"))["accelerometer"]["bias"]
+            z = max(abs(b[i] - truth["accelerometer"]["bias"][i]) / ub[i] for i in range(3))
+            report(z <= 3.0, f"serial multi-position: bias within 3 sigma of the truth ({z:.2f} sigma)",
+                   f"{b} vs {truth['accelerometer']['bias']}, u {ub}")
+        else:
+            report(False, "serial multi-position: bias and its 1-sigma printed", text[-2000:])
     if which in ("ble", "all"):
         py = python_with_dbus()
         if py is None or shutil.which("dbus-daemon") is None:
