@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -74,6 +75,24 @@ extern "C" void on_continue_signal(int) {
 }
 
 extern "C" void restore_terminal_at_exit() { restore_terminal(); }
+
+/// The block's lines cut to the terminal's width, so that each takes one row and
+/// the redraw moves up by the right count.
+std::string fit_to_terminal(const std::string& block) {
+  winsize ws{};
+  if (::ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) != 0 || ws.ws_col < 20) return block;
+  const std::size_t width = ws.ws_col - 1u;
+  std::string out;
+  std::size_t begin = 0;
+  while (begin < block.size()) {
+    std::size_t end = block.find('\n', begin);
+    if (end == std::string::npos) end = block.size();
+    out.append(block, begin, std::min(end - begin, width));
+    out += '\n';
+    begin = end + 1;
+  }
+  return out;
+}
 
 bool is_device_or_link(const std::string& path, std::string& what) {
   struct stat st {};
@@ -578,7 +597,8 @@ void LiveCalibration::display(bool force) {
   if (opt_.redraw || due || force) {
     std::ostringstream block;
     print_block(block);
-    const std::string b = block.str();
+    std::string b = block.str();
+    if (opt_.redraw) b = fit_to_terminal(b);
     os << b;
     block_lines_ = static_cast<std::size_t>(std::count(b.begin(), b.end(), '\n'));
     last_draw_ = now;
@@ -689,7 +709,7 @@ void LiveCalibration::print_summary(const std::string& reason) {
   }
   if (ses_->state() == SessionState::failed) {
     err_ << "imucal-ble: error: the calibration failed: " << ses_->error().message
-         << "; nothing saved (r redoes a pose in a new session)\n";
+         << "; nothing saved (run the session again)\n";
     exit_ = kExitError;
     return;
   }
