@@ -416,8 +416,9 @@ def six_position_marks(poses, link_drop):
 
 SIX_HANDSHAKES = [
     ("go-r", r"captured \+Z up \(pose 5 of 6\)", "r", r"key r: redo \+Z up"),
-    ("go-space", r"state: capturing \+Y up", " ", r"captured \+Y up \(pose 3 of 6\) \(manual\)"),
-    ("go-c", r"state: capturing -Y up", "c",
+    # (the progress cue: the capture holds samples, at least 0.2 s of them)
+    ("go-space", r"capturing \+Y up: [1-9]0 %", " ", r"captured \+Y up \(pose 3 of 6\) \(manual\)"),
+    ("go-c", r"capturing -Y up: [1-9]0 %", "c",
      r"capture interrupted: -Y up after [0-9.]+ of 2\.00 s \(cancelled with the c key\)"),
 ]
 

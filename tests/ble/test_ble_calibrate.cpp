@@ -97,11 +97,18 @@ const std::vector<SimPose> kGramSchmidt = {
 TEST(BleCalibrate, APacketIsDecodedAndPushedWithoutAllocating) {
   const auto packets = packets_of(kGramSchmidt, 3);
   std::ostringstream out, err;
-  auto cal = make(options(tmp("alloc.json")), out, err);
+  CalibrateOptions o = options(tmp("alloc.json"));
+  o.record_path = tmp("alloc.csv");  // recorded to CSV and kept for a report as well
+  o.keep_recording_s = 30.0;
+  auto cal = make(o, out, err);
   ASSERT_TRUE(cal);
-  // The first packet creates the session (allocates); the rest of -Y up (a wrong
-  // pose, rejected), the move and most of the +X capture allocate nothing.
-  cal->on_packet(packets[0].data(), packets[0].size());
+  // The first packet creates the session (allocates: the counter sees it); the rest of
+  // -Y up (a wrong pose, rejected), the move and most of the +X capture allocate nothing.
+  {
+    test::CountAllocations count;
+    cal->on_packet(packets[0].data(), packets[0].size());
+    EXPECT_GT(count.count(), 0u);
+  }
   ASSERT_NE(cal->session(), nullptr);
   const std::size_t x_capture_end = (5 + 2 + 2) * 100 / ble::kMaxSamplesPerPacket;  // ~t 9 s
   std::size_t allocations = 0;
@@ -118,6 +125,7 @@ TEST(BleCalibrate, APacketIsDecodedAndPushedWithoutAllocating) {
   cal->refresh();
   EXPECT_HAS(out.str(), "REJECTED (wrong pose): wrong pose: sensor is in -Y up");
   EXPECT_HAS(out.str(), "state: capturing +X up");
+  EXPECT_EQ(cal->recording().size(), cal->samples());
 }
 
 TEST(BleCalibrate, AWholeSessionSavesTheCalibrationAndKeepsTheCaptures) {
