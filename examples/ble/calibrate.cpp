@@ -608,13 +608,18 @@ void LiveCalibration::display(bool force) {
   out_ << os.str() << std::flush;
 }
 
+const char* LiveCalibration::keys_line() const {
+  return opt_.keys ? "keys: space capture now  r redo the last pose  c cancel the capture  q quit\n"
+                   : "keys: none (standard input is not a terminal); Ctrl-C stops, nothing saved\n";
+}
+
 void LiveCalibration::print_block(std::ostream& os) {
   const char* rule = "--------------------------------------------------------------------------";
   os << rule << "\n";
   if (!ses_) {
     os << "imucal-ble calibrate (" << opt_.method << "): waiting for the first packet"
        << (paused_ ? "  [PAUSED: link lost, reconnecting]" : "") << "\n";
-    os << "keys: space capture now  r redo the last pose  c cancel the capture  q quit\n";
+    os << keys_line();
     return;
   }
   const CalibrationSession& s = *ses_;
@@ -662,7 +667,7 @@ void LiveCalibration::print_block(std::ostream& os) {
   os << "stream: " << st.samples << " samples, lost " << st.lost_samples << " in " << st.gaps
      << " gaps; captures restarted for lost samples: " << restarts_for_gaps_ << "; reconnects "
      << reconnects_ << "\n";
-  os << "keys: space capture now  r redo the last pose  c cancel the capture  q quit\n";
+  os << keys_line();
 }
 
 // ------------------------------------------------------------------ the end

@@ -120,6 +120,7 @@ class LiveCalibration : public StreamSink {
   void restart(const char* why);
   void display(bool force);
   void print_block(std::ostream& os);
+  const char* keys_line() const;
   void log_line(const std::string& line);
   std::string pose_label(int k) const;
   void finish();

@@ -507,7 +507,7 @@ def run_gram_schmidt_ble(bus, py):
     report(r.returncode == 0 and "saved accelerometer calibration to gs.json" in text and
            "BEFORE calibration (raw, counts)" in text and "AFTER calibration (g, gram-schmidt)" in text,
            f"{name}: done, table printed, saved", f"exit {r.returncode}\n" + text[-3000:])
-    report("\x1b[" not in text and text.count("keys: space capture now") >= 2 and
+    report("\x1b[" not in text and text.count("keys: none (standard input is not a terminal)") >= 2 and
            "captured +Y up (pose 2 of 3)" in text,
            f"{name}: plain status blocks and event lines, no escape sequences", text[-3000:])
     if os.path.exists("gs.json"):
