@@ -238,6 +238,40 @@ TEST(BleCalibrate, KeysRedoCancelCaptureNowAndQuit) {
   EXPECT_FALSE(f.good());
 }
 
+TEST(BleStream, APacketIsDecodedCalibratedAndMonitoredWithoutAllocating) {
+  // `imucal-ble stream --calibration cal.json --record rec.csv`: the per-packet path
+  // of the reader applies both triads' calibrations (StreamApplier) and feeds the
+  // pose monitor.
+  const auto packets = packets_of(kGramSchmidt, 13);
+  CalibrationFile file;
+  TriadCalibration a;
+  a.S << 1.01, 0.002, 0.0, 0.0, 0.99, -0.003, 0.001, 0.0, 1.005;
+  a.b = Vec3(0.007, -0.015, 0.025);
+  file.accelerometer = CalibrationBlock(a, 1.0, "test");
+  TriadCalibration g;
+  g.b = Vec3(0.2, -0.1, 0.04);
+  file.gyroscope = CalibrationBlock(g, 1.0, "test");
+  ASSERT_TRUE(save_calibration_json(tmp("stream-cal.json"), file).ok());
+  SessionOptions o;
+  o.calibration_path = tmp("stream-cal.json");
+  o.record_path = tmp("stream.csv");
+  o.status_interval_s = 0.0;
+  std::ostringstream out, err;
+  auto s = Session::create(o, out, err);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  Session& ses = **s;
+  ses.on_packet(packets[0].data(), packets[0].size());
+  std::size_t allocations = 0;
+  {
+    test::CountAllocations count;
+    for (std::size_t k = 1; k < 60; ++k) ses.on_packet(packets[k].data(), packets[k].size());
+    allocations = count.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(ses.samples(), 60u * ble::kMaxSamplesPerPacket);
+  EXPECT_TRUE(err.str().empty()) << err.str();
+}
+
 TEST(BleCalibrate, OptionsOutOfRangeAreNamed) {
   std::ostringstream out, err;
   CalibrateOptions o = options(tmp("opt.json"));
