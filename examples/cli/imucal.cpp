@@ -12,6 +12,9 @@
 //   imucal apply       apply a calibration file to a recording, streaming
 //   imucal simulate    write a simulated recording
 //   imucal noise       noise characterisation (Allan deviation) of a still recording
+//   imucal import      read another tool's calibration (imu_tk, imucal, Magneto)
+//   imucal export      write a calibration in another tool's format (imu_tk, imucal, Fusion, C,
+//   Kalibr)
 //
 // Exit status: 0 success, 1 error (message on stderr), 2 bad command line,
 // 3 check-pose / monitor / placement out of tolerance.
