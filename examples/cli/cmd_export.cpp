@@ -106,7 +106,7 @@ Command add_export_command(CLI::App& app) {
                 "(imu.yaml from the noise model), json (this file normalised)")
       ->required()
       ->check(CLI::IsMember({"imu_tk", "imucal-json", "fusion", "c-header", "kalibr", "json"}));
-  c->add_option("--output", args->output, "Output file (- for standard output)")
+  c->add_option("-o,--output", args->output, "Output file (- for standard output)")
       ->capture_default_str();
   c->add_option("--block", args->block,
                 "--format imu_tk: the triad to write, accelerometer, gyroscope or magnetometer "

@@ -82,7 +82,7 @@ Command add_import_command(CLI::App& app) {
                 "The block to fill: accelerometer, gyroscope or magnetometer (imu_tk: required; "
                 "magneto: default magnetometer; imucal-json: keep only this block)")
       ->check(CLI::IsMember({"accelerometer", "gyroscope", "magnetometer"}));
-  c->add_option("--output", args->output,
+  c->add_option("-o,--output", args->output,
                 "The calibration file to write (.json; an existing one keeps its other blocks)")
       ->required();
   c->add_flag("--replace", args->replace,

@@ -73,6 +73,15 @@ add_test(NAME cli.noise
           ${CMAKE_CURRENT_BINARY_DIR}/work-noise)
 set_tests_properties(cli.noise PROPERTIES TIMEOUT 300)
 
+# `imucal export` / `imucal import`: imu_tk, imucal (Python) JSON, Magneto, Fusion, the C
+# header (compiled as strict C99 by the C compiler and compared with `imucal apply`), Kalibr.
+add_test(NAME cli.formats
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/formats_test.sh $<TARGET_FILE:imucal_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/work-formats ${CMAKE_C_COMPILER}
+          ${CMAKE_CURRENT_SOURCE_DIR}/../formats)
+set_tests_properties(cli.formats PROPERTIES TIMEOUT 300
+  ENVIRONMENT "IMUCAL_DATA_DIR=${IMUCAL_DATA_DIR}")
+
 # Unit tests of examples/common (the gauge, the axis parser, calibration loading the
 # imucal tool and imucal-ble share).
 add_executable(imucal_examples_common_tests test_examples_common.cpp)
