@@ -25,6 +25,7 @@ if(DOXYGEN_FOUND)
     "${CMAKE_CURRENT_LIST_DIR}/docs/methods.md"
     "${CMAKE_CURRENT_LIST_DIR}/docs/derivations.md"
     "${CMAKE_CURRENT_LIST_DIR}/docs/session.md"
+    "${CMAKE_CURRENT_LIST_DIR}/docs/formats.md"
     "${CMAKE_CURRENT_LIST_DIR}/docs/performance.md"
     "${PROJECT_SOURCE_DIR}/include"
     "${PROJECT_SOURCE_DIR}/capi/include"
