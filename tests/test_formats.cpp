@@ -698,6 +698,45 @@ TEST(FormatsJson, OwnFileNormalised) {
                ErrorCode::invalid_argument, "no block");
 }
 
+TEST(FormatsBadInput, EveryTruncationIsAnErrorWithFileLineColumnOrAValidFile) {
+  // Every prefix of a good file (a logger or an editor cut off mid-write):
+  // either still a valid file or an error "name:line:column: ...", never a crash.
+  ImuTkMatrices m;
+  m.T << 1, -0.0123456789012345, 0.5, 0, 1, 2.25, 0, 0, 1;
+  m.K = Mat3(Vec3(6.1e-5, 6.2e-5, 5.9e-5).asDiagonal());
+  m.b = Vec3(100.125, -3.5, 7.0);
+  const std::string tk = format_imu_tk_matrices(m);
+  const std::string py = kImucalJson;
+  const std::string lis = kMagneto;
+  auto located = [](const std::string& msg, const std::string& name) {
+    std::size_t line = 0, col = 0;
+    char rest[2] = {0, 0};
+    const std::string fmt = name + ":%zu:%zu:%1c";
+    return std::sscanf(msg.c_str(), fmt.c_str(), &line, &col, rest) == 3 && line >= 1 && col >= 1;
+  };
+  int errors = 0;
+  for (std::size_t n = 0; n < tk.size(); ++n) {
+    auto r = parse_imu_tk_matrices(tk.substr(0, n), "tk.calib");
+    if (r.ok()) continue;
+    ++errors;
+    EXPECT_EQ(r.error().code, ErrorCode::parse);
+    EXPECT_TRUE(located(r.error().message, "tk.calib")) << n << ": " << r.error().message;
+  }
+  for (std::size_t n = 0; n < py.size(); ++n) {
+    auto r = parse_imucal_python_json(py.substr(0, n), "c.json");
+    ASSERT_FALSE(r.ok()) << n;  // a JSON object is complete only at its last brace
+    ++errors;
+    EXPECT_TRUE(located(r.error().message, "c.json")) << n << ": " << r.error().message;
+  }
+  for (std::size_t n = 0; n < lis.size(); ++n) {
+    auto r = parse_magneto_output(lis.substr(0, n), "m.lis");
+    if (r.ok()) continue;
+    ++errors;
+    EXPECT_TRUE(located(r.error().message, "m.lis")) << n << ": " << r.error().message;
+  }
+  EXPECT_GT(errors, 900);
+}
+
 TEST(FormatsBlocks, NamesAndErrors) {
   EXPECT_EQ(*parse_block_kind("gyro"), CalibrationBlockKind::gyroscope);
   EXPECT_STREQ(to_string(CalibrationBlockKind::magnetometer), "magnetometer");

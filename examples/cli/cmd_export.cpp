@@ -77,6 +77,9 @@ int cmd_export(const ExportArgs& a, const CLI::App& c) {
       std::string m = r.error().message;
       if (ends_with(m, ": choose the block"))
         m += " with --block accelerometer or --block gyroscope";
+      const std::string explicitly = "explicitly to write";
+      if (const auto at = m.find(explicitly); at != std::string::npos)
+        m.replace(at, explicitly.size(), "with --block magnetometer to write");
       if (c.count("--guard") > 0 && m.find("include guard") != std::string::npos)
         return fail_usage("--guard: " + m);
       return fail(make_error(r.error().code, "--calibration " + a.calibration + ": " + m));

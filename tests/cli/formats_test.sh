@@ -158,6 +158,11 @@ check "magnetometer block: S = Ainv, b = B, gravity = Hm" "
 m = cal('full.json')['magnetometer']
 assert m['matrix'] == [[0.95, 0.01, -0.02], [0.01, 1.05, 0.005], [-0.02, 0.005, 1.0]], m
 assert m['bias'] == [100.5, -20.25, 30.0] and m['gravity'] == 400.0 and m['method'] == 'magneto', m"
+"$IMUCAL" import --format magneto --input mag.lis -o magonly.json > /dev/null 2>&1
+expect "imu_tk of a file with only a magnetometer: say --block" 1 "with --block magnetometer to write it in imu_tk's form" -- \
+  "$IMUCAL" export --calibration magonly.json --format imu_tk -o m.calib
+expect "imu_tk of the magnetometer with --block" 0 "exported magonly.json as imu_tk to m.calib" -- \
+  "$IMUCAL" export --calibration magonly.json --format imu_tk --block magnetometer -o m.calib
 sed 's/1.05000   0.00500/1.05000/' mag.lis > badmag.lis
 expect "magneto: a short row, file:line:column" 1 "badmag.lis:7:20: expected 3 numbers in row 2 of the correction matrix Ainv, found 2" -- \
   "$IMUCAL" import --format magneto --input badmag.lis -o x.json
