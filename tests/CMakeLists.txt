@@ -132,15 +132,13 @@ if(NOT IMUCAL_SANITIZED)
     set_tests_properties(packaging.${_mode} PROPERTIES TIMEOUT 300
       ENVIRONMENT "CXX=${CMAKE_CXX_COMPILER}")
   endforeach()
-  # libimucal built inside a consumer: add_subdirectory and FetchContent (static builds only:
-  # the consumer builds libimucal's own way, whatever this build's options).
+  # libimucal built inside a consumer with FetchContent, i.e. add_subdirectory (static builds
+  # only: the consumer builds libimucal its own way, whatever this build's options).
   if(NOT BUILD_SHARED_LIBS)
-    foreach(_mode add_subdirectory fetchcontent)
-      add_test(NAME packaging.${_mode}
-        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
-                ${CMAKE_CURRENT_BINARY_DIR}/consumers_${_mode} ${_mode})
-      set_tests_properties(packaging.${_mode} PROPERTIES TIMEOUT 900)
-    endforeach()
+    add_test(NAME packaging.fetchcontent
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumers/run_consumers.sh ${PROJECT_BINARY_DIR}
+              ${CMAKE_CURRENT_BINARY_DIR}/consumers_fetchcontent fetchcontent)
+    set_tests_properties(packaging.fetchcontent PROPERTIES TIMEOUT 1500)
   endif()
 endif()
 

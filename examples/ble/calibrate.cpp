@@ -766,8 +766,8 @@ void LiveCalibration::finish() {
   examples::print_pose_table(out_, t);
   out_ << "calibration (" << t.method << "): calibrated = S (raw - b), raw in " << raw_unit
        << ", calibrated in g\n";
-  Mat3 uS;
-  Vec3 ub;
+  Mat3 uS = Mat3::Zero();
+  Vec3 ub = Vec3::Zero();
   const bool sigma = accel_sigma(r, uS, ub);
   for (int i = 0; i < 3; ++i) {
     out_ << "  S  [" << fmt("% .9g", r.calibration.S(i, 0)) << " "

@@ -14,51 +14,50 @@
 #                <imucal/imucal.hpp> fails, and its first error is the library's "needs C++17"
 #                message (include/imucal/result.hpp), not one from <variant> or <optional>
 #                (the C++ compiler: $CXX, else c++).
-# With the third argument add_subdirectory or fetchcontent, libimucal is built inside a consumer
-# (tests/consumers/subproject; BUILD_DIR is then not used): from the source tree, or from an
-# archive of its git-tracked files (what a release tarball or a git URL gives FetchContent).
-# The consumer sets no build type and checks that libimucal leaves it unset and adds no
-# targets or install rules of its own.
-# Usage: run_consumers.sh BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|add_subdirectory|fetchcontent]
+# With the third argument fetchcontent, libimucal is built inside a consumer
+# (tests/consumers/subproject; BUILD_DIR is then not used) with FetchContent from an archive of
+# its git-tracked files (what a release tarball or a git URL gives FetchContent; MakeAvailable
+# adds it with add_subdirectory, so this is also the add_subdirectory case). The consumer sets
+# no build type and checks that libimucal leaves it unset and adds no targets or install rules
+# of its own.
+# Usage: run_consumers.sh BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|fetchcontent]
 set -euo pipefail
 build="$1"
 work="$2"
 mode="${3:-all}"
 case "$mode" in
-  all | cxx14_cmake | cxx14_guard | add_subdirectory | fetchcontent) ;;
+  all | cxx14_cmake | cxx14_guard | fetchcontent) ;;
   *)
-    echo "usage: $0 BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|add_subdirectory|fetchcontent]" >&2
+    echo "usage: $0 BUILD_DIR WORK_DIR [cxx14_cmake|cxx14_guard|fetchcontent]" >&2
     exit 2
     ;;
 esac
 here="$(cd "$(dirname "$0")" && pwd)"
 rm -rf "$work" && mkdir -p "$work"
 
-if [ "$mode" = add_subdirectory ] || [ "$mode" = fetchcontent ]; then
-  src="$(cd "$here/../.." && pwd)"
-  if [ "$mode" = fetchcontent ]; then
-    # the tracked files (a clean clone's tree), else the tree without build folders
-    if git -C "$src" rev-parse --is-inside-work-tree > /dev/null 2>&1; then
-      (cd "$src" && git ls-files -z --cached --others --exclude-standard |
-        while IFS= read -r -d '' f; do if [ -e "$f" ]; then printf '%s\0' "$f"; fi; done |
-        tar --null -T - -czf "$work/libimucal.tar.gz" --transform 's,^,libimucal/,')
-    else
-      tar -C "$(dirname "$src")" --exclude='build*' -czf "$work/libimucal.tar.gz" "$(basename "$src")"
-    fi
-    source_arg="-DIMUCAL_FETCH_URL=$work/libimucal.tar.gz"
-  else
-    source_arg="-DIMUCAL_SOURCE_DIR=$src"
+# Runs a step; on failure prints its log and stops.
+step() {
+  local log="$1"
+  shift
+  if ! "$@" >> "$log" 2>&1; then
+    echo "FAILED: $*" >&2
+    cat "$log" >&2
+    exit 1
   fi
+}
+
+if [ "$mode" = fetchcontent ]; then
+  src="$(cd "$here/../.." && pwd)"
+  # the tracked files (a clean clone's tree), else the tree without build folders
+  if git -C "$src" rev-parse --is-inside-work-tree > /dev/null 2>&1; then
+    (cd "$src" && git ls-files -z --cached --others --exclude-standard |
+      while IFS= read -r -d '' f; do if [ -e "$f" ]; then printf '%s\0' "$f"; fi; done |
+      tar --null -T - -czf "$work/libimucal.tar.gz" --transform 's,^,libimucal/,')
+  else
+    tar -C "$(dirname "$src")" --exclude='build*' -czf "$work/libimucal.tar.gz" "$(basename "$src")"
+  fi
+  source_arg="-DIMUCAL_FETCH_URL=$work/libimucal.tar.gz"
   echo "--- $mode consumer (no build type set by the consumer)"
-  step() {
-    local log="$1"
-    shift
-    if ! "$@" >> "$log" 2>&1; then
-      echo "FAILED: $*" >&2
-      cat "$log" >&2
-      exit 1
-    fi
-  }
   step "$work/sub.log" cmake -S "$here/subproject" -B "$work/sub" "$source_arg"
   step "$work/sub.log" cmake --build "$work/sub" -j2
   "$work/sub/consumer_cpp"
@@ -81,16 +80,6 @@ export LD_LIBRARY_PATH="$stage/lib:${LD_LIBRARY_PATH:-}"
 export PKG_CONFIG_PATH="$stage/lib/pkgconfig"
 passed=0
 
-# Runs a step; on failure prints its log and stops.
-step() {
-  local log="$1"
-  shift
-  if ! "$@" >> "$log" 2>&1; then
-    echo "FAILED: $*" >&2
-    cat "$log" >&2
-    exit 1
-  fi
-}
 
 if [ "$mode" = cxx14_cmake ]; then
   echo "--- find_package consumer asking for C++14 (CMAKE_CXX_STANDARD 14)"

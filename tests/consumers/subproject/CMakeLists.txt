@@ -1,6 +1,5 @@
-# libimucal built inside a consumer's own build, the two usual ways:
-#   -DIMUCAL_FETCH_URL=<archive>  FetchContent_Declare(URL ...) + FetchContent_MakeAvailable;
-#   -DIMUCAL_SOURCE_DIR=<dir>     add_subdirectory(<dir>).
+# libimucal built inside a consumer's own build: FetchContent_Declare(URL <archive>) and
+# FetchContent_MakeAvailable (which adds it with add_subdirectory, as a vendored copy would be).
 # Checks that a subproject libimucal keeps to itself: it leaves the parent's build type alone
 # (none here), adds no tests, benchmarks, examples, docs or install rules of its own, and
 # gives the parent imucal::imucal and imucal::capi.
@@ -8,15 +7,12 @@ cmake_minimum_required(VERSION 3.25)
 project(imucal_consumer_subproject LANGUAGES C CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(_build_type_before "${CMAKE_BUILD_TYPE}")
-if(IMUCAL_FETCH_URL)
-  include(FetchContent)
-  FetchContent_Declare(imucal URL "${IMUCAL_FETCH_URL}")
-  FetchContent_MakeAvailable(imucal)
-elseif(IMUCAL_SOURCE_DIR)
-  add_subdirectory("${IMUCAL_SOURCE_DIR}" imucal)
-else()
-  message(FATAL_ERROR "set IMUCAL_FETCH_URL (an archive of libimucal) or IMUCAL_SOURCE_DIR")
+if(NOT IMUCAL_FETCH_URL)
+  message(FATAL_ERROR "set IMUCAL_FETCH_URL to an archive of libimucal")
 endif()
+include(FetchContent)
+FetchContent_Declare(imucal URL "${IMUCAL_FETCH_URL}")
+FetchContent_MakeAvailable(imucal)
 if(NOT "${CMAKE_BUILD_TYPE}" STREQUAL "${_build_type_before}")
   message(FATAL_ERROR "libimucal changed the parent's CMAKE_BUILD_TYPE from "
                       "'${_build_type_before}' to '${CMAKE_BUILD_TYPE}'")
