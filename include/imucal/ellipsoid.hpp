@@ -10,6 +10,8 @@
 /// @see @ref derivation_ellipsoid (the constraint, the fit steps and the
 ///      first-order uncertainty over theta = (b, the 6 elements of A^-1)).
 
+#pragma once
+
 #include <Eigen/Core>
 #include <cstddef>
 #include <optional>

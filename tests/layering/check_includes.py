@@ -97,6 +97,17 @@ def check(root):
                 continue
             check_edge(where, own, spec, target_layer(spec, where))
 
+    # Every header, public or private, is guarded (included twice it must compile).
+    guarded = re.compile(r"^\s*#\s*(pragma\s+once|ifndef\s+\w+)", re.M)
+    all_headers = [os.path.join(inc, h) for h in headers]
+    for dirpath, _, files in os.walk(src):
+        all_headers += [os.path.join(dirpath, f) for f in sorted(files) if f.endswith(".hpp")]
+    for path in all_headers:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            if not guarded.search(fh.read()):
+                errors.append(f"{os.path.relpath(path, root)}: no include guard "
+                              f"(#pragma once)")
+
     if os.path.isdir(os.path.join(inc, "detail")):
         errors.append("include/imucal/detail/: private headers belong in src/<layer>/")
 
@@ -138,7 +149,9 @@ def check(root):
 
 def self_test():
     with tempfile.TemporaryDirectory() as root:
-        def w(rel, text=""):
+        def w(rel, text="", guard=True):
+            if guard and rel.endswith((".hpp", ".h")):
+                text = "#pragma once\n" + text
             p = os.path.join(root, rel)
             os.makedirs(os.path.dirname(p), exist_ok=True)
             with open(p, "w") as fh:
@@ -159,10 +172,12 @@ def self_test():
         w("src/flat.cpp")                                                  # outside a layer
         w("src/live/session.cpp", '#include "numeric.hpp"\n')
         w("src/live/numeric.hpp")                                          # unqualified private
+        w("src/live/unguarded.hpp", "int x;\n", guard=False)              # no include guard
         found = check(root)
-        wanted = ["src/core/tilt.cpp:1: core includes", "include/imucal/tilt.hpp:1: a public",
+        wanted = ["src/core/tilt.cpp:1: core includes", "include/imucal/tilt.hpp:2: a public",
                   "examples/cli/main.cpp:1: an example", "src/flat.cpp:",
-                  "src/live/session.cpp:1: include a private header by its layer"]
+                  "src/live/session.cpp:1: include a private header by its layer",
+                  "src/live/unguarded.hpp: no include guard"]
         for want in wanted:
             assert any(e.startswith(want) for e in found), (want, found)
     print("self-test: the checker finds each planted violation")
