@@ -13,6 +13,7 @@ Command add_placement_command(CLI::App& app);   // cmd_placement.cpp
 Command add_apply_command(CLI::App& app);       // cmd_apply.cpp
 Command add_simulate_command(CLI::App& app);    // cmd_simulate.cpp
 Command add_noise_command(CLI::App& app);       // cmd_noise.cpp
+Command add_report_command(CLI::App& app);      // cmd_report.cpp
 
 std::vector<Command> add_commands(CLI::App& app) {
   std::vector<Command> out;
@@ -26,6 +27,7 @@ std::vector<Command> add_commands(CLI::App& app) {
   out.push_back(add_apply_command(app));
   out.push_back(add_simulate_command(app));
   out.push_back(add_noise_command(app));
+  out.push_back(add_report_command(app));
   return out;
 }
 

@@ -12,6 +12,7 @@
 //   imucal apply       apply a calibration file to a recording, streaming
 //   imucal simulate    write a simulated recording
 //   imucal noise       noise characterisation (Allan deviation) of a still recording
+//   imucal report      the calibration report page (HTML, SVG plots) of a recording
 //
 // Exit status: 0 success, 1 error (message on stderr), 2 bad command line,
 // 3 check-pose / monitor / placement out of tolerance.
