@@ -1,5 +1,6 @@
 #include "calibrate_methods.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -33,6 +34,42 @@ void print_vec(const char* label, const Vec3& v, const char* fmt = "%14.7g") {
 
 void print_warnings(const std::vector<std::string>& w) {
   for (const auto& s : w) std::printf("warning: %s\n", s.c_str());
+}
+
+}  // namespace
+
+double sample_time(const Recording& rec, std::size_t i) {
+  if (rec.t_s.empty()) return 0.0;
+  return rec.t_s[std::min(i, rec.t_s.size() - 1)];
+}
+
+namespace {
+
+// A pose of the report page: its samples, times and raw statistics.
+void add_page_pose(examples::ReportInput& page, const Recording& rec, const std::string& label,
+                   const SampleRange& seg, const std::optional<BlockStats>& raw) {
+  examples::ReportPose p;
+  p.label = label;
+  p.samples = seg;
+  p.t_begin_s = sample_time(rec, seg.first);
+  p.t_end_s = sample_time(rec, seg.second > 0 ? seg.second - 1 : 0);
+  p.raw = raw;
+  page.poses.push_back(p);
+  page.spans.push_back({p.t_begin_s, p.t_end_s, label, examples::ReportSpanKind::pose});
+}
+
+void add_page_quality(examples::ReportInput& page, const CalibrationQuality& q, double target) {
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "residual |a| - target over %zu readings: RMS before %.6g (raw units), after %.6g "
+                "(target %.6g), max |residual| after %.6g",
+                q.count, q.rms_before, q.rms_after, target, q.max_abs_after);
+  page.notes.emplace_back(b);
+}
+
+void append(std::vector<examples::ReportParameter>& to,
+            const std::vector<examples::ReportParameter>& more) {
+  to.insert(to.end(), more.begin(), more.end());
 }
 
 }  // namespace
@@ -85,6 +122,17 @@ Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a
                 {"quality", quality_json(s.quality)},
                 {"warnings", warnings}};
   if (r->detection) out.report["still_detection"] = to_json(*r->detection);
+  {
+    std::vector<SampleRange> used;
+    for (std::size_t j = 0; j < kSixPositionPoses; ++j) {
+      add_page_pose(out.page, rec, six_position_pose_name(j), r->segments[j], r->raw_stats[j]);
+      used.push_back(r->segments[j]);
+    }
+    if (r->detection) examples::add_still_detection(out.page, *r->detection, rec, used);
+    out.page.parameters = examples::six_position_parameters(s);
+    out.page.warnings = warnings;
+    add_page_quality(out.page, s.quality, a.gravity);
+  }
   if (!a.json) {
     if (r->detection) print_detection(std::cout, *r->detection);
     std::printf("\nsix-position (closed form, bias = (m+ + m-)/2, S from (m+ - m-)/2g)\n");
@@ -195,6 +243,34 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
   } else if (rec.has_gyro()) {
     out.report["gyroscope"] = {{"error", gyro_error}};
   }
+  {
+    std::vector<Vec3> means;
+    std::vector<SampleRange> used;
+    for (std::size_t i = 0; i < r->detection.intervals.size(); ++i) {
+      const StillInterval& iv = r->detection.intervals[i];
+      // the statistics come from the samples
+      add_page_pose(out.page, rec, "pose " + std::to_string(i + 1), {iv.begin, iv.end},
+                    std::nullopt);
+      means.push_back(iv.accel_mean);
+      used.emplace_back(iv.begin, iv.end);
+    }
+    examples::add_still_detection(out.page, r->detection, rec, used);
+    out.page.parameters = examples::multi_position_parameters(f);
+    out.page.spheres.push_back(examples::multi_position_sphere(f, means));
+    out.page.warnings = f.warnings;
+    add_page_quality(out.page, f.quality, a.gravity);
+    if (gyro) {
+      append(out.page.parameters, examples::gyro_multi_position_parameters(*gyro));
+      for (const GyroTransition& t : gyro->transitions)
+        if (t.used)
+          out.page.spans.push_back({sample_time(rec, t.begin), sample_time(rec, t.end), "",
+                                    examples::ReportSpanKind::turn});
+      out.page.warnings.insert(out.page.warnings.end(), gyro->warnings.begin(),
+                               gyro->warnings.end());
+    } else if (rec.has_gyro()) {
+      out.page.warnings.push_back("the gyroscope was not calibrated: " + gyro_error);
+    }
+  }
   if (!a.json) {
     print_detection(std::cout, r->detection);
     std::printf(
@@ -300,6 +376,23 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                   {"scatter_ratio", f->coverage.scatter_ratio}}},
                 {"quality", quality_json(f->quality)},
                 {"warnings", f->warnings}};
+  {
+    examples::ReportSphere sphere;
+    sphere.title = std::string(mag ? "magnetometer" : "accelerometer") + " points (calibrated)";
+    for (const Vec3& p : points) sphere.directions.push_back(f->calibration.apply(p));
+    sphere.coverage = f->coverage.cell_fraction;
+    char b[160];
+    std::snprintf(b, sizeof b, "coverage %zu of %zu cells (%.0f %%), scatter ratio %.2f",
+                  f->coverage.cells_hit, f->coverage.cells_total, 100.0 * f->coverage.cell_fraction,
+                  f->coverage.scatter_ratio);
+    sphere.coverage_text = b;
+    out.page.spheres.push_back(std::move(sphere));
+    out.page.parameters = examples::ellipsoid_parameters(*f, out.block);
+    out.page.warnings = f->warnings;
+    add_page_quality(out.page, f->quality, f->target);
+    out.page.notes.push_back(std::to_string(points.size()) + " points, " + std::to_string(f->used) +
+                             " used, " + std::to_string(f->rejected.size()) + " rejected");
+  }
   if (!a.json) {
     std::printf(
         "ellipsoid fit (Li & Griffiths 2004) of %zu %s points: %zu used, %zu rejected "
@@ -434,6 +527,23 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
       {"sections_detected", f.sections_detected},
       {"sections_report", report_lines},
       {"warnings", warnings}};
+  {
+    for (std::size_t i = 0; i < kFerrarisSections; ++i) {
+      const SampleRange& seg = f.sections.range[i];
+      if (i < kSixPositionPoses) {
+        add_page_pose(out.page, rec, ferraris_section_name(i), seg, std::nullopt);
+      } else {
+        out.page.spans.push_back({sample_time(rec, seg.first),
+                                  sample_time(rec, seg.second > 0 ? seg.second - 1 : 0),
+                                  ferraris_section_name(i), examples::ReportSpanKind::turn});
+      }
+    }
+    out.page.parameters = examples::six_position_parameters(s);
+    append(out.page.parameters, examples::ferraris_gyro_parameters(f));
+    out.page.warnings = warnings;
+    out.page.notes = report_lines;
+    add_page_quality(out.page, s.quality, a.gravity);
+  }
   if (!a.json) {
     std::printf("Ferraris calibration (%s)\n",
                 f.sections_detected ? "sections found in the recording"

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "imucal/imucal.hpp"
+#include "imucal_examples/report_html.hpp"
 
 namespace imucal::cli {
 
@@ -41,7 +42,14 @@ struct MethodOutcome {
   std::string output_unit;               ///< unit of the calibrated block ("" = not known)
   std::optional<CalibrationBlock> gyro;  ///< a gyroscope block too (ferraris)
   nlohmann::json report;                 ///< the machine-readable report (printed with --json)
+  /// What the method gives the report page (--report): poses, spans,
+  /// parameters with their 1-sigma, spheres, warnings, notes; the caller adds
+  /// the recording, paths and calibration blocks.
+  examples::ReportInput page;
 };
+
+/// The time of sample i of a recording (its last sample's past the end).
+double sample_time(const Recording& rec, std::size_t i);
 
 /// The error with the CLI option named where the library says "the gravity
 /// in the input's units": "... (--input-gravity)".

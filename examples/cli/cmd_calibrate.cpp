@@ -38,9 +38,37 @@ struct CalibrateArgs {
   std::string sections, parts_column, gyro_unit = "rad/s";
   double rotation_angle_deg = 360.0, gyro_counts_per_dps = 0.0, gyro_full_scale = 0.0;
   bool allow_reversed = false;
+  std::string report;  // --report: the report page
 
   CalibrationOutput output_target() const { return {output, replace, {{in.input, "--input"}}}; }
 };
+
+// Writes the report page of --report (the paths and units of the command line added).
+Status write_page(const CalibrateArgs& a, const Recording& rec, examples::ReportInput& page) {
+  page.input_path = a.in.input;
+  page.output_path = a.output == "-" ? "standard output" : a.output;
+  page.recording = &rec;
+  page.input_gravity = a.input_gravity;
+  page.raw_accel_unit = a.input_unit;
+  page.raw_gyro_unit = a.input_unit;
+  page.raw_mag_unit = a.input_unit;
+  return examples::write_report_html(a.report, "--report", page);
+}
+
+// The checks of --report before the work: a file name, not the output, not an input.
+Status check_report_path(const CalibrateArgs& a) {
+  if (a.report.empty()) return {};
+  if (a.report == "-")
+    return make_error(ErrorCode::invalid_argument,
+                      "--report -: the report page needs a file name (standard output carries "
+                      "the text report)");
+  if (a.report == a.output)
+    return make_error(ErrorCode::invalid_argument,
+                      "--report '" + a.report + "' is also --output: give the page its own name");
+  std::vector<NamedPath> others = a.output_target().inputs;
+  if (!a.output.empty() && a.output != "-") others.push_back({a.output, "--output"});
+  return check_output_is_not_input(a.report, "--report", others);
+}
 
 int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
                         const std::vector<LabelRun>& labels) {
@@ -83,12 +111,26 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
     if (!st) return fail(st.error());
     saved = *st;
   }
+  if (!a.report.empty()) {
+    examples::ReportInput& page = r->page;
+    page.method = a.method + (a.method == "ellipsoid" ? " --channel " + a.channel : "");
+    CalibrationBlock main{r->calibration, r->magnitude, a.method};
+    main.input_unit = a.input_unit;
+    main.output_unit = r->output_unit;
+    (r->block == "magnetometer" ? page.calibration.magnetometer : page.calibration.accelerometer) =
+        main;
+    if (r->gyro) page.calibration.gyroscope = *r->gyro;
+    if (auto st = write_page(a, rec, page); !st) return fail(st.error());
+  }
   if (a.json_out) {
     r->report["input"] = a.in.input;
     if (!a.output.empty()) r->report["output"] = a.output;
+    if (!a.report.empty()) r->report["report"] = a.report;
     std::cout << r->report.dump(2) << "\n";
-  } else if (!a.output.empty()) {
-    (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
+  } else {
+    std::ostream& os = a.output == "-" ? std::cerr : std::cout;
+    if (!a.output.empty()) os << saved << "\n";
+    if (!a.report.empty()) os << "wrote the report page to " << a.report << "\n";
   }
   return 0;
 }
@@ -100,6 +142,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
   if (!a.output.empty())  // before the work, not after it
     if (auto st = check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
       return fail(st.error());
+  if (auto st = check_report_path(a); !st) return fail(st.error());
   InputNeeds needs;               // the accelerometer methods need it and its timestamps
   if (a.method == "ellipsoid") {  // points, not a time series
     needs.time = false;
@@ -141,10 +184,37 @@ int cmd_calibrate(const CalibrateArgs& a) {
     if (!st) return fail(st.error());
     saved = *st;
   }
+  if (!a.report.empty()) {
+    examples::ReportInput page;
+    page.method = a.method;
+    std::vector<SampleRange> used;
+    for (int j = 0; j < 3; ++j) {
+      const SampleRange& seg = r->segments[static_cast<std::size_t>(j)];
+      examples::ReportPose p;
+      p.label = gram_schmidt_pose_name(j);
+      p.samples = seg;
+      p.t_begin_s = cli::sample_time(*rec, seg.first);
+      p.t_end_s = cli::sample_time(*rec, seg.second > 0 ? seg.second - 1 : 0);
+      page.poses.push_back(p);
+      page.spans.push_back({p.t_begin_s, p.t_end_s, p.label, examples::ReportSpanKind::pose});
+      used.push_back(seg);
+    }
+    if (r->detection) examples::add_still_detection(page, *r->detection, *rec, used);
+    page.parameters = examples::gram_schmidt_parameters(r->result);
+    page.warnings = r->warnings;
+    CalibrationBlock b{r->result.calibration, a.gravity, a.method};
+    b.input_unit = a.input_unit;
+    b.output_unit = accel_unit_of_gravity(a.gravity);
+    page.calibration.accelerometer = b;
+    CalibrateArgs with_gravity = a;
+    with_gravity.input_gravity = r->input_gravity;  // the one the method used
+    if (auto st = write_page(with_gravity, *rec, page); !st) return fail(st.error());
+  }
   if (a.json_out) {
     json out = cli::to_json(*r, a.gravity);
     out["input"] = a.in.input;
     if (!a.output.empty()) out["output"] = a.output;
+    if (!a.report.empty()) out["report"] = a.report;
     std::cout << out.dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;  // the calibration owns stdout
@@ -152,6 +222,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
     os << "\n";
     cli::print_table_procedure(os, *r, a.gravity);
     if (!a.output.empty()) os << saved << "\n";
+    if (!a.report.empty()) os << "wrote the report page to " << a.report << "\n";
   }
   return 0;
 }
@@ -202,6 +273,8 @@ Command add_calibrate_command(CLI::App& app) {
                 "calibration file keeps its other blocks");
   c->add_flag("--replace", a->replace,
               "Rewrite --output whole instead of updating one block of it");
+  c->add_option("--report", a->report,
+                "Also write the calibration report page (HTML with SVG plots) to this file");
   c->add_option("--bias", a->bias, "auto (3-pose rule) or x,y,z in raw units");
   c->add_option("--segments", a->segments, "The three pose ranges begin:end,begin:end,begin:end");
   c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")

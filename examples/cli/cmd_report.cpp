@@ -53,13 +53,12 @@ int cmd_report(const ReportArgs& a) {
   for (const NamedPath& p : inputs)
     if (p.path == a.output && a.output != "-")
       return fail(make_error(ErrorCode::invalid_argument,
-                             "--output '" + a.output + "' is the same file as " + p.option +
-                                 " '" + p.path + "': choose another name for the report"));
+                             "--output '" + a.output + "' is the same file as " + p.option + " '" +
+                                 p.path + "': choose another name for the report"));
   if (auto st = check_output_is_not_input(a.output, "--output", inputs); !st)
     return fail(st.error());
   auto cal = load_calibration(a.calibration);
-  if (!cal)
-    return fail(make_error(cal.error().code, "--calibration: " + cal.error().message));
+  if (!cal) return fail(make_error(cal.error().code, "--calibration: " + cal.error().message));
   InputNeeds needs;
   needs.accel = false;
   CsvReadInfo info;
@@ -70,8 +69,8 @@ int cmd_report(const ReportArgs& a) {
   const bool mag = cal->magnetometer && rec->has_mag();
   if (!accel && !gyro && !mag)
     return fail(make_error(ErrorCode::invalid_argument,
-                           "--input " + a.in.input + " has no columns of the triads that --calibration " +
-                               a.calibration +
+                           "--input " + a.in.input +
+                               " has no columns of the triads that --calibration " + a.calibration +
                                " calibrates (accelerometer ax, ay, az; gyroscope gx, gy, gz; "
                                "magnetometer mx, my, mz)"));
 
@@ -167,7 +166,8 @@ int cmd_report(const ReportArgs& a) {
       r.noise.push_back(std::move(*n));
     }
     if (nrec->has_accel()) {
-      auto n = noise_of(*nrec, {"ax", "ay", "az"}, "accelerometer", r.raw_accel_unit, a.noise_input);
+      auto n =
+          noise_of(*nrec, {"ax", "ay", "az"}, "accelerometer", r.raw_accel_unit, a.noise_input);
       if (!n) return fail(n.error());
       r.noise.push_back(std::move(*n));
     }

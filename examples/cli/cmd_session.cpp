@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "imucal/session.hpp"
+#include "imucal_examples/report_html.hpp"
 #include "options.hpp"
 #include "report.hpp"
 
@@ -40,6 +41,7 @@ struct SessionArgs {
   double rotation_angle_deg = 360.0;  // ferraris
   std::string gyro_unit = "rad/s";    // ferraris
   bool allow_reversed = false;        // ferraris
+  std::string report;                 // --report: the report page
 };
 
 json event_json(const SessionEvent& e) {
@@ -154,6 +156,20 @@ int run_session(const SessionArgs& a) {
   if (!a.output.empty())  // before the work, not after it
     if (auto st = check_output_is_not_input(a.output, "--output", {{a.in.input, "--input"}}); !st)
       return fail(st.error());
+  if (!a.report.empty()) {  // before the work too
+    if (a.report == "-")
+      return fail(make_error(ErrorCode::invalid_argument,
+                             "--report -: the report page needs a file name (standard output "
+                             "carries the events)"));
+    if (a.report == a.output)
+      return fail(
+          make_error(ErrorCode::invalid_argument,
+                     "--report '" + a.report + "' is also --output: give the page its own name"));
+    std::vector<NamedPath> others = {{a.in.input, "--input"}};
+    if (!a.output.empty() && a.output != "-") others.push_back({a.output, "--output"});
+    if (auto st = check_output_is_not_input(a.report, "--report", others); !st)
+      return fail(st.error());
+  }
   StdoutToStderr redirect(a.output == "-");  // with --output -, the report goes to stderr
   auto method = parse_session_method(a.method);
   if (!method) return fail(method.error());
@@ -231,6 +247,17 @@ int run_session(const SessionArgs& a) {
   } else {
     print_result(r);
   }
+  if (!a.report.empty()) {
+    examples::ReportInput page;
+    examples::add_session_result(page, r);
+    page.input_path = a.in.input;
+    page.output_path = a.output == "-" ? "standard output" : a.output;
+    page.recording = &*rec;
+    page.input_gravity = a.input_gravity;
+    if (auto st = examples::write_report_html(a.report, "--report", page); !st)
+      return fail(st.error());
+    if (!a.json_out) std::cout << "wrote the report page to " << a.report << "\n";
+  }
   if (!a.output.empty()) {
     redirect.restore();  // standard output belongs to the calibration now
     const std::string method = std::string("session ") + to_string(r.method);
@@ -299,6 +326,8 @@ Command add_session_command(CLI::App& app) {
                 "Calibration file to write (.json or .csv); an existing calibration file keeps "
                 "its other blocks");
   c->add_flag("--replace", a->replace, "Rewrite --output whole instead of updating one block");
+  c->add_option("--report", a->report,
+                "Also write the calibration report page (HTML with SVG plots) to this file");
   c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
   return Command{c, [a, c]() {
                    const std::vector<std::string> axis{"gram-schmidt", "six-position", "ferraris"};

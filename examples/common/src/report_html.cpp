@@ -32,7 +32,8 @@ std::string span_color(ReportSpanKind k) {
 
 std::vector<svg::Span> plot_spans(const ReportInput& in) {
   std::vector<svg::Span> out;
-  for (const ReportSpan& s : in.spans) out.push_back({s.t_begin_s, s.t_end_s, s.label, span_color(s.kind)});
+  for (const ReportSpan& s : in.spans)
+    out.push_back({s.t_begin_s, s.t_end_s, s.label, span_color(s.kind)});
   return out;
 }
 
@@ -42,7 +43,8 @@ std::string unit_or(const std::string& unit, const std::string& fallback) {
 
 // A time plot of the three axes of a triad (and its magnitude).
 std::string triad_plot(const std::string& id, const std::string& title, const std::string& y_label,
-                       const std::string& x_label, const std::vector<double>& t, const std::vector<Vec3>& v, bool magnitude,
+                       const std::string& x_label, const std::vector<double>& t,
+                       const std::vector<Vec3>& v, bool magnitude,
                        const std::vector<svg::Span>& spans, std::size_t columns) {
   svg::Plot p;
   p.id = id;
@@ -101,8 +103,8 @@ Result<std::vector<PoseRow>> pose_rows(const ReportInput& in) {
         b = p.samples->first;
         e = p.samples->second;
       } else if (!p.samples) {
-        b = static_cast<std::size_t>(std::lower_bound(rec->t_s.begin(), rec->t_s.end(), p.t_begin_s) -
-                                     rec->t_s.begin());
+        b = static_cast<std::size_t>(
+            std::lower_bound(rec->t_s.begin(), rec->t_s.end(), p.t_begin_s) - rec->t_s.begin());
         e = static_cast<std::size_t>(std::upper_bound(rec->t_s.begin(), rec->t_s.end(), p.t_end_s) -
                                      rec->t_s.begin());
       }
@@ -129,9 +131,9 @@ Result<std::vector<PoseRow>> pose_rows(const ReportInput& in) {
         row.cal.mean = acc->cal.apply(row.raw.mean);
       }
     } else {
-      return make_error(ErrorCode::invalid_argument,
-                        "report: pose '" + p.label +
-                            "' has no samples in the recording and no statistics");
+      return make_error(
+          ErrorCode::invalid_argument,
+          "report: pose '" + p.label + "' has no samples in the recording and no statistics");
     }
     if (acc) row.bias_removed = row.raw.mean - acc->cal.b;
     rows.push_back(std::move(row));
@@ -153,14 +155,15 @@ std::string section_poses(const ReportInput& in, const std::vector<PoseRow>& row
   std::string h = "<section id=\"poses\"><h2>Poses: |a| &minus; g before and after</h2>\n";
   if (acc) {
     double g_in = in.input_gravity;
-    std::string before_title = "before: |m &minus; b| &minus; g, raw units (g = --input-gravity " +
-                               num(g_in) + ")";
+    std::string before_title =
+        "before: |m &minus; b| &minus; g, raw units (g = --input-gravity " + num(g_in) + ")";
     if (!(g_in > 0.0)) {
       double sum = 0.0;
       for (const PoseRow& r : rows) sum += r.bias_removed.norm();
       g_in = sum / static_cast<double>(rows.size());
-      before_title = "before: |m &minus; b| &minus; mean |m &minus; b| of the poses, raw units "
-                     "(gravity in raw units not given)";
+      before_title =
+          "before: |m &minus; b| &minus; mean |m &minus; b| of the poses, raw units "
+          "(gravity in raw units not given)";
     }
     svg::BarChart before, after;
     before.id = "bars-before";
@@ -181,7 +184,8 @@ std::string section_poses(const ReportInput& in, const std::vector<PoseRow>& row
     }
     h += "<p class=\"how\">" + before_title +
          "; after: |S (m &minus; b)| &minus; g with g = " + escape(num(acc->gravity)) +
-         ". Each bar is one pose's mean m; the after bars should be near zero (the scales differ).</p>\n";
+         ". Each bar is one pose's mean m; the after bars should be near zero (the scales "
+         "differ).</p>\n";
     h += "<figure class=\"plot\" id=\"fig-bars-before\">" + before.render() + "</figure>\n";
     h += "<figure class=\"plot\" id=\"fig-bars-after\">" + after.render() + "</figure>\n";
   } else {
@@ -213,7 +217,8 @@ std::string section_poses(const ReportInput& in, const std::vector<PoseRow>& row
       if (i == 0)
         h += "<th rowspan=\"" + std::to_string(lines.size()) + "\">" + escape(r.label) +
              "<br><small>n = " + std::to_string(r.raw.count) + "</small></th>";
-      h += "<td>" + escape(lines[i].what) + "</td>" + vec_cells(lines[i].before, lines[i].digits_before) +
+      h += "<td>" + escape(lines[i].what) + "</td>" +
+           vec_cells(lines[i].before, lines[i].digits_before) +
            vec_cells(lines[i].after, lines[i].digits_after) + "</tr>\n";
     }
   }
@@ -234,8 +239,9 @@ std::string hemispheres_svg(const ReportSphere& s) {
   std::vector<Vec3> dirs;
   for (const Vec3& d : s.directions)
     if (d.allFinite() && d.norm() > 0.0) dirs.push_back(d.normalized());
-  const std::size_t step =
-      s.max_points == 0 || dirs.size() <= s.max_points ? 1 : (dirs.size() + s.max_points - 1) / s.max_points;
+  const std::size_t step = s.max_points == 0 || dirs.size() <= s.max_points
+                               ? 1
+                               : (dirs.size() + s.max_points - 1) / s.max_points;
   for (int h = 0; h < 2; ++h) {
     c.begin_group(h == 0 ? "hemisphere upper" : "hemisphere lower");
     c.circle(cx[h], cy, R, "hemisphere-disc", "#fafafa", "#555");
@@ -259,13 +265,13 @@ std::string hemispheres_svg(const ReportSphere& s) {
       char tip[96];
       std::snprintf(tip, sizeof tip, "(%.3f, %.3f, %.3f)", d.x(), d.y(), d.z());
       c.circle(cx[h] + xs * R * rr * ux, cy - R * rr * uy, 3.2, "direction", kAxisColor[2 - h],
-               "#fff", tip);
+               "#fff", dirs.size() / step <= 300 ? std::string_view(tip) : std::string_view());
       ++count[h];
     }
     c.end_group();
-    const std::string caption =
-        std::string(h == 0 ? "upper hemisphere (z >= 0), seen from +z" : "lower hemisphere (z < 0), seen from -z") +
-        ": " + std::to_string(count[h]) + " shown";
+    const std::string caption = std::string(h == 0 ? "upper hemisphere (z >= 0), seen from +z"
+                                                   : "lower hemisphere (z < 0), seen from -z") +
+                                ": " + std::to_string(count[h]) + " shown";
     c.text(cx[h], cy + R + 22.0, caption, "hemisphere-label", "middle", 10.5);
   }
   std::string cov = s.coverage_text;
@@ -286,11 +292,12 @@ std::string figure_text(const NoiseFigure& f) {
 
 std::string noise_section(const ReportInput& in) {
   if (in.noise.empty()) return {};
-  std::string h = "<section id=\"noise\"><h2>Noise: Allan deviation</h2>\n<p class=\"how\">Log-log: "
-                  "the points are the overlapping Allan deviation per axis; the dashed line of "
-                  "slope &minus;&frac12; is the white noise N (read at &tau; = 1 s), the dotted "
-                  "line of slope +&frac12; the rate random walk K (at &tau; = 3 s), the short "
-                  "solid line the bias instability level 0.664 B at the minimum.</p>\n";
+  std::string h =
+      "<section id=\"noise\"><h2>Noise: Allan deviation</h2>\n<p class=\"how\">Log-log: "
+      "the points are the overlapping Allan deviation per axis; the dashed line of "
+      "slope &minus;&frac12; is the white noise N (read at &tau; = 1 s), the dotted "
+      "line of slope +&frac12; the rate random walk K (at &tau; = 3 s), the short "
+      "solid line the bias instability level 0.664 B at the minimum.</p>\n";
   int k = 0;
   for (const ReportNoise& nz : in.noise) {
     const std::string& u = nz.model.unit;
@@ -327,12 +334,17 @@ std::string noise_section(const ReportInput& in) {
       const std::string col = kAxisColor[a % 3];
       if (ax.white_noise.status == NoiseFigureStatus::ok && ax.white_noise.value) {
         const double n = *ax.white_noise.value;
-        p.series.push_back({"", col, {tlo, thi}, {n / std::sqrt(tlo), n / std::sqrt(thi)}, "6 3", 1.0});
+        p.series.push_back(
+            {"", col, {tlo, thi}, {n / std::sqrt(tlo), n / std::sqrt(thi)}, "6 3", 1.0});
       }
       if (ax.rate_random_walk.status == NoiseFigureStatus::ok && ax.rate_random_walk.value) {
         const double kk = *ax.rate_random_walk.value;
-        p.series.push_back(
-            {"", col, {tlo, thi}, {kk * std::sqrt(tlo / 3.0), kk * std::sqrt(thi / 3.0)}, "2 3", 1.0});
+        p.series.push_back({"",
+                            col,
+                            {tlo, thi},
+                            {kk * std::sqrt(tlo / 3.0), kk * std::sqrt(thi / 3.0)},
+                            "2 3",
+                            1.0});
       }
       if (ax.bias_instability.status == NoiseFigureStatus::ok && ax.bias_instability.value &&
           ax.bias_instability.tau_s > 0) {
@@ -387,7 +399,8 @@ std::string parameters_section(const ReportInput& in) {
   for (const ReportParameter& p : in.parameters) {
     h += "<tr><th>" + escape(p.name) + "</th><td>" + escape(p.unit) + "</td>";
     for (std::size_t i = 0; i < 3; ++i)
-      h += "<td class=\"num\">" + (i < p.values.size() ? escape(num(p.values[i], 8)) : "") + "</td>";
+      h +=
+          "<td class=\"num\">" + (i < p.values.size() ? escape(num(p.values[i], 8)) : "") + "</td>";
     for (std::size_t i = 0; i < 3; ++i)
       h += "<td class=\"num sigma\">" +
            (i < p.sigmas.size() ? escape(num(p.sigmas[i], 3)) +
@@ -434,10 +447,12 @@ std::vector<ReportParameter> block_parameters(const std::string& block,
                    {value.cal.S(i, 0), value.cal.S(i, 1), value.cal.S(i, 2)},
                    {},
                    {}});
-  out.push_back({block + " bias b", in_unit, {value.cal.b.x(), value.cal.b.y(), value.cal.b.z()}, {}, {}});
+  out.push_back(
+      {block + " bias b", in_unit, {value.cal.b.x(), value.cal.b.y(), value.cal.b.z()}, {}, {}});
   if (value.g_sensitivity)
     for (int i = 0; i < 3; ++i)
-      out.push_back({block + " K_ga row " + std::to_string(i + 1), in_unit + " per accel unit",
+      out.push_back({block + " K_ga row " + std::to_string(i + 1),
+                     in_unit + " per accel unit",
                      {(*value.g_sensitivity)(i, 0), (*value.g_sensitivity)(i, 1),
                       (*value.g_sensitivity)(i, 2)},
                      {},
@@ -453,8 +468,11 @@ std::vector<double> row3(const Mat3& m, int i) { return {m(i, 0), m(i, 1), m(i, 
 void add_matrix(std::vector<ReportParameter>& out, const std::string& name, const std::string& unit,
                 const Mat3& m, const Mat3* sigma) {
   for (int i = 0; i < 3; ++i)
-    out.push_back({name + " row " + std::to_string(i + 1), unit, row3(m, i),
-                   sigma ? row3(*sigma, i) : std::vector<double>{}, {}});
+    out.push_back({name + " row " + std::to_string(i + 1),
+                   unit,
+                   row3(m, i),
+                   sigma ? row3(*sigma, i) : std::vector<double>{},
+                   {}});
 }
 
 void append(std::vector<ReportParameter>& to, const std::vector<ReportParameter>& more) {
@@ -467,10 +485,16 @@ std::vector<ReportParameter> six_position_parameters(const SixPositionResult& s)
   std::vector<ReportParameter> out;
   const bool u = s.has_uncertainty;
   add_matrix(out, "accelerometer S", "per raw", s.calibration.S, u ? &s.uncertainty.S : nullptr);
-  out.push_back({"accelerometer bias b", "raw", v3(s.calibration.b),
-                 u ? v3(s.uncertainty.bias) : std::vector<double>{}, {}});
-  out.push_back({"Ferraris K (sensitivity)", "raw per g", v3(s.ferraris.k),
-                 u ? v3(s.uncertainty.k) : std::vector<double>{}, {}});
+  out.push_back({"accelerometer bias b",
+                 "raw",
+                 v3(s.calibration.b),
+                 u ? v3(s.uncertainty.bias) : std::vector<double>{},
+                 {}});
+  out.push_back({"Ferraris K (sensitivity)",
+                 "raw per g",
+                 v3(s.ferraris.k),
+                 u ? v3(s.uncertainty.k) : std::vector<double>{},
+                 {}});
   return out;
 }
 
@@ -479,46 +503,64 @@ std::vector<ReportParameter> gram_schmidt_parameters(const GramSchmidtResult& g)
   const bool u = g.has_uncertainty;
   const std::vector<double> none;
   add_matrix(out, "accelerometer S", "per raw", g.calibration.S, u ? &g.uncertainty.S : nullptr);
-  out.push_back({"accelerometer bias b", "raw", v3(g.calibration.b),
-                 u ? v3(g.uncertainty.bias) : none, {}});
+  out.push_back(
+      {"accelerometer bias b", "raw", v3(g.calibration.b), u ? v3(g.uncertainty.bias) : none, {}});
   out.push_back({"sensitivity |row of M| / g", "raw per g", v3(g.sensitivity),
                  u ? v3(g.uncertainty.sensitivity_ppm) : none, "ppm"});
-  out.push_back({"angles x-y, x-z, y-z before", "deg",
+  out.push_back({"angles x-y, x-z, y-z before",
+                 "deg",
                  v3(Vec3(g.axis_angles_before_rad * kDegPerRad)),
-                 u ? v3(Vec3(g.uncertainty.axis_angles_rad * kDegPerRad)) : none, {}});
-  out.push_back({"angles x-y, x-z, y-z after", "deg",
-                 v3(Vec3(g.axis_angles_after_rad * kDegPerRad)), none, {}});
-  out.push_back({"mounting roll, pitch, yaw", "deg", v3(Vec3(g.mounting_rpy_rad * kDegPerRad)),
-                 u ? v3(Vec3(g.uncertainty.mounting_rpy_rad * kDegPerRad)) : none, {}});
+                 u ? v3(Vec3(g.uncertainty.axis_angles_rad * kDegPerRad)) : none,
+                 {}});
+  out.push_back({"angles x-y, x-z, y-z after",
+                 "deg",
+                 v3(Vec3(g.axis_angles_after_rad * kDegPerRad)),
+                 none,
+                 {}});
+  out.push_back({"mounting roll, pitch, yaw",
+                 "deg",
+                 v3(Vec3(g.mounting_rpy_rad * kDegPerRad)),
+                 u ? v3(Vec3(g.uncertainty.mounting_rpy_rad * kDegPerRad)) : none,
+                 {}});
   return out;
 }
 
 std::vector<ReportParameter> multi_position_parameters(const MultiPositionResult& f) {
   std::vector<ReportParameter> out;
   add_matrix(out, "accelerometer S", "per raw", f.calibration.S, nullptr);
-  out.push_back({"accelerometer bias b", "raw", v3(f.calibration.b), v3(f.uncertainty.bias_sigma), {}});
-  out.push_back({"scale K (imu_tk)", "per raw", v3(f.imu_tk.k), v3(f.uncertainty.scale_sigma_ppm), "ppm"});
-  out.push_back({"non-orthogonality", "deg", v3(f.nonorthogonality_deg),
-                 v3(f.uncertainty.nonorthogonality_sigma_deg), {}});
+  out.push_back(
+      {"accelerometer bias b", "raw", v3(f.calibration.b), v3(f.uncertainty.bias_sigma), {}});
+  out.push_back(
+      {"scale K (imu_tk)", "per raw", v3(f.imu_tk.k), v3(f.uncertainty.scale_sigma_ppm), "ppm"});
+  out.push_back({"non-orthogonality",
+                 "deg",
+                 v3(f.nonorthogonality_deg),
+                 v3(f.uncertainty.nonorthogonality_sigma_deg),
+                 {}});
   return out;
 }
 
 std::vector<ReportParameter> ellipsoid_parameters(const EllipsoidFit& f, const std::string& block) {
   std::vector<ReportParameter> out;
   const bool u = f.has_uncertainty;
-  add_matrix(out, block + " S = A^-1", "per raw", f.calibration.S, u ? &f.uncertainty.a_inv_sigma : nullptr);
-  out.push_back({block + " centre b", "raw", v3(f.calibration.b),
-                 u ? v3(f.uncertainty.center_sigma) : std::vector<double>{}, {}});
+  add_matrix(out, block + " S = A^-1", "per raw", f.calibration.S,
+             u ? &f.uncertainty.a_inv_sigma : nullptr);
+  out.push_back({block + " centre b",
+                 "raw",
+                 v3(f.calibration.b),
+                 u ? v3(f.uncertainty.center_sigma) : std::vector<double>{},
+                 {}});
   out.push_back({block + " radii", "raw", v3(f.radii), {}, {}});
   return out;
 }
 
 std::vector<ReportParameter> ferraris_gyro_parameters(const FerrarisResult& f) {
   std::vector<ReportParameter> out;
-  add_matrix(out, "gyroscope S", to_string(f.gyro_output_unit) + std::string(" per raw"), f.gyro.triad.S,
-             &f.gyro_S_sigma);
+  add_matrix(out, "gyroscope S", to_string(f.gyro_output_unit) + std::string(" per raw"),
+             f.gyro.triad.S, &f.gyro_S_sigma);
   out.push_back({"gyroscope bias b", "raw", v3(f.gyro.triad.b), v3(f.gyro_bias_sigma), {}});
-  add_matrix(out, "gyroscope K_ga", "raw per accel unit", f.gyro.g_sensitivity, &f.g_sensitivity_sigma);
+  add_matrix(out, "gyroscope K_ga", "raw per accel unit", f.gyro.g_sensitivity,
+             &f.g_sensitivity_sigma);
   return out;
 }
 
@@ -529,7 +571,8 @@ std::vector<ReportParameter> gyro_multi_position_parameters(const GyroMultiPosit
   return out;
 }
 
-ReportSphere multi_position_sphere(const MultiPositionResult& f, const std::vector<Vec3>& raw_means) {
+ReportSphere multi_position_sphere(const MultiPositionResult& f,
+                                   const std::vector<Vec3>& raw_means) {
   ReportSphere s;
   s.title = "accelerometer pose directions (calibrated)";
   for (const Vec3& m : raw_means) s.directions.push_back(f.calibration.apply(m));
@@ -548,7 +591,8 @@ void add_still_detection(ReportInput& in, const StillDetection& d, const Recordi
   };
   for (const StillInterval& iv : d.intervals) {
     bool is_pose = false;
-    for (const SampleRange& u : used) is_pose = is_pose || (iv.begin < u.second && u.first < iv.end);
+    for (const SampleRange& u : used)
+      is_pose = is_pose || (iv.begin < u.second && u.first < iv.end);
     if (!is_pose) in.spans.push_back({iv.t_begin_s, iv.t_end_s, "still", ReportSpanKind::still});
   }
   for (const RejectedInterval& r : d.rejected)
@@ -616,9 +660,10 @@ void add_session_result(ReportInput& in, const SessionResult& r) {
     in.parameters.insert(in.parameters.end(), g.begin(), g.end());
   }
   char q[200];
-  std::snprintf(q, sizeof q,
-                "residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g",
-                r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
+  std::snprintf(
+      q, sizeof q,
+      "residual |S (m - b)| - g over the %zu pose means: RMS %.3g (max %.3g); raw RMS %.3g",
+      r.quality.count, r.quality.rms_after, r.quality.max_abs_after, r.quality.rms_before);
   in.notes.emplace_back(q);
   in.warnings.insert(in.warnings.end(), r.warnings.begin(), r.warnings.end());
 }
@@ -675,8 +720,9 @@ Result<std::string> build_report_html(const ReportInput& in) {
          "maximum of each pixel column.</p>\n";
     // time on x, or the sample index when the file has no usable timestamps
     const bool timed = rec->timing().ok() &&
-                       std::adjacent_find(rec->t_s.begin(), rec->t_s.end(),
-                                          [](double a, double b) { return !(b > a); }) == rec->t_s.end();
+                       std::adjacent_find(rec->t_s.begin(), rec->t_s.end(), [](double a, double b) {
+                         return !(b > a);
+                       }) == rec->t_s.end();
     std::vector<double> index;
     if (!timed)
       for (std::size_t i = 0; i < rec->size(); ++i) index.push_back(static_cast<double>(i));
@@ -692,9 +738,10 @@ Result<std::string> build_report_html(const ReportInput& in) {
       const std::optional<CalibrationBlock>* block;
       const std::string* raw_unit;
     };
-    for (const Triad& tr : {Triad{"accel", "accelerometer", &rec->accel, &cal.accelerometer, &in.raw_accel_unit},
-                            Triad{"gyro", "gyroscope", &rec->gyro, &cal.gyroscope, &in.raw_gyro_unit},
-                            Triad{"mag", "magnetometer", &rec->mag, &cal.magnetometer, &in.raw_mag_unit}}) {
+    for (const Triad& tr :
+         {Triad{"accel", "accelerometer", &rec->accel, &cal.accelerometer, &in.raw_accel_unit},
+          Triad{"gyro", "gyroscope", &rec->gyro, &cal.gyroscope, &in.raw_gyro_unit},
+          Triad{"mag", "magnetometer", &rec->mag, &cal.magnetometer, &in.raw_mag_unit}}) {
       if (tr.raw->empty()) continue;
       const bool mag_line = std::string(tr.id) != "gyro";
       h += "<figure class=\"plot\" id=\"fig-" + std::string(tr.id) + "-raw\">" +
@@ -703,7 +750,8 @@ Result<std::string> build_report_html(const ReportInput& in) {
                       spans, in.plot_columns) +
            "</figure>\n";
       if (!tr.block->has_value()) {
-        h += "<p class=\"note\">No " + std::string(tr.name) + " block in the calibration: raw only.</p>\n";
+        h += "<p class=\"note\">No " + std::string(tr.name) +
+             " block in the calibration: raw only.</p>\n";
         continue;
       }
       const CalibrationBlock& b = **tr.block;
@@ -725,7 +773,8 @@ Result<std::string> build_report_html(const ReportInput& in) {
   h += section_poses(in, *rows);
 
   if (!in.spheres.empty()) {
-    h += "<section id=\"directions\"><h2>Directions on the sphere</h2>\n<p class=\"how\">Each dot is "
+    h += "<section id=\"directions\"><h2>Directions on the sphere</h2>\n<p class=\"how\">Each dot "
+         "is "
          "one direction in the sensor frame; left the upper hemisphere seen from above, right the "
          "lower one seen from below (equal-area; rings at 30&deg; and 60&deg; from the pole). A "
          "good fit has dots spread over both.</p>\n";

@@ -129,7 +129,7 @@ std::string coord(double v) {
   if (!finite(v)) v = 0.0;  // never reached through the writer: it checks first
   v = std::clamp(v, -kClamp, kClamp);
   char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
+  std::snprintf(b, sizeof b, "%.1f", v);
   std::string s = b;
   while (!s.empty() && s.back() == '0') s.pop_back();
   if (!s.empty() && s.back() == '.') s.pop_back();
@@ -301,7 +301,8 @@ std::string Canvas::str() const {
 std::string Plot::render() const {
   Canvas c(width, height, title.empty() ? "plot" : title);
   const double left = 70.0, right = 14.0, top = 38.0, bottom = 42.0;
-  const double pw = std::max(10.0, width - left - right), ph = std::max(10.0, height - top - bottom);
+  const double pw = std::max(10.0, width - left - right),
+               ph = std::max(10.0, height - top - bottom);
   std::vector<const std::vector<double>*> xs, ys;
   for (const Series& s : series) {
     xs.push_back(&s.x);
@@ -346,8 +347,12 @@ std::string Plot::render() const {
     const double a = ax.map(std::max(std::min(s.x0, s.x1), xlo));
     const double b = ax.map(std::min(std::max(s.x0, s.x1), xhi));
     if (!finite(a, b) || b < a) continue;
-    c.text((a + b) / 2.0, top + 11.0 + 10.0 * (k++ % 2), s.label, "span-label", "middle", 9.5, 0.0,
-           "#355e35");
+    if (text_width(s.label, 9.5) + 4.0 <= b - a) {  // fits: across the span, two rows
+      c.text((a + b) / 2.0, top + 11.0 + 10.0 * (k++ % 2), s.label, "span-label", "middle", 9.5,
+             0.0, "#355e35");
+    } else {  // narrow: upright along the span's left edge
+      c.text((a + b) / 2.0 + 3.0, top + 4.0, s.label, "span-label", "end", 9.0, -90.0, "#355e35");
+    }
   }
   // grid and ticks
   const std::vector<double> xt = log_x ? log_ticks(xlo, xhi) : linear_ticks(xlo, xhi, 9);
@@ -398,9 +403,16 @@ std::string Plot::render() const {
 }
 
 std::string BarChart::render() const {
-  Canvas c(width, height, title.empty() ? "bar chart" : title);
-  const double left = 70.0, right = 14.0, top = 38.0, bottom = 40.0;
-  const double pw = std::max(10.0, width - left - right), ph = std::max(10.0, height - top - bottom);
+  // category labels wider than their group are written slanted, below a deeper margin
+  const double left = 70.0, right = 14.0, top = 38.0;
+  const double pw = std::max(10.0, width - left - right);
+  double widest = 0.0;
+  for (const std::string& cat : categories) widest = std::max(widest, text_width(cat, 10.0));
+  const bool slant = !categories.empty() &&
+                     widest > pw / static_cast<double>(categories.size()) - 4.0;
+  const double bottom = slant ? 30.0 + 0.8 * widest : 40.0;
+  const double ph = std::max(10.0, height - top - 40.0);
+  Canvas c(width, top + ph + bottom, title.empty() ? "bar chart" : title);
   double lo = 0.0, hi = 0.0;
   for (const auto& g : values)
     for (double v : g)
@@ -434,7 +446,8 @@ std::string BarChart::render() const {
       const double v = g < values.size() && s < values[g].size() ? values[g][s] : std::nan("");
       const double x = gx + bw * static_cast<double>(s);
       const std::string color = s < colors.size() ? colors[s] : "#1f77b4";
-      const std::string name = categories[g] + (s < series_labels.size() ? ", " + series_labels[s] : "");
+      const std::string name =
+          categories[g] + (s < series_labels.size() ? ", " + series_labels[s] : "");
       if (!finite(v)) {
         c.text(x + bw / 2.0, y0 - 3.0, "n/a", "bar-na", "middle", 9.0, 0.0, "#888");
         continue;
@@ -443,8 +456,12 @@ std::string BarChart::render() const {
       c.rect(x, std::min(y, y0), bw, std::max(std::abs(y - y0), 0.5), "bar", color,
              name + ": " + number(v, 5));
     }
-    c.text(left + gw * (static_cast<double>(g) + 0.5), top + ph + 15.0, categories[g],
-           "category-label", "middle", 10.0);
+    if (slant)
+      c.text(left + gw * (static_cast<double>(g) + 0.5) + 3.0, top + ph + 10.0, categories[g],
+             "category-label", "end", 10.0, -60.0);
+    else
+      c.text(left + gw * (static_cast<double>(g) + 0.5), top + ph + 15.0, categories[g],
+             "category-label", "middle", 10.0);
   }
   c.end_group();
   c.line(left, y0, left + pw, y0, "zero", "#444", 1.0);
@@ -460,7 +477,8 @@ std::string BarChart::render() const {
 std::string TextTable::render() const {
   std::size_t cols = header.size();
   for (const auto& r : rows) cols = std::max(cols, r.size());
-  const double w = first_column_width + column_width * static_cast<double>(cols > 0 ? cols - 1 : 0) + 8.0;
+  const double w =
+      first_column_width + column_width * static_cast<double>(cols > 0 ? cols - 1 : 0) + 8.0;
   const double top = title.empty() ? 4.0 : 22.0;
   const double h = top + row_height * static_cast<double>(rows.size() + 1) + 6.0;
   Canvas c(w, h, title.empty() ? "table" : title);

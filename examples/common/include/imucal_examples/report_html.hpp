@@ -50,20 +50,20 @@ struct ReportSpan {
 /// with no sample there) `raw` must be given, and the calibrated statistics
 /// then show the mean only (the calibration of the mean).
 struct ReportPose {
-  std::string label;                     ///< "+X up", "pose 4", ...
-  std::optional<SampleRange> samples;    ///< [begin, end) of the recording
+  std::string label;                      ///< "+X up", "pose 4", ...
+  std::optional<SampleRange> samples;     ///< [begin, end) of the recording
   double t_begin_s = 0.0, t_end_s = 0.0;  ///< seconds (the span, and the samples when not given)
-  std::optional<BlockStats> raw;         ///< raw accelerometer statistics (empty: from the samples)
+  std::optional<BlockStats> raw;  ///< raw accelerometer statistics (empty: from the samples)
 };
 
 /// A parameter of the calibration, one value per component, with its
 /// 1-sigma when the method gives one.
 struct ReportParameter {
-  std::string name;             ///< "accelerometer bias b", "S row 1", "scale K", ...
-  std::string unit;             ///< "raw", "ppm", "deg", "" ...
-  std::vector<double> values;   ///< usually 3 (x, y, z)
-  std::vector<double> sigmas;   ///< 1-sigma of each value; empty = not given by the method
-  std::string sigma_unit;       ///< unit of the sigmas when it differs from `unit` ("ppm")
+  std::string name;            ///< "accelerometer bias b", "S row 1", "scale K", ...
+  std::string unit;            ///< "raw", "ppm", "deg", "" ...
+  std::vector<double> values;  ///< usually 3 (x, y, z)
+  std::vector<double> sigmas;  ///< 1-sigma of each value; empty = not given by the method
+  std::string sigma_unit;      ///< unit of the sigmas when it differs from `unit` ("ppm")
 };
 
 /// Directions drawn on the two hemispheres (upper z >= 0, lower z < 0;
@@ -72,15 +72,16 @@ struct ReportSphere {
   std::string title;             ///< "accelerometer pose directions (calibrated)"
   std::vector<Vec3> directions;  ///< any length (normalised for drawing); non-finite ones left out
   std::optional<double> coverage;  ///< the fit's coverage figure, 0..1 (empty = none reported)
-  std::string coverage_text;     ///< how the fit states it, e.g. "coverage 0.64, 8 of 8 octants"
-  std::size_t max_points = 1500;  ///< more directions are thinned evenly to this
+  std::string coverage_text;       ///< how the fit states it, e.g. "coverage 0.64, 8 of 8 octants"
+  std::size_t max_points =
+      800;  ///< more directions are thinned evenly to this (tooltips up to 300)
 };
 
 /// The noise of one sensor: its model (N, B, K per axis) and, when
 /// available, the Allan deviation curves it was read from.
 struct ReportNoise {
-  std::string sensor;                   ///< "gyroscope", "accelerometer", ...
-  NoiseModel model;                     ///< the figures (estimate_noise() or a calibration file)
+  std::string sensor;                    ///< "gyroscope", "accelerometer", ...
+  NoiseModel model;                      ///< the figures (estimate_noise() or a calibration file)
   std::optional<AllanDeviation> curves;  ///< the curves (same channels as model.axes)
 };
 
@@ -112,7 +113,7 @@ struct ReportInput {
   std::vector<ReportNoise> noise;
   std::vector<std::string> notes;     ///< lines about the run (still detection, solver, ...)
   std::vector<std::string> warnings;  ///< shown in a box at the top
-  std::size_t plot_columns = 700;     ///< decimation: points per line are at most twice this
+  std::size_t plot_columns = 500;     ///< decimation: points per line are at most twice this
 };
 
 /// The parameters of a calibration block without uncertainties: the rows of
@@ -134,7 +135,8 @@ std::vector<ReportParameter> gyro_multi_position_parameters(const GyroMultiPosit
 
 /// The sphere of a multi-position fit: the pose means calibrated by the fit,
 /// with the coverage, octants and distinct directions it reports.
-ReportSphere multi_position_sphere(const MultiPositionResult& f, const std::vector<Vec3>& raw_means);
+ReportSphere multi_position_sphere(const MultiPositionResult& f,
+                                   const std::vector<Vec3>& raw_means);
 
 /// Adds a still detection to a report: the intervals that are not among
 /// `used` (the poses, already in the report) as grey "still" spans, the
@@ -166,7 +168,6 @@ Result<std::string> build_report_html(const ReportInput& in);
 /// @param path the HTML file
 /// @param option how the user named it ("--report", "--output"), for messages
 /// @return success or the error, prefixed with `option`
-Status write_report_html(const std::string& path, const std::string& option,
-                         const ReportInput& in);
+Status write_report_html(const std::string& path, const std::string& option, const ReportInput& in);
 
 }  // namespace imucal::examples

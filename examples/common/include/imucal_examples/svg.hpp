@@ -24,7 +24,7 @@ namespace imucal::examples::svg {
 /// line feed and carriage return (not allowed in XML 1.0) become '?'.
 std::string escape(std::string_view text);
 
-/// A finite coordinate as SVG text, at most 2 decimals, trailing zeros
+/// A finite coordinate as SVG text, at most 1 decimal, a trailing ".0"
 /// dropped ("12.5", "-3", "0"); clamped to +-1e6. Callers never pass
 /// non-finite values (the writer checks before).
 std::string coord(double v);
@@ -90,12 +90,12 @@ class Canvas {
 
 /// One line of a plot.
 struct Series {
-  std::string label;                      ///< legend text ("" = not in the legend)
-  std::string color = "#1f77b4";          ///< stroke colour
-  std::vector<double> x, y;               ///< the points (same length)
-  std::string dash;                       ///< stroke-dasharray ("" = solid)
-  double width = 1.2;                     ///< stroke width
-  bool markers = false;                   ///< also a dot at each point
+  std::string label;              ///< legend text ("" = not in the legend)
+  std::string color = "#1f77b4";  ///< stroke colour
+  std::vector<double> x, y;       ///< the points (same length)
+  std::string dash;               ///< stroke-dasharray ("" = solid)
+  double width = 1.2;             ///< stroke width
+  bool markers = false;           ///< also a dot at each point
 };
 
 /// A shaded stretch of the x axis with a label (a still interval, a pose).
