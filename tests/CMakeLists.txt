@@ -25,6 +25,8 @@ gtest_discover_tests(imucal_tests DISCOVERY_TIMEOUT 60
 if(IMUCAL_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt")
   add_subdirectory(cli)
 endif()
+# The report pages in headless Chromium (tests/report/, when chromium is installed).
+add_subdirectory(report)
 
 # The layers of src/ include only their own or lower layers (CONTRIBUTING.md, "Layering");
 # the self-test plants one violation of each kind and checks that the checker finds it.

@@ -89,6 +89,13 @@ TEST(Svg, NonFiniteValuesAreNeverWritten) {
 TEST(Svg, Ticks) {
   EXPECT_EQ(svg::linear_ticks(0, 10, 6), (std::vector<double>{0, 2, 4, 6, 8, 10}));
   EXPECT_EQ(svg::linear_ticks(-1.05, 1.05, 6), (std::vector<double>{-1, -0.5, 0, 0.5, 1}));
+  for (double lo : {-4060.0, -1.0, 0.0, 3.3, 32768.0})
+    for (double span : {1e-6, 0.37, 2.01, 7.0, 590.0, 1e5}) {
+      const auto t = svg::linear_ticks(lo, lo + span, 6);
+      EXPECT_GE(t.size(), 4u) << lo << " + " << span;
+      EXPECT_LE(t.size(), 10u) << lo << " + " << span;
+      EXPECT_TRUE(std::is_sorted(t.begin(), t.end()));
+    }
   EXPECT_TRUE(svg::linear_ticks(1, 1).empty());
   EXPECT_TRUE(svg::linear_ticks(std::nan(""), 1).empty());
   EXPECT_EQ(svg::log_ticks(0.01, 100).size(), 5u);

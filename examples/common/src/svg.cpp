@@ -145,20 +145,22 @@ std::string number(double v, int digits) {
   return b;
 }
 
+namespace {
+int max_tick_limit(int max_ticks) { return std::clamp(max_ticks, 2, 100); }
+}  // namespace
+
 std::vector<double> linear_ticks(double lo, double hi, int max_ticks) {
   std::vector<double> out;
   if (!finite(lo, hi) || !(lo < hi) || max_ticks < 2) return out;
   const double raw = (hi - lo) / (max_ticks - 1);
   const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = 10.0 * p;
-  for (double m : {1.0, 2.0, 5.0})
-    if (m * p >= raw) {
-      step = m * p;
-      break;
-    }
+  // the nice step nearest to the raw one (in ratio): about max_ticks ticks, never fewer than ~4
+  double step = p;
+  for (double m : {2.0, 5.0, 10.0})
+    if (std::abs(std::log(m * p / raw)) < std::abs(std::log(step / raw))) step = m * p;
   if (!(step > 0.0) || !finite(step)) return out;
   const double first = std::ceil(lo / step - 1e-9) * step;
-  for (int i = 0; i < 1000; ++i) {
+  for (int i = 0; i < 4 * max_tick_limit(max_ticks); ++i) {
     const double t = first + i * step;
     if (t > hi + step * 1e-9) break;
     out.push_back(std::abs(t) < step * 1e-9 ? 0.0 : t);

@@ -35,7 +35,8 @@ std::string coord(double v);
 std::string number(double v, int digits = 4);
 
 /// Tick positions of a linear axis: "nice" steps (1, 2, 5 times a power of
-/// ten) from lo to hi, at most about `max_ticks` of them. Empty when lo or hi
+/// ten) from lo to hi, about `max_ticks` of them (the nice step nearest to
+/// (hi - lo) / (max_ticks - 1)). Empty when lo or hi
 /// is not finite or lo >= hi.
 std::vector<double> linear_ticks(double lo, double hi, int max_ticks = 6);
 
