@@ -191,7 +191,16 @@ std::string section_poses(const ReportInput& in, const std::vector<PoseRow>& row
   } else {
     h += "<p class=\"how\">No accelerometer calibration: raw statistics only.</p>\n";
   }
-  h += "<h3>Parameter table (reference method)</h3>\n<table class=\"poses\" id=\"pose-table\">\n"
+  return h + "</section>\n";
+}
+
+// The reference tool's table: per pose, before and after.
+std::string pose_table_section(const ReportInput& in, const std::vector<PoseRow>& rows) {
+  if (rows.empty()) return {};
+  const std::optional<CalibrationBlock>& acc = in.calibration.accelerometer;
+  std::string h = "<section id=\"pose-table-section\">\n";
+  h += "<h2>Parameter table of the poses (reference method)</h2>\n<table class=\"poses\" "
+       "id=\"pose-table\">\n"
        "<thead><tr><th rowspan=\"2\">pose</th><th rowspan=\"2\">quantity</th>"
        "<th colspan=\"3\">before (raw)</th><th colspan=\"3\">after (calibrated)</th></tr>\n"
        "<tr><th>x</th><th>y</th><th>z</th><th>x</th><th>y</th><th>z</th></tr></thead>\n<tbody>\n";
@@ -286,7 +295,7 @@ std::string hemispheres_svg(const ReportSphere& s) {
 std::string figure_text(const NoiseFigure& f) {
   if (f.status != NoiseFigureStatus::ok || !f.value) return "not reached";
   char b[64];
-  std::snprintf(b, sizeof b, "%.3e (+-%.0f %%)", *f.value, 100.0 * f.rel_error);
+  std::snprintf(b, sizeof b, "%.3e (+-%.2g %%)", *f.value, 100.0 * f.rel_error);
   return b;
 }
 
@@ -299,6 +308,7 @@ std::string noise_section(const ReportInput& in) {
       "line of slope +&frac12; the rate random walk K (at &tau; = 3 s), the short "
       "solid line the bias instability level 0.664 B at the minimum.</p>\n";
   int k = 0;
+  std::string notes;  // after the figures (they sit side by side on a wide screen)
   for (const ReportNoise& nz : in.noise) {
     const std::string& u = nz.model.unit;
     svg::Plot p;
@@ -383,9 +393,10 @@ std::string noise_section(const ReportInput& in) {
     for (const AxisNoise& ax : nz.model.axes)
       for (const NoiseFigure* f : {&ax.white_noise, &ax.bias_instability, &ax.rate_random_walk})
         if (f->status != NoiseFigureStatus::ok && !f->note.empty())
-          h += "<p class=\"note\">" + escape(ax.channel) + ": " + escape(f->note) + "</p>\n";
+          notes += "<p class=\"note\">" + escape(nz.sensor) + " " + escape(ax.channel) + ": " +
+                   escape(f->note) + "</p>\n";
   }
-  return h + "</section>\n";
+  return h + notes + "</section>\n";
 }
 
 std::string parameters_section(const ReportInput& in) {
@@ -427,11 +438,19 @@ dl.summary dd { margin: 0; }
 figure.plot { margin: 0.6em 0; }
 table { border-collapse: collapse; font-size: 0.8em; margin: 0.5em 0; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; }
+table.params td:nth-child(2) { white-space: nowrap; }
+ul.notes { font-size: 0.9em; }
 thead th { background: #eee; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr.first td, tr.first th { border-top: 2px solid #888; }
 svg { max-width: 100%; height: auto; }
 footer { margin-top: 2em; color: #777; font-size: 0.8em; }
+@media screen and (min-width: 1500px) {
+  body { max-width: 1620px; }
+  section#time, section#poses, section#directions, section#noise { display: grid; grid-template-columns: 1fr 1fr; gap: 0 28px; }
+  section#time > :not(figure), section#poses > :not(figure), section#directions > :not(figure),
+  section#noise > :not(figure) { grid-column: 1 / -1; }
+}
 @media print { body { max-width: none; } section, figure, table { break-inside: avoid; } }
 )";
 
@@ -711,6 +730,11 @@ Result<std::string> build_report_html(const ReportInput& in) {
     h += "</ul>";
   }
   h += "</div>\n";
+  if (!in.notes.empty()) {
+    h += "<section id=\"notes\"><h2>The run</h2><ul class=\"notes\">";
+    for (const std::string& n : in.notes) h += "<li>" + escape(n) + "</li>";
+    h += "</ul></section>\n";
+  }
 
   // the recording over time
   if (rec != nullptr && !rec->t_s.empty()) {
@@ -771,6 +795,7 @@ Result<std::string> build_report_html(const ReportInput& in) {
   }
 
   h += section_poses(in, *rows);
+  const std::string pose_table = pose_table_section(in, *rows);
 
   if (!in.spheres.empty()) {
     h += "<section id=\"directions\"><h2>Directions on the sphere</h2>\n<p class=\"how\">Each dot "
@@ -789,11 +814,7 @@ Result<std::string> build_report_html(const ReportInput& in) {
 
   h += parameters_section(in);
   h += noise_section(in);
-  if (!in.notes.empty()) {
-    h += "<section id=\"notes\"><h2>Notes</h2><ul>";
-    for (const std::string& n : in.notes) h += "<li>" + escape(n) + "</li>";
-    h += "</ul></section>\n";
-  }
+  h += pose_table;
   h += "<footer>imucal " + escape(version_string()) + "</footer>\n</body>\n</html>\n";
   return h;
 }
