@@ -44,8 +44,10 @@ struct CalibrateArgs {
 };
 
 // Writes the report page of --report (the paths and units of the command line added).
-Status write_page(const CalibrateArgs& a, const Recording& rec, examples::ReportInput& page) {
+Status write_page(const CalibrateArgs& a, const Recording& rec, bool time_is_index,
+                  examples::ReportInput& page) {
   page.input_path = a.in.input;
+  page.time_is_sample_index = time_is_index;
   page.output_path = a.output == "-" ? "standard output" : a.output;
   page.recording = &rec;
   page.input_gravity = a.input_gravity;
@@ -70,8 +72,8 @@ Status check_report_path(const CalibrateArgs& a) {
   return check_output_is_not_input(a.report, "--report", others);
 }
 
-int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
-                        const std::vector<LabelRun>& labels) {
+int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvReadInfo& info) {
+  const std::vector<LabelRun>& labels = info.label_runs;
   cli::MethodArgs m;
   m.sections = a.sections;
   m.parts_column = a.parts_column;
@@ -120,7 +122,7 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
     (r->block == "magnetometer" ? page.calibration.magnetometer : page.calibration.accelerometer) =
         main;
     if (r->gyro) page.calibration.gyroscope = *r->gyro;
-    if (auto st = write_page(a, rec, page); !st) return fail(st.error());
+    if (auto st = write_page(a, rec, info.time_from_index, page); !st) return fail(st.error());
   }
   if (a.json_out) {
     r->report["input"] = a.in.input;
@@ -158,7 +160,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
       return fail(make_error(rec.error().code, rec.error().message + " (--parts-column)"));
     return fail(rec.error());
   }
-  if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec, info.label_runs);
+  if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec, info);
   TableProcedureOptions o;
   o.method.gravity = a.gravity;
   if (a.input_gravity > 0.0) o.method.input_gravity = a.input_gravity;  // 0: unset
@@ -208,7 +210,8 @@ int cmd_calibrate(const CalibrateArgs& a) {
     page.calibration.accelerometer = b;
     CalibrateArgs with_gravity = a;
     with_gravity.input_gravity = r->input_gravity;  // the one the method used
-    if (auto st = write_page(with_gravity, *rec, page); !st) return fail(st.error());
+    if (auto st = write_page(with_gravity, *rec, info.time_from_index, page); !st)
+      return fail(st.error());
   }
   if (a.json_out) {
     json out = cli::to_json(*r, a.gravity);

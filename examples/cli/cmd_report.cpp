@@ -78,6 +78,7 @@ int cmd_report(const ReportArgs& a) {
   r.title = a.title;
   r.input_path = a.in.input;
   r.recording = &*rec;
+  r.time_is_sample_index = info.time_from_index;
   r.calibration = *cal;
   r.input_gravity = a.input_gravity;
   r.warnings = info.warnings;

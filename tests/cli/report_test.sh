@@ -58,7 +58,7 @@ for fid in figs:
     assert len(cls(root, 'legend-label')) == (4 if fid in ('fig-accel-cal', 'fig-mag-cal') else 3), fid
     assert len(cls(root, 'tick-label')) >= 6, fid
     titles = [t.text for t in cls(root, 'axis-label')]
-    assert titles[0] in ('time (s)', 'sample index (no timestamps)') and '(' in titles[1], (fid, titles)
+    assert titles[0] in ('time (s)', 'sample index (no time column)') and '(' in titles[1], (fid, titles)
     assert len(cls(root, 'span')) == len(cls(root, 'span-label')) or fid, fid
     for pl in lines:
         if pl.tag == S + 'polyline': assert len(pl.get('points').split()) <= 1000, (fid, 'decimation')
@@ -165,6 +165,13 @@ assert figs == ['fig-mag-raw', 'fig-mag-cal', 'fig-sphere-0'], figs
 assert cls(svgs['fig-sphere-0'][0], 'plot-title')[0].text == 'magnetometer points (calibrated)'
 assert 'magnetometer centre b' in h and 'magnetometer (ellipsoid)' in h
 $TIME_PLOTS"
+
+awk -F, -v OFS=, 'NR == 1 { print "mx,my,mz"; next } { print $2, $3, $4 }' mag.csv > magonly.csv
+expect "ellipsoid --channel mag --report on a file without a time column" 0 "wrote the report page" -- \
+  "$IMUCAL" calibrate --method ellipsoid --channel mag --input magonly.csv -o magonly.json --report magonly.html
+page "no time column: the plots run over the sample index" magonly.html "
+for fid in ('fig-mag-raw', 'fig-mag-cal'):
+    assert cls(svgs[fid][0], 'axis-label')[0].text == 'sample index (no time column)', fid"
 
 # --- session --report
 expect "session six-position --report" 0 "wrote the report page to ses.html" -- \

@@ -751,7 +751,9 @@ Result<std::string> build_report_html(const ReportInput& in) {
     if (!timed)
       for (std::size_t i = 0; i < rec->size(); ++i) index.push_back(static_cast<double>(i));
     const std::vector<double>& tx = timed ? rec->t_s : index;
-    const std::string x_label = timed ? "time (s)" : "sample index (no timestamps)";
+    const std::string x_label = !timed                    ? "sample index (no timestamps)"
+                                : in.time_is_sample_index ? "sample index (no time column)"
+                                                          : "time (s)";
     const std::vector<svg::Span> spans = timed ? plot_spans(in) : std::vector<svg::Span>{};
     std::vector<Vec3> acc_cal;
     const auto& cal = in.calibration;

@@ -95,6 +95,9 @@ struct ReportInput {
   /// The raw samples (not owned; may be null). Time plots of accel, gyro and
   /// mag when present; the pose statistics come from them.
   const Recording* recording = nullptr;
+  /// The recording's t_s are sample indices (a file without a time column,
+  /// CsvReadInfo::time_from_index): the time axes say "sample index".
+  bool time_is_sample_index = false;
   /// The calibration: the accelerometer block calibrates the accelerometer
   /// plots and the poses; the gyroscope (with its g-sensitivity) and
   /// magnetometer blocks their plots. Blocks may be absent.
