@@ -276,6 +276,10 @@ expect "report --output a directory is refused" 1 "--output adir: .*directory" -
 expect "report --output /dev/null" 0 "wrote the report" -- \
   "$IMUCAL" report --input six.csv --calibration six.json -o /dev/null
 [ -c /dev/null ] && ok "/dev/null is still a character device" || bad "/dev/null is still a character device"
+"$IMUCAL" report --input six.csv --calibration six.json -o - > stdout.html 2> stderr.txt
+head -c 15 stdout.html | grep -q '<!DOCTYPE html>' && grep -q "to standard output" stderr.txt \
+  && ok "report -o - writes the page to standard output, the message to standard error" \
+  || bad "report -o - writes the page to standard output, the message to standard error"
 expect "report of a magnetometer calibration on a file without magnetometer" 1 \
   "--input six.csv has no columns of the triads that --calibration mag.json calibrates" -- \
   "$IMUCAL" report --input six.csv --calibration mag.json -o x.html

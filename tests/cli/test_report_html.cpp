@@ -389,3 +389,56 @@ TEST(ReportHtml, WriteRefusesADirectoryNamingTheOption) {
 }
 
 }  // namespace
+
+namespace {
+
+// What imucal-ble calibrate does with a finished session: add_session_result()
+// on the session's result, the raw recording beside it.
+TEST(ReportHtml, SessionResultFillsThePage) {
+  std::mt19937_64 rng(3);
+  auto sim = simulate(random_mpu6050(rng), six_position_poses(6.0, 2.0));
+  ASSERT_TRUE(sim.ok()) << sim.error().message;
+  const Recording& rec = sim->recording;
+  SessionOptions o;
+  o.method = SessionMethod::six_position;
+  o.still_time_s = 3.0;
+  o.set_units(16384.0, 131.0);
+  auto created = CalibrationSession::create(o);
+  ASSERT_TRUE(created.ok()) << created.error().message;
+  CalibrationSession& ses = *created;
+  SessionEvent e;
+  for (std::size_t i = 0; i < rec.size() && ses.state() != SessionState::done; ++i) {
+    ses.push(rec.sample(i));
+    while (ses.poll(e)) {
+    }
+  }
+  ASSERT_EQ(ses.state(), SessionState::done) << ses.error().message;
+  examples::ReportInput in;
+  in.recording = &rec;
+  in.input_gravity = 16384.0;
+  examples::add_session_result(in, *ses.result());
+  EXPECT_EQ(in.method, "session six-position");
+  ASSERT_EQ(in.poses.size(), 6u);
+  ASSERT_EQ(in.spans.size(), 6u);
+  std::vector<std::string> labels;
+  for (const auto& p : in.poses) labels.push_back(p.label);
+  std::sort(labels.begin(), labels.end());
+  EXPECT_EQ(labels,
+            (std::vector<std::string>{"+X up", "+Y up", "+Z up", "-X up", "-Y up", "-Z up"}));
+  ASSERT_TRUE(in.calibration.accelerometer.has_value());
+  bool bias_with_sigma = false;
+  for (const auto& p : in.parameters)
+    bias_with_sigma = bias_with_sigma || (p.name == "accelerometer bias b" && p.sigmas.size() == 3);
+  EXPECT_TRUE(bias_with_sigma);
+  auto page = examples::build_report_html(in);
+  ASSERT_TRUE(page.ok()) << page.error().message;
+  EXPECT_EQ(count(*page, "<th rowspan=\"7\">"), 6u);
+  EXPECT_EQ(count(*page, "class=\"bar\""), 12u);
+  // the poses' samples are found by their times: n matches the capture's count
+  for (const auto& c : ses.result()->captures)
+    EXPECT_NE(page->find("n = " + std::to_string(c.raw.count) + "<"), std::string::npos)
+        << c.raw.count;
+  EXPECT_FALSE(has_non_finite(*page));
+}
+
+}  // namespace
