@@ -4,6 +4,7 @@
 // |a| - g before and after and the reference tool's parameter table, the
 // directions on the sphere, the parameters, and the noise (the calibration
 // file's noise model; the Allan deviation curves with --noise-input).
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -129,6 +130,19 @@ int cmd_report(const ReportArgs& a) {
         sphere.directions.push_back(up);
       }
       examples::add_still_detection(r, *d, *rec, used);
+      if (!d->intervals.empty()) {  // how well the file's calibration maps these poses onto g
+        std::vector<Vec3> means;
+        for (const StillInterval& iv : d->intervals) means.push_back(iv.accel_mean);
+        const CalibrationBlock& b = *cal->accelerometer;
+        const CalibrationQuality q = compute_quality(
+            means, b.cal, b.gravity, a.input_gravity > 0 ? a.input_gravity : b.gravity);
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "residual |S (m - b)| - g over the %zu still means: RMS %.3g, max %.3g "
+                      "(g = %g)",
+                      q.count, q.rms_after, q.max_abs_after, b.gravity);
+        r.notes.insert(r.notes.begin(), line);
+      }
       if (!sphere.directions.empty()) {
         const SphereCoverage c = sphere_coverage(sphere.directions);
         sphere.coverage = c.cell_fraction;

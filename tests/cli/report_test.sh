@@ -201,6 +201,8 @@ page "report page: the still intervals it finds, named by their calibrated direc
 labels = [t.text for t in cls(svgs['fig-accel-cal'][0], 'span-label')]
 assert [l.split(' ', 1)[1] for l in labels] == ['+X up', '-X up', '+Y up', '-Y up', '+Z up', '-Z up'], labels
 assert 'from six.json: six-position' in h and 'fig-sphere-0' in figs
+m = re.search(r'residual \|S \(m - b\)\| - g over the 6 still means: RMS ([0-9.e+-]+), max ([0-9.e+-]+)', h)
+assert m and float(m.group(1)) < 1e-3 and float(m.group(2)) < 2e-3, m and m.groups()
 $TIME_PLOTS"
 expect "report on raw unsigned counts (ferraris file: gyroscope calibrated with K_ga)" 0 "wrote the report" -- \
   "$IMUCAL" report --input u.csv --calibration u.json --output urep.html
