@@ -41,6 +41,11 @@ bool has_non_finite(const std::string& s) {
 TEST(Svg, EscapesTextAndAttributes) {
   EXPECT_EQ(svg::escape("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;");
   EXPECT_EQ(svg::escape(std::string("x\x01y\tz", 5)), "x?y\tz");
+  EXPECT_EQ(svg::escape("\xCF\x83 \xE2\x88\x92 \xF0\x9F\x98\x80"),
+            "\xCF\x83 \xE2\x88\x92 \xF0\x9F\x98\x80");
+  EXPECT_EQ(svg::escape("caf\xE9.csv"), "caf?.csv");  // Latin-1
+  EXPECT_EQ(svg::escape("\xC0\xAF \xED\xA0\x80 \xE2\x88"),
+            "?? ??? ??");  // overlong, surrogate, cut
   svg::Canvas c(100, 50, "t<&>");
   c.text(1, 2, "</svg><script>alert(1)</script>", "label");
   c.rect(0, 0, 10, 10, "r\"x", "#fff", "tip & <b>");

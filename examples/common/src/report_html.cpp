@@ -783,6 +783,9 @@ Result<std::string> build_report_html(const ReportInput& in) {
       const CalibrationBlock& b = **tr.block;
       std::vector<Vec3> c(tr.raw->size());
       const bool with_kga = b.g_sensitivity && !acc_cal.empty() && acc_cal.size() == c.size();
+      if (b.g_sensitivity && !with_kga)
+        h += "<p class=\"note\">The gyroscope block has a g-sensitivity K_ga but no calibrated "
+             "accelerometer goes with it here: drawn without K_ga.</p>\n";
       for (std::size_t i = 0; i < c.size(); ++i)
         c[i] = with_kga ? GyroCalibration{b.cal, *b.g_sensitivity}.apply((*tr.raw)[i], acc_cal[i])
                         : b.cal.apply((*tr.raw)[i]);

@@ -105,10 +105,45 @@ void legend(Canvas& c, const std::vector<LegendEntry>& entries, double x_end, do
 
 }  // namespace
 
+namespace {
+
+// Length of the valid UTF-8 sequence at text[i] (1 to 4), or 0 when it is not one.
+std::size_t utf8_length(std::string_view text, std::size_t i) {
+  const auto u = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = u(i);
+  std::size_t n = c < 0x80           ? 1
+                  : (c >> 5) == 0x6  ? 2
+                  : (c >> 4) == 0xE  ? 3
+                  : (c >> 3) == 0x1E ? 4
+                                     : 0;
+  if (n == 0 || i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((u(i + k) & 0xC0) != 0x80) return 0;
+  if (n == 2 && c < 0xC2) return 0;                       // overlong
+  if (n == 3 && c == 0xE0 && u(i + 1) < 0xA0) return 0;   // overlong
+  if (n == 3 && c == 0xED && u(i + 1) >= 0xA0) return 0;  // surrogates
+  if (n == 4 && (c > 0xF4 || (c == 0xF0 && u(i + 1) < 0x90) || (c == 0xF4 && u(i + 1) >= 0x90)))
+    return 0;
+  return n;
+}
+
+}  // namespace
+
 std::string escape(std::string_view text) {
   std::string out;
   out.reserve(text.size());
-  for (char ch : text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (static_cast<unsigned char>(ch) >= 0x80) {  // UTF-8 kept, other bytes become '?'
+      const std::size_t n = utf8_length(text, i);
+      if (n == 0) {
+        out += '?';
+      } else {
+        out.append(text.substr(i, n));
+        i += n - 1;
+      }
+      continue;
+    }
     switch (ch) {
       case '&': out += "&amp;"; break;
       case '<': out += "&lt;"; break;

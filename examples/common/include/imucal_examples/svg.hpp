@@ -21,7 +21,8 @@ namespace imucal::examples::svg {
 
 /// `text` with &, <, >, " and ' replaced by their XML entities (safe in
 /// element content and in attribute values); bytes below 0x20 other than tab,
-/// line feed and carriage return (not allowed in XML 1.0) become '?'.
+/// line feed and carriage return (not allowed in XML 1.0) become '?', and so
+/// does every byte that is not part of valid UTF-8 (a Latin-1 file name).
 std::string escape(std::string_view text);
 
 /// A finite coordinate as SVG text, at most 1 decimal, a trailing ".0"
