@@ -73,8 +73,8 @@ struct ReportSphere {
   std::vector<Vec3> directions;  ///< any length (normalised for drawing); non-finite ones left out
   std::optional<double> coverage;  ///< the fit's coverage figure, 0..1 (empty = none reported)
   std::string coverage_text;       ///< how the fit states it, e.g. "coverage 0.64, 8 of 8 octants"
-  std::size_t max_points =
-      800;  ///< more directions are thinned evenly to this (tooltips up to 300)
+  /// More directions are thinned evenly to this many (each dot has a tooltip up to 300).
+  std::size_t max_points = 800;
 };
 
 /// The noise of one sensor: its model (N, B, K per axis) and, when
