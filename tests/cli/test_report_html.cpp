@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <random>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -24,18 +24,31 @@ std::size_t count(const std::string& s, const std::string& what) {
   return n;
 }
 
-// No attribute value and no coordinate list holds a non-finite number.
+// No attribute value and no coordinate list holds a non-finite number (texts
+// may say "n/a" or "inf" legitimately: only attribute values are looked at).
+// A plain scan: std::regex takes minutes over a page in a sanitizer build.
 bool has_non_finite(const std::string& s) {
-  static const std::regex bad(R"((^|[^a-z])(nan|inf|infinity)([^a-z]|$))", std::regex::icase);
-  std::smatch m;
-  // look inside attribute values only (texts may say "n/a" or "inf" legitimately)
-  static const std::regex attr(R"re(="([^"]*)")re");
-  for (auto it = std::sregex_iterator(s.begin(), s.end(), attr); it != std::sregex_iterator();
-       ++it) {
-    const std::string v = (*it)[1].str();
-    if (std::regex_search(v, m, bad)) return true;
+  const auto letter = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+  for (std::size_t at = s.find("=\""); at != std::string::npos; at = s.find("=\"", at + 2)) {
+    const std::size_t end = s.find('"', at + 2);
+    if (end == std::string::npos) return false;
+    std::string v = s.substr(at + 2, end - at - 2);
+    for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (const std::string bad : {"nan", "inf", "infinity"})
+      for (std::size_t k = v.find(bad); k != std::string::npos; k = v.find(bad, k + 1)) {
+        const std::size_t e = k + bad.size();
+        if ((k == 0 || !letter(v[k - 1])) && (e == v.size() || !letter(v[e]))) return true;
+      }
+    at = end - 1;
   }
   return false;
+}
+
+TEST(Svg, TheNonFiniteCheckFindsThem) {
+  EXPECT_TRUE(has_non_finite("<polyline points=\"0,0 NaN,1\"/>"));
+  EXPECT_TRUE(has_non_finite("<rect x=\"-inf\"/>"));
+  EXPECT_TRUE(has_non_finite("<rect x=\"Infinity\"/>"));
+  EXPECT_FALSE(has_non_finite("<rect class=\"info\" x=\"1\"/><text>n/a inf</text>"));
 }
 
 TEST(Svg, EscapesTextAndAttributes) {
@@ -373,11 +386,11 @@ TEST(ReportHtml, MillionSamplePageStaysSmall) {
   ASSERT_TRUE(page.ok()) << page.error().message;
   EXPECT_LT(page->size(), 250000u) << "a 10^6-sample page should stay small";
   // every polyline holds at most 2 * plot_columns points
-  const std::regex pl(R"re(<polyline class="line" points="([^"]*)")re");
+  const std::string head = "<polyline class=\"line\" points=\"";
   std::size_t lines = 0;
-  for (auto it = std::sregex_iterator(page->begin(), page->end(), pl); it != std::sregex_iterator();
-       ++it) {
-    const std::string pts = (*it)[1].str();
+  for (std::size_t at = page->find(head); at != std::string::npos; at = page->find(head, at + 1)) {
+    const std::size_t b = at + head.size();
+    const std::string pts = page->substr(b, page->find('"', b) - b);
     EXPECT_LE(static_cast<std::size_t>(std::count(pts.begin(), pts.end(), ' ')) + 1,
               2 * in.plot_columns);
     ++lines;
