@@ -15,6 +15,7 @@ Command add_simulate_command(CLI::App& app);    // cmd_simulate.cpp
 Command add_noise_command(CLI::App& app);       // cmd_noise.cpp
 Command add_import_command(CLI::App& app);      // cmd_import.cpp
 Command add_export_command(CLI::App& app);      // cmd_export.cpp
+Command add_report_command(CLI::App& app);      // cmd_report.cpp
 
 std::vector<Command> add_commands(CLI::App& app) {
   std::vector<Command> out;
@@ -30,6 +31,7 @@ std::vector<Command> add_commands(CLI::App& app) {
   out.push_back(add_noise_command(app));
   out.push_back(add_import_command(app));
   out.push_back(add_export_command(app));
+  out.push_back(add_report_command(app));
   return out;
 }
 

@@ -15,6 +15,7 @@
 //   imucal import      read another tool's calibration (imu_tk, imucal, Magneto)
 //   imucal export      write a calibration in another tool's format (imu_tk, imucal, Fusion, C,
 //   Kalibr)
+//   imucal report      the calibration report page (HTML, SVG plots) of a recording
 //
 // Exit status: 0 success, 1 error (message on stderr), 2 bad command line,
 // 3 check-pose / monitor / placement out of tolerance.
