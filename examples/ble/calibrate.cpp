@@ -22,6 +22,7 @@
 #include "imucal/output_file.hpp"
 #include "imucal/pose.hpp"
 #include "imucal_examples/common.hpp"
+#include "imucal_examples/report_html.hpp"
 
 namespace imucal::ble_app {
 namespace {
@@ -229,6 +230,25 @@ Result<std::unique_ptr<LiveCalibration>> LiveCalibration::create(const Calibrate
     if (is_device_or_link(o.record_path, what) && what != "a device")
       return make_error(ErrorCode::invalid_argument, "--record '" + o.record_path + "' is " + what +
                                                          ": refusing to write the recording there");
+  }
+  // The report page: its own file, never over the calibration, the recording, a device or a link.
+  if (!o.report_path.empty()) {
+    if (o.report_path == o.output || o.report_path == o.record_path || o.report_path == "-")
+      return make_error(ErrorCode::invalid_argument,
+                        "--report '" + o.report_path +
+                            "': the report page needs its own file name (not --output, --record "
+                            "or -)");
+    if (is_device_or_link(o.report_path, what) && what != "a device")
+      return make_error(ErrorCode::invalid_argument, "--report '" + o.report_path + "' is " + what +
+                                                         ": refusing to write the page there");
+    std::vector<NamedPath> others = {{o.output, "--output"}};
+    if (!o.record_path.empty()) others.push_back({o.record_path, "--record"});
+    if (auto st = check_output_is_not_input(o.report_path, "--report", others); !st)
+      return st.error();
+    if (!(o.keep_recording_s > 0.0))
+      return make_error(ErrorCode::invalid_argument,
+                        "--report: no samples are kept for the page (--report-max-s must be "
+                        "at least 1 s)");
   }
   // An existing output must be a calibration file (its other blocks are kept) unless --replace.
   struct stat st {};
@@ -812,10 +832,40 @@ void LiveCalibration::finish() {
     exit_ = kExitError;
     return;
   }
-  // The report hook: a `--report report.html` writer takes report_input() here.
+  if (!opt_.report_path.empty()) {
+    if (auto st = write_report(r); !st) {
+      err_ << "imucal-ble: error: " << st.error().message << " (the calibration is saved in "
+           << opt_.output << ")\n";
+      exit_ = kExitError;
+      return;
+    }
+    out_ << "wrote the report page to " << opt_.report_path << "\n";
+  }
   exit_ = 0;
   finished_ = true;
   out_ << std::flush;
+}
+
+Status LiveCalibration::write_report(const SessionResult& r) const {
+  examples::ReportInput page;
+  page.title = "imucal-ble calibrate: " + std::string(to_string(r.method));
+  examples::add_session_result(page, r);
+  page.method = std::string("imucal-ble calibrate ") + to_string(r.method);
+  page.input_path = "live stream";
+  page.output_path = opt_.output;
+  page.recording = &recording_;
+  page.input_gravity = counts_ ? accel_per_g_ : 1.0;
+  page.raw_accel_unit = counts_ ? "counts" : "g";
+  page.raw_gyro_unit = counts_ ? "counts" : "deg/s";
+  if (written_) page.calibration = *written_;  // every block of the file, the kept ones too
+  if (recording_full_said_)
+    page.warnings.push_back("the recording kept for this page ended after " +
+                            std::to_string(recording_.size()) +
+                            " samples: later poses show their statistics only");
+  if (restarts_for_gaps_ > 0)
+    page.notes.push_back(std::to_string(restarts_for_gaps_) +
+                         " capture(s) restarted because samples were lost or the link dropped");
+  return examples::write_report_html(opt_.report_path, "--report", page);
 }
 
 Status LiveCalibration::save(const SessionResult& r) {

@@ -29,11 +29,14 @@ struct CalibrateOptions {
   std::string output;                   ///< calibration file to write (.json or .csv)
   bool replace = false;                 ///< rewrite --output whole instead of updating a block
   std::string record_path;              ///< CSV receiving every good sample; empty = none
-  double still_s = 5.0;                 ///< time each pose is held still, s
-  double tolerance_deg = 10.0;          ///< largest angle from a pose's axis, degrees
-  double separation_deg = 30.0;         ///< multi-position: smallest angle between directions
-  std::size_t poses = 12;               ///< multi-position: poses to capture
-  double rotation_angle_deg = 360.0;    ///< ferraris: signed angle of each turn
+  /// The calibration report page (HTML, report_html.hpp) written when the
+  /// calibration is saved; empty = none. Keeps the raw samples (keep_recording_s).
+  std::string report_path;
+  double still_s = 5.0;               ///< time each pose is held still, s
+  double tolerance_deg = 10.0;        ///< largest angle from a pose's axis, degrees
+  double separation_deg = 30.0;       ///< multi-position: smallest angle between directions
+  std::size_t poses = 12;             ///< multi-position: poses to capture
+  double rotation_angle_deg = 360.0;  ///< ferraris: signed angle of each turn
   /// What the calibration is fitted on and takes as input: "g" (the decoded
   /// values: g and deg/s) or "counts" (the register values).
   std::string input_units = "g";
@@ -125,6 +128,8 @@ class LiveCalibration : public StreamSink {
   std::string pose_label(int k) const;
   void finish();
   Status save(const SessionResult& r);
+  /// Writes the report page (--report) of the finished session, atomically.
+  Status write_report(const SessionResult& r) const;
   double elapsed_s() const;
 
   CalibrateOptions opt_;

@@ -80,7 +80,7 @@ void add_link_options(CLI::App* cmd, StreamOptions& stream) {
       ->capture_default_str();
 }
 
-void add_calibrate_options(CLI::App* cmd, CalibrateOptions& o) {
+void add_calibrate_options(CLI::App* cmd, CalibrateOptions& o, double& report_max_s) {
   cmd->add_option("--method", o.method,
                   "procedure: gram-schmidt (+x, +y, +z up), six-position, multi-position "
                   "(--poses directions), ferraris (six poses and a turn about each axis)")
@@ -92,6 +92,14 @@ void add_calibrate_options(CLI::App* cmd, CalibrateOptions& o) {
       ->required();
   cmd->add_flag("--replace", o.replace, "rewrite --output whole instead of updating its blocks");
   cmd->add_option("--record", o.record_path, "CSV file receiving every good sample");
+  cmd->add_option("--report", o.report_path,
+                  "also write the calibration report page (HTML with SVG plots) to this file; "
+                  "keeps the session's samples (up to --report-max-s)");
+  cmd->add_option("--report-max-s", report_max_s,
+                  "--report: seconds of samples kept for the page (reserved at 1 kHz, 64 bytes "
+                  "a sample)")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--still-s", o.still_s, "time each pose must be held still, seconds")
       ->capture_default_str();
   cmd->add_option("--tolerance-deg", o.tolerance_deg,
@@ -168,6 +176,7 @@ int main(int argc, char** argv) {
 #endif
 
   CalibrateOptions calibrate;
+  double report_max_s = 600.0;  // --report-max-s
   StreamOptions calibrate_link;
   SerialOptions calibrate_serial;
   auto* cmd_calibrate = app.add_subcommand(
@@ -182,7 +191,7 @@ int main(int argc, char** argv) {
   cmd_calibrate->add_option("--baud", calibrate_serial.baud, "--device: line speed")
       ->capture_default_str();
   add_link_options(cmd_calibrate, calibrate_link);
-  add_calibrate_options(cmd_calibrate, calibrate);
+  add_calibrate_options(cmd_calibrate, calibrate, report_max_s);
 
   CLI11_PARSE(app, argc, argv);
   install_signal_handlers();
@@ -213,6 +222,7 @@ int main(int argc, char** argv) {
                 << "' is the serial --device: refusing to write a calibration there\n";
       return kExitError;
     }
+    if (!calibrate.report_path.empty()) calibrate.keep_recording_s = report_max_s;
     calibrate.redraw = ::isatty(STDOUT_FILENO) == 1;
     RawTerminal terminal;  // restores the terminal on every way out
     calibrate.keys = terminal.active();

@@ -500,6 +500,7 @@ def run_gram_schmidt_ble(bus, py):
     bus.play(build_events(rows, {}), py)
     r = subprocess.run([exe, "calibrate", "--address", SENSOR, "--method", "gram-schmidt",
                         "--still-s", "2", "--input-units", "counts", "--output", "gs.json",
+                        "--report", "gs-report.html",
                         "--scan-seconds", "2", "--status-interval", "0.2"], env=bus.env,
                        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=60)
     text = r.stdout + r.stderr
@@ -517,6 +518,25 @@ def run_gram_schmidt_ble(bus, py):
         S, b = truth_in(truth, "counts")
         want_S, want_b = gram_schmidt_expected(S, b)
         check_truth(name, text, "gs.json", want_S, want_b)
+    check_report_page(name, text, "gs-report.html", ["+X up", "+Y up", "+Z up"], "gs.json")
+
+
+def check_report_page(name, text, path, labels, output):
+    """The --report page: written after the calibration, one self-contained HTML file with the
+    plots (inline SVG), every captured pose labelled, the file it wrote, no script, no NaN."""
+    ok = os.path.exists(path) and f"wrote the report page to {path}" in text
+    report(ok, f"{name}: --report wrote {path}", text[-2000:])
+    if not ok:
+        return
+    page = open(path, encoding="utf-8").read()
+    missing = [w for w in labels + [output, "<svg", "imucal-ble calibrate"] if w not in page]
+    report(not missing and page.count("<svg") >= 3,
+           f"{name}: the page has its plots ({page.count('<svg')} SVG), every pose and the file",
+           f"missing {missing}")
+    bad = [w for w in ("<script", 'src="http', 'href="http', "url(http", "NaN", "nan,", "inf,")
+           if w in page]
+    report(not bad, f"{name}: the page is self-contained and has no non-finite number",
+           f"found {bad}")
 
 
 def run_quit_ble(bus, py):
@@ -560,11 +580,20 @@ def run_quit_ble(bus, py):
     for args, text_ in (
             (["--output", "same.json", "--record", "same.json"], "is the same file as --record"),
             (["--output", "/dev/null"], "'/dev/null' is a device"),
-            (["--output", "quit.json"], "'quit.json' exists and is not a calibration file")):
+            (["--output", "quit.json"], "'quit.json' exists and is not a calibration file"),
+            (["--output", "new.json", "--report", "new.json"], "needs its own file name"),
+            (["--output", "new.json", "--record", "rec.csv", "--report", "rec.csv"],
+             "needs its own file name")):
         r = subprocess.run([exe, "calibrate", "--address", SENSOR, *args], env=bus.env,
                            capture_output=True, text=True, timeout=20)
         report(r.returncode == 1 and text_ in r.stderr, f"refused: {' '.join(args)}",
                r.stdout + r.stderr)
+    r = subprocess.run([exe, "calibrate", "--address", SENSOR, "--output", "new.json", "--report",
+                        "page.html", "--report-max-s", "0"], env=bus.env, capture_output=True,
+                       text=True, timeout=20)
+    report(r.returncode not in (0, 1) and "--report-max-s" in r.stderr and
+           not os.path.exists("page.html"),
+           "refused: --report-max-s 0 (a usage error naming the option)", r.stdout + r.stderr)
     os.symlink("elsewhere.json", "link.json")
     r = subprocess.run([exe, "calibrate", "--address", SENSOR, "--output", "link.json"],
                        env=bus.env, capture_output=True, text=True, timeout=20)
@@ -624,7 +653,10 @@ try:
     if which in ("serial", "all"):
         run_six_position_serial()
         # Ferraris: both triads against the truth (the gyroscope's in deg/s: S 131 S_t, b_t / 131).
-        text, truth = run_procedure_serial("fer", "ferraris", "ferraris", ["--still-s", "4"], 4)
+        text, truth = run_procedure_serial("fer", "ferraris", "ferraris",
+                                           ["--still-s", "4", "--report", "fer-report.html"], 4)
+        check_report_page("serial ferraris", text, "fer-report.html",
+                          ["+X up", "-Z up", "turn x", "turn z", "gyroscope"], "fer.json")
         if os.path.exists("fer.json"):
             check_truth("serial ferraris", text, "fer.json", *truth_in(truth, "g"))
             g = truth["gyroscope"]
