@@ -20,7 +20,11 @@ packages=(
   libjs-mathjax        # the API reference renders its formulas offline (cmake/ImucalDocs.cmake)
   clang-format         # .ci/format-check (Debian 12: clang-format 14)
   python3
-  python3-numpy        # the ctypes binding's test (examples/python)
+  python3-numpy        # the Python package imucal (examples/python) and its tests
+  python3-venv         # its install test (ctest python.package_install): a fresh venv,
+  python3-pip          # pip install --no-index --no-build-isolation ./examples/python,
+  python3-setuptools   # built offline with Debian's setuptools and wheel
+  python3-wheel
   abigail-tools        # abidw/abidiff: the C ABI guard
   libsdbus-c++-dev     # the BLE example reader (examples/ble) talks to BlueZ over D-Bus
   dbus                 # a private dbus-daemon for the BLE reader's tests

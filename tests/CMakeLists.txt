@@ -71,10 +71,13 @@ if(BUILD_SHARED_LIBS AND IMUCAL_ABIDW AND IMUCAL_ABIDIFF)
             ${PROJECT_SOURCE_DIR}/capi/abi/abi.sh ${CMAKE_CURRENT_BINARY_DIR}/abi_selftest)
 endif()
 
-# The Python ctypes binding (examples/python/imucal.py) on the shared C library: imucal_c in
-# shared builds, its shared copy imucal_c_shared (capi/CMakeLists.txt) in static ones. Needs a
-# python3 with numpy (Debian's python3-numpy); skipped (code 77) without one. Not run under
-# the sanitizers (the interpreter is not instrumented).
+# The Python package imucal (examples/python: src/imucal, its tests in examples/python/tests) on
+# the shared C library: imucal_c in shared builds, its shared copy imucal_c_shared
+# (capi/CMakeLists.txt) in static ones. python.binding runs the tests from the source tree
+# (PYTHONPATH=src); python.package_install (tests/python/package_install.sh) pip-installs the
+# package into a fresh venv with the library bundled and runs them against the installed copy.
+# Needs a python3 with numpy (Debian's python3-numpy); skipped without one. Not run under the
+# sanitizers (the interpreter is not instrumented).
 if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_shared))
   find_package(Python3 COMPONENTS Interpreter QUIET)
   set(IMUCAL_PYTHON_NUMPY "")
@@ -91,16 +94,27 @@ if(NOT IMUCAL_SANITIZE AND (BUILD_SHARED_LIBS OR TARGET imucal_c_shared))
   else()
     set(_imucal_py_lib $<TARGET_FILE:imucal_c_shared>)
   endif()
+  set(_imucal_py_cli "")
+  if(TARGET imucal_cli)
+    set(_imucal_py_cli $<TARGET_FILE:imucal_cli>)
+  endif()
   if(IMUCAL_PYTHON_NUMPY)
     add_test(NAME python.binding
-      COMMAND ${IMUCAL_PYTHON_NUMPY} -m unittest -v test_imucal
-      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+      COMMAND ${IMUCAL_PYTHON_NUMPY} -m unittest -v test_imucal test_package
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/examples/python/tests)
     set_tests_properties(python.binding PROPERTIES ENVIRONMENT
-      "IMUCAL_C_LIBRARY=${_imucal_py_lib};PYTHONPATH=${PROJECT_SOURCE_DIR}/examples/python;PYTHONDONTWRITEBYTECODE=1")
+      "IMUCAL_C_LIBRARY=${_imucal_py_lib};PYTHONPATH=${PROJECT_SOURCE_DIR}/examples/python/src;PYTHONDONTWRITEBYTECODE=1;IMUCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMUCAL_CLI=${_imucal_py_cli}")
+    add_test(NAME python.package_install
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/package_install.sh ${IMUCAL_PYTHON_NUMPY}
+              ${PROJECT_SOURCE_DIR} ${_imucal_py_lib} ${CMAKE_CURRENT_BINARY_DIR}/python_package
+              "${_imucal_py_cli}")
+    set_tests_properties(python.package_install PROPERTIES TIMEOUT 900)
   else()
-    add_test(NAME python.binding COMMAND ${CMAKE_COMMAND} -E echo
-      "skipped: no python3 with numpy found (install python3-numpy)")
-    set_tests_properties(python.binding PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+    foreach(_t python.binding python.package_install)
+      add_test(NAME ${_t} COMMAND ${CMAKE_COMMAND} -E echo
+        "skipped: no python3 with numpy found (install python3-numpy)")
+      set_tests_properties(${_t} PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+    endforeach()
   endif()
 endif()
 

@@ -1,7 +1,9 @@
-"""Tests of the ctypes binding examples/python/imucal.py against the built libimucal_c
-(IMUCAL_C_LIBRARY), on data simulated here with numpy: an affine sensor
-raw = F (g u) + b + noise in known poses, so the expected calibration is S = F^-1 and b.
-Run: IMUCAL_C_LIBRARY=.../libimucal_c.so PYTHONPATH=examples/python python3 -m unittest test_imucal
+"""Tests of the imucal package (examples/python/src/imucal) against the built libimucal_c, on
+data simulated here with numpy: an affine sensor raw = F (g u) + b + noise in known poses, so
+the expected calibration is S = F^-1 and b.
+Run from this directory: IMUCAL_C_LIBRARY=.../libimucal_c.so PYTHONPATH=../src \
+    python3 -m unittest test_imucal test_package
+or against an installed package (no PYTHONPATH): python3 -m unittest test_imucal test_package
 """
 import math
 import os
