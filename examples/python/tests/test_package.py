@@ -77,6 +77,12 @@ class ErrorsTest(unittest.TestCase):
         self.assertIsInstance(e.exception, imucal.InvalidArgumentError)
         with self.assertRaises(imucal.DegenerateError):
             imucal.SixPosition.from_means(np.zeros((6, 3)))
+        # The binding's own argument checks raise the same class, with the plain message.
+        with self.assertRaises(imucal.InvalidArgumentError) as e:
+            imucal.Calibration().apply(np.zeros((3, 2)))
+        self.assertRegex(str(e.exception), r"^samples must have shape \(n, 3\), not \(3, 2\)")
+        with self.assertRaises(imucal.InvalidArgumentError):
+            imucal.Recording("x.csv", np.zeros(1), mag=np.zeros((1, 3))).view()
 
 
 class LoaderTest(unittest.TestCase):
@@ -317,11 +323,20 @@ class CsvReaderTest(unittest.TestCase):
     def test_simulated_recording_agrees_with_the_cli(self):
         cli = os.environ["IMUCAL_CLI"]
         sim = self.path("sim.csv")
-        r = subprocess.run([cli, "simulate", "--procedure", "six-position", "-o", sim],
+        truth_file = self.path("truth.json")
+        r = subprocess.run([cli, "simulate", "--procedure", "six-position", "--counts", "unsigned",
+                            "--truth", truth_file, "-o", sim],
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stderr)
         rec = imucal.read_csv(sim)
         self.assertEqual(rec.warnings, [])
+        self.assertGreater(rec.accel.min(), 20000)  # raw unsigned counts, zero at 32768
+        # The simulator's truth is a two-block file (gyroscope with g_sensitivity and units).
+        truth = imucal.load_calibration_file(truth_file)
+        self.assertEqual(sorted(truth), ["accelerometer", "gyroscope"])
+        self.assertEqual(truth["gyroscope"].g_sensitivity.shape, (3, 3))
+        self.assertEqual((truth["accelerometer"].input_unit, truth["accelerometer"].output_unit),
+                         ("counts", "g"))
         out = self.path("cli_cal.json")
         r = subprocess.run([cli, "calibrate", "--method", "six-position", "--input", sim,
                             "--output", out], capture_output=True, text=True, timeout=120)
@@ -330,6 +345,9 @@ class CsvReaderTest(unittest.TestCase):
         py_cal = imucal.SixPosition.from_recording(rec.view()).calibration()
         np.testing.assert_allclose(py_cal.S, cli_cal.S, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(py_cal.b, cli_cal.b, rtol=1e-9, atol=1e-9)
+        T = truth["accelerometer"].calibration  # and both are near the truth (hand motion,
+        self.assertLess(np.abs(py_cal.S - T.S).max() / np.abs(T.S).max(), 2e-3)  # noise)
+        self.assertLess(np.abs(py_cal.b - T.b).max(), 5.0)  # counts
 
 
 class CalibrationFileTest(unittest.TestCase):

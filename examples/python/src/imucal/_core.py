@@ -8,10 +8,11 @@ float16, another byte order, a strided view such as a[:, ::2] or a column of a w
 a list -- is converted first to a C-contiguous float64 copy: that costs O(n) time and one more
 array of n float64 in memory for the call, so convert once (np.ascontiguousarray(a, np.float64))
 when calling many times on the same data. Arrays that are not numbers (bool, complex, object,
-strings) or of the wrong shape raise ValueError naming the argument.
+strings) or of the wrong shape raise imucal.InvalidArgumentError (a ValueError) naming
+the argument.
 
 Output arrays (`out=`) receive the results in place and are never converted: they must be
-writeable (a read-only array, e.g. a np.memmap opened with mode="r", raises ValueError naming
+writeable (a read-only array, e.g. a np.memmap opened with mode="r", raises InvalidArgumentError naming
 `out`), C-contiguous, and of the shape and dtype of the results (float32 results for float32
 input, float64 otherwise). Every failure of the library raises ImucalError with its status and
 the detailed message of the C API. Angles are radians, as in the C API.
@@ -32,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._lib import lib as _lib
-from .errors import STATUS_NAMES, ImucalError, error_for_status
+from .errors import STATUS_NAMES, ImucalError, InvalidArgumentError, error_for_status
 
 #: Anything numpy converts to an array of numbers (an ndarray, a list of lists, ...).
 ArrayLike = npt.ArrayLike
@@ -69,6 +70,18 @@ def _check(status: int) -> None:
     """Raises the ImucalError subclass of a failed status with the C API's message."""
     if status != 0:
         raise error_for_status(status, _lib.imucal_last_error_message().decode("utf-8", "replace"))
+
+
+class _ArgumentError(InvalidArgumentError):
+    """A bad argument found by the binding itself (shape, dtype, ...): an InvalidArgumentError,
+    which is also a ValueError, like the library's own IMUCAL_ERR_INVALID_ARGUMENT. Its text is
+    the message alone (as the ValueError these were before the package), without "STATUS: "."""
+
+    def __init__(self, message: str) -> None:
+        InvalidArgumentError.__init__(self, 1, message)
+
+    def __str__(self) -> str:
+        return self.message
 
 
 def _str(p):
@@ -376,9 +389,9 @@ def _numbers(name, a):
         try:
             a = np.asarray(a)
         except (ValueError, TypeError) as e:
-            raise ValueError("%s is not an array of numbers (%s)" % (name, e)) from None
+            raise _ArgumentError("%s is not an array of numbers (%s)" % (name, e)) from None
     if a.dtype.kind not in "iuf":
-        raise ValueError("%s has dtype %s; expected numbers (an integer or floating-point dtype)"
+        raise _ArgumentError("%s has dtype %s; expected numbers (an integer or floating-point dtype)"
                          % (name, a.dtype))
     return a
 
@@ -397,7 +410,7 @@ def _as_input(name, a, floats=(np.float64,)):
 
 def _shape_check(name, a, shape_text, ok):
     if not ok:
-        raise ValueError("%s must have shape %s, not %s" % (name, shape_text, a.shape))
+        raise _ArgumentError("%s must have shape %s, not %s" % (name, shape_text, a.shape))
 
 
 def _samples(name, a, cols=3, allow=(np.float64,)):
@@ -417,23 +430,23 @@ def _writeable_out(out, a, name="out", what="samples", source=None):
     go into the caller's memory), and either `a` itself (in place) or not overlapping it.
     `source` is the caller's input before conversion (for the message)."""
     if not isinstance(out, np.ndarray):
-        raise ValueError("%s must be a numpy array, not %s" % (name, type(out).__name__))
+        raise _ArgumentError("%s must be a numpy array, not %s" % (name, type(out).__name__))
     if not out.flags["WRITEABLE"]:
-        raise ValueError("%s is read-only (its writeable flag is False, e.g. a np.memmap opened with "
+        raise _ArgumentError("%s is read-only (its writeable flag is False, e.g. a np.memmap opened with "
                          "mode='r' or a broadcast view): pass a writeable array, or out=None for a "
                          "new one" % name)
     if out.dtype != a.dtype:
         conv = ""
         if source is not None and getattr(source, "dtype", a.dtype) != a.dtype:
             conv = " (converted from %s)" % source.dtype
-        raise ValueError("%s has dtype %s; %s have %s%s" % (name, out.dtype, what, a.dtype, conv))
+        raise _ArgumentError("%s has dtype %s; %s have %s%s" % (name, out.dtype, what, a.dtype, conv))
     if out.shape != a.shape:
-        raise ValueError("%s has shape %s, %s %s" % (name, out.shape, what, a.shape))
+        raise _ArgumentError("%s has shape %s, %s %s" % (name, out.shape, what, a.shape))
     if not out.flags["C_CONTIGUOUS"] or not out.flags["ALIGNED"]:
-        raise ValueError("%s must be a C-contiguous array (results are written in place, not "
+        raise _ArgumentError("%s must be a C-contiguous array (results are written in place, not "
                          "through a copy; use out=None for a new array)" % name)
     if out.ctypes.data != a.ctypes.data and np.may_share_memory(out, a):
-        raise ValueError("%s overlaps %s without being the same array (only exact in-place is "
+        raise _ArgumentError("%s overlaps %s without being the same array (only exact in-place is "
                          "allowed)" % (name, what))
     return out
 
@@ -445,7 +458,7 @@ def _ptr(a):
 def _vec(name, v, n=3):
     a = np.ascontiguousarray(_numbers(name, v), dtype=np.float64).reshape(-1)
     if a.size != n:
-        raise ValueError("%s must hold %d numbers, not %d" % (name, n, a.size))
+        raise _ArgumentError("%s must hold %d numbers, not %d" % (name, n, a.size))
     return a
 
 
@@ -623,7 +636,7 @@ def _soa_inputs(x, y, z):
     for name, a in zip(("x", "y", "z"), src):
         _shape_check(name, a, "(n,)", a.ndim == 1)
         if a.shape != src[0].shape or a.dtype != src[0].dtype:
-            raise ValueError("%s must have the shape and dtype of x (%s %s)" % (name, src[0].shape, src[0].dtype))
+            raise _ArgumentError("%s must have the shape and dtype of x (%s %s)" % (name, src[0].shape, src[0].dtype))
     conv = [_as_input(name, a, (np.float64, np.float32)) for name, a in zip(("x", "y", "z"), src)]
     if len({a.dtype for a in conv}) != 1:  # one converted (e.g. strided), another not
         conv = [np.ascontiguousarray(a, dtype=np.float64) for a in conv]
@@ -635,7 +648,7 @@ def _soa_out(out, xyz):
     if out is None:
         return tuple(np.empty_like(a) for a in xyz)
     if len(out) != 3:
-        raise ValueError("out must be a tuple of three arrays")
+        raise _ArgumentError("out must be a tuple of three arrays")
     return tuple(_writeable_out(o, a, "out[%d]" % i, n) for i, (o, a, n) in enumerate(zip(out, xyz, "xyz")))
 
 
@@ -717,14 +730,14 @@ class RecordingView:
         accel = _samples("accel", accel)
         n = t_s.shape[0]
         if accel.shape[0] != n:
-            raise ValueError("accel has %d samples, t_s %d" % (accel.shape[0], n))
+            raise _ArgumentError("accel has %d samples, t_s %d" % (accel.shape[0], n))
         if gyro is not None:
             gyro = _samples("gyro", gyro)
         if mag is not None:
             mag = _samples("mag", mag)
         for name, a in (("gyro", gyro), ("mag", mag)):
             if a is not None and a.shape[0] != n:
-                raise ValueError("%s has %d samples, t_s %d" % (name, a.shape[0], n))
+                raise _ArgumentError("%s has %d samples, t_s %d" % (name, a.shape[0], n))
         self._keep = (t_s, accel, gyro, mag)
         self.view = _RecordingView(count=n, t_s=_ptr(t_s), accel=_ptr(accel),
                                    gyro=_ptr(gyro) if gyro is not None else None,
@@ -842,12 +855,12 @@ class Ferraris(_Handle):
             unknown = set(sections) - set(FERRARIS_SECTIONS)
             missing = [n for n in FERRARIS_SECTIONS if n not in sections]
             if unknown or missing:
-                raise ValueError("sections: unknown %s, missing %s" % (sorted(unknown), missing))
+                raise _ArgumentError("sections: unknown %s, missing %s" % (sorted(unknown), missing))
             sec = (_sz * 18)()
             for i, n in enumerate(FERRARIS_SECTIONS):
                 b, e = sections[n]
                 if int(b) < 0 or int(e) < 0:
-                    raise ValueError("sections: %s has a negative sample index" % n)
+                    raise _ArgumentError("sections: %s has a negative sample index" % n)
                 sec[2 * i], sec[2 * i + 1] = int(b), int(e)
         super().__init__(_new(_lib.imucal_ferraris_calibrate, ctypes.byref(recording.view), sec,
                               ctypes.byref(o), ctypes.byref(so)))
@@ -905,14 +918,14 @@ class MultiPosition(_Handle):
         if u_a is not None:
             u_a = _samples("u_a", u_a)
             if u_a.shape[0] != n:
-                raise ValueError("u_a has %d rows, means %d" % (u_a.shape[0], n))
+                raise _ArgumentError("u_a has %d rows, means %d" % (u_a.shape[0], n))
         c = None
         if counts is not None:
             c = _numbers("counts", counts)
             if c.shape != (n,):
-                raise ValueError("counts must hold %d counts, not shape %s" % (n, c.shape))
+                raise _ArgumentError("counts must hold %d counts, not shape %s" % (n, c.shape))
             if not np.all(np.isfinite(c)) or np.any(c != np.floor(c)) or np.any(c < 0):
-                raise ValueError("counts must be whole numbers >= 0 (samples per pose), not %s" % (c,))
+                raise _ArgumentError("counts must be whole numbers >= 0 (samples per pose), not %s" % (c,))
             c = np.ascontiguousarray(c, dtype=np.uintp)
         o = cls._options(options)
         return cls(_new(_lib.imucal_multi_position_calibrate, _ptr(means), None if u_a is None else _ptr(u_a),
@@ -1021,7 +1034,7 @@ class Ellipsoid(_Handle):
         elif preset is None:
             _lib.imucal_ellipsoid_options_init(ctypes.byref(o))
         else:
-            raise ValueError("preset must be None, 'magneto' or 'calibrate3', not %r" % (preset,))
+            raise _ArgumentError("preset must be None, 'magneto' or 'calibrate3', not %r" % (preset,))
         _set_fields(o, options, "ellipsoid")
         super().__init__(_new(_lib.imucal_ellipsoid_fit, _ptr(points), points.shape[0], ctypes.byref(o)))
 
@@ -1110,11 +1123,11 @@ class PoseMonitor(_Handle):
         if t_s is not None:
             t_s = _samples("t_s", t_s, cols=None)
             if t_s.shape[0] != n:
-                raise ValueError("t_s has %d samples, accel %d" % (t_s.shape[0], n))
+                raise _ArgumentError("t_s has %d samples, accel %d" % (t_s.shape[0], n))
         if gyro is not None:
             gyro = _samples("gyro", gyro)
             if gyro.shape[0] != n:
-                raise ValueError("gyro has %d samples, accel %d" % (gyro.shape[0], n))
+                raise _ArgumentError("gyro has %d samples, accel %d" % (gyro.shape[0], n))
         fb = _Feedback()
         _check(_lib.imucal_pose_monitor_push_batch(self._h, None if t_s is None else _ptr(t_s), _ptr(accel),
                                                    None if gyro is None else _ptr(gyro), n, ctypes.byref(fb)))
@@ -1259,7 +1272,7 @@ class Session(_Handle):
         o = _SessionOptions()
         _lib.imucal_session_options_init(ctypes.byref(o))
         if method not in SESSION_METHODS:
-            raise ValueError("method must be one of %s, not %r" % (", ".join(SESSION_METHODS), method))
+            raise _ArgumentError("method must be one of %s, not %r" % (", ".join(SESSION_METHODS), method))
         o.method = SESSION_METHODS[method]
         _set_fields(o, options, "session")
         mo = None
@@ -1458,7 +1471,7 @@ class StreamApplier(_Handle):
     def set_calibration(self, sensor: int, triad: int, calibration: Calibration) -> None:
         """Sets or replaces a calibration (copied; safe while other threads apply)."""
         if not isinstance(calibration, Calibration):
-            raise ValueError("calibration must be an imucal.Calibration, not %s" % type(calibration).__name__)
+            raise _ArgumentError("calibration must be an imucal.Calibration, not %s" % type(calibration).__name__)
         _check(_lib.imucal_stream_applier_set_calibration(self._h, sensor, triad, calibration._h))
 
     def clear_calibration(self, sensor: int, triad: int) -> None:
@@ -1478,7 +1491,7 @@ class StreamApplier(_Handle):
         if samples.ndim == 1:
             samples = _float_array("samples", samples, "(3,) or (n, 3)", 1)
             if samples.shape != (3,):
-                raise ValueError("samples must have shape (3,) or (n, 3), not %s" % (samples.shape,))
+                raise _ArgumentError("samples must have shape (3,) or (n, 3), not %s" % (samples.shape,))
             out = _out_like(out, samples, source=source)
             f = (_lib.imucal_stream_applier_apply_f32 if samples.dtype == np.float32
                  else _lib.imucal_stream_applier_apply_f64)
@@ -1486,7 +1499,7 @@ class StreamApplier(_Handle):
             return out
         samples = _float_array("samples", samples, "(n, 3)", 2)
         if samples.shape[1] != 3:
-            raise ValueError("samples must have shape (n, 3), not %s" % (samples.shape,))
+            raise _ArgumentError("samples must have shape (n, 3), not %s" % (samples.shape,))
         out = _out_like(out, samples, source=source)
         f = (_lib.imucal_stream_applier_apply_aos_f32 if samples.dtype == np.float32
              else _lib.imucal_stream_applier_apply_aos_f64)
@@ -1515,7 +1528,7 @@ class StreamApplier(_Handle):
         source = records
         records = _float_array("records", records, "(n, m)", 2)
         if not 0 <= column <= records.shape[1] - 3:
-            raise ValueError("column %d: records of shape %s have no columns %d..%d"
+            raise _ArgumentError("column %d: records of shape %s have no columns %d..%d"
                              % (column, records.shape, column, column + 2))
         if out is None:
             out = records.copy()
@@ -1538,7 +1551,7 @@ class StreamApplier(_Handle):
         frames = _float_array("frames", frames, "(n_frames, sensor_count, 3)", 3)
         n = self.sensor_count
         if frames.shape[1:] != (n, 3):
-            raise ValueError("frames must have shape (n_frames, %d, 3), not %s" % (n, frames.shape))
+            raise _ArgumentError("frames must have shape (n_frames, %d, 3), not %s" % (n, frames.shape))
         out = _out_like(out, frames, "frames", source)
         f = (_lib.imucal_stream_applier_apply_frames_f32 if frames.dtype == np.float32
              else _lib.imucal_stream_applier_apply_frames_f64)
@@ -1606,7 +1619,7 @@ def allan_deviation(data: ArrayLike, tau0_s: float, taus: str = "octave",
     arrays tau_s, adev (unit of the data), rel_error (1/sqrt(2 (N/m - 1))) and terms."""
     y = _rate_samples("data", data)
     if taus not in _TAUS:
-        raise ValueError("taus must be one of %s, not %r" % (sorted(_TAUS), taus))
+        raise _ArgumentError("taus must be one of %s, not %r" % (sorted(_TAUS), taus))
     cnt = _sz()
     _check(_lib.imucal_allan_point_count(y.shape[0], _TAUS[taus], int(bool(overlapping)),
                                          ctypes.byref(cnt)))
@@ -1643,7 +1656,7 @@ def kalibr_imu_yaml(gyro: ArrayLike, accel: ArrayLike, tau0_s: float, gyro_unit:
     g = _samples("gyro", gyro)
     a = _samples("accel", accel)
     if g.shape != a.shape:
-        raise ValueError("gyro and accel must have the same shape, not %s and %s"
+        raise _ArgumentError("gyro and accel must have the same shape, not %s and %s"
                          % (g.shape, a.shape))
     o = _KalibrOptions()
     _lib.imucal_kalibr_options_init(ctypes.byref(o))

@@ -114,7 +114,7 @@ class Recording:
         """The recording as an imucal.RecordingView for the calibration methods (which need
         the accelerometer: ValueError when the file has none)."""
         if self.accel is None:
-            raise ValueError("%s has no accelerometer columns (ax, ay, az); the calibration "
+            raise InvalidArgumentError(1, "%s has no accelerometer columns (ax, ay, az); the calibration "
                              "methods need them" % self.path)
         return RecordingView(self.t_s, self.accel, self.gyro, self.mag)
 
