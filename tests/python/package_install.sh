@@ -62,4 +62,20 @@ cp -r "$src/examples/python/tests" "$work/tests"
 (cd "$work/tests" && env -u PYTHONPATH -u IMUCAL_C_LIBRARY -u IMUCAL_SOURCE_DIR PYTHONNOUSERSITE=1 \
   PYTHONDONTWRITEBYTECODE=1 IMUCAL_EXPECT_INSTALLED="$work/venv" IMUCAL_CLI="$cli" \
   "$vpy" -m unittest -v test_imucal test_package)
+echo "--- without a bundled copy: the system loader, else an ImportError naming what was tried"
+(cd "$work/run" && env -u PYTHONPATH -u IMUCAL_C_LIBRARY -u IMUCAL_C_LIBRARY_BUNDLE -u PIP_FIND_LINKS \
+  PIP_CONFIG_FILE=/dev/null "$vpy" -m pip install -q --no-index --no-build-isolation --no-cache-dir \
+  --disable-pip-version-check --force-reinstall --no-deps "$work/pkgsrc")
+if /sbin/ldconfig -p 2>/dev/null | grep -q libimucal_c; then
+  echo "(a libimucal_c is installed system-wide: the ImportError case is not checked)"
+else
+  if run env LD_LIBRARY_PATH= "$vpy" -c "import imucal" 2> "$work/import_error.txt"; then
+    echo "python.package_install: import imucal worked without any libimucal_c" >&2; exit 1
+  fi
+  grep -q "ImportError: imucal: libimucal_c .* could not be loaded; tried:" "$work/import_error.txt"
+  grep -q "not bundled; build with IMUCAL_C_LIBRARY_BUNDLE" "$work/import_error.txt"
+  grep -q "the system loader (libimucal_c.so.1)" "$work/import_error.txt"
+fi
+run env LD_LIBRARY_PATH="$(dirname "$3")" "$vpy" -c \
+  "import imucal; print('system loader:', imucal.library_path()); assert 'system loader' in imucal._lib.found_by"
 echo "python.package_install: ok"
