@@ -8,7 +8,9 @@
 #     (IMUCAL_C_LIBRARY_BUNDLE, examples/python/setup.py);
 #  3. in a fresh process, cwd outside the source and build trees, without PYTHONPATH and
 #     IMUCAL_C_LIBRARY: `import imucal` loads the installed package and its bundled library and
-#     runs a real calibration; then the package's unit tests run against the installed package.
+#     runs a real calibration; then the package's unit tests run against the installed package;
+#  4. reinstalled without the bundled copy: the system loader finds the library through
+#     LD_LIBRARY_PATH, and without it `import imucal` is an ImportError naming what was tried.
 # Usage: package_install.sh PYTHON SOURCE_DIR LIBIMUCAL_C WORK_DIR [IMUCAL_CLI]
 set -euo pipefail
 py=$1 src=$(realpath "$2") lib=$(realpath "$3") work=$4 cli=${5:-}
