@@ -17,6 +17,7 @@ import stat
 import subprocess
 import sys
 import tempfile
+import typing
 import unittest
 
 import numpy as np
@@ -152,6 +153,10 @@ class DocumentationTest(unittest.TestCase):
                 problems.append("%s: parameter %s has no type hint" % (qual, name))
         if sig.return_annotation is inspect.Signature.empty:
             problems.append(qual + ": no return type hint")
+        try:
+            typing.get_type_hints(f)  # every hint names a type that exists
+        except Exception as e:  # noqa: BLE001 (any failure to resolve is the finding)
+            problems.append("%s: type hints do not resolve (%s)" % (qual, e))
 
     def test_public_api_is_documented_and_typed(self):
         problems = []

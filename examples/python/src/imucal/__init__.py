@@ -18,7 +18,7 @@ imucal.InvalidArgumentError a ValueError). Angles are radians.
 The shared library is found through IMUCAL_C_LIBRARY, else the copy bundled into the package
 when it was built (IMUCAL_C_LIBRARY_BUNDLE), else the system's dynamic loader; see imucal._lib.
 """
-from ._lib import found_by as _found_by, library_path  # noqa: F401 (loads the library first)
+from ._lib import library_path  # (importing _lib loads the library first)
 from .errors import (STATUS_NAMES, DegenerateError, ImucalError, InternalError,
                      InvalidArgumentError, IoError, NotConvergedError, NullPointerError,
                      OutOfMemoryError, OutOfRangeError, ParseError, StructSizeError,

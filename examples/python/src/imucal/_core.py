@@ -27,13 +27,13 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from ._lib import lib as _lib
-from .errors import STATUS_NAMES, ImucalError, InvalidArgumentError, error_for_status
+from .errors import InvalidArgumentError, error_for_status
 
 #: Anything numpy converts to an array of numbers (an ndarray, a list of lists, ...).
 ArrayLike = npt.ArrayLike
