@@ -452,6 +452,14 @@ class CalibrationFileTest(unittest.TestCase):
         self.assertEqual(sorted(os.listdir(self.d)), ["keep.json"])  # no temporary left behind
         imucal.save_calibration_file(p, accelerometer=self.acc, magnetometer=self.mag)
         self.assertEqual(stat.S_IMODE(os.stat(p).st_mode), 0o640)  # replaced, mode kept
+        with self.assertRaisesRegex(imucal.InvalidArgumentError, "is not a regular file"):
+            imucal.save_calibration_file(self.d, accelerometer=self.acc)
+        link = os.path.join(self.d, "link.json")
+        os.symlink("keep.json", link)
+        imucal.save_calibration_file(link, accelerometer=self.mag)  # replaces keep.json
+        self.assertTrue(os.path.islink(link))
+        np.testing.assert_array_equal(imucal.Calibration.load(p).S, self.mag.S)
+        os.unlink(link)
         with self.assertRaises(OSError) as e:
             imucal.save_calibration_file(os.path.join(self.d, "no", "dir", "x.json"),
                                          accelerometer=self.acc)

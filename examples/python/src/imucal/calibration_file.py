@@ -84,7 +84,12 @@ def save_calibration_file(path: PathLike, accelerometer: BlockArg = None,
         if b is not None and b.g_sensitivity is not None and triad != TRIAD_GYROSCOPE:
             raise InvalidArgumentError(1, "%s.g_sensitivity: only the gyroscope block has a "
                                        "g-sensitivity" % BLOCK_NAMES[triad])
-    target = os.fsdecode(os.fspath(path))
+    given = os.fsdecode(os.fspath(path))
+    target = os.path.realpath(given)  # a symbolic link: its target is replaced, the link kept
+    if os.path.exists(target) and not os.path.isfile(target):
+        raise InvalidArgumentError(1, "%s is not a regular file (a directory, device or FIFO): "
+                                   "give the name of a calibration file to create or replace"
+                                   % given)
     doc: Dict[str, Any] = {}
     with tempfile.TemporaryDirectory(prefix="imucal-blocks-") as tmp:
         for triad, b in blocks.items():
