@@ -1029,5 +1029,185 @@ TEST(RecordingIoIssue14, ReadersAgreeOnEveryError) {
   }
 }
 
+// ------------------------------------------------------------ issue 18: input shapes
+
+TEST(RecordingIoIssue18, RosPlotJugglerAndSketchNames) {
+  struct Case {
+    const char* name;
+    const char* canonical;
+    const char* unit;
+    double time_scale;
+  };
+  const Case cases[] = {
+      {"field.linear_acceleration.x", "ax", "m/s^2", 1.0},
+      {"field.angular_velocity.y", "gy", "rad/s", 1.0},
+      {"field.magnetic_field.z", "mz", "T", 1.0},
+      {"/imu/linear_acceleration/x", "ax", "m/s^2", 1.0},
+      {"/mavros/imu/data_raw/angular_velocity/z", "gz", "rad/s", 1.0},
+      {"linear_acceleration.y", "ay", "m/s^2", 1.0},
+      {"field.orientation.x", "", "", 1.0},
+      {"/imu/orientation/w", "", "", 1.0},
+      {"field.header.seq", "", "", 1.0},
+      {"field.header.frame_id", "", "", 1.0},
+      {"field.angular_velocity_covariance0", "", "", 1.0},
+      {"nonlinear_acceleration.x", "", "", 1.0},  // not after a separator
+      {"%time", "t", "", 1e-9},
+      {"field.header.stamp", "t", "", 1e-9},
+      {"/imu/header/stamp", "t", "", 1e-9},
+      {"__time", "t", "", 1.0},
+      {"AcX", "ax", "", 1.0},
+      {"AcY", "ay", "", 1.0},
+      {"AcZ", "az", "", 1.0},
+      {"Tmp", "temp", "", 1.0},
+      {"GyX", "gx", "", 1.0},
+      {"GyY", "gy", "", 1.0},
+      {"GyZ", "gz", "", 1.0},
+      {"millis", "t", "", 1e-3},
+      {"micros", "t", "", 1e-6},
+      {"acc_x_m/s^2", "ax", "m/s^2", 1.0},
+      {"acc_z_mps2", "az", "m/s^2", 1.0},
+      {"acc x (g)", "ax", "g", 1.0},
+      {"gx_dps", "gx", "deg/s", 1.0},
+      {"gyr_y_rads", "gy", "rad/s", 1.0},
+      {"gyro_z (deg/s)", "gz", "deg/s", 1.0},
+      {"mx_ut", "mx", "uT", 1.0},
+      {"ax", "ax", "", 1.0},
+  };
+  for (const Case& c : cases) {
+    double scale = 0.0;
+    EXPECT_EQ(canonical_csv_column(c.name, &scale), c.canonical) << c.name;
+    EXPECT_EQ(scale, c.time_scale) << c.name;
+    EXPECT_EQ(csv_column_unit(c.name), c.unit) << c.name;
+  }
+}
+
+TEST(RecordingIoIssue18, RostopicEchoUsesTheStampInNanosecondsAndSiUnits) {
+  // %time (received) is 0.4 ms after field.header.stamp (the sensor's): the stamp is the time.
+  const std::string head =
+      "%time,field.header.seq,field.header.stamp,field.header.frame_id,field.orientation.x,"
+      "field.orientation.y,field.orientation.z,field.orientation.w,field.angular_velocity.x,"
+      "field.angular_velocity.y,field.angular_velocity.z,field.linear_acceleration.x,"
+      "field.linear_acceleration.y,field.linear_acceleration.z\n";
+  std::string text = head;
+  for (int i = 0; i < 4; ++i)
+    text += std::to_string(1766361600000400000LL + i * 10000000LL) + "," + std::to_string(i) + "," +
+            std::to_string(1766361600000000000LL + i * 10000000LL) +
+            ",imu_link,0,0,0,1,0.01,-0.02,0.03,0.1,0.2,9.8\n";
+  CsvReadInfo info;
+  auto r = read_both("ros.csv", text, {}, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->size(), 4u);
+  EXPECT_EQ(info.time_scale, 1e-9);
+  EXPECT_EQ(info.time_unit_source, "the column name");
+  EXPECT_NEAR(r->t_s[0], 1766361600.0, 1e-6);  // the stamp, not %time
+  EXPECT_NEAR(r->t_s[1] - r->t_s[0], 0.01, 1e-6);
+  EXPECT_EQ(r->accel[0], Vec3(0.1, 0.2, 9.8));
+  EXPECT_EQ(r->gyro[0], Vec3(0.01, -0.02, 0.03));
+  EXPECT_EQ(info.accel_unit, "m/s^2");
+  EXPECT_EQ(info.gyro_unit, "rad/s");
+  EXPECT_EQ(info.mag_unit, "");
+  EXPECT_TRUE(info.warnings.empty());
+  ASSERT_EQ(info.columns.size(), 14u);
+  EXPECT_EQ(info.columns[0].canonical, "");  // %time ignored
+  EXPECT_EQ(info.columns[2].canonical, "t");
+  // %time alone is the time, in nanoseconds.
+  auto only = read_both("ros_time.csv",
+                        "%time,field.linear_acceleration.x,field.linear_acceleration.y,"
+                        "field.linear_acceleration.z\n"
+                        "1766361600000000000,0,0,9.8\n1766361600010000000,0,0,9.8\n",
+                        {}, &info);
+  ASSERT_TRUE(only.ok()) << only.error().message;
+  EXPECT_NEAR(only->t_s[1] - only->t_s[0], 0.01, 1e-6);
+  // Axes in different units state no unit.
+  auto mixed = read_both("mixed.csv", "t,ax_g,ay_g,az_mps2\n0,0,0,1\n0.01,0,0,1\n", {}, &info);
+  ASSERT_TRUE(mixed.ok());
+  EXPECT_EQ(info.accel_unit, "");
+}
+
+TEST(RecordingIoIssue18, PlotJugglerAndTheMpu6050Sketch) {
+  CsvReadInfo info;
+  auto pj = read_both("pj.csv",
+                      "__time,/imu/angular_velocity/x,/imu/angular_velocity/y,/imu/angular_"
+                      "velocity/z,/imu/linear_acceleration/x,/imu/linear_acceleration/y,/imu/"
+                      "linear_acceleration/z,/imu/orientation/w\n"
+                      "1766361600.00,0.1,0.2,0.3,1,2,9.8,1\n1766361600.01,0.1,0.2,0.3,1,2,9.8,1\n",
+                      {}, &info);
+  ASSERT_TRUE(pj.ok()) << pj.error().message;
+  EXPECT_EQ(info.time_scale, 1.0);
+  EXPECT_EQ(info.time_unit_source, "");
+  EXPECT_EQ(pj->gyro[1], Vec3(0.1, 0.2, 0.3));
+  EXPECT_EQ(pj->accel[1], Vec3(1, 2, 9.8));
+  EXPECT_EQ(info.accel_unit, "m/s^2");
+  EXPECT_EQ(info.gyro_unit, "rad/s");
+
+  auto sk = read_both("sketch.csv",
+                      "millis,AcX,AcY,AcZ,Tmp,GyX,GyY,GyZ\n1234,-120,340,16500,-3920,-50,12,7\n"
+                      "1244,-118,338,16490,-3921,-51,13,6\n",
+                      {}, &info);
+  ASSERT_TRUE(sk.ok()) << sk.error().message;
+  EXPECT_EQ(info.time_scale, 1e-3);
+  EXPECT_EQ(info.time_unit_source, "the column name");
+  EXPECT_EQ(sk->t_s[1], 1244 * 1e-3);
+  EXPECT_EQ(sk->accel[0], Vec3(-120, 340, 16500));
+  EXPECT_EQ(sk->gyro[1], Vec3(-51, 13, 6));
+  EXPECT_EQ(sk->temp_C[0], -3920);  // the sketch's raw Tmp, read as written
+  EXPECT_EQ(info.accel_unit, "");
+}
+
+TEST(RecordingIoIssue18, BannerBeforeHeaderlessDataIsSkippedOrHinted) {
+  CsvReadOptions opt;
+  opt.columns = {"t", "ax", "ay", "az"};
+  CsvReadInfo info;
+  auto r = read_both("banner_cols.csv",
+                     "Initializing I2C devices...\nTesting device connections...\nMPU6050 "
+                     "connection successful\n0,1,2,3\n0.01,1,2,3\n",
+                     opt, &info);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->size(), 2u);
+  EXPECT_EQ(r->accel[0], Vec3(1, 2, 3));
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_HAS(info.warnings[0], "banner_cols.csv:4: the first data row is on line 4");
+  EXPECT_HAS(info.warnings[0], "the 3 lines before it");
+  EXPECT_HAS(info.warnings[0], "--skip-lines 3");
+  // --skip-lines as the hint says: no warning.
+  opt.skip_lines = 3;
+  auto s = read_both("banner_cols.csv",
+                     "Initializing I2C devices...\nTesting device connections...\nMPU6050 "
+                     "connection successful\n0,1,2,3\n0.01,1,2,3\n",
+                     opt, &info);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_TRUE(info.warnings.empty());
+  // A banner, then a table whose names are unknown: an error with the hint.
+  auto u = read_both("banner_unknown.csv",
+                     "MPU6050 connection successful\nboot ok\nfoo,bar,baz\n1,2,3\n");
+  ASSERT_FALSE(u.ok());
+  EXPECT_HAS(u.error().message, "banner_unknown.csv:1:1: no sensor columns");
+  EXPECT_HAS(u.error().message, "if the table starts on line 3, give --skip-lines 2");
+  // --columns and no data row anywhere: the first line and the counts.
+  opt.skip_lines = 0;
+  auto n = read_both("banner_none.csv", "MPU6050 connection successful\nstill booting\n", opt);
+  ASSERT_FALSE(n.ok());
+  EXPECT_HAS(n.error().message,
+             "banner_none.csv:1:1: line 1 has 3 fields, --columns names 4, and no data row");
+}
+
+TEST(RecordingIoIssue18, OnlyACutLastLineIsDropped) {
+  // A bad line in the middle stays an error with file:line:column.
+  auto mid = read_both("mid.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2\n0.02,1,2,3");
+  ASSERT_FALSE(mid.ok());
+  EXPECT_HAS(mid.error().message, "mid.csv:3:4: ragged row: expected 4 fields, found 3");
+  auto midnum = read_both("midnum.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3x\n0.02,1,2,3\n");
+  ASSERT_FALSE(midnum.ok());
+  EXPECT_HAS(midnum.error().message, "midnum.csv:3:4: non-numeric value \"3x\"");
+  // Cut mid-number ("-0."): dropped, the warning names the file and the line.
+  CsvReadInfo info;
+  auto cut = read_both("cut.csv", "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3\n0.02,1,-", {}, &info);
+  ASSERT_TRUE(cut.ok()) << cut.error().message;
+  EXPECT_EQ(cut->size(), 2u);
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_HAS(info.warnings[0], "cut.csv:4:");
+  EXPECT_HAS(info.warnings[0], "dropped");
+}
+
 }  // namespace
 }  // namespace imucal

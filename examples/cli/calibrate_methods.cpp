@@ -111,12 +111,100 @@ Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a
   return out;
 }
 
+namespace {
+
+// The outcome and report of a multi-position fit; the gyroscope is
+// calibrated too when `gyro_rec` (the one recording of the fit) has one.
+Result<MethodOutcome> multi_position_outcome(const Result<MultiPositionRecordingResult>& r,
+                                             const Recording& rec, const MethodArgs& a);
+
+}  // namespace
+
 Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a) {
   MultiPositionOptions o;
   o.gravity = a.gravity;
   if (a.input_gravity > 0.0) o.input_gravity = a.input_gravity;  // 0: unset
   auto r = calibrate_multi_position(rec, o, a.still);
   if (!r) return r.error();
+  return multi_position_outcome(r, rec, a);
+}
+
+Result<MethodOutcome> run_multi_position_files(const std::vector<Recording>& recs,
+                                               const std::vector<std::string>& names,
+                                               const MethodArgs& a) {
+  MultiPositionOptions o;
+  o.gravity = a.gravity;
+  if (a.input_gravity > 0.0) o.input_gravity = a.input_gravity;  // 0: unset
+  // The still intervals of every file, each detected in its own file.
+  MultiPositionRecordingResult all;
+  std::vector<BlockStats> poses;
+  json files = json::array();
+  std::string counts;
+  for (std::size_t k = 0; k < recs.size(); ++k) {
+    auto det = detect_still(recs[k], a.still);
+    if (!det)
+      return make_error(det.error().code,
+                        "--input " + names[k] + ": still detection: " + det.error().message);
+    for (const StillInterval& iv : det->intervals) {
+      BlockStats p;
+      p.count = iv.end - iv.begin;
+      p.mean = iv.accel_mean;
+      p.std = iv.accel_std;
+      p.u_a = p.std / std::sqrt(static_cast<double>(p.count));
+      p.min = p.max = p.mean;  // not used by the fit
+      poses.push_back(p);
+    }
+    files.push_back({{"input", names[k]},
+                     {"samples", recs[k].size()},
+                     {"still_intervals", det->intervals.size()},
+                     {"rejected", det->rejected.size()}});
+    counts += (k ? ", " : "") + names[k] + ": " + std::to_string(det->intervals.size());
+    if (k == 0) {
+      all.detection = *det;
+    } else {
+      all.detection.intervals.insert(all.detection.intervals.end(), det->intervals.begin(),
+                                     det->intervals.end());
+      all.detection.rejected.insert(all.detection.rejected.end(), det->rejected.begin(),
+                                    det->rejected.end());
+    }
+  }
+  all.detection.threshold_source =
+      "each file its own (" + all.detection.threshold_source + ", ...)";
+  if (poses.size() < kMultiPositionMinPoses)
+    return make_error(ErrorCode::degenerate,
+                      "found " + std::to_string(poses.size()) + " still intervals in the " +
+                          std::to_string(recs.size()) + " inputs (" + counts + "), need at least " +
+                          std::to_string(kMultiPositionMinPoses) + " in distinct orientations");
+  auto f = calibrate_multi_position(poses, o);
+  if (!f)
+    return make_error(f.error().code,
+                      f.error().message + " (still intervals per --input: " + counts + ")");
+  all.fit = std::move(*f);
+  if (!a.json) {
+    std::printf("%zu recordings fitted together; still intervals per input: %s\n", recs.size(),
+                counts.c_str());
+    if (recs.front().has_gyro())
+      std::printf(
+          "note: the gyroscope is not calibrated from several recordings (the rotations "
+          "between poses of different files are unknown); give one --input for it\n");
+  }
+  Result<MultiPositionRecordingResult> r(std::move(all));
+  Recording no_gyro;  // the gyroscope part needs one recording
+  auto out = multi_position_outcome(r, no_gyro, a);
+  if (!out) return out;
+  out->report["inputs"] = files;
+  if (recs.front().has_gyro())
+    out->report["gyroscope"] = {
+        {"error",
+         "not calibrated from several recordings (the rotations between poses of "
+         "different files are unknown); give one --input for it"}};
+  return out;
+}
+
+namespace {
+
+Result<MethodOutcome> multi_position_outcome(const Result<MultiPositionRecordingResult>& r,
+                                             const Recording& rec, const MethodArgs& a) {
   const MultiPositionResult& f = r->fit;
   MethodOutcome out;
   out.calibration = f.calibration;
@@ -242,6 +330,8 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
   }
   return out;
 }
+
+}  // namespace
 
 Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
   const bool mag = a.channel == "mag";

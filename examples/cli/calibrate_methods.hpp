@@ -49,6 +49,12 @@ Error with_input_gravity_option(const Error& e);
 
 Result<MethodOutcome> run_six_position(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs& a);
+/// Multi-position on the union of the still intervals of several recordings
+/// (each detected in its own file); errors name the file. The gyroscope is
+/// not calibrated (the rotations between files are unknown).
+Result<MethodOutcome> run_multi_position_files(const std::vector<Recording>& recs,
+                                               const std::vector<std::string>& names,
+                                               const MethodArgs& a);
 Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a);
 Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a);
 

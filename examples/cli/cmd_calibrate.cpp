@@ -2,9 +2,14 @@
 // multi-position, ellipsoid; ferraris also the gyroscope; ellipsoid also the
 // magnetometer) from a recording, prints the report and saves the block(s) to
 // a calibration file. The methods other than gram-schmidt run in calibrate_methods.cpp.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,9 +43,40 @@ struct CalibrateArgs {
   std::string sections, parts_column, gyro_unit = "rad/s";
   double rotation_angle_deg = 360.0, gyro_counts_per_dps = 0.0, gyro_full_scale = 0.0;
   bool allow_reversed = false;
+  std::string output_dir;  ///< --output-dir: one calibration per --input
+  bool input_gravity_given = false, input_unit_given = false, gyro_sensitivity_given = false;
 
-  CalibrationOutput output_target() const { return {output, replace, {{in.input, "--input"}}}; }
+  CalibrationOutput output_target() const {
+    CalibrationOutput o{output, replace, {}};
+    for (const std::string& i : in.inputs.empty() ? std::vector<std::string>{in.input} : in.inputs)
+      o.inputs.push_back({i, "--input"});
+    return o;
+  }
 };
+
+// The units the column names state (ROS sensor_msgs: m/s^2 and rad/s) set
+// what the options leave open: the raw gravity, the input unit written to the
+// file and the nominal gyroscope sensitivity; a note says so.
+void apply_named_units(CalibrateArgs& a, const CsvReadInfo& info) {
+  if (info.accel_unit == "m/s^2" || info.accel_unit == "g") {
+    const double g = info.accel_unit == "g" ? 1.0 : kStandardGravity_mps2;
+    if (!a.input_gravity_given && a.channel != "mag" && g != 1.0) {
+      a.input_gravity = g;
+      std::cerr << "imucal: note: the accelerometer columns are in " << info.accel_unit
+                << ": the raw gravity is " << g << " (--input-gravity overrides)\n";
+    }
+    if (!a.input_unit_given && a.channel != "mag") a.input_unit = info.accel_unit;
+  }
+  if (a.channel == "mag" && !info.mag_unit.empty() && !a.input_unit_given)
+    a.input_unit = info.mag_unit;
+  if ((info.gyro_unit == "rad/s" || info.gyro_unit == "deg/s") && !a.gyro_sensitivity_given &&
+      a.method == "ferraris") {
+    a.gyro_counts_per_dps = info.gyro_unit == "rad/s" ? kRadPerDeg : 1.0;
+    std::cerr << "imucal: note: the gyroscope columns are in " << info.gyro_unit
+              << ": the turns are checked against " << a.gyro_counts_per_dps
+              << " raw units per deg/s (--gyro-sensitivity overrides)\n";
+  }
+}
 
 int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
                         const std::vector<LabelRun>& labels) {
@@ -93,7 +129,175 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
   return 0;
 }
 
+int cmd_calibrate_one(CalibrateArgs a);
+
+// Several --input: multi-position and ellipsoid fit the union of the files;
+// with --output-dir every method calibrates each file on its own.
+int cmd_calibrate_files(const CalibrateArgs& a) {
+  const std::vector<std::string>& files = a.in.inputs;
+  for (std::size_t i = 0; i < files.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (files[i] == files[j]) return fail_usage("--input " + files[i] + " is given twice");
+  if (a.in.input == "-" || std::find(files.begin(), files.end(), "-") != files.end())
+    if (files.size() > 1)
+      return fail_usage("--input -: standard input cannot be one of several inputs");
+  if (a.method != "multi-position" && a.method != "ellipsoid")
+    return fail_usage("--method " + a.method + " calibrates from one recording; " +
+                      std::to_string(files.size()) +
+                      " --input are fitted together only by multi-position and ellipsoid (for one "
+                      "calibration per file, give --output-dir DIR)");
+  if (!a.parts_column.empty()) return fail_usage("--parts-column goes with one --input");
+  if (!a.output.empty())
+    if (auto st = check_output_is_not_input(a.output, "--output", a.output_target().inputs); !st)
+      return fail(st.error());
+  InputNeeds needs;
+  if (a.method == "ellipsoid") {
+    needs.time = false;
+    needs.accel = a.channel != "mag";
+    needs.mag = a.channel == "mag";
+  }
+  CalibrateArgs b = a;
+  std::vector<Recording> recs;
+  std::optional<CsvReadInfo> units;
+  for (const std::string& f : files) {
+    InputOptions in = a.in;
+    in.input = f;
+    CsvReadInfo info;
+    auto rec = load_input(in, needs, &info);
+    if (!rec) return fail(rec.error());
+    if (!units) {
+      units = info;
+    } else if (units->accel_unit != info.accel_unit || units->mag_unit != info.mag_unit) {
+      return fail(make_error(ErrorCode::invalid_argument,
+                             "--input " + f + ": its column names state other units than --input " +
+                                 files.front() + "'s (accelerometer '" + info.accel_unit +
+                                 "' vs '" + units->accel_unit + "', magnetometer '" +
+                                 info.mag_unit + "' vs '" + units->mag_unit +
+                                 "'); the files of one fit must share their units"));
+    }
+    recs.push_back(std::move(*rec));
+  }
+  apply_named_units(b, *units);
+  cli::MethodArgs m;
+  m.input = a.in.input;
+  m.gyro_unit = a.gyro_unit;
+  m.gravity = a.gravity;
+  m.input_gravity = b.input_gravity;
+  m.still.window_s = a.window_s;
+  m.still.min_duration_s = a.min_still_s;
+  m.still.accel_threshold = a.threshold;
+  m.channel = a.channel;
+  m.target = a.target;
+  m.reject_sigma = a.reject_sigma;
+  m.json = a.json_out;
+  Result<MethodOutcome> r = make_error(ErrorCode::invalid_argument, "no method");
+  if (a.method == "multi-position") {
+    r = cli::run_multi_position_files(recs, files, m);
+  } else {
+    // The ellipsoid: the points of every file, in order.
+    Recording all;
+    for (const Recording& rec : recs) {
+      all.accel.insert(all.accel.end(), rec.accel.begin(), rec.accel.end());
+      all.mag.insert(all.mag.end(), rec.mag.begin(), rec.mag.end());
+    }
+    all.t_s.resize(std::max(all.accel.size(), all.mag.size()));
+    for (std::size_t i = 0; i < all.t_s.size(); ++i) all.t_s[i] = static_cast<double>(i);
+    if (a.channel == "mag") all.accel.clear();
+    if (!m.json) {
+      std::string per;
+      for (std::size_t k = 0; k < recs.size(); ++k)
+        per += (k ? ", " : "") + files[k] + ": " + std::to_string(recs[k].size());
+      std::printf("%zu recordings fitted together; points per input: %s\n", recs.size(),
+                  per.c_str());
+    }
+    r = cli::run_ellipsoid(all, m);
+    if (r) {
+      json per = json::array();
+      for (std::size_t k = 0; k < recs.size(); ++k)
+        per.push_back({{"input", files[k]}, {"points", recs[k].size()}});
+      r->report["inputs"] = per;
+    }
+  }
+  if (!r) return fail(r.error());
+  std::string saved;
+  if (!a.output.empty()) {
+    CalibrationBlock main{r->calibration, r->magnitude, a.method};
+    main.input_unit = b.input_unit;
+    main.output_unit = r->output_unit;
+    auto st = save_calibration_blocks(a.output_target(), {{r->block, main}});
+    if (!st) return fail(st.error());
+    saved = *st;
+  }
+  if (a.json_out) {
+    r->report["input"] = files;
+    if (!a.output.empty()) r->report["output"] = a.output;
+    std::cout << r->report.dump(2) << "\n";
+  } else if (!a.output.empty()) {
+    (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
+  }
+  return 0;
+}
+
+// The calibration file of `input` in `dir`: its name without the folders and
+// the extension, then ".json".
+std::string batch_output(const std::string& dir, const std::string& input) {
+  std::string base = input.substr(input.find_last_of('/') + 1);
+  const std::size_t dot = base.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) base.resize(dot);
+  return (dir.empty() || dir.back() == '/' ? dir : dir + "/") + base + ".json";
+}
+
+// --output-dir DIR: one calibration per --input, DIR/<name>.json.
+int cmd_calibrate_batch(const CalibrateArgs& a) {
+  if (a.json_out)
+    return fail_usage("--json goes with one calibration: leave it out with --output-dir");
+  if (!a.output.empty()) return fail_usage("--output and --output-dir exclude each other");
+  struct stat st {};
+  if (::stat(a.output_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    return fail(make_error(ErrorCode::io, "--output-dir " + a.output_dir + " is not a directory"));
+  std::vector<std::string> outs;
+  for (const std::string& f : a.in.inputs) {
+    if (f == "-")
+      return fail_usage("--input - cannot go with --output-dir (no file name to derive)");
+    const std::string o = batch_output(a.output_dir, f);
+    for (std::size_t j = 0; j < outs.size(); ++j)
+      if (outs[j] == o)
+        return fail_usage("--output-dir: --input " + a.in.inputs[j] + " and --input " + f +
+                          " would both be calibrated into " + o + "; rename one");
+    outs.push_back(o);
+  }
+  for (const std::string& o : outs)  // before any work: no output over any input
+    if (auto s = check_output_is_not_input(o, "--output-dir", a.output_target().inputs); !s)
+      return fail(s.error());
+  std::vector<std::string> failed;
+  for (std::size_t k = 0; k < outs.size(); ++k) {
+    std::cout << (k ? "\n" : "") << "== " << a.in.inputs[k] << " -> " << outs[k] << "\n"
+              << std::flush;
+    CalibrateArgs one = a;
+    one.in.input = a.in.inputs[k];
+    one.in.inputs = {a.in.inputs[k]};
+    one.output = outs[k];
+    one.output_dir.clear();
+    if (cmd_calibrate_one(one) != 0) failed.push_back(a.in.inputs[k]);
+    std::cout << std::flush;
+  }
+  if (!failed.empty()) {
+    std::string list;
+    for (const std::string& f : failed) list += (list.empty() ? "" : ", ") + f;
+    return fail(make_error(ErrorCode::invalid_argument,
+                           std::to_string(failed.size()) + " of " + std::to_string(outs.size()) +
+                               " inputs were not calibrated: " + list));
+  }
+  return 0;
+}
+
 int cmd_calibrate(const CalibrateArgs& a) {
+  if (!a.output_dir.empty()) return cmd_calibrate_batch(a);
+  if (a.in.inputs.size() > 1) return cmd_calibrate_files(a);
+  return cmd_calibrate_one(a);
+}
+
+int cmd_calibrate_one(CalibrateArgs a) {
   if (a.output == "-" && a.json_out)
     return fail_usage(
         "--output - and --json both write to standard output; give --output a file name");
@@ -115,6 +319,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
       return fail(make_error(rec.error().code, rec.error().message + " (--parts-column)"));
     return fail(rec.error());
   }
+  apply_named_units(a, info);
   if (a.method != "gram-schmidt") return cmd_calibrate_other(a, *rec, info.label_runs);
   TableProcedureOptions o;
   o.method.gravity = a.gravity;
@@ -136,8 +341,9 @@ int cmd_calibrate(const CalibrateArgs& a) {
   if (!r) return fail(cli::with_input_gravity_option(r.error()));
   std::string saved;
   if (!a.output.empty()) {
-    auto st = save_calibration_block(a.output_target(), "accelerometer",
-                                     CalibrationBlock{r->result.calibration, a.gravity, a.method});
+    CalibrationBlock block{r->result.calibration, a.gravity, a.method};
+    if (a.input_unit != "raw") block.input_unit = a.input_unit;  // given, or stated by the names
+    auto st = save_calibration_block(a.output_target(), "accelerometer", block);
     if (!st) return fail(st.error());
     saved = *st;
   }
@@ -163,7 +369,7 @@ Command add_calibrate_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "calibrate",
       "Calibrate the accelerometer (and with ferraris the gyroscope) from a recording");
-  add_input_options(c, a->in);
+  add_input_options(c, a->in, true);
   c->add_option("--method", a->method, "Calibration method")
       ->check(CLI::IsMember(
           {"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
@@ -215,6 +421,9 @@ Command add_calibrate_command(CLI::App& app) {
                 "Accel variance threshold (raw units^2), 0 = automatic")
       ->check(non_negative());
   c->add_flag("--json", a->json_out, "Machine-readable output");
+  c->add_option("--output-dir", a->output_dir,
+                "One calibration per --input, each written to DIR/<input name without its "
+                "extension>.json (never over an input)");
   return Command{
       c, [a, c]() {
         const std::vector<std::string> still_methods{"gram-schmidt", "six-position",
@@ -238,6 +447,9 @@ Command add_calibrate_command(CLI::App& app) {
                                  {"--gyro-full-scale", {"ferraris"}},
                                  {"--allow-reversed-rotation", {"ferraris"}}});
         if (!unused.empty()) return fail_usage(unused);
+        a->input_gravity_given = c->count("--input-gravity") > 0;
+        a->input_unit_given = c->count("--input-unit") > 0;
+        a->gyro_sensitivity_given = c->count("--gyro-sensitivity") > 0;
         if (a->method == "ellipsoid" && a->channel == "mag" && c->count("--gravity") > 0)
           return fail_usage(
               "--gravity does nothing with --channel mag (the field magnitude is --target); "

@@ -4,8 +4,10 @@
 // known sensor in the shapes real loggers write: signed MPU-6050 counts or
 // raw unsigned 16-bit counts with the zero at 32768.
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -36,7 +38,107 @@ struct SimulateArgs {
   std::vector<std::string> pose_specs;  // --pose, for --procedure sequence
   std::string sensor = "mpu6050";
   std::vector<std::string> noise_specs;  // --noise CH:N:K[:BIAS]
+  // The shape of the file, as other loggers write it (tests of the reader).
+  std::string header = "imucal";  // imucal, ros, plotjuggler, mpu6050-sketch
+  std::string time_column = "s";  // s, millis, micros, ns
+  bool banner = false;            // boot banner lines before the table
+  bool truncate_last = false;     // the last line cut mid-number, no line end
 };
+
+constexpr double kBootMillis = 1234.0;           // millis() when the log starts
+constexpr double kRosEpochS = 1766361600.0;      // 2025-12-22 00:00 UTC, ROS stamps
+constexpr double kRosLatencyS = 0.0004;          // %time: the stamp + transport
+constexpr double kSketchTempOffsetC = 36.53;     // MPU-6050: C = Tmp / 340 + 36.53
+constexpr double kSketchTempCountsPerC = 340.0;  // the classic sketch prints raw Tmp
+constexpr double kSimTemperatureC = 25.0;        // the temperature written
+
+std::string num17(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+
+/// The recording in the shape --header, --time-column, --banner and
+/// --truncate-last ask for. ros and plotjuggler are the sensor_msgs/Imu
+/// fields of an ideal sensor in SI units (m/s^2, rad/s); the others are the
+/// recording's units (counts, or g and deg/s).
+std::string format_shaped(const SimulateArgs& a, const Recording& rec) {
+  const bool ros = a.header == "ros", pj = a.header == "plotjuggler",
+             sketch = a.header == "mpu6050-sketch";
+  const double accel_factor = ros || pj ? kStandardGravity_mps2 : 1.0;  // g -> m/s^2
+  const double gyro_factor = ros || pj ? kRadPerDeg : 1.0;              // deg/s -> rad/s
+  std::string out;
+  if (a.banner)
+    out += sketch ? "Initializing I2C devices...\nTesting device connections...\nMPU6050 "
+                    "connection successful\n"
+                  : "imucal simulate logger v1\nboot ok\n";
+  const std::string tname = a.time_column == "millis"   ? "millis"
+                            : a.time_column == "micros" ? "micros"
+                            : a.time_column == "ns"     ? "t_ns"
+                                                        : "t";
+  const bool gyro = rec.has_gyro();
+  if (ros) {
+    out +=
+        "%time,field.header.seq,field.header.stamp,field.header.frame_id,field.orientation.x,"
+        "field.orientation.y,field.orientation.z,field.orientation.w";
+    if (gyro) out += ",field.angular_velocity.x,field.angular_velocity.y,field.angular_velocity.z";
+    out += ",field.linear_acceleration.x,field.linear_acceleration.y,field.linear_acceleration.z\n";
+  } else if (pj) {
+    out += "__time";
+    if (gyro) out += ",/imu/angular_velocity/x,/imu/angular_velocity/y,/imu/angular_velocity/z";
+    out +=
+        ",/imu/linear_acceleration/x,/imu/linear_acceleration/y,/imu/linear_acceleration/z,"
+        "/imu/orientation/w\n";
+  } else if (sketch) {
+    out += tname + ",AcX,AcY,AcZ,Tmp" + (gyro ? ",GyX,GyY,GyZ" : "") + "\n";
+  } else {
+    out += tname + ",ax,ay,az" + (gyro ? ",gx,gy,gz" : "") + "\n";
+  }
+  const auto time_text = [&](double t) {
+    if (a.time_column == "millis") return num17(std::round(kBootMillis + t * 1e3));
+    if (a.time_column == "micros") return num17(std::round((kBootMillis + t * 1e3) * 1e3));
+    if (a.time_column == "ns") return num17(std::round((kRosEpochS + t) * 1e9));
+    return num17(t);
+  };
+  const auto put3 = [&](const Vec3& v, double f) {
+    for (int k = 0; k < 3; ++k) out += "," + num17(v[k] * f);
+  };
+  for (std::size_t i = 0; i < rec.size(); ++i) {
+    const double t = rec.t_s[i];
+    if (ros) {
+      const auto ns = [](double s) {
+        return std::to_string(static_cast<long long>(std::llround(s * 1e9)));
+      };
+      out += ns(kRosEpochS + t + kRosLatencyS) + "," + std::to_string(i) + "," +
+             ns(kRosEpochS + t) + ",imu_link,0,0,0,1";
+      if (gyro) put3(rec.gyro[i], gyro_factor);
+      put3(rec.accel[i], accel_factor);
+    } else if (pj) {
+      out += num17(kRosEpochS + t);
+      if (gyro) put3(rec.gyro[i], gyro_factor);
+      put3(rec.accel[i], accel_factor);
+      out += ",1";
+    } else {
+      out += time_text(t);
+      put3(rec.accel[i], 1.0);
+      if (sketch)
+        out += "," +
+               num17(std::round((kSimTemperatureC - kSketchTempOffsetC) * kSketchTempCountsPerC));
+      if (gyro) put3(rec.gyro[i], 1.0);
+    }
+    out += '\n';
+  }
+  if (a.truncate_last) {
+    // A logger killed mid-write: the last line stops inside its third field.
+    out.pop_back();
+    const std::size_t line_start = out.rfind('\n') + 1;
+    std::size_t cut = line_start;
+    for (int commas = 0; cut < out.size() && commas < 3; ++cut)
+      if (out[cut] == ',') ++commas;
+    out.resize(std::min(out.size(), cut + 2));
+  }
+  return out;
+}
 
 // Raw unsigned counts of the example logger: 414 counts per m/s^2,
 // 4770 counts per rad/s, the zero at 32768.
@@ -165,6 +267,13 @@ int run_simulate(const SimulateArgs& a) {
     return fail_usage("--procedure sequence needs its poses: --pose UP:STILL_S[:MOVE_S] ...");
   if (a.procedure != "sequence" && !a.pose_specs.empty())
     return fail_usage("--pose goes with --procedure sequence");
+  if ((a.header == "ros" || a.header == "plotjuggler") && a.sensor != "ideal")
+    return fail_usage(
+        "--header " + a.header +
+        " writes sensor_msgs/Imu in SI units (m/s^2, rad/s): it needs --sensor ideal");
+  if ((a.header == "ros" || a.header == "plotjuggler") && a.time_column != "s")
+    return fail_usage("--header " + a.header +
+                      " has its own time columns: leave out --time-column");
   if (a.sensor == "ideal" && a.counts != "signed")
     return fail_usage("--sensor ideal writes g and deg/s, not counts: leave out --counts");
   std::mt19937_64 rng(a.seed);
@@ -209,11 +318,25 @@ int run_simulate(const SimulateArgs& a) {
     gyr.input_unit = counts ? "counts" : "deg/s";
     gyr.output_unit = "rad/s";
     truth.gyroscope = gyr;
+    if (a.header == "ros" || a.header == "plotjuggler") {
+      // The file holds f times the recording (m/s^2 and rad/s): S / f, f b.
+      truth.accelerometer->cal.S /= kStandardGravity_mps2;
+      truth.accelerometer->cal.b *= kStandardGravity_mps2;
+      truth.accelerometer->input_unit = "m/s^2";
+      truth.gyroscope->cal.S /= kRadPerDeg;
+      truth.gyroscope->cal.b *= kRadPerDeg;
+      truth.gyroscope->input_unit = "rad/s";
+      if (truth.gyroscope->g_sensitivity) *truth.gyroscope->g_sensitivity *= kRadPerDeg;
+    }
     if (auto st = save_calibration(a.truth, truth); !st) return fail(st.error());
   }
   if (auto st = check_output_is_not_input(a.output, "--output", {{a.truth, "--truth"}}); !st)
     return fail(st.error());
-  if (auto st = write_recording_csv(a.output, sim->recording); !st) return fail(st.error());
+  const bool shaped = a.header != "imucal" || a.time_column != "s" || a.banner || a.truncate_last;
+  if (auto st = shaped ? write_file_atomic(a.output, format_shaped(a, sim->recording))
+                       : write_recording_csv(a.output, sim->recording);
+      !st)
+    return fail(st.error());
   (a.output == "-" ? std::cerr : std::cout)
       << "wrote " << sim->recording.size() << " samples (" << a.procedure << ", "
       << (a.sensor == "ideal" ? std::string("ideal sensor, g and deg/s") : a.counts + " counts")
@@ -261,6 +384,23 @@ Command add_simulate_command(CLI::App& app) {
                 "CHANNEL:N:K[:BIAS]: channel ax ... gz becomes BIAS + white noise of density N + "
                 "a rate random walk K (its units, per sqrt(Hz) and per sqrt(s)), for the Allan "
                 "deviation");
+  c->add_option("--header", args->header,
+                "The column names of the file: imucal (t, ax, ..., gz), ros (rostopic echo -p of "
+                "sensor_msgs/Imu: %time, field.header.stamp in ns, field.linear_acceleration.x "
+                "in m/s^2, field.angular_velocity.x in rad/s; needs --sensor ideal), plotjuggler "
+                "(__time in s, /imu/linear_acceleration/x, ...; needs --sensor ideal), "
+                "mpu6050-sketch (AcX, AcY, AcZ, Tmp as raw counts, GyX, GyY, GyZ)")
+      ->check(CLI::IsMember({"imucal", "ros", "plotjuggler", "mpu6050-sketch"}));
+  c->add_option("--time-column", args->time_column,
+                "imucal and mpu6050-sketch: the time column: s (t, seconds), millis or micros "
+                "(Arduino's, from 1234 ms after boot), ns (t_ns, nanoseconds since 1970)")
+      ->check(CLI::IsMember({"s", "millis", "micros", "ns"}));
+  c->add_flag("--banner", args->banner,
+              "Write a logger's boot banner before the table (\"Initializing I2C devices...\", "
+              "\"MPU6050 connection successful\" with mpu6050-sketch)");
+  c->add_flag("--truncate-last", args->truncate_last,
+              "Cut the last line inside its third field, without a line end (a logger killed "
+              "mid-write)");
   return {c, [args] { return run_simulate(*args); }};
 }
 

@@ -13,11 +13,26 @@
 
 namespace imucal::cli {
 
-void add_input_options(CLI::App* cmd, InputOptions& o) {
-  cmd->add_option("--input,-i", o.input,
-                  "Recording (CSV with a header, or headerless with --columns); - reads standard "
-                  "input")
-      ->required();
+void add_input_options(CLI::App* cmd, InputOptions& o, bool several) {
+  const std::string name = cmd->get_name();
+  cmd->add_option_function<std::vector<std::string>>(
+         "--input,-i",
+         [&o, several, name](const std::vector<std::string>& v) {
+           if (v.size() > 1 && !several)
+             throw CLI::ValidationError(
+                 "--input", "given " + std::to_string(v.size()) + " times; imucal " + name +
+                                " reads one recording (several --input: imucal calibrate "
+                                "--method multi-position or ellipsoid, or --output-dir)");
+           o.inputs = v;
+           o.input = v.empty() ? std::string() : v.front();
+         },
+         std::string("Recording (CSV with a header, or headerless with --columns); - reads "
+                     "standard input") +
+             (several ? "; may be given several times" : ""))
+      ->required()
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("FILE");
   cmd->add_option("--columns", o.columns,
                   "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
   cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
@@ -44,9 +59,38 @@ CsvReadOptions read_options(const InputOptions& o, const InputNeeds& needs) {
   return ro;
 }
 
-void print_read_warnings(const CsvReadInfo& info) {
-  for (const std::string& w : info.warnings) std::cerr << "imucal: warning: " << w << "\n";
+std::string time_unit_note(const CsvReadInfo& info) {
+  if (info.time_from_index || info.time_from_sample_rate || info.time_unit_source.empty())
+    return std::string();
+  const double f = info.time_scale;
+  const std::string unit = f == 1.0    ? "seconds"
+                           : f == 1e-3 ? "milliseconds"
+                           : f == 1e-6 ? "microseconds"
+                           : f == 1e-9 ? "nanoseconds"
+                                       : "units of " + std::to_string(f) + " s";
+  std::string column;
+  for (const CsvColumn& c : info.columns)
+    if (c.canonical == "t") column = c.name;
+  return "the time column '" + column + "' is read as " + unit + " (from " + info.time_unit_source +
+         (info.time_unit_source == "the options" ? ", --time-scale" : "") + ")";
 }
+
+void print_read_warnings(const CsvReadInfo& info, const std::string& source) {
+  for (const std::string& w : info.warnings) std::cerr << "imucal: warning: " << w << "\n";
+  const std::string t = time_unit_note(info);
+  const std::string where = source.empty() ? std::string() : source + ": ";
+  if (!t.empty()) std::cerr << "imucal: note: " << where << t << "\n";
+  std::string units;
+  for (auto [u, what] :
+       {std::pair<const std::string*, const char*>{&info.accel_unit, "accelerometer"},
+        {&info.gyro_unit, "gyroscope"},
+        {&info.mag_unit, "magnetometer"}})
+    if (!u->empty()) units += (units.empty() ? "" : ", ") + std::string(what) + " in " + *u;
+  if (!units.empty())
+    std::cerr << "imucal: note: " << where << "the column names say " << units << "\n";
+}
+
+void print_read_warnings(const CsvReadInfo& info) { print_read_warnings(info, std::string()); }
 
 Status check_input_channels(const InputOptions& o, const InputNeeds& needs, bool has_accel,
                             bool has_mag) {
@@ -119,7 +163,7 @@ Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs,
   CsvReadInfo info;
   auto rec = read_recording_csv(o.input, read_options(o, needs), &info);
   if (!rec) return rec.error();
-  print_read_warnings(info);
+  print_read_warnings(info, o.input);
   if (info_out != nullptr) *info_out = info;
   if (auto st = check_input_channels(o, needs, rec->has_accel(), rec->has_mag()); !st)
     return st.error();

@@ -22,7 +22,8 @@ using examples::tilt_gauge;
 
 /// Options shared by the commands that read a recording.
 struct InputOptions {
-  std::string input;
+  std::string input;                ///< the (first) --input
+  std::vector<std::string> inputs;  ///< every --input, in order (several only where allowed)
   std::string columns;
   std::size_t skip_lines = 0;
   double rate_hz = 0.0;             ///< 0: not given
@@ -38,12 +39,22 @@ struct InputNeeds {
 };
 
 /// Adds --input (required; - reads standard input), --columns, --skip-lines,
-/// --rate and --time-scale to a command.
-void add_input_options(CLI::App* cmd, InputOptions& o);
+/// --rate and --time-scale to a command. With `several`, --input may be
+/// given more than once (InputOptions::inputs); without, a second --input is
+/// a usage error saying which commands read several.
+void add_input_options(CLI::App* cmd, InputOptions& o, bool several = false);
 /// The reader options the input options give (for CsvStreamReader).
 CsvReadOptions read_options(const InputOptions& o, const InputNeeds& needs = {});
-/// Prints the reader's warnings (implausible rate, ...) to stderr.
+/// Prints the reader's warnings (implausible rate, cut last line, skipped
+/// banner, ...) to stderr, and a note of the time unit when it is not plain
+/// seconds (from the column name, the first timestamp or --time-scale) and of
+/// the sensor units the column names state (ROS sensor_msgs: m/s^2, rad/s).
 void print_read_warnings(const CsvReadInfo& info);
+/// As above, naming the file in the notes.
+void print_read_warnings(const CsvReadInfo& info, const std::string& source);
+/// "the time column 'millis' is read as milliseconds (from the column name)",
+/// or "" when the time is plain seconds by default or there is no time column.
+std::string time_unit_note(const CsvReadInfo& info);
 /// An error when the recording lacks a channel the command needs:
 /// "--input x.csv has no accelerometer columns (ax, ay, az); this command needs them".
 Status check_input_channels(const InputOptions& o, const InputNeeds& needs, bool has_accel,

@@ -97,6 +97,18 @@ struct CsvReadInfo {
   bool time_from_sample_rate = false;  ///< timestamps were made from sample_rate_hz
   bool time_from_index = false;        ///< no time and no rate: timestamps are the sample indices
   bool has_accel = false;              ///< the file has accelerometer columns
+  /// Where time_scale came from, for the timing report: "the column name"
+  /// (t_ms, millis, micros, %time, field.header.stamp, ...), "the first
+  /// timestamp" (1e17 or more: nanoseconds since 1970), "the options"
+  /// (CsvReadOptions::time_unit or time_scale), or "" (seconds by default, or
+  /// no time column).
+  std::string time_unit_source;
+  /// The units the column names state for each sensor group ("m/s^2", "g",
+  /// "rad/s", "deg/s", "T", "uT", "gauss"; see csv_column_unit()), "" when the
+  /// names state none or their three axes disagree. ROS sensor_msgs fields
+  /// (field.linear_acceleration.x, /imu/angular_velocity/x,
+  /// field.magnetic_field.x) are SI: m/s^2, rad/s and T.
+  std::string accel_unit, gyro_unit, mag_unit;
   /// With CsvReadOptions::label_column: the labels of the data rows as runs
   /// of equal labels, in row order (memory: one entry per change of label).
   std::vector<LabelRun> label_runs;
@@ -121,7 +133,13 @@ struct CsvReadInfo {
 /// `_mps2`, `_m/s^2`, `_dps`, `_rads`, `_ut`, `_c`, `_s`, `_ms`, `_us`, ...), and
 /// then mapped to the canonical names t, ax, ay, az, gx, gy, gz, mx, my, mz,
 /// temp through aliases (time, timestamp, acc_x, accel_x, a_x, gyr_x, gyro_x,
-/// g_x, mag_x, m_x, temperature, t_c, ...). Other columns are ignored and
+/// g_x, mag_x, m_x, temperature, t_c, ...; the classic MPU-6050 sketch's AcX,
+/// AcY, AcZ, Tmp, GyX, GyY, GyZ; Arduino's millis and micros, in ms and us;
+/// ROS `rostopic echo -p` names field.linear_acceleration.x,
+/// field.angular_velocity.x, field.magnetic_field.x with %time and
+/// field.header.stamp in nanoseconds (field.header.stamp, the sensor's stamp,
+/// is used when both are present); PlotJuggler's /topic/linear_acceleration/x
+/// with __time in seconds). Other columns are ignored and
 /// their fields not parsed. Names and values may be enclosed in double
 /// quotes, but a quoted field cannot contain the delimiter.
 ///
@@ -187,5 +205,14 @@ Status write_recording_csv(const std::string& path, const Recording& rec);
 ///         `millis`, `micros` and `nanos` are time columns in ms, us, ns).
 /// @return t, ax, ay, az, gx, gy, gz, mx, my, mz or temp; empty when unknown.
 std::string canonical_csv_column(std::string_view header_name, double* time_unit_scale = nullptr);
+
+/// The unit a sensor column's name states: a unit suffix or bracketed unit
+/// (`ax_mps2`, `acc_x (m/s^2)`: "m/s^2"; `_g`: "g"; `_dps`, `_degs`: "deg/s";
+/// `_rads`, `_rps`: "rad/s"; `_ut`: "uT"; `_gauss`: "gauss"), or the SI unit
+/// of a ROS sensor_msgs field (linear_acceleration: "m/s^2",
+/// angular_velocity: "rad/s", magnetic_field: "T").
+/// @param header_name a column name as found in a header.
+/// @return the unit, or "" when the name states none or is not a sensor column.
+std::string csv_column_unit(std::string_view header_name);
 
 }  // namespace imucal

@@ -286,43 +286,78 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
     if (explicit_columns && i < o.columns.size() && trim(o.columns[i]) == "-") continue;
     if (!fields[i].empty() && !looks_numeric(fields[i])) header = true;
   }
-  if (header && !explicit_columns) {
-    // A boot banner before the header ("MPU6050 ready"): a first line with no
-    // known column name. The header is looked for in the next lines; found,
-    // the lines before it are skipped with a warning naming --skip-lines.
-    const auto known = [](const std::vector<std::string_view>& fs) {
-      for (auto f : fs) {
-        const int s = slot_of(canonical_csv_column(f));
-        if (s >= kAx && s <= kMz) return true;
-      }
-      return false;
-    };
-    if (!known(fields)) {
-      const std::size_t first_no = r.line_no_;
-      for (int k = 0; k < 32; ++k) {
-        const int got = r.next_line(line);
-        if (got < 0) return r.line_error_;
-        if (got == 0) break;
-        if (is_skippable(line)) continue;
-        std::vector<std::string_view> f2;
-        const char d2 = o.delimiter == 0 ? detect_delimiter(line) : o.delimiter;
-        split_fields(line, d2, f2);
-        if (!known(f2)) continue;
-        r.info_.delimiter = d2;
-        r.info_.warnings.push_back(
-            r.path_ + ":" + std::to_string(r.line_no_) + ": the header is on line " +
-            std::to_string(r.line_no_) + "; the " + std::to_string(r.line_no_ - 1) +
-            " lines before it (from line " + std::to_string(first_no) + ", " +
-            detail::quote_for_message(first) + ": a boot banner?) were skipped (--skip-lines " +
-            std::to_string(r.line_no_ - 1) + " says so)");
-        const std::string header_line(line);
-        if (Status st = r.layout(header_line, r.line_no_, true); !st) return st.error();
-        return r;
-      }
-      // No header further down: the first line is reported (no sensor columns).
-      if (Status st = r.layout(first, first_no, header); !st) return st.error();
+  // A boot banner before the table ("MPU6050 connection successful",
+  // "Initializing I2C devices..."): a first line that names no sensor column
+  // (with a header), or that is not a data row of the --columns (without).
+  // The next 32 lines are searched for the header (a line naming a sensor
+  // column) or, with --columns, the first data row (all used fields numbers,
+  // as many fields as --columns); found, that is unambiguous and the lines
+  // before it are skipped with a warning naming --skip-lines. Not found, the
+  // error names the first line and, when a line further down looks like the
+  // start of a table (two or more delimited fields), the --skip-lines that
+  // reaches it.
+  const auto known = [](const std::vector<std::string_view>& fs) {
+    for (auto f : fs) {
+      const int s = slot_of(canonical_csv_column(f));
+      if (s >= kAx && s <= kMz) return true;
+    }
+    return false;
+  };
+  const auto data_row = [&](const std::vector<std::string_view>& fs) {
+    if (fs.size() != o.columns.size()) return false;
+    for (std::size_t i = 0; i < fs.size(); ++i)
+      if (trim(o.columns[i]) != "-" && !looks_numeric(fs[i])) return false;
+    return true;
+  };
+  const bool banner = header &&
+                      (explicit_columns ? fields.size() != o.columns.size() : !known(fields));
+  if (banner) {
+    const std::size_t first_no = r.line_no_;
+    std::size_t table_line = 0;  // a line that looks like the start of a table
+    for (int k = 0; k < 32; ++k) {
+      const int got = r.next_line(line);
+      if (got < 0) return r.line_error_;
+      if (got == 0) break;
+      if (is_skippable(line)) continue;
+      std::vector<std::string_view> f2;
+      const char d2 = o.delimiter == 0 ? detect_delimiter(line) : o.delimiter;
+      split_fields(line, d2, f2);
+      if (table_line == 0 && d2 != ' ' && f2.size() >= 2) table_line = r.line_no_;
+      const bool found = explicit_columns ? data_row(f2) : known(f2);
+      if (!found) continue;
+      r.info_.delimiter = d2;
+      const std::size_t n = r.line_no_ - 1;
+      r.info_.warnings.push_back(
+          r.path_ + ":" + std::to_string(r.line_no_) + ": the " +
+          (explicit_columns ? "first data row" : "header") + " is on line " +
+          std::to_string(r.line_no_) + "; the " + std::to_string(n - first_no + 1) +
+          " lines before it (from line " + std::to_string(first_no) + ", " +
+          detail::quote_for_message(first) + ": a boot banner?) were skipped (--skip-lines " +
+          std::to_string(n) + " says so)");
+      const std::string found_line(line);
+      if (Status st = r.layout(found_line, r.line_no_, !explicit_columns); !st) return st.error();
+      if (explicit_columns)
+        if (Status st = r.parse_row(found_line, r.pending_); !st) return st.error();
       return r;
     }
+    const std::string hint = table_line > first_no
+                                 ? " (line " + std::to_string(first_no) + ", " +
+                                       detail::quote_for_message(first) +
+                                       ", looks like a boot banner; if the table starts on line " +
+                                       std::to_string(table_line) + ", give --skip-lines " +
+                                       std::to_string(table_line - 1) + ")"
+                                 : std::string();
+    if (explicit_columns)
+      return parse_error_at(r.path_, first_no, 1,
+                            "line " + std::to_string(first_no) + " has " +
+                                std::to_string(fields.size()) + " fields, --columns names " +
+                                std::to_string(o.columns.size()) +
+                                ", and no data row follows in the next 32 lines" + hint);
+    // No header further down: the first line is reported (no sensor columns).
+    Status st = r.layout(first, first_no, header);
+    if (!st && !hint.empty()) return make_error(st.error().code, st.error().message + hint);
+    if (!st) return st.error();
+    return r;
   }
   if (Status st = r.layout(first, r.line_no_, header); !st) return st.error();
   if (!header)
@@ -374,6 +409,16 @@ Status CsvStreamReader::layout(std::string_view first, std::size_t names_line, b
   }
 
   ncols_ = inf.columns.size();
+  // rostopic echo -p writes both %time (when the message was received) and
+  // field.header.stamp (the sensor's stamp): the stamp is the time column.
+  {
+    std::size_t times = 0;
+    for (const CsvColumn& c : inf.columns) times += c.canonical == "t" ? 1 : 0;
+    if (times == 2)
+      for (CsvColumn& c : inf.columns)
+        if (c.canonical == "t" && trim(detail::unquote(trim(c.name))) == "%time")
+          c.canonical.clear();
+  }
   std::array<int, kSlotCount> field_of{};  // field index of each slot, -1 when absent
   field_of.fill(-1);
   std::vector<std::string> found_names;
@@ -436,17 +481,37 @@ Status CsvStreamReader::layout(std::string_view first, std::size_t names_line, b
   inf.time_from_sample_rate = t_field < 0 && o.sample_rate_hz.has_value();
   inf.time_from_index = t_field < 0 && !o.sample_rate_hz;
   inf.time_scale = 1.0;
+  inf.time_unit_source.clear();
   if (t_field >= 0) {
     t_field_ = static_cast<std::size_t>(t_field);
     if (o.time_unit != CsvTimeUnit::automatic) {
       inf.time_scale = unit_factor(o.time_unit);
+      inf.time_unit_source = "the options";
     } else if (o.time_scale != 1.0) {
       inf.time_scale = o.time_scale;
+      inf.time_unit_source = "the options";
     } else {
       inf.time_scale = unit_scales[t_field_];
       // A bare name ("t", "time"): the first timestamp decides (ns epoch stamps).
       time_scale_open_ = inf.time_scale == 1.0;
+      if (!time_scale_open_) inf.time_unit_source = "the column name";
     }
+  }
+  // The units the names state, per group, when its three axes agree.
+  for (auto [first, unit] : {std::pair<int, std::string*>{kAx, &inf.accel_unit},
+                             std::pair<int, std::string*>{kGx, &inf.gyro_unit},
+                             std::pair<int, std::string*>{kMx, &inf.mag_unit}}) {
+    unit->clear();
+    if (field_of[static_cast<std::size_t>(first)] < 0) continue;
+    std::string u;
+    for (int k = 0; k < 3; ++k) {
+      const std::string uk = csv_column_unit(
+          inf.columns[static_cast<std::size_t>(field_of[static_cast<std::size_t>(first + k)])]
+              .name);
+      if (k == 0) u = uk;
+      if (uk != u) u.clear();
+    }
+    *unit = u;
   }
 
   if (!o.label_column.empty()) {
@@ -531,7 +596,10 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
     const double raw = v[kT];
     if (time_scale_open_) {
       time_scale_open_ = false;
-      if (std::abs(raw) >= kEpochNanoseconds) info_.time_scale = 1e-9;
+      if (std::abs(raw) >= kEpochNanoseconds) {
+        info_.time_scale = 1e-9;
+        info_.time_unit_source = "the first timestamp";
+      }
     }
     t = raw * info_.time_scale;
     if (rows_ > 0 && !(t > prev_t_)) {

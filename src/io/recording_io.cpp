@@ -29,11 +29,48 @@ double time_unit_factor(std::string_view unit) {
   return 0.0;
 }
 
+// The ROS sensor_msgs fields (`rostopic echo -p`: field.linear_acceleration.x;
+// PlotJuggler: /imu/linear_acceleration/x, any topic before it), in SI units.
+struct RosField {
+  std::string_view suffix;  // the normalised name ends with it (after '_' or at the start)
+  char group;               // 'a', 'g', 'm'
+  const char* unit;         // sensor_msgs is SI
+};
+constexpr RosField kRosFields[] = {{"linear_acceleration_", 'a', "m/s^2"},
+                                   {"angular_velocity_", 'g', "rad/s"},
+                                   {"magnetic_field_", 'm', "T"}};
+
+// The ROS field a normalised name is (nullptr when none), with its axis.
+const RosField* ros_field(std::string_view n, char* axis) {
+  if (n.size() < 3) return nullptr;
+  const char a = n.back();
+  if (a != 'x' && a != 'y' && a != 'z') return nullptr;
+  const std::string_view stem = n.substr(0, n.size() - 1);
+  for (const RosField& f : kRosFields) {
+    if (stem.size() < f.suffix.size() || stem.substr(stem.size() - f.suffix.size()) != f.suffix)
+      continue;
+    const std::size_t at = stem.size() - f.suffix.size();
+    if (at != 0 && stem[at - 1] != '_') continue;
+    *axis = a;
+    return &f;
+  }
+  return nullptr;
+}
+
+// Time columns in nanoseconds by their name: rostopic's %time (the time the
+// message was received) and field.header.stamp (the sensor's stamp).
+bool ros_time_ns(std::string_view n) {
+  return n == "%time" || n == "field_header_stamp" || n == "header_stamp" ||
+         (n.size() > 13 && n.substr(n.size() - 13) == "_header_stamp");
+}
+
 // Names (after normalisation) that map to a canonical name directly.
 std::string alias_lookup(std::string_view n) {
   if (n == "t" || n == "time" || n == "timestamp" || n == "t_s" || n == "time_s" ||
-      n == "timestamp_s" || n == "millis" || n == "micros" || n == "nanos")
+      n == "timestamp_s" || n == "millis" || n == "micros" || n == "nanos" || ros_time_ns(n))
     return "t";
+  if (char axis = 0; const RosField* f = ros_field(n, &axis))
+    return std::string(1, f->group) + axis;
   if (n == "temp" || n == "temperature" || n == "temp_c" || n == "t_c" || n == "tmp" ||
       n == "temperature_c" || n == "die_temp")
     return "temp";
@@ -42,9 +79,10 @@ std::string alias_lookup(std::string_view n) {
   if (axis != 'x' && axis != 'y' && axis != 'z') return {};
   std::string_view prefix = n.substr(0, n.size() - 1);
   if (!prefix.empty() && prefix.back() == '_') prefix.remove_suffix(1);
-  static constexpr std::string_view acc[] = {"a",    "acc",          "accel",
+  // "ac" and "gy": the classic MPU-6050 sketch's AcX, AcY, AcZ, GyX, GyY, GyZ.
+  static constexpr std::string_view acc[] = {"a",    "ac",           "acc",          "accel",
                                              "accl", "acceleration", "accelerometer"};
-  static constexpr std::string_view gyr[] = {"g", "gyr", "gyro", "gyroscope", "gyrometer"};
+  static constexpr std::string_view gyr[] = {"g", "gy", "gyr", "gyro", "gyroscope", "gyrometer"};
   static constexpr std::string_view mag[] = {"m", "mag", "magn", "magnetometer", "magnetic"};
   for (auto p : acc)
     if (prefix == p) return std::string("a") + axis;
@@ -62,7 +100,36 @@ constexpr std::string_view kUnitSuffixes[] = {
 
 }  // namespace
 
-std::string canonical_csv_column(std::string_view header_name, double* time_unit_scale) {
+namespace {
+
+// The unit a sensor column's name states ("acc_x_mps2", "gx (deg/s)"), in
+// the spelling of CsvReadInfo::accel_unit and friends; "" when none is known.
+std::string sensor_unit_of(std::string_view unit) {
+  if (!unit.empty() && unit.front() == '_') unit.remove_prefix(1);
+  if (unit == "m/s^2" || unit == "m/s2" || unit == "mps2" || unit == "ms2" || unit == "m_s^2" ||
+      unit == "m_s2")
+    return "m/s^2";
+  if (unit == "g") return "g";
+  if (unit == "deg/s" || unit == "dps" || unit == "degs" || unit == "deg_s" || unit == "Â°/s")
+    return "deg/s";
+  if (unit == "rad/s" || unit == "rads" || unit == "rps" || unit == "rad_s") return "rad/s";
+  if (unit == "ut" || unit == "Âµt" || unit == "Î¼t") return "uT";
+  if (unit == "gauss") return "gauss";
+  if (unit == "t" || unit == "tesla") return "T";
+  return {};
+}
+
+struct ColumnName {
+  std::string canonical;
+  double time_scale = 0.0;  // 0: the name states no time unit
+  std::string unit;         // a sensor column's unit, "" when the name states none
+};
+
+ColumnName parse_column_name(std::string_view header_name) {
+  ColumnName out;
+  double time_unit_scale_value = 1.0;
+  double* time_unit_scale = &time_unit_scale_value;
+  std::string bracket_unit;
   std::string_view s = unquote(trim(header_name));
   std::string n;
   n.reserve(s.size());
@@ -76,14 +143,20 @@ std::string canonical_csv_column(std::string_view header_name, double* time_unit
     if (p != std::string::npos) {
       const std::string unit(trim(std::string_view(n).substr(p + 1, n.size() - p - 2)));
       unit_scale = time_unit_factor(unit);
+      bracket_unit = unit;
       n = std::string(trim(std::string_view(n).substr(0, p)));
     }
   }
-  // Blanks, '-' and '.' inside a name become single underscores.
+  // Blanks, '-', '.' and '/' inside a name become single underscores
+  // (field.linear_acceleration.x, /imu/angular_velocity/x, PlotJuggler's
+  // __time); leading ones are dropped.
   std::string m;
   m.reserve(n.size());
+  const bool slashes = n.find('/') != std::string::npos && n.find("m/s") == std::string::npos &&
+                       n.find("rad/s") == std::string::npos && n.find("deg/s") == std::string::npos;
   for (char c : n) {
-    const bool sep = is_blank(c) || c == '-' || c == '.';
+    const bool sep = is_blank(c) || c == '-' || c == '.' || (slashes && c == '/') ||
+                     (c == '_' && m.empty());
     if (sep) {
       if (!m.empty() && m.back() != '_') m += '_';
     } else {
@@ -94,7 +167,10 @@ std::string canonical_csv_column(std::string_view header_name, double* time_unit
 
   std::string canonical = alias_lookup(m);
   if (unit_scale == 0.0)
-    unit_scale = m == "millis" ? 1e-3 : m == "micros" ? 1e-6 : m == "nanos" ? 1e-9 : 0.0;
+    unit_scale = m == "millis"                    ? 1e-3
+                 : m == "micros"                  ? 1e-6
+                 : m == "nanos" || ros_time_ns(m) ? 1e-9
+                                                  : 0.0;
   if (canonical.empty()) {
     std::string_view best;
     for (auto suf : kUnitSuffixes)
@@ -102,11 +178,30 @@ std::string canonical_csv_column(std::string_view header_name, double* time_unit
     if (!best.empty()) {
       canonical = alias_lookup(std::string_view(m).substr(0, m.size() - best.size()));
       if (canonical == "t" && unit_scale == 0.0) unit_scale = time_unit_factor(best.substr(1));
+      if (!canonical.empty() && canonical != "t" && canonical != "temp")
+        out.unit = sensor_unit_of(best);
     }
+  } else if (char axis = 0; const RosField* f = ros_field(m, &axis)) {
+    out.unit = f->unit;
   }
-  if (time_unit_scale != nullptr)
-    *time_unit_scale = canonical == "t" && unit_scale != 0.0 ? unit_scale : 1.0;
-  return canonical;
+  if (!bracket_unit.empty() && !canonical.empty() && canonical != "t" && canonical != "temp")
+    out.unit = sensor_unit_of(bracket_unit);
+  *time_unit_scale = canonical == "t" && unit_scale != 0.0 ? unit_scale : 0.0;
+  out.canonical = std::move(canonical);
+  out.time_scale = *time_unit_scale;
+  return out;
+}
+
+}  // namespace
+
+std::string canonical_csv_column(std::string_view header_name, double* time_unit_scale) {
+  ColumnName c = parse_column_name(header_name);
+  if (time_unit_scale != nullptr) *time_unit_scale = c.time_scale != 0.0 ? c.time_scale : 1.0;
+  return std::move(c.canonical);
+}
+
+std::string csv_column_unit(std::string_view header_name) {
+  return parse_column_name(header_name).unit;
 }
 
 namespace {

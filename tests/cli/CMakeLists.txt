@@ -82,6 +82,15 @@ add_test(NAME cli.formats
 set_tests_properties(cli.formats PROPERTIES TIMEOUT 300
   ENVIRONMENT "IMUCAL_DATA_DIR=${IMUCAL_DATA_DIR}")
 
+# Input conveniences (issue 18): ROS, PlotJuggler and MPU-6050 sketch names, millis/micros/ns
+# time columns, banners, cut last lines, several --input and --output-dir, on simulated files
+# and the shared data.
+add_test(NAME cli.inputs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/inputs_test.sh $<TARGET_FILE:imucal_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/work-inputs)
+set_tests_properties(cli.inputs PROPERTIES TIMEOUT 300
+  ENVIRONMENT "IMUCAL_DATA_DIR=${IMUCAL_DATA_DIR}")
+
 # Unit tests of examples/common (the gauge, the axis parser, calibration loading the
 # imucal tool and imucal-ble share).
 add_executable(imucal_examples_common_tests test_examples_common.cpp)
