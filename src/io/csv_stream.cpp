@@ -314,6 +314,7 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
   if (banner) {
     const std::size_t first_no = r.line_no_;
     std::size_t table_line = 0;  // a line that looks like the start of a table
+    std::size_t text_lines = 1, last_text = first_no;  // lines before the found one
     for (int k = 0; k < 32; ++k) {
       const int got = r.next_line(line);
       if (got < 0) return r.line_error_;
@@ -324,20 +325,30 @@ Result<CsvStreamReader> CsvStreamReader::start(CsvStreamReader r) {
       split_fields(line, d2, f2);
       if (table_line == 0 && d2 != ' ' && f2.size() >= 2) table_line = r.line_no_;
       const bool found = explicit_columns ? data_row(f2) : known(f2);
-      if (!found) continue;
+      if (!found) {
+        ++text_lines;
+        last_text = r.line_no_;
+        continue;
+      }
       r.info_.delimiter = d2;
       const std::size_t n = r.line_no_ - 1;
-      r.info_.warnings.push_back(
-          r.path_ + ":" + std::to_string(r.line_no_) + ": the " +
-          (explicit_columns ? "first data row" : "header") + " is on line " +
-          std::to_string(r.line_no_) + "; the " + std::to_string(n - first_no + 1) +
-          " lines before it (from line " + std::to_string(first_no) + ", " +
-          detail::quote_for_message(first) + ": a boot banner?) were skipped (--skip-lines " +
-          std::to_string(n) + " says so)");
+      // With --columns, one line before the first data row is a header they
+      // override (a bad one): no warning for it.
+      if (!explicit_columns || text_lines > 1)
+        r.info_.warnings.push_back(
+            r.path_ + ":" + std::to_string(r.line_no_) + ": the " +
+            (explicit_columns ? "first data row" : "header") + " is on line " +
+            std::to_string(r.line_no_) + "; the " + std::to_string(n - first_no + 1) +
+            " lines before it (from line " + std::to_string(first_no) + ", " +
+            detail::quote_for_message(first) + ": a boot banner?) were skipped (--skip-lines " +
+            std::to_string(n) + " says so)");
       const std::string found_line(line);
       if (Status st = r.layout(found_line, r.line_no_, !explicit_columns); !st) return st.error();
-      if (explicit_columns)
+      if (explicit_columns) {
+        r.info_.has_header = true;  // the line before the data, overridden by --columns
+        r.info_.header_line = last_text;
         if (Status st = r.parse_row(found_line, r.pending_); !st) return st.error();
+      }
       return r;
     }
     const std::string hint = table_line > first_no
