@@ -20,7 +20,7 @@ void add_input_options(CLI::App* cmd, InputOptions& o, bool several) {
          [&o, several, name](const std::vector<std::string>& v) {
            if (v.size() > 1 && !several)
              throw CLI::ValidationError(
-                 "--input", "given " + std::to_string(v.size()) + " times; imucal " + name +
+                 "--input", std::to_string(v.size()) + " files given; imucal " + name +
                                 " reads one recording (several --input: imucal calibrate "
                                 "--method multi-position or ellipsoid, or --output-dir)");
            o.inputs = v;

@@ -156,8 +156,10 @@ expect "six-position rejects several inputs" 2 "--method six-position calibrates
   "$IMUCAL" calibrate --method six-position --input part1.csv --input part2.csv
 expect "gram-schmidt rejects several inputs" 2 "--method gram-schmidt calibrates from one recording" -- \
   "$IMUCAL" calibrate --input part1.csv --input part2.csv
-expect "stats reads one recording" 2 "--input: given 2 times; imucal stats reads one recording" -- \
+expect "stats reads one recording" 2 "--input: 2 files given; imucal stats reads one recording" -- \
   "$IMUCAL" stats --input part1.csv --input part2.csv
+expect "noise reads one recording" 2 "--input: 2 files given; imucal noise reads one recording" -- \
+  "$IMUCAL" noise --input part1.csv part2.csv
 expect "the same input twice" 2 "--input part1.csv is given twice" -- \
   "$IMUCAL" calibrate --method multi-position --input part1.csv --input part1.csv
 expect "--output over one of several inputs is refused" 1 "part2.csv" -- \
