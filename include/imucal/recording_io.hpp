@@ -108,7 +108,9 @@ struct CsvReadInfo {
   /// names state none or their three axes disagree. ROS sensor_msgs fields
   /// (field.linear_acceleration.x, /imu/angular_velocity/x,
   /// field.magnetic_field.x) are SI: m/s^2, rad/s and T.
-  std::string accel_unit, gyro_unit, mag_unit;
+  std::string accel_unit;
+  std::string gyro_unit;  ///< the gyroscope's unit stated by the names (see accel_unit)
+  std::string mag_unit;   ///< the magnetometer's unit stated by the names (see accel_unit)
   /// With CsvReadOptions::label_column: the labels of the data rows as runs
   /// of equal labels, in row order (memory: one entry per change of label).
   std::vector<LabelRun> label_runs;
