@@ -147,6 +147,7 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
                 {"gravity", a.gravity},
                 {"imu_tk", {{"T", to_json(f.imu_tk.T)}, {"K", to_json(Vec3(f.imu_tk.k))}}},
                 {"nonorthogonality_deg", to_json(f.nonorthogonality_deg)},
+                {"bias_u", to_json(u.bias_sigma)},
                 {"uncertainty",
                  {{"bias", to_json(u.bias_sigma)},
                   {"scale_ppm", to_json(u.scale_sigma_ppm)},
@@ -185,8 +186,11 @@ Result<MethodOutcome> run_multi_position(const Recording& rec, const MethodArgs&
         {"g_sensitivity_u", g.g_sensitivity ? to_json(g.g_sensitivity_sigma) : json(nullptr)},
         {"matrix_u", to_json(g.uncertainty.S_sigma)},
         {"bias_u", to_json(g.uncertainty.bias_sigma)},
-        {"scale_sigma_ppm", to_json(g.uncertainty.scale_sigma_ppm)},
-        {"axis_sigma_deg", to_json(g.uncertainty.axis_sigma_deg)},
+        {"uncertainty",
+         {{"bias", to_json(g.uncertainty.bias_sigma)},
+          {"matrix", to_json(g.uncertainty.S_sigma)},
+          {"scale_ppm", to_json(g.uncertainty.scale_sigma_ppm)},
+          {"axis_deg", to_json(g.uncertainty.axis_sigma_deg)}}},
         {"rms_residual_deg", g.rms_residual_deg},
         {"transitions_used", g.transitions_used},
         {"transitions", transitions},
@@ -273,7 +277,7 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
            {"bias_calibrated", to_json(u.center_sigma_calibrated)},
            {"matrix", to_json(u.a_inv_sigma)},
            {"scale_ppm", to_json(u.scale_sigma_ppm)},
-           {"residual_sigma", u.residual_sigma},
+           {"residual_std", u.residual_sigma},
            {"dof", u.dof},
            {"source", "residuals (s = " + std::to_string(u.residual_sigma) +
                           ", N - 9 = " + std::to_string(u.dof) + " dof)"}};
@@ -286,7 +290,7 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                 {"channel", a.channel},
                 {"matrix", to_json(f->calibration.S)},
                 {"bias", to_json(f->calibration.b)},
-                {"target", f->target},
+                {"magnitude", f->target},
                 {"mean_magnitude", f->mean_magnitude},
                 {"points", points.size()},
                 {"used", f->used},
@@ -300,6 +304,7 @@ Result<MethodOutcome> run_ellipsoid(const Recording& rec, const MethodArgs& a) {
                   {"scatter_ratio", f->coverage.scatter_ratio}}},
                 {"quality", quality_json(f->quality)},
                 {"warnings", f->warnings}};
+  if (!mag) out.report["gravity"] = f->target;
   if (!a.json) {
     std::printf(
         "ellipsoid fit (Li & Griffiths 2004) of %zu %s points: %zu used, %zu rejected "
@@ -434,6 +439,9 @@ Result<MethodOutcome> run_ferraris(const Recording& rec, const MethodArgs& a) {
       {"sections_detected", f.sections_detected},
       {"sections_report", report_lines},
       {"warnings", warnings}};
+  // The accelerometer at the top level too: every method reports its main block there.
+  for (const char* k : {"matrix", "bias", "gravity", "bias_u", "matrix_u", "quality"})
+    out.report[k] = out.report["accelerometer"][k];
   if (!a.json) {
     std::printf("Ferraris calibration (%s)\n",
                 f.sections_detected ? "sections found in the recording"

@@ -22,6 +22,7 @@
 #include "imucal/output_file.hpp"
 #include "imucal/stream_applier.hpp"
 #include "options.hpp"
+#include "report.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -113,6 +114,7 @@ int cmd_apply(const ApplyArgs& a) {
                    "'" + a.calibration + "' calibrates no channel that '" + a.in.input + "' has"));
 
   const bool to_stdout = a.output == "-";
+  if (a.json_out && to_stdout) set_json_errors("apply", true);  // stdout is the CSV
   if (auto st = check_output_is_not_input(
           a.output, "--output", {{a.in.input, "--input"}, {a.calibration, "--calibration"}});
       !st)
@@ -209,7 +211,7 @@ int cmd_apply(const ApplyArgs& a) {
     }
   std::ostream& os = to_stdout ? std::cerr : std::cout;
   if (a.json_out) {
-    os << nlohmann::json{{"input", a.in.input},
+    os << with_envelope({{"input", a.in.input},
                          {"output", a.output},
                          {"samples", rows},
                          {"sensors", 1},
@@ -218,7 +220,8 @@ int cmd_apply(const ApplyArgs& a) {
                          {"non_finite_policy", a.non_finite},
                          {"seconds", secs},
                          {"input_mb_per_s", mbps},
-                         {"samples_per_s", secs > 0 ? static_cast<double>(rows) / secs : 0.0}}
+                         {"samples_per_s", secs > 0 ? static_cast<double>(rows) / secs : 0.0}},
+                        "apply")
               .dump(2)
        << "\n";
   } else {

@@ -86,7 +86,7 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec,
   if (a.json_out) {
     r->report["input"] = a.in.input;
     if (!a.output.empty()) r->report["output"] = a.output;
-    std::cout << r->report.dump(2) << "\n";
+    std::cout << cli::with_envelope(r->report, "calibrate").dump(2) << "\n";
   } else if (!a.output.empty()) {
     (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
   }
@@ -145,7 +145,7 @@ int cmd_calibrate(const CalibrateArgs& a) {
     json out = cli::to_json(*r, a.gravity);
     out["input"] = a.in.input;
     if (!a.output.empty()) out["output"] = a.output;
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::with_envelope(out, "calibrate").dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;  // the calibration owns stdout
     if (r->detection) cli::print_detection(os, *r->detection);

@@ -67,7 +67,9 @@ int cmd_check_pose(const CheckPoseArgs& a) {
     json out{{"input", a.in.input},
              {"target", cli::to_json(*target)},
              {"still", still},
-             {"samples", {block.first, block.second}},
+             {"begin", block.first},
+             {"end", block.second},
+             {"samples", block.second - block.first},
              {"mean", cli::to_json(stats->mean)},
              {"u_a", cli::to_json(stats->u_a)},
              {"up", cli::to_json(tilt->up)},
@@ -82,7 +84,7 @@ int cmd_check_pose(const CheckPoseArgs& a) {
              {"correction_axis", cli::to_json(axis_unit)},
              {"correction_deg", err_deg},
              {"calibrated", cal.has_value()}};
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::with_envelope(out, "check-pose").dump(2) << "\n";
   } else {
     std::printf("samples %zu-%zu (%s)\n", block.first, block.second,
                 still ? "longest still interval" : "no still interval found: whole recording");

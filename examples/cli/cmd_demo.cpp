@@ -111,7 +111,7 @@ int cmd_demo(const DemoArgs& a) {
     out["matrix_max_relative_error"] = s_err;
     out["matrix_max_relative_error_true_bias"] = s_err_true_bias;
     out["output"] = a.output;
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::with_envelope(out, "demo").dump(2) << "\n";
     return 0;
   }
   std::cout << "imucal demo: a simulated MPU-6050 (+-2 g, 16384 LSB/g, 400 ug/sqrt(Hz), 100 Hz)\n"

@@ -203,7 +203,7 @@ int run_monitor(const MonitorArgs& a) {
     if (a.json_out) {
       json j = update_json(fb);
       j["event"] = changed ? "change" : "update";
-      std::cout << j.dump() << "\n" << std::flush;
+      std::cout << with_envelope(j, "monitor").dump() << "\n" << std::flush;
     } else if (tty) {
       draw_block(fb, a.tolerance_deg, first_draw);
       first_draw = false;
@@ -230,7 +230,7 @@ int run_monitor(const MonitorArgs& a) {
            {"verdict", verdict},
            {"within_tolerance", ok}};
     j["final_still"] = final_still ? update_json(*final_still) : json(nullptr);
-    std::cout << j.dump() << "\n";
+    std::cout << with_envelope(j, "monitor").dump() << "\n";
   } else {
     std::printf(
         "summary: %zu samples (%zu accepted) over %.2f s; still %.2f s, within tolerance "

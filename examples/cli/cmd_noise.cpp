@@ -20,6 +20,7 @@
 #include "imucal/calibration_io.hpp"
 #include "imucal/output_file.hpp"
 #include "options.hpp"
+#include "report.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -292,7 +293,7 @@ int cmd_noise(const NoiseArgs& a) {
     if (!a.yaml.empty()) j["yaml"] = a.yaml;
     if (!a.csv.empty()) j["csv"] = a.csv;
     if (!a.calibration.empty()) j["calibration"] = a.calibration;
-    os << j.dump(2) << "\n";
+    os << with_envelope(j, "noise").dump(2) << "\n";
     return 0;
   }
   char head[256];

@@ -107,7 +107,7 @@ json report_json(const PlacementReport& r, const PlacementModel& model,
            {"status", to_string(s.status)},
            {"pass", s.pass},
            {"measured_up", vec_or_null(s.measured_up)},
-           {"required_up", to_json(s.required_up)},
+           {"target", to_json(s.required_up)},
            {"error_deg", nan_null(s.error_rad * kDegPerRad)},
            {"tolerance_deg", s.tolerance_rad * kDegPerRad},
            {"correction",
@@ -192,7 +192,7 @@ int run_placement(const PlacementArgs& a) {
   if (a.json_out) {
     json j = report_json(rep, check->model(), inputs);
     j["model_file"] = a.model;
-    std::cout << j.dump(2) << "\n";
+    std::cout << with_envelope(j, "placement").dump(2) << "\n";
   } else {
     const PlacementModel& m = check->model();
     std::printf("placement model: %s (%s)\n", m.name.empty() ? a.model.c_str() : m.name.c_str(),

@@ -192,7 +192,7 @@ int run_session(const SessionArgs& a) {
     while (ses.poll(e)) {
       if (a.no_progress && e.kind == SessionEventKind::progress) continue;
       if (a.json_out)
-        std::cout << event_json(e).dump() << "\n";
+        std::cout << with_envelope(event_json(e), "session").dump() << "\n";
       else
         std::printf("%9.2f s  %-9s %s\n", e.t_s, to_string(e.kind), e.message);
     }
@@ -227,7 +227,7 @@ int run_session(const SessionArgs& a) {
     json j = result_json(r);
     j["input"] = a.in.input;
     if (!a.output.empty()) j["output"] = a.output;
-    std::cout << j.dump() << "\n";
+    std::cout << with_envelope(j, "session").dump() << "\n";
   } else {
     print_result(r);
   }

@@ -215,7 +215,7 @@ int cmd_stats(const StatsArgs& a) {
              {"timing", cli::to_json(*timing)},
              {"blocks", jblocks}};
     if (det) out["still_detection"] = cli::to_json(*det);
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::with_envelope(out, "stats").dump(2) << "\n";
   } else {
     std::cout << text.str();
   }

@@ -1,6 +1,7 @@
 // Helpers shared by the commands of the imucal tool (see common.hpp).
 #include "common.hpp"
 #include "options.hpp"
+#include "report.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -126,8 +127,34 @@ Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs,
   return rec;
 }
 
+namespace {
+std::string& json_error_command() {
+  static std::string command;  // empty: the command has no --json or it was not given
+  return command;
+}
+bool& json_errors_to_stderr() {
+  static bool to_stderr = false;
+  return to_stderr;
+}
+}  // namespace
+
+void set_json_errors(const std::string& command, bool to_stderr) {
+  json_error_command() = command;
+  json_errors_to_stderr() = to_stderr;
+}
+
+void print_json_error(const std::string& command, const std::string& code,
+                      const std::string& message) {
+  (json_errors_to_stderr() ? std::cerr : std::cout)
+      << json_error(command, code, message)
+             .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+      << std::endl;
+}
+
 int fail(const Error& e) {
   std::cerr << "imucal: error: " << e.message << "\n";
+  if (!json_error_command().empty())
+    print_json_error(json_error_command(), error_code_name(e.code), e.message);
   return kExitError;
 }
 
@@ -138,6 +165,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 int fail_usage(const std::string& message) {
   std::cerr << "imucal: error: " << message << "\n";
+  if (!json_error_command().empty()) print_json_error(json_error_command(), "usage", message);
   return kExitUsage;
 }
 

@@ -66,10 +66,20 @@ inline Result<Vec3> parse_axis_target(const std::string& s) {
 /// default the accelerometer and timestamps).
 Result<Recording> load_input(const InputOptions& o, const InputNeeds& needs = {},
                              CsvReadInfo* info = nullptr);
-/// Prints "imucal: error: <message>" to stderr and returns kExitError.
+/// Prints "imucal: error: <message>" to stderr and returns kExitError; after
+/// set_json_errors(), also the --json error object on stdout.
 int fail(const Error& e);
-/// Prints "imucal: error: <message>" to stderr and returns kExitUsage.
+/// Prints "imucal: error: <message>" to stderr and returns kExitUsage; after
+/// set_json_errors(), also the --json error object (code "usage") on stdout.
 int fail_usage(const std::string& message);
+/// From now on fail() and fail_usage() also print {"command": command, "version",
+/// "error": {"code", "message"}} on stdout (main() calls it when --json was given),
+/// or on stderr with `to_stderr` (apply --output -: stdout is the CSV).
+void set_json_errors(const std::string& command, bool to_stderr = false);
+/// Prints the --json error object (json_error(), report.hpp) on stdout (or
+/// stderr, see set_json_errors()).
+void print_json_error(const std::string& command, const std::string& code,
+                      const std::string& message);
 /// Whether `s` ends with `suffix`.
 bool ends_with(const std::string& s, const std::string& suffix);
 /// Prints "imucal: removed stale temporary file ..." for each file.

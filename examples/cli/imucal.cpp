@@ -40,18 +40,37 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = add_commands(app);
 
   harden_number_options(app);
+  // --json: errors are also a JSON object on stdout (README, "JSON output").
+  std::string json_command;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints the help, the version or the usage error
-    return rc == 0 ? 0 : kExitUsage;
+    if (rc == 0) return 0;
+    // A usage error: the command is the first argument naming one; --json anywhere.
+    bool json = false;
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      if (arg == "--json") json = true;
+      for (const Command& c : commands)
+        if (json_command.empty() && arg == c.app->get_name()) json_command = arg;
+    }
+    if (json) print_json_error(json_command.empty() ? "imucal" : json_command, "usage", e.what());
+    return kExitUsage;
   }
+  for (const Command& c : commands)
+    if (*c.app)
+      if (const CLI::Option* o = c.app->get_option_no_throw("--json"); o && o->count() > 0) {
+        json_command = c.app->get_name();
+        set_json_errors(json_command);
+      }
   remove_temporaries_on_signal();
   try {
     for (const Command& c : commands)
       if (*c.app) return c.run();
   } catch (const std::exception& e) {
     std::cerr << "imucal: internal error: " << e.what() << "\n";
+    if (!json_command.empty()) print_json_error(json_command, "internal", e.what());
     return kExitError;
   }
   return kExitError;

@@ -9,6 +9,18 @@
 
 namespace imucal::cli {
 
+/// The object every --json output of the tool is (README, "JSON output"; the
+/// schemas in cmake/schema): {"command": command, "version": version_string()}
+/// plus the keys of `j` (an object).
+nlohmann::json with_envelope(nlohmann::json j, const std::string& command);
+/// The name of an error code in --json errors: "invalid_argument", "io", "parse",
+/// "degenerate", "not_converged", "out_of_range", "unsupported".
+const char* error_code_name(ErrorCode code);
+/// The --json error object {"command", "version", "error": {"code", "message"}},
+/// `code` an error_code_name(), "usage" (bad command line) or "internal".
+nlohmann::json json_error(const std::string& command, const std::string& code,
+                          const std::string& message);
+
 nlohmann::json to_json(const Vec3& v);
 nlohmann::json to_json(const Mat3& m);
 nlohmann::json to_json(const BlockStats& s);

@@ -165,7 +165,7 @@ truth = json.load(open('tumble_truth.json'))['accelerometer']['bias']
 assert all(abs(x - y) < 5 * s for x, y, s in zip(d['bias'], truth, u['bias'])), (d['bias'], truth, u['bias'])
 assert all(0 < s < 1e-6 for row in u['matrix'] for s in row), u['matrix']
 assert all(20 < s < 2000 for s in u['scale_ppm']) and u['dof'] == 5020 - 9
-assert abs(u['residual_sigma'] - 65 / 16384) < 0.5e-3, u['residual_sigma']
+assert abs(u['residual_std'] - 65 / 16384) < 0.5e-3, u['residual_std']
 assert d['quality']['rms_after'] < 5e-3"
 
 # --- NaN / Inf anywhere: file, line, column
