@@ -58,6 +58,8 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
   auto s = Session::create(o, std::cout, std::cerr);
   if (!s) {
     std::cerr << "imucal-ble: error: " << s.error().message << "\n";
+    if (o.json)
+      print_json_error(std::cout, o.command, json_error_code(s.error().code), s.error().message);
     return nullptr;
   }
   return std::move(*s);
@@ -129,6 +131,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   SessionOptions serial_session;
+  serial_session.command = "serial";
   SerialOptions serial;
   auto* cmd_serial = app.add_subcommand("serial", "read COBS-framed packets from a serial port");
   cmd_serial->add_option("--device", serial.device, "serial device, e.g. /dev/ttyUSB0")->required();
@@ -184,7 +187,25 @@ int main(int argc, char** argv) {
   add_link_options(cmd_calibrate, calibrate_link);
   add_calibrate_options(cmd_calibrate, calibrate);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    if (rc == 0) return 0;
+    // --json: the usage error is also the JSON error object on stdout
+    bool json = false;
+    std::string command;
+    for (int i = 1; i < argc; ++i) {
+      const std::string arg = argv[i];
+      json = json || arg == "--json";
+      if (command.empty() &&
+          (arg == "serial" || arg == "stream" || arg == "scan" || arg == "calibrate"))
+        command = arg;
+    }
+    if (json)
+      print_json_error(std::cout, command.empty() ? "imucal-ble" : command, "usage", e.what());
+    return rc;
+  }
   install_signal_handlers();
 
   if (cmd_calibrate->parsed()) {
@@ -237,9 +258,11 @@ int main(int argc, char** argv) {
   if (cmd_scan->parsed()) return run_scan(scan);
   if (cmd_stream->parsed()) {
     if (!valid_address(stream.address)) {
-      std::cerr << "imucal-ble: error: --address: '" << stream.address
-                << "' is not a Bluetooth address (expected six hex pairs like "
-                   "AA:BB:CC:DD:EE:FF)\n";
+      const std::string m = "--address: '" + stream.address +
+                            "' is not a Bluetooth address (expected six hex pairs like "
+                            "AA:BB:CC:DD:EE:FF)";
+      std::cerr << "imucal-ble: error: " << m << "\n";
+      if (stream_session.json) print_json_error(std::cout, "stream", "invalid_argument", m);
       return kExitError;
     }
     auto s = make_session(stream_session);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/calibration_io.hpp"
+#include "imucal/version.hpp"
 
 namespace imucal::ble_app {
 namespace {
@@ -308,12 +309,36 @@ void Session::print_summary(const std::string& reason) {
   out_ << std::flush;
 }
 
+const char* json_error_code(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::ok: return "ok";
+    case ErrorCode::invalid_argument: return "invalid_argument";
+    case ErrorCode::io: return "io";
+    case ErrorCode::parse: return "parse";
+    case ErrorCode::degenerate: return "degenerate";
+    case ErrorCode::not_converged: return "not_converged";
+    case ErrorCode::out_of_range: return "out_of_range";
+    case ErrorCode::unsupported: return "unsupported";
+  }
+  return "internal";
+}
+
+void print_json_error(std::ostream& out, const std::string& command, const std::string& code,
+                      const std::string& message) {
+  const nlohmann::json j{{"command", command},
+                         {"version", version_string()},
+                         {"error", {{"code", code}, {"message", message}}}};
+  out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n" << std::flush;
+}
+
 void Session::print_json_summary(const std::string& reason) {
   const auto& st = decoder_.stats();
   nlohmann::json rejected = nlohmann::json::object();
   for (std::size_t k = 0; k < ble::kDecodeErrorKinds; ++k)
     rejected[ble::to_string(static_cast<ble::DecodeErrorKind>(k))] = st.errors[k];
   nlohmann::json j{
+      {"command", opt_.command},
+      {"version", version_string()},
       {"reason", reason},
       {"seconds", elapsed_s()},
       {"packets", {{"received", st.received}, {"accepted", st.accepted}}},

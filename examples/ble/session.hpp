@@ -36,7 +36,16 @@ struct SessionOptions {
   double max_seconds = 0.0;       ///< stop after this long (0 = no limit)
   double status_interval_s = 1.0;  ///< period of the live status block (0 = never)
   bool json = false;               ///< summary as one JSON object on stdout, no status blocks
+  std::string command = "stream";  ///< the subcommand: "command" of the --json summary
 };
+
+/// The --json error object of imucal-ble (cmake/schema/error.schema.json), one line on `out`:
+/// {"command", "version", "error": {"code", "message"}}; `code` as ErrorCode's name
+/// ("invalid_argument", "io", ...) or "usage".
+void print_json_error(std::ostream& out, const std::string& command, const std::string& code,
+                      const std::string& message);
+/// The name of an error code in --json errors ("invalid_argument", "io", ...).
+const char* json_error_code(ErrorCode code);
 
 /// The unit up vector of "+x", "-y", "z", ... (examples::parse_axis()); an error
 /// "--target: 'w' is not an axis (expected +x, -x, +y, -y, +z or -z)" otherwise.

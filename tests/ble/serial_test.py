@@ -166,6 +166,29 @@ report("sequence counter fault at packet 3: sequence 20006, expected 6 (the coun
        "lost before packet" not in err,
        "the counter fault is reported, no lost samples", err)
 report("tilt [" not in out and "stream " not in out, "--json prints no status blocks", out)
+VALIDATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "schema", "validate.py")
+open("summary.json", "w").write(out)
+v = subprocess.run([sys.executable, VALIDATE, "output", "summary.json", "--command", "serial",
+                    "--no-error"], capture_output=True, text=True)
+report(v.returncode == 0 and summary.get("command") == "serial" and "version" in summary,
+       "the --json summary names its command and validates (cmake/schema)", v.stderr + out)
+# --json errors: a JSON object {"command", "version", "error": {"code", "message"}} on
+# stdout, the message on stderr, the exit status unchanged.
+for args, code, rc_want in ((["--device", dev, "--target", "up"], "invalid_argument", 1),
+                            ([], "usage", None)):  # CLI11's own status, as without --json
+    r = subprocess.run([exe, "serial", "--json"] + args, capture_output=True, text=True)
+    open("error.json", "w").write(r.stdout)
+    v = subprocess.run([sys.executable, VALIDATE, "output", "error.json", "--command", "serial",
+                        "--error"], capture_output=True, text=True)
+    try:
+        e = json.loads(r.stdout)["error"]
+    except (ValueError, KeyError, TypeError):
+        e = {}
+    report(v.returncode == 0 and e.get("code") == code and
+           (r.returncode == rc_want if rc_want else r.returncode not in (0, 1)) and
+           e.get("message", "?") in r.stderr,
+           f"--json error ({code}): an error object on stdout, the exit status unchanged",
+           f"exit {r.returncode}\n{r.stdout}{r.stderr}{v.stderr}")
 check_csv("skip.csv", list(range(15)), report, "CSV of the skipping board")
 os.close(master)
 os.close(slave)
