@@ -27,6 +27,8 @@ endforeach()
 install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" "${PROJECT_SOURCE_DIR}/README.md"
   DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY "${PROJECT_BINARY_DIR}/docs/html" DESTINATION ${CMAKE_INSTALL_DOCDIR} OPTIONAL)
+# The JSON Schemas of the calibration file, the placement model and every --json output.
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/cmake/schema/" DESTINATION "${CMAKE_INSTALL_DATADIR}/imucal/schema")
 
 # Public headers (the private ones live in src/ and are never installed).
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/imucal"

@@ -21,6 +21,7 @@ packages=(
   clang-format         # .ci/format-check (Debian 12: clang-format 14)
   python3
   python3-numpy        # the ctypes binding's test (examples/python)
+  python3-jsonschema   # tests/schema: every JSON the tests produce against cmake/schema
   abigail-tools        # abidw/abidiff: the C ABI guard
   libsdbus-c++-dev     # the BLE example reader (examples/ble) talks to BlueZ over D-Bus
   dbus                 # a private dbus-daemon for the BLE reader's tests

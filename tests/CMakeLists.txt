@@ -26,6 +26,12 @@ if(IMUCAL_BUILD_EXAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.
   add_subdirectory(cli)
 endif()
 
+# The JSON Schemas (cmake/schema) against what the tool and the library write: tests/schema/.
+if(IMUCAL_BUILD_EXAMPLES)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_subdirectory(schema)
+endif()
+
 # The layers of src/ include only their own or lower layers (CONTRIBUTING.md, "Layering");
 # the self-test plants one violation of each kind and checks that the checker finds it.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

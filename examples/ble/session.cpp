@@ -328,7 +328,7 @@ void print_json_error(std::ostream& out, const std::string& command, const std::
   const nlohmann::json j{{"command", command},
                          {"version", version_string()},
                          {"error", {{"code", code}, {"message", message}}}};
-  out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n" << std::flush;
+  out << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n" << std::flush;
 }
 
 void Session::print_json_summary(const std::string& reason) {
