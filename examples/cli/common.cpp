@@ -147,7 +147,7 @@ void print_json_error(const std::string& command, const std::string& code,
                       const std::string& message) {
   (json_errors_to_stderr() ? std::cerr : std::cout)
       << json_error(command, code, message)
-             .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+             .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
       << std::endl;
 }
 

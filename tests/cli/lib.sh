@@ -30,7 +30,7 @@ schema_check() {
   local rc="$1"
   shift
   [ "$1" = "${IMUCAL:-}" ] || return 0
-  local json=0 help=0 stdout_csv=0 prev="" model="" arg
+  local json=0 help=0 stdout_csv=0 prev="" model="" arg  # stdout_csv: --output -
   for arg in "$@"; do
     case "$arg" in
       --json) json=1 ;;
@@ -46,8 +46,9 @@ schema_check() {
     python3 "$SCHEMA_VALIDATE" placement "$model" 2> schema.txt || return 1
   fi
   [ "$json" -eq 1 ] && [ "$help" -eq 0 ] || return 0
-  # apply --output - --json: stdout is the CSV, the summary goes to stderr
-  [ "$cmd" = "apply" ] && [ "$stdout_csv" -eq 1 ] && return 0
+  # apply/session --output - --json: stdout is the CSV or the calibration, the JSON goes to
+  # stderr (calibrate, demo and noise refuse the combination: a usage error object on stdout)
+  case "$cmd" in apply | session) [ "$stdout_csv" -eq 1 ] && return 0 ;; esac
   local expect_error=--error
   { [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ]; } && expect_error=--no-error
   python3 "$SCHEMA_VALIDATE" output out.stdout ${cmd:+--command "$cmd"} "$expect_error" \

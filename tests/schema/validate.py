@@ -79,6 +79,8 @@ def load_documents(path):
         raise ValueError("empty: a --json run prints a JSON object")
     try:
         return [(None, json.loads(text))]
+    except RecursionError:
+        raise ValueError("nested too deeply to be read")
     except json.JSONDecodeError:
         pass
     docs = []
@@ -89,6 +91,8 @@ def load_documents(path):
             docs.append((n, json.loads(line)))
         except json.JSONDecodeError as e:
             raise ValueError(f"line {n} is not JSON ({e.msg}, column {e.colno})")
+        except RecursionError:
+            raise ValueError(f"line {n} is nested too deeply to be read")
     return docs
 
 
