@@ -25,6 +25,7 @@ packages=(
   python3-pip          # pip install --no-index --no-build-isolation ./examples/python,
   python3-setuptools   # built offline with Debian's setuptools and wheel
   python3-wheel
+  python3-jsonschema   # tests/schema: every JSON the tests produce against cmake/schema
   abigail-tools        # abidw/abidiff: the C ABI guard
   libsdbus-c++-dev     # the BLE example reader (examples/ble) talks to BlueZ over D-Bus
   dbus                 # a private dbus-daemon for the BLE reader's tests

@@ -164,7 +164,7 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvR
     r->report["input"] = a.in.input;
     if (!a.output.empty()) r->report["output"] = a.output;
     if (!a.report.empty()) r->report["report"] = a.report;
-    std::cout << r->report.dump(2) << "\n";
+    std::cout << cli::with_envelope(r->report, "calibrate").dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;
     if (!a.output.empty()) os << saved << "\n";
@@ -275,7 +275,7 @@ int cmd_calibrate_files(const CalibrateArgs& a) {
   if (a.json_out) {
     r->report["input"] = files;
     if (!a.output.empty()) r->report["output"] = a.output;
-    std::cout << r->report.dump(2) << "\n";
+    std::cout << cli::with_envelope(r->report, "calibrate").dump(2) << "\n";
   } else if (!a.output.empty()) {
     (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
   }
@@ -428,7 +428,7 @@ int cmd_calibrate_one(CalibrateArgs a) {
     out["input"] = a.in.input;
     if (!a.output.empty()) out["output"] = a.output;
     if (!a.report.empty()) out["report"] = a.report;
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::with_envelope(out, "calibrate").dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;  // the calibration owns stdout
     if (r->detection) cli::print_detection(os, *r->detection);
