@@ -113,12 +113,6 @@ bool is_device_or_link(const std::string& path, std::string& what) {
   return false;
 }
 
-std::optional<CalibrationBlock>& block_of(CalibrationFile& f, const std::string& name) {
-  if (name == "gyroscope") return f.gyroscope;
-  if (name == "magnetometer") return f.magnetometer;
-  return f.accelerometer;
-}
-
 /// The accelerometer's 1-sigma of S and b when the method gives them.
 bool accel_sigma(const SessionResult& r, Mat3& uS, Vec3& ub) {
   if (r.gram_schmidt && r.gram_schmidt->has_uncertainty) {
@@ -887,42 +881,17 @@ Status LiveCalibration::save(const SessionResult& r) {
   if (is_device_or_link(path, what))  // it may have become one meanwhile
     return make_error(ErrorCode::invalid_argument,
                       "--output '" + path + "' is " + what + ": refusing to write there");
-  if (!opt_.record_path.empty())
-    if (auto st = check_output_is_not_input(path, "--output", {{opt_.record_path, "--record"}});
-        !st)
-      return st;
+  std::vector<NamedPath> inputs;
+  if (!opt_.record_path.empty()) inputs.push_back({opt_.record_path, "--record"});
+  std::vector<std::string> removed;
   CalibrationFile file;
-  std::vector<std::string> kept;
-  struct stat st {};
-  const bool existing = ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-  if (existing && !opt_.replace) {
-    auto old = load_calibration(path);
-    if (!old)
-      return make_error(ErrorCode::invalid_argument,
-                        "--output '" + path + "' exists and is not a calibration file (" +
-                            old.error().message +
-                            "); refusing to overwrite it: choose another name or pass --replace");
-    file = *old;
-    for (const char* name : {"accelerometer", "gyroscope", "magnetometer"}) {
-      bool written = false;
-      for (const auto& b : blocks) written = written || b.first == name;
-      if (!written && block_of(file, name).has_value()) kept.emplace_back(name);
-    }
-  }
-  std::string names;
-  for (const auto& b : blocks) {
-    block_of(file, b.first) = b.second;
-    names += (names.empty() ? "" : ", ") + b.first;
-  }
-  if (auto s2 = save_calibration(path, file); !s2) return s2;  // atomic
-  written_ = file;
-  if (existing && !opt_.replace) {
-    out_ << "updated " << names << (blocks.size() > 1 ? " blocks of " : " block of ") << path;
-    for (std::size_t i = 0; i < kept.size(); ++i) out_ << (i == 0 ? "; kept " : ", ") << kept[i];
-    out_ << "\n";
-  } else {
-    out_ << "saved " << names << " calibration to " << path << "\n";
-  }
+  auto saved = examples::write_calibration_blocks({path, opt_.replace, inputs}, blocks, &removed,
+                                                  &file);  // atomic, keeps the other blocks
+  for (const std::string& f : removed)
+    log_line("removed the stale temporary file '" + f + "' of an interrupted earlier run");
+  if (!saved) return saved.error();
+  written_ = std::move(file);
+  out_ << *saved << "\n";
   return Status::success();
 }
 

@@ -238,16 +238,6 @@ void report_removed_stale(const std::vector<std::string>& removed) {
               << "' left by an interrupted earlier run\n";
 }
 
-namespace {
-
-std::optional<CalibrationBlock>& block_of(CalibrationFile& f, const std::string& block) {
-  return block == "magnetometer" ? f.magnetometer
-         : block == "gyroscope"  ? f.gyroscope
-                                 : f.accelerometer;
-}
-
-}  // namespace
-
 Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
                                            const CalibrationBlock& value) {
   return save_calibration_blocks(out, {{block, value}});
@@ -256,46 +246,10 @@ Result<std::string> save_calibration_block(const CalibrationOutput& out, const s
 Result<std::string> save_calibration_blocks(
     const CalibrationOutput& out,
     const std::vector<std::pair<std::string, CalibrationBlock>>& blocks) {
-  const std::string& path = out.path;
-  if (auto st = check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
-  report_removed_stale(remove_stale_temporaries(path));
-  CalibrationFile file;
-  std::vector<std::string> kept;
-  struct stat st {};
-  const bool existing_file = path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-  auto written = [&](const std::string& name) {
-    for (const auto& b : blocks)
-      if (b.first == name) return true;
-    return false;
-  };
-  if (existing_file && !out.replace) {
-    auto old = load_calibration(path);
-    if (!old)
-      return make_error(ErrorCode::invalid_argument,
-                        "--output '" + path + "' exists and is not a calibration file (" +
-                            old.error().message +
-                            "); refusing to overwrite it: choose another name or pass --replace");
-    file = *old;
-    for (const char* name : {"accelerometer", "gyroscope", "magnetometer"})
-      if (!written(name) && block_of(file, name).has_value()) kept.emplace_back(name);
-  }
-  std::string names;
-  for (const auto& b : blocks) {
-    block_of(file, b.first) = b.second;
-    names += (names.empty() ? "" : ", ") + b.first;
-  }
-  if (auto st2 = save_calibration(path, file); !st2) return st2.error();
-  std::string msg;
-  if (existing_file && !out.replace) {
-    msg = "updated " + names + (blocks.size() > 1 ? " blocks of " : " block of ") + path;
-    if (!kept.empty()) {
-      msg += "; kept";
-      for (std::size_t i = 0; i < kept.size(); ++i) msg += (i == 0 ? " " : ", ") + kept[i];
-    }
-  } else {
-    msg = "saved " + names + " calibration to " + (path == "-" ? "standard output" : path);
-  }
-  return msg;
+  std::vector<std::string> removed;
+  auto r = examples::write_calibration_blocks(out, blocks, &removed);
+  report_removed_stale(removed);
+  return r;
 }
 
 }  // namespace imucal::cli

@@ -112,12 +112,8 @@ class StdoutToStderr {
   int saved_ = -1;
 };
 
-/// Where a command saves a calibration.
-struct CalibrationOutput {
-  std::string path;               ///< --output (`-` for standard output)
-  bool replace = false;           ///< --replace: rewrite the file instead of updating a block
-  std::vector<NamedPath> inputs;  ///< the command's inputs, never overwritten
-};
+/// Where a command saves a calibration (examples/common: shared with imucal-ble).
+using examples::CalibrationOutput;
 
 /// Saves one block ("accelerometer", "gyroscope" or "magnetometer") to a
 /// calibration file. An existing calibration file keeps its other blocks
@@ -129,8 +125,9 @@ struct CalibrationOutput {
 Result<std::string> save_calibration_block(const CalibrationOutput& out, const std::string& block,
                                            const CalibrationBlock& value);
 
-/// As save_calibration_block() for several blocks at once (e.g. the
-/// accelerometer and gyroscope of a Ferraris calibration), in one write.
+/// As save_calibration_block() (examples::write_calibration_blocks(), reporting removed stale
+/// temporaries) for several blocks at once (e.g. the accelerometer and gyroscope of a Ferraris
+/// calibration), in one write.
 /// @return "saved accelerometer, gyroscope calibration to cal.json" or
 ///         "updated accelerometer, gyroscope blocks of cal.json; kept magnetometer"
 Result<std::string> save_calibration_blocks(

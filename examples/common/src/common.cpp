@@ -1,6 +1,8 @@
 // What the example tools share (see common.hpp).
 #include "imucal_examples/common.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -45,6 +47,64 @@ Result<CalibrationBlock> load_accelerometer_calibration(const std::string& path)
   auto file = load_calibration_checked(path, NeededBlocks::accelerometer);
   if (!file) return file.error();
   return *file->accelerometer;
+}
+
+namespace {
+
+std::optional<CalibrationBlock>& block_slot(CalibrationFile& f, const std::string& block) {
+  return block == "magnetometer" ? f.magnetometer
+         : block == "gyroscope"  ? f.gyroscope
+                                 : f.accelerometer;
+}
+
+}  // namespace
+
+Result<std::string> write_calibration_blocks(
+    const CalibrationOutput& out,
+    const std::vector<std::pair<std::string, CalibrationBlock>>& blocks,
+    std::vector<std::string>* removed_stale, CalibrationFile* written_file) {
+  const std::string& path = out.path;
+  if (auto st = check_output_is_not_input(path, "--output", out.inputs); !st) return st.error();
+  std::vector<std::string> removed = remove_stale_temporaries(path);
+  if (removed_stale) *removed_stale = std::move(removed);
+  CalibrationFile file;
+  std::vector<std::string> kept;
+  struct stat st {};
+  const bool existing_file = path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  auto written = [&](const std::string& name) {
+    for (const auto& b : blocks)
+      if (b.first == name) return true;
+    return false;
+  };
+  if (existing_file && !out.replace) {
+    auto old = load_calibration(path);
+    if (!old)
+      return make_error(ErrorCode::invalid_argument,
+                        "--output '" + path + "' exists and is not a calibration file (" +
+                            old.error().message +
+                            "); refusing to overwrite it: choose another name or pass --replace");
+    file = *old;
+    for (const char* name : {"accelerometer", "gyroscope", "magnetometer"})
+      if (!written(name) && block_slot(file, name).has_value()) kept.emplace_back(name);
+  }
+  std::string names;
+  for (const auto& b : blocks) {
+    block_slot(file, b.first) = b.second;
+    names += (names.empty() ? "" : ", ") + b.first;
+  }
+  if (auto st2 = save_calibration(path, file); !st2) return st2.error();
+  if (written_file) *written_file = file;
+  std::string msg;
+  if (existing_file && !out.replace) {
+    msg = "updated " + names + (blocks.size() > 1 ? " blocks of " : " block of ") + path;
+    if (!kept.empty()) {
+      msg += "; kept";
+      for (std::size_t i = 0; i < kept.size(); ++i) msg += (i == 0 ? " " : ", ") + kept[i];
+    }
+  } else {
+    msg = "saved " + names + " calibration to " + (path == "-" ? "standard output" : path);
+  }
+  return msg;
 }
 
 }  // namespace imucal::examples

@@ -5,8 +5,11 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "imucal/calibration_io.hpp"
+#include "imucal/output_file.hpp"
 #include "imucal/result.hpp"
 #include "imucal/types.hpp"
 
@@ -57,5 +60,29 @@ Result<CalibrationFile> load_calibration_checked(const std::string& path, Needed
 /// @param path the file
 /// @return the block or the error naming the file
 Result<CalibrationBlock> load_accelerometer_calibration(const std::string& path);
+
+/// Where a tool saves a calibration.
+struct CalibrationOutput {
+  std::string path;               ///< --output (`-` for standard output)
+  bool replace = false;           ///< --replace: rewrite the file instead of updating a block
+  std::vector<NamedPath> inputs;  ///< the command's inputs, never overwritten
+};
+
+/// Saves blocks ("accelerometer", "gyroscope", "magnetometer") to a
+/// calibration file in one atomic write. An existing calibration file keeps its
+/// other blocks (unless `replace`); an existing file that is not a calibration
+/// is refused without `replace`; an output that is one of the inputs is
+/// refused. The format follows save_calibration() (by extension).
+/// @param out where
+/// @param blocks the blocks, by name
+/// @param removed_stale receives the stale temporary files of an interrupted
+///        earlier write that were removed (may be null)
+/// @param written receives the whole file written, kept blocks included (may be null)
+/// @return "saved accelerometer, gyroscope calibration to cal.json" or
+///         "updated accelerometer block of cal.json; kept magnetometer", or the error
+Result<std::string> write_calibration_blocks(
+    const CalibrationOutput& out,
+    const std::vector<std::pair<std::string, CalibrationBlock>>& blocks,
+    std::vector<std::string>* removed_stale = nullptr, CalibrationFile* written = nullptr);
 
 }  // namespace imucal::examples
