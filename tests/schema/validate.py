@@ -24,7 +24,12 @@ import os
 import stat
 import sys
 
-import jsonschema
+try:
+    import jsonschema
+except ImportError:  # an interpreter without it (a pyenv python): Debian's, which install-deps fills
+    if sys.executable != "/usr/bin/python3" and os.path.exists("/usr/bin/python3"):
+        os.execv("/usr/bin/python3", ["/usr/bin/python3"] + sys.argv)
+    sys.exit("validate.py: no python3 module jsonschema (install python3-jsonschema)")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 # imucal-ble's serial and stream print the same summary
