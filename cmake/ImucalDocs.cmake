@@ -13,6 +13,8 @@ if(DOXYGEN_FOUND)
   set(DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)
   # formulas of the pages in cmake/docs/ and the headers, rendered in the browser
   set(DOXYGEN_USE_MATHJAX YES)
+  # the README's screenshot (cmake/docs/images/report.png) is copied into the HTML
+  set(DOXYGEN_IMAGE_PATH "${CMAKE_CURRENT_LIST_DIR}/docs/images")
   # MathJax from Debian's libjs-mathjax, so the formulas render offline: the pages load it from
   # html/mathjax, a link to /usr/share/javascript/mathjax made after Doxygen ran (as Debian's
   # own documentation packages do). Without the package the pages fall back to the CDN.
