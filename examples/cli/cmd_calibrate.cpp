@@ -108,12 +108,11 @@ void apply_named_units(CalibrateArgs& a, const CsvReadInfo& info) {
   }
 }
 
-int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvReadInfo& info) {
-  const std::vector<LabelRun>& labels = info.label_runs;
+// The method options of the command line (every method but gram-schmidt).
+cli::MethodArgs method_args(const CalibrateArgs& a) {
   cli::MethodArgs m;
   m.sections = a.sections;
   m.parts_column = a.parts_column;
-  m.label_runs = labels;
   m.input = a.in.input;
   m.rotation_angle_deg = a.rotation_angle_deg;
   m.gyro_unit = a.gyro_unit;
@@ -129,6 +128,12 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvR
   m.target = a.target;
   m.reject_sigma = a.reject_sigma;
   m.json = a.json_out;
+  return m;
+}
+
+int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvReadInfo& info) {
+  cli::MethodArgs m = method_args(a);
+  m.label_runs = info.label_runs;
   auto r = a.method == "six-position"     ? cli::run_six_position(rec, m)
            : a.method == "multi-position" ? cli::run_multi_position(rec, m)
            : a.method == "ferraris"       ? cli::run_ferraris(rec, m)
@@ -222,18 +227,7 @@ int cmd_calibrate_files(const CalibrateArgs& a) {
     recs.push_back(std::move(*rec));
   }
   apply_named_units(b, *units);
-  cli::MethodArgs m;
-  m.input = a.in.input;
-  m.gyro_unit = a.gyro_unit;
-  m.gravity = a.gravity;
-  m.input_gravity = b.input_gravity;
-  m.still.window_s = a.window_s;
-  m.still.min_duration_s = a.min_still_s;
-  m.still.accel_threshold = a.threshold;
-  m.channel = a.channel;
-  m.target = a.target;
-  m.reject_sigma = a.reject_sigma;
-  m.json = a.json_out;
+  const cli::MethodArgs m = method_args(b);  // the units the column names state applied
   Result<MethodOutcome> r = make_error(ErrorCode::invalid_argument, "no method");
   if (a.method == "multi-position") {
     r = cli::run_multi_position_files(recs, files, m);

@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include "imucal_examples/pose_table.hpp"
+
 #include <cstdio>
 #include <iomanip>
 
@@ -149,17 +151,8 @@ std::string num(double v, int precision) {
   return buf;
 }
 
-void row(std::ostream& os, const std::string& label, const Vec3& v, int precision) {
-  os << "    " << std::left << std::setw(26) << label << std::right;
-  for (int i = 0; i < 3; ++i) os << std::setw(14) << num(v(i), precision);
-  os << "\n";
-}
-
-void header(std::ostream& os, const std::string& title) {
-  os << "  " << std::left << std::setw(28) << title << std::right << std::setw(14) << "x"
-     << std::setw(14) << "y" << std::setw(14) << "z"
-     << "\n";
-}
+using examples::print_xyz_header;
+using examples::print_xyz_row;
 
 /// Per axis: the old tool's "angle between axes" for the non-up axes
 /// (arccos of the axis's normalised reading), the angle to vertical for the up axis.
@@ -212,14 +205,14 @@ void print_timing(std::ostream& os, std::size_t samples, const std::string& chan
 }
 
 void print_stats(std::ostream& os, const std::string& title, const BlockStats& s, int p) {
-  header(os, title + " (n = " + std::to_string(s.count) + ")");
-  row(os, "mean", s.mean, p);
-  row(os, "std", s.std, p);
-  row(os, "min", s.min, p);
-  row(os, "max", s.max, p);
-  row(os, "u_A = s/sqrt(n)", s.u_a, p + 1);
-  row(os, "2 u_A", s.u_a2(), p + 1);
-  row(os, "3 u_A", s.u_a3(), p + 1);
+  print_xyz_header(os, title + " (n = " + std::to_string(s.count) + ")");
+  print_xyz_row(os, "mean", s.mean, p);
+  print_xyz_row(os, "std", s.std, p);
+  print_xyz_row(os, "min", s.min, p);
+  print_xyz_row(os, "max", s.max, p);
+  print_xyz_row(os, "u_A = s/sqrt(n)", s.u_a, p + 1);
+  print_xyz_row(os, "2 u_A", s.u_a2(), p + 1);
+  print_xyz_row(os, "3 u_A", s.u_a3(), p + 1);
 }
 
 void print_detection(std::ostream& os, const StillDetection& d) {
@@ -264,15 +257,15 @@ void print_table_procedure(std::ostream& os, const TableProcedureResult& r, doub
     os << (pass == 0 ? "BEFORE calibration (raw)\n" : "AFTER calibration\n");
     for (int j = 0; j < 3; ++j) {
       const BlockStats& s = pass == 0 ? r.raw_stats[j] : r.calibrated_stats[j];
-      header(os, std::string("pose ") + gram_schmidt_pose_name(j) + "  samples " +
-                     std::to_string(r.segments[j].first) + "-" +
-                     std::to_string(r.segments[j].second));
-      if (pass == 0) row(os, "bias", r.bias.bias, p);
-      row(os, "mean", s.mean, p);
-      row(os, "min", s.min, p);
-      row(os, "max", s.max, p);
-      row(os, "u_A", s.u_a, p + 1);
-      row(os, "angle between axes (deg)", legacy_angles_deg(s.mean, j), 3);
+      print_xyz_header(os, std::string("pose ") + gram_schmidt_pose_name(j) + "  samples " +
+                               std::to_string(r.segments[j].first) + "-" +
+                               std::to_string(r.segments[j].second));
+      if (pass == 0) print_xyz_row(os, "bias", r.bias.bias, p);
+      print_xyz_row(os, "mean", s.mean, p);
+      print_xyz_row(os, "min", s.min, p);
+      print_xyz_row(os, "max", s.max, p);
+      print_xyz_row(os, "u_A", s.u_a, p + 1);
+      print_xyz_row(os, "angle between axes (deg)", legacy_angles_deg(s.mean, j), 3);
       if (pass == 0)
         os << "    |mean - bias| - g: " << num(g.M.col(j).norm() - r.input_gravity, p + 1)
            << " (raw units)\n";
@@ -283,12 +276,12 @@ void print_table_procedure(std::ostream& os, const TableProcedureResult& r, doub
   }
   const auto deg = [](const Vec3& v) { return Vec3(v * kDegPerRad); };
   os << "angles between sensor axes (deg)       x-y           x-z           y-z\n";
-  row(os, "before", deg(g.axis_angles_before_rad), 4);
-  if (g.has_uncertainty) row(os, "u (1 sigma)", deg(g.uncertainty.axis_angles_rad), 4);
-  row(os, "after", deg(g.axis_angles_after_rad), 4);
-  header(os, "sensitivity (raw per g)");
-  row(os, "|row of M| / g", g.sensitivity, 6);
-  if (g.has_uncertainty) row(os, "u (1 sigma, ppm)", g.uncertainty.sensitivity_ppm, 1);
+  print_xyz_row(os, "before", deg(g.axis_angles_before_rad), 4);
+  if (g.has_uncertainty) print_xyz_row(os, "u (1 sigma)", deg(g.uncertainty.axis_angles_rad), 4);
+  print_xyz_row(os, "after", deg(g.axis_angles_after_rad), 4);
+  print_xyz_header(os, "sensitivity (raw per g)");
+  print_xyz_row(os, "|row of M| / g", g.sensitivity, 6);
+  if (g.has_uncertainty) print_xyz_row(os, "u (1 sigma, ppm)", g.uncertainty.sensitivity_ppm, 1);
   os << "pose error before calibration (deg):  +X "
      << num(g.pose_error_before_rad(0) * kDegPerRad, 3) << "  +Y "
      << num(g.pose_error_before_rad(1) * kDegPerRad, 3) << "  +Z "

@@ -20,16 +20,10 @@ std::string num(double v, int precision) {
 }
 
 void row(std::ostream& os, const std::string& label, const Vec3& v, int precision) {
-  os << "    " << std::left << std::setw(26) << label << std::right;
-  for (int i = 0; i < 3; ++i) os << std::setw(14) << num(v(i), precision);
-  os << "\n";
+  print_xyz_row(os, label, v, precision);
 }
 
-void header(std::ostream& os, const std::string& title) {
-  os << "  " << std::left << std::setw(28) << title << std::right << std::setw(14) << "x"
-     << std::setw(14) << "y" << std::setw(14) << "z"
-     << "\n";
-}
+void header(std::ostream& os, const std::string& title) { print_xyz_header(os, title); }
 
 // Digits for values of about `scale`: 5 decimals for g, none for counts.
 int precision_for(double scale) {
@@ -125,6 +119,18 @@ void print_pose_table(std::ostream& os, const PoseTable& t) {
   os << "angles between sensor axes (deg)       x-y           x-z           y-z\n";
   row(os, "before (from S^-1)", t.sensor_axis_angles_deg, 4);
   row(os, "after", Vec3::Constant(90.0), 4);
+}
+
+void print_xyz_header(std::ostream& os, const std::string& title) {
+  os << "  " << std::left << std::setw(28) << title << std::right << std::setw(14) << "x"
+     << std::setw(14) << "y" << std::setw(14) << "z"
+     << "\n";
+}
+
+void print_xyz_row(std::ostream& os, const std::string& label, const Vec3& v, int precision) {
+  os << "    " << std::left << std::setw(26) << label << std::right;
+  for (int i = 0; i < 3; ++i) os << std::setw(14) << num(v(i), precision);
+  os << "\n";
 }
 
 }  // namespace imucal::examples

@@ -92,4 +92,17 @@ Result<PoseTableEntry> make_pose_table_entry(const std::string& label, int up_ax
 /// @param t the table
 void print_pose_table(std::ostream& os, const PoseTable& t);
 
+/// The heading line of a small x, y, z table: the title, then the columns x, y, z.
+/// @param os the stream
+/// @param title the table's title
+void print_xyz_header(std::ostream& os, const std::string& title);
+
+/// One row of such a table: the label, then x, y, z with `precision` decimals
+/// ("-" for a value that is not finite).
+/// @param os the stream
+/// @param label the row's label
+/// @param v the values
+/// @param precision decimals
+void print_xyz_row(std::ostream& os, const std::string& label, const Vec3& v, int precision);
+
 }  // namespace imucal::examples
