@@ -59,7 +59,8 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
   if (!s) {
     std::cerr << "imucal-ble: error: " << s.error().message << "\n";
     if (o.json)
-      print_json_error(std::cout, o.command, json_error_code(s.error().code), s.error().message);
+      print_json_error(std::cout, o.command, examples::error_code_name(s.error().code),
+                       s.error().message);
     return nullptr;
   }
   return std::move(*s);

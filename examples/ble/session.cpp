@@ -309,20 +309,6 @@ void Session::print_summary(const std::string& reason) {
   out_ << std::flush;
 }
 
-const char* json_error_code(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::ok: return "ok";
-    case ErrorCode::invalid_argument: return "invalid_argument";
-    case ErrorCode::io: return "io";
-    case ErrorCode::parse: return "parse";
-    case ErrorCode::degenerate: return "degenerate";
-    case ErrorCode::not_converged: return "not_converged";
-    case ErrorCode::out_of_range: return "out_of_range";
-    case ErrorCode::unsupported: return "unsupported";
-  }
-  return "internal";
-}
-
 void print_json_error(std::ostream& out, const std::string& command, const std::string& code,
                       const std::string& message) {
   const nlohmann::json j{{"command", command},

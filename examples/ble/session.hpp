@@ -44,8 +44,6 @@ struct SessionOptions {
 /// ("invalid_argument", "io", ...) or "usage".
 void print_json_error(std::ostream& out, const std::string& command, const std::string& code,
                       const std::string& message);
-/// The name of an error code in --json errors ("invalid_argument", "io", ...).
-const char* json_error_code(ErrorCode code);
 
 /// The unit up vector of "+x", "-y", "z", ... (examples::parse_axis()); an error
 /// "--target: 'w' is not an axis (expected +x, -x, +y, -y, +z or -z)" otherwise.

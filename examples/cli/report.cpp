@@ -15,20 +15,6 @@ json with_envelope(json j, const std::string& command) {
   return j;
 }
 
-const char* error_code_name(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::ok: return "ok";
-    case ErrorCode::invalid_argument: return "invalid_argument";
-    case ErrorCode::io: return "io";
-    case ErrorCode::parse: return "parse";
-    case ErrorCode::degenerate: return "degenerate";
-    case ErrorCode::not_converged: return "not_converged";
-    case ErrorCode::out_of_range: return "out_of_range";
-    case ErrorCode::unsupported: return "unsupported";
-  }
-  return "internal";
-}
-
 json json_error(const std::string& command, const std::string& code, const std::string& message) {
   return with_envelope(json{{"error", {{"code", code}, {"message", message}}}}, command);
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "imucal/imucal.hpp"
+#include "imucal_examples/common.hpp"
 
 namespace imucal::cli {
 
@@ -13,9 +14,8 @@ namespace imucal::cli {
 /// schemas in cmake/schema): {"command": command, "version": version_string()}
 /// plus the keys of `j` (an object).
 nlohmann::json with_envelope(nlohmann::json j, const std::string& command);
-/// The name of an error code in --json errors: "invalid_argument", "io", "parse",
-/// "degenerate", "not_converged", "out_of_range", "unsupported".
-const char* error_code_name(ErrorCode code);
+/// The name of an error code in --json errors (shared with imucal-ble).
+using examples::error_code_name;
 /// The --json error object {"command", "version", "error": {"code", "message"}},
 /// `code` an error_code_name(), "usage" (bad command line) or "internal".
 nlohmann::json json_error(const std::string& command, const std::string& code,

@@ -107,4 +107,18 @@ Result<std::string> write_calibration_blocks(
   return msg;
 }
 
+const char* error_code_name(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::ok: return "ok";
+    case ErrorCode::invalid_argument: return "invalid_argument";
+    case ErrorCode::io: return "io";
+    case ErrorCode::parse: return "parse";
+    case ErrorCode::degenerate: return "degenerate";
+    case ErrorCode::not_converged: return "not_converged";
+    case ErrorCode::out_of_range: return "out_of_range";
+    case ErrorCode::unsupported: return "unsupported";
+  }
+  return "internal";
+}
+
 }  // namespace imucal::examples

@@ -61,6 +61,12 @@ Result<CalibrationFile> load_calibration_checked(const std::string& path, Needed
 /// @return the block or the error naming the file
 Result<CalibrationBlock> load_accelerometer_calibration(const std::string& path);
 
+/// The name of an error code in the tools' JSON error objects ("invalid_argument",
+/// "io", "parse", ...; cmake/schema/error.schema.json), "internal" outside the enumeration.
+/// @param code the code
+/// @return a static string
+const char* error_code_name(ErrorCode code);
+
 /// Where a tool saves a calibration.
 struct CalibrationOutput {
   std::string path;               ///< --output (`-` for standard output)
