@@ -107,6 +107,14 @@ Result<std::string> write_calibration_blocks(
   return msg;
 }
 
+const char* exit_codes_help() {
+  return "Exit codes:\n"
+         "  0  success\n"
+         "  1  error (the message on standard error, or the error object with --json)\n"
+         "  2  usage: unknown option, missing or bad value\n"
+         "  3  a check ran and failed (check-pose, monitor, placement check)";
+}
+
 const char* error_code_name(ErrorCode code) {
   switch (code) {
     case ErrorCode::ok: return "ok";

@@ -20,6 +20,11 @@ constexpr int kExitError = 1;           ///< any error (message on stderr)
 constexpr int kExitUsage = 2;           ///< the command line is wrong (unknown option, bad value)
 constexpr int kExitOutOfTolerance = 3;  ///< a check ran and failed (check-pose, monitor, placement)
 
+/// The exit codes in words, for the end of every `--help` (one line per code,
+/// "Exit codes:" first, no trailing newline).
+/// @return a static string
+const char* exit_codes_help();
+
 /// What the tools expect of an axis option, as said in `imucal`'s messages.
 constexpr const char* kAxisExpected = "one of +x, -x, +y, -y, +z, -z";
 
