@@ -1,16 +1,24 @@
 // StreamApplier throughput next to its baselines, all in this binary and run:
 //   memcpy   - copying the same bytes (the memory-bandwidth limit)
 //   scalar   - a plain loop of S (x - b) per sample (what an application writes)
+//   inline   - the same formula as the applier, S x - c, as a static inline
+//              per-sample function in this translation unit (the way users call
+//              Fusion's FusionModelInertial, or write their own): the baseline
+//              most users really have. The compiler sees the loop and the
+//              coefficients and may vectorise and contract it as it likes.
 //   peer     - a per-sample calibration function called once per sample, the
 //              form peer C libraries expose (imu_calibrate(&cal, in, out))
 //   applier  - StreamApplier (apply_aos, apply_soa, apply_frames)
 //   applier_nt_on - the AVX2 kernel with non-temporal stores (StreamApplierOptions::
 //              streaming_store_bytes = 8 MiB; out-of-cache sizes only)
+// The same source is built twice: bench_stream with the project's flags (what a
+// distribution package has) and bench_stream_native with -march=native (what a
+// user tuning for one machine has; the baselines then use AVX-512 and FMA).
 // Names: <layout>/<precision>/s<sensors>/n<samples>/<variant>; layouts aos, soa
 // (1 sensor) and frames (17 sensors interleaved, AoS). Throughput is input
 // bytes per second (SetBytesProcessed), the same definition for every variant,
 // so ratios are direct; bench/bench_table.py turns the JSON output into a table.
-// one/<precision>/s1/n1/{peer,applier}: time of one single-sample call (see run_one).
+// one/<precision>/s1/n1/{inline,peer,applier}: time of one single-sample call (see run_one).
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -60,6 +68,31 @@ inline void plain_apply(const PlainCal<T>& c, const T* in, T* out) {
   out[2] = c.S[6] * x + c.S[7] * y + c.S[8] * z;
 }
 
+// The inline baseline: the applier's formula S x - c, with c = S b computed
+// once, as a static inline function the compiler sees at the call.
+template <typename T>
+struct InlineCal {
+  T S[9];
+  T c[3];
+};
+template <typename T>
+InlineCal<T> inline_cal(const TriadCalibration& cal) {
+  InlineCal<T> p;
+  const Vec3 c = cal.S * cal.b;
+  for (int i = 0; i < 3; ++i) {
+    p.c[i] = static_cast<T>(c(i));
+    for (int j = 0; j < 3; ++j) p.S[3 * i + j] = static_cast<T>(cal.S(i, j));
+  }
+  return p;
+}
+template <typename T>
+static inline void inline_apply(const InlineCal<T>& c, const T* in, T* out) {
+  const T x = in[0], y = in[1], z = in[2];
+  out[0] = c.S[0] * x + c.S[1] * y + c.S[2] * z - c.c[0];
+  out[1] = c.S[3] * x + c.S[4] * y + c.S[5] * z - c.c[1];
+  out[2] = c.S[6] * x + c.S[7] * y + c.S[8] * z - c.c[2];
+}
+
 // The peer-library form: one out-of-line call per sample.
 template <typename T>
 __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in, T* out) {
@@ -67,7 +100,7 @@ __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in,
 }
 
 enum class Layout { aos, soa, frames };
-enum class Variant { memcpy_, scalar, peer, applier, applier_nt };
+enum class Variant { memcpy_, scalar, inline_, peer, applier, applier_nt };
 
 const char* name(Layout l) {
   return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames";
@@ -76,6 +109,7 @@ const char* name(Variant v) {
   switch (v) {
     case Variant::memcpy_: return "memcpy";
     case Variant::scalar: return "scalar";
+    case Variant::inline_: return "inline";
     case Variant::peer: return "peer";
     case Variant::applier: return "applier";
     case Variant::applier_nt: return "applier_nt_on";
@@ -128,12 +162,15 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
     return;
   }
   std::vector<PlainCal<T>> pc;
+  std::vector<InlineCal<T>> ic;
   for (std::size_t s = 0; s < sensors; ++s) {
     (void)applier->set_calibration(s, Triad::accelerometer, cal_of(s));
     pc.push_back(plain<T>(cal_of(s)));
+    ic.push_back(inline_cal<T>(cal_of(s)));
   }
   const StreamApplier& a = *applier;
   const PlainCal<T>* cals = pc.data();
+  const InlineCal<T>* icals = ic.data();
   T* o = out.data();
   const T* i = in.data();
   for (auto _ : st) {
@@ -155,6 +192,26 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
           for (std::size_t f = 0, k = 0; f < frames; ++f)
             for (std::size_t s = 0; s < sensors; ++s, ++k)
               plain_apply(cals[s], i + 3 * k, o + 3 * k);
+        }
+        break;
+      case Variant::inline_:
+        if (layout == Layout::soa) {
+          const InlineCal<T> c = icals[0];
+          for (std::size_t k = 0; k < n; ++k) {
+            const T x[3] = {i[k], i[n + k], i[2 * n + k]};
+            T y[3];
+            inline_apply(c, x, y);
+            o[k] = y[0];
+            o[n + k] = y[1];
+            o[2 * n + k] = y[2];
+          }
+        } else if (sensors == 1) {
+          const InlineCal<T> c = icals[0];
+          for (std::size_t k = 0; k < n; ++k) inline_apply(c, i + 3 * k, o + 3 * k);
+        } else {
+          for (std::size_t f = 0, k = 0; f < frames; ++f)
+            for (std::size_t s = 0; s < sensors; ++s, ++k)
+              inline_apply(icals[s], i + 3 * k, o + 3 * k);
         }
         break;
       case Variant::peer:
@@ -197,10 +254,14 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
 }
 
 // One-sample calls: each iteration calls StreamApplier::apply() (variant
-// applier) or the peer per-sample function (variant peer) once for each of 256
-// samples in L1, so that the benchmark loop's own cost (about 1-2 ns per
-// iteration, more than a call) is spread over 256 calls. Time per call =
-// iteration time / 256 (the items_per_second rate is calls per second).
+// applier), the inline per-sample function (variant inline) or the peer
+// per-sample function (variant peer) once for each of 256 samples in L1, so
+// that the benchmark loop's own cost (about 1-2 ns per iteration, more than a
+// call) is spread over 256 calls. Each call is followed by a compiler barrier
+// (benchmark::ClobberMemory), as a sample that arrives on its own is followed
+// by other code: without it the compiler would vectorise 256 inline calls into
+// one batch, which is not a one-sample call any more. Time per call = iteration
+// time / 256 (the items_per_second rate is calls per second).
 constexpr std::size_t kOneCalls = 256;
 template <typename T>
 void run_one(benchmark::State& st, Variant variant) {
@@ -208,6 +269,7 @@ void run_one(benchmark::State& st, Variant variant) {
   (void)applier->set_calibration(0, Triad::accelerometer, cal_of(0));
   const StreamApplier& a = *applier;
   const PlainCal<T> pc = plain<T>(cal_of(0));
+  const InlineCal<T> ic = inline_cal<T>(cal_of(0));
   std::vector<T> in(3 * kOneCalls), out(3 * kOneCalls);
   for (std::size_t k = 0; k < in.size(); ++k) in[k] = static_cast<T>(0.001 * k);
   const T* i = in.data();
@@ -215,10 +277,20 @@ void run_one(benchmark::State& st, Variant variant) {
   std::size_t failed = 0;
   for (auto _ : st) {
     if (variant == Variant::applier) {
-      for (std::size_t k = 0; k < kOneCalls; ++k)
+      for (std::size_t k = 0; k < kOneCalls; ++k) {
         failed += !a.apply(0, Triad::accelerometer, i + 3 * k, o + 3 * k).ok();
+        benchmark::ClobberMemory();
+      }
+    } else if (variant == Variant::inline_) {
+      for (std::size_t k = 0; k < kOneCalls; ++k) {
+        inline_apply(ic, i + 3 * k, o + 3 * k);
+        benchmark::ClobberMemory();
+      }
     } else {
-      for (std::size_t k = 0; k < kOneCalls; ++k) peer_calibrate(&pc, i + 3 * k, o + 3 * k);
+      for (std::size_t k = 0; k < kOneCalls; ++k) {
+        peer_calibrate(&pc, i + 3 * k, o + 3 * k);
+        benchmark::ClobberMemory();
+      }
     }
     benchmark::DoNotOptimize(o);
     benchmark::ClobberMemory();
@@ -235,10 +307,10 @@ void run_one(benchmark::State& st, Variant variant) {
 template <typename T>
 void register_all(const char* prec) {
   for (Layout l : {Layout::aos, Layout::soa, Layout::frames})
-    for (std::size_t n : {std::size_t(1), std::size_t(16), std::size_t(256), std::size_t(4096),
-                          std::size_t(10000000)})
-      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::peer, Variant::applier,
-                        Variant::applier_nt}) {
+    for (std::size_t n : {std::size_t(1), std::size_t(13), std::size_t(16), std::size_t(32),
+                          std::size_t(256), std::size_t(4096), std::size_t(10000000)})
+      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::inline_, Variant::peer,
+                        Variant::applier, Variant::applier_nt}) {
         if (v == Variant::applier_nt && n < 1000000) continue;
         const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
                                std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
@@ -247,7 +319,7 @@ void register_all(const char* prec) {
             nm.c_str(), [l, v, n](benchmark::State& st) { run<T>(st, l, v, n); });
         if (n >= 1000000) b->Unit(benchmark::kMillisecond)->MinTime(1.0);
       }
-  for (Variant v : {Variant::peer, Variant::applier})
+  for (Variant v : {Variant::inline_, Variant::peer, Variant::applier})
     benchmark::RegisterBenchmark((std::string("one/") + prec + "/s1/n1/" + name(v)).c_str(),
                                  [v](benchmark::State& st) { run_one<T>(st, v); });
 }

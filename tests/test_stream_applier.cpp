@@ -245,7 +245,8 @@ void check_all_paths(SimdLevel level, std::size_t n, std::uint64_t seed, bool fo
 TEST(StreamApplier, EveryLayoutAndPathMatchesTheReference) {
   std::uint64_t seed = 1;
   for (SimdLevel level : levels())
-    for (std::size_t n : {0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 255, 256, 1000, 4099}) {
+    for (std::size_t n :
+         {0, 1, 2, 3, 4, 5, 7, 8, 9, 13, 15, 16, 17, 31, 33, 63, 64, 65, 255, 256, 1000, 4099}) {
       check_all_paths<double>(level, n, ++seed, false);
       check_all_paths<float>(level, n, ++seed, false);
     }
@@ -457,9 +458,10 @@ TEST(StreamApplier, OneFrameEverySensorCount) {
 }
 
 template <typename T>
-void check_non_finite(SimdLevel level, NonFinitePolicy policy) {
+void check_non_finite(SimdLevel level, NonFinitePolicy policy, std::size_t n) {
   SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double") +
-               (policy == NonFinitePolicy::replace ? " replace" : " propagate"));
+               (policy == NonFinitePolicy::replace ? " replace" : " propagate") + " n " +
+               std::to_string(n));
   StreamApplierOptions o;
   o.non_finite = policy;
   o.replacement = -1234.5;
@@ -468,14 +470,14 @@ void check_non_finite(SimdLevel level, NonFinitePolicy policy) {
   const TriadCalibration cal = random_cal(rng);
   ASSERT_TRUE(a.set_calibration(0, Triad::accelerometer, cal).ok());
   ASSERT_TRUE(a.set_calibration(1, Triad::accelerometer, random_cal(rng)).ok());
-  const std::size_t n = 300;
   std::vector<T> in = random_samples<T>(rng, n);
   std::vector<T> clean(3 * n);
   ASSERT_TRUE(a.apply_aos(0, Triad::accelerometer, in.data(), clean.data(), n).ok());
-  // One bad component in samples 0, 17, 18, 150 and n-1.
+  // One bad component in samples 0, 17, 18, 150 and n-1 (those below n, at least 19).
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
-  const std::vector<std::pair<std::size_t, T>> bad = {
-      {0, nan}, {17, inf}, {18, -inf}, {150, nan}, {n - 1, inf}};
+  std::vector<std::pair<std::size_t, T>> bad = {{0, nan}, {17, inf}, {18, -inf}};
+  if (n > 150) bad.push_back({150, nan});
+  bad.push_back({n - 1, inf});
   std::vector<bool> is_bad(n, false);
   for (auto [i, v] : bad) {
     in[3 * i + i % 3] = v;
@@ -563,8 +565,11 @@ void check_non_finite(SimdLevel level, NonFinitePolicy policy) {
 TEST(StreamApplier, NonFiniteInputIsCountedAndPropagatedOrReplaced) {
   for (SimdLevel level : levels())
     for (NonFinitePolicy p : {NonFinitePolicy::propagate, NonFinitePolicy::replace}) {
-      check_non_finite<double>(level, p);
-      check_non_finite<float>(level, p);
+      // 19 and 64 samples take apply_aos()'s inline path, 300 the library's.
+      for (std::size_t n : {19, 64, 300}) {
+        check_non_finite<double>(level, p, n);
+        check_non_finite<float>(level, p, n);
+      }
     }
 }
 

@@ -193,6 +193,16 @@ inline T no_contract(T v) noexcept {
 }
 struct StreamKernels;
 struct FrameTable;
+/// What a kernel reports (internal).
+enum class KernelStatus : int {
+  ok = 0,          ///< every output value is finite
+  non_finite = 1,  ///< some output value may not be finite: the caller scans the output
+  absent = 2,      ///< a slot holds no calibration; nothing was written
+};
+/// An AoS kernel of precision T (internal): the slot, in, out, n, whether
+/// non-temporal stores are allowed.
+template <typename T>
+using AosKernel = KernelStatus (*)(const StreamSlot&, const T*, T*, std::size_t, bool);
 }  // namespace detail
 
 /// Applies the calibrations of many sensors to streams of raw samples.
@@ -285,7 +295,10 @@ class StreamApplier {
   /// @return success; ErrorCode::out_of_range; ErrorCode::invalid_argument
   ///         for a null pointer with n > 0.
   Status apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
-                   std::size_t n) const;
+                   std::size_t n) const {
+    return small_aos(n) ? apply_aos_inline(sensor, triad, in, out, n)
+                        : apply_aos_t(sensor, triad, in, out, n);
+  }
   /// Float version of apply_aos().
   /// @param sensor sensor index.
   /// @param triad the triad.
@@ -294,7 +307,16 @@ class StreamApplier {
   /// @param n number of samples.
   /// @return as for the double version.
   Status apply_aos(std::size_t sensor, Triad triad, const float* in, float* out,
-                   std::size_t n) const;
+                   std::size_t n) const {
+    return small_aos(n) ? apply_aos_inline(sensor, triad, in, out, n)
+                        : apply_aos_t(sensor, triad, in, out, n);
+  }
+
+  /// Batches of at most this many samples take apply_aos()'s inline path: the
+  /// argument checks and the call of the kernel are compiled into the
+  /// caller's code (a packet of 13 samples from a board pays no library
+  /// wrapper), with the same kernel and the same results as longer batches.
+  static constexpr std::size_t kInlineAosSamples = 64;
 
   /// Calibrates n samples held in three separate arrays (SoA).
   /// @param sensor sensor index.
@@ -422,6 +444,35 @@ class StreamApplier {
     out[2] = o2;
     return true;
   }
+  bool small_aos(std::size_t n) const noexcept {
+    return n != 0 && n <= kInlineAosSamples && opt_.streaming_store_bytes == 0;
+  }
+  template <typename T>
+  detail::AosKernel<T> aos_kernel() const noexcept {
+    if constexpr (sizeof(T) == sizeof(double))
+      return aos_d_;
+    else
+      return aos_f_;
+  }
+  // apply_aos() for 1..kInlineAosSamples samples without streaming stores:
+  // the checks of apply_aos_t() and the kernel call, inline; the rare
+  // outcomes (a bad argument, no calibration, a non-finite value) go to the
+  // library.
+  template <typename T>
+  Status apply_aos_inline(std::size_t sensor, Triad triad, const T* in, T* out,
+                          std::size_t n) const {
+    const auto t = static_cast<std::size_t>(triad);
+    if (sensor >= sensors_ || t >= kTriadCount || in == nullptr || out == nullptr)
+      return apply_aos_t(sensor, triad, in, out, n);
+    const detail::KernelStatus ks =
+        aos_kernel<T>()(slots_[sensor * kTriadCount + t], in, out, n, false);
+    if (ks == detail::KernelStatus::ok) return Status();
+    return aos_outcome(sensor, triad, out, n, ks);
+  }
+  Status aos_outcome(std::size_t sensor, Triad triad, double* out, std::size_t n,
+                     detail::KernelStatus ks) const;
+  Status aos_outcome(std::size_t sensor, Triad triad, float* out, std::size_t n,
+                     detail::KernelStatus ks) const;
   Status check_slot(std::size_t sensor, Triad triad) const;
   Status one_error(std::size_t sensor, Triad triad, const void* in, const void* out) const;
   Status argument_error(std::size_t sensor, Triad triad, const char* fn, const char* what) const;
@@ -449,8 +500,10 @@ class StreamApplier {
   SimdLevel level_ = SimdLevel::portable;
   StreamApplierOptions opt_;
   const detail::StreamKernels* kernels_ = nullptr;
-  std::unique_ptr<detail::StreamSlot[]> slots_;               // sensors_ * kTriadCount
-  std::unique_ptr<detail::FrameTable[]> frame_tables_;        // kTriadCount
+  detail::AosKernel<double> aos_d_ = nullptr;           // kernels_->aos_d, for the inline path
+  detail::AosKernel<float> aos_f_ = nullptr;            // kernels_->aos_f
+  std::unique_ptr<detail::StreamSlot[]> slots_;         // sensors_ * kTriadCount
+  std::unique_ptr<detail::FrameTable[]> frame_tables_;  // kTriadCount
   std::unique_ptr<std::atomic<std::uint64_t>[]> non_finite_;  // sensors_ * kTriadCount
 };
 

@@ -186,6 +186,8 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
   a.kernels_ = level == SimdLevel::avx512 ? detail::stream_kernels_avx512()
                : level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
                                           : &detail::stream_kernels_portable();
+  a.aos_d_ = a.kernels_->aos_d;
+  a.aos_f_ = a.kernels_->aos_f;
   a.slots_ = std::make_unique<StreamSlot[]>(sensor_count * kTriadCount);
   for (std::size_t i = 0; i < sensor_count * kTriadCount; ++i) mark_absent(a.slots_[i]);
   a.frame_tables_ = std::make_unique<detail::FrameTable[]>(kTriadCount);
@@ -459,13 +461,24 @@ IMUCAL_COLD Status StreamApplier::frames_absent(Triad triad, std::size_t j0, std
 template Status StreamApplier::apply_one_t<double>(std::size_t, Triad, const double*,
                                                    double*) const;
 template Status StreamApplier::apply_one_t<float>(std::size_t, Triad, const float*, float*) const;
-Status StreamApplier::apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
-                                std::size_t n) const {
-  return apply_aos_t(sensor, triad, in, out, n);
+// apply_aos() is inline (stream_applier.hpp): long batches call these.
+template Status StreamApplier::apply_aos_t<double>(std::size_t, Triad, const double*, double*,
+                                                   std::size_t) const;
+template Status StreamApplier::apply_aos_t<float>(std::size_t, Triad, const float*, float*,
+                                                  std::size_t) const;
+
+// The rare outcomes of apply_aos()'s inline path, as apply_aos_t() treats them.
+IMUCAL_COLD Status StreamApplier::aos_outcome(std::size_t sensor, Triad triad, double* out,
+                                              std::size_t n, KernelStatus ks) const {
+  if (ks == KernelStatus::absent) return absent_status(sensor, triad);
+  if (ks == KernelStatus::non_finite) fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, n);
+  return {};
 }
-Status StreamApplier::apply_aos(std::size_t sensor, Triad triad, const float* in, float* out,
-                                std::size_t n) const {
-  return apply_aos_t(sensor, triad, in, out, n);
+IMUCAL_COLD Status StreamApplier::aos_outcome(std::size_t sensor, Triad triad, float* out,
+                                              std::size_t n, KernelStatus ks) const {
+  if (ks == KernelStatus::absent) return absent_status(sensor, triad);
+  if (ks == KernelStatus::non_finite) fix_non_finite(sensor, triad, out, out + 1, out + 2, 3, n);
+  return {};
 }
 Status StreamApplier::apply_soa(std::size_t sensor, Triad triad, const Soa3<const double>& in,
                                 const Soa3<double>& out, std::size_t n) const {

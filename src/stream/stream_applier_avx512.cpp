@@ -289,13 +289,17 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
     typename V::M k0, k1, k2;
     first3<T>(m, k0, k1, k2);
     const T* p = in + 3 * i;
-    permute3(ix.split, V::load(p, k0), V::load(p + W, k1), V::load(p + 2 * W, k2), X, Y, Zc);
+    // A vector with no lane to read or write is not touched at all: a masked
+    // access past the end of the buffer with an empty mask costs a 13-sample
+    // double batch about as much as the other 12 samples (measured on Zen 5).
+    permute3(ix.split, V::load(p, k0), m > W ? V::load(p + W, k1) : V::zero(),
+             m > 2 * W ? V::load(p + 2 * W, k2) : V::zero(), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
     permute3(ix.join, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
     V::store(q, v0, k0);
-    V::store(q + W, v1, k1);
-    V::store(q + 2 * W, v2, k2);
+    if (m > W) V::store(q + W, v1, k1);
+    if (m > 2 * W) V::store(q + 2 * W, v2, k2);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));

@@ -117,12 +117,8 @@ inline bool read_slot(const StreamSlot& sl, Coeffs<T>& k) noexcept {
   }
 }
 
-// What a kernel reports.
-enum class KernelStatus : int {
-  ok = 0,          // every output value is finite
-  non_finite = 1,  // some output value may not be finite: the caller scans the output
-  absent = 2,      // a slot holds no calibration; nothing was written
-};
+// What a kernel reports: detail::KernelStatus (include/imucal/stream_applier.hpp,
+// where the inline AoS path of StreamApplier::apply_aos() reads it).
 
 // Every kernel computes y = S x - c per sample with the level's per-component
 // formula (the same for all kernels of a level). Input and output are
