@@ -473,7 +473,7 @@ void check_non_finite(SimdLevel level, NonFinitePolicy policy, std::size_t n) {
   std::vector<T> in = random_samples<T>(rng, n);
   std::vector<T> clean(3 * n);
   ASSERT_TRUE(a.apply_aos(0, Triad::accelerometer, in.data(), clean.data(), n).ok());
-  // One bad component in samples 0, 17, 18, 150 and n-1 (those below n, at least 19).
+  // One bad component in samples 0, 17, 18, 150 and n-1 (n is at least 20).
   const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
   std::vector<std::pair<std::size_t, T>> bad = {{0, nan}, {17, inf}, {18, -inf}};
   if (n > 150) bad.push_back({150, nan});
@@ -565,8 +565,8 @@ void check_non_finite(SimdLevel level, NonFinitePolicy policy, std::size_t n) {
 TEST(StreamApplier, NonFiniteInputIsCountedAndPropagatedOrReplaced) {
   for (SimdLevel level : levels())
     for (NonFinitePolicy p : {NonFinitePolicy::propagate, NonFinitePolicy::replace}) {
-      // 19 and 64 samples take apply_aos()'s inline path, 300 the library's.
-      for (std::size_t n : {19, 64, 300}) {
+      // 20 and 64 samples take apply_aos()'s inline path, 300 the library's.
+      for (std::size_t n : {20, 64, 300}) {
         check_non_finite<double>(level, p, n);
         check_non_finite<float>(level, p, n);
       }
