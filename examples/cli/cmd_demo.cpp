@@ -1,5 +1,8 @@
 // `imucal demo`: simulates an MPU-6050 on a levelled table, calibrates it
-// with the three-pose Gram-Schmidt procedure and compares with the truth.
+// with the three-pose Gram-Schmidt procedure (the reference tool's method) and
+// compares with the truth; then lays the same sensor on its six faces and
+// calibrates it with the recommended six-position least squares, and compares
+// the two methods on the sensor's noise-free readings in 26 directions.
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <array>
@@ -103,6 +106,52 @@ int cmd_demo(const DemoArgs& a) {
   auto exact = calibrate_gram_schmidt(means, sensor.accel.b, o.method);
   if (!exact) return fail(exact.error());
   const double s_err_true_bias = rel_err(exact->calibration.S);
+
+  // The recommended method on the same sensor: its six faces up, then the
+  // six-position least squares. Both calibrations are judged on what the
+  // sensor reads, without noise, in 26 directions none of the fits saw as
+  // such (the faces, edges and corners of a cube): |S (raw - b)| - 1 g, a
+  // frame-free figure (the two methods return S in different frames).
+  SimOptions so6 = so;
+  so6.seed = a.seed + 1;
+  auto sim6 = simulate(sensor, six_position_poses(5.0, 3.0), so6);
+  if (!sim6) return fail(sim6.error());
+  SixPositionProcedureOptions po;
+  po.method.gravity = 1.0;
+  po.method.input_gravity = lsb;
+  auto r6 = run_six_position_procedure(sim6->recording, po);
+  if (!r6) return fail(r6.error());
+  std::vector<Vec3> held_out;  // raw = S_true^-1 f + b for |f| = 1 g
+  const Mat3 S_inv = sensor.accel.S.inverse();
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z)
+        if (x != 0 || y != 0 || z != 0)
+          held_out.push_back(S_inv * Vec3(x, y, z).normalized() + sensor.accel.b);
+  struct Row {
+    const char* method;
+    const char* role;
+    const char* poses;
+    const TriadCalibration* cal;
+  };
+  const TriadCalibration& cal6 = r6->least_squares.fit.calibration;
+  const Row rows[] = {
+      {"gram-schmidt", "reference", "+X +Y +Z", &r->result.calibration},
+      {"six-position", "recommended", "+-X +-Y +-Z", &cal6},
+  };
+  json comparison = json::array();
+  for (const Row& row : rows) {
+    const CalibrationQuality q = compute_quality(held_out, *row.cal, 1.0, lsb);
+    const Vec3 be = (row.cal->b - sensor.accel.b) / lsb * 1e3;
+    comparison.push_back({{"method", row.method},
+                          {"role", row.role},
+                          {"poses", row.poses},
+                          {"bias_error_mg", be.cwiseAbs().maxCoeff()},
+                          {"residual_rms_mg", q.rms_after * 1e3},
+                          {"residual_max_mg", q.max_abs_after * 1e3}});
+  }
+  const double before_mg =
+      compute_quality(held_out, TriadCalibration{}, lsb, lsb).rms_after / lsb * 1e3;
   if (a.json_out) {
     json out = cli::to_json(*r, 1.0);
     out["true_matrix"] = cli::to_json(S_true);
@@ -110,7 +159,11 @@ int cmd_demo(const DemoArgs& a) {
     out["bias_error"] = cli::to_json(b_err);
     out["matrix_max_relative_error"] = s_err;
     out["matrix_max_relative_error_true_bias"] = s_err_true_bias;
+    out["input"] = a.recording.empty() ? std::string("(simulated)") : a.recording;
     out["output"] = a.output;
+    out["comparison"] = comparison;
+    out["comparison_residual_before_mg"] = before_mg;
+    out["recommended_method"] = "six-position";
     std::cout << cli::with_envelope(out, "demo").dump(2) << "\n";
     return 0;
   }
@@ -135,6 +188,27 @@ int cmd_demo(const DemoArgs& a) {
   std::printf(
       "  (the 3-pose bias rule carries g*sin(e)/2 for every axis tilted by e toward the\n"
       "   up direction, by skew or mounting; six opposite poses remove it)\n");
+  std::cout << std::flush;
+  std::printf(
+      "\nthe recommended method on the same sensor: six faces up (+-X, +-Y, +-Z, 5 s each),\n"
+      "six-position least squares; both judged on the sensor's noise-free readings in 26\n"
+      "directions (cube faces, edges, corners): |S (raw - b)| - 1 g, where the nominal\n"
+      "16384 LSB/g gives %.1f mg RMS:\n",
+      before_mg);
+  std::printf("  %-26s %-12s %16s %18s %17s\n", "method", "poses", "max |bias err| mg",
+              "residual RMS mg", "residual max mg");
+  for (const json& row : comparison) {
+    const std::string name =
+        row["method"].get<std::string>() + " (" + row["role"].get<std::string>() + ")";
+    std::printf("  %-26s %-12s %16.3f %18.3f %17.3f\n", name.c_str(),
+                row["poses"].get<std::string>().c_str(), row["bias_error_mg"].get<double>(),
+                row["residual_rms_mg"].get<double>(), row["residual_max_mg"].get<double>());
+  }
+  std::printf(
+      "  recommended: `imucal calibrate --method six-position` when the sensor can lie on its six\n"
+      "  faces; `--method multi-position` (9 or more still orientations) without a table; the\n"
+      "  3-pose method only with a bias known from elsewhere (`--bias`).\n");
+  std::fflush(stdout);
   std::cout << "\n" << saved << "\n";
   if (!a.recording.empty()) std::cout << "recording: " << a.recording << "\n";
   return 0;

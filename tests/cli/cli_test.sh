@@ -15,6 +15,22 @@ expect "demo runs and saves the calibration" 0 "(saved accelerometer calibration
 grep -q "recovered vs true" out.txt && ok "demo prints recovered vs true" || bad "demo prints recovered vs true"
 grep -q "u_A" out.txt && grep -q "angle between axes" out.txt && ok "demo prints the parameter table" \
   || bad "demo prints the parameter table"
+grep -Eq "^  six-position \(recommended\) +\+-X \+-Y \+-Z +[0-9.]+ +[0-9.]+" out.txt \
+  && grep -Eq "^  gram-schmidt \(reference\) +\+X \+Y \+Z" out.txt \
+  && ok "demo prints the recommended method next to the reference one" \
+  || bad "demo prints the recommended method next to the reference one"
+expect "demo --json has the comparison" 0 '"recommended_method": "six-position"' -- \
+  "$IMUCAL" demo --output demo-json.json --json
+# The recommended method must beat the reference one on the held-out directions (by 10x here).
+"$IMUCAL" demo --output demo-json.json --json >demo.json 2>/dev/null
+python3 - demo.json <<'PY' && ok "demo: six-position beats gram-schmidt on the held-out directions" \
+  || bad "demo: six-position beats gram-schmidt on the held-out directions"
+import json, sys
+rows = {r["method"]: r for r in json.load(open(sys.argv[1]))["comparison"]}
+gs, six = rows["gram-schmidt"], rows["six-position"]
+sys.exit(0 if six["residual_rms_mg"] * 10 < gs["residual_rms_mg"] and
+         six["bias_error_mg"] * 10 < gs["bias_error_mg"] else 1)
+PY
 
 # --- calibrate on the demo's own recording (raw counts)
 expect "calibrate gram-schmidt on a recording" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.json" -- \
