@@ -22,9 +22,20 @@
 #include <string>
 #include <vector>
 
-// imucal.hpp rather than imucal/ellipsoid.hpp by itself: that header has no
-// include guard yet, and the tools include imucal.hpp too.
-#include "imucal/imucal.hpp"
+#include "imucal/allan.hpp"
+#include "imucal/calibration_io.hpp"
+#include "imucal/ellipsoid.hpp"
+#include "imucal/ferraris.hpp"
+#include "imucal/gram_schmidt.hpp"
+#include "imucal/gyro_multi_position.hpp"
+#include "imucal/multi_position.hpp"
+#include "imucal/noise_model.hpp"
+#include "imucal/recording.hpp"
+#include "imucal/result.hpp"
+#include "imucal/session.hpp"
+#include "imucal/six_position.hpp"
+#include "imucal/statistics.hpp"
+#include "imucal/still.hpp"
 
 namespace imucal::examples {
 
