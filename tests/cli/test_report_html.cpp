@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "imucal/sim.hpp"
 #include "imucal_examples/report_html.hpp"
 #include "imucal_examples/svg.hpp"
 
