@@ -46,6 +46,7 @@ struct CalibrateArgs {
   std::string report;      // --report: the report page
   std::string output_dir;  ///< --output-dir: one calibration per --input
   bool input_gravity_given = false, input_unit_given = false, gyro_sensitivity_given = false;
+  bool method_given = false;  ///< --method was given (else gram-schmidt, the default)
 
   CalibrationOutput output_target() const {
     CalibrationOutput o{output, replace, {}};
@@ -54,6 +55,29 @@ struct CalibrateArgs {
     return o;
   }
 };
+
+// The words of the note and of the errors when --method is not given.
+const char* const kDefaultMethodWhy =
+    "gram-schmidt, the default (the three-pose table method: +X, +Y, +Z up, still, on a "
+    "levelled table)";
+const char* const kOtherMethods =
+    "--method six-position (six faces), multi-position (>= 9 free poses), ellipsoid (a slow "
+    "tumble; --channel mag) or ferraris (six poses and three turns, with the gyroscope)";
+
+// The --json report with "method_source": "--method" when the option chose the
+// method, "default" when calibrate used gram-schmidt because it was not given.
+json with_method_source(json report, const CalibrateArgs& a) {
+  report["method_source"] = a.method_given ? "--method" : "default";
+  return report;
+}
+
+// An error of the default method, with what calibrate did and what else there is.
+Error with_default_method_hint(Error e, const CalibrateArgs& a) {
+  if (!a.method_given)
+    e.message += std::string(" (no --method was given, so calibrate used ") + kDefaultMethodWhy +
+                 "; for other recordings give " + kOtherMethods + ")";
+  return e;
+}
 
 // Writes the report page of --report (the paths and units of the command line added).
 Status write_page(const CalibrateArgs& a, const Recording& rec, bool time_is_index,
@@ -169,7 +193,7 @@ int cmd_calibrate_other(const CalibrateArgs& a, const Recording& rec, const CsvR
     r->report["input"] = a.in.input;
     if (!a.output.empty()) r->report["output"] = a.output;
     if (!a.report.empty()) r->report["report"] = a.report;
-    std::cout << cli::with_envelope(r->report, "calibrate").dump(2) << "\n";
+    std::cout << cli::with_envelope(with_method_source(r->report, a), "calibrate").dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;
     if (!a.output.empty()) os << saved << "\n";
@@ -269,7 +293,7 @@ int cmd_calibrate_files(const CalibrateArgs& a) {
   if (a.json_out) {
     r->report["input"] = files;
     if (!a.output.empty()) r->report["output"] = a.output;
-    std::cout << cli::with_envelope(r->report, "calibrate").dump(2) << "\n";
+    std::cout << cli::with_envelope(with_method_source(r->report, a), "calibrate").dump(2) << "\n";
   } else if (!a.output.empty()) {
     (a.output == "-" ? std::cerr : std::cout) << saved << "\n";
   }
@@ -330,6 +354,9 @@ int cmd_calibrate_batch(const CalibrateArgs& a) {
 }
 
 int cmd_calibrate(const CalibrateArgs& a) {
+  if (!a.method_given)  // say which method runs and why, before its output
+    std::cerr << "imucal: note: no --method given: calibrating with " << kDefaultMethodWhy
+              << "; for other recordings give " << kOtherMethods << "\n";
   if (!a.report.empty() && (!a.output_dir.empty() || a.in.inputs.size() > 1))
     return fail_usage(
         "--report: the page is of one recording; with several --input or "
@@ -381,7 +408,7 @@ int cmd_calibrate_one(CalibrateArgs a) {
     o.segments = *s;
   }
   auto r = run_table_procedure(*rec, o);
-  if (!r) return fail(cli::with_input_gravity_option(r.error()));
+  if (!r) return fail(with_default_method_hint(cli::with_input_gravity_option(r.error()), a));
   std::string saved;
   if (!a.output.empty()) {
     CalibrationBlock block{r->result.calibration, a.gravity, a.method};
@@ -422,7 +449,7 @@ int cmd_calibrate_one(CalibrateArgs a) {
     out["input"] = a.in.input;
     if (!a.output.empty()) out["output"] = a.output;
     if (!a.report.empty()) out["report"] = a.report;
-    std::cout << cli::with_envelope(out, "calibrate").dump(2) << "\n";
+    std::cout << cli::with_envelope(with_method_source(out, a), "calibrate").dump(2) << "\n";
   } else {
     std::ostream& os = a.output == "-" ? std::cerr : std::cout;  // the calibration owns stdout
     if (r->detection) cli::print_detection(os, *r->detection);
@@ -445,12 +472,14 @@ Command add_calibrate_command(CLI::App& app) {
   c->add_option("--method", a->method, "Calibration method")
       ->check(CLI::IsMember(
           {"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
-  auto* o_sections = c->add_option(
-      "--sections", a->sections,
-      "ferraris: imucal section list (JSON: x_p, x_a, ..., z_rot with start/end sample indices)");
+  auto* o_sections = c->add_option("--sections", a->sections,
+                                   "ferraris: imucal section list (JSON: x_p, x_a, ..., z_rot with "
+                                   "start/end sample indices)")
+                         ->default_str("none");
   c->add_option("--parts-column", a->parts_column,
                 "ferraris: the column labelling the sections (x_p, ..., z_rot), e.g. part")
-      ->excludes(o_sections);
+      ->excludes(o_sections)
+      ->default_str("none");
   c->add_option("--rotation-angle-deg", a->rotation_angle_deg,
                 "ferraris: the signed angle of each turn, degrees (360: one turn "
                 "counter-clockwise seen from above; -360 as imucal; 720 for a turntable)");
@@ -459,45 +488,56 @@ Command add_calibrate_command(CLI::App& app) {
   c->add_option("--gyro-sensitivity", a->gyro_counts_per_dps,
                 "ferraris: nominal gyroscope sensitivity, raw units per deg/s (131 for an "
                 "MPU-6050 at +-250 deg/s, 1 for input in deg/s): checks each turn's angle")
-      ->check(non_negative());
+      ->check(non_negative())
+      ->default_str("0: not checked; 1 for deg/s, 0.0174533 for rad/s column names");
   c->add_option("--gyro-full-scale", a->gyro_full_scale,
-                "ferraris: raw gyroscope |value| that means saturated (0 = no check)")
-      ->check(non_negative());
+                "ferraris: gyroscope |value| that means saturated, raw units")
+      ->check(non_negative())
+      ->default_str("0: no check");
   c->add_flag("--allow-reversed-rotation", a->allow_reversed,
               "ferraris: accept turns made the opposite way to --rotation-angle-deg (imucal does)");
   c->add_option("--input-unit", a->input_unit,
-                "Unit of the raw input, written to the calibration file (default: raw)");
+                "Unit of the raw input, written to the calibration file")
+      ->default_str("raw; the unit the column names state (m/s^2, g)");
   c->add_option("--channel", a->channel, "ellipsoid: the triad to fit, accel or mag")
       ->check(CLI::IsMember({"accel", "mag"}));
   c->add_option("--target", a->target,
-                "ellipsoid: calibrated magnitude, or 'mean' (mean |h|, as Magneto); "
-                "default: --gravity for accel, mean for mag");
+                "ellipsoid: calibrated magnitude (in the output unit), or 'mean' (mean |h|, as "
+                "Magneto)")
+      ->default_str("--gravity for accel, mean for mag");
   c->add_option("--reject-sigma", a->reject_sigma,
-                "ellipsoid: drop points whose |h| is more than k sigma from the mean (0 = off)")
-      ->check(non_negative());
+                "ellipsoid: drop points whose |h| is more than k sigma from the mean")
+      ->check(non_negative())
+      ->default_str("0: off");
   c->add_option("--output,-o", a->output,
                 "Calibration file to write (.json or .csv; - for standard output); an existing "
-                "calibration file keeps its other blocks");
+                "calibration file keeps its other blocks")
+      ->default_str("none: nothing is saved");
   c->add_flag("--replace", a->replace,
               "Rewrite --output whole instead of updating one block of it");
   c->add_option("--report", a->report,
-                "Also write the calibration report page (HTML with SVG plots) to this file");
+                "Also write the calibration report page (HTML with SVG plots) to this file")
+      ->default_str("none");
   c->add_option("--bias", a->bias, "auto (3-pose rule) or x,y,z in raw units");
-  c->add_option("--segments", a->segments, "The three pose ranges begin:end,begin:end,begin:end");
+  c->add_option("--segments", a->segments, "The three pose ranges begin:end,begin:end,begin:end")
+      ->default_str("found by still detection");
   c->add_option("--gravity", a->gravity, "Magnitude calibrated output has at rest (1 = g)")
       ->check(positive());
   c->add_option("--input-gravity", a->input_gravity,
-                "Gravity in raw units (16384 for counts at +-2 g); default = --gravity")
-      ->check(non_negative());
-  c->add_option("--window-s", a->window_s, "Still detection window, s")->check(positive());
-  c->add_option("--min-still-s", a->min_still_s, "Shortest still interval, s")->check(positive());
-  c->add_option("--threshold", a->threshold,
-                "Accel variance threshold (raw units^2), 0 = automatic")
-      ->check(non_negative());
+                "Gravity in raw units (16384 for counts at +-2 g)")
+      ->check(non_negative())
+      ->default_str("--gravity; 9.80665 for m/s^2 column names");
+  c->add_option("--window-s", a->window_s, "Still detection window, seconds")->check(positive());
+  c->add_option("--min-still-s", a->min_still_s, "Shortest still interval, seconds")
+      ->check(positive());
+  c->add_option("--threshold", a->threshold, "Accel variance threshold, raw units^2")
+      ->check(non_negative())
+      ->default_str("0: automatic");
   c->add_flag("--json", a->json_out, "Machine-readable output");
   c->add_option("--output-dir", a->output_dir,
                 "One calibration per --input, each written to DIR/<input name without its "
-                "extension>.json (never over an input)");
+                "extension>.json (never over an input)")
+      ->default_str("none");
   return Command{
       c, [a, c]() {
         const std::vector<std::string> still_methods{"gram-schmidt", "six-position",
@@ -519,8 +559,10 @@ Command add_calibrate_command(CLI::App& app) {
                                  {"--gyro-unit", {"ferraris", "multi-position"}},
                                  {"--gyro-sensitivity", {"ferraris"}},
                                  {"--gyro-full-scale", {"ferraris"}},
-                                 {"--allow-reversed-rotation", {"ferraris"}}});
+                                 {"--allow-reversed-rotation", {"ferraris"}}},
+                                c->count("--method") > 0);
         if (!unused.empty()) return fail_usage(unused);
+        a->method_given = c->count("--method") > 0;
         a->input_gravity_given = c->count("--input-gravity") > 0;
         a->input_unit_given = c->count("--input-unit") > 0;
         a->gyro_sensitivity_given = c->count("--gyro-sensitivity") > 0;

@@ -114,7 +114,8 @@ Command add_check_pose_command(CLI::App& app) {
   add_input_options(c, a->in);
   c->add_option("--target", a->target, "Required up axis: +x, -x, +y, -y, +z, -z");
   c->add_option("--tolerance-deg", a->tolerance_deg, "Allowed angle, degrees")->check(positive());
-  c->add_option("--calibration,-c", a->calibration, "Calibrate the accelerometer first");
+  c->add_option("--calibration,-c", a->calibration, "Calibrate the accelerometer first")
+      ->default_str("none: the raw accelerometer");
   c->add_option("--window-s", a->window_s, "Still detection window, s")->check(positive());
   c->add_option("--min-still-s", a->min_still_s, "Shortest still interval, s")->check(positive());
   c->add_flag("--json", a->json_out, "Machine-readable output");

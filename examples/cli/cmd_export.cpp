@@ -112,9 +112,9 @@ Command add_export_command(CLI::App& app) {
   c->add_option("-o,--output", args->output, "Output file (- for standard output)")
       ->capture_default_str();
   c->add_option("--block", args->block,
-                "--format imu_tk: the triad to write, accelerometer, gyroscope or magnetometer "
-                "(default: the only accelerometer or gyroscope block)")
-      ->check(CLI::IsMember({"accelerometer", "gyroscope", "magnetometer"}));
+                "--format imu_tk: the triad to write, accelerometer, gyroscope or magnetometer")
+      ->check(CLI::IsMember({"accelerometer", "gyroscope", "magnetometer"}))
+      ->default_str("the only accelerometer or gyroscope block");
   c->add_option("--rostopic", args->rostopic, "--format kalibr: the rostopic line")
       ->capture_default_str();
   c->add_flag("--random-walk-bound", args->random_walk_bound,

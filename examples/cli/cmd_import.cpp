@@ -79,18 +79,19 @@ Command add_import_command(CLI::App& app) {
       ->check(CLI::IsMember({"imu_tk", "imucal-json", "magneto"}));
   c->add_option("--input", args->input, "The other tool's file")->required();
   c->add_option("--block", args->block,
-                "The block to fill: accelerometer, gyroscope or magnetometer (imu_tk: required; "
-                "magneto: default magnetometer; imucal-json: keep only this block)")
-      ->check(CLI::IsMember({"accelerometer", "gyroscope", "magnetometer"}));
+                "The block to fill: accelerometer, gyroscope or magnetometer (imucal-json: keep "
+                "only this block)")
+      ->check(CLI::IsMember({"accelerometer", "gyroscope", "magnetometer"}))
+      ->default_str("imu_tk: none (required); magneto: magnetometer; imucal-json: every block");
   c->add_option("-o,--output", args->output,
                 "The calibration file to write (.json; an existing one keeps its other blocks)")
       ->required();
   c->add_flag("--replace", args->replace,
               "Rewrite --output with the imported blocks only (instead of updating it)");
   c->add_option("--gravity", args->gravity,
-                "Reference magnitude of the calibrated output (default: imu_tk 9.81, imucal 9.81 "
-                "for m/s^2 or 1 for g, magneto its Hm)")
-      ->check(positive());
+                "Reference magnitude of the calibrated output, in its unit (g, m/s^2, uT)")
+      ->check(positive())
+      ->default_str("imu_tk 9.81; imucal 9.81 for m/s^2, 1 for g; magneto its Hm");
   return {c, [args] { return cmd_import(*args); }};
 }
 

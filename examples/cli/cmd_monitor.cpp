@@ -261,12 +261,14 @@ Command add_monitor_command(CLI::App& app) {
   auto* t = c->add_option("--target", a->target, "Required up axis: +x, -x, +y, -y, +z, -z");
   c->add_option("--target-vector", a->target_vector,
                 "Required up direction x,y,z in the sensor frame (instead of --target)")
-      ->excludes(t);
+      ->excludes(t)
+      ->default_str("none: --target");
   c->add_option("--tolerance-deg", a->tolerance_deg, "Allowed angle to the target, degrees")
       ->check(in_range(0.0, 180.0));
   c->add_option("--window-s", a->window_s, "Sliding window, s")->check(positive());
   c->add_option("--calibration,-c", a->calibration,
-                "Calibration file; its accelerometer block is applied to every sample");
+                "Calibration file; its accelerometer block is applied to every sample")
+      ->default_str("none: the raw accelerometer");
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw accelerometer units (16384 for counts at +-2 g); scales the still "
                 "thresholds (ignored with --calibration)")

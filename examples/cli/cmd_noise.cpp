@@ -30,7 +30,8 @@ struct NoiseArgs {
   std::string channels;  // empty: every gyro and accel channel the input has
   std::string yaml, csv;
   std::string calibration;            // --calibration: store the noise in its blocks
-  std::string gyro_unit, accel_unit;  // empty: not given
+  std::string gyro_unit, accel_unit;  // empty: not given (nor stated by the column names)
+  std::string mag_unit;               // the magnetometer's unit the column names state, or ""
   double gyro_scale = 0.0, accel_scale = 0.0;
   std::string taus = "octave";
   std::string rostopic = "/imu0";
@@ -60,6 +61,8 @@ std::string unit_of(char group, const NoiseArgs& a) {
     if (a.accel_unit == "g") return "g";
     if (a.accel_unit == "mps2") return "m/s^2";
     if (a.accel_unit == "counts") return "counts";
+  } else if (group == 'm' && !a.mag_unit.empty()) {
+    return a.mag_unit;
   }
   return "input unit";
 }
@@ -102,7 +105,24 @@ std::string figure_text(const char* name, const NoiseFigure& f, const std::strin
   return b;
 }
 
-int cmd_noise(const NoiseArgs& a) {
+// The units the column names state (ROS sensor_msgs, PlotJuggler: m/s^2 and
+// rad/s; `_g`, `_dps`, `_mps2`, `_rads` suffixes) fill in --gyro-unit and
+// --accel-unit when they are not given, as `imucal calibrate` reads them; a
+// note says so.
+void apply_named_units(NoiseArgs& a, const CsvReadInfo& info) {
+  if (a.gyro_unit.empty() && (info.gyro_unit == "rad/s" || info.gyro_unit == "deg/s")) {
+    a.gyro_unit = info.gyro_unit == "rad/s" ? "rads" : "dps";
+    std::cerr << "imucal: note: the gyroscope columns are in " << info.gyro_unit
+              << " (from the column names; --gyro-unit overrides)\n";
+  }
+  if (a.accel_unit.empty() && (info.accel_unit == "m/s^2" || info.accel_unit == "g")) {
+    a.accel_unit = info.accel_unit == "m/s^2" ? "mps2" : "g";
+    std::cerr << "imucal: note: the accelerometer columns are in " << info.accel_unit
+              << " (from the column names; --accel-unit overrides)\n";
+  }
+}
+
+int cmd_noise(NoiseArgs a) {
   // usage checks first (exit 2)
   if (a.gyro_unit == "counts" && !(a.gyro_scale > 0))
     return fail_usage("--gyro-unit counts needs --gyro-scale (counts per rad/s)");
@@ -112,10 +132,6 @@ int cmd_noise(const NoiseArgs& a) {
     return fail_usage("--gyro-scale is only used with --gyro-unit counts; leave it out");
   if (a.accel_scale > 0 && a.accel_unit != "counts")
     return fail_usage("--accel-scale is only used with --accel-unit counts; leave it out");
-  if (!a.yaml.empty() && (a.gyro_unit.empty() || a.accel_unit.empty()))
-    return fail_usage(
-        "--yaml writes SI units: give the units of the recording with --gyro-unit (dps, rads or "
-        "counts) and --accel-unit (g, mps2 or counts)");
   const int to_stdout = (a.yaml == "-") + (a.csv == "-") + (a.json_out ? 1 : 0);
   if (a.calibration == "-")
     return fail_usage(
@@ -125,8 +141,16 @@ int cmd_noise(const NoiseArgs& a) {
 
   InputNeeds needs;
   needs.accel = false;
-  auto rec = load_input(a.in, needs);
+  CsvReadInfo info;
+  auto rec = load_input(a.in, needs, &info);
   if (!rec) return fail(rec.error());
+  apply_named_units(a, info);
+  if (!a.yaml.empty() && (a.gyro_unit.empty() || a.accel_unit.empty()))
+    return fail_usage(
+        "--yaml writes SI units: give the units of the recording with --gyro-unit (dps, rads or "
+        "counts) and --accel-unit (g, mps2 or counts); the column names of --input " +
+        a.in.input + " do not state them");
+  a.mag_unit = info.mag_unit;
   std::vector<std::string> names;
   if (a.channels.empty()) {
     if (rec->has_gyro()) names.insert(names.end(), {"gx", "gy", "gz"});
@@ -323,27 +347,34 @@ Command add_noise_command(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "noise", "Allan deviation of a still recording and its noise model (N, B, K; Kalibr yaml)");
   add_input_options(c, args->in);
-  c->add_option("--channels", args->channels,
-                "Channels, e.g. gx,gy,gz,ax,ay,az (default: every gyro and accel channel)");
-  c->add_option("--yaml", args->yaml, "Write a Kalibr imu.yaml (SI units; - for standard output)");
+  c->add_option("--channels", args->channels, "Channels, e.g. gx,gy,gz,ax,ay,az")
+      ->default_str("every gyroscope and accelerometer channel");
+  c->add_option("--yaml", args->yaml, "Write a Kalibr imu.yaml (SI units; - for standard output)")
+      ->default_str("none: not written");
   c->add_option("--csv", args->csv,
-                "Write the Allan deviation curves as CSV (- for standard output)");
+                "Write the Allan deviation curves as CSV (- for standard output)")
+      ->default_str("none: not written");
   c->add_option("--gyro-unit", args->gyro_unit, "Unit of the gyro columns: dps, rads or counts")
-      ->check(CLI::IsMember({"dps", "rads", "counts"}));
+      ->check(CLI::IsMember({"dps", "rads", "counts"}))
+      ->default_str("the unit the column names state, else none (figures in the input unit)");
   c->add_option("--gyro-scale", args->gyro_scale, "Gyro counts per rad/s (with --gyro-unit counts)")
-      ->check(positive());
+      ->check(positive())
+      ->default_str("none (needed with --gyro-unit counts)");
   c->add_option("--accel-unit", args->accel_unit, "Unit of the accel columns: g, mps2 or counts")
-      ->check(CLI::IsMember({"g", "mps2", "counts"}));
+      ->check(CLI::IsMember({"g", "mps2", "counts"}))
+      ->default_str("the unit the column names state, else none (figures in the input unit)");
   c->add_option("--accel-scale", args->accel_scale,
                 "Accel counts per m/s^2 (with --accel-unit counts)")
-      ->check(positive());
-  c->add_option("--taus", args->taus, "Cluster sizes: octave (default), all or decade")
+      ->check(positive())
+      ->default_str("none (needed with --accel-unit counts)");
+  c->add_option("--taus", args->taus, "Cluster sizes: octave, all or decade")
       ->check(CLI::IsMember({"octave", "all", "decade"}));
-  c->add_option("--rostopic", args->rostopic, "rostopic of the Kalibr yaml (default /imu0)");
+  c->add_option("--rostopic", args->rostopic, "rostopic of the Kalibr yaml");
   c->add_flag("--random-walk-bound", args->random_walk_bound,
               "--yaml: write the upper bound of a random walk that was not reached (marked)");
   c->add_option("--calibration", args->calibration,
-                "Store the noise figures in the blocks of this existing calibration file (JSON)");
+                "Store the noise figures in the blocks of this existing calibration file (JSON)")
+      ->default_str("none: not stored");
   c->add_flag("--json", args->json_out, "Machine-readable report");
   return {c, [args] { return cmd_noise(*args); }};
 }

@@ -224,10 +224,12 @@ Command add_placement_command(CLI::App& app) {
   c->add_option("--calibration,-c", a->calibrations,
                 "NAME=cal.json: apply that file's accelerometer block to sensor NAME (repeatable)");
   c->add_option("--columns", a->columns,
-                "Column names of headerless files, e.g. t,ax,ay,az (- skips a column)");
+                "Column names of headerless files, e.g. t,ax,ay,az (- skips a column)")
+      ->default_str("none: the header names the columns");
   c->add_option("--skip-lines", a->skip_lines, "Lines to skip before the header or data");
   c->add_option("--rate", a->rate_hz, "Sample rate (Hz) of files without a time column")
-      ->check(positive());
+      ->check(positive())
+      ->default_str("none: from the time column");
   c->add_option("--window-s", a->window_s, "Still window, s")->check(positive());
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw accelerometer units (scales the still thresholds; a sensor's "

@@ -206,17 +206,18 @@ Command add_report_command(CLI::App& app) {
   c->add_option("--output,-o", a->output, "The report page to write (.html; - for standard output)")
       ->required();
   c->add_option("--noise-input", a->noise_input,
-                "A still recording: its Allan deviation and noise model go into the report");
+                "A still recording: its Allan deviation and noise model go into the report")
+      ->default_str("none");
   c->add_option("--title", a->title, "Title of the page");
   c->add_option("--input-gravity", a->input_gravity,
-                "Gravity in raw units, for the 'before' bars (16384 for counts at +-2 g); "
-                "default: the poses' mean |m - b|")
-      ->check(non_negative());
+                "Gravity in raw units, for the 'before' bars (16384 for counts at +-2 g)")
+      ->check(non_negative())
+      ->default_str("the poses' mean |m - b|");
   c->add_option("--window-s", a->window_s, "Still detection window, s")->check(positive());
   c->add_option("--min-still-s", a->min_still_s, "Shortest still interval, s")->check(positive());
-  c->add_option("--threshold", a->threshold,
-                "Accel variance threshold (raw units^2), 0 = automatic")
-      ->check(non_negative());
+  c->add_option("--threshold", a->threshold, "Accel variance threshold, raw units^2")
+      ->check(non_negative())
+      ->default_str("0: automatic");
   return {c, [a] { return cmd_report(*a); }};
 }
 

@@ -42,7 +42,27 @@ struct SessionArgs {
   std::string gyro_unit = "rad/s";    // ferraris
   bool allow_reversed = false;        // ferraris
   std::string report;                 // --report: the report page
+  bool input_gravity_given = false, gyro_units_given = false;
 };
+
+// The units the column names state (ROS sensor_msgs, PlotJuggler: m/s^2 and
+// rad/s; `_g`, `_dps` suffixes) set the raw gravity and gyroscope sensitivity
+// the options leave open, as `imucal calibrate` does; a note says so.
+void apply_named_units(SessionArgs& a, const CsvReadInfo& info) {
+  if ((info.accel_unit == "m/s^2" || info.accel_unit == "g") && !a.input_gravity_given) {
+    a.input_gravity = info.accel_unit == "g" ? 1.0 : kStandardGravity_mps2;
+    if (a.input_gravity != 1.0)
+      std::cerr << "imucal: note: the accelerometer columns are in " << info.accel_unit
+                << ": the raw gravity is " << a.input_gravity << " (--input-gravity overrides)\n";
+  }
+  if ((info.gyro_unit == "rad/s" || info.gyro_unit == "deg/s") && !a.gyro_units_given) {
+    a.gyro_units_per_dps = info.gyro_unit == "rad/s" ? kRadPerDeg : 1.0;
+    if (a.gyro_units_per_dps != 1.0)
+      std::cerr << "imucal: note: the gyroscope columns are in " << info.gyro_unit << ": "
+                << a.gyro_units_per_dps
+                << " raw units per deg/s (--gyro-units-per-dps overrides)\n";
+  }
+}
 
 json event_json(const SessionEvent& e) {
   json j{{"t_s", e.t_s},
@@ -152,7 +172,7 @@ json result_json(const SessionResult& r) {
   return out;
 }
 
-int run_session(const SessionArgs& a) {
+int run_session(SessionArgs a) {
   if (!a.output.empty())  // before the work, not after it
     if (auto st = check_output_is_not_input(a.output, "--output", {{a.in.input, "--input"}}); !st)
       return fail(st.error());
@@ -173,9 +193,11 @@ int run_session(const SessionArgs& a) {
   StdoutToStderr redirect(a.output == "-");  // with --output -, the report goes to stderr
   auto method = parse_session_method(a.method);
   if (!method) return fail(method.error());
-  auto rec = load_input(a.in);
+  CsvReadInfo info;
+  auto rec = load_input(a.in, {}, &info);
   if (!rec) return fail(rec.error());
   if (auto st = rec->validate(); !st) return fail(st.error());
+  apply_named_units(a, info);
 
   SessionOptions o;
   o.method = *method;
@@ -263,11 +285,13 @@ int run_session(const SessionArgs& a) {
     const std::string method = std::string("session ") + to_string(r.method);
     std::vector<std::pair<std::string, CalibrationBlock>> blocks;
     CalibrationBlock acc{r.calibration, r.gravity, method};
+    acc.input_unit = info.accel_unit;  // "" (not stated) or the unit the column names state
     acc.output_unit = accel_unit_of_gravity(r.gravity);
     blocks.emplace_back("accelerometer", acc);
     if (r.ferraris) {
       CalibrationBlock g{r.ferraris->gyro.triad, 1.0, method};
       g.g_sensitivity = r.ferraris->gyro.g_sensitivity;
+      g.input_unit = info.gyro_unit;
       g.output_unit = to_string(r.ferraris->gyro_output_unit);
       blocks.emplace_back("gyroscope", g);
     }
@@ -314,20 +338,25 @@ Command add_session_command(CLI::App& app) {
       ->check(positive());
   c->add_option("--accel-zero", a->accel_zero,
                 "Raw accelerometer reading at zero specific force, x,y,z (32768,32768,32768 for "
-                "unsigned 16-bit counts)");
+                "unsigned 16-bit counts)")
+      ->default_str("0,0,0");
   c->add_option("--input-gravity", a->input_gravity,
                 "Gravity in raw units (16384 for counts at +-2 g); scales the still thresholds")
-      ->check(positive());
+      ->check(positive())
+      ->default_str("1; 9.80665 for m/s^2 column names");
   c->add_option("--gyro-units-per-dps", a->gyro_units_per_dps,
                 "Raw gyroscope units per deg/s (131 for counts at +-250 dps)")
-      ->check(positive());
+      ->check(positive())
+      ->default_str("1; 0.0174533 for rad/s column names");
   c->add_flag("--no-progress", a->no_progress, "Leave out the progress events");
   c->add_option("--output,-o", a->output,
                 "Calibration file to write (.json or .csv); an existing calibration file keeps "
-                "its other blocks");
+                "its other blocks")
+      ->default_str("none: nothing is saved");
   c->add_flag("--replace", a->replace, "Rewrite --output whole instead of updating one block");
   c->add_option("--report", a->report,
-                "Also write the calibration report page (HTML with SVG plots) to this file");
+                "Also write the calibration report page (HTML with SVG plots) to this file")
+      ->default_str("none");
   c->add_flag("--json", a->json_out, "One JSON object per line: the events, then the result");
   return Command{c, [a, c]() {
                    const std::vector<std::string> axis{"gram-schmidt", "six-position", "ferraris"};
@@ -339,8 +368,11 @@ Command add_session_command(CLI::App& app) {
                                             {"--gyro-unit", {"ferraris"}},
                                             {"--allow-reversed-rotation", {"ferraris"}},
                                             {"--separation-deg", {"multi-position"}},
-                                            {"--poses", {"multi-position"}}});
+                                            {"--poses", {"multi-position"}}},
+                                           c->count("--method") > 0);
                    if (!unused.empty()) return fail_usage(unused);
+                   a->input_gravity_given = c->count("--input-gravity") > 0;
+                   a->gyro_units_given = c->count("--gyro-units-per-dps") > 0;
                    return run_session(*a);
                  }};
 }

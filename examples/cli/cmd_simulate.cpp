@@ -362,8 +362,9 @@ Command add_simulate_command(CLI::App& app) {
   c->add_option("--output,-o", args->output, "The recording (CSV; - for standard output)")
       ->required();
   c->add_option(
-      "--truth", args->truth,
-      "Also write the sensor's true calibration (JSON; accelerometer in g, gyroscope in rad/s)");
+       "--truth", args->truth,
+       "Also write the sensor's true calibration (JSON; accelerometer in g, gyroscope in rad/s)")
+      ->default_str("none: not written");
   c->add_option("--seed", args->seed, "Random seed (sensor and noise)");
   c->add_option("--rate", args->rate_hz, "Sample rate, Hz")->check(in_range(1.0, 100000.0));
   c->add_option("--poses", args->poses, "multi-position: number of poses")

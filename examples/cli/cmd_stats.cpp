@@ -228,7 +228,8 @@ Command add_stats_command(CLI::App& app) {
   auto a = std::make_shared<StatsArgs>();
   CLI::App* c = app.add_subcommand("stats", "Statistics of a recording: mean, min, max, std, u_A");
   add_input_options(c, a->in);
-  c->add_option("--segments", a->segments, "Sample ranges begin:end[,begin:end...]");
+  c->add_option("--segments", a->segments, "Sample ranges begin:end[,begin:end...]")
+      ->default_str("the whole recording");
   auto* still_flag =
       c->add_flag("--still", a->still,
                   "Statistics of each detected still interval (reads the whole recording "

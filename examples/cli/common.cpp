@@ -35,10 +35,12 @@ void add_input_options(CLI::App* cmd, InputOptions& o, bool several) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("FILE");
   cmd->add_option("--columns", o.columns,
-                  "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)");
+                  "Column names of a headerless file, e.g. t,ax,ay,az (- skips a column)")
+      ->default_str("none: the header names the columns");
   cmd->add_option("--skip-lines", o.skip_lines, "Lines to skip before the header or data");
   cmd->add_option("--rate", o.rate_hz, "Sample rate (Hz) of a file without a time column")
-      ->check(positive());
+      ->check(positive())
+      ->default_str("none: from the time column");
   cmd->add_option("--time-scale", o.time_scale,
                   "Unit of the time column: s, ms, us, ns, or auto (the column name's unit: t_ms, "
                   "time_us, timestamp_ns, millis, micros; ns for epoch stamps ~1e18; else s)")

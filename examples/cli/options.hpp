@@ -27,6 +27,14 @@ CLI::Validator count_in_range(unsigned long long lo, unsigned long long hi);
 /// options are added, before parsing.
 void harden_number_options(CLI::App& app);
 
+/// Prepares the --help of `app` and of its subcommands (at any depth): every
+/// option that takes a value shows its default at the end of its description,
+/// "[default: 0.5]" (captured from the bound variable unless the command set
+/// default_str() in words, e.g. "auto" or "from the file"), and the exit codes
+/// (examples::exit_codes_help()) are the footer. Run once after all options
+/// are added, before parsing.
+void prepare_help(CLI::App& app);
+
 /// Which values of a method option use an option: {"--bias", {"gram-schmidt"}}.
 using OptionUse = std::vector<std::pair<std::string, std::vector<std::string>>>;
 
@@ -37,7 +45,12 @@ using OptionUse = std::vector<std::pair<std::string, std::vector<std::string>>>;
 /// @param method_option the option that chooses the method ("--method").
 /// @param method its value.
 /// @param use the table.
+/// @param method_given whether `method_option` was given; when not (`method`
+///        is the command's default), the error says so and which method to add:
+///        "--sections goes with --method ferraris; without --method, imucal
+///        calibrate uses gram-schmidt: add --method ferraris".
 std::string unused_option_error(const CLI::App& cmd, const std::string& method_option,
-                                const std::string& method, const OptionUse& use);
+                                const std::string& method, const OptionUse& use,
+                                bool method_given = true);
 
 }  // namespace imucal::cli

@@ -110,3 +110,9 @@ imucal_target_defaults(imucal_examples_common_tests)
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
 include(GoogleTest)
 gtest_discover_tests(imucal_examples_common_tests TEST_PREFIX "cli.common." DISCOVERY_TIMEOUT 60)
+
+# The --help of imucal and of every subcommand: each option's default, the unit of each
+# number, the exit codes at the end (help_check.py; --self-test shows the check catches misses).
+add_test(NAME cli.help
+  COMMAND bash -c "python3 '${CMAKE_CURRENT_SOURCE_DIR}/help_check.py' --self-test && python3 '${CMAKE_CURRENT_SOURCE_DIR}/help_check.py' '$<TARGET_FILE:imucal_cli>'")
+set_tests_properties(cli.help PROPERTIES TIMEOUT 120)
