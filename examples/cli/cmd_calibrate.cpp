@@ -469,7 +469,9 @@ Command add_calibrate_command(CLI::App& app) {
       "calibrate",
       "Calibrate the accelerometer (and with ferraris the gyroscope) from a recording");
   add_input_options(c, a->in, true);
-  c->add_option("--method", a->method, "Calibration method")
+  c->add_option("--method", a->method,
+                "Calibration method (README: picking a method); not given: gram-schmidt, said in "
+                "a note on standard error and as \"method_source\": \"default\" in --json")
       ->check(CLI::IsMember(
           {"gram-schmidt", "six-position", "multi-position", "ellipsoid", "ferraris"}));
   auto* o_sections = c->add_option("--sections", a->sections,

@@ -254,4 +254,37 @@ expect "gram-schmidt with overlapping segments names the shared samples" 1 \
   --bias 573,-344,770
 # --- end of issue 14 (methods)
 
+# --- issue 18: calibrate without --method says what it does
+expect "no --method: a note names gram-schmidt, the default, and the other methods" 0 \
+  "note: no --method given: calibrating with gram-schmidt, the default \(the three-pose table method.*--method six-position" -- \
+  "$IMUCAL" calibrate --input demo.csv --input-gravity 16384
+"$IMUCAL" calibrate --input demo.csv --input-gravity 16384 --json > nomethod.json 2> nomethod.err
+check "no --method --json: method gram-schmidt, method_source default" nomethod.json "
+assert d['method'] == 'gram-schmidt' and d['method_source'] == 'default', (d['method'], d.get('method_source'))"
+grep -q "note: no --method given" nomethod.err && ok "  ... and the note on stderr with --json" || bad "  ... and the note on stderr with --json"
+"$IMUCAL" calibrate --method gram-schmidt --input demo.csv --input-gravity 16384 --json > gsmethod.json 2> gsmethod.err
+check "--method gram-schmidt --json: method_source --method, the same calibration" gsmethod.json "
+n = json.load(open('nomethod.json'))
+assert d['method_source'] == '--method', d.get('method_source')
+assert d['matrix'] == n['matrix'] and d['bias'] == n['bias']"
+grep -q "no --method" gsmethod.err && bad "  ... and no note when --method is given" || ok "  ... and no note when --method is given"
+"$IMUCAL" calibrate --method six-position --input six.csv --input-gravity 16384 --json > sixmethod.json 2> /dev/null
+check "--method six-position --json: method_source --method" sixmethod.json "
+assert d['method'] == 'six-position' and d['method_source'] == '--method', d.get('method_source')"
+expect "no --method on six poses: the error says gram-schmidt was the default and names six-position" 1 \
+  "need the 3 poses .* \(no --method was given, so calibrate used gram-schmidt, the default .*--method six-position \(six faces\)" -- \
+  "$IMUCAL" calibrate --input six.csv --input-gravity 16384
+expect "no --method with a ferraris option: which --method to add" 2 \
+  "--sections goes with --method ferraris; without --method, imucal calibrate uses gram-schmidt: give --method ferraris" -- \
+  "$IMUCAL" calibrate --input six.csv --sections s.json
+expect "no --method with an option of two methods: both named" 2 \
+  "--gyro-unit goes with --method ferraris or multi-position; without --method" -- \
+  "$IMUCAL" calibrate --input six.csv --gyro-unit deg/s
+expect "--method given: the option's error stays as it was" 2 \
+  "--gyro-unit does nothing with --method six-position \(only ferraris, multi-position use it\)" -- \
+  "$IMUCAL" calibrate --method six-position --input six.csv --gyro-unit deg/s
+expect "--help says what happens without --method" 0 \
+  "not given: gram-schmidt, said in a note on standard error.*\[default: gram-schmidt\]" -- \
+  "$IMUCAL" calibrate --help
+
 cli_test_finish

@@ -129,6 +129,102 @@ expect "check-pose on ROS with its calibration" 0 "target \+z: off by 0\.0[0-9]*
 expect "check-pose on the sketch (longest pose +X up)" 0 "nearest pose +\+X up" -- \
   "$IMUCAL" check-pose --input sketch_six.csv --calibration sketch_cal.json --target +x
 
+# --- session and noise take their units from the column names (as calibrate does): the same
+# simulated data (--seed) in SI (ROS, PlotJuggler names) and in g and deg/s give the same result
+"$IMUCAL" simulate --procedure sequence --sensor ideal --seed 3 "${SEQ6[@]}" -o g_seq.csv > /dev/null 2>&1
+"$IMUCAL" simulate --procedure sequence --sensor ideal --header ros --seed 3 "${SEQ6[@]}" -o ros_seq3.csv > /dev/null 2>&1
+expect "session on ROS without unit options: the raw gravity from the names" 0 \
+  "the accelerometer columns are in m/s\^2: the raw gravity is 9.80665 \(--input-gravity overrides\)" -- \
+  "$IMUCAL" session --input ros_seq3.csv --no-progress -o ros_ses.json
+expect "  ... and the gyroscope sensitivity from rad/s" 0 \
+  "the gyroscope columns are in rad/s: 0.0174533 raw units per deg/s \(--gyro-units-per-dps overrides\)" -- cat out.txt
+expect "  ... the calibration file says m/s^2 in, g out" 0 '"units": \{"input": "m/s\^2", "output": "g"\}' -- cat ros_ses.json
+"$IMUCAL" session --input ros_seq3.csv --no-progress --json > ros_ses_events.json 2> /dev/null
+"$IMUCAL" session --input g_seq.csv --no-progress --json > g_ses_events.json 2> /dev/null
+if python3 - ros_ses_events.json g_ses_events.json <<'PY'
+import json, sys
+G = 9.80665
+def result(path):
+    return [json.loads(l) for l in open(path) if l.strip()][-1]
+r, g = result(sys.argv[1]), result(sys.argv[2])
+assert r["event"] == g["event"] == "result", (r["event"], g["event"])
+assert [c["name"] for c in r["captures"]] == [c["name"] for c in g["captures"]]
+for cr, cg in zip(r["captures"], g["captures"]):  # the same samples (ROS time is epoch ns)
+    assert abs((cr["t_end_s"] - cr["t_begin_s"]) - (cg["t_end_s"] - cg["t_begin_s"])) < 1e-3
+for i in range(3):
+    assert abs(r["bias"][i] - G * g["bias"][i]) <= 1e-6 * G, ("b", i, r["bias"], g["bias"])
+    for j in range(3):  # S maps m/s^2 to g: S_si = S_g / 9.80665
+        assert abs(r["matrix"][i][j] * G - g["matrix"][i][j]) <= 1e-6, ("S", i, j)
+assert abs(r["rms_after"] - g["rms_after"]) <= 1e-6, (r["rms_after"], g["rms_after"])
+PY
+then ok "session: ROS (SI) = the same data in g and deg/s (S x 9.80665, b / 9.80665)"; else bad "session: ROS (SI) = the same data in g and deg/s (S x 9.80665, b / 9.80665)"; fi
+"$IMUCAL" simulate --procedure ferraris --sensor ideal --header plotjuggler --seed 4 -o pj_fer.csv > /dev/null 2>&1
+"$IMUCAL" simulate --procedure ferraris --sensor ideal --seed 4 -o g_fer.csv > /dev/null 2>&1
+expect "session ferraris on PlotJuggler (SI) without unit options" 0 "saved accelerometer, gyroscope calibration to pj_fer_ses.json" -- \
+  "$IMUCAL" session --method ferraris --input pj_fer.csv --no-progress --still-s 3 -o pj_fer_ses.json
+"$IMUCAL" session --method ferraris --input g_fer.csv --no-progress --still-s 3 -o g_fer_ses.json > /dev/null 2>&1
+if python3 - pj_fer_ses.json g_fer_ses.json <<'PY'
+import json, math, sys
+p, g = (json.load(open(f)) for f in sys.argv[1:3])
+assert p["accelerometer"]["units"]["input"] == "m/s^2" and p["gyroscope"]["units"]["input"] == "rad/s"
+d = math.pi / 180  # omega = S raw: raw in rad/s = raw in deg/s x d, so S_si = S_deg / d
+for i in range(3):
+    for j in range(3):
+        a, b = p["gyroscope"]["matrix"][i][j], g["gyroscope"]["matrix"][i][j] / d
+        assert abs(a - b) <= 1e-6 * max(1.0, abs(b)), ("gyro S", i, j, a, b)
+        a, b = p["accelerometer"]["matrix"][i][j] * 9.80665, g["accelerometer"]["matrix"][i][j]
+        assert abs(a - b) <= 1e-6, ("accel S", i, j, a, b)
+PY
+then ok "  ... units m/s^2 and rad/s in; S = that of the data in g and deg/s, converted"; else bad "  ... units m/s^2 and rad/s in; S = that of the data in g and deg/s, converted"; fi
+expect "session: --input-gravity still overrides the names" 1 "" -- \
+  "$IMUCAL" session --input ros_seq3.csv --no-progress --input-gravity 1 --still-s 1000
+
+"$IMUCAL" simulate --procedure still --sensor ideal --duration-s 300 --seed 7 -o g_still.csv > /dev/null 2>&1
+"$IMUCAL" simulate --procedure still --sensor ideal --duration-s 300 --seed 7 --header ros -o ros_still.csv > /dev/null 2>&1
+expect "noise on ROS without unit options: the units from the names" 0 \
+  "gyroscope columns are in rad/s \(from the column names; --gyro-unit overrides\)" -- \
+  "$IMUCAL" noise --input ros_still.csv --yaml ros_imu.yaml --random-walk-bound
+expect "  ... and N of the ideal gyro in rad/s" 0 "gx: N = 8\.[5-9][0-9]*e-05 rad/s/sqrt\(Hz\)" -- cat out.txt
+expect "noise on the same data in g and deg/s" 0 "wrote Kalibr" -- \
+  "$IMUCAL" noise --input g_still.csv --yaml g_imu.yaml --random-walk-bound --gyro-unit dps --accel-unit g
+expect "noise without units stated nor given: --yaml names both options" 2 \
+  "--yaml writes SI units: give the units.*--gyro-unit.*--accel-unit.*g_still.csv do not state them" -- \
+  "$IMUCAL" noise --input g_still.csv --yaml x.yaml
+if python3 - ros_imu.yaml g_imu.yaml <<'PY'
+import re, sys
+def numbers(path):
+    out = {}
+    for line in open(path):
+        m = re.match(r"^(\w+):\s*([-+0-9.eE]+)", line)
+        if m and m.group(1) != "update_rate":  # ROS: 99.99999992 Hz from ns stamps as doubles
+            out[m.group(1)] = float(m.group(2))
+    return out
+r, g = numbers(sys.argv[1]), numbers(sys.argv[2])
+assert len(r) >= 4 and r.keys() == g.keys(), (r, g)
+for k in r:
+    assert abs(r[k] - g[k]) <= 1e-6 * abs(g[k]), (k, r[k], g[k])
+PY
+then ok "noise: the Kalibr yaml of ROS (SI) = that of the data in g and deg/s"; else bad "noise: the Kalibr yaml of ROS (SI) = that of the data in g and deg/s"; fi
+"$IMUCAL" noise --input ros_still.csv --json > ros_noise.json 2> /dev/null
+"$IMUCAL" noise --input g_still.csv --json --gyro-unit dps --accel-unit g > g_noise.json 2> /dev/null
+if python3 - ros_noise.json g_noise.json <<'PY'
+import json, math, sys
+r, g = (json.load(open(p)) for p in sys.argv[1:3])
+f = {"gyroscope": math.pi / 180, "accelerometer": 9.80665}
+units = {"gyroscope": "rad/s", "accelerometer": "m/s^2"}
+assert len(r["axes"]) == len(g["axes"]) == 6
+for ar, ag in zip(r["axes"], g["axes"]):
+    assert ar["channel"] == ag["channel"] and ar["unit"] == units[ar["sensor"]], ar
+    a, b = ar["white_noise"]["value"], ag["white_noise"]["value"] * f[ar["sensor"]]
+    assert abs(a - b) <= 1e-6 * b, (ar["channel"], a, b)
+PY
+then ok "noise --json: ROS N in rad/s and m/s^2 = the g, deg/s figures converted"; else bad "noise --json: ROS N in rad/s and m/s^2 = the g, deg/s figures converted"; fi
+"$IMUCAL" simulate --procedure still --sensor ideal --duration-s 300 --seed 7 --header plotjuggler -o pj_still7.csv > /dev/null 2>&1
+expect "noise on PlotJuggler names: the units from the names too" 0 "ax: N = 1\.9[0-9]*e-03 m/s\^2/sqrt\(Hz\)" -- \
+  "$IMUCAL" noise --input pj_still7.csv
+expect "noise: --gyro-unit still overrides the names" 0 "gx: N = 8\.[5-9][0-9]*e-05 deg/s/sqrt\(Hz\)" -- \
+  "$IMUCAL" noise --input pj_still7.csv --gyro-unit dps
+
 # --- several --input
 P1=(--pose +x:4 --pose -x:4 --pose +y:4 --pose -y:4 --pose +z:4)
 P2=(--pose -z:4 --pose 1,1,1:4 --pose -1,1,1:4 --pose 1,-1,1:4 --pose 1,1,-1:4 --pose -1,-1,1:4)
