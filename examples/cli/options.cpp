@@ -81,6 +81,8 @@ class HelpFormatter : public CLI::Formatter {
         out << " x " << opt->get_expected();
       if (opt->get_required()) out << " " << get_label("REQUIRED");
     }
+    if (!opt->get_envname().empty())
+      out << " (" << get_label("Env") << ":" << opt->get_envname() << ")";
     if (!opt->get_needs().empty()) {
       out << " " << get_label("Needs") << ":";
       for (const CLI::Option* op : opt->get_needs()) out << " " << op->get_name();

@@ -17,15 +17,16 @@ WIDTH = 30  # CLI11's name column: a longer name puts the description on the nex
 # Units a description may state: symbols (case as written) and words (any case), whole words.
 SYMBOLS = [r"s", r"ms", r"us", r"ns", r"Hz", r"deg", r"deg/s", r"dps", r"rad/s", r"rads", r"g",
            r"mg", r"m/s\^2", r"mps2", r"ppm", r"%", r"uT", r"T", r"gauss"]
-WORDS = [r"seconds?", r"degrees?", r"samples?", r"counts?", r"raw units?(\^2)?", r"lines?",
-         r"rows?", r"poses?", r"points?", r"sensors?", r"bytes?", r"sigma", r"cluster sizes?"]
-UNIT_RE = re.compile(r"(?<![\w/^])(" + "|".join(SYMBOLS) + r"|(?i:" + "|".join(WORDS) +
-                     r"))(?![\w/^])")
+WORDS = [r"seconds?", r"degrees?", r"samples?", r"counts?", r"raw (\w+ )?units?(\^2)?", r"lines?",
+         r"rows?", r"sigma"]
+UNIT_RE = re.compile(r"(?<![\w/^'])(" + "|".join(SYMBOLS) + r"|(?i:" + "|".join(WORDS) +
+                     r"))(?![\w/^'])")
 
 # Numeric options without a physical unit, with the reason (COMMAND --option, or * for any).
 DIMENSIONLESS = {
     "* --seed": "a random seed",
-    "demo --seed": "a random seed",
+    "* --poses": "a number of poses",
+    "monitor --speed": "a ratio to real time",
 }
 
 # Misses in files other sessions own this session (examples/cli/cmd_apply.cpp, cmd_demo.cpp),
@@ -177,6 +178,9 @@ def self_test():
            1, "--new: takes a value but shows no [default")
     expect("a number without a unit is caught",
            SAMPLE.replace("Samples per block", "Block size"), 1, "--count: a number (UINT)")
+    expect("a possessive 's is no unit (seconds)",
+           SAMPLE.replace("Samples per block", "The recording's block size"), 1,
+           "--count: a number (UINT)")
     expect("a long name with the description below, no default, is caught",
            SAMPLE.replace("[default: 0.5]", ""), 1, "--window-s: takes a value")
     expect("a help without the exit codes is caught", SAMPLE[:SAMPLE.find("Exit codes:")], 2,
