@@ -38,9 +38,9 @@ done <<'TABLE'
 2 ~ --sensor ideal writes g and deg/s, not counts ~ simulate --sensor ideal --counts unsigned -o sim.csv
 2 ~ --bias does nothing with --method six-position \(only gram-schmidt uses it\) ~ calibrate --method six-position --input demo.csv --input-gravity 16384 --bias 1,2,3
 2 ~ --segments does nothing with --method multi-position ~ calibrate --method multi-position --input demo.csv --segments 5:1
-2 ~ --channel does nothing with --method gram-schmidt ~ calibrate --input demo.csv --input-gravity 16384 --channel mag
+2 ~ --channel goes with --method ellipsoid; without --method, imucal calibrate uses gram-schmidt: give --method ellipsoid ~ calibrate --input demo.csv --input-gravity 16384 --channel mag
 2 ~ --target does nothing with --method six-position ~ calibrate --method six-position --input demo.csv --target 1
-2 ~ --reject-sigma does nothing with --method gram-schmidt ~ calibrate --input demo.csv --reject-sigma 3
+2 ~ --reject-sigma goes with --method ellipsoid; without --method ~ calibrate --input demo.csv --reject-sigma 3
 2 ~ --input-gravity does nothing with --method ellipsoid ~ calibrate --method ellipsoid --input demo.csv --input-gravity 16384
 2 ~ --gravity does nothing with --channel mag ~ calibrate --method ellipsoid --channel mag --input demo.csv --gravity 2
 2 ~ --poses does nothing with --method gram-schmidt ~ session --method gram-schmidt --input demo.csv --poses 12
