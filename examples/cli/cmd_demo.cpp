@@ -221,7 +221,8 @@ Command add_demo_command(CLI::App& app) {
   CLI::App* c =
       app.add_subcommand("demo", "Simulate a sensor, calibrate it, compare with the truth");
   c->add_option("--output,-o", a->output, "Calibration file to write");
-  c->add_option("--recording", a->recording, "Also write the simulated recording (CSV)");
+  c->add_option("--recording", a->recording, "Also write the simulated recording (CSV)")
+      ->default_str("none: not written");
   c->add_option("--seed", a->seed, "Random seed of the simulation");
   c->add_flag("--json", a->json_out, "Machine-readable output");
   return Command{c, [a]() { return cmd_demo(*a); }};

@@ -32,7 +32,6 @@ DIMENSIONLESS = {
 # Misses in files other sessions own this session (examples/cli/cmd_apply.cpp, cmd_demo.cpp),
 # reported instead of failing; once fixed there, the check fails until the entry is removed.
 KNOWN_GAPS = {
-    "demo --recording": 'cmd_demo.cpp: ->default_str("none: not written")',
     "apply --replacement": "cmd_apply.cpp: the description should say 'in the calibrated unit'",
 }
 
