@@ -38,6 +38,7 @@ struct SessionArgs {
   std::string output;
   bool replace = false;
   bool json_out = false;
+  bool method_given = false;          // --method was on the command line
   double rotation_angle_deg = 360.0;  // ferraris
   std::string gyro_unit = "rad/s";    // ferraris
   bool allow_reversed = false;        // ferraris
@@ -190,6 +191,10 @@ int run_session(SessionArgs a) {
     if (auto st = check_output_is_not_input(a.report, "--report", others); !st)
       return fail(st.error());
   }
+  if (!a.method_given)  // say which procedure runs and why, before its output
+    std::cerr << "imucal: note: no --method given: the session runs six-position, the default "
+                 "(+-X, +-Y, +-Z up, any order); other procedures: --method gram-schmidt, "
+                 "multi-position, ferraris\n";
   StdoutToStderr redirect(a.output == "-");  // with --output -, the report goes to stderr
   auto method = parse_session_method(a.method);
   if (!method) return fail(method.error());
@@ -311,7 +316,8 @@ Command add_session_command(CLI::App& app) {
   add_input_options(c, a->in);
   c->add_option("--method", a->method,
                 "Procedure: gram-schmidt, six-position, multi-position, ferraris (six poses and "
-                "a turn about each axis: accelerometer and gyroscope)")
+                "a turn about each axis: accelerometer and gyroscope); without it six-position, "
+                "with a note on standard error")
       ->check(CLI::IsMember({"gram-schmidt", "six-position", "multi-position", "ferraris"}));
   c->add_option(
        "--rotation-angle-deg", a->rotation_angle_deg,
@@ -371,6 +377,7 @@ Command add_session_command(CLI::App& app) {
                                             {"--poses", {"multi-position"}}},
                                            c->count("--method") > 0);
                    if (!unused.empty()) return fail_usage(unused);
+                   a->method_given = c->count("--method") > 0;
                    a->input_gravity_given = c->count("--input-gravity") > 0;
                    a->gyro_units_given = c->count("--gyro-units-per-dps") > 0;
                    return run_session(*a);

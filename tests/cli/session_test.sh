@@ -52,6 +52,13 @@ sim six.csv 1 +z:7 -x:7 +z:5 "$(tilt +y 20)":5 +y:11 -y:7 +x:7 -z:7 && jolt six.
 expect "six-position session completes and saves" 0 "(saved accelerometer calibration to|updated accelerometer block of) cal.json" -- \
   "$IMUCAL" session --method six-position --input six.csv --output cal.json
 [ "$(grep -c 'captured  captured' out.txt)" -eq 6 ] && ok "six poses captured" || bad "six poses captured"
+grep -q "no --method given" out.txt && bad "session --method six-position notes no default" \
+  || ok "session --method six-position notes no default"
+expect "session without --method says it runs six-position and why" 0 \
+  "note: no --method given: the session runs six-position, the default" -- \
+  "$IMUCAL" session --input six.csv --output cal-default.json
+cmp -s cal.json cal-default.json && ok "session without --method calibrates as --method six-position" \
+  || bad "session without --method calibrates as --method six-position"
 grep -Eq "rejected +pose already captured: \+Z up; wanted \+X up" out.txt \
   && ok "repeated pose rejected as already captured" || bad "repeated pose rejected as already captured"
 grep -Eq "rejected +too far from the required direction \((1[5-9]|2[0-4])\.[0-9] deg\): \+Y up" out.txt \
