@@ -37,30 +37,41 @@ struct ApplyArgs {
   bool json_out = false;
 };
 
-// Buffered output with shortest round-trip number formatting (the text of
-// format_recording_csv()).
-class Writer {
- public:
-  explicit Writer(OutputFile& f) : f_(f) { buf_.reserve(kCap + 512); }
-  void put(double x) {
-    char tmp[64];
-    const auto r = std::to_chars(tmp, tmp + sizeof tmp, x);
-    buf_.append(tmp, r.ptr);
+// The name of a calibrated column: the canonical name and the unit the block
+// states for its output, spelled so that imucal's reader maps it back to the
+// same column and unit (ax_g, gx_dps, gx_rads, ax_mps2, mx_uT, mx [T]; another
+// stated unit in brackets, ax [mG]); the bare name when the block states none.
+std::string calibrated_name(const std::string& canonical, const std::string& unit) {
+  static const std::pair<const char*, const char*> kSuffix[] = {
+      {"g", "_g"},   {"m/s^2", "_mps2"},  {"deg/s", "_dps"}, {"rad/s", "_rads"},
+      {"uT", "_uT"}, {"gauss", "_gauss"}, {"T", " [T]"}};
+  if (unit.empty()) return canonical;
+  for (const auto& [u, suffix] : kSuffix)
+    if (unit == u) return canonical + suffix;
+  if (unit.find_first_of(",;\t\"'[]()\r\n") == std::string::npos) {
+    std::string name = canonical + " [" + unit + "]";
+    if (canonical_csv_column(name) == canonical) return name;
   }
-  void put(char c) { buf_.push_back(c); }
-  void put(const std::string& s) { buf_ += s; }
-  Status maybe_flush() { return buf_.size() < kCap ? Status::success() : flush(); }
-  Status flush() {
-    Status st = f_.write(buf_);
-    buf_.clear();
-    return st;
-  }
+  return canonical;
+}
 
- private:
-  static constexpr std::size_t kCap = std::size_t(1) << 20;
-  OutputFile& f_;
-  std::string buf_;
-};
+// A --columns name "-" (a skipped column), blanks around it allowed.
+bool is_skip_name(const std::string& name) {
+  const std::size_t b = name.find_first_not_of(" \t");
+  return b != std::string::npos && name[b] == '-' &&
+         name.find_first_not_of(" \t", b + 1) == std::string::npos;
+}
+
+// A header name as append_csv_rows() writes a text field: quoted when needed.
+std::string header_field(const std::string& name) {
+  if (name.find_first_of(",\"\r\n") == std::string::npos) return name;
+  std::string q = "\"";
+  for (char ch : name) {
+    if (ch == '"') q += '"';
+    q += ch;
+  }
+  return q + "\"";
+}
 
 int cmd_apply(const ApplyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -69,6 +80,7 @@ int cmd_apply(const ApplyArgs& a) {
   CsvStreamOptions so;
   so.csv = read_options(a.in);
   so.allow_non_finite = true;
+  so.keep_text = true;  // the columns apply does not calibrate are copied as they are
   auto reader = CsvStreamReader::open(a.in.input, so);
   if (!reader) return fail(reader.error());
 
@@ -122,16 +134,51 @@ int cmd_apply(const ApplyArgs& a) {
   auto out = OutputFile::open(a.output);
   if (!out) return fail(out.error());
   report_removed_stale(out->removed_stale());
-  Writer w(*out);
-  w.put(std::string(reader->has_accel() ? "t,ax,ay,az" : "t"));
-  if (reader->has_gyro()) w.put(std::string(",gx,gy,gz"));
-  if (reader->has_mag()) w.put(std::string(",mx,my,mz"));
-  if (reader->has_temp()) w.put(std::string(",temp"));
-  w.put('\n');
+  // Output columns in input order: the calibrated channels as numbers named
+  // with the block's output unit, every other column (time, temperature, a
+  // channel without block, sequence numbers, labels...) copied as text under
+  // its input name. A file timed by --rate gets a first column t_s.
+  const CsvReadInfo& info = reader->info();
+  std::vector<CsvOutputColumn> cols;
+  std::string header;
+  const auto add = [&](CsvOutputColumn c, const std::string& name) {
+    if (!cols.empty()) header += ',';
+    header += header_field(name);
+    cols.push_back(c);
+  };
+  using Src = CsvOutputColumn::Source;
+  if (info.time_from_sample_rate || info.time_from_index) add({Src::time_s, 0}, "t_s");
+  for (std::size_t i = 0; i < info.columns.size(); ++i) {
+    const std::string& canon = info.columns[i].canonical;
+    const int group = canon.size() == 2 && canon[1] >= 'x' && canon[1] <= 'z'
+                          ? (canon[0] == 'a'   ? 0
+                             : canon[0] == 'g' ? 1
+                             : canon[0] == 'm' ? 2
+                                               : -1)
+                          : -1;
+    if (group >= 0 && channels[static_cast<std::size_t>(group)].on) {
+      const auto& blk = group == 0   ? cal->accelerometer
+                        : group == 1 ? cal->gyroscope
+                                     : cal->magnetometer;
+      add({group == 0   ? Src::accel
+           : group == 1 ? Src::gyro
+                        : Src::mag,
+           static_cast<std::size_t>(canon[1] - 'x')},
+          calibrated_name(canon, blk->output_unit));
+      continue;
+    }
+    const std::string& name = info.columns[i].name;
+    add({Src::text, i}, is_skip_name(name) ? "column_" + std::to_string(i + 1) : name);
+  }
+  header += '\n';
+  if (auto st = out->write(header); !st) return fail(st.error());
 
   const bool progress = !a.no_progress && isatty(fileno(stderr));
   auto last_progress = t0;
   CsvChunk chunk;
+  std::string buf;  // the text of the rows, written in blocks of about kFlushBytes
+  constexpr std::size_t kFlushBytes = std::size_t(1) << 20;
+  buf.reserve(2 * kFlushBytes);
   std::uint64_t rows = 0;
   for (;;) {
     auto got = reader->read(chunk, a.chunk_rows);
@@ -157,23 +204,12 @@ int cmd_apply(const ApplyArgs& a) {
       if (auto st = applier->apply_aos(0, c.triad, v.data(), v.data(), n); !st)
         return fail(st.error());
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      w.put(chunk.t_s[i]);
-      for (const std::vector<double>* v : {&chunk.accel, &chunk.gyro, &chunk.mag}) {
-        if (v->empty()) continue;
-        for (int k = 0; k < 3; ++k) {
-          w.put(',');
-          w.put((*v)[3 * i + static_cast<std::size_t>(k)]);
-        }
-      }
-      if (!chunk.temp_C.empty()) {
-        w.put(',');
-        w.put(chunk.temp_C[i]);
-      }
-      w.put('\n');
-    }
+    append_csv_rows(chunk, cols, buf);
     // A short chunk is a live stream that paused: pass its rows on now.
-    if (auto st = n < a.chunk_rows ? w.flush() : w.maybe_flush(); !st) return fail(st.error());
+    if (n < a.chunk_rows || buf.size() >= kFlushBytes) {
+      if (auto st = out->write(buf); !st) return fail(st.error());
+      buf.clear();
+    }
     rows += n;
     if (progress) {
       const auto now = std::chrono::steady_clock::now();
@@ -196,7 +232,7 @@ int cmd_apply(const ApplyArgs& a) {
       }
     }
   }
-  if (auto st = w.flush(); !st) return fail(st.error());
+  if (auto st = out->write(buf); !st) return fail(st.error());
   if (auto st = out->commit(); !st) return fail(st.error());
   if (progress) std::fprintf(stderr, "\r%*s\r", 78, "");
 
@@ -245,6 +281,13 @@ int cmd_apply(const ApplyArgs& a) {
 Command add_apply_command(CLI::App& app) {
   auto args = std::make_shared<ApplyArgs>();
   CLI::App* c = app.add_subcommand("apply", "Apply a calibration file to a recording (streamed)");
+  c->footer(
+      "Output columns: the input's, in its order. Calibrated channels are renamed with the unit "
+      "their block states for its output (ax_g, ax_mps2, gx_dps, gx_rads, mx_uT, mx_gauss, "
+      "mx [T], another unit in brackets; ax when the block states none) and written as the "
+      "shortest text that reads back to the same double. Every other column (time, "
+      "temperature, a channel without block, sequence numbers, labels) is copied as it was "
+      "written, under its input name. A file timed by --rate gets a first column t_s.");
   add_input_options(c, args->in);
   c->add_option("--calibration,-c", args->calibration, "Calibration file (.json or .csv)")
       ->required();

@@ -28,6 +28,11 @@ namespace imucal {
 struct CsvStreamOptions {
   CsvReadOptions csv;             ///< columns, skip_lines, sample rate, time scale, delimiter
   bool allow_non_finite = false;  ///< accept nan / inf fields in the sensor channels
+  /// Also deliver every field of every row as text (CsvChunk::text), for a
+  /// program that copies columns it does not change to its output as they
+  /// were written (`imucal apply` passes the time, the temperature and
+  /// unknown columns through this way).
+  bool keep_text = false;
 };
 
 /// A block of rows as CsvStreamReader delivers them: channels interleaved
@@ -38,9 +43,52 @@ struct CsvChunk {
   std::vector<double> gyro;    ///< 3 values per row, empty when the file has no gyroscope
   std::vector<double> mag;     ///< 3 values per row, empty when the file has no magnetometer
   std::vector<double> temp_C;  ///< 1 value per row, empty when the file has no temperature
+  /// With CsvStreamOptions::keep_text: the fields of the rows, trimmed and
+  /// without their quotes, back to back (row by row, field by field); else empty.
+  std::string text;
+  /// With CsvStreamOptions::keep_text: the end offset in `text` of each
+  /// field, fields_per_row per row; else empty.
+  std::vector<std::size_t> field_end;
+  std::size_t fields_per_row = 0;  ///< fields of a row (the file's columns)
   /// @return the number of rows.
   std::size_t size() const noexcept { return t_s.size(); }
+  /// The text of one field (needs CsvStreamOptions::keep_text).
+  /// @param row the row, 0 .. size() - 1.
+  /// @param column the field, 0 .. fields_per_row - 1 (CsvReadInfo::columns order).
+  /// @return the field as written in the file, trimmed and without its quotes.
+  std::string_view field(std::size_t row, std::size_t column) const noexcept {
+    const std::size_t k = row * fields_per_row + column;
+    const std::size_t begin = k == 0 ? 0 : field_end[k - 1];
+    return std::string_view(text).substr(begin, field_end[k] - begin);
+  }
 };
+
+/// One column of the CSV text append_csv_rows() writes: a value of a
+/// CsvChunk, or a field copied from the input as text.
+struct CsvOutputColumn {
+  /// Where the column's values come from.
+  enum class Source {
+    time_s,  ///< CsvChunk::t_s
+    accel,   ///< CsvChunk::accel, axis `index` (0..2)
+    gyro,    ///< CsvChunk::gyro, axis `index` (0..2)
+    mag,     ///< CsvChunk::mag, axis `index` (0..2)
+    temp,    ///< CsvChunk::temp_C
+    text,    ///< field `index` of the row as text (needs CsvStreamOptions::keep_text)
+  };
+  Source source = Source::time_s;  ///< where the values come from
+  std::size_t index = 0;           ///< the axis, or the field for Source::text
+};
+
+/// Appends the rows of a chunk to `out` as CSV text: comma delimited, '\n'
+/// line ends, numbers as the shortest text that reads back to the same double
+/// (std::to_chars; "nan", "inf", "-inf" for non-finite values), text fields
+/// as they were read, in double quotes (a quote doubled) when they hold a
+/// comma, a double quote or a line break.
+/// @param chunk the rows; the vectors the columns name must hold them.
+/// @param columns the output columns, in order.
+/// @param out receives the text (appended).
+void append_csv_rows(const CsvChunk& chunk, const std::vector<CsvOutputColumn>& columns,
+                     std::string& out);
 
 /// Reads a CSV recording chunk by chunk. Memory use is bounded by the chunk
 /// size and CsvReadOptions::max_line_bytes, whatever the file size.

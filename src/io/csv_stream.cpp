@@ -11,6 +11,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -649,6 +650,11 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
   if (gyro_) c.gyro.insert(c.gyro.end(), {v[kGx], v[kGy], v[kGz]});
   if (mag_) c.mag.insert(c.mag.end(), {v[kMx], v[kMy], v[kMz]});
   if (temp_) c.temp_C.push_back(v[kTemp]);
+  if (opt_.keep_text)
+    for (const std::string_view f : fields_) {
+      c.text.append(f.data(), f.size());
+      c.field_end.push_back(c.text.size());
+    }
   return {};
 }
 
@@ -658,6 +664,9 @@ Result<std::size_t> CsvStreamReader::read(CsvChunk& c, std::size_t max_rows) {
   c.gyro.clear();
   c.mag.clear();
   c.temp_C.clear();
+  c.text.clear();
+  c.field_end.clear();
+  c.fields_per_row = ncols_;
   if (max_rows == 0) return std::size_t(0);
   if (pending_.size() > 0) {
     c = pending_;
@@ -691,6 +700,61 @@ Result<std::size_t> CsvStreamReader::read(CsvChunk& c, std::size_t max_rows) {
                      ")");
   info_.data_rows = rows_;
   return c.size();
+}
+
+void append_csv_rows(const CsvChunk& c, const std::vector<CsvOutputColumn>& columns,
+                     std::string& out) {
+  using Src = CsvOutputColumn::Source;
+  const std::size_t n = c.size();
+  if (n == 0 || columns.empty()) return;
+  // One resize for the chunk: at most 24 characters for a shortest double,
+  // a text field at most doubled plus its quotes, one delimiter per column.
+  std::size_t numbers = 0, texts = 0;
+  for (const CsvOutputColumn& col : columns) (col.source == Src::text ? texts : numbers) += 1;
+  const std::size_t bound =
+      n * (numbers * 25 + texts * 3 + 1) + (texts > 0 ? 2 * c.text.size() : 0);
+  const std::size_t start = out.size();
+  out.resize(start + bound);
+  char* p = out.data() + start;
+  char* const end = out.data() + out.size();
+  const auto put_text = [&p](std::string_view f) {
+    bool plain = true;
+    for (const char ch : f)
+      if (ch == ',' || ch == '"' || ch == '\n' || ch == '\r') {
+        plain = false;
+        break;
+      }
+    if (plain) {
+      std::memcpy(p, f.data(), f.size());
+      p += f.size();
+      return;
+    }
+    *p++ = '"';
+    for (const char ch : f) {
+      if (ch == '"') *p++ = '"';
+      *p++ = ch;
+    }
+    *p++ = '"';
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    bool first = true;
+    for (const CsvOutputColumn& col : columns) {
+      if (!first) *p++ = ',';
+      first = false;
+      double x = 0.0;
+      switch (col.source) {
+        case Src::time_s: x = c.t_s[i]; break;
+        case Src::accel: x = c.accel[3 * i + col.index]; break;
+        case Src::gyro: x = c.gyro[3 * i + col.index]; break;
+        case Src::mag: x = c.mag[3 * i + col.index]; break;
+        case Src::temp: x = c.temp_C[i]; break;
+        case Src::text: put_text(c.field(i, col.index)); continue;
+      }
+      p = std::to_chars(p, end, x).ptr;
+    }
+    *p++ = '\n';
+  }
+  out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
 }  // namespace imucal
