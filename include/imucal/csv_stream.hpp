@@ -154,6 +154,8 @@ class CsvStreamReader {
   int next_line(std::string_view& line);
   Status layout(std::string_view first, std::size_t first_line_no, bool header);
   Status parse_row(std::string_view line, CsvChunk& chunk);
+  Status parse_fields(std::string_view line, double* values);
+  Status add_row(CsvChunk& chunk, const double* values);
   void check_rate();
   Error eof_error(const std::string& what) const;
 

@@ -48,15 +48,22 @@ inline void split_fields(std::string_view line, char delim, std::vector<std::str
     }
     return;
   }
-  std::size_t start = 0;
+  // One pass over the bytes (fields are short: a byte loop beats a memchr
+  // call per field); each field trimmed, then one pair of quotes removed.
+  const char* p = line.data();
+  const char* const end = p + line.size();
   for (;;) {
-    const std::size_t d = line.find(delim, start);
-    if (d == std::string_view::npos) {
-      out.push_back(unquote(trim(line.substr(start))));
-      return;
-    }
-    out.push_back(unquote(trim(line.substr(start, d - start))));
-    start = d + 1;
+    const char* b = p;
+    while (p != end && *p != delim) ++p;
+    const char* e = p;
+    while (b != e && is_blank(*b)) ++b;
+    while (e != b && is_blank(e[-1])) --e;
+    std::string_view f(b, static_cast<std::size_t>(e - b));
+    if (f.size() >= 2 && (*b == '"' || *b == '\'') && e[-1] == *b)
+      f = trim(f.substr(1, f.size() - 2));
+    out.push_back(f);
+    if (p == end) return;
+    ++p;
   }
 }
 

@@ -573,7 +573,65 @@ void CsvStreamReader::check_rate() {
   first_steps_.shrink_to_fit();
 }
 
+namespace {
+
+// The common row in one pass: `ncols` fields split at `delim` (',', ';' or
+// tab), each used field (slot >= 0) a finite number read by std::from_chars
+// where it starts (the number's characters are scanned once), written to
+// v[slot]; the fields as split_fields() gives them in `fields`. Returns false
+// for anything else (a field count, a quote, a '+', text, NaN, Inf, a range
+// error): the caller then splits and checks the row the careful way, for
+// its message or its non-finite values, so both ways accept the same rows
+// with the same values.
+bool split_and_parse_fast(std::string_view line, char delim, std::size_t ncols,
+                          const std::vector<int>& slot_of_field,
+                          std::vector<std::string_view>& fields, double* v) {
+  fields.clear();
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  const auto blank = [delim](char ch) { return ch != delim && detail::is_blank(ch); };
+  for (std::size_t fi = 0;; ++fi) {
+    if (fi == ncols) return false;  // more fields than columns
+    while (p != end && blank(*p)) ++p;
+    const int slot = slot_of_field[fi];
+    if (slot >= 0) {
+      if (p == end || *p == '"' || *p == '\'' || *p == '+') return false;
+      double x = 0.0;
+      const auto r = std::from_chars(p, end, x);
+      if (r.ec != std::errc() || !std::isfinite(x)) return false;
+      const char* q = r.ptr;
+      while (q != end && blank(*q)) ++q;
+      if (q != end && *q != delim) return false;
+      fields.emplace_back(p, static_cast<std::size_t>(r.ptr - p));
+      v[slot] = x;
+      p = q;
+    } else {
+      const char* b = p;
+      while (p != end && *p != delim) ++p;
+      const char* e = p;
+      while (e != b && blank(e[-1])) --e;
+      if (e != b && (*b == '"' || *b == '\'')) return false;  // quotes: the careful way
+      fields.emplace_back(b, static_cast<std::size_t>(e - b));
+    }
+    if (p == end) return fi + 1 == ncols;
+    ++p;  // the delimiter
+  }
+}
+
+}  // namespace
+
 Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
+  std::array<double, kSlotCount> v{};
+  const char delim = info_.delimiter;
+  if (!((delim == ',' || delim == ';' || delim == '\t') &&
+        split_and_parse_fast(line, delim, ncols_, slot_of_field_, fields_, v.data())))
+    if (Status st = parse_fields(line, v.data()); !st) return st;
+  return add_row(c, v.data());
+}
+
+// The careful way of parse_row(): split, count, then each used field parsed
+// with its message on failure.
+Status CsvStreamReader::parse_fields(std::string_view line, double* v) {
   split_fields(line, info_.delimiter, fields_);
   if (fields_.size() != ncols_) {
     const std::size_t col = (fields_.size() < ncols_ ? fields_.size() : ncols_) + 1;
@@ -581,12 +639,21 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
                           "ragged row: expected " + std::to_string(ncols_) + " fields, found " +
                               std::to_string(fields_.size()));
   }
-  std::array<double, kSlotCount> v{};
   for (std::size_t fi = 0; fi < ncols_; ++fi) {
     const int slot = slot_of_field_[fi];
     if (slot < 0) continue;
     const std::string_view f = fields_[fi];
     double x = 0.0;
+    // The common case, a field that is a whole finite number, straight from
+    // std::from_chars; anything else (a '+', NaN, Inf, text, out of range)
+    // goes through parse_double() and the checks below, for their messages.
+    if (!f.empty() && f.front() != '+') {
+      const auto r = std::from_chars(f.data(), f.data() + f.size(), x);
+      if (r.ec == std::errc() && r.ptr == f.data() + f.size() && std::isfinite(x)) {
+        v[static_cast<std::size_t>(slot)] = x;
+        continue;
+      }
+    }
     const NumberParse pr = detail::parse_double(f, x);
     std::string reason;
     if (pr == NumberParse::not_number)
@@ -603,6 +670,12 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
           reason + " in column " + std::to_string(fi + 1) + " " + quoted(info_.columns[fi].name));
     v[static_cast<std::size_t>(slot)] = x;
   }
+  return {};
+}
+
+// The checks of a row across rows (increasing time, the rate, labels) and
+// the row added to the chunk.
+Status CsvStreamReader::add_row(CsvChunk& c, const double* v) {
   double t = 0.0;
   if (has_time_) {
     const double raw = v[kT];

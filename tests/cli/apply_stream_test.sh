@@ -79,6 +79,100 @@ printf 't,gx,gy,gz\n0,0,0,1\n' > gyro_only.csv
 expect "a file without the calibrated channel is refused" 1 "calibrates no channel that 'gyro_only.csv' has" -- \
   "$IMUCAL" apply --input gyro_only.csv --calibration cal.json --output d.csv
 
+# --- column names: calibrated channels named with their block's output unit,
+# every other column copied as text under its input name, in input order.
+# Raw unsigned counts (zero at 32768) from the simulator, its true calibration
+# (counts -> g, counts -> rad/s with a g-sensitivity), and extra columns: a
+# sequence number first, a host clock and a label after the sensor columns.
+"$IMUCAL" simulate --procedure six-position --counts unsigned -o six.csv --truth truth.json > /dev/null 2>&1 \
+  || { echo "simulate failed"; exit 1; }
+python3 - <<'PY'
+import csv
+rows = list(csv.reader(open('six.csv')))
+assert rows[0] == ['t', 'ax', 'ay', 'az', 'gx', 'gy', 'gz'], rows[0]
+with open('extra.csv', 'w') as f:
+    f.write('seq,time,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z,host_ms,note\n')
+    for i, r in enumerate(rows[1:]):
+        f.write('%07d,%s,%s,%s,%s,%s,%s,%s,%d.50,"pose %d"\n' % (i, *r, 1000 + 10 * i, i // 1000))
+PY
+expect "apply to raw counts with extra columns" 0 "applied accelerometer gyroscope calibration" -- \
+  "$IMUCAL" apply --input extra.csv --calibration truth.json --output extra_cal.csv --no-progress
+[ "$(head -1 extra_cal.csv)" = "seq,time,ax_g,ay_g,az_g,gx_rads,gy_rads,gz_rads,host_ms,note" ] \
+  && ok "header: calibrated columns with their units, the others under their names, in input order" \
+  || bad "header: calibrated columns with their units, the others under their names, in input order ($(head -1 extra_cal.csv))"
+python3 - extra.csv extra_cal.csv truth.json <<'PY' && ok "extra columns copied byte for byte, counts calibrated (with g-sensitivity)" \
+  || bad "extra columns copied byte for byte, counts calibrated (with g-sensitivity)"
+import csv, json, sys
+raw = list(csv.reader(open(sys.argv[1])))[1:]
+out = list(csv.reader(open(sys.argv[2])))[1:]
+lines = open(sys.argv[2]).read().splitlines()[1:]
+cal = json.load(open(sys.argv[3]))
+A, G = cal["accelerometer"], cal["gyroscope"]
+def apply(S, x):
+    return [sum(S[i][j] * x[j] for j in range(3)) for i in range(3)]
+assert len(raw) == len(out) > 1000
+worst = 0.0
+for r, o, line in zip(raw, out, lines):
+    # passed through: seq with its leading zeros, the time, the host clock as written
+    assert line.split(",")[0] == r[0] and o[1] == r[1] and line.split(",")[8] == r[8], (r, line)
+    assert o[9] == r[9], (o[9], r[9])
+    a = apply(A["matrix"], [float(r[2 + i]) - A["bias"][i] for i in range(3)])
+    ka = apply(G["g_sensitivity"], a)
+    g = apply(G["matrix"], [float(r[5 + i]) - G["bias"][i] - ka[i] for i in range(3)])
+    for want, got in zip(a + g, o[2:8]):
+        worst = max(worst, abs(float(got) - want) / (1e-3 + abs(want)))
+sys.exit(0 if worst < 1e-9 else 1)
+PY
+# read back by imucal itself: the names say g and rad/s
+expect "the output reads back (stats names the units from the columns)" 0 \
+  "column names say accelerometer in g, gyroscope in rad/s" -- \
+  "$IMUCAL" stats --input extra_cal.csv
+"$IMUCAL" stats --input extra_cal.csv --segments 100:400 --json > stats.json 2> /dev/null
+python3 - stats.json <<'PY' && ok "calibrated counts read back as 1 g" || bad "calibrated counts read back as 1 g"
+import json, sys, math
+m = json.load(open(sys.argv[1]))["blocks"][0]["accel"]["mean"]
+sys.exit(0 if abs(math.sqrt(sum(v * v for v in m)) - 1.0) < 5e-3 else 1)
+PY
+expect "calibrate on the output says it is calibrated already" 0 "input already calibrated" -- \
+  "$IMUCAL" calibrate --method six-position --input extra_cal.csv
+
+# a channel without block passes through under its name; other units; --rate
+python3 - <<'PY'
+import json
+t = json.load(open('truth.json'))
+acc = dict(t['accelerometer'], units={'input': 'counts', 'output': 'm/s^2'})
+json.dump({'format': 'imucal-calibration', 'version': 1, 'accelerometer': acc}, open('acc_only.json', 'w'))
+gyr = dict(t['gyroscope'], units={'input': 'counts', 'output': 'deg/s'})
+del gyr['g_sensitivity']
+mag = {'matrix': [[0.15, 0, 0], [0, 0.15, 0], [0, 0, 0.15]], 'bias': [1, 2, 3], 'units': {'output': 'mG'}}
+json.dump({'format': 'imucal-calibration', 'version': 1, 'gyroscope': gyr, 'magnetometer': mag}, open('gm.json', 'w'))
+rows = open('six.csv').read().splitlines()
+with open('mag.csv', 'w') as f:
+    f.write('ax,ay,az,gyro_x,gyro_y,gyro_z,mag_x,mag_y,mag_z,temp_c\n')
+    for i, r in enumerate(rows[1:]):
+        f.write('%s,%d,%d,%d,25.5\n' % (','.join(r.split(',')[1:]), 100 + i % 7, -200, 300))
+PY
+expect "accelerometer block only: the gyroscope passes through" 0 "applied accelerometer calibration" -- \
+  "$IMUCAL" apply --input extra.csv --calibration acc_only.json --output acc_only.csv --no-progress
+[ "$(head -1 acc_only.csv)" = "seq,time,ax_mps2,ay_mps2,az_mps2,gyr_x,gyr_y,gyr_z,host_ms,note" ] \
+  && [ "$(sed -n 2p acc_only.csv | cut -d, -f6-8)" = "$(sed -n 2p extra.csv | cut -d, -f6-8)" ] \
+  && ok "m/s^2 named ax_mps2; the raw gyroscope keeps its names and text" \
+  || bad "m/s^2 named ax_mps2; the raw gyroscope keeps its names and text ($(head -1 acc_only.csv))"
+expect "--rate: a first column t_s, deg/s and a unit in brackets" 0 "applied gyroscope magnetometer" -- \
+  "$IMUCAL" apply --input mag.csv --rate 100 --calibration gm.json --output gm_out.csv --no-progress
+[ "$(head -1 gm_out.csv)" = "t_s,ax,ay,az,gx_dps,gy_dps,gz_dps,mx [mG],my [mG],mz [mG],temp_c" ] \
+  && [ "$(sed -n 3p gm_out.csv | cut -d, -f1)" = "0.01" ] && [ "$(sed -n 2p gm_out.csv | cut -d, -f11)" = "25.5" ] \
+  && ok "header with t_s and mx [mG]; time from the rate; temperature copied" \
+  || bad "header with t_s and mx [mG]; time from the rate; temperature copied ($(head -1 gm_out.csv))"
+expect "that output reads back" 0 "column names say .*gyroscope in deg/s" -- \
+  "$IMUCAL" stats --input gm_out.csv
+# a text field holding a comma (a ';' file) is quoted, RFC 4180
+printf 't;ax;ay;az;note\n0;0;0;1;a,b\n0.01;0;0;1;"say ""hi"""\n' > semi.csv
+expect "semicolon file" 0 "applied" -- \
+  "$IMUCAL" apply --input semi.csv --calibration small_cal.csv --output semi_out.csv --no-progress
+[ "$(sed -n 2p semi_out.csv)" = '0,-0.05,0,1,"a,b"' ] && ok "a field with a comma is quoted" \
+  || bad "a field with a comma is quoted ($(sed -n 2p semi_out.csv))"
+
 # --- progress on a terminal: script(1) gives the command a pseudo-terminal;
 # the input arrives in two bursts 0.6 s apart, so at least one update is due.
 if command -v script > /dev/null 2>&1; then
