@@ -739,12 +739,12 @@ Result<std::size_t> CsvStreamReader::read(CsvChunk& c, std::size_t max_rows) {
   c.temp_C.clear();
   c.text.clear();
   c.field_end.clear();
-  c.fields_per_row = ncols_;
   if (max_rows == 0) return std::size_t(0);
   if (pending_.size() > 0) {
     c = pending_;
     pending_ = CsvChunk{};
   }
+  c.fields_per_row = ncols_;
   std::string_view line;
   bool at_end = false;
   while (c.size() < max_rows) {
