@@ -184,6 +184,8 @@ compiles "the header compiles as C99 with -Wall -Wextra -Werror -pedantic" \
 "$IMUCAL" apply --calibration cal.json --input f.csv --output ref.csv --no-progress > /dev/null 2>&1
 check "C header == library (accel, gyro with g-sensitivity, mag) to float precision" "
 ref = list(csv.DictReader(open('ref.csv')))
+# apply names the calibrated columns with their unit (ax_g, gx_rads, mx_uT): by axis here
+ref = [{k.split('_')[0].split(' ')[0]: v for k, v in r.items()} for r in ref]
 got = list(csv.DictReader(open('c_out.csv')))
 assert len(ref) == len(got) == 8800, (len(ref), len(got))
 m = cal('full.json')['magnetometer']
@@ -217,6 +219,8 @@ compiles "Fusion's constants compile as C99 against Fusion's types" \
 "$IMUCAL" apply --calibration tk.json --input f.csv --output ref_tk.csv --no-progress > /dev/null 2>&1
 check "Fusion's model with the exported constants == library" "
 ref = list(csv.DictReader(open('ref_tk.csv')))
+# apply names the calibrated columns with their unit (ax_g, gx_rads, mx_uT): by axis here
+ref = [{k.split('_')[0].split(' ')[0]: v for k, v in r.items()} for r in ref]
 got = list(csv.DictReader(open('fusion_out.csv')))
 assert len(ref) == len(got) == 8800
 w = max(abs(float(g[c]) - float(r[c])) / (1 + abs(float(r[c]))) for r, g in zip(ref, got) for c in ('ax', 'ay', 'az', 'gx', 'gy', 'gz'))

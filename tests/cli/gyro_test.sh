@@ -49,6 +49,9 @@ expect "apply with the gyroscope block" 0 "" -- \
   "$IMUCAL" apply --calibration cal.json --input f.csv --output f_cal.csv --no-progress
 check "applied: still gyro ~ 0, each turn integrates to 2 pi" "
 rows = list(csv.DictReader(open('f_cal.csv')))
+# apply names the calibrated columns with their unit: gx_rads
+assert list(rows[0])[4:7] == ['gx_rads', 'gy_rads', 'gz_rads'], list(rows[0])
+rows = [{k.split('_')[0]: v for k, v in r.items()} for r in rows]
 still = [float(r['gx']) for r in rows[:400]]
 assert abs(sum(still) / len(still)) < 2e-3, sum(still) / len(still)
 d = json.load(open('fj.json'))
