@@ -4,20 +4,23 @@
 //                     lines at '\n' and fields at ',', std::from_chars every
 //                     number (the reading half of baseline/full)
 //   baseline/full   - the same, and every number formatted again with
-//                     std::to_chars (shortest round trip) into a buffer that
-//                     is written to a file in 1 MiB blocks
+//                     std::to_chars (shortest round trip) into a buffer,
+//                     emptied at 1 MiB (not written: disk bandwidth is not
+//                     what is compared)
 //   reader          - CsvStreamReader::read() in chunks of 4096 rows (parse
 //                     and every check of the reader: field count, numbers,
 //                     increasing time) - compare with baseline/parse
 //   reader_writer   - the reader and append_csv_rows() with the columns
 //                     `imucal apply` writes (accel and gyro as numbers, t and
-//                     temp copied as text), written to a file: the apply
-//                     pipeline without the calibration - compare with
-//                     baseline/full
+//                     temp copied as text) into a buffer emptied at 1 MiB:
+//                     the apply pipeline without the calibration - compare
+//                     with baseline/full
 //   apply_cli       - the `imucal` binary of this build run on the file
 //                     (`imucal apply --input F --calibration cal.json --output
-//                     out.csv --no-progress`), timed from spawn to exit; its
-//                     peak memory is the counter max_rss_MB
+//                     /dev/null --no-progress`: the output is a device, written
+//                     directly, so the disk is not measured either), timed from
+//                     spawn to exit; its peak memory is the counter max_rss_MB,
+//                     its CPU time (user + system) child_cpu_s
 // The input is 10^7 rows (IMUCAL_BENCH_CSV_ROWS overrides it) of the shape of
 // a logger's file: t (s, 2 decimals), ax ay az (g, 6 decimals), gx gy gz
 // (deg/s, 4 decimals), temp (C, 2 decimals), made by a fixed-seed generator
@@ -51,13 +54,13 @@ using namespace imucal;
 namespace {
 
 struct Fixture {
-  std::string dir, input, calibration, output;
+  std::string dir, input, calibration;
   std::uint64_t bytes = 0;
   std::uint64_t rows = 0;
 };
 
 void remove_dir(const std::string& dir) {
-  for (const char* f : {"/in.csv", "/cal.json", "/out.csv"}) std::remove((dir + f).c_str());
+  for (const char* f : {"/in.csv", "/cal.json"}) std::remove((dir + f).c_str());
   ::rmdir(dir.c_str());
 }
 
@@ -80,7 +83,6 @@ const Fixture& fixture() {
     x.dir = templ;
     x.input = x.dir + "/in.csv";
     x.calibration = x.dir + "/cal.json";
-    x.output = x.dir + "/out.csv";
     const char* env_rows = std::getenv("IMUCAL_BENCH_CSV_ROWS");
     x.rows = env_rows != nullptr ? std::strtoull(env_rows, nullptr, 10) : 10000000ULL;
     std::FILE* out = std::fopen(x.input.c_str(), "wb");
@@ -142,17 +144,13 @@ const Fixture& fixture() {
   return f;
 }
 
-int open_out(const std::string& path) {
-  return ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-}
-
-void write_all(int fd, const std::string& s) {
-  std::size_t done = 0;
-  while (done < s.size()) {
-    const ssize_t w = ::write(fd, s.data() + done, s.size() - done);
-    if (w <= 0) return;
-    done += static_cast<std::size_t>(w);
-  }
+// Where the formatted text goes: the buffer is seen by the compiler as used,
+// counted and emptied.
+void consume(std::string& buf, std::uint64_t& bytes) {
+  benchmark::DoNotOptimize(buf.data());
+  benchmark::ClobberMemory();
+  bytes += buf.size();
+  buf.clear();
 }
 
 // The baseline: what a user writes for "read the numbers, write them again".
@@ -161,7 +159,7 @@ void baseline(benchmark::State& state, bool format) {
   const Fixture& f = fixture();
   for (auto _ : state) {
     const int in = ::open(f.input.c_str(), O_RDONLY);
-    const int out = format ? open_out(f.output) : -1;
+    std::uint64_t out_bytes = 0;
     std::vector<char> block(std::size_t(1) << 20);
     std::string carry, obuf;
     obuf.reserve((std::size_t(1) << 20) + 4096);
@@ -196,10 +194,7 @@ void baseline(benchmark::State& state, bool format) {
       }
       *p++ = '\n';
       obuf.append(tmp, p);
-      if (obuf.size() >= (std::size_t(1) << 20)) {
-        write_all(out, obuf);
-        obuf.clear();
-      }
+      if (obuf.size() >= (std::size_t(1) << 20)) consume(obuf, out_bytes);
     };
     for (;;) {
       const ssize_t got = ::read(in, block.data(), block.size());
@@ -224,11 +219,9 @@ void baseline(benchmark::State& state, bool format) {
       }
     }
     if (!carry.empty()) line(carry.data(), carry.data() + carry.size());
-    if (format) {
-      write_all(out, obuf);
-      ::close(out);
-    }
+    if (format) consume(obuf, out_bytes);
     ::close(in);
+    benchmark::DoNotOptimize(out_bytes);
     benchmark::DoNotOptimize(sum);
     if (rows != f.rows) state.SkipWithError("baseline: wrong row count");
   }
@@ -255,9 +248,9 @@ void reader(benchmark::State& state, bool write) {
       state.SkipWithError(r.error().message.c_str());
       return;
     }
-    const int out = write ? open_out(f.output) : -1;
+    std::uint64_t out_bytes = 0;
     std::string obuf;
-    if (write) write_all(out, "t,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp\n");
+    if (write) obuf = "t,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,temp\n";
     CsvChunk chunk;
     std::uint64_t rows = 0;
     double sum = 0.0;
@@ -271,19 +264,14 @@ void reader(benchmark::State& state, bool write) {
       rows += *got;
       if (write) {
         append_csv_rows(chunk, cols, obuf);
-        if (obuf.size() >= (std::size_t(1) << 20)) {
-          write_all(out, obuf);
-          obuf.clear();
-        }
+        if (obuf.size() >= (std::size_t(1) << 20)) consume(obuf, out_bytes);
       } else {
         sum += chunk.accel[0] + chunk.gyro[0];
       }
     }
-    if (write) {
-      write_all(out, obuf);
-      ::close(out);
-    }
+    if (write) consume(obuf, out_bytes);
     benchmark::DoNotOptimize(sum);
+    benchmark::DoNotOptimize(out_bytes);
     if (rows != f.rows) state.SkipWithError("reader: wrong row count");
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * f.bytes));
@@ -299,11 +287,11 @@ void BM_apply_cli(benchmark::State& state) {
   const Fixture& f = fixture();
   std::vector<std::string> args = {IMUCAL_CLI_PATH, "apply",         "--input",
                                    f.input,         "--calibration", f.calibration,
-                                   "--output",      f.output,        "--no-progress"};
+                                   "--output",      "/dev/null",     "--no-progress"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  double max_rss_mb = 0.0;
+  double max_rss_mb = 0.0, cpu_s = 0.0;
   for (auto _ : state) {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
@@ -323,8 +311,11 @@ void BM_apply_cli(benchmark::State& state) {
       return;
     }
     max_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+    cpu_s += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+             1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   }
   state.counters["max_rss_MB"] = max_rss_mb;
+  state.counters["child_cpu_s"] = benchmark::Counter(cpu_s, benchmark::Counter::kAvgIterations);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * f.bytes));
 #else
   state.SkipWithError("built without the imucal CLI (IMUCAL_BUILD_EXAMPLES=OFF)");
