@@ -12,6 +12,11 @@ imucal_add_benchmark(bench_accuracy)
 imucal_add_benchmark(bench_stream)
 imucal_add_benchmark(bench_allan)
 imucal_add_benchmark(bench_gyro_accuracy)
+imucal_add_benchmark(bench_csv)
+if(TARGET imucal_cli)  # bench_csv also times `imucal apply` (the binary of this build)
+  target_compile_definitions(bench_csv PRIVATE IMUCAL_CLI_PATH="$<TARGET_FILE:imucal_cli>")
+  add_dependencies(bench_csv imucal_cli)
+endif()
 
 # The live BLE path per packet (decode, calibrate, monitor): needs the example reader's
 # libraries (IMUCAL_BUILD_EXAMPLES).

@@ -11,6 +11,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -572,7 +573,65 @@ void CsvStreamReader::check_rate() {
   first_steps_.shrink_to_fit();
 }
 
+namespace {
+
+// The common row in one pass: `ncols` fields split at `delim` (',', ';' or
+// tab), each used field (slot >= 0) a finite number read by std::from_chars
+// where it starts (the number's characters are scanned once), written to
+// v[slot]; the fields as split_fields() gives them in `fields`. Returns false
+// for anything else (a field count, a quote, a '+', text, NaN, Inf, a range
+// error): the caller then splits and checks the row the careful way, for
+// its message or its non-finite values, so both ways accept the same rows
+// with the same values.
+bool split_and_parse_fast(std::string_view line, char delim, std::size_t ncols,
+                          const std::vector<int>& slot_of_field,
+                          std::vector<std::string_view>& fields, double* v) {
+  fields.clear();
+  const char* p = line.data();
+  const char* const end = p + line.size();
+  const auto blank = [delim](char ch) { return ch != delim && detail::is_blank(ch); };
+  for (std::size_t fi = 0;; ++fi) {
+    if (fi == ncols) return false;  // more fields than columns
+    while (p != end && blank(*p)) ++p;
+    const int slot = slot_of_field[fi];
+    if (slot >= 0) {
+      if (p == end || *p == '"' || *p == '\'' || *p == '+') return false;
+      double x = 0.0;
+      const auto r = std::from_chars(p, end, x);
+      if (r.ec != std::errc() || !std::isfinite(x)) return false;
+      const char* q = r.ptr;
+      while (q != end && blank(*q)) ++q;
+      if (q != end && *q != delim) return false;
+      fields.emplace_back(p, static_cast<std::size_t>(r.ptr - p));
+      v[slot] = x;
+      p = q;
+    } else {
+      const char* b = p;
+      while (p != end && *p != delim) ++p;
+      const char* e = p;
+      while (e != b && blank(e[-1])) --e;
+      if (e != b && (*b == '"' || *b == '\'')) return false;  // quotes: the careful way
+      fields.emplace_back(b, static_cast<std::size_t>(e - b));
+    }
+    if (p == end) return fi + 1 == ncols;
+    ++p;  // the delimiter
+  }
+}
+
+}  // namespace
+
 Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
+  std::array<double, kSlotCount> v{};
+  const char delim = info_.delimiter;
+  if (!((delim == ',' || delim == ';' || delim == '\t') &&
+        split_and_parse_fast(line, delim, ncols_, slot_of_field_, fields_, v.data())))
+    if (Status st = parse_fields(line, v.data()); !st) return st;
+  return add_row(c, v.data());
+}
+
+// The careful way of parse_row(): split, count, then each used field parsed
+// with its message on failure.
+Status CsvStreamReader::parse_fields(std::string_view line, double* v) {
   split_fields(line, info_.delimiter, fields_);
   if (fields_.size() != ncols_) {
     const std::size_t col = (fields_.size() < ncols_ ? fields_.size() : ncols_) + 1;
@@ -580,12 +639,21 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
                           "ragged row: expected " + std::to_string(ncols_) + " fields, found " +
                               std::to_string(fields_.size()));
   }
-  std::array<double, kSlotCount> v{};
   for (std::size_t fi = 0; fi < ncols_; ++fi) {
     const int slot = slot_of_field_[fi];
     if (slot < 0) continue;
     const std::string_view f = fields_[fi];
     double x = 0.0;
+    // The common case, a field that is a whole finite number, straight from
+    // std::from_chars; anything else (a '+', NaN, Inf, text, out of range)
+    // goes through parse_double() and the checks below, for their messages.
+    if (!f.empty() && f.front() != '+') {
+      const auto r = std::from_chars(f.data(), f.data() + f.size(), x);
+      if (r.ec == std::errc() && r.ptr == f.data() + f.size() && std::isfinite(x)) {
+        v[static_cast<std::size_t>(slot)] = x;
+        continue;
+      }
+    }
     const NumberParse pr = detail::parse_double(f, x);
     std::string reason;
     if (pr == NumberParse::not_number)
@@ -602,6 +670,12 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
           reason + " in column " + std::to_string(fi + 1) + " " + quoted(info_.columns[fi].name));
     v[static_cast<std::size_t>(slot)] = x;
   }
+  return {};
+}
+
+// The checks of a row across rows (increasing time, the rate, labels) and
+// the row added to the chunk.
+Status CsvStreamReader::add_row(CsvChunk& c, const double* v) {
   double t = 0.0;
   if (has_time_) {
     const double raw = v[kT];
@@ -649,6 +723,11 @@ Status CsvStreamReader::parse_row(std::string_view line, CsvChunk& c) {
   if (gyro_) c.gyro.insert(c.gyro.end(), {v[kGx], v[kGy], v[kGz]});
   if (mag_) c.mag.insert(c.mag.end(), {v[kMx], v[kMy], v[kMz]});
   if (temp_) c.temp_C.push_back(v[kTemp]);
+  if (opt_.keep_text)
+    for (const std::string_view f : fields_) {
+      c.text.append(f.data(), f.size());
+      c.field_end.push_back(c.text.size());
+    }
   return {};
 }
 
@@ -658,11 +737,14 @@ Result<std::size_t> CsvStreamReader::read(CsvChunk& c, std::size_t max_rows) {
   c.gyro.clear();
   c.mag.clear();
   c.temp_C.clear();
+  c.text.clear();
+  c.field_end.clear();
   if (max_rows == 0) return std::size_t(0);
   if (pending_.size() > 0) {
     c = pending_;
     pending_ = CsvChunk{};
   }
+  c.fields_per_row = ncols_;
   std::string_view line;
   bool at_end = false;
   while (c.size() < max_rows) {
@@ -691,6 +773,61 @@ Result<std::size_t> CsvStreamReader::read(CsvChunk& c, std::size_t max_rows) {
                      ")");
   info_.data_rows = rows_;
   return c.size();
+}
+
+void append_csv_rows(const CsvChunk& c, const std::vector<CsvOutputColumn>& columns,
+                     std::string& out) {
+  using Src = CsvOutputColumn::Source;
+  const std::size_t n = c.size();
+  if (n == 0 || columns.empty()) return;
+  // One resize for the chunk: at most 24 characters for a shortest double,
+  // a text field at most doubled plus its quotes, one delimiter per column.
+  std::size_t numbers = 0, texts = 0;
+  for (const CsvOutputColumn& col : columns) (col.source == Src::text ? texts : numbers) += 1;
+  const std::size_t bound =
+      n * (numbers * 25 + texts * 3 + 1) + (texts > 0 ? 2 * c.text.size() : 0);
+  const std::size_t start = out.size();
+  out.resize(start + bound);
+  char* p = out.data() + start;
+  char* const end = out.data() + out.size();
+  const auto put_text = [&p](std::string_view f) {
+    bool plain = true;
+    for (const char ch : f)
+      if (ch == ',' || ch == '"' || ch == '\n' || ch == '\r') {
+        plain = false;
+        break;
+      }
+    if (plain) {
+      std::memcpy(p, f.data(), f.size());
+      p += f.size();
+      return;
+    }
+    *p++ = '"';
+    for (const char ch : f) {
+      if (ch == '"') *p++ = '"';
+      *p++ = ch;
+    }
+    *p++ = '"';
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    bool first = true;
+    for (const CsvOutputColumn& col : columns) {
+      if (!first) *p++ = ',';
+      first = false;
+      double x = 0.0;
+      switch (col.source) {
+        case Src::time_s: x = c.t_s[i]; break;
+        case Src::accel: x = c.accel[3 * i + col.index]; break;
+        case Src::gyro: x = c.gyro[3 * i + col.index]; break;
+        case Src::mag: x = c.mag[3 * i + col.index]; break;
+        case Src::temp: x = c.temp_C[i]; break;
+        case Src::text: put_text(c.field(i, col.index)); continue;
+      }
+      p = std::to_chars(p, end, x).ptr;
+    }
+    *p++ = '\n';
+  }
+  out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
 }  // namespace imucal
