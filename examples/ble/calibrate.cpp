@@ -19,6 +19,8 @@
 #include <limits>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "imucal/output_file.hpp"
 #include "imucal/pose.hpp"
 #include "imucal_examples/common.hpp"
@@ -254,7 +256,9 @@ Result<std::unique_ptr<LiveCalibration>> LiveCalibration::create(const Calibrate
                             old.error().message +
                             "); refusing to overwrite it: choose another name or pass --replace");
   }
-  std::unique_ptr<LiveCalibration> s(new LiveCalibration(o, out, err));
+  // --json: stdout carries the JSON object alone; the display goes to stderr.
+  std::unique_ptr<LiveCalibration> s(new LiveCalibration(o, o.json ? err : out, err));
+  if (o.json) s->json_out_ = &out;
   s->method_ = *method;
   s->counts_ = o.input_units == "counts";
   s->ring_cap_ = static_cast<std::size_t>(std::ceil((o.still_s + kRingMarginS) * kMaxRateHz));
@@ -331,9 +335,11 @@ void LiveCalibration::handle(const ble::DecodedPacket& p) {
   if (!ses_) {
     if (auto st = start_session(p); !st) {
       fatal_ = st.error().message;
+      fatal_code_ = examples::error_code_name(st.error().code);
       return;
     }
   } else if (counts_ && (p.accel_range != accel_range_ || p.gyro_range != gyro_range_)) {
+    fatal_code_ = "unsupported";
     fatal_ = "the sensor changed its full-scale range during the session (accelerometer code " +
              std::to_string(static_cast<int>(accel_range_)) + " -> " +
              std::to_string(static_cast<int>(p.accel_range)) + ", gyroscope code " +
@@ -704,42 +710,46 @@ int LiveCalibration::exit_status(int transport_status) const {
   return transport_status != 0 ? transport_status : exit_;
 }
 
+void LiveCalibration::json_error(const std::string& code, const std::string& message) {
+  if (!json_out_ || json_printed_) return;
+  print_json_error(*json_out_, "calibrate", code, message);
+  json_printed_ = true;
+}
+
 void LiveCalibration::print_summary(const std::string& reason) {
   if (csv_) std::fflush(csv_);
   display(true);
   block_lines_ = 0;  // the block stays on screen; what follows goes below it
-  if (!fatal_.empty()) {
-    err_ << "imucal-ble: error: " << fatal_ << "; nothing saved\n";
+  // A failure: its message on stderr, with --json also the error object on stdout.
+  const auto fail = [&](const char* code, const std::string& message) {
+    err_ << "imucal-ble: error: " << message << "\n";
+    json_error(code, message);
     exit_ = kExitError;
-    return;
-  }
+  };
+  if (!fatal_.empty()) return fail(fatal_code_, fatal_ + "; nothing saved");
   if (quit_) {
-    out_ << "quit: " << (ses_ ? ses_->captured_count() : 0) << " of "
-         << (ses_ ? ses_->required_count() : 0) << " poses captured; nothing saved to "
-         << opt_.output << "\n";
+    const std::string m = "quit: " + std::to_string(ses_ ? ses_->captured_count() : 0) + " of " +
+                          std::to_string(ses_ ? ses_->required_count() : 0) +
+                          " poses captured; nothing saved to " + opt_.output;
+    out_ << m << "\n";
+    json_error("degenerate", m);
     exit_ = kExitError;
     return;
   }
-  if (!ses_) {
-    err_ << "imucal-ble: error: session incomplete (" << reason
-         << "): no packet received; nothing saved\n";
-    exit_ = kExitError;
-    return;
-  }
-  if (ses_->state() == SessionState::failed) {
-    err_ << "imucal-ble: error: the calibration failed: " << ses_->error().message
-         << "; nothing saved (run the session again)\n";
-    exit_ = kExitError;
-    return;
-  }
+  if (!ses_)
+    return fail("degenerate",
+                "session incomplete (" + reason + "): no packet received; nothing saved");
+  if (ses_->state() == SessionState::failed)
+    return fail(examples::error_code_name(ses_->error().code),
+                "the calibration failed: " + ses_->error().message +
+                    "; nothing saved (run the session again)");
   if (ses_->state() != SessionState::done) {
     std::string why = ses_->stillness_hint();
-    err_ << "imucal-ble: error: session incomplete (" << reason << "): " << ses_->captured_count()
-         << " of " << ses_->required_count()
-         << " poses captured; missing: " << ses_->missing_description()
-         << (why.empty() ? "" : "; " + why) << "; nothing saved\n";
-    exit_ = kExitError;
-    return;
+    return fail("degenerate", "session incomplete (" + reason +
+                                  "): " + std::to_string(ses_->captured_count()) + " of " +
+                                  std::to_string(ses_->required_count()) +
+                                  " poses captured; missing: " + ses_->missing_description() +
+                                  (why.empty() ? "" : "; " + why) + "; nothing saved");
   }
   finish();
 }
@@ -823,13 +833,16 @@ void LiveCalibration::finish() {
   table_ = std::move(t);
   if (auto st = save(r); !st) {
     err_ << "imucal-ble: error: " << st.error().message << "\n";
+    json_error(examples::error_code_name(st.error().code), st.error().message);
     exit_ = kExitError;
     return;
   }
   if (!opt_.report_path.empty()) {
     if (auto st = write_report(r); !st) {
-      err_ << "imucal-ble: error: " << st.error().message << " (the calibration is saved in "
-           << opt_.output << ")\n";
+      const std::string m =
+          st.error().message + " (the calibration is saved in " + opt_.output + ")";
+      err_ << "imucal-ble: error: " << m << "\n";
+      json_error(examples::error_code_name(st.error().code), m);
       exit_ = kExitError;
       return;
     }
@@ -838,6 +851,93 @@ void LiveCalibration::finish() {
   exit_ = 0;
   finished_ = true;
   out_ << std::flush;
+  if (json_out_) print_json_result(r);
+}
+
+namespace {
+
+nlohmann::json json_vec(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+nlohmann::json json_mat(const Mat3& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2)});
+  return rows;
+}
+
+nlohmann::json json_stats(const BlockStats& b) {
+  return {{"count", b.count},           {"mean", json_vec(b.mean)},  {"min", json_vec(b.min)},
+          {"max", json_vec(b.max)},     {"std", json_vec(b.std)},    {"u_a", json_vec(b.u_a)},
+          {"u_a2", json_vec(b.u_a2())}, {"u_a3", json_vec(b.u_a3())}};
+}
+
+}  // namespace
+
+void LiveCalibration::print_json_result(const SessionResult& r) {
+  using nlohmann::json;
+  Mat3 uS = Mat3::Zero();
+  Vec3 ub = Vec3::Zero();
+  const bool sigma = accel_sigma(r, uS, ub);
+  json poses = json::array();
+  for (const SessionCapture& c : r.captures) {
+    if (!c.captured) continue;
+    json p{{"pose", pose_label(c.pose)}, {"t_begin_s", c.t_begin_s},   {"t_end_s", c.t_end_s},
+           {"manual", c.manual},         {"turn", c.turn.has_value()}, {"up", json_vec(c.up)},
+           {"raw", json_stats(c.raw)}};
+    poses.push_back(std::move(p));
+  }
+  json uncertainty = nullptr;
+  if (r.multi_position) {
+    const auto& u = r.multi_position->uncertainty;
+    uncertainty = {{"bias", json_vec(u.bias_sigma)},
+                   {"scale_ppm", json_vec(u.scale_sigma_ppm)},
+                   {"nonorthogonality_deg", json_vec(u.nonorthogonality_sigma_deg)}};
+  } else if (sigma) {
+    uncertainty = {{"matrix", json_mat(uS)}, {"bias", json_vec(ub)}};
+  }
+  const auto& st = decoder_.stats();
+  json blocks = json::array({"accelerometer"});
+  if (r.ferraris) blocks.push_back("gyroscope");
+  json j{{"command", "calibrate"},
+         {"version", version_string()},
+         {"method", to_string(r.method)},
+         {"output", opt_.output},
+         {"blocks", blocks},
+         {"input_units", opt_.input_units},
+         {"matrix", json_mat(r.calibration.S)},
+         {"bias", json_vec(r.calibration.b)},
+         {"matrix_u", sigma ? json_mat(uS) : json(nullptr)},
+         {"bias_u", sigma ? json_vec(ub)
+                          : (r.multi_position ? json_vec(r.multi_position->uncertainty.bias_sigma)
+                                              : json(nullptr))},
+         {"gravity", r.gravity},
+         {"uncertainty", uncertainty},
+         {"quality",
+          {{"count", r.quality.count},
+           {"rms_before", r.quality.rms_before},
+           {"rms_after", r.quality.rms_after},
+           {"max_abs_after", r.quality.max_abs_after}}},
+         {"poses", poses},
+         {"samples", st.samples},
+         {"seconds", elapsed_s()},
+         {"lost_samples", st.lost_samples},
+         {"gaps", st.gaps},
+         {"capture_restarts", restarts_for_gaps_},
+         {"reconnects", reconnects_},
+         {"recorded", opt_.record_path.empty() ? json(nullptr) : json(opt_.record_path)},
+         {"report", opt_.report_path.empty() ? json(nullptr) : json(opt_.report_path)},
+         {"warnings", r.warnings}};
+  if (r.ferraris) {
+    const GyroCalibration& g = r.ferraris->gyro;
+    j["gyroscope"] = {{"matrix", json_mat(g.triad.S)},
+                      {"bias", json_vec(g.triad.b)},
+                      {"matrix_u", json_mat(r.ferraris->gyro_S_sigma)},
+                      {"bias_u", json_vec(r.ferraris->gyro_bias_sigma)},
+                      {"g_sensitivity", json_mat(g.g_sensitivity)},
+                      {"unit", to_string(r.ferraris->gyro_output_unit)},
+                      {"input_unit", counts_ ? "counts" : "deg/s"}};
+  }
+  *json_out_ << j.dump(2, ' ', false, json::error_handler_t::replace) << "\n" << std::flush;
+  json_printed_ = true;
 }
 
 Status LiveCalibration::write_report(const SessionResult& r) const {

@@ -51,6 +51,10 @@ struct CalibrateOptions {
   bool redraw = false;
   /// Whether keys are read from standard input (a terminal in raw mode).
   bool keys = false;
+  /// `--json`: the result (or the error object) is one JSON object on the `out`
+  /// stream given to create(); the status display, the event lines and the
+  /// parameter table go to its `err` stream instead.
+  bool json = false;
 };
 
 /// One capture interval of the session, for a report: the pose's label and its span.
@@ -79,7 +83,9 @@ class LiveCalibration : public StreamSink {
  public:
   /// Checks the options (errors name the option), prepares the sample ring,
   /// the capture storage and the CSV. The CalibrationSession is created with
-  /// the first packet, which gives the full-scale ranges (counts).
+  /// the first packet, which gives the full-scale ranges (counts). With
+  /// CalibrateOptions::json, `out` receives only the final JSON object and
+  /// everything else goes to `err`.
   static Result<std::unique_ptr<LiveCalibration>> create(const CalibrateOptions& o,
                                                          std::ostream& out, std::ostream& err);
   ~LiveCalibration() override;
@@ -109,6 +115,11 @@ class LiveCalibration : public StreamSink {
   const Recording& recording() const { return recording_; }
   /// Everything a report needs (valid while this object lives).
   LiveReportInput report_input() const;
+  /// --json: whether the result or an error object has been printed.
+  bool json_printed() const { return json_printed_; }
+  /// --json: prints the error object (command "calibrate") on the JSON stream,
+  /// once; nothing without --json.
+  void json_error(const std::string& code, const std::string& message);
   /// The event lines and the status block printed since the last call are
   /// flushed to the output; tests call it instead of tick() to avoid reading keys.
   void refresh() { display(false); }
@@ -130,6 +141,8 @@ class LiveCalibration : public StreamSink {
   Status save(const SessionResult& r);
   /// Writes the report page (--report) of the finished session, atomically.
   Status write_report(const SessionResult& r) const;
+  /// --json: the result object of the saved calibration.
+  void print_json_result(const SessionResult& r);
   double elapsed_s() const;
 
   CalibrateOptions opt_;
@@ -140,6 +153,9 @@ class LiveCalibration : public StreamSink {
   ble::AccelRange accel_range_ = ble::AccelRange::g2;
   ble::GyroRange gyro_range_ = ble::GyroRange::dps250;
   std::string fatal_;  // an error that ends the command (range change, session error)
+  const char* fatal_code_ = "invalid_argument";  // its --json error code
+  std::ostream* json_out_ = nullptr;             // --json: where the JSON object goes
+  bool json_printed_ = false;
 
   // The last samples fed to the session, a ring sized for a capture at the
   // monitor's highest rate: a captured pose's samples are copied from it.

@@ -4,10 +4,13 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include <unistd.h>
 
 #include "calibrate.hpp"
+#include "imucal_examples/common.hpp"
 #include "transports.hpp"
 
 namespace imucal::ble_app {
@@ -29,24 +32,66 @@ void install_signal_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
+// The help of every subcommand: each option's default at the end of its
+// description ("[default: 0.5]", "[default: none]" for an option that is off
+// unless given), then the exit codes. The same form as `imucal --help`.
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::stringstream out;
+    if (!opt->get_option_text().empty()) return " " + opt->get_option_text();
+    if (opt->get_type_size() != 0) {
+      if (!opt->get_type_name().empty()) out << " " << get_label(opt->get_type_name());
+      if (opt->get_expected_max() == CLI::detail::expected_max_vector_size)
+        out << " ...";
+      else if (opt->get_expected_min() > 1)
+        out << " x " << opt->get_expected();
+      if (opt->get_required()) out << " " << get_label("REQUIRED");
+    }
+    if (!opt->get_excludes().empty()) {
+      out << " " << get_label("Excludes") << ":";
+      for (const CLI::Option* op : opt->get_excludes()) out << " " << op->get_name();
+    }
+    return out.str();
+  }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    std::string d = opt->get_description();
+    const bool flag = opt->get_type_name().empty();  // --json, --replace: no value
+    if (!flag && !opt->get_required())
+      d += " [default: " + (opt->get_default_str().empty() ? "none" : opt->get_default_str()) + "]";
+    return d;
+  }
+};
+
+void prepare_help(CLI::App& app, const std::shared_ptr<CLI::FormatterBase>& fmt) {
+  app.formatter(fmt);
+  app.footer(examples::exit_codes_help());
+  for (CLI::Option* o : app.get_options())
+    if (o->get_type_size() != 0 && o->get_default_str().empty()) o->capture_default_str();
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) prepare_help(*sub, fmt);
+}
+
 void add_session_options(CLI::App* cmd, SessionOptions& o) {
   cmd->add_option("--calibration", o.calibration_path,
                   "imucal calibration file (JSON or reference CSV) applied to each sample");
   cmd->add_option("--calibration-input", o.calibration_input,
-                  "units the calibration was fitted on: g (decoded values, default) or counts "
-                  "(register values)")
-      ->check(CLI::IsMember({"g", "counts"}));
+                  "units the calibration was fitted on: g (decoded values, g and deg/s) or "
+                  "counts (register values)")
+      ->check(CLI::IsMember({"g", "counts"}))
+      ->default_str("g");
   cmd->add_option("--target", o.target, "required up axis of the sensor (+x, -x, ..., -z)")
       ->capture_default_str();
   cmd->add_option("--tolerance-deg", o.tolerance_deg, "pose tolerance, degrees")
       ->capture_default_str();
   cmd->add_option("--record", o.record_path,
                   "CSV file receiving every good sample, raw and calibrated");
-  cmd->add_option("--max-samples", o.max_samples, "stop after this many samples (0: no limit)");
+  cmd->add_option("--max-samples", o.max_samples, "stop after this many samples (0: no limit)")
+      ->capture_default_str();
   // Range checks (in words, naming the option) are Session::create's: -1, nan or inf would
   // otherwise mean "no limit" and run forever.
   cmd->add_option("--max-seconds", o.max_seconds,
-                  "stop after this many seconds (0: no limit; a finite number >= 0)");
+                  "stop after this many seconds (0: no limit; a finite number >= 0)")
+      ->capture_default_str();
   cmd->add_option("--status-interval", o.status_interval_s,
                   "seconds between live status blocks (0: none)")
       ->capture_default_str();
@@ -59,7 +104,7 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
   if (!s) {
     std::cerr << "imucal-ble: error: " << s.error().message << "\n";
     if (o.json)
-      print_json_error(std::cout, o.command, examples::error_code_name(s.error().code),
+      print_json_error(std::cout, o.command, imucal::examples::error_code_name(s.error().code),
                        s.error().message);
     return nullptr;
   }
@@ -68,7 +113,7 @@ std::unique_ptr<Session> make_session(const SessionOptions& o) {
 
 void add_link_options(CLI::App* cmd, StreamOptions& stream) {
   cmd->add_option("--scan-seconds", stream.scan_seconds,
-                  "discovery time when BlueZ does not know the device yet")
+                  "discovery time when BlueZ does not know the device yet, seconds")
       ->capture_default_str();
   cmd->add_option("--connect-timeout", stream.connect_timeout_s,
                   "seconds allowed for connecting and resolving the services")
@@ -123,10 +168,14 @@ void add_calibrate_options(CLI::App* cmd, CalibrateOptions& o, double& report_ma
       ->check(CLI::IsMember({"g", "counts"}))
       ->capture_default_str();
   cmd->add_option("--status-interval", o.status_interval_s,
-                  "when standard output is not a terminal: seconds between status blocks (0: "
-                  "events only)")
+                  "when the display (stdout, stderr with --json) is not a terminal: seconds "
+                  "between status blocks (0: events only)")
       ->capture_default_str();
-  cmd->add_option("--max-seconds", o.max_seconds, "give up after this many seconds (0: no limit)");
+  cmd->add_option("--max-seconds", o.max_seconds, "give up after this many seconds (0: no limit)")
+      ->capture_default_str();
+  cmd->add_flag("--json", o.json,
+                "print the result (or the error object) as one JSON object on stdout; the status "
+                "display, the table and the messages go to stderr");
 }
 
 }  // namespace
@@ -144,13 +193,13 @@ int main(int argc, char** argv) {
   SerialOptions serial;
   auto* cmd_serial = app.add_subcommand("serial", "read COBS-framed packets from a serial port");
   cmd_serial->add_option("--device", serial.device, "serial device, e.g. /dev/ttyUSB0")->required();
-  cmd_serial->add_option("--baud", serial.baud, "line speed")->capture_default_str();
+  cmd_serial->add_option("--baud", serial.baud, "line speed, bits/s")->capture_default_str();
   add_session_options(cmd_serial, serial_session);
 
 #ifdef IMUCAL_BLE_HAVE_SDBUS
   ScanOptions scan;
   auto* cmd_scan = app.add_subcommand("scan", "list the Bluetooth LE devices in range");
-  cmd_scan->add_option("--seconds", scan.seconds, "discovery time")->capture_default_str();
+  cmd_scan->add_option("--seconds", scan.seconds, "discovery time, seconds")->capture_default_str();
 
   SessionOptions stream_session;
   StreamOptions stream;
@@ -160,7 +209,7 @@ int main(int argc, char** argv) {
       ->required();
   cmd_stream
       ->add_option("--scan-seconds", stream.scan_seconds,
-                   "discovery time when BlueZ does not know the device yet")
+                   "discovery time when BlueZ does not know the device yet, seconds")
       ->capture_default_str();
   cmd_stream
       ->add_option("--connect-timeout", stream.connect_timeout_s,
@@ -192,10 +241,11 @@ int main(int argc, char** argv) {
   auto* opt_device = cmd_calibrate->add_option(
       "--device", calibrate_serial.device, "serial device instead of Bluetooth, e.g. /dev/ttyUSB0");
   opt_address->excludes(opt_device);
-  cmd_calibrate->add_option("--baud", calibrate_serial.baud, "--device: line speed")
+  cmd_calibrate->add_option("--baud", calibrate_serial.baud, "--device: line speed, bits/s")
       ->capture_default_str();
   add_link_options(cmd_calibrate, calibrate_link);
   add_calibrate_options(cmd_calibrate, calibrate, report_max_s);
+  prepare_help(app, std::make_shared<HelpFormatter>());
 
   try {
     app.parse(argc, argv);
@@ -214,50 +264,59 @@ int main(int argc, char** argv) {
     }
     if (json)
       print_json_error(std::cout, command.empty() ? "imucal-ble" : command, "usage", e.what());
-    return rc;
+    return imucal::examples::kExitUsage;  // like imucal: 2 for every usage error (not CLI11's own
+                                          // codes)
   }
   install_signal_handlers();
 
   if (cmd_calibrate->parsed()) {
-    if (calibrate_link.address.empty() && calibrate_serial.device.empty()) {
-      std::cerr << "imucal-ble: error: calibrate: give the sensor: --address AA:BB:CC:DD:EE:FF "
-                   "(Bluetooth) or --device /dev/ttyUSB0 (serial)\n";
-      return kExitError;
-    }
+    // An error before the session: the message, and with --json the error object.
+    const auto fail = [&](int rc, const char* code, const std::string& message) {
+      std::cerr << "imucal-ble: error: " << message << "\n";
+      if (calibrate.json) print_json_error(std::cout, "calibrate", code, message);
+      return rc;
+    };
+    if (calibrate_link.address.empty() && calibrate_serial.device.empty())
+      return fail(imucal::examples::kExitUsage, "usage",
+                  "calibrate: give the sensor: --address AA:BB:CC:DD:EE:FF (Bluetooth) or "
+                  "--device /dev/ttyUSB0 (serial)");
     const bool ble = !calibrate_link.address.empty();
 #ifdef IMUCAL_BLE_HAVE_SDBUS
-    if (ble && !valid_address(calibrate_link.address)) {
-      std::cerr << "imucal-ble: error: --address: '" << calibrate_link.address
-                << "' is not a Bluetooth address (expected six hex pairs like "
-                   "AA:BB:CC:DD:EE:FF)\n";
-      return kExitError;
-    }
+    if (ble && !valid_address(calibrate_link.address))
+      return fail(kExitError, "invalid_argument",
+                  "--address: '" + calibrate_link.address +
+                      "' is not a Bluetooth address (expected six hex pairs like "
+                      "AA:BB:CC:DD:EE:FF)");
 #else
-    if (ble) {
-      std::cerr << "imucal-ble: error: --address: this imucal-ble was built without Bluetooth "
-                   "(sdbus-c++ not found); use --device\n";
-      return kExitError;
-    }
+    if (ble)
+      return fail(kExitError, "unsupported",
+                  "--address: this imucal-ble was built without Bluetooth (sdbus-c++ not found); "
+                  "use --device");
 #endif
-    if (!ble && calibrate_serial.device == calibrate.output) {
-      std::cerr << "imucal-ble: error: --output '" << calibrate.output
-                << "' is the serial --device: refusing to write a calibration there\n";
-      return kExitError;
-    }
+    if (!ble && calibrate_serial.device == calibrate.output)
+      return fail(kExitError, "invalid_argument",
+                  "--output '" + calibrate.output +
+                      "' is the serial --device: refusing to write a calibration there");
     if (!calibrate.report_path.empty()) calibrate.keep_recording_s = report_max_s;
-    calibrate.redraw = ::isatty(STDOUT_FILENO) == 1;
+    // The display redraws in place when the stream it goes to is a terminal.
+    calibrate.redraw = ::isatty(calibrate.json ? STDERR_FILENO : STDOUT_FILENO) == 1;
     RawTerminal terminal;  // restores the terminal on every way out
     calibrate.keys = terminal.active();
     auto s = LiveCalibration::create(calibrate, std::cout, std::cerr);
-    if (!s) {
-      std::cerr << "imucal-ble: error: " << s.error().message << "\n";
-      return kExitError;
-    }
+    if (!s)
+      return fail(kExitError, imucal::examples::error_code_name(s.error().code), s.error().message);
     int rc = kExitError;
 #ifdef IMUCAL_BLE_HAVE_SDBUS
     if (ble) rc = run_stream(calibrate_link, **s);
 #endif
     if (!ble) rc = run_serial(calibrate_serial, **s);
+    // A transport failure before the session's end (the device would not open,
+    // the link could not be made): its message is on stderr already.
+    if (!(*s)->json_printed() && (*s)->exit_status(rc) != 0)
+      (*s)->json_error("io", ble ? "the Bluetooth link to " + calibrate_link.address +
+                                       " failed (the message above on standard error)"
+                                 : "reading the serial device " + calibrate_serial.device +
+                                       " failed (the message above on standard error)");
     return (*s)->exit_status(rc);
   }
 

@@ -21,6 +21,9 @@ gtest_discover_tests(imucal_ble_tests TEST_PREFIX "ble." DISCOVERY_TIMEOUT 60
                      DISCOVERY_MODE PRE_TEST)
 set(_dir "${PROJECT_SOURCE_DIR}/tests/ble")
 set(_work "${PROJECT_BINARY_DIR}/tests/ble-work")
+# --help of every subcommand (defaults, units, exit codes) and the usage errors (exit 2).
+add_test(NAME ble.help COMMAND python3 ${_dir}/help_test.py $<TARGET_FILE:imucal_ble> ${_work}/help)
+set_tests_properties(ble.help PROPERTIES TIMEOUT 120)
 # The serial reader through a pseudo-terminal pair.
 add_test(NAME ble.serial_pty
   COMMAND python3 ${_dir}/serial_test.py $<TARGET_FILE:imucal_ble> ${_work}/serial)

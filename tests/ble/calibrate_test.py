@@ -649,8 +649,101 @@ def run_procedure_serial(name, procedure, method, extra, seed):
     return text, truth
 
 
+VALIDATE = os.path.join(HERE, "..", "schema", "validate.py")
+
+
+def validate_output(path, *args):
+    v = subprocess.run([sys.executable, VALIDATE, "output", path, *args], capture_output=True,
+                       text=True)
+    return v.returncode == 0, v.stdout + v.stderr
+
+
+def run_json_serial():
+    """--json over serial (pipes, no terminal): stdout holds the result object alone and
+    validates (cmake/schema/ble_calibrate.schema.json); the status display, the table and
+    the messages are on stderr. Failures: the error object on stdout, exit 1 (2 for usage)."""
+    name = "serial gram-schmidt --json"
+    poses = ["+x:4:2", "+y:4:2", "+z:4:2"]
+    rows, truth = simulate("js", poses, 8)
+    player = SerialPlayer(build_events(rows, {}))
+    player.start()
+    r = subprocess.run([exe, "calibrate", "--device", player.device, "--method", "gram-schmidt",
+                        "--still-s", "2", "--output", "js.json", "--record", "js-raw.csv",
+                        "--status-interval", "0.2", "--json"], stdin=subprocess.DEVNULL,
+                       capture_output=True, text=True, timeout=60)
+    player.stop = True
+    open("js-stdout.json", "w").write(r.stdout)
+    open("js-stderr.txt", "w").write(r.stderr)
+    try:
+        doc = json.loads(r.stdout)
+    except ValueError:
+        doc = None
+    report(r.returncode == 0 and isinstance(doc, dict) and doc.get("command") == "calibrate",
+           f"{name}: exit 0, stdout is one JSON object", f"exit {r.returncode}\n{r.stdout[-2000:]}"
+           f"\n{r.stderr[-2000:]}")
+    if not isinstance(doc, dict):
+        return
+    ok, why = validate_output("js-stdout.json", "--command", "calibrate", "--schema",
+                              "ble_calibrate", "--no-error")
+    report(ok, f"{name}: the result validates against ble_calibrate.schema.json", why)
+    report("imucal-ble calibrate (gram-schmidt)" in r.stderr and "tilt [" in r.stderr and
+           "BEFORE calibration (raw, g)" in r.stderr and
+           "saved accelerometer calibration to js.json" in r.stderr,
+           f"{name}: the status blocks, the table and the saved message are on stderr",
+           r.stderr[-3000:])
+    report("keys:" not in r.stdout and "tilt" not in r.stdout and "\x1b[" not in r.stdout,
+           f"{name}: no status display in stdout", r.stdout[-2000:])
+    cal = json.load(open("js.json"))["accelerometer"] if os.path.exists("js.json") else {}
+    report(cal.get("matrix") == doc.get("matrix") and cal.get("bias") == doc.get("bias") and
+           doc.get("output") == "js.json" and doc.get("blocks") == ["accelerometer"] and
+           doc.get("input_units") == "g" and doc.get("recorded") == "js-raw.csv" and
+           [p["pose"] for p in doc.get("poses", [])] == ["+X up", "+Y up", "+Z up"] and
+           doc.get("samples", 0) >= sum(p["raw"]["count"] for p in doc["poses"]) and
+           doc.get("lost_samples") == 0,
+           f"{name}: the JSON holds the saved S and b, the poses, the stream counts",
+           json.dumps(doc)[:3000] + "\n" + json.dumps(cal))
+    # the printed 1-sigma are the JSON's
+    S, uS, b, ub = parse_result(r.stderr)
+    report(len(uS) == 3 and doc.get("matrix_u") is not None and
+           all(abs(doc["matrix_u"][i][j] - uS[i][j]) <= 6e-3 * uS[i][j] + 1e-15
+               for i in range(3) for j in range(3)),
+           f"{name}: matrix_u is the u(S) of the table", json.dumps(doc.get("matrix_u")))
+    want_S, want_b = gram_schmidt_expected(*truth_in(truth, "g"))
+    check_truth(name, r.stderr, "js.json", want_S, want_b)
+    # Failures with --json: one error object on stdout, the message on stderr too.
+    short = SerialPlayer(build_events(rows[:300], {}))  # +X only: the session cannot finish
+    short.start()
+    cases = [
+        (["--device", short.device, "--method", "six-position", "--output", "js-inc.json",
+          "--max-seconds", "3"], 1, "degenerate", "session incomplete"),
+        (["--device", short.device, "--output", "/dev/null"], 1, "invalid_argument", "is a device"),
+        (["--device", os.path.join(work, "no-such-tty"), "--output", "js-none.json"], 1, "io",
+         "no-such-tty"),
+        (["--device", short.device, "--output", "js-x.json", "--still-s", "two"], 2, "usage",
+         "--still-s"),
+        (["--output", "js-x.json"], 2, "usage", "give the sensor"),
+    ]
+    for args, rc_want, code, words in cases:
+        r = subprocess.run([exe, "calibrate", *args, "--json"], stdin=subprocess.DEVNULL,
+                           capture_output=True, text=True, timeout=30)
+        open("js-error.json", "w").write(r.stdout)
+        ok, why = validate_output("js-error.json", "--command", "calibrate", "--error")
+        try:
+            e = json.loads(r.stdout)["error"]
+        except (ValueError, KeyError, TypeError):
+            e = {}
+        report(ok and r.returncode == rc_want and e.get("code") == code and
+               words in e.get("message", "") and words in r.stderr,
+               f"{name}: {' '.join(args[-2:])}: exit {rc_want}, error object {code!r} on stdout",
+               f"exit {r.returncode}\n{r.stdout}\n{r.stderr[-1500:]}\n{why}")
+    short.stop = True
+    report(not os.path.exists("js-inc.json") and not os.path.exists("js-none.json"),
+           f"{name}: nothing written by the failed runs")
+
+
 try:
     if which in ("serial", "all"):
+        run_json_serial()
         run_six_position_serial()
         # Ferraris: both triads against the truth (the gyroscope's in deg/s: S 131 S_t, b_t / 131).
         text, truth = run_procedure_serial("fer", "ferraris", "ferraris",

@@ -175,7 +175,7 @@ report(v.returncode == 0 and summary.get("command") == "serial" and "version" in
 # --json errors: a JSON object {"command", "version", "error": {"code", "message"}} on
 # stdout, the message on stderr, the exit status unchanged.
 for args, code, rc_want in ((["--device", dev, "--target", "up"], "invalid_argument", 1),
-                            ([], "usage", None)):  # CLI11's own status, as without --json
+                            ([], "usage", 2)):  # 2: a usage error, like imucal
     r = subprocess.run([exe, "serial", "--json"] + args, capture_output=True, text=True)
     open("error.json", "w").write(r.stdout)
     v = subprocess.run([sys.executable, VALIDATE, "output", "error.json", "--command", "serial",
@@ -185,7 +185,7 @@ for args, code, rc_want in ((["--device", dev, "--target", "up"], "invalid_argum
     except (ValueError, KeyError, TypeError):
         e = {}
     report(v.returncode == 0 and e.get("code") == code and
-           (r.returncode == rc_want if rc_want else r.returncode not in (0, 1)) and
+           r.returncode == rc_want and
            e.get("message", "?") in r.stderr,
            f"--json error ({code}): an error object on stdout, the exit status unchanged",
            f"exit {r.returncode}\n{r.stdout}{r.stderr}{v.stderr}")

@@ -20,3 +20,11 @@ add_test(NAME schema.gtest_files
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work-gtest
           -P ${CMAKE_CURRENT_SOURCE_DIR}/gtest_files.cmake)
 set_tests_properties(schema.selftest schema.errors schema.gtest_files PROPERTIES TIMEOUT 300)
+# imucal-ble calibrate --json (cmake/schema/ble_calibrate.schema.json): a real result over a
+# serial pty validates, planted violations are caught.
+if(TARGET imucal_ble)
+  add_test(NAME schema.ble_calibrate
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ble_calibrate_test.py
+            $<TARGET_FILE:imucal_ble> $<TARGET_FILE:imucal_cli> ${CMAKE_CURRENT_BINARY_DIR}/work-ble)
+  set_tests_properties(schema.ble_calibrate PROPERTIES TIMEOUT 120)
+endif()

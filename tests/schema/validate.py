@@ -6,7 +6,8 @@
       object per line (session, monitor). Each object must carry "command" (NAME when
       given) and "version" and validate against DIR/<command>.schema.json, or, when it
       has "error", against DIR/error.schema.json. --error: the output must end with an
-      error object; --no-error: it must hold none.
+      error object; --no-error: it must hold none. --schema NAME: DIR/NAME.schema.json
+      instead of the command's (imucal-ble calibrate: ble_calibrate, not imucal's calibrate).
   validate.py [--schemas DIR] calibration FILE...   calibration files (calibration-file.schema.json)
   validate.py [--schemas DIR] placement FILE...     placement models (placement-model.schema.json)
   validate.py [--schemas DIR] check                 every schema is a valid draft 2020-12 schema
@@ -101,7 +102,7 @@ def load_documents(path):
     return docs
 
 
-def check_output(schemas, path, command=None, error=None):
+def check_output(schemas, path, command=None, error=None, schema_name=None):
     try:
         docs = load_documents(path)
     except (OSError, ValueError) as e:
@@ -118,7 +119,7 @@ def check_output(schemas, path, command=None, error=None):
             continue
         if command is not None and name != command:
             problems.append(f"{at}: \"command\" is {name!r}, expected {command!r}")
-        schema = "error" if "error" in doc else SCHEMA_OF_COMMAND.get(name, name)
+        schema = "error" if "error" in doc else schema_name or SCHEMA_OF_COMMAND.get(name, name)
         problems += [f"{at}: {schema}.schema.json: {p}" for p in schemas.problems(schema, doc)]
     errors = [d for _, d in docs if isinstance(d, dict) and "error" in d]
     if error is True and not (docs and isinstance(docs[-1][1], dict) and "error" in docs[-1][1]):
@@ -186,6 +187,7 @@ def main(argv):
     o = sub.add_parser("output")
     o.add_argument("file")
     o.add_argument("--command")
+    o.add_argument("--schema")
     g = o.add_mutually_exclusive_group()
     g.add_argument("--error", dest="error", action="store_const", const=True)
     g.add_argument("--no-error", dest="error", action="store_const", const=False)
@@ -199,7 +201,7 @@ def main(argv):
     a = ap.parse_args(argv)
     schemas = Schemas(a.schemas)
     if a.what == "output":
-        problems = check_output(schemas, a.file, a.command, a.error)
+        problems = check_output(schemas, a.file, a.command, a.error, a.schema)
     elif a.what == "check":
         problems = []
         for name, s in schemas.by_name.items():
