@@ -355,6 +355,153 @@ class CsvReaderTest(unittest.TestCase):
         self.assertLess(np.abs(py_cal.b - T.b).max(), 5.0)  # counts
 
 
+class LoggerFormatsTest(unittest.TestCase):
+    """The ROS (rostopic echo -p) and PlotJuggler names in their SI units, %time in ns, a boot
+    banner skipped with a warning naming skip_lines, a cut last line dropped with a warning:
+    the rules of the C++ reader (src/io/recording_io.cpp, csv_stream.cpp), on files written by
+    `imucal simulate --header ros|plotjuggler --banner --truncate-last` and by hand."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.d = self.tmp.name
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.d, name)
+
+    def test_ros_and_plotjuggler_names_with_their_si_units(self):
+        for header, canon, unit in [
+                ("field.linear_acceleration.x", "ax", "m/s^2"),
+                ("field.angular_velocity.z", "gz", "rad/s"),
+                ("field.magnetic_field.y", "my", "T"),
+                ("/imu/linear_acceleration/y", "ay", "m/s^2"),
+                ("/robot/imu_0/angular_velocity/x", "gx", "rad/s"),
+                ("AcX", "ax", ""), ("GyZ", "gz", ""), ("Tmp", "temp", ""),
+                ("acc_x_mps2", "ax", "m/s^2"), ("gx (deg/s)", "gx", "deg/s"),
+                ("field.orientation.x", "", ""), ("field.header.frame_id", "", ""),
+                ("mylinear_acceleration_x", "", "")]:
+            self.assertEqual((imucal.canonical_column(header)[0], imucal.column_unit(header)),
+                             (canon, unit), header)
+        for header, scale in [("%time", 1e-9), ("field.header.stamp", 1e-9), ("__time", 1.0),
+                              ("t", 1.0)]:
+            self.assertEqual(imucal.canonical_column(header), ("t", scale), header)
+
+    def test_rostopic_stamp_is_the_time_column_and_time_in_ns(self):
+        p = self.path("ros.csv")
+        _write(p, "%time,field.header.seq,field.header.stamp,field.header.frame_id,"
+                  "field.angular_velocity.x,field.angular_velocity.y,field.angular_velocity.z,"
+                  "field.linear_acceleration.x,field.linear_acceleration.y,"
+                  "field.linear_acceleration.z\n"
+                  "1766361600000400128,0,1766361600000000000,imu_link,0.01,0.02,0.03,0.1,0.2,9.8\n"
+                  "1766361600010399744,1,1766361600010000000,imu_link,0.01,0.02,0.03,0.1,0.2,9.8\n")
+        rec = imucal.read_csv(p)
+        np.testing.assert_array_equal(rec.t_s, [1766361600.0, 1766361600.01])
+        self.assertEqual([c for _, c in rec.columns],
+                         ["", "", "t", "", "gx", "gy", "gz", "ax", "ay", "az"])
+        self.assertEqual(rec.units, {"accel": "m/s^2", "gyro": "rad/s"})
+        np.testing.assert_array_equal(rec.accel[0], [0.1, 0.2, 9.8])
+        # a bare time name with epoch nanoseconds: the first timestamp says ns
+        q = self.path("bare.csv")
+        _write(q, "t,ax,ay,az\n1766361600000000000,0,0,1\n1766361600010000000,0,0,1\n")
+        np.testing.assert_allclose(imucal.read_csv(q).t_s, [1766361600.0, 1766361600.01])
+        self.assertEqual(imucal.read_csv(q).units, {})
+
+    def test_banner_skipped_with_a_warning_naming_skip_lines(self):
+        p = self.path("sketch.csv")
+        _write(p, "Initializing I2C devices...\nTesting device connections...\n"
+                  "MPU6050 connection successful\nmillis,AcX,AcY,AcZ,Tmp,GyX,GyY,GyZ\n"
+                  "1234,16062,405,-486,-3920,-49,-133,-108\n"
+                  "1244,16060,401,-480,-3921,-47,-131,-109\n")
+        rec = imucal.read_csv(p)
+        self.assertEqual(len(rec), 2)
+        np.testing.assert_allclose(rec.t_s, [1.234, 1.244])
+        np.testing.assert_array_equal(rec.gyro[1], [-47, -131, -109])
+        np.testing.assert_array_equal(rec.temp, [-3920, -3921])
+        self.assertEqual(len(rec.warnings), 1)
+        self.assertRegex(rec.warnings[0], r"sketch\.csv:4: the header is on line 4; the 3 lines "
+                         r"before it \(from line 1, 'Initializing I2C devices\.\.\.': a boot "
+                         r"banner\?\) were skipped \(skip_lines=3 says so\)")
+        self.assertEqual(imucal.read_csv(p, skip_lines=3).warnings, [])  # said: no warning
+        np.testing.assert_array_equal(imucal.read_csv(p, skip_lines=3).accel, rec.accel)
+        # headerless with columns: the first data row is found past the banner
+        q = self.path("headerless.csv")
+        _write(q, "MPU6050 connection successful\nready, go\n1000,1,2,3\n1010,4,5,6\n")
+        rec = imucal.read_csv(q, columns=["t_ms", "ax", "ay", "az"])
+        np.testing.assert_array_equal(rec.accel, [[1, 2, 3], [4, 5, 6]])
+        self.assertRegex(rec.warnings[0], r"headerless\.csv:3: the first data row is on line 3; "
+                         r"the 2 lines before it .*skip_lines=2")
+        # no table in the next 32 lines: the error names the banner and the skip_lines
+        r = self.path("unknown.csv")
+        _write(r, "MPU6050 connection successful\nready\na,b,c\n1,2,3\n")
+        with self.assertRaisesRegex(imucal.ParseError, r"unknown\.csv:1:1: no sensor columns.*"
+                                    r"looks like a boot banner; if the table starts on line 3, "
+                                    r"pass skip_lines=2"):
+            imucal.read_csv(r)
+
+    def test_cut_last_line_of_a_rostopic_file(self):
+        p = self.path("cut.csv")
+        _write(p, "%time,field.linear_acceleration.x,field.linear_acceleration.y,"
+                  "field.linear_acceleration.z\n1000000000000000000,0,0,9.8\n"
+                  "1000000000010000000,0,0,9.81\n1000000000020000000,0,9.", newline_at_end=False)
+        rec = imucal.read_csv(p)
+        self.assertEqual(len(rec), 2)
+        self.assertRegex(rec.warnings[0], r"cut\.csv:4: the last line has 3 of 4 fields and no "
+                         r"line end \(cut off mid-write\?\): dropped")
+        _write(p, "%time,field.linear_acceleration.x,field.linear_acceleration.y,"
+                  "field.linear_acceleration.z\n1000000000000000000,0,0,9.8\n"
+                  "1000000000010000000,0,0,9.81\n1000000000020000000,0,9.\n")
+        with self.assertRaisesRegex(imucal.ParseError, r"cut\.csv:4:1: expected 4 fields"):
+            imucal.read_csv(p)  # with its line end it is not cut: an error
+
+    @unittest.skipUnless(os.environ.get("IMUCAL_CLI"), "no imucal CLI (IMUCAL_CLI)")
+    def test_simulated_ros_and_plotjuggler_files_read_as_the_cli_reads_them(self):
+        cli = os.environ["IMUCAL_CLI"]
+
+        def simulate(name, *args):
+            out = self.path(name)
+            r = subprocess.run([cli, "simulate", "--procedure", "six-position", "--sensor",
+                                "ideal", "--seed", "2", "-o", out, *args], capture_output=True,
+                               text=True, timeout=120)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            return out
+
+        plain = imucal.read_csv(simulate("plain.csv"))  # t, ax, ... in g and deg/s
+        for header in ("ros", "plotjuggler"):
+            with self.subTest(header=header):
+                path = simulate(header + ".csv", "--header", header, "--banner",
+                                "--truncate-last")
+                rec = imucal.read_csv(path)
+                n = len(plain) - 1  # the cut last line is dropped
+                self.assertEqual(len(rec), n)
+                self.assertEqual(len(rec.warnings), 2, rec.warnings)
+                self.assertRegex(rec.warnings[0], r"the header is on line 3; the 2 lines before "
+                                 r"it .*skip_lines=2 says so")
+                self.assertRegex(rec.warnings[1], r":%d: the last line has \d+ of \d+ fields "
+                                 r"and no line end" % (len(plain) + 3))
+                self.assertEqual(rec.units, {"accel": "m/s^2", "gyro": "rad/s"})
+                # the same samples as the plain file, in SI units; time since 1970
+                np.testing.assert_allclose(rec.accel, plain.accel[:n] * 9.80665, rtol=1e-12,
+                                           atol=1e-12)
+                np.testing.assert_allclose(rec.gyro, np.radians(plain.gyro[:n]), rtol=1e-12,
+                                           atol=1e-12)
+                np.testing.assert_allclose(rec.t_s - rec.t_s[0], plain.t_s[:n] - plain.t_s[0],
+                                           atol=1e-6)
+                self.assertGreater(rec.t_s[0], 1.7e9)
+                # and what the C++ reader gives: the same count, means, extremes
+                r = subprocess.run([cli, "stats", "--input", path, "--json"],
+                                   capture_output=True, text=True, timeout=120)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertIn("were skipped (--skip-lines 2 says so)", r.stderr)
+                block = json.loads(r.stdout)["blocks"][0]
+                for group, data in (("accel", rec.accel), ("gyro", rec.gyro)):
+                    self.assertEqual(block[group]["count"], n)
+                    np.testing.assert_allclose(data.mean(axis=0), block[group]["mean"],
+                                               rtol=1e-12, atol=1e-15)
+                    np.testing.assert_array_equal(data.max(axis=0), block[group]["max"])
+
+
 class CalibrationFileTest(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()

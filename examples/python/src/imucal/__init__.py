@@ -34,7 +34,7 @@ from ._core import (ACCEL_COUNTS, ACCEL_G, ACCEL_MPS2, ALLAN_ALL, ALLAN_DECADE, 
                     bias_three_pose, block_stats, canonical_up, gram_schmidt, inclination_between,
                     kalibr_imu_yaml, load_ferraris_sections, noise_model, pose_correction,
                     simd_level_best, simd_level_name, simd_level_supported, tilt, version)
-from .recording import Recording, canonical_column, read_csv
+from .recording import Recording, canonical_column, column_unit, read_csv
 from .calibration_file import (BLOCK_NAMES, CalibrationBlock, load_calibration_file,
                                save_calibration_file)
 
@@ -52,7 +52,7 @@ __all__ = [
     "Calibration", "CalibrationBlock", "save_calibration_file", "load_calibration_file",
     "BLOCK_NAMES", "TRIAD_ACCELEROMETER", "TRIAD_GYROSCOPE", "TRIAD_MAGNETOMETER",
     # recordings
-    "Recording", "read_csv", "canonical_column", "RecordingView", "StillDetection",
+    "Recording", "read_csv", "canonical_column", "column_unit", "RecordingView", "StillDetection",
     # methods
     "SixPosition", "MultiPosition", "ImuMultiPosition", "Ferraris", "FERRARIS_SECTIONS",
     "load_ferraris_sections", "Ellipsoid", "gram_schmidt", "bias_three_pose",
