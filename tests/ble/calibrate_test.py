@@ -33,29 +33,20 @@ import tty
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
 from imucal_packets import FLAG_START, HEADER, SAMPLE, serial_frame  # noqa: E402
 
 exe, imucal, work = (os.path.abspath(a) for a in sys.argv[1:4])
 which = sys.argv[4] if len(sys.argv) > 4 else "all"
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
-passed = failed = 0
+testlib.fresh_workdir(work)
+checks = testlib.Checks(detail_lines=-40)
+report = checks.report
 SENSOR = "AA:BB:CC:DD:EE:01"
 RATE = 100.0
 ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-        print("ok   " + name, flush=True)
-    else:
-        failed += 1
-        print("FAIL " + name, flush=True)
-        for line in detail.splitlines()[-40:]:
-            print("     | " + line, flush=True)
 
 
 # ------------------------------------------------------------------ the session script
@@ -310,10 +301,7 @@ def check_truth(name, text, path, want_S, want_b, block="accelerometer"):
 # ------------------------------------------------------------------ transports
 
 def python_with_dbus():
-    for py in (sys.executable, "/usr/bin/python3"):
-        if py and subprocess.run([py, "-c", "import dbus, gi"], capture_output=True).returncode == 0:
-            return py
-    return None
+    return testlib.python_with("dbus", "gi")
 
 
 class Bus:
@@ -649,13 +637,7 @@ def run_procedure_serial(name, procedure, method, extra, seed):
     return text, truth
 
 
-VALIDATE = os.path.join(HERE, "..", "schema", "validate.py")
-
-
-def validate_output(path, *args):
-    v = subprocess.run([sys.executable, VALIDATE, "output", path, *args], capture_output=True,
-                       text=True)
-    return v.returncode == 0, v.stdout + v.stderr
+validate_output = testlib.validate_output
 
 
 def run_json_serial():
@@ -785,5 +767,4 @@ try:
 finally:
     pass
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()

@@ -10,42 +10,29 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
 from imucal_packets import ble_script, calibration_json, check_csv  # noqa: E402
 
 exe, work = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
+testlib.fresh_workdir(work)
 open("cal.json", "w").write(calibration_json())
-passed = failed = 0
+checks = testlib.Checks(detail_lines=-25)
+report = checks.report
 SENSOR = "AA:BB:CC:DD:EE:01"
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL " + name)
-        for line in detail.splitlines()[-25:]:
-            print("     | " + line)
 
 
 def python_with_dbus():
     """An interpreter that has dbus-python and GObject (Debian's python3-dbus, python3-gi)."""
-    for py in (sys.executable, "/usr/bin/python3"):
-        if py and subprocess.run([py, "-c", "import dbus, gi"], capture_output=True).returncode == 0:
-            return py
-    return None
+    return testlib.python_with("dbus", "gi")
 
 
 PY = python_with_dbus()
 if PY is None:
     print("FAIL no python3 with the dbus and gi modules (install python3-dbus python3-gi)")
-    print("0 passed, 1 failed")
-    sys.exit(1)
+    checks.finish(extra_failures=1)
 
 open("bus.conf", "w").write(f"""<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-Bus Bus Configuration 1.0//EN"
  "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
@@ -63,8 +50,7 @@ open("bus.conf", "w").write(f"""<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD 
 """)
 if shutil.which("dbus-daemon") is None:
     print("FAIL no dbus-daemon on PATH (install the dbus package: cmake/install-deps.sh)")
-    print("0 passed, 1 failed")
-    sys.exit(1)
+    checks.finish(extra_failures=1)
 daemon = subprocess.Popen(["dbus-daemon", "--config-file=bus.conf", "--nofork", "--print-address=1"],
                           stdout=subprocess.PIPE, stderr=open("dbus-daemon.log", "w"), text=True)
 address = daemon.stdout.readline().strip()
@@ -211,5 +197,4 @@ finally:
     daemon.terminate()
     daemon.wait(5)
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()

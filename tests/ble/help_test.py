@@ -13,16 +13,16 @@ Usage: help_test.py IMUCAL_BLE WORKDIR"""
 import json
 import os
 import re
-import shutil
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
+
 exe, work = (os.path.abspath(a) for a in sys.argv[1:3])
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
-VALIDATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "schema", "validate.py")
-passed = failed = 0
+testlib.fresh_workdir(work)
+checks = testlib.Checks(detail_lines=-30)
+report = checks.report
 
 # The unit each option with one must name in its description.
 UNITS = {
@@ -45,16 +45,6 @@ COUNTS = {"--max-reconnects", "--max-samples", "--poses"}
 OPTION = re.compile(r"^  (-\S.*?)(?:\s{2,}(\S.*))?$")
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-        print("ok   " + name, flush=True)
-    else:
-        failed += 1
-        print("FAIL " + name, flush=True)
-        for line in str(detail).splitlines()[-30:]:
-            print("     | " + line, flush=True)
 
 
 def options(text):
@@ -138,17 +128,15 @@ for what, args in CASES:
     r = subprocess.run([exe, args[0], "--json", *args[1:]], capture_output=True, text=True,
                        timeout=20)
     open("error.json", "w").write(r.stdout)
-    v = subprocess.run([sys.executable, VALIDATE, "output", "error.json", "--error"],
-                       capture_output=True, text=True)
+    valid, why = testlib.validate_output("error.json", "--error")
     try:
         doc = json.loads(r.stdout)
     except ValueError:
         doc = {}
     command = args[0] if args[0] in subcommands else "imucal-ble"
-    report(r.returncode == 2 and v.returncode == 0 and doc.get("command") == command and
+    report(r.returncode == 2 and valid and doc.get("command") == command and
            doc.get("error", {}).get("code") == "usage",
            f"usage error ({what}) --json: exit 2, the usage error object of {command!r}",
-           f"exit {r.returncode}\n{r.stdout}\n{r.stderr}\n{v.stderr}")
+           f"exit {r.returncode}\n{r.stdout}\n{r.stderr}\n{why}")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()

@@ -2,33 +2,23 @@
 """imucal-ble serial against a pseudo-terminal pair: COBS frames written to the
 master side, the reader on the slave side. Usage: serial_test.py IMUCAL_BLE WORKDIR"""
 import os
-import shutil
 import subprocess
 import sys
 import time
 import tty
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
 from imucal_packets import FLAG_START, calibration_json, check_csv, packet, serial_frame  # noqa
 
 exe, work = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
+testlib.fresh_workdir(work)
 open("cal.json", "w").write(calibration_json())
-passed = failed = 0
+checks = testlib.Checks(detail_lines=-20)
+report = checks.report
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL " + name)
-        for line in detail.splitlines()[-20:]:
-            print("     | " + line)
 
 
 def pty_pair():
@@ -166,29 +156,26 @@ report("sequence counter fault at packet 3: sequence 20006, expected 6 (the coun
        "lost before packet" not in err,
        "the counter fault is reported, no lost samples", err)
 report("tilt [" not in out and "stream " not in out, "--json prints no status blocks", out)
-VALIDATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "schema", "validate.py")
 open("summary.json", "w").write(out)
-v = subprocess.run([sys.executable, VALIDATE, "output", "summary.json", "--command", "serial",
-                    "--no-error"], capture_output=True, text=True)
-report(v.returncode == 0 and summary.get("command") == "serial" and "version" in summary,
-       "the --json summary names its command and validates (cmake/schema)", v.stderr + out)
+valid, why = testlib.validate_output("summary.json", "--command", "serial", "--no-error")
+report(valid and summary.get("command") == "serial" and "version" in summary,
+       "the --json summary names its command and validates (cmake/schema)", why + out)
 # --json errors: a JSON object {"command", "version", "error": {"code", "message"}} on
 # stdout, the message on stderr, the exit status unchanged.
 for args, code, rc_want in ((["--device", dev, "--target", "up"], "invalid_argument", 1),
                             ([], "usage", 2)):  # 2: a usage error, like imucal
     r = subprocess.run([exe, "serial", "--json"] + args, capture_output=True, text=True)
     open("error.json", "w").write(r.stdout)
-    v = subprocess.run([sys.executable, VALIDATE, "output", "error.json", "--command", "serial",
-                        "--error"], capture_output=True, text=True)
+    valid, why = testlib.validate_output("error.json", "--command", "serial", "--error")
     try:
         e = json.loads(r.stdout)["error"]
     except (ValueError, KeyError, TypeError):
         e = {}
-    report(v.returncode == 0 and e.get("code") == code and
+    report(valid and e.get("code") == code and
            r.returncode == rc_want and
            e.get("message", "?") in r.stderr,
            f"--json error ({code}): an error object on stdout, the exit status unchanged",
-           f"exit {r.returncode}\n{r.stdout}{r.stderr}{v.stderr}")
+           f"exit {r.returncode}\n{r.stdout}{r.stderr}{why}")
 check_csv("skip.csv", list(range(15)), report, "CSV of the skipping board")
 os.close(master)
 os.close(slave)
@@ -203,5 +190,4 @@ for opt, val in (("--max-seconds", "-1"), ("--max-seconds", "nan"), ("--max-seco
            "serial device" not in r.stderr,
            f"{opt} {val} is refused with the range in words", f"exit {r.returncode}\n{r.stderr}")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()

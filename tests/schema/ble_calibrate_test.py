@@ -7,7 +7,6 @@ import copy
 import csv
 import json
 import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -17,24 +16,18 @@ import tty
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "..", "ble"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
 import validate  # noqa: E402
 from imucal_packets import FLAG_START, HEADER, SAMPLE, serial_frame  # noqa: E402
 
 exe, imucal, work = (os.path.abspath(a) for a in sys.argv[1:4])
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
+testlib.fresh_workdir(work)
 schemas = validate.Schemas(validate.DEFAULT_DIR)
-passed = failed = 0
+checks = testlib.Checks(detail_lines=20)
+report = checks.report
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    passed, failed = passed + bool(ok), failed + (not ok)
-    print(("ok   " if ok else "FAIL ") + name, flush=True)
-    if not ok:
-        for line in str(detail).splitlines()[:20]:
-            print("     | " + line, flush=True)
 
 
 def frames(path):
@@ -121,5 +114,4 @@ caught("ferraris without its gyroscope", lambda d: d.update(method="ferraris"),
 caught("six-position with 3 poses", lambda d: d.update(method="six-position"), "at poses")
 caught("another command", lambda d: d.update(command="serial"), "at command")
 caught("a negative lost_samples", lambda d: d.update(lost_samples=-1), "at lost_samples")
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()

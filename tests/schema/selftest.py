@@ -5,31 +5,21 @@ Usage: selftest.py IMUCAL WORKDIR PLACEMENT_MODEL"""
 import copy
 import json
 import os
-import shutil
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import testlib  # noqa: E402
 import validate  # noqa: E402
 
 imucal, work, model_path = (os.path.abspath(a) for a in sys.argv[1:4])
-shutil.rmtree(work, ignore_errors=True)
-os.makedirs(work)
-os.chdir(work)
+testlib.fresh_workdir(work)
 schemas = validate.Schemas(validate.DEFAULT_DIR)
-passed = failed = 0
+checks = testlib.Checks(detail_lines=20)
+report = checks.report
 
 
-def report(ok, name, detail=""):
-    global passed, failed
-    if ok:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL " + name)
-        for line in str(detail).splitlines()[:20]:
-            print("     | " + line)
 
 
 def run(args, out=None):
@@ -137,5 +127,4 @@ caught("a joint of one sensor", file_problems("placement-model", m), "at joints/
 m = copy.deepcopy(model); m["sensors"]["bad name"] = {"up": "+z"}
 caught("a sensor name with a space", file_problems("placement-model", m), "at sensors")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+checks.finish()
