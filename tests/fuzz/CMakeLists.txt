@@ -44,7 +44,7 @@ imucal_target_defaults(imucal_fuzz_ble_protocol)
 # Every fuzz target (fuzz_<name>.cpp), with its seed corpus corpus/<name>/ and the
 # reproducers of bugs it found, regressions/<name>/.
 set(IMUCAL_FUZZ_TARGETS recording_csv csv_stream csv_differential calibration_json
-    calibration_csv placement ble_packet cobs)
+    calibration_csv placement ble_packet cobs imu_tk imucal_json magneto)
 add_custom_target(imucal_fuzzers)
 foreach(_name ${IMUCAL_FUZZ_TARGETS})
   set(_tgt imucal_fuzz_${_name})

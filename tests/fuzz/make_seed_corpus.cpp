@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "imucal/calibration_io.hpp"
+#include "imucal/formats.hpp"
 #include "imucal/recording_io.hpp"
 #include "imucal/sim.hpp"
 
@@ -146,6 +147,174 @@ std::string table(const Recording& r, const std::vector<Col>& cols, const std::s
 }
 
 }  // namespace
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+    s.replace(p, from.size(), to);
+  return s;
+}
+
+std::string crlf(const std::string& s) { return replace_all(s, "\n", "\r\n"); }
+
+// A matrix as imu_tk's save() prints it through Eigen (6 significant digits,
+// right-aligned to the widest number of the matrix), then a blank line.
+std::string imu_tk_save6(const Mat3& m) {
+  char buf[32];
+  std::string cells[3][3];
+  std::size_t w = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      std::snprintf(buf, sizeof buf, "%g", m(i, j));
+      cells[i][j] = buf;
+      w = std::max(w, cells[i][j].size());
+    }
+  std::string out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      out += (j ? " " : "") + std::string(w - cells[i][j].size(), ' ') + cells[i][j];
+    out += "\n";
+  }
+  return out + "\n";
+}
+
+// Magneto's printed output (.lis) for a correction matrix and a bias, as Magneto 1.4 prints it.
+std::string magneto_lis(const TriadCalibration& c, const char* hm_text) {
+  char buf[160];
+  std::string out = "Magneto 1.4 4/24/2020 \nInput .csv file? mag.csv\n";
+  out += "Average magnitude (default Hm) of 1000 vectors = 48.612\n\n";
+  out += "Combined bias vector B:\n";
+  std::snprintf(buf, sizeof buf, "%8.2f %8.2f %8.2f\n\n", c.b.x(), c.b.y(), c.b.z());
+  out += buf;
+  out += std::string("Correction matrix Ainv") + hm_text + ":\n";
+  for (int i = 0; i < 3; ++i) {
+    std::snprintf(buf, sizeof buf, "%9.5f %9.5f %9.5f\n", c.S(i, 0), c.S(i, 1), c.S(i, 2));
+    out += buf;
+  }
+  return out + "\nWhere Hcalc = Ainv*(H-B)\n\nCode initialization statements...\n";
+}
+
+// Seeds of the three formats of other tools (src/io/formats.cpp): written by the
+// library's own writers from a simulated sensor, in the layouts the tools print,
+// and with the faults of hand-edited or cut files.
+void write_format_seeds() {
+  std::mt19937_64 rng(11);
+  Mpu6050Population pop;
+  pop.with_gyro = true;
+  const SimSensor s = random_mpu6050(rng, pop);
+  // imu_tk
+  {
+    auto acc = imu_tk_matrices(s.accel);
+    auto gyr = imu_tk_matrices(s.gyro);
+    if (!acc || !gyr) {
+      std::cerr << "imu_tk_matrices: " << (acc ? gyr.error() : acc.error()).message << "\n";
+      std::exit(1);
+    }
+    write("imu_tk", "acc_written.calib", format_imu_tk_matrices(*acc));
+    write("imu_tk", "gyro_written_crlf.calib", crlf(format_imu_tk_matrices(*gyr)));
+    const std::string save6 = imu_tk_save6(acc->T) + imu_tk_save6(acc->K) + [&] {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%g\n%g\n%g\n\n", acc->b.x(), acc->b.y(), acc->b.z());
+      return std::string(buf);
+    }();
+    write("imu_tk", "acc_save_6_digits.calib", save6);
+    {  // -0 off the diagonal (as Eigen prints a negative zero): the same K as 0
+      Mat3 k = acc->K;
+      k(2, 0) = -0.0;
+      k(0, 1) = -0.0;
+      write("imu_tk", "negative_zeros.calib",
+            imu_tk_save6(acc->T) + imu_tk_save6(k) + "-657.645\n630.612\n-173.099\n");
+    }
+    // no blank lines between the groups, the bias on one line
+    {
+      std::istringstream in(format_imu_tk_matrices(*gyr));
+      std::string line, compact, bias;
+      int group = 0;
+      while (std::getline(in, line)) {
+        if (line.empty()) {
+          ++group;
+          continue;
+        }
+        if (group < 2)
+          compact += line + "\n";
+        else
+          bias += (bias.empty() ? "" : " ") + line;
+      }
+      write("imu_tk", "gyro_compact_bias_row.calib", compact + bias + "\n");
+    }
+    write("imu_tk", "truncated.calib", save6.substr(0, save6.size() * 2 / 3));
+    write("imu_tk", "bad_values.calib",
+          "1 0.01 nan\n0 1 0\n0 0 1\n\n1 0 0\n0 1e999 0\n0 0 1\n\n0.1\n0.2\n0.3\nextra\n");
+    write("imu_tk", "short_row.calib", "1 0\n0 1 0\n0 0 1\n\n1 0 0\n0 1 0\n0 0 1\n\n0\n0\n0\n");
+  }
+  // imucal (Python) JSON
+  {
+    CalibrationFile f;
+    CalibrationBlock a{s.accel, 9.81, "ferraris"};
+    a.input_unit = "a.u.";
+    a.output_unit = "m/s^2";
+    CalibrationBlock g{s.gyro, 1.0, "ferraris"};
+    g.input_unit = "a.u.";
+    g.output_unit = "deg/s";
+    Mat3 kga = Mat3::Zero();
+    kga(0, 1) = 0.0021;
+    kga(2, 0) = -0.0013;
+    g.g_sensitivity = kga;
+    f.accelerometer = a;
+    f.gyroscope = g;
+    auto t = format_imucal_python_json(f);
+    if (!t) {
+      std::cerr << "format_imucal_python_json: " << t.error().message << "\n";
+      std::exit(1);
+    }
+    write("imucal_json", "ferraris_written.json", t->text);
+    f.accelerometer->method = f.gyroscope->method = "ferraris-turntable";
+    f.accelerometer->output_unit = "g";
+    f.gyroscope->input_unit.clear();
+    auto tt = format_imucal_python_json(f);
+    write("imucal_json", "turntable_g_null_unit.json", tt ? tt->text : std::string("{}"));
+    // imucal before 2.0: no _format_version, no from_ units, "gyro_unit" for "gyr_unit"
+    {
+      std::istringstream in(t->text);
+      std::string line, legacy;
+      while (std::getline(in, line)) {
+        if (line.find("\"from_") != std::string::npos ||
+            line.find("\"comment\"") != std::string::npos ||
+            line.find("_format_version") != std::string::npos)
+          continue;
+        legacy += line + "\n";
+      }
+      legacy = replace_all(legacy, "\"cal_type\": \"Ferraris\",", "\"cal_type\": \"Ferraris\"");
+      write("imucal_json", "legacy_pre_2_0.json",
+            replace_all(legacy, "\"gyr_unit\"", "\"gyro_unit\""));
+    }
+    write("imucal_json", "newer_version.json", replace_all(t->text, "\"2.0\"", "\"3.0\""));
+    write("imucal_json", "unknown_cal_type_crlf.json",
+          "\xEF\xBB\xBF" + crlf(replace_all(t->text, "Ferraris", "Magic")));
+    write("imucal_json", "singular_short_vector.json",
+          replace_all(replace_all(t->text, "\"R_a\": [", "\"R_a\": [[0.0, 0.0, 0.0], "),
+                      "\"b_g\": [", "\"b_g\": [1e999, "));
+    write("imucal_json", "truncated.json", t->text.substr(0, t->text.size() / 2));
+  }
+  // Magneto
+  {
+    TriadCalibration mag;
+    mag.S << 1.12823, -0.01142, 0.00980, -0.01142, 1.09539, 0.00927, 0.00980, 0.00927, 1.10625;
+    mag.b = Vec3(-156.70, -52.79, -141.07);
+    write("magneto", "magneto_1_4.lis", magneto_lis(mag, ", using Hm=   369.4"));
+    write("magneto", "no_hm_crlf.lis", crlf(magneto_lis(mag, "")));
+    TriadCalibration acc = s.accel;
+    acc.S *= 16384.0;
+    acc.b /= 16384.0;
+    write("magneto", "accelerometer_hm_1.lis", magneto_lis(acc, ", using Hm= 1.000"));
+    const std::string m = magneto_lis(mag, ", using Hm=   369.4");
+    write("magneto", "truncated.lis", m.substr(0, m.find("-0.01142   1.09539")));
+    TriadCalibration sing = mag;
+    sing.S.row(2) = sing.S.row(1);
+    write("magneto", "singular_bad_hm.lis",
+          magneto_lis(sing, ", using Hm= -3") + magneto_lis(sing, ", using Hm= 2"));
+    write("magneto", "not_a_number.lis", replace_all(m, "-52.79", "-52,79"));
+  }
+}
 
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -304,6 +473,7 @@ int main(int argc, char** argv) {
           "1.0021 0.0003 -0.0012\n0 0.9987 0.0004\n0 0 1.0043\n0.012 -0.034 0.051\n");
     write("calibration_csv", "bad_rows.csv", "1,0,0\n0,1\n0,0,1,9\nnan,0,0\n");
   }
+  write_format_seeds();
   std::cout << "seeds written to " << corpus_dir << "\n";
   return 0;
 }
