@@ -472,11 +472,11 @@ int run_stream(const StreamOptions& o, StreamSink& s) {
     reason = g_stop ? "interrupted" : "limit reached";
     link->close();
   } catch (const Fatal& f) {
-    std::cerr << "imucal-ble: error: " << f.message << "\n";
+    s.fail_transport(f.message);
     reason = "error";
     rc = kExitError;
   } catch (const sdbus::Error& e) {
-    std::cerr << "imucal-ble: error: D-Bus: " << dbus_text(e) << "\n";
+    s.fail_transport("D-Bus: " + dbus_text(e));
     reason = "error";
     rc = kExitError;
   }

@@ -313,16 +313,24 @@ int main(int argc, char** argv) {
     // A transport failure before the session's end (the device would not open,
     // the link could not be made): its message is on stderr already.
     if (!(*s)->json_printed() && (*s)->exit_status(rc) != 0)
-      (*s)->json_error("io", ble ? "the Bluetooth link to " + calibrate_link.address +
-                                       " failed (the message above on standard error)"
-                                 : "reading the serial device " + calibrate_serial.device +
-                                       " failed (the message above on standard error)");
+      (*s)->json_error("io",
+                       !(*s)->transport_error().empty() ? (*s)->transport_error()
+                       : ble ? "the Bluetooth link to " + calibrate_link.address + " failed"
+                             : "reading the serial device " + calibrate_serial.device + " failed");
     return (*s)->exit_status(rc);
   }
 
+  // A transport error before the summary (the device does not open): with --json
+  // also the error object.
+  const auto finish_session = [](Session& s, int rc, const SessionOptions& o) {
+    if (rc != 0 && o.json && !s.summary_printed())
+      print_json_error(std::cout, o.command, "io",
+                       s.transport_error().empty() ? "the transport failed" : s.transport_error());
+    return rc;
+  };
   if (cmd_serial->parsed()) {
     auto s = make_session(serial_session);
-    return s ? run_serial(serial, *s) : kExitError;
+    return s ? finish_session(*s, run_serial(serial, *s), serial_session) : kExitError;
   }
 #ifdef IMUCAL_BLE_HAVE_SDBUS
   if (cmd_scan->parsed()) return run_scan(scan);
@@ -336,7 +344,7 @@ int main(int argc, char** argv) {
       return kExitError;
     }
     auto s = make_session(stream_session);
-    return s ? run_stream(stream, *s) : kExitError;
+    return s ? finish_session(*s, run_stream(stream, *s), stream_session) : kExitError;
   }
 #endif
   return kExitError;

@@ -36,21 +36,19 @@ bool baud_constant(int baud, speed_t& out) {
 int run_serial(const SerialOptions& o, StreamSink& s) {
   speed_t speed = B115200;
   if (!baud_constant(o.baud, speed)) {
-    std::cerr << "imucal-ble: error: --baud " << o.baud
-              << " is not supported (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, "
-                 "921600, 1000000, 2000000)\n";
+    s.fail_transport("--baud " + std::to_string(o.baud) +
+                     " is not supported (9600, 19200, 38400, 57600, 115200, 230400, 460800, "
+                     "500000, 921600, 1000000, 2000000)");
     return kExitError;
   }
   const int fd = ::open(o.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    std::cerr << "imucal-ble: error: cannot open " << o.device << ": " << std::strerror(errno)
-              << "\n";
+    s.fail_transport("cannot open " + o.device + ": " + std::strerror(errno));
     return kExitError;
   }
   termios tio{};
   if (::tcgetattr(fd, &tio) != 0) {
-    std::cerr << "imucal-ble: error: " << o.device
-              << " is not a serial device: " << std::strerror(errno) << "\n";
+    s.fail_transport(o.device + " is not a serial device: " + std::strerror(errno));
     ::close(fd);
     return kExitError;
   }
@@ -62,8 +60,8 @@ int run_serial(const SerialOptions& o, StreamSink& s) {
   ::cfsetospeed(&tio, speed);
   // TCSANOW: bytes already waiting in the input queue are kept.
   if (::tcsetattr(fd, TCSANOW, &tio) != 0) {
-    std::cerr << "imucal-ble: error: cannot set raw mode at " << o.baud << " baud on " << o.device
-              << ": " << std::strerror(errno) << "\n";
+    s.fail_transport("cannot set raw mode at " + std::to_string(o.baud) + " baud on " + o.device +
+                     ": " + std::strerror(errno));
     ::close(fd);
     return kExitError;
   }
@@ -85,7 +83,7 @@ int run_serial(const SerialOptions& o, StreamSink& s) {
     const int r = ::poll(&p, 1, timeout_ms);
     if (r < 0) {
       if (errno == EINTR) continue;
-      std::cerr << "imucal-ble: error: poll " << o.device << ": " << std::strerror(errno) << "\n";
+      s.fail_transport("poll " + o.device + ": " + std::strerror(errno));
       reason = "error";
       break;
     }

@@ -39,6 +39,11 @@ StreamSink::StreamSink(std::ostream& out, std::ostream& err)
 
 void StreamSink::note(const std::string& text) { err_ << "imucal-ble: " << text << std::endl; }
 
+void StreamSink::fail_transport(const std::string& message) {
+  err_ << "imucal-ble: error: " << message << std::endl;
+  transport_error_ = message;
+}
+
 void StreamSink::report_error(const Status& st, ble::DecodeErrorKind kind) {
   const auto k = static_cast<std::size_t>(kind);
   if (shown_[k] < kMaxShownPerKind) {
@@ -269,6 +274,7 @@ void Session::print_status() {
 
 void Session::print_summary(const std::string& reason) {
   if (csv_) std::fflush(csv_);
+  summary_printed_ = true;
   if (opt_.json) {
     print_json_summary(reason);
     return;

@@ -70,6 +70,12 @@ class StreamSink {
   virtual double seconds_left() const = 0;
   /// Prints an informational line "imucal-ble: <text>" on stderr.
   virtual void note(const std::string& text);
+  /// A transport error that ends the command (a device that does not open, a
+  /// link that cannot be made): "imucal-ble: error: <message>" on stderr, kept
+  /// for the --json error object (transport_error()).
+  void fail_transport(const std::string& message);
+  /// The last fail_transport() message, "" when none.
+  const std::string& transport_error() const { return transport_error_; }
   /// The link dropped (BLE): the transport reconnects.
   virtual void on_link_lost() {}
   /// The link is back after on_link_lost().
@@ -94,6 +100,7 @@ class StreamSink {
   ble::DecodedPacket packet_;
   ble::FrameSplitter splitter_;
   std::uint64_t reconnects_ = 0;
+  std::string transport_error_;
 
  private:
   /// Runs `decode` (filling packet_) unless done; reports its error per kind,
@@ -124,6 +131,9 @@ class Session : public StreamSink {
   /// Good samples handled (recorded) so far.
   std::uint64_t samples() const override { return rows_; }
 
+  /// Whether print_summary() ran (the summary, or with --json its object, is out).
+  bool summary_printed() const { return summary_printed_; }
+
  private:
   Session(const SessionOptions& o, std::ostream& out, std::ostream& err);
   void handle(const ble::DecodedPacket& p) override;
@@ -135,6 +145,7 @@ class Session : public StreamSink {
   // The calibrations (scaled to g and deg/s) live in a one-sensor StreamApplier, applied to a
   // whole packet at a time; in_/out_ hold a packet's accelerometer or gyroscope triads.
   std::optional<StreamApplier> applier_;
+  bool summary_printed_ = false;
   bool accel_cal_ = false, gyro_cal_ = false;
   double in_[3 * ble::kMaxSamplesPerPacket] = {};
   double accel_out_[3 * ble::kMaxSamplesPerPacket] = {};

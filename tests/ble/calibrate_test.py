@@ -700,7 +700,7 @@ def run_json_serial():
           "--max-seconds", "3"], 1, "degenerate", "session incomplete"),
         (["--device", short.device, "--output", "/dev/null"], 1, "invalid_argument", "is a device"),
         (["--device", os.path.join(work, "no-such-tty"), "--output", "js-none.json"], 1, "io",
-         "no-such-tty"),
+         "cannot open " + os.path.join(work, "no-such-tty")),
         (["--device", short.device, "--output", "js-x.json", "--still-s", "two"], 2, "usage",
          "--still-s"),
         (["--output", "js-x.json"], 2, "usage", "give the sensor"),

@@ -163,6 +163,7 @@ report(valid and summary.get("command") == "serial" and "version" in summary,
 # --json errors: a JSON object {"command", "version", "error": {"code", "message"}} on
 # stdout, the message on stderr, the exit status unchanged.
 for args, code, rc_want in ((["--device", dev, "--target", "up"], "invalid_argument", 1),
+                            (["--device", os.path.join(work, "no-such-tty")], "io", 1),
                             ([], "usage", 2)):  # 2: a usage error, like imucal
     r = subprocess.run([exe, "serial", "--json"] + args, capture_output=True, text=True)
     open("error.json", "w").write(r.stdout)
