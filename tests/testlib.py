@@ -61,7 +61,7 @@ def fresh_workdir(path):
 
 def validate_output(path, *args):
     """Runs tests/schema/validate.py output PATH ARGS (e.g. --command serial --error,
-    --schema ble_calibrate); returns (whether it validates, its messages)."""
+    --schema ble-calibrate); returns (whether it validates, its messages)."""
     v = subprocess.run([sys.executable, VALIDATE, "output", path, *args], capture_output=True,
                        text=True)
     return v.returncode == 0, v.stdout + v.stderr

@@ -23,6 +23,7 @@
 
 #include "imucal/output_file.hpp"
 #include "imucal/pose.hpp"
+#include "imucal/version.hpp"
 #include "imucal_examples/common.hpp"
 #include "imucal_examples/report_html.hpp"
 

@@ -38,7 +38,7 @@ class BenchTable(unittest.TestCase):
 
     def test_ratios_medians_and_one_sample(self):
         b = [run("frames/float/s17/n1/peer", 2.0, samples=17), run("aos/double/s1/n16/memcpy", 40.0), run("aos/double/s1/n16/scalar", 10.0),
-             run("aos/double/s1/n16/peer", 5.0),
+             run("aos/double/s1/n16/inline", 12.5), run("aos/double/s1/n16/peer", 5.0),
              # repetitions: the median (25) is used, not the first (99) or the mean
              run("aos/double/s1/n16/applier", 99.0), run("aos/double/s1/n16/applier", 25.0, aggregate="median"),
              run("aos/double/s1/n16/applier", 50.0, aggregate="mean"),
@@ -46,14 +46,16 @@ class BenchTable(unittest.TestCase):
              run("frames/float/s17/n1/scalar", 2.0, samples=17), run("frames/float/s17/n1/applier", 3.0, samples=17),
              run("frames/float/s17/n16/scalar", 2.0, samples=17), run("frames/float/s17/n16/applier", 3.0, samples=17),
              run("one/double/s1/n1/peer", 1.0, cpu_ns=512.0, calls_per_iteration=256),
+             run("one/double/s1/n1/inline", 1.0, cpu_ns=384.0, calls_per_iteration=256),
              run("one/double/s1/n1/applier", 1.0, cpu_ns=768.0, calls_per_iteration=256)]
         lines = self.table(b)
         self.assertTrue(lines[0].startswith("Machine: test box"))
         aos = [l for l in lines if l.startswith("| aos | double | 1 | 16 |")]
         self.assertEqual(len(aos), 1)
         cells = [c.strip() for c in aos[0].strip("|").split("|")]
-        # memcpy scalar peer applier ÷memcpy ÷scalar ÷peer
-        self.assertEqual(cells[4:11], ["40.00", "10.00", "5.00", "25.00", "0.62", "2.50", "5.00"])
+        # memcpy scalar inline peer applier ÷memcpy ÷inline ÷scalar ÷peer
+        self.assertEqual(cells[4:13],
+                         ["40.00", "10.00", "12.50", "5.00", "25.00", "0.62", "2.00", "2.50", "5.00"])
         frames = [l for l in lines if l.startswith("| frames | float | 17 | 17 |")]
         self.assertEqual(len(frames), 1)
         self.assertIn("| 1.50 |", frames[0])
@@ -62,7 +64,8 @@ class BenchTable(unittest.TestCase):
         one = [l for l in lines if l.startswith("| StreamApplier::apply, double")]
         self.assertEqual(len(one), 1)
         cells = [c.strip() for c in one[0].strip("|").split("|")]
-        self.assertEqual(cells[1:4], ["3.00", "2.00", "1.50"])  # 768/256, 512/256, ratio
+        # ns per call 768/256, inline 384/256, peer 512/256, time ratios to inline and peer
+        self.assertEqual(cells[1:6], ["3.00", "1.50", "2.00", "2.00", "1.50"])
 
 
 if __name__ == "__main__":

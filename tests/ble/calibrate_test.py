@@ -642,7 +642,7 @@ validate_output = testlib.validate_output
 
 def run_json_serial():
     """--json over serial (pipes, no terminal): stdout holds the result object alone and
-    validates (cmake/schema/ble_calibrate.schema.json); the status display, the table and
+    validates (cmake/schema/ble-calibrate.schema.json); the status display, the table and
     the messages are on stderr. Failures: the error object on stdout, exit 1 (2 for usage)."""
     name = "serial gram-schmidt --json"
     poses = ["+x:4:2", "+y:4:2", "+z:4:2"]
@@ -666,8 +666,8 @@ def run_json_serial():
     if not isinstance(doc, dict):
         return
     ok, why = validate_output("js-stdout.json", "--command", "calibrate", "--schema",
-                              "ble_calibrate", "--no-error")
-    report(ok, f"{name}: the result validates against ble_calibrate.schema.json", why)
+                              "ble-calibrate", "--no-error")
+    report(ok, f"{name}: the result validates against ble-calibrate.schema.json", why)
     report("imucal-ble calibrate (gram-schmidt)" in r.stderr and "tilt [" in r.stderr and
            "BEFORE calibration (raw, g)" in r.stderr and
            "saved accelerometer calibration to js.json" in r.stderr,

@@ -20,7 +20,7 @@ add_test(NAME schema.gtest_files
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work-gtest
           -P ${CMAKE_CURRENT_SOURCE_DIR}/gtest_files.cmake)
 set_tests_properties(schema.selftest schema.errors schema.gtest_files PROPERTIES TIMEOUT 300)
-# imucal-ble calibrate --json (cmake/schema/ble_calibrate.schema.json): a real result over a
+# imucal-ble calibrate --json (cmake/schema/ble-calibrate.schema.json): a real result over a
 # serial pty validates, planted violations are caught.
 if(TARGET imucal_ble)
   add_test(NAME schema.ble_calibrate

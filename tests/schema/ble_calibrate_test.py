@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""cmake/schema/ble_calibrate.schema.json: a real `imucal-ble calibrate --json` result (a
+"""cmake/schema/ble-calibrate.schema.json: a real `imucal-ble calibrate --json` result (a
 simulated gram-schmidt session, `imucal simulate`, written as COBS frames to a
 pseudo-terminal pair) validates; one planted violation of each kind is caught.
 Usage: ble_calibrate_test.py IMUCAL_BLE IMUCAL WORKDIR"""
@@ -81,14 +81,14 @@ if not isinstance(doc, dict):
 def problems(d, name="doc.json"):
     with open(name, "w") as f:
         json.dump(d, f)
-    return validate.check_output(schemas, name, "calibrate", None, "ble_calibrate")
+    return validate.check_output(schemas, name, "calibrate", None, "ble-calibrate")
 
 
-report(not problems(doc), "the real result validates against ble_calibrate.schema.json",
+report(not problems(doc), "the real result validates against ble-calibrate.schema.json",
        "\n".join(problems(doc)))
 # imucal's calibrate schema is another shape: the option --schema is what picks this one
 report(bool(validate.check_output(schemas, "result.json", "calibrate")),
-       "without --schema ble_calibrate the result is checked against imucal's calibrate "
+       "without --schema ble-calibrate the result is checked against imucal's calibrate "
        "(and fails: the schema must be named)")
 
 

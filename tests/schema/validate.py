@@ -7,7 +7,7 @@
       given) and "version" and validate against DIR/<command>.schema.json, or, when it
       has "error", against DIR/error.schema.json. --error: the output must end with an
       error object; --no-error: it must hold none. --schema NAME: DIR/NAME.schema.json
-      instead of the command's (imucal-ble calibrate: ble_calibrate, not imucal's calibrate).
+      instead of the command's (imucal-ble calibrate: ble-calibrate, not imucal's calibrate).
   validate.py [--schemas DIR] calibration FILE...   calibration files (calibration-file.schema.json)
   validate.py [--schemas DIR] placement FILE...     placement models (placement-model.schema.json)
   validate.py [--schemas DIR] check                 every schema is a valid draft 2020-12 schema
