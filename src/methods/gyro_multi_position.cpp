@@ -8,7 +8,9 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -16,6 +18,9 @@
 #include <vector>
 
 #include <unsupported/Eigen/AutoDiff>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <unsupported/Eigen/NonLinearOptimization>
 #include "methods/lm_status.hpp"
 
@@ -114,6 +119,363 @@ Eigen::Matrix<T, 3, 3> integrate(const Recording& rec, std::size_t i0, std::size
   return rotation_of(q);
 }
 
+/// One rotation to integrate by integrate_batch(): samples [i0, i1] of the
+/// recording with the rate `S (raw - b)`.
+struct Window {
+  std::size_t i0 = 0, i1 = 0;
+  Mat3 S = Mat3::Identity();
+  Vec3 b = Vec3::Zero();
+};
+
+/// Number of windows integrate_batch() runs side by side: independent RK4
+/// chains interleaved (and vectorised across) hide the latency of each step's
+/// dependency chain (square root and divisions).
+constexpr int kLanes = 8;
+
+/// A pack of lanes for rk4_lanes(): SSE2 pairs where available (IEEE
+/// operations lane by lane, so each lane's result equals the scalar one), one
+/// double elsewhere.
+#if defined(__SSE2__)
+struct LaneVec {
+  static constexpr int width = 2;
+  __m128d v;
+  static LaneVec load(const double* p) { return {_mm_loadu_pd(p)}; }
+  static LaneVec all(double x) { return {_mm_set1_pd(x)}; }
+  void store(double* p) const { _mm_storeu_pd(p, v); }
+  friend LaneVec operator+(LaneVec a, LaneVec b) { return {_mm_add_pd(a.v, b.v)}; }
+  friend LaneVec operator-(LaneVec a, LaneVec b) { return {_mm_sub_pd(a.v, b.v)}; }
+  friend LaneVec operator*(LaneVec a, LaneVec b) { return {_mm_mul_pd(a.v, b.v)}; }
+  friend LaneVec operator/(LaneVec a, LaneVec b) { return {_mm_div_pd(a.v, b.v)}; }
+  friend LaneVec sqrt(LaneVec a) { return {_mm_sqrt_pd(a.v)}; }
+  /// a where `on` is non-zero, else b.
+  friend LaneVec select(LaneVec on, LaneVec a, LaneVec b) {
+    const __m128d m = _mm_cmpneq_pd(on.v, _mm_setzero_pd());
+    return {_mm_or_pd(_mm_and_pd(m, a.v), _mm_andnot_pd(m, b.v))};
+  }
+};
+#else
+struct LaneVec {
+  static constexpr int width = 1;
+  double v;
+  static LaneVec load(const double* p) { return {*p}; }
+  static LaneVec all(double x) { return {x}; }
+  void store(double* p) const { *p = v; }
+  friend LaneVec operator+(LaneVec a, LaneVec b) { return {a.v + b.v}; }
+  friend LaneVec operator-(LaneVec a, LaneVec b) { return {a.v - b.v}; }
+  friend LaneVec operator*(LaneVec a, LaneVec b) { return {a.v * b.v}; }
+  friend LaneVec operator/(LaneVec a, LaneVec b) { return {a.v / b.v}; }
+  friend LaneVec sqrt(LaneVec a) { return {std::sqrt(a.v)}; }
+  friend LaneVec select(LaneVec on, LaneVec a, LaneVec b) { return on.v != 0.0 ? a : b; }
+};
+#endif
+
+/// One RK4 step of lanes [l, l + V::width) with exactly the operations of
+/// integrate<double>(), in its order: the quaternion from the rates w0 (at the
+/// step's start) and w1 (at its end) over h; a lane with on = 0 keeps its
+/// quaternion. nrm receives the norm each lane divided by.
+template <typename V>
+inline void rk4_lanes(int l, const double (*w0)[kLanes], const double (*w1)[kLanes],
+                      const double* h, const double* on, double* qw, double* qx, double* qy,
+                      double* qz, double* nrm) {
+  const V half = V::all(0.5), mhalf = V::all(-0.5), two = V::all(2.0), six = V::all(6.0);
+  const V a0 = V::load(w0[0] + l), a1 = V::load(w0[1] + l), a2 = V::load(w0[2] + l);
+  const V c0 = V::load(w1[0] + l), c1 = V::load(w1[1] + l), c2 = V::load(w1[2] + l);
+  const V m0 = half * (a0 + c0), m1 = half * (a1 + c1), m2 = half * (a2 + c2);
+  const V hl = V::load(h + l);
+  const V pw = V::load(qw + l), px = V::load(qx + l), py = V::load(qy + l), pz = V::load(qz + l);
+  // k1 = qdot(q, w0)
+  const V k1w = mhalf * (px * a0 + py * a1 + pz * a2);
+  const V k1x = half * (pw * a0 + py * a2 - pz * a1);
+  const V k1y = half * (pw * a1 + pz * a0 - px * a2);
+  const V k1z = half * (pw * a2 + px * a1 - py * a0);
+  // k2 = qdot(q + h/2 k1, wm)
+  const V hh = half * hl;
+  V uw = pw + hh * k1w, ux = px + hh * k1x, uy = py + hh * k1y, uz = pz + hh * k1z;
+  const V k2w = mhalf * (ux * m0 + uy * m1 + uz * m2);
+  const V k2x = half * (uw * m0 + uy * m2 - uz * m1);
+  const V k2y = half * (uw * m1 + uz * m0 - ux * m2);
+  const V k2z = half * (uw * m2 + ux * m1 - uy * m0);
+  // k3 = qdot(q + h/2 k2, wm)
+  uw = pw + hh * k2w;
+  ux = px + hh * k2x;
+  uy = py + hh * k2y;
+  uz = pz + hh * k2z;
+  const V k3w = mhalf * (ux * m0 + uy * m1 + uz * m2);
+  const V k3x = half * (uw * m0 + uy * m2 - uz * m1);
+  const V k3y = half * (uw * m1 + uz * m0 - ux * m2);
+  const V k3z = half * (uw * m2 + ux * m1 - uy * m0);
+  // k4 = qdot(q + h k3, w1)
+  uw = pw + hl * k3w;
+  ux = px + hl * k3x;
+  uy = py + hl * k3y;
+  uz = pz + hl * k3z;
+  const V k4w = mhalf * (ux * c0 + uy * c1 + uz * c2);
+  const V k4x = half * (uw * c0 + uy * c2 - uz * c1);
+  const V k4y = half * (uw * c1 + uz * c0 - ux * c2);
+  const V k4z = half * (uw * c2 + ux * c1 - uy * c0);
+  const V h6 = hl / six;
+  const V nw = pw + h6 * (k1w + two * k2w + two * k3w + k4w);
+  const V nx = px + h6 * (k1x + two * k2x + two * k3x + k4x);
+  const V ny = py + h6 * (k1y + two * k2y + two * k3y + k4y);
+  const V nz = pz + h6 * (k1z + two * k2z + two * k3z + k4z);
+  const V n = sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+  const V act = V::load(on + l);
+  select(act, nw / n, pw).store(qw + l);
+  select(act, nx / n, px).store(qx + l);
+  select(act, ny / n, py).store(qy + l);
+  select(act, nz / n, pz).store(qz + l);
+  n.store(nrm + l);
+}
+
+/// integrate<double>() of several windows at once, each lane doing exactly
+/// the operations of integrate<double>() in the same order (so the rotations
+/// are bit-identical to it). `omega` is scratch space for the rates.
+/// With `states`, it also receives every window's quaternion before the first
+/// step and after each step, with the norm each step divided by (5 numbers
+/// per entry, `steps + 1` entries per window, windows in order; see
+/// state_offsets()).
+void integrate_batch(const Recording& rec, const std::vector<Window>& win, std::vector<Mat3>& R,
+                     std::vector<double>& omega, std::vector<double>* states = nullptr) {
+  R.resize(win.size());
+  // The rates of every window, in the order of the windows, 3 per sample.
+  std::vector<std::size_t> off(win.size() + 1, 0);
+  for (std::size_t k = 0; k < win.size(); ++k)
+    off[k + 1] = off[k] + 3 * (win[k].i1 - win[k].i0 + 1);
+  omega.resize(off.back());
+  for (std::size_t k = 0; k < win.size(); ++k) {
+    double* o = omega.data() + off[k];
+    for (std::size_t i = win[k].i0; i <= win[k].i1; ++i, o += 3) {
+      const Vec3 w = win[k].S * (rec.gyro[i].template cast<double>() - win[k].b);
+      o[0] = w(0);
+      o[1] = w(1);
+      o[2] = w(2);
+    }
+  }
+  std::vector<std::size_t> soff;
+  if (states) {
+    soff.assign(win.size() + 1, 0);
+    for (std::size_t k = 0; k < win.size(); ++k)
+      soff[k + 1] = soff[k] + 5 * (win[k].i1 - win[k].i0 + 1);
+    states->resize(soff.back());
+  }
+  const double* t = rec.t_s.data();
+  for (std::size_t first = 0; first < win.size(); first += kLanes) {
+    const int lanes = static_cast<int>(std::min<std::size_t>(kLanes, win.size() - first));
+    double qw[kLanes], qx[kLanes], qy[kLanes], qz[kLanes];
+    double w0[3][kLanes], w1[3][kLanes], h[kLanes], nrm[kLanes];
+    double on[kLanes];  // 1 while the lane's window has steps left
+    const double* om[kLanes];
+    const double* tl[kLanes];
+    std::size_t steps[kLanes], most = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      // Unused lanes repeat the first window (their results are dropped).
+      const std::size_t k = first + static_cast<std::size_t>(l < lanes ? l : 0);
+      steps[l] = win[k].i1 - win[k].i0;
+      most = std::max(most, steps[l]);
+      om[l] = omega.data() + off[k];
+      tl[l] = t + win[k].i0;
+      qw[l] = 1.0;
+      qx[l] = qy[l] = qz[l] = 0.0;
+      for (int j = 0; j < 3; ++j) w0[j][l] = om[l][j];
+      if (states && l < lanes) {
+        double* st = states->data() + soff[k];
+        st[0] = 1.0;
+        st[1] = st[2] = st[3] = 0.0;
+        st[4] = 1.0;
+      }
+    }
+    for (std::size_t s = 0; s < most; ++s) {
+      for (int l = 0; l < kLanes; ++l) {
+        const bool active = s < steps[l];
+        on[l] = active ? 1.0 : 0.0;
+        const std::size_t s1 = active ? s + 1 : steps[l];
+        h[l] = active ? tl[l][s + 1] - tl[l][s] : 0.0;
+        for (int j = 0; j < 3; ++j) w1[j][l] = om[l][3 * s1 + static_cast<std::size_t>(j)];
+      }
+      // Every lane computes (an inactive one with h = 0), then keeps its
+      // quaternion when inactive.
+      for (int l = 0; l < kLanes; l += LaneVec::width)
+        rk4_lanes<LaneVec>(l, w0, w1, h, on, qw, qx, qy, qz, nrm);
+      for (int j = 0; j < 3; ++j)
+        for (int l = 0; l < kLanes; ++l) w0[j][l] = w1[j][l];
+      if (states)
+        for (int l = 0; l < lanes; ++l)
+          if (on[l] != 0.0) {
+            double* st = states->data() + soff[first + static_cast<std::size_t>(l)] + 5 * (s + 1);
+            st[0] = qw[l];
+            st[1] = qx[l];
+            st[2] = qy[l];
+            st[3] = qz[l];
+            st[4] = nrm[l];
+          }
+    }
+    for (int l = 0; l < lanes; ++l)
+      R[first + static_cast<std::size_t>(l)] =
+          rotation_of(Quat<double>{qw[l], qx[l], qy[l], qz[l]});
+  }
+}
+
+/// `qdot(y, w)` of quaternions given as 4 packs (w, x, y, z), y the
+/// adjoints of the two residuals in the lanes, w the same rate in both.
+template <typename V>
+inline void qdot_pack(const V* y, const V* w, V* out) {
+  const V half = V::all(0.5), mhalf = V::all(-0.5);
+  out[0] = mhalf * (y[1] * w[0] + y[2] * w[1] + y[3] * w[2]);
+  out[1] = half * (y[0] * w[0] + y[2] * w[2] - y[3] * w[1]);
+  out[2] = half * (y[0] * w[1] + y[3] * w[0] - y[1] * w[2]);
+  out[3] = half * (y[0] * w[2] + y[1] * w[1] - y[2] * w[0]);
+}
+
+/// Adds the gradient of `l . qdot(y, w)` with respect to w to g (l the
+/// adjoints in the lanes, y the same quaternion in both).
+template <typename V>
+inline void qdot_w_gradient(const V* y, const V* l, V* g) {
+  const V half = V::all(0.5);
+  g[0] = g[0] + half * (l[1] * y[0] - l[0] * y[1] + l[2] * y[3] - l[3] * y[2]);
+  g[1] = g[1] + half * (l[2] * y[0] - l[0] * y[2] - l[1] * y[3] + l[3] * y[1]);
+  g[2] = g[2] + half * (l[3] * y[0] - l[0] * y[3] + l[1] * y[2] - l[2] * y[1]);
+}
+
+/// `qdot(y, w)` of one quaternion (4 numbers w, x, y, z).
+inline void qdot4(const double* y, const double* w, double* out) {
+  out[0] = -0.5 * (y[1] * w[0] + y[2] * w[1] + y[3] * w[2]);
+  out[1] = 0.5 * (y[0] * w[0] + y[2] * w[2] - y[3] * w[1]);
+  out[2] = 0.5 * (y[0] * w[1] + y[3] * w[0] - y[1] * w[2]);
+  out[3] = 0.5 * (y[0] * w[2] + y[1] * w[1] - y[2] * w[0]);
+}
+
+/// The reverse sweep of window_jacobian() for the adjoints in lanes
+/// [m0, m0 + V::width) of lam (lam[j][m]: component j, residual m).
+template <typename V>
+void adjoint_sweep(const Recording& rec, const Window& win, const double* omega, const double* st,
+                   int m0, double (*lam)[2], double (*G)[3][2], double (*gs)[2]) {
+  const std::size_t steps = win.i1 - win.i0;
+  const double* t = rec.t_s.data() + win.i0;
+  V l4[4], Gv[3][3], gv[3];
+  for (int j = 0; j < 4; ++j) l4[j] = V::load(&lam[j][m0]);
+  for (int j = 0; j < 3; ++j) {
+    gv[j] = V::all(0.0);
+    for (int i = 0; i < 3; ++i) Gv[j][i] = V::all(0.0);
+  }
+  const V half = V::all(0.5);
+  for (std::size_t s = steps; s-- > 0;) {
+    const double* q = st + 5 * s;
+    const double* w0 = omega + 3 * s;
+    const double* w1 = omega + 3 * (s + 1);
+    const double wm[3] = {0.5 * (w0[0] + w1[0]), 0.5 * (w0[1] + w1[1]), 0.5 * (w0[2] + w1[2])};
+    const double h = t[s + 1] - t[s];
+    // The stages of the step (forward, as integrate_batch()).
+    double k[4], y2[4], y3[4], y4[4];
+    qdot4(q, w0, k);
+    for (int j = 0; j < 4; ++j) y2[j] = q[j] + 0.5 * h * k[j];
+    qdot4(y2, wm, k);
+    for (int j = 0; j < 4; ++j) y3[j] = q[j] + 0.5 * h * k[j];
+    qdot4(y3, wm, k);
+    for (int j = 0; j < 4; ++j) y4[j] = q[j] + h * k[j];
+    V vq[4], vy2[4], vy3[4], vy4[4], v0[3], v1[3], vm[3];
+    for (int j = 0; j < 4; ++j) {
+      vq[j] = V::all(q[j]);
+      vy2[j] = V::all(y2[j]);
+      vy3[j] = V::all(y3[j]);
+      vy4[j] = V::all(y4[j]);
+    }
+    for (int j = 0; j < 3; ++j) {
+      v0[j] = V::all(w0[j]);
+      v1[j] = V::all(w1[j]);
+      vm[j] = V::all(wm[j]);
+    }
+    const V inv_n = V::all(1.0 / st[5 * (s + 1) + 4]);
+    const V vh = V::all(h), vhh = V::all(0.5 * h), h6 = V::all(h / 6.0), h3 = V::all(h / 3.0);
+    V lq[4], lk1[4], lk2[4], lk3[4], lk4[4], tmp[4];
+    for (int j = 0; j < 4; ++j) {
+      const V l = l4[j] * inv_n;
+      lq[j] = l;
+      lk1[j] = lk4[j] = h6 * l;
+      lk2[j] = lk3[j] = h3 * l;
+    }
+    V g0[3], g1[3], gm[3];
+    for (int j = 0; j < 3; ++j) g0[j] = g1[j] = gm[j] = V::all(0.0);
+    // k4 = qdot(y4, w1), y4 = q + h k3 (qdot's matrix is skew: its transpose is -qdot).
+    qdot_pack(lk4, v1, tmp);
+    qdot_w_gradient(vy4, lk4, g1);
+    for (int j = 0; j < 4; ++j) {
+      lq[j] = lq[j] - tmp[j];
+      lk3[j] = lk3[j] - vh * tmp[j];
+    }
+    // k3 = qdot(y3, wm), y3 = q + h/2 k2
+    qdot_pack(lk3, vm, tmp);
+    qdot_w_gradient(vy3, lk3, gm);
+    for (int j = 0; j < 4; ++j) {
+      lq[j] = lq[j] - tmp[j];
+      lk2[j] = lk2[j] - vhh * tmp[j];
+    }
+    // k2 = qdot(y2, wm), y2 = q + h/2 k1
+    qdot_pack(lk2, vm, tmp);
+    qdot_w_gradient(vy2, lk2, gm);
+    for (int j = 0; j < 4; ++j) {
+      lq[j] = lq[j] - tmp[j];
+      lk1[j] = lk1[j] - vhh * tmp[j];
+    }
+    // k1 = qdot(q, w0)
+    qdot_pack(lk1, v0, tmp);
+    qdot_w_gradient(vq, lk1, g0);
+    for (int j = 0; j < 4; ++j) l4[j] = lq[j] - tmp[j];
+    // The rates are S (raw - b) at both ends (wm their mean).
+    const Vec3 u0 = rec.gyro[win.i0 + s] - win.b, u1 = rec.gyro[win.i0 + s + 1] - win.b;
+    for (int j = 0; j < 3; ++j) {
+      const V a = g0[j] + half * gm[j], b = g1[j] + half * gm[j];
+      gv[j] = gv[j] + (a + b);
+      for (int i = 0; i < 3; ++i) Gv[j][i] = Gv[j][i] + (a * V::all(u0(i)) + b * V::all(u1(i)));
+    }
+  }
+  for (int j = 0; j < 3; ++j) {
+    gv[j].store(&gs[j][m0]);
+    for (int i = 0; i < 3; ++i) Gv[j][i].store(&G[j][i][m0]);
+  }
+}
+
+/// Jacobian (2 x 12: the 9 elements of P row by row, then the bias) of the
+/// residual `E1^T R^T a0` of one window integrated by integrate_batch() with
+/// `S = c P`, `b = b0 + beta`, by the adjoint (reverse) of its RK4 steps. Each
+/// step is linear in the quaternion, `q' = M(w_i, w_i+1) q / n_i`, and the
+/// result is the exact derivative of the computed residual (the same as
+/// automatic differentiation, to rounding), at the cost of about two
+/// evaluations instead of twelve. `omega` and `st` are the window's rates and
+/// states from integrate_batch().
+Eigen::Matrix<double, 2, 12> window_jacobian(const Recording& rec, const Window& win,
+                                             const double* omega, const double* st, double c,
+                                             const Vec3& a0, const Mat32& E1) {
+  const std::size_t steps = win.i1 - win.i0;
+  // d r / d q at the end, through the final rotation_of() (a polynomial of q).
+  using AD4 = Eigen::AutoDiffScalar<Eigen::Vector4d>;
+  const double* qe = st + 5 * steps;
+  const Quat<AD4> qa{AD4(qe[0], Eigen::Vector4d::Unit(0)), AD4(qe[1], Eigen::Vector4d::Unit(1)),
+                     AD4(qe[2], Eigen::Vector4d::Unit(2)), AD4(qe[3], Eigen::Vector4d::Unit(3))};
+  const Eigen::Matrix<AD4, 3, 3> Ra = rotation_of(qa);
+  const Eigen::Matrix<AD4, 3, 1> v = Ra.transpose() * a0.cast<AD4>();
+  // The steps divide by the norm they compute, so the end quaternion is unit:
+  // its derivative is the un-normalised one projected off q.
+  const Eigen::Vector4d qn(qe[0], qe[1], qe[2], qe[3]);
+  double lam[4][2];  // adjoints of the end quaternion, one per residual
+  for (int m = 0; m < 2; ++m) {
+    const AD4 rm = E1.col(m).cast<AD4>().dot(v);
+    const Eigen::Vector4d g = rm.derivatives() - qn * qn.dot(rm.derivatives());
+    for (int j = 0; j < 4; ++j) lam[j][m] = g(j);
+  }
+  // Gradients with respect to the rates: sum_i g_i u_i^T and sum_i g_i.
+  double G[3][3][2], gs[3][2];
+  for (int m0 = 0; m0 < 2; m0 += LaneVec::width)
+    adjoint_sweep<LaneVec>(rec, win, omega, st, m0, lam, G, gs);
+  // w_i = c P u_i: d/dP_ji = c sum g_j u_i; d/dbeta = -S^T sum g.
+  Eigen::Matrix<double, 2, 12> J;
+  for (int m = 0; m < 2; ++m) {
+    for (int i = 0; i < 9; ++i) J(m, i) = c * G[i / 3][i % 3][m];
+    const Vec3 gb = -(win.S.transpose() * Vec3(gs[0][m], gs[1][m], gs[2][m]));
+    for (int j = 0; j < 3; ++j) J(m, 9 + j) = gb(j);
+  }
+  return J;
+}
+
 /// Orthonormal basis of the plane perpendicular to the unit vector a (a
 /// deterministic, locally smooth function of a).
 Mat32 tangent_basis(const Vec3& a) {
@@ -191,6 +553,36 @@ struct Problem {
   Vec3 prior_sigma = Vec3::Ones();  ///< raw units
   /// Lower Cholesky factor of the residual covariance (2K x 2K).
   MatX L;
+  /// Scratch space of residuals() (kept between calls: no allocation per evaluation).
+  mutable std::vector<Window> windows_;
+  mutable std::vector<Mat3> rotations_;
+  mutable std::vector<double> omega_;
+  mutable std::vector<double> states_;
+  /// Jacobian by automatic differentiation of the integration (the
+  /// reference the adjoint Jacobian is checked against) instead of the
+  /// adjoint; no cache.
+  bool ad_jacobian = false;
+  /// One evaluation of residuals(), with what it depends on.
+  struct Evaluation {
+    VecX x;
+    double c = 0.0;
+    Vec3 b0 = Vec3::Zero();
+    bool refine_bias = false;
+    VecX r;
+    std::vector<Mat3> R;
+    bool has_jacobian = false;
+    MatX J;
+    bool matches(const VecX& x2, double c2, const Vec3& b2, bool refine2) const {
+      // Exact (bitwise) equality: the cached values are those of this point.
+      return x.size() == x2.size() && refine_bias == refine2 &&
+             std::memcmp(&c, &c2, sizeof c) == 0 &&
+             std::memcmp(b0.data(), b2.data(), 3 * sizeof(double)) == 0 &&
+             std::memcmp(x.data(), x2.data(),
+                         static_cast<std::size_t>(x.size()) * sizeof(double)) == 0;
+    }
+  };
+  mutable std::array<Evaluation, 4> cache_;
+  mutable std::size_t next_cache_ = 0;
 
   int inputs() const { return refine_bias ? 12 : 9; }
   int values() const {
@@ -200,17 +592,72 @@ struct Problem {
   /// Unwhitened transition residuals (2K), and optionally their Jacobian
   /// (2K x inputs) and the rotations R_k.
   void residuals(const VecX& x, VecX& r, MatX* J, std::vector<Mat3>* R) const {
+    if (!ad_jacobian) {
+      // The solver and the reweighting ask again for points they had
+      // (the accepted step, the start of the next run): answered from the
+      // cache of the last evaluations, bit for bit what they were.
+      for (const Evaluation& e : cache_)
+        if (e.matches(x, c, b0, refine_bias) && (!J || e.has_jacobian)) {
+          r = e.r;
+          if (J) *J = e.J;
+          if (R) *R = e.R;
+          return;
+        }
+      evaluate(x, r, J, R);
+      Evaluation& e = cache_[next_cache_];
+      next_cache_ = (next_cache_ + 1) % cache_.size();
+      e.x = x;
+      e.c = c;
+      e.b0 = b0;
+      e.refine_bias = refine_bias;
+      e.r = r;
+      e.R = rotations_;
+      e.has_jacobian = J != nullptr;
+      if (J) e.J = *J;
+      return;
+    }
+    evaluate(x, r, J, R);
+  }
+
+  /// residuals() without the cache.
+  void evaluate(const VecX& x, VecX& r, MatX* J, std::vector<Mat3>* R) const {
     const std::size_t K = tr.size();
     r.resize(static_cast<Eigen::Index>(2 * K));
     if (J) J->resize(static_cast<Eigen::Index>(2 * K), inputs());
     if (R) R->resize(K);
+    if (J && !ad_jacobian) {
+      Mat3 P;
+      P << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
+      const Mat3 S = c * P;
+      const Vec3 b = refine_bias ? Vec3(b0 + x.segment<3>(9)) : b0;
+      windows_.resize(K);
+      for (std::size_t k = 0; k < K; ++k) windows_[k] = Window{tr[k].i0, tr[k].i1, S, b};
+      integrate_batch(*rec, windows_, rotations_, omega_, &states_);
+      std::size_t oo = 0, so = 0;
+      for (std::size_t k = 0; k < K; ++k) {
+        const Mat3& Rk = rotations_[k];
+        const auto row = static_cast<Eigen::Index>(2 * k);
+        r.segment<2>(row) = tr[k].E1.transpose() * (Rk.transpose() * tr[k].a0);
+        if (R) (*R)[k] = Rk;
+        const Eigen::Matrix<double, 2, 12> Jk = window_jacobian(
+            *rec, windows_[k], omega_.data() + oo, states_.data() + so, c, tr[k].a0, tr[k].E1);
+        J->middleRows<2>(row) = Jk.leftCols(inputs());
+        const std::size_t n = tr[k].i1 - tr[k].i0 + 1;
+        oo += 3 * n;
+        so += 5 * n;
+      }
+      return;
+    }
     if (!J) {
       Mat3 P;
       P << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
       const Mat3 S = c * P;
       const Vec3 b = refine_bias ? Vec3(b0 + x.segment<3>(9)) : b0;
+      windows_.resize(K);
+      for (std::size_t k = 0; k < K; ++k) windows_[k] = Window{tr[k].i0, tr[k].i1, S, b};
+      integrate_batch(*rec, windows_, rotations_, omega_);
       for (std::size_t k = 0; k < K; ++k) {
-        const Mat3 Rk = integrate<double>(*rec, tr[k].i0, tr[k].i1, S, b);
+        const Mat3& Rk = rotations_[k];
         r.segment<2>(static_cast<Eigen::Index>(2 * k)) =
             tr[k].E1.transpose() * (Rk.transpose() * tr[k].a0);
         if (R) (*R)[k] = Rk;
