@@ -22,6 +22,7 @@
 #include <emmintrin.h>
 #endif
 #include <unsupported/Eigen/NonLinearOptimization>
+#include "methods/gyro_integration.hpp"
 #include "methods/lm_status.hpp"
 
 namespace imucal {
@@ -950,6 +951,41 @@ Vec3 rotation_vector(const Mat3& R) {
 }
 
 }  // namespace
+
+namespace detail {
+
+GyroIntegrationCheck gyro_integration_check(
+    const Recording& rec, const std::vector<std::pair<std::size_t, std::size_t>>& windows,
+    const Mat3& S, const Vec3& b, const Vec3& a0, const Vec3& a1, bool refine_bias) {
+  GyroIntegrationCheck out;
+  Problem p;
+  p.rec = &rec;
+  p.c = 1.0;
+  p.b0 = b;
+  p.refine_bias = refine_bias;
+  std::vector<Window> win;
+  for (const auto& w : windows) {
+    Tr t;
+    t.i0 = w.first;
+    t.i1 = w.second;
+    t.a0 = a0;
+    t.a1 = a1;
+    t.E1 = tangent_basis(a1);
+    p.tr.push_back(t);
+    win.push_back(Window{w.first, w.second, S, b});
+    out.scalar.push_back(integrate<double>(rec, w.first, w.second, S, b));
+  }
+  std::vector<double> omega;
+  integrate_batch(rec, win, out.batch, omega);
+  VecX x = VecX::Zero(p.inputs());
+  for (int i = 0; i < 9; ++i) x(i) = S(i / 3, i % 3);
+  p.residuals(x, out.r_adjoint, &out.adjoint, nullptr);
+  p.ad_jacobian = true;
+  p.residuals(x, out.r_automatic, &out.automatic, nullptr);
+  return out;
+}
+
+}  // namespace detail
 
 GyroAxisErrors gyro_axis_errors(const Mat3& estimate, const Mat3& truth) {
   GyroAxisErrors e;
