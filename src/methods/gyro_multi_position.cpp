@@ -21,6 +21,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <unsupported/Eigen/NonLinearOptimization>
 #include "methods/gyro_integration.hpp"
 #include "methods/lm_status.hpp"
@@ -228,6 +231,69 @@ inline void rk4_lanes(int l, const double (*w0)[kLanes], const double (*w1)[kLan
   n.store(nrm + l);
 }
 
+/// One RK4 step of all kLanes lanes (rk4_lanes()).
+using StepLanes = void (*)(const double (*)[kLanes], const double (*)[kLanes], const double*,
+                           const double*, double*, double*, double*, double*, double*);
+
+void step_lanes_default(const double (*w0)[kLanes], const double (*w1)[kLanes], const double* h,
+                        const double* on, double* qw, double* qx, double* qy, double* qz,
+                        double* nrm) {
+  for (int l = 0; l < kLanes; l += LaneVec::width)
+    rk4_lanes<LaneVec>(l, w0, w1, h, on, qw, qx, qy, qz, nrm);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define IMUCAL_GYRO_AVX 1
+/// Four lanes in one AVX register: the same IEEE operations as LaneVec (no
+/// fused multiply-add), so every lane's result is bit-identical to it.
+struct LaneVec4 {
+  static constexpr int width = 4;
+  __m256d v;
+  __attribute__((target("avx"))) static LaneVec4 load(const double* p) {
+    return {_mm256_loadu_pd(p)};
+  }
+  __attribute__((target("avx"))) static LaneVec4 all(double x) { return {_mm256_set1_pd(x)}; }
+  __attribute__((target("avx"))) void store(double* p) const { _mm256_storeu_pd(p, v); }
+  __attribute__((target("avx"))) friend LaneVec4 operator+(LaneVec4 a, LaneVec4 b) {
+    return {_mm256_add_pd(a.v, b.v)};
+  }
+  __attribute__((target("avx"))) friend LaneVec4 operator-(LaneVec4 a, LaneVec4 b) {
+    return {_mm256_sub_pd(a.v, b.v)};
+  }
+  __attribute__((target("avx"))) friend LaneVec4 operator*(LaneVec4 a, LaneVec4 b) {
+    return {_mm256_mul_pd(a.v, b.v)};
+  }
+  __attribute__((target("avx"))) friend LaneVec4 operator/(LaneVec4 a, LaneVec4 b) {
+    return {_mm256_div_pd(a.v, b.v)};
+  }
+  __attribute__((target("avx"))) friend LaneVec4 sqrt(LaneVec4 a) { return {_mm256_sqrt_pd(a.v)}; }
+  __attribute__((target("avx"))) friend LaneVec4 select(LaneVec4 on, LaneVec4 a, LaneVec4 b) {
+    const __m256d m = _mm256_cmp_pd(on.v, _mm256_setzero_pd(), _CMP_NEQ_UQ);
+    return {_mm256_blendv_pd(b.v, a.v, m)};
+  }
+};
+
+__attribute__((target("avx"), flatten)) void step_lanes_avx(const double (*w0)[kLanes],
+                                                            const double (*w1)[kLanes],
+                                                            const double* h, const double* on,
+                                                            double* qw, double* qx, double* qy,
+                                                            double* qz, double* nrm) {
+  for (int l = 0; l < kLanes; l += LaneVec4::width)
+    rk4_lanes<LaneVec4>(l, w0, w1, h, on, qw, qx, qy, qz, nrm);
+}
+#endif
+
+/// The step of this processor: AVX where it runs, else SSE2 (or scalar).
+StepLanes step_lanes() {
+#if defined(IMUCAL_GYRO_AVX)
+  static const StepLanes best = __builtin_cpu_supports("avx") ? &step_lanes_avx
+                                                              : &step_lanes_default;
+  return best;
+#else
+  return &step_lanes_default;
+#endif
+}
+
 /// integrate<double>() of several windows at once, each lane doing exactly
 /// the operations of integrate<double>() in the same order (so the rotations
 /// are bit-identical to it). `omega` is scratch space for the rates.
@@ -260,6 +326,7 @@ void integrate_batch(const Recording& rec, const std::vector<Window>& win, std::
     states->resize(soff.back());
   }
   const double* t = rec.t_s.data();
+  const StepLanes step = step_lanes();
   for (std::size_t first = 0; first < win.size(); first += kLanes) {
     const int lanes = static_cast<int>(std::min<std::size_t>(kLanes, win.size() - first));
     double qw[kLanes], qx[kLanes], qy[kLanes], qz[kLanes];
@@ -295,8 +362,7 @@ void integrate_batch(const Recording& rec, const std::vector<Window>& win, std::
       }
       // Every lane computes (an inactive one with h = 0), then keeps its
       // quaternion when inactive.
-      for (int l = 0; l < kLanes; l += LaneVec::width)
-        rk4_lanes<LaneVec>(l, w0, w1, h, on, qw, qx, qy, qz, nrm);
+      step(w0, w1, h, on, qw, qx, qy, qz, nrm);
       for (int j = 0; j < 3; ++j)
         for (int l = 0; l < kLanes; ++l) w0[j][l] = w1[j][l];
       if (states)
