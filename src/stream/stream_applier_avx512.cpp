@@ -203,6 +203,54 @@ IMUCAL_AVX512_INLINE void first3(std::size_t m, typename Z<T>::M& k0, typename Z
   k2 = Z<T>::first(m > 2 * W ? m - 2 * W : 0);
 }
 
+// The values p[0..r) (0 < r < W) of a last, partly filled vector, read by a
+// full load that ends at p + r and moved down to lanes 0..r-1 (zeros above):
+// the W values before p + r belong to the batch (the caller's condition), so
+// no byte past its end is read. A masked load at p would cover bytes past the
+// end that are often those of the output (packet buffers side by side), and a
+// load overlapping stores still in flight waits for them: 13 samples cost
+// twice 16 that way (measured: 13.4 vs 7.2 ns float, 21 vs 10 ns double).
+template <typename T>
+IMUCAL_AVX512_INLINE typename Z<T>::V load_end(const T* p, std::size_t r, typename Z<T>::M k) {
+  constexpr std::size_t W = Z<T>::W;
+  const typename Z<T>::V v = Z<T>::load(p + r - W);
+  if constexpr (sizeof(T) == 8) {
+    const __m512i idx = _mm512_add_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0),
+                                         _mm512_set1_epi64(static_cast<long long>(W - r)));
+    return _mm512_maskz_permutexvar_pd(k, idx, v);
+  } else {
+    const __m512i idx =
+        _mm512_add_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                         _mm512_set1_epi32(static_cast<int>(W - r)));
+    return _mm512_maskz_permutexvar_ps(k, idx, v);
+  }
+}
+// The three input vectors of a last group of m (0 < m < 3W) values at p: the
+// partly filled one by load_end(), the full ones by plain loads. A group of
+// at most W values end-aligns on the input before it only when `look_back`
+// (a group came before and the call is out of place: in place, those values
+// are outputs just stored); otherwise it takes the masked load.
+template <typename T>
+IMUCAL_AVX512_INLINE void load_last3(const T* p, std::size_t m, bool look_back, typename Z<T>::M k0,
+                                     typename Z<T>::M k1, typename Z<T>::M k2, typename Z<T>::V& a,
+                                     typename Z<T>::V& b, typename Z<T>::V& c) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  if (m <= W) {
+    a = m == W ? V::load(p) : look_back ? load_end(p, m, k0) : V::load(p, k0);
+    b = V::zero();
+    c = V::zero();
+  } else if (m <= 2 * W) {
+    a = V::load(p);
+    b = m == 2 * W ? V::load(p + W) : load_end(p + W, m - W, k1);
+    c = V::zero();
+  } else {
+    a = V::load(p);
+    b = V::load(p + W);
+    c = m == 3 * W ? V::load(p + 2 * W) : load_end(p + 2 * W, m - 2 * W, k2);
+  }
+}
+
 inline KernelStatus status_of(bool finite) {
   return finite ? KernelStatus::ok : KernelStatus::non_finite;
 }
@@ -289,11 +337,9 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
     typename V::M k0, k1, k2;
     first3<T>(m, k0, k1, k2);
     const T* p = in + 3 * i;
-    // A vector with no lane to read or write is not touched at all: a masked
-    // access past the end of the buffer with an empty mask costs a 13-sample
-    // double batch about as much as the other 12 samples (measured on Zen 5).
-    permute3(ix.split, V::load(p, k0), m > W ? V::load(p + W, k1) : V::zero(),
-             m > 2 * W ? V::load(p + 2 * W, k2) : V::zero(), X, Y, Zc);
+    typename V::V a, c, d;
+    load_last3(p, m, i > 0 && in != out, k0, k1, k2, a, c, d);  // reads nothing past the input
+    permute3(ix.split, a, c, d, X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
     permute3(ix.join, o0, o1, o2, v0, v1, v2);
     T* q = out + 3 * i;
