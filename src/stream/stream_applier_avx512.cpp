@@ -225,6 +225,45 @@ IMUCAL_AVX512_INLINE typename Z<T>::V load_end(const T* p, std::size_t r, typena
     return _mm512_maskz_permutexvar_ps(k, idx, v);
   }
 }
+// Stores lanes 0..r-1 (0 < r < W) of `last` at p by a full store that ends at
+// p + r: its first W - r lanes are lanes r..W-1 of `prev`, the vector stored
+// just before p (the same values again). A masked store at p would cover bytes
+// past the end of the output, often the input of the next call, whose loads
+// would wait for it.
+template <typename T>
+IMUCAL_AVX512_INLINE void store_end(T* p, std::size_t r, typename Z<T>::V prev,
+                                    typename Z<T>::V last) {
+  constexpr std::size_t W = Z<T>::W;
+  if constexpr (sizeof(T) == 8) {
+    const __m512i idx = _mm512_add_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0),
+                                         _mm512_set1_epi64(static_cast<long long>(r)));
+    Z<T>::store(p + r - W, _mm512_permutex2var_pd(prev, idx, last));
+  } else {
+    const __m512i idx =
+        _mm512_add_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                         _mm512_set1_epi32(static_cast<int>(r)));
+    Z<T>::store(p + r - W, _mm512_permutex2var_ps(prev, idx, last));
+  }
+}
+// The three output vectors of a last group of m (0 < m < 3W) values at q: the
+// full ones by plain stores, the partly filled one by store_end() when a
+// vector of the group comes before it, else masked.
+template <typename T>
+IMUCAL_AVX512_INLINE void store_last3(T* q, std::size_t m, typename Z<T>::M k0, typename Z<T>::V v0,
+                                      typename Z<T>::V v1, typename Z<T>::V v2) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  if (m <= W) {
+    V::store(q, v0, k0);
+    return;
+  }
+  V::store(q, v0);
+  if (m < 2 * W) return store_end(q + W, m - W, v0, v1);
+  V::store(q + W, v1);
+  if (m == 2 * W) return;
+  if (m == 3 * W) return V::store(q + 2 * W, v2);
+  store_end(q + 2 * W, m - 2 * W, v1, v2);
+}
 // The three input vectors of a last group of m (0 < m < 3W) values at p: the
 // partly filled one by load_end(), the full ones by plain loads. A group of
 // at most W values end-aligns on the input before it only when `look_back`
@@ -342,10 +381,7 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
     permute3(ix.split, a, c, d, X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);  // lanes past the end hold -c (finite)
     permute3(ix.join, o0, o1, o2, v0, v1, v2);
-    T* q = out + 3 * i;
-    V::store(q, v0, k0);
-    if (m > W) V::store(q + W, v1, k1);
-    if (m > 2 * W) V::store(q + 2 * W, v2, k2);
+    store_last3(out + 3 * i, m, k0, v0, v1, v2);  // writes nothing past the output
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
