@@ -1,6 +1,12 @@
-# Fails when the first ```cpp block of README.md differs from examples/usage/readme_example.cpp.
+# Fails when the first ```cpp block of README.md's "## Using the library" section differs from
+# examples/usage/readme_example.cpp.
 file(READ "${README}" readme)
 file(READ "${EXAMPLE}" example)
+string(FIND "${readme}" "\n## Using the library" section)
+if(section LESS 0)
+  message(FATAL_ERROR "README.md has no \"## Using the library\" section")
+endif()
+string(SUBSTRING "${readme}" ${section} -1 readme)
 string(FIND "${readme}" "```cpp\n" begin)
 if(begin LESS 0)
   message(FATAL_ERROR "README.md has no ```cpp block")
