@@ -4,13 +4,13 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 
 #include <unistd.h>
 
 #include "calibrate.hpp"
 #include "imucal_examples/common.hpp"
+#include "imucal_examples/help.hpp"
 #include "transports.hpp"
 
 namespace imucal::ble_app {
@@ -30,45 +30,6 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGHUP, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-}
-
-// The help of every subcommand: each option's default at the end of its
-// description ("[default: 0.5]", "[default: none]" for an option that is off
-// unless given), then the exit codes. The same form as `imucal --help`.
-class HelpFormatter : public CLI::Formatter {
- public:
-  std::string make_option_opts(const CLI::Option* opt) const override {
-    std::stringstream out;
-    if (!opt->get_option_text().empty()) return " " + opt->get_option_text();
-    if (opt->get_type_size() != 0) {
-      if (!opt->get_type_name().empty()) out << " " << get_label(opt->get_type_name());
-      if (opt->get_expected_max() == CLI::detail::expected_max_vector_size)
-        out << " ...";
-      else if (opt->get_expected_min() > 1)
-        out << " x " << opt->get_expected();
-      if (opt->get_required()) out << " " << get_label("REQUIRED");
-    }
-    if (!opt->get_excludes().empty()) {
-      out << " " << get_label("Excludes") << ":";
-      for (const CLI::Option* op : opt->get_excludes()) out << " " << op->get_name();
-    }
-    return out.str();
-  }
-  std::string make_option_desc(const CLI::Option* opt) const override {
-    std::string d = opt->get_description();
-    const bool flag = opt->get_type_name().empty();  // --json, --replace: no value
-    if (!flag && !opt->get_required())
-      d += " [default: " + (opt->get_default_str().empty() ? "none" : opt->get_default_str()) + "]";
-    return d;
-  }
-};
-
-void prepare_help(CLI::App& app, const std::shared_ptr<CLI::FormatterBase>& fmt) {
-  app.formatter(fmt);
-  app.footer(examples::exit_codes_help());
-  for (CLI::Option* o : app.get_options())
-    if (o->get_type_size() != 0 && o->get_default_str().empty()) o->capture_default_str();
-  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) prepare_help(*sub, fmt);
 }
 
 void add_session_options(CLI::App* cmd, SessionOptions& o) {
@@ -245,7 +206,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   add_link_options(cmd_calibrate, calibrate_link);
   add_calibrate_options(cmd_calibrate, calibrate, report_max_s);
-  prepare_help(app, std::make_shared<HelpFormatter>());
+  imucal::examples::prepare_help(app);  // the defaults, then the exit codes, in every --help
 
   try {
     app.parse(argc, argv);

@@ -29,6 +29,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "imucal/imucal.hpp"
+#include "imucal_examples/help.hpp"
 #include "options.hpp"
 
 int main(int argc, char** argv) {
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = add_commands(app);
 
   harden_number_options(app);
-  prepare_help(app);  // the defaults, then the exit codes, in every --help
+  examples::prepare_help(app);  // the defaults, then the exit codes, in every --help
   // --json: errors are also a JSON object on stdout (README, "JSON output").
   std::string json_command;
   try {

@@ -27,14 +27,6 @@ CLI::Validator count_in_range(unsigned long long lo, unsigned long long hi);
 /// options are added, before parsing.
 void harden_number_options(CLI::App& app);
 
-/// Prepares the --help of `app` and of its subcommands (at any depth): every
-/// option that takes a value shows its default at the end of its description,
-/// "[default: 0.5]" (captured from the bound variable unless the command set
-/// default_str() in words, e.g. "auto" or "from the file"), and the exit codes
-/// (examples::exit_codes_help()) are the footer. Run once after all options
-/// are added, before parsing.
-void prepare_help(CLI::App& app);
-
 /// Which values of a method option use an option: {"--bias", {"gram-schmidt"}}.
 using OptionUse = std::vector<std::pair<std::string, std::vector<std::string>>>;
 
