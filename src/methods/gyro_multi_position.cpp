@@ -187,41 +187,28 @@ inline void rk4_lanes(int l, const double (*w0)[kLanes], const double (*w1)[kLan
   const V m0 = half * (a0 + c0), m1 = half * (a1 + c1), m2 = half * (a2 + c2);
   const V hl = V::load(h + l);
   const V pw = V::load(qw + l), px = V::load(qx + l), py = V::load(qy + l), pz = V::load(qz + l);
-  // k1 = qdot(q, w0)
-  const V k1w = mhalf * (px * a0 + py * a1 + pz * a2);
-  const V k1x = half * (pw * a0 + py * a2 - pz * a1);
-  const V k1y = half * (pw * a1 + pz * a0 - px * a2);
-  const V k1z = half * (pw * a2 + px * a1 - py * a0);
-  // k2 = qdot(q + h/2 k1, wm)
+  // qdot(u, w) = 1/2 u (0, w), written out as integrate<double>() does.
+  struct Q {
+    V w, x, y, z;
+  };
+  const auto qdot = [&](const Q& u, const V& w0_, const V& w1_, const V& w2_) {
+    return Q{mhalf * (u.x * w0_ + u.y * w1_ + u.z * w2_),
+             half * (u.w * w0_ + u.y * w2_ - u.z * w1_), half * (u.w * w1_ + u.z * w0_ - u.x * w2_),
+             half * (u.w * w2_ + u.x * w1_ - u.y * w0_)};
+  };
+  const auto plus = [&](const V& s, const Q& k) {
+    return Q{pw + s * k.w, px + s * k.x, py + s * k.y, pz + s * k.z};
+  };
   const V hh = half * hl;
-  V uw = pw + hh * k1w, ux = px + hh * k1x, uy = py + hh * k1y, uz = pz + hh * k1z;
-  const V k2w = mhalf * (ux * m0 + uy * m1 + uz * m2);
-  const V k2x = half * (uw * m0 + uy * m2 - uz * m1);
-  const V k2y = half * (uw * m1 + uz * m0 - ux * m2);
-  const V k2z = half * (uw * m2 + ux * m1 - uy * m0);
-  // k3 = qdot(q + h/2 k2, wm)
-  uw = pw + hh * k2w;
-  ux = px + hh * k2x;
-  uy = py + hh * k2y;
-  uz = pz + hh * k2z;
-  const V k3w = mhalf * (ux * m0 + uy * m1 + uz * m2);
-  const V k3x = half * (uw * m0 + uy * m2 - uz * m1);
-  const V k3y = half * (uw * m1 + uz * m0 - ux * m2);
-  const V k3z = half * (uw * m2 + ux * m1 - uy * m0);
-  // k4 = qdot(q + h k3, w1)
-  uw = pw + hl * k3w;
-  ux = px + hl * k3x;
-  uy = py + hl * k3y;
-  uz = pz + hl * k3z;
-  const V k4w = mhalf * (ux * c0 + uy * c1 + uz * c2);
-  const V k4x = half * (uw * c0 + uy * c2 - uz * c1);
-  const V k4y = half * (uw * c1 + uz * c0 - ux * c2);
-  const V k4z = half * (uw * c2 + ux * c1 - uy * c0);
+  const Q k1 = qdot(Q{pw, px, py, pz}, a0, a1, a2);  // at the step's start
+  const Q k2 = qdot(plus(hh, k1), m0, m1, m2);       // at its middle, from k1
+  const Q k3 = qdot(plus(hh, k2), m0, m1, m2);       // at its middle, from k2
+  const Q k4 = qdot(plus(hl, k3), c0, c1, c2);       // at its end
   const V h6 = hl / six;
-  const V nw = pw + h6 * (k1w + two * k2w + two * k3w + k4w);
-  const V nx = px + h6 * (k1x + two * k2x + two * k3x + k4x);
-  const V ny = py + h6 * (k1y + two * k2y + two * k3y + k4y);
-  const V nz = pz + h6 * (k1z + two * k2z + two * k3z + k4z);
+  const V nw = pw + h6 * (k1.w + two * k2.w + two * k3.w + k4.w);
+  const V nx = px + h6 * (k1.x + two * k2.x + two * k3.x + k4.x);
+  const V ny = py + h6 * (k1.y + two * k2.y + two * k3.y + k4.y);
+  const V nz = pz + h6 * (k1.z + two * k2.z + two * k3.z + k4.z);
   const V n = sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
   const V act = V::load(on + l);
   select(act, nw / n, pw).store(qw + l);
