@@ -9,8 +9,14 @@
 //   peer     - a per-sample calibration function called once per sample, the
 //              form peer C libraries expose (imu_calibrate(&cal, in, out))
 //   applier  - StreamApplier (apply_aos, apply_soa, apply_frames)
-//   applier_nt_on - the AVX2 kernel with non-temporal stores (StreamApplierOptions::
-//              streaming_store_bytes = 8 MiB; out-of-cache sizes only)
+//   applier_nt_off - StreamApplier with ordinary stores only (StreamApplierOptions::
+//              streaming_store_bytes = 0; out-of-cache sizes only; the default
+//              streams batches above a quarter of the L3, as memcpy does)
+//   applier_nt_on - the AVX2 kernel with non-temporal stores (streaming_store_bytes
+//              = 8 MiB; out-of-cache sizes only)
+//   inline_mem - (one-sample rows) the inline function reading the calibration
+//              from the caller's object in memory, as a handler called once per
+//              sample does; `inline` keeps it in registers across the 256 calls
 // The same source is built twice: bench_stream with the project's flags (what a
 // distribution package has) and bench_stream_native with -march=native (what a
 // user tuning for one machine has; the baselines then use AVX-512 and FMA).
@@ -100,7 +106,16 @@ __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in,
 }
 
 enum class Layout { aos, soa, frames };
-enum class Variant { memcpy_, scalar, inline_, peer, applier, applier_nt };
+enum class Variant {
+  memcpy_,
+  scalar,
+  inline_,
+  inline_mem,
+  peer,
+  applier,
+  applier_nt_off,
+  applier_nt
+};
 
 const char* name(Layout l) {
   return l == Layout::aos ? "aos" : l == Layout::soa ? "soa" : "frames";
@@ -110,8 +125,10 @@ const char* name(Variant v) {
     case Variant::memcpy_: return "memcpy";
     case Variant::scalar: return "scalar";
     case Variant::inline_: return "inline";
+    case Variant::inline_mem: return "inline_mem";
     case Variant::peer: return "peer";
     case Variant::applier: return "applier";
+    case Variant::applier_nt_off: return "applier_nt_off";
     case Variant::applier_nt: return "applier_nt_on";
   }
   return "?";
@@ -156,6 +173,7 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
     opt.streaming_store_bytes = std::size_t(8) << 20;
     if (simd_level_supported(SimdLevel::avx2)) opt.simd = SimdLevel::avx2;
   }
+  if (variant == Variant::applier_nt_off) opt.streaming_store_bytes = 0;
   auto applier = StreamApplier::create(sensors, opt);
   if (!applier) {
     st.SkipWithError(applier.error().message.c_str());
@@ -229,7 +247,10 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
               peer_calibrate(cals + s, i + 3 * k, o + 3 * k);
         }
         break;
+      case Variant::inline_mem:  // one-sample rows only
+        break;
       case Variant::applier:
+      case Variant::applier_nt_off:
       case Variant::applier_nt: {
         Status r;
         if (layout == Layout::aos)
@@ -270,6 +291,12 @@ void run_one(benchmark::State& st, Variant variant) {
   const StreamApplier& a = *applier;
   const PlainCal<T> pc = plain<T>(cal_of(0));
   const InlineCal<T> ic = inline_cal<T>(cal_of(0));
+  // inline_mem: the same coefficients in an object the compiler must read
+  // again after each barrier (its address has escaped), as a user's sensor
+  // object holding its calibration is.
+  const auto held = std::make_unique<InlineCal<T>>(ic);
+  const InlineCal<T>* mem = held.get();
+  benchmark::DoNotOptimize(mem);
   std::vector<T> in(3 * kOneCalls), out(3 * kOneCalls);
   for (std::size_t k = 0; k < in.size(); ++k) in[k] = static_cast<T>(0.001 * k);
   const T* i = in.data();
@@ -284,6 +311,11 @@ void run_one(benchmark::State& st, Variant variant) {
     } else if (variant == Variant::inline_) {
       for (std::size_t k = 0; k < kOneCalls; ++k) {
         inline_apply(ic, i + 3 * k, o + 3 * k);
+        benchmark::ClobberMemory();
+      }
+    } else if (variant == Variant::inline_mem) {
+      for (std::size_t k = 0; k < kOneCalls; ++k) {
+        inline_apply(*mem, i + 3 * k, o + 3 * k);
         benchmark::ClobberMemory();
       }
     } else {
@@ -310,8 +342,8 @@ void register_all(const char* prec) {
     for (std::size_t n : {std::size_t(1), std::size_t(13), std::size_t(16), std::size_t(32),
                           std::size_t(256), std::size_t(4096), std::size_t(10000000)})
       for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::inline_, Variant::peer,
-                        Variant::applier, Variant::applier_nt}) {
-        if (v == Variant::applier_nt && n < 1000000) continue;
+                        Variant::applier, Variant::applier_nt_off, Variant::applier_nt}) {
+        if ((v == Variant::applier_nt || v == Variant::applier_nt_off) && n < 1000000) continue;
         const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
                                std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
                                std::to_string(n) + "/" + name(v);
@@ -319,7 +351,7 @@ void register_all(const char* prec) {
             nm.c_str(), [l, v, n](benchmark::State& st) { run<T>(st, l, v, n); });
         if (n >= 1000000) b->Unit(benchmark::kMillisecond)->MinTime(1.0);
       }
-  for (Variant v : {Variant::inline_, Variant::peer, Variant::applier})
+  for (Variant v : {Variant::inline_, Variant::inline_mem, Variant::peer, Variant::applier})
     benchmark::RegisterBenchmark((std::string("one/") + prec + "/s1/n1/" + name(v)).c_str(),
                                  [v](benchmark::State& st) { run_one<T>(st, v); });
 }

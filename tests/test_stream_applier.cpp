@@ -284,6 +284,101 @@ TEST(StreamApplier, StreamingStoresWithUnalignedOutput) {
   }
 }
 
+// Streaming stores in every layout, with outputs that start anywhere within
+// a cache line (the AVX-512 kernels' LineRing), batches shorter than a line
+// to several rings long, and a NaN sample: the values equal those of
+// ordinary stores, nothing outside the output is written, the NaN is
+// counted and replaced as without streaming.
+template <typename T>
+void check_streaming_layouts(SimdLevel level) {
+  constexpr std::size_t kLine = 64 / sizeof(T);
+  const std::size_t sensors = 17;  // frames: rows of 17 sensors never start on a line
+  StreamApplierOptions plain_o, nt_o;
+  plain_o.streaming_store_bytes = 0;
+  plain_o.non_finite = nt_o.non_finite = NonFinitePolicy::replace;
+  plain_o.replacement = nt_o.replacement = -7.0;
+  nt_o.streaming_store_bytes = 1;
+  StreamApplier plain = make(sensors, level, plain_o), nt = make(sensors, level, nt_o);
+  std::mt19937_64 rng(11 + sizeof(T));
+  for (std::size_t s = 0; s < sensors; ++s) {
+    const TriadCalibration c = random_cal(rng);
+    ASSERT_TRUE(plain.set_calibration(s, Triad::magnetometer, c).ok());
+    ASSERT_TRUE(nt.set_calibration(s, Triad::magnetometer, c).ok());
+  }
+  const T guard = T(-12345.0);
+  for (std::size_t n : {1, 3, 5, 17, 64, 200, 1401, 4099}) {
+    std::vector<T> in = random_samples<T>(rng, n * sensors);
+    if (n > 3) in[3 * (n / 2) + 1] = std::numeric_limits<T>::quiet_NaN();
+    for (std::size_t off = 0; off < kLine; ++off) {
+      SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double") +
+                   " n=" + std::to_string(n) + " offset=" + std::to_string(off));
+      const auto fresh = [&](std::size_t m) { return std::vector<T>(m + 2 * kLine, guard); };
+      // b holds a's m values from b[at]; guard values everywhere else.
+      const auto same = [&](const std::vector<T>& a, const std::vector<T>& b, std::size_t m,
+                            std::size_t at) {
+        for (std::size_t k = 0; k < at; ++k) ASSERT_EQ(b[k], guard) << "before the output";
+        for (std::size_t k = 0; k < m; ++k)
+          ASSERT_EQ(std::memcmp(&a[k], &b[at + k], sizeof(T)), 0) << "value " << k;
+        for (std::size_t k = at + m; k < b.size(); ++k) ASSERT_EQ(b[k], guard) << "after";
+      };
+      // AoS
+      std::vector<T> ref(3 * n), got = fresh(3 * n);
+      ASSERT_TRUE(plain.apply_aos(0, Triad::magnetometer, in.data(), ref.data(), n).ok());
+      ASSERT_TRUE(nt.apply_aos(0, Triad::magnetometer, in.data(), got.data() + off, n).ok());
+      same(ref, got, 3 * n, off);
+      // SoA: three outputs at three different places within their lines
+      const Soa3<const T> si{in.data(), in.data() + n, in.data() + 2 * n};
+      std::vector<T> rx(n), ry(n), rz(n), gx = fresh(n), gy = fresh(n), gz = fresh(n);
+      ASSERT_TRUE(
+          plain.apply_soa(3, Triad::magnetometer, si, {rx.data(), ry.data(), rz.data()}, n).ok());
+      const std::size_t oy = (off + 3) % kLine, oz = (off + 5) % kLine;
+      ASSERT_TRUE(nt.apply_soa(3, Triad::magnetometer, si,
+                               {gx.data() + off, gy.data() + oy, gz.data() + oz}, n)
+                      .ok());
+      same(rx, gx, n, off);
+      same(ry, gy, n, oy);
+      same(rz, gz, n, oz);
+      // Frames: n rows of 17 sensors
+      std::vector<T> rf(3 * sensors * n), gf = fresh(3 * sensors * n);
+      ASSERT_TRUE(plain.apply_frames(Triad::magnetometer, in.data(), rf.data(), n).ok());
+      ASSERT_TRUE(nt.apply_frames(Triad::magnetometer, in.data(), gf.data() + off, n).ok());
+      same(rf, gf, 3 * sensors * n, off);
+    }
+  }
+  // The NaN sample was replaced and counted alike (AoS, SoA, frames, per offset).
+  EXPECT_GT(nt.non_finite_count(0), 0u);
+  for (std::size_t s = 0; s < sensors; ++s)
+    EXPECT_EQ(nt.non_finite_count(s), plain.non_finite_count(s)) << "sensor " << s;
+}
+
+TEST(StreamApplier, StreamingStoresInEveryLayoutAndAlignment) {
+  for (SimdLevel level : levels()) {
+    check_streaming_layouts<double>(level);
+    check_streaming_layouts<float>(level);
+  }
+}
+
+// kStreamingStoresAutomatic resolves at create(): streaming above a quarter
+// of the L3 (at least 8 MiB) with the AVX-512 kernels, off with the others;
+// an explicit value is kept.
+TEST(StreamApplier, StreamingThresholdIsChosenAtCreate) {
+  EXPECT_EQ(StreamApplierOptions{}.streaming_store_bytes, kStreamingStoresAutomatic);
+  for (SimdLevel level : levels()) {
+    StreamApplier a = make(1, level);
+    if (level == SimdLevel::avx512) {
+      EXPECT_GE(a.options().streaming_store_bytes, std::size_t(8) << 20);
+      EXPECT_NE(a.options().streaming_store_bytes, kStreamingStoresAutomatic);
+    } else {
+      EXPECT_EQ(a.options().streaming_store_bytes, 0u) << to_string(level);
+    }
+    StreamApplierOptions o;
+    o.streaming_store_bytes = 12345;
+    EXPECT_EQ(make(1, level, o).options().streaming_store_bytes, 12345u);
+    o.streaming_store_bytes = 0;
+    EXPECT_EQ(make(1, level, o).options().streaming_store_bytes, 0u);
+  }
+}
+
 // Every operation is rounded in every kernel (no FMA): the portable and the
 // AVX2 kernels, and the inline one-sample path, give equal values, float and
 // double, every batch length (whole groups and tails), AoS, SoA and frames.
@@ -584,6 +679,44 @@ TEST(StreamApplier, OverflowOfFiniteInputCountsAsNonFinite) {
     EXPECT_EQ(out[0], 1e30f);
     EXPECT_TRUE(std::isinf(out[3]));  // 1e40 does not fit a float
     EXPECT_EQ(a.non_finite_count(0, Triad::gyroscope), 1u);
+  }
+}
+
+// The one-sample apply() tests each component on its own: with a diagonal
+// S, a value that overflows in one component leaves the other two finite,
+// and that sample is still counted (and replaced), in every component,
+// float and double, as by the batch.
+template <typename T>
+void check_one_sample_component_overflow(SimdLevel level) {
+  StreamApplierOptions o;
+  o.non_finite = NonFinitePolicy::replace;
+  o.replacement = 5.0;
+  StreamApplier a = make(1, level, o);
+  TriadCalibration cal;
+  cal.S = Mat3::Identity() * 1e30;
+  ASSERT_TRUE(a.set_calibration(0, Triad::gyroscope, cal).ok());
+  const T big = sizeof(T) == 4 ? T(1e10) : T(1e300);  // times 1e30: past the type's range
+  std::uint64_t counted = 0;
+  for (int r = 0; r < 3; ++r) {
+    SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double") +
+                 " component " + std::to_string(r));
+    T in[3] = {1, 2, 3}, out[3] = {0, 0, 0};
+    in[r] = big;
+    ASSERT_TRUE(a.apply(0, Triad::gyroscope, in, out).ok());
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(out[k], T(5)) << "out[" << k << "]";
+    EXPECT_EQ(a.non_finite_count(0, Triad::gyroscope), ++counted);
+    // and a finite sample next to it is not counted
+    const T fine[3] = {1, 2, 3};
+    ASSERT_TRUE(a.apply(0, Triad::gyroscope, fine, out).ok());
+    EXPECT_EQ(out[2], static_cast<T>(1e30) * T(3));
+    EXPECT_EQ(a.non_finite_count(0, Triad::gyroscope), counted);
+  }
+}
+
+TEST(StreamApplier, OneSampleCountsANonFiniteValueInAnyComponent) {
+  for (SimdLevel level : levels()) {
+    check_one_sample_component_overflow<double>(level);
+    check_one_sample_component_overflow<float>(level);
   }
 }
 

@@ -1202,9 +1202,15 @@ typedef struct imucal_stream_applier_options {
   double replacement;           /**< written under IMUCAL_NON_FINITE_REPLACE, finite (0); rounded
                                      to float by the _f32 functions */
   int simd;                     /**< an ::imucal_simd_level (automatic) */
-  size_t streaming_store_bytes; /**< out-of-place AoS / SoA batches with at least this many
-                                     output bytes use non-temporal stores (AVX2); 0 = never (0) */
+  size_t streaming_store_bytes; /**< out-of-place AoS, SoA and frames batches with at least this
+                                     many output bytes use non-temporal stores; 0 = never;
+                                     IMUCAL_STREAMING_STORES_AUTOMATIC (the default): chosen at
+                                     create, a quarter of the L3 with the AVX-512 kernels, never
+                                     with the others (imucal::StreamApplierOptions) */
 } imucal_stream_applier_options;
+
+/** imucal_stream_applier_options::streaming_store_bytes: chosen at create (the default). */
+#define IMUCAL_STREAMING_STORES_AUTOMATIC ((size_t)-1)
 
 /** Fills the defaults and struct_size. @param options the struct (NULL is ignored) */
 IMUCAL_C_API void imucal_stream_applier_options_init(imucal_stream_applier_options* options);
@@ -1231,7 +1237,8 @@ IMUCAL_C_API imucal_status imucal_stream_applier_sensor_count(const imucal_strea
  *  @return IMUCAL_OK or IMUCAL_ERR_NULL_POINTER */
 IMUCAL_C_API imucal_status imucal_stream_applier_simd_level(const imucal_stream_applier* applier,
                                                             imucal_simd_level* level);
-/** The options the applier was made with, `simd` resolved to the kernel in use.
+/** The options the applier was made with, `simd` resolved to the kernel in use and
+ *  `streaming_store_bytes` to the threshold chosen.
  *  @param applier the handle @param out struct_size set by the caller
  *  @return IMUCAL_OK or an error status */
 IMUCAL_C_API imucal_status imucal_stream_applier_get_options(const imucal_stream_applier* applier,

@@ -16,6 +16,9 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#if defined(__SSE2__)
+#include <emmintrin.h>  // the inline apply()
+#endif
 
 #include "imucal/calibration.hpp"
 #include "imucal/result.hpp"
@@ -66,6 +69,10 @@ SimdLevel best_simd_level() noexcept;
 /// `|y - (S x - c)| <= kappa * u * M` (@ref performance_accuracy).
 inline constexpr double kStreamKappa = 4.0;
 
+/// StreamApplierOptions::streaming_store_bytes: StreamApplier::create()
+/// chooses the threshold (see there).
+inline constexpr std::size_t kStreamingStoresAutomatic = ~static_cast<std::size_t>(0);
+
 /// How a StreamApplier treats its input.
 struct StreamApplierOptions {
   NonFinitePolicy non_finite = NonFinitePolicy::propagate;  ///< see NonFinitePolicy
@@ -74,15 +81,29 @@ struct StreamApplierOptions {
   /// Must be finite.
   double replacement = 0.0;
   SimdLevel simd = SimdLevel::automatic;  ///< kernel selection
-  /// Out-of-place AoS and SoA batches whose output is at least this many
-  /// bytes are written with non-temporal (streaming) stores by the AVX2
-  /// kernel (computed in L1, then streamed), so that a batch larger than the
-  /// caches costs no read-for-ownership of the output; 0 disables them. Off
-  /// by default: on the machine we measured (AMD EPYC, Zen 5, virtualised)
-  /// batches of 10^7 samples ran 1.5-2x slower with streaming stores than
-  /// with ordinary ones, which already reach memcpy's throughput (see
-  /// bench/bench_stream.cpp, variant applier_nt_on).
-  std::size_t streaming_store_bytes = 0;
+  /// Out-of-place AoS, SoA and frames batches whose output is at least this
+  /// many bytes are written with non-temporal (streaming) stores, as memcpy
+  /// does for copies larger than the caches: an ordinary store first reads
+  /// the line it writes (read-for-ownership), a third memory stream beside
+  /// the input and the output, and the output would only evict the cache.
+  /// The output is not in the cache afterwards. 0 disables them.
+  ///
+  /// kStreamingStoresAutomatic (the default): with the AVX-512 kernels, a
+  /// quarter of the level-3 cache size the system reports (sysconf), at
+  /// least 8 MiB, 32 MiB when it reports none: the threshold at which
+  /// glibc's memcpy starts streaming (133 MB on the machine of
+  /// bench/README.md, where a 10^7-sample double batch then runs at
+  /// memcpy's speed instead of 0.75-0.9x of it); 0 (off) with the AVX2 and
+  /// portable kernels, where it is not faster. options() reports the value
+  /// chosen.
+  ///
+  /// The AVX-512 kernels store whole cache lines straight from the
+  /// computation (an output that does not start on a line goes through a
+  /// small ring in L1); the AVX2 kernel computes 512 samples into an L1
+  /// buffer and streams that (AoS and SoA only), which is slower than
+  /// ordinary stores on the machine measured. Frames batches stream only
+  /// with up to 32 sensors (their rows are then written contiguously).
+  std::size_t streaming_store_bytes = kStreamingStoresAutomatic;
 };
 
 /// Three separate arrays x[], y[], z[] of a structure-of-arrays batch.
@@ -100,15 +121,21 @@ namespace detail {
 /// never race in the C++ sense (ThreadSanitizer sees nothing). The values are
 /// kept as bit patterns in integer atomics: a load of `std::atomic<double>`
 /// goes through memory in libstdc++, an integer load goes to a register.
+/// The places are chosen for the inline apply(): its vector loads of the
+/// columns (4 floats or 2 doubles each) never cross a cache line, and the
+/// unused fourth values are 0, so that their lane stays finite.
 struct alignas(64) StreamSlot {
-  std::atomic<std::uint32_t> seq{0};      ///< odd while a writer updates the slot
-  std::atomic<std::uint32_t> present{0};  ///< 1 when a calibration is set
-  std::atomic<std::uint64_t> d[12]{};     ///< column k of S at 4k..4k+2 (4k+3 unused), double bits
-  std::atomic<std::uint64_t> dc[3]{};     ///< c = S b, double bits; NaN while no calibration is set
-  std::atomic<std::uint32_t> f[12]{};     ///< float bits of d
-  std::atomic<std::uint32_t> fc[3]{};     ///< float bits of dc
-  std::atomic<std::uint64_t> b[3]{};      ///< the bias as given (for calibration()), double bits
+  std::atomic<std::uint32_t> seq{0};               ///< odd while a writer updates the slot
+  std::atomic<std::uint32_t> present{0};           ///< 1 when a calibration is set
+  alignas(16) std::atomic<std::uint32_t> f[12]{};  ///< float bits of d (bytes 16-63)
+  alignas(16) std::atomic<std::uint32_t> fc[4]{};  ///< float bits of dc; fc[3] = 0
+  alignas(16) std::atomic<std::uint64_t> dc[4]{};  ///< c = S b, double bits; NaN while no
+                                                   ///< calibration is set; dc[3] = 0
+  /// Column k of S at 4k..4k+2 (4k+3 = 0), double bits (bytes 128-223).
+  alignas(64) std::atomic<std::uint64_t> d[12]{};
+  std::atomic<std::uint64_t> b[3]{};  ///< the bias as given (for calibration()), double bits
 };
+static_assert(sizeof(StreamSlot) == 256, "four cache lines");
 /// The coefficient arrays of one precision in a slot.
 /// @tparam T double or float.
 template <typename T>
@@ -241,7 +268,8 @@ class StreamApplier {
   std::size_t sensor_count() const noexcept { return sensors_; }
   /// @return the kernel in use (never SimdLevel::automatic).
   SimdLevel simd_level() const noexcept { return level_; }
-  /// @return the options the applier was made with.
+  /// @return the options the applier was made with, `simd` resolved to the
+  /// kernel in use and `streaming_store_bytes` to the threshold chosen.
   const StreamApplierOptions& options() const noexcept { return opt_; }
 
   /// Sets or replaces the calibration of one triad of one sensor. Safe while
@@ -296,8 +324,8 @@ class StreamApplier {
   ///         for a null pointer with n > 0.
   Status apply_aos(std::size_t sensor, Triad triad, const double* in, double* out,
                    std::size_t n) const {
-    return small_aos(n) ? apply_aos_inline(sensor, triad, in, out, n)
-                        : apply_aos_t(sensor, triad, in, out, n);
+    return small_aos<double>(n) ? apply_aos_inline(sensor, triad, in, out, n)
+                                : apply_aos_t(sensor, triad, in, out, n);
   }
   /// Float version of apply_aos().
   /// @param sensor sensor index.
@@ -308,8 +336,8 @@ class StreamApplier {
   /// @return as for the double version.
   Status apply_aos(std::size_t sensor, Triad triad, const float* in, float* out,
                    std::size_t n) const {
-    return small_aos(n) ? apply_aos_inline(sensor, triad, in, out, n)
-                        : apply_aos_t(sensor, triad, in, out, n);
+    return small_aos<float>(n) ? apply_aos_inline(sensor, triad, in, out, n)
+                               : apply_aos_t(sensor, triad, in, out, n);
   }
 
   /// Batches of at most this many samples take apply_aos()'s inline path: the
@@ -405,7 +433,14 @@ class StreamApplier {
   template <typename T>
   bool try_apply_one(std::size_t sensor, Triad triad, const T* in, T* out) const noexcept {
     const auto t = static_cast<std::size_t>(triad);
-    if (sensor >= sensors_ || t >= kTriadCount || in == nullptr || out == nullptr) return false;
+    if (sensor >= sensors_ || t >= kTriadCount) return false;
+    // in and out not null, in one test: p - 1 has its top bit clear for
+    // every p but 0 and the upper half of the address space, where no user
+    // address lies (and a pointer there only takes the library's path).
+    constexpr std::uintptr_t kUpperHalf = ~std::uintptr_t(0) >> 1;
+    if (((reinterpret_cast<std::uintptr_t>(in) - 1) | (reinterpret_cast<std::uintptr_t>(out) - 1)) >
+        kUpperHalf)
+      return false;
     const detail::StreamSlot& sl = slots_[sensor * kTriadCount + t];
     constexpr auto acq = std::memory_order_acquire;
     const std::uint32_t s1 = sl.seq.load(acq);
@@ -413,6 +448,52 @@ class StreamApplier {
     // the result is not finite and the library reports the error.
     if ((s1 & 1u) != 0) return false;
     using A = detail::SlotArrays<T>;
+    using detail::no_contract;
+#if defined(__SSE2__) && IMUCAL_SLOT_PLAIN_READS
+    // SSE2 (every x86-64): the columns as vectors, the same operations per
+    // lane as below; fewer loads (the bound of this path) than 12 scalars.
+    if constexpr (sizeof(T) == sizeof(float)) {
+      const float* s = detail::plain_values<float>(A::s(sl));
+      const __m128 x = _mm_set1_ps(in[0]), y = _mm_set1_ps(in[1]), z = _mm_set1_ps(in[2]);
+      const __m128 o =
+          _mm_sub_ps(_mm_add_ps(_mm_add_ps(no_contract(_mm_mul_ps(_mm_load_ps(s), x)),
+                                           no_contract(_mm_mul_ps(_mm_load_ps(s + 4), y))),
+                                no_contract(_mm_mul_ps(_mm_load_ps(s + 8), z))),
+                     _mm_load_ps(detail::plain_values<float>(A::c(sl))));
+      std::atomic_thread_fence(acq);  // the plain loads above come before the next one
+      if (sl.seq.load(std::memory_order_relaxed) != s1) return false;
+      // v - v is 0 where v is finite and NaN elsewhere (ordered: not NaN).
+      // Lane 3 is 0 x + 0 y + 0 z - 0: NaN only for a non-finite input, which
+      // makes every row NaN too, so testing all four lanes is exact. A
+      // non-finite value (or no calibration: c = NaN) goes to the library,
+      // which counts it.
+      const __m128 t = _mm_sub_ps(o, o);
+      if (_mm_movemask_ps(_mm_cmpord_ps(t, t)) != 15) return false;
+      _mm_storel_pi(reinterpret_cast<__m64*>(out), o);
+      _mm_store_ss(out + 2, _mm_movehl_ps(o, o));
+      return true;
+    } else {
+      const double* s = detail::plain_values<double>(A::s(sl));
+      const double* c = detail::plain_values<double>(A::c(sl));
+      const __m128d x = _mm_set1_pd(in[0]), y = _mm_set1_pd(in[1]), z = _mm_set1_pd(in[2]);
+      // Rows r and r + 1 (r = 2: row 2 and the zero lane).
+      const auto rows = [&](int r) {
+        return _mm_sub_pd(_mm_add_pd(_mm_add_pd(no_contract(_mm_mul_pd(_mm_load_pd(s + r), x)),
+                                                no_contract(_mm_mul_pd(_mm_load_pd(s + 4 + r), y))),
+                                     no_contract(_mm_mul_pd(_mm_load_pd(s + 8 + r), z))),
+                          _mm_load_pd(c + r));
+      };
+      const __m128d o01 = rows(0), o2 = rows(2);
+      std::atomic_thread_fence(acq);
+      if (sl.seq.load(std::memory_order_relaxed) != s1) return false;
+      // As for float; the zero lane is o2's second.
+      const __m128d t = _mm_add_pd(_mm_sub_pd(o01, o01), _mm_sub_pd(o2, o2));
+      if (_mm_movemask_pd(_mm_cmpord_pd(t, t)) != 3) return false;
+      _mm_storeu_pd(out, o01);
+      _mm_store_sd(out + 2, o2);
+      return true;
+    }
+#else
 #if IMUCAL_SLOT_PLAIN_READS
     const T* s = detail::plain_values<T>(A::s(sl));
     const T* c = detail::plain_values<T>(A::c(sl));
@@ -423,7 +504,6 @@ class StreamApplier {
     const auto value = [](const std::atomic<typename A::Bits>& v) { return A::load(v); };
 #endif
     const T x = in[0], y = in[1], z = in[2];
-    using detail::no_contract;
     const T o0 = ((no_contract(value(s[0]) * x) + no_contract(value(s[4]) * y)) +
                   no_contract(value(s[8]) * z)) -
                  value(c[0]);
@@ -443,9 +523,12 @@ class StreamApplier {
     out[1] = o1;
     out[2] = o2;
     return true;
+#endif
   }
+  template <typename T>
   bool small_aos(std::size_t n) const noexcept {
-    return n != 0 && n <= kInlineAosSamples && opt_.streaming_store_bytes == 0;
+    return n != 0 && n <= kInlineAosSamples &&
+           (opt_.streaming_store_bytes == 0 || 3 * sizeof(T) * n < opt_.streaming_store_bytes);
   }
   template <typename T>
   detail::AosKernel<T> aos_kernel() const noexcept {

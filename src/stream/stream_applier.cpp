@@ -2,6 +2,7 @@
 // argument checks and the non-finite scan.
 #include "imucal/stream_applier.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -9,6 +10,12 @@
 #include <thread>
 
 #include "stream/stream_applier_kernels.hpp"
+
+#if defined(__has_include)
+#if __has_include(<unistd.h>)
+#include <unistd.h>  // sysconf: the cache size
+#endif
+#endif
 
 namespace imucal {
 
@@ -159,6 +166,24 @@ SimdLevel best_simd_level() noexcept {
   return simd_level_supported(SimdLevel::avx2) ? SimdLevel::avx2 : SimdLevel::portable;
 }
 
+namespace {
+// StreamApplierOptions::streaming_store_bytes = kStreamingStoresAutomatic:
+// a quarter of the level-3 cache, as glibc's memcpy (x86_non_temporal_threshold).
+std::size_t automatic_streaming_bytes(SimdLevel level) {
+  if (level != SimdLevel::avx512) return 0;
+  static const std::size_t bytes = [] {
+    long l3 = -1;
+#if defined(_SC_LEVEL3_CACHE_SIZE)
+    l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
+#endif
+    constexpr std::size_t kMin = std::size_t(8) << 20, kUnknown = std::size_t(32) << 20;
+    if (l3 <= 0) return kUnknown;
+    return std::max(static_cast<std::size_t>(l3) / 4, kMin);
+  }();
+  return bytes;
+}
+}  // namespace
+
 Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
                                             const StreamApplierOptions& options) {
   if (sensor_count == 0)
@@ -183,6 +208,8 @@ Result<StreamApplier> StreamApplier::create(std::size_t sensor_count,
   a.level_ = level;
   a.opt_ = options;
   a.opt_.simd = level;
+  if (options.streaming_store_bytes == kStreamingStoresAutomatic)
+    a.opt_.streaming_store_bytes = automatic_streaming_bytes(level);
   a.kernels_ = level == SimdLevel::avx512 ? detail::stream_kernels_avx512()
                : level == SimdLevel::avx2 ? detail::stream_kernels_avx2()
                                           : &detail::stream_kernels_portable();
@@ -429,11 +456,14 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
   if (frames == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_frames", in ? "out" : "in");
   const std::size_t row = 3 * sensors_;
+  // Streaming stores when one kernel call writes whole rows (one block).
+  const bool stream = in != out && sensors_ <= kFrameBlock && opt_.streaming_store_bytes != 0 &&
+                      frames * row * sizeof(T) >= opt_.streaming_store_bytes;
   for (std::size_t j0 = 0; j0 < sensors_; j0 += kFrameBlock) {
     const std::size_t nb = sensors_ - j0 < kFrameBlock ? sensors_ - j0 : kFrameBlock;
     const KernelStatus ks = Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + t], kTriadCount,
                                                        table, j0, nb, in + 3 * j0, out + 3 * j0,
-                                                       frames, row);
+                                                       frames, row, stream);
     if (ks == KernelStatus::absent) {  // cleared meanwhile: name the sensor
       if (Status st = frames_absent(triad, j0, nb); !st) return st;
       return absent_status(j0, triad);  // and set again since

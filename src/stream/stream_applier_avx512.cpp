@@ -40,6 +40,8 @@ struct Z<double> {
   static constexpr int W = 8;
   IMUCAL_AVX512_INLINE static V load(const double* p) { return _mm512_loadu_pd(p); }
   IMUCAL_AVX512_INLINE static void store(double* p, V v) { _mm512_storeu_pd(p, v); }
+  // Non-temporal store; p aligned to 64 bytes.
+  IMUCAL_AVX512_INLINE static void stream(double* p, V v) { _mm512_stream_pd(p, v); }
   IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_pd(a, b); }
   IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_pd(a, b); }
   IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_pd(a, b); }
@@ -69,6 +71,8 @@ struct Z<float> {
   static constexpr int W = 16;
   IMUCAL_AVX512_INLINE static V load(const float* p) { return _mm512_loadu_ps(p); }
   IMUCAL_AVX512_INLINE static void store(float* p, V v) { _mm512_storeu_ps(p, v); }
+  // Non-temporal store; p aligned to 64 bytes.
+  IMUCAL_AVX512_INLINE static void stream(float* p, V v) { _mm512_stream_ps(p, v); }
   IMUCAL_AVX512_INLINE static V mul(V a, V b) { return _mm512_mul_ps(a, b); }
   IMUCAL_AVX512_INLINE static V add(V a, V b) { return _mm512_add_ps(a, b); }
   IMUCAL_AVX512_INLINE static V sub(V a, V b) { return _mm512_sub_ps(a, b); }
@@ -294,6 +298,64 @@ inline KernelStatus status_of(bool finite) {
   return finite ? KernelStatus::ok : KernelStatus::non_finite;
 }
 
+// ------------------------------------------------------ streaming stores
+// Batches larger than the caches (StreamApplierOptions::streaming_store_bytes)
+// write their output with non-temporal stores of whole, aligned 64-byte
+// lines, as memcpy does at that size: an ordinary store first reads the line
+// it writes into the cache (read-for-ownership), a third memory stream next
+// to the input and the output. A non-temporal store needs an aligned address;
+// an output that does not start on a line goes through a LineRing.
+//
+// LineRing: one contiguous output stream out[0, total). The kernel puts each
+// value (vector or scalar) into a 4 KB ring in L1 at the place its output
+// address has within a line, and flush(upto) sends every line of out[0, upto)
+// that is complete with one non-temporal store (the values before the first
+// line boundary with ordinary stores); finish() writes the values after the
+// last boundary. Interleaving the ring's stores with the lines' departure
+// keeps reads and writes of memory overlapped (a buffer filled first and
+// copied afterwards ran no faster than ordinary stores).
+template <typename T>
+struct LineRing {
+  using V = Z<T>;
+  static constexpr std::size_t W = V::W;
+  static constexpr std::size_t kLine = 64 / sizeof(T);  // values per line
+  static constexpr std::size_t kRing = 4096 / sizeof(T);
+  alignas(64) T ring[kRing + W];  // W past the end: a vector put that wraps
+  T* out;
+  std::size_t phase;  // out's place within its line, in values
+  std::size_t head;   // values before out's first line boundary
+  std::size_t done = 0;
+  IMUCAL_AVX512_INLINE explicit LineRing(T* o)
+      : out(o),
+        phase((reinterpret_cast<std::uintptr_t>(o) & 63) / sizeof(T)),
+        head((kLine - phase) % kLine) {}
+  IMUCAL_AVX512_INLINE T* at(std::size_t pos) { return ring + ((pos + phase) & (kRing - 1)); }
+  IMUCAL_AVX512_INLINE void put(std::size_t pos, typename V::V v) {
+    const std::size_t r = (pos + phase) & (kRing - 1);
+    V::store(ring + r, v);
+    if (r + W > kRing) std::memcpy(ring, ring + kRing, (r + W - kRing) * sizeof(T));
+  }
+  IMUCAL_AVX512_INLINE void put(std::size_t pos, T v) { *at(pos) = v; }
+  IMUCAL_AVX512_INLINE void flush(std::size_t upto) {
+    if (done < head) {
+      if (upto < head) return;
+      for (; done < head; ++done) out[done] = *at(done);
+    }
+    for (; done + kLine <= upto; done += kLine)
+      _mm512_stream_si512(reinterpret_cast<__m512i*>(out + done),
+                          _mm512_load_si512(reinterpret_cast<const __m512i*>(at(done))));
+  }
+  IMUCAL_AVX512_INLINE void finish(std::size_t total) {
+    flush(total);
+    for (; done < total; ++done) out[done] = *at(done);
+  }
+};
+// A LineRing needs an output aligned to its values (any malloc'd array is).
+template <typename T>
+inline bool value_aligned(const T* p) {
+  return reinterpret_cast<std::uintptr_t>(p) % sizeof(T) == 0;
+}
+
 // ------------------------------------------------------------------- AoS
 // Three vectors from three, output j = perm2(perm2(a, i1[j], b), i2[j], c):
 // the AoS split of W interleaved samples into x, y, z (gather) and the join
@@ -332,7 +394,7 @@ inline constexpr std::size_t kAlignBatchBytes = 32 * 1024;
 
 template <typename T>
 IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::size_t n,
-                               bool /*stream*/) {
+                               bool stream) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   Bc<T> b;
@@ -353,13 +415,29 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   // most W - 1 for an output aligned to its element size), so that no vector
   // store of the groups splits a cache line (out of cache a split costs two
   // line fills).
-  if (n * 3 * sizeof(T) >= kAlignBatchBytes)
-    for (; i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
+  if (stream || n * 3 * sizeof(T) >= kAlignBatchBytes)
+    for (; i < W && i < n && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i) {
       T* q = out + 3 * i;
       calib_one(b, in + 3 * i, q);
       acc1 += (q[0] + q[1]) + q[2];
     }
   typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
+  // Streaming: the groups' stores are whole lines now (an output not aligned
+  // to its values, which no allocator returns, keeps ordinary stores).
+  if (stream && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0) {
+    for (; i + W <= n; i += W) {
+      const T* p = in + 3 * i;
+      permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
+      calib_z(b, X, Y, Zc, o0, o1, o2);
+      permute3(ix.join, o0, o1, o2, v0, v1, v2);
+      T* q = out + 3 * i;
+      V::stream(q, v0);
+      V::stream(q + W, v1);
+      V::stream(q + 2 * W, v2);
+      acc = V::add(acc, V::add(V::add(o0, o1), o2));
+    }
+    _mm_sfence();
+  }
   for (; i + W <= n; i += W) {
     const T* p = in + 3 * i;
     permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
@@ -401,9 +479,44 @@ IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const
   acc1 += (q[0] + q[1]) + q[2];
 }
 
+// SoA with streaming stores: three LineRings, one per output array.
+template <typename T>
+__attribute__((target("avx512f"), noinline)) void soa_stream(const Bc<T>& b,
+                                                             const Soa3<const T>& in,
+                                                             const Soa3<T>& out, std::size_t n,
+                                                             typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  LineRing<T> rx(out.x), ry(out.y), rz(out.z);
+  typename V::V o0, o1, o2;
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) {
+    calib_z(b, V::load(in.x + i), V::load(in.y + i), V::load(in.z + i), o0, o1, o2);
+    rx.put(i, o0);
+    ry.put(i, o1);
+    rz.put(i, o2);
+    rx.flush(i + W);
+    ry.flush(i + W);
+    rz.flush(i + W);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  if (i < n) {  // the last n - i < W samples: one masked group (lanes past n: -c, finite)
+    const typename V::M k = V::first(n - i);
+    calib_z(b, V::load(in.x + i, k), V::load(in.y + i, k), V::load(in.z + i, k), o0, o1, o2);
+    rx.put(i, o0);
+    ry.put(i, o1);
+    rz.put(i, o2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  rx.finish(n);
+  ry.finish(n);
+  rz.finish(n);
+  _mm_sfence();
+}
+
 template <typename T>
 IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, const Soa3<T>& out,
-                               std::size_t n, bool /*stream*/) {
+                               std::size_t n, bool stream) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   Bc<T> b;
@@ -416,6 +529,10 @@ IMUCAL_AVX512 KernelStatus soa(const StreamSlot& sl, const Soa3<const T>& in, co
     return status_of(acc1 - acc1 == T(0));
   }
   auto acc = V::zero();
+  if (stream && value_aligned(ox) && value_aligned(oy) && value_aligned(oz)) {
+    soa_stream(b, in, out, n, acc);
+    return status_of(V::all_finite(acc));
+  }
   std::size_t i = 0;
   // Large batches: single samples until the x output is 64-byte aligned (see aos()).
   if (n * 3 * sizeof(T) >= kAlignBatchBytes)
@@ -678,14 +795,75 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(const Fram
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
+// frames_many() for contiguous rows with streaming stores: the rows go out
+// through one LineRing (a row of 17 sensors is 408 or 204 bytes: rows do not
+// start on lines). The masked last group puts whole vectors: the lanes past
+// the row land where the next row's first values go and are overwritten by
+// them before their line leaves (and past the batch's end never leave).
+template <typename T>
+__attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const FrameTable& table,
+                                                                        std::size_t j0,
+                                                                        std::size_t nk, const T* in,
+                                                                        T* out, std::size_t nf) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
+  LaneCoeffs<T> lanes[kGroups];
+  const std::size_t full = nk / W, rest = nk % W, groups = full + (rest != 0);
+  if (!read_lanes(table, j0, groups, lanes)) return KernelStatus::absent;
+  const AosPerm<T> ix = aos_perm<T>();
+  const typename V::M all = V::first(W);
+  const std::size_t m = 3 * rest;
+  typename V::M r0, r1, r2;
+  first3<T>(m, r0, r1, r2);
+  const bool scalar_rest = m <= W;
+  const LaneCoeffs<T>& R = lanes[full];
+  const std::size_t row = 3 * nk;
+  LineRing<T> ring(out);
+  auto acc = V::zero();
+  T acc1 = 0;
+  typename V::V v0, v1, v2;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const T* p = in + f * row;
+    const std::size_t o = f * row;  // the row's first output value
+    for (std::size_t g = 0; g < full; ++g) {
+      frame_compute(ix, lanes[g].m, W, p + 3 * W * g, all, all, all, v0, v1, v2, acc);
+      ring.put(o + 3 * W * g, v0);
+      ring.put(o + 3 * W * g + W, v1);
+      ring.put(o + 3 * W * g + 2 * W, v2);
+    }
+    if (rest != 0 && !scalar_rest) {
+      frame_compute(ix, R.m, W, p + 3 * W * full, r0, r1, r2, v0, v1, v2, acc);
+      ring.put(o + 3 * W * full, v0);
+      ring.put(o + 3 * W * full + W, v1);
+      ring.put(o + 3 * W * full + 2 * W, v2);
+    } else if (rest != 0) {
+      for (std::size_t i = 0; i < rest; ++i) {
+        const std::size_t k = 3 * (W * full + i);
+        T q[3];
+        acc1 += lane_one(R.m + i, W, p + k, q);
+        ring.put(o + k, q[0]);
+        ring.put(o + k + 1, q[1]);
+        ring.put(o + k + 2, q[2]);
+      }
+    }
+    ring.flush(o + row);
+  }
+  ring.finish(nf * row);
+  _mm_sfence();
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
 // Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
 template <typename T>
 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, const FrameTable& table,
                     std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
-                    std::size_t row_step) {
+                    std::size_t row_step, bool stream) {
 #if IMUCAL_SLOT_PLAIN_READS
   if (nf == 1) return one_frame(table, j0, nk, in, out);
 #endif
+  if (stream && row_step == 3 * nk && value_aligned(out))
+    return frames_stream(table, j0, nk, in, out, nf);
   return frames_many(table, j0, nk, in, out, nf, row_step);
 }
 

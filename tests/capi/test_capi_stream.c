@@ -122,8 +122,12 @@ static void check_kernel(imucal_simd_level level) {
   CHECK(imucal_stream_applier_simd_level(a, &in_use) == IMUCAL_OK && in_use == level);
   got.struct_size = sizeof got;
   CHECK(imucal_stream_applier_get_options(a, &got) == IMUCAL_OK);
+  /* automatic streaming stores resolve at create: off but with AVX-512, there at least 8 MiB */
   CHECK(got.simd == (int)level && got.non_finite == IMUCAL_NON_FINITE_PROPAGATE &&
-        got.replacement == 0.0 && got.streaming_store_bytes == 0);
+        got.replacement == 0.0 &&
+        (level == IMUCAL_SIMD_AVX512 ? got.streaming_store_bytes >= ((size_t)8 << 20) &&
+                                           got.streaming_store_bytes != IMUCAL_STREAMING_STORES_AUTOMATIC
+                                     : got.streaming_store_bytes == 0));
   for (j = 0; j < SENSORS; ++j) {
     CHECK(imucal_stream_applier_set_calibration(a, j, IMUCAL_TRIAD_ACCELEROMETER, acc_cal[j]) == IMUCAL_OK);
     CHECK(imucal_stream_applier_set_calibration(a, j, IMUCAL_TRIAD_GYROSCOPE, gyr_cal[j]) == IMUCAL_OK);
@@ -424,7 +428,7 @@ static void check_create(void) {
   CHECK(imucal_simd_level_supported(best) == 1);
   imucal_stream_applier_options_init(&o);
   CHECK(o.struct_size == sizeof o && o.non_finite == IMUCAL_NON_FINITE_PROPAGATE && o.replacement == 0 &&
-        o.simd == IMUCAL_SIMD_AUTOMATIC && o.streaming_store_bytes == 0);
+        o.simd == IMUCAL_SIMD_AUTOMATIC && o.streaming_store_bytes == IMUCAL_STREAMING_STORES_AUTOMATIC);
   /* automatic resolves to the best level */
   CHECK(imucal_stream_applier_create(1, &o, &a) == IMUCAL_OK);
   {
