@@ -7,10 +7,10 @@ Usage:
   bench/bench_table.py stream.json [--machine "AMD EPYC ..., 2 cores"] > table.md
 
 Benchmark names are <layout>/<precision>/s<sensors>/n<samples>/<variant> with
-variant memcpy, scalar, inline, peer, applier or applier_nt_on (see bench/bench_stream.cpp). Each row
-shows one layout/precision/sensors/size, the throughput of every variant
-(input bytes per second) and the applier's ratio to each baseline of the same
-row. Rows named one/<precision>/s1/n1/{inline,peer,applier} give the time of one
+variant memcpy, scalar, inline, peer, applier, applier_nt_off or applier_nt_on (see
+bench/bench_stream.cpp). Each row shows one layout/precision/sensors/size, the throughput of
+every variant (input bytes per second) and the applier's ratio to each baseline of the same
+row. Rows named one/<precision>/s1/n1/{inline,inline_mem,peer,applier} give the time of one
 single-sample call (iteration time / calls_per_iteration).
 With --benchmark_repetitions the median aggregate is used. Python 3 stdlib only.
 """
@@ -18,7 +18,7 @@ import argparse
 import json
 import sys
 
-VARIANTS = ["memcpy", "scalar", "inline", "peer", "applier", "applier_nt_on"]
+VARIANTS = ["memcpy", "scalar", "inline", "peer", "applier", "applier_nt_off", "applier_nt_on"]
 
 
 def load(path):
@@ -91,8 +91,8 @@ def main():
     out.append("")
     out.append("Throughput in GB/s of input bytes (3 × samples × sizeof(T)); ratios are applier ÷ baseline of the same row.")
     out.append("")
-    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | inline S x − c | peer per-sample call | applier | ÷ memcpy | ÷ inline | ÷ scalar | ÷ peer | AVX2 kernel, streaming stores | kernel |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | inline S x − c | peer per-sample call | applier | ÷ memcpy | ÷ inline | ÷ scalar | ÷ peer | applier, ordinary stores | AVX2 kernel, streaming stores | kernel |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     shown = set()
     # Registration order (precision, layout, size), whatever order the run took.
     rank = lambda seq, v: seq.index(v) if v in seq else len(seq)
@@ -112,21 +112,23 @@ def main():
         out.append(
             f"| {layout} | {prec} | {sensors[1:]} | {int(float(samples))} | {fmt(g['memcpy'])} | {fmt(g['scalar'])} | "
             f"{fmt(g['inline'])} | {fmt(g['peer'])} | {fmt(g['applier'])} | {fmt(ratio('memcpy'))} | "
-            f"{fmt(ratio('inline'))} | {fmt(ratio('scalar'))} | {fmt(ratio('peer'))} | {fmt(g['applier_nt_on'])} | {label} |"
+            f"{fmt(ratio('inline'))} | {fmt(ratio('scalar'))} | {fmt(ratio('peer'))} | {fmt(g['applier_nt_off'])} | {fmt(g['applier_nt_on'])} | {label} |"
         )
     if singles:
         out.append("")
-        out.append("| one-sample call | ns per call (CPU time) | inline S x − c, ns | peer per-sample call, ns | time ÷ inline | time ÷ peer | kernel |")
-        out.append("|---|---:|---:|---:|---:|---:|---|")
+        out.append("| one-sample call | ns per call (CPU time) | inline S x − c, ns | inline, calibration in memory, ns | peer per-sample call, ns | time ÷ inline | time ÷ inline in memory | time ÷ peer | kernel |")
+        out.append("|---|---:|---:|---:|---:|---:|---:|---:|---|")
         for prec, v in sorted(singles.items(), key=lambda kv: rank(["double", "float"], kv[0])):
             if "applier" not in v:
                 continue
             ns, label = v["applier"]
             pns = v["peer"][0] if "peer" in v else None
             ins = v["inline"][0] if "inline" in v else None
+            mns = v["inline_mem"][0] if "inline_mem" in v else None
+            per = lambda base: None if base is None else ns / base
             out.append(
-                f"| StreamApplier::apply, {prec} | {ns:.2f} | {fmt(ins)} | {fmt(pns)} | "
-                f"{fmt(None if ins is None else ns / ins)} | {fmt(None if pns is None else ns / pns)} | {label} |"
+                f"| StreamApplier::apply, {prec} | {ns:.2f} | {fmt(ins)} | {fmt(mns)} | {fmt(pns)} | "
+                f"{fmt(per(ins))} | {fmt(per(mns))} | {fmt(per(pns))} | {label} |"
             )
     print("\n".join(out))
     return 0

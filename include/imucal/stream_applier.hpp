@@ -81,12 +81,12 @@ struct StreamApplierOptions {
   /// Must be finite.
   double replacement = 0.0;
   SimdLevel simd = SimdLevel::automatic;  ///< kernel selection
-  /// Out-of-place AoS, SoA and frames batches whose output is at least this
-  /// many bytes are written with non-temporal (streaming) stores, as memcpy
-  /// does for copies larger than the caches: an ordinary store first reads
-  /// the line it writes (read-for-ownership), a third memory stream beside
-  /// the input and the output, and the output would only evict the cache.
-  /// The output is not in the cache afterwards. 0 disables them.
+  /// Out-of-place AoS and SoA batches whose output is at least this many
+  /// bytes are written with non-temporal (streaming) stores, as memcpy does
+  /// for copies larger than the caches: an ordinary store first reads the
+  /// line it writes (read-for-ownership), a third memory stream beside the
+  /// input and the output, and the output would only evict the cache. The
+  /// output is not in the cache afterwards. 0 disables them.
   ///
   /// kStreamingStoresAutomatic (the default): with the AVX-512 kernels, a
   /// quarter of the level-3 cache size the system reports (sysconf), at
@@ -98,11 +98,11 @@ struct StreamApplierOptions {
   /// chosen.
   ///
   /// The AVX-512 kernels store whole cache lines straight from the
-  /// computation (an output that does not start on a line goes through a
-  /// small ring in L1); the AVX2 kernel computes 512 samples into an L1
-  /// buffer and streams that (AoS and SoA only), which is slower than
-  /// ordinary stores on the machine measured. Frames batches stream only
-  /// with up to 32 sensors (their rows are then written contiguously).
+  /// computation (SoA arrays that do not start on a line are realigned in
+  /// registers); the AVX2 kernel computes 512 samples into an L1 buffer and
+  /// streams that, which is slower than ordinary stores on the machine
+  /// measured. apply_frames() always uses ordinary stores: the streaming
+  /// versions tried ran slower (@ref performance_streaming_stores).
   std::size_t streaming_store_bytes = kStreamingStoresAutomatic;
 };
 

@@ -63,6 +63,17 @@ struct Z<double> {
   }
   IMUCAL_AVX512_INLINE static V load(const double* p, M k) { return _mm512_maskz_loadu_pd(k, p); }
   IMUCAL_AVX512_INLINE static void store(double* p, V v, M k) { _mm512_mask_storeu_pd(p, k, v); }
+  // perm2 indices: lane l < k -> l (first operand), l >= k -> l - k of the second.
+  IMUCAL_AVX512_INLINE static I fill_index(std::size_t k) {
+    const I l = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+    const M from_b = _mm512_cmpge_epu64_mask(l, _mm512_set1_epi64(static_cast<long long>(k)));
+    return _mm512_mask_add_epi64(l, from_b, l, _mm512_set1_epi64(static_cast<long long>(W - k)));
+  }
+  // perm2 indices l + s (s <= W).
+  IMUCAL_AVX512_INLINE static I shift_index(std::size_t s) {
+    return _mm512_add_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0),
+                            _mm512_set1_epi64(static_cast<long long>(s)));
+  }
 };
 template <>
 struct Z<float> {
@@ -91,6 +102,16 @@ struct Z<float> {
   }
   IMUCAL_AVX512_INLINE static V load(const float* p, M k) { return _mm512_maskz_loadu_ps(k, p); }
   IMUCAL_AVX512_INLINE static void store(float* p, V v, M k) { _mm512_mask_storeu_ps(p, k, v); }
+  // As Z<double>'s.
+  IMUCAL_AVX512_INLINE static I fill_index(std::size_t k) {
+    const I l = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const M from_b = _mm512_cmpge_epu32_mask(l, _mm512_set1_epi32(static_cast<int>(k)));
+    return _mm512_mask_add_epi32(l, from_b, l, _mm512_set1_epi32(static_cast<int>(W - k)));
+  }
+  IMUCAL_AVX512_INLINE static I shift_index(std::size_t s) {
+    return _mm512_add_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                            _mm512_set1_epi32(static_cast<int>(s)));
+  }
 };
 
 // ------------------------------------------------------ permute indices
@@ -304,53 +325,74 @@ inline KernelStatus status_of(bool finite) {
 // lines, as memcpy does at that size: an ordinary store first reads the line
 // it writes into the cache (read-for-ownership), a third memory stream next
 // to the input and the output. A non-temporal store needs an aligned address;
-// an output that does not start on a line goes through a LineRing.
+// AoS aligns its output first, SoA goes through a LineWriter.
 //
-// LineRing: one contiguous output stream out[0, total). The kernel puts each
-// value (vector or scalar) into a 4 KB ring in L1 at the place its output
-// address has within a line, and flush(upto) sends every line of out[0, upto)
-// that is complete with one non-temporal store (the values before the first
-// line boundary with ordinary stores); finish() writes the values after the
-// last boundary. Interleaving the ring's stores with the lines' departure
-// keeps reads and writes of memory overlapped (a buffer filled first and
-// copied afterwards ran no faster than ordinary stores).
+// LineWriter: one contiguous output stream [out, end) in whole lines (one
+// vector is one line). push(v, c) appends lanes [0, c) of v. The values wait
+// in a register (acc, lanes [0, k)) until a line is full, and the full line
+// leaves at once: k starts at out's place within its line, and pieces
+// shorter than a line add up. Lines are
+// put together by two lane permutes, in registers: putting the values into a
+// ring in L1 and reading whole lines back ran slower than ordinary stores
+// (each line load waited for the stores it spans). The first and the last
+// line, which reach outside the stream, are written with masked ordinary
+// stores of the stream's lanes only.
 template <typename T>
-struct LineRing {
+struct LineWriter {
   using V = Z<T>;
   static constexpr std::size_t W = V::W;
-  static constexpr std::size_t kLine = 64 / sizeof(T);  // values per line
-  static constexpr std::size_t kRing = 4096 / sizeof(T);
-  alignas(64) T ring[kRing + W];  // W past the end: a vector put that wraps
-  T* out;
-  std::size_t phase;  // out's place within its line, in values
-  std::size_t head;   // values before out's first line boundary
-  std::size_t done = 0;
-  IMUCAL_AVX512_INLINE explicit LineRing(T* o)
-      : out(o),
-        phase((reinterpret_cast<std::uintptr_t>(o) & 63) / sizeof(T)),
-        head((kLine - phase) % kLine) {}
-  IMUCAL_AVX512_INLINE T* at(std::size_t pos) { return ring + ((pos + phase) & (kRing - 1)); }
-  IMUCAL_AVX512_INLINE void put(std::size_t pos, typename V::V v) {
-    const std::size_t r = (pos + phase) & (kRing - 1);
-    V::store(ring + r, v);
-    if (r + W > kRing) std::memcpy(ring, ring + kRing, (r + W - kRing) * sizeof(T));
+  std::uintptr_t line;  // the next line to write (the first one may begin before out)
+  const std::uintptr_t out, end;
+  typename V::V acc = V::zero();
+  std::size_t k;  // values waiting in acc
+  typename V::I fill, shift;
+  IMUCAL_AVX512_INLINE LineWriter(T* o, std::size_t total)
+      : line(reinterpret_cast<std::uintptr_t>(o) & ~std::uintptr_t(63)),
+        out(reinterpret_cast<std::uintptr_t>(o)),
+        end(reinterpret_cast<std::uintptr_t>(o + total)),
+        k((out - line) / sizeof(T)) {
+    indices();
   }
-  IMUCAL_AVX512_INLINE void put(std::size_t pos, T v) { *at(pos) = v; }
-  IMUCAL_AVX512_INLINE void flush(std::size_t upto) {
-    if (done < head) {
-      if (upto < head) return;
-      for (; done < head; ++done) out[done] = *at(done);
+  // fill: lanes [0, k) from acc, the rest from the pushed vector's first
+  // lanes; shift: the pushed vector's lanes from W - k down to 0.
+  IMUCAL_AVX512_INLINE void indices() {
+    fill = V::fill_index(k);
+    shift = V::shift_index(W - k);
+  }
+  // The lanes of the line at `line` that lie in [out, end).
+  IMUCAL_AVX512_INLINE typename V::M inside() const {
+    const std::size_t from = out > line ? (out - line) / sizeof(T) : 0;
+    const std::size_t to = end - line >= 64 ? W : (end - line) / sizeof(T);
+    return static_cast<typename V::M>(V::first(to) & ~V::first(from));
+  }
+  IMUCAL_AVX512_INLINE void emit(typename V::V t) {
+    if (line >= out && line + 64 <= end)
+      V::stream(reinterpret_cast<T*>(line), t);
+    else
+      V::store(reinterpret_cast<T*>(line), t, inside());
+    line += 64;
+  }
+  IMUCAL_AVX512_INLINE void push(typename V::V v, std::size_t c) {
+    if (k + c >= W) {
+      emit(V::perm2(acc, fill, v));
+      acc = V::perm2(v, shift, v);
+      const std::size_t nk = k + c - W;
+      if (nk != k) {
+        k = nk;
+        indices();
+      }
+    } else {
+      acc = V::perm2(acc, fill, v);
+      k += c;
+      indices();
     }
-    for (; done + kLine <= upto; done += kLine)
-      _mm512_stream_si512(reinterpret_cast<__m512i*>(out + done),
-                          _mm512_load_si512(reinterpret_cast<const __m512i*>(at(done))));
   }
-  IMUCAL_AVX512_INLINE void finish(std::size_t total) {
-    flush(total);
-    for (; done < total; ++done) out[done] = *at(done);
+  IMUCAL_AVX512_INLINE void finish() {
+    if (k > 0)
+      V::store(reinterpret_cast<T*>(line), acc, static_cast<typename V::M>(inside() & V::first(k)));
   }
 };
-// A LineRing needs an output aligned to its values (any malloc'd array is).
+// A LineWriter needs an output aligned to its values (any malloc'd array is).
 template <typename T>
 inline bool value_aligned(const T* p) {
   return reinterpret_cast<std::uintptr_t>(p) % sizeof(T) == 0;
@@ -479,7 +521,7 @@ IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const
   acc1 += (q[0] + q[1]) + q[2];
 }
 
-// SoA with streaming stores: three LineRings, one per output array.
+// SoA with streaming stores: three LineWriters, one per output array.
 template <typename T>
 __attribute__((target("avx512f"), noinline)) void soa_stream(const Bc<T>& b,
                                                              const Soa3<const T>& in,
@@ -487,30 +529,27 @@ __attribute__((target("avx512f"), noinline)) void soa_stream(const Bc<T>& b,
                                                              typename Z<T>::V& acc) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
-  LineRing<T> rx(out.x), ry(out.y), rz(out.z);
+  LineWriter<T> wx(out.x, n), wy(out.y, n), wz(out.z, n);
   typename V::V o0, o1, o2;
   std::size_t i = 0;
   for (; i + W <= n; i += W) {
     calib_z(b, V::load(in.x + i), V::load(in.y + i), V::load(in.z + i), o0, o1, o2);
-    rx.put(i, o0);
-    ry.put(i, o1);
-    rz.put(i, o2);
-    rx.flush(i + W);
-    ry.flush(i + W);
-    rz.flush(i + W);
+    wx.push(o0, W);
+    wy.push(o1, W);
+    wz.push(o2, W);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
   if (i < n) {  // the last n - i < W samples: one masked group (lanes past n: -c, finite)
     const typename V::M k = V::first(n - i);
     calib_z(b, V::load(in.x + i, k), V::load(in.y + i, k), V::load(in.z + i, k), o0, o1, o2);
-    rx.put(i, o0);
-    ry.put(i, o1);
-    rz.put(i, o2);
+    wx.push(o0, n - i);
+    wy.push(o1, n - i);
+    wz.push(o2, n - i);
     acc = V::add(acc, V::add(V::add(o0, o1), o2));
   }
-  rx.finish(n);
-  ry.finish(n);
-  rz.finish(n);
+  wx.finish();
+  wy.finish();
+  wz.finish();
   _mm_sfence();
 }
 
@@ -795,75 +834,16 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(const Fram
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
-// frames_many() for contiguous rows with streaming stores: the rows go out
-// through one LineRing (a row of 17 sensors is 408 or 204 bytes: rows do not
-// start on lines). The masked last group puts whole vectors: the lanes past
-// the row land where the next row's first values go and are overwritten by
-// them before their line leaves (and past the batch's end never leave).
-template <typename T>
-__attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const FrameTable& table,
-                                                                        std::size_t j0,
-                                                                        std::size_t nk, const T* in,
-                                                                        T* out, std::size_t nf) {
-  using V = Z<T>;
-  constexpr std::size_t W = V::W;
-  constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
-  LaneCoeffs<T> lanes[kGroups];
-  const std::size_t full = nk / W, rest = nk % W, groups = full + (rest != 0);
-  if (!read_lanes(table, j0, groups, lanes)) return KernelStatus::absent;
-  const AosPerm<T> ix = aos_perm<T>();
-  const typename V::M all = V::first(W);
-  const std::size_t m = 3 * rest;
-  typename V::M r0, r1, r2;
-  first3<T>(m, r0, r1, r2);
-  const bool scalar_rest = m <= W;
-  const LaneCoeffs<T>& R = lanes[full];
-  const std::size_t row = 3 * nk;
-  LineRing<T> ring(out);
-  auto acc = V::zero();
-  T acc1 = 0;
-  typename V::V v0, v1, v2;
-  for (std::size_t f = 0; f < nf; ++f) {
-    const T* p = in + f * row;
-    const std::size_t o = f * row;  // the row's first output value
-    for (std::size_t g = 0; g < full; ++g) {
-      frame_compute(ix, lanes[g].m, W, p + 3 * W * g, all, all, all, v0, v1, v2, acc);
-      ring.put(o + 3 * W * g, v0);
-      ring.put(o + 3 * W * g + W, v1);
-      ring.put(o + 3 * W * g + 2 * W, v2);
-    }
-    if (rest != 0 && !scalar_rest) {
-      frame_compute(ix, R.m, W, p + 3 * W * full, r0, r1, r2, v0, v1, v2, acc);
-      ring.put(o + 3 * W * full, v0);
-      ring.put(o + 3 * W * full + W, v1);
-      ring.put(o + 3 * W * full + 2 * W, v2);
-    } else if (rest != 0) {
-      for (std::size_t i = 0; i < rest; ++i) {
-        const std::size_t k = 3 * (W * full + i);
-        T q[3];
-        acc1 += lane_one(R.m + i, W, p + k, q);
-        ring.put(o + k, q[0]);
-        ring.put(o + k + 1, q[1]);
-        ring.put(o + k + 2, q[2]);
-      }
-    }
-    ring.flush(o + row);
-  }
-  ring.finish(nf * row);
-  _mm_sfence();
-  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
-}
-
 // Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
+// Frames keep ordinary stores at every size: see StreamApplierOptions::
+// streaming_store_bytes for what was tried.
 template <typename T>
 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, const FrameTable& table,
                     std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
-                    std::size_t row_step, bool stream) {
+                    std::size_t row_step) {
 #if IMUCAL_SLOT_PLAIN_READS
   if (nf == 1) return one_frame(table, j0, nk, in, out);
 #endif
-  if (stream && row_step == 3 * nk && value_aligned(out))
-    return frames_stream(table, j0, nk, in, out, nf);
   return frames_many(table, j0, nk, in, out, nf, row_step);
 }
 

@@ -47,6 +47,11 @@ class BenchTable(unittest.TestCase):
              run("frames/float/s17/n16/scalar", 2.0, samples=17), run("frames/float/s17/n16/applier", 3.0, samples=17),
              run("one/double/s1/n1/peer", 1.0, cpu_ns=512.0, calls_per_iteration=256),
              run("one/double/s1/n1/inline", 1.0, cpu_ns=384.0, calls_per_iteration=256),
+             run("one/double/s1/n1/inline_mem", 1.0, cpu_ns=640.0, calls_per_iteration=256),
+             # out of cache: the ordinary-store and AVX2 streaming columns
+             run("aos/double/s1/n10000000/memcpy", 24.0), run("aos/double/s1/n10000000/applier", 23.0),
+             run("aos/double/s1/n10000000/applier_nt_off", 19.0),
+             run("aos/double/s1/n10000000/applier_nt_on", 18.0),
              run("one/double/s1/n1/applier", 1.0, cpu_ns=768.0, calls_per_iteration=256)]
         lines = self.table(b)
         self.assertTrue(lines[0].startswith("Machine: test box"))
@@ -64,8 +69,14 @@ class BenchTable(unittest.TestCase):
         one = [l for l in lines if l.startswith("| StreamApplier::apply, double")]
         self.assertEqual(len(one), 1)
         cells = [c.strip() for c in one[0].strip("|").split("|")]
-        # ns per call 768/256, inline 384/256, peer 512/256, time ratios to inline and peer
-        self.assertEqual(cells[1:6], ["3.00", "1.50", "2.00", "2.00", "1.50"])
+        # ns per call 768/256, inline 384/256, in memory 640/256, peer 512/256; time ratios
+        self.assertEqual(cells[1:8], ["3.00", "1.50", "2.50", "2.00", "2.00", "1.20", "1.50"])
+        big = [l for l in lines if l.startswith("| aos | double | 1 | 10000000 |")]
+        self.assertEqual(len(big), 1)
+        cells = [c.strip() for c in big[0].strip("|").split("|")]
+        # applier 23 / memcpy 24; then ordinary stores 19 and AVX2 streaming 18
+        self.assertEqual(cells[9], "0.96")
+        self.assertEqual(cells[13:15], ["19.00", "18.00"])
 
 
 if __name__ == "__main__":
