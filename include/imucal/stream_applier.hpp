@@ -81,8 +81,8 @@ struct StreamApplierOptions {
   /// Must be finite.
   double replacement = 0.0;
   SimdLevel simd = SimdLevel::automatic;  ///< kernel selection
-  /// Out-of-place AoS and SoA batches whose output is at least this many
-  /// bytes are written with non-temporal (streaming) stores, as memcpy does
+  /// Out-of-place AoS, SoA and frames batches whose output is at least this
+  /// many bytes are written with non-temporal (streaming) stores, as memcpy does
   /// for copies larger than the caches: an ordinary store first reads the
   /// line it writes (read-for-ownership), a third memory stream beside the
   /// input and the output, and the output would only evict the cache. The
@@ -99,10 +99,10 @@ struct StreamApplierOptions {
   ///
   /// The AVX-512 kernels store whole cache lines straight from the
   /// computation (SoA arrays that do not start on a line are realigned in
-  /// registers); the AVX2 kernel computes 512 samples into an L1 buffer and
-  /// streams that, which is slower than ordinary stores on the machine
-  /// measured. apply_frames() always uses ordinary stores: the streaming
-  /// versions tried ran slower (@ref performance_streaming_stores).
+  /// registers; frames go as one AoS stream across the rows, up to 32
+  /// sensors); the AVX2 kernel computes 512 samples into an L1 buffer and
+  /// streams that (AoS and SoA only), which is slower than ordinary stores on
+  /// the machine measured (@ref performance_streaming_stores).
   std::size_t streaming_store_bytes = kStreamingStoresAutomatic;
 };
 

@@ -456,11 +456,14 @@ Status StreamApplier::apply_frames_t(Triad triad, const T* in, T* out, std::size
   if (frames == 0) return {};
   if (in == nullptr || out == nullptr) return null_pointer("apply_frames", in ? "out" : "in");
   const std::size_t row = 3 * sensors_;
+  // Streaming stores when one kernel call writes whole rows (one block).
+  const bool stream = in != out && sensors_ <= kFrameBlock && opt_.streaming_store_bytes != 0 &&
+                      frames * row * sizeof(T) >= opt_.streaming_store_bytes;
   for (std::size_t j0 = 0; j0 < sensors_; j0 += kFrameBlock) {
     const std::size_t nb = sensors_ - j0 < kFrameBlock ? sensors_ - j0 : kFrameBlock;
     const KernelStatus ks = Kern<T>::frames(*kernels_)(&slots_[j0 * kTriadCount + t], kTriadCount,
                                                        table, j0, nb, in + 3 * j0, out + 3 * j0,
-                                                       frames, row);
+                                                       frames, row, stream);
     if (ks == KernelStatus::absent) {  // cleared meanwhile: name the sensor
       if (Status st = frames_absent(triad, j0, nb); !st) return st;
       return absent_status(j0, triad);  // and set again since

@@ -453,7 +453,8 @@ IMUCAL_AVX2 KernelStatus strided(const StreamSlot& sl, const T* in, std::size_t 
 template <typename T>
 IMUCAL_AVX2 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step,
                                 const FrameTable& /*table*/, std::size_t /*j0*/, std::size_t nk,
-                                const T* in, T* out, std::size_t nf, std::size_t row_step) {
+                                const T* in, T* out, std::size_t nf, std::size_t row_step,
+                                bool /*stream*/) {
   typename ColsOf<T>::type cols[kFrameBlock];
   for (std::size_t j = 0; j < nk; ++j)
     if (!read_cols<T>(slots[j * slot_step], cols[j])) return KernelStatus::absent;

@@ -834,16 +834,76 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(const Fram
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
+// frames_many() for contiguous rows with streaming stores: the rows of nk
+// sensors are one AoS stream of nf * nk samples, sample i of sensor i mod nk,
+// and go as aos() does, in groups of W samples across the rows, after single
+// samples that align the output to a line; each group's coefficient vectors
+// (lane l: the sensor of sample l) come from a table, as the group pattern
+// repeats every nk / gcd(W, nk) groups (at most 32 groups, 24 KB on the
+// stack). Rows of 17 sensors (408 or 204 bytes) do not start on lines, so
+// groups of sensors within a row (frames_many()) could not stream.
+template <typename T>
+struct FrameStreamTable {
+  LaneCoeffs<T> group[kFrameBlock];
+};
+template <typename T>
+__attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const FrameTable& table,
+                                                                        std::size_t j0,
+                                                                        std::size_t nk, const T* in,
+                                                                        T* out, std::size_t nf) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
+  LaneCoeffs<T> lanes[kGroups];
+  if (!read_lanes(table, j0, (nk + W - 1) / W, lanes)) return KernelStatus::absent;
+  const auto coeff = [&](std::size_t sensor) { return lanes[sensor / W].m + sensor % W; };
+  const std::size_t n = nf * nk;
+  T acc1 = 0;
+  std::size_t i = 0;
+  for (; i < n && i < W && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) != 0; ++i)
+    acc1 += lane_one(coeff(i % nk), W, in + 3 * i, out + 3 * i);
+  auto acc = V::zero();
+  if ((reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0 && i + W <= n) {
+    std::size_t g = W, r = nk;  // gcd(W, nk)
+    while (r != 0) {
+      const std::size_t t = g % r;
+      g = r;
+      r = t;
+    }
+    const std::size_t period = nk / g;
+    FrameStreamTable<T> tab;
+    for (std::size_t q = 0; q < period; ++q)
+      for (std::size_t l = 0; l < W; ++l) {
+        const T* c = coeff((i + q * W + l) % nk);
+        for (std::size_t m = 0; m < kFrameCoeffs; ++m) tab.group[q].m[m * W + l] = c[m * W];
+      }
+    const AosPerm<T> ix = aos_perm<T>();
+    const typename V::M all = V::first(W);
+    typename V::V v0, v1, v2;
+    for (std::size_t q = 0; i + W <= n; i += W) {
+      frame_compute(ix, tab.group[q].m, W, in + 3 * i, all, all, all, v0, v1, v2, acc);
+      T* p = out + 3 * i;
+      V::stream(p, v0);
+      V::stream(p + W, v1);
+      V::stream(p + 2 * W, v2);
+      q = q + 1 == period ? 0 : q + 1;
+    }
+    _mm_sfence();
+  }
+  for (; i < n; ++i) acc1 += lane_one(coeff(i % nk), W, in + 3 * i, out + 3 * i);
+  return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
+}
+
 // Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
-// Frames keep ordinary stores at every size: see StreamApplierOptions::
-// streaming_store_bytes for what was tried.
 template <typename T>
 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, const FrameTable& table,
                     std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
-                    std::size_t row_step) {
+                    std::size_t row_step, bool stream) {
 #if IMUCAL_SLOT_PLAIN_READS
   if (nf == 1) return one_frame(table, j0, nk, in, out);
 #endif
+  if (stream && row_step == 3 * nk && value_aligned(out))
+    return frames_stream(table, j0, nk, in, out, nf);
   return frames_many(table, j0, nk, in, out, nf, row_step);
 }
 

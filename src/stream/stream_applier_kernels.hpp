@@ -146,13 +146,14 @@ struct StreamKernels {
   // at in + r * row_step; sample j of a row is sensor j0 + j, calibrated with
   // slot `slots[j * slot_step]` (the portable and AVX2 kernels) or sensor
   // j0 + j (j0 a multiple of kFrameBlock) of `table` (AVX-512). Reads every
-  // coefficient before writing anything. Ordinary stores only.
+  // coefficient before writing anything. `stream` as above, and only when
+  // the rows are contiguous (row_step == 3 nk).
   KernelStatus (*frames_d)(const StreamSlot* slots, std::size_t slot_step, const FrameTable& table,
                            std::size_t j0, std::size_t nk, const double* in, double* out,
-                           std::size_t frames, std::size_t row_step);
+                           std::size_t frames, std::size_t row_step, bool stream);
   KernelStatus (*frames_f)(const StreamSlot* slots, std::size_t slot_step, const FrameTable& table,
                            std::size_t j0, std::size_t nk, const float* in, float* out,
-                           std::size_t frames, std::size_t row_step);
+                           std::size_t frames, std::size_t row_step, bool stream);
 };
 
 // Plain C++ kernels (always available).

@@ -98,7 +98,7 @@ KernelStatus strided(const StreamSlot& sl, const T* in, std::size_t in_step, T* 
 template <typename T>
 KernelStatus frames(const StreamSlot* slots, std::size_t slot_step, const FrameTable& /*table*/,
                     std::size_t /*j0*/, std::size_t nk, const T* in, T* out, std::size_t nf,
-                    std::size_t row_step) {
+                    std::size_t row_step, bool /*stream*/) {
   Coeffs<T> k[kFrameBlock];
   for (std::size_t j = 0; j < nk; ++j)
     if (!read_slot(slots[j * slot_step], k[j])) return KernelStatus::absent;
