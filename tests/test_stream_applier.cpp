@@ -359,7 +359,7 @@ TEST(StreamApplier, StreamingStoresInEveryLayoutAndAlignment) {
 }
 
 // kStreamingStoresAutomatic resolves at create(): streaming above a quarter
-// of the L3 (at least 8 MiB) with the AVX-512 kernels, off with the others;
+// of the L3 (within 8-32 MiB) with the AVX-512 kernels, off with the others;
 // an explicit value is kept.
 TEST(StreamApplier, StreamingThresholdIsChosenAtCreate) {
   EXPECT_EQ(StreamApplierOptions{}.streaming_store_bytes, kStreamingStoresAutomatic);
@@ -367,7 +367,7 @@ TEST(StreamApplier, StreamingThresholdIsChosenAtCreate) {
     StreamApplier a = make(1, level);
     if (level == SimdLevel::avx512) {
       EXPECT_GE(a.options().streaming_store_bytes, std::size_t(8) << 20);
-      EXPECT_NE(a.options().streaming_store_bytes, kStreamingStoresAutomatic);
+      EXPECT_LE(a.options().streaming_store_bytes, std::size_t(32) << 20);
     } else {
       EXPECT_EQ(a.options().streaming_store_bytes, 0u) << to_string(level);
     }

@@ -89,13 +89,13 @@ struct StreamApplierOptions {
   /// output is not in the cache afterwards. 0 disables them.
   ///
   /// kStreamingStoresAutomatic (the default): with the AVX-512 kernels, a
-  /// quarter of the level-3 cache size the system reports (sysconf), at
-  /// least 8 MiB, 32 MiB when it reports none: the threshold at which
-  /// glibc's memcpy starts streaming (133 MB on the machine of
-  /// bench/README.md, where a 10^7-sample double batch then runs at
-  /// memcpy's speed instead of 0.75-0.9x of it); 0 (off) with the AVX2 and
-  /// portable kernels, where it is not faster. options() reports the value
-  /// chosen.
+  /// quarter of the level-3 cache size the system reports (sysconf; where
+  /// glibc's memcpy starts streaming), kept within 8-32 MiB (32 MiB when
+  /// none is reported): a VM may report a whole socket's L3, 508 MiB on the
+  /// machine of bench/README.md, where one core cluster has 32 MB. There
+  /// a 10^7-sample batch runs at 0.95-1.15x memcpy instead of 0.75-0.98x; 0
+  /// (off) with the AVX2 and portable kernels, where it is not faster.
+  /// options() reports the value chosen.
   ///
   /// The AVX-512 kernels store whole cache lines straight from the
   /// computation (SoA arrays that do not start on a line are realigned in

@@ -168,7 +168,9 @@ SimdLevel best_simd_level() noexcept {
 
 namespace {
 // StreamApplierOptions::streaming_store_bytes = kStreamingStoresAutomatic:
-// a quarter of the level-3 cache, as glibc's memcpy (x86_non_temporal_threshold).
+// a quarter of the level-3 cache (glibc's memcpy streams from there), kept
+// within 8-32 MiB (a VM may report the socket's whole L3: 508 MiB here, where
+// one core cluster has 32 MB).
 std::size_t automatic_streaming_bytes(SimdLevel level) {
   if (level != SimdLevel::avx512) return 0;
   static const std::size_t bytes = [] {
@@ -176,9 +178,9 @@ std::size_t automatic_streaming_bytes(SimdLevel level) {
 #if defined(_SC_LEVEL3_CACHE_SIZE)
     l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
 #endif
-    constexpr std::size_t kMin = std::size_t(8) << 20, kUnknown = std::size_t(32) << 20;
-    if (l3 <= 0) return kUnknown;
-    return std::max(static_cast<std::size_t>(l3) / 4, kMin);
+    constexpr std::size_t kMin = std::size_t(8) << 20, kMax = std::size_t(32) << 20;
+    if (l3 <= 0) return kMax;
+    return std::min(std::max(static_cast<std::size_t>(l3) / 4, kMin), kMax);
   }();
   return bytes;
 }

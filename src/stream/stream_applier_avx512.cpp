@@ -834,19 +834,21 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_many(const Fram
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
-// frames_many() for contiguous rows with streaming stores: the rows of nk
-// sensors are one AoS stream of nf * nk samples, sample i of sensor i mod nk,
-// and go as aos() does, in groups of W samples across the rows, after single
-// samples that align the output to a line; each group's coefficient vectors
-// (lane l: the sensor of sample l) come from a table, as the group pattern
-// repeats every nk / gcd(W, nk) groups (at most 32 groups, 24 KB on the
-// stack). Rows of 17 sensors (408 or 204 bytes) do not start on lines, so
-// groups of sensors within a row (frames_many()) could not stream.
+// Frames of contiguous rows (one block of nk <= 32 sensors), large batches:
+// the nf rows are one AoS stream of nf * nk samples, sample i of sensor
+// i mod nk, and go as aos() does, in groups of W samples across the rows,
+// after single samples that align the output to a line; each group's
+// coefficient vectors (lane l: the sensor of sample l) come from a table, as
+// the pattern repeats every nk / gcd(W, nk) groups (at most 32 groups, 24 KB
+// on the stack). No group straddles a row's sensors the way frames_many()'s
+// do, so there is no scalar or masked rest per row, and every store is a
+// whole line, which streaming stores need (rows of 17 sensors, 408 or 204
+// bytes, do not start on lines). kStream: non-temporal stores.
 template <typename T>
 struct FrameStreamTable {
   LaneCoeffs<T> group[kFrameBlock];
 };
-template <typename T>
+template <typename T, bool kStream>
 __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const FrameTable& table,
                                                                         std::size_t j0,
                                                                         std::size_t nk, const T* in,
@@ -883,12 +885,18 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
     for (std::size_t q = 0; i + W <= n; i += W) {
       frame_compute(ix, tab.group[q].m, W, in + 3 * i, all, all, all, v0, v1, v2, acc);
       T* p = out + 3 * i;
-      V::stream(p, v0);
-      V::stream(p + W, v1);
-      V::stream(p + 2 * W, v2);
+      if constexpr (kStream) {
+        V::stream(p, v0);
+        V::stream(p + W, v1);
+        V::stream(p + 2 * W, v2);
+      } else {
+        V::store(p, v0);
+        V::store(p + W, v1);
+        V::store(p + 2 * W, v2);
+      }
       q = q + 1 == period ? 0 : q + 1;
     }
-    _mm_sfence();
+    if constexpr (kStream) _mm_sfence();
   }
   for (; i < n; ++i) acc1 += lane_one(coeff(i % nk), W, in + 3 * i, out + 3 * i);
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
@@ -902,8 +910,9 @@ KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, cons
 #if IMUCAL_SLOT_PLAIN_READS
   if (nf == 1) return one_frame(table, j0, nk, in, out);
 #endif
-  if (stream && row_step == 3 * nk && value_aligned(out))
-    return frames_stream(table, j0, nk, in, out, nf);
+  if (row_step == 3 * nk && nf * row_step * sizeof(T) >= kAlignBatchBytes && value_aligned(out))
+    return stream ? frames_stream<T, true>(table, j0, nk, in, out, nf)
+                  : frames_stream<T, false>(table, j0, nk, in, out, nf);
   return frames_many(table, j0, nk, in, out, nf, row_step);
 }
 
