@@ -140,9 +140,17 @@ const char* name(Variant v) {
 // separate allocations of hundreds of MB land on differently backed memory
 // (huge pages or not) and move the out-of-cache ratios by +-20 %. All sizes
 // together take about 1.5 GB.
+// Input and output are one allocation, the output starting 1 KiB past the
+// first 4 KiB boundary after the input's end: where they start at the same
+// place within a 4 KiB page (two separate allocations may, depending on the
+// order the run makes them in), a load waits for the previous call's stores
+// to the other buffer (the CPU compares the low 12 address bits first) and
+// every vector variant, memcpy too, runs at half speed at 13-16 samples.
 template <typename T>
 struct Buffers {
-  std::vector<T> in, out;
+  std::vector<T> block;
+  T* in = nullptr;
+  T* out = nullptr;
 };
 template <typename T>
 Buffers<T>& buffers(std::size_t n) {
@@ -150,11 +158,14 @@ Buffers<T>& buffers(std::size_t n) {
   auto [it, fresh] = all.try_emplace(n);
   Buffers<T>& b = it->second;
   if (fresh) {
-    b.in.assign(3 * n, T(0));
-    b.out.assign(3 * n, T(0));
+    const std::size_t page = 4096 / sizeof(T);
+    const std::size_t gap = (3 * n + page - 1) / page * page + 1024 / sizeof(T);
+    b.block.assign(gap + 3 * n, T(0));
+    b.in = b.block.data();
+    b.out = b.block.data() + gap;
     std::mt19937_64 rng(1);
     std::normal_distribution<double> d(0.0, 1.0);
-    for (auto& v : b.in) v = static_cast<T>(d(rng));
+    for (std::size_t k = 0; k < 3 * n; ++k) b.in[k] = static_cast<T>(d(rng));
   }
   return b;
 }
@@ -165,8 +176,6 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   const std::size_t frames = (n_req + sensors - 1) / sensors;
   const std::size_t n = frames * sensors;  // samples
   Buffers<T>& buf = buffers<T>(n);
-  std::vector<T>& in = buf.in;
-  std::vector<T>& out = buf.out;
 
   StreamApplierOptions opt;
   if (variant == Variant::applier_nt) {  // the AVX2 kernel has the streaming-store path
@@ -189,8 +198,8 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   const StreamApplier& a = *applier;
   const PlainCal<T>* cals = pc.data();
   const InlineCal<T>* icals = ic.data();
-  T* o = out.data();
-  const T* i = in.data();
+  T* o = buf.out;
+  const T* i = buf.in;
   for (auto _ : st) {
     switch (variant) {
       case Variant::memcpy_: std::memcpy(o, i, sizeof(T) * 3 * n); break;
