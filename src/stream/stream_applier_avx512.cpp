@@ -430,6 +430,41 @@ IMUCAL_AVX512_INLINE AosPerm<T> aos_perm() {
   const auto& ix = aos_index<T>();
   return {permute3_of<T>(ix.gather1, ix.gather2), permute3_of<T>(ix.scatter1, ix.scatter2)};
 }
+// Three output vectors at q, q + W, q + 2W: non-temporal stores (kStream; q
+// aligned to a line) or ordinary ones.
+template <typename T, bool kStream>
+IMUCAL_AVX512_INLINE void store3(T* q, typename Z<T>::V v0, typename Z<T>::V v1,
+                                 typename Z<T>::V v2) {
+  using V = Z<T>;
+  if constexpr (kStream) {
+    V::stream(q, v0);
+    V::stream(q + V::W, v1);
+    V::stream(q + 2 * V::W, v2);
+  } else {
+    V::store(q, v0);
+    V::store(q + V::W, v1);
+    V::store(q + 2 * V::W, v2);
+  }
+}
+// aos()'s whole groups from sample i while i + W <= n; returns the next i.
+template <typename T, bool kStream>
+IMUCAL_AVX512_INLINE std::size_t aos_groups(const Bc<T>& b, const AosPerm<T>& ix, const T* in,
+                                            T* out, std::size_t i, std::size_t n,
+                                            typename Z<T>::V& acc) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
+  for (; i + W <= n; i += W) {
+    const T* p = in + 3 * i;
+    permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
+    calib_z(b, X, Y, Zc, o0, o1, o2);
+    permute3(ix.join, o0, o1, o2, v0, v1, v2);
+    store3<T, kStream>(out + 3 * i, v0, v1, v2);
+    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+  }
+  return i;
+}
+
 // Batches of at least this many bytes align their output to cache lines
 // first; smaller ones (in cache) start at once.
 inline constexpr std::size_t kAlignBatchBytes = 32 * 1024;
@@ -467,30 +502,10 @@ IMUCAL_AVX512 KernelStatus aos(const StreamSlot& sl, const T* in, T* out, std::s
   // Streaming: the groups' stores are whole lines now (an output not aligned
   // to its values, which no allocator returns, keeps ordinary stores).
   if (stream && (reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0) {
-    for (; i + W <= n; i += W) {
-      const T* p = in + 3 * i;
-      permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
-      calib_z(b, X, Y, Zc, o0, o1, o2);
-      permute3(ix.join, o0, o1, o2, v0, v1, v2);
-      T* q = out + 3 * i;
-      V::stream(q, v0);
-      V::stream(q + W, v1);
-      V::stream(q + 2 * W, v2);
-      acc = V::add(acc, V::add(V::add(o0, o1), o2));
-    }
+    i = aos_groups<T, true>(b, ix, in, out, i, n, acc);
     _mm_sfence();
   }
-  for (; i + W <= n; i += W) {
-    const T* p = in + 3 * i;
-    permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
-    calib_z(b, X, Y, Zc, o0, o1, o2);
-    permute3(ix.join, o0, o1, o2, v0, v1, v2);
-    T* q = out + 3 * i;
-    V::store(q, v0);
-    V::store(q + W, v1);
-    V::store(q + 2 * W, v2);
-    acc = V::add(acc, V::add(V::add(o0, o1), o2));
-  }
+  i = aos_groups<T, false>(b, ix, in, out, i, n, acc);
   if (i < n) {  // the last n - i < W samples: one masked group (3 (n - i) values)
     const std::size_t m = 3 * (n - i);
     typename V::M k0, k1, k2;
@@ -884,16 +899,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
     typename V::V v0, v1, v2;
     for (std::size_t q = 0; i + W <= n; i += W) {
       frame_compute(ix, tab.group[q].m, W, in + 3 * i, all, all, all, v0, v1, v2, acc);
-      T* p = out + 3 * i;
-      if constexpr (kStream) {
-        V::stream(p, v0);
-        V::stream(p + W, v1);
-        V::stream(p + 2 * W, v2);
-      } else {
-        V::store(p, v0);
-        V::store(p + W, v1);
-        V::store(p + 2 * W, v2);
-      }
+      store3<T, kStream>(out + 3 * i, v0, v1, v2);
       q = q + 1 == period ? 0 : q + 1;
     }
     if constexpr (kStream) _mm_sfence();
