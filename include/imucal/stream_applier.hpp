@@ -92,9 +92,9 @@ struct StreamApplierOptions {
   /// quarter of the level-3 cache size the system reports (sysconf; where
   /// glibc's memcpy starts streaming), kept within 8-32 MiB (32 MiB when
   /// none is reported): a VM may report a whole socket's L3, 508 MiB on the
-  /// machine of bench/README.md, where one core cluster has 32 MB. There
-  /// a 10^7-sample batch runs at 0.95-1.15x memcpy instead of 0.75-0.98x; 0
-  /// (off) with the AVX2 and portable kernels, where it is not faster.
+  /// machine of bench/README.md, where one core cluster has 32 MB (the
+  /// figures of both kinds of stores are there); 0 (off) with the AVX2 and
+  /// portable kernels, where it is not faster.
   /// options() reports the value chosen.
   ///
   /// The AVX-512 kernels store whole cache lines straight from the
@@ -451,7 +451,8 @@ class StreamApplier {
     using detail::no_contract;
 #if defined(__SSE2__) && IMUCAL_SLOT_PLAIN_READS
     // SSE2 (every x86-64): the columns as vectors, the same operations per
-    // lane as below; fewer loads (the bound of this path) than 12 scalars.
+    // lane as below, in fewer loads and instructions (this path is bound by
+    // instruction throughput) than with 12 scalars.
     if constexpr (sizeof(T) == sizeof(float)) {
       const float* s = detail::plain_values<float>(A::s(sl));
       const __m128 x = _mm_set1_ps(in[0]), y = _mm_set1_ps(in[1]), z = _mm_set1_ps(in[2]);
