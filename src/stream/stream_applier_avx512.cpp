@@ -908,7 +908,9 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
   return status_of(V::all_finite(acc) && acc1 - acc1 == T(0));
 }
 
-// Two bodies, so that a one-frame call does not pay for the stack frame of the copy.
+// Three bodies: a one-frame call does not pay for the stack frame of the
+// copy (one_frame()), and large batches of contiguous rows go as one AoS
+// stream (frames_stream()).
 template <typename T>
 KernelStatus frames(const StreamSlot* /*slots*/, std::size_t /*slot_step*/, const FrameTable& table,
                     std::size_t j0, std::size_t nk, const T* in, T* out, std::size_t nf,
