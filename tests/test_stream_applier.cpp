@@ -285,8 +285,9 @@ TEST(StreamApplier, StreamingStoresWithUnalignedOutput) {
 }
 
 // Streaming stores in every layout, with outputs that start anywhere within
-// a cache line (the AVX-512 kernels' LineRing), batches shorter than a line
-// to several rings long, and a NaN sample: the values equal those of
+// a cache line (the AVX-512 kernels' LineWriter and line-aligned prologues),
+// batches shorter than a line to thousands of lines, and a NaN sample: the
+// values equal those of
 // ordinary stores, nothing outside the output is written, the NaN is
 // counted and replaced as without streaming.
 template <typename T>

@@ -1205,8 +1205,9 @@ typedef struct imucal_stream_applier_options {
   size_t streaming_store_bytes; /**< out-of-place AoS, SoA and frames batches with at least this
                                      many output bytes use non-temporal stores; 0 = never;
                                      IMUCAL_STREAMING_STORES_AUTOMATIC (the default): chosen at
-                                     create, a quarter of the L3 with the AVX-512 kernels, never
-                                     with the others (imucal::StreamApplierOptions) */
+                                     create, a quarter of the L3 kept within 8-32 MiB with the
+                                     AVX-512 kernels, never with the others
+                                     (imucal::StreamApplierOptions) */
 } imucal_stream_applier_options;
 
 /** imucal_stream_applier_options::streaming_store_bytes: chosen at create (the default). */

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <numeric>
 #include <type_traits>
 #endif
 
@@ -881,13 +882,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
     acc1 += lane_one(coeff(i % nk), W, in + 3 * i, out + 3 * i);
   auto acc = V::zero();
   if ((reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0 && i + W <= n) {
-    std::size_t g = W, r = nk;  // gcd(W, nk)
-    while (r != 0) {
-      const std::size_t t = g % r;
-      g = r;
-      r = t;
-    }
-    const std::size_t period = nk / g;
+    const std::size_t period = nk / std::gcd(W, nk);
     FrameStreamTable<T> tab;
     for (std::size_t q = 0; q < period; ++q)
       for (std::size_t l = 0; l < W; ++l) {
