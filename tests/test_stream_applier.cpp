@@ -553,6 +553,58 @@ TEST(StreamApplier, OneFrameEverySensorCount) {
   }
 }
 
+// Batches of many frames of every block size 1..32 sensors, over 32 KB (the
+// wide kernels' one-stream path with its table of lane coefficients, whose
+// pattern repeats every nk / gcd(W, nk) groups) and under it, with ordinary
+// and streaming stores, against the portable kernel; a NaN in one sample of
+// the last frame is counted for its sensor alone.
+template <typename T>
+void check_many_frames(SimdLevel level) {
+  SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double"));
+  std::mt19937_64 rng(29);
+  StreamApplierOptions nt_o;
+  nt_o.streaming_store_bytes = 1;
+  for (std::size_t ns = 1; ns <= 32; ++ns) {
+    StreamApplier p = make(ns, SimdLevel::portable), v = make(ns, level),
+                  nt = make(ns, level, nt_o);
+    for (std::size_t s = 0; s < ns; ++s) {
+      const TriadCalibration cal = random_cal(rng);
+      ASSERT_TRUE(p.set_calibration(s, Triad::gyroscope, cal).ok());
+      ASSERT_TRUE(v.set_calibration(s, Triad::gyroscope, cal).ok());
+      ASSERT_TRUE(nt.set_calibration(s, Triad::gyroscope, cal).ok());
+    }
+    const std::size_t big = (64 * 1024) / (3 * sizeof(T) * ns) + 3;  // frames in over 64 KB
+    for (std::size_t nf : {std::size_t(7), big}) {
+      SCOPED_TRACE("sensors " + std::to_string(ns) + " frames " + std::to_string(nf));
+      auto in = random_samples<T>(rng, ns * nf, 1e4);
+      in[in.size() - 2] = std::numeric_limits<T>::quiet_NaN();  // sensor ns-1, last frame
+      std::vector<T> ref(in.size()), a(in.size()), b(in.size() + 1);
+      ASSERT_TRUE(p.apply_frames(Triad::gyroscope, in.data(), ref.data(), nf).ok());
+      ASSERT_TRUE(v.apply_frames(Triad::gyroscope, in.data(), a.data(), nf).ok());
+      ASSERT_TRUE(nt.apply_frames(Triad::gyroscope, in.data(), b.data() + 1, nf).ok());
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        ASSERT_EQ(std::memcmp(&a[i], &ref[i], sizeof(T)), 0) << "value " << i;
+        ASSERT_EQ(std::memcmp(&b[i + 1], &ref[i], sizeof(T)), 0) << "streaming, value " << i;
+      }
+      for (std::size_t s = 0; s < ns; ++s) {
+        const std::uint64_t want = s + 1 == ns ? 1 : 0;
+        ASSERT_EQ(v.non_finite_count(s, Triad::gyroscope), want) << "sensor " << s;
+        ASSERT_EQ(nt.non_finite_count(s, Triad::gyroscope), want) << "streaming, sensor " << s;
+      }
+      v.reset_non_finite_counts();
+      nt.reset_non_finite_counts();
+    }
+  }
+}
+
+TEST(StreamApplier, ManyFramesEverySensorCount) {
+  for (SimdLevel level : levels()) {
+    if (level == SimdLevel::portable) continue;
+    check_many_frames<double>(level);
+    check_many_frames<float>(level);
+  }
+}
+
 template <typename T>
 void check_non_finite(SimdLevel level, NonFinitePolicy policy, std::size_t n) {
   SCOPED_TRACE(std::string(to_string(level)) + (sizeof(T) == 4 ? " float" : " double") +

@@ -50,6 +50,10 @@ struct Z<double> {
   IMUCAL_AVX512_INLINE static V perm2(V a, I idx, V b) { return _mm512_permutex2var_pd(a, idx, b); }
   IMUCAL_AVX512_INLINE static I index(const std::int64_t* p) { return _mm512_loadu_si512(p); }
   IMUCAL_AVX512_INLINE static V set1(double v) { return _mm512_set1_pd(v); }
+  // Lanes whose perm2 index has bit 4 set (16..31) from hi, the others from lo.
+  IMUCAL_AVX512_INLINE static V select_hi(I idx, V lo, V hi) {
+    return _mm512_mask_blend_pd(_mm512_test_epi64_mask(idx, _mm512_set1_epi64(16)), lo, hi);
+  }
   // True when every lane of acc is finite: acc - acc is 0 in a finite lane and
   // NaN in a NaN or infinite one, and the ordered compare with 0 is false for NaN.
   IMUCAL_AVX512_INLINE static bool all_finite(V acc) {
@@ -864,6 +868,49 @@ template <typename T>
 struct FrameStreamTable {
   LaneCoeffs<T> group[kFrameBlock];
 };
+// Group q of the table: lane l holds sensor (s0 + q W + l) mod nk of the
+// block (s0: the sensor of the first sample), picked from the lane groups
+// with two-source permutes (sensors 0..2W-1 in one; doubles, 8 lanes, need
+// a second for sensors 16..31 and a blend), one index vector per group for
+// all twelve coefficients. Lane groups past `groups` are never indexed. Not
+// inlined: inlined, it left frames_stream()'s loop one register short, the
+// input pointer was reloaded from the stack in every group, and the loop's
+// speed depended on where the output lay (241 frames of 17 sensors: 33-42
+// GB/s over 16 output offsets, a steady 48 (double) and 42 (float) not
+// inlined; most likely that reload waiting on output stores to the same
+// place within a 4 KiB page).
+template <typename T>
+__attribute__((target("avx512f"), noinline)) void fill_stream_table(const LaneCoeffs<T>* lanes, std::size_t groups,
+                                            std::size_t nk, std::size_t s0, std::size_t period,
+                                            FrameStreamTable<T>& tab) {
+  using V = Z<T>;
+  constexpr std::size_t W = V::W;
+  using Idx = typename AosIndex<W>::Idx;
+  const LaneCoeffs<T>& g1 = lanes[groups > 1 ? 1 : 0];
+  const LaneCoeffs<T>* g2 = &lanes[0];
+  const LaneCoeffs<T>* g3 = &lanes[0];
+  if constexpr (W == 8) {
+    g2 = &lanes[groups > 2 ? 2 : 0];
+    g3 = &lanes[groups > 3 ? 3 : 0];
+  }
+  std::size_t s = s0;
+  for (std::size_t q = 0; q < period; ++q) {
+    alignas(64) Idx sensor[W];
+    for (std::size_t l = 0; l < W; ++l) {
+      sensor[l] = static_cast<Idx>(s);
+      s = s + 1 == nk ? 0 : s + 1;
+    }
+    const typename V::I ix = V::index(sensor);
+    for (std::size_t m = 0; m < kFrameCoeffs; ++m) {
+      auto v = V::perm2(V::load(lanes[0].m + m * W), ix, V::load(g1.m + m * W));
+      if constexpr (W == 8)
+        if (groups > 2)
+          v = V::select_hi(ix, v, V::perm2(V::load(g2->m + m * W), ix, V::load(g3->m + m * W)));
+      V::store(tab.group[q].m + m * W, v);
+    }
+  }
+}
+
 template <typename T, bool kStream>
 __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const FrameTable& table,
                                                                         std::size_t j0,
@@ -884,11 +931,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
   if ((reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0 && i + W <= n) {
     const std::size_t period = nk / std::gcd(W, nk);
     FrameStreamTable<T> tab;
-    for (std::size_t q = 0; q < period; ++q)
-      for (std::size_t l = 0; l < W; ++l) {
-        const T* c = coeff((i + q * W + l) % nk);
-        for (std::size_t m = 0; m < kFrameCoeffs; ++m) tab.group[q].m[m * W + l] = c[m * W];
-      }
+    fill_stream_table(lanes, (nk + W - 1) / W, nk, i % nk, period, tab);
     const AosPerm<T> ix = aos_perm<T>();
     const typename V::M all = V::first(W);
     typename V::V v0, v1, v2;
