@@ -880,9 +880,11 @@ struct FrameStreamTable {
 // inlined; most likely that reload waiting on output stores to the same
 // place within a 4 KiB page).
 template <typename T>
-__attribute__((target("avx512f"), noinline)) void fill_stream_table(const LaneCoeffs<T>* lanes, std::size_t groups,
-                                            std::size_t nk, std::size_t s0, std::size_t period,
-                                            FrameStreamTable<T>& tab) {
+__attribute__((target("avx512f"), noinline)) void fill_stream_table(const LaneCoeffs<T>* lanes,
+                                                                    std::size_t groups,
+                                                                    std::size_t nk, std::size_t s0,
+                                                                    std::size_t period,
+                                                                    FrameStreamTable<T>& tab) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
   using Idx = typename AosIndex<W>::Idx;
