@@ -14,6 +14,10 @@
 //              streams batches above a quarter of the L3, as memcpy does)
 //   applier_nt_on - the AVX2 kernel with non-temporal stores (streaming_store_bytes
 //              = 8 MiB; out-of-cache sizes only)
+//   copy_nt  - (out-of-cache sizes) the layout's bytes copied with AVX-512
+//              streaming stores and no arithmetic, SoA as its three arrays at
+//              once as the applier reads and writes them: the memory limit of
+//              the layout's access pattern (memcpy copies one array)
 //   inline_mem - (one-sample rows) the inline function reading the calibration
 //              from the caller's object in memory, as a handler called once per
 //              sample does; `inline` keeps it in registers across the 256 calls
@@ -27,6 +31,13 @@
 // one/<precision>/s1/n1/{inline,peer,applier}: time of one single-sample call (see run_one).
 #include <benchmark/benchmark.h>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define IMUCAL_BENCH_COPY_NT 1
+#endif
+
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -105,12 +116,33 @@ __attribute__((noinline)) void peer_calibrate(const PlainCal<T>* c, const T* in,
   plain_apply(*c, in, out);
 }
 
+#if defined(IMUCAL_BENCH_COPY_NT)
+// copy_nt: k arrays of `bytes` each, copied together line by line with
+// non-temporal stores (outputs share their alignment within a line, as the
+// benchmark's do; the unaligned head and the tail go through memcpy).
+__attribute__((target("avx512f"))) void copy_nt(const char* const* in, char* const* out,
+                                                std::size_t k, std::size_t bytes) {
+  const std::size_t head =
+      std::min(bytes, (64 - (reinterpret_cast<std::uintptr_t>(out[0]) & 63)) & 63);
+  const std::size_t lines = (bytes - head) / 64;
+  for (std::size_t a = 0; a < k; ++a) std::memcpy(out[a], in[a], head);
+  for (std::size_t l = 0; l < lines; ++l)
+    for (std::size_t a = 0; a < k; ++a)
+      _mm512_stream_si512(reinterpret_cast<__m512i*>(out[a] + head + 64 * l),
+                          _mm512_loadu_si512(in[a] + head + 64 * l));
+  _mm_sfence();
+  const std::size_t done = head + 64 * lines;
+  for (std::size_t a = 0; a < k; ++a) std::memcpy(out[a] + done, in[a] + done, bytes - done);
+}
+#endif
+
 enum class Layout { aos, soa, frames };
 enum class Variant {
   memcpy_,
   scalar,
   inline_,
   inline_mem,
+  copy_nt,
   peer,
   applier,
   applier_nt_off,
@@ -126,6 +158,7 @@ const char* name(Variant v) {
     case Variant::scalar: return "scalar";
     case Variant::inline_: return "inline";
     case Variant::inline_mem: return "inline_mem";
+    case Variant::copy_nt: return "copy_nt";
     case Variant::peer: return "peer";
     case Variant::applier: return "applier";
     case Variant::applier_nt_off: return "applier_nt_off";
@@ -196,6 +229,25 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
     ic.push_back(inline_cal<T>(cal_of(s)));
   }
   const StreamApplier& a = *applier;
+  const std::size_t arrays = layout == Layout::soa ? 3 : 1;  // copy_nt
+  const std::size_t array_bytes = sizeof(T) * 3 * n / arrays;
+  const char* copy_in[3];
+  char* copy_out[3];
+  for (std::size_t k = 0; k < arrays; ++k) {
+    copy_in[k] = reinterpret_cast<const char*>(buf.in) + k * array_bytes;
+    copy_out[k] = reinterpret_cast<char*>(buf.out) + k * array_bytes;
+  }
+  if (variant == Variant::copy_nt) {
+#if defined(IMUCAL_BENCH_COPY_NT)
+    if (!__builtin_cpu_supports("avx512f")) {
+      st.SkipWithError("copy_nt needs AVX-512F");
+      return;
+    }
+#else
+    st.SkipWithError("copy_nt needs x86-64 and GCC or Clang");
+    return;
+#endif
+  }
   const PlainCal<T>* cals = pc.data();
   const InlineCal<T>* icals = ic.data();
   T* o = buf.out;
@@ -203,6 +255,11 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
   for (auto _ : st) {
     switch (variant) {
       case Variant::memcpy_: std::memcpy(o, i, sizeof(T) * 3 * n); break;
+      case Variant::copy_nt:
+#if defined(IMUCAL_BENCH_COPY_NT)
+        copy_nt(copy_in, copy_out, arrays, array_bytes);
+#endif
+        break;
       case Variant::scalar:
         if (layout == Layout::soa) {
           const PlainCal<T> c = cals[0];
@@ -276,6 +333,9 @@ void run(benchmark::State& st, Layout layout, Variant variant, std::size_t n_req
     benchmark::DoNotOptimize(o);
     benchmark::ClobberMemory();
   }
+  if ((variant == Variant::copy_nt || variant == Variant::memcpy_) &&
+      std::memcmp(buf.in, buf.out, sizeof(T) * 3 * n) != 0)
+    st.SkipWithError("the copy differs from its input");
   st.SetBytesProcessed(static_cast<std::int64_t>(st.iterations()) *
                        static_cast<std::int64_t>(sizeof(T) * 3 * n));
   st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations()) * static_cast<std::int64_t>(n));
@@ -350,9 +410,12 @@ void register_all(const char* prec) {
   for (Layout l : {Layout::aos, Layout::soa, Layout::frames})
     for (std::size_t n : {std::size_t(1), std::size_t(13), std::size_t(16), std::size_t(32),
                           std::size_t(256), std::size_t(4096), std::size_t(10000000)})
-      for (Variant v : {Variant::memcpy_, Variant::scalar, Variant::inline_, Variant::peer,
-                        Variant::applier, Variant::applier_nt_off, Variant::applier_nt}) {
-        if ((v == Variant::applier_nt || v == Variant::applier_nt_off) && n < 1000000) continue;
+      for (Variant v : {Variant::memcpy_, Variant::copy_nt, Variant::scalar, Variant::inline_,
+                        Variant::peer, Variant::applier, Variant::applier_nt_off,
+                        Variant::applier_nt}) {
+        const bool out_of_cache_only = v == Variant::applier_nt || v == Variant::applier_nt_off ||
+                                       v == Variant::copy_nt;
+        if (out_of_cache_only && n < 1000000) continue;
         const std::string nm = std::string(name(l)) + "/" + prec + "/s" +
                                std::to_string(l == Layout::frames ? kFrameSensors : 1) + "/n" +
                                std::to_string(n) + "/" + name(v);

@@ -7,7 +7,7 @@ Usage:
   bench/bench_table.py stream.json [--machine "AMD EPYC ..., 2 cores"] > table.md
 
 Benchmark names are <layout>/<precision>/s<sensors>/n<samples>/<variant> with
-variant memcpy, scalar, inline, peer, applier, applier_nt_off or applier_nt_on (see
+variant memcpy, copy_nt, scalar, inline, peer, applier, applier_nt_off or applier_nt_on (see
 bench/bench_stream.cpp). Each row shows one layout/precision/sensors/size, the throughput of
 every variant (input bytes per second) and the applier's ratio to each baseline of the same
 row. Rows named one/<precision>/s1/n1/{inline,inline_mem,peer,applier} give the time of one
@@ -18,7 +18,7 @@ import argparse
 import json
 import sys
 
-VARIANTS = ["memcpy", "scalar", "inline", "peer", "applier", "applier_nt_off", "applier_nt_on"]
+VARIANTS = ["memcpy", "copy_nt", "scalar", "inline", "peer", "applier", "applier_nt_off", "applier_nt_on"]
 
 
 def load(path):
@@ -91,8 +91,8 @@ def main():
     out.append("")
     out.append("Throughput in GB/s of input bytes (3 × samples × sizeof(T)); ratios are applier ÷ baseline of the same row.")
     out.append("")
-    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | inline S x − c | peer per-sample call | applier | ÷ memcpy | ÷ inline | ÷ scalar | ÷ peer | applier, ordinary stores | AVX2 kernel, streaming stores | kernel |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    out.append("| layout | type | sensors | samples | memcpy | scalar S(x−b) | inline S x − c | peer per-sample call | applier | ÷ memcpy | ÷ inline | ÷ scalar | ÷ peer | applier, ordinary stores | AVX2 kernel, streaming stores | layout's copy, streaming stores | ÷ layout's copy | kernel |")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     shown = set()
     # Registration order (precision, layout, size), whatever order the run took.
     rank = lambda seq, v: seq.index(v) if v in seq else len(seq)
@@ -112,7 +112,8 @@ def main():
         out.append(
             f"| {layout} | {prec} | {sensors[1:]} | {int(float(samples))} | {fmt(g['memcpy'])} | {fmt(g['scalar'])} | "
             f"{fmt(g['inline'])} | {fmt(g['peer'])} | {fmt(g['applier'])} | {fmt(ratio('memcpy'))} | "
-            f"{fmt(ratio('inline'))} | {fmt(ratio('scalar'))} | {fmt(ratio('peer'))} | {fmt(g['applier_nt_off'])} | {fmt(g['applier_nt_on'])} | {label} |"
+            f"{fmt(ratio('inline'))} | {fmt(ratio('scalar'))} | {fmt(ratio('peer'))} | {fmt(g['applier_nt_off'])} | {fmt(g['applier_nt_on'])} | "
+            f"{fmt(g['copy_nt'])} | {fmt(ratio('copy_nt'))} | {label} |"
         )
     if singles:
         out.append("")

@@ -52,6 +52,7 @@ class BenchTable(unittest.TestCase):
              run("aos/double/s1/n10000000/memcpy", 24.0), run("aos/double/s1/n10000000/applier", 23.0),
              run("aos/double/s1/n10000000/applier_nt_off", 19.0),
              run("aos/double/s1/n10000000/applier_nt_on", 18.0),
+             run("aos/double/s1/n10000000/copy_nt", 20.0),
              run("one/double/s1/n1/applier", 1.0, cpu_ns=768.0, calls_per_iteration=256)]
         lines = self.table(b)
         self.assertTrue(lines[0].startswith("Machine: test box"))
@@ -74,9 +75,10 @@ class BenchTable(unittest.TestCase):
         big = [l for l in lines if l.startswith("| aos | double | 1 | 10000000 |")]
         self.assertEqual(len(big), 1)
         cells = [c.strip() for c in big[0].strip("|").split("|")]
-        # applier 23 / memcpy 24; then ordinary stores 19 and AVX2 streaming 18
+        # applier 23 / memcpy 24; then ordinary stores 19, AVX2 streaming 18, the
+        # layout's streaming copy 20 and applier / copy 1.15
         self.assertEqual(cells[9], "0.96")
-        self.assertEqual(cells[13:15], ["19.00", "18.00"])
+        self.assertEqual(cells[13:17], ["19.00", "18.00", "20.00", "1.15"])
 
 
 if __name__ == "__main__":
