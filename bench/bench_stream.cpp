@@ -410,9 +410,9 @@ void register_all(const char* prec) {
   for (Layout l : {Layout::aos, Layout::soa, Layout::frames})
     for (std::size_t n : {std::size_t(1), std::size_t(13), std::size_t(16), std::size_t(32),
                           std::size_t(256), std::size_t(4096), std::size_t(10000000)})
-      for (Variant v : {Variant::memcpy_, Variant::copy_nt, Variant::scalar, Variant::inline_,
-                        Variant::peer, Variant::applier, Variant::applier_nt_off,
-                        Variant::applier_nt}) {
+      for (Variant v :
+           {Variant::memcpy_, Variant::copy_nt, Variant::scalar, Variant::inline_, Variant::peer,
+            Variant::applier, Variant::applier_nt_off, Variant::applier_nt}) {
         const bool out_of_cache_only = v == Variant::applier_nt || v == Variant::applier_nt_off ||
                                        v == Variant::copy_nt;
         if (out_of_cache_only && n < 1000000) continue;
