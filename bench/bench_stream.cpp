@@ -36,6 +36,10 @@
 #define IMUCAL_BENCH_COPY_NT 1
 #endif
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -169,10 +173,14 @@ const char* name(Variant v) {
 
 // The input and output arrays of one size, shared by every variant of that
 // size and kept for the whole run, so that all variants stream the very same
-// pages however the run orders them (--benchmark_enable_random_interleaving):
-// separate allocations of hundreds of MB land on differently backed memory
-// (huge pages or not) and move the out-of-cache ratios by +-20 %. All sizes
-// together take about 1.5 GB.
+// pages however the run orders them (--benchmark_enable_random_interleaving).
+// All sizes together take about 1.5 GB.
+// Blocks of 4 MiB and more are anonymous mappings on transparent huge pages
+// (madvise(MADV_HUGEPAGE); what THP=always, Debian's default, gives every
+// large allocation). On 4 KiB pages the out-of-cache figures depend on the
+// physical pages a process happens to get: on this VM a 240 MB streaming copy
+// gave 17.6-29.1 GB/s over five processes on 4 KiB pages, 27.4-28.7 on huge
+// pages, and so did every variant's.
 // Input and output are one allocation, the output starting 1 KiB past the
 // first 4 KiB boundary after the input's end: where they start at the same
 // place within a 4 KiB page (two separate allocations may, depending on the
@@ -180,8 +188,46 @@ const char* name(Variant v) {
 // to the other buffer (the CPU compares the low 12 address bits first) and
 // every vector variant, memcpy too, runs at half speed at 13-16 samples.
 template <typename T>
+class Block {
+ public:
+  Block() = default;
+  Block(const Block&) = delete;
+  Block& operator=(const Block&) = delete;
+  ~Block() {
+#if defined(__linux__)
+    if (map_ != nullptr) munmap(map_, map_bytes_);
+#endif
+  }
+  // values zeroed
+  T* allocate(std::size_t values) {
+    const std::size_t bytes = values * sizeof(T);
+#if defined(__linux__)
+    constexpr std::size_t kHuge = std::size_t(2) << 20;
+    if (bytes >= 2 * kHuge) {
+      map_bytes_ = bytes + kHuge;
+      void* m =
+          mmap(nullptr, map_bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (m != MAP_FAILED) {
+        map_ = m;
+        const auto at = (reinterpret_cast<std::uintptr_t>(m) + kHuge - 1) & ~(kHuge - 1);
+        (void)madvise(reinterpret_cast<void*>(at), bytes, MADV_HUGEPAGE);  // a hint: may fail
+        std::memset(reinterpret_cast<void*>(at), 0, bytes);  // every page mapped before timing
+        return reinterpret_cast<T*>(at);
+      }
+    }
+#endif
+    small_.assign(values, T(0));
+    return small_.data();
+  }
+
+ private:
+  std::vector<T> small_;
+  void* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+};
+template <typename T>
 struct Buffers {
-  std::vector<T> block;
+  Block<T> block;
   T* in = nullptr;
   T* out = nullptr;
 };
@@ -193,9 +239,8 @@ Buffers<T>& buffers(std::size_t n) {
   if (fresh) {
     const std::size_t page = 4096 / sizeof(T);
     const std::size_t gap = (3 * n + page - 1) / page * page + 1024 / sizeof(T);
-    b.block.assign(gap + 3 * n, T(0));
-    b.in = b.block.data();
-    b.out = b.block.data() + gap;
+    b.in = b.block.allocate(gap + 3 * n);
+    b.out = b.in + gap;
     std::mt19937_64 rng(1);
     std::normal_distribution<double> d(0.0, 1.0);
     for (std::size_t k = 0; k < 3 * n; ++k) b.in[k] = static_cast<T>(d(rng));

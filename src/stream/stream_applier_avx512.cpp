@@ -392,6 +392,14 @@ struct LineWriter {
       indices();
     }
   }
+  // push(v, W) once this writer is past its first line, when the pushed
+  // values end inside the output (every whole group after the first): the
+  // line is whole and inside, and k stays as it is.
+  IMUCAL_AVX512_INLINE void push_inside(typename V::V v) {
+    V::stream(reinterpret_cast<T*>(line), V::perm2(acc, fill, v));
+    acc = V::perm2(v, shift, v);
+    line += 64;
+  }
   IMUCAL_AVX512_INLINE void finish() {
     if (k > 0)
       V::store(reinterpret_cast<T*>(line), acc, static_cast<typename V::M>(inside() & V::first(k)));
@@ -451,6 +459,23 @@ IMUCAL_AVX512_INLINE void store3(T* q, typename Z<T>::V v0, typename Z<T>::V v1,
     V::store(q + 2 * V::W, v2);
   }
 }
+// Streamed (out-of-cache) AoS groups prefetch their input this far ahead:
+// without it the hardware prefetchers leave the kernels (about 35
+// instructions per 192 bytes, against a copy's 6) at 0.80-0.85 times a plain
+// streaming copy of the same bytes, with it at 0.88-0.92 (AoS and frames,
+// double and float, 10^7 samples, three processes, on huge pages); 1, 2 and
+// 4 KiB gave the same within 0.02. A prefetch never faults, past the end of
+// the input too.
+inline constexpr std::size_t kPrefetchBytes = 4096;
+// The three lines a group of W samples (3W values, 192 bytes) spans, a
+// kPrefetchBytes ahead.
+template <typename T>
+IMUCAL_AVX512_INLINE void prefetch_group(const T* p) {
+  const char* q = reinterpret_cast<const char*>(p) + kPrefetchBytes;
+  _mm_prefetch(q, _MM_HINT_T0);
+  _mm_prefetch(q + 64, _MM_HINT_T0);
+  _mm_prefetch(q + 128, _MM_HINT_T0);
+}
 // aos()'s whole groups from sample i while i + W <= n; returns the next i.
 template <typename T, bool kStream>
 IMUCAL_AVX512_INLINE std::size_t aos_groups(const Bc<T>& b, const AosPerm<T>& ix, const T* in,
@@ -461,6 +486,7 @@ IMUCAL_AVX512_INLINE std::size_t aos_groups(const Bc<T>& b, const AosPerm<T>& ix
   typename V::V X, Y, Zc, o0, o1, o2, v0, v1, v2;
   for (; i + W <= n; i += W) {
     const T* p = in + 3 * i;
+    if constexpr (kStream) prefetch_group(p);
     permute3(ix.split, V::load(p), V::load(p + W), V::load(p + 2 * W), X, Y, Zc);
     calib_z(b, X, Y, Zc, o0, o1, o2);
     permute3(ix.join, o0, o1, o2, v0, v1, v2);
@@ -543,25 +569,42 @@ IMUCAL_AVX512_INLINE void soa_one(const Bc<T>& b, const Soa3<const T>& in, const
 
 // SoA with streaming stores: three LineWriters, one per output array.
 template <typename T>
-__attribute__((target("avx512f"), noinline)) void soa_stream(const Bc<T>& b,
+__attribute__((target("avx512f"), noinline)) void soa_stream(const Bc<T>& coeffs,
                                                              const Soa3<const T>& in,
                                                              const Soa3<T>& out, std::size_t n,
                                                              typename Z<T>::V& acc) {
   using V = Z<T>;
   constexpr std::size_t W = V::W;
+  // Local copies of what the loop reads: the vector stores may alias any
+  // object in memory, so the caller's coefficients and pointers would be
+  // reloaded from its stack after every store (and such a load can wait on a
+  // store in flight to the same place within a 4 KiB page).
+  const Bc<T> b = coeffs;
+  const T* const x = in.x;
+  const T* const y = in.y;
+  const T* const z = in.z;
   LineWriter<T> wx(out.x, n), wy(out.y, n), wz(out.z, n);
-  typename V::V o0, o1, o2;
+  typename V::V o0, o1, o2, sum = V::zero();
   std::size_t i = 0;
-  for (; i + W <= n; i += W) {
-    calib_z(b, V::load(in.x + i), V::load(in.y + i), V::load(in.z + i), o0, o1, o2);
+  if (W <= n) {  // the first group: lines that may begin before the output
+    calib_z(b, V::load(x), V::load(y), V::load(z), o0, o1, o2);
     wx.push(o0, W);
     wy.push(o1, W);
     wz.push(o2, W);
-    acc = V::add(acc, V::add(V::add(o0, o1), o2));
+    sum = V::add(V::add(o0, o1), o2);
+    i = W;
   }
+  for (; i + W <= n; i += W) {
+    calib_z(b, V::load(x + i), V::load(y + i), V::load(z + i), o0, o1, o2);
+    wx.push_inside(o0);
+    wy.push_inside(o1);
+    wz.push_inside(o2);
+    sum = V::add(sum, V::add(V::add(o0, o1), o2));
+  }
+  acc = V::add(acc, sum);
   if (i < n) {  // the last n - i < W samples: one masked group (lanes past n: -c, finite)
     const typename V::M k = V::first(n - i);
-    calib_z(b, V::load(in.x + i, k), V::load(in.y + i, k), V::load(in.z + i, k), o0, o1, o2);
+    calib_z(b, V::load(x + i, k), V::load(y + i, k), V::load(z + i, k), o0, o1, o2);
     wx.push(o0, n - i);
     wy.push(o1, n - i);
     wz.push(o2, n - i);
@@ -938,6 +981,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
     const typename V::M all = V::first(W);
     typename V::V v0, v1, v2;
     for (std::size_t q = 0; i + W <= n; i += W) {
+      if constexpr (kStream) prefetch_group(in + 3 * i);
       frame_compute(ix, tab.group[q].m, W, in + 3 * i, all, all, all, v0, v1, v2, acc);
       store3<T, kStream>(out + 3 * i, v0, v1, v2);
       q = q + 1 == period ? 0 : q + 1;
