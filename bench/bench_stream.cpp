@@ -176,7 +176,7 @@ const char* name(Variant v) {
 // pages however the run orders them (--benchmark_enable_random_interleaving).
 // All sizes together take about 1.5 GB.
 // Blocks of 4 MiB and more are anonymous mappings on transparent huge pages
-// (madvise(MADV_HUGEPAGE); what THP=always, Debian's default, gives every
+// (madvise(MADV_HUGEPAGE); what THP=always gives every
 // large allocation). On 4 KiB pages the out-of-cache figures depend on the
 // physical pages a process happens to get: on this VM a 240 MB streaming copy
 // gave 17.6-29.1 GB/s over five processes on 4 KiB pages, 27.4-28.7 on huge

@@ -459,13 +459,13 @@ IMUCAL_AVX512_INLINE void store3(T* q, typename Z<T>::V v0, typename Z<T>::V v1,
     V::store(q + 2 * V::W, v2);
   }
 }
-// Streamed (out-of-cache) AoS groups prefetch their input this far ahead:
-// without it the hardware prefetchers leave the kernels (about 35
-// instructions per 192 bytes, against a copy's 6) at 0.80-0.85 times a plain
-// streaming copy of the same bytes, with it at 0.88-0.92 (AoS and frames,
-// double and float, 10^7 samples, three processes, on huge pages); 1, 2 and
-// 4 KiB gave the same within 0.02. A prefetch never faults, past the end of
-// the input too.
+// Streamed (out-of-cache) AoS and frames groups prefetch their input this
+// far ahead: without it the hardware prefetchers left the kernels (about 35
+// instructions per 192 bytes, against a copy's 6) at 0.77-0.85 times a plain
+// streaming copy of the same bytes, with it at 0.85-0.92 (double and float,
+// 10^7 samples, three processes, on huge pages); 1, 2 and 4 KiB ahead were
+// within 0.04 of each other. A prefetch never faults, past the end of the
+// input too.
 inline constexpr std::size_t kPrefetchBytes = 4096;
 // The three lines a group of W samples (3W values, 192 bytes) spans, a
 // kPrefetchBytes ahead.
