@@ -15,9 +15,10 @@
 //   applier_nt_on - the AVX2 kernel with non-temporal stores (streaming_store_bytes
 //              = 8 MiB; out-of-cache sizes only)
 //   copy_nt  - (out-of-cache sizes) the layout's bytes copied with AVX-512
-//              streaming stores and no arithmetic, SoA as its three arrays at
-//              once as the applier reads and writes them: the memory limit of
-//              the layout's access pattern (memcpy copies one array)
+//              streaming stores, no arithmetic and no software prefetch, SoA
+//              as its three arrays at once as the applier reads and writes
+//              them: the reference for the layout's memory traffic (memcpy
+//              copies one array)
 //   inline_mem - (one-sample rows) the inline function reading the calibration
 //              from the caller's object in memory, as a handler called once per
 //              sample does; `inline` keeps it in registers across the 256 calls
@@ -176,11 +177,10 @@ const char* name(Variant v) {
 // pages however the run orders them (--benchmark_enable_random_interleaving).
 // All sizes together take about 1.5 GB.
 // Blocks of 4 MiB and more are anonymous mappings on transparent huge pages
-// (madvise(MADV_HUGEPAGE); what THP=always gives every
-// large allocation). On 4 KiB pages the out-of-cache figures depend on the
-// physical pages a process happens to get: on this VM a 240 MB streaming copy
-// gave 17.6-29.1 GB/s over five processes on 4 KiB pages, 27.4-28.7 on huge
-// pages, and so did every variant's.
+// (madvise(MADV_HUGEPAGE); what THP=always gives every large allocation). On
+// 4 KiB pages the out-of-cache figures depend on the physical pages a process
+// happens to get: on this VM a 240 MB streaming copy gave 17.6-29.1 GB/s over
+// five processes on 4 KiB pages, 27.4-28.7 on huge pages.
 // Input and output are one allocation, the output starting 1 KiB past the
 // first 4 KiB boundary after the input's end: where they start at the same
 // place within a 4 KiB page (two separate allocations may, depending on the

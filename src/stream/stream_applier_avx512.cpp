@@ -392,9 +392,11 @@ struct LineWriter {
       indices();
     }
   }
-  // push(v, W) once this writer is past its first line, when the pushed
-  // values end inside the output (every whole group after the first): the
-  // line is whole and inside, and k stays as it is.
+  // push(v, W) for every whole group after the first (samples i..i+W-1, i >=
+  // W, i + W <= n): the first push wrote the line holding out, so this line
+  // starts after out; it holds the k values waiting (samples i-k..i-1) and
+  // the first W - k pushed, so it ends at sample i + W - k - 1 < n. Whole and
+  // inside, no masks or tests; k stays as it is.
   IMUCAL_AVX512_INLINE void push_inside(typename V::V v) {
     V::stream(reinterpret_cast<T*>(line), V::perm2(acc, fill, v));
     acc = V::perm2(v, shift, v);
