@@ -1,5 +1,6 @@
 // StreamApplier throughput next to its baselines, all in this binary and run:
-//   memcpy   - copying the same bytes (the memory-bandwidth limit)
+//   memcpy   - copying the same bytes (the out-of-cache goal's baseline; copy_nt
+//              and the applier pass it here)
 //   scalar   - a plain loop of S (x - b) per sample (what an application writes)
 //   inline   - the same formula as the applier, S x - c, as a static inline
 //              per-sample function in this translation unit (the way users call

@@ -967,7 +967,8 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
   constexpr std::size_t W = V::W;
   constexpr std::size_t kGroups = (kFrameBlock + W - 1) / W;
   LaneCoeffs<T> lanes[kGroups];
-  if (!read_lanes(table, j0, (nk + W - 1) / W, lanes)) return KernelStatus::absent;
+  const std::size_t groups = (nk + W - 1) / W;
+  if (!read_lanes(table, j0, groups, lanes)) return KernelStatus::absent;
   const auto coeff = [&](std::size_t sensor) { return lanes[sensor / W].m + sensor % W; };
   const std::size_t n = nf * nk;
   T acc1 = 0;
@@ -978,7 +979,7 @@ __attribute__((target("avx512f"), noinline)) KernelStatus frames_stream(const Fr
   if ((reinterpret_cast<std::uintptr_t>(out + 3 * i) & 63) == 0 && i + W <= n) {
     const std::size_t period = nk / std::gcd(W, nk);
     FrameStreamTable<T> tab;
-    fill_stream_table(lanes, (nk + W - 1) / W, nk, i % nk, period, tab);
+    fill_stream_table(lanes, groups, nk, i % nk, period, tab);
     const AosPerm<T> ix = aos_perm<T>();
     const typename V::M all = V::first(W);
     typename V::V v0, v1, v2;
